@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Installs everything the build and the tests need, skipping whatever is already present.
+# Safe to run any number of times. Only crates.io, npm and Debian's packages are used:
+# nothing is downloaded from GitHub (see ../shared/TOOLCHAIN.md for why that matters).
+#
+#   scripts/setup.sh            Rust wasm target, wasm-bindgen-cli, wasm-pack, npm packages
+#   scripts/setup.sh --browser  the same, plus Debian's chromium and chromedriver (tests)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# Must equal the wasm-bindgen version pinned in Cargo.toml / Cargo.lock exactly.
+BINDGEN_VERSION=0.2.130
+WASM_PACK_VERSION=0.15.1
+
+say() { printf '[setup] %s\n' "$*"; }
+export PATH="$HOME/.cargo/bin:$PATH"
+
+locked=$(sed -n '/^name = "wasm-bindgen"$/{n;s/^version = "\(.*\)"$/\1/p}' Cargo.lock 2>/dev/null || true)
+if [ -n "$locked" ] && [ "$locked" != "$BINDGEN_VERSION" ]; then
+  echo "[setup] Cargo.lock has wasm-bindgen $locked but this script installs $BINDGEN_VERSION; pin them equal" >&2
+  exit 1
+fi
+
+if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  say "adding the wasm32-unknown-unknown target"
+  rustup target add wasm32-unknown-unknown
+fi
+
+if [ "$(wasm-bindgen --version 2>/dev/null)" != "wasm-bindgen $BINDGEN_VERSION" ]; then
+  say "installing wasm-bindgen-cli $BINDGEN_VERSION (about 3.5 minutes on 2 cores)"
+  # No --locked: its shipped lock file pins a crate version the registry here lacks.
+  cargo install wasm-bindgen-cli --version "$BINDGEN_VERSION" --force
+fi
+
+if [ "$(wasm-pack --version 2>/dev/null)" != "wasm-pack $WASM_PACK_VERSION" ]; then
+  say "installing wasm-pack $WASM_PACK_VERSION (about 2 minutes)"
+  cargo install wasm-pack --version "$WASM_PACK_VERSION" --locked --force
+fi
+
+# npm packages: binaryen (a working wasm-opt; Debian's crashes) and playwright-core.
+if [ ! -x node_modules/.bin/wasm-opt ] || [ ! -d node_modules/playwright-core ] \
+   || [ package-lock.json -nt node_modules/.package-lock.json ]; then
+  say "installing npm packages"
+  npm ci --no-audit --no-fund
+fi
+
+if [ "${1:-}" = "--browser" ]; then
+  if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
+    say "installing Debian's chromium and chromium-driver"
+    SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium chromium-driver >/dev/null
+  fi
+fi
+say "toolchain ready"

@@ -1,0 +1,22 @@
+//! Options Playground: learning options for an MDP from expert demonstrations
+//! (Tamassia, Zambetta, Raffe & Li, 2015).
+//!
+//! The modules follow the pipeline, each using only what is upstream of it:
+//!
+//! ```text
+//! grid ─► mdp ─► plan ─► demos ─► options ─► agents ─► experiment
+//!                                                          │
+//!                          api (JSON stages) ◄─────────────┘ ─► main.rs (CLI), wasm.rs
+//! ```
+//!
+//! The core is plain Rust; `wasm.rs` alone holds the `#[wasm_bindgen]` exports and the
+//! command line (`src/main.rs`) calls the same [`api`] functions with the same JSON.
+
+pub mod error;
+pub mod rng;
+
+pub mod grid;
+pub mod mdp;
+pub mod plan;
+
+pub use error::{Error, Result};

@@ -1,0 +1,677 @@
+//! Gauss–Seidel value iteration on the grid MDP.
+//!
+//! With this noise model the backup has a closed shape. Let W(t) = R(t) + γ·V(t) for a
+//! non-terminal t and W(t) = R(t) for a terminal one (rewards are on entering). If the
+//! move in direction b leads to n_b, then
+//!
+//! ```text
+//! Q(s, a) = Σ_b P(b | a) · W(n_b) = q · Σ_b W(n_b) + (p − q) · W(n_a)
+//! ```
+//!
+//! with p the intended probability and q = (1 − p)/3. So one backup is four loads and a
+//! maximum, and the optimal actions at s are the directions of the best neighbour W
+//! (for p > 1/4; the worst for p < 1/4; all of them at p = 1/4). States are swept in
+//! breadth-first order from the goal, updating in place (Gauss–Seidel), so each sweep
+//! carries the value wave across the whole grid and few sweeps are needed.
+//!
+//! Stopping rule: after the first sweep in which every state's value changed by at
+//! most `tolerance · |V(s)|` (a relative test, because values decay geometrically with
+//! the distance to the reward and the far states' action choices matter just as much),
+//! or after `max_sweeps`.
+//!
+//! Ties: an action is optimal at s when Q(s,a) ≥ max Q(s,·) − tie_tolerance · |max Q(s,·)|.
+//! The deterministic policy takes the first optimal action in N, S, E, W order.
+//!
+//! Cost per sweep: O(S) with a small constant (four neighbours per state).
+
+use crate::error::{check_f64, Result};
+use crate::mdp::{Action, Mdp, StateId};
+use serde::{Deserialize, Serialize};
+
+/// Convergence and tie parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlanParams {
+    /// Relative change per sweep below which value iteration stops. In (0, 0.1].
+    pub tolerance: f64,
+    /// Relative gap within which actions count as tied. In [0, 0.1].
+    pub tie_tolerance: f64,
+    /// Sweep limit, 1 to 1 000 000.
+    pub max_sweeps: u32,
+}
+
+impl Default for PlanParams {
+    fn default() -> Self {
+        PlanParams { tolerance: 1e-10, tie_tolerance: 1e-7, max_sweeps: 100_000 }
+    }
+}
+
+impl PlanParams {
+    pub fn validate(&self) -> Result<()> {
+        check_f64("tolerance", self.tolerance, self.tolerance > 0.0 && self.tolerance <= 0.1, "must be in (0, 0.1]")?;
+        check_f64(
+            "tie_tolerance",
+            self.tie_tolerance,
+            (0.0..=0.1).contains(&self.tie_tolerance),
+            "must be in [0, 0.1]",
+        )?;
+        if !(1..=1_000_000).contains(&self.max_sweeps) {
+            return Err(crate::error::Error::param("max_sweeps", self.max_sweeps, "must be in 1..=1000000"));
+        }
+        Ok(())
+    }
+}
+
+/// A set of actions as a 4-bit mask (bit a for action a).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct ActionSet(pub u8);
+
+impl ActionSet {
+    #[inline(always)]
+    pub fn contains(self, a: Action) -> bool {
+        self.0 & (1 << a.idx()) != 0
+    }
+
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+
+    /// The first action of the set in N, S, E, W order: the deterministic tie-break.
+    pub fn first(self) -> Option<Action> {
+        (self.0 != 0).then(|| Action::ALL[self.0.trailing_zeros() as usize])
+    }
+
+    pub fn len(self) -> u32 {
+        self.0.count_ones()
+    }
+
+    pub fn iter(self) -> impl Iterator<Item = Action> {
+        Action::ALL.into_iter().filter(move |&a| self.contains(a))
+    }
+}
+
+/// The solution of the task MDP.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub v: Vec<f64>,
+    pub q: Vec<[f64; 4]>,
+    /// First optimal action in N, S, E, W order (the terminal state gets North).
+    pub policy: Vec<Action>,
+    /// The optimal actions of each state (all four at the terminal state).
+    pub optimal: Vec<ActionSet>,
+    pub sweeps: u32,
+    /// Bellman residual of the returned V: max_s |(BV)(s) − V(s)|.
+    pub residual: f64,
+    /// The same relative to |V(s)|: max_s |(BV)(s) − V(s)| / |V(s)|.
+    pub relative_residual: f64,
+    pub converged: bool,
+}
+
+/// The sweep machinery shared by the task solve and the goal solves.
+///
+/// Self-loops are solved in closed form. If the moves in the directions B(s) are blocked
+/// (they leave s where it is), then for action a
+///
+/// ```text
+/// Q(s, a) = q·Σ_{b∉B} W(n_b) + (p − q)·W(n_a)·[a∉B] + P_self(a)·(R(s) + γ V(s)),
+/// P_self(a) = q·|B| + (p − q)·[a∈B],
+/// ```
+///
+/// which is affine in V(s) with slope γ·P_self(a) < 1, so the local fixed point of
+/// V(s) = max_a Q(s, a) is max_a of the per-action fixed points
+/// x_a = (Q(s, a) without the V(s) term) / (1 − γ P_self(a)). Updating V(s) to that
+/// value, rather than plugging in the old V(s), removes the self-loop weight from the
+/// error recursion: about three times fewer sweeps in corridors and along walls. The
+/// fixed point, and so the answer, is the same as plain value iteration's.
+struct Kernel {
+    /// q = (1 − p)/3, the coefficient of every direction's W.
+    q: f64,
+    /// p − q, the intended direction's extra weight.
+    d: f64,
+    gamma: f64,
+    /// Per state: bit b set when direction b is blocked.
+    blocked: Vec<u8>,
+    /// 1 / (1 − γ q |B|), indexed by |B|: the divisor for an open action.
+    inv_open: [f64; 5],
+    /// 1 / (1 − γ (q |B| + p − q)), indexed by |B|: the divisor for a blocked action.
+    inv_blocked: [f64; 5],
+}
+
+impl Kernel {
+    fn new(mdp: &Mdp) -> Self {
+        let p = mdp.dynamics().p_intended;
+        let q = mdp.dynamics().p_other();
+        let d = p - q;
+        let gamma = mdp.gamma();
+        let blocked = mdp
+            .next()
+            .iter()
+            .enumerate()
+            .map(|(s, n)| (0..4).fold(0u8, |m, b| m | (((n[b] as usize == s) as u8) << b)))
+            .collect();
+        let mut inv_open = [0.0; 5];
+        let mut inv_blocked = [0.0; 5];
+        for k in 0..5 {
+            inv_open[k] = 1.0 / (1.0 - gamma * q * k as f64);
+            inv_blocked[k] = 1.0 / (1.0 - gamma * (q * k as f64 + d));
+        }
+        Kernel { q, d, gamma, blocked, inv_open, inv_blocked }
+    }
+
+    /// The new V(s): the local fixed point given the neighbours' W values `w` (entries
+    /// of blocked directions are ignored) and the reward `r` for re-entering s.
+    #[inline(always)]
+    fn backup(&self, s: usize, w: [f64; 4], r: f64) -> f64 {
+        let mask = self.blocked[s];
+        if mask == 0 {
+            // No self-loop: the plain backup.
+            let sum = (w[0] + w[1]) + (w[2] + w[3]);
+            let pick = if self.d >= 0.0 { w[0].max(w[1]).max(w[2].max(w[3])) } else { w[0].min(w[1]).min(w[2].min(w[3])) };
+            return self.q * sum + self.d * pick;
+        }
+        let nb = mask.count_ones() as usize;
+        let mut open_sum = 0.0;
+        let mut best_open = f64::NEG_INFINITY;
+        let mut worst_open = f64::INFINITY;
+        for b in 0..4 {
+            if mask & (1 << b) == 0 {
+                open_sum += w[b];
+                best_open = best_open.max(w[b]);
+                worst_open = worst_open.min(w[b]);
+            }
+        }
+        let base = self.q * open_sum;
+        let self_open = self.q * nb as f64;
+        let mut best = f64::NEG_INFINITY;
+        if nb < 4 {
+            let pick = if self.d >= 0.0 { best_open } else { worst_open };
+            best = (base + self.d * pick + self_open * r) * self.inv_open[nb];
+        }
+        let blocked = (base + (self_open + self.d) * r) * self.inv_blocked[nb];
+        best.max(blocked)
+    }
+
+    /// Q(s, ·) from the neighbours' W values, where a blocked direction's W is W(s).
+    #[inline(always)]
+    fn q_values(&self, w: [f64; 4]) -> [f64; 4] {
+        let sum = (w[0] + w[1]) + (w[2] + w[3]);
+        let base = self.q * sum;
+        [base + self.d * w[0], base + self.d * w[1], base + self.d * w[2], base + self.d * w[3]]
+    }
+
+    /// Runs Gauss–Seidel sweeps over `order`, keeping `w` (W per state) in step with
+    /// `v`. `reward[s]` is the reward on entering s; terminal states are not in `order`
+    /// and keep their W. Returns (sweeps, converged).
+    fn sweep(
+        &self,
+        next: &[[u32; 4]],
+        order: &[u32],
+        reward: &[f64],
+        v: &mut [f64],
+        w: &mut [f64],
+        params: &PlanParams,
+    ) -> (u32, bool) {
+        let mut sweeps = 0;
+        loop {
+            sweeps += 1;
+            let mut converged = true;
+            for &s in order {
+                let s = s as usize;
+                let n = next[s];
+                let new =
+                    self.backup(s, [w[n[0] as usize], w[n[1] as usize], w[n[2] as usize], w[n[3] as usize]], reward[s]);
+                converged &= (new - v[s]).abs() <= params.tolerance * new.abs();
+                v[s] = new;
+                w[s] = reward[s] + self.gamma * new;
+            }
+            if converged || sweeps >= params.max_sweeps {
+                return (sweeps, converged);
+            }
+        }
+    }
+
+    /// The Bellman residual of `v` over `order` (plain backup, self-loops included),
+    /// absolute and relative, without changing anything.
+    fn residual(&self, next: &[[u32; 4]], order: &[u32], v: &[f64], w: &[f64]) -> (f64, f64) {
+        let (mut abs, mut rel) = (0.0f64, 0.0f64);
+        for &s in order {
+            let s = s as usize;
+            let n = next[s];
+            let q = self.q_values([w[n[0] as usize], w[n[1] as usize], w[n[2] as usize], w[n[3] as usize]]);
+            let new = q[0].max(q[1]).max(q[2].max(q[3]));
+            let delta = (new - v[s]).abs();
+            abs = abs.max(delta);
+            if delta > 0.0 {
+                rel = rel.max(delta / new.abs().max(f64::MIN_POSITIVE));
+            }
+        }
+        (abs, rel)
+    }
+
+    fn action_set(&self, w: [f64; 4], tie: f64) -> (ActionSet, [f64; 4]) {
+        let q = self.q_values(w);
+        let best = q[0].max(q[1]).max(q[2].max(q[3]));
+        let cut = best - tie * best.abs();
+        let mut mask = 0u8;
+        for (a, &qa) in q.iter().enumerate() {
+            if qa >= cut {
+                mask |= 1 << a;
+            }
+        }
+        (ActionSet(mask), q)
+    }
+}
+
+/// Breadth-first order from `target` over the grid moves; unreachable states follow in
+/// index order. `target` itself is excluded.
+fn sweep_order(target: StateId, dist: &[u32], order: &mut Vec<u32>) {
+    order.clear();
+    // dist comes from a BFS: states sorted by distance with a counting sort, stable in
+    // state index, so the order is fully determined.
+    let n = dist.len();
+    let max_d = dist.iter().filter(|&&d| d != u32::MAX).max().copied().unwrap_or(0) as usize;
+    let mut counts = vec![0u32; max_d + 2];
+    for &d in dist {
+        let b = if d == u32::MAX { max_d + 1 } else { d as usize };
+        counts[b] += 1;
+    }
+    let mut start = vec![0u32; max_d + 2];
+    for b in 1..max_d + 2 {
+        start[b] = start[b - 1] + counts[b - 1];
+    }
+    order.resize(n, 0);
+    for (s, &d) in dist.iter().enumerate() {
+        let b = if d == u32::MAX { max_d + 1 } else { d as usize };
+        order[start[b] as usize] = s as u32;
+        start[b] += 1;
+    }
+    order.retain(|&s| s != target.0);
+}
+
+/// Solves the task MDP (rewards on entering, destination terminal).
+pub struct Planner;
+
+impl Planner {
+    pub fn solve(mdp: &Mdp, params: &PlanParams) -> Result<Plan> {
+        params.validate()?;
+        let n = mdp.n_states();
+        let kernel = Kernel::new(mdp);
+        let dest = mdp.destination();
+        let reward = mdp.enter_rewards();
+        let mut v = vec![0.0; n];
+        let mut w: Vec<f64> = reward.to_vec();
+        // W(t) = R(t) + γ V(t) with V = 0 to start; the terminal keeps W = R.
+        let dist = mdp.reach_distances(dest);
+        let mut order = Vec::with_capacity(n);
+        sweep_order(dest, &dist, &mut order);
+        let (sweeps, converged) = kernel.sweep(mdp.next(), &order, reward, &mut v, &mut w, params);
+        let (residual, relative_residual) = kernel.residual(mdp.next(), &order, &v, &w);
+        let mut q = vec![[0.0; 4]; n];
+        let mut optimal = vec![ActionSet(0b1111); n];
+        let mut policy = vec![Action::North; n];
+        for s in 0..n {
+            if s == dest.idx() {
+                continue;
+            }
+            let nx = mdp.next()[s];
+            let ws = [w[nx[0] as usize], w[nx[1] as usize], w[nx[2] as usize], w[nx[3] as usize]];
+            let (set, qs) = kernel.action_set(ws, params.tie_tolerance);
+            q[s] = qs;
+            optimal[s] = set;
+            policy[s] = set.first().unwrap_or(Action::North);
+        }
+        Ok(Plan { v, q, policy, optimal, sweeps, residual, relative_residual, converged })
+    }
+}
+
+/// Goals solved together in one sweep loop by [`GoalPlanner::solve_batch`].
+pub const LANES: usize = 4;
+
+/// Solves one-subgoal MDPs (reward `c` on entering the goal, the goal terminal, no other
+/// reward) for many goals on the same MDP. The goal MDP knows the transitions only:
+/// ponds and the task's destination are ordinary states in it.
+///
+/// Goals are solved [`LANES`] at a time: the values of the batch's goals are interleaved
+/// per state (`[f64; LANES]`), swept in one breadth-first order from all of the batch's
+/// goals at once, until every lane passes the stopping rule. The lanes are independent
+/// computations that share loads and hide each other's latency (Gauss–Seidel updates
+/// form a dependency chain), and the arithmetic vectorises. A lane may run a few sweeps
+/// beyond its own convergence: results depend on the batching, which is fixed (goals in
+/// state order, [`LANES`] per batch) so they are the same everywhere.
+pub struct GoalPlanner<'a> {
+    mdp: &'a Mdp,
+    kernel: Kernel,
+    params: PlanParams,
+    c: f64,
+    components: Vec<u32>,
+    v: Vec<[f64; LANES]>,
+    w: Vec<[f64; LANES]>,
+    /// Per state: bit l set when the state is lane l's goal.
+    goal_lane: Vec<u8>,
+    order: Vec<u32>,
+    dist: Vec<u32>,
+    /// Total sweeps over all batches solved so far.
+    pub total_sweeps: u64,
+    /// Batches that hit `max_sweeps` before converging.
+    pub unconverged: u32,
+}
+
+impl<'a> GoalPlanner<'a> {
+    pub fn new(mdp: &'a Mdp, c: f64, params: PlanParams) -> Result<Self> {
+        params.validate()?;
+        check_f64("c", c, c > 0.0 && c <= crate::mdp::MAX_REWARD, "must be in (0, 1e9]")?;
+        let n = mdp.n_states();
+        Ok(GoalPlanner {
+            mdp,
+            kernel: Kernel::new(mdp),
+            params,
+            c,
+            components: mdp.components(),
+            v: vec![[0.0; LANES]; n],
+            w: vec![[0.0; LANES]; n],
+            goal_lane: vec![0; n],
+            order: Vec::with_capacity(n),
+            dist: vec![u32::MAX; n],
+            total_sweeps: 0,
+            unconverged: 0,
+        })
+    }
+
+    /// Whether `s` can reach `t` (and back: grid moves are symmetric).
+    pub fn connected(&self, s: StateId, t: StateId) -> bool {
+        self.components[s.idx()] == self.components[t.idx()]
+    }
+
+    /// Solves for up to [`LANES`] goals and writes, for goal i, each state's optimal
+    /// action set into `out[i * S .. (i + 1) * S]`. States that cannot reach the goal,
+    /// and the goal itself, get the empty set: they are outside the option's initiation
+    /// set.
+    pub fn solve_batch(&mut self, goals: &[StateId], out: &mut [ActionSet]) {
+        let mdp = self.mdp;
+        let n = mdp.n_states();
+        let k = goals.len();
+        assert!(k >= 1 && k <= LANES && out.len() == k * n, "solve_batch: 1..=LANES goals and k·S outputs");
+        // Multi-source breadth-first order from the goals.
+        self.dist.fill(u32::MAX);
+        self.order.clear();
+        for &g in goals {
+            if self.dist[g.idx()] == u32::MAX {
+                self.dist[g.idx()] = 0;
+                self.order.push(g.0);
+            }
+        }
+        let mut head = 0;
+        while head < self.order.len() {
+            let t = self.order[head] as usize;
+            head += 1;
+            for &u in &mdp.next()[t] {
+                if self.dist[u as usize] == u32::MAX {
+                    self.dist[u as usize] = self.dist[t] + 1;
+                    self.order.push(u);
+                }
+            }
+        }
+        // States unreachable from every goal keep value 0 in every lane: not swept.
+        self.v.fill([0.0; LANES]);
+        self.w.fill([0.0; LANES]);
+        for (l, &g) in goals.iter().enumerate() {
+            self.goal_lane[g.idx()] |= 1 << l;
+            self.w[g.idx()][l] = self.c;
+        }
+        let (sweeps, converged) = self.sweep_lanes();
+        self.total_sweeps += sweeps as u64;
+        if !converged {
+            self.unconverged += 1;
+        }
+        for (l, &g) in goals.iter().enumerate() {
+            self.goal_lane[g.idx()] = 0;
+            let dst = &mut out[l * n..(l + 1) * n];
+            dst.fill(ActionSet(0));
+            let comp = self.components[g.idx()];
+            for s in 0..n {
+                if s == g.idx() || self.components[s] != comp {
+                    continue;
+                }
+                let nx = mdp.next()[s];
+                let ws = [self.w[nx[0] as usize][l], self.w[nx[1] as usize][l], self.w[nx[2] as usize][l], self.w[nx[3] as usize][l]];
+                dst[s] = self.kernel.action_set(ws, self.params.tie_tolerance).0;
+            }
+        }
+    }
+
+    fn sweep_lanes(&mut self) -> (u32, bool) {
+        let kern = &self.kernel;
+        let next = self.mdp.next();
+        let (q, d, gamma, tol) = (kern.q, kern.d, kern.gamma, self.params.tolerance);
+        let mut sweeps = 0;
+        loop {
+            sweeps += 1;
+            let mut converged = true;
+            for &s in &self.order {
+                let s = s as usize;
+                let nx = next[s];
+                let (w0, w1, w2, w3) =
+                    (self.w[nx[0] as usize], self.w[nx[1] as usize], self.w[nx[2] as usize], self.w[nx[3] as usize]);
+                let mask = kern.blocked[s];
+                let mut new = [0.0; LANES];
+                if mask == 0 && d >= 0.0 {
+                    for l in 0..LANES {
+                        let sum = (w0[l] + w1[l]) + (w2[l] + w3[l]);
+                        let best = w0[l].max(w1[l]).max(w2[l].max(w3[l]));
+                        new[l] = q * sum + d * best;
+                    }
+                } else {
+                    for l in 0..LANES {
+                        new[l] = kern.backup(s, [w0[l], w1[l], w2[l], w3[l]], 0.0);
+                    }
+                }
+                let goal = self.goal_lane[s];
+                let v = &mut self.v[s];
+                let w = &mut self.w[s];
+                let mut ok = true;
+                for l in 0..LANES {
+                    ok &= (new[l] - v[l]).abs() <= tol * new[l].abs();
+                }
+                converged &= ok;
+                if goal == 0 {
+                    *v = new;
+                    for l in 0..LANES {
+                        w[l] = gamma * new[l];
+                    }
+                } else {
+                    for l in 0..LANES {
+                        if goal & (1 << l) == 0 {
+                            v[l] = new[l];
+                            w[l] = gamma * new[l];
+                        }
+                    }
+                }
+            }
+            if converged || sweeps >= self.params.max_sweeps {
+                return (sweeps, converged);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{Grid, Preset};
+    use crate::mdp::Dynamics;
+    use crate::plan::policy_value_exact;
+
+    fn mdp_of(map: &str, d: Dynamics) -> Mdp {
+        Mdp::new(&Grid::from_ascii(map).unwrap(), d).unwrap()
+    }
+
+    #[test]
+    fn goal_state_has_zero_value() {
+        let m = mdp_of("...\n.G.\n...\n", Dynamics::default());
+        let plan = Planner::solve(&m, &PlanParams::default()).unwrap();
+        assert_eq!(plan.v[m.destination().idx()], 0.0);
+        assert!(plan.converged);
+    }
+
+    #[test]
+    fn deterministic_corridor_matches_the_closed_form() {
+        // p = 1: from k cells away the reward R arrives after k moves: V = γ^(k−1) R.
+        let d = Dynamics { p_intended: 1.0, ..Default::default() };
+        let m = mdp_of("G......\n#######\n", d);
+        let plan = Planner::solve(&m, &PlanParams::default()).unwrap();
+        for k in 1..7u32 {
+            let expect = 0.97f64.powi(k as i32 - 1) * 1000.0;
+            assert!((plan.v[k as usize] - expect).abs() < 1e-9 * expect, "k={k}");
+            assert_eq!(plan.policy[k as usize], Action::West);
+        }
+    }
+
+    #[test]
+    fn stochastic_corridor_matches_the_closed_form() {
+        // A 1-wide corridor G, 1, 2, ... n with walls above and below. Moving West from
+        // state k: West w.p. p, East w.p. q, North/South blocked (stay) w.p. 2q, so
+        // V_k = p·W_{k−1} + q·W_{k+1} + 2q·γV_k. The interior solution is
+        // V_k = A ρ1^k + B ρ2^k with ρ the roots of qγρ² − (1 − 2qγ)ρ + pγ = 0;
+        // here we solve the tridiagonal system directly and compare.
+        let n = 8;
+        let map = format!("{}\nG{}\n{}\n", "#".repeat(n + 1), ".".repeat(n), "#".repeat(n + 1));
+        let m = mdp_of(&map, Dynamics::default());
+        let plan = Planner::solve(&m, &PlanParams::default()).unwrap();
+        let (p, q, g, r) = (2.0 / 3.0, 1.0 / 9.0, 0.97, 1000.0);
+        // Unknowns V_1..V_n (state k is column k). Row k: (1 − 2qγ)V_k − pγV_{k−1} − qγV_{k+1}
+        // = p·r·[k = 1]; at k = n the East move is blocked too: (1 − 3qγ)V_n − pγV_{n−1} = 0.
+        let mut a = vec![0.0; n];
+        let mut b = vec![0.0; n];
+        let mut c = vec![0.0; n];
+        let mut rhs = vec![0.0; n];
+        for k in 0..n {
+            b[k] = if k == n - 1 { 1.0 - 3.0 * q * g } else { 1.0 - 2.0 * q * g };
+            if k > 0 {
+                a[k] = -p * g;
+            }
+            if k < n - 1 {
+                c[k] = -q * g;
+            }
+        }
+        rhs[0] = p * r;
+        // Thomas algorithm.
+        for k in 1..n {
+            let f = a[k] / b[k - 1];
+            b[k] -= f * c[k - 1];
+            rhs[k] -= f * rhs[k - 1];
+        }
+        let mut x = vec![0.0; n];
+        x[n - 1] = rhs[n - 1] / b[n - 1];
+        for k in (0..n - 1).rev() {
+            x[k] = (rhs[k] - c[k] * x[k + 1]) / b[k];
+        }
+        for k in 0..n {
+            let s = k + 1;
+            assert!((plan.v[s] - x[k]).abs() < 1e-8 * x[k], "state {s}: {} vs {}", plan.v[s], x[k]);
+        }
+    }
+
+    #[test]
+    fn bellman_residual_is_below_tolerance_on_four_rooms() {
+        for preset in [Preset::FourRoomsWall, Preset::FourRoomsPond] {
+            let m = Mdp::new(&preset.grid(None, 0).unwrap(), Dynamics::default()).unwrap();
+            let params = PlanParams::default();
+            let plan = Planner::solve(&m, &params).unwrap();
+            assert!(plan.converged);
+            // Recompute the Bellman backup from the sparse model, independently.
+            for s in 0..m.n_states() {
+                let s = StateId(s as u32);
+                if m.is_terminal(s) {
+                    continue;
+                }
+                let best = Action::ALL
+                    .iter()
+                    .map(|&a| {
+                        m.transitions(s, a)
+                            .map(|(t, p)| {
+                                let cont = if m.is_terminal(t) { 0.0 } else { m.gamma() * plan.v[t.idx()] };
+                                p * (m.enter_rewards()[t.idx()] + cont)
+                            })
+                            .sum::<f64>()
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let v = plan.v[s.idx()];
+                assert!((best - v).abs() <= 1e-9 * v.abs().max(1.0), "{preset:?} state {s:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn greedy_policy_value_equals_v() {
+        let m = Mdp::new(&Preset::FourRoomsPond.grid(None, 0).unwrap(), Dynamics::default()).unwrap();
+        let plan = Planner::solve(&m, &PlanParams::default()).unwrap();
+        let exact = policy_value_exact(&m, &plan.policy).unwrap();
+        for s in 0..m.n_states() {
+            assert!((exact[s] - plan.v[s]).abs() <= 1e-7 * exact[s].abs().max(1.0), "state {s}");
+        }
+    }
+
+    #[test]
+    fn symmetric_room_has_exact_diagonal_ties() {
+        // Goal in the centre of an open 7×7 room: on the diagonals both moves towards the
+        // goal are equally good by symmetry, and nowhere else are there ties.
+        let map = "#######\n#.....#\n#.....#\n#..G..#\n#.....#\n#.....#\n#######\n";
+        let m = mdp_of(map, Dynamics::default());
+        let plan = Planner::solve(&m, &PlanParams::default()).unwrap();
+        for s in 0..m.n_states() {
+            let c = m.coord(StateId(s as u32));
+            let (dr, dc) = (c.row as i64 - 3, c.col as i64 - 3);
+            if dr == 0 && dc == 0 {
+                continue;
+            }
+            let set = plan.optimal[s];
+            if dr.abs() == dc.abs() {
+                assert_eq!(set.len(), 2, "diagonal {c}");
+            } else {
+                assert_eq!(set.len(), 1, "off-diagonal {c}: {set:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn goal_planner_agrees_with_the_task_planner_on_the_same_mdp() {
+        // A goal MDP with reward c at g equals a task MDP with destination g, reward c
+        // there and 0 elsewhere.
+        let grid = Preset::FourRoomsPond.grid(None, 0).unwrap();
+        let m = Mdp::new(&grid, Dynamics::default()).unwrap();
+        let mut gp = GoalPlanner::new(&m, 50.0, PlanParams::default()).unwrap();
+        let n = m.n_states();
+        let goals = [StateId(0), StateId(17), StateId(60), StateId(120)];
+        let mut all = vec![ActionSet(0); 4 * n];
+        gp.solve_batch(&goals, &mut all);
+        for (i, &StateId(g)) in goals.iter().enumerate() {
+            let out = &all[i * n..(i + 1) * n];
+            let mut grid2 = grid.clone();
+            grid2.set_destination(m.coord(StateId(g))).unwrap();
+            let d2 = Dynamics {
+                rewards: crate::mdp::Rewards { free: 0.0, pond: 0.0, destination: 50.0 },
+                ..Default::default()
+            };
+            let m2 = Mdp::new(&grid2, d2).unwrap();
+            let plan = Planner::solve(&m2, &PlanParams::default()).unwrap();
+            for s in 0..m.n_states() {
+                if s as u32 == g {
+                    assert!(out[s].is_empty());
+                } else {
+                    assert_eq!(out[s], plan.optimal[s], "goal {g} state {s}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn unreachable_states_are_outside_the_goal_option() {
+        let m = mdp_of("G#.\n.#.\n", Dynamics::default());
+        let mut gp = GoalPlanner::new(&m, 50.0, PlanParams::default()).unwrap();
+        let mut out = vec![ActionSet(0); m.n_states()];
+        gp.solve_batch(&[m.destination()], &mut out);
+        let empty = out.iter().filter(|s| s.is_empty()).count();
+        assert_eq!(empty, 3); // the goal and the two walled-off cells
+    }
+}
