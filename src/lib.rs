@@ -18,5 +18,7 @@ pub mod rng;
 pub mod grid;
 pub mod mdp;
 pub mod plan;
+pub mod demos;
+pub mod options;
 
 pub use error::{Error, Result};

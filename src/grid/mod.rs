@@ -13,7 +13,7 @@
 mod ascii;
 mod presets;
 
-pub use presets::{maze, open_room, Preset, PRESET_NAMES};
+pub use presets::{maze, open_room, Preset, FOUR_ROOMS_HALLWAYS, PRESET_NAMES};
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};

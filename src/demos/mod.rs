@@ -1,0 +1,341 @@
+//! Expert demonstrations (§3 of the paper): the optimal policy of the task MDP, rolled
+//! out through the stochastic transitions from uniformly random starts.
+//!
+//! Choices the paper leaves open, made here:
+//! - Starts are drawn uniformly from the states that can reach the destination, never
+//!   the destination itself. States that cannot reach it are reported, not used.
+//! - The expert follows the planner's deterministic policy: the first optimal action in
+//!   N, S, E, W order (see [`crate::plan::Plan::policy`]). It does not randomise among
+//!   tied actions, so on symmetric grids its demonstrations prefer N and S over E and W.
+//! - A demonstration stops at the destination or after `cap` steps, whichever is first.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::mdp::{Action, Mdp, StateId};
+use crate::plan::Plan;
+use crate::rng::{stream, Rng};
+
+/// The most demonstrations one request may ask for.
+pub const MAX_DEMOS: usize = 1000;
+/// The largest step cap of one demonstration.
+pub const MAX_CAP: usize = 1_000_000;
+/// The most steps a request may hold over all its demonstrations.
+pub const MAX_TOTAL_STEPS: usize = 10_000_000;
+
+/// How many demonstrations to draw and how long each may run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DemoParams {
+    /// Number of demonstrations (paper: not stated per run; default 4).
+    pub count: usize,
+    /// Step cap of one demonstration (default 1000).
+    pub cap: usize,
+}
+
+impl Default for DemoParams {
+    fn default() -> Self {
+        DemoParams { count: 4, cap: 1000 }
+    }
+}
+
+impl DemoParams {
+    pub fn validate(&self) -> Result<()> {
+        if self.count == 0 || self.count > MAX_DEMOS {
+            return Err(Error::param("demos.count", self.count, format!("must be between 1 and {MAX_DEMOS}")));
+        }
+        if self.cap == 0 || self.cap > MAX_CAP {
+            return Err(Error::param("demos.cap", self.cap, format!("must be between 1 and {MAX_CAP}")));
+        }
+        if self.count.saturating_mul(self.cap) > MAX_TOTAL_STEPS {
+            return Err(Error::param(
+                "demos.count × demos.cap",
+                self.count * self.cap,
+                format!("must be at most {MAX_TOTAL_STEPS}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One demonstration: the visited states with the action taken in each, and the state
+/// the last action led to.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Demonstration {
+    pub steps: Vec<(StateId, Action)>,
+    pub final_state: StateId,
+}
+
+impl Demonstration {
+    /// The states visited, the final one included: `steps.len() + 1` states.
+    pub fn states(&self) -> impl Iterator<Item = StateId> + '_ {
+        self.steps.iter().map(|&(s, _)| s).chain(std::iter::once(self.final_state))
+    }
+
+    /// State `i` of the trajectory (`i == steps.len()` is the final state).
+    pub fn state(&self, i: usize) -> StateId {
+        if i < self.steps.len() {
+            self.steps[i].0
+        } else {
+            self.final_state
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.steps.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+
+    /// Whether the demonstration ended at the destination.
+    pub fn reached(&self, mdp: &Mdp) -> bool {
+        self.final_state == mdp.destination()
+    }
+
+    /// Checks a demonstration that came from outside (a file, a hand-drawn path): it is
+    /// not empty, its states and actions are in range (checked when it was built), every
+    /// step is possible under T, and it does not continue past the destination.
+    pub fn validate(&self, mdp: &Mdp, which: usize) -> Result<()> {
+        if self.steps.is_empty() {
+            return Err(Error::InvalidDemonstration(format!(
+                "demonstration {which} is empty: it needs at least one (state, action) step"
+            )));
+        }
+        for i in 0..self.steps.len() {
+            let (s, a) = self.steps[i];
+            let t = self.state(i + 1);
+            if mdp.is_terminal(s) {
+                return Err(Error::InvalidDemonstration(format!(
+                    "demonstration {which}, step {i}: state {} is the destination, which is terminal; \
+                     the demonstration must end there",
+                    s.0
+                )));
+            }
+            if mdp.prob(s, a, t) <= 0.0 {
+                let (c, d) = (mdp.coord(s), mdp.coord(t));
+                return Err(Error::InvalidDemonstration(format!(
+                    "demonstration {which}, step {i}: action {} in state {} at {c} cannot lead to state {} at {d}",
+                    a.letter(),
+                    s.0,
+                    t.0
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Builds a demonstration from raw numbers (states, actions, final state), checking
+    /// ranges and then every step.
+    pub fn from_raw(mdp: &Mdp, which: usize, states: &[i64], actions: &[i64], final_state: i64) -> Result<Self> {
+        if states.len() != actions.len() {
+            return Err(Error::InvalidDemonstration(format!(
+                "demonstration {which} has {} states but {} actions: give one action per state",
+                states.len(),
+                actions.len()
+            )));
+        }
+        let mut steps = Vec::with_capacity(states.len());
+        for (&s, &a) in states.iter().zip(actions) {
+            steps.push((mdp.check_state(s)?, Action::from_index(a)?));
+        }
+        let d = Demonstration { steps, final_state: mdp.check_state(final_state)? };
+        d.validate(mdp, which)?;
+        Ok(d)
+    }
+}
+
+/// The demonstrations of one request, and the states no demonstration could start from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DemoSet {
+    pub demos: Vec<Demonstration>,
+    /// States that cannot reach the destination (walled-off pockets).
+    pub unreachable: Vec<StateId>,
+}
+
+/// Draws the direction a move actually goes, given the intended action and a uniform
+/// `u` in [0, 1): the intended one when u < p, else one of the other three, equally
+/// likely. Only comparisons and one multiply: the same on every platform.
+#[inline]
+pub fn sample_direction(a: Action, u: f64, p: f64) -> usize {
+    if u < p {
+        a.idx()
+    } else {
+        // (u − p)/(1 − p) is uniform in [0, 1): pick one of the other three.
+        let k = (((u - p) / (1.0 - p)) * 3.0) as usize;
+        let k = k.min(2);
+        // The k-th direction other than a, in N, S, E, W order.
+        if k < a.idx() {
+            k
+        } else {
+            k + 1
+        }
+    }
+}
+
+/// The starts a demonstration (or an episode) may use: every state that can reach the
+/// destination, except the destination. Returns them and the unreachable states.
+pub fn start_states(mdp: &Mdp) -> Result<(Vec<StateId>, Vec<StateId>)> {
+    let dist = mdp.reach_distances(mdp.destination());
+    let mut starts = Vec::new();
+    let mut unreachable = Vec::new();
+    for s in 0..mdp.n_states() {
+        if dist[s] == u32::MAX {
+            unreachable.push(StateId(s as u32));
+        } else if s != mdp.destination().idx() {
+            starts.push(StateId(s as u32));
+        }
+    }
+    if starts.is_empty() {
+        let c = mdp.coord(mdp.destination());
+        return Err(Error::DestinationUnreachable { row: c.row, col: c.col });
+    }
+    Ok((starts, unreachable))
+}
+
+/// Rolls the expert out `params.count` times. Random draws come from the stream
+/// (`seed`, DEMOS): for each demonstration one draw for the start, then one per step.
+pub fn generate(mdp: &Mdp, plan: &Plan, params: &DemoParams, seed: u64) -> Result<DemoSet> {
+    params.validate()?;
+    let (starts, unreachable) = start_states(mdp)?;
+    let mut rng = Rng::stream(seed, &[stream::DEMOS]);
+    let p = mdp.dynamics().p_intended;
+    let next = mdp.next();
+    let dest = mdp.destination();
+    let mut demos = Vec::with_capacity(params.count);
+    for _ in 0..params.count {
+        let mut s = *rng.choose(&starts);
+        let mut steps = Vec::new();
+        while s != dest && steps.len() < params.cap {
+            let a = plan.policy[s.idx()];
+            steps.push((s, a));
+            s = StateId(next[s.idx()][sample_direction(a, rng.unit(), p)]);
+        }
+        demos.push(Demonstration { steps, final_state: s });
+    }
+    Ok(DemoSet { demos, unreachable })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{Coord, Preset};
+    use crate::mdp::Dynamics;
+    use crate::plan::{PlanParams, Planner};
+
+    fn pond() -> Mdp {
+        Mdp::new(&Preset::FourRoomsPond.grid(None, 0).unwrap(), Dynamics::default()).unwrap()
+    }
+
+    #[test]
+    fn sample_direction_frequencies_match_the_dynamics() {
+        // Exact bins: with u on a fine lattice the four directions get p, q, q, q.
+        let p = 2.0 / 3.0;
+        let n = 900_000;
+        for a in Action::ALL {
+            let mut counts = [0usize; 4];
+            for i in 0..n {
+                counts[sample_direction(a, (i as f64 + 0.5) / n as f64, p)] += 1;
+            }
+            for (b, &c) in counts.iter().enumerate() {
+                let expect = if b == a.idx() { p } else { (1.0 - p) / 3.0 };
+                assert!((c as f64 / n as f64 - expect).abs() < 1e-5, "{a:?}->{b}: {c}");
+            }
+        }
+        // Deterministic dynamics always go the intended way; p = 0 never does.
+        for a in Action::ALL {
+            assert_eq!(sample_direction(a, 0.999_999, 1.0), a.idx());
+            for i in 0..100 {
+                assert_ne!(sample_direction(a, i as f64 / 100.0, 0.0), a.idx());
+            }
+        }
+    }
+
+    #[test]
+    fn demonstrations_follow_the_expert_and_are_valid() {
+        let mdp = pond();
+        let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+        let set = generate(&mdp, &plan, &DemoParams { count: 50, cap: 1000 }, 7).unwrap();
+        assert!(set.unreachable.is_empty());
+        for (i, d) in set.demos.iter().enumerate() {
+            d.validate(&mdp, i).unwrap();
+            assert!(d.reached(&mdp), "demo {i} did not reach the destination");
+            assert_ne!(d.steps[0].0, mdp.destination());
+            for &(s, a) in &d.steps {
+                assert_eq!(a, plan.policy[s.idx()]);
+            }
+        }
+        // Same seed, same demonstrations; another seed, others.
+        assert_eq!(set, generate(&mdp, &plan, &DemoParams { count: 50, cap: 1000 }, 7).unwrap());
+        assert_ne!(set, generate(&mdp, &plan, &DemoParams { count: 50, cap: 1000 }, 8).unwrap());
+    }
+
+    #[test]
+    fn starts_are_uniform_over_reachable_states() {
+        // Chi-square-free check: every one of the 120 starts shows up in 20 000 draws
+        // and no count is far from the mean 166.7 (6 sigma ≈ 77).
+        let mdp = pond();
+        let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+        let mut counts = vec![0usize; mdp.n_states()];
+        for seed in 0..20 {
+            let set = generate(&mdp, &plan, &DemoParams { count: 1000, cap: 1 }, seed).unwrap();
+            for d in &set.demos {
+                counts[d.steps[0].0.idx()] += 1;
+            }
+        }
+        assert_eq!(counts[mdp.destination().idx()], 0);
+        for (s, &c) in counts.iter().enumerate() {
+            if s != mdp.destination().idx() {
+                assert!((c as f64 - 20_000.0 / 120.0).abs() < 77.0, "state {s}: {c}");
+            }
+        }
+    }
+
+    #[test]
+    fn cap_stops_a_demonstration() {
+        let mdp = pond();
+        let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+        let set = generate(&mdp, &plan, &DemoParams { count: 20, cap: 3 }, 1).unwrap();
+        assert!(set.demos.iter().all(|d| d.len() <= 3));
+        assert!(set.demos.iter().any(|d| d.len() == 3 && !d.reached(&mdp)));
+    }
+
+    #[test]
+    fn walled_in_pockets_are_reported_and_a_walled_in_destination_is_an_error() {
+        let grid = crate::grid::Grid::from_ascii("..#..\n..#.G\n..#..").unwrap();
+        let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+        let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+        let set = generate(&mdp, &plan, &DemoParams::default(), 1).unwrap();
+        assert_eq!(set.unreachable.len(), 6);
+        for d in &set.demos {
+            assert!(mdp.coord(d.steps[0].0).col > 2);
+        }
+        let grid = crate::grid::Grid::from_ascii("..##\n..#G\n..##").unwrap();
+        let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+        let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+        assert_eq!(
+            generate(&mdp, &plan, &DemoParams::default(), 1).unwrap_err(),
+            Error::DestinationUnreachable { row: 1, col: 3 }
+        );
+        let _ = Coord::new(0, 0);
+    }
+
+    #[test]
+    fn bad_demonstrations_are_rejected_with_the_step_named() {
+        let mdp = pond();
+        // State 0 is (1,1), the destination; state 1 is (1,2): N stays, E goes to 2.
+        assert_eq!(mdp.destination(), StateId(0));
+        assert!(Demonstration::from_raw(&mdp, 0, &[1], &[2], 2).is_ok());
+        assert!(Demonstration::from_raw(&mdp, 0, &[1], &[0], 1).is_ok());
+        assert!(Demonstration::from_raw(&mdp, 0, &[1, 1], &[0, 3], 0).is_ok());
+        let e = Demonstration::from_raw(&mdp, 2, &[1], &[2], 40).unwrap_err().to_string();
+        assert!(e.contains("demonstration 2, step 0"), "{e}");
+        assert!(Demonstration::from_raw(&mdp, 0, &[], &[], 0).unwrap_err().to_string().contains("empty"));
+        assert!(matches!(Demonstration::from_raw(&mdp, 0, &[999], &[0], 0), Err(Error::StateOutOfRange { .. })));
+        assert!(matches!(Demonstration::from_raw(&mdp, 0, &[0], &[4], 0), Err(Error::ActionOutOfRange { .. })));
+        assert!(Demonstration::from_raw(&mdp, 0, &[1, 2], &[2], 3).is_err());
+        let d = mdp.destination().0 as i64;
+        assert!(Demonstration::from_raw(&mdp, 0, &[d], &[0], d).unwrap_err().to_string().contains("terminal"));
+    }
+}

@@ -1,0 +1,5 @@
+//! Options: temporally extended actions, and learning them from demonstrations (§3).
+
+pub mod option;
+
+pub use option::{build_options, OptionDef, NO_ACTION};
