@@ -7,13 +7,22 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum Error {
     #[error("grid size {width}×{height} is not allowed: width and height must each be between {min} and {max}")]
-    GridSize { width: usize, height: usize, min: usize, max: usize },
+    GridSize {
+        width: usize,
+        height: usize,
+        min: usize,
+        max: usize,
+    },
 
     #[error("map is empty: give one line per row, using # wall, ~ pond, . free, G destination")]
     EmptyMap,
 
     #[error("map row {row} has {len} cells but row 0 has {expected}: every row must have the same length")]
-    RaggedMap { row: usize, len: usize, expected: usize },
+    RaggedMap {
+        row: usize,
+        len: usize,
+        expected: usize,
+    },
 
     #[error("map row {row}, column {col}: unknown character {ch:?}; use # wall, ~ pond, . free, G destination")]
     UnknownMapChar { row: usize, col: usize, ch: char },
@@ -22,19 +31,36 @@ pub enum Error {
     NoDestination,
 
     #[error("map has more than one destination (at ({first_row},{first_col}) and ({row},{col})): mark exactly one cell with G")]
-    TwoDestinations { first_row: usize, first_col: usize, row: usize, col: usize },
+    TwoDestinations {
+        first_row: usize,
+        first_col: usize,
+        row: usize,
+        col: usize,
+    },
 
     #[error("cell ({row},{col}) is outside the {width}×{height} grid")]
-    CellOutOfRange { row: i64, col: i64, width: usize, height: usize },
+    CellOutOfRange {
+        row: i64,
+        col: i64,
+        width: usize,
+        height: usize,
+    },
 
     #[error("the destination cannot be {what}: {hint}")]
-    DestinationCell { what: &'static str, hint: &'static str },
+    DestinationCell {
+        what: &'static str,
+        hint: &'static str,
+    },
 
     #[error("unknown preset {name:?}; presets are: {known}")]
     UnknownPreset { name: String, known: String },
 
     #[error("parameter {name} = {value} is out of range: {allowed}")]
-    ParamOutOfRange { name: &'static str, value: String, allowed: String },
+    ParamOutOfRange {
+        name: &'static str,
+        value: String,
+        allowed: String,
+    },
 
     #[error("state {state} is out of range: the grid has {n_states} states (0..{n_states})")]
     StateOutOfRange { state: i64, n_states: usize },
@@ -63,8 +89,16 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     /// A parameter outside its allowed range.
-    pub fn param(name: &'static str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
-        Error::ParamOutOfRange { name, value: value.to_string(), allowed: allowed.into() }
+    pub fn param(
+        name: &'static str,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Error::ParamOutOfRange {
+            name,
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 }
 

@@ -15,10 +15,12 @@
 pub mod error;
 pub mod rng;
 
+pub mod demos;
 pub mod grid;
 pub mod mdp;
-pub mod plan;
-pub mod demos;
 pub mod options;
+pub mod plan;
+
+pub mod api;
 
 pub use error::{Error, Result};

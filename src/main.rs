@@ -1,1 +1,64 @@
-fn main() {}
+//! The command line: `options-playground <stage> [request.json]`.
+//!
+//! Reads one JSON request from the file (or stdin when no file or `-` is given), runs
+//! the stage, and writes one JSON document to stdout. On bad input it prints one line
+//! to stderr, writes nothing to stdout, and exits with status 2.
+
+use std::io::{Read, Write};
+use std::process::ExitCode;
+
+use options_playground::api;
+
+const USAGE: &str = "usage: options-playground <stage> [request.json | -]\n\
+reads a JSON request (from the file, or stdin) and prints the JSON result;\n\
+see docs/api.md for the request and result of each stage";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.as_slice() {
+        [flag] if flag == "-h" || flag == "--help" => {
+            println!("{USAGE}\nstages: {}", api::STAGES.join(", "));
+            ExitCode::SUCCESS
+        }
+        [stage] => finish(read_stdin().and_then(|r| run(stage, &r))),
+        [stage, path] if path == "-" => finish(read_stdin().and_then(|r| run(stage, &r))),
+        [stage, path] => finish(
+            std::fs::read_to_string(path)
+                .map_err(|e| format!("cannot read {path}: {e}"))
+                .and_then(|r| run(stage, &r)),
+        ),
+        _ => {
+            eprintln!("{}", USAGE.replace('\n', " "));
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn read_stdin() -> Result<String, String> {
+    let mut s = String::new();
+    std::io::stdin()
+        .read_to_string(&mut s)
+        .map_err(|e| format!("cannot read stdin: {e}"))?;
+    Ok(s)
+}
+
+fn run(stage: &str, request: &str) -> Result<String, String> {
+    api::run(stage, request).map_err(|e| e.to_string())
+}
+
+fn finish(result: Result<String, String>) -> ExitCode {
+    match result {
+        Ok(json) => {
+            let mut out = std::io::stdout().lock();
+            if writeln!(out, "{json}").and_then(|_| out.flush()).is_err() {
+                return ExitCode::from(1);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(msg) => {
+            // One line: messages never contain newlines, but a file's may.
+            eprintln!("options-playground: {}", msg.replace('\n', " "));
+            ExitCode::from(2)
+        }
+    }
+}

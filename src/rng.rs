@@ -30,7 +30,9 @@ fn mix64(mut z: u64) -> u64 {
 pub fn derive_seed(seed: u64, labels: &[u64]) -> u64 {
     let mut h = mix64(seed ^ 0x6a09_e667_f3bc_c908);
     for &l in labels {
-        h = mix64(h.wrapping_add(0x9e37_79b9_7f4a_7c15) ^ mix64(l.wrapping_add(0x3c6e_f372_fe94_f82b)));
+        h = mix64(
+            h.wrapping_add(0x9e37_79b9_7f4a_7c15) ^ mix64(l.wrapping_add(0x3c6e_f372_fe94_f82b)),
+        );
     }
     h
 }
@@ -118,7 +120,8 @@ mod tests {
     fn stream_matches_the_published_xoshiro_reference() {
         // Reference vector from rand_xoshiro's own tests (state 1,2,3,4).
         let mut r = Xoshiro256PlusPlus::from_seed([
-            1, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0, 4, 0, 0, 0, 0, 0, 0, 0,
+            1, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0, 4, 0, 0, 0, 0,
+            0, 0, 0,
         ]);
         assert_eq!(r.next_u64(), 41943041);
         assert_eq!(r.next_u64(), 58720359);

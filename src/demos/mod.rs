@@ -35,17 +35,28 @@ pub struct DemoParams {
 
 impl Default for DemoParams {
     fn default() -> Self {
-        DemoParams { count: 4, cap: 1000 }
+        DemoParams {
+            count: 4,
+            cap: 1000,
+        }
     }
 }
 
 impl DemoParams {
     pub fn validate(&self) -> Result<()> {
         if self.count == 0 || self.count > MAX_DEMOS {
-            return Err(Error::param("demos.count", self.count, format!("must be between 1 and {MAX_DEMOS}")));
+            return Err(Error::param(
+                "demos.count",
+                self.count,
+                format!("must be between 1 and {MAX_DEMOS}"),
+            ));
         }
         if self.cap == 0 || self.cap > MAX_CAP {
-            return Err(Error::param("demos.cap", self.cap, format!("must be between 1 and {MAX_CAP}")));
+            return Err(Error::param(
+                "demos.cap",
+                self.cap,
+                format!("must be between 1 and {MAX_CAP}"),
+            ));
         }
         if self.count.saturating_mul(self.cap) > MAX_TOTAL_STEPS {
             return Err(Error::param(
@@ -69,7 +80,10 @@ pub struct Demonstration {
 impl Demonstration {
     /// The states visited, the final one included: `steps.len() + 1` states.
     pub fn states(&self) -> impl Iterator<Item = StateId> + '_ {
-        self.steps.iter().map(|&(s, _)| s).chain(std::iter::once(self.final_state))
+        self.steps
+            .iter()
+            .map(|&(s, _)| s)
+            .chain(std::iter::once(self.final_state))
     }
 
     /// State `i` of the trajectory (`i == steps.len()` is the final state).
@@ -128,7 +142,13 @@ impl Demonstration {
 
     /// Builds a demonstration from raw numbers (states, actions, final state), checking
     /// ranges and then every step.
-    pub fn from_raw(mdp: &Mdp, which: usize, states: &[i64], actions: &[i64], final_state: i64) -> Result<Self> {
+    pub fn from_raw(
+        mdp: &Mdp,
+        which: usize,
+        states: &[i64],
+        actions: &[i64],
+        final_state: i64,
+    ) -> Result<Self> {
         if states.len() != actions.len() {
             return Err(Error::InvalidDemonstration(format!(
                 "demonstration {which} has {} states but {} actions: give one action per state",
@@ -140,7 +160,10 @@ impl Demonstration {
         for (&s, &a) in states.iter().zip(actions) {
             steps.push((mdp.check_state(s)?, Action::from_index(a)?));
         }
-        let d = Demonstration { steps, final_state: mdp.check_state(final_state)? };
+        let d = Demonstration {
+            steps,
+            final_state: mdp.check_state(final_state)?,
+        };
         d.validate(mdp, which)?;
         Ok(d)
     }
@@ -189,7 +212,10 @@ pub fn start_states(mdp: &Mdp) -> Result<(Vec<StateId>, Vec<StateId>)> {
     }
     if starts.is_empty() {
         let c = mdp.coord(mdp.destination());
-        return Err(Error::DestinationUnreachable { row: c.row, col: c.col });
+        return Err(Error::DestinationUnreachable {
+            row: c.row,
+            col: c.col,
+        });
     }
     Ok((starts, unreachable))
 }
@@ -212,7 +238,10 @@ pub fn generate(mdp: &Mdp, plan: &Plan, params: &DemoParams, seed: u64) -> Resul
             steps.push((s, a));
             s = StateId(next[s.idx()][sample_direction(a, rng.unit(), p)]);
         }
-        demos.push(Demonstration { steps, final_state: s });
+        demos.push(Demonstration {
+            steps,
+            final_state: s,
+        });
     }
     Ok(DemoSet { demos, unreachable })
 }
@@ -225,7 +254,11 @@ mod tests {
     use crate::plan::{PlanParams, Planner};
 
     fn pond() -> Mdp {
-        Mdp::new(&Preset::FourRoomsPond.grid(None, 0).unwrap(), Dynamics::default()).unwrap()
+        Mdp::new(
+            &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap()
     }
 
     #[test]
@@ -240,7 +273,10 @@ mod tests {
             }
             for (b, &c) in counts.iter().enumerate() {
                 let expect = if b == a.idx() { p } else { (1.0 - p) / 3.0 };
-                assert!((c as f64 / n as f64 - expect).abs() < 1e-5, "{a:?}->{b}: {c}");
+                assert!(
+                    (c as f64 / n as f64 - expect).abs() < 1e-5,
+                    "{a:?}->{b}: {c}"
+                );
             }
         }
         // Deterministic dynamics always go the intended way; p = 0 never does.
@@ -256,7 +292,16 @@ mod tests {
     fn demonstrations_follow_the_expert_and_are_valid() {
         let mdp = pond();
         let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
-        let set = generate(&mdp, &plan, &DemoParams { count: 50, cap: 1000 }, 7).unwrap();
+        let set = generate(
+            &mdp,
+            &plan,
+            &DemoParams {
+                count: 50,
+                cap: 1000,
+            },
+            7,
+        )
+        .unwrap();
         assert!(set.unreachable.is_empty());
         for (i, d) in set.demos.iter().enumerate() {
             d.validate(&mdp, i).unwrap();
@@ -267,8 +312,32 @@ mod tests {
             }
         }
         // Same seed, same demonstrations; another seed, others.
-        assert_eq!(set, generate(&mdp, &plan, &DemoParams { count: 50, cap: 1000 }, 7).unwrap());
-        assert_ne!(set, generate(&mdp, &plan, &DemoParams { count: 50, cap: 1000 }, 8).unwrap());
+        assert_eq!(
+            set,
+            generate(
+                &mdp,
+                &plan,
+                &DemoParams {
+                    count: 50,
+                    cap: 1000
+                },
+                7
+            )
+            .unwrap()
+        );
+        assert_ne!(
+            set,
+            generate(
+                &mdp,
+                &plan,
+                &DemoParams {
+                    count: 50,
+                    cap: 1000
+                },
+                8
+            )
+            .unwrap()
+        );
     }
 
     #[test]
@@ -279,7 +348,16 @@ mod tests {
         let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
         let mut counts = vec![0usize; mdp.n_states()];
         for seed in 0..20 {
-            let set = generate(&mdp, &plan, &DemoParams { count: 1000, cap: 1 }, seed).unwrap();
+            let set = generate(
+                &mdp,
+                &plan,
+                &DemoParams {
+                    count: 1000,
+                    cap: 1,
+                },
+                seed,
+            )
+            .unwrap();
             for d in &set.demos {
                 counts[d.steps[0].0.idx()] += 1;
             }
@@ -329,13 +407,27 @@ mod tests {
         assert!(Demonstration::from_raw(&mdp, 0, &[1], &[2], 2).is_ok());
         assert!(Demonstration::from_raw(&mdp, 0, &[1], &[0], 1).is_ok());
         assert!(Demonstration::from_raw(&mdp, 0, &[1, 1], &[0, 3], 0).is_ok());
-        let e = Demonstration::from_raw(&mdp, 2, &[1], &[2], 40).unwrap_err().to_string();
+        let e = Demonstration::from_raw(&mdp, 2, &[1], &[2], 40)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("demonstration 2, step 0"), "{e}");
-        assert!(Demonstration::from_raw(&mdp, 0, &[], &[], 0).unwrap_err().to_string().contains("empty"));
-        assert!(matches!(Demonstration::from_raw(&mdp, 0, &[999], &[0], 0), Err(Error::StateOutOfRange { .. })));
-        assert!(matches!(Demonstration::from_raw(&mdp, 0, &[0], &[4], 0), Err(Error::ActionOutOfRange { .. })));
+        assert!(Demonstration::from_raw(&mdp, 0, &[], &[], 0)
+            .unwrap_err()
+            .to_string()
+            .contains("empty"));
+        assert!(matches!(
+            Demonstration::from_raw(&mdp, 0, &[999], &[0], 0),
+            Err(Error::StateOutOfRange { .. })
+        ));
+        assert!(matches!(
+            Demonstration::from_raw(&mdp, 0, &[0], &[4], 0),
+            Err(Error::ActionOutOfRange { .. })
+        ));
         assert!(Demonstration::from_raw(&mdp, 0, &[1, 2], &[2], 3).is_err());
         let d = mdp.destination().0 as i64;
-        assert!(Demonstration::from_raw(&mdp, 0, &[d], &[0], d).unwrap_err().to_string().contains("terminal"));
+        assert!(Demonstration::from_raw(&mdp, 0, &[d], &[0], d)
+            .unwrap_err()
+            .to_string()
+            .contains("terminal"));
     }
 }

@@ -7,7 +7,10 @@ use crate::error::{Error, Result};
 impl Grid {
     /// Parses a map given as rows. Trailing `\r` is ignored; so are empty lines at the end.
     pub fn from_rows<S: AsRef<str>>(rows: &[S]) -> Result<Grid> {
-        let mut rows: Vec<&str> = rows.iter().map(|r| r.as_ref().trim_end_matches('\r')).collect();
+        let mut rows: Vec<&str> = rows
+            .iter()
+            .map(|r| r.as_ref().trim_end_matches('\r'))
+            .collect();
         while rows.last().is_some_and(|r| r.is_empty()) {
             rows.pop();
         }
@@ -18,14 +21,23 @@ impl Grid {
         let height = rows.len();
         // Check the size before looking at each row, so a huge map fails fast.
         if height > super::MAX_SIDE || width > super::MAX_SIDE {
-            return Err(Error::GridSize { width, height, min: super::MIN_SIDE, max: super::MAX_SIDE });
+            return Err(Error::GridSize {
+                width,
+                height,
+                min: super::MIN_SIDE,
+                max: super::MAX_SIDE,
+            });
         }
         let mut cells = Vec::with_capacity(width * height);
         let mut destination: Option<Coord> = None;
         for (row, line) in rows.iter().enumerate() {
             let len = line.chars().count();
             if len != width {
-                return Err(Error::RaggedMap { row, len, expected: width });
+                return Err(Error::RaggedMap {
+                    row,
+                    len,
+                    expected: width,
+                });
             }
             for (col, ch) in line.chars().enumerate() {
                 let cell = match ch {
@@ -51,7 +63,12 @@ impl Grid {
         }
         check_size(width, height)?;
         let d = destination.ok_or(Error::NoDestination)?;
-        Ok(Grid { width, height, cells, destination: d.row * width + d.col })
+        Ok(Grid {
+            width,
+            height,
+            cells,
+            destination: d.row * width + d.col,
+        })
     }
 
     /// Parses a map given as one string with a line per row.
@@ -113,12 +130,35 @@ mod tests {
     #[test]
     fn malformed_maps_are_refused_with_the_reason() {
         assert_eq!(Grid::from_ascii(""), Err(Error::EmptyMap));
-        assert!(matches!(Grid::from_ascii("...\n.G\n"), Err(Error::RaggedMap { row: 1, len: 2, expected: 3 })));
-        assert!(matches!(Grid::from_ascii("..\n.x\n"), Err(Error::UnknownMapChar { row: 1, col: 1, ch: 'x' })));
+        assert!(matches!(
+            Grid::from_ascii("...\n.G\n"),
+            Err(Error::RaggedMap {
+                row: 1,
+                len: 2,
+                expected: 3
+            })
+        ));
+        assert!(matches!(
+            Grid::from_ascii("..\n.x\n"),
+            Err(Error::UnknownMapChar {
+                row: 1,
+                col: 1,
+                ch: 'x'
+            })
+        ));
         assert_eq!(Grid::from_ascii("..\n..\n"), Err(Error::NoDestination));
-        assert!(matches!(Grid::from_ascii("G.\n.G\n"), Err(Error::TwoDestinations { .. })));
-        assert!(matches!(Grid::from_ascii("G\n"), Err(Error::GridSize { .. })));
+        assert!(matches!(
+            Grid::from_ascii("G.\n.G\n"),
+            Err(Error::TwoDestinations { .. })
+        ));
+        assert!(matches!(
+            Grid::from_ascii("G\n"),
+            Err(Error::GridSize { .. })
+        ));
         let wide = format!("G{}\n", ".".repeat(200));
-        assert!(matches!(Grid::from_ascii(&wide), Err(Error::GridSize { .. })));
+        assert!(matches!(
+            Grid::from_ascii(&wide),
+            Err(Error::GridSize { .. })
+        ));
     }
 }

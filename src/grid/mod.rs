@@ -80,7 +80,12 @@ fn check_size(width: usize, height: usize) -> Result<()> {
     if (MIN_SIDE..=MAX_SIDE).contains(&width) && (MIN_SIDE..=MAX_SIDE).contains(&height) {
         Ok(())
     } else {
-        Err(Error::GridSize { width, height, min: MIN_SIDE, max: MAX_SIDE })
+        Err(Error::GridSize {
+            width,
+            height,
+            min: MIN_SIDE,
+            max: MAX_SIDE,
+        })
     }
 }
 
@@ -88,7 +93,12 @@ impl Grid {
     /// An all-free grid with the destination in the bottom-right corner.
     pub fn new(width: usize, height: usize) -> Result<Grid> {
         check_size(width, height)?;
-        Ok(Grid { width, height, cells: vec![Cell::Free; width * height], destination: width * height - 1 })
+        Ok(Grid {
+            width,
+            height,
+            cells: vec![Cell::Free; width * height],
+            destination: width * height - 1,
+        })
     }
 
     pub fn width(&self) -> usize {
@@ -115,12 +125,19 @@ impl Grid {
 
     /// The coordinate of a row-major index (which must be in range).
     pub fn coord(&self, index: usize) -> Coord {
-        Coord { row: index / self.width, col: index % self.width }
+        Coord {
+            row: index / self.width,
+            col: index % self.width,
+        }
     }
 
     /// Checks signed coordinates from the outside world (wasm, JSON).
     pub fn checked_coord(&self, row: i64, col: i64) -> Result<Coord> {
-        if row >= 0 && col >= 0 && (row as u64) < self.height as u64 && (col as u64) < self.width as u64 {
+        if row >= 0
+            && col >= 0
+            && (row as u64) < self.height as u64
+            && (col as u64) < self.width as u64
+        {
             Ok(Coord::new(row as usize, col as usize))
         } else {
             Err(self.out_of_range(row, col))
@@ -128,7 +145,12 @@ impl Grid {
     }
 
     fn out_of_range(&self, row: i64, col: i64) -> Error {
-        Error::CellOutOfRange { row, col, width: self.width, height: self.height }
+        Error::CellOutOfRange {
+            row,
+            col,
+            width: self.width,
+            height: self.height,
+        }
     }
 
     pub fn cell(&self, c: Coord) -> Result<Cell> {
@@ -144,7 +166,11 @@ impl Grid {
         let i = self.index(c)?;
         if i == self.destination && cell != Cell::Free {
             return Err(Error::DestinationCell {
-                what: if cell == Cell::Wall { "a wall" } else { "a pond" },
+                what: if cell == Cell::Wall {
+                    "a wall"
+                } else {
+                    "a pond"
+                },
                 hint: "move the destination before painting its cell",
             });
         }
@@ -156,7 +182,10 @@ impl Grid {
     pub fn set_destination(&mut self, c: Coord) -> Result<()> {
         let i = self.index(c)?;
         match self.cells[i] {
-            Cell::Wall => Err(Error::DestinationCell { what: "a wall", hint: "erase the wall first" }),
+            Cell::Wall => Err(Error::DestinationCell {
+                what: "a wall",
+                hint: "erase the wall first",
+            }),
             _ => {
                 self.cells[i] = Cell::Free;
                 self.destination = i;
@@ -182,7 +211,12 @@ impl Grid {
                 cells[row * width + col] = self.cells[row * self.width + col];
             }
         }
-        *self = Grid { width, height, cells, destination: d.row * width + d.col };
+        *self = Grid {
+            width,
+            height,
+            cells,
+            destination: d.row * width + d.col,
+        };
         Ok(())
     }
 

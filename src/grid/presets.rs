@@ -25,8 +25,12 @@ const FOUR_ROOMS: [&str; 13] = [
 ];
 
 /// The four hallways of the four-rooms layout, (row, col): the hand-made subgoals H.
-pub const FOUR_ROOMS_HALLWAYS: [Coord; 4] =
-    [Coord { row: 3, col: 6 }, Coord { row: 6, col: 2 }, Coord { row: 7, col: 9 }, Coord { row: 10, col: 6 }];
+pub const FOUR_ROOMS_HALLWAYS: [Coord; 4] = [
+    Coord { row: 3, col: 6 },
+    Coord { row: 6, col: 2 },
+    Coord { row: 7, col: 9 },
+    Coord { row: 10, col: 6 },
+];
 
 /// Names accepted by [`Preset::from_name`].
 pub const PRESET_NAMES: [&str; 4] = ["four-rooms-wall", "four-rooms-pond", "open-room", "maze"];
@@ -52,7 +56,10 @@ impl Preset {
             "four-rooms-pond" => Ok(Preset::FourRoomsPond),
             "open-room" => Ok(Preset::OpenRoom),
             "maze" => Ok(Preset::Maze),
-            _ => Err(Error::UnknownPreset { name: name.to_string(), known: PRESET_NAMES.join(", ") }),
+            _ => Err(Error::UnknownPreset {
+                name: name.to_string(),
+                known: PRESET_NAMES.join(", "),
+            }),
         }
     }
 

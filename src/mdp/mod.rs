@@ -81,7 +81,11 @@ pub struct Rewards {
 
 impl Default for Rewards {
     fn default() -> Self {
-        Rewards { free: 0.0, pond: -10.0, destination: 1000.0 }
+        Rewards {
+            free: 0.0,
+            pond: -10.0,
+            destination: 1000.0,
+        }
     }
 }
 
@@ -101,17 +105,40 @@ pub struct Dynamics {
 
 impl Default for Dynamics {
     fn default() -> Self {
-        Dynamics { p_intended: 2.0 / 3.0, gamma: 0.97, rewards: Rewards::default() }
+        Dynamics {
+            p_intended: 2.0 / 3.0,
+            gamma: 0.97,
+            rewards: Rewards::default(),
+        }
     }
 }
 
 impl Dynamics {
     pub fn validate(&self) -> Result<()> {
-        check_f64("p_intended", self.p_intended, (0.0..=1.0).contains(&self.p_intended), "must be in [0, 1]")?;
-        check_f64("gamma", self.gamma, (0.0..1.0).contains(&self.gamma), "must be in [0, 1)")?;
+        check_f64(
+            "p_intended",
+            self.p_intended,
+            (0.0..=1.0).contains(&self.p_intended),
+            "must be in [0, 1]",
+        )?;
+        check_f64(
+            "gamma",
+            self.gamma,
+            (0.0..1.0).contains(&self.gamma),
+            "must be in [0, 1)",
+        )?;
         let r = &self.rewards;
-        for (name, v) in [("rewards.free", r.free), ("rewards.pond", r.pond), ("rewards.destination", r.destination)] {
-            check_f64(name, v, v.abs() <= MAX_REWARD, "must be finite with |reward| ≤ 1e9")?;
+        for (name, v) in [
+            ("rewards.free", r.free),
+            ("rewards.pond", r.pond),
+            ("rewards.destination", r.destination),
+        ] {
+            check_f64(
+                name,
+                v,
+                v.abs() <= MAX_REWARD,
+                "must be finite with |reward| ≤ 1e9",
+            )?;
         }
         Ok(())
     }
@@ -204,7 +231,19 @@ impl Mdp {
                 offsets.push(succ.len() as u32);
             }
         }
-        Ok(Mdp { width, height, dynamics, coords, state_of_cell, next, enter_reward, destination, offsets, succ, prob })
+        Ok(Mdp {
+            width,
+            height,
+            dynamics,
+            coords,
+            state_of_cell,
+            next,
+            enter_reward,
+            destination,
+            offsets,
+            succ,
+            prob,
+        })
     }
 
     pub fn n_states(&self) -> usize {
@@ -258,7 +297,10 @@ impl Mdp {
         if s >= 0 && (s as u64) < self.n_states() as u64 {
             Ok(StateId(s as u32))
         } else {
-            Err(Error::StateOutOfRange { state: s, n_states: self.n_states() })
+            Err(Error::StateOutOfRange {
+                state: s,
+                n_states: self.n_states(),
+            })
         }
     }
 
@@ -282,12 +324,17 @@ impl Mdp {
     pub fn transitions(&self, s: StateId, a: Action) -> impl Iterator<Item = (StateId, f64)> + '_ {
         let k = s.idx() * 4 + a.idx();
         let (lo, hi) = (self.offsets[k] as usize, self.offsets[k + 1] as usize);
-        self.succ[lo..hi].iter().zip(&self.prob[lo..hi]).map(|(&t, &p)| (StateId(t), p))
+        self.succ[lo..hi]
+            .iter()
+            .zip(&self.prob[lo..hi])
+            .map(|(&t, &p)| (StateId(t), p))
     }
 
     /// T(s, a, t).
     pub fn prob(&self, s: StateId, a: Action, t: StateId) -> f64 {
-        self.transitions(s, a).find(|&(u, _)| u == t).map_or(0.0, |(_, p)| p)
+        self.transitions(s, a)
+            .find(|&(u, _)| u == t)
+            .map_or(0.0, |(_, p)| p)
     }
 
     /// Which states can reach `target` (through moves of positive probability),
@@ -349,7 +396,11 @@ mod tests {
     use crate::grid::Preset;
 
     fn four_rooms() -> Mdp {
-        Mdp::new(&Preset::FourRoomsWall.grid(None, 0).unwrap(), Dynamics::default()).unwrap()
+        Mdp::new(
+            &Preset::FourRoomsWall.grid(None, 0).unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap()
     }
 
     #[test]
@@ -399,13 +450,31 @@ mod tests {
     fn bad_dynamics_are_refused() {
         let g = Grid::new(3, 3).unwrap();
         for d in [
-            Dynamics { p_intended: 1.5, ..Default::default() },
-            Dynamics { p_intended: f64::NAN, ..Default::default() },
-            Dynamics { gamma: 1.0, ..Default::default() },
-            Dynamics { gamma: -0.1, ..Default::default() },
-            Dynamics { gamma: f64::INFINITY, ..Default::default() },
+            Dynamics {
+                p_intended: 1.5,
+                ..Default::default()
+            },
+            Dynamics {
+                p_intended: f64::NAN,
+                ..Default::default()
+            },
+            Dynamics {
+                gamma: 1.0,
+                ..Default::default()
+            },
+            Dynamics {
+                gamma: -0.1,
+                ..Default::default()
+            },
+            Dynamics {
+                gamma: f64::INFINITY,
+                ..Default::default()
+            },
         ] {
-            assert!(matches!(Mdp::new(&g, d), Err(Error::ParamOutOfRange { .. })), "{d:?}");
+            assert!(
+                matches!(Mdp::new(&g, d), Err(Error::ParamOutOfRange { .. })),
+                "{d:?}"
+            );
         }
     }
 

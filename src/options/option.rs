@@ -58,13 +58,25 @@ impl OptionDef {
         let mut optimal = sets.to_vec();
         optimal[dest.idx()] = ActionSet::default();
         optimal[subgoal.idx()] = ActionSet::default();
-        let policy = optimal.iter().map(|set| set.first().map_or(NO_ACTION, |a| a as u8)).collect();
-        OptionDef { subgoal, policy, optimal }
+        let policy = optimal
+            .iter()
+            .map(|set| set.first().map_or(NO_ACTION, |a| a as u8))
+            .collect();
+        OptionDef {
+            subgoal,
+            policy,
+            optimal,
+        }
     }
 }
 
 /// Builds one option per subgoal (solving the goal MDPs [`LANES`] at a time).
-pub fn build_options(mdp: &Mdp, subgoals: &[StateId], c: f64, params: PlanParams) -> Result<Vec<OptionDef>> {
+pub fn build_options(
+    mdp: &Mdp,
+    subgoals: &[StateId],
+    c: f64,
+    params: PlanParams,
+) -> Result<Vec<OptionDef>> {
     for &g in subgoals {
         mdp.check_state(g.0 as i64)?;
     }
@@ -95,7 +107,16 @@ mod tests {
         let grid = Grid::from_ascii("G....\n#####").unwrap();
         let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
         let o = &build_options(&mdp, &[StateId(3)], 50.0, PlanParams::default()).unwrap()[0];
-        assert_eq!(o.policy, vec![NO_ACTION, Action::East as u8, Action::East as u8, NO_ACTION, Action::West as u8]);
+        assert_eq!(
+            o.policy,
+            vec![
+                NO_ACTION,
+                Action::East as u8,
+                Action::East as u8,
+                NO_ACTION,
+                Action::West as u8
+            ]
+        );
         assert!(o.terminates(StateId(0)) && o.terminates(StateId(3)));
         assert!(o.can_start(StateId(1)) && !o.can_start(StateId(3)));
     }
@@ -104,12 +125,21 @@ mod tests {
     fn hallway_options_cover_every_state_of_the_four_rooms() {
         let grid = Preset::FourRoomsWall.grid(None, 0).unwrap();
         let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
-        let goals: Vec<_> = FOUR_ROOMS_HALLWAYS.iter().map(|&c| mdp.state_at(c).unwrap()).collect();
+        let goals: Vec<_> = FOUR_ROOMS_HALLWAYS
+            .iter()
+            .map(|&c| mdp.state_at(c).unwrap())
+            .collect();
         let opts = build_options(&mdp, &goals, 50.0, PlanParams::default()).unwrap();
         assert_eq!(opts.len(), 4);
         for o in &opts {
-            let starts = (0..mdp.n_states()).filter(|&s| o.can_start(StateId(s as u32))).count();
-            assert_eq!(starts, mdp.n_states() - 2, "all but subgoal and destination");
+            let starts = (0..mdp.n_states())
+                .filter(|&s| o.can_start(StateId(s as u32)))
+                .count();
+            assert_eq!(
+                starts,
+                mdp.n_states() - 2,
+                "all but subgoal and destination"
+            );
             // Following the policy deterministically (intended moves only) reaches the goal.
             let mut s = StateId(60);
             for _ in 0..100 {

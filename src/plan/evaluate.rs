@@ -13,10 +13,17 @@ pub const MAX_EXACT_STATES: usize = 1500;
 pub fn policy_value_exact(mdp: &Mdp, policy: &[Action]) -> Result<Vec<f64>> {
     let n = mdp.n_states();
     if n > MAX_EXACT_STATES {
-        return Err(Error::param("n_states", n, format!("exact evaluation handles at most {MAX_EXACT_STATES} states")));
+        return Err(Error::param(
+            "n_states",
+            n,
+            format!("exact evaluation handles at most {MAX_EXACT_STATES} states"),
+        ));
     }
     if policy.len() != n {
-        return Err(Error::InvalidRequest(format!("policy has {} entries for {n} states", policy.len())));
+        return Err(Error::InvalidRequest(format!(
+            "policy has {} entries for {n} states",
+            policy.len()
+        )));
     }
     let g = mdp.gamma();
     let mut a = vec![0.0f64; n * n];
@@ -35,7 +42,9 @@ pub fn policy_value_exact(mdp: &Mdp, policy: &[Action]) -> Result<Vec<f64>> {
         }
     }
     for col in 0..n {
-        let pivot = (col..n).max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs())).unwrap_or(col);
+        let pivot = (col..n)
+            .max_by(|&i, &j| a[i * n + col].abs().total_cmp(&a[j * n + col].abs()))
+            .unwrap_or(col);
         if pivot != col {
             for k in 0..n {
                 a.swap(col * n + k, pivot * n + k);

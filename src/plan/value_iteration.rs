@@ -42,13 +42,22 @@ pub struct PlanParams {
 
 impl Default for PlanParams {
     fn default() -> Self {
-        PlanParams { tolerance: 1e-10, tie_tolerance: 1e-7, max_sweeps: 100_000 }
+        PlanParams {
+            tolerance: 1e-10,
+            tie_tolerance: 1e-7,
+            max_sweeps: 100_000,
+        }
     }
 }
 
 impl PlanParams {
     pub fn validate(&self) -> Result<()> {
-        check_f64("tolerance", self.tolerance, self.tolerance > 0.0 && self.tolerance <= 0.1, "must be in (0, 0.1]")?;
+        check_f64(
+            "tolerance",
+            self.tolerance,
+            self.tolerance > 0.0 && self.tolerance <= 0.1,
+            "must be in (0, 0.1]",
+        )?;
         check_f64(
             "tie_tolerance",
             self.tie_tolerance,
@@ -56,7 +65,11 @@ impl PlanParams {
             "must be in [0, 0.1]",
         )?;
         if !(1..=1_000_000).contains(&self.max_sweeps) {
-            return Err(crate::error::Error::param("max_sweeps", self.max_sweeps, "must be in 1..=1000000"));
+            return Err(crate::error::Error::param(
+                "max_sweeps",
+                self.max_sweeps,
+                "must be in 1..=1000000",
+            ));
         }
         Ok(())
     }
@@ -156,7 +169,14 @@ impl Kernel {
             inv_open[k] = 1.0 / (1.0 - gamma * q * k as f64);
             inv_blocked[k] = 1.0 / (1.0 - gamma * (q * k as f64 + d));
         }
-        Kernel { q, d, gamma, blocked, inv_open, inv_blocked }
+        Kernel {
+            q,
+            d,
+            gamma,
+            blocked,
+            inv_open,
+            inv_blocked,
+        }
     }
 
     /// The new V(s): the local fixed point given the neighbours' W values `w` (entries
@@ -167,7 +187,11 @@ impl Kernel {
         if mask == 0 {
             // No self-loop: the plain backup.
             let sum = (w[0] + w[1]) + (w[2] + w[3]);
-            let pick = if self.d >= 0.0 { w[0].max(w[1]).max(w[2].max(w[3])) } else { w[0].min(w[1]).min(w[2].min(w[3])) };
+            let pick = if self.d >= 0.0 {
+                w[0].max(w[1]).max(w[2].max(w[3]))
+            } else {
+                w[0].min(w[1]).min(w[2].min(w[3]))
+            };
             return self.q * sum + self.d * pick;
         }
         let nb = mask.count_ones() as usize;
@@ -197,7 +221,12 @@ impl Kernel {
     fn q_values(&self, w: [f64; 4]) -> [f64; 4] {
         let sum = (w[0] + w[1]) + (w[2] + w[3]);
         let base = self.q * sum;
-        [base + self.d * w[0], base + self.d * w[1], base + self.d * w[2], base + self.d * w[3]]
+        [
+            base + self.d * w[0],
+            base + self.d * w[1],
+            base + self.d * w[2],
+            base + self.d * w[3],
+        ]
     }
 
     /// Runs Gauss–Seidel sweeps over `order`, keeping `w` (W per state) in step with
@@ -219,8 +248,16 @@ impl Kernel {
             for &s in order {
                 let s = s as usize;
                 let n = next[s];
-                let new =
-                    self.backup(s, [w[n[0] as usize], w[n[1] as usize], w[n[2] as usize], w[n[3] as usize]], reward[s]);
+                let new = self.backup(
+                    s,
+                    [
+                        w[n[0] as usize],
+                        w[n[1] as usize],
+                        w[n[2] as usize],
+                        w[n[3] as usize],
+                    ],
+                    reward[s],
+                );
                 converged &= (new - v[s]).abs() <= params.tolerance * new.abs();
                 v[s] = new;
                 w[s] = reward[s] + self.gamma * new;
@@ -238,7 +275,12 @@ impl Kernel {
         for &s in order {
             let s = s as usize;
             let n = next[s];
-            let q = self.q_values([w[n[0] as usize], w[n[1] as usize], w[n[2] as usize], w[n[3] as usize]]);
+            let q = self.q_values([
+                w[n[0] as usize],
+                w[n[1] as usize],
+                w[n[2] as usize],
+                w[n[3] as usize],
+            ]);
             let new = q[0].max(q[1]).max(q[2].max(q[3]));
             let delta = (new - v[s]).abs();
             abs = abs.max(delta);
@@ -270,7 +312,12 @@ fn sweep_order(target: StateId, dist: &[u32], order: &mut Vec<u32>) {
     // dist comes from a BFS: states sorted by distance with a counting sort, stable in
     // state index, so the order is fully determined.
     let n = dist.len();
-    let max_d = dist.iter().filter(|&&d| d != u32::MAX).max().copied().unwrap_or(0) as usize;
+    let max_d = dist
+        .iter()
+        .filter(|&&d| d != u32::MAX)
+        .max()
+        .copied()
+        .unwrap_or(0) as usize;
     let mut counts = vec![0u32; max_d + 2];
     for &d in dist {
         let b = if d == u32::MAX { max_d + 1 } else { d as usize };
@@ -315,13 +362,27 @@ impl Planner {
                 continue;
             }
             let nx = mdp.next()[s];
-            let ws = [w[nx[0] as usize], w[nx[1] as usize], w[nx[2] as usize], w[nx[3] as usize]];
+            let ws = [
+                w[nx[0] as usize],
+                w[nx[1] as usize],
+                w[nx[2] as usize],
+                w[nx[3] as usize],
+            ];
             let (set, qs) = kernel.action_set(ws, params.tie_tolerance);
             q[s] = qs;
             optimal[s] = set;
             policy[s] = set.first().unwrap_or(Action::North);
         }
-        Ok(Plan { v, q, policy, optimal, sweeps, residual, relative_residual, converged })
+        Ok(Plan {
+            v,
+            q,
+            policy,
+            optimal,
+            sweeps,
+            residual,
+            relative_residual,
+            converged,
+        })
     }
 }
 
@@ -360,7 +421,12 @@ pub struct GoalPlanner<'a> {
 impl<'a> GoalPlanner<'a> {
     pub fn new(mdp: &'a Mdp, c: f64, params: PlanParams) -> Result<Self> {
         params.validate()?;
-        check_f64("c", c, c > 0.0 && c <= crate::mdp::MAX_REWARD, "must be in (0, 1e9]")?;
+        check_f64(
+            "c",
+            c,
+            c > 0.0 && c <= crate::mdp::MAX_REWARD,
+            "must be in (0, 1e9]",
+        )?;
         let n = mdp.n_states();
         Ok(GoalPlanner {
             mdp,
@@ -391,7 +457,10 @@ impl<'a> GoalPlanner<'a> {
         let mdp = self.mdp;
         let n = mdp.n_states();
         let k = goals.len();
-        assert!(k >= 1 && k <= LANES && out.len() == k * n, "solve_batch: 1..=LANES goals and k·S outputs");
+        assert!(
+            k >= 1 && k <= LANES && out.len() == k * n,
+            "solve_batch: 1..=LANES goals and k·S outputs"
+        );
         // Multi-source breadth-first order from the goals.
         self.dist.fill(u32::MAX);
         self.order.clear();
@@ -434,7 +503,12 @@ impl<'a> GoalPlanner<'a> {
                     continue;
                 }
                 let nx = mdp.next()[s];
-                let ws = [self.w[nx[0] as usize][l], self.w[nx[1] as usize][l], self.w[nx[2] as usize][l], self.w[nx[3] as usize][l]];
+                let ws = [
+                    self.w[nx[0] as usize][l],
+                    self.w[nx[1] as usize][l],
+                    self.w[nx[2] as usize][l],
+                    self.w[nx[3] as usize][l],
+                ];
                 dst[s] = self.kernel.action_set(ws, self.params.tie_tolerance).0;
             }
         }
@@ -451,8 +525,12 @@ impl<'a> GoalPlanner<'a> {
             for &s in &self.order {
                 let s = s as usize;
                 let nx = next[s];
-                let (w0, w1, w2, w3) =
-                    (self.w[nx[0] as usize], self.w[nx[1] as usize], self.w[nx[2] as usize], self.w[nx[3] as usize]);
+                let (w0, w1, w2, w3) = (
+                    self.w[nx[0] as usize],
+                    self.w[nx[1] as usize],
+                    self.w[nx[2] as usize],
+                    self.w[nx[3] as usize],
+                );
                 let mask = kern.blocked[s];
                 let mut new = [0.0; LANES];
                 if mask == 0 && d >= 0.0 {
@@ -517,7 +595,10 @@ mod tests {
     #[test]
     fn deterministic_corridor_matches_the_closed_form() {
         // p = 1: from k cells away the reward R arrives after k moves: V = γ^(k−1) R.
-        let d = Dynamics { p_intended: 1.0, ..Default::default() };
+        let d = Dynamics {
+            p_intended: 1.0,
+            ..Default::default()
+        };
         let m = mdp_of("G......\n#######\n", d);
         let plan = Planner::solve(&m, &PlanParams::default()).unwrap();
         for k in 1..7u32 {
@@ -535,7 +616,12 @@ mod tests {
         // V_k = A ρ1^k + B ρ2^k with ρ the roots of qγρ² − (1 − 2qγ)ρ + pγ = 0;
         // here we solve the tridiagonal system directly and compare.
         let n = 8;
-        let map = format!("{}\nG{}\n{}\n", "#".repeat(n + 1), ".".repeat(n), "#".repeat(n + 1));
+        let map = format!(
+            "{}\nG{}\n{}\n",
+            "#".repeat(n + 1),
+            ".".repeat(n),
+            "#".repeat(n + 1)
+        );
         let m = mdp_of(&map, Dynamics::default());
         let plan = Planner::solve(&m, &PlanParams::default()).unwrap();
         let (p, q, g, r) = (2.0 / 3.0, 1.0 / 9.0, 0.97, 1000.0);
@@ -546,7 +632,11 @@ mod tests {
         let mut c = vec![0.0; n];
         let mut rhs = vec![0.0; n];
         for k in 0..n {
-            b[k] = if k == n - 1 { 1.0 - 3.0 * q * g } else { 1.0 - 2.0 * q * g };
+            b[k] = if k == n - 1 {
+                1.0 - 3.0 * q * g
+            } else {
+                1.0 - 2.0 * q * g
+            };
             if k > 0 {
                 a[k] = -p * g;
             }
@@ -568,7 +658,12 @@ mod tests {
         }
         for k in 0..n {
             let s = k + 1;
-            assert!((plan.v[s] - x[k]).abs() < 1e-8 * x[k], "state {s}: {} vs {}", plan.v[s], x[k]);
+            assert!(
+                (plan.v[s] - x[k]).abs() < 1e-8 * x[k],
+                "state {s}: {} vs {}",
+                plan.v[s],
+                x[k]
+            );
         }
     }
 
@@ -590,25 +685,39 @@ mod tests {
                     .map(|&a| {
                         m.transitions(s, a)
                             .map(|(t, p)| {
-                                let cont = if m.is_terminal(t) { 0.0 } else { m.gamma() * plan.v[t.idx()] };
+                                let cont = if m.is_terminal(t) {
+                                    0.0
+                                } else {
+                                    m.gamma() * plan.v[t.idx()]
+                                };
                                 p * (m.enter_rewards()[t.idx()] + cont)
                             })
                             .sum::<f64>()
                     })
                     .fold(f64::NEG_INFINITY, f64::max);
                 let v = plan.v[s.idx()];
-                assert!((best - v).abs() <= 1e-9 * v.abs().max(1.0), "{preset:?} state {s:?}");
+                assert!(
+                    (best - v).abs() <= 1e-9 * v.abs().max(1.0),
+                    "{preset:?} state {s:?}"
+                );
             }
         }
     }
 
     #[test]
     fn greedy_policy_value_equals_v() {
-        let m = Mdp::new(&Preset::FourRoomsPond.grid(None, 0).unwrap(), Dynamics::default()).unwrap();
+        let m = Mdp::new(
+            &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
         let plan = Planner::solve(&m, &PlanParams::default()).unwrap();
         let exact = policy_value_exact(&m, &plan.policy).unwrap();
         for s in 0..m.n_states() {
-            assert!((exact[s] - plan.v[s]).abs() <= 1e-7 * exact[s].abs().max(1.0), "state {s}");
+            assert!(
+                (exact[s] - plan.v[s]).abs() <= 1e-7 * exact[s].abs().max(1.0),
+                "state {s}"
+            );
         }
     }
 
@@ -650,7 +759,11 @@ mod tests {
             let mut grid2 = grid.clone();
             grid2.set_destination(m.coord(StateId(g))).unwrap();
             let d2 = Dynamics {
-                rewards: crate::mdp::Rewards { free: 0.0, pond: 0.0, destination: 50.0 },
+                rewards: crate::mdp::Rewards {
+                    free: 0.0,
+                    pond: 0.0,
+                    destination: 50.0,
+                },
                 ..Default::default()
             };
             let m2 = Mdp::new(&grid2, d2).unwrap();

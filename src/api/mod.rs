@@ -1,0 +1,131 @@
+//! The JSON stages: one request document in, one result document out. The command line
+//! (`src/main.rs`) and the wasm module (`src/wasm.rs`) both call [`run`], so the same
+//! request gives byte-identical output everywhere (floats are printed by `ryu`, the same
+//! code on every platform).
+//!
+//! Every request may name its world with these keys (see `docs/api.md`):
+//! `preset` (a preset name) or `map` (ASCII rows), `size` ([width, height], for the
+//! open room and the maze), `destination` ([row, col], moves the destination),
+//! `dynamics` ({p_intended, gamma, rewards: {free, pond, destination}}), `subgoals`
+//! ([[row, col], …], the hand-made subgoals H; the four-rooms presets default to their
+//! hallways) and `seed` (an integer in 0..=2^53−1, default 0). The remaining keys are
+//! the stage's own; unknown keys are errors.
+
+mod world;
+
+pub use world::World;
+
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+use crate::error::{Error, Result};
+use crate::rng::MAX_SEED;
+
+/// The largest request accepted, in bytes (a 128×128 map with many demonstrations fits
+/// easily).
+pub const MAX_REQUEST_BYTES: usize = 64 << 20;
+
+/// Every stage, in pipeline order.
+pub const STAGES: &[&str] = &["mdp", "plan", "demos"];
+
+/// Runs `stage` on a JSON request and returns the JSON result.
+pub fn run(stage: &str, request: &str) -> Result<String> {
+    if request.len() > MAX_REQUEST_BYTES {
+        return Err(Error::InvalidRequest(format!(
+            "request is {} bytes; the limit is {MAX_REQUEST_BYTES}",
+            request.len()
+        )));
+    }
+    let value: Value = serde_json::from_str(request)
+        .map_err(|e| Error::InvalidRequest(format!("malformed JSON request: {e}")))?;
+    let Value::Object(map) = value else {
+        return Err(Error::InvalidRequest(
+            "the request must be a JSON object, like {\"preset\": \"four-rooms-pond\"}".into(),
+        ));
+    };
+    let out = dispatch(stage, map)?;
+    serde_json::to_string(&out)
+        .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))
+}
+
+fn dispatch(stage: &str, mut req: Map<String, Value>) -> Result<Value> {
+    match stage {
+        "mdp" => world::mdp_stage(req),
+        "plan" => world::plan_stage(req),
+        "demos" => world::demos_stage(&mut req),
+        _ => Err(Error::UnknownStage {
+            name: stage.to_string(),
+            known: STAGES.join(", "),
+        }),
+    }
+}
+
+/// Removes `seed` from the request: an integer in 0..=2^53−1 (default 0).
+pub(crate) fn take_seed(req: &mut Map<String, Value>) -> Result<u64> {
+    match req.remove("seed") {
+        None | Some(Value::Null) => Ok(0),
+        Some(Value::Number(n)) => match n.as_u64() {
+            Some(s) if s <= MAX_SEED => Ok(s),
+            _ => Err(Error::param(
+                "seed",
+                n,
+                "must be an integer between 0 and 2^53 − 1 = 9007199254740991",
+            )),
+        },
+        Some(v) => Err(Error::param(
+            "seed",
+            v,
+            "must be an integer between 0 and 2^53 − 1 = 9007199254740991",
+        )),
+    }
+}
+
+/// Removes `key` and parses it as `T` (absent or null gives `T::default()`).
+pub(crate) fn take<T: DeserializeOwned + Default>(
+    req: &mut Map<String, Value>,
+    key: &str,
+) -> Result<T> {
+    match req.remove(key) {
+        None | Some(Value::Null) => Ok(T::default()),
+        Some(v) => {
+            serde_json::from_value(v).map_err(|e| Error::InvalidRequest(format!("{key}: {e}")))
+        }
+    }
+}
+
+/// Removes `key` and parses it as `T` if present.
+pub(crate) fn take_opt<T: DeserializeOwned>(
+    req: &mut Map<String, Value>,
+    key: &str,
+) -> Result<Option<T>> {
+    match req.remove(key) {
+        None | Some(Value::Null) => Ok(None),
+        Some(v) => serde_json::from_value(v)
+            .map(Some)
+            .map_err(|e| Error::InvalidRequest(format!("{key}: {e}"))),
+    }
+}
+
+/// Fails on any key left in the request: every stage names all the keys it reads.
+pub(crate) fn finish(req: Map<String, Value>, stage: &str) -> Result<()> {
+    if let Some(key) = req.keys().next() {
+        return Err(Error::InvalidRequest(format!(
+            "unknown key {key:?} in a {stage} request"
+        )));
+    }
+    Ok(())
+}
+
+/// Parses what is left of a request as the stage's parameter struct (declared with
+/// `#[serde(deny_unknown_fields, default)]`, so unknown keys are errors).
+pub(crate) fn parse_rest<T: DeserializeOwned>(req: Map<String, Value>, stage: &str) -> Result<T> {
+    serde_json::from_value(Value::Object(req))
+        .map_err(|e| Error::InvalidRequest(format!("{stage} request: {e}")))
+}
+
+/// Serialises a result struct.
+pub(crate) fn to_value<T: Serialize>(v: &T) -> Result<Value> {
+    serde_json::to_value(v)
+        .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))
+}

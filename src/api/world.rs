@@ -1,0 +1,231 @@
+//! The world of a request (grid, dynamics, hand-made subgoals) and the first stages:
+//! `mdp`, `plan`, `demos`.
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+use super::{finish, take, take_opt, take_seed, to_value};
+use crate::demos::{self, DemoParams, Demonstration};
+use crate::error::{Error, Result};
+use crate::grid::{Cell, Coord, Grid, Preset};
+use crate::mdp::{Dynamics, Mdp, StateId};
+use crate::plan::{Plan, PlanParams, Planner};
+
+/// The world a request describes.
+#[derive(Clone, Debug)]
+pub struct World {
+    pub grid: Grid,
+    pub mdp: Mdp,
+    pub preset: Option<Preset>,
+    /// The hand-made subgoals H (states), in the order given.
+    pub hand_subgoals: Vec<StateId>,
+    pub seed: u64,
+}
+
+impl World {
+    /// Reads and removes the world keys (`preset`, `map`, `size`, `maze_seed`,
+    /// `destination`, `dynamics`, `subgoals`, `seed`) from a request.
+    pub fn take(req: &mut Map<String, Value>) -> Result<World> {
+        let seed = take_seed(req)?;
+        let preset_name: Option<String> = take_opt(req, "preset")?;
+        let map: Option<Vec<String>> = take_opt(req, "map")?;
+        let size: Option<(usize, usize)> = take_opt(req, "size")?;
+        let maze_seed: u64 = take(req, "maze_seed")?;
+        let destination: Option<(i64, i64)> = take_opt(req, "destination")?;
+        let dynamics: Dynamics = take(req, "dynamics")?;
+        let subgoals: Option<Vec<(i64, i64)>> = take_opt(req, "subgoals")?;
+        let (mut grid, preset) = match (preset_name, map) {
+            (Some(_), Some(_)) => {
+                return Err(Error::InvalidRequest(
+                    "give either \"preset\" or \"map\", not both".into(),
+                ));
+            }
+            (None, Some(rows)) => {
+                if size.is_some() {
+                    return Err(Error::InvalidRequest(
+                        "\"size\" applies to presets; a map has its own size".into(),
+                    ));
+                }
+                (Grid::from_rows(&rows)?, None)
+            }
+            (Some(name), None) => {
+                let p = Preset::from_name(&name)?;
+                if let Some((w, h)) = size {
+                    Grid::new(w, h)?; // checks the range before anything is allocated
+                }
+                (p.grid(size, maze_seed)?, Some(p))
+            }
+            (None, None) => {
+                return Err(Error::InvalidRequest(
+                    "the request names no world: give \"preset\" (e.g. \"four-rooms-pond\") or \"map\" (ASCII rows)".into(),
+                ));
+            }
+        };
+        if let Some((r, c)) = destination {
+            let at = grid.checked_coord(r, c)?;
+            if grid.cell(at)? == Cell::Pond {
+                grid.set_cell(at, Cell::Free)?;
+            }
+            grid.set_destination(at)?;
+        }
+        let mdp = Mdp::new(&grid, dynamics)?;
+        let coords: Vec<Coord> = match subgoals {
+            Some(list) => list
+                .into_iter()
+                .map(|(r, c)| grid.checked_coord(r, c))
+                .collect::<Result<_>>()?,
+            None => preset.map(|p| p.hand_subgoals()).unwrap_or_default(),
+        };
+        let mut hand_subgoals = Vec::with_capacity(coords.len());
+        for c in coords {
+            match mdp.state_at(c) {
+                Some(s) if !hand_subgoals.contains(&s) => hand_subgoals.push(s),
+                Some(_) => {
+                    return Err(Error::InvalidRequest(format!(
+                        "subgoal {c} is listed twice"
+                    )))
+                }
+                None => return Err(Error::InvalidRequest(format!("subgoal {c} is on a wall"))),
+            }
+        }
+        Ok(World {
+            grid,
+            mdp,
+            preset,
+            hand_subgoals,
+            seed,
+        })
+    }
+}
+
+/// The `mdp` stage: states, transitions and rewards.
+pub(super) fn mdp_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let w = World::take(&mut req)?;
+    finish(req, "mdp")?;
+    #[derive(Serialize)]
+    struct State {
+        id: u32,
+        row: usize,
+        col: usize,
+        cell: Cell,
+        /// Reward on entering this state.
+        reward: f64,
+        terminal: bool,
+        /// Per action N, S, E, W: [successor, probability] pairs.
+        transitions: [Vec<(u32, f64)>; 4],
+    }
+    let mdp = &w.mdp;
+    let states: Vec<State> = (0..mdp.n_states())
+        .map(|i| {
+            let s = StateId(i as u32);
+            let c = mdp.coord(s);
+            State {
+                id: s.0,
+                row: c.row,
+                col: c.col,
+                cell: w.grid.cell(c).unwrap_or(Cell::Free),
+                reward: mdp.enter_rewards()[i],
+                terminal: mdp.is_terminal(s),
+                transitions: crate::mdp::Action::ALL
+                    .map(|a| mdp.transitions(s, a).map(|(t, p)| (t.0, p)).collect()),
+            }
+        })
+        .collect();
+    to_value(&serde_json::json!({
+        "width": mdp.width(),
+        "height": mdp.height(),
+        "n_states": mdp.n_states(),
+        "destination": mdp.destination().0,
+        "actions": ["N", "S", "E", "W"],
+        "dynamics": mdp.dynamics(),
+        "hand_subgoals": w.hand_subgoals,
+        "states": states,
+    }))
+}
+
+/// The plan of a world, as JSON.
+pub(crate) fn plan_json(plan: &Plan) -> Value {
+    serde_json::json!({
+        "v": plan.v,
+        "q": plan.q,
+        "policy": plan.policy.iter().map(|a| a.idx()).collect::<Vec<_>>(),
+        "optimal": plan.optimal.iter().map(|s| s.iter().map(|a| a.idx()).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "sweeps": plan.sweeps,
+        "residual": plan.residual,
+        "relative_residual": plan.relative_residual,
+        "converged": plan.converged,
+    })
+}
+
+/// The `plan` stage: value iteration on the task MDP.
+pub(super) fn plan_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let w = World::take(&mut req)?;
+    let params: PlanParams = take(&mut req, "plan")?;
+    finish(req, "plan")?;
+    let plan = Planner::solve(&w.mdp, &params)?;
+    Ok(plan_json(&plan))
+}
+
+/// Demonstrations as JSON: `{states, actions, final_state, reached}` each.
+pub(crate) fn demos_json(mdp: &Mdp, demos: &[Demonstration]) -> Value {
+    Value::Array(
+        demos
+            .iter()
+            .map(|d| {
+                serde_json::json!({
+                    "states": d.steps.iter().map(|s| s.0 .0).collect::<Vec<_>>(),
+                    "actions": d.steps.iter().map(|s| s.1.idx()).collect::<Vec<_>>(),
+                    "final_state": d.final_state.0,
+                    "reached": d.reached(mdp),
+                })
+            })
+            .collect(),
+    )
+}
+
+/// Reads demonstrations given in a request (`[{states, actions, final_state}, …]`).
+pub(crate) fn parse_demos(mdp: &Mdp, v: Value) -> Result<Vec<Demonstration>> {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Raw {
+        states: Vec<i64>,
+        actions: Vec<i64>,
+        final_state: i64,
+        #[serde(default)]
+        #[allow(dead_code)]
+        reached: Option<bool>,
+    }
+    let raw: Vec<Raw> = serde_json::from_value(v)
+        .map_err(|e| Error::InvalidDemonstration(format!("demonstrations: {e}")))?;
+    if raw.is_empty() {
+        return Err(Error::InvalidDemonstration(
+            "the demonstration list is empty: give at least one".into(),
+        ));
+    }
+    let total: usize = raw.iter().map(|r| r.states.len()).sum();
+    if total > demos::MAX_TOTAL_STEPS {
+        return Err(Error::InvalidDemonstration(format!(
+            "the demonstrations have {total} steps in all; the limit is {}",
+            demos::MAX_TOTAL_STEPS
+        )));
+    }
+    raw.iter()
+        .enumerate()
+        .map(|(i, r)| Demonstration::from_raw(mdp, i, &r.states, &r.actions, r.final_state))
+        .collect()
+}
+
+/// The `demos` stage: expert demonstrations.
+pub(super) fn demos_stage(req: &mut Map<String, Value>) -> Result<Value> {
+    let w = World::take(req)?;
+    let params: PlanParams = take(req, "plan")?;
+    let dp: DemoParams = take(req, "demos")?;
+    finish(std::mem::take(req), "demos")?;
+    dp.validate()?;
+    let plan = Planner::solve(&w.mdp, &params)?;
+    let set = demos::generate(&w.mdp, &plan, &dp, w.seed)?;
+    Ok(serde_json::json!({
+        "demonstrations": demos_json(&w.mdp, &set.demos),
+        "unreachable": set.unreachable,
+    }))
+}
