@@ -24,3 +24,6 @@ pub mod plan;
 pub mod api;
 
 pub use error::{Error, Result};
+
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;

@@ -1,0 +1,269 @@
+//! The wasm boundary: every `#[wasm_bindgen]` export lives here and nowhere else.
+//!
+//! Two ways in:
+//! - [`run`]: the JSON stages of [`crate::api`], exactly as the command line runs them
+//!   (the same request gives the same bytes natively and in wasm).
+//! - [`WorldHandle`] (`World` in JS): a long-lived grid the page edits cell by cell,
+//!   with the plan of its current state cached until the next edit. Results come back
+//!   as typed arrays or plain objects; nothing keeps a view into wasm memory.
+//!
+//! No export panics on user input: each returns `Result<_, JsError>` with the core's
+//! error message. `console_error_panic_hook` stays for the bugs that remain, and
+//! [`has_panicked`] lets the page replace a dead module with an error panel.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use js_sys::{Float64Array, Uint8Array};
+use wasm_bindgen::prelude::*;
+
+use crate::api;
+use crate::error::Error;
+use crate::grid::{Cell, Grid, Preset};
+use crate::mdp::{Dynamics, Mdp};
+use crate::plan::{Plan, PlanParams, Planner};
+
+static PANICKED: AtomicBool = AtomicBool::new(false);
+
+fn js_err(e: Error) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+#[wasm_bindgen(start)]
+fn start() {
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        PANICKED.store(true, Ordering::SeqCst);
+        hook(info);
+    }));
+    console_error_panic_hook::set_once();
+}
+
+/// Whether a bug made the module panic (it must then be reloaded).
+#[wasm_bindgen(js_name = hasPanicked)]
+pub fn has_panicked() -> bool {
+    PANICKED.load(Ordering::SeqCst)
+}
+
+/// Runs a JSON stage (`mdp`, `plan`, `demos`, …) on a JSON request string and returns
+/// the JSON result string. Throws an `Error` with the message on bad input.
+#[wasm_bindgen]
+pub fn run(stage: &str, request: &str) -> Result<String, JsError> {
+    api::run(stage, request).map_err(js_err)
+}
+
+/// The stage names `run` accepts.
+#[wasm_bindgen]
+pub fn stages() -> Vec<String> {
+    api::STAGES.iter().map(|s| s.to_string()).collect()
+}
+
+/// The crate version.
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
+/// A grid the page edits, with its MDP and plan cached until the next edit.
+#[wasm_bindgen(js_name = World)]
+pub struct WorldHandle {
+    grid: Grid,
+    dynamics: Dynamics,
+    params: PlanParams,
+    cache: Option<(Mdp, Plan)>,
+}
+
+impl WorldHandle {
+    fn edited(&mut self) {
+        self.cache = None;
+    }
+
+    fn solved(&mut self) -> Result<&(Mdp, Plan), JsError> {
+        if self.cache.is_none() {
+            let mdp = Mdp::new(&self.grid, self.dynamics).map_err(js_err)?;
+            let plan = Planner::solve(&mdp, &self.params).map_err(js_err)?;
+            self.cache = Some((mdp, plan));
+        }
+        Ok(self.cache.as_ref().expect("just filled"))
+    }
+}
+
+#[wasm_bindgen(js_class = World)]
+impl WorldHandle {
+    /// A world from a preset name (`four-rooms-pond`, …); `width`/`height` apply to the
+    /// open room and the maze (0 = the preset's default), `seed` to the maze.
+    #[wasm_bindgen(js_name = fromPreset)]
+    pub fn from_preset(name: &str, width: u32, height: u32, seed: f64) -> Result<WorldHandle, JsError> {
+        let preset = Preset::from_name(name).map_err(js_err)?;
+        let size = if width == 0 && height == 0 { None } else { Some((width as usize, height as usize)) };
+        if let Some((w, h)) = size {
+            Grid::new(w, h).map_err(js_err)?;
+        }
+        let seed = checked_seed(seed)?;
+        Ok(Self::with_grid(preset.grid(size, seed).map_err(js_err)?))
+    }
+
+    /// A world from an ASCII map (`#` wall, `~` pond, `.` free, `G` destination).
+    #[wasm_bindgen(js_name = fromAscii)]
+    pub fn from_ascii(text: &str) -> Result<WorldHandle, JsError> {
+        Ok(Self::with_grid(Grid::from_ascii(text).map_err(js_err)?))
+    }
+
+    fn with_grid(grid: Grid) -> WorldHandle {
+        WorldHandle { grid, dynamics: Dynamics::default(), params: PlanParams::default(), cache: None }
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn width(&self) -> u32 {
+        self.grid.width() as u32
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn height(&self) -> u32 {
+        self.grid.height() as u32
+    }
+
+    /// The cells, row-major: 0 free, 1 wall, 2 pond.
+    pub fn cells(&self) -> Uint8Array {
+        let codes: Vec<u8> = self.grid.cells().iter().map(|&c| c as u8).collect();
+        Uint8Array::from(&codes[..])
+    }
+
+    /// The destination as `[row, col]`.
+    pub fn destination(&self) -> Vec<u32> {
+        let d = self.grid.destination();
+        vec![d.row as u32, d.col as u32]
+    }
+
+    /// Sets a cell to 0 free, 1 wall or 2 pond. Returns whether anything changed.
+    #[wasm_bindgen(js_name = setCell)]
+    pub fn set_cell(&mut self, row: i32, col: i32, code: u32) -> Result<bool, JsError> {
+        let at = self.grid.checked_coord(row as i64, col as i64).map_err(js_err)?;
+        let cell = Cell::from_code(code).map_err(js_err)?;
+        if self.grid.cell(at).map_err(js_err)? == cell {
+            return Ok(false);
+        }
+        self.grid.set_cell(at, cell).map_err(js_err)?;
+        self.edited();
+        Ok(true)
+    }
+
+    /// Moves the destination (onto a free or pond cell; a pond becomes free).
+    #[wasm_bindgen(js_name = setDestination)]
+    pub fn set_destination(&mut self, row: i32, col: i32) -> Result<(), JsError> {
+        let at = self.grid.checked_coord(row as i64, col as i64).map_err(js_err)?;
+        if self.grid.cell(at).map_err(js_err)? == Cell::Pond {
+            self.grid.set_cell(at, Cell::Free).map_err(js_err)?;
+        }
+        self.grid.set_destination(at).map_err(js_err)?;
+        self.edited();
+        Ok(())
+    }
+
+    /// Resizes, keeping the top-left part (refuses to cut off the destination).
+    pub fn resize(&mut self, width: u32, height: u32) -> Result<(), JsError> {
+        self.grid.resize(width as usize, height as usize).map_err(js_err)?;
+        self.edited();
+        Ok(())
+    }
+
+    /// Replaces the grid with a preset's.
+    #[wasm_bindgen(js_name = loadPreset)]
+    pub fn load_preset(&mut self, name: &str, width: u32, height: u32, seed: f64) -> Result<(), JsError> {
+        let fresh = Self::from_preset(name, width, height, seed)?;
+        self.grid = fresh.grid;
+        self.edited();
+        Ok(())
+    }
+
+    /// Replaces the grid with an ASCII map's.
+    #[wasm_bindgen(js_name = importAscii)]
+    pub fn import_ascii(&mut self, text: &str) -> Result<(), JsError> {
+        self.grid = Grid::from_ascii(text).map_err(js_err)?;
+        self.edited();
+        Ok(())
+    }
+
+    /// The grid as an ASCII map (one line per row).
+    #[wasm_bindgen(js_name = exportAscii)]
+    pub fn export_ascii(&self) -> String {
+        self.grid.to_ascii()
+    }
+
+    /// Sets the dynamics: p_intended in [0, 1], γ in [0, 1), rewards finite.
+    #[wasm_bindgen(js_name = setDynamics)]
+    pub fn set_dynamics(&mut self, p_intended: f64, gamma: f64, free: f64, pond: f64, destination: f64) -> Result<(), JsError> {
+        let mut d = Dynamics { p_intended, gamma, ..Dynamics::default() };
+        d.rewards.free = free;
+        d.rewards.pond = pond;
+        d.rewards.destination = destination;
+        d.validate().map_err(js_err)?;
+        self.dynamics = d;
+        self.edited();
+        Ok(())
+    }
+
+    /// Number of states (non-wall cells).
+    #[wasm_bindgen(js_name = stateCount)]
+    pub fn state_count(&mut self) -> Result<u32, JsError> {
+        Ok(self.solved()?.0.n_states() as u32)
+    }
+
+    /// Per cell (row-major, walls NaN): the optimal value V.
+    pub fn values(&mut self) -> Result<Float64Array, JsError> {
+        let cells = self.grid.width() * self.grid.height();
+        let (mdp, plan) = self.solved()?;
+        let mut out = vec![f64::NAN; cells];
+        for (s, c) in mdp.coords().iter().enumerate() {
+            out[c.row * mdp.width() + c.col] = plan.v[s];
+        }
+        Ok(Float64Array::from(&out[..]))
+    }
+
+    /// Per cell (row-major): the greedy action 0..4, 255 on walls and the destination.
+    pub fn policy(&mut self) -> Result<Uint8Array, JsError> {
+        let cells = self.grid.width() * self.grid.height();
+        let (mdp, plan) = self.solved()?;
+        let mut out = vec![255u8; cells];
+        for (s, c) in mdp.coords().iter().enumerate() {
+            if s != mdp.destination().idx() {
+                out[c.row * mdp.width() + c.col] = plan.policy[s] as u8;
+            }
+        }
+        Ok(Uint8Array::from(&out[..]))
+    }
+
+    /// Per cell (row-major): the optimal actions as a 4-bit mask (bit a for action a).
+    pub fn optimal(&mut self) -> Result<Uint8Array, JsError> {
+        let cells = self.grid.width() * self.grid.height();
+        let (mdp, plan) = self.solved()?;
+        let mut out = vec![0u8; cells];
+        for (s, c) in mdp.coords().iter().enumerate() {
+            if s != mdp.destination().idx() {
+                out[c.row * mdp.width() + c.col] = plan.optimal[s].0;
+            }
+        }
+        Ok(Uint8Array::from(&out[..]))
+    }
+
+    /// Sweeps, residual and convergence of the cached plan, as a plain object.
+    #[wasm_bindgen(js_name = planInfo)]
+    pub fn plan_info(&mut self) -> Result<JsValue, JsError> {
+        let (mdp, plan) = self.solved()?;
+        let info = serde_json::json!({
+            "n_states": mdp.n_states(),
+            "sweeps": plan.sweeps,
+            "residual": plan.residual,
+            "relative_residual": plan.relative_residual,
+            "converged": plan.converged,
+        });
+        serde_wasm_bindgen::to_value(&info).map_err(|e| JsError::new(&e.to_string()))
+    }
+}
+
+fn checked_seed(seed: f64) -> Result<u64, JsError> {
+    if seed.is_finite() && seed >= 0.0 && seed.fract() == 0.0 && seed <= crate::rng::MAX_SEED as f64 {
+        Ok(seed as u64)
+    } else {
+        Err(js_err(Error::param("seed", seed, "must be an integer between 0 and 2^53 − 1 = 9007199254740991")))
+    }
+}
