@@ -22,6 +22,7 @@ pub mod options;
 pub mod plan;
 
 pub mod api;
+pub mod bench;
 
 pub use error::{Error, Result};
 

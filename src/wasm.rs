@@ -92,9 +92,18 @@ impl WorldHandle {
     /// A world from a preset name (`four-rooms-pond`, …); `width`/`height` apply to the
     /// open room and the maze (0 = the preset's default), `seed` to the maze.
     #[wasm_bindgen(js_name = fromPreset)]
-    pub fn from_preset(name: &str, width: u32, height: u32, seed: f64) -> Result<WorldHandle, JsError> {
+    pub fn from_preset(
+        name: &str,
+        width: u32,
+        height: u32,
+        seed: f64,
+    ) -> Result<WorldHandle, JsError> {
         let preset = Preset::from_name(name).map_err(js_err)?;
-        let size = if width == 0 && height == 0 { None } else { Some((width as usize, height as usize)) };
+        let size = if width == 0 && height == 0 {
+            None
+        } else {
+            Some((width as usize, height as usize))
+        };
         if let Some((w, h)) = size {
             Grid::new(w, h).map_err(js_err)?;
         }
@@ -109,7 +118,12 @@ impl WorldHandle {
     }
 
     fn with_grid(grid: Grid) -> WorldHandle {
-        WorldHandle { grid, dynamics: Dynamics::default(), params: PlanParams::default(), cache: None }
+        WorldHandle {
+            grid,
+            dynamics: Dynamics::default(),
+            params: PlanParams::default(),
+            cache: None,
+        }
     }
 
     #[wasm_bindgen(getter)]
@@ -137,7 +151,10 @@ impl WorldHandle {
     /// Sets a cell to 0 free, 1 wall or 2 pond. Returns whether anything changed.
     #[wasm_bindgen(js_name = setCell)]
     pub fn set_cell(&mut self, row: i32, col: i32, code: u32) -> Result<bool, JsError> {
-        let at = self.grid.checked_coord(row as i64, col as i64).map_err(js_err)?;
+        let at = self
+            .grid
+            .checked_coord(row as i64, col as i64)
+            .map_err(js_err)?;
         let cell = Cell::from_code(code).map_err(js_err)?;
         if self.grid.cell(at).map_err(js_err)? == cell {
             return Ok(false);
@@ -150,7 +167,10 @@ impl WorldHandle {
     /// Moves the destination (onto a free or pond cell; a pond becomes free).
     #[wasm_bindgen(js_name = setDestination)]
     pub fn set_destination(&mut self, row: i32, col: i32) -> Result<(), JsError> {
-        let at = self.grid.checked_coord(row as i64, col as i64).map_err(js_err)?;
+        let at = self
+            .grid
+            .checked_coord(row as i64, col as i64)
+            .map_err(js_err)?;
         if self.grid.cell(at).map_err(js_err)? == Cell::Pond {
             self.grid.set_cell(at, Cell::Free).map_err(js_err)?;
         }
@@ -161,14 +181,22 @@ impl WorldHandle {
 
     /// Resizes, keeping the top-left part (refuses to cut off the destination).
     pub fn resize(&mut self, width: u32, height: u32) -> Result<(), JsError> {
-        self.grid.resize(width as usize, height as usize).map_err(js_err)?;
+        self.grid
+            .resize(width as usize, height as usize)
+            .map_err(js_err)?;
         self.edited();
         Ok(())
     }
 
     /// Replaces the grid with a preset's.
     #[wasm_bindgen(js_name = loadPreset)]
-    pub fn load_preset(&mut self, name: &str, width: u32, height: u32, seed: f64) -> Result<(), JsError> {
+    pub fn load_preset(
+        &mut self,
+        name: &str,
+        width: u32,
+        height: u32,
+        seed: f64,
+    ) -> Result<(), JsError> {
         let fresh = Self::from_preset(name, width, height, seed)?;
         self.grid = fresh.grid;
         self.edited();
@@ -191,8 +219,19 @@ impl WorldHandle {
 
     /// Sets the dynamics: p_intended in [0, 1], γ in [0, 1), rewards finite.
     #[wasm_bindgen(js_name = setDynamics)]
-    pub fn set_dynamics(&mut self, p_intended: f64, gamma: f64, free: f64, pond: f64, destination: f64) -> Result<(), JsError> {
-        let mut d = Dynamics { p_intended, gamma, ..Dynamics::default() };
+    pub fn set_dynamics(
+        &mut self,
+        p_intended: f64,
+        gamma: f64,
+        free: f64,
+        pond: f64,
+        destination: f64,
+    ) -> Result<(), JsError> {
+        let mut d = Dynamics {
+            p_intended,
+            gamma,
+            ..Dynamics::default()
+        };
         d.rewards.free = free;
         d.rewards.pond = pond;
         d.rewards.destination = destination;
@@ -261,9 +300,14 @@ impl WorldHandle {
 }
 
 fn checked_seed(seed: f64) -> Result<u64, JsError> {
-    if seed.is_finite() && seed >= 0.0 && seed.fract() == 0.0 && seed <= crate::rng::MAX_SEED as f64 {
+    if seed.is_finite() && seed >= 0.0 && seed.fract() == 0.0 && seed <= crate::rng::MAX_SEED as f64
+    {
         Ok(seed as u64)
     } else {
-        Err(js_err(Error::param("seed", seed, "must be an integer between 0 and 2^53 − 1 = 9007199254740991")))
+        Err(js_err(Error::param(
+            "seed",
+            seed,
+            "must be an integer between 0 and 2^53 − 1 = 9007199254740991",
+        )))
     }
 }

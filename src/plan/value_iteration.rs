@@ -458,7 +458,7 @@ impl<'a> GoalPlanner<'a> {
         let n = mdp.n_states();
         let k = goals.len();
         assert!(
-            k >= 1 && k <= LANES && out.len() == k * n,
+            (1..=LANES).contains(&k) && out.len() == k * n,
             "solve_batch: 1..=LANES goals and k·S outputs"
         );
         // Multi-source breadth-first order from the goals.

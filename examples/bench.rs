@@ -1,0 +1,42 @@
+//! The native benchmark suite: `cargo run --release --example bench [-- --big]`.
+//! Prints a Markdown table; `scripts/bench.mjs` runs the same kernels in wasm.
+
+use std::time::Instant;
+
+use options_playground::bench;
+
+/// Median wall time of one repetition in milliseconds, with enough repetitions to
+/// last about `budget_ms`.
+fn time(budget_ms: f64, mut f: impl FnMut(u32) -> f64) -> f64 {
+    let t = Instant::now();
+    f(1);
+    let once = t.elapsed().as_secs_f64() * 1e3;
+    let reps = ((budget_ms / once.max(1e-3)) as u32).clamp(1, 1000);
+    let mut samples: Vec<f64> = (0..5)
+        .map(|_| {
+            let t = Instant::now();
+            std::hint::black_box(f(reps.div_ceil(5).max(1)));
+            t.elapsed().as_secs_f64() * 1e3 / reps.div_ceil(5).max(1) as f64
+        })
+        .collect();
+    samples.sort_by(f64::total_cmp);
+    samples[2]
+}
+
+fn main() {
+    let big = std::env::args().any(|a| a == "--big");
+    println!("| kernel | grid | states | native ms |");
+    println!("|---|---|---:|---:|");
+    for g in ["four-rooms-pond", "four-rooms-wall"] {
+        let ms = time(300.0, |r| bench::plan(g, r).unwrap());
+        println!("| value iteration (task, 1e-10) | {g} | {} | {ms:.4} |", bench::states(g).unwrap());
+    }
+    let mut grids = vec!["four-rooms-pond", "open-16", "maze-16", "open-32", "maze-32"];
+    if big {
+        grids.extend(["open-64", "maze-64", "open-128", "maze-128"]);
+    }
+    for g in grids {
+        let ms = time(300.0, |r| bench::goal_solves(g, 1e-8, r).unwrap());
+        println!("| all goal solves (1e-8) | {g} | {} | {ms:.2} |", bench::states(g).unwrap());
+    }
+}

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Runs every test: installs what is missing first (scripts/setup.sh --browser), then
+#   1. formatting and lints (native and wasm32),
+#   2. native unit, integration, property and doc tests,
+#   3. the binding layer under Node (wasm-bindgen-test),
+#   4. native vs wasm-under-Node byte comparison of seeded requests,
+#   5. the page's JavaScript unit tests and the end-to-end tests in headless Chromium.
+# Reports land in test-output/. Exits non-zero on the first failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh --browser
+export PATH="$PWD/node_modules/.bin:$HOME/.cargo/bin:$PATH"
+mkdir -p test-output
+step() { printf '\n[test] == %s ==\n' "$*"; }
+
+step "format and lints"
+cargo fmt --check
+cargo clippy --quiet --all-targets -- -D warnings
+cargo clippy --quiet --target wasm32-unknown-unknown --lib --test wasm -- -D warnings
+
+step "native tests (unit, integration, property, doc)"
+cargo test --profile ci
+
+step "binding layer under Node (wasm-bindgen-test)"
+cargo test --target wasm32-unknown-unknown --test wasm
+
+step "native vs wasm under Node: byte-identical results"
+cargo build --release --quiet
+scripts/build-wasm.sh --node
+node tests/node/cross.mjs "$PWD/target/release/options-playground" "$PWD/target/pkg-node/options_playground.js"
+
+if [ -d tests/js ]; then
+  step "page unit tests (node:test)"
+  node --test tests/js/
+fi
+
+if [ -f tests/e2e/run.mjs ]; then
+  step "end-to-end tests in headless Chromium"
+  scripts/build-wasm.sh
+  node tests/e2e/run.mjs
+fi
+printf '\n[test] all tests passed\n'

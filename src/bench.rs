@@ -1,0 +1,62 @@
+//! Benchmark kernels shared by the native suite (`examples/bench.rs`) and the wasm one
+//! (`scripts/bench.mjs`, through `wasm::bench`): the same work on the same inputs, so
+//! the two sets of figures compare like with like. Each kernel builds its inputs once,
+//! runs the measured work `reps` times and returns a checksum (so nothing is optimised
+//! away). Timing is the caller's: the core has no clock.
+
+use crate::error::{Error, Result};
+use crate::grid::{maze, open_room, Grid, Preset};
+use crate::mdp::{Dynamics, Mdp, StateId};
+use crate::plan::{ActionSet, GoalPlanner, PlanParams, Planner, LANES};
+
+/// The grids the benchmarks run on: `four-rooms-pond`, `four-rooms-wall`, `open-N`
+/// and `maze-N` (N×N).
+pub fn grid(name: &str) -> Result<Grid> {
+    if let Ok(p) = Preset::from_name(name) {
+        return p.grid(None, 0);
+    }
+    let bad = || Error::InvalidRequest(format!("unknown benchmark grid {name:?}: use a preset, open-N or maze-N"));
+    let (kind, n) = name.split_once('-').ok_or_else(bad)?;
+    let n: usize = n.parse().map_err(|_| bad())?;
+    match kind {
+        "open" => open_room(n, n),
+        "maze" => maze(n, n, 1),
+        _ => Err(bad()),
+    }
+}
+
+/// One value-iteration solve of the task MDP, `reps` times. Returns the sweeps of one.
+pub fn plan(name: &str, reps: u32) -> Result<f64> {
+    let mdp = Mdp::new(&grid(name)?, Dynamics::default())?;
+    let mut sweeps = 0;
+    for _ in 0..reps {
+        sweeps = Planner::solve(&mdp, &PlanParams::default())?.sweeps;
+    }
+    Ok(sweeps as f64)
+}
+
+/// One goal solve per state (every candidate option's MDP), `reps` times, at the
+/// given tolerance. Returns the number of optimal actions found (a checksum).
+pub fn goal_solves(name: &str, tolerance: f64, reps: u32) -> Result<f64> {
+    let mdp = Mdp::new(&grid(name)?, Dynamics::default())?;
+    let n = mdp.n_states();
+    let params = PlanParams { tolerance, ..PlanParams::default() };
+    let mut sets = vec![ActionSet::default(); LANES * n];
+    let mut total = 0u64;
+    for _ in 0..reps {
+        let mut planner = GoalPlanner::new(&mdp, 50.0, params)?;
+        let goals: Vec<StateId> = (0..n as u32).map(StateId).collect();
+        total = 0;
+        for batch in goals.chunks(LANES) {
+            let out = &mut sets[..batch.len() * n];
+            planner.solve_batch(batch, out);
+            total += out.iter().map(|s| s.len() as u64).sum::<u64>();
+        }
+    }
+    Ok(total as f64)
+}
+
+/// The number of states of a benchmark grid.
+pub fn states(name: &str) -> Result<usize> {
+    Ok(Mdp::new(&grid(name)?, Dynamics::default())?.n_states())
+}

@@ -1,0 +1,218 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! The command line as a user meets it: JSON in, JSON out, exit 2 with one line on
+//! stderr (and nothing on stdout) on bad input.
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+fn cli(args: &[&str], stdin: &str) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_options-playground"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn rejects(stage: &str, request: &str, expect: &str) {
+    let out = cli(&[stage], request);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{request}: {err}");
+    assert!(out.stdout.is_empty(), "{request}: stdout must stay empty");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err:?}");
+    assert!(
+        err.contains(expect),
+        "{request}: {err:?} should mention {expect:?}"
+    );
+}
+
+#[test]
+fn plan_reads_stdin_or_a_file_and_prints_one_json_document() {
+    let out = cli(&["plan"], r#"{"preset": "four-rooms-pond"}"#);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["policy"].as_array().unwrap().len(), 121);
+    let dir = std::env::temp_dir().join(format!("op-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("req.json");
+    std::fs::write(&file, r#"{"preset": "four-rooms-pond"}"#).unwrap();
+    let from_file = cli(&["plan", file.to_str().unwrap()], "");
+    assert_eq!(from_file.stdout, out.stdout);
+    rejects("plan", "", "malformed JSON");
+    let missing = cli(&["plan", dir.join("missing.json").to_str().unwrap()], "");
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8(missing.stderr)
+        .unwrap()
+        .contains("cannot read"));
+}
+
+#[test]
+fn mdp_lists_successors_with_probabilities_that_sum_to_one() {
+    let out = cli(&["mdp"], r##"{"map": ["G.#", "..~"]}"##);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["n_states"], 5);
+    let states = v["states"].as_array().unwrap();
+    // State 4 is the pond at (1,2): entering it costs 10.
+    assert_eq!(
+        (states[4]["row"].as_u64(), states[4]["col"].as_u64()),
+        (Some(1), Some(2))
+    );
+    assert_eq!(states[4]["reward"], -10.0);
+    assert_eq!(states[0]["terminal"], true);
+    for s in states {
+        for a in s["transitions"].as_array().unwrap() {
+            let pairs = a.as_array().unwrap();
+            assert!(pairs.len() <= 5);
+            let total: f64 = pairs.iter().map(|p| p[1].as_f64().unwrap()).sum();
+            assert!((total - 1.0).abs() < 1e-12);
+        }
+    }
+    // (0,1) moving E hits the wall: it stays w.p. 2/3 + 1/9 (N is off the grid too).
+    let east = &states[1]["transitions"][2];
+    let stay = east.as_array().unwrap().iter().find(|p| p[0] == 1).unwrap()[1]
+        .as_f64()
+        .unwrap();
+    assert!((stay - (2.0 / 3.0 + 1.0 / 9.0)).abs() < 1e-15);
+}
+
+#[test]
+fn every_kind_of_bad_input_is_one_clear_line_and_exit_2() {
+    rejects("plan", "{", "malformed JSON");
+    rejects("plan", "not json", "malformed JSON");
+    rejects("plan", "[]", "must be a JSON object");
+    rejects("plan", "{}", "names no world");
+    rejects(
+        "plan",
+        r#"{"preset": "four-rooms-pond", "map": ["G"]}"#,
+        "not both",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "size": [0, 13]}"#,
+        "grid size 0×13",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "size": [13, 129]}"#,
+        "between 2 and 128",
+    );
+    rejects("plan", r#"{"map": ["G..", ".."]}"#, "row 1 has 2 cells");
+    rejects("plan", r#"{"map": ["G.x"]}"#, "unknown character 'x'");
+    rejects("plan", r#"{"map": ["...", "..."]}"#, "no destination");
+    rejects(
+        "plan",
+        r#"{"map": ["G.G", "..."]}"#,
+        "more than one destination",
+    );
+    rejects(
+        "plan",
+        r##"{"map": ["G.#", "..."], "destination": [0, 2]}"##,
+        "destination cannot be",
+    );
+    rejects(
+        "plan",
+        r##"{"map": ["G.#", "..."], "destination": [5, 0]}"##,
+        "outside",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "dynamics": {"p_intended": -0.1}}"#,
+        "p_intended",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "dynamics": {"p_intended": 1.01}}"#,
+        "p_intended",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "dynamics": {"gamma": 1.0}}"#,
+        "gamma",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "dynamics": {"gamma": -0.5}}"#,
+        "gamma",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "dynamics": {"gamma": NaN}}"#,
+        "malformed JSON",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "dynamics": {"gamma": 1e400}}"#,
+        "malformed JSON",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "dynamics": {"rewards": {"pond": 1e300}}}"#,
+        "pond",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "plan": {"tolerance": 0}}"#,
+        "tolerance",
+    );
+    rejects("demos", r#"{"preset": "open-room", "seed": 2.5}"#, "seed");
+    rejects(
+        "demos",
+        r#"{"preset": "open-room", "seed": 9007199254740992}"#,
+        "seed",
+    );
+    rejects("demos", r#"{"preset": "open-room", "seed": true}"#, "seed");
+    rejects(
+        "demos",
+        r#"{"preset": "open-room", "demos": {"count": 0}}"#,
+        "demos.count",
+    );
+    rejects(
+        "demos",
+        r#"{"preset": "open-room", "demos": {"cap": 0}}"#,
+        "demos.cap",
+    );
+    rejects(
+        "demos",
+        r#"{"preset": "open-room", "demos": {"number": 3}}"#,
+        "unknown field",
+    );
+    rejects("demos", r###"{"map": ["G#.", "##."]}"###, "walled in");
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "speed": 3}"#,
+        "unknown key \"speed\"",
+    );
+    rejects("fly", r#"{"preset": "open-room"}"#, "unknown stage");
+    let usage = cli(&[], "");
+    assert_eq!(usage.status.code(), Some(2));
+}
+
+#[test]
+fn demos_report_walled_off_states_and_start_elsewhere() {
+    let out = cli(
+        &["demos"],
+        r##"{"map": ["G.#..", "..#..", "~~#.."], "seed": 4, "demos": {"count": 30}}"##,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // States row-major over non-wall cells: 0 G, 1 (0,1), 2 (0,3), 3 (0,4), 4 (1,0), …
+    assert_eq!(v["unreachable"], serde_json::json!([2, 3, 6, 7, 10, 11]));
+    for d in v["demonstrations"].as_array().unwrap() {
+        let first = d["states"][0].as_u64().unwrap();
+        assert!([1, 4, 5, 8, 9].contains(&first), "start {first}");
+        assert_eq!(d["final_state"], 0);
+    }
+}

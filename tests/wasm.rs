@@ -1,0 +1,130 @@
+//! The binding layer under Node (`cargo test --target wasm32-unknown-unknown --test wasm`):
+//! the exports of `src/wasm.rs` on good and bad input. Bad input must come back as a
+//! JS exception with a message, never a panic (a panic would abort the whole module).
+#![cfg(target_arch = "wasm32")]
+
+use options_playground::wasm::{has_panicked, run, stages, WorldHandle};
+use wasm_bindgen::JsValue;
+use wasm_bindgen_test::wasm_bindgen_test;
+
+fn message(e: wasm_bindgen::JsError) -> String {
+    let v: JsValue = e.into();
+    js_sys::Reflect::get(&v, &"message".into())
+        .unwrap()
+        .as_string()
+        .unwrap()
+}
+
+#[wasm_bindgen_test]
+fn run_plans_the_four_rooms() {
+    let out = run("plan", r#"{"preset":"four-rooms-pond"}"#).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["v"].as_array().unwrap().len(), 121);
+    assert_eq!(v["converged"], true);
+    // The destination (state 0 at (1,1)) has value 0; its neighbour (1,2) gets 1000·(2/3)/(1−0.97/9·…) > 0.
+    assert_eq!(v["v"][0], 0.0);
+    assert!(v["v"][1].as_f64().unwrap() > 600.0);
+    assert!(stages().contains(&"demos".to_string()));
+}
+
+#[wasm_bindgen_test]
+fn bad_requests_throw_messages_and_never_panic() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("plan", "{", "malformed JSON"),
+        ("plan", "[1]", "must be a JSON object"),
+        ("plan", r#"{"preset":"nope"}"#, "unknown preset"),
+        ("plan", r#"{"map":["G.","."]}"#, "row 1 has 1 cells"),
+        ("plan", r#"{"map":["G?"]}"#, "unknown character"),
+        ("plan", r#"{"map":["..",".."]}"#, "no destination"),
+        (
+            "plan",
+            r#"{"map":["GG",".."]}"#,
+            "more than one destination",
+        ),
+        (
+            "plan",
+            r#"{"preset":"open-room","size":[0,5]}"#,
+            "grid size",
+        ),
+        (
+            "plan",
+            r#"{"preset":"open-room","size":[129,5]}"#,
+            "grid size",
+        ),
+        (
+            "plan",
+            r#"{"preset":"open-room","dynamics":{"p_intended":1.5}}"#,
+            "p_intended",
+        ),
+        (
+            "plan",
+            r#"{"preset":"open-room","dynamics":{"gamma":1}}"#,
+            "gamma",
+        ),
+        (
+            "plan",
+            r#"{"preset":"open-room","dynamics":{"gamma":1e999}}"#,
+            "malformed JSON",
+        ),
+        ("demos", r#"{"preset":"open-room","seed":1.5}"#, "seed"),
+        ("demos", r#"{"preset":"open-room","seed":-1}"#, "seed"),
+        ("demos", r#"{"preset":"open-room","seed":"7"}"#, "seed"),
+        (
+            "demos",
+            r#"{"preset":"open-room","demos":{"count":0}}"#,
+            "demos.count",
+        ),
+        (
+            "demos",
+            r#"{"preset":"open-room","colour":1}"#,
+            "unknown key",
+        ),
+        ("nope", r#"{"preset":"open-room"}"#, "unknown stage"),
+    ];
+    for (stage, req, expect) in cases {
+        let err = run(stage, req).expect_err(req);
+        let msg = message(err);
+        assert!(
+            msg.contains(expect),
+            "{req}: {msg:?} should mention {expect:?}"
+        );
+    }
+    assert!(!has_panicked());
+}
+
+#[wasm_bindgen_test]
+fn world_handle_edits_and_replans() {
+    let mut w = WorldHandle::from_preset("four-rooms-wall", 0, 0, 0.0).unwrap();
+    assert_eq!((w.width(), w.height()), (13, 13));
+    assert_eq!(w.state_count().unwrap(), 104);
+    assert_eq!(w.destination(), vec![1, 1]);
+    let v = w.values().unwrap().to_vec();
+    assert!(v[0].is_nan(), "walls are NaN");
+    assert_eq!(v[13 + 1], 0.0, "destination");
+    // Walling the hallway (3,6) cuts the north-east room off: its values become 0.
+    assert!(w.set_cell(3, 6, 1).unwrap());
+    assert!(!w.set_cell(3, 6, 1).unwrap(), "no change the second time");
+    assert_eq!(w.state_count().unwrap(), 103);
+    let v = w.values().unwrap().to_vec();
+    assert!(v[13 + 1] == 0.0 && v[13 + 2] > 0.0);
+    // Bad edits throw and leave the world as it was.
+    assert!(message(w.set_cell(13, 0, 1).unwrap_err()).contains("outside"));
+    assert!(message(w.set_cell(-1, 0, 1).unwrap_err()).contains("outside"));
+    assert!(message(w.set_cell(2, 2, 7).unwrap_err()).contains("cell"));
+    assert!(w.set_destination(0, 0).is_err(), "destination on a wall");
+    assert!(w.resize(0, 10).is_err() && w.resize(10_000, 10_000).is_err());
+    assert!(w.set_dynamics(f64::NAN, 0.97, 0.0, -10.0, 1000.0).is_err());
+    assert!(w.import_ascii("G.\n.").is_err());
+    assert!(
+        WorldHandle::from_preset("maze", 0, 0, 0.5).is_err(),
+        "fractional seed"
+    );
+    assert_eq!(w.state_count().unwrap(), 103);
+    // ASCII round trip.
+    let text = w.export_ascii();
+    let w2 = WorldHandle::from_ascii(&text).unwrap();
+    assert_eq!(w2.export_ascii(), text);
+    // Policy: the greedy action of (1,2) next to the destination is West (3).
+    assert_eq!(w.policy().unwrap().to_vec()[13 + 2], 3);
+    assert!(!has_panicked());
+}
