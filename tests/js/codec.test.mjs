@@ -1,0 +1,179 @@
+// The URL codec: round trips, the size targets of issue 5, and every malformed link.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { encodeState, decodeState, LinkError, packCells, unpackCells, toBase64url, fromBase64url } from '../../www/codec.js';
+import { defaultParams, PARAMS, LIMITS, WORLD_FIELDS } from '../../www/schema.js';
+
+const FOUR_ROOMS = [
+  '#############', '#G....#.....#', '#.....#.....#', '#...........#', '#.....#.....#',
+  '#.....#.....#', '##.####.....#', '#.....###.###', '#.....#.....#', '#.....#.....#',
+  '#...........#', '#.....#.....#', '#############',
+];
+
+function fourRooms(pond = true) {
+  const cells = new Uint8Array(169);
+  FOUR_ROOMS.forEach((row, r) => [...row].forEach((ch, c) => {
+    const outer = r === 0 || c === 0 || r === 12 || c === 12;
+    cells[r * 13 + c] = ch === '#' ? (pond && !outer ? 2 : 1) : 0;
+  }));
+  return { width: 13, height: 13, cells, destination: [1, 1], subgoals: [[3, 6], [6, 2], [7, 9], [10, 6]], handDemos: [], params: defaultParams() };
+}
+
+// A deterministic generator, so "hand-painted" grids are reproducible (xorshift32).
+function rng(seed) {
+  let x = seed >>> 0 || 1;
+  return () => { x ^= x << 13; x >>>= 0; x ^= x >>> 17; x ^= x << 5; x >>>= 0; return x / 2 ** 32; };
+}
+
+function painted(w, h, seed, density) {
+  const rand = rng(seed);
+  const cells = new Uint8Array(w * h);
+  for (let i = 0; i < cells.length; i++) { const u = rand(); cells[i] = u < density ? 1 : u < 1.5 * density ? 2 : 0; }
+  cells[0] = 0;
+  return { width: w, height: h, cells, destination: [0, 0], subgoals: [], handDemos: [], params: defaultParams() };
+}
+
+function assertSameState(a, b) {
+  assert.equal(b.width, a.width);
+  assert.equal(b.height, a.height);
+  assert.deepEqual([...b.cells], [...a.cells]);
+  assert.deepEqual(b.destination, a.destination);
+  assert.deepEqual(b.subgoals, a.subgoals);
+  assert.deepEqual(b.handDemos, a.handDemos);
+  assert.deepEqual(b.params, a.params);
+}
+
+const rejects = (fragment, pattern) => assert.throws(() => decodeState(fragment), (e) => e instanceof LinkError && pattern.test(e.message), `fragment ${fragment.slice(0, 60)}`);
+
+test('parameter keys are unique and never clash with the world fields', () => {
+  const keys = PARAMS.map((p) => p.key);
+  assert.equal(new Set(keys).size, keys.length);
+  for (const k of keys) assert.ok(!WORLD_FIELDS.includes(k), `parameter key ${k} clashes with a world field`);
+  for (const p of PARAMS) assert.doesNotThrow(() => decodeState(encodeState({ ...fourRooms(), params: defaultParams() })), p.name);
+});
+
+test('base64url round trips every length and byte value', () => {
+  for (let n = 0; n < 40; n++) {
+    const bytes = Uint8Array.from({ length: n }, (_, i) => (i * 97 + n * 31) & 255);
+    assert.deepEqual([...fromBase64url(toBase64url(bytes))], [...bytes]);
+  }
+  const all = Uint8Array.from({ length: 256 }, (_, i) => i);
+  assert.deepEqual([...fromBase64url(toBase64url(all))], [...all]);
+});
+
+test('cell packing round trips in both modes', () => {
+  const uniform = new Uint8Array(500).fill(1);
+  assert.equal(packCells(uniform)[0], 1, 'a uniform grid uses run lengths');
+  assert.deepEqual([...unpackCells(packCells(uniform), 500)], [...uniform]);
+  const noisy = painted(31, 17, 7, 0.4).cells;
+  assert.equal(packCells(noisy)[0], 0, 'a noisy grid uses 2-bit packing');
+  assert.deepEqual([...unpackCells(packCells(noisy), noisy.length)], [...noisy]);
+});
+
+test('the four-rooms default round trips and fits in 200 characters', () => {
+  const s = fourRooms();
+  const text = encodeState(s);
+  assert.ok(text.length <= 200, `four-rooms default is ${text.length} characters: ${text}`);
+  assertSameState(s, decodeState('#' + text));
+});
+
+test('a hand-painted 64×64 grid fits in 2000 characters, whatever its density', () => {
+  for (const [seed, density] of [[1, 0.5], [2, 0.3], [3, 0.1], [4, 0.66]]) {
+    const s = painted(64, 64, seed, density);
+    const text = encodeState(s);
+    assert.ok(text.length <= 2000, `64×64 at density ${density}: ${text.length} characters`);
+    assertSameState(s, decodeState(text));
+  }
+});
+
+test('every parameter survives a round trip at a non-default value', () => {
+  const s = fourRooms(false);
+  for (const p of PARAMS) {
+    const v = p.type === 'int' ? p.max : p.type === 'float' ? p.min + (p.max - p.min) / 3
+      : p.type === 'bool' ? !p.def : p.type === 'enum' ? p.options.find((o) => o !== p.def) : [p.options[p.options.length - 1]];
+    s.params[p.name] = v;
+  }
+  s.params.seed = LIMITS.maxSeed;
+  s.handDemos = [{ start: [1, 1], actions: [1, 1, 2, 2, 2, 0] }, { start: [11, 11], actions: [3] }];
+  const back = decodeState(encodeState(s));
+  assertSameState(s, back);
+  assert.equal(back.params.seed, 2 ** 53 - 1);
+});
+
+test('a 128×128 grid round trips under the fragment limit', () => {
+  const s = painted(128, 128, 9, 0.45);
+  const text = encodeState(s);
+  assert.ok(text.length < LIMITS.maxFragment);
+  assertSameState(s, decodeState(text));
+});
+
+test('an empty fragment means no state', () => {
+  assert.equal(decodeState(''), null);
+  assert.equal(decodeState('#'), null);
+});
+
+test('malformed links are refused with a message that says what is wrong', () => {
+  const good = encodeState(fourRooms());
+  const g = /g=[^&]*/.exec(good)[0];
+  rejects('#v2&' + good.slice(3), /format v2; this page reads format v1/);
+  rejects('#hello', /not an Options Playground link/);
+  rejects('#v1&g=13.13.AB*C&d=1.1', /not base64url/);
+  rejects('#v1&g=13.13.ABCDE&d=1.1', /truncated/);
+  rejects('#v1&g=10000.10000.AA&d=1.1', /10000×10000 is not allowed/);
+  rejects('#v1&g=1.5.AA&d=0.0', /1×5 is not allowed/);
+  rejects('#v1&g=13.13.AAAA&d=1.1', /runs cover|packed cells/);
+  rejects('#v1&d=1.1', /no grid/);
+  rejects(`#v1&${g}`, /no destination/);
+  rejects(`#v1&${g}&d=0.0`, /destination \(0,0\) is on a wall/);
+  rejects(`#v1&${g}&d=20.1`, /outside the 13×13 grid/);
+  rejects(`#v1&${g}&d=1.1&h=3.6_3.6`, /listed twice/);
+  rejects(`#v1&${g}&d=1.1&h=0.0`, /subgoal \(0,0\) is on a wall/);
+  rejects(`#v1&${g}&d=1.1&p=NaN`, /not a number/);
+  rejects(`#v1&${g}&d=1.1&p=Infinity`, /not a number/);
+  rejects(`#v1&${g}&d=1.1&p=1.5`, /p_intended.*not allowed/);
+  rejects(`#v1&${g}&d=1.1&tr=0`, /repetitions.*not allowed/);
+  rejects(`#v1&${g}&d=1.1&tr=2.5`, /not an integer/);
+  rejects(`#v1&${g}&d=1.1&s=9007199254740992`, /seed.*not allowed/);
+  rejects(`#v1&${g}&d=1.1&ok=loose`, /consistency.*one of tied, strict/);
+  rejects(`#v1&${g}&d=1.1&ts=A,Z`, /sets.*not allowed/);
+  rejects(`#v1&${g}&d=1.1&ts=`, /sets.*not allowed/);
+  rejects(`#v1&${g}&d=1.1&vh=yes`, /must be 0 or 1/);
+  rejects(`#v1&${g}&d=1.1&zz=1`, /unknown field "zz"/);
+  rejects(`#v1&${g}&d=1.1&s=1&s=2`, /appears twice/);
+  rejects(`#v1&${g}&d=1.1&junk`, /without a name or value/);
+  rejects(`#v1&${g}&d=1.1&hd=1.1.3.AAA`, /3 moves need 1 bytes, the link has 2/);
+  rejects(`#v1&${g}&d=1.1&hd=1.1.1.AA`, /move 1 \(0,1\) is on a wall/); // N from (1,1) hits the outer wall
+  rejects(`#v1&${g}&d=1.1&hd=1.1.99999999.A`, /expected row.col.steps.moves/);
+  rejects('#v1&g=13.13.%zz&d=1.1', /broken %-escape/);
+});
+
+test('a 1 MB fragment is refused at once, before any parsing', () => {
+  const huge = '#v1&g=13.13.' + 'A'.repeat(1 << 20);
+  const t0 = performance.now();
+  rejects(huge, /characters long; the limit is/);
+  assert.ok(performance.now() - t0 < 50, 'refusal is immediate');
+});
+
+test('hostile run lengths cannot allocate past the grid', () => {
+  // One run claiming 2^34 cells.
+  const bytes = Uint8Array.from([1, 0xff, 0xff, 0xff, 0xff, 0x7f]);
+  rejects(`#v1&g=13.13.${toBase64url(bytes)}&d=1.1`, /more than the 169 cells|too large/);
+  const endless = Uint8Array.from([1, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80, 0x80]);
+  rejects(`#v1&g=13.13.${toBase64url(endless)}&d=1.1`, /too large|truncated/);
+});
+
+test('decoding random garbage never throws anything but LinkError', () => {
+  const rand = rng(123);
+  const alphabet = 'v1&=.g_dh,ABCxyz09-%#';
+  const base = encodeState(fourRooms());
+  for (let i = 0; i < 3000; i++) {
+    let t;
+    if (i % 2) {
+      t = Array.from({ length: 1 + Math.floor(rand() * 60) }, () => alphabet[Math.floor(rand() * alphabet.length)]).join('');
+    } else {
+      const k = Math.floor(rand() * base.length);
+      t = base.slice(0, k) + alphabet[Math.floor(rand() * alphabet.length)] + base.slice(k + 1 + Math.floor(rand() * 3));
+    }
+    try { decodeState(t); } catch (e) { assert.ok(e instanceof LinkError, `${t}: ${e}`); }
+  }
+});
