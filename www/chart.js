@@ -1,0 +1,216 @@
+// The learning-curve chart: one line per option set with a ±1 standard-error band,
+// linear or log y, hover readout. Data comes in through `set()`; nothing global.
+
+/** Trailing moving average over `window` points (the paper smooths with 20, §4.2). */
+export function smooth(values, window) {
+  if (window <= 1) return Float64Array.from(values);
+  const out = new Float64Array(values.length);
+  let sum = 0;
+  for (let i = 0; i < values.length; i++) {
+    sum += values[i];
+    if (i >= window) sum -= values[i - window];
+    out[i] = sum / Math.min(i + 1, window);
+  }
+  return out;
+}
+
+function niceTicks(lo, hi, n) {
+  const span = hi - lo || 1;
+  const step0 = span / n;
+  const mag = 10 ** Math.floor(Math.log10(step0));
+  const step = [1, 2, 5, 10].map((k) => k * mag).find((k) => span / k <= n) ?? 10 * mag;
+  const out = [];
+  for (let v = Math.ceil(lo / step) * step; v <= hi + step * 1e-9; v += step) out.push(+v.toPrecision(12));
+  return out;
+}
+
+function fmt(v) {
+  if (!Number.isFinite(v)) return '–';
+  const a = Math.abs(v);
+  if (a >= 1e4) return `${(v / 1000).toFixed(a >= 1e5 ? 0 : 1)}k`;
+  if (a >= 100) return v.toFixed(0);
+  if (a >= 10) return v.toFixed(1);
+  return v.toFixed(2);
+}
+
+export class LineChart {
+  constructor(canvas, tip, { compact = false } = {}) {
+    this.canvas = canvas;
+    this.tip = tip;
+    this.compact = compact;
+    this.series = [];
+    this.log = false;
+    this.window = 1;
+    this.hoverX = null;
+    this.emptyText = 'Train to see the curves';
+    canvas.addEventListener('pointermove', (e) => this.#hover(e));
+    canvas.addEventListener('pointerleave', () => { this.hoverX = null; this.draw(); });
+    new ResizeObserver(() => this.draw()).observe(canvas);
+  }
+
+  /** series: [{name, colour, mean, stderr, visible}] (raw per-episode values). */
+  set(series, { log = this.log, window = this.window } = {}) {
+    this.series = series;
+    this.log = log;
+    this.window = window;
+    this.#prepare();
+    this.draw();
+  }
+
+  options({ log = this.log, window = this.window }) {
+    this.log = log;
+    this.window = window;
+    this.#prepare();
+    this.draw();
+  }
+
+  #prepare() {
+    for (const s of this.series) {
+      s.sm = smooth(s.mean, this.window);
+      s.se = smooth(s.stderr, this.window);
+    }
+  }
+
+  #frame() {
+    const dpr = window.devicePixelRatio || 1;
+    const w = this.canvas.clientWidth;
+    const h = this.canvas.clientHeight;
+    if (this.canvas.width !== Math.round(w * dpr) || this.canvas.height !== Math.round(h * dpr)) {
+      this.canvas.width = Math.round(w * dpr);
+      this.canvas.height = Math.round(h * dpr);
+    }
+    const ctx = this.canvas.getContext('2d');
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    return { ctx, w, h };
+  }
+
+  draw() {
+    const { ctx, w, h } = this.#frame();
+    ctx.clearRect(0, 0, w, h);
+    ctx.fillStyle = '#fff';
+    ctx.fillRect(0, 0, w, h);
+    const pad = this.compact ? { l: 40, r: 8, t: 8, b: 24 } : { l: 52, r: 12, t: 10, b: 34 };
+    const pw = w - pad.l - pad.r;
+    const ph = h - pad.t - pad.b;
+    const vis = this.series.filter((s) => s.visible !== false && s.mean.length);
+    ctx.font = '11px system-ui, sans-serif';
+    if (!vis.length || pw < 20 || ph < 20) {
+      ctx.fillStyle = '#98a2b3';
+      ctx.textAlign = 'center';
+      ctx.fillText(this.series.length ? 'All series hidden' : this.emptyText, w / 2, h / 2);
+      this.geom = null;
+      return;
+    }
+    const n = Math.max(...vis.map((s) => s.mean.length));
+    let lo = Infinity;
+    let hi = -Infinity;
+    for (const s of vis) {
+      for (let i = 0; i < s.sm.length; i++) {
+        const a = s.sm[i] - s.se[i];
+        const b = s.sm[i] + s.se[i];
+        if (a < lo) lo = a;
+        if (b > hi) hi = b;
+      }
+    }
+    const log = this.log;
+    if (log) { lo = Math.max(1, lo); hi = Math.max(lo * 10, hi); } else { lo = Math.max(0, lo); if (hi <= lo) hi = lo + 1; }
+    const ty = log ? (v) => Math.log10(Math.max(v, lo)) : (v) => v;
+    const tlo = ty(lo);
+    const thi = log ? Math.log10(hi) : hi * 1.04;
+    const X = (i) => pad.l + (n <= 1 ? 0 : (i / (n - 1)) * pw);
+    const Y = (v) => pad.t + ph - ((ty(v) - tlo) / (thi - tlo)) * ph;
+    this.geom = { X, n, pad, pw, ph };
+
+    // Axes and ticks.
+    ctx.strokeStyle = '#eaecf0';
+    ctx.fillStyle = '#667085';
+    ctx.lineWidth = 1;
+    ctx.textAlign = 'right';
+    ctx.textBaseline = 'middle';
+    const yt = log
+      ? Array.from({ length: Math.floor(Math.log10(hi)) - Math.ceil(Math.log10(lo)) + 1 }, (_, k) => 10 ** (Math.ceil(Math.log10(lo)) + k))
+      : niceTicks(lo, hi * 1.04, this.compact ? 4 : 6);
+    for (const v of yt) {
+      const y = Math.round(Y(v)) + 0.5;
+      ctx.beginPath(); ctx.moveTo(pad.l, y); ctx.lineTo(pad.l + pw, y); ctx.stroke();
+      ctx.fillText(fmt(v), pad.l - 5, y);
+    }
+    ctx.textAlign = 'center';
+    ctx.textBaseline = 'top';
+    for (const v of niceTicks(1, n, this.compact ? 4 : 7)) {
+      const x = X(v - 1);
+      if (x < pad.l - 1 || x > pad.l + pw + 1) continue;
+      ctx.fillText(String(v), x, pad.t + ph + 5);
+    }
+    if (!this.compact) {
+      ctx.fillText('episode', pad.l + pw / 2, pad.t + ph + 19);
+      ctx.save();
+      ctx.translate(12, pad.t + ph / 2);
+      ctx.rotate(-Math.PI / 2);
+      ctx.fillText('steps per episode', 0, -6);
+      ctx.restore();
+    }
+    ctx.strokeStyle = '#98a2b3';
+    ctx.beginPath(); ctx.moveTo(pad.l + 0.5, pad.t); ctx.lineTo(pad.l + 0.5, pad.t + ph); ctx.lineTo(pad.l + pw, pad.t + ph + 0.5); ctx.stroke();
+
+    // Bands, then lines on top. Large series are decimated to about one point per pixel.
+    ctx.save();
+    ctx.beginPath(); ctx.rect(pad.l, pad.t, pw, ph); ctx.clip();
+    const stride = Math.max(1, Math.floor(n / pw));
+    for (const s of vis) {
+      ctx.beginPath();
+      for (let i = 0; i < s.sm.length; i += stride) ctx.lineTo(X(i), Y(s.sm[i] + s.se[i]));
+      for (let i = s.sm.length - 1; i >= 0; i -= stride) ctx.lineTo(X(i), Y(Math.max(s.sm[i] - s.se[i], log ? lo : 0)));
+      ctx.closePath();
+      ctx.globalAlpha = 0.16;
+      ctx.fillStyle = s.colour;
+      ctx.fill();
+      ctx.globalAlpha = 1;
+    }
+    for (const s of vis) {
+      ctx.beginPath();
+      for (let i = 0; i < s.sm.length; i += stride) ctx.lineTo(X(i), Y(s.sm[i]));
+      ctx.lineTo(X(s.sm.length - 1), Y(s.sm[s.sm.length - 1]));
+      ctx.strokeStyle = s.colour;
+      ctx.lineWidth = this.compact ? 1.4 : 1.8;
+      ctx.stroke();
+    }
+    ctx.restore();
+
+    if (this.hoverX !== null) {
+      const i = this.hoverX;
+      const x = X(i);
+      ctx.strokeStyle = '#98a2b3';
+      ctx.setLineDash([3, 3]);
+      ctx.beginPath(); ctx.moveTo(x, pad.t); ctx.lineTo(x, pad.t + ph); ctx.stroke();
+      ctx.setLineDash([]);
+      for (const s of vis) {
+        if (i >= s.sm.length) continue;
+        ctx.beginPath(); ctx.arc(x, Y(s.sm[i]), 3, 0, 2 * Math.PI); ctx.fillStyle = s.colour; ctx.fill();
+      }
+    }
+  }
+
+  #hover(e) {
+    if (!this.geom) return;
+    const rect = this.canvas.getBoundingClientRect();
+    const { pad, pw, n } = this.geom;
+    const fx = (e.clientX - rect.left - pad.l) / pw;
+    if (fx < -0.02 || fx > 1.02) { this.hoverX = null; this.tip.hidden = true; this.draw(); return; }
+    this.hoverX = Math.max(0, Math.min(n - 1, Math.round(fx * (n - 1))));
+    this.draw();
+    const i = this.hoverX;
+    const rows = this.series.filter((s) => s.visible !== false && i < s.sm.length)
+      .map((s) => `<div><i style="background:${s.colour}"></i>${s.name}: ${fmt(s.sm[i])} ± ${fmt(s.se[i])}</div>`).join('');
+    this.tip.innerHTML = `<div><b>episode ${i + 1}</b>${this.window > 1 ? ` (mean of last ${Math.min(i + 1, this.window)})` : ''}</div>${rows}`;
+    this.tip.hidden = false;
+    const x = e.clientX - rect.left;
+    this.tip.style.left = `${Math.min(x + 12, rect.width - this.tip.offsetWidth - 4)}px`;
+    this.tip.style.top = `${Math.max(4, e.clientY - rect.top - this.tip.offsetHeight - 10)}px`;
+  }
+
+  /** The chart as a PNG data URL (white background, current size × devicePixelRatio). */
+  png() {
+    return this.canvas.toDataURL('image/png');
+  }
+}

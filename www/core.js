@@ -1,0 +1,37 @@
+// The one module that owns wasm handles on the main thread: the editable World (with its
+// cached plan, for the live heatmap). Everything it returns is a copy (typed arrays,
+// plain objects); nothing keeps a view into wasm memory.
+import init, { World, hasPanicked, version, stages } from './pkg/options_playground.js';
+import { asciiRows } from './requests.js';
+
+export async function loadCore() {
+  await init();
+  let world = World.fromPreset('four-rooms-pond', 0, 0, 0);
+  const gridOf = (wd) => ({ width: wd.width, height: wd.height, cells: wd.cells(), destination: Array.from(wd.destination()) });
+  const replace = (next) => { world.free(); world = next; };
+  return {
+    version: version(),
+    stages: stages(),
+    hasPanicked,
+    /** A preset's grid as page state fields (a temporary handle, freed at once). */
+    presetGrid(name, width, height, seed) {
+      const wd = World.fromPreset(name, width, height, seed);
+      try { return gridOf(wd); } finally { wd.free(); }
+    },
+    /** Parses an ASCII map into grid fields; throws the core's message on bad input. */
+    parseAscii(text) {
+      const wd = World.fromAscii(text);
+      try { return gridOf(wd); } finally { wd.free(); }
+    },
+    setWorld(state) { replace(World.fromAscii(asciiRows(state).join('\n'))); },
+    setDynamics(p) { world.setDynamics(p.p_intended, p.gamma, p.r_free, p.r_pond, p.r_dest); },
+    setCell(r, c, code) { return world.setCell(r, c, code); },
+    setDestination(r, c) { world.setDestination(r, c); },
+    resize(w, h) { world.resize(w, h); },
+    gridState() { return gridOf(world); },
+    plan() {
+      const info = world.planInfo(); // serde_wasm_bindgen gives a Map for a JSON object
+      return { values: world.values(), optimal: world.optimal(), info: info instanceof Map ? Object.fromEntries(info) : info };
+    },
+  };
+}

@@ -1,0 +1,980 @@
+// The wiring: state, controls, editor, pipeline runs, link and autosave. The wasm World
+// handle (main thread, for the live plan) lives in core.js; every other stage runs in a
+// worker (pool.js). Views (gridview.js, chart.js) are given their data.
+
+import { loadCore } from './core.js';
+import { PARAMS, BY_NAME, LIMITS, SET_NAMES, defaultParams, checkParam } from './schema.js';
+import { encodeState, decodeState, LinkError, MOVES } from './codec.js';
+import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows } from './requests.js';
+import { drawGrid, cellAt, layout, colourAt, PALETTE } from './gridview.js';
+import { LineChart } from './chart.js';
+import { StageWorker, LatestRunner, CancelledError, runExperiment } from './pool.js';
+import { PAPER_SETUPS, PAPER_CLAIMS } from './paper.js';
+
+const $ = (id) => document.getElementById(id);
+const SAVE_KEY = 'options-playground/state';
+const SET_COLOURS = { A: '#344054', H: '#7a2fd0', L: '#e4572e', R: '#98a2b3', 'A+H': '#1f77b4', 'A+L': '#2ca02c', 'A+R': '#bcbd22' };
+const setColour = (name, i) => SET_COLOURS[name] ?? PALETTE[i % PALETTE.length];
+
+// ---------------------------------------------------------------- messages and errors
+function say(text, kind = 'info') {
+  $('message-text').textContent = text;
+  $('message').classList.toggle('error', kind === 'error');
+  $('message').hidden = false;
+}
+$('message-close').onclick = () => { $('message').hidden = true; };
+function fatal(text) {
+  $('fatal-text').textContent = text;
+  $('fatal').hidden = false;
+}
+$('fatal-reload').onclick = () => location.reload();
+window.addEventListener('error', (e) => fatal(`Unexpected error: ${e.message}`));
+window.addEventListener('unhandledrejection', (e) => {
+  if (e.reason instanceof CancelledError) { e.preventDefault(); return; }
+  fatal(`Unexpected error: ${e.reason?.message ?? e.reason}`);
+});
+
+let core;
+try {
+  core = await loadCore();
+} catch (e) {
+  fatal(`The simulation core (WebAssembly) could not be loaded: ${e.message ?? e}. Is this page served over http(s)? Try reloading.`);
+  throw e;
+}
+$('version').textContent = `Core ${core.version}; stages: ${core.stages.join(', ')}.`;
+const has = (stage) => core.stages.includes(stage);
+
+// ---------------------------------------------------------------- state
+function presetState(name, width = 0, height = 0, seed = 0) {
+  const g = core.presetGrid(name, width, height, seed);
+  return { ...g, subgoals: name.startsWith('four-rooms') ? [[3, 6], [6, 2], [7, 9], [10, 6]] : [], handDemos: [] };
+}
+function defaultState() {
+  return { ...presetState('four-rooms-pond'), params: defaultParams() };
+}
+const cloneState = (s) => ({
+  width: s.width, height: s.height, cells: Uint8Array.from(s.cells), destination: [...s.destination],
+  subgoals: s.subgoals.map((x) => [...x]), handDemos: s.handDemos.map((d) => ({ start: [...d.start], actions: [...d.actions] })),
+  params: structuredClone(s.params),
+});
+
+function readSaved() {
+  try {
+    const text = localStorage.getItem(SAVE_KEY);
+    return text ? decodeState(text) : null;
+  } catch {
+    return null; // unreadable saved work is ignored, never deleted
+  }
+}
+
+let state;
+{
+  const hash = location.hash;
+  let fromLink = null;
+  try {
+    fromLink = decodeState(hash);
+  } catch (e) {
+    const saved = readSaved();
+    say(`This link could not be opened: ${e instanceof LinkError ? e.message : 'it is malformed'}. ${saved ? 'Your saved work was loaded instead.' : 'The default world was loaded instead.'}`, 'error');
+    state = saved ?? defaultState();
+  }
+  if (!state) state = fromLink ?? readSaved() ?? defaultState();
+}
+core.setWorld(state);
+let maps = stateMaps(state);
+let autosave = false; // only the user's own edits overwrite saved work
+
+let linkTimer = 0;
+function stateChanged({ save = true } = {}) {
+  clearTimeout(linkTimer);
+  linkTimer = setTimeout(() => {
+    const text = encodeState(state);
+    history.replaceState(null, '', `#${text}`);
+    if (save && autosave) {
+      try { localStorage.setItem(SAVE_KEY, text); $('saved').textContent = 'Saved in this browser'; } catch { $('saved').textContent = 'Could not save (storage full?)'; }
+    }
+  }, 120);
+}
+function userEdited() { autosave = true; stateChanged(); }
+
+// ---------------------------------------------------------------- controls from the schema
+const controls = new Map();
+function buildControls() {
+  for (const box of document.querySelectorAll('.params[data-group]')) {
+    for (const p of PARAMS.filter((q) => q.group === box.dataset.group && !q.hidden)) {
+      const id = `param-${p.name}`;
+      const label = document.createElement('label');
+      label.htmlFor = id;
+      label.textContent = p.label;
+      let input;
+      let out = document.createElement('span');
+      if (p.type === 'bool') {
+        const wrap = document.createElement('label');
+        wrap.className = 'check';
+        input = document.createElement('input');
+        input.type = 'checkbox';
+        input.id = id;
+        wrap.append(input, ` ${p.label}`);
+        box.append(wrap);
+      } else if (p.type === 'multi') {
+        const wrap = document.createElement('div');
+        wrap.className = 'multi';
+        wrap.setAttribute('role', 'group');
+        wrap.setAttribute('aria-label', p.label);
+        for (const o of p.options) {
+          const l = document.createElement('label');
+          const cb = document.createElement('input');
+          cb.type = 'checkbox';
+          cb.value = o;
+          cb.dataset.multi = p.name;
+          l.append(cb, ` ${o.replace('+', '∪')}`);
+          wrap.append(l);
+        }
+        label.removeAttribute('for');
+        box.append(label, wrap);
+        input = wrap;
+      } else {
+        if (p.type === 'enum') {
+          input = document.createElement('select');
+          for (const o of p.options) input.append(new Option(o, o));
+        } else {
+          input = document.createElement('input');
+          const slider = p.type === 'float' && p.max - p.min <= 1;
+          input.type = slider ? 'range' : 'number';
+          input.min = p.min;
+          input.max = p.max;
+          input.step = p.type === 'int' ? 1 : p.step ?? 'any';
+          if (!slider) input.className = 'num wide';
+          if (slider) out = document.createElement('output');
+        }
+        input.id = id;
+        box.append(label, input, out);
+      }
+      controls.set(p.name, { p, input, out });
+      const read = () => {
+        if (p.type === 'bool') return input.checked;
+        if (p.type === 'multi') return [...input.querySelectorAll('input:checked')].map((x) => x.value);
+        if (p.type === 'enum') return input.value;
+        return input.value === '' ? NaN : Number(input.value);
+      };
+      const apply = () => {
+        try {
+          const v = checkParam(p, read());
+          input.removeAttribute?.('aria-invalid');
+          state.params[p.name] = v;
+          if (out.tagName === 'OUTPUT') out.textContent = formatParam(p, v);
+          paramChanged(p);
+        } catch (e) {
+          input.setAttribute?.('aria-invalid', 'true');
+          say(e.message, 'error');
+        }
+      };
+      input.addEventListener(p.type === 'float' && input.type === 'range' ? 'input' : 'change', apply);
+    }
+  }
+  for (const el of document.querySelectorAll('[data-param]')) {
+    const p = BY_NAME[el.dataset.param];
+    controls.set(p.name, { p, input: el, out: document.createElement('span') });
+    el.addEventListener('change', () => { state.params[p.name] = el.checked; paramChanged(p); });
+  }
+}
+function formatParam(p, v) {
+  return p.type === 'float' ? (Math.abs(v) < 1 ? v.toFixed(3).replace(/0+$/, '').replace(/\.$/, '') : String(v)) : String(v);
+}
+function syncControls() {
+  for (const { p, input, out } of controls.values()) {
+    const v = state.params[p.name];
+    if (p.type === 'bool') input.checked = v;
+    else if (p.type === 'multi') for (const cb of input.querySelectorAll('input')) cb.checked = v.includes(cb.value);
+    else input.value = String(v);
+    if (out.tagName === 'OUTPUT') out.textContent = formatParam(p, v);
+  }
+  $('size-w').value = state.width;
+  $('size-h').value = state.height;
+  $('maze-seed').value = state.params.maze_seed;
+  $('preset').value = state.params.preset;
+  const cores = navigator.hardwareConcurrency || 2;
+  if (!$('workers').value) $('workers').value = Math.max(1, Math.min(16, cores));
+}
+
+function paramChanged(p) {
+  userEdited();
+  if (p.group === 'world') { core.setDynamics(state.params); replan(); schedulePipeline(); }
+  else if (p.group === 'demos' || p.group === 'options') schedulePipeline();
+  else if (p.name === 'log_scale' || p.name === 'window') { chart.options({ log: state.params.log_scale, window: state.params.window }); paperCharts.forEach((c) => c.options({ log: state.params.log_scale })); }
+  else if (p.group === 'view') draw();
+}
+
+// ---------------------------------------------------------------- the live plan and drawing
+let plan = { values: null, optimal: null, info: null };
+function replan() {
+  try {
+    const t0 = performance.now();
+    plan = core.plan();
+    const i = plan.info;
+    $('plan-info').textContent = `${state.width}×${state.height}, ${i.n_states} states · value iteration: ${i.sweeps} sweeps, residual ${i.relative_residual.toExponential(1)} ${i.converged ? '(converged)' : '(NOT converged)'} · ${(performance.now() - t0).toFixed(1)} ms`;
+  } catch (e) {
+    plan = { values: null, optimal: null, info: null };
+    $('plan-info').textContent = `No plan: ${e.message}`;
+    checkPanic();
+  }
+  draw();
+}
+function checkPanic() {
+  if (core.hasPanicked()) fatal('The simulation core panicked (a bug). Your work is saved; reload the page to continue.');
+}
+
+const canvas = $('grid');
+const ctx = canvas.getContext('2d');
+let geom = null;
+let hover = null;
+let cursor = null;
+let draft = null;
+let hoverOption = null;
+let frameQueued = false;
+const pipe = { demos: null, options: null, agent: null, agentStep: -1 };
+
+function draw() {
+  if (frameQueued) return;
+  frameQueued = true;
+  requestAnimationFrame(() => { frameQueued = false; drawNow(); });
+}
+
+function cellsOfStates(states) { return states.map((s) => { const i = maps.cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }); }
+function cellOf(s) { const i = maps.cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }
+
+function gridModel() {
+  const m = {
+    width: state.width, height: state.height, cells: state.cells, destination: state.destination,
+    values: plan.values, optimal: plan.optimal, subgoals: state.subgoals, hover, cursor, draft,
+  };
+  const o = pipe.options;
+  const demoList = [];
+  const generated = o?.demonstrations ?? pipe.demos?.demonstrations ?? [];
+  if (state.params.demo_use !== 'hand') generated.forEach((d, k) => demoList.push({ states: d.states, final_state: d.final_state, colour: colourAt(k), hand: false }));
+  state.handDemos.forEach((d, k) => demoList.push({ cellsDirect: demoCellsOf(d), colour: '#111', hand: true, k }));
+  if (o?.demonstrations) {
+    // learn-options returns the demonstrations it used (generated and hand-drawn, in order).
+    demoList.length = 0;
+    o.demonstrations.forEach((d, k) => demoList.push({ states: d.states, final_state: d.final_state, colour: colourAt(k), hand: false }));
+  }
+  m.demos = demoList.map((d, k) => {
+    const cells = d.cellsDirect ?? cellsOfStates([...d.states, d.final_state]);
+    const segs = o?.segments?.[k]?.map((sg) => ({ from: sg.start, to: Math.min(sg.end, cells.length - 1), colour: subgoalColour(sg.subgoal) }));
+    return { cells, colour: d.colour, hand: d.hand, segments: segs };
+  });
+  if (o) {
+    const candStates = o.candidates ?? [];
+    m.candidates = candStates.map(cellOf);
+    const labels = o.labels ?? [];
+    const byCluster = new Map();
+    candStates.forEach((s, i) => {
+      const l = labels[i] ?? -1;
+      if (l < 0) return;
+      if (!byCluster.has(l)) byCluster.set(l, []);
+      byCluster.get(l).push(cellOf(s));
+    });
+    m.clusters = [...byCluster].map(([l, cells]) => ({ cells, colour: colourAt(l) }));
+    m.noise = candStates.filter((_, i) => (labels[i] ?? -1) < 0).map(cellOf);
+    m.chosen = (o.chosen ?? []).map((s, i) => ({ cell: cellOf(s), colour: subgoalColour(s), label: `L${i + 1}` }));
+  }
+  if (hoverOption) m.optionPolicy = hoverOption;
+  const a = pipe.agent;
+  if (a) {
+    const option = new Int32Array(state.width * state.height).fill(-1);
+    a.greedy.forEach((g, s) => { if (s < maps.cellOfState.length) option[maps.cellOfState[s]] = g; });
+    m.greedy = { option, colours: a.option_names.map((n, i) => optionColour(n, i)) };
+    if (pipe.agentStep >= 0 && a.rollout[pipe.agentStep]) {
+      const step = a.rollout[pipe.agentStep];
+      m.agent = cellOf(step.state);
+      m.agentColour = optionColour(a.option_names[step.option], step.option);
+    }
+  }
+  return m;
+}
+function optionColour(name, i) {
+  if (['N', 'S', 'E', 'W'].includes(name)) return '#667085';
+  return PALETTE[(i + 3) % PALETTE.length];
+}
+function subgoalColour(s) {
+  const chosen = pipe.options?.chosen ?? [];
+  const i = chosen.indexOf(s);
+  if (i >= 0) return colourAt(i);
+  const cand = pipe.options?.candidates ?? [];
+  const j = cand.indexOf(s);
+  return colourAt(j >= 0 ? j + chosen.length : 0);
+}
+function demoCellsOf(d) {
+  const out = [d.start];
+  let [r, c] = d.start;
+  for (const a of d.actions) { r += MOVES[a][0]; c += MOVES[a][1]; out.push([r, c]); }
+  return out;
+}
+
+function drawNow() {
+  const dpr = window.devicePixelRatio || 1;
+  const w = canvas.clientWidth;
+  const h = canvas.clientHeight;
+  if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) { canvas.width = Math.round(w * dpr); canvas.height = Math.round(h * dpr); }
+  ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+  const show = {
+    values: state.params.show_values, arrows: state.params.show_arrows, demos: $('layer-demos').checked,
+    options: $('layer-options').checked, agent: $('layer-agent').checked,
+  };
+  geom = drawGrid(ctx, w, h, gridModel(), show);
+  updateReadout();
+}
+new ResizeObserver(draw).observe(canvas);
+for (const id of ['layer-demos', 'layer-options', 'layer-agent']) $(id).addEventListener('change', draw);
+
+function updateReadout() {
+  const at = hover ?? cursor;
+  if (!at) { $('readout').innerHTML = '&nbsp;'; return; }
+  const [r, c] = at;
+  const i = r * state.width + c;
+  const kind = ['free', 'wall', 'pond'][state.cells[i]];
+  const s = maps.stateOfCell[i];
+  const names = ['N', 'S', 'E', 'W'];
+  let text = `(${r},${c}) ${r === state.destination[0] && c === state.destination[1] ? 'destination' : kind}`;
+  if (s >= 0) text += ` · state ${s}`;
+  if (plan.values && Number.isFinite(plan.values[i])) text += ` · V = ${plan.values[i].toFixed(2)}`;
+  if (plan.optimal?.[i]) text += ` · best: ${names.filter((_, a) => plan.optimal[i] & (1 << a)).join(' ')}`;
+  if (hoverOption) text += ` · showing option ${hoverOption.label}'s policy`;
+  $('readout').textContent = text;
+}
+
+// ---------------------------------------------------------------- editing
+const undoStack = [];
+const redoStack = [];
+const snapshot = () => ({ width: state.width, height: state.height, cells: Uint8Array.from(state.cells), destination: [...state.destination], subgoals: state.subgoals.map((x) => [...x]), handDemos: state.handDemos.map((d) => ({ start: [...d.start], actions: [...d.actions] })), preset: state.params.preset });
+const sameSnap = (a, b) => a.width === b.width && a.height === b.height && a.destination.join() === b.destination.join()
+  && a.cells.every((x, i) => x === b.cells[i]) && JSON.stringify(a.subgoals) === JSON.stringify(b.subgoals) && JSON.stringify(a.handDemos) === JSON.stringify(b.handDemos);
+function restore(snap) {
+  Object.assign(state, { width: snap.width, height: snap.height, cells: Uint8Array.from(snap.cells), destination: [...snap.destination], subgoals: snap.subgoals.map((x) => [...x]), handDemos: snap.handDemos.map((d) => ({ start: [...d.start], actions: [...d.actions] })) });
+  state.params.preset = snap.preset;
+  worldReplaced();
+}
+function worldReplaced() {
+  core.setWorld(state);
+  maps = stateMaps(state);
+  pipe.agent = null;
+  syncControls();
+  replan();
+  schedulePipeline();
+  updateUndoButtons();
+}
+function updateUndoButtons() { $('undo').disabled = !undoStack.length; $('redo').disabled = !redoStack.length; }
+function pushUndo(before) { undoStack.push(before); if (undoStack.length > 200) undoStack.shift(); redoStack.length = 0; updateUndoButtons(); }
+function undo() { if (!undoStack.length) return; redoStack.push(snapshot()); restore(undoStack.pop()); userEdited(); }
+function redo() { if (!redoStack.length) return; undoStack.push(snapshot()); restore(redoStack.pop()); userEdited(); }
+$('undo').onclick = undo;
+$('redo').onclick = redo;
+
+const tool = () => document.querySelector('input[name=tool]:checked').value;
+const isWall = ([r, c]) => state.cells[r * state.width + c] === 1;
+const isDest = ([r, c]) => r === state.destination[0] && c === state.destination[1];
+
+/** Applies the tool to one cell; returns whether the world changed. */
+function applyTool(t, [r, c], first) {
+  const i = r * state.width + c;
+  const code = { free: 0, wall: 1, pond: 2, erase: 0 }[t];
+  let changed = false;
+  if (code !== undefined) {
+    if (isDest([r, c]) && code !== 0) { if (first) say('The destination cannot be painted over: move it first (Goal tool).'); return false; }
+    if (state.cells[i] !== code) {
+      core.setCell(r, c, code);
+      state.cells[i] = code;
+      changed = true;
+    }
+    if (code === 1 || t === 'erase') {
+      const before = state.subgoals.length + state.handDemos.length;
+      state.subgoals = state.subgoals.filter(([a, b]) => a !== r || b !== c);
+      state.handDemos = state.handDemos.filter((d) => !demoCellsOf(d).some(([a, b]) => a === r && b === c));
+      changed ||= before !== state.subgoals.length + state.handDemos.length;
+    }
+  } else if (t === 'dest') {
+    if (isWall([r, c])) { if (first) say('The destination cannot be on a wall.'); return false; }
+    if (!isDest([r, c])) {
+      core.setDestination(r, c);
+      state.cells[i] = 0;
+      state.destination = [r, c];
+      changed = true;
+    }
+  } else if (t === 'subgoal' && first) {
+    if (isWall([r, c])) { say('A subgoal must be on a free or pond cell.'); return false; }
+    const k = state.subgoals.findIndex(([a, b]) => a === r && b === c);
+    if (k >= 0) state.subgoals.splice(k, 1); else if (state.subgoals.length < LIMITS.maxSubgoals) state.subgoals.push([r, c]);
+    changed = true;
+  }
+  if (changed && code !== undefined && code !== state.cells[i]) maps = stateMaps(state);
+  return changed;
+}
+
+function lineCells(a, b) {
+  // Bresenham, then 4-connected (a diagonal step becomes two moves).
+  const out = [];
+  let [r0, c0] = a;
+  const [r1, c1] = b;
+  const dr = Math.abs(r1 - r0);
+  const dc = Math.abs(c1 - c0);
+  const sr = r0 < r1 ? 1 : -1;
+  const sc = c0 < c1 ? 1 : -1;
+  let err = dc - dr;
+  for (let guard = 0; guard < 1024; guard++) {
+    out.push([r0, c0]);
+    if (r0 === r1 && c0 === c1) break;
+    const e2 = 2 * err;
+    if (e2 > -dr) { err -= dr; c0 += sc; } else { err += dc; r0 += sr; }
+  }
+  return out;
+}
+
+let stroke = null;
+function strokeStart(cell, t) {
+  stroke = { before: snapshot(), last: cell, tool: t, changed: false };
+  if (t === 'demo') {
+    if (isWall(cell)) { say('A demonstration starts on a free or pond cell.'); stroke = null; return; }
+    draft = [cell];
+    draw();
+    return;
+  }
+  strokeTo(cell, true);
+}
+function strokeTo(cell, first = false) {
+  if (!stroke) return;
+  if (stroke.tool === 'demo') { extendDraft(cell); return; }
+  const cells = first ? [cell] : lineCells(stroke.last, cell).slice(1);
+  let changed = false;
+  for (const x of cells) changed = applyTool(stroke.tool, x, first) || changed;
+  stroke.last = cell;
+  if (changed) {
+    stroke.changed = true;
+    maps = stateMaps(state);
+    state.params.preset = 'custom';
+    pipe.agent = null;
+    replan();
+  }
+}
+function extendDraft(cell) {
+  const last = draft[draft.length - 1];
+  if (last[0] === cell[0] && last[1] === cell[1]) return;
+  if (isDest(last)) return; // a demonstration ends at the destination
+  for (const x of lineCells(last, cell).slice(1)) {
+    if (isWall(x)) { $('readout').textContent = `(${x[0]},${x[1]}) is a wall: a demonstration can only make possible moves`; break; }
+    const prev = draft[draft.length - 1];
+    // Stepping back onto the previous cell undoes the last step, like retracing a pen line.
+    if (draft.length >= 2 && draft[draft.length - 2][0] === x[0] && draft[draft.length - 2][1] === x[1]) draft.pop();
+    else if (Math.abs(prev[0] - x[0]) + Math.abs(prev[1] - x[1]) === 1 && draft.length <= LIMITS.maxHandSteps) draft.push(x);
+    if (isDest(x)) break;
+  }
+  draw();
+}
+function strokeEnd() {
+  if (!stroke) return;
+  if (stroke.tool === 'demo' && draft) {
+    if (draft.length >= 2 && state.handDemos.length < LIMITS.maxHandDemos) {
+      const actions = [];
+      for (let k = 1; k < draft.length; k++) {
+        const dr = draft[k][0] - draft[k - 1][0];
+        const dc = draft[k][1] - draft[k - 1][1];
+        actions.push(MOVES.findIndex(([a, b]) => a === dr && b === dc));
+      }
+      state.handDemos.push({ start: draft[0], actions });
+      stroke.changed = true;
+      say(`Hand-drawn demonstration added: ${actions.length} moves${isDest(draft[draft.length - 1]) ? ', reaching the destination' : ' (it stops short of the destination, which is allowed)'}. ${state.params.demo_use === 'generated' ? 'Set “Options learn from” to hand or both to use it.' : ''}`);
+    } else if (draft.length < 2) say('A demonstration needs at least one move: drag from cell to cell.');
+    draft = null;
+  }
+  if (stroke.changed && !sameSnap(stroke.before, snapshot())) {
+    pushUndo(stroke.before);
+    userEdited();
+    schedulePipeline();
+    syncControls();
+  }
+  stroke = null;
+  draw();
+}
+
+function eventCell(e) {
+  const rect = canvas.getBoundingClientRect();
+  return geom ? cellAt(geom, e.clientX - rect.left, e.clientY - rect.top, state.width, state.height) : null;
+}
+canvas.addEventListener('pointerdown', (e) => {
+  if (e.button !== 0 && e.pointerType === 'mouse') return;
+  const cell = eventCell(e);
+  if (!cell) return;
+  canvas.setPointerCapture(e.pointerId);
+  canvas.focus({ preventScroll: true });
+  strokeStart(cell, tool());
+  e.preventDefault();
+});
+canvas.addEventListener('pointermove', (e) => {
+  const cell = eventCell(e);
+  if (stroke && cell) {
+    // Coalesced events keep fast strokes continuous on pens and touch screens.
+    const evs = e.getCoalescedEvents?.() ?? [e];
+    for (const ev of evs) { const c = eventCell(ev); if (c) strokeTo(c); }
+  }
+  const changedHover = (cell?.join() ?? '') !== (hover?.join() ?? '');
+  hover = cell;
+  if (changedHover) { updateHoverOption(); draw(); }
+});
+canvas.addEventListener('pointerup', strokeEnd);
+canvas.addEventListener('pointercancel', strokeEnd);
+canvas.addEventListener('pointerleave', () => { if (!stroke) { hover = null; hoverOption = null; draw(); } });
+
+function updateHoverOption() {
+  hoverOption = null;
+  const at = hover ?? cursor;
+  const o = pipe.options;
+  if (!at || !o?.options) return;
+  const s = maps.stateOfCell[at[0] * state.width + at[1]];
+  for (const [setName, list] of Object.entries(o.options)) {
+    const k = (list ?? []).findIndex((opt) => opt.subgoal === s);
+    if (k < 0) continue;
+    const opt = list[k];
+    const policy = new Uint8Array(state.width * state.height).fill(255);
+    opt.policy.forEach((a, st) => { if (st < maps.cellOfState.length) policy[maps.cellOfState[st]] = a; });
+    const ci = (o.chosen ?? []).indexOf(s);
+    hoverOption = { policy, colour: subgoalColour(s), label: `${setName}${k + 1} → (${at[0]},${at[1]})`, set: setName };
+    if (setName === 'L' || ci >= 0) break;
+  }
+}
+
+canvas.addEventListener('keydown', (e) => {
+  const moves = { ArrowUp: [-1, 0], ArrowDown: [1, 0], ArrowLeft: [0, -1], ArrowRight: [0, 1] };
+  if (moves[e.key]) {
+    cursor ??= [Math.floor(state.height / 2), Math.floor(state.width / 2)];
+    const next = [Math.min(state.height - 1, Math.max(0, cursor[0] + moves[e.key][0])), Math.min(state.width - 1, Math.max(0, cursor[1] + moves[e.key][1]))];
+    if (draft && stroke) extendDraft(next);
+    else if (stroke && e.shiftKey) strokeTo(next);
+    cursor = next;
+    updateHoverOption();
+    draw();
+    e.preventDefault();
+  } else if ((e.key === ' ' || e.key === 'Enter') && !e.repeat) {
+    cursor ??= [Math.floor(state.height / 2), Math.floor(state.width / 2)];
+    const t = tool();
+    if (t === 'demo') { if (draft) strokeEnd(); else strokeStart(cursor, t); } else { strokeStart(cursor, t); strokeEnd(); }
+    e.preventDefault();
+  } else if (e.key === 'Escape' && draft) { draft = null; stroke = null; draw(); }
+});
+canvas.addEventListener('blur', () => { if (!stroke) { cursor = null; draw(); } });
+
+document.addEventListener('keydown', (e) => {
+  const inField = /^(INPUT|SELECT|TEXTAREA)$/.test(document.activeElement?.tagName) && document.activeElement.type !== 'radio' && document.activeElement.type !== 'checkbox';
+  if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === 'z' && !inField) { e.preventDefault(); if (e.shiftKey) redo(); else undo(); return; }
+  if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === 'y' && !inField) { e.preventDefault(); redo(); return; }
+  if (inField || e.ctrlKey || e.metaKey || e.altKey) return;
+  const map = { f: 'free', w: 'wall', p: 'pond', g: 'dest', h: 'subgoal', d: 'demo', e: 'erase' };
+  const t = map[e.key.toLowerCase()];
+  if (t) { document.querySelector(`input[name=tool][value=${t}]`).checked = true; }
+});
+
+// ---------------------------------------------------------------- world card
+function loadWorld(next, { keepParams = true } = {}) {
+  const before = snapshot();
+  Object.assign(state, next);
+  if (!keepParams) state.params = defaultParams();
+  pushUndo(before);
+  worldReplaced();
+  userEdited();
+}
+$('preset').addEventListener('change', () => {
+  const v = $('preset').value;
+  try {
+    if (v.startsWith('paper:')) {
+      const [, flavour, label] = v.split(':');
+      const setup = PAPER_SETUPS.find((s) => s.flavour === flavour && s.label === label);
+      const next = presetState(`four-rooms-${flavour}`);
+      next.destination = setup.destination;
+      next.cells[setup.destination[0] * 13 + setup.destination[1]] = 0;
+      state.params.preset = `four-rooms-${flavour}`;
+      loadWorld(next);
+      core.setWorld(state);
+      replan();
+      say(`Loaded the paper's setup: ${flavour} flavour, destination [${label}] at (${setup.destination.join(',')}).`);
+      return;
+    }
+    state.params.preset = v;
+    const [w, h] = v === 'open-room' || v === 'maze' ? [Number($('size-w').value) || 0, Number($('size-h').value) || 0] : [0, 0];
+    const size = v === 'maze' ? [w || 21, h || 21] : v === 'open-room' ? [w || 13, h || 13] : [0, 0];
+    loadWorld(presetState(v, size[0], size[1], state.params.maze_seed));
+  } catch (e) { say(e.message, 'error'); syncControls(); }
+});
+$('resize').onclick = () => {
+  const w = Number($('size-w').value);
+  const h = Number($('size-h').value);
+  if (!Number.isInteger(w) || !Number.isInteger(h) || w < LIMITS.minSide || h < LIMITS.minSide || w > LIMITS.maxSide || h > LIMITS.maxSide) {
+    say(`Width and height must be whole numbers from ${LIMITS.minSide} to ${LIMITS.maxSide}.`, 'error');
+    return;
+  }
+  try {
+    const before = snapshot();
+    if (state.params.preset === 'maze' || state.params.preset === 'open-room') {
+      Object.assign(state, presetState(state.params.preset, w, h, state.params.maze_seed));
+    } else {
+      core.resize(w, h);
+      Object.assign(state, core.gridState());
+      state.subgoals = state.subgoals.filter(([r, c]) => r < h && c < w && state.cells[r * w + c] !== 1);
+      state.handDemos = state.handDemos.filter((d) => demoCellsOf(d).every(([r, c]) => r < h && c < w));
+      state.params.preset = 'custom';
+    }
+    pushUndo(before);
+    worldReplaced();
+    userEdited();
+  } catch (e) { say(e.message, 'error'); syncControls(); }
+};
+$('maze-seed').addEventListener('change', () => {
+  const v = Number($('maze-seed').value);
+  try { state.params.maze_seed = checkParam(BY_NAME.maze_seed, v); } catch (e) { say(e.message, 'error'); return; }
+  if (state.params.preset === 'maze') loadWorld(presetState('maze', state.width, state.height, v)); else userEdited();
+});
+$('new-maze').onclick = () => {
+  state.params.maze_seed = crypto.getRandomValues(new Uint32Array(1))[0];
+  state.params.preset = 'maze';
+  const w = state.width >= 5 ? state.width : 21;
+  const h = state.height >= 5 ? state.height : 21;
+  try { loadWorld(presetState('maze', w, h, state.params.maze_seed)); } catch (e) { say(e.message, 'error'); }
+};
+$('ascii-export').onclick = () => {
+  const ta = $('ascii');
+  ta.hidden = false;
+  ta.value = asciiRows(state).join('\n');
+  ta.focus();
+  ta.select();
+  say('The map is in the text box below the world controls (selected, ready to copy). Edit it and press Import ASCII to load it back.');
+};
+$('ascii-import').onclick = () => {
+  const ta = $('ascii');
+  if (ta.hidden || !ta.value.trim()) { ta.hidden = false; ta.value = ''; ta.placeholder = 'Paste a map: # wall, ~ pond, . free, G destination; one line per row. Then press Import ASCII again.'; ta.focus(); return; }
+  try {
+    const g = core.parseAscii(ta.value.trim());
+    state.params.preset = 'custom';
+    loadWorld({ ...g, subgoals: state.subgoals.filter(([r, c]) => r < g.height && c < g.width && g.cells[r * g.width + c] !== 1), handDemos: [] });
+    say(`Imported a ${g.width}×${g.height} map.`);
+  } catch (e) { say(`The map could not be imported: ${e.message}`, 'error'); }
+};
+$('png-grid').onclick = () => download('options-playground-grid.png', canvas.toDataURL('image/png'));
+$('new-seed').onclick = () => {
+  state.params.seed = crypto.getRandomValues(new Uint32Array(1))[0];
+  syncControls();
+  paramChanged(BY_NAME.seed);
+};
+$('clear-hand').onclick = () => {
+  if (!state.handDemos.length) return;
+  pushUndo(snapshot());
+  state.handDemos = [];
+  userEdited();
+  schedulePipeline();
+  draw();
+};
+$('reset').onclick = () => {
+  const before = snapshot();
+  const d = defaultState();
+  Object.assign(state, d);
+  pushUndo(before);
+  worldReplaced();
+  core.setDynamics(state.params);
+  replan();
+  userEdited();
+};
+
+// ---------------------------------------------------------------- pipeline: demos → options
+const stageWorker = new StageWorker((msg) => fatal(`A worker failed: ${msg}. It was restarted; your work is saved.`));
+const latestDemos = new LatestRunner(stageWorker);
+const latestOptions = new LatestRunner(stageWorker);
+let pipelineTimer = 0;
+let pipelineGen = 0;
+function schedulePipeline() {
+  clearTimeout(pipelineTimer);
+  pipelineTimer = setTimeout(runPipeline, 40);
+}
+async function runPipeline() {
+  const gen = ++pipelineGen;
+  const snapshotState = cloneState(state);
+  $('demos-info').textContent = 'Generating…';
+  try {
+    const { result, ms } = await latestDemos.run('demos', demosRequest(snapshotState));
+    if (gen !== pipelineGen) return;
+    pipe.demos = result;
+    const lengths = result.demonstrations.map((d) => d.actions.length);
+    $('demos-info').textContent = `${lengths.length} demonstrations, ${lengths.join(' + ')} = ${lengths.reduce((a, b) => a + b, 0)} steps${unreachableText(result.unreachable)} · ${ms.toFixed(0)} ms in a worker` + (state.handDemos.length ? ` · ${state.handDemos.length} hand-drawn` : '');
+    draw();
+  } catch (e) {
+    if (e instanceof CancelledError) return;
+    pipe.demos = null;
+    $('demos-info').textContent = `No demonstrations: ${e.message}`;
+    draw();
+    return;
+  }
+  if (!has('learn-options')) {
+    $('options-info').textContent = 'The options stage (learn-options) is not in this build of the core yet.';
+    return;
+  }
+  if (state.params.demo_use === 'hand' && !state.handDemos.length) {
+    pipe.options = null;
+    $('options-info').textContent = 'Draw a demonstration with the Demo tool first (or let the options learn from generated demonstrations).';
+    draw();
+    return;
+  }
+  $('options-info').textContent = 'Learning options…';
+  try {
+    const { result, ms } = await latestOptions.run('learn-options', optionsRequest(snapshotState, pipe.demos?.demonstrations));
+    if (gen !== pipelineGen) return;
+    pipe.options = result;
+    hoverOption = null;
+    const chosen = (result.chosen ?? []).map((s) => `(${cellOf(s).join(',')})`).join(' ');
+    const nClusters = result.clusters?.length ?? new Set((result.labels ?? []).filter((l) => l >= 0)).size;
+    const noise = (result.labels ?? []).filter((l) => l < 0).length;
+    $('options-info').innerHTML = '';
+    $('options-info').append(
+      `${result.candidates?.length ?? 0} candidate subgoals L (greedy cover ${result.greedy_size ?? '?'}${result.exact_size != null ? `, exact ${result.exact_size}${result.proven_optimal ? ' proven optimal' : ''}` : ''}) → ${nClusters} clusters, ${noise} noise → chosen ${chosen || 'none'} · ${ms.toFixed(0)} ms`,
+    );
+    draw();
+  } catch (e) {
+    if (e instanceof CancelledError) return;
+    pipe.options = null;
+    $('options-info').textContent = `Options could not be learned: ${e.message}`;
+    draw();
+  }
+}
+function unreachableText(u) {
+  const n = Array.isArray(u) ? u.length : Number(u) || 0;
+  return n ? `; ${n} start${n > 1 ? 's' : ''} cannot reach the destination` : '';
+}
+$('json-options').onclick = () => {
+  if (!pipe.options) { say('No learned options yet.'); return; }
+  downloadText('options.json', JSON.stringify({ link: location.href, request: optionsRequest(state, pipe.demos?.demonstrations), result: pipe.options }, null, 1), 'application/json');
+};
+
+// ---------------------------------------------------------------- training
+const chart = new LineChart($('chart'), $('chart-tip'));
+let results = null;
+let running = null;
+function seriesOf(res) {
+  return res.sets.map((s, i) => ({ name: s.name.replace(/\+/g, '∪'), key: s.name, colour: setColour(s.name, i), mean: s.mean, stderr: s.stderr, visible: true }));
+}
+function showResults(res) {
+  results = res;
+  const series = seriesOf(res);
+  chart.set(series, { log: state.params.log_scale, window: state.params.window });
+  const legend = $('legend');
+  legend.innerHTML = '';
+  series.forEach((s) => {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.setAttribute('aria-pressed', 'true');
+    b.innerHTML = `<i style="background:${s.colour}"></i>${s.name}`;
+    b.onclick = () => { s.visible = !s.visible; b.setAttribute('aria-pressed', String(s.visible)); chart.draw(); };
+    legend.append(b);
+  });
+  const keys = [...new Set(res.sets.flatMap((s) => Object.keys(s.summary ?? {})))];
+  const thead = $('summary').tHead;
+  const tbody = $('summary').tBodies[0];
+  thead.innerHTML = `<tr><th>Set</th>${keys.map((k) => `<th>${k.replace(/_/g, ' ')}</th>`).join('')}</tr>`;
+  tbody.innerHTML = res.sets.map((s, i) => `<tr><td><i class="sw" style="background:${setColour(s.name, i)}"></i> ${s.name.replace(/\+/g, '∪')}</td>${keys.map((k) => `<td>${fmtNum(s.summary?.[k])}</td>`).join('')}</tr>`).join('');
+  $('agent-set').innerHTML = res.sets.map((s) => `<option>${s.name}</option>`).join('');
+}
+function fmtNum(v) {
+  if (typeof v !== 'number') return v == null ? '–' : String(v);
+  return Number.isInteger(v) ? String(v) : Math.abs(v) >= 100 ? v.toFixed(0) : v.toFixed(2);
+}
+
+function setRunning(on) {
+  $('train').disabled = on || !canTrain();
+  $('cancel').disabled = !on;
+  $('paper-quick').disabled = on || !has('paper-setups');
+  $('paper-full').disabled = on || !has('paper-setups');
+  $('paper-cancel').disabled = !on;
+}
+const canTrain = () => has('experiment-slice') && has('experiment-merge');
+function workers() {
+  const n = Number($('workers').value);
+  return Number.isInteger(n) && n >= 1 ? Math.min(n, 32) : navigator.hardwareConcurrency || 2;
+}
+function startExperiment(request, onProgress) {
+  const job = runExperiment(request, { workers: workers(), onProgress, onFatal: (m) => fatal(`A training worker failed: ${m}`) });
+  running = job;
+  setRunning(true);
+  return job.promise.finally(() => { running = null; setRunning(false); });
+}
+function progressText(done, total, eta) {
+  return `${done} / ${total} runs${done < total ? ` · about ${eta < 90 ? `${Math.ceil(eta)} s` : `${Math.ceil(eta / 60)} min`} left` : ' · merging'}`;
+}
+$('train').onclick = async () => {
+  const req = experimentRequest(state);
+  $('progress').value = 0;
+  $('progress-text').textContent = `0 / ${req.repetitions} runs · starting ${Math.min(workers(), req.repetitions)} workers`;
+  const t0 = performance.now();
+  try {
+    const res = await startExperiment(req, (done, total, eta) => { $('progress').value = done / total; $('progress-text').textContent = progressText(done, total, eta); });
+    $('progress').value = 1;
+    $('progress-text').textContent = `${req.repetitions} / ${req.repetitions} runs · done in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
+    res.request = req;
+    showResults(res);
+  } catch (e) {
+    if (e instanceof CancelledError) { $('progress-text').textContent = 'Cancelled'; return; }
+    $('progress-text').textContent = `Failed: ${e.message}`;
+    say(`Training failed: ${e.message}`, 'error');
+  }
+};
+$('cancel').onclick = () => running?.cancel();
+$('paper-cancel').onclick = () => running?.cancel();
+$('csv').onclick = () => {
+  if (!results) { say('Train first: there are no curves yet.'); return; }
+  const head = ['episode', ...results.sets.flatMap((s) => [`${s.name} mean`, `${s.name} stderr`])];
+  const n = Math.max(...results.sets.map((s) => s.mean.length));
+  const rows = [head.join(',')];
+  for (let i = 0; i < n; i++) rows.push([i + 1, ...results.sets.flatMap((s) => [s.mean[i], s.stderr[i]])].join(','));
+  downloadText('learning-curves.csv', rows.join('\n') + '\n', 'text/csv');
+};
+$('json-results').onclick = () => {
+  if (!results) { say('Train first: there are no results yet.'); return; }
+  downloadText('results.json', JSON.stringify({ link: location.href, ...results }, null, 1), 'application/json');
+};
+$('png-chart').onclick = () => download('learning-curves.png', chart.png());
+
+// The trained agent: the greedy option per state, and one episode.
+let playTimer = 0;
+$('agent-train').onclick = async () => {
+  if (!has('train')) { say('The train stage is not in this build of the core yet.'); return; }
+  const set = $('agent-set').value || state.params.sets[0];
+  $('agent-info').textContent = `Training one ${set} agent…`;
+  try {
+    const { result, ms } = await stageWorker.call('train', trainRequest(state, set));
+    pipe.agent = result;
+    pipe.agentStep = -1;
+    $('agent-play').disabled = !result.rollout?.length;
+    const steps = result.steps ?? [];
+    $('agent-info').textContent = `${set}: ${steps.length} episodes, last ${steps[steps.length - 1] ?? '?'} steps; tint = greedy option per state (${result.option_names.join(', ')}) · ${ms.toFixed(0)} ms`;
+    draw();
+  } catch (e) {
+    $('agent-info').textContent = `Could not train: ${e.message}`;
+  }
+};
+$('agent-play').onclick = () => {
+  const a = pipe.agent;
+  if (!a) return;
+  clearInterval(playTimer);
+  pipe.agentStep = 0;
+  const delay = Math.max(16, Math.min(120, 6000 / a.rollout.length));
+  playTimer = setInterval(() => {
+    pipe.agentStep++;
+    if (pipe.agentStep >= a.rollout.length) { clearInterval(playTimer); pipe.agentStep = a.rollout.length - 1; }
+    const st = a.rollout[pipe.agentStep];
+    $('agent-info').textContent = `step ${pipe.agentStep + 1} / ${a.rollout.length} · option ${a.option_names[st.option]}`;
+    draw();
+  }, delay);
+};
+
+// ---------------------------------------------------------------- the paper view
+const paperCharts = [];
+function buildPaper() {
+  const box = $('paper-grid');
+  box.innerHTML = '';
+  for (const s of PAPER_SETUPS) {
+    const item = document.createElement('article');
+    item.className = 'paper-item';
+    item.innerHTML = `<h3>Fig. ${s.figure}: ${s.flavour}, destination [${s.label}] (${s.destination.join(',')})</h3><div class="chart-wrap"><canvas aria-label="Figure ${s.figure} curves"></canvas><div class="chart-tip" hidden></div></div><div class="legend"></div><p class="claim"><b>Paper:</b> ${PAPER_CLAIMS[s.figure]}</p><p class="claim measured"></p>`;
+    box.append(item);
+    const c = new LineChart(item.querySelector('canvas'), item.querySelector('.chart-tip'), { compact: true });
+    c.emptyText = 'Run the paper experiments';
+    c.item = item;
+    paperCharts.push(c);
+  }
+}
+async function runPaper(scale) {
+  if (!has('paper-setups')) return;
+  let setups;
+  try {
+    ({ result: setups } = await stageWorker.call('paper-setups', { scale }));
+  } catch (e) { say(`The paper setups could not be loaded: ${e.message}`, 'error'); return; }
+  const list = Array.isArray(setups) ? setups : setups.experiments ?? setups.setups;
+  const total = list.reduce((a, x) => a + (x.request ?? x).repetitions, 0);
+  let doneBefore = 0;
+  const t0 = performance.now();
+  for (let k = 0; k < list.length; k++) {
+    const req = list[k].request ?? list[k];
+    try {
+      const res = await startExperiment(req, (done) => {
+        const all = doneBefore + done;
+        const el = (performance.now() - t0) / 1000;
+        $('paper-progress').value = all / total;
+        $('paper-progress-text').textContent = progressText(all, total, (el / all) * (total - all));
+      });
+      doneBefore += req.repetitions;
+      const c = paperCharts[k];
+      const series = seriesOf(res);
+      c.set(series, { log: state.params.log_scale, window: req.window ?? 20 });
+      c.item.querySelector('.legend').innerHTML = series.map((s) => `<span class="small"><i style="background:${s.colour}"></i> ${s.name}</span>`).join(' ');
+      const finals = res.sets.map((s) => `${s.name.replace(/\+/g, '∪')} ${fmtNum(s.summary?.last_window_mean ?? s.summary?.final ?? s.mean[s.mean.length - 1])}`).join(', ');
+      c.item.querySelector('.measured').textContent = `Here (${req.repetitions} runs × ${req.agent?.episodes ?? '?'} episodes): final ${finals}.`;
+    } catch (e) {
+      if (!(e instanceof CancelledError)) say(`Paper experiment ${k + 1} failed: ${e.message}`, 'error');
+      $('paper-progress-text').textContent = e instanceof CancelledError ? 'Cancelled' : 'Failed';
+      return;
+    }
+  }
+  $('paper-progress').value = 1;
+  $('paper-progress-text').textContent = `${total} / ${total} runs · done in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
+}
+$('paper-quick').onclick = () => runPaper('quick');
+$('paper-full').onclick = () => {
+  if (confirm('The full size is the paper\'s 200 runs × 3000 episodes for each of the six experiments: several minutes on all cores. Run it?')) runPaper('full');
+};
+
+// ---------------------------------------------------------------- link, download, offline
+$('share').onclick = async () => {
+  const url = `${location.origin}${location.pathname}#${encodeState(state)}`;
+  history.replaceState(null, '', url);
+  try {
+    await navigator.clipboard.writeText(url);
+    say(`Link copied (${url.length} characters). Opening it reproduces this experiment number for number.`);
+  } catch {
+    say(`Copy this link: ${url}`);
+  }
+};
+function download(name, href) {
+  const a = document.createElement('a');
+  a.href = href;
+  a.download = name;
+  document.body.append(a);
+  a.click();
+  a.remove();
+}
+function downloadText(name, text, type) {
+  const url = URL.createObjectURL(new Blob([text], { type }));
+  download(name, url);
+  setTimeout(() => URL.revokeObjectURL(url), 10_000);
+}
+window.addEventListener('hashchange', () => {
+  if (location.hash.slice(1) === encodeState(state)) return;
+  try {
+    const next = decodeState(location.hash);
+    if (!next) return;
+    Object.assign(state, next);
+    worldReplaced();
+    core.setDynamics(state.params);
+    replan();
+  } catch (e) {
+    say(`This link could not be opened: ${e.message}. Your current work is unchanged.`, 'error');
+  }
+});
+if ('serviceWorker' in navigator && location.protocol.startsWith('http')) {
+  navigator.serviceWorker.register('./sw.js').catch(() => {});
+}
+
+// ---------------------------------------------------------------- start
+buildControls();
+buildPaper();
+syncControls();
+core.setDynamics(state.params);
+replan();
+updateUndoButtons();
+setRunning(false);
+if (!canTrain()) $('progress-text').textContent = 'The training stages (experiment-slice / experiment-merge) are not in this build of the core yet.';
+if (!has('paper-setups')) $('paper-progress-text').textContent = 'The paper-setups stage is not in this build of the core yet.';
+schedulePipeline();
+stateChanged({ save: false });
+document.documentElement.dataset.ready = 'true';

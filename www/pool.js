@@ -1,0 +1,141 @@
+// Workers: one long-lived stage worker for the interactive stages (latest request wins),
+// and a pool for experiments that splits the repetitions across the cores.
+
+const WORKER_URL = new URL('./worker.js', import.meta.url);
+
+export class CancelledError extends Error {
+  constructor() { super('cancelled'); this.name = 'CancelledError'; }
+}
+
+/** A worker with promise-returning calls; a crash rejects every pending call. */
+export class StageWorker {
+  constructor(onFatal) {
+    this.onFatal = onFatal;
+    this.pending = new Map();
+    this.nextId = 1;
+    this.#spawn();
+  }
+
+  #spawn() {
+    this.worker = new Worker(WORKER_URL, { type: 'module' });
+    this.worker.onmessage = (e) => {
+      const { id, result, error, fatal, ms } = e.data;
+      const p = this.pending.get(id);
+      if (fatal) this.#crash(error);
+      if (!p) return;
+      this.pending.delete(id);
+      if (error !== undefined) p.reject(Object.assign(new Error(error), { fatal }));
+      else p.resolve({ result, ms });
+    };
+    this.worker.onerror = (e) => {
+      e.preventDefault?.();
+      this.#crash(`a worker crashed: ${e.message || 'unknown error (could its script not load?)'}`);
+    };
+  }
+
+  #crash(message) {
+    this.worker.terminate();
+    const err = Object.assign(new Error(message), { fatal: true });
+    for (const p of this.pending.values()) p.reject(err);
+    this.pending.clear();
+    this.onFatal?.(message);
+    this.#spawn();
+  }
+
+  /** Runs a stage; resolves to {result, ms}. */
+  call(stage, request, { parse = true } = {}) {
+    const id = this.nextId++;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject });
+      this.worker.postMessage({ id, stage, request, parse });
+    });
+  }
+
+  terminate() {
+    this.worker.terminate();
+    for (const p of this.pending.values()) p.reject(new CancelledError());
+    this.pending.clear();
+  }
+}
+
+/**
+ * Runs `run(stage, request)` on a worker, latest request wins: while one runs, newer
+ * requests replace each other and only the newest runs next; superseded callers get
+ * a CancelledError. Keeps the controls live without queueing stale work.
+ */
+export class LatestRunner {
+  constructor(worker) { this.worker = worker; this.busy = false; this.next = null; }
+
+  run(stage, request) {
+    return new Promise((resolve, reject) => {
+      if (this.next) this.next.reject(new CancelledError());
+      this.next = { stage, request, resolve, reject };
+      this.#pump();
+    });
+  }
+
+  async #pump() {
+    if (this.busy || !this.next) return;
+    const job = this.next;
+    this.next = null;
+    this.busy = true;
+    try {
+      job.resolve(await this.worker.call(job.stage, job.request));
+    } catch (e) {
+      job.reject(e);
+    } finally {
+      this.busy = false;
+      this.#pump();
+    }
+  }
+}
+
+/**
+ * An experiment split across `workers` workers: each runs `experiment-slice` for one
+ * repetition at a time; a last call to `experiment-merge` combines the exact partial
+ * sums, so the result does not depend on the number of workers.
+ * Returns {promise, cancel}. onProgress(done, total, etaSeconds).
+ */
+export function runExperiment(request, { workers, onProgress, onFatal }) {
+  const total = request.repetitions;
+  const n = Math.max(1, Math.min(workers, total));
+  const pool = Array.from({ length: n }, () => new StageWorker(onFatal));
+  let cancelled = false;
+  let rejectAll;
+  const t0 = performance.now();
+  const promise = new Promise((resolve, reject) => {
+    rejectAll = reject;
+    const partials = new Array(total);
+    let nextRep = 0;
+    let done = 0;
+    const base = JSON.stringify(request);
+    const sliceRequest = (rep) => `${base.slice(0, -1)},"reps":[${rep},${rep + 1}]}`;
+    const feed = async (w) => {
+      while (!cancelled && nextRep < total) {
+        const rep = nextRep++;
+        const { result } = await w.call('experiment-slice', sliceRequest(rep), { parse: false });
+        partials[rep] = result;
+        done++;
+        const elapsed = (performance.now() - t0) / 1000;
+        onProgress?.(done, total, done < total ? (elapsed / done) * (total - done) : 0);
+      }
+    };
+    Promise.all(pool.map(feed)).then(async () => {
+      if (cancelled) return;
+      // The merge request is built by string concatenation: the partials are never
+      // parsed on the main thread.
+      const mergeReq = `${base.slice(0, -1)},"partials":[${partials.join(',')}]}`;
+      const { result } = await pool[0].call('experiment-merge', mergeReq, { parse: true });
+      resolve(result);
+    }).catch(reject).finally(() => pool.forEach((w) => w.terminate()));
+  });
+  return {
+    promise,
+    cancel() {
+      if (cancelled) return;
+      cancelled = true;
+      pool.forEach((w) => w.terminate());
+      rejectAll(new CancelledError());
+    },
+  };
+}

@@ -1,0 +1,106 @@
+// Builds the core's JSON requests from the page state (pure: node:test runs it too).
+// Every request names its world by an explicit ASCII `map` and explicit `subgoals`, so
+// a link reproduces the same numbers whatever the presets become.
+
+const CH = ['.', '#', '~'];
+
+/** The grid as ASCII rows (`#` wall, `~` pond, `.` free, `G` destination). */
+export function asciiRows(state) {
+  const rows = [];
+  for (let r = 0; r < state.height; r++) {
+    let row = '';
+    for (let c = 0; c < state.width; c++) {
+      row += r === state.destination[0] && c === state.destination[1] ? 'G' : CH[state.cells[r * state.width + c]];
+    }
+    rows.push(row);
+  }
+  return rows;
+}
+
+/** Row-major numbering of the non-wall cells: the core's state ids. */
+export function stateMaps(state) {
+  const n = state.width * state.height;
+  const stateOfCell = new Int32Array(n).fill(-1);
+  const cellOfState = [];
+  for (let i = 0; i < n; i++) {
+    if (state.cells[i] !== 1) {
+      stateOfCell[i] = cellOfState.length;
+      cellOfState.push(i);
+    }
+  }
+  return { stateOfCell, cellOfState: Int32Array.from(cellOfState) };
+}
+
+export function worldRequest(state) {
+  const p = state.params;
+  return {
+    map: asciiRows(state),
+    dynamics: { p_intended: p.p_intended, gamma: p.gamma, rewards: { free: p.r_free, pond: p.r_pond, destination: p.r_dest } },
+    subgoals: state.subgoals.map(([r, c]) => [r, c]),
+    seed: p.seed,
+  };
+}
+
+export function demosParams(state) {
+  return { count: state.params.demo_count, cap: state.params.demo_cap };
+}
+
+export function optionsParams(state) {
+  const p = state.params;
+  return {
+    c: p.c, consistency: p.consistency, tie_break: p.tie_break, set: p.set, exact_budget: p.exact_budget,
+    eps: p.eps, min_points: p.min_points, noise: p.noise, k: p.k,
+  };
+}
+
+export function agentParams(state) {
+  const p = state.params;
+  return { alpha: p.alpha, epsilon: p.epsilon, cap: p.cap, episodes: p.episodes, intra: p.intra, interruption: p.interruption };
+}
+
+/** Hand-drawn demonstrations in the core's form ({states, actions, final_state}). */
+export function handDemonstrations(state, maps = stateMaps(state)) {
+  const w = state.width;
+  const MOVES = [[-1, 0], [1, 0], [0, 1], [0, -1]];
+  return state.handDemos.map((d) => {
+    let [r, c] = d.start;
+    const states = [];
+    for (const a of d.actions) {
+      states.push(maps.stateOfCell[r * w + c]);
+      r += MOVES[a][0];
+      c += MOVES[a][1];
+    }
+    return { states, actions: [...d.actions], final_state: maps.stateOfCell[r * w + c] };
+  });
+}
+
+export function demosRequest(state) {
+  return { ...worldRequest(state), demos: demosParams(state) };
+}
+
+/** learn-options: from generated demonstrations, hand-drawn ones, or both. */
+export function optionsRequest(state, generated) {
+  const req = { ...worldRequest(state), options: optionsParams(state) };
+  const use = state.params.demo_use;
+  const hand = handDemonstrations(state);
+  if (use === 'generated' || (use === 'both' && !hand.length) ) req.demos = demosParams(state);
+  else if (use === 'hand') req.demonstrations = hand;
+  else req.demonstrations = [...(generated ?? []).map(({ states, actions, final_state }) => ({ states, actions, final_state })), ...hand];
+  return req;
+}
+
+export function experimentRequest(state) {
+  return {
+    ...worldRequest(state),
+    sets: [...state.params.sets],
+    repetitions: state.params.repetitions,
+    window: state.params.window,
+    agent: agentParams(state),
+    demos: demosParams(state),
+    options: optionsParams(state),
+  };
+}
+
+export function trainRequest(state, set) {
+  return { ...worldRequest(state), set, agent: agentParams(state), demos: demosParams(state), options: optionsParams(state) };
+}
