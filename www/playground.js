@@ -977,4 +977,6 @@ if (!canTrain()) $('progress-text').textContent = 'The training stages (experime
 if (!has('paper-setups')) $('paper-progress-text').textContent = 'The paper-setups stage is not in this build of the core yet.';
 schedulePipeline();
 stateChanged({ save: false });
+// A read-only window for the browser tests (tests/e2e) and the curious console user.
+window.__playground = { get state() { return state; }, pipe, get results() { return results; }, stageWorker, encode: () => encodeState(state) };
 document.documentElement.dataset.ready = 'true';

@@ -1,0 +1,399 @@
+// End-to-end tests of the playground in headless Chromium (Debian's /usr/bin/chromium
+// driven by playwright-core; flags from ../shared/TOOLCHAIN.md). Starts its own static
+// server, writes screenshots and report.json under test-output/e2e/, prints a summary
+// and exits non-zero on any failure.
+//   node tests/e2e/run.mjs            (needs www/pkg: scripts/build-wasm.sh)
+// Steps that need a core stage this build lacks are reported as SKIP, not as passes.
+import { chromium } from 'playwright-core';
+import { mkdirSync, writeFileSync, readFileSync, readdirSync, existsSync, rmSync } from 'node:fs';
+import { gzipSync } from 'node:zlib';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { startServer } from '../../scripts/serve.mjs';
+
+const root = fileURLToPath(new URL('../../', import.meta.url));
+const out = join(root, 'test-output/e2e');
+rmSync(out, { recursive: true, force: true });
+mkdirSync(out, { recursive: true });
+if (!existsSync(join(root, 'www/pkg/options_playground_bg.wasm'))) {
+  console.error('www/pkg is missing: run scripts/build-wasm.sh first');
+  process.exit(2);
+}
+
+const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+const results = [];
+const metrics = {};
+let shot = 0;
+
+function check(cond, message) { if (!cond) throw new Error(message); }
+
+async function step(name, fn, { needs = [] } = {}) {
+  const missing = needs.filter((s) => !stages.includes(s));
+  if (missing.length) {
+    results.push({ name, status: 'SKIP', detail: `core lacks stage ${missing.join(', ')}` });
+    console.log(`SKIP ${name} (core lacks ${missing.join(', ')})`);
+    return;
+  }
+  const t0 = Date.now();
+  try {
+    const detail = await fn();
+    results.push({ name, status: 'PASS', ms: Date.now() - t0, detail: detail ?? '' });
+    console.log(`PASS ${name}${detail ? ` — ${detail}` : ''} (${Date.now() - t0} ms)`);
+  } catch (e) {
+    results.push({ name, status: 'FAIL', ms: Date.now() - t0, detail: e.message });
+    console.log(`FAIL ${name}: ${e.message}`);
+    if (page) await page.screenshot({ path: join(out, `fail-${name.replace(/\W+/g, '-')}.png`), fullPage: true }).catch(() => {});
+  }
+}
+
+async function snap(p, name, opts = {}) {
+  shot++;
+  const file = `${String(shot).padStart(2, '0')}-${name}.png`;
+  await p.screenshot({ path: join(out, file), fullPage: true, ...opts });
+  return file;
+}
+
+const server = await startServer(0);
+const base = `http://127.0.0.1:${server.address().port}/`;
+const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: FLAGS }); // fresh temporary profile
+
+// Long main-thread tasks, recorded from the first byte of every page.
+const LONGTASK = `window.__longtasks = [];
+  try { new PerformanceObserver((l) => { for (const e of l.getEntries()) window.__longtasks.push({ d: e.duration, t: e.startTime }); })
+    .observe({ type: 'longtask', buffered: true }); } catch {}`;
+
+async function openPage(context, url) {
+  const p = await context.newPage();
+  p.errors = [];
+  p.on('pageerror', (e) => p.errors.push(e.message));
+  p.on('console', (m) => { if (m.type() === 'error') p.errors.push(m.text()); });
+  await p.addInitScript(LONGTASK);
+  const t0 = Date.now();
+  await p.goto(url);
+  await p.waitForSelector('html[data-ready=true]', { timeout: 15000 });
+  p.readyMs = Date.now() - t0;
+  return p;
+}
+const ui = (p) => p.evaluate(() => {
+  const s = window.__playground.state;
+  return { w: s.width, h: s.height, cells: Array.from(s.cells), dest: s.destination, hand: s.handDemos.length, encoded: window.__playground.encode() };
+});
+async function cellCentre(p, r, c) {
+  return p.evaluate(([r, c]) => {
+    const cv = document.getElementById('grid');
+    const b = cv.getBoundingClientRect();
+    const s = window.__playground.state;
+    const size = Math.min(b.width / s.width, b.height / s.height);
+    const ox = (b.width - size * s.width) / 2;
+    const oy = (b.height - size * s.height) / 2;
+    return [b.left + ox + (c + 0.5) * size, b.top + oy + (r + 0.5) * size];
+  }, [r, c]);
+}
+async function drag(p, cells) {
+  const pts = [];
+  for (const [r, c] of cells) pts.push(await cellCentre(p, r, c));
+  await p.mouse.move(...pts[0]);
+  await p.mouse.down();
+  for (const pt of pts.slice(1)) await p.mouse.move(pt[0], pt[1], { steps: 4 });
+  await p.mouse.up();
+}
+const text = (p, id) => p.$eval(`#${id}`, (e) => e.textContent);
+async function waitText(p, id, re, timeout = 15000) {
+  await p.waitForFunction(([id, src]) => new RegExp(src).test(document.getElementById(id).textContent), [id, re.source], { timeout })
+    .catch(async () => { throw new Error(`#${id} never matched ${re}: "${await text(p, id)}"`); });
+  return text(p, id);
+}
+const setParam = (p, name, value) => p.evaluate(([name, value]) => {
+  const el = document.getElementById(`param-${name}`);
+  el.value = String(value);
+  el.dispatchEvent(new Event('change'));
+}, [name, value]);
+
+let context = await browser.newContext({ viewport: { width: 1440, height: 1000 } });
+let page = null;
+let stages = [];
+
+await step('load the page: four rooms on screen with its plan', async () => {
+  page = await openPage(context, base);
+  stages = await page.evaluate(() => document.getElementById('version').textContent);
+  stages = stages.replace(/.*stages: /, '').replace(/\.$/, '').split(', ');
+  const info = await waitText(page, 'plan-info', /converged/);
+  check(/13×13, 121 states/.test(info), `plan info: ${info}`);
+  check(page.errors.length === 0, `errors: ${page.errors.join('; ')}`);
+  metrics.readyMs = page.readyMs;
+  const hash = await page.evaluate(() => location.hash);
+  metrics.defaultLinkChars = hash.length - 1;
+  check(hash.length - 1 <= 200, `default link is ${hash.length - 1} characters`);
+  await snap(page, 'load');
+  return `ready in ${page.readyMs} ms; stages: ${stages.join(', ')}; default link ${hash.length - 1} chars`;
+});
+
+await step('paint a wall by dragging, undo and redo', async () => {
+  const before = await ui(page);
+  const plan0 = await text(page, 'plan-info');
+  await page.click('label[title^="Paint walls"]');
+  await drag(page, [[2, 2], [2, 5]]);
+  const after = await ui(page);
+  for (let c = 2; c <= 5; c++) check(after.cells[2 * 13 + c] === 1, `cell (2,${c}) is not a wall after the drag`);
+  check(before.cells[2 * 13 + 3] === 0, 'cell (2,3) was a wall before');
+  await page.waitForFunction((p0) => document.getElementById('plan-info').textContent !== p0, plan0);
+  await page.click('#undo');
+  check((await ui(page)).cells[2 * 13 + 3] === 0, 'undo did not restore the cell');
+  await page.click('#redo');
+  check((await ui(page)).cells[2 * 13 + 3] === 1, 'redo did not repaint the cell');
+  await page.waitForFunction(() => /g=13\.13/.test(location.hash) && localStorage.getItem('options-playground/state'));
+  const saved = await page.evaluate(() => localStorage.getItem('options-playground/state'));
+  check(saved === (await ui(page)).encoded, 'autosave differs from the state');
+  await snap(page, 'painted-wall');
+  return 'cells (2,2)–(2,5) walls; plan updated; saved';
+});
+
+await step('keyboard: move the cursor and paint with Space', async () => {
+  await page.focus('#grid');
+  await page.keyboard.press('p'); // pond tool
+  // The cursor starts at the centre (6,6): three down and two right is the free cell (9,8).
+  for (let k = 0; k < 3; k++) await page.keyboard.press('ArrowDown');
+  for (let k = 0; k < 2; k++) await page.keyboard.press('ArrowRight');
+  check((await ui(page)).cells[9 * 13 + 8] === 0, '(9,8) should start free');
+  await page.keyboard.press('Space');
+  check((await ui(page)).cells[9 * 13 + 8] === 2, 'Space did not paint a pond at the cursor');
+  await page.keyboard.press('Control+z');
+  check((await ui(page)).cells[9 * 13 + 8] === 0, 'Ctrl+Z did not undo the pond');
+  await page.keyboard.press('w');
+  return 'cursor + Space painted, Ctrl+Z undid it';
+});
+
+await step('generate demonstrations and draw them', async () => {
+  await setParam(page, 'demo_count', 6);
+  const info = await waitText(page, 'demos-info', /^6 demonstrations/);
+  await snap(page, 'demonstrations');
+  return info;
+});
+
+await step('draw a demonstration by hand (only possible moves)', async () => {
+  await page.click('label[title^="Draw a demonstration"]');
+  // From (9,2) right to (9,4), then up through the wall row (2,*) is not on the path.
+  await drag(page, [[9, 2], [9, 4], [11, 4]]);
+  const s = await page.evaluate(() => window.__playground.state.handDemos);
+  check(s.length === 1, `expected 1 hand-drawn demonstration, got ${s.length}`);
+  check(s[0].actions.length === 4, `expected 4 moves, got ${s[0].actions.length}`);
+  // Dragging into the outer wall stops the path at the last free cell.
+  await drag(page, [[11, 1], [11, 0]]);
+  const s2 = await page.evaluate(() => window.__playground.state.handDemos);
+  check(s2.length === 1, 'a path into a wall was accepted');
+  await page.click('label[title^="Paint walls"]');
+  return `moves ${s[0].actions.join('')}; a path into a wall was refused`;
+});
+
+await step('learn options and see the subgoals drawn', async () => {
+  const info = await waitText(page, 'options-info', /chosen/, 20000);
+  const o = await page.evaluate(() => window.__playground.pipe.options);
+  check(o && Array.isArray(o.chosen) && o.chosen.length > 0, 'no chosen subgoals');
+  check(Array.isArray(o.segments) && o.segments.length > 0, 'no segments');
+  // Hover the first chosen subgoal: its option's policy is shown.
+  const [r, c] = await page.evaluate((s) => { const m = window.__playground.state; let k = -1; for (let i = 0; i < m.cells.length; i++) if (m.cells[i] !== 1 && ++k === s) return [Math.floor(i / m.width), i % m.width]; }, o.chosen[0]);
+  await page.mouse.move(...(await cellCentre(page, r, c)));
+  await waitText(page, 'readout', /option/);
+  await snap(page, 'options');
+  // A switch re-runs the stage at once.
+  await page.selectOption('#param-consistency', 'strict');
+  await waitText(page, 'options-info', /chosen/);
+  return info;
+}, { needs: ['learn-options'] });
+
+let trained = null;
+await step('train a small experiment in workers: chart has data, progress 100 %', async () => {
+  await page.evaluate(() => {
+    for (const cb of document.querySelectorAll('input[data-multi=sets]')) cb.checked = ['A', 'A+H', 'A+L'].includes(cb.value);
+    document.querySelector('input[data-multi=sets]').dispatchEvent(new Event('change', { bubbles: true }));
+  });
+  await page.evaluate(() => document.querySelector('.multi').dispatchEvent(new Event('change')));
+  await setParam(page, 'repetitions', 6);
+  await setParam(page, 'episodes', 60);
+  const lt0 = await page.evaluate(() => window.__longtasks.length);
+  await page.click('#train');
+  await waitText(page, 'progress-text', /done in/, 120000);
+  const progress = await page.$eval('#progress', (e) => e.value);
+  check(progress === 1, `progress is ${progress}`);
+  trained = await page.evaluate(() => window.__playground.results);
+  check(trained.sets.length === 3 && trained.sets.every((s) => s.mean.length === 60 && s.mean.every(Number.isFinite)), 'the results lack curves');
+  const during = await page.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
+  metrics.longestTaskDuringTrainingMs = Math.max(0, ...during);
+  await page.hover('#chart', { position: { x: 200, y: 120 } });
+  check(!(await page.$eval('#chart-tip', (e) => e.hidden)), 'no hover readout on the chart');
+  await snap(page, 'trained');
+  return `${trained.sets.map((s) => s.name).join(', ')}; longest task while training ${metrics.longestTaskDuringTrainingMs.toFixed(0)} ms`;
+}, { needs: ['experiment-slice', 'experiment-merge'] });
+
+await step('cancel a run without freezing the page', async () => {
+  await setParam(page, 'repetitions', 400);
+  await setParam(page, 'episodes', 2000);
+  await page.click('#train');
+  await page.waitForFunction(() => !document.getElementById('cancel').disabled);
+  await page.waitForTimeout(400);
+  const t0 = Date.now();
+  await page.click('#cancel');
+  await waitText(page, 'progress-text', /Cancelled/, 5000);
+  check(Date.now() - t0 < 2000, 'cancelling took over 2 s');
+  check(!(await page.$eval('#train', (e) => e.disabled)), 'Train is still disabled after cancelling');
+  await setParam(page, 'repetitions', 6);
+  await setParam(page, 'episodes', 60);
+  return `cancelled in ${Date.now() - t0} ms`;
+}, { needs: ['experiment-slice', 'experiment-merge'] });
+
+await step('copy the link, open it in a fresh context: the same numbers', async () => {
+  await page.click('#share');
+  await waitText(page, 'message-text', /Link copied|Copy this link/);
+  const url = await page.evaluate(() => location.href);
+  const mine = { ui: await ui(page), plan: await text(page, 'plan-info'), demos: (await text(page, 'demos-info')).replace(/ · \d+ ms.*/, '') };
+  const fresh = await browser.newContext({ viewport: { width: 1200, height: 900 } });
+  const p2 = await openPage(fresh, url);
+  await waitText(p2, 'demos-info', /demonstrations/);
+  const theirs = { ui: await ui(p2), plan: await text(p2, 'plan-info'), demos: (await text(p2, 'demos-info')).replace(/ · \d+ ms.*/, '') };
+  check(theirs.ui.encoded === mine.ui.encoded, 'the state differs after opening the link');
+  check(theirs.plan.replace(/ · [\d.]+ ms$/, '') === mine.plan.replace(/ · [\d.]+ ms$/, ''), `plan differs: ${theirs.plan} vs ${mine.plan}`);
+  check(theirs.demos === mine.demos, `demonstrations differ: ${theirs.demos} vs ${mine.demos}`);
+  const v = (p) => p.evaluate(() => { const s = window.__playground; return Array.from(s.pipe.demos.demonstrations.flatMap((d) => d.states)); });
+  check(JSON.stringify(await v(p2)) === JSON.stringify(await v(page)), 'demonstration states differ');
+  let detail = `link ${url.length} chars; plan and demonstrations identical`;
+  if (stages.includes('learn-options')) {
+    await waitText(p2, 'options-info', /chosen/);
+    const o1 = await page.evaluate(() => JSON.stringify(window.__playground.pipe.options));
+    const o2 = await p2.evaluate(() => JSON.stringify(window.__playground.pipe.options));
+    check(o1 === o2, 'learned options differ');
+    detail += '; options identical';
+  }
+  if (trained) {
+    await p2.click('#train');
+    await waitText(p2, 'progress-text', /done in/, 120000);
+    const r2 = await p2.evaluate(() => window.__playground.results);
+    check(JSON.stringify(r2.sets) === JSON.stringify(trained.sets), 'training results differ between the two contexts');
+    detail += `; training identical (${await p2.$eval('#workers', (e) => e.value)} workers)`;
+  }
+  await snap(p2, 'fresh-context-from-link');
+  await fresh.close();
+  return detail;
+});
+
+await step('malformed links: a clear message, saved work survives', async () => {
+  const saved = await page.evaluate(() => localStorage.getItem('options-playground/state'));
+  check(saved && saved.includes('g=13.13'), 'nothing saved to protect');
+  const cases = [
+    ['wrong version', '#v9&g=13.13.AA&d=1.1', /format v9/],
+    ['bad base64', '#v1&g=13.13.A*B!&d=1.1', /not base64url/],
+    ['10 000 × 10 000 grid', '#v1&g=10000.10000.AAAA&d=1.1', /10000×10000 is not allowed/],
+    ['NaN parameter', `#${saved}&p=NaN`, /not a number/],
+    ['truncated', `#${saved.slice(0, 30)}`, /grid|destination|truncated/],
+    ['1 MB fragment', `#v1&g=13.13.${'A'.repeat(1 << 20)}`, /characters long/],
+  ];
+  for (const [name, frag, re] of cases) {
+    const p = await openPage(context, base + frag);
+    const msg = await text(p, 'message-text');
+    check(re.test(msg), `${name}: message "${msg.slice(0, 120)}" does not match ${re}`);
+    check(/saved work was loaded/.test(msg), `${name}: the message does not say the saved work was loaded`);
+    check(p.readyMs < 8000, `${name}: took ${p.readyMs} ms to load`);
+    const now = await p.evaluate(() => localStorage.getItem('options-playground/state'));
+    check(now === saved, `${name}: saved work was overwritten`);
+    const s = await ui(p);
+    check(s.encoded === saved, `${name}: the page does not show the saved work`);
+    if (name === '1 MB fragment') await snap(p, 'malformed-link');
+    await p.close();
+  }
+  return `${cases.length} links refused; saved work intact`;
+});
+
+await step('works offline once loaded (service worker)', async () => {
+  const p = await openPage(context, base);
+  await p.evaluate(() => navigator.serviceWorker.ready);
+  await p.waitForFunction(() => navigator.serviceWorker.controller !== null || location.reload(), null, { timeout: 5000 }).catch(() => {});
+  await p.reload();
+  await p.waitForSelector('html[data-ready=true]');
+  await p.evaluate(() => navigator.serviceWorker.ready);
+  await context.setOffline(true);
+  await p.reload();
+  await p.waitForSelector('html[data-ready=true]', { timeout: 10000 });
+  const info = await waitText(p, 'plan-info', /converged/);
+  await context.setOffline(false);
+  await p.close();
+  return `reloaded offline: ${info.slice(0, 40)}…`;
+});
+
+await step('a worker crash shows an error panel', async () => {
+  await page.evaluate(() => window.__playground.stageWorker.worker.onerror(new ErrorEvent('error', { message: 'simulated crash' })));
+  check(!(await page.$eval('#fatal', (e) => e.hidden)), 'no error panel');
+  check(/simulated crash/.test(await text(page, 'fatal-text')), 'the panel does not show the message');
+  await snap(page, 'error-panel', { fullPage: false });
+  await page.evaluate(() => { document.getElementById('fatal').hidden = true; });
+  // The worker was replaced: the pipeline still runs.
+  await setParam(page, 'demo_count', 5);
+  await waitText(page, 'demos-info', /^5 demonstrations/);
+  return 'panel shown; worker replaced';
+});
+
+await step('narrow screen: one column, no horizontal scrolling', async () => {
+  const narrow = await browser.newContext({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, hasTouch: true, isMobile: true });
+  const p = await openPage(narrow, base);
+  const overflow = await p.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+  check(overflow <= 1, `the page is ${overflow}px wider than the screen`);
+  // Touch painting: a tap with the wall tool.
+  const [x, y] = await cellCentre(p, 5, 3);
+  await p.touchscreen.tap(x, y);
+  check((await ui(p)).cells[5 * 13 + 3] === 1, 'a tap did not paint');
+  await snap(p, 'narrow');
+  await narrow.close();
+  return 'fits 390 px; tap paints';
+});
+
+await step('big grid: 128×128 stays responsive', async () => {
+  await page.fill('#size-w', '128');
+  await page.fill('#size-h', '128');
+  await page.click('#resize');
+  await waitText(page, 'plan-info', /128×128/);
+  const lt0 = await page.evaluate(() => window.__longtasks.length);
+  await page.click('label[title^="Paint walls"]');
+  await drag(page, [[20, 20], [20, 100], [90, 100]]);
+  await page.waitForTimeout(300);
+  const during = await page.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
+  metrics.longestTaskPainting128Ms = Math.max(0, ...during);
+  const encoded = (await ui(page)).encoded;
+  metrics.link128Chars = encoded.length;
+  await snap(page, 'grid-128', { fullPage: false });
+  await page.click('#undo');
+  await page.click('#undo');
+  return `longest task while painting ${metrics.longestTaskPainting128Ms.toFixed(0)} ms; link ${encoded.length} chars`;
+});
+
+// Longest main-thread task over the whole first page's life.
+if (page) {
+  const all = await page.evaluate(() => window.__longtasks.map((x) => x.d)).catch(() => []);
+  metrics.longestTaskMs = Math.max(0, ...all);
+  metrics.longTasks = all.length;
+}
+
+// Sizes: what a visitor downloads, gzip-compressed.
+const sizes = {};
+for (const dir of ['www', 'www/pkg']) {
+  for (const f of readdirSync(join(root, dir))) {
+    if (!/\.(js|html|css|wasm)$/.test(f)) continue;
+    const buf = readFileSync(join(root, dir, f));
+    sizes[`${dir.slice(4) ? 'pkg/' : ''}${f}`] = { raw: buf.length, gzip: gzipSync(buf, { level: 9 }).length };
+  }
+}
+const total = Object.values(sizes).reduce((a, s) => a + s.gzip, 0);
+metrics.gzipTotalKB = +(total / 1024).toFixed(1);
+metrics.gzipWasmKB = +(sizes['pkg/options_playground_bg.wasm'].gzip / 1024).toFixed(1);
+metrics.gzipPageKB = +((total - sizes['pkg/options_playground_bg.wasm'].gzip) / 1024).toFixed(1);
+
+await browser.close();
+server.close();
+const failed = results.filter((r) => r.status === 'FAIL');
+writeFileSync(join(out, 'report.json'), JSON.stringify({ date: new Date().toISOString(), stages, results, metrics, sizes }, null, 2));
+console.log('\n--- summary ---');
+console.log(`${results.filter((r) => r.status === 'PASS').length} passed, ${failed.length} failed, ${results.filter((r) => r.status === 'SKIP').length} skipped`);
+console.log(`ready ${metrics.readyMs} ms · longest main-thread task ${metrics.longestTaskMs?.toFixed(0)} ms (${metrics.longTasks} long tasks)`
+  + (metrics.longestTaskDuringTrainingMs !== undefined ? ` · while training ${metrics.longestTaskDuringTrainingMs.toFixed(0)} ms` : '')
+  + (metrics.longestTaskPainting128Ms !== undefined ? ` · painting 128×128 ${metrics.longestTaskPainting128Ms.toFixed(0)} ms` : ''));
+console.log(`gzip: wasm ${metrics.gzipWasmKB} KB + page ${metrics.gzipPageKB} KB = ${metrics.gzipTotalKB} KB (target < 300 KB)`);
+console.log(`screenshots and report.json in ${out}`);
+process.exit(failed.length ? 1 : 0);
