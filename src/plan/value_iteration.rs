@@ -549,7 +549,8 @@ impl<'a> GoalPlanner<'a> {
                 let w = &mut self.w[s];
                 let mut ok = true;
                 for l in 0..LANES {
-                    ok &= (new[l] - v[l]).abs() <= tol * new[l].abs();
+                    // A lane's goal keeps its value: it is not part of that lane's test.
+                    ok &= (new[l] - v[l]).abs() <= tol * new[l].abs() || goal & (1 << l) != 0;
                 }
                 converged &= ok;
                 if goal == 0 {
@@ -754,6 +755,9 @@ mod tests {
         let goals = [StateId(0), StateId(17), StateId(60), StateId(120)];
         let mut all = vec![ActionSet(0); 4 * n];
         gp.solve_batch(&goals, &mut all);
+        // It converged (a lane's goal once kept the test from ever passing: 100 000 sweeps).
+        assert_eq!(gp.unconverged, 0);
+        assert!(gp.total_sweeps < 200, "{} sweeps", gp.total_sweeps);
         for (i, &StateId(g)) in goals.iter().enumerate() {
             let out = &all[i * n..(i + 1) * n];
             let mut grid2 = grid.clone();
