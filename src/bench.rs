@@ -60,3 +60,12 @@ pub fn goal_solves(name: &str, tolerance: f64, reps: u32) -> Result<f64> {
 pub fn states(name: &str) -> Result<usize> {
     Ok(Mdp::new(&grid(name)?, Dynamics::default())?.n_states())
 }
+
+/// Runs a kernel by name (`plan`, `goals`): the entry point of the wasm suite.
+pub fn kernel(name: &str, grid: &str, reps: u32) -> Result<f64> {
+    match name {
+        "plan" => plan(grid, reps),
+        "goals" => goal_solves(grid, 1e-8, reps),
+        _ => Err(Error::InvalidRequest(format!("unknown benchmark kernel {name:?}"))),
+    }
+}

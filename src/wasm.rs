@@ -311,3 +311,9 @@ fn checked_seed(seed: f64) -> Result<u64, JsError> {
         )))
     }
 }
+
+/// Runs a benchmark kernel `reps` times (see `crate::bench`); JS does the timing.
+#[wasm_bindgen(js_name = benchKernel)]
+pub fn bench_kernel(kernel: &str, grid: &str, reps: u32) -> Result<f64, JsError> {
+    crate::bench::kernel(kernel, grid, reps).map_err(js_err)
+}

@@ -1,0 +1,35 @@
+// The wasm benchmark suite under Node: the same kernels as `cargo run --release
+// --example bench`, timed here with process.hrtime. Needs `scripts/build-wasm.sh --node`.
+//   node scripts/bench.mjs [--big]
+import { createRequire } from 'node:module';
+
+const wasm = createRequire(import.meta.url)('../target/pkg-node/options_playground.js');
+const big = process.argv.includes('--big');
+
+function time(budgetMs, f) {
+  const now = () => Number(process.hrtime.bigint()) / 1e6;
+  let t = now();
+  f(1);
+  const once = now() - t;
+  const reps = Math.max(1, Math.min(1000, Math.floor(budgetMs / Math.max(once, 1e-3))));
+  const per = Math.max(1, Math.ceil(reps / 5));
+  const samples = [];
+  for (let i = 0; i < 5; i++) {
+    t = now();
+    f(per);
+    samples.push((now() - t) / per);
+  }
+  samples.sort((a, b) => a - b);
+  return samples[2];
+}
+
+console.log('| kernel | grid | wasm ms |');
+console.log('|---|---|---:|');
+for (const g of ['four-rooms-pond', 'four-rooms-wall']) {
+  console.log(`| value iteration (task, 1e-10) | ${g} | ${time(300, (r) => wasm.benchKernel('plan', g, r)).toFixed(4)} |`);
+}
+const grids = ['four-rooms-pond', 'open-16', 'maze-16', 'open-32', 'maze-32'];
+if (big) grids.push('open-64', 'maze-64', 'open-128', 'maze-128');
+for (const g of grids) {
+  console.log(`| all goal solves (1e-8) | ${g} | ${time(300, (r) => wasm.benchKernel('goals', g, r)).toFixed(2)} |`);
+}
