@@ -29,14 +29,26 @@ fn main() {
     println!("|---|---|---:|---:|");
     for g in ["four-rooms-pond", "four-rooms-wall"] {
         let ms = time(300.0, |r| bench::plan(g, r).unwrap());
-        println!("| value iteration (task, 1e-10) | {g} | {} | {ms:.4} |", bench::states(g).unwrap());
+        println!(
+            "| value iteration (task, 1e-10) | {g} | {} | {ms:.4} |",
+            bench::states(g).unwrap()
+        );
     }
-    let mut grids = vec!["four-rooms-pond", "open-16", "maze-16", "open-32", "maze-32"];
+    let mut grids = vec![
+        "four-rooms-pond",
+        "open-16",
+        "maze-16",
+        "open-32",
+        "maze-32",
+    ];
     if big {
         grids.extend(["open-64", "maze-64", "open-128", "maze-128"]);
     }
     for g in grids {
         let ms = time(300.0, |r| bench::goal_solves(g, 1e-8, r).unwrap());
-        println!("| all goal solves (1e-8) | {g} | {} | {ms:.2} |", bench::states(g).unwrap());
+        println!(
+            "| all goal solves (1e-8) | {g} | {} | {ms:.2} |",
+            bench::states(g).unwrap()
+        );
     }
 }

@@ -15,7 +15,11 @@ pub fn grid(name: &str) -> Result<Grid> {
     if let Ok(p) = Preset::from_name(name) {
         return p.grid(None, 0);
     }
-    let bad = || Error::InvalidRequest(format!("unknown benchmark grid {name:?}: use a preset, open-N or maze-N"));
+    let bad = || {
+        Error::InvalidRequest(format!(
+            "unknown benchmark grid {name:?}: use a preset, open-N or maze-N"
+        ))
+    };
     let (kind, n) = name.split_once('-').ok_or_else(bad)?;
     let n: usize = n.parse().map_err(|_| bad())?;
     match kind {
@@ -40,7 +44,10 @@ pub fn plan(name: &str, reps: u32) -> Result<f64> {
 pub fn goal_solves(name: &str, tolerance: f64, reps: u32) -> Result<f64> {
     let mdp = Mdp::new(&grid(name)?, Dynamics::default())?;
     let n = mdp.n_states();
-    let params = PlanParams { tolerance, ..PlanParams::default() };
+    let params = PlanParams {
+        tolerance,
+        ..PlanParams::default()
+    };
     let mut sets = vec![ActionSet::default(); LANES * n];
     let mut total = 0u64;
     for _ in 0..reps {
@@ -66,6 +73,8 @@ pub fn kernel(name: &str, grid: &str, reps: u32) -> Result<f64> {
     match name {
         "plan" => plan(grid, reps),
         "goals" => goal_solves(grid, 1e-8, reps),
-        _ => Err(Error::InvalidRequest(format!("unknown benchmark kernel {name:?}"))),
+        _ => Err(Error::InvalidRequest(format!(
+            "unknown benchmark kernel {name:?}"
+        ))),
     }
 }

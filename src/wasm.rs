@@ -14,6 +14,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use js_sys::{Float64Array, Uint8Array};
+use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
 use crate::api;
@@ -164,6 +165,39 @@ impl WorldHandle {
         Ok(true)
     }
 
+    /// Replaces every cell at once (row-major codes 0 free, 1 wall, 2 pond; the
+    /// destination's cell must not be a wall). All or nothing: on error nothing changes.
+    #[wasm_bindgen(js_name = setCells)]
+    pub fn set_cells(&mut self, codes: &[u8]) -> Result<(), JsError> {
+        let (w, h) = (self.grid.width(), self.grid.height());
+        if codes.len() != w * h {
+            return Err(js_err(Error::InvalidRequest(format!(
+                "setCells needs {} codes for the {w}×{h} grid, got {}",
+                w * h,
+                codes.len()
+            ))));
+        }
+        let mut grid = self.grid.clone();
+        let dest = grid.destination();
+        for (i, &code) in codes.iter().enumerate() {
+            let cell = Cell::from_code(code as u32).map_err(js_err)?;
+            let at = grid.coord(i);
+            if at == dest {
+                if cell == Cell::Wall {
+                    return Err(js_err(Error::DestinationCell {
+                        what: "a wall",
+                        hint: "move the destination first",
+                    }));
+                }
+                continue;
+            }
+            grid.set_cell(at, cell).map_err(js_err)?;
+        }
+        self.grid = grid;
+        self.edited();
+        Ok(())
+    }
+
     /// Moves the destination (onto a free or pond cell; a pond becomes free).
     #[wasm_bindgen(js_name = setDestination)]
     pub fn set_destination(&mut self, row: i32, col: i32) -> Result<(), JsError> {
@@ -295,7 +329,8 @@ impl WorldHandle {
             "relative_residual": plan.relative_residual,
             "converged": plan.converged,
         });
-        serde_wasm_bindgen::to_value(&info).map_err(|e| JsError::new(&e.to_string()))
+        info.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+            .map_err(|e| JsError::new(&e.to_string()))
     }
 }
 

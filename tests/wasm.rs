@@ -4,7 +4,7 @@
 #![cfg(target_arch = "wasm32")]
 
 use options_playground::wasm::{has_panicked, run, stages, WorldHandle};
-use wasm_bindgen::JsValue;
+use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
 
 fn message(e: wasm_bindgen::JsError) -> String {
@@ -124,6 +124,27 @@ fn world_handle_edits_and_replans() {
     let text = w.export_ascii();
     let w2 = WorldHandle::from_ascii(&text).unwrap();
     assert_eq!(w2.export_ascii(), text);
+    // Bulk edits: all or nothing.
+    let mut codes = w.cells().to_vec();
+    codes[3 * 13 + 6] = 0;
+    w.set_cells(&codes).unwrap();
+    assert_eq!(w.state_count().unwrap(), 104);
+    assert!(w.set_cells(&codes[1..]).is_err());
+    codes[13 + 1] = 1; // a wall on the destination
+    assert!(w.set_cells(&codes).is_err());
+    codes[13 + 1] = 0;
+    codes[5] = 9;
+    assert!(w.set_cells(&codes).is_err());
+    assert_eq!(w.state_count().unwrap(), 104);
+    let info = w.plan_info().unwrap();
+    assert!(!info.is_instance_of::<js_sys::Map>(), "a plain object");
+    assert_eq!(
+        js_sys::Reflect::get(&info, &"n_states".into())
+            .unwrap()
+            .as_f64(),
+        Some(104.0)
+    );
+    w.set_cell(3, 6, 1).unwrap();
     // Policy: the greedy action of (1,2) next to the destination is West (3).
     assert_eq!(w.policy().unwrap().to_vec()[13 + 2], 3);
     assert!(!has_panicked());
