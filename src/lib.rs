@@ -21,6 +21,9 @@ pub mod mdp;
 pub mod options;
 pub mod plan;
 
+pub mod agents;
+pub mod experiment;
+
 pub mod api;
 
 pub use error::{Error, Result};

@@ -1,0 +1,18 @@
+//! Agents that learn with options (§2.2 of the paper): option sets, their compiled
+//! tables, and Q-learning over options with SMDP, intra-option and interruption updates.
+//!
+//! ```text
+//! SetSpec ──(subgoals → options::build_options)──► Tables ──► Agent::episode … ► Q
+//! ```
+//!
+//! See [`qlearning`] for the update rules and every choice the paper leaves open.
+
+pub mod params;
+pub mod qlearning;
+pub mod set;
+pub mod tables;
+
+pub use params::{AgentParams, MAX_CAP, MAX_EPISODES};
+pub use qlearning::{Agent, Episode, Rollout};
+pub use set::{check_sets, dedup_subgoals, random_subgoals, SetSpec, Subgoals, MAX_OPTIONS, SET_NAMES};
+pub use tables::Tables;

@@ -1,0 +1,176 @@
+//! An option set compiled into flat arrays for the learning loop.
+//!
+//! Everything the loop reads per primitive step is a short contiguous slice of a small
+//! array (four rooms with A∪L: under 10 KB in all, so L1-resident):
+//!
+//! - `act[s·O + o]`: the action option `o` takes in `s` (u8), or [`NO_ACTION`] where it
+//!   cannot run. Primitives take their own action everywhere.
+//! - `avail[avail_off[s]..avail_off[s+1]]`: the options that can start in `s`.
+//! - `intra[intra_off[4s+a]..intra_off[4s+a+1]]`: the options whose policy takes `a`
+//!   in `s`, i.e. exactly those an intra-option update of the step (s, a, s′) touches.
+//!   The primitive `a` is in that list once, so it is updated once per step.
+//! - the MDP's successor table and enter-rewards, copied so the loop owns its data.
+//!
+//! Building costs O(S·O).
+
+use crate::demos::start_states;
+use crate::error::{Error, Result};
+use crate::mdp::{Mdp, StateId};
+use crate::options::{OptionDef, NO_ACTION};
+
+use super::set::MAX_OPTIONS;
+
+/// The compiled option set over one MDP.
+#[derive(Clone, Debug)]
+pub struct Tables {
+    pub(crate) n_states: usize,
+    /// Number of options O, primitives included.
+    pub(crate) n_opt: usize,
+    /// 4 when the primitives are options 0..4, else 0.
+    pub(crate) n_prim: usize,
+    pub(crate) act: Vec<u8>,
+    pub(crate) avail_off: Vec<u32>,
+    pub(crate) avail: Vec<u16>,
+    pub(crate) intra_off: Vec<u32>,
+    pub(crate) intra: Vec<u16>,
+    pub(crate) next: Vec<[u32; 4]>,
+    pub(crate) reward: Vec<f64>,
+    pub(crate) dest: u32,
+    pub(crate) p_intended: f64,
+    pub(crate) gamma: f64,
+    pub(crate) starts: Vec<u32>,
+    subgoals: Vec<StateId>,
+}
+
+impl Tables {
+    /// Compiles the set {primitives if `primitives`} ∪ `options`.
+    pub fn new(mdp: &Mdp, primitives: bool, options: &[OptionDef]) -> Result<Tables> {
+        let n = mdp.n_states();
+        let n_prim = if primitives { 4 } else { 0 };
+        let n_opt = n_prim + options.len();
+        if n_opt == 0 {
+            return Err(Error::InvalidRequest(
+                "the option set is empty: it has neither primitives nor subgoal options".into(),
+            ));
+        }
+        if n_opt > MAX_OPTIONS {
+            return Err(Error::InvalidRequest(format!(
+                "the option set has {n_opt} options; the limit is {MAX_OPTIONS}"
+            )));
+        }
+        for o in options {
+            if o.policy.len() != n {
+                return Err(Error::InvalidRequest(format!(
+                    "an option's policy covers {} states but the MDP has {n}",
+                    o.policy.len()
+                )));
+            }
+        }
+        let mut act = vec![NO_ACTION; n * n_opt];
+        for s in 0..n {
+            let row = &mut act[s * n_opt..(s + 1) * n_opt];
+            for (o, slot) in row.iter_mut().enumerate().take(n_prim) {
+                *slot = o as u8;
+            }
+            for (i, opt) in options.iter().enumerate() {
+                let a = opt.policy[s];
+                row[n_prim + i] = if a < 4 { a } else { NO_ACTION };
+            }
+        }
+        let dest = mdp.destination().0;
+        let mut avail_off = Vec::with_capacity(n + 1);
+        let mut avail = Vec::new();
+        let mut intra_off = Vec::with_capacity(4 * n + 1);
+        let mut intra = Vec::new();
+        avail_off.push(0);
+        intra_off.push(0);
+        for s in 0..n {
+            let row = &act[s * n_opt..(s + 1) * n_opt];
+            // Nothing is ever chosen at the terminal destination.
+            if s as u32 != dest {
+                avail.extend((0..n_opt).filter(|&o| row[o] != NO_ACTION).map(|o| o as u16));
+            }
+            avail_off.push(avail.len() as u32);
+            for a in 0..4u8 {
+                intra.extend((0..n_opt).filter(|&o| row[o] == a).map(|o| o as u16));
+                intra_off.push(intra.len() as u32);
+            }
+        }
+        let (starts, _) = start_states(mdp)?;
+        Ok(Tables {
+            n_states: n,
+            n_opt,
+            n_prim,
+            act,
+            avail_off,
+            avail,
+            intra_off,
+            intra,
+            next: mdp.next().to_vec(),
+            reward: mdp.enter_rewards().to_vec(),
+            dest,
+            p_intended: mdp.dynamics().p_intended,
+            gamma: mdp.gamma(),
+            starts: starts.iter().map(|s| s.0).collect(),
+            subgoals: options.iter().map(|o| o.subgoal).collect(),
+        })
+    }
+
+    pub fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    /// Number of options, primitives included.
+    pub fn n_options(&self) -> usize {
+        self.n_opt
+    }
+
+    /// Whether options 0..4 are the primitives N, S, E, W.
+    pub fn has_primitives(&self) -> bool {
+        self.n_prim == 4
+    }
+
+    /// The subgoals of options `n_prim..`, in option order.
+    pub fn subgoals(&self) -> &[StateId] {
+        &self.subgoals
+    }
+
+    /// The options that can start in `s` (none at the destination).
+    pub fn available(&self, s: StateId) -> &[u16] {
+        &self.avail[self.avail_off[s.idx()] as usize..self.avail_off[s.idx() + 1] as usize]
+    }
+
+    /// The options whose policy takes action `a` in `s`.
+    pub fn agreeing(&self, s: StateId, a: usize) -> &[u16] {
+        let k = 4 * s.idx() + a;
+        &self.intra[self.intra_off[k] as usize..self.intra_off[k + 1] as usize]
+    }
+
+    /// The action option `o` takes in `s`, or `None` where it cannot run.
+    pub fn action(&self, s: StateId, o: usize) -> Option<usize> {
+        let a = self.act[s.idx() * self.n_opt + o];
+        (a != NO_ACTION).then_some(a as usize)
+    }
+
+    /// β_o(s) ∈ {0, 1}: whether option `o` terminates on arriving in `s`. Primitives
+    /// always do; subgoal options at their subgoal, the destination and wherever they
+    /// cannot run.
+    pub fn terminates(&self, s: StateId, o: usize) -> bool {
+        o < self.n_prim || self.act[s.idx() * self.n_opt + o] == NO_ACTION
+    }
+
+    /// The states episodes start from (those that can reach the destination, minus it).
+    pub fn starts(&self) -> &[u32] {
+        &self.starts
+    }
+
+    /// A display name per option: N, S, E, W, then `→(r,c)` per subgoal.
+    pub fn option_names(&self, mdp: &Mdp) -> Vec<String> {
+        let mut names: Vec<String> = ["N", "S", "E", "W"][..self.n_prim]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        names.extend(self.subgoals.iter().map(|&g| format!("→{}", mdp.coord(g))));
+        names
+    }
+}
