@@ -82,65 +82,68 @@ pub struct Agent<'t> {
     rng: Rng,
 }
 
-/// max over the options available in `s` (0 if none).
+/// The maximum of one Q row of stride `W` (a multiple of 4): four running maxima, then
+/// a tree. Branch-free; −∞ when nothing in the row is available.
 #[inline(always)]
-fn max_q(t: &Tables, q: &[f64], s: usize) -> f64 {
-    let avail = &t.avail[t.avail_off[s] as usize..t.avail_off[s + 1] as usize];
-    let row = &q[s * t.n_opt..(s + 1) * t.n_opt];
-    let mut best = f64::NEG_INFINITY;
-    for &o in avail {
-        best = best.max(row[o as usize]);
-    }
-    if avail.is_empty() {
-        0.0
-    } else {
-        best
-    }
-}
-
-/// The greedy option in `s`, ties broken uniformly with one draw when there are any.
-#[inline(always)]
-fn greedy_random_tie(avail: &[u16], row: &[f64], rng: &mut Rng) -> usize {
-    let mut best = f64::NEG_INFINITY;
-    let mut first = 0usize;
-    let mut ties = 0u32;
-    for &o in avail {
-        let v = row[o as usize];
-        if v > best {
-            best = v;
-            first = o as usize;
-            ties = 1;
-        } else if v == best {
-            ties += 1;
+fn row_max(row: &[f64]) -> f64 {
+    #[inline(always)]
+    fn mx(a: f64, b: f64) -> f64 {
+        if a > b {
+            a
+        } else {
+            b
         }
     }
-    if ties == 1 {
-        return first;
-    }
-    let mut k = rng.below(ties);
-    for &o in avail {
-        if row[o as usize] == best {
-            if k == 0 {
-                return o as usize;
-            }
-            k -= 1;
+    let mut acc = [row[0], row[1], row[2], row[3]];
+    for c in row[4..].chunks_exact(4) {
+        for j in 0..4 {
+            acc[j] = mx(acc[j], c[j]);
         }
     }
-    unreachable!("the k-th tied option exists")
+    mx(mx(acc[0], acc[1]), mx(acc[2], acc[3]))
 }
 
-/// ε-greedy choice in `s`. Returns an option index, or `n_opt + a` for the random
-/// primitive `a` taken where no option can start.
+/// The options of a row whose value equals `m`, as a bit mask.
 #[inline(always)]
-fn choose(t: &Tables, q: &[f64], rng: &mut Rng, epsilon: f64, s: usize) -> usize {
-    let avail = &t.avail[t.avail_off[s] as usize..t.avail_off[s + 1] as usize];
-    if avail.is_empty() {
+fn tie_mask(row: &[f64], m: f64) -> u64 {
+    let mut mask = 0u64;
+    for (o, &v) in row.iter().enumerate() {
+        mask |= ((v == m) as u64) << o;
+    }
+    mask
+}
+
+/// The direction a move intended as `a` goes for a uniform `u`: the same function as
+/// [`sample_direction`] (checked exhaustively on its branches in the tests), written
+/// with a select instead of a branch that would be mispredicted a third of the time.
+#[inline(always)]
+fn direction(a: usize, u: f64, p: f64) -> usize {
+    // For u < p the quotient is negative (or −∞ at p = 1) and saturates to 0; unused.
+    let k = ((((u - p) / (1.0 - p)) * 3.0) as usize).min(2);
+    let other = k + (k >= a) as usize;
+    let keep = 0usize.wrapping_sub((u < p) as usize);
+    other ^ ((a ^ other) & keep)
+}
+
+/// ε-greedy choice in a state whose Q row is `row` with maximum `m`. Returns an option
+/// index, or `n_opt + a` for the random primitive `a` taken where no option can start.
+#[inline(always)]
+fn choose(t: &Tables, row: &[f64], m: f64, rng: &mut Rng, epsilon: f64, s: usize) -> usize {
+    if m == f64::NEG_INFINITY {
         return t.n_opt + rng.below(4) as usize;
     }
     if rng.unit() < epsilon {
+        let avail = &t.avail[t.avail_off[s] as usize..t.avail_off[s + 1] as usize];
         return avail[rng.below(avail.len() as u32) as usize] as usize;
     }
-    greedy_random_tie(avail, &q[s * t.n_opt..(s + 1) * t.n_opt], rng)
+    let mut mask = tie_mask(row, m);
+    if mask & (mask - 1) != 0 {
+        // Tied maxima: drop a uniformly drawn number of the lowest ones.
+        for _ in 0..rng.below(mask.count_ones()) {
+            mask &= mask - 1;
+        }
+    }
+    mask.trailing_zeros() as usize
 }
 
 impl<'t> Agent<'t> {
@@ -149,7 +152,7 @@ impl<'t> Agent<'t> {
         Agent {
             t: tables,
             params,
-            q: vec![0.0; tables.n_states * tables.n_opt],
+            q: tables.q_init.clone(),
             rng: Rng::new(seed),
         }
     }
@@ -158,19 +161,18 @@ impl<'t> Agent<'t> {
         self.t
     }
 
-    /// Q as a flat S × O table, row-major by state.
-    pub fn q(&self) -> &[f64] {
-        &self.q
-    }
-
-    /// Q(s, o).
+    /// Q(s, o); −∞ where `o` cannot start in `s` (and at the destination).
     pub fn q_at(&self, s: StateId, o: usize) -> f64 {
-        self.q[s.idx() * self.t.n_opt + o]
+        self.q[s.idx() * self.t.stride + o]
     }
 
-    /// Overwrites Q(s, o) (tests and warm starts).
+    /// Overwrites Q(s, o) where `o` can start in `s` (tests and warm starts); elsewhere
+    /// Q stays −∞ and this does nothing.
     pub fn set_q(&mut self, s: StateId, o: usize, v: f64) {
-        self.q[s.idx() * self.t.n_opt + o] = v;
+        let i = s.idx() * self.t.stride + o;
+        if self.t.q_init[i] == 0.0 {
+            self.q[i] = v;
+        }
     }
 
     /// One episode from a uniformly random start (one draw), learning as it goes.
@@ -194,6 +196,27 @@ impl<'t> Agent<'t> {
 
     /// The learning loop: see the module documentation for the rules it implements.
     fn run(&mut self, start: usize) -> Episode {
+        // Monomorphise the common row widths so `row_max` and `tie_mask` unroll fully.
+        match self.t.stride {
+            4 => self.run_w::<4>(start),
+            8 => self.run_w::<8>(start),
+            12 => self.run_w::<12>(start),
+            16 => self.run_w::<16>(start),
+            _ => self.run_any(start),
+        }
+    }
+
+    fn run_any(&mut self, start: usize) -> Episode {
+        let w = self.t.stride;
+        self.run_impl(start, w)
+    }
+
+    fn run_w<const W: usize>(&mut self, start: usize) -> Episode {
+        self.run_impl(start, W)
+    }
+
+    #[inline(always)]
+    fn run_impl(&mut self, start: usize, w: usize) -> Episode {
         let t = self.t;
         let q = &mut self.q[..];
         let rng = &mut self.rng;
@@ -212,52 +235,88 @@ impl<'t> Agent<'t> {
         let (gamma, p) = (t.gamma, t.p_intended);
         // A primitive's SMDP update duplicates its intra-option one.
         let smdp_prim = smdp && !intra;
+        debug_assert!(start < t.n_states && q.len() == t.n_states * w && w == t.stride);
+
+        // Unchecked indexing in this loop only. Every index is in range by construction
+        // of `Tables` (states < S from the MDP's successor table, options < O ≤ W, actions
+        // < 4 where not NO_ACTION, `intra_off` monotone and ending at `intra.len()`), and
+        // `q.len() == S·W`; the debug assertions re-check each access in tests.
+        macro_rules! at {
+            ($v:expr, $i:expr) => {{
+                let i = $i;
+                debug_assert!(i < $v.len());
+                *unsafe { $v.get_unchecked(i) }
+            }};
+        }
+        macro_rules! row {
+            ($s:expr) => {{
+                let b = $s * w;
+                debug_assert!(b + w <= q.len());
+                unsafe { q.get_unchecked(b..b + w) }
+            }};
+        }
 
         let mut s = start;
-        let mut cur = choose(t, q, rng, epsilon, s);
+        let mut cur = choose(t, row!(s), row_max(row!(s)), rng, epsilon, s);
         let mut s0 = s;
         let mut ret = 0.0;
         let mut gk = 1.0;
         let mut steps = 0u32;
         loop {
-            let a = if cur < no {
-                t.act[s * no + cur] as usize
+            let a = if cur < np {
+                cur
+            } else if cur < no {
+                at!(t.act, s * w + cur) as usize
             } else {
                 cur - no
             };
-            let dir = sample_direction(Action::ALL[a], rng.unit(), p);
-            let s2 = t.next[s][dir] as usize;
-            let r = t.reward[s2];
+            let nx = at!(t.next, s);
+            let s2 = at!(nx, direction(a, rng.unit(), p)) as usize;
+            let r = at!(t.reward, s2);
             steps += 1;
             let done = s2 == dest;
-            let row2 = s2 * no;
-            let vmax = if done { 0.0 } else { max_q(t, q, s2) };
+            let row2 = s2 * w;
+            let mut m2 = row_max(row!(s2));
+            // max over s′ for the targets: 0 at the destination and where nothing can start.
+            let v2 = if done || m2 == f64::NEG_INFINITY {
+                0.0
+            } else {
+                m2
+            };
             if intra {
                 let k = 4 * s + a;
-                let list = &t.intra[t.intra_off[k] as usize..t.intra_off[k + 1] as usize];
-                for &o in list {
+                let (lo, hi) = (at!(t.intra_off, k) as usize, at!(t.intra_off, k + 1) as usize);
+                debug_assert!(lo <= hi && hi <= t.intra.len());
+                for &o in unsafe { t.intra.get_unchecked(lo..hi) } {
                     let o = o as usize;
-                    let u = if done {
-                        0.0
-                    } else if o >= np && t.act[row2 + o] != NO_ACTION {
-                        q[row2 + o]
+                    let u = if o >= np && at!(t.act, row2 + o) != NO_ACTION && !done {
+                        at!(q, row2 + o)
                     } else {
-                        vmax
+                        v2
                     };
-                    let i = s * no + o;
-                    q[i] += alpha * (r + gamma * u - q[i]);
+                    let i = s * w + o;
+                    debug_assert!(i < q.len());
+                    let qi = unsafe { q.get_unchecked_mut(i) };
+                    *qi += alpha * (r + gamma * u - *qi);
+                }
+                if s2 == s {
+                    m2 = row_max(row!(s2));
                 }
             }
             ret += gk * r;
             gk *= gamma;
-            let mut term = done || cur < np || cur >= no || t.act[row2 + cur] == NO_ACTION;
+            let mut term = done || cur < np || cur >= no || at!(t.act, row2 + cur) == NO_ACTION;
             if !term && interruption {
-                term = q[row2 + cur] < max_q(t, q, s2);
+                term = at!(q, row2 + cur) < m2;
             }
             if term {
                 if cur < no && (if cur < np { smdp_prim } else { smdp }) {
-                    let i = s0 * no + cur;
-                    q[i] += alpha * (ret + gk * vmax - q[i]);
+                    let i = s0 * w + cur;
+                    let qi = &mut q[i];
+                    *qi += alpha * (ret + gk * v2 - *qi);
+                    if s0 == s2 {
+                        m2 = row_max(row!(s2));
+                    }
                 }
                 if done {
                     return Episode {
@@ -268,7 +327,7 @@ impl<'t> Agent<'t> {
                 if steps >= cap {
                     break;
                 }
-                cur = choose(t, q, rng, epsilon, s2);
+                cur = choose(t, row!(s2), m2, rng, epsilon, s2);
                 s0 = s2;
                 ret = 0.0;
                 gk = 1.0;
@@ -286,18 +345,12 @@ impl<'t> Agent<'t> {
     /// The greedy option in each state (first of the tied maxima in option order), `None`
     /// at the destination and where no option can start.
     pub fn greedy(&self) -> Vec<Option<usize>> {
-        let t = self.t;
-        (0..t.n_states)
+        let w = self.t.stride;
+        (0..self.t.n_states)
             .map(|s| {
-                let row = &self.q[s * t.n_opt..(s + 1) * t.n_opt];
-                let mut best: Option<usize> = None;
-                for &o in t.available(StateId(s as u32)) {
-                    let o = o as usize;
-                    if best.is_none_or(|b| row[o] > row[b]) {
-                        best = Some(o);
-                    }
-                }
-                best
+                let row = &self.q[s * w..(s + 1) * w];
+                let m = row_max(row);
+                (m != f64::NEG_INFINITY).then(|| tie_mask(row, m).trailing_zeros() as usize)
             })
             .collect()
     }
@@ -309,8 +362,7 @@ impl<'t> Agent<'t> {
         let t = self.t;
         let q = &self.q[..];
         let mut rng = Rng::new(seed);
-        let no = t.n_opt;
-        let p = t.p_intended;
+        let (no, w, p) = (t.n_opt, t.stride, t.p_intended);
         let mut steps = Vec::new();
         let mut s = start.idx();
         if s == t.dest as usize {
@@ -320,10 +372,14 @@ impl<'t> Agent<'t> {
                 reached: true,
             };
         }
-        let mut cur = choose(t, q, &mut rng, 0.0, s);
+        let pick = |s: usize, rng: &mut Rng| {
+            let row = &q[s * w..(s + 1) * w];
+            choose(t, row, row_max(row), rng, 0.0, s)
+        };
+        let mut cur = pick(s, &mut rng);
         while (steps.len() as u32) < max_steps {
             let a = if cur < no {
-                t.act[s * no + cur] as usize
+                t.act[s * w + cur] as usize
             } else {
                 cur - no
             };
@@ -336,12 +392,12 @@ impl<'t> Agent<'t> {
                     reached: true,
                 };
             }
-            let mut term = cur < t.n_prim || cur >= no || t.act[s2 * no + cur] == NO_ACTION;
+            let mut term = cur < t.n_prim || cur >= no || t.act[s2 * w + cur] == NO_ACTION;
             if !term && self.params.interruption {
-                term = q[s2 * no + cur] < max_q(t, q, s2);
+                term = q[s2 * w + cur] < row_max(&q[s2 * w..(s2 + 1) * w]);
             }
             if term {
-                cur = choose(t, q, &mut rng, 0.0, s2);
+                cur = pick(s2, &mut rng);
             }
             s = s2;
         }
@@ -450,10 +506,10 @@ mod tests {
             // Make primitive a the greedy choice at s; run a single step by capping.
             agent.set_q(s, a, 100.0);
             agent.params.cap = 1;
-            let before: Vec<f64> = agent.q().to_vec();
+            let before = agent.clone();
             agent.episode_from(s);
             let moved: Vec<usize> = (0..t.n_options())
-                .filter(|&o| agent.q_at(s, o) != before[s.idx() * t.n_options() + o])
+                .filter(|&o| agent.q_at(s, o) != before.q_at(s, o))
                 .collect();
             let expect: Vec<usize> = (0..t.n_options())
                 .filter(|&o| t.action(s, o) == Some(a))
@@ -463,7 +519,8 @@ mod tests {
             // No other state's row changed.
             for st in (0..mdp.n_states()).filter(|&st| st != s.idx()) {
                 for o in 0..t.n_options() {
-                    assert_eq!(agent.q_at(StateId(st as u32), o), before[st * t.n_options() + o]);
+                    let st = StateId(st as u32);
+                    assert_eq!(agent.q_at(st, o).to_bits(), before.q_at(st, o).to_bits());
                 }
             }
         }
@@ -500,6 +557,24 @@ mod tests {
         let t = Tables::new(&mdp, false, &opts).unwrap();
         let mut agent = Agent::new(&t, AgentParams { cap: 500, ..params(0.1) }, 9);
         assert_eq!(agent.episode_from(StateId(3)), Episode { steps: 500, reached: false });
+    }
+
+    #[test]
+    fn the_branch_free_direction_equals_the_demonstrations_sampler() {
+        for p in [0.0, 0.25, 2.0 / 3.0, 0.9, 1.0] {
+            for a in Action::ALL {
+                let n = 200_000;
+                for i in 0..n {
+                    let u = i as f64 / n as f64;
+                    assert_eq!(direction(a.idx(), u, p), sample_direction(a, u, p), "{p} {a:?} {u}");
+                }
+                for u in [p, p - 1e-16, (p + 1e-16).min(0.999), 1.0 - 1e-16] {
+                    if (0.0..1.0).contains(&u) {
+                        assert_eq!(direction(a.idx(), u, p), sample_direction(a, u, p));
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -13,8 +13,9 @@
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 
-/// The most options one set may hold (primitives included): Q has S × O entries.
-pub const MAX_OPTIONS: usize = 256;
+/// The most options one set may hold, primitives included. The learning loop keeps the
+/// tied maxima of a Q row in one 64-bit mask.
+pub const MAX_OPTIONS: usize = 64;
 
 /// The names of the built-in sets, as they appear in requests.
 pub const SET_NAMES: [&str; 7] = ["A", "H", "L", "R", "A+H", "A+L", "A+R"];

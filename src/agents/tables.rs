@@ -3,8 +3,14 @@
 //! Everything the loop reads per primitive step is a short contiguous slice of a small
 //! array (four rooms with A∪L: under 10 KB in all, so L1-resident):
 //!
-//! - `act[s·O + o]`: the action option `o` takes in `s` (u8), or [`NO_ACTION`] where it
+//! - Rows have a stride W = O rounded up to a multiple of 4, so a row's maximum is a
+//!   fixed, unrolled tree of 4-wide maxima.
+//! - `act[s·W + o]`: the action option `o` takes in `s` (u8), or [`NO_ACTION`] where it
 //!   cannot run. Primitives take their own action everywhere.
+//! - `q_init[s·W + o]`: 0 where `o` can start in `s`, −∞ elsewhere (padding, states
+//!   outside the initiation set, the destination). Q starts as this copy, so the max of
+//!   a row is the max over the available options with no list to walk; the −∞ entries
+//!   are never updated (no update targets an option where it cannot run).
 //! - `avail[avail_off[s]..avail_off[s+1]]`: the options that can start in `s`.
 //! - `intra[intra_off[4s+a]..intra_off[4s+a+1]]`: the options whose policy takes `a`
 //!   in `s`, i.e. exactly those an intra-option update of the step (s, a, s′) touches.
@@ -28,7 +34,10 @@ pub struct Tables {
     pub(crate) n_opt: usize,
     /// 4 when the primitives are options 0..4, else 0.
     pub(crate) n_prim: usize,
+    /// Row stride W of `act` and Q: `n_opt` rounded up to a multiple of 4.
+    pub(crate) stride: usize,
     pub(crate) act: Vec<u8>,
+    pub(crate) q_init: Vec<f64>,
     pub(crate) avail_off: Vec<u32>,
     pub(crate) avail: Vec<u16>,
     pub(crate) intra_off: Vec<u32>,
@@ -66,9 +75,10 @@ impl Tables {
                 )));
             }
         }
-        let mut act = vec![NO_ACTION; n * n_opt];
+        let stride = n_opt.div_ceil(4) * 4;
+        let mut act = vec![NO_ACTION; n * stride];
         for s in 0..n {
-            let row = &mut act[s * n_opt..(s + 1) * n_opt];
+            let row = &mut act[s * stride..s * stride + n_opt];
             for (o, slot) in row.iter_mut().enumerate().take(n_prim) {
                 *slot = o as u8;
             }
@@ -84,11 +94,15 @@ impl Tables {
         let mut intra = Vec::new();
         avail_off.push(0);
         intra_off.push(0);
+        let mut q_init = vec![f64::NEG_INFINITY; n * stride];
         for s in 0..n {
-            let row = &act[s * n_opt..(s + 1) * n_opt];
+            let row = &act[s * stride..s * stride + n_opt];
             // Nothing is ever chosen at the terminal destination.
             if s as u32 != dest {
-                avail.extend((0..n_opt).filter(|&o| row[o] != NO_ACTION).map(|o| o as u16));
+                for o in (0..n_opt).filter(|&o| row[o] != NO_ACTION) {
+                    avail.push(o as u16);
+                    q_init[s * stride + o] = 0.0;
+                }
             }
             avail_off.push(avail.len() as u32);
             for a in 0..4u8 {
@@ -101,7 +115,9 @@ impl Tables {
             n_states: n,
             n_opt,
             n_prim,
+            stride,
             act,
+            q_init,
             avail_off,
             avail,
             intra_off,
@@ -148,7 +164,7 @@ impl Tables {
 
     /// The action option `o` takes in `s`, or `None` where it cannot run.
     pub fn action(&self, s: StateId, o: usize) -> Option<usize> {
-        let a = self.act[s.idx() * self.n_opt + o];
+        let a = self.act[s.idx() * self.stride + o];
         (a != NO_ACTION).then_some(a as usize)
     }
 
@@ -156,7 +172,7 @@ impl Tables {
     /// always do; subgoal options at their subgoal, the destination and wherever they
     /// cannot run.
     pub fn terminates(&self, s: StateId, o: usize) -> bool {
-        o < self.n_prim || self.act[s.idx() * self.n_opt + o] == NO_ACTION
+        o < self.n_prim || self.act[s.idx() * self.stride + o] == NO_ACTION
     }
 
     /// The states episodes start from (those that can reach the destination, minus it).
