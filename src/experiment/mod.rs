@@ -1,1 +1,18 @@
-//! Experiments (§4).
+//! Experiments (§4 of the paper): option sets compared over many repetitions, each with
+//! fresh demonstrations and freshly learned options; the paper's six setups; CSV and SVG
+//! output.
+//!
+//! ```text
+//! Experiment ─► Runner::run(reps, threads) ─► Partial (integer sums) ─┬─► Results
+//!                       (slices, Web Workers) ─► Partial::merge ───────┘
+//! ```
+
+pub mod paper;
+pub mod plot;
+pub mod run;
+pub mod spec;
+pub mod stats;
+
+pub use run::{agent_seed, rep_seed, Control, RepSubgoals, Runner};
+pub use spec::{Experiment, Learner, MAX_REPETITIONS, MAX_WINDOW, MAX_WORK, SUMMARY_EPISODES};
+pub use stats::{Partial, Results, SetResult, SetSums, Summary};

@@ -1,0 +1,292 @@
+//! Running an experiment's repetitions, on one thread or several.
+//!
+//! Random streams (all derived with [`derive_seed`] from the request seed):
+//! - repetition r: `rep_seed = derive_seed(seed, [REPETITION, r])`. Its demonstrations
+//!   are `demos::generate(…, rep_seed)`, the learner gets `rep_seed`, and R's subgoals
+//!   come from the stream (rep_seed, RANDOM_SUBGOALS). So L and A∪L (and R and A∪R)
+//!   use the same subgoals within a repetition, as in the paper's comparison.
+//! - the agent of set `o` in repetition r: `derive_seed(seed, [AGENT, label(o), r])`,
+//!   `label` being FNV-1a of the set's name: start states, exploration and noise.
+//!
+//! A repetition's numbers depend on nothing else, so any split of the repetitions
+//! across threads or Web Workers gives the same sums ([`super::stats`]).
+//!
+//! Threads: `std::thread::scope`, repetitions handed out one at a time from an atomic
+//! counter (the costs of repetitions vary). On wasm there are no threads: one loop.
+//! Cancellation: the loop checks the cancel flag before every episode.
+
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
+use std::sync::Mutex;
+
+use super::spec::{Experiment, Learner};
+use super::stats::Partial;
+use crate::agents::{dedup_subgoals, random_subgoals, Agent, SetSpec, Subgoals, Tables, MAX_OPTIONS};
+use crate::demos::{self, start_states};
+use crate::error::{Error, Result};
+use crate::mdp::{Mdp, StateId};
+use crate::options::{build_options, OptionDef};
+use crate::plan::{Plan, Planner};
+use crate::rng::{derive_seed, stream, Rng};
+
+/// Cancellation and progress for long runs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Control<'a> {
+    /// Set it (from any thread) to stop; the run returns [`Error::Cancelled`].
+    pub cancel: Option<&'a AtomicBool>,
+    /// Incremented once per finished episode (of any set and repetition).
+    pub progress: Option<&'a AtomicU64>,
+}
+
+impl Control<'_> {
+    fn cancelled(&self) -> bool {
+        self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+}
+
+/// The seed of repetition `r`'s demonstrations, learning and random subgoals.
+pub fn rep_seed(seed: u64, r: u32) -> u64 {
+    derive_seed(seed, &[stream::REPETITION, r as u64])
+}
+
+/// The seed of the agent of `set` in repetition `r`.
+pub fn agent_seed(seed: u64, set: &SetSpec, r: u32) -> u64 {
+    derive_seed(seed, &[stream::AGENT, set.stream_label(), r as u64])
+}
+
+/// The subgoals drawn for one repetition.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RepSubgoals {
+    pub learned: Vec<StateId>,
+    pub random: Vec<StateId>,
+}
+
+/// An experiment ready to run on one MDP: the expert's plan and the fixed sets' tables
+/// are computed once.
+pub struct Runner<'a> {
+    mdp: &'a Mdp,
+    exp: &'a Experiment,
+    hand: Vec<StateId>,
+    learner: Option<Learner<'a>>,
+    plan: Option<Plan>,
+    candidates: Vec<StateId>,
+    /// Per set: its tables when they are the same in every repetition.
+    fixed: Vec<Option<Tables>>,
+    hand_options: Vec<OptionDef>,
+}
+
+impl<'a> Runner<'a> {
+    /// Checks the experiment and prepares it. `learner` is required when a set is L or
+    /// A∪L.
+    pub fn new(
+        mdp: &'a Mdp,
+        hand: &[StateId],
+        exp: &'a Experiment,
+        learner: Option<Learner<'a>>,
+    ) -> Result<Runner<'a>> {
+        exp.validate(hand.len())?;
+        let (candidates, _) = start_states(mdp)?;
+        if exp.needs_learner() && learner.is_none() {
+            return Err(Error::InvalidRequest(
+                "option set L needs a learner of options, and none is configured".into(),
+            ));
+        }
+        let plan = if exp.needs_learner() {
+            Some(Planner::solve(mdp, &exp.plan)?)
+        } else {
+            None
+        };
+        let c = exp.option_reward;
+        let hand_options = build_options(mdp, hand, c, exp.plan)?;
+        let mut fixed = Vec::with_capacity(exp.sets.len());
+        for s in &exp.sets {
+            fixed.push(match &s.subgoals {
+                Subgoals::None => Some(Tables::new(mdp, s.primitives, &[])?),
+                Subgoals::Hand => Some(Tables::new(mdp, s.primitives, &hand_options)?),
+                Subgoals::Custom(g) => Some(Tables::new(
+                    mdp,
+                    s.primitives,
+                    &build_options(mdp, g, c, exp.plan)?,
+                )?),
+                Subgoals::Learned | Subgoals::Random => None,
+            });
+        }
+        Ok(Runner {
+            mdp,
+            exp,
+            hand: hand.to_vec(),
+            learner,
+            plan,
+            candidates,
+            fixed,
+            hand_options,
+        })
+    }
+
+    pub fn experiment(&self) -> &Experiment {
+        self.exp
+    }
+
+    /// Repetition `r`'s learned subgoals (if a set needs them) and random ones (if a set
+    /// needs them).
+    pub fn rep_subgoals(&self, r: u32) -> Result<RepSubgoals> {
+        let seed = rep_seed(self.exp.seed, r);
+        let mut out = RepSubgoals::default();
+        if let (Some(learn), Some(plan)) = (self.learner, &self.plan) {
+            let set = demos::generate(self.mdp, plan, &self.exp.demos, seed)?;
+            let goals = learn(self.mdp, &set.demos, seed)?;
+            for g in &goals {
+                self.mdp.check_state(g.0 as i64)?;
+            }
+            out.learned = dedup_subgoals(&goals);
+            if out.learned.len() + 4 > MAX_OPTIONS {
+                return Err(Error::InvalidRequest(format!(
+                    "the learner returned {} subgoals; an option set holds at most {}",
+                    out.learned.len(),
+                    MAX_OPTIONS - 4
+                )));
+            }
+        }
+        if self
+            .exp
+            .sets
+            .iter()
+            .any(|s| s.subgoals == Subgoals::Random)
+        {
+            let mut rng = Rng::stream(seed, &[stream::RANDOM_SUBGOALS]);
+            out.random = random_subgoals(
+                &self.candidates,
+                self.exp.random_subgoals as usize,
+                &mut rng,
+            );
+        }
+        Ok(out)
+    }
+
+    /// The subgoals of set `i` in a repetition.
+    pub fn subgoals_of(&self, i: usize, goals: &RepSubgoals) -> Vec<StateId> {
+        match &self.exp.sets[i].subgoals {
+            Subgoals::None => Vec::new(),
+            Subgoals::Hand => self.hand.clone(),
+            Subgoals::Learned => goals.learned.clone(),
+            Subgoals::Random => goals.random.clone(),
+            Subgoals::Custom(g) => g.clone(),
+        }
+    }
+
+    /// Set `i`'s tables in a repetition (built now for L and R, shared otherwise).
+    pub fn tables_of(&self, i: usize, goals: &RepSubgoals) -> Result<std::borrow::Cow<'_, Tables>> {
+        if let Some(t) = &self.fixed[i] {
+            return Ok(std::borrow::Cow::Borrowed(t));
+        }
+        let g = self.subgoals_of(i, goals);
+        let opts = build_options(self.mdp, &g, self.exp.option_reward, self.exp.plan)?;
+        Ok(std::borrow::Cow::Owned(Tables::new(
+            self.mdp,
+            self.exp.sets[i].primitives,
+            &opts,
+        )?))
+    }
+
+    /// The hand-made options, as built for H.
+    pub fn hand_options(&self) -> &[OptionDef] {
+        &self.hand_options
+    }
+
+    /// Runs repetition `r` of every set, adding its outcomes to `acc`.
+    fn run_rep(&self, r: u32, acc: &mut Partial, ctl: &Control, stop: &AtomicBool) -> Result<()> {
+        let goals = self.rep_subgoals(r)?;
+        let episodes = self.exp.agent.episodes as usize;
+        for (i, set) in self.exp.sets.iter().enumerate() {
+            let tables = self.tables_of(i, &goals)?;
+            let mut agent = Agent::new(&tables, self.exp.agent, agent_seed(self.exp.seed, set, r));
+            let sums = &mut acc.sets[i];
+            sums.subgoals += tables.subgoals().len() as u64;
+            for e in 0..episodes {
+                if ctl.cancelled() || stop.load(Ordering::Relaxed) {
+                    return Err(Error::Cancelled);
+                }
+                let ep = agent.episode();
+                sums.record(e, ep.steps, !ep.reached);
+                if let Some(p) = ctl.progress {
+                    p.fetch_add(1, Ordering::Relaxed);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs repetitions `reps` on `threads` threads (0: all cores; always one on wasm).
+    /// The result does not depend on `threads`.
+    pub fn run(&self, reps: Range<u32>, threads: usize, ctl: &Control) -> Result<Partial> {
+        if reps.start >= reps.end || reps.end > self.exp.repetitions {
+            return Err(Error::InvalidRequest(format!(
+                "repetition range {}..{} must be non-empty and within 0..{}",
+                reps.start, reps.end, self.exp.repetitions
+            )));
+        }
+        let n = (reps.end - reps.start) as usize;
+        let threads = if cfg!(target_arch = "wasm32") {
+            1
+        } else if threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            threads
+        }
+        .clamp(1, n);
+        let stop = AtomicBool::new(false);
+        let mut total = Partial::zero(self.exp);
+        if threads == 1 {
+            for r in reps.clone() {
+                self.run_rep(r, &mut total, ctl, &stop)?;
+            }
+        } else {
+            let next = AtomicU32::new(reps.start);
+            let errors: Mutex<Vec<(u32, Error)>> = Mutex::new(Vec::new());
+            let parts: Vec<Partial> = std::thread::scope(|sc| {
+                let handles: Vec<_> = (0..threads)
+                    .map(|_| {
+                        sc.spawn(|| {
+                            let mut acc = Partial::zero(self.exp);
+                            loop {
+                                let r = next.fetch_add(1, Ordering::Relaxed);
+                                if r >= reps.end || stop.load(Ordering::Relaxed) {
+                                    break;
+                                }
+                                if let Err(e) = self.run_rep(r, &mut acc, ctl, &stop) {
+                                    stop.store(true, Ordering::Relaxed);
+                                    errors.lock().unwrap_or_else(|p| p.into_inner()).push((r, e));
+                                    break;
+                                }
+                            }
+                            acc
+                        })
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+                    .collect()
+            });
+            let mut errors = errors.into_inner().unwrap_or_else(|p| p.into_inner());
+            if !errors.is_empty() {
+                // Report what one thread would have met first: a real error at the lowest
+                // repetition, rather than the Cancelled it caused elsewhere.
+                errors.sort_by_key(|(r, e)| (*e == Error::Cancelled, *r));
+                return Err(errors.swap_remove(0).1);
+            }
+            for p in &parts {
+                for (a, b) in total.sets.iter_mut().zip(&p.sets) {
+                    for j in 0..a.steps.len() {
+                        a.steps[j] += b.steps[j];
+                        a.steps_sq[j] += b.steps_sq[j];
+                        a.capped[j] += b.capped[j];
+                    }
+                    a.subgoals += b.subgoals;
+                }
+            }
+        }
+        total.reps = vec![[reps.start, reps.end]];
+        Ok(total)
+    }
+}

@@ -1,0 +1,136 @@
+//! What an experiment is: option sets, agent parameters, repetitions, and the knobs of
+//! the per-repetition demonstrations and options; with its limits.
+
+use crate::agents::{check_sets, AgentParams, SetSpec, Subgoals, MAX_OPTIONS};
+use crate::demos::{DemoParams, Demonstration};
+use crate::error::{check_f64, Error, Result};
+use crate::mdp::{Mdp, StateId};
+use crate::plan::PlanParams;
+
+/// Most repetitions of one experiment.
+pub const MAX_REPETITIONS: u32 = 10_000;
+/// Most primitive steps an experiment may take in the worst case (every episode of
+/// every set and repetition hitting the cap): 10^11, about 15 minutes on one core at
+/// the loop's speed. The paper's full set is 3·10^10 per experiment in that worst case.
+pub const MAX_WORK: u64 = 100_000_000_000;
+/// Largest trailing window of the smoothed curve.
+pub const MAX_WINDOW: u32 = 100_000;
+/// Episodes at each end that the summary averages (fewer if the run is shorter).
+pub const SUMMARY_EPISODES: u32 = 20;
+/// The partial sums of squared steps must stay exact in a JSON number: reps·cap² ≤ 2^53.
+pub const MAX_EXACT: u64 = 1 << 53;
+
+/// The learner of subgoals from demonstrations (the options stage, §3): given the MDP,
+/// one repetition's demonstrations and that repetition's seed, the subgoals of L.
+pub type Learner<'a> = &'a (dyn Fn(&Mdp, &[Demonstration], u64) -> Result<Vec<StateId>> + Sync);
+
+/// One experiment on one world (the world itself is the caller's: grid, destination,
+/// dynamics and hand-made subgoals come with the MDP).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Experiment {
+    pub sets: Vec<SetSpec>,
+    pub agent: AgentParams,
+    /// Independent runs; each draws fresh demonstrations and learns fresh options.
+    pub repetitions: u32,
+    /// Trailing window of the smoothed curve (the paper's 20).
+    pub window: u32,
+    /// The demonstrations of each repetition (paper: 4).
+    pub demos: DemoParams,
+    /// Value-iteration settings for the expert and for the options' policies.
+    pub plan: PlanParams,
+    /// The reward c on entering a subgoal in the goal MDP an option's policy solves
+    /// (paper: 50).
+    pub option_reward: f64,
+    /// How many random subgoals R has.
+    pub random_subgoals: u32,
+    pub seed: u64,
+}
+
+impl Default for Experiment {
+    fn default() -> Self {
+        Experiment {
+            sets: ["A", "H", "L", "A+H", "A+L"]
+                .iter()
+                .map(|n| SetSpec::named(n).expect("built-in"))
+                .collect(),
+            agent: AgentParams::default(),
+            repetitions: 200,
+            window: 20,
+            demos: DemoParams::default(),
+            plan: PlanParams::default(),
+            option_reward: 50.0,
+            random_subgoals: 4,
+            seed: 0,
+        }
+    }
+}
+
+impl Experiment {
+    /// Checks every limit (see the constants of this module and of `agents`).
+    pub fn validate(&self, n_hand: usize) -> Result<()> {
+        self.agent.validate()?;
+        self.demos.validate()?;
+        self.plan.validate()?;
+        check_sets(&self.sets, n_hand)?;
+        for s in &self.sets {
+            if let Subgoals::Custom(g) = &s.subgoals {
+                if g.len() + if s.primitives { 4 } else { 0 } > MAX_OPTIONS {
+                    return Err(Error::InvalidRequest(format!(
+                        "option set {:?} has more than {MAX_OPTIONS} options",
+                        s.name
+                    )));
+                }
+            }
+        }
+        if !(1..=MAX_REPETITIONS).contains(&self.repetitions) {
+            return Err(Error::param(
+                "repetitions",
+                self.repetitions,
+                format!("must be between 1 and {MAX_REPETITIONS}"),
+            ));
+        }
+        if !(1..=MAX_WINDOW).contains(&self.window) {
+            return Err(Error::param(
+                "window",
+                self.window,
+                format!("must be between 1 and {MAX_WINDOW}"),
+            ));
+        }
+        check_f64(
+            "option_reward",
+            self.option_reward,
+            self.option_reward > 0.0 && self.option_reward <= crate::mdp::MAX_REWARD,
+            "must be in (0, 1e9]",
+        )?;
+        if !(1..=(MAX_OPTIONS as u32 - 4)).contains(&self.random_subgoals) {
+            return Err(Error::param(
+                "random_subgoals",
+                self.random_subgoals,
+                format!("must be between 1 and {}", MAX_OPTIONS - 4),
+            ));
+        }
+        let cap = self.agent.cap as u64;
+        let reps = self.repetitions as u64;
+        if reps * cap * cap > MAX_EXACT {
+            return Err(Error::param(
+                "repetitions × agent.cap²",
+                reps * cap * cap,
+                "must be at most 2^53 so that the sums of squared steps stay exact",
+            ));
+        }
+        let work = reps * self.sets.len() as u64 * self.agent.episodes as u64 * cap;
+        if work > MAX_WORK {
+            return Err(Error::param(
+                "repetitions × sets × agent.episodes × agent.cap",
+                work,
+                format!("must be at most {MAX_WORK} primitive steps (the worst case)"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether some set needs demonstrations and the learner (L, A+L).
+    pub fn needs_learner(&self) -> bool {
+        self.sets.iter().any(|s| s.subgoals == Subgoals::Learned)
+    }
+}

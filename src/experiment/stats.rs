@@ -1,0 +1,337 @@
+//! Results as exact integer sums, so that any split of the repetitions (threads, Web
+//! Workers, slices merged later) gives bit-identical final numbers.
+//!
+//! A [`Partial`] holds, per option set and episode, Σ steps, Σ steps² and the number of
+//! repetitions whose episode hit the cap, plus Σ |subgoals| over repetitions, and the
+//! repetition ranges it covers. Sums of integers do not depend on the order of
+//! addition; the final floats ([`Results`]) are computed once from the complete sums,
+//! with IEEE operations that are the same natively and in wasm (+ − × ÷ and √ are
+//! correctly rounded).
+
+use serde::{Deserialize, Serialize};
+
+use super::spec::{Experiment, SUMMARY_EPISODES};
+use crate::error::{Error, Result};
+
+/// One option set's sums.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SetSums {
+    pub name: String,
+    /// Per episode: Σ over repetitions of the steps taken.
+    pub steps: Vec<u64>,
+    /// Per episode: Σ of the squared steps.
+    pub steps_sq: Vec<u64>,
+    /// Per episode: repetitions in which the episode hit the cap.
+    pub capped: Vec<u64>,
+    /// Σ over repetitions of the number of subgoal options in the set.
+    pub subgoals: u64,
+}
+
+impl SetSums {
+    pub fn zero(name: &str, episodes: usize) -> SetSums {
+        SetSums {
+            name: name.to_string(),
+            steps: vec![0; episodes],
+            steps_sq: vec![0; episodes],
+            capped: vec![0; episodes],
+            subgoals: 0,
+        }
+    }
+
+    /// Adds one episode's outcome.
+    #[inline]
+    pub fn record(&mut self, episode: usize, steps: u32, capped: bool) {
+        let x = steps as u64;
+        self.steps[episode] += x;
+        self.steps_sq[episode] += x * x;
+        self.capped[episode] += capped as u64;
+    }
+
+    fn add(&mut self, o: &SetSums) {
+        for (a, b) in self.steps.iter_mut().zip(&o.steps) {
+            *a += b;
+        }
+        for (a, b) in self.steps_sq.iter_mut().zip(&o.steps_sq) {
+            *a += b;
+        }
+        for (a, b) in self.capped.iter_mut().zip(&o.capped) {
+            *a += b;
+        }
+        self.subgoals += o.subgoals;
+    }
+}
+
+/// Sums over some repetitions of an experiment.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Partial {
+    /// The repetitions covered, as sorted, disjoint, non-adjacent [start, end) ranges.
+    pub reps: Vec<[u32; 2]>,
+    pub sets: Vec<SetSums>,
+}
+
+impl Partial {
+    /// Empty sums for the experiment's sets, covering no repetition.
+    pub fn zero(exp: &Experiment) -> Partial {
+        Partial {
+            reps: Vec::new(),
+            sets: exp
+                .sets
+                .iter()
+                .map(|s| SetSums::zero(&s.name, exp.agent.episodes as usize))
+                .collect(),
+        }
+    }
+
+    /// Number of repetitions covered.
+    pub fn n_reps(&self) -> u64 {
+        self.reps.iter().map(|r| (r[1] - r[0]) as u64).sum()
+    }
+
+    /// Checks that a partial (e.g. from JSON) fits the experiment: same sets in the same
+    /// order, one entry per episode, ranges inside 0..repetitions, sums within what the
+    /// covered repetitions can produce.
+    pub fn check(&self, exp: &Experiment) -> Result<()> {
+        let bad = |why: String| Err(Error::InvalidRequest(format!("partial result: {why}")));
+        if self.sets.len() != exp.sets.len()
+            || self.sets.iter().zip(&exp.sets).any(|(a, b)| a.name != b.name)
+        {
+            return bad("its option sets differ from the request's".into());
+        }
+        let e = exp.agent.episodes as usize;
+        if self
+            .sets
+            .iter()
+            .any(|s| s.steps.len() != e || s.steps_sq.len() != e || s.capped.len() != e)
+        {
+            return bad(format!("it must have {e} entries per episode array"));
+        }
+        let mut last = None;
+        for r in &self.reps {
+            if r[0] >= r[1] || r[1] > exp.repetitions || last.is_some_and(|l| r[0] <= l) {
+                return bad(format!(
+                    "repetition ranges must be sorted, disjoint and within 0..{}",
+                    exp.repetitions
+                ));
+            }
+            last = Some(r[1]);
+        }
+        let n = self.n_reps();
+        let cap = exp.agent.cap as u64;
+        for s in &self.sets {
+            for i in 0..e {
+                if s.steps[i] > n * cap || s.steps_sq[i] > n * cap * cap || s.capped[i] > n {
+                    return bad(format!("episode {i} of {:?} has impossible sums", s.name));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Adds another partial's sums; their repetitions must not overlap.
+    pub fn merge(&mut self, o: &Partial) -> Result<()> {
+        if self.sets.len() != o.sets.len()
+            || self
+                .sets
+                .iter()
+                .zip(&o.sets)
+                .any(|(a, b)| a.name != b.name || a.steps.len() != b.steps.len())
+        {
+            return Err(Error::InvalidRequest(
+                "partial results of different experiments cannot be merged".into(),
+            ));
+        }
+        let mut ranges: Vec<[u32; 2]> = self.reps.iter().chain(&o.reps).copied().collect();
+        ranges.sort();
+        let mut merged: Vec<[u32; 2]> = Vec::with_capacity(ranges.len());
+        for r in ranges {
+            match merged.last_mut() {
+                Some(l) if r[0] < l[1] => {
+                    return Err(Error::InvalidRequest(format!(
+                        "partial results overlap: repetitions {}..{} are in two of them",
+                        r[0],
+                        r[1].min(l[1])
+                    )))
+                }
+                Some(l) if r[0] == l[1] => l[1] = r[1],
+                _ => merged.push(r),
+            }
+        }
+        for (a, b) in self.sets.iter_mut().zip(&o.sets) {
+            a.add(b);
+        }
+        self.reps = merged;
+        Ok(())
+    }
+}
+
+/// The summary of one option set.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// Mean steps over the first `SUMMARY_EPISODES` episodes and repetitions.
+    pub first: f64,
+    /// Mean steps over the last `SUMMARY_EPISODES` episodes.
+    pub last: f64,
+    /// Mean steps over all episodes.
+    pub all: f64,
+    /// Fraction of all episodes that hit the cap.
+    pub capped_fraction: f64,
+    /// Mean number of subgoal options (|L| for L; fixed for the other sets).
+    pub mean_subgoals: f64,
+    /// The number of episodes `first` and `last` average.
+    pub summary_episodes: u32,
+}
+
+/// The results of one option set.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SetResult {
+    pub name: String,
+    /// Per episode: mean steps over the repetitions.
+    pub mean: Vec<f64>,
+    /// Per episode: the standard error of that mean (0 with one repetition).
+    pub stderr: Vec<f64>,
+    /// Per episode: the mean over the trailing window of `mean` (shorter at the start).
+    pub smoothed: Vec<f64>,
+    pub summary: Summary,
+}
+
+/// The results of an experiment.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Results {
+    pub episodes: u32,
+    pub repetitions: u32,
+    pub window: u32,
+    pub sets: Vec<SetResult>,
+}
+
+fn sum(v: &[u64]) -> u64 {
+    v.iter().sum()
+}
+
+impl Results {
+    /// The final numbers from sums covering every repetition exactly once.
+    pub fn from_partial(exp: &Experiment, p: &Partial) -> Result<Results> {
+        if p.reps != [[0, exp.repetitions]] {
+            return Err(Error::InvalidRequest(format!(
+                "the partial results cover repetitions {:?}, not exactly 0..{}",
+                p.reps, exp.repetitions
+            )));
+        }
+        let r = exp.repetitions as u64;
+        let rf = r as f64;
+        let e = exp.agent.episodes as usize;
+        let w = (exp.window as usize).min(e);
+        let k = (SUMMARY_EPISODES as usize).min(e);
+        let sets = p
+            .sets
+            .iter()
+            .map(|s| {
+                let mean: Vec<f64> = s.steps.iter().map(|&x| x as f64 / rf).collect();
+                let stderr = s
+                    .steps
+                    .iter()
+                    .zip(&s.steps_sq)
+                    .map(|(&x, &xx)| {
+                        if r < 2 {
+                            return 0.0;
+                        }
+                        // R·Σx² − (Σx)² ≥ 0, exactly, in 128 bits; var = that / (R(R−1)).
+                        let num = r as u128 * xx as u128 - x as u128 * x as u128;
+                        (num as f64 / (rf * rf * (rf - 1.0))).sqrt()
+                    })
+                    .collect();
+                let mut smoothed = Vec::with_capacity(e);
+                let mut acc = 0u64;
+                for i in 0..e {
+                    acc += s.steps[i];
+                    if i >= w {
+                        acc -= s.steps[i - w];
+                    }
+                    let len = (i + 1).min(w) as f64;
+                    smoothed.push(acc as f64 / (rf * len));
+                }
+                let per = |v: &[u64]| sum(v) as f64 / (rf * v.len() as f64);
+                SetResult {
+                    name: s.name.clone(),
+                    mean,
+                    stderr,
+                    smoothed,
+                    summary: Summary {
+                        first: per(&s.steps[..k]),
+                        last: per(&s.steps[e - k..]),
+                        all: per(&s.steps),
+                        capped_fraction: sum(&s.capped) as f64 / (rf * e as f64),
+                        mean_subgoals: s.subgoals as f64 / rf,
+                        summary_episodes: k as u32,
+                    },
+                }
+            })
+            .collect();
+        Ok(Results {
+            episodes: exp.agent.episodes,
+            repetitions: exp.repetitions,
+            window: exp.window,
+            sets,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agents::{AgentParams, SetSpec};
+
+    fn exp(reps: u32, episodes: u32) -> Experiment {
+        Experiment {
+            sets: vec![SetSpec::named("A").unwrap()],
+            agent: AgentParams {
+                episodes,
+                ..Default::default()
+            },
+            repetitions: reps,
+            window: 2,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn mean_stderr_and_window_match_a_hand_computation() {
+        let e = exp(3, 3);
+        let mut p = Partial::zero(&e);
+        p.reps = vec![[0, 3]];
+        // Episode 0: 1, 2, 3 steps → mean 2, sample var 1, stderr 1/√3.
+        for (i, x) in [1, 2, 3].into_iter().enumerate() {
+            p.sets[0].record(0, x, i == 2);
+            p.sets[0].record(1, 4, false);
+            p.sets[0].record(2, 10, false);
+        }
+        let r = Results::from_partial(&e, &p).unwrap();
+        let s = &r.sets[0];
+        assert_eq!(s.mean, vec![2.0, 4.0, 10.0]);
+        assert_eq!(s.stderr[0], (1.0f64 / 3.0).sqrt());
+        assert_eq!(s.stderr[1], 0.0);
+        assert_eq!(s.smoothed, vec![2.0, 3.0, 7.0]);
+        assert_eq!(s.summary.all, 16.0 / 3.0);
+        assert_eq!(s.summary.capped_fraction, 1.0 / 9.0);
+    }
+
+    #[test]
+    fn overlapping_or_incomplete_partials_are_refused() {
+        let e = exp(4, 2);
+        let mut a = Partial::zero(&e);
+        a.reps = vec![[0, 2]];
+        let mut b = Partial::zero(&e);
+        b.reps = vec![[1, 3]];
+        assert!(a.clone().merge(&b).is_err());
+        b.reps = vec![[2, 3]];
+        a.merge(&b).unwrap();
+        assert_eq!(a.reps, vec![[0, 3]]);
+        assert!(Results::from_partial(&e, &a).is_err());
+        let mut c = Partial::zero(&e);
+        c.reps = vec![[3, 4]];
+        a.merge(&c).unwrap();
+        assert_eq!(a.reps, vec![[0, 4]]);
+        assert!(Results::from_partial(&e, &a).is_ok());
+    }
+}
