@@ -57,7 +57,11 @@ fn main() {
         .map(|&c| mdp.state_at(c).unwrap())
         .collect();
     let h = build_options(&mdp, &hall, 50.0, PlanParams::default()).unwrap();
-    let episodes = if args.iter().any(|a| a == "--quick") { 3000 } else { 30_000 };
+    let episodes = if args.iter().any(|a| a == "--quick") {
+        3000
+    } else {
+        30_000
+    };
     throughput("A", &Tables::new(&mdp, true, &[]).unwrap(), episodes);
     // A stand-in L: two hallways and the destination (what the learner typically finds).
     let l = build_options(

@@ -14,5 +14,7 @@ pub mod tables;
 
 pub use params::{AgentParams, MAX_CAP, MAX_EPISODES};
 pub use qlearning::{Agent, Episode, Rollout};
-pub use set::{check_sets, dedup_subgoals, random_subgoals, SetSpec, Subgoals, MAX_OPTIONS, SET_NAMES};
+pub use set::{
+    check_sets, dedup_subgoals, random_subgoals, SetSpec, Subgoals, MAX_OPTIONS, SET_NAMES,
+};
 pub use tables::Tables;

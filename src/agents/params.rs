@@ -91,19 +91,56 @@ mod tests {
     fn out_of_range_parameters_are_refused() {
         assert!(AgentParams::default().validate().is_ok());
         for p in [
-            AgentParams { alpha: 0.0, ..Default::default() },
-            AgentParams { alpha: 1.5, ..Default::default() },
-            AgentParams { alpha: f64::NAN, ..Default::default() },
-            AgentParams { epsilon: -0.1, ..Default::default() },
-            AgentParams { epsilon: 1.01, ..Default::default() },
-            AgentParams { cap: 0, ..Default::default() },
-            AgentParams { cap: MAX_CAP + 1, ..Default::default() },
-            AgentParams { episodes: 0, ..Default::default() },
-            AgentParams { episodes: MAX_EPISODES + 1, ..Default::default() },
-            AgentParams { smdp: false, intra: false, ..Default::default() },
+            AgentParams {
+                alpha: 0.0,
+                ..Default::default()
+            },
+            AgentParams {
+                alpha: 1.5,
+                ..Default::default()
+            },
+            AgentParams {
+                alpha: f64::NAN,
+                ..Default::default()
+            },
+            AgentParams {
+                epsilon: -0.1,
+                ..Default::default()
+            },
+            AgentParams {
+                epsilon: 1.01,
+                ..Default::default()
+            },
+            AgentParams {
+                cap: 0,
+                ..Default::default()
+            },
+            AgentParams {
+                cap: MAX_CAP + 1,
+                ..Default::default()
+            },
+            AgentParams {
+                episodes: 0,
+                ..Default::default()
+            },
+            AgentParams {
+                episodes: MAX_EPISODES + 1,
+                ..Default::default()
+            },
+            AgentParams {
+                smdp: false,
+                intra: false,
+                ..Default::default()
+            },
         ] {
             assert!(p.validate().is_err(), "{p:?}");
         }
-        assert!(AgentParams { alpha: 1.0, epsilon: 0.0, ..Default::default() }.validate().is_ok());
+        assert!(AgentParams {
+            alpha: 1.0,
+            epsilon: 0.0,
+            ..Default::default()
+        }
+        .validate()
+        .is_ok());
     }
 }

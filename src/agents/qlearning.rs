@@ -285,7 +285,10 @@ impl<'t> Agent<'t> {
             };
             if intra {
                 let k = 4 * s + a;
-                let (lo, hi) = (at!(t.intra_off, k) as usize, at!(t.intra_off, k + 1) as usize);
+                let (lo, hi) = (
+                    at!(t.intra_off, k) as usize,
+                    at!(t.intra_off, k + 1) as usize,
+                );
                 debug_assert!(lo <= hi && hi <= t.intra.len());
                 for &o in unsafe { t.intra.get_unchecked(lo..hi) } {
                     let o = o as usize;
@@ -453,7 +456,13 @@ mod tests {
             1,
         );
         let ep = agent.episode_from(StateId(3));
-        assert_eq!(ep, Episode { steps: 3, reached: true });
+        assert_eq!(
+            ep,
+            Episode {
+                steps: 3,
+                reached: true
+            }
+        );
         let g = 0.97f64;
         let expect = 0.0 + g * -10.0 + g * g * 1000.0;
         assert_eq!(agent.q_at(StateId(3), 0), expect);
@@ -497,7 +506,14 @@ mod tests {
         let t = Tables::new(&mdp, true, &opts).unwrap();
         let s = StateId(5); // (1,1)
         for a in 0..4 {
-            let mut agent = Agent::new(&t, AgentParams { smdp: false, ..params(0.5) }, 3);
+            let mut agent = Agent::new(
+                &t,
+                AgentParams {
+                    smdp: false,
+                    ..params(0.5)
+                },
+                3,
+            );
             for o in 0..t.n_options() {
                 for st in 0..mdp.n_states() {
                     agent.set_q(StateId(st as u32), o, 1.0 + o as f64);
@@ -532,10 +548,23 @@ mod tests {
         let mdp = det("G..\n###");
         let t = Tables::new(&mdp, true, &[]).unwrap();
         for (smdp, intra) in [(true, true), (false, true), (true, false)] {
-            let mut agent = Agent::new(&t, AgentParams { smdp, intra, cap: 1, ..params(0.5) }, 1);
+            let mut agent = Agent::new(
+                &t,
+                AgentParams {
+                    smdp,
+                    intra,
+                    cap: 1,
+                    ..params(0.5)
+                },
+                1,
+            );
             agent.set_q(StateId(1), Action::East.idx(), 8.0);
             agent.episode_from(StateId(1));
-            assert_eq!(agent.q_at(StateId(1), Action::East.idx()), 4.0, "{smdp} {intra}");
+            assert_eq!(
+                agent.q_at(StateId(1), Action::East.idx()),
+                4.0,
+                "{smdp} {intra}"
+            );
         }
     }
 
@@ -555,8 +584,21 @@ mod tests {
         // never reached and the cap ends every episode (no hang).
         let opts = build_options(&mdp, &[StateId(2)], 50.0, PlanParams::default()).unwrap();
         let t = Tables::new(&mdp, false, &opts).unwrap();
-        let mut agent = Agent::new(&t, AgentParams { cap: 500, ..params(0.1) }, 9);
-        assert_eq!(agent.episode_from(StateId(3)), Episode { steps: 500, reached: false });
+        let mut agent = Agent::new(
+            &t,
+            AgentParams {
+                cap: 500,
+                ..params(0.1)
+            },
+            9,
+        );
+        assert_eq!(
+            agent.episode_from(StateId(3)),
+            Episode {
+                steps: 500,
+                reached: false
+            }
+        );
     }
 
     #[test]
@@ -566,7 +608,11 @@ mod tests {
                 let n = 200_000;
                 for i in 0..n {
                     let u = i as f64 / n as f64;
-                    assert_eq!(direction(a.idx(), u, p), sample_direction(a, u, p), "{p} {a:?} {u}");
+                    assert_eq!(
+                        direction(a.idx(), u, p),
+                        sample_direction(a, u, p),
+                        "{p} {a:?} {u}"
+                    );
                 }
                 for u in [p, p - 1e-16, (p + 1e-16).min(0.999), 1.0 - 1e-16] {
                     if (0.0..1.0).contains(&u) {
@@ -581,8 +627,21 @@ mod tests {
     fn the_cap_cuts_an_episode() {
         let mdp = det("G....\n#####");
         let t = Tables::new(&mdp, true, &[]).unwrap();
-        let mut agent = Agent::new(&t, AgentParams { cap: 2, ..params(0.1) }, 1);
+        let mut agent = Agent::new(
+            &t,
+            AgentParams {
+                cap: 2,
+                ..params(0.1)
+            },
+            1,
+        );
         let ep = agent.episode_from(StateId(4));
-        assert_eq!(ep, Episode { steps: 2, reached: false });
+        assert_eq!(
+            ep,
+            Episode {
+                steps: 2,
+                reached: false
+            }
+        );
     }
 }

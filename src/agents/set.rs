@@ -168,7 +168,11 @@ pub fn check_sets(sets: &[SetSpec], n_hand: usize) -> Result<()> {
 
 /// `k` distinct random subgoals among `candidates` (all of them if there are fewer),
 /// in the order drawn: a partial Fisher–Yates shuffle on a copy.
-pub fn random_subgoals(candidates: &[StateId], k: usize, rng: &mut crate::rng::Rng) -> Vec<StateId> {
+pub fn random_subgoals(
+    candidates: &[StateId],
+    k: usize,
+    rng: &mut crate::rng::Rng,
+) -> Vec<StateId> {
     let mut pool = candidates.to_vec();
     let k = k.min(pool.len());
     for i in 0..k {

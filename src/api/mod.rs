@@ -11,8 +11,10 @@
 //! hallways) and `seed` (an integer in 0..=2^53−1, default 0). The remaining keys are
 //! the stage's own; unknown keys are errors.
 
+mod agents;
 mod world;
 
+pub use agents::learner_from;
 pub use world::World;
 
 use serde::de::DeserializeOwned;
@@ -27,7 +29,17 @@ use crate::rng::MAX_SEED;
 pub const MAX_REQUEST_BYTES: usize = 64 << 20;
 
 /// Every stage, in pipeline order.
-pub const STAGES: &[&str] = &["mdp", "plan", "demos"];
+pub const STAGES: &[&str] = &[
+    "mdp",
+    "plan",
+    "demos",
+    "train",
+    "experiment",
+    "experiment-slice",
+    "experiment-merge",
+    "paper-setups",
+    "paper",
+];
 
 /// Runs `stage` on a JSON request and returns the JSON result.
 pub fn run(stage: &str, request: &str) -> Result<String> {
@@ -54,6 +66,12 @@ fn dispatch(stage: &str, mut req: Map<String, Value>) -> Result<Value> {
         "mdp" => world::mdp_stage(req),
         "plan" => world::plan_stage(req),
         "demos" => world::demos_stage(&mut req),
+        "train" => agents::train_stage(req),
+        "experiment" => agents::experiment_stage(req),
+        "experiment-slice" => agents::slice_stage(req),
+        "experiment-merge" => agents::merge_stage(req),
+        "paper-setups" => agents::paper_setups_stage(req),
+        "paper" => agents::paper_stage(req),
         _ => Err(Error::UnknownStage {
             name: stage.to_string(),
             known: STAGES.join(", "),

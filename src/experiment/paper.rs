@@ -77,7 +77,11 @@ pub fn paper_setups(reading: Reading) -> Vec<PaperSetup> {
         Reading::Index => Coord::new(3, 8),
         Reading::Literal => Coord::new(3, 5),
     };
-    let dests = [("0", "[0]", Coord::new(1, 1)), ("45", "[45]", Coord::new(3, 6)), ("47", "[47]", d47)];
+    let dests = [
+        ("0", "[0]", Coord::new(1, 1)),
+        ("45", "[45]", Coord::new(3, 6)),
+        ("47", "[47]", d47),
+    ];
     let mut out = Vec::new();
     let mut figure = 2;
     for (tag, label, destination) in dests {
@@ -107,7 +111,10 @@ mod tests {
         assert_eq!(s[3].id, "wall-45");
         assert_eq!(s[3].destination, Coord::new(3, 6));
         assert_eq!(s[5].figure, 7);
-        assert_eq!(paper_setups(Reading::Literal)[4].destination, Coord::new(3, 5));
+        assert_eq!(
+            paper_setups(Reading::Literal)[4].destination,
+            Coord::new(3, 5)
+        );
         // 45 and 47 as row-major indices over 13 columns.
         assert_eq!(3 * 13 + 6, 45);
         assert_eq!(3 * 13 + 8, 47);

@@ -31,7 +31,9 @@ const COLOURS: [&str; 10] = [
 ];
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// An SVG chart of the smoothed curves: x = episode (linear), y = steps per episode

@@ -11,17 +11,24 @@
 //! A repetition's numbers depend on nothing else, so any split of the repetitions
 //! across threads or Web Workers gives the same sums ([`super::stats`]).
 //!
+//! Options are built one subgoal at a time and memoised per subgoal for the whole run
+//! (as §3 suggests): an option's policy then depends on its subgoal alone, not on which
+//! other subgoals it was batched with or which thread built it first.
+//!
 //! Threads: `std::thread::scope`, repetitions handed out one at a time from an atomic
 //! counter (the costs of repetitions vary). On wasm there are no threads: one loop.
 //! Cancellation: the loop checks the cancel flag before every episode.
 
+use std::collections::HashMap;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
 use std::sync::Mutex;
 
 use super::spec::{Experiment, Learner};
 use super::stats::Partial;
-use crate::agents::{dedup_subgoals, random_subgoals, Agent, SetSpec, Subgoals, Tables, MAX_OPTIONS};
+use crate::agents::{
+    dedup_subgoals, random_subgoals, Agent, SetSpec, Subgoals, Tables, MAX_OPTIONS,
+};
 use crate::demos::{self, start_states};
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
@@ -72,7 +79,8 @@ pub struct Runner<'a> {
     candidates: Vec<StateId>,
     /// Per set: its tables when they are the same in every repetition.
     fixed: Vec<Option<Tables>>,
-    hand_options: Vec<OptionDef>,
+    /// Options built so far, by subgoal.
+    cache: Mutex<HashMap<StateId, OptionDef>>,
 }
 
 impl<'a> Runner<'a> {
@@ -96,31 +104,58 @@ impl<'a> Runner<'a> {
         } else {
             None
         };
-        let c = exp.option_reward;
-        let hand_options = build_options(mdp, hand, c, exp.plan)?;
-        let mut fixed = Vec::with_capacity(exp.sets.len());
-        for s in &exp.sets {
-            fixed.push(match &s.subgoals {
-                Subgoals::None => Some(Tables::new(mdp, s.primitives, &[])?),
-                Subgoals::Hand => Some(Tables::new(mdp, s.primitives, &hand_options)?),
-                Subgoals::Custom(g) => Some(Tables::new(
-                    mdp,
-                    s.primitives,
-                    &build_options(mdp, g, c, exp.plan)?,
-                )?),
-                Subgoals::Learned | Subgoals::Random => None,
-            });
-        }
-        Ok(Runner {
+        let mut runner = Runner {
             mdp,
             exp,
             hand: hand.to_vec(),
             learner,
             plan,
             candidates,
-            fixed,
-            hand_options,
-        })
+            fixed: Vec::new(),
+            cache: Mutex::new(HashMap::new()),
+        };
+        for s in &exp.sets {
+            let goals = match &s.subgoals {
+                Subgoals::None => Vec::new(),
+                Subgoals::Hand => runner.hand.clone(),
+                Subgoals::Custom(g) => g.clone(),
+                Subgoals::Learned | Subgoals::Random => {
+                    runner.fixed.push(None);
+                    continue;
+                }
+            };
+            let t = Tables::new(mdp, s.primitives, &runner.options(&goals)?)?;
+            runner.fixed.push(Some(t));
+        }
+        Ok(runner)
+    }
+
+    /// The options to `goals`, in order, each solved alone and memoised.
+    pub fn options(&self, goals: &[StateId]) -> Result<Vec<OptionDef>> {
+        let mut out = Vec::with_capacity(goals.len());
+        for &g in goals {
+            let hit = self
+                .cache
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .get(&g)
+                .cloned();
+            let o = match hit {
+                Some(o) => o,
+                None => {
+                    let mut built =
+                        build_options(self.mdp, &[g], self.exp.option_reward, self.exp.plan)?;
+                    let o = built.pop().expect("one option per subgoal");
+                    self.cache
+                        .lock()
+                        .unwrap_or_else(|p| p.into_inner())
+                        .insert(g, o.clone());
+                    o
+                }
+            };
+            out.push(o);
+        }
+        Ok(out)
     }
 
     pub fn experiment(&self) -> &Experiment {
@@ -147,12 +182,7 @@ impl<'a> Runner<'a> {
                 )));
             }
         }
-        if self
-            .exp
-            .sets
-            .iter()
-            .any(|s| s.subgoals == Subgoals::Random)
-        {
+        if self.exp.sets.iter().any(|s| s.subgoals == Subgoals::Random) {
             let mut rng = Rng::stream(seed, &[stream::RANDOM_SUBGOALS]);
             out.random = random_subgoals(
                 &self.candidates,
@@ -179,18 +209,12 @@ impl<'a> Runner<'a> {
         if let Some(t) = &self.fixed[i] {
             return Ok(std::borrow::Cow::Borrowed(t));
         }
-        let g = self.subgoals_of(i, goals);
-        let opts = build_options(self.mdp, &g, self.exp.option_reward, self.exp.plan)?;
+        let opts = self.options(&self.subgoals_of(i, goals))?;
         Ok(std::borrow::Cow::Owned(Tables::new(
             self.mdp,
             self.exp.sets[i].primitives,
             &opts,
         )?))
-    }
-
-    /// The hand-made options, as built for H.
-    pub fn hand_options(&self) -> &[OptionDef] {
-        &self.hand_options
     }
 
     /// Runs repetition `r` of every set, adding its outcomes to `acc`.
@@ -255,7 +279,10 @@ impl<'a> Runner<'a> {
                                 }
                                 if let Err(e) = self.run_rep(r, &mut acc, ctl, &stop) {
                                     stop.store(true, Ordering::Relaxed);
-                                    errors.lock().unwrap_or_else(|p| p.into_inner()).push((r, e));
+                                    errors
+                                        .lock()
+                                        .unwrap_or_else(|p| p.into_inner())
+                                        .push((r, e));
                                     break;
                                 }
                             }

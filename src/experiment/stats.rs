@@ -95,7 +95,11 @@ impl Partial {
     pub fn check(&self, exp: &Experiment) -> Result<()> {
         let bad = |why: String| Err(Error::InvalidRequest(format!("partial result: {why}")));
         if self.sets.len() != exp.sets.len()
-            || self.sets.iter().zip(&exp.sets).any(|(a, b)| a.name != b.name)
+            || self
+                .sets
+                .iter()
+                .zip(&exp.sets)
+                .any(|(a, b)| a.name != b.name)
         {
             return bad("its option sets differ from the request's".into());
         }

@@ -1,0 +1,446 @@
+//! The agent and experiment stages: `train`, `experiment`, `experiment-slice`,
+//! `experiment-merge`, `paper-setups` and (command line only) `paper`.
+//!
+//! Keys besides the world's (see `docs/agents.md` for the full reference):
+//! - `set` (train) / `sets` (experiments): `"A"`, `"H"`, `"L"`, `"R"`, `"A+H"`, `"A+L"`,
+//!   `"A+R"`, or `{"name", "primitives": bool, "subgoals": [[row, col], …]}`.
+//! - `agent`: {alpha, epsilon, cap, episodes, smdp, intra, interruption}.
+//! - `repetitions`, `window`, `demos` {count, cap}, `plan` {…}, `option_reward` (c),
+//!   `random_subgoals` (|R|), `options` (the options stage's parameters, passed as is
+//!   to [`learner_from`]), `threads` (0 = all cores; never changes results).
+//! - `experiment-slice`: `reps: [start, end)`; `experiment-merge`: `partials: […]`.
+
+use serde::Serialize;
+use serde_json::{json, Map, Value};
+
+use super::{finish, take, take_opt, to_value, World};
+use crate::agents::{Agent, AgentParams, SetSpec};
+use crate::demos::{DemoParams, Demonstration};
+use crate::error::{Error, Result};
+use crate::experiment::paper::{paper_setups, PaperSetup, Reading, Scale, PAPER_SEED, PAPER_SETS};
+use crate::experiment::{agent_seed, plot, Control, Experiment, Partial, Results, Runner};
+use crate::mdp::{Mdp, StateId};
+use crate::plan::PlanParams;
+use crate::rng::{derive_seed, Rng};
+
+/// A learner of subgoals as the experiment runner takes it (see
+/// [`crate::experiment::Learner`]).
+pub type BoxedLearner =
+    Box<dyn Fn(&Mdp, &[Demonstration], u64) -> Result<Vec<StateId>> + Sync + Send>;
+
+/// **The one place where the options stage's learner is wired in.**
+///
+/// `options` is the request's `"options"` value (absent: `null`), the options stage's
+/// parameters. The intended body, once `options::learn` is in the tree:
+///
+/// ```ignore
+/// let params: crate::options::LearnParams = if options.is_null() {
+///     Default::default()
+/// } else {
+///     serde_json::from_value(options.clone())
+///         .map_err(|e| Error::InvalidRequest(format!("options: {e}")))?
+/// };
+/// Ok(Box::new(move |mdp, demos, seed| {
+///     crate::options::learn(mdp, demos, &params, seed).map(|l| l.chosen)
+/// }))
+/// ```
+///
+/// Until then — TEMPORARY STAND-IN, to be replaced at the merge — L is the destination
+/// alone, which is what the paper reports the learner finds in the wall setting (§4.2);
+/// `options` must be absent or `{}`.
+pub fn learner_from(options: &Value) -> Result<BoxedLearner> {
+    match options {
+        Value::Null => {}
+        Value::Object(m) if m.is_empty() => {}
+        _ => {
+            return Err(Error::InvalidRequest(
+                "options: this build's stand-in learner takes no parameters; give {} or leave \"options\" out"
+                    .into(),
+            ))
+        }
+    }
+    Ok(Box::new(
+        |mdp: &Mdp, _demos: &[Demonstration], _seed: u64| Ok(vec![mdp.destination()]),
+    ))
+}
+
+/// Parses one set: a built-in name or a custom `{name, primitives, subgoals}`.
+fn parse_set(v: Value, w: &World) -> Result<SetSpec> {
+    match v {
+        Value::String(name) => SetSpec::named(&name),
+        Value::Object(mut m) => {
+            let name: String = take_opt(&mut m, "name")?.ok_or_else(|| {
+                Error::InvalidRequest("a custom option set needs a \"name\"".into())
+            })?;
+            let primitives: bool = take(&mut m, "primitives")?;
+            let cells: Vec<(i64, i64)> = take(&mut m, "subgoals")?;
+            finish(m, "custom option set")?;
+            let mut goals = Vec::with_capacity(cells.len());
+            for (r, c) in cells {
+                let at = w.grid.checked_coord(r, c)?;
+                match w.mdp.state_at(at) {
+                    Some(s) => goals.push(s),
+                    None => {
+                        return Err(Error::InvalidRequest(format!(
+                            "subgoal {at} of option set {name:?} is on a wall"
+                        )))
+                    }
+                }
+            }
+            SetSpec::custom(&name, primitives, goals, &w.mdp)
+        }
+        other => Err(Error::InvalidRequest(format!(
+            "an option set is a name like \"A+L\" or an object {{\"name\", \"primitives\", \"subgoals\"}}, not {other}"
+        ))),
+    }
+}
+
+/// The experiment keys of a request (everything but the world and the stage's own).
+struct Parsed {
+    world: World,
+    exp: Experiment,
+    options: Value,
+    threads: usize,
+}
+
+/// A hash of the request minus the keys that do not change results (`reps`,
+/// `threads`, `partials`), so that partial results of different requests are not
+/// merged by mistake. serde_json maps are sorted, so the text is canonical.
+fn fingerprint(req: &Map<String, Value>) -> String {
+    let mut m = req.clone();
+    for k in ["reps", "threads", "partials"] {
+        m.remove(k);
+    }
+    let text = format!("agents-v1 {}", Value::Object(m));
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
+    let world = World::take(req)?;
+    let sets: Option<Vec<Value>> = take_opt(req, "sets")?;
+    let sets = match sets {
+        Some(v) => v
+            .into_iter()
+            .map(|s| parse_set(s, &world))
+            .collect::<Result<Vec<_>>>()?,
+        None => PAPER_SETS
+            .iter()
+            .map(|n| SetSpec::named(n))
+            .collect::<Result<_>>()?,
+    };
+    let d = Experiment::default();
+    let exp = Experiment {
+        sets,
+        agent: take(req, "agent")?,
+        repetitions: take_opt(req, "repetitions")?.unwrap_or(d.repetitions),
+        window: take_opt(req, "window")?.unwrap_or(d.window),
+        demos: take::<DemoParams>(req, "demos")?,
+        plan: take::<PlanParams>(req, "plan")?,
+        option_reward: take_opt(req, "option_reward")?.unwrap_or(d.option_reward),
+        random_subgoals: take_opt(req, "random_subgoals")?.unwrap_or(d.random_subgoals),
+        seed: world.seed,
+    };
+    let options = req.remove("options").unwrap_or(Value::Null);
+    let threads: usize = take(req, "threads")?;
+    if threads > 1024 {
+        return Err(Error::param(
+            "threads",
+            threads,
+            "must be 0 (all cores) to 1024",
+        ));
+    }
+    Ok(Parsed {
+        world,
+        exp,
+        options,
+        threads,
+    })
+}
+
+/// Runs repetitions `reps` of a parsed request.
+fn run_parsed(p: &Parsed, reps: Option<(u32, u32)>) -> Result<Partial> {
+    let learner = learner_from(&p.options)?;
+    let runner = Runner::new(
+        &p.world.mdp,
+        &p.world.hand_subgoals,
+        &p.exp,
+        Some(&*learner),
+    )?;
+    let (a, b) = reps.unwrap_or((0, p.exp.repetitions));
+    runner.run(a..b, p.threads, &Control::default())
+}
+
+/// The `experiment` stage.
+pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let p = take_experiment(&mut req)?;
+    finish(req, "experiment")?;
+    let partial = run_parsed(&p, None)?;
+    to_value(&Results::from_partial(&p.exp, &partial)?)
+}
+
+/// The `experiment-slice` stage: integer sums over `reps: [start, end)`.
+pub(super) fn slice_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let fp = fingerprint(&req);
+    let reps: (u32, u32) = take_opt(&mut req, "reps")?.ok_or_else(|| {
+        Error::InvalidRequest("an experiment-slice request needs \"reps\": [start, end)".into())
+    })?;
+    let p = take_experiment(&mut req)?;
+    finish(req, "experiment-slice")?;
+    let partial = run_parsed(&p, Some(reps))?;
+    let mut v = to_value(&partial)?;
+    if let Value::Object(m) = &mut v {
+        m.insert("fingerprint".into(), Value::String(fp));
+    }
+    Ok(v)
+}
+
+/// The `experiment-merge` stage: the request plus `partials` → what `experiment` gives.
+pub(super) fn merge_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let fp = fingerprint(&req);
+    let partials: Vec<Value> = take_opt(&mut req, "partials")?.ok_or_else(|| {
+        Error::InvalidRequest("an experiment-merge request needs \"partials\": […]".into())
+    })?;
+    let p = take_experiment(&mut req)?;
+    finish(req, "experiment-merge")?;
+    p.exp.validate(p.world.hand_subgoals.len())?;
+    let mut total = Partial::zero(&p.exp);
+    for (i, v) in partials.into_iter().enumerate() {
+        let Value::Object(mut m) = v else {
+            return Err(Error::InvalidRequest(format!(
+                "partials[{i}] is not an object"
+            )));
+        };
+        match m.remove("fingerprint") {
+            Some(Value::String(f)) if f == fp => {}
+            _ => {
+                return Err(Error::InvalidRequest(format!(
+                    "partials[{i}] was computed for another request (its fingerprint differs)"
+                )))
+            }
+        }
+        let part: Partial = serde_json::from_value(Value::Object(m))
+            .map_err(|e| Error::InvalidRequest(format!("partials[{i}]: {e}")))?;
+        part.check(&p.exp)?;
+        total.merge(&part)?;
+    }
+    to_value(&Results::from_partial(&p.exp, &total)?)
+}
+
+/// The `train` stage: one agent, one set, the streams of repetition 0 of the same
+/// experiment (so its `steps` equal that repetition's).
+pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let world = World::take(&mut req)?;
+    let set = parse_set(
+        req.remove("set").ok_or_else(|| {
+            Error::InvalidRequest("a train request needs \"set\", e.g. \"A+L\"".into())
+        })?,
+        &world,
+    )?;
+    let agent_params: AgentParams = take(&mut req, "agent")?;
+    let d = Experiment::default();
+    let exp = Experiment {
+        sets: vec![set.clone()],
+        agent: agent_params,
+        repetitions: 1,
+        window: 1,
+        demos: take(&mut req, "demos")?,
+        plan: take(&mut req, "plan")?,
+        option_reward: take_opt(&mut req, "option_reward")?.unwrap_or(d.option_reward),
+        random_subgoals: take_opt(&mut req, "random_subgoals")?.unwrap_or(d.random_subgoals),
+        seed: world.seed,
+    };
+    let options = req.remove("options").unwrap_or(Value::Null);
+    finish(req, "train")?;
+    let learner = learner_from(&options)?;
+    let mdp = &world.mdp;
+    let runner = Runner::new(mdp, &world.hand_subgoals, &exp, Some(&*learner))?;
+    let goals = runner.rep_subgoals(0)?;
+    let tables = runner.tables_of(0, &goals)?;
+    let aseed = agent_seed(exp.seed, &set, 0);
+    let mut agent = Agent::new(&tables, agent_params, aseed);
+    let mut steps = Vec::with_capacity(agent_params.episodes as usize);
+    let mut capped = 0u32;
+    for _ in 0..agent_params.episodes {
+        let ep = agent.episode();
+        steps.push(ep.steps);
+        capped += !ep.reached as u32;
+    }
+    let n_opt = tables.n_options();
+    let q: Vec<Vec<Option<f64>>> = (0..mdp.n_states())
+        .map(|s| {
+            (0..n_opt)
+                .map(|o| {
+                    let v = agent.q_at(StateId(s as u32), o);
+                    v.is_finite().then_some(v)
+                })
+                .collect()
+        })
+        .collect();
+    let rseed = derive_seed(aseed, &[0x726f_6c6c]); // "roll"
+    let starts = tables.starts();
+    let start = starts[Rng::new(rseed).below(starts.len() as u32) as usize];
+    let roll = agent.rollout(
+        StateId(start),
+        agent_params.cap.min(10_000),
+        derive_seed(rseed, &[1]),
+    );
+    #[derive(Serialize)]
+    struct Step {
+        state: u32,
+        option: Option<usize>,
+    }
+    let cell = |s: StateId| {
+        let c = mdp.coord(s);
+        [c.row, c.col]
+    };
+    Ok(json!({
+        "set": set.name,
+        "option_names": tables.option_names(mdp),
+        "subgoals": tables.subgoals().iter().map(|&g| cell(g)).collect::<Vec<_>>(),
+        "steps": steps,
+        "capped": capped,
+        "q": q,
+        "greedy": agent.greedy(),
+        "rollout": roll.steps.iter().map(|&(s, o)| Step { state: s.0, option: o }).collect::<Vec<_>>(),
+        "rollout_end": {"state": roll.final_state.0, "reached": roll.reached},
+    }))
+}
+
+fn parse_scale(req: &mut Map<String, Value>) -> Result<(Scale, Reading)> {
+    let scale: Option<String> = take_opt(req, "scale")?;
+    let scale = match scale.as_deref() {
+        None | Some("quick") => Scale::Quick,
+        Some("full") => Scale::Full,
+        Some(s) => {
+            return Err(Error::InvalidRequest(format!(
+                "scale {s:?}: use \"quick\" (20 × 300) or \"full\" (200 × 3000)"
+            )))
+        }
+    };
+    let reading: Option<String> = take_opt(req, "reading")?;
+    let reading = match reading.as_deref() {
+        None | Some("index") => Reading::Index,
+        Some("literal") => Reading::Literal,
+        Some(s) => {
+            return Err(Error::InvalidRequest(format!(
+                "reading {s:?}: use \"index\" ([47] = (3,8)) or \"literal\" ([47] = (3,5))"
+            )))
+        }
+    };
+    Ok((scale, reading))
+}
+
+/// The experiment request of one paper setup.
+fn setup_request(s: &PaperSetup, scale: Scale) -> Map<String, Value> {
+    let v = json!({
+        "preset": s.preset,
+        "destination": [s.destination.row, s.destination.col],
+        "sets": PAPER_SETS,
+        "repetitions": scale.repetitions(),
+        "agent": {"episodes": scale.episodes()},
+        "window": 20,
+        "seed": PAPER_SEED,
+    });
+    match v {
+        Value::Object(m) => m,
+        _ => unreachable!("json! object"),
+    }
+}
+
+fn setup_title(s: &PaperSetup) -> String {
+    let flavour = if s.preset.ends_with("pond") {
+        "pond"
+    } else {
+        "wall"
+    };
+    format!(
+        "Fig. {}: {flavour}, destination {} = {}",
+        s.figure, s.label, s.destination
+    )
+}
+
+/// The `paper-setups` stage: the six requests of §4.2.
+pub(super) fn paper_setups_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let (scale, reading) = parse_scale(&mut req)?;
+    finish(req, "paper-setups")?;
+    let list: Vec<Value> = paper_setups(reading)
+        .iter()
+        .map(|s| {
+            json!({
+                "id": s.id,
+                "figure": s.figure,
+                "label": s.label,
+                "title": setup_title(s),
+                "request": Value::Object(setup_request(s, scale)),
+            })
+        })
+        .collect();
+    Ok(json!({ "setups": list }))
+}
+
+/// The `paper` stage (command line): all six experiments, CSV and SVG per experiment
+/// and a summary table under `out_dir`; the summaries as the JSON result.
+#[cfg(not(target_arch = "wasm32"))]
+pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
+    use std::fmt::Write;
+    let (scale, reading) = parse_scale(&mut req)?;
+    let out_dir: String = take_opt(&mut req, "out_dir")?.ok_or_else(|| {
+        Error::InvalidRequest("a paper request needs \"out_dir\", the folder to write to".into())
+    })?;
+    let threads: usize = take(&mut req, "threads")?;
+    finish(req, "paper")?;
+    let io = |path: &std::path::Path, e: std::io::Error| {
+        Error::InvalidRequest(format!("cannot write {}: {e}", path.display()))
+    };
+    let dir = std::path::PathBuf::from(&out_dir);
+    std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
+    let mut table = String::from(
+        "| experiment | set | first 20 | last 20 | all | capped | mean subgoals |\n|---|---|---:|---:|---:|---:|---:|\n",
+    );
+    let mut out = Vec::new();
+    for s in paper_setups(reading) {
+        let mut r = setup_request(&s, scale);
+        r.insert("threads".into(), json!(threads));
+        let p = take_experiment(&mut r)?;
+        let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?)?;
+        let title = setup_title(&s);
+        let csv_path = dir.join(format!("{}.csv", s.id));
+        std::fs::write(&csv_path, plot::csv(&results)).map_err(|e| io(&csv_path, e))?;
+        let svg_path = dir.join(format!("{}.svg", s.id));
+        std::fs::write(&svg_path, plot::svg(&results, &title)).map_err(|e| io(&svg_path, e))?;
+        for set in &results.sets {
+            let m = &set.summary;
+            let _ = writeln!(
+                table,
+                "| {} | {} | {:.1} | {:.1} | {:.1} | {:.4} | {:.2} |",
+                s.id, set.name, m.first, m.last, m.all, m.capped_fraction, m.mean_subgoals
+            );
+        }
+        out.push(json!({
+            "id": s.id,
+            "title": title,
+            "files": [csv_path.display().to_string(), svg_path.display().to_string()],
+            "sets": results.sets.iter().map(|x| json!({"name": x.name, "summary": x.summary})).collect::<Vec<_>>(),
+        }));
+    }
+    let md = dir.join("summary.md");
+    std::fs::write(&md, &table).map_err(|e| io(&md, e))?;
+    Ok(json!({
+        "scale": if scale == Scale::Full { "full" } else { "quick" },
+        "out_dir": out_dir,
+        "summary_file": md.display().to_string(),
+        "experiments": out,
+    }))
+}
+
+#[cfg(target_arch = "wasm32")]
+pub(super) fn paper_stage(_req: Map<String, Value>) -> Result<Value> {
+    Err(Error::InvalidRequest(
+        "the paper stage writes files: run it from the command line; in the browser run paper-setups and then experiment-slice".into(),
+    ))
+}

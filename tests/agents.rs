@@ -1,0 +1,362 @@
+//! Agents and experiments against independent references: the exact option-level
+//! optimum of a small deterministic MDP, hand-computed sums, and the invariance of
+//! results under any split of the repetitions.
+
+use std::sync::atomic::AtomicBool;
+
+use options_playground::agents::{Agent, AgentParams, SetSpec, Tables};
+use options_playground::api;
+use options_playground::experiment::{agent_seed, Control, Experiment, Runner};
+use options_playground::grid::Grid;
+use options_playground::mdp::{Dynamics, Mdp, StateId};
+use options_playground::options::build_options;
+use options_playground::plan::PlanParams;
+use options_playground::Error;
+use serde_json::{json, Value};
+
+/// Exact Q*_O of an option set on a deterministic MDP: each option's outcome from each
+/// state (reward sum, γ^k, end state) by walking its policy, then value iteration over
+/// options, V*(destination) = 0 and V* = 0 where nothing can start.
+fn exact_option_values(mdp: &Mdp, t: &Tables) -> Vec<Vec<Option<f64>>> {
+    let n = mdp.n_states();
+    let g = mdp.gamma();
+    let dest = mdp.destination();
+    let mut model = vec![vec![None; t.n_options()]; n];
+    for s in 0..n {
+        let s = StateId(s as u32);
+        if s == dest {
+            continue;
+        }
+        for &o in t.available(s) {
+            let o = o as usize;
+            let (mut x, mut r, mut gk) = (s, 0.0, 1.0);
+            for _ in 0..10_000 {
+                let a = t.action(x, o).expect("runs where it has not terminated");
+                x = mdp.step(x, options_playground::mdp::Action::ALL[a]);
+                r += gk * mdp.enter_rewards()[x.idx()];
+                gk *= g;
+                if x == dest || t.terminates(x, o) {
+                    break;
+                }
+            }
+            model[s.idx()][o] = Some((r, gk, x));
+        }
+    }
+    let mut v = vec![0.0; n];
+    let mut q = vec![vec![None; t.n_options()]; n];
+    for _ in 0..10_000 {
+        let mut delta = 0.0f64;
+        for s in 0..n {
+            let mut best = f64::NEG_INFINITY;
+            for o in 0..t.n_options() {
+                if let Some((r, gk, x)) = model[s][o] {
+                    let val = r + gk * if x == dest { 0.0 } else { v[x.idx()] };
+                    q[s][o] = Some(val);
+                    best = best.max(val);
+                }
+            }
+            let nv = if best.is_finite() { best } else { 0.0 };
+            delta = delta.max((nv - v[s]).abs());
+            v[s] = nv;
+        }
+        if delta < 1e-13 {
+            break;
+        }
+    }
+    q
+}
+
+fn deterministic(map: &str) -> Mdp {
+    Mdp::new(
+        &Grid::from_ascii(map).unwrap(),
+        Dynamics {
+            p_intended: 1.0,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn q_learning_with_options_converges_to_the_exact_option_level_optimum() {
+    let mdp = deterministic("G..#\n.~..\n.#~.\n");
+    let at = |r, c| {
+        mdp.state_at(options_playground::grid::Coord::new(r, c))
+            .unwrap()
+    };
+    let goals = [at(2, 0), at(0, 2), at(2, 3)];
+    let opts = build_options(&mdp, &goals, 50.0, PlanParams::default()).unwrap();
+    for primitives in [true, false] {
+        let t = Tables::new(&mdp, primitives, &opts).unwrap();
+        let exact = exact_option_values(&mdp, &t);
+        for (smdp, intra) in [(true, true), (true, false), (false, true)] {
+            if !primitives && !smdp {
+                // Intra-option learning alone never updates an option where no agreeing
+                // step is taken; with options only every step is some option's, so it
+                // still converges, but keep the matrix small.
+                continue;
+            }
+            let params = AgentParams {
+                alpha: 0.5,
+                epsilon: 1.0,
+                cap: 1000,
+                smdp,
+                intra,
+                ..Default::default()
+            };
+            let mut agent = Agent::new(&t, params, 11);
+            for _ in 0..20_000 {
+                agent.episode();
+            }
+            for s in 0..mdp.n_states() {
+                for o in 0..t.n_options() {
+                    let got = agent.q_at(StateId(s as u32), o);
+                    match exact[s][o] {
+                        Some(want) => assert!(
+                            (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+                            "primitives {primitives}, smdp {smdp}, intra {intra}: Q({s},{o}) = {got}, exact {want}"
+                        ),
+                        None => assert_eq!(got, f64::NEG_INFINITY),
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn pond_request() -> Value {
+    json!({
+        "preset": "four-rooms-pond",
+        "destination": [3, 8],
+        "sets": ["A", "L", "A+H", "R", {"name": "corner", "primitives": true, "subgoals": [[11, 11]]}],
+        "repetitions": 6,
+        "agent": {"episodes": 30, "cap": 3000},
+        "seed": 77,
+        // The goal planner's stopping rule currently never fires (see docs/agents.md),
+        // so each option solve runs to max_sweeps; a low limit keeps the tests quick and
+        // does not touch what they check.
+        "plan": {"max_sweeps": 3000},
+    })
+}
+
+fn run(stage: &str, v: &Value) -> String {
+    api::run(stage, &v.to_string()).unwrap_or_else(|e| panic!("{stage}: {e}"))
+}
+
+#[test]
+fn results_do_not_depend_on_the_number_of_threads() {
+    let mut req = pond_request();
+    req["threads"] = json!(1);
+    let one = run("experiment", &req);
+    for threads in [2, 3, 0] {
+        req["threads"] = json!(threads);
+        assert_eq!(run("experiment", &req), one, "threads = {threads}");
+    }
+}
+
+#[test]
+fn merging_any_split_of_slices_gives_the_whole_experiment_bit_for_bit() {
+    let req = pond_request();
+    let whole = run("experiment", &req);
+    for split in [
+        vec![(0, 6)],
+        vec![(0, 1), (1, 2), (2, 6)],
+        vec![(4, 6), (0, 3), (3, 4)],
+    ] {
+        let partials: Vec<Value> = split
+            .iter()
+            .map(|&(a, b)| {
+                let mut r = req.clone();
+                r["reps"] = json!([a, b]);
+                serde_json::from_str(&run("experiment-slice", &r)).unwrap()
+            })
+            .collect();
+        let mut m = req.clone();
+        m["partials"] = Value::Array(partials);
+        assert_eq!(run("experiment-merge", &m), whole, "{split:?}");
+    }
+}
+
+#[test]
+fn merge_refuses_gaps_overlaps_and_other_requests() {
+    let req = pond_request();
+    let slice = |a: u32, b: u32, r: &Value| {
+        let mut r = r.clone();
+        r["reps"] = json!([a, b]);
+        serde_json::from_str::<Value>(&run("experiment-slice", &r)).unwrap()
+    };
+    let mut m = req.clone();
+    m["partials"] = json!([slice(0, 3, &req), slice(4, 6, &req)]);
+    assert!(api::run("experiment-merge", &m.to_string()).is_err(), "gap");
+    m["partials"] = json!([slice(0, 4, &req), slice(3, 6, &req)]);
+    assert!(
+        api::run("experiment-merge", &m.to_string()).is_err(),
+        "overlap"
+    );
+    let mut other = req.clone();
+    other["seed"] = json!(78);
+    m["partials"] = json!([slice(0, 3, &req), slice(3, 6, &other)]);
+    let e = api::run("experiment-merge", &m.to_string())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("fingerprint"), "{e}");
+}
+
+#[test]
+fn train_is_repetition_zero_of_the_experiment() {
+    let mut req = pond_request();
+    req.as_object_mut().unwrap().remove("sets");
+    req.as_object_mut().unwrap().remove("repetitions");
+    req["set"] = json!("A+H");
+    let out: Value = serde_json::from_str(&run("train", &req)).unwrap();
+    let steps: Vec<u32> = serde_json::from_value(out["steps"].clone()).unwrap();
+    assert_eq!(steps.len(), 30);
+    assert_eq!(out["option_names"].as_array().unwrap().len(), 8);
+    assert_eq!(out["q"].as_array().unwrap().len(), 121);
+
+    // The same through the library: repetition 0 of a one-repetition experiment.
+    let grid = options_playground::grid::Preset::FourRoomsPond
+        .grid(None, 0)
+        .unwrap();
+    let mut grid = grid;
+    grid.set_destination(options_playground::grid::Coord::new(3, 8))
+        .unwrap();
+    let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+    let hand: Vec<StateId> = options_playground::grid::FOUR_ROOMS_HALLWAYS
+        .iter()
+        .map(|&c| mdp.state_at(c).unwrap())
+        .collect();
+    let set = SetSpec::named("A+H").unwrap();
+    let exp = Experiment {
+        sets: vec![set.clone()],
+        agent: AgentParams {
+            episodes: 30,
+            cap: 3000,
+            ..Default::default()
+        },
+        repetitions: 1,
+        seed: 77,
+        plan: PlanParams {
+            max_sweeps: 3000,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let runner = Runner::new(&mdp, &hand, &exp, None).unwrap();
+    let p = runner.run(0..1, 1, &Control::default()).unwrap();
+    let goals = runner.rep_subgoals(0).unwrap();
+    let t = runner.tables_of(0, &goals).unwrap();
+    let mut agent = Agent::new(&t, exp.agent, agent_seed(77, &set, 0));
+    let again: Vec<u32> = (0..30).map(|_| agent.episode().steps).collect();
+    assert_eq!(again, steps);
+    assert_eq!(
+        p.sets[0].steps,
+        steps.iter().map(|&x| x as u64).collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn a_cancelled_run_stops_with_cancelled() {
+    let mdp = Mdp::new(
+        &options_playground::grid::Preset::FourRoomsWall
+            .grid(None, 0)
+            .unwrap(),
+        Dynamics::default(),
+    )
+    .unwrap();
+    let exp = Experiment {
+        sets: vec![SetSpec::named("A").unwrap()],
+        repetitions: 50,
+        ..Default::default()
+    };
+    let runner = Runner::new(&mdp, &[], &exp, None).unwrap();
+    let flag = AtomicBool::new(true);
+    let ctl = Control {
+        cancel: Some(&flag),
+        progress: None,
+    };
+    for threads in [1, 2] {
+        assert_eq!(
+            runner.run(0..50, threads, &ctl).unwrap_err(),
+            Error::Cancelled
+        );
+    }
+}
+
+#[test]
+fn bad_requests_get_clear_errors() {
+    let base = json!({"preset": "four-rooms-wall", "repetitions": 2, "agent": {"episodes": 5}});
+    let cases: Vec<(Value, &str)> = vec![
+        (json!({"sets": []}), "empty"),
+        (json!({"sets": ["A", "A"]}), "twice"),
+        (json!({"sets": ["X"]}), "unknown option set"),
+        (
+            json!({"sets": [{"name": "none", "primitives": false, "subgoals": []}]}),
+            "empty",
+        ),
+        (
+            json!({"sets": [{"name": "w", "subgoals": [[0, 0]]}]}),
+            "on a wall",
+        ),
+        (
+            json!({"sets": [{"name": "w", "subgoals": [[40, 0]]}]}),
+            "outside",
+        ),
+        (json!({"agent": {"episodes": 0}}), "agent.episodes"),
+        (json!({"agent": {"episodes": 100001}}), "agent.episodes"),
+        (json!({"agent": {"cap": 0}}), "agent.cap"),
+        (json!({"agent": {"alpha": 0.0}}), "agent.alpha"),
+        (json!({"agent": {"alpha": 1.5}}), "agent.alpha"),
+        (json!({"agent": {"epsilon": -0.5}}), "agent.epsilon"),
+        (json!({"repetitions": 0}), "repetitions"),
+        (json!({"repetitions": 10001}), "repetitions"),
+        (
+            json!({"repetitions": 10000, "agent": {"episodes": 100000, "cap": 10000}}),
+            "at most",
+        ),
+        (json!({"window": 0}), "window"),
+        (json!({"options": {"k": 3}}), "options"),
+        (json!({"bogus": 1}), "unknown key"),
+        (
+            json!({"map": ["G.#..", "..#.."], "preset": null, "sets": ["A", "H"]}),
+            "no hand-made subgoals",
+        ),
+    ];
+    for (extra, needle) in cases {
+        let mut r = base.clone();
+        for (k, v) in extra.as_object().unwrap() {
+            if v.is_null() {
+                r.as_object_mut().unwrap().remove(k);
+            } else {
+                r[k] = v.clone();
+            }
+        }
+        let e = api::run("experiment", &r.to_string())
+            .expect_err(&format!("{extra} should fail"))
+            .to_string();
+        assert!(e.contains(needle), "{extra}: {e}");
+    }
+    // A walled-in destination: no start can reach it.
+    let e = api::run(
+        "train",
+        &json!({"map": ["..#.", "..##", "..#G"], "set": "A"}).to_string(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, Error::DestinationUnreachable { .. }), "{e}");
+}
+
+#[test]
+fn paper_setups_are_six_runnable_requests() {
+    let out: Value =
+        serde_json::from_str(&run("paper-setups", &json!({"scale": "quick"}))).unwrap();
+    let setups = out["setups"].as_array().unwrap();
+    assert_eq!(setups.len(), 6);
+    assert_eq!(setups[2]["request"]["destination"], json!([3, 6]));
+    assert_eq!(setups[0]["request"]["repetitions"], json!(20));
+    // Shrunk, the first one runs.
+    let mut r = setups[0]["request"].clone();
+    r["repetitions"] = json!(2);
+    r["agent"] = json!({"episodes": 3, "cap": 500});
+    let res: Value = serde_json::from_str(&run("experiment", &r)).unwrap();
+    assert_eq!(res["sets"].as_array().unwrap().len(), 5);
+}
