@@ -1,6 +1,13 @@
 //! Throughput of the learning loop and the time of the paper's experiment set.
 //!
-//! `cargo run --release --example bench_agents [-- --quick] [--threads N] [--skip-paper]`
+//! `cargo run --release --example bench_agents [-- --quick] [--threads N] [--paper]`
+//!
+//! Prints, per option set on `four-rooms-pond`, primitive steps per second on one core
+//! (wall clock and this thread's on-CPU time, which stays meaningful when the cores
+//! are shared), an estimate of the core's clock from a dependent multiply chain and so
+//! the cycles per step; a random walk through the same MDP (the simulation alone, no
+//! learning) as the floor; and with `--paper` the time of the six paper experiments
+//! (`--quick`: 20 × 300; otherwise the full 200 × 3000) on `--threads` threads (2).
 
 use std::time::Instant;
 
@@ -18,7 +25,46 @@ use options_playground::mdp::{Dynamics, Mdp};
 use options_playground::options::build_options;
 use options_playground::plan::PlanParams;
 
-fn throughput(name: &str, t: &Tables, episodes: u32) {
+/// Cycles per second of this core, from a dependent chain of shift, xor and 64-bit
+/// multiply (1 + 1 + 3 = 5 cycles per link on every x86-64 core of the last decade,
+/// and not foldable by the compiler), timed on-CPU.
+fn clock_hz() -> Option<f64> {
+    let n = 200_000_000u64;
+    let c0 = cpu_seconds()?;
+    let mut x = std::hint::black_box(0x9e37_79b9_7f4a_7c15u64);
+    for _ in 0..n {
+        x = (x ^ (x >> 29)).wrapping_mul(0x2545_f491_4f6c_dd1d);
+    }
+    std::hint::black_box(x);
+    Some(5.0 * n as f64 / (cpu_seconds()? - c0))
+}
+
+/// The simulation alone: uniformly random primitive moves through the noise to the
+/// destination, same sampler, no Q. Returns on-CPU steps per second.
+fn random_walk(mdp: &Mdp) -> Option<f64> {
+    use options_playground::demos::sample_direction;
+    use options_playground::mdp::Action;
+    use options_playground::rng::Rng;
+    let mut rng = Rng::new(5);
+    let next = mdp.next();
+    let dest = mdp.destination().0;
+    let p = mdp.dynamics().p_intended;
+    let c0 = cpu_seconds()?;
+    let mut steps = 0u64;
+    let mut s = 60u32;
+    while steps < 200_000_000 {
+        let a = Action::ALL[(rng.next_u64() >> 62) as usize];
+        s = next[s as usize][sample_direction(a, rng.unit(), p)];
+        steps += 1;
+        if s == dest {
+            s = 60;
+        }
+    }
+    std::hint::black_box(s);
+    Some(steps as f64 / (cpu_seconds()? - c0))
+}
+
+fn throughput(name: &str, t: &Tables, episodes: u32, hz: Option<f64>) {
     let params = AgentParams::default();
     let (mut best, mut best_cpu) = (0.0f64, 0.0f64);
     for round in 0..3 {
@@ -35,8 +81,11 @@ fn throughput(name: &str, t: &Tables, episodes: u32) {
             best_cpu = best_cpu.max(steps as f64 / (b - a));
         }
         if round == 2 {
+            let cycles = hz.map_or(String::new(), |h| {
+                format!(", {:.1} cycles/step", h / best_cpu)
+            });
             println!(
-                "{name:>6}: {:>6.1} M steps/s wall, {:>6.1} M steps/s on-CPU (best of 3; {steps} steps, {:.1} steps/episode)",
+                "{name:>6}: {:>6.1} M steps/s wall, {:>6.1} M steps/s on-CPU{cycles} (best of 3; {steps} steps, {:.1} steps/episode)",
                 best / 1e6,
                 best_cpu / 1e6,
                 steps as f64 / episodes as f64
@@ -57,12 +106,23 @@ fn main() {
         .map(|&c| mdp.state_at(c).unwrap())
         .collect();
     let h = build_options(&mdp, &hall, 50.0, PlanParams::default()).unwrap();
-    let episodes = if args.iter().any(|a| a == "--quick") {
-        3000
-    } else {
-        30_000
-    };
-    throughput("A", &Tables::new(&mdp, true, &[]).unwrap(), episodes);
+    let quick = args.iter().any(|a| a == "--quick");
+    let episodes = if quick { 10_000 } else { 30_000 };
+    let hz = clock_hz();
+    if let Some(h) = hz {
+        println!(
+            "clock: {:.2} GHz (dependent shift-xor-multiply chain, on-CPU)",
+            h / 1e9
+        );
+    }
+    if let Some(rw) = random_walk(&mdp) {
+        let cycles = hz.map_or(String::new(), |h| format!(", {:.1} cycles/step", h / rw));
+        println!(
+            "  walk: {:>6.1} M steps/s on-CPU{cycles} (simulation only, no learning)",
+            rw / 1e6
+        );
+    }
+    throughput("A", &Tables::new(&mdp, true, &[]).unwrap(), episodes, hz);
     // A stand-in L: two hallways and the destination (what the learner typically finds).
     let l = build_options(
         &mdp,
@@ -71,7 +131,39 @@ fn main() {
         PlanParams::default(),
     )
     .unwrap();
-    throughput("A+L", &Tables::new(&mdp, true, &l).unwrap(), episodes);
-    throughput("A+H", &Tables::new(&mdp, true, &h).unwrap(), episodes);
-    throughput("H", &Tables::new(&mdp, false, &h).unwrap(), episodes / 10);
+    throughput("A+L", &Tables::new(&mdp, true, &l).unwrap(), episodes, hz);
+    throughput("A+H", &Tables::new(&mdp, true, &h).unwrap(), episodes, hz);
+    throughput(
+        "H",
+        &Tables::new(&mdp, false, &h).unwrap(),
+        episodes / 10,
+        hz,
+    );
+
+    if args.iter().any(|a| a == "--paper") {
+        let threads: usize = args
+            .iter()
+            .position(|a| a == "--threads")
+            .and_then(|i| args.get(i + 1))
+            .and_then(|t| t.parse().ok())
+            .unwrap_or(2);
+        let dir = std::env::temp_dir().join("bench-agents-paper");
+        let req = serde_json::json!({
+            "scale": if quick { "quick" } else { "full" },
+            "out_dir": dir.display().to_string(),
+            "threads": threads,
+        });
+        let start = Instant::now();
+        options_playground::api::run("paper", &req.to_string()).expect("paper stage");
+        println!(
+            "paper set ({}, {threads} threads): {:.1} s wall; files in {}",
+            if quick {
+                "quick 20 × 300"
+            } else {
+                "full 200 × 3000"
+            },
+            start.elapsed().as_secs_f64(),
+            dir.display()
+        );
+    }
 }

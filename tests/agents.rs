@@ -90,12 +90,6 @@ fn q_learning_with_options_converges_to_the_exact_option_level_optimum() {
         let t = Tables::new(&mdp, primitives, &opts).unwrap();
         let exact = exact_option_values(&mdp, &t);
         for (smdp, intra) in [(true, true), (true, false), (false, true)] {
-            if !primitives && !smdp {
-                // Intra-option learning alone never updates an option where no agreeing
-                // step is taken; with options only every step is some option's, so it
-                // still converges, but keep the matrix small.
-                continue;
-            }
             let params = AgentParams {
                 alpha: 0.5,
                 epsilon: 1.0,
@@ -108,10 +102,10 @@ fn q_learning_with_options_converges_to_the_exact_option_level_optimum() {
             for _ in 0..20_000 {
                 agent.episode();
             }
-            for s in 0..mdp.n_states() {
-                for o in 0..t.n_options() {
+            for (s, row) in exact.iter().enumerate() {
+                for (o, want) in row.iter().enumerate() {
                     let got = agent.q_at(StateId(s as u32), o);
-                    match exact[s][o] {
+                    match *want {
                         Some(want) => assert!(
                             (got - want).abs() <= 1e-9 * want.abs().max(1.0),
                             "primitives {primitives}, smdp {smdp}, intra {intra}: Q({s},{o}) = {got}, exact {want}"

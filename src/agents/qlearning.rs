@@ -208,15 +208,19 @@ impl<'t> Agent<'t> {
 
     fn run_any(&mut self, start: usize) -> Episode {
         let w = self.t.stride;
-        self.run_impl(start, w)
+        self.run_impl(start, w, false)
     }
 
     fn run_w<const W: usize>(&mut self, start: usize) -> Episode {
-        self.run_impl(start, W)
+        self.run_impl(start, W, true)
     }
 
+    /// `full`: do the intra-option updates as one branch-free pass over the whole row
+    /// (an update where the option agrees, the old value kept where it does not) instead
+    /// of walking the list of agreeing options. Same results; faster for narrow rows,
+    /// where the list's varying length costs mispredicted branches.
     #[inline(always)]
-    fn run_impl(&mut self, start: usize, w: usize) -> Episode {
+    fn run_impl(&mut self, start: usize, w: usize, full: bool) -> Episode {
         let t = self.t;
         let q = &mut self.q[..];
         let rng = &mut self.rng;
@@ -283,7 +287,21 @@ impl<'t> Agent<'t> {
             } else {
                 m2
             };
-            if intra {
+            if intra && full {
+                let (rs, ra) = (s * w, s * w);
+                for o in 0..w {
+                    let stay = at!(t.stay, row2 + o) != 0;
+                    let u = if stay { at!(q, row2 + o) } else { v2 };
+                    let agrees = at!(t.act, ra + o) as usize == a;
+                    debug_assert!(rs + o < q.len());
+                    let qi = unsafe { q.get_unchecked_mut(rs + o) };
+                    let new = *qi + alpha * (r + gamma * u - *qi);
+                    *qi = if agrees { new } else { *qi };
+                }
+                if s2 == s {
+                    m2 = row_max(row!(s2));
+                }
+            } else if intra {
                 let k = 4 * s + a;
                 let (lo, hi) = (
                     at!(t.intra_off, k) as usize,
@@ -292,7 +310,7 @@ impl<'t> Agent<'t> {
                 debug_assert!(lo <= hi && hi <= t.intra.len());
                 for &o in unsafe { t.intra.get_unchecked(lo..hi) } {
                     let o = o as usize;
-                    let u = if o >= np && at!(t.act, row2 + o) != NO_ACTION && !done {
+                    let u = if at!(t.stay, row2 + o) != 0 {
                         at!(q, row2 + o)
                     } else {
                         v2
@@ -308,7 +326,7 @@ impl<'t> Agent<'t> {
             }
             ret += gk * r;
             gk *= gamma;
-            let mut term = done || cur < np || cur >= no || at!(t.act, row2 + cur) == NO_ACTION;
+            let mut term = done || cur >= no || at!(t.stay, row2 + cur) == 0;
             if !term && interruption {
                 term = at!(q, row2 + cur) < m2;
             }

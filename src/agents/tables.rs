@@ -15,6 +15,9 @@
 //! - `intra[intra_off[4s+a]..intra_off[4s+a+1]]`: the options whose policy takes `a`
 //!   in `s`, i.e. exactly those an intra-option update of the step (s, a, s′) touches.
 //!   The primitive `a` is in that list once, so it is updated once per step.
+//! - `stay[s·W + o]`: 1 where option `o` continues on arriving in `s` (β_o(s) = 0):
+//!   subgoal options inside their initiation set; never a primitive, never at the
+//!   destination. The intra-option target is then a select on one byte.
 //! - the MDP's successor table and enter-rewards, copied so the loop owns its data.
 //!
 //! Building costs O(S·O).
@@ -38,6 +41,7 @@ pub struct Tables {
     pub(crate) stride: usize,
     pub(crate) act: Vec<u8>,
     pub(crate) q_init: Vec<f64>,
+    pub(crate) stay: Vec<u8>,
     pub(crate) avail_off: Vec<u32>,
     pub(crate) avail: Vec<u16>,
     pub(crate) intra_off: Vec<u32>,
@@ -88,6 +92,9 @@ impl Tables {
             }
         }
         let dest = mdp.destination().0;
+        let stay: Vec<u8> = (0..n * stride)
+            .map(|i| (i % stride >= n_prim && act[i] != NO_ACTION) as u8)
+            .collect();
         let mut avail_off = Vec::with_capacity(n + 1);
         let mut avail = Vec::new();
         let mut intra_off = Vec::with_capacity(4 * n + 1);
@@ -118,6 +125,7 @@ impl Tables {
             stride,
             act,
             q_init,
+            stay,
             avail_off,
             avail,
             intra_off,
