@@ -18,7 +18,7 @@ use crate::agents::{Agent, AgentParams, SetSpec};
 use crate::demos::{DemoParams, Demonstration};
 use crate::error::{Error, Result};
 use crate::experiment::paper::{paper_setups, PaperSetup, Reading, Scale, PAPER_SEED, PAPER_SETS};
-use crate::experiment::{agent_seed, plot, Control, Experiment, Partial, Results, Runner};
+use crate::experiment::{agent_seed, Control, Experiment, Partial, Results, Runner};
 use crate::mdp::{Mdp, StateId};
 use crate::plan::PlanParams;
 use crate::rng::{derive_seed, Rng};
@@ -387,6 +387,7 @@ pub(super) fn paper_setups_stage(mut req: Map<String, Value>) -> Result<Value> {
 /// and a summary table under `out_dir`; the summaries as the JSON result.
 #[cfg(not(target_arch = "wasm32"))]
 pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
+    use crate::experiment::plot;
     use std::fmt::Write;
     let (scale, reading) = parse_scale(&mut req)?;
     let out_dir: String = take_opt(&mut req, "out_dir")?.ok_or_else(|| {
