@@ -1,0 +1,665 @@
+//! Q-learning over options (§2.2 of the paper; Sutton, Precup & Singh 1999, §3 and §6).
+//!
+//! One agent learns Q(s, o) over one option set ([`Tables`]) by running episodes:
+//!
+//! - **Choice.** In state s the agent picks, ε-greedily, among the options that can
+//!   start in s: with probability ε uniformly, otherwise greedily with ties broken
+//!   uniformly at random. Draws: one unit float for the ε test, then one index for the
+//!   random option or (only when the maximum is tied) for the tie.
+//! - **Step.** The running option's action a in s is executed through the MDP's noise
+//!   ([`sample_direction`], the demonstrations' sampler: one unit float per step),
+//!   leading to s′ with reward r = R(s′) (rewards are on entering).
+//! - **Intra-option updates** (switch `intra`). For every option o whose policy takes a
+//!   in s — the primitive a included, exactly once —
+//!   Q(s,o) ← Q(s,o) + α [r + γ U(s′,o) − Q(s,o)] with
+//!   U(s′,o) = (1−β_o(s′)) Q(s′,o) + β_o(s′) max_o′ Q(s′,o′), and U = 0 at the
+//!   destination. β is 0 or 1 for these options, so U is a select, not a blend.
+//! - **SMDP update** (switch `smdp`). When the running option terminates in s′ after k
+//!   steps from s₀ with discounted return r = Σᵢ γⁱ r_{t+i+1}:
+//!   Q(s₀,o) ← Q(s₀,o) + α [r + γᵏ max_o′ Q(s′,o′) − Q(s₀,o)], the max being 0 at the
+//!   destination. γᵏ is built by repeated multiplication (no `powf`). A primitive's
+//!   SMDP update is the very update its intra-option update already made, so with
+//!   `intra` on it is skipped: a primitive is updated once per step, not twice.
+//! - **Interruption** (switch `interruption`, §2.2 last paragraph, Sutton et al. §5):
+//!   a running option that would continue in s′ is terminated there when
+//!   Q(s′,o) < max_o′ Q(s′,o′), the updates of the step included; it then gets its SMDP
+//!   update as if it had terminated, and a new option is chosen.
+//!
+//! Choices the paper leaves open, made here:
+//! - All updates of one step read Q as it was before the step (the intra-option targets
+//!   and the SMDP target share one max over s′). Sequential updates would differ only
+//!   when s′ = s, and only in the SMDP target.
+//! - max over an empty set of options (a state where nothing can start, possible only in
+//!   custom sets without primitives) is 0.
+//! - Where no option of the set can start, the agent takes one uniformly random
+//!   primitive action (one draw), which is nobody's option: it updates nothing by
+//!   itself, though intra-option updates still apply to options agreeing with it (none
+//!   can, since none can run there). Then it chooses again.
+//! - An episode starts in a uniformly random state that can reach the destination (not
+//!   the destination), drawn from the agent's stream, and ends at the destination or
+//!   after `cap` primitive steps. An option running when the cap hits is cut without an
+//!   SMDP update (it did not terminate); its intra-option updates along the way stay.
+//! - Q starts at 0 for every (s, o) and is kept in f64: the table is a few KB (L1-resident
+//!   either way), f32 would save no time in this latency-bound loop, and f64 keeps the
+//!   comparison with the exact option-level solution simple.
+//!
+//! Cost: per primitive step, one max over the options available in s′ plus one update
+//! per agreeing option; per decision, one more scan of the available options.
+
+use crate::demos::sample_direction;
+use crate::mdp::{Action, StateId};
+use crate::options::NO_ACTION;
+use crate::rng::Rng;
+
+use super::params::AgentParams;
+use super::tables::Tables;
+
+/// How one episode ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Episode {
+    /// Primitive steps taken (at most the cap).
+    pub steps: u32,
+    /// Whether the destination was reached (false: the cap cut the episode).
+    pub reached: bool,
+}
+
+/// One greedy run of a learned agent, for animation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rollout {
+    /// Per primitive step: the state it was taken in and the option running (`None`:
+    /// the random primitive taken where no option can start).
+    pub steps: Vec<(StateId, Option<usize>)>,
+    pub final_state: StateId,
+    pub reached: bool,
+}
+
+/// A Q-learning agent over one compiled option set.
+#[derive(Clone, Debug)]
+pub struct Agent<'t> {
+    t: &'t Tables,
+    params: AgentParams,
+    q: Vec<f64>,
+    rng: Rng,
+}
+
+/// The maximum of one Q row of stride `W` (a multiple of 4): four running maxima, then
+/// a tree. Branch-free; −∞ when nothing in the row is available.
+#[inline(always)]
+fn row_max(row: &[f64]) -> f64 {
+    #[inline(always)]
+    fn mx(a: f64, b: f64) -> f64 {
+        if a > b {
+            a
+        } else {
+            b
+        }
+    }
+    let mut acc = [row[0], row[1], row[2], row[3]];
+    for c in row[4..].chunks_exact(4) {
+        for j in 0..4 {
+            acc[j] = mx(acc[j], c[j]);
+        }
+    }
+    mx(mx(acc[0], acc[1]), mx(acc[2], acc[3]))
+}
+
+/// The options of a row whose value equals `m`, as a bit mask.
+#[inline(always)]
+fn tie_mask(row: &[f64], m: f64) -> u64 {
+    let mut mask = 0u64;
+    for (o, &v) in row.iter().enumerate() {
+        mask |= ((v == m) as u64) << o;
+    }
+    mask
+}
+
+/// The direction a move intended as `a` goes for a uniform `u`: the same function as
+/// [`sample_direction`] (checked exhaustively on its branches in the tests), written
+/// with a select instead of a branch that would be mispredicted a third of the time.
+#[inline(always)]
+fn direction(a: usize, u: f64, p: f64) -> usize {
+    // For u < p the quotient is negative (or −∞ at p = 1) and saturates to 0; unused.
+    let k = ((((u - p) / (1.0 - p)) * 3.0) as usize).min(2);
+    let other = k + (k >= a) as usize;
+    let keep = 0usize.wrapping_sub((u < p) as usize);
+    other ^ ((a ^ other) & keep)
+}
+
+/// ε-greedy choice in a state whose Q row is `row` with maximum `m`. Returns an option
+/// index, or `n_opt + a` for the random primitive `a` taken where no option can start.
+#[inline(always)]
+fn choose(t: &Tables, row: &[f64], m: f64, rng: &mut Rng, epsilon: f64, s: usize) -> usize {
+    if m == f64::NEG_INFINITY {
+        return t.n_opt + rng.below(4) as usize;
+    }
+    if rng.unit() < epsilon {
+        let avail = &t.avail[t.avail_off[s] as usize..t.avail_off[s + 1] as usize];
+        return avail[rng.below(avail.len() as u32) as usize] as usize;
+    }
+    let mut mask = tie_mask(row, m);
+    if mask & (mask - 1) != 0 {
+        // Tied maxima: drop a uniformly drawn number of the lowest ones.
+        for _ in 0..rng.below(mask.count_ones()) {
+            mask &= mask - 1;
+        }
+    }
+    mask.trailing_zeros() as usize
+}
+
+impl<'t> Agent<'t> {
+    /// A fresh agent (Q = 0) whose draws all come from `Rng::new(seed)`.
+    pub fn new(tables: &'t Tables, params: AgentParams, seed: u64) -> Agent<'t> {
+        Agent {
+            t: tables,
+            params,
+            q: tables.q_init.clone(),
+            rng: Rng::new(seed),
+        }
+    }
+
+    pub fn tables(&self) -> &Tables {
+        self.t
+    }
+
+    /// Q(s, o); −∞ where `o` cannot start in `s` (and at the destination).
+    pub fn q_at(&self, s: StateId, o: usize) -> f64 {
+        self.q[s.idx() * self.t.stride + o]
+    }
+
+    /// Overwrites Q(s, o) where `o` can start in `s` (tests and warm starts); elsewhere
+    /// Q stays −∞ and this does nothing.
+    pub fn set_q(&mut self, s: StateId, o: usize, v: f64) {
+        let i = s.idx() * self.t.stride + o;
+        if self.t.q_init[i] == 0.0 {
+            self.q[i] = v;
+        }
+    }
+
+    /// One episode from a uniformly random start (one draw), learning as it goes.
+    pub fn episode(&mut self) -> Episode {
+        let starts = &self.t.starts;
+        let s = starts[self.rng.below(starts.len() as u32) as usize];
+        self.run(s as usize)
+    }
+
+    /// One episode from `start`, learning as it goes. Starting at the destination is an
+    /// episode of 0 steps.
+    pub fn episode_from(&mut self, start: StateId) -> Episode {
+        if start.0 == self.t.dest {
+            return Episode {
+                steps: 0,
+                reached: true,
+            };
+        }
+        self.run(start.idx())
+    }
+
+    /// The learning loop: see the module documentation for the rules it implements.
+    fn run(&mut self, start: usize) -> Episode {
+        // Monomorphise the common row widths so `row_max` and `tie_mask` unroll fully.
+        match self.t.stride {
+            4 => self.run_w::<4>(start),
+            8 => self.run_w::<8>(start),
+            12 => self.run_w::<12>(start),
+            16 => self.run_w::<16>(start),
+            _ => self.run_any(start),
+        }
+    }
+
+    fn run_any(&mut self, start: usize) -> Episode {
+        let w = self.t.stride;
+        self.run_impl(start, w, false)
+    }
+
+    fn run_w<const W: usize>(&mut self, start: usize) -> Episode {
+        self.run_impl(start, W, true)
+    }
+
+    /// `full`: do the intra-option updates as one branch-free pass over the whole row
+    /// (an update where the option agrees, the old value kept where it does not) instead
+    /// of walking the list of agreeing options. Same results; faster for narrow rows,
+    /// where the list's varying length costs mispredicted branches.
+    #[inline(always)]
+    fn run_impl(&mut self, start: usize, w: usize, full: bool) -> Episode {
+        let t = self.t;
+        let q = &mut self.q[..];
+        let rng = &mut self.rng;
+        let no = t.n_opt;
+        let np = t.n_prim;
+        let dest = t.dest as usize;
+        let AgentParams {
+            alpha,
+            epsilon,
+            cap,
+            smdp,
+            intra,
+            interruption,
+            ..
+        } = self.params;
+        let (gamma, p) = (t.gamma, t.p_intended);
+        // A primitive's SMDP update duplicates its intra-option one.
+        let smdp_prim = smdp && !intra;
+        debug_assert!(start < t.n_states && q.len() == t.n_states * w && w == t.stride);
+
+        // Unchecked indexing in this loop only. Every index is in range by construction
+        // of `Tables` (states < S from the MDP's successor table, options < O ≤ W, actions
+        // < 4 where not NO_ACTION, `intra_off` monotone and ending at `intra.len()`), and
+        // `q.len() == S·W`; the debug assertions re-check each access in tests.
+        macro_rules! at {
+            ($v:expr, $i:expr) => {{
+                let i = $i;
+                debug_assert!(i < $v.len());
+                *unsafe { $v.get_unchecked(i) }
+            }};
+        }
+        macro_rules! row {
+            ($s:expr) => {{
+                let b = $s * w;
+                debug_assert!(b + w <= q.len());
+                unsafe { q.get_unchecked(b..b + w) }
+            }};
+        }
+
+        let mut s = start;
+        let mut cur = choose(t, row!(s), row_max(row!(s)), rng, epsilon, s);
+        let mut s0 = s;
+        let mut ret = 0.0;
+        let mut gk = 1.0;
+        let mut steps = 0u32;
+        loop {
+            let a = if cur < np {
+                cur
+            } else if cur < no {
+                at!(t.act, s * w + cur) as usize
+            } else {
+                cur - no
+            };
+            let nx = at!(t.next, s);
+            let s2 = at!(nx, direction(a, rng.unit(), p)) as usize;
+            let r = at!(t.reward, s2);
+            steps += 1;
+            let done = s2 == dest;
+            let row2 = s2 * w;
+            let mut m2 = row_max(row!(s2));
+            // max over s′ for the targets: 0 at the destination and where nothing can start.
+            let v2 = if done || m2 == f64::NEG_INFINITY {
+                0.0
+            } else {
+                m2
+            };
+            if intra && full {
+                let (rs, ra) = (s * w, s * w);
+                for o in 0..w {
+                    let stay = at!(t.stay, row2 + o) != 0;
+                    let u = if stay { at!(q, row2 + o) } else { v2 };
+                    let agrees = at!(t.act, ra + o) as usize == a;
+                    debug_assert!(rs + o < q.len());
+                    let qi = unsafe { q.get_unchecked_mut(rs + o) };
+                    let new = *qi + alpha * (r + gamma * u - *qi);
+                    *qi = if agrees { new } else { *qi };
+                }
+                if s2 == s {
+                    m2 = row_max(row!(s2));
+                }
+            } else if intra {
+                let k = 4 * s + a;
+                let (lo, hi) = (
+                    at!(t.intra_off, k) as usize,
+                    at!(t.intra_off, k + 1) as usize,
+                );
+                debug_assert!(lo <= hi && hi <= t.intra.len());
+                for &o in unsafe { t.intra.get_unchecked(lo..hi) } {
+                    let o = o as usize;
+                    let u = if at!(t.stay, row2 + o) != 0 {
+                        at!(q, row2 + o)
+                    } else {
+                        v2
+                    };
+                    let i = s * w + o;
+                    debug_assert!(i < q.len());
+                    let qi = unsafe { q.get_unchecked_mut(i) };
+                    *qi += alpha * (r + gamma * u - *qi);
+                }
+                if s2 == s {
+                    m2 = row_max(row!(s2));
+                }
+            }
+            ret += gk * r;
+            gk *= gamma;
+            let mut term = done || cur >= no || at!(t.stay, row2 + cur) == 0;
+            if !term && interruption {
+                term = at!(q, row2 + cur) < m2;
+            }
+            if term {
+                if cur < no && (if cur < np { smdp_prim } else { smdp }) {
+                    let i = s0 * w + cur;
+                    let qi = &mut q[i];
+                    *qi += alpha * (ret + gk * v2 - *qi);
+                    if s0 == s2 {
+                        m2 = row_max(row!(s2));
+                    }
+                }
+                if done {
+                    return Episode {
+                        steps,
+                        reached: true,
+                    };
+                }
+                if steps >= cap {
+                    break;
+                }
+                cur = choose(t, row!(s2), m2, rng, epsilon, s2);
+                s0 = s2;
+                ret = 0.0;
+                gk = 1.0;
+            } else if steps >= cap {
+                break;
+            }
+            s = s2;
+        }
+        Episode {
+            steps,
+            reached: false,
+        }
+    }
+
+    /// The greedy option in each state (first of the tied maxima in option order), `None`
+    /// at the destination and where no option can start.
+    pub fn greedy(&self) -> Vec<Option<usize>> {
+        let w = self.t.stride;
+        (0..self.t.n_states)
+            .map(|s| {
+                let row = &self.q[s * w..(s + 1) * w];
+                let m = row_max(row);
+                (m != f64::NEG_INFINITY).then(|| tie_mask(row, m).trailing_zeros() as usize)
+            })
+            .collect()
+    }
+
+    /// Runs the greedy policy over options (random ties, no exploration, no learning;
+    /// interruption as configured) from `start` for at most `max_steps` steps, with
+    /// draws from `Rng::new(seed)`.
+    pub fn rollout(&self, start: StateId, max_steps: u32, seed: u64) -> Rollout {
+        let t = self.t;
+        let q = &self.q[..];
+        let mut rng = Rng::new(seed);
+        let (no, w, p) = (t.n_opt, t.stride, t.p_intended);
+        let mut steps = Vec::new();
+        let mut s = start.idx();
+        if s == t.dest as usize {
+            return Rollout {
+                steps,
+                final_state: start,
+                reached: true,
+            };
+        }
+        let pick = |s: usize, rng: &mut Rng| {
+            let row = &q[s * w..(s + 1) * w];
+            choose(t, row, row_max(row), rng, 0.0, s)
+        };
+        let mut cur = pick(s, &mut rng);
+        while (steps.len() as u32) < max_steps {
+            let a = if cur < no {
+                t.act[s * w + cur] as usize
+            } else {
+                cur - no
+            };
+            steps.push((StateId(s as u32), (cur < no).then_some(cur)));
+            let s2 = t.next[s][sample_direction(Action::ALL[a], rng.unit(), p)] as usize;
+            if s2 == t.dest as usize {
+                return Rollout {
+                    steps,
+                    final_state: StateId(s2 as u32),
+                    reached: true,
+                };
+            }
+            let mut term = cur < t.n_prim || cur >= no || t.act[s2 * w + cur] == NO_ACTION;
+            if !term && self.params.interruption {
+                term = q[s2 * w + cur] < row_max(&q[s2 * w..(s2 + 1) * w]);
+            }
+            if term {
+                cur = pick(s2, &mut rng);
+            }
+            s = s2;
+        }
+        Rollout {
+            steps,
+            final_state: StateId(s as u32),
+            reached: false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+    use crate::mdp::{Dynamics, Mdp};
+    use crate::options::build_options;
+    use crate::plan::PlanParams;
+
+    fn det(map: &str) -> Mdp {
+        let grid = Grid::from_ascii(map).unwrap();
+        Mdp::new(
+            &grid,
+            Dynamics {
+                p_intended: 1.0,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+    }
+
+    fn params(alpha: f64) -> AgentParams {
+        AgentParams {
+            alpha,
+            epsilon: 0.0,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn smdp_update_discounts_a_three_step_option_by_hand() {
+        // G ~ . . .   states 0..5; the option to G from state 3 walks W three times:
+        // rewards 0 (into 2), −10 (into the pond 1), +1000 (into G).
+        let mdp = det("G~...\n#####");
+        let opts = build_options(&mdp, &[StateId(0)], 50.0, PlanParams::default()).unwrap();
+        let t = Tables::new(&mdp, false, &opts).unwrap();
+        let mut agent = Agent::new(
+            &t,
+            AgentParams {
+                intra: false,
+                ..params(1.0)
+            },
+            1,
+        );
+        let ep = agent.episode_from(StateId(3));
+        assert_eq!(
+            ep,
+            Episode {
+                steps: 3,
+                reached: true
+            }
+        );
+        let g = 0.97f64;
+        let expect = 0.0 + g * -10.0 + g * g * 1000.0;
+        assert_eq!(agent.q_at(StateId(3), 0), expect);
+        // Only the start state's value moved: SMDP updates happen at termination only.
+        assert_eq!(agent.q_at(StateId(2), 0), 0.0);
+        assert_eq!(agent.q_at(StateId(1), 0), 0.0);
+    }
+
+    #[test]
+    fn smdp_update_bootstraps_with_gamma_to_the_k_at_a_subgoal() {
+        // Options to the pond 1 and to G. From 4 the option to 1 takes 3 steps (0, 0, −10)
+        // and then bootstraps on max Q(1, ·) = Q(1, →G), set beforehand to 500.
+        let mdp = det("G~...\n#####");
+        let opts =
+            build_options(&mdp, &[StateId(1), StateId(0)], 50.0, PlanParams::default()).unwrap();
+        let t = Tables::new(&mdp, false, &opts).unwrap();
+        let mut agent = Agent::new(
+            &t,
+            AgentParams {
+                intra: false,
+                alpha: 0.5,
+                ..params(1.0)
+            },
+            1,
+        );
+        agent.set_q(StateId(1), 1, 500.0);
+        agent.set_q(StateId(4), 0, 1e6); // make →(0,1) the greedy choice in 4
+        agent.episode_from(StateId(4));
+        let g = 0.97f64;
+        let target = g * g * -10.0 + g * g * g * 500.0;
+        assert_eq!(agent.q_at(StateId(4), 0), 1e6 + 0.5 * (target - 1e6));
+    }
+
+    #[test]
+    fn intra_option_updates_touch_exactly_the_agreeing_options() {
+        // A 2×4 room; options to three subgoals plus primitives. Take one step from a
+        // state and check which Q(s, ·) entries moved.
+        let mdp = det("G...\n....");
+        let goals = [StateId(3), StateId(7), StateId(4)];
+        let opts = build_options(&mdp, &goals, 50.0, PlanParams::default()).unwrap();
+        let t = Tables::new(&mdp, true, &opts).unwrap();
+        let s = StateId(5); // (1,1)
+        for a in 0..4 {
+            let mut agent = Agent::new(
+                &t,
+                AgentParams {
+                    smdp: false,
+                    ..params(0.5)
+                },
+                3,
+            );
+            for o in 0..t.n_options() {
+                for st in 0..mdp.n_states() {
+                    agent.set_q(StateId(st as u32), o, 1.0 + o as f64);
+                }
+            }
+            // Make primitive a the greedy choice at s; run a single step by capping.
+            agent.set_q(s, a, 100.0);
+            agent.params.cap = 1;
+            let before = agent.clone();
+            agent.episode_from(s);
+            let moved: Vec<usize> = (0..t.n_options())
+                .filter(|&o| agent.q_at(s, o) != before.q_at(s, o))
+                .collect();
+            let expect: Vec<usize> = (0..t.n_options())
+                .filter(|&o| t.action(s, o) == Some(a))
+                .collect();
+            assert_eq!(moved, expect, "action {a}");
+            assert!(expect.len() >= 2 || a == 0 || a == 1, "{expect:?}");
+            // No other state's row changed.
+            for st in (0..mdp.n_states()).filter(|&st| st != s.idx()) {
+                for o in 0..t.n_options() {
+                    let st = StateId(st as u32);
+                    assert_eq!(agent.q_at(st, o).to_bits(), before.q_at(st, o).to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_primitive_is_updated_once_per_step() {
+        // One step E from (0,1) in "G..": target r + γ max Q(s′) = 0 + γ·0, from Q = 8.
+        let mdp = det("G..\n###");
+        let t = Tables::new(&mdp, true, &[]).unwrap();
+        for (smdp, intra) in [(true, true), (false, true), (true, false)] {
+            let mut agent = Agent::new(
+                &t,
+                AgentParams {
+                    smdp,
+                    intra,
+                    cap: 1,
+                    ..params(0.5)
+                },
+                1,
+            );
+            agent.set_q(StateId(1), Action::East.idx(), 8.0);
+            agent.episode_from(StateId(1));
+            assert_eq!(
+                agent.q_at(StateId(1), Action::East.idx()),
+                4.0,
+                "{smdp} {intra}"
+            );
+        }
+    }
+
+    #[test]
+    fn where_no_option_can_start_a_random_primitive_is_taken() {
+        // The only option's subgoal is state 1, next to G; in state 1 nothing can start,
+        // so the agent moves at random there and reaches G with probability 1/4 per try.
+        let mdp = det("G...\n####");
+        let opts = build_options(&mdp, &[StateId(1)], 50.0, PlanParams::default()).unwrap();
+        let t = Tables::new(&mdp, false, &opts).unwrap();
+        assert!(t.available(StateId(1)).is_empty());
+        let mut agent = Agent::new(&t, params(0.1), 9);
+        for _ in 0..20 {
+            assert!(agent.episode().reached);
+        }
+        // With the subgoal at 2 the option pulls the agent back from 1 every time: G is
+        // never reached and the cap ends every episode (no hang).
+        let opts = build_options(&mdp, &[StateId(2)], 50.0, PlanParams::default()).unwrap();
+        let t = Tables::new(&mdp, false, &opts).unwrap();
+        let mut agent = Agent::new(
+            &t,
+            AgentParams {
+                cap: 500,
+                ..params(0.1)
+            },
+            9,
+        );
+        assert_eq!(
+            agent.episode_from(StateId(3)),
+            Episode {
+                steps: 500,
+                reached: false
+            }
+        );
+    }
+
+    #[test]
+    fn the_branch_free_direction_equals_the_demonstrations_sampler() {
+        for p in [0.0, 0.25, 2.0 / 3.0, 0.9, 1.0] {
+            for a in Action::ALL {
+                let n = 200_000;
+                for i in 0..n {
+                    let u = i as f64 / n as f64;
+                    assert_eq!(
+                        direction(a.idx(), u, p),
+                        sample_direction(a, u, p),
+                        "{p} {a:?} {u}"
+                    );
+                }
+                for u in [p, p - 1e-16, (p + 1e-16).min(0.999), 1.0 - 1e-16] {
+                    if (0.0..1.0).contains(&u) {
+                        assert_eq!(direction(a.idx(), u, p), sample_direction(a, u, p));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_cap_cuts_an_episode() {
+        let mdp = det("G....\n#####");
+        let t = Tables::new(&mdp, true, &[]).unwrap();
+        let mut agent = Agent::new(
+            &t,
+            AgentParams {
+                cap: 2,
+                ..params(0.1)
+            },
+            1,
+        );
+        let ep = agent.episode_from(StateId(4));
+        assert_eq!(
+            ep,
+            Episode {
+                steps: 2,
+                reached: false
+            }
+        );
+    }
+}
