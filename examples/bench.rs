@@ -24,7 +24,20 @@ fn time(budget_ms: f64, mut f: impl FnMut(u32) -> f64) -> f64 {
 }
 
 fn main() {
-    let big = std::env::args().any(|a| a == "--big");
+    let args: Vec<String> = std::env::args().collect();
+    let big = args.iter().any(|a| a == "--big");
+    // `--grid NAME`: only the goal solves on that grid, once (for the slow, big grids).
+    if let Some(i) = args.iter().position(|a| a == "--grid") {
+        let g = &args[i + 1];
+        let t = Instant::now();
+        bench::goal_solves(g, 1e-8, 1).unwrap();
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        println!(
+            "| all goal solves (1e-8) | {g} | {} | {ms:.0} |",
+            bench::states(g).unwrap()
+        );
+        return;
+    }
     println!("| kernel | grid | states | native ms |");
     println!("|---|---|---:|---:|");
     for g in ["four-rooms-pond", "four-rooms-wall"] {

@@ -33,3 +33,16 @@ if (big) grids.push('open-64', 'maze-64', 'open-128', 'maze-128');
 for (const g of grids) {
   console.log(`| all goal solves (1e-8) | ${g} | ${time(300, (r) => wasm.benchKernel('goals', g, r)).toFixed(2)} |`);
 }
+
+console.log('');
+console.log('| Q-learning on four-rooms-pond | M primitive steps/s (wasm, one core) |');
+console.log('|---|---:|');
+for (const set of ['A', 'A+H', 'A+L']) {
+  let best = 0;
+  for (let round = 0; round < 3; round++) {
+    const t = process.hrtime.bigint();
+    const steps = wasm.benchKernel(`agent-${set}`, 'four-rooms-pond', 20000);
+    best = Math.max(best, steps / (Number(process.hrtime.bigint() - t) / 1e9));
+  }
+  console.log(`| ${set} | ${(best / 1e6).toFixed(1)} |`);
+}

@@ -73,8 +73,42 @@ pub fn kernel(name: &str, grid: &str, reps: u32) -> Result<f64> {
     match name {
         "plan" => plan(grid, reps),
         "goals" => goal_solves(grid, 1e-8, reps),
+        "agent-A" | "agent-A+L" | "agent-A+H" => agent_steps(&name[6..], reps),
         _ => Err(Error::InvalidRequest(format!(
             "unknown benchmark kernel {name:?}"
         ))),
     }
+}
+
+/// Q-learning on `four-rooms-pond`: `episodes` episodes of one agent with the set `A`,
+/// `A+H` (the hallways) or `A+L` (a typical learned set: two hallways and the
+/// destination, fixed so the figure does not depend on a learning run). Returns the
+/// number of primitive steps taken, for steps per second.
+pub fn agent_steps(set: &str, episodes: u32) -> Result<f64> {
+    use crate::agents::{Agent, AgentParams, Tables};
+    use crate::grid::FOUR_ROOMS_HALLWAYS;
+    use crate::options::build_options;
+    let mdp = Mdp::new(&grid("four-rooms-pond")?, Dynamics::default())?;
+    let hall: Vec<StateId> = FOUR_ROOMS_HALLWAYS
+        .iter()
+        .filter_map(|&c| mdp.state_at(c))
+        .collect();
+    let subgoals = match set {
+        "A" => vec![],
+        "A+H" => hall,
+        "A+L" => vec![hall[0], hall[1], mdp.destination()],
+        _ => {
+            return Err(Error::InvalidRequest(format!(
+                "unknown benchmark set {set:?}"
+            )))
+        }
+    };
+    let options = build_options(&mdp, &subgoals, 50.0, PlanParams::default())?;
+    let tables = Tables::new(&mdp, true, &options)?;
+    let mut agent = Agent::new(&tables, AgentParams::default(), 42);
+    let mut steps = 0u64;
+    for _ in 0..episodes {
+        steps += agent.episode().steps as u64;
+    }
+    Ok(steps as f64)
 }
