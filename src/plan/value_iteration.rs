@@ -549,7 +549,9 @@ impl<'a> GoalPlanner<'a> {
                 let w = &mut self.w[s];
                 let mut ok = true;
                 for l in 0..LANES {
-                    ok &= (new[l] - v[l]).abs() <= tol * new[l].abs();
+                    // A lane's own goal is terminal: its V stays 0 and is not tested
+                    // (testing it would never pass and every batch ran to max_sweeps).
+                    ok &= goal & (1 << l) != 0 || (new[l] - v[l]).abs() <= tol * new[l].abs();
                 }
                 converged &= ok;
                 if goal == 0 {
@@ -776,6 +778,20 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn goal_solves_converge_long_before_the_sweep_limit() {
+        let m = Mdp::new(
+            &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
+        let mut gp = GoalPlanner::new(&m, 50.0, PlanParams::default()).unwrap();
+        let mut out = vec![ActionSet(0); 4 * m.n_states()];
+        gp.solve_batch(&[StateId(3), StateId(40), StateId(77), StateId(110)], &mut out);
+        assert_eq!(gp.unconverged, 0);
+        assert!(gp.total_sweeps < 1000, "{} sweeps", gp.total_sweeps);
     }
 
     #[test]
