@@ -1,0 +1,469 @@
+//! The whole of §3: demonstrations in, learned subgoals out.
+//!
+//! 1. Candidate options: one per state of every component a demonstration visits,
+//!    solved once into a [`PolicyBank`] (§3, memoisation).
+//! 2. Subgoal identification (§3.1): greedy furthest-reach segmentation of every
+//!    demonstration ([`segment`](super::segment)); L is the union of the segments'
+//!    subgoals (`set: greedy`, the paper's procedure) or a minimum set of subgoals
+//!    that still rewrites every demonstration (`set: exact`, [`cover`](super::cover)),
+//!    in which case the demonstrations are re-segmented with L's options only.
+//! 3. Reduction (§3.2): Δ shortest paths among L ([`distance`](super::distance)),
+//!    DBSCAN ([`dbscan`](super::dbscan)), clusters ranked by size (ties: lowest member
+//!    state id), one representative drawn uniformly (stream SELECT) from each of the
+//!    top k. Noise points are, by default, clusters of their own (`noise:
+//!    singletons`), so a lone subgoal can still be chosen when there are fewer than k
+//!    real clusters; `noise: drop` leaves them out. Fewer than k groups give fewer
+//!    than k subgoals.
+//!
+//! Cost: G goal solves (G = states in demonstrated components; each O(S · sweeps)),
+//! then O(G · steps) for consistency and segmentation, O(|L| · S log S) for distances
+//! and O(|L|²) for DBSCAN. The goal solves dominate by far.
+
+use serde::{Deserialize, Serialize};
+
+use super::bank::PolicyBank;
+use super::cover::min_cover;
+use super::dbscan::{check_params, dbscan};
+use super::distance::{distances_among, DeltaGraph};
+use super::segment::{segment_all, Consistency, ConsistencyTable, Segment, TieBreak};
+use crate::demos::Demonstration;
+use crate::error::{check_f64, Error, Result};
+use crate::mdp::{Mdp, StateId};
+use crate::plan::PlanParams;
+use crate::rng::{stream, Rng};
+
+/// The largest k (number of learned subgoals).
+pub const MAX_K: usize = 64;
+/// The largest branch-and-bound node budget of the exact set mode.
+pub const MAX_EXACT_BUDGET: u64 = 100_000_000;
+
+/// Which set of subgoals L is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SetMode {
+    /// The union of the per-demonstration greedy segmentations (the paper).
+    #[default]
+    Greedy,
+    /// A minimum set of subgoals rewriting every demonstration (branch and bound).
+    Exact,
+}
+
+/// What DBSCAN's noise points become before the top-k selection.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Noise {
+    /// Each noise point is a cluster of size 1.
+    #[default]
+    Singletons,
+    /// Noise points are never chosen.
+    Drop,
+}
+
+/// Every parameter of learning, with the documented defaults.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LearnParams {
+    /// Reward on reaching an option's subgoal (paper: 50). In (0, 1e9].
+    pub c: f64,
+    pub consistency: Consistency,
+    pub tie_break: TieBreak,
+    pub set: SetMode,
+    /// Node budget of the exact set cover, 0..=1e8 (default 200 000).
+    pub exact_budget: u64,
+    /// DBSCAN radius in Δ units (default 3: two moves with p = 2/3).
+    pub eps: f64,
+    /// DBSCAN core threshold, self included (default 2).
+    pub min_points: usize,
+    pub noise: Noise,
+    /// Number of learned subgoals, 1..=64 (default 4).
+    pub k: usize,
+    /// Value iteration for the goal solves (default: relative tolerance 1e-8).
+    pub goal_plan: PlanParams,
+}
+
+impl Default for LearnParams {
+    fn default() -> Self {
+        LearnParams {
+            c: 50.0,
+            consistency: Consistency::Tied,
+            tie_break: TieBreak::Nearest,
+            set: SetMode::Greedy,
+            exact_budget: 200_000,
+            eps: 3.0,
+            min_points: 2,
+            noise: Noise::Singletons,
+            k: 4,
+            goal_plan: PlanParams {
+                tolerance: 1e-8,
+                ..PlanParams::default()
+            },
+        }
+    }
+}
+
+/// Checks k for the learned and the random subgoals.
+pub fn check_k(k: usize) -> Result<()> {
+    if k == 0 || k > MAX_K {
+        return Err(Error::param("k", k, format!("must be between 1 and {MAX_K}")));
+    }
+    Ok(())
+}
+
+impl LearnParams {
+    pub fn validate(&self) -> Result<()> {
+        check_f64(
+            "c",
+            self.c,
+            self.c > 0.0 && self.c <= crate::mdp::MAX_REWARD,
+            "must be in (0, 1e9]",
+        )?;
+        self.goal_plan.validate()?;
+        check_params(self.eps, self.min_points)?;
+        check_k(self.k)?;
+        if self.exact_budget > MAX_EXACT_BUDGET {
+            return Err(Error::param(
+                "exact_budget",
+                self.exact_budget,
+                format!("must be at most {MAX_EXACT_BUDGET}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Everything learning produced, for display and for building options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Learned {
+    /// Per demonstration: its segments.
+    pub segments: Vec<Vec<Segment>>,
+    /// Steps no candidate option is consistent with (primitive segments).
+    pub primitive_steps: usize,
+    /// L, the subgoals before reduction, ascending.
+    pub candidates: Vec<StateId>,
+    /// |L| of the greedy segmentation.
+    pub greedy_size: usize,
+    /// |L| of the minimum cover (exact mode only).
+    pub exact_size: Option<usize>,
+    /// Whether the exact cover finished within its budget.
+    pub proven_optimal: bool,
+    /// Branch-and-bound nodes expanded (exact mode).
+    pub exact_nodes: u64,
+    /// Δ shortest-path distances among the candidates (+∞ where unreachable).
+    pub distances: Vec<Vec<f64>>,
+    /// Per candidate: its DBSCAN cluster, −1 for noise.
+    pub labels: Vec<i32>,
+    /// Per candidate: whether it is a DBSCAN core point.
+    pub core: Vec<bool>,
+    /// DBSCAN clusters (largest first), members ascending.
+    pub clusters: Vec<Vec<StateId>>,
+    /// The groups the selection ranks: the clusters, plus the noise points as
+    /// singletons under `noise: singletons`, by size then lowest member.
+    pub ranked: Vec<Vec<StateId>>,
+    /// The learned subgoals: one representative of each of the top k groups, in
+    /// group order.
+    pub chosen: Vec<StateId>,
+    /// Goals solved by this call (0 when the bank already held them all).
+    pub goals_solved: usize,
+}
+
+/// Learns subgoals from demonstrations (§3), with a fresh policy bank.
+pub fn learn(
+    mdp: &Mdp,
+    demos: &[Demonstration],
+    params: &LearnParams,
+    seed: u64,
+) -> Result<Learned> {
+    params.validate()?;
+    let mut bank = PolicyBank::new(mdp, params.c, params.goal_plan)?;
+    learn_with(&mut bank, mdp, demos, params, seed)
+}
+
+/// The goals a set of demonstrations needs: every state of every component a
+/// demonstration visits, ascending.
+pub fn needed_goals(mdp: &Mdp, demos: &[Demonstration]) -> Vec<StateId> {
+    let comp = mdp.components();
+    let mut seen = vec![false; comp.len()];
+    for d in demos {
+        for s in d.states() {
+            seen[comp[s.idx()] as usize] = true;
+        }
+    }
+    (0..mdp.n_states() as u32)
+        .filter(|&s| seen[comp[s as usize] as usize])
+        .map(StateId)
+        .collect()
+}
+
+/// [`learn`] with a caller-kept bank (reused across calls on the same world).
+pub fn learn_with(
+    bank: &mut PolicyBank,
+    mdp: &Mdp,
+    demos: &[Demonstration],
+    params: &LearnParams,
+    seed: u64,
+) -> Result<Learned> {
+    params.validate()?;
+    if !bank.fits(mdp, params.c, &params.goal_plan) {
+        return Err(Error::InvalidRequest(
+            "the policy bank was built for another grid, dynamics, c or goal_plan".into(),
+        ));
+    }
+    if demos.is_empty() {
+        return Err(Error::InvalidDemonstration(
+            "the demonstration list is empty: give at least one".into(),
+        ));
+    }
+    for (i, d) in demos.iter().enumerate() {
+        for s in d.states() {
+            mdp.check_state(s.0 as i64)?;
+        }
+        d.validate(mdp, i)?;
+    }
+    let goals = needed_goals(mdp, demos);
+    let before = bank.solved;
+    bank.ensure(mdp, &goals)?;
+    let goals_solved = bank.solved - before;
+    let table = ConsistencyTable::new(mdp, bank, &goals, demos, params.consistency);
+    let all: Vec<usize> = (0..goals.len()).collect();
+    let mut seg_rng = Rng::stream(seed, &[stream::SEGMENT]);
+    let mut segments = segment_all(mdp, &table, &all, demos, params.tie_break, &mut seg_rng);
+    let mut in_l = vec![false; goals.len()];
+    for s in segments.iter().flatten() {
+        if let Some(g) = s.subgoal {
+            in_l[goals.binary_search(&g).expect("a candidate goal")] = true;
+        }
+    }
+    let greedy: Vec<usize> = (0..goals.len()).filter(|&i| in_l[i]).collect();
+    let greedy_size = greedy.len();
+    let primitive_steps = segments
+        .iter()
+        .flatten()
+        .filter(|s| s.subgoal.is_none())
+        .count();
+    let (l_idx, exact_size, proven_optimal, exact_nodes) = match params.set {
+        SetMode::Greedy => (greedy, None, false, 0),
+        SetMode::Exact => {
+            let rows: Vec<Vec<u64>> = (0..goals.len()).map(|i| table.row(i).to_vec()).collect();
+            let cover = min_cover(&rows, table.pairs.len(), &greedy, params.exact_budget);
+            // Re-segment with L's options only (fewest segments given L).
+            let mut rng = Rng::stream(seed, &[stream::SEGMENT]);
+            segments = segment_all(mdp, &table, &cover.chosen, demos, params.tie_break, &mut rng);
+            let n = cover.chosen.len();
+            (cover.chosen, Some(n), cover.proven_optimal, cover.nodes)
+        }
+    };
+    let candidates: Vec<StateId> = l_idx.iter().map(|&i| goals[i]).collect();
+    let distances = distances_among(&DeltaGraph::new(mdp), &candidates);
+    let keys: Vec<u32> = candidates.iter().map(|s| s.0).collect();
+    let cl = dbscan(&distances, &keys, params.eps, params.min_points)?;
+    let clusters: Vec<Vec<StateId>> = cl
+        .clusters
+        .iter()
+        .map(|m| m.iter().map(|&i| candidates[i]).collect())
+        .collect();
+    let mut ranked = clusters.clone();
+    if params.noise == Noise::Singletons {
+        for (i, &label) in cl.labels.iter().enumerate() {
+            if label < 0 {
+                ranked.push(vec![candidates[i]]);
+            }
+        }
+    }
+    ranked.sort_by(|a, b| b.len().cmp(&a.len()).then(a[0].cmp(&b[0])));
+    let mut rng = Rng::stream(seed, &[stream::SELECT]);
+    let chosen = ranked
+        .iter()
+        .take(params.k)
+        .map(|g| *rng.choose(g))
+        .collect();
+    Ok(Learned {
+        segments,
+        primitive_steps,
+        candidates,
+        greedy_size,
+        exact_size,
+        proven_optimal,
+        exact_nodes,
+        distances,
+        labels: cl.labels,
+        core: cl.core,
+        clusters,
+        ranked,
+        chosen,
+        goals_solved,
+    })
+}
+
+/// The baseline R: `k` distinct states drawn uniformly (stream RANDOM_SUBGOALS), never
+/// the destination (walls are not states). Fewer when the grid has fewer states.
+pub fn random_subgoals(mdp: &Mdp, k: usize, seed: u64) -> Result<Vec<StateId>> {
+    check_k(k)?;
+    let mut pool: Vec<StateId> = (0..mdp.n_states() as u32)
+        .map(StateId)
+        .filter(|&s| s != mdp.destination())
+        .collect();
+    let mut rng = Rng::stream(seed, &[stream::RANDOM_SUBGOALS]);
+    // Partial Fisher–Yates: the first k positions are a uniform k-subset, in draw order.
+    let k = k.min(pool.len());
+    for i in 0..k {
+        let j = i + rng.below((pool.len() - i) as u32) as usize;
+        pool.swap(i, j);
+    }
+    pool.truncate(k);
+    Ok(pool)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demos::{generate, DemoParams};
+    use crate::grid::{Grid, Preset};
+    use crate::mdp::{Action, Dynamics};
+    use crate::plan::Planner;
+
+    fn world(p: Preset) -> Mdp {
+        Mdp::new(&p.grid(None, 0).unwrap(), Dynamics::default()).unwrap()
+    }
+
+    fn demos(mdp: &Mdp, seed: u64) -> Vec<Demonstration> {
+        let plan = Planner::solve(mdp, &PlanParams::default()).unwrap();
+        generate(mdp, &plan, &DemoParams::default(), seed).unwrap().demos
+    }
+
+    #[test]
+    fn four_rooms_wall_learns_only_the_destination() {
+        // The expert's MDP and the destination's option MDP have the same optimal
+        // policy when there are no ponds, so one option explains every demonstration.
+        let mdp = world(Preset::FourRoomsWall);
+        let l = learn(&mdp, &demos(&mdp, 3), &LearnParams::default(), 3).unwrap();
+        assert_eq!(l.candidates, vec![mdp.destination()]);
+        assert_eq!(l.chosen, vec![mdp.destination()]);
+        assert!(l.segments.iter().all(|s| s.len() == 1));
+    }
+
+    #[test]
+    fn exact_set_is_never_larger_than_greedy_and_is_a_valid_rewriting() {
+        let mdp = world(Preset::FourRoomsPond);
+        for seed in 0..4 {
+            let d = demos(&mdp, seed);
+            let p = LearnParams {
+                set: SetMode::Exact,
+                ..Default::default()
+            };
+            let l = learn(&mdp, &d, &p, seed).unwrap();
+            assert!(l.proven_optimal);
+            assert!(l.exact_size.unwrap() <= l.greedy_size);
+            assert_eq!(l.candidates.len(), l.exact_size.unwrap());
+            for (demo, segs) in d.iter().zip(&l.segments) {
+                assert_eq!(segs.last().unwrap().end, demo.len());
+                for s in segs {
+                    let g = s.subgoal.expect("pond demonstrations never need primitives");
+                    assert!(l.candidates.contains(&g));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn chosen_subgoals_come_from_the_top_groups_and_are_seeded() {
+        let mdp = world(Preset::FourRoomsPond);
+        let d = demos(&mdp, 11);
+        let p = LearnParams::default();
+        let a = learn(&mdp, &d, &p, 5).unwrap();
+        assert_eq!(a, learn(&mdp, &d, &p, 5).unwrap());
+        assert_eq!(a.chosen.len(), a.ranked.len().min(4));
+        for (g, c) in a.ranked.iter().zip(&a.chosen) {
+            assert!(g.contains(c));
+        }
+        for w in a.ranked.windows(2) {
+            assert!(w[0].len() > w[1].len() || (w[0].len() == w[1].len() && w[0][0] < w[1][0]));
+        }
+        let drop = learn(
+            &mdp,
+            &d,
+            &LearnParams {
+                noise: Noise::Drop,
+                ..p
+            },
+            5,
+        )
+        .unwrap();
+        assert_eq!(drop.ranked, drop.clusters);
+    }
+
+    #[test]
+    fn a_reused_bank_gives_the_same_answer_without_solving_again() {
+        let mdp = world(Preset::FourRoomsPond);
+        let p = LearnParams::default();
+        let mut bank = PolicyBank::new(&mdp, p.c, p.goal_plan).unwrap();
+        let first = learn_with(&mut bank, &mdp, &demos(&mdp, 1), &p, 1).unwrap();
+        assert_eq!(first.goals_solved, mdp.n_states());
+        let second = learn_with(&mut bank, &mdp, &demos(&mdp, 2), &p, 2).unwrap();
+        assert_eq!(second.goals_solved, 0);
+        let fresh = learn(&mdp, &demos(&mdp, 2), &p, 2).unwrap();
+        assert_eq!(Learned { goals_solved: 0, ..fresh }, second);
+        let other = LearnParams { c: 10.0, ..p };
+        assert!(learn_with(&mut bank, &mdp, &demos(&mdp, 2), &other, 2).is_err());
+    }
+
+    #[test]
+    fn bad_parameters_and_demonstrations_are_refused() {
+        let mdp = world(Preset::FourRoomsPond);
+        let d = demos(&mdp, 1);
+        let bad = |p: LearnParams| learn(&mdp, &d, &p, 0).unwrap_err().to_string();
+        let base = LearnParams::default();
+        assert!(bad(LearnParams { k: 0, ..base }).contains("k = 0"));
+        assert!(bad(LearnParams { k: 65, ..base }).contains("between 1 and 64"));
+        assert!(bad(LearnParams { eps: 0.0, ..base }).contains("eps"));
+        assert!(bad(LearnParams { eps: f64::NAN, ..base }).contains("eps"));
+        assert!(bad(LearnParams { min_points: 0, ..base }).contains("min_points"));
+        assert!(bad(LearnParams { c: -1.0, ..base }).contains("c ="));
+        assert!(learn(&mdp, &[], &base, 0)
+            .unwrap_err()
+            .to_string()
+            .contains("empty"));
+        let impossible = Demonstration {
+            steps: vec![(StateId(5), Action::East)],
+            final_state: StateId(90),
+        };
+        assert!(learn(&mdp, &[impossible], &base, 0)
+            .unwrap_err()
+            .to_string()
+            .contains("cannot lead"));
+        let out_of_range = Demonstration {
+            steps: vec![(StateId(5000), Action::East)],
+            final_state: StateId(5),
+        };
+        assert!(matches!(
+            learn(&mdp, &[out_of_range], &base, 0),
+            Err(Error::StateOutOfRange { .. })
+        ));
+        let empty = Demonstration {
+            steps: vec![],
+            final_state: StateId(5),
+        };
+        assert!(learn(&mdp, &[empty], &base, 0)
+            .unwrap_err()
+            .to_string()
+            .contains("empty"));
+    }
+
+    #[test]
+    fn random_subgoals_are_distinct_seeded_and_avoid_the_destination() {
+        let mdp = world(Preset::FourRoomsWall);
+        let r = random_subgoals(&mdp, 64, 9).unwrap();
+        assert_eq!(r.len(), 64);
+        let mut s = r.clone();
+        s.sort();
+        s.dedup();
+        assert_eq!(s.len(), 64);
+        assert!(!r.contains(&mdp.destination()));
+        assert_eq!(r, random_subgoals(&mdp, 64, 9).unwrap());
+        assert_ne!(r, random_subgoals(&mdp, 64, 10).unwrap());
+        assert!(random_subgoals(&mdp, 0, 1).is_err());
+        assert!(random_subgoals(&mdp, 65, 1).is_err());
+        // A tiny grid has fewer states than k: all of them but the destination.
+        let tiny = Mdp::new(&Grid::from_ascii("G.\n..").unwrap(), Dynamics::default()).unwrap();
+        assert_eq!(random_subgoals(&tiny, 4, 0).unwrap().len(), 3);
+    }
+}
