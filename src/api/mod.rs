@@ -11,6 +11,7 @@
 //! hallways) and `seed` (an integer in 0..=2^53−1, default 0). The remaining keys are
 //! the stage's own; unknown keys are errors.
 
+mod options;
 mod world;
 
 pub use world::World;
@@ -27,7 +28,7 @@ use crate::rng::MAX_SEED;
 pub const MAX_REQUEST_BYTES: usize = 64 << 20;
 
 /// Every stage, in pipeline order.
-pub const STAGES: &[&str] = &["mdp", "plan", "demos"];
+pub const STAGES: &[&str] = &["mdp", "plan", "demos", "segment", "dbscan", "learn-options"];
 
 /// Runs `stage` on a JSON request and returns the JSON result.
 pub fn run(stage: &str, request: &str) -> Result<String> {
@@ -54,6 +55,9 @@ fn dispatch(stage: &str, mut req: Map<String, Value>) -> Result<Value> {
         "mdp" => world::mdp_stage(req),
         "plan" => world::plan_stage(req),
         "demos" => world::demos_stage(&mut req),
+        "segment" => options::segment_stage(req),
+        "dbscan" => options::dbscan_stage(req),
+        "learn-options" => options::learn_stage(req),
         _ => Err(Error::UnknownStage {
             name: stage.to_string(),
             known: STAGES.join(", "),

@@ -1,0 +1,182 @@
+//! The learning stages: `segment`, `dbscan` and `learn-options` (§3; see
+//! `docs/options.md` for the request and result of each).
+//!
+//! Every result is deterministic (no timings, no counters that depend on caching), so
+//! the same request gives byte-identical output natively and in wasm.
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+use super::world::{demos_json, parse_demos};
+use super::{finish, take, take_opt, to_value, World};
+use crate::demos::{self, DemoParams, Demonstration};
+use crate::error::{Error, Result};
+use crate::mdp::{Mdp, StateId};
+use crate::options::dbscan::{check_matrix, check_params};
+use crate::options::{
+    dbscan, learn_with, random_subgoals, LearnParams, Learned, Noise, PolicyBank, Segment,
+};
+use crate::plan::{PlanParams, Planner};
+
+/// Reads the required `demonstrations` key.
+fn required_demos(mdp: &Mdp, req: &mut Map<String, Value>) -> Result<Vec<Demonstration>> {
+    match req.remove("demonstrations") {
+        None | Some(Value::Null) => Err(Error::InvalidDemonstration(
+            "the request has no \"demonstrations\": give [{states, actions, final_state}, …]"
+                .into(),
+        )),
+        Some(v) => parse_demos(mdp, v),
+    }
+}
+
+#[derive(Serialize)]
+struct SegmentResult<'a> {
+    segments: &'a [Vec<Segment>],
+    primitive_steps: usize,
+    candidates: &'a [StateId],
+    greedy_size: usize,
+    exact_size: Option<usize>,
+    proven_optimal: bool,
+}
+
+impl<'a> SegmentResult<'a> {
+    fn of(l: &'a Learned) -> Self {
+        SegmentResult {
+            segments: &l.segments,
+            primitive_steps: l.primitive_steps,
+            candidates: &l.candidates,
+            greedy_size: l.greedy_size,
+            exact_size: l.exact_size,
+            proven_optimal: l.proven_optimal,
+        }
+    }
+}
+
+fn learn_request(
+    w: &World,
+    demos: &[Demonstration],
+    params: &LearnParams,
+) -> Result<(Learned, PolicyBank)> {
+    params.validate()?;
+    let mut bank = PolicyBank::new(&w.mdp, params.c, params.goal_plan)?;
+    let l = learn_with(&mut bank, &w.mdp, demos, params, w.seed)?;
+    Ok((l, bank))
+}
+
+/// The `segment` stage: demonstrations in, segments and L out.
+pub(super) fn segment_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let w = World::take(&mut req)?;
+    let params: LearnParams = take(&mut req, "options")?;
+    let demos = required_demos(&w.mdp, &mut req)?;
+    finish(req, "segment")?;
+    let (l, _) = learn_request(&w, &demos, &params)?;
+    to_value(&SegmentResult::of(&l))
+}
+
+/// The `dbscan` stage: a square distance matrix (null = ∞) in, labels out.
+pub(super) fn dbscan_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let defaults = LearnParams::default();
+    let raw: Option<Vec<Vec<Option<f64>>>> = take_opt(&mut req, "distances")?;
+    let eps: f64 = take_opt(&mut req, "eps")?.unwrap_or(defaults.eps);
+    let min_points: usize = take_opt(&mut req, "min_points")?.unwrap_or(defaults.min_points);
+    let noise: Noise = take(&mut req, "noise")?;
+    finish(req, "dbscan")?;
+    let Some(raw) = raw else {
+        return Err(Error::InvalidRequest(
+            "the request has no \"distances\": give a square matrix [[…], …] (null for ∞)".into(),
+        ));
+    };
+    check_params(eps, min_points)?;
+    let d: Vec<Vec<f64>> = raw
+        .into_iter()
+        .map(|row| {
+            row.into_iter()
+                .map(|x| x.unwrap_or(f64::INFINITY))
+                .collect()
+        })
+        .collect();
+    check_matrix(&d)?;
+    let keys: Vec<u32> = (0..d.len() as u32).collect();
+    let c = dbscan(&d, &keys, eps, min_points)?;
+    let mut ranked = c.clusters.clone();
+    if noise == Noise::Singletons {
+        ranked.extend((0..d.len()).filter(|&i| c.labels[i] < 0).map(|i| vec![i]));
+        ranked.sort_by(|a, b| b.len().cmp(&a.len()).then(a[0].cmp(&b[0])));
+    }
+    to_value(&serde_json::json!({
+        "labels": c.labels,
+        "clusters": c.clusters,
+        "core": c.core,
+        "ranked": ranked,
+    }))
+}
+
+#[derive(Serialize)]
+struct OptionJson {
+    subgoal: StateId,
+    /// Per state: the option's action (0 N, 1 S, 2 E, 3 W), 255 outside its initiation set.
+    policy: Vec<u8>,
+}
+
+fn options_json(w: &World, bank: &mut PolicyBank, goals: &[StateId]) -> Result<Vec<OptionJson>> {
+    goals
+        .iter()
+        .map(|&g| {
+            let o = bank.option(&w.mdp, g)?;
+            Ok(OptionJson {
+                subgoal: g,
+                policy: o.policy,
+            })
+        })
+        .collect()
+}
+
+/// The `learn-options` stage: the whole of §3, plus the H and R baselines.
+pub(super) fn learn_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let w = World::take(&mut req)?;
+    let given = req.remove("demonstrations");
+    let plan_params: Option<PlanParams> = take_opt(&mut req, "plan")?;
+    let demo_params: Option<DemoParams> = take_opt(&mut req, "demos")?;
+    let params: LearnParams = take(&mut req, "options")?;
+    finish(req, "learn-options")?;
+    params.validate()?;
+    let demos = match given {
+        Some(v) if !v.is_null() => {
+            if plan_params.is_some() || demo_params.is_some() {
+                return Err(Error::InvalidRequest(
+                    "\"plan\" and \"demos\" generate demonstrations; they cannot be combined with given \"demonstrations\"".into(),
+                ));
+            }
+            parse_demos(&w.mdp, v)?
+        }
+        _ => {
+            let dp = demo_params.unwrap_or_default();
+            dp.validate()?;
+            let plan = Planner::solve(&w.mdp, &plan_params.unwrap_or_default())?;
+            demos::generate(&w.mdp, &plan, &dp, w.seed)?.demos
+        }
+    };
+    let (l, mut bank) = learn_request(&w, &demos, &params)?;
+    let random = random_subgoals(&w.mdp, params.k, w.seed)?;
+    let learned_opts = options_json(&w, &mut bank, &l.chosen)?;
+    let hand_opts = options_json(&w, &mut bank, &w.hand_subgoals)?;
+    let random_opts = options_json(&w, &mut bank, &random)?;
+    let mut out = to_value(&SegmentResult::of(&l))?;
+    let Value::Object(map) = &mut out else {
+        unreachable!("a struct serialises to an object")
+    };
+    map.insert("demonstrations".into(), demos_json(&w.mdp, &demos));
+    map.insert("distances".into(), to_value(&l.distances)?);
+    map.insert("labels".into(), to_value(&l.labels)?);
+    map.insert("core".into(), to_value(&l.core)?);
+    map.insert("clusters".into(), to_value(&l.clusters)?);
+    map.insert("ranked".into(), to_value(&l.ranked)?);
+    map.insert("chosen".into(), to_value(&l.chosen)?);
+    map.insert("hand".into(), to_value(&w.hand_subgoals)?);
+    map.insert("random".into(), to_value(&random)?);
+    map.insert(
+        "options".into(),
+        serde_json::json!({ "L": learned_opts, "H": hand_opts, "R": random_opts }),
+    );
+    Ok(out)
+}
