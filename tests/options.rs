@@ -1,0 +1,152 @@
+//! Integration tests of the learning stages (§3): the JSON stages end to end, their
+//! bad-input errors, determinism, and the paper's four-rooms-wall finding (§4.2).
+
+use options_playground::api;
+use options_playground::demos::{generate, DemoParams};
+use options_playground::grid::Preset;
+use options_playground::mdp::{Dynamics, Mdp};
+use options_playground::options::{learn, LearnParams};
+use options_playground::plan::{PlanParams, Planner};
+use serde_json::Value;
+
+fn run(stage: &str, req: &str) -> Value {
+    serde_json::from_str(&api::run(stage, req).unwrap()).unwrap()
+}
+
+fn err(stage: &str, req: &str) -> String {
+    api::run(stage, req).unwrap_err().to_string()
+}
+
+#[test]
+fn four_rooms_wall_learns_just_the_destination_for_almost_every_seed() {
+    // Paper §4.2: with walls, the expert's policy is the destination option's policy.
+    let mdp = Mdp::new(
+        &Preset::FourRoomsWall.grid(None, 0).unwrap(),
+        Dynamics::default(),
+    )
+    .unwrap();
+    let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+    let seeds = 50;
+    let mut only_destination = 0;
+    for seed in 0..seeds {
+        let demos = generate(&mdp, &plan, &DemoParams::default(), seed).unwrap().demos;
+        let l = learn(&mdp, &demos, &LearnParams::default(), seed).unwrap();
+        if l.chosen == vec![mdp.destination()] {
+            only_destination += 1;
+        }
+    }
+    println!("four-rooms-wall: only the destination in {only_destination}/{seeds} seeds");
+    assert!(only_destination * 10 >= seeds * 9, "{only_destination}/{seeds}");
+}
+
+#[test]
+fn learn_options_is_deterministic_and_complete() {
+    let req = r#"{"preset": "four-rooms-pond", "seed": 17, "options": {"set": "exact"}}"#;
+    let a = api::run("learn-options", req).unwrap();
+    assert_eq!(a, api::run("learn-options", req).unwrap());
+    let v: Value = serde_json::from_str(&a).unwrap();
+    let n_states = 121;
+    let l = v["candidates"].as_array().unwrap().len();
+    assert_eq!(v["distances"].as_array().unwrap().len(), l);
+    assert_eq!(v["labels"].as_array().unwrap().len(), l);
+    assert_eq!(v["exact_size"].as_u64().unwrap() as usize, l);
+    assert!(v["greedy_size"].as_u64().unwrap() as usize >= l);
+    assert_eq!(v["demonstrations"].as_array().unwrap().len(), 4);
+    for set in ["L", "H", "R"] {
+        for o in v["options"][set].as_array().unwrap() {
+            assert_eq!(o["policy"].as_array().unwrap().len(), n_states);
+        }
+    }
+    assert_eq!(v["options"]["H"].as_array().unwrap().len(), 4);
+    assert_eq!(v["options"]["R"].as_array().unwrap().len(), 4);
+    // Given demonstrations give the same result as generating them.
+    let demos = v["demonstrations"].to_string();
+    let req2 = format!(
+        r#"{{"preset": "four-rooms-pond", "seed": 17, "options": {{"set": "exact"}}, "demonstrations": {demos}}}"#
+    );
+    assert_eq!(run("learn-options", &req2), v);
+    // And `segment` on them agrees with learn-options.
+    let seg = run(
+        "segment",
+        &format!(r#"{{"preset": "four-rooms-pond", "seed": 17, "options": {{"set": "exact"}}, "demonstrations": {demos}}}"#),
+    );
+    for key in ["segments", "candidates", "greedy_size", "exact_size", "proven_optimal"] {
+        assert_eq!(seg[key], v[key], "{key}");
+    }
+}
+
+#[test]
+fn dbscan_stage_reads_null_as_infinity() {
+    let v = run(
+        "dbscan",
+        r#"{"distances": [[0, 1.5, null], [1.5, 0, null], [null, null, 0]], "eps": 3, "min_points": 2}"#,
+    );
+    assert_eq!(v["labels"], serde_json::json!([0, 0, -1]));
+    assert_eq!(v["core"], serde_json::json!([true, true, false]));
+    assert_eq!(v["clusters"], serde_json::json!([[0, 1]]));
+    assert_eq!(v["ranked"], serde_json::json!([[0, 1], [2]]));
+    let v = run(
+        "dbscan",
+        r#"{"distances": [[0, 1.5, null], [1.5, 0, null], [null, null, 0]], "noise": "drop"}"#,
+    );
+    assert_eq!(v["ranked"], serde_json::json!([[0, 1]]));
+}
+
+#[test]
+fn bad_input_gets_a_clear_error() {
+    let pond = r#""preset": "four-rooms-pond""#;
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("segment", format!(r#"{{{pond}, "demonstrations": []}}"#), "empty"),
+        ("segment", format!(r#"{{{pond}}}"#), "no \"demonstrations\""),
+        (
+            "segment",
+            format!(r#"{{{pond}, "demonstrations": [{{"states": [5], "actions": [2], "final_state": 90}}]}}"#),
+            "cannot lead",
+        ),
+        (
+            "segment",
+            format!(r#"{{{pond}, "demonstrations": [{{"states": [500], "actions": [2], "final_state": 6}}]}}"#),
+            "state 500 is out of range",
+        ),
+        (
+            "segment",
+            format!(r#"{{{pond}, "demonstrations": [{{"states": [5], "actions": [4], "final_state": 6}}]}}"#),
+            "action 4 is out of range",
+        ),
+        (
+            "segment",
+            format!(r#"{{{pond}, "demonstrations": [{{"states": [], "actions": [], "final_state": 6}}]}}"#),
+            "is empty",
+        ),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"k": 0}}}}"#), "k = 0"),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"k": 65}}}}"#), "between 1 and 64"),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"eps": 0}}}}"#), "eps"),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"eps": -2}}}}"#), "eps"),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"min_points": 0}}}}"#), "min_points"),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"consistency": "loose"}}}}"#), "unknown variant `loose`"),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"tie_break": "first"}}}}"#), "unknown variant `first`"),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"set": "all"}}}}"#), "unknown variant `all`"),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"noise": "keep"}}}}"#), "unknown variant `keep`"),
+        ("learn-options", format!(r#"{{{pond}, "options": {{"kk": 3}}}}"#), "unknown field `kk`"),
+        ("learn-options", format!(r#"{{{pond}, "colour": 3}}"#), "unknown key \"colour\""),
+        ("dbscan", r#"{"distances": [[0, 1], [1]]}"#.into(), "square"),
+        ("dbscan", r#"{"distances": [[0, 1], [1, 0], [1, 1]]}"#.into(), "square"),
+        ("dbscan", r#"{"distances": [[0, -1], [1, 0]]}"#.into(), "≥ 0"),
+        ("dbscan", r#"{"distances": [[0, 1], [1, 0]], "eps": 0}"#.into(), "eps"),
+        ("dbscan", r#"{"distances": [[0, 1], [1, 0]], "min_points": 0}"#.into(), "min_points"),
+        ("dbscan", r#"{"distances": [[0, "x"], [1, 0]]}"#.into(), "distances"),
+        ("dbscan", r#"{"eps": 1}"#.into(), "no \"distances\""),
+        ("dbscan", r#"{"distances": [[0]], "noise": "x"}"#.into(), "unknown variant `x`"),
+    ];
+    for (stage, req, want) in cases {
+        let e = err(stage, &req);
+        assert!(e.contains(want), "{stage} {req}: {e:?} lacks {want:?}");
+    }
+}
+
+#[test]
+fn nan_entries_are_refused_by_the_core() {
+    // JSON cannot carry NaN; the core checks anyway.
+    let d = vec![vec![0.0, f64::NAN], vec![1.0, 0.0]];
+    assert!(options_playground::options::dbscan(&d, &[0, 1], 1.0, 2).is_err());
+}
