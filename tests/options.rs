@@ -29,14 +29,19 @@ fn four_rooms_wall_learns_just_the_destination_for_almost_every_seed() {
     let seeds = 50;
     let mut only_destination = 0;
     for seed in 0..seeds {
-        let demos = generate(&mdp, &plan, &DemoParams::default(), seed).unwrap().demos;
+        let demos = generate(&mdp, &plan, &DemoParams::default(), seed)
+            .unwrap()
+            .demos;
         let l = learn(&mdp, &demos, &LearnParams::default(), seed).unwrap();
         if l.chosen == vec![mdp.destination()] {
             only_destination += 1;
         }
     }
     println!("four-rooms-wall: only the destination in {only_destination}/{seeds} seeds");
-    assert!(only_destination * 10 >= seeds * 9, "{only_destination}/{seeds}");
+    assert!(
+        only_destination * 10 >= seeds * 9,
+        "{only_destination}/{seeds}"
+    );
 }
 
 #[test]
@@ -68,9 +73,17 @@ fn learn_options_is_deterministic_and_complete() {
     // And `segment` on them agrees with learn-options.
     let seg = run(
         "segment",
-        &format!(r#"{{"preset": "four-rooms-pond", "seed": 17, "options": {{"set": "exact"}}, "demonstrations": {demos}}}"#),
+        &format!(
+            r#"{{"preset": "four-rooms-pond", "seed": 17, "options": {{"set": "exact"}}, "demonstrations": {demos}}}"#
+        ),
     );
-    for key in ["segments", "candidates", "greedy_size", "exact_size", "proven_optimal"] {
+    for key in [
+        "segments",
+        "candidates",
+        "greedy_size",
+        "exact_size",
+        "proven_optimal",
+    ] {
         assert_eq!(seg[key], v[key], "{key}");
     }
 }
@@ -96,47 +109,127 @@ fn dbscan_stage_reads_null_as_infinity() {
 fn bad_input_gets_a_clear_error() {
     let pond = r#""preset": "four-rooms-pond""#;
     let cases: Vec<(&str, String, &str)> = vec![
-        ("segment", format!(r#"{{{pond}, "demonstrations": []}}"#), "empty"),
+        (
+            "segment",
+            format!(r#"{{{pond}, "demonstrations": []}}"#),
+            "empty",
+        ),
         ("segment", format!(r#"{{{pond}}}"#), "no \"demonstrations\""),
         (
             "segment",
-            format!(r#"{{{pond}, "demonstrations": [{{"states": [5], "actions": [2], "final_state": 90}}]}}"#),
+            format!(
+                r#"{{{pond}, "demonstrations": [{{"states": [5], "actions": [2], "final_state": 90}}]}}"#
+            ),
             "cannot lead",
         ),
         (
             "segment",
-            format!(r#"{{{pond}, "demonstrations": [{{"states": [500], "actions": [2], "final_state": 6}}]}}"#),
+            format!(
+                r#"{{{pond}, "demonstrations": [{{"states": [500], "actions": [2], "final_state": 6}}]}}"#
+            ),
             "state 500 is out of range",
         ),
         (
             "segment",
-            format!(r#"{{{pond}, "demonstrations": [{{"states": [5], "actions": [4], "final_state": 6}}]}}"#),
+            format!(
+                r#"{{{pond}, "demonstrations": [{{"states": [5], "actions": [4], "final_state": 6}}]}}"#
+            ),
             "action 4 is out of range",
         ),
         (
             "segment",
-            format!(r#"{{{pond}, "demonstrations": [{{"states": [], "actions": [], "final_state": 6}}]}}"#),
+            format!(
+                r#"{{{pond}, "demonstrations": [{{"states": [], "actions": [], "final_state": 6}}]}}"#
+            ),
             "is empty",
         ),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"k": 0}}}}"#), "k = 0"),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"k": 65}}}}"#), "between 1 and 64"),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"eps": 0}}}}"#), "eps"),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"eps": -2}}}}"#), "eps"),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"min_points": 0}}}}"#), "min_points"),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"consistency": "loose"}}}}"#), "unknown variant `loose`"),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"tie_break": "first"}}}}"#), "unknown variant `first`"),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"set": "all"}}}}"#), "unknown variant `all`"),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"noise": "keep"}}}}"#), "unknown variant `keep`"),
-        ("learn-options", format!(r#"{{{pond}, "options": {{"kk": 3}}}}"#), "unknown field `kk`"),
-        ("learn-options", format!(r#"{{{pond}, "colour": 3}}"#), "unknown key \"colour\""),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"k": 0}}}}"#),
+            "k = 0",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"k": 65}}}}"#),
+            "between 1 and 64",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"eps": 0}}}}"#),
+            "eps",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"eps": -2}}}}"#),
+            "eps",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"min_points": 0}}}}"#),
+            "min_points",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"consistency": "loose"}}}}"#),
+            "unknown variant `loose`",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"tie_break": "first"}}}}"#),
+            "unknown variant `first`",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"set": "all"}}}}"#),
+            "unknown variant `all`",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"noise": "keep"}}}}"#),
+            "unknown variant `keep`",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "options": {{"kk": 3}}}}"#),
+            "unknown field `kk`",
+        ),
+        (
+            "learn-options",
+            format!(r#"{{{pond}, "colour": 3}}"#),
+            "unknown key \"colour\"",
+        ),
         ("dbscan", r#"{"distances": [[0, 1], [1]]}"#.into(), "square"),
-        ("dbscan", r#"{"distances": [[0, 1], [1, 0], [1, 1]]}"#.into(), "square"),
-        ("dbscan", r#"{"distances": [[0, -1], [1, 0]]}"#.into(), "≥ 0"),
-        ("dbscan", r#"{"distances": [[0, 1], [1, 0]], "eps": 0}"#.into(), "eps"),
-        ("dbscan", r#"{"distances": [[0, 1], [1, 0]], "min_points": 0}"#.into(), "min_points"),
-        ("dbscan", r#"{"distances": [[0, "x"], [1, 0]]}"#.into(), "distances"),
+        (
+            "dbscan",
+            r#"{"distances": [[0, 1], [1, 0], [1, 1]]}"#.into(),
+            "square",
+        ),
+        (
+            "dbscan",
+            r#"{"distances": [[0, -1], [1, 0]]}"#.into(),
+            "≥ 0",
+        ),
+        (
+            "dbscan",
+            r#"{"distances": [[0, 1], [1, 0]], "eps": 0}"#.into(),
+            "eps",
+        ),
+        (
+            "dbscan",
+            r#"{"distances": [[0, 1], [1, 0]], "min_points": 0}"#.into(),
+            "min_points",
+        ),
+        (
+            "dbscan",
+            r#"{"distances": [[0, "x"], [1, 0]]}"#.into(),
+            "distances",
+        ),
         ("dbscan", r#"{"eps": 1}"#.into(), "no \"distances\""),
-        ("dbscan", r#"{"distances": [[0]], "noise": "x"}"#.into(), "unknown variant `x`"),
+        (
+            "dbscan",
+            r#"{"distances": [[0]], "noise": "x"}"#.into(),
+            "unknown variant `x`",
+        ),
     ];
     for (stage, req, want) in cases {
         let e = err(stage, &req);

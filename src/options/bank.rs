@@ -196,7 +196,11 @@ mod tests {
         )
         .unwrap();
         assert!(!bank.fits(&m2, 50.0, &p));
-        let m3 = Mdp::new(&Preset::FourRoomsPond.grid(None, 0).unwrap(), Dynamics::default()).unwrap();
+        let m3 = Mdp::new(
+            &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
         assert!(!bank.fits(&m3, 50.0, &p));
         assert!(PolicyBank::new(&m, 0.0, p).is_err());
     }

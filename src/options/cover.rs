@@ -137,7 +137,9 @@ pub fn min_cover(sets: &[Bits], n_elements: usize, incumbent: &[usize], budget: 
         }
     }
     // Reduction: merge identical sets (keep the lowest index), drop strict subsets.
-    let mut order: Vec<usize> = (0..sets.len()).filter(|&i| popcount(&sets[i]) > 0).collect();
+    let mut order: Vec<usize> = (0..sets.len())
+        .filter(|&i| popcount(&sets[i]) > 0)
+        .collect();
     order.sort_by(|&a, &b| popcount(&sets[b]).cmp(&popcount(&sets[a])).then(a.cmp(&b)));
     let mut kept: Vec<usize> = Vec::new();
     for &i in &order {

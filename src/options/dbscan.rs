@@ -195,10 +195,7 @@ mod tests {
         // one cluster {0, 1, 2} with 0 and 2 as borders; 3.5, 10, 11, 20 are noise.
         let d = line(&[0.0, 1.0, 2.0, 3.5, 10.0, 11.0, 20.0]);
         let c = dbscan(&d, &keys(7), 1.0, 3).unwrap();
-        assert_eq!(
-            c.core,
-            vec![false, true, false, false, false, false, false]
-        );
+        assert_eq!(c.core, vec![false, true, false, false, false, false, false]);
         assert_eq!(c.labels, vec![0, 0, 0, -1, -1, -1, -1]);
         assert_eq!(c.clusters, vec![vec![0, 1, 2]]);
         // With min_points 2 every point with a neighbour is core: {0,1,2}, {10,11}.

@@ -104,7 +104,11 @@ impl Default for LearnParams {
 /// Checks k for the learned and the random subgoals.
 pub fn check_k(k: usize) -> Result<()> {
     if k == 0 || k > MAX_K {
-        return Err(Error::param("k", k, format!("must be between 1 and {MAX_K}")));
+        return Err(Error::param(
+            "k",
+            k,
+            format!("must be between 1 and {MAX_K}"),
+        ));
     }
     Ok(())
 }
@@ -219,14 +223,20 @@ pub fn learn_with(
         }
         d.validate(mdp, i)?;
     }
-    let goals = needed_goals(mdp, demos);
     let before = bank.solved;
-    bank.ensure(mdp, &goals)?;
+    let (goals, table, mut segments) = match end_state_shortcut(bank, mdp, demos, params)? {
+        Some(found) => found,
+        None => {
+            let goals = needed_goals(mdp, demos);
+            bank.ensure(mdp, &goals)?;
+            let table = ConsistencyTable::new(mdp, bank, &goals, demos, params.consistency);
+            let all: Vec<usize> = (0..goals.len()).collect();
+            let mut seg_rng = Rng::stream(seed, &[stream::SEGMENT]);
+            let segments = segment_all(mdp, &table, &all, demos, params.tie_break, &mut seg_rng);
+            (goals, table, segments)
+        }
+    };
     let goals_solved = bank.solved - before;
-    let table = ConsistencyTable::new(mdp, bank, &goals, demos, params.consistency);
-    let all: Vec<usize> = (0..goals.len()).collect();
-    let mut seg_rng = Rng::stream(seed, &[stream::SEGMENT]);
-    let mut segments = segment_all(mdp, &table, &all, demos, params.tie_break, &mut seg_rng);
     let mut in_l = vec![false; goals.len()];
     for s in segments.iter().flatten() {
         if let Some(g) = s.subgoal {
@@ -247,7 +257,14 @@ pub fn learn_with(
             let cover = min_cover(&rows, table.pairs.len(), &greedy, params.exact_budget);
             // Re-segment with L's options only (fewest segments given L).
             let mut rng = Rng::stream(seed, &[stream::SEGMENT]);
-            segments = segment_all(mdp, &table, &cover.chosen, demos, params.tie_break, &mut rng);
+            segments = segment_all(
+                mdp,
+                &table,
+                &cover.chosen,
+                demos,
+                params.tie_break,
+                &mut rng,
+            );
             let n = cover.chosen.len();
             (cover.chosen, Some(n), cover.proven_optimal, cover.nodes)
         }
@@ -294,6 +311,50 @@ pub fn learn_with(
     })
 }
 
+type Tabulated = (Vec<StateId>, ConsistencyTable, Vec<Vec<Segment>>);
+
+/// The one case the greedy segmentation can be known without solving every goal.
+///
+/// With `set: greedy` and `tie_break: nearest`: if the option of a demonstration's
+/// final state f is consistent with every step of it, no option reaches further (the
+/// segment from step 0 covers the whole demonstration), and among all options that
+/// reach that far f is the unique nearest to the segment's end state (f itself, 0
+/// moves). So the full computation would return exactly one segment with subgoal f.
+/// When that holds for every demonstration only their final states are solved — one
+/// goal (the destination) when they all reach it, as on every pond-free grid, where
+/// the expert's policy is the destination option's. Otherwise `None`: every goal is
+/// needed, because the furthest reach from step 0 is then a maximum over all of them.
+fn end_state_shortcut(
+    bank: &mut PolicyBank,
+    mdp: &Mdp,
+    demos: &[Demonstration],
+    params: &LearnParams,
+) -> Result<Option<Tabulated>> {
+    if params.set != SetMode::Greedy || params.tie_break != TieBreak::Nearest {
+        return Ok(None);
+    }
+    let mut finals: Vec<StateId> = demos.iter().map(|d| d.final_state).collect();
+    finals.sort_unstable();
+    finals.dedup();
+    bank.ensure(mdp, &finals)?;
+    let table = ConsistencyTable::new(mdp, bank, &finals, demos, params.consistency);
+    let mut segments = Vec::with_capacity(demos.len());
+    for (d, demo) in demos.iter().enumerate() {
+        let f = finals
+            .binary_search(&demo.final_state)
+            .expect("listed above");
+        if table.run(f, d, 0) < demo.len() {
+            return Ok(None);
+        }
+        segments.push(vec![Segment {
+            start: 0,
+            end: demo.len(),
+            subgoal: Some(demo.final_state),
+        }]);
+    }
+    Ok(Some((finals, table, segments)))
+}
+
 /// The baseline R: `k` distinct states drawn uniformly (stream RANDOM_SUBGOALS), never
 /// the destination (walls are not states). Fewer when the grid has fewer states.
 pub fn random_subgoals(mdp: &Mdp, k: usize, seed: u64) -> Result<Vec<StateId>> {
@@ -327,7 +388,9 @@ mod tests {
 
     fn demos(mdp: &Mdp, seed: u64) -> Vec<Demonstration> {
         let plan = Planner::solve(mdp, &PlanParams::default()).unwrap();
-        generate(mdp, &plan, &DemoParams::default(), seed).unwrap().demos
+        generate(mdp, &plan, &DemoParams::default(), seed)
+            .unwrap()
+            .demos
     }
 
     #[test]
@@ -339,6 +402,41 @@ mod tests {
         assert_eq!(l.candidates, vec![mdp.destination()]);
         assert_eq!(l.chosen, vec![mdp.destination()]);
         assert!(l.segments.iter().all(|s| s.len() == 1));
+    }
+
+    #[test]
+    fn the_end_state_shortcut_gives_the_full_computation_s_segments() {
+        // Against the full computation: every goal solved, every goal segmenting.
+        for (preset, size) in [
+            (Preset::FourRoomsWall, None),
+            (Preset::FourRoomsPond, None),
+            (Preset::OpenRoom, Some((9, 7))),
+            (Preset::Maze, Some((15, 11))),
+        ] {
+            let mdp = Mdp::new(&preset.grid(size, 2).unwrap(), Dynamics::default()).unwrap();
+            for seed in 0..5 {
+                let mut d = demos(&mdp, seed);
+                if seed == 4 {
+                    // Capped demonstrations end elsewhere than the destination.
+                    let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+                    d = generate(&mdp, &plan, &DemoParams { count: 4, cap: 3 }, seed)
+                        .unwrap()
+                        .demos;
+                }
+                let p = LearnParams::default();
+                let fast = learn(&mdp, &d, &p, seed).unwrap();
+                let goals = needed_goals(&mdp, &d);
+                let mut bank = PolicyBank::new(&mdp, p.c, p.goal_plan).unwrap();
+                bank.ensure(&mdp, &goals).unwrap();
+                let t = ConsistencyTable::new(&mdp, &bank, &goals, &d, p.consistency);
+                let all: Vec<usize> = (0..goals.len()).collect();
+                let full = segment_all(&mdp, &t, &all, &d, p.tie_break, &mut Rng::new(0));
+                assert_eq!(fast.segments, full, "{preset:?} seed {seed}");
+                if preset != Preset::FourRoomsPond && seed < 4 {
+                    assert!(fast.goals_solved <= 4, "{preset:?}: the shortcut applies");
+                }
+            }
+        }
     }
 
     #[test]
@@ -357,7 +455,9 @@ mod tests {
             for (demo, segs) in d.iter().zip(&l.segments) {
                 assert_eq!(segs.last().unwrap().end, demo.len());
                 for s in segs {
-                    let g = s.subgoal.expect("pond demonstrations never need primitives");
+                    let g = s
+                        .subgoal
+                        .expect("pond demonstrations never need primitives");
                     assert!(l.candidates.contains(&g));
                 }
             }
@@ -394,14 +494,24 @@ mod tests {
     #[test]
     fn a_reused_bank_gives_the_same_answer_without_solving_again() {
         let mdp = world(Preset::FourRoomsPond);
-        let p = LearnParams::default();
+        // `lowest` needs every goal (no end-state shortcut).
+        let p = LearnParams {
+            tie_break: TieBreak::Lowest,
+            ..Default::default()
+        };
         let mut bank = PolicyBank::new(&mdp, p.c, p.goal_plan).unwrap();
         let first = learn_with(&mut bank, &mdp, &demos(&mdp, 1), &p, 1).unwrap();
         assert_eq!(first.goals_solved, mdp.n_states());
         let second = learn_with(&mut bank, &mdp, &demos(&mdp, 2), &p, 2).unwrap();
         assert_eq!(second.goals_solved, 0);
         let fresh = learn(&mdp, &demos(&mdp, 2), &p, 2).unwrap();
-        assert_eq!(Learned { goals_solved: 0, ..fresh }, second);
+        assert_eq!(
+            Learned {
+                goals_solved: 0,
+                ..fresh
+            },
+            second
+        );
         let other = LearnParams { c: 10.0, ..p };
         assert!(learn_with(&mut bank, &mdp, &demos(&mdp, 2), &other, 2).is_err());
     }
@@ -415,8 +525,16 @@ mod tests {
         assert!(bad(LearnParams { k: 0, ..base }).contains("k = 0"));
         assert!(bad(LearnParams { k: 65, ..base }).contains("between 1 and 64"));
         assert!(bad(LearnParams { eps: 0.0, ..base }).contains("eps"));
-        assert!(bad(LearnParams { eps: f64::NAN, ..base }).contains("eps"));
-        assert!(bad(LearnParams { min_points: 0, ..base }).contains("min_points"));
+        assert!(bad(LearnParams {
+            eps: f64::NAN,
+            ..base
+        })
+        .contains("eps"));
+        assert!(bad(LearnParams {
+            min_points: 0,
+            ..base
+        })
+        .contains("min_points"));
         assert!(bad(LearnParams { c: -1.0, ..base }).contains("c ="));
         assert!(learn(&mdp, &[], &base, 0)
             .unwrap_err()

@@ -310,7 +310,11 @@ mod tests {
             let a = Action::ALL[rng.below(4) as usize];
             steps.push((s, a));
             // Mostly the intended move, sometimes a slip to a random direction.
-            let dir = if rng.below(3) > 0 { a } else { Action::ALL[rng.below(4) as usize] };
+            let dir = if rng.below(3) > 0 {
+                a
+            } else {
+                Action::ALL[rng.below(4) as usize]
+            };
             s = mdp.step(s, dir);
         }
         Some(Demonstration {

@@ -789,7 +789,10 @@ mod tests {
         .unwrap();
         let mut gp = GoalPlanner::new(&m, 50.0, PlanParams::default()).unwrap();
         let mut out = vec![ActionSet(0); 4 * m.n_states()];
-        gp.solve_batch(&[StateId(3), StateId(40), StateId(77), StateId(110)], &mut out);
+        gp.solve_batch(
+            &[StateId(3), StateId(40), StateId(77), StateId(110)],
+            &mut out,
+        );
         assert_eq!(gp.unconverged, 0);
         assert!(gp.total_sweeps < 1000, "{} sweeps", gp.total_sweeps);
     }
