@@ -100,8 +100,8 @@ pub fn dbscan(d: &[Vec<f64>], keys: &[u32], eps: f64, min_points: usize) -> Resu
         if !core[i] {
             continue;
         }
-        for j in i + 1..n {
-            if core[j] && dist(i, j) <= eps {
+        for (j, &core_j) in core.iter().enumerate().skip(i + 1) {
+            if core_j && dist(i, j) <= eps {
                 let (a, b) = (find(&mut parent, i), find(&mut parent, j));
                 if a != b {
                     parent[a.max(b)] = a.min(b);
@@ -283,9 +283,9 @@ mod tests {
             let d2: Vec<Vec<f64>> = perm.iter().map(|&i| perm.iter().map(|&j| d[i][j]).collect()).collect();
             let k2: Vec<u32> = perm.iter().map(|&i| k[i]).collect();
             let c2 = dbscan(&d2, &k2, eps as f64, min_points).unwrap();
-            for p in 0..n {
-                prop_assert_eq!(c2.labels[p], base.labels[perm[p]]);
-                prop_assert_eq!(c2.core[p], base.core[perm[p]]);
+            for (p, &orig) in perm.iter().enumerate() {
+                prop_assert_eq!(c2.labels[p], base.labels[orig]);
+                prop_assert_eq!(c2.core[p], base.core[orig]);
             }
             let mapped: Vec<Vec<usize>> = c2.clusters.iter()
                 .map(|m| m.iter().map(|&p| perm[p]).collect()).collect();

@@ -137,15 +137,16 @@ pub fn floyd_warshall(graph: &DeltaGraph) -> Vec<Vec<f64>> {
         }
     }
     for k in 0..n {
-        for i in 0..n {
-            let dik = d[i][k];
+        let row_k = d[k].clone();
+        for row in d.iter_mut() {
+            let dik = row[k];
             if dik.is_infinite() {
                 continue;
             }
-            for j in 0..n {
-                let via = dik + d[k][j];
-                if via < d[i][j] {
-                    d[i][j] = via;
+            for (dij, &dkj) in row.iter_mut().zip(&row_k) {
+                let via = dik + dkj;
+                if via < *dij {
+                    *dij = via;
                 }
             }
         }
