@@ -203,8 +203,8 @@ pub fn start_states(mdp: &Mdp) -> Result<(Vec<StateId>, Vec<StateId>)> {
     let dist = mdp.reach_distances(mdp.destination());
     let mut starts = Vec::new();
     let mut unreachable = Vec::new();
-    for s in 0..mdp.n_states() {
-        if dist[s] == u32::MAX {
+    for (s, &d) in dist.iter().enumerate() {
+        if d == u32::MAX {
             unreachable.push(StateId(s as u32));
         } else if s != mdp.destination().idx() {
             starts.push(StateId(s as u32));

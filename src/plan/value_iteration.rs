@@ -198,11 +198,11 @@ impl Kernel {
         let mut open_sum = 0.0;
         let mut best_open = f64::NEG_INFINITY;
         let mut worst_open = f64::INFINITY;
-        for b in 0..4 {
+        for (b, &wb) in w.iter().enumerate() {
             if mask & (1 << b) == 0 {
-                open_sum += w[b];
-                best_open = best_open.max(w[b]);
-                worst_open = worst_open.min(w[b]);
+                open_sum += wb;
+                best_open = best_open.max(wb);
+                worst_open = worst_open.min(wb);
             }
         }
         let base = self.q * open_sum;
@@ -458,7 +458,7 @@ impl<'a> GoalPlanner<'a> {
         let n = mdp.n_states();
         let k = goals.len();
         assert!(
-            k >= 1 && k <= LANES && out.len() == k * n,
+            (1..=LANES).contains(&k) && out.len() == k * n,
             "solve_batch: 1..=LANES goals and k·S outputs"
         );
         // Multi-source breadth-first order from the goals.
@@ -498,7 +498,7 @@ impl<'a> GoalPlanner<'a> {
             let dst = &mut out[l * n..(l + 1) * n];
             dst.fill(ActionSet(0));
             let comp = self.components[g.idx()];
-            for s in 0..n {
+            for (s, out_s) in dst.iter_mut().enumerate() {
                 if s == g.idx() || self.components[s] != comp {
                     continue;
                 }
@@ -509,7 +509,7 @@ impl<'a> GoalPlanner<'a> {
                     self.w[nx[2] as usize][l],
                     self.w[nx[3] as usize][l],
                 ];
-                dst[s] = self.kernel.action_set(ws, self.params.tie_tolerance).0;
+                *out_s = self.kernel.action_set(ws, self.params.tie_tolerance).0;
             }
         }
     }
@@ -576,6 +576,7 @@ impl<'a> GoalPlanner<'a> {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops mirror the formulas in these tests
 mod tests {
     use super::*;
     use crate::grid::{Grid, Preset};
