@@ -2,7 +2,14 @@
 //! candidate policies (every goal of the demonstrated components), consistency table
 //! and segmentation of 4 demonstrations, Δ distances among L, DBSCAN and selection.
 //!
-//! `cargo run --release --example bench_options [-- --skip-128] [--reps N]`
+//! `cargo run --release --example bench_options [-- --skip-128] [--reps N]
+//! [--only WORLD] [--learn-only]`
+//!
+//! `--learn-only` times only `learn()` (cold, with its end-state shortcut) and skips
+//! the full computation of every goal; `--only` runs one world kind (`open-room`,
+//! `maze`, `pond-rooms`, `four-rooms-pond`). `pond-rooms` is an open room with a
+//! cross of ponds (reward −200, so the expert walks round them at every size) and
+//! four gaps.
 //!
 //! Worlds: four-rooms-pond, and 32×32, 64×64, 128×128 open rooms and mazes (maze seed
 //! 1). Each figure is the median over `--reps` runs (default 3; 1 for 128×128).
@@ -49,6 +56,12 @@ fn pond_cross(grid: &mut Grid) {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let skip_128 = args.iter().any(|a| a == "--skip-128");
+    let learn_only = args.iter().any(|a| a == "--learn-only");
+    let only: Option<String> = args
+        .iter()
+        .position(|a| a == "--only")
+        .and_then(|i| args.get(i + 1))
+        .cloned();
     let reps: usize = args
         .iter()
         .position(|a| a == "--reps")
@@ -82,11 +95,19 @@ fn main() {
     );
     let params = LearnParams::default();
     for (name, preset, size) in worlds {
+        if only.as_deref().is_some_and(|o| o != name) {
+            continue;
+        }
         let mut grid = preset.grid(size, 1).unwrap();
         if name == "pond-rooms" {
             pond_cross(&mut grid);
         }
-        let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+        let mut dynamics = Dynamics::default();
+        if name == "pond-rooms" {
+            // Ponds costly enough that the expert walks round them at every size.
+            dynamics.rewards.pond = -200.0;
+        }
+        let mdp = Mdp::new(&grid, dynamics).unwrap();
         let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
         let demos = generate(&mdp, &plan, &DemoParams::default(), 1)
             .unwrap()
@@ -103,6 +124,17 @@ fn main() {
         let mut solved = 0;
         let mut sweeps = 0.0;
         for _ in 0..reps {
+            if learn_only {
+                let t5 = Instant::now();
+                let learned = learn(&mdp, &demos, &params, 1).unwrap();
+                t_all.push(ms(t5.elapsed()));
+                solved = learned.goals_solved;
+                l_size = learned.candidates.len();
+                for v in [&mut t_pol, &mut t_seg, &mut t_dist, &mut t_db] {
+                    v.push(f64::NAN);
+                }
+                continue;
+            }
             let t0 = Instant::now();
             let mut bank = PolicyBank::new(&mdp, params.c, params.goal_plan).unwrap();
             let goals = needed_goals(&mdp, &demos);
