@@ -309,7 +309,9 @@ fn bad_requests_get_clear_errors() {
             "at most",
         ),
         (json!({"window": 0}), "window"),
-        (json!({"options": {"k": 3}}), "options"),
+        (json!({"options": {"k": 0}}), "k"),
+        (json!({"options": {"eps": -1.0}}), "eps"),
+        (json!({"options": {"consistency": "loose"}}), "options"),
         (json!({"bogus": 1}), "unknown key"),
         (
             json!({"map": ["G.#..", "..#.."], "preset": null, "sets": ["A", "H"]}),

@@ -28,39 +28,22 @@ use crate::rng::{derive_seed, Rng};
 pub type BoxedLearner =
     Box<dyn Fn(&Mdp, &[Demonstration], u64) -> Result<Vec<StateId>> + Sync + Send>;
 
-/// **The one place where the options stage's learner is wired in.**
-///
-/// `options` is the request's `"options"` value (absent: `null`), the options stage's
-/// parameters. The intended body, once `options::learn` is in the tree:
-///
-/// ```ignore
-/// let params: crate::options::LearnParams = if options.is_null() {
-///     Default::default()
-/// } else {
-///     serde_json::from_value(options.clone())
-///         .map_err(|e| Error::InvalidRequest(format!("options: {e}")))?
-/// };
-/// Ok(Box::new(move |mdp, demos, seed| {
-///     crate::options::learn(mdp, demos, &params, seed).map(|l| l.chosen)
-/// }))
-/// ```
-///
-/// Until then — TEMPORARY STAND-IN, to be replaced at the merge — L is the destination
-/// alone, which is what the paper reports the learner finds in the wall setting (§4.2);
-/// `options` must be absent or `{}`.
+/// The options stage's learner (`options::learn`, §3), configured by the request's
+/// `"options"` value (absent or null: the defaults). Its parameters are checked here,
+/// before any repetition runs. L is the chosen subgoals (top-k cluster
+/// representatives).
 pub fn learner_from(options: &Value) -> Result<BoxedLearner> {
-    match options {
-        Value::Null => {}
-        Value::Object(m) if m.is_empty() => {}
-        _ => {
-            return Err(Error::InvalidRequest(
-                "options: this build's stand-in learner takes no parameters; give {} or leave \"options\" out"
-                    .into(),
-            ))
-        }
-    }
+    let params: crate::options::LearnParams = if options.is_null() {
+        Default::default()
+    } else {
+        serde_json::from_value(options.clone())
+            .map_err(|e| Error::InvalidRequest(format!("options: {e}")))?
+    };
+    params.validate()?;
     Ok(Box::new(
-        |mdp: &Mdp, _demos: &[Demonstration], _seed: u64| Ok(vec![mdp.destination()]),
+        move |mdp: &Mdp, demos: &[Demonstration], seed: u64| {
+            crate::options::learn(mdp, demos, &params, seed).map(|l| l.chosen)
+        },
     ))
 }
 

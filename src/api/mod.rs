@@ -12,6 +12,7 @@
 //! the stage's own; unknown keys are errors.
 
 mod agents;
+mod options;
 mod world;
 
 pub use agents::learner_from;
@@ -33,6 +34,9 @@ pub const STAGES: &[&str] = &[
     "mdp",
     "plan",
     "demos",
+    "segment",
+    "dbscan",
+    "learn-options",
     "train",
     "experiment",
     "experiment-slice",
@@ -66,6 +70,9 @@ fn dispatch(stage: &str, mut req: Map<String, Value>) -> Result<Value> {
         "mdp" => world::mdp_stage(req),
         "plan" => world::plan_stage(req),
         "demos" => world::demos_stage(&mut req),
+        "segment" => options::segment_stage(req),
+        "dbscan" => options::dbscan_stage(req),
+        "learn-options" => options::learn_stage(req),
         "train" => agents::train_stage(req),
         "experiment" => agents::experiment_stage(req),
         "experiment-slice" => agents::slice_stage(req),
@@ -137,6 +144,7 @@ pub(crate) fn finish(req: Map<String, Value>, stage: &str) -> Result<()> {
 
 /// Parses what is left of a request as the stage's parameter struct (declared with
 /// `#[serde(deny_unknown_fields, default)]`, so unknown keys are errors).
+#[allow(dead_code)] // for stages whose parameter struct is the whole rest of the request
 #[allow(dead_code)]
 pub(crate) fn parse_rest<T: DeserializeOwned>(req: Map<String, Value>, stage: &str) -> Result<T> {
     serde_json::from_value(Value::Object(req))

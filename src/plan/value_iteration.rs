@@ -198,11 +198,11 @@ impl Kernel {
         let mut open_sum = 0.0;
         let mut best_open = f64::NEG_INFINITY;
         let mut worst_open = f64::INFINITY;
-        for b in 0..4 {
+        for (b, &wb) in w.iter().enumerate() {
             if mask & (1 << b) == 0 {
-                open_sum += w[b];
-                best_open = best_open.max(w[b]);
-                worst_open = worst_open.min(w[b]);
+                open_sum += wb;
+                best_open = best_open.max(wb);
+                worst_open = worst_open.min(wb);
             }
         }
         let base = self.q * open_sum;
@@ -498,7 +498,7 @@ impl<'a> GoalPlanner<'a> {
             let dst = &mut out[l * n..(l + 1) * n];
             dst.fill(ActionSet(0));
             let comp = self.components[g.idx()];
-            for s in 0..n {
+            for (s, out_s) in dst.iter_mut().enumerate() {
                 if s == g.idx() || self.components[s] != comp {
                     continue;
                 }
@@ -509,7 +509,7 @@ impl<'a> GoalPlanner<'a> {
                     self.w[nx[2] as usize][l],
                     self.w[nx[3] as usize][l],
                 ];
-                dst[s] = self.kernel.action_set(ws, self.params.tie_tolerance).0;
+                *out_s = self.kernel.action_set(ws, self.params.tie_tolerance).0;
             }
         }
     }
@@ -549,8 +549,9 @@ impl<'a> GoalPlanner<'a> {
                 let w = &mut self.w[s];
                 let mut ok = true;
                 for l in 0..LANES {
-                    // A lane's goal keeps its value: it is not part of that lane's test.
-                    ok &= (new[l] - v[l]).abs() <= tol * new[l].abs() || goal & (1 << l) != 0;
+                    // A lane's own goal is terminal: its V stays 0 and is not tested
+                    // (testing it would never pass and every batch ran to max_sweeps).
+                    ok &= goal & (1 << l) != 0 || (new[l] - v[l]).abs() <= tol * new[l].abs();
                 }
                 converged &= ok;
                 if goal == 0 {
@@ -575,6 +576,7 @@ impl<'a> GoalPlanner<'a> {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops mirror the formulas in these tests
 mod tests {
     use super::*;
     use crate::grid::{Grid, Preset};
@@ -780,6 +782,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn goal_solves_converge_long_before_the_sweep_limit() {
+        let m = Mdp::new(
+            &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
+        let mut gp = GoalPlanner::new(&m, 50.0, PlanParams::default()).unwrap();
+        let mut out = vec![ActionSet(0); 4 * m.n_states()];
+        gp.solve_batch(
+            &[StateId(3), StateId(40), StateId(77), StateId(110)],
+            &mut out,
+        );
+        assert_eq!(gp.unconverged, 0);
+        assert!(gp.total_sweeps < 1000, "{} sweeps", gp.total_sweeps);
     }
 
     #[test]
