@@ -145,7 +145,6 @@ pub(crate) fn finish(req: Map<String, Value>, stage: &str) -> Result<()> {
 /// Parses what is left of a request as the stage's parameter struct (declared with
 /// `#[serde(deny_unknown_fields, default)]`, so unknown keys are errors).
 #[allow(dead_code)] // for stages whose parameter struct is the whole rest of the request
-#[allow(dead_code)]
 pub(crate) fn parse_rest<T: DeserializeOwned>(req: Map<String, Value>, stage: &str) -> Result<T> {
     serde_json::from_value(Value::Object(req))
         .map_err(|e| Error::InvalidRequest(format!("{stage} request: {e}")))

@@ -184,7 +184,6 @@ pub(crate) fn demos_json(mdp: &Mdp, demos: &[Demonstration]) -> Value {
 }
 
 /// Reads demonstrations given in a request (`[{states, actions, final_state}, …]`).
-#[allow(dead_code)]
 pub(crate) fn parse_demos(mdp: &Mdp, v: Value) -> Result<Vec<Demonstration>> {
     #[derive(serde::Deserialize)]
     #[serde(deny_unknown_fields)]
