@@ -109,9 +109,13 @@ fn main() {
         }
         let mdp = Mdp::new(&grid, dynamics).unwrap();
         let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
-        let demos = generate(&mdp, &plan, &DemoParams::default(), 1)
-            .unwrap()
-            .demos;
+        // A cap high enough that demonstrations reach the destination even in a
+        // 128×128 maze (the default cap of 1000 stops them half way there).
+        let demo_params = DemoParams {
+            count: 4,
+            cap: 100_000,
+        };
+        let demos = generate(&mdp, &plan, &demo_params, 1).unwrap().demos;
         let steps: usize = demos.iter().map(|d| d.len()).sum();
         let reps = if size.is_some_and(|s| s.0 >= 128) {
             1

@@ -465,6 +465,65 @@ mod tests {
     }
 
     #[test]
+    fn exact_size_equals_a_brute_force_minimum_over_subsets_of_states() {
+        // A 4×3 pond world the expert walks round; brute force over all 2^12 subsets
+        // of goals: the smallest X such that every step some option explains is
+        // explained by an option of X.
+        let grid = Grid::from_ascii("G.~.\n..~.\n....").unwrap();
+        let mut dynamics = Dynamics::default();
+        dynamics.rewards.pond = -1000.0;
+        let mdp = Mdp::new(&grid, dynamics).unwrap();
+        let n = mdp.n_states();
+        let mut bank = PolicyBank::new(&mdp, 50.0, PlanParams::default()).unwrap();
+        let goals: Vec<StateId> = (0..n as u32).map(StateId).collect();
+        bank.ensure(&mdp, &goals).unwrap();
+        for seed in 0..12 {
+            let d = demos(&mdp, seed);
+            for rule in [Consistency::Tied, Consistency::Strict] {
+                let p = LearnParams {
+                    set: SetMode::Exact,
+                    consistency: rule,
+                    goal_plan: PlanParams::default(),
+                    ..Default::default()
+                };
+                let l = learn(&mdp, &d, &p, seed).unwrap();
+                let ok = |g: usize, s: StateId, a: Action| {
+                    s != mdp.destination()
+                        && s != StateId(g as u32)
+                        && rule.accepts(bank.set(StateId(g as u32), s).unwrap(), a)
+                };
+                let steps: Vec<(StateId, Action)> =
+                    d.iter().flat_map(|x| x.steps.iter().copied()).collect();
+                let need: Vec<_> = steps
+                    .iter()
+                    .filter(|&&(s, a)| (0..n).any(|g| ok(g, s, a)))
+                    .collect();
+                let best = (0u32..1 << n)
+                    .filter(|m| {
+                        need.iter()
+                            .all(|&&(s, a)| (0..n).any(|g| m >> g & 1 == 1 && ok(g, s, a)))
+                    })
+                    .map(|m| m.count_ones() as usize)
+                    .min()
+                    .unwrap();
+                assert_eq!(l.exact_size, Some(best), "seed {seed} {rule:?}");
+                assert!(l.proven_optimal);
+                let prim = l
+                    .segments
+                    .iter()
+                    .flatten()
+                    .filter(|s| s.subgoal.is_none())
+                    .count();
+                assert_eq!(
+                    prim,
+                    steps.len() - need.len(),
+                    "only unexplainable steps are primitive"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn chosen_subgoals_come_from_the_top_groups_and_are_seeded() {
         let mdp = world(Preset::FourRoomsPond);
         let d = demos(&mdp, 11);
