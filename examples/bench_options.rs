@@ -8,8 +8,8 @@
 //! `--learn-only` times only `learn()` (cold, with its end-state shortcut) and skips
 //! the full computation of every goal; `--only` runs one world kind (`open-room`,
 //! `maze`, `pond-rooms`, `four-rooms-pond`). `pond-rooms` is an open room with a
-//! cross of ponds (reward −200, so the expert walks round them at every size) and
-//! four gaps.
+//! cross of ponds (reward −50) and four gaps. "reached" counts the demonstrations
+//! that reach the destination within the cap.
 //!
 //! Worlds: four-rooms-pond, and 32×32, 64×64, 128×128 open rooms and mazes (maze seed
 //! 1). Each figure is the median over `--reps` runs (default 3; 1 for 128×128).
@@ -78,11 +78,12 @@ fn main() {
         worlds.push(("pond-rooms", Preset::OpenRoom, Some((side, side))));
     }
     println!(
-        "{:<16} {:>9} {:>6} {:>6} {:>11} {:>9} {:>8} {:>8} {:>10} {:>10} {:>6} {:>4} {:>7}",
+        "{:<16} {:>9} {:>6} {:>6} {:>7} {:>11} {:>9} {:>8} {:>8} {:>10} {:>10} {:>6} {:>4} {:>7}",
         "world",
         "size",
         "states",
         "steps",
+        "reached",
         "policies",
         "segment",
         "dist",
@@ -104,8 +105,8 @@ fn main() {
         }
         let mut dynamics = Dynamics::default();
         if name == "pond-rooms" {
-            // Ponds costly enough that the expert walks round them at every size.
-            dynamics.rewards.pond = -200.0;
+            // Ponds costly enough that the expert walks round them where it can.
+            dynamics.rewards.pond = -50.0;
         }
         let mdp = Mdp::new(&grid, dynamics).unwrap();
         let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
@@ -117,6 +118,7 @@ fn main() {
         };
         let demos = generate(&mdp, &plan, &demo_params, 1).unwrap().demos;
         let steps: usize = demos.iter().map(|d| d.len()).sum();
+        let reached = demos.iter().filter(|d| d.reached(&mdp)).count();
         let reps = if size.is_some_and(|s| s.0 >= 128) {
             1
         } else {
@@ -183,11 +185,12 @@ fn main() {
             .sum();
         let size_s = size.map_or("13×13".to_string(), |(w, h)| format!("{w}×{h}"));
         println!(
-            "{:<16} {:>9} {:>6} {:>6} {:>11.1} {:>9.2} {:>8.2} {:>8.3} {:>10.1} {:>10.1} {:>6} {:>4} {:>7.0}",
+            "{:<16} {:>9} {:>6} {:>6} {:>7} {:>11.1} {:>9.2} {:>8.2} {:>8.3} {:>10.1} {:>10.1} {:>6} {:>4} {:>7.0}",
             name,
             size_s,
             mdp.n_states(),
             steps,
+            format!("{reached}/4"),
             median(t_pol),
             median(t_seg),
             median(t_dist),

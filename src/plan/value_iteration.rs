@@ -188,7 +188,7 @@ impl Kernel {
             // No self-loop: the plain backup.
             let sum = (w[0] + w[1]) + (w[2] + w[3]);
             let pick = if self.d >= 0.0 {
-                w[0].max(w[1]).max(w[2].max(w[3]))
+                fmax(fmax(w[0], w[1]), fmax(w[2], w[3]))
             } else {
                 w[0].min(w[1]).min(w[2].min(w[3]))
             };
@@ -201,8 +201,8 @@ impl Kernel {
         for (b, &wb) in w.iter().enumerate() {
             if mask & (1 << b) == 0 {
                 open_sum += wb;
-                best_open = best_open.max(wb);
-                worst_open = worst_open.min(wb);
+                best_open = fmax(best_open, wb);
+                worst_open = fmin(worst_open, wb);
             }
         }
         let base = self.q * open_sum;
@@ -213,7 +213,7 @@ impl Kernel {
             best = (base + self.d * pick + self_open * r) * self.inv_open[nb];
         }
         let blocked = (base + (self_open + self.d) * r) * self.inv_blocked[nb];
-        best.max(blocked)
+        fmax(best, blocked)
     }
 
     /// Q(s, ·) from the neighbours' W values, where a blocked direction's W is W(s).
@@ -302,6 +302,30 @@ impl Kernel {
             }
         }
         (ActionSet(mask), q)
+    }
+}
+
+/// max for the sweeps, where no value is NaN. `f64::max` must treat NaN specially,
+/// which in wasm (whose `f64.max` propagates NaN) costs a compare-and-select sequence
+/// per call; this is one compare and one select everywhere. Same result on non-NaN
+/// input (values here are never −0.0 against +0.0 either: they are sums of
+/// non-negative products, or ordinary rewards).
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a >= b {
+        a
+    } else {
+        b
+    }
+}
+
+/// min counterpart of [`fmax`].
+#[inline(always)]
+fn fmin(a: f64, b: f64) -> f64 {
+    if a <= b {
+        a
+    } else {
+        b
     }
 }
 
@@ -536,7 +560,7 @@ impl<'a> GoalPlanner<'a> {
                 if mask == 0 && d >= 0.0 {
                     for l in 0..LANES {
                         let sum = (w0[l] + w1[l]) + (w2[l] + w3[l]);
-                        let best = w0[l].max(w1[l]).max(w2[l].max(w3[l]));
+                        let best = fmax(fmax(w0[l], w1[l]), fmax(w2[l], w3[l]));
                         new[l] = q * sum + d * best;
                     }
                 } else {
