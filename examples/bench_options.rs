@@ -111,10 +111,10 @@ fn main() {
         let mdp = Mdp::new(&grid, dynamics).unwrap();
         let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
         // A cap high enough that demonstrations reach the destination even in a
-        // 128×128 maze (the default cap of 1000 stops them half way there).
+        // 128×128 maze (the default cap of 1000 stops them half way there): 4·S.
         let demo_params = DemoParams {
             count: 4,
-            cap: 100_000,
+            cap: 4 * mdp.n_states(),
         };
         let demos = generate(&mdp, &plan, &demo_params, 1).unwrap().demos;
         let steps: usize = demos.iter().map(|d| d.len()).sum();

@@ -305,11 +305,13 @@ impl Kernel {
     }
 }
 
-/// max for the sweeps, where no value is NaN. `f64::max` must treat NaN specially,
-/// which in wasm (whose `f64.max` propagates NaN) costs a compare-and-select sequence
-/// per call; this is one compare and one select everywhere. Same result on non-NaN
-/// input (values here are never −0.0 against +0.0 either: they are sums of
+/// max for the sweeps, where no value is NaN. In wasm `f64::max` must treat NaN
+/// specially (wasm's `f64.max` propagates NaN), which costs a compare-and-select
+/// sequence per call; a plain compare and select is 3–4× faster there. Natively
+/// `f64::max` is a single `maxsd` and the select is slower, so it stays. Same result
+/// on non-NaN input (values here are never −0.0 against +0.0: they are sums of
 /// non-negative products, or ordinary rewards).
+#[cfg(target_arch = "wasm32")]
 #[inline(always)]
 fn fmax(a: f64, b: f64) -> f64 {
     if a >= b {
@@ -320,6 +322,7 @@ fn fmax(a: f64, b: f64) -> f64 {
 }
 
 /// min counterpart of [`fmax`].
+#[cfg(target_arch = "wasm32")]
 #[inline(always)]
 fn fmin(a: f64, b: f64) -> f64 {
     if a <= b {
@@ -327,6 +330,18 @@ fn fmin(a: f64, b: f64) -> f64 {
     } else {
         b
     }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    a.max(b)
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+#[inline(always)]
+fn fmin(a: f64, b: f64) -> f64 {
+    a.min(b)
 }
 
 /// Breadth-first order from `target` over the grid moves; unreachable states follow in
