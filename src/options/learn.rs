@@ -171,6 +171,25 @@ pub struct Learned {
 }
 
 /// Learns subgoals from demonstrations (§3), with a fresh policy bank.
+///
+/// ```
+/// use options_playground::demos::Demonstration;
+/// use options_playground::grid::Grid;
+/// use options_playground::mdp::{Action, Dynamics, Mdp, StateId};
+/// use options_playground::options::{learn, LearnParams};
+///
+/// // G . . . .    states 0..5; a walk from state 4 west to the destination G is
+/// // # # # # #    one segment of G's own option, so G is the one learned subgoal.
+/// let grid = Grid::from_ascii("G....\n#####").unwrap();
+/// let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+/// let walk = Demonstration {
+///     steps: (1..5).rev().map(|s| (StateId(s), Action::West)).collect(),
+///     final_state: StateId(0),
+/// };
+/// let l = learn(&mdp, &[walk], &LearnParams::default(), 0).unwrap();
+/// assert_eq!(l.segments[0].len(), 1);
+/// assert_eq!(l.chosen, vec![StateId(0)]);
+/// ```
 pub fn learn(
     mdp: &Mdp,
     demos: &[Demonstration],
