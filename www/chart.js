@@ -89,7 +89,7 @@ export class LineChart {
     ctx.clearRect(0, 0, w, h);
     ctx.fillStyle = '#fff';
     ctx.fillRect(0, 0, w, h);
-    const pad = this.compact ? { l: 40, r: 8, t: 8, b: 24 } : { l: 52, r: 12, t: 10, b: 34 };
+    const pad = this.compact ? { l: 40, r: 16, t: 8, b: 24 } : { l: 52, r: 18, t: 10, b: 34 }; // r: room for the last x label
     const pw = w - pad.l - pad.r;
     const ph = h - pad.t - pad.b;
     const vis = this.series.filter((s) => s.visible !== false && s.mean.length);
@@ -113,7 +113,7 @@ export class LineChart {
       }
     }
     const log = this.log;
-    if (log) { lo = Math.max(1, lo); hi = Math.max(lo * 10, hi); } else { lo = Math.max(0, lo); if (hi <= lo) hi = lo + 1; }
+    if (log) { lo = Math.max(1, lo); hi = Math.max(lo * 10, hi); } else { lo = 0; if (hi <= lo) hi = 1; } // steps per episode: a linear axis starts at 0
     const ty = log ? (v) => Math.log10(Math.max(v, lo)) : (v) => v;
     const tlo = ty(lo);
     const thi = log ? Math.log10(hi) : hi * 1.04;

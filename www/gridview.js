@@ -64,7 +64,8 @@ function star(ctx, cx, cy, r) {
  * Draws a frame. `m` holds: width, height, cells, destination, and optionally values,
  * optimal (bitmask per cell), subgoals, demos [{cells, colour, segments:[{from,to,colour}]}],
  * candidates, clusters [{cells, colour}], noise, chosen [{cell, colour, label}],
- * optionPolicy {policy, target, colour}, greedy {option per cell, colours}, agent [r,c],
+ * optionPolicy {policy, target, colour}, greedy {option per cell (-1 none), colours and
+ * dirs per option (0..3 for a primitive N S E W, -1 for a subgoal option)}, agent [r,c],
  * hover, cursor, draft (a demonstration being drawn). `show` switches layers.
  */
 export function drawGrid(ctx, cssW, cssH, m, show) {
@@ -121,13 +122,16 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
     ctx.stroke();
   }
 
-  // The greedy option per state after training: a tint by option colour.
-  if (show.agent && m.greedy) {
-    for (let i = 0; i < m.greedy.option.length; i++) {
-      const o = m.greedy.option[i];
-      if (o < 0 || cells[i] === 1) continue;
-      ctx.fillStyle = m.greedy.colours[o] + '55';
-      ctx.fillRect((i % w) * s, Math.floor(i / w) * s, s, s);
+  // The greedy option per state after training: the values are washed out, a state
+  // whose greedy choice is an option is filled with the option's colour, and a
+  // primitive choice gets its arrow (below), so the two read apart at a glance.
+  const greedy = show.agent && m.greedy ? m.greedy : null;
+  if (greedy) {
+    for (let i = 0; i < greedy.option.length; i++) {
+      if (cells[i] === 1) continue;
+      const o = greedy.option[i];
+      ctx.fillStyle = o >= 0 && greedy.dirs[o] < 0 ? greedy.colours[o] + 'c0' : 'rgba(255,255,255,0.62)';
+      ctx.fillRect((i % w) * s, Math.floor(i / w) * s, s + 0.5, s + 0.5);
     }
   }
 
@@ -143,6 +147,15 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
     ctx.beginPath();
     const p = m.optionPolicy.policy;
     for (let i = 0; i < p.length; i++) if (p[i] < 4) arrow(ctx, (i % w) * s + s / 2, Math.floor(i / w) * s + s / 2, p[i], len, head);
+    ctx.stroke();
+  } else if (greedy && s >= 4) {
+    ctx.strokeStyle = '#1d2433';
+    ctx.lineWidth = Math.max(1, s / 13);
+    ctx.beginPath();
+    for (let i = 0; i < greedy.option.length; i++) {
+      const o = greedy.option[i];
+      if (o >= 0 && greedy.dirs[o] >= 0 && cells[i] !== 1) arrow(ctx, (i % w) * s + s / 2, Math.floor(i / w) * s + s / 2, greedy.dirs[o], len, head);
+    }
     ctx.stroke();
   } else if (show.arrows && m.optimal && s >= 6) {
     ctx.strokeStyle = 'rgba(20,24,35,0.55)';
@@ -217,25 +230,6 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
       ctx.fillStyle = '#111';
       for (const [r, c] of m.candidates) { ctx.beginPath(); ctx.arc(c * s + s / 2, r * s + s / 2, Math.max(1.5, s * 0.08), 0, 2 * Math.PI); ctx.fill(); }
     }
-    if (m.chosen) {
-      for (const ch of m.chosen) {
-        const [r, c] = ch.cell;
-        ctx.beginPath();
-        ctx.arc(c * s + s / 2, r * s + s / 2, s * 0.3, 0, 2 * Math.PI);
-        ctx.fillStyle = ch.colour;
-        ctx.fill();
-        ctx.strokeStyle = '#fff';
-        ctx.lineWidth = Math.max(1.5, s / 14);
-        ctx.stroke();
-        if (s >= 16) {
-          ctx.fillStyle = '#fff';
-          ctx.font = `bold ${Math.round(s * 0.3)}px system-ui, sans-serif`;
-          ctx.textAlign = 'center';
-          ctx.textBaseline = 'middle';
-          ctx.fillText(ch.label, c * s + s / 2, r * s + s / 2 + 0.5);
-        }
-      }
-    }
   }
 
   // Hand-made subgoals H: purple diamonds.
@@ -257,6 +251,33 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
     ctx.strokeStyle = '#7a5c00';
     ctx.lineWidth = Math.max(1, s / 20);
     ctx.stroke();
+  }
+
+  // Chosen subgoals after the star: one on the destination (the learner often picks
+  // it) becomes a badge in the cell's lower right corner instead of hiding under it.
+  if (show.options && m.chosen) {
+    const [dr, dc] = m.destination;
+    for (const ch of m.chosen) {
+      const [r, c] = ch.cell;
+      const onDest = r === dr && c === dc;
+      const cx = c * s + (onDest ? s * 0.78 : s / 2);
+      const cy = r * s + (onDest ? s * 0.78 : s / 2);
+      const rad = s * (onDest ? 0.24 : 0.3);
+      ctx.beginPath();
+      ctx.arc(cx, cy, rad, 0, 2 * Math.PI);
+      ctx.fillStyle = ch.colour;
+      ctx.fill();
+      ctx.strokeStyle = '#fff';
+      ctx.lineWidth = Math.max(1.5, s / 14);
+      ctx.stroke();
+      if (s >= 16) {
+        ctx.fillStyle = '#fff';
+        ctx.font = `bold ${Math.round(s * (onDest ? 0.24 : 0.3))}px system-ui, sans-serif`;
+        ctx.textAlign = 'center';
+        ctx.textBaseline = 'middle';
+        ctx.fillText(ch.label, cx, cy + 0.5);
+      }
+    }
   }
 
   if (show.agent && m.agent) {

@@ -193,6 +193,7 @@ function syncControls() {
   $('size-h').value = state.height;
   $('maze-seed').value = state.params.maze_seed;
   $('preset').value = state.params.preset;
+  fillAgentSets();
   const cores = navigator.hardwareConcurrency || 2;
   if (!$('workers').value) $('workers').value = Math.max(1, Math.min(16, cores));
 }
@@ -206,13 +207,44 @@ function paramChanged(p) {
 }
 
 // ---------------------------------------------------------------- the live plan and drawing
+// Grids up to WORKER_PLAN_CELLS cells (32×32) are planned on the main thread, where
+// value iteration takes well under a millisecond at 13×13, so painting shows the new
+// values in the same frame. Bigger grids (128×128: ~70 ms per solve) are planned in a
+// worker of their own, latest edit wins: the page keeps drawing the last values while
+// the next ones are computed, and the main thread never blocks on a solve.
+const WORKER_PLAN_CELLS = 32 * 32;
 let plan = { values: null, optimal: null, info: null };
+let planGen = 0;
+const planWorker = new StageWorker((msg) => fatal(`The planning worker failed: ${msg}. It was restarted; your work is saved.`));
+const latestPlan = new LatestRunner(planWorker);
+function planText(i, ms, where) {
+  return `${state.width}×${state.height}, ${i.n_states} states · value iteration: ${i.sweeps} sweeps, residual ${i.relative_residual.toExponential(1)} ${i.converged ? '(converged)' : '(NOT converged)'} · ${ms.toFixed(1)} ms${where}`;
+}
 function replan() {
+  const gen = ++planGen;
+  if (plan.values && plan.values.length !== state.width * state.height) plan = { values: null, optimal: null, info: null };
+  if (state.width * state.height > WORKER_PLAN_CELLS) {
+    const p = state.params;
+    const size = `${state.width}×${state.height}`;
+    $('plan-info').textContent = plan.info ? `${$('plan-info').textContent.replace(/ · planning…$/, '')} · planning…` : `${size} · planning…`;
+    latestPlan.run('@plan', { map: asciiRows(state), dynamics: [p.p_intended, p.gamma, p.r_free, p.r_pond, p.r_dest] }).then(({ result, ms }) => {
+      if (gen !== planGen) return;
+      plan = result;
+      $('plan-info').textContent = planText(result.info, ms, ' in a worker');
+      draw();
+    }, (e) => {
+      if (e instanceof CancelledError || gen !== planGen) return;
+      plan = { values: null, optimal: null, info: null };
+      $('plan-info').textContent = `No plan: ${e.message}`;
+      draw();
+    });
+    draw();
+    return;
+  }
   try {
     const t0 = performance.now();
     plan = core.plan();
-    const i = plan.info;
-    $('plan-info').textContent = `${state.width}×${state.height}, ${i.n_states} states · value iteration: ${i.sweeps} sweeps, residual ${i.relative_residual.toExponential(1)} ${i.converged ? '(converged)' : '(NOT converged)'} · ${(performance.now() - t0).toFixed(1)} ms`;
+    $('plan-info').textContent = planText(plan.info, performance.now() - t0, '');
   } catch (e) {
     plan = { values: null, optimal: null, info: null };
     $('plan-info').textContent = `No plan: ${e.message}`;
@@ -260,7 +292,7 @@ function gridModel() {
   }
   m.demos = demoList.map((d, k) => {
     const cells = d.cellsDirect ?? cellsOfStates([...d.states, d.final_state]);
-    const segs = o?.segments?.[k]?.map((sg) => ({ from: sg.start, to: Math.min(sg.end, cells.length - 1), colour: subgoalColour(sg.subgoal) }));
+    const segs = o?.segments?.[k]?.map((sg) => ({ from: sg.start, to: Math.min(sg.end, cells.length - 1), colour: sg.subgoal == null ? '#98a2b3' : subgoalColour(sg.subgoal) }));
     return { cells, colour: d.colour, hand: d.hand, segments: segs };
   });
   if (o) {
@@ -282,19 +314,22 @@ function gridModel() {
   const a = pipe.agent;
   if (a) {
     const option = new Int32Array(state.width * state.height).fill(-1);
-    a.greedy.forEach((g, s) => { if (s < maps.cellOfState.length) option[maps.cellOfState[s]] = g; });
-    m.greedy = { option, colours: a.option_names.map((n, i) => optionColour(n, i)) };
-    if (pipe.agentStep >= 0 && a.rollout[pipe.agentStep]) {
-      const step = a.rollout[pipe.agentStep];
+    a.greedy.forEach((g, s) => { if (g != null && s < maps.cellOfState.length) option[maps.cellOfState[s]] = g; });
+    m.greedy = { option, colours: a.option_names.map((n, i) => optionColour(n, i)), dirs: a.option_names.map((n) => ['N', 'S', 'E', 'W'].indexOf(n)) };
+    if (pipe.agentStep >= 0 && a.frames?.[pipe.agentStep]) {
+      const step = a.frames[pipe.agentStep];
       m.agent = cellOf(step.state);
-      m.agentColour = optionColour(a.option_names[step.option], step.option);
+      m.agentColour = step.option == null ? '#111' : optionColour(a.option_names[step.option], step.option);
     }
   }
   return m;
 }
+// Subgoal options of a trained agent: distinct colours, in option order (no greys, so a
+// filled cell never looks like a wall or a primitive move).
+const OPTION_COLOURS = ['#e4572e', '#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#d62728', '#8c564b', '#e377c2', '#bcbd22'];
 function optionColour(name, i) {
-  if (['N', 'S', 'E', 'W'].includes(name)) return '#667085';
-  return PALETTE[(i + 3) % PALETTE.length];
+  if (['N', 'S', 'E', 'W'].includes(name)) return '#1d2433';
+  return OPTION_COLOURS[Math.max(0, i - 4) % OPTION_COLOURS.length];
 }
 function subgoalColour(s) {
   const chosen = pipe.options?.chosen ?? [];
@@ -729,7 +764,9 @@ async function runPipeline() {
     const noise = (result.labels ?? []).filter((l) => l < 0).length;
     $('options-info').innerHTML = '';
     $('options-info').append(
-      `${result.candidates?.length ?? 0} candidate subgoals L (greedy cover ${result.greedy_size ?? '?'}${result.exact_size != null ? `, exact ${result.exact_size}${result.proven_optimal ? ' proven optimal' : ''}` : ''}) → ${nClusters} clusters, ${noise} noise → chosen ${chosen || 'none'} · ${ms.toFixed(0)} ms`,
+      `${result.candidates.length} candidate subgoals L (greedy cover ${result.greedy_size}${result.exact_size != null ? `, exact cover ${result.exact_size}${result.proven_optimal ? ', proven optimal' : ', budget ran out'}` : ''}`
+      + `${result.primitive_steps ? `; ${result.primitive_steps} primitive steps` : ''}) → DBSCAN: ${nClusters} cluster${nClusters === 1 ? '' : 's'} + ${noise} noise point${noise === 1 ? '' : 's'}`
+      + `${noise ? (state.params.noise === 'singletons' ? ' (kept as singletons)' : ' (dropped)') : ''} → top ${state.params.k} chosen: ${chosen || 'none'} · ${ms.toFixed(0)} ms in a worker`,
     );
     draw();
   } catch (e) {
@@ -769,12 +806,16 @@ function showResults(res) {
     b.onclick = () => { s.visible = !s.visible; b.setAttribute('aria-pressed', String(s.visible)); chart.draw(); };
     legend.append(b);
   });
-  const keys = [...new Set(res.sets.flatMap((s) => Object.keys(s.summary ?? {})))];
+  // The core's summary: first/last = mean steps of the first/last `summary_episodes`
+  // episodes over all runs, all = of every episode.
+  const k = res.sets[0]?.summary.summary_episodes ?? 20;
+  const cols = [['first', `first ${k}`], ['last', `last ${k}`], ['all', 'all'], ['capped_fraction', 'capped'], ['mean_subgoals', 'subgoals']];
   const thead = $('summary').tHead;
   const tbody = $('summary').tBodies[0];
-  thead.innerHTML = `<tr><th>Set</th>${keys.map((k) => `<th>${k.replace(/_/g, ' ')}</th>`).join('')}</tr>`;
-  tbody.innerHTML = res.sets.map((s, i) => `<tr><td><i class="sw" style="background:${setColour(s.name, i)}"></i> ${s.name.replace(/\+/g, '∪')}</td>${keys.map((k) => `<td>${fmtNum(s.summary?.[k])}</td>`).join('')}</tr>`).join('');
-  $('agent-set').innerHTML = res.sets.map((s) => `<option>${s.name}</option>`).join('');
+  thead.innerHTML = `<tr><th>Set</th>${cols.map(([, h]) => `<th>${h}</th>`).join('')}</tr>`;
+  const fmt = (key, v) => (key === 'capped_fraction' ? `${(100 * v).toFixed(v && v < 0.01 ? 2 : 0)} %` : fmtNum(v));
+  tbody.innerHTML = res.sets.map((s, i) => `<tr><td><i class="sw" style="background:${setColour(s.name, i)}"></i> ${s.name.replace(/\+/g, '∪')}</td>${cols.map(([key]) => `<td>${fmt(key, s.summary[key])}</td>`).join('')}</tr>`).join('');
+  $('summary-caption').textContent = `${res.repetitions} runs × ${res.episodes} episodes: mean steps per episode; capped = episodes cut at the cap; subgoals = mean number of subgoal options in the set.`;
 }
 function fmtNum(v) {
   if (typeof v !== 'number') return v == null ? '–' : String(v);
@@ -835,36 +876,81 @@ $('json-results').onclick = () => {
 };
 $('png-chart').onclick = () => download('learning-curves.png', chart.png());
 
-// The trained agent: the greedy option per state, and one episode.
+// The trained agent (the `train` stage: repetition 0 of the same experiment): the
+// greedy option per state as a tint, and one greedy episode played on the grid.
 let playTimer = 0;
+function fillAgentSets() {
+  const sel = $('agent-set');
+  const keep = sel.value || state.params.sets[0];
+  sel.innerHTML = SET_NAMES.map((n) => `<option value="${n}">${n.replace(/\+/g, '∪')}</option>`).join('');
+  sel.value = SET_NAMES.includes(keep) ? keep : state.params.sets[0];
+}
+function agentFrames(a) {
+  return [...a.rollout, { state: a.rollout_end.state, option: null, end: true }];
+}
+function agentLegend(a) {
+  const box = $('agent-legend');
+  box.innerHTML = '';
+  const prim = ['N', 'S', 'E', 'W'];
+  const counts = new Map();
+  for (const g of a.greedy) if (g != null) counts.set(g, (counts.get(g) ?? 0) + 1);
+  const nPrim = [...counts].filter(([o]) => prim.includes(a.option_names[o])).reduce((x, [, n]) => x + n, 0);
+  const items = [];
+  if (a.option_names.some((n) => prim.includes(n))) items.push(['#ffffff', `arrow: a primitive move (${nPrim} states)`]);
+  a.option_names.forEach((n, i) => { if (!prim.includes(n)) items.push([optionColour(n, i), `option ${n} (${counts.get(i) ?? 0} states)`]); });
+  for (const [colour, label] of items) {
+    const el = document.createElement('span');
+    el.className = 'small';
+    el.innerHTML = `<i style="background:${colour};outline:1px solid #98a2b3"></i>${label}`;
+    box.append(el);
+  }
+}
 $('agent-train').onclick = async () => {
   if (!has('train')) { say('The train stage is not in this build of the core yet.'); return; }
   const set = $('agent-set').value || state.params.sets[0];
-  $('agent-info').textContent = `Training one ${set} agent…`;
+  clearInterval(playTimer);
+  $('agent-info').textContent = `Training one ${set.replace(/\+/g, '∪')} agent (${state.params.episodes} episodes)…`;
+  $('agent-train').disabled = true;
   try {
     const { result, ms } = await stageWorker.call('train', trainRequest(state, set));
     pipe.agent = result;
+    pipe.agent.frames = agentFrames(result);
     pipe.agentStep = -1;
-    $('agent-play').disabled = !result.rollout?.length;
+    $('agent-play').disabled = false;
     const steps = result.steps ?? [];
-    $('agent-info').textContent = `${set}: ${steps.length} episodes, last ${steps[steps.length - 1] ?? '?'} steps; tint = greedy option per state (${result.option_names.join(', ')}) · ${ms.toFixed(0)} ms`;
+    const tail = steps.slice(-20);
+    const mean = tail.reduce((x, y) => x + y, 0) / Math.max(1, tail.length);
+    $('agent-info').textContent = `${set.replace(/\+/g, '∪')} (run 1 of the experiment): ${steps.length} episodes, last ${tail.length} average ${mean.toFixed(1)} steps, ${result.capped} capped. Tint = the greedy option in each state · ${ms.toFixed(0)} ms in a worker`;
+    agentLegend(result);
+    $('layer-agent').checked = true;
     draw();
   } catch (e) {
+    if (e instanceof CancelledError) return;
     $('agent-info').textContent = `Could not train: ${e.message}`;
+  } finally {
+    $('agent-train').disabled = false;
   }
 };
 $('agent-play').onclick = () => {
   const a = pipe.agent;
   if (!a) return;
   clearInterval(playTimer);
+  const frames = a.frames;
   pipe.agentStep = 0;
-  const delay = Math.max(16, Math.min(120, 6000 / a.rollout.length));
-  playTimer = setInterval(() => {
-    pipe.agentStep++;
-    if (pipe.agentStep >= a.rollout.length) { clearInterval(playTimer); pipe.agentStep = a.rollout.length - 1; }
-    const st = a.rollout[pipe.agentStep];
-    $('agent-info').textContent = `step ${pipe.agentStep + 1} / ${a.rollout.length} · option ${a.option_names[st.option]}`;
+  const delay = Math.max(16, Math.min(150, 6000 / frames.length));
+  const show = () => {
+    const st = frames[pipe.agentStep];
+    const what = st.end
+      ? (a.rollout_end.reached ? 'reached the destination' : `stopped after ${a.rollout.length} steps without reaching it`)
+      : st.option == null ? 'a random primitive move (no option can start here)' : `option ${a.option_names[st.option]}`;
+    $('agent-info').textContent = `step ${Math.min(pipe.agentStep + 1, a.rollout.length)} / ${a.rollout.length} · ${what}`;
     draw();
+  };
+  show();
+  playTimer = setInterval(() => {
+    if (pipe.agentStep >= frames.length - 1) { clearInterval(playTimer); return; }
+    pipe.agentStep++;
+    show();
   }, delay);
 };
 
@@ -890,7 +976,7 @@ async function runPaper(scale) {
   try {
     ({ result: setups } = await stageWorker.call('paper-setups', { scale }));
   } catch (e) { say(`The paper setups could not be loaded: ${e.message}`, 'error'); return; }
-  const list = Array.isArray(setups) ? setups : setups.experiments ?? setups.setups;
+  const list = setups.setups;
   const total = list.reduce((a, x) => a + (x.request ?? x).repetitions, 0);
   let doneBefore = 0;
   const t0 = performance.now();
@@ -904,12 +990,12 @@ async function runPaper(scale) {
         $('paper-progress-text').textContent = progressText(all, total, (el / all) * (total - all));
       });
       doneBefore += req.repetitions;
-      const c = paperCharts[k];
+      const c = paperCharts[PAPER_SETUPS.findIndex((x) => x.figure === list[k].figure)] ?? paperCharts[k];
       const series = seriesOf(res);
       c.set(series, { log: state.params.log_scale, window: req.window ?? 20 });
       c.item.querySelector('.legend').innerHTML = series.map((s) => `<span class="small"><i style="background:${s.colour}"></i> ${s.name}</span>`).join(' ');
-      const finals = res.sets.map((s) => `${s.name.replace(/\+/g, '∪')} ${fmtNum(s.summary?.last_window_mean ?? s.summary?.final ?? s.mean[s.mean.length - 1])}`).join(', ');
-      c.item.querySelector('.measured').textContent = `Here (${req.repetitions} runs × ${req.agent?.episodes ?? '?'} episodes): final ${finals}.`;
+      const finals = res.sets.map((s) => `${s.name.replace(/\+/g, '∪')} ${fmtNum(s.summary.last)}`).join(', ');
+      c.item.querySelector('.measured').textContent = `Here (${res.repetitions} runs × ${res.episodes} episodes), mean steps over the last ${res.sets[0]?.summary.summary_episodes ?? 20} episodes: ${finals}.`;
     } catch (e) {
       if (!(e instanceof CancelledError)) say(`Paper experiment ${k + 1} failed: ${e.message}`, 'error');
       $('paper-progress-text').textContent = e instanceof CancelledError ? 'Cancelled' : 'Failed';

@@ -55,7 +55,16 @@ export function optionsParams(state) {
 
 export function agentParams(state) {
   const p = state.params;
-  return { alpha: p.alpha, epsilon: p.epsilon, cap: p.cap, episodes: p.episodes, intra: p.intra, interruption: p.interruption };
+  return { alpha: p.alpha, epsilon: p.epsilon, cap: p.cap, episodes: p.episodes, smdp: p.smdp, intra: p.intra, interruption: p.interruption };
+}
+
+/**
+ * The keys an experiment shares with the options stage: the option reward c of the
+ * agents' options and |R| are the same c and k the learner uses, so L, H and R of a
+ * run are built exactly as the options card shows them.
+ */
+function experimentOptions(state) {
+  return { option_reward: state.params.c, random_subgoals: state.params.k, demos: demosParams(state), options: optionsParams(state) };
 }
 
 /** Hand-drawn demonstrations in the core's form ({states, actions, final_state}). */
@@ -96,11 +105,10 @@ export function experimentRequest(state) {
     repetitions: state.params.repetitions,
     window: state.params.window,
     agent: agentParams(state),
-    demos: demosParams(state),
-    options: optionsParams(state),
+    ...experimentOptions(state),
   };
 }
 
 export function trainRequest(state, set) {
-  return { ...worldRequest(state), set, agent: agentParams(state), demos: demosParams(state), options: optionsParams(state) };
+  return { ...worldRequest(state), set, agent: agentParams(state), ...experimentOptions(state) };
 }

@@ -2,6 +2,12 @@
 // (playground.js builds them from this list) both read it, so a parameter cannot exist in
 // one and be forgotten by the other. `key` is the short name used in the link.
 //
+// Defaults are the core's (src/options/learn.rs LearnParams, src/agents/params.rs
+// AgentParams, src/demos DemoParams, src/mdp Dynamics), so a request the page builds
+// means the same as one that leaves the key out; tests/e2e checks this against the
+// wasm build. Two deliberate exceptions, for an interactive first run: Runs (8, core
+// 200) and Episodes (200, core 3000); the paper view runs the core's own sizes.
+//
 // Types: int, float, enum (one of `options`), bool, multi (a subset of `options`).
 // The world itself (cells, destination, subgoals H, hand-drawn demonstrations) is not a
 // parameter: codec.js encodes it in its own compact fields.
@@ -38,31 +44,32 @@ export const PARAMS = [
   { key: 'du', name: 'demo_use', group: 'demos', type: 'enum', options: ['generated', 'hand', 'both'], def: 'generated', label: 'Options learn from' },
 
   // Options (§3.1–3.2).
-  { key: 'oc', name: 'c', group: 'options', type: 'float', min: 0.001, max: 1e6, step: 1, def: 50, label: 'Option reward c' },
+  { key: 'oc', name: 'c', group: 'options', type: 'float', min: 0.001, max: 1e9, step: 1, def: 50, label: 'Option reward c' },
   { key: 'ok', name: 'consistency', group: 'options', type: 'enum', options: ['tied', 'strict'], def: 'tied', label: 'Consistency' },
   { key: 'ot', name: 'tie_break', group: 'options', type: 'enum', options: ['nearest', 'lowest', 'random'], def: 'nearest', label: 'Tie-break' },
   { key: 'os', name: 'set', group: 'options', type: 'enum', options: ['greedy', 'exact'], def: 'greedy', label: 'Cover' },
-  { key: 'ob', name: 'exact_budget', group: 'options', type: 'int', min: 1, max: 10_000_000, def: 100000, label: 'Exact search budget' },
-  { key: 'oe', name: 'eps', group: 'options', type: 'float', min: 0, max: 1e6, step: 0.1, def: 1.5, label: 'DBSCAN eps' },
-  { key: 'om', name: 'min_points', group: 'options', type: 'int', min: 1, max: 1000, def: 1, label: 'DBSCAN min_points' },
+  { key: 'ob', name: 'exact_budget', group: 'options', type: 'int', min: 1, max: 100_000_000, def: 200000, label: 'Exact search budget' },
+  { key: 'oe', name: 'eps', group: 'options', type: 'float', min: 0.01, max: 1e6, step: 0.1, def: 3, label: 'DBSCAN eps' },
+  { key: 'om', name: 'min_points', group: 'options', type: 'int', min: 1, max: 1000, def: 2, label: 'DBSCAN min_points' },
   { key: 'on', name: 'noise', group: 'options', type: 'enum', options: ['singletons', 'drop'], def: 'singletons', label: 'Noise points' },
-  { key: 'oK', name: 'k', group: 'options', type: 'int', min: 1, max: 1000, def: 4, label: 'Top-k clusters' },
+  { key: 'oK', name: 'k', group: 'options', type: 'int', min: 1, max: 64, def: 4, label: 'Top-k clusters' },
 
   // Agents (§4.1: ε = 0.1) and the experiment (§4.2: 200 runs × 3000 episodes, window 20).
   { key: 'ts', name: 'sets', group: 'train', type: 'multi', options: SET_NAMES, def: ['A', 'H', 'L', 'A+H', 'A+L'], label: 'Option sets' },
-  { key: 'tr', name: 'repetitions', group: 'train', type: 'int', min: 1, max: 1000, def: 8, label: 'Runs' },
-  { key: 'te', name: 'episodes', group: 'train', type: 'int', min: 1, max: 10000, def: 200, label: 'Episodes' },
+  { key: 'tr', name: 'repetitions', group: 'train', type: 'int', min: 1, max: 10_000, def: 8, label: 'Runs' },
+  { key: 'te', name: 'episodes', group: 'train', type: 'int', min: 1, max: 100_000, def: 200, label: 'Episodes' },
   { key: 'ta', name: 'alpha', group: 'train', type: 'float', min: 0.001, max: 1, step: 0.01, def: 0.1, label: 'Learning rate α' },
   { key: 'tx', name: 'epsilon', group: 'train', type: 'float', min: 0, max: 1, step: 0.01, def: 0.1, label: 'Exploration ε' },
-  { key: 'tc', name: 'cap', group: 'train', type: 'int', min: 1, max: 100000, def: 1000, label: 'Steps cap / episode' },
-  { key: 'ti', name: 'intra', group: 'train', type: 'bool', def: false, label: 'Intra-option learning' },
+  { key: 'tc', name: 'cap', group: 'train', type: 'int', min: 1, max: 1_000_000, def: 10000, label: 'Steps cap / episode' },
+  { key: 'tm', name: 'smdp', group: 'train', type: 'bool', def: true, label: 'SMDP update at option end' },
+  { key: 'ti', name: 'intra', group: 'train', type: 'bool', def: true, label: 'Intra-option learning' },
   { key: 'tI', name: 'interruption', group: 'train', type: 'bool', def: false, label: 'Interruption' },
   { key: 'tw', name: 'window', group: 'train', type: 'int', min: 1, max: 500, def: 20, label: 'Smoothing window' },
 
   // View switches (kept in the link so a colleague sees the same picture).
   { key: 'vh', name: 'show_values', group: 'view', type: 'bool', def: true, label: 'Value heatmap' },
   { key: 'va', name: 'show_arrows', group: 'view', type: 'bool', def: true, label: 'Policy arrows' },
-  { key: 'vl', name: 'log_scale', group: 'view', type: 'bool', def: false, label: 'Log scale' },
+  { key: 'vl', name: 'log_scale', group: 'view', type: 'bool', def: true, label: 'Log scale' },
 ];
 
 /** Field names the codec uses for the world; no parameter may take them. */
