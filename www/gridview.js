@@ -12,13 +12,49 @@ const DIRS = [[0, -1], [0, 1], [1, 0], [-1, 0]]; // N S E W as (dx, dy)
 
 // A light "magma"-like ramp: pale yellow (low value) → deep purple (high value).
 const RAMP = [[252, 253, 191], [254, 176, 120], [241, 96, 93], [183, 55, 121], [114, 31, 129]];
-export function heat(t) {
+/** The ramp's colour at t in [0, 1], as [r, g, b] (written into `out`). */
+export function heatRgb(t, out = [0, 0, 0]) {
   t = Math.min(1, Math.max(0, t)) * (RAMP.length - 1);
   const i = Math.min(RAMP.length - 2, Math.floor(t));
   const f = t - i;
   const a = RAMP[i];
   const b = RAMP[i + 1];
-  return `rgb(${Math.round(a[0] + (b[0] - a[0]) * f)},${Math.round(a[1] + (b[1] - a[1]) * f)},${Math.round(a[2] + (b[2] - a[2]) * f)})`;
+  for (let k = 0; k < 3; k++) out[k] = Math.round(a[k] + (b[k] - a[k]) * f);
+  return out;
+}
+export function heat(t) {
+  const [r, g, b] = heatRgb(t);
+  return `rgb(${r},${g},${b})`;
+}
+
+const hexRgb = (h) => [1, 3, 5].map((k) => parseInt(h.slice(k, k + 2), 16));
+const WALL_RGB = hexRgb(WALL);
+const POND_RGB = hexRgb(POND);
+// One pixel per cell, scaled up without smoothing: the base layer of a 128×128 grid is
+// then one drawImage (about a millisecond) instead of 16 384 fillRects (tens of ms).
+let baseCanvas = null;
+function baseLayer(w, h, cells, values, vmin, span) {
+  if (!baseCanvas) baseCanvas = typeof OffscreenCanvas !== 'undefined' ? new OffscreenCanvas(w, h) : Object.assign(document.createElement('canvas'), { width: w, height: h });
+  if (baseCanvas.width !== w || baseCanvas.height !== h) { baseCanvas.width = w; baseCanvas.height = h; }
+  const bctx = baseCanvas.getContext('2d');
+  const img = bctx.createImageData(w, h);
+  const px = img.data;
+  const rgb = [255, 255, 255];
+  for (let i = 0; i < w * h; i++) {
+    const code = cells[i];
+    const v = values ? values[i] : NaN;
+    if (code === 1) { rgb[0] = WALL_RGB[0]; rgb[1] = WALL_RGB[1]; rgb[2] = WALL_RGB[2]; }
+    else if (Number.isFinite(v)) heatRgb((v - vmin) / span, rgb);
+    else { rgb[0] = 255; rgb[1] = 255; rgb[2] = 255; }
+    if (code === 2) {
+      // Pond: its blue over the value colour (alpha 0.72), or plain blue without values.
+      const a = values ? 0.72 : 1;
+      for (let k = 0; k < 3; k++) rgb[k] = Math.round(POND_RGB[k] * a + rgb[k] * (1 - a));
+    }
+    px[4 * i] = rgb[0]; px[4 * i + 1] = rgb[1]; px[4 * i + 2] = rgb[2]; px[4 * i + 3] = 255;
+  }
+  bctx.putImageData(img, 0, 0);
+  return baseCanvas;
 }
 
 /** Geometry of the grid inside a canvas of css size (w, h). */
@@ -86,31 +122,25 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
     }
   }
   const span = vmax - vmin || 1;
-  for (let r = 0; r < h; r++) {
-    for (let c = 0; c < w; c++) {
-      const i = r * w + c;
-      const code = cells[i];
-      let fill = '#fff';
-      if (code === 1) fill = WALL;
-      else if (show.values && m.values && Number.isFinite(m.values[i])) fill = heat((m.values[i] - vmin) / span);
-      ctx.fillStyle = fill;
-      ctx.fillRect(c * s, r * s, s + 0.5, s + 0.5);
-      if (code === 2) {
-        ctx.fillStyle = show.values && m.values ? 'rgba(91,155,213,0.72)' : POND;
-        ctx.fillRect(c * s, r * s, s + 0.5, s + 0.5);
-        if (s >= 10) {
-          ctx.strokeStyle = 'rgba(255,255,255,0.55)';
-          ctx.lineWidth = Math.max(1, s / 20);
-          ctx.beginPath();
-          for (const f of [0.38, 0.68]) {
-            ctx.moveTo(c * s + s * 0.2, r * s + s * f);
-            ctx.quadraticCurveTo(c * s + s * 0.35, r * s + s * (f - 0.1), c * s + s * 0.5, r * s + s * f);
-            ctx.quadraticCurveTo(c * s + s * 0.65, r * s + s * (f + 0.1), c * s + s * 0.8, r * s + s * f);
-          }
-          ctx.stroke();
-        }
+  const values = show.values && m.values && m.values.length === w * h ? m.values : null;
+  ctx.imageSmoothingEnabled = false;
+  ctx.drawImage(baseLayer(w, h, cells, values, vmin, span), 0, 0, w * s, h * s);
+  // Waves on the ponds when cells are big enough to show them.
+  if (s >= 10) {
+    ctx.strokeStyle = 'rgba(255,255,255,0.55)';
+    ctx.lineWidth = Math.max(1, s / 20);
+    ctx.beginPath();
+    for (let i = 0; i < w * h; i++) {
+      if (cells[i] !== 2) continue;
+      const r = Math.floor(i / w);
+      const c = i % w;
+      for (const f of [0.38, 0.68]) {
+        ctx.moveTo(c * s + s * 0.2, r * s + s * f);
+        ctx.quadraticCurveTo(c * s + s * 0.35, r * s + s * (f - 0.1), c * s + s * 0.5, r * s + s * f);
+        ctx.quadraticCurveTo(c * s + s * 0.65, r * s + s * (f + 0.1), c * s + s * 0.8, r * s + s * f);
       }
     }
+    ctx.stroke();
   }
   // Grid lines when cells are big enough to need them.
   if (s >= 7) {

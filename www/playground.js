@@ -3,6 +3,7 @@
 // worker (pool.js). Views (gridview.js, chart.js) are given their data.
 
 import { loadCore } from './core.js';
+import * as requests from './requests.js';
 import { PARAMS, BY_NAME, LIMITS, SET_NAMES, defaultParams, checkParam } from './schema.js';
 import { encodeState, decodeState, LinkError, MOVES } from './codec.js';
 import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows } from './requests.js';
@@ -1064,5 +1065,12 @@ if (!has('paper-setups')) $('paper-progress-text').textContent = 'The paper-setu
 schedulePipeline();
 stateChanged({ save: false });
 // A read-only window for the browser tests (tests/e2e) and the curious console user.
-window.__playground = { get state() { return state; }, pipe, get results() { return results; }, stageWorker, encode: () => encodeState(state) };
+window.__playground = {
+  get state() { return state; }, pipe, get results() { return results; }, stageWorker, encode: () => encodeState(state),
+  requests, gridModel, cellSize: () => geom?.s ?? 0,
+  cellCentreCss: (r, c) => { const b = canvas.getBoundingClientRect(); return [geom.ox + (c + 0.5) * geom.s, geom.oy + (r + 0.5) * geom.s, b]; },
+  chartSeries: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),
+  paperSeries: () => paperCharts.map((c) => c.series.map((x) => x.mean.length)),
+  runningWorkers: () => StageWorker.live - 2, // all but the stage and the plan worker
+};
 document.documentElement.dataset.ready = 'true';

@@ -9,7 +9,11 @@ export class CancelledError extends Error {
 
 /** A worker with promise-returning calls; a crash rejects every pending call. */
 export class StageWorker {
+  /** Workers created and not yet terminated (the browser tests check cancel frees them). */
+  static live = 0;
+
   constructor(onFatal) {
+    StageWorker.live++;
     this.onFatal = onFatal;
     this.pending = new Map();
     this.nextId = 1;
@@ -52,6 +56,8 @@ export class StageWorker {
   }
 
   terminate() {
+    if (!this.terminated) StageWorker.live--;
+    this.terminated = true;
     this.worker.terminate();
     for (const p of this.pending.values()) p.reject(new CancelledError());
     this.pending.clear();

@@ -3,7 +3,7 @@
 // server, writes screenshots and report.json under test-output/e2e/, prints a summary
 // and exits non-zero on any failure.
 //   node tests/e2e/run.mjs            (needs www/pkg: scripts/build-wasm.sh)
-// Steps that need a core stage this build lacks are reported as SKIP, not as passes.
+// A step that needs a core stage this build lacks FAILS (every stage is in main now).
 import { chromium } from 'playwright-core';
 import { mkdirSync, writeFileSync, readFileSync, readdirSync, existsSync, rmSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
@@ -31,8 +31,8 @@ function check(cond, message) { if (!cond) throw new Error(message); }
 async function step(name, fn, { needs = [] } = {}) {
   const missing = needs.filter((s) => !stages.includes(s));
   if (missing.length) {
-    results.push({ name, status: 'SKIP', detail: `core lacks stage ${missing.join(', ')}` });
-    console.log(`SKIP ${name} (core lacks ${missing.join(', ')})`);
+    results.push({ name, status: 'FAIL', detail: `core lacks stage ${missing.join(', ')}` });
+    console.log(`FAIL ${name} (core lacks ${missing.join(', ')})`);
     return;
   }
   const t0 = Date.now();
@@ -142,7 +142,8 @@ await step('paint a wall by dragging, undo and redo', async () => {
   check((await ui(page)).cells[2 * 13 + 3] === 0, 'undo did not restore the cell');
   await page.click('#redo');
   check((await ui(page)).cells[2 * 13 + 3] === 1, 'redo did not repaint the cell');
-  await page.waitForFunction(() => /g=13\.13/.test(location.hash) && localStorage.getItem('options-playground/state'));
+  // Saved once the debounce after the last edit (the redo) has run.
+  await page.waitForFunction(() => /g=13\.13/.test(location.hash) && localStorage.getItem('options-playground/state') === window.__playground.encode());
   const saved = await page.evaluate(() => localStorage.getItem('options-playground/state'));
   check(saved === (await ui(page)).encoded, 'autosave differs from the state');
   await snap(page, 'painted-wall');
@@ -193,6 +194,26 @@ await step('learn options and see the subgoals drawn', async () => {
   check(Array.isArray(o.segments) && o.segments.length > 0, 'no segments');
   // Hover the first chosen subgoal: its option's policy is shown.
   const [r, c] = await page.evaluate((s) => { const m = window.__playground.state; let k = -1; for (let i = 0; i < m.cells.length; i++) if (m.cells[i] !== 1 && ++k === s) return [Math.floor(i / m.width), i % m.width]; }, o.chosen[0]);
+  // The chosen subgoals are drawn: the pixel just below each disc's centre (clear of
+  // its label) has the disc's colour; one on the destination is a badge, skipped here.
+  const drawn = await page.evaluate(() => {
+    const pg = window.__playground;
+    const cv = document.getElementById('grid');
+    const ctx = cv.getContext('2d');
+    const dpr = cv.width / cv.clientWidth;
+    const out = [];
+    for (const ch of pg.gridModel().chosen) {
+      const [r, c] = ch.cell;
+      const d = pg.state.destination;
+      if (r === d[0] && c === d[1]) continue;
+      const [x, y] = pg.cellCentreCss(r, c);
+      const px = ctx.getImageData(Math.round(x * dpr), Math.round((y + pg.cellSize() * 0.22) * dpr), 1, 1).data;
+      const want = ch.colour.match(/[0-9a-f]{2}/gi).map((h) => parseInt(h, 16));
+      out.push({ label: ch.label, ok: want.every((v, k) => Math.abs(v - px[k]) <= 8), px: [...px].slice(0, 3), want });
+    }
+    return out;
+  });
+  check(drawn.length > 0 && drawn.every((d) => d.ok), `chosen subgoals not drawn: ${JSON.stringify(drawn)}`);
   await page.mouse.move(...(await cellCentre(page, r, c)));
   await waitText(page, 'readout', /option/);
   await snap(page, 'options');
@@ -220,6 +241,9 @@ await step('train a small experiment in workers: chart has data, progress 100 %'
   check(trained.sets.length === 3 && trained.sets.every((s) => s.mean.length === 60 && s.mean.every(Number.isFinite)), 'the results lack curves');
   const during = await page.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
   metrics.longestTaskDuringTrainingMs = Math.max(0, ...during);
+  const view = await page.evaluate(() => ({ series: window.__playground.chartSeries(), rows: document.querySelectorAll('#summary tbody tr').length, legend: document.querySelectorAll('#legend button').length }));
+  check(view.series.length === 3 && view.series.every((x) => x.points === 60 && x.finite), `chart data: ${JSON.stringify(view.series)}`);
+  check(view.rows === 3 && view.legend === 3, `summary rows ${view.rows}, legend entries ${view.legend}`);
   await page.hover('#chart', { position: { x: 200, y: 120 } });
   check(!(await page.$eval('#chart-tip', (e) => e.hidden)), 'no hover readout on the chart');
   await snap(page, 'trained');
@@ -231,7 +255,15 @@ await step('cancel a run without freezing the page', async () => {
   await setParam(page, 'episodes', 2000);
   await page.click('#train');
   await page.waitForFunction(() => !document.getElementById('cancel').disabled);
-  await page.waitForTimeout(400);
+  // While it runs the main thread answers at once: ten animation frames, timed.
+  const frames = await page.evaluate(() => new Promise((done) => {
+    const t = [performance.now()];
+    const tick = () => { t.push(performance.now()); if (t.length > 10) done(t.slice(1).map((x, i) => x - t[i])); else requestAnimationFrame(tick); };
+    requestAnimationFrame(tick);
+  }));
+  metrics.longestFrameWhileTrainingMs = Math.max(...frames);
+  check(metrics.longestFrameWhileTrainingMs < 100, `a frame took ${metrics.longestFrameWhileTrainingMs.toFixed(0)} ms while training`);
+  await page.waitForTimeout(300);
   const t0 = Date.now();
   await page.click('#cancel');
   await waitText(page, 'progress-text', /Cancelled/, 5000);
@@ -239,8 +271,27 @@ await step('cancel a run without freezing the page', async () => {
   check(!(await page.$eval('#train', (e) => e.disabled)), 'Train is still disabled after cancelling');
   await setParam(page, 'repetitions', 6);
   await setParam(page, 'episodes', 60);
-  return `cancelled in ${Date.now() - t0} ms`;
+  const leftover = await page.evaluate(() => window.__playground.runningWorkers());
+  check(leftover === 0, `${leftover} training workers still alive after cancelling`);
+  return `cancelled in ${Date.now() - t0} ms; longest frame while running ${metrics.longestFrameWhileTrainingMs.toFixed(0)} ms`;
 }, { needs: ['experiment-slice', 'experiment-merge'] });
+
+let agent = null;
+await step('train one agent: greedy policy drawn, an episode played', async () => {
+  await page.selectOption('#agent-set', 'A+L');
+  await page.click('#agent-train');
+  await waitText(page, 'agent-info', /run 1 of the experiment/, 60000);
+  agent = await page.evaluate(() => { const { frames, ...a } = window.__playground.pipe.agent; return a; });
+  check(agent.set === 'A+L' && agent.steps.length === 60, `agent: set ${agent.set}, ${agent.steps.length} episodes`);
+  check(agent.greedy.length === agent.q.length && agent.greedy.some((g) => g !== null && g >= 4), 'no state prefers a subgoal option');
+  const legend = await page.$$eval('#agent-legend span', (l) => l.map((e) => e.textContent));
+  check(legend.length === agent.option_names.length - 3, `legend: ${legend.join(' | ')}`);
+  await page.click('#agent-play');
+  await waitText(page, 'agent-info', /reached the destination|without reaching/, 20000);
+  check(agent.rollout_end.reached, 'the greedy A∪L episode did not reach the destination');
+  await snap(page, 'agent');
+  return `${agent.option_names.join(' ')}; episode of ${agent.rollout.length} steps`;
+}, { needs: ['train'] });
 
 await step('copy the link, open it in a fresh context: the same numbers', async () => {
   await page.click('#share');
@@ -271,10 +322,68 @@ await step('copy the link, open it in a fresh context: the same numbers', async 
     check(JSON.stringify(r2.sets) === JSON.stringify(trained.sets), 'training results differ between the two contexts');
     detail += `; training identical (${await p2.$eval('#workers', (e) => e.value)} workers)`;
   }
+  if (agent) {
+    await p2.selectOption('#agent-set', 'A+L');
+    await p2.click('#agent-train');
+    await waitText(p2, 'agent-info', /run 1 of the experiment/, 60000);
+    const a2 = await p2.evaluate(() => { const { frames, ...a } = window.__playground.pipe.agent; return a; });
+    check(JSON.stringify(a2) === JSON.stringify(agent), 'the trained agent differs between the two contexts');
+    // The train stage is repetition 0 of the experiment: its steps are that run's.
+    detail += '; agent identical';
+  }
+  check(trained && agent, 'nothing trained to compare');
   await snap(p2, 'fresh-context-from-link');
   await fresh.close();
   return detail;
 });
+
+await step("the page's defaults are the core's (one source of truth)", async () => {
+  // Default state in a fresh context: a request the page builds equals the same request
+  // with the option keys left out, result for result.
+  const fresh = await browser.newContext();
+  const p = await openPage(fresh, base);
+  const same = await p.evaluate(async () => {
+    const { stageWorker: w, requests: R, state } = window.__playground;
+    const call = async (stage, req) => JSON.stringify((await w.call(stage, req)).result);
+    const o1 = await call('learn-options', R.optionsRequest(state));
+    const bare = R.optionsRequest(state);
+    delete bare.options; bare.demos = {};
+    const o2 = await call('learn-options', bare);
+    const t = R.trainRequest(state, 'A+L');
+    t.agent.episodes = 30;
+    const t1 = await call('train', t);
+    const t2 = await call('train', { ...R.worldRequest(state), set: 'A+L', agent: { episodes: 30 } });
+    const d1 = await call('dbscan', { distances: [[0, 1.5, 4.5], [1.5, 0, 3], [4.5, 3, 0]], eps: state.params.eps, min_points: state.params.min_points, noise: state.params.noise });
+    const d2 = await call('dbscan', { distances: [[0, 1.5, 4.5], [1.5, 0, 3], [4.5, 3, 0]] });
+    return { options: o1 === o2, train: t1 === t2, dbscan: d1 === d2 };
+  });
+  await fresh.close();
+  check(same.options && same.train && same.dbscan, `defaults differ from the core's: ${JSON.stringify(same)}`);
+  return 'learn-options, train and dbscan give identical results with the keys left out';
+}, { needs: ['learn-options', 'train', 'dbscan'] });
+
+await step("the paper view's quick run draws six charts", async () => {
+  const fresh = await browser.newContext({ viewport: { width: 1440, height: 1000 } });
+  const p = await openPage(fresh, base);
+  await waitText(p, 'options-info', /chosen/, 20000); // the start-up work is over
+  await p.waitForTimeout(500);
+  const lt0 = await p.evaluate(() => window.__longtasks.length);
+  const t0 = Date.now();
+  await p.click('#paper-quick');
+  await waitText(p, 'paper-progress-text', /done in|Failed|Cancelled/, 240000);
+  const msg = await text(p, 'paper-progress-text');
+  check(/120 \/ 120 runs · done in/.test(msg), `paper run: ${msg}`);
+  const series = await p.evaluate(() => window.__playground.paperSeries());
+  check(series.length === 6 && series.every((c) => c.length === 5 && c.every((n) => n === 300)), `paper charts: ${JSON.stringify(series)}`);
+  const measured = await p.$$eval('.paper-item .measured', (l) => l.map((e) => e.textContent));
+  check(measured.every((m) => /20 runs × 300 episodes/.test(m)), `measured lines: ${measured[0]}`);
+  const during = await p.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
+  metrics.paperQuickSeconds = +((Date.now() - t0) / 1000).toFixed(1);
+  metrics.longestTaskDuringPaperMs = Math.max(0, ...during);
+  await p.locator('#paper').screenshot({ path: join(out, `${String(++shot).padStart(2, '0')}-paper-quick.png`) });
+  await fresh.close();
+  return `${msg}; longest task ${metrics.longestTaskDuringPaperMs.toFixed(0)} ms`;
+}, { needs: ['paper-setups', 'experiment-slice', 'experiment-merge'] });
 
 await step('malformed links: a clear message, saved work survives', async () => {
   const saved = await page.evaluate(() => localStorage.getItem('options-playground/state'));
@@ -356,12 +465,16 @@ await step('big grid: 128×128 stays responsive', async () => {
   await page.waitForTimeout(300);
   const during = await page.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
   metrics.longestTaskPainting128Ms = Math.max(0, ...during);
+  // The plan of the painted grid arrives from the plan worker.
+  const info = await waitText(page, 'plan-info', /128×128.*converged.* in a worker$/, 20000);
+  const walls = await page.evaluate(() => { const s = window.__playground.state; return s.cells[20 * 128 + 60]; });
+  check(walls === 1, 'the stroke did not paint (20,60)');
   const encoded = (await ui(page)).encoded;
   metrics.link128Chars = encoded.length;
   await snap(page, 'grid-128', { fullPage: false });
   await page.click('#undo');
   await page.click('#undo');
-  return `longest task while painting ${metrics.longestTaskPainting128Ms.toFixed(0)} ms; link ${encoded.length} chars`;
+  return `longest task while painting ${metrics.longestTaskPainting128Ms.toFixed(0)} ms; link ${encoded.length} chars; ${info.replace(/^.*· value/, 'value')}`;
 });
 
 // Longest main-thread task over the whole first page's life.
@@ -393,7 +506,8 @@ console.log('\n--- summary ---');
 console.log(`${results.filter((r) => r.status === 'PASS').length} passed, ${failed.length} failed, ${results.filter((r) => r.status === 'SKIP').length} skipped`);
 console.log(`ready ${metrics.readyMs} ms · longest main-thread task ${metrics.longestTaskMs?.toFixed(0)} ms (${metrics.longTasks} long tasks)`
   + (metrics.longestTaskDuringTrainingMs !== undefined ? ` · while training ${metrics.longestTaskDuringTrainingMs.toFixed(0)} ms` : '')
-  + (metrics.longestTaskPainting128Ms !== undefined ? ` · painting 128×128 ${metrics.longestTaskPainting128Ms.toFixed(0)} ms` : ''));
+  + (metrics.longestTaskPainting128Ms !== undefined ? ` · painting 128×128 ${metrics.longestTaskPainting128Ms.toFixed(0)} ms` : '')
+  + (metrics.longestTaskDuringPaperMs !== undefined ? ` · paper quick run ${metrics.paperQuickSeconds} s, longest task ${metrics.longestTaskDuringPaperMs.toFixed(0)} ms` : ''));
 console.log(`gzip: wasm ${metrics.gzipWasmKB} KB + page ${metrics.gzipPageKB} KB = ${metrics.gzipTotalKB} KB (target < 300 KB)`);
 console.log(`screenshots and report.json in ${out}`);
 process.exit(failed.length ? 1 : 0);
