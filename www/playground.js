@@ -201,7 +201,7 @@ function syncControls() {
 
 function paramChanged(p) {
   userEdited();
-  if (p.group === 'world') { core.setDynamics(state.params); replan(); schedulePipeline(); }
+  if (p.group === 'world') { core.setDynamics(state.params); clearAgent(); replan(); schedulePipeline(); }
   else if (p.group === 'demos' || p.group === 'options') schedulePipeline();
   else if (p.name === 'log_scale' || p.name === 'window') { chart.options({ log: state.params.log_scale, window: state.params.window }); paperCharts.forEach((c) => c.options({ log: state.params.log_scale })); }
   else if (p.group === 'view') draw();
@@ -393,7 +393,7 @@ function restore(snap) {
 function worldReplaced() {
   core.setWorld(state);
   maps = stateMaps(state);
-  pipe.agent = null;
+  clearAgent();
   syncControls();
   replan();
   schedulePipeline();
@@ -487,7 +487,7 @@ function strokeTo(cell, first = false) {
     stroke.changed = true;
     maps = stateMaps(state);
     state.params.preset = 'custom';
-    pipe.agent = null;
+    clearAgent();
     replan();
   }
 }
@@ -880,6 +880,16 @@ $('png-chart').onclick = () => download('learning-curves.png', chart.png());
 // The trained agent (the `train` stage: repetition 0 of the same experiment): the
 // greedy option per state as a tint, and one greedy episode played on the grid.
 let playTimer = 0;
+/** The trained agent belongs to the world it was trained in: an edit drops it. */
+function clearAgent() {
+  if (!pipe.agent) return;
+  clearInterval(playTimer);
+  pipe.agent = null;
+  pipe.agentStep = -1;
+  $('agent-play').disabled = true;
+  $('agent-legend').innerHTML = '';
+  $('agent-info').textContent = 'The world changed: train the agent again to see its greedy policy here.';
+}
 function fillAgentSets() {
   const sel = $('agent-set');
   const keep = sel.value || state.params.sets[0];
