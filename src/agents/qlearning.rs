@@ -641,6 +641,104 @@ mod tests {
         }
     }
 
+    /// FNV-1a over 64-bit words.
+    fn fnv(h: &mut u64, x: u64) {
+        for b in x.to_le_bytes() {
+            *h = (*h ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+
+    /// Hash of every episode's length and end, the final Q table's bits, the greedy
+    /// policy and a few rollouts, over option sets of every row width the loop
+    /// specialises (4, 8, the generic path) and every switch combination.
+    fn golden_hash() -> u64 {
+        use crate::grid::{Preset, FOUR_ROOMS_HALLWAYS};
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let mut strides = Vec::new();
+        for p_intended in [Dynamics::default().p_intended, 1.0] {
+            let mdp = Mdp::new(
+                &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+                Dynamics {
+                    p_intended,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let hall: Vec<StateId> = FOUR_ROOMS_HALLWAYS
+                .iter()
+                .map(|&c| mdp.state_at(c).unwrap())
+                .collect();
+            let l = [hall[0], hall[1], mdp.destination()];
+            let wide: Vec<StateId> = (0..mdp.n_states() as u32)
+                .step_by(7)
+                .take(13)
+                .map(StateId)
+                .collect();
+            let pp = PlanParams::default();
+            let sets: Vec<(bool, Vec<StateId>, u32)> = vec![
+                (true, vec![], 3000),
+                (true, hall.clone(), 3000),
+                (false, hall.clone(), 300),
+                (true, l.to_vec(), 3000),
+                (true, wide, 1000),
+            ];
+            for (prim, goals, episodes) in sets {
+                let opts = build_options(&mdp, &goals, 50.0, pp).unwrap();
+                let t = Tables::new(&mdp, prim, &opts).unwrap();
+                strides.push(t.stride);
+                for (smdp, intra, interruption, alpha, epsilon) in [
+                    (true, true, false, 0.1, 0.1),
+                    (true, false, false, 0.1, 0.1),
+                    (false, true, false, 0.1, 0.1),
+                    (true, true, true, 0.1, 0.1),
+                    (true, false, true, 0.5, 0.3),
+                    (false, true, true, 1.0, 0.0),
+                ] {
+                    let params = AgentParams {
+                        alpha,
+                        epsilon,
+                        smdp,
+                        intra,
+                        interruption,
+                        cap: 2000,
+                        episodes,
+                    };
+                    let mut agent = Agent::new(&t, params, 1234);
+                    for _ in 0..episodes {
+                        let ep = agent.episode();
+                        fnv(&mut h, ep.steps as u64 | (ep.reached as u64) << 32);
+                    }
+                    for &v in &agent.q {
+                        fnv(&mut h, v.to_bits());
+                    }
+                    for g in agent.greedy() {
+                        fnv(&mut h, g.map_or(u64::MAX, |o| o as u64));
+                    }
+                    for seed in 0..3 {
+                        let r = agent.rollout(StateId(t.starts[seed as usize * 5]), 300, seed);
+                        fnv(&mut h, r.final_state.0 as u64 | (r.reached as u64) << 32);
+                        for (s, o) in r.steps {
+                            fnv(&mut h, s.0 as u64 | (o.map_or(99, |o| o as u64) << 32));
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            [4, 8, 20].iter().all(|w| strides.contains(w)),
+            "{strides:?}"
+        );
+        h
+    }
+
+    #[test]
+    fn results_are_bit_identical_to_the_reference_implementation() {
+        // The hash of the loop as it stood before its performance work (commit b78c4c7):
+        // every optimisation since must reproduce it bit for bit. (Correctness proper is
+        // tested against independent references above and in tests/agents.rs.)
+        assert_eq!(golden_hash(), 5638044557291864572);
+    }
+
     #[test]
     fn the_cap_cuts_an_episode() {
         let mdp = det("G....\n#####");
