@@ -52,7 +52,7 @@ use crate::options::NO_ACTION;
 use crate::rng::Rng;
 
 use super::params::AgentParams;
-use super::tables::Tables;
+use super::tables::{direction, unit_cut, Tables};
 
 /// How one episode ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,6 +78,8 @@ pub struct Rollout {
 pub struct Agent<'t> {
     t: &'t Tables,
     params: AgentParams,
+    /// [`unit_cut`]`(params.epsilon)`.
+    eps_cut: u64,
     q: Vec<f64>,
     rng: Rng,
 }
@@ -113,26 +115,21 @@ fn tie_mask(row: &[f64], m: f64) -> u64 {
     mask
 }
 
-/// The direction a move intended as `a` goes for a uniform `u`: the same function as
-/// [`sample_direction`] (checked exhaustively on its branches in the tests), written
-/// with a select instead of a branch that would be mispredicted a third of the time.
+/// The 53 random bits behind [`Rng::unit`]: `unit()` is exactly `unit_of(bits(rng))`.
 #[inline(always)]
-fn direction(a: usize, u: f64, p: f64) -> usize {
-    // For u < p the quotient is negative (or −∞ at p = 1) and saturates to 0; unused.
-    let k = ((((u - p) / (1.0 - p)) * 3.0) as usize).min(2);
-    let other = k + (k >= a) as usize;
-    let keep = 0usize.wrapping_sub((u < p) as usize);
-    other ^ ((a ^ other) & keep)
+fn bits(rng: &mut Rng) -> u64 {
+    rng.next_u64() >> 11
 }
 
 /// ε-greedy choice in a state whose Q row is `row` with maximum `m`. Returns an option
 /// index, or `n_opt + a` for the random primitive `a` taken where no option can start.
+/// `eps_cut` is [`unit_cut`]`(ε)`: the test u < ε on the unit float's bits.
 #[inline(always)]
-fn choose(t: &Tables, row: &[f64], m: f64, rng: &mut Rng, epsilon: f64, s: usize) -> usize {
+fn choose(t: &Tables, row: &[f64], m: f64, rng: &mut Rng, eps_cut: u64, s: usize) -> usize {
     if m == f64::NEG_INFINITY {
         return t.n_opt + rng.below(4) as usize;
     }
-    if rng.unit() < epsilon {
+    if bits(rng) < eps_cut {
         let avail = &t.avail[t.avail_off[s] as usize..t.avail_off[s + 1] as usize];
         return avail[rng.below(avail.len() as u32) as usize] as usize;
     }
@@ -152,6 +149,7 @@ impl<'t> Agent<'t> {
         Agent {
             t: tables,
             params,
+            eps_cut: unit_cut(params.epsilon),
             q: tables.q_init.clone(),
             rng: Rng::new(seed),
         }
@@ -227,16 +225,16 @@ impl<'t> Agent<'t> {
         let no = t.n_opt;
         let np = t.n_prim;
         let dest = t.dest as usize;
+        let eps_cut = self.eps_cut;
         let AgentParams {
             alpha,
-            epsilon,
             cap,
             smdp,
             intra,
             interruption,
             ..
         } = self.params;
-        let (gamma, p) = (t.gamma, t.p_intended);
+        let gamma = t.gamma;
         // A primitive's SMDP update duplicates its intra-option one.
         let smdp_prim = smdp && !intra;
         debug_assert!(start < t.n_states && q.len() == t.n_states * w && w == t.stride);
@@ -261,7 +259,7 @@ impl<'t> Agent<'t> {
         }
 
         let mut s = start;
-        let mut cur = choose(t, row!(s), row_max(row!(s)), rng, epsilon, s);
+        let mut cur = choose(t, row!(s), row_max(row!(s)), rng, eps_cut, s);
         let mut s0 = s;
         let mut ret = 0.0;
         let mut gk = 1.0;
@@ -275,7 +273,7 @@ impl<'t> Agent<'t> {
                 cur - no
             };
             let nx = at!(t.next, s);
-            let s2 = at!(nx, direction(a, rng.unit(), p)) as usize;
+            let s2 = at!(nx, direction(&t.dir_cut, a, bits(rng))) as usize;
             let r = at!(t.reward, s2);
             steps += 1;
             let done = s2 == dest;
@@ -348,7 +346,7 @@ impl<'t> Agent<'t> {
                 if steps >= cap {
                     break;
                 }
-                cur = choose(t, row!(s2), m2, rng, epsilon, s2);
+                cur = choose(t, row!(s2), m2, rng, eps_cut, s2);
                 s0 = s2;
                 ret = 0.0;
                 gk = 1.0;
@@ -395,7 +393,7 @@ impl<'t> Agent<'t> {
         }
         let pick = |s: usize, rng: &mut Rng| {
             let row = &q[s * w..(s + 1) * w];
-            choose(t, row, row_max(row), rng, 0.0, s)
+            choose(t, row, row_max(row), rng, 0, s)
         };
         let mut cur = pick(s, &mut rng);
         while (steps.len() as u32) < max_steps {
@@ -617,28 +615,6 @@ mod tests {
                 reached: false
             }
         );
-    }
-
-    #[test]
-    fn the_branch_free_direction_equals_the_demonstrations_sampler() {
-        for p in [0.0, 0.25, 2.0 / 3.0, 0.9, 1.0] {
-            for a in Action::ALL {
-                let n = 200_000;
-                for i in 0..n {
-                    let u = i as f64 / n as f64;
-                    assert_eq!(
-                        direction(a.idx(), u, p),
-                        sample_direction(a, u, p),
-                        "{p} {a:?} {u}"
-                    );
-                }
-                for u in [p, p - 1e-16, (p + 1e-16).min(0.999), 1.0 - 1e-16] {
-                    if (0.0..1.0).contains(&u) {
-                        assert_eq!(direction(a.idx(), u, p), sample_direction(a, u, p));
-                    }
-                }
-            }
-        }
     }
 
     /// FNV-1a over 64-bit words.

@@ -19,6 +19,9 @@
 //!   subgoal options inside their initiation set; never a primitive, never at the
 //!   destination. The intra-option target is then a select on one byte.
 //! - the MDP's successor table and enter-rewards, copied so the loop owns its data.
+//! - `dir_cut`: the noise sampler as three cuts on the 53 random bits `x` that make
+//!   the unit float u = x·2⁻⁵³ (see [`unit_cut`] and [`Tables::direction`]), so a step
+//!   compares integers instead of converting, dividing and truncating floats.
 //!
 //! Building costs O(S·O).
 
@@ -50,9 +53,68 @@ pub struct Tables {
     pub(crate) reward: Vec<f64>,
     pub(crate) dest: u32,
     pub(crate) p_intended: f64,
+    /// `[keep, k1, k2]`: for the bits `x` of a unit float u, u < p ⟺ x < keep, and the
+    /// index k of the unintended direction is (x ≥ k1) + (x ≥ k2).
+    pub(crate) dir_cut: [u64; 3],
     pub(crate) gamma: f64,
     pub(crate) starts: Vec<u32>,
     subgoals: Vec<StateId>,
+}
+
+/// 2⁵³: the number of values of the 53 random bits behind a unit float.
+pub(crate) const UNIT_VALUES: u64 = 1 << 53;
+
+/// The unit float u = x·2⁻⁵³ that the bits `x` < 2⁵³ stand for (exact both ways).
+#[inline(always)]
+pub(crate) fn unit_of(x: u64) -> f64 {
+    // Signed: x < 2⁵³, and i64 → f64 is one instruction where u64 → f64 is several.
+    x as i64 as f64 * (1.0 / UNIT_VALUES as f64)
+}
+
+/// The first bits `x` in 0..=2⁵³ for which `pred(unit_of(x))` holds, for a predicate that
+/// is monotone in u (false, then true); 2⁵³ when it never holds.
+fn first_unit(pred: impl Fn(f64) -> bool) -> u64 {
+    let (mut lo, mut hi) = (0u64, UNIT_VALUES);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if pred(unit_of(mid)) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    lo
+}
+
+/// The cut for the test u < `v`: u < v ⟺ x < unit_cut(v).
+pub(crate) fn unit_cut(v: f64) -> u64 {
+    first_unit(|u| !(u < v))
+}
+
+/// [`Tables::dir_cut`] for the probability `p` of the intended direction: the places
+/// where the sampler's expressions u < p and ⌊3 (u − p)/(1 − p)⌋ (capped at 2) change
+/// value. Each is monotone in u (every IEEE operation in it is monotone in its varying
+/// operand), so a binary search over x evaluating exactly those expressions finds the
+/// cuts, and the sampler is reproduced bit for bit.
+pub(crate) fn direction_cuts(p: f64) -> [u64; 3] {
+    let f = |u: f64| ((u - p) / (1.0 - p)) * 3.0;
+    [
+        unit_cut(p),
+        first_unit(|u| u >= p && f(u) >= 1.0),
+        first_unit(|u| u >= p && f(u) >= 2.0),
+    ]
+}
+
+/// The direction a move intended as `a` goes for the unit float with bits `x`, given
+/// [`direction_cuts`]`(p)`: the same function as [`crate::demos::sample_direction`]
+/// (tested on every cut), with integer compares and a select instead of float
+/// arithmetic and a branch that would be mispredicted a third of the time.
+#[inline(always)]
+pub(crate) fn direction(cut: &[u64; 3], a: usize, x: u64) -> usize {
+    let k = (x >= cut[1]) as usize + (x >= cut[2]) as usize;
+    let other = k + (k >= a) as usize;
+    let keep = 0usize.wrapping_sub((x < cut[0]) as usize);
+    other ^ ((a ^ other) & keep)
 }
 
 impl Tables {
@@ -134,6 +196,7 @@ impl Tables {
             reward: mdp.enter_rewards().to_vec(),
             dest,
             p_intended: mdp.dynamics().p_intended,
+            dir_cut: direction_cuts(mdp.dynamics().p_intended),
             gamma: mdp.gamma(),
             starts: starts.iter().map(|s| s.0).collect(),
             subgoals: options.iter().map(|o| o.subgoal).collect(),
@@ -196,5 +259,57 @@ impl Tables {
             .collect();
         names.extend(self.subgoals.iter().map(|&g| format!("→{}", mdp.coord(g))));
         names
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demos::sample_direction;
+    use crate::mdp::Action;
+
+    #[test]
+    fn integer_cuts_reproduce_the_noise_sampler() {
+        for p in [0.0, 1e-300, 0.25, 0.5, 2.0 / 3.0, 0.8, 0.9, 0.999_999, 1.0] {
+            let cut = direction_cuts(p);
+            // Around every cut, at both ends and on a grid over [0, 1).
+            let mut xs: Vec<u64> = cut
+                .iter()
+                .flat_map(|&c| c.saturating_sub(3)..c.saturating_add(3))
+                .chain(0..3)
+                .chain(UNIT_VALUES - 3..UNIT_VALUES)
+                .chain((0..1000).map(|i| i * (UNIT_VALUES / 1000) + i))
+                .filter(|&x| x < UNIT_VALUES)
+                .collect();
+            xs.sort();
+            for x in xs {
+                for a in Action::ALL {
+                    let u = unit_of(x);
+                    assert_eq!(
+                        direction(&cut, a.idx(), x),
+                        sample_direction(a, u, p),
+                        "p {p} x {x} u {u} cuts {cut:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn unit_cut_is_the_comparison_with_a_unit_float() {
+        for v in [0.0, 1e-300, 0.1, 0.3, 0.5, 1.0 - 1e-16, 1.0, 1.5] {
+            let c = unit_cut(v);
+            for x in [c.saturating_sub(1), c, c + 1] {
+                if x < UNIT_VALUES {
+                    assert_eq!(x < c, unit_of(x) < v, "{v} {x}");
+                }
+            }
+        }
+        // unit_of is the project RNG's unit().
+        let mut a = crate::rng::Rng::new(3);
+        let mut b = a.clone();
+        for _ in 0..1000 {
+            assert_eq!(unit_of(a.next_u64() >> 11).to_bits(), b.unit().to_bits());
+        }
     }
 }
