@@ -88,7 +88,8 @@ fn first_unit(pred: impl Fn(f64) -> bool) -> u64 {
 
 /// The cut for the test u < `v`: u < v ⟺ x < unit_cut(v).
 pub(crate) fn unit_cut(v: f64) -> u64 {
-    first_unit(|u| !(u < v))
+    // "Not u < v", NaN included, so the cut matches the comparison exactly.
+    first_unit(|u| u.partial_cmp(&v) != Some(std::cmp::Ordering::Less))
 }
 
 /// [`Tables::dir_cut`] for the probability `p` of the intended direction: the places
