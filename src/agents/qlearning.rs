@@ -51,6 +51,7 @@ use crate::mdp::{Action, StateId};
 use crate::options::NO_ACTION;
 use crate::rng::Rng;
 
+use super::lanes::{intra_row, row_max, tie_mask};
 use super::params::AgentParams;
 use super::tables::{direction, unit_cut, Tables};
 
@@ -82,37 +83,6 @@ pub struct Agent<'t> {
     eps_cut: u64,
     q: Vec<f64>,
     rng: Rng,
-}
-
-/// The maximum of one Q row of stride `W` (a multiple of 4): four running maxima, then
-/// a tree. Branch-free; −∞ when nothing in the row is available.
-#[inline(always)]
-fn row_max(row: &[f64]) -> f64 {
-    #[inline(always)]
-    fn mx(a: f64, b: f64) -> f64 {
-        if a > b {
-            a
-        } else {
-            b
-        }
-    }
-    let mut acc = [row[0], row[1], row[2], row[3]];
-    for c in row[4..].chunks_exact(4) {
-        for j in 0..4 {
-            acc[j] = mx(acc[j], c[j]);
-        }
-    }
-    mx(mx(acc[0], acc[1]), mx(acc[2], acc[3]))
-}
-
-/// The options of a row whose value equals `m`, as a bit mask.
-#[inline(always)]
-fn tie_mask(row: &[f64], m: f64) -> u64 {
-    let mut mask = 0u64;
-    for (o, &v) in row.iter().enumerate() {
-        mask |= ((v == m) as u64) << o;
-    }
-    mask
 }
 
 /// The 53 random bits behind [`Rng::unit`]: `unit()` is exactly `unit_of(bits(rng))`.
@@ -204,11 +174,13 @@ impl<'t> Agent<'t> {
         }
     }
 
+    #[inline(never)]
     fn run_any(&mut self, start: usize) -> Episode {
         let w = self.t.stride;
         self.run_impl(start, w, false)
     }
 
+    #[inline(never)]
     fn run_w<const W: usize>(&mut self, start: usize) -> Episode {
         self.run_impl(start, W, true)
     }
@@ -286,15 +258,23 @@ impl<'t> Agent<'t> {
                 m2
             };
             if intra && full {
-                let (rs, ra) = (s * w, s * w);
-                for o in 0..w {
-                    let stay = at!(t.stay, row2 + o) != 0;
-                    let u = if stay { at!(q, row2 + o) } else { v2 };
-                    let agrees = at!(t.act, ra + o) as usize == a;
-                    debug_assert!(rs + o < q.len());
-                    let qi = unsafe { q.get_unchecked_mut(rs + o) };
-                    let new = *qi + alpha * (r + gamma * u - *qi);
-                    *qi = if agrees { new } else { *qi };
+                let rs = s * w;
+                debug_assert!(rs + w <= q.len() && row2 + w <= q.len());
+                // SAFETY: rows of s and s′ are in Q; the act and stay rows have W entries.
+                unsafe {
+                    intra_row(
+                        q,
+                        rs,
+                        row2,
+                        w,
+                        t.act_wide.get_unchecked(rs..rs + w),
+                        t.stay_wide.get_unchecked(row2..row2 + w),
+                        a,
+                        v2,
+                        r,
+                        alpha,
+                        gamma,
+                    );
                 }
                 if s2 == s {
                     m2 = row_max(row!(s2));

@@ -45,6 +45,10 @@ pub struct Tables {
     pub(crate) act: Vec<u8>,
     pub(crate) q_init: Vec<f64>,
     pub(crate) stay: Vec<u8>,
+    /// `act` and `stay` widened to one u64 per entry (`stay` as a mask of all ones), for
+    /// the row kernels (wasm SIMD compares and selects 64-bit lanes).
+    pub(crate) act_wide: Vec<u64>,
+    pub(crate) stay_wide: Vec<u64>,
     pub(crate) avail_off: Vec<u32>,
     pub(crate) avail: Vec<u16>,
     pub(crate) intra_off: Vec<u32>,
@@ -186,6 +190,8 @@ impl Tables {
             n_opt,
             n_prim,
             stride,
+            act_wide: act.iter().map(|&a| a as u64).collect(),
+            stay_wide: stay.iter().map(|&b| 0u64.wrapping_sub(b as u64)).collect(),
             act,
             q_init,
             stay,
