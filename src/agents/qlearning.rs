@@ -687,11 +687,15 @@ mod tests {
         h
     }
 
-    #[test]
+    // Also under Node (the wasm build's SIMD kernels): `cargo test --release --target
+    // wasm32-unknown-unknown --lib bit_identical`.
+    #[cfg_attr(not(target_arch = "wasm32"), test)]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn results_are_bit_identical_to_the_reference_implementation() {
         // The hash of the loop as it stood before its performance work (commit b78c4c7):
-        // every optimisation since must reproduce it bit for bit. (Correctness proper is
-        // tested against independent references above and in tests/agents.rs.)
+        // every optimisation since must reproduce it bit for bit, natively and in wasm.
+        // (Correctness proper is tested against independent references above and in
+        // tests/agents.rs.)
         assert_eq!(golden_hash(), 5638044557291864572);
     }
 
