@@ -2,13 +2,13 @@
 //! branch-free intra-option update of a whole row. Rows have a stride W that is a
 //! multiple of 4 (see [`super::tables`]).
 //!
-//! Two implementations with the same results bit for bit: scalar code, which LLVM turns
-//! into `maxsd`/`maxpd` and blends natively; and wasm SIMD (`simd128`, when the build
-//! enables it), because V8 compiles a scalar wasm f64 `select` to a branch, and the
-//! selects here (which option is largest, which agrees with the action) are as good as
-//! random. Every lane operation is the IEEE operation of the scalar code (add, sub,
-//! mul; `pmax` is the comparison `a < b ? b : a`; `bitselect` a select), so the two
-//! agree exactly.
+//! The kernels are written once over a pair of f64 lanes ([`V2`]), implemented with
+//! wasm SIMD (`simd128`, which the wasm build enables) and with SSE2 (every x86-64), plus
+//! a scalar fallback for other targets. Lanes matter most in wasm: V8 compiles a scalar
+//! wasm f64 `select` to a branch, and the selects here (which option is largest, which
+//! agrees with the action) are as good as random. Every lane operation is the IEEE
+//! operation of the scalar code (add, sub, mul; the max a comparison; a bit select), so
+//! all implementations agree exactly.
 //!
 //! Q holds no NaN (finite updates of finite values; the −∞ entries are never updated),
 //! so a comparison is a max, and a maximum is one of the row's values. Which of two
@@ -18,7 +18,16 @@
 
 pub(super) use imp::{intra_row, row_max, tie_mask};
 
-#[cfg(not(all(target_arch = "wasm32", target_feature = "simd128")))]
+/// An action widened for a 64-bit lane compare: replicated into both 32-bit halves, so
+/// SSE2's 32-bit equality gives whole-lane masks. `act_wide` holds these.
+pub(crate) fn wide_action(a: u8) -> u64 {
+    a as u64 * 0x1_0000_0001
+}
+
+#[cfg(not(any(
+    all(target_arch = "wasm32", target_feature = "simd128"),
+    all(target_arch = "x86_64", target_feature = "sse2")
+)))]
 mod imp {
     /// The maximum of one Q row: four running maxima, then a tree. Branch-free; −∞ when
     /// nothing in the row is available.
@@ -77,7 +86,7 @@ mod imp {
         for o in 0..w {
             let stay = *stay_row.get_unchecked(o) != 0;
             let u = if stay { *q.get_unchecked(r2 + o) } else { v2 };
-            let agrees = *act_row.get_unchecked(o) == a as u64;
+            let agrees = *act_row.get_unchecked(o) == super::wide_action(a as u8);
             let qi = q.get_unchecked_mut(rs + o);
             let new = *qi + alpha * (r + gamma * u - *qi);
             *qi = if agrees { new } else { *qi };
@@ -85,14 +94,12 @@ mod imp {
     }
 }
 
-#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+#[cfg(any(
+    all(target_arch = "wasm32", target_feature = "simd128"),
+    all(target_arch = "x86_64", target_feature = "sse2")
+))]
 mod imp {
-    use core::arch::wasm32::*;
-
-    #[inline(always)]
-    unsafe fn ld(p: *const f64, j: usize) -> v128 {
-        v128_load(p.add(2 * j) as *const v128)
-    }
+    use super::v2::V2;
 
     /// The maximum of one Q row: two running lane-wise maxima, then across. −∞ when
     /// nothing in the row is available.
@@ -100,15 +107,15 @@ mod imp {
     pub fn row_max(row: &[f64]) -> f64 {
         debug_assert!(row.len() % 4 == 0 && !row.is_empty());
         let p = row.as_ptr();
-        // SAFETY: `row` has a multiple of 4 (≥ 4) entries: vectors 0..len/2 are in it.
+        // SAFETY: `row` has a multiple of 4 (≥ 4) entries: pairs 0..len/2 are in it.
         unsafe {
-            let (mut a, mut b) = (ld(p, 0), ld(p, 1));
-            for j in (2..row.len() / 2).step_by(2) {
-                a = f64x2_pmax(a, ld(p, j));
-                b = f64x2_pmax(b, ld(p, j + 1));
+            let (mut a, mut b) = (V2::load(p), V2::load(p.add(2)));
+            for j in (4..row.len()).step_by(4) {
+                a = a.max(V2::load(p.add(j)));
+                b = b.max(V2::load(p.add(j + 2)));
             }
-            let m = f64x2_pmax(a, b);
-            f64x2_extract_lane::<0>(f64x2_pmax(m, i64x2_shuffle::<1, 0>(m, m)))
+            let m = a.max(b);
+            m.max(m.swap()).first()
         }
     }
 
@@ -117,21 +124,22 @@ mod imp {
     pub fn tie_mask(row: &[f64], m: f64) -> u64 {
         debug_assert!(row.len() % 2 == 0);
         let p = row.as_ptr();
-        let ms = f64x2_splat(m);
+        let ms = V2::splat(m);
         let mut mask = 0u64;
-        for j in 0..row.len() / 2 {
-            // SAFETY: vector j is entries 2j, 2j+1 < len.
-            let e = f64x2_eq(unsafe { ld(p, j) }, ms);
-            mask |= (i64x2_bitmask(e) as u64) << (2 * j);
+        for j in (0..row.len()).step_by(2) {
+            // SAFETY: the pair j, j+1 < len.
+            mask |= (unsafe { V2::load(p.add(j)) }.eq_mask(ms)) << j;
         }
         mask
     }
 
     /// The intra-option updates of the step (s, a, s′) as one pass over the row of s:
-    /// see the scalar version.
+    /// see the scalar version (in lanes.rs, for targets without these lanes).
     ///
     /// # Safety
-    /// As for the scalar version.
+    /// Rows `rs..rs+w` and `r2..r2+w` lie in `q`, `act_row` and `stay_row` (the act
+    /// row of s and the stay row of s′) have `w` entries, `w` is a multiple of 4.
+    /// `r2` may equal `rs`: each pair reads its own old values before writing them.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub unsafe fn intra_row(
@@ -150,26 +158,179 @@ mod imp {
         let qp = q.as_mut_ptr();
         let (ap, sp) = (act_row.as_ptr(), stay_row.as_ptr());
         let (v2, r, alpha, gamma) = (
-            f64x2_splat(v2),
-            f64x2_splat(r),
-            f64x2_splat(alpha),
-            f64x2_splat(gamma),
+            V2::splat(v2),
+            V2::splat(r),
+            V2::splat(alpha),
+            V2::splat(gamma),
         );
-        let a = i64x2_splat(a as i64);
-        for j in 0..w / 2 {
-            let qs = qp.add(rs + 2 * j) as *mut v128;
-            let old = v128_load(qs);
-            let u = v128_bitselect(
-                ld(qp.add(r2), j),
-                v2,
-                v128_load(sp.add(2 * j) as *const v128),
-            );
-            let new = f64x2_add(
-                old,
-                f64x2_mul(alpha, f64x2_sub(f64x2_add(r, f64x2_mul(gamma, u)), old)),
-            );
-            let agrees = i64x2_eq(v128_load(ap.add(2 * j) as *const v128), a);
-            v128_store(qs, v128_bitselect(new, old, agrees));
+        let a = V2::splat_bits(super::wide_action(a as u8));
+        for j in (0..w).step_by(2) {
+            let old = V2::load(qp.add(rs + j));
+            let u = V2::select(V2::load_bits(sp.add(j)), V2::load(qp.add(r2 + j)), v2);
+            let new = old.add(alpha.mul(r.add(gamma.mul(u)).sub(old)));
+            let agrees = V2::load_bits(ap.add(j)).eq_bits(a);
+            V2::select(agrees, new, old).store(qp.add(rs + j));
+        }
+    }
+}
+
+/// Two f64 lanes: the few operations the kernels need, on wasm SIMD or SSE2.
+#[cfg(any(
+    all(target_arch = "wasm32", target_feature = "simd128"),
+    all(target_arch = "x86_64", target_feature = "sse2")
+))]
+mod v2 {
+    #[cfg(target_arch = "wasm32")]
+    use core::arch::wasm32::*;
+    #[cfg(target_arch = "x86_64")]
+    use core::arch::x86_64::*;
+
+    #[cfg(target_arch = "wasm32")]
+    type R = v128;
+    #[cfg(target_arch = "x86_64")]
+    type R = __m128d;
+
+    #[derive(Clone, Copy)]
+    pub struct V2(R);
+
+    // SAFETY (all): the target feature is enabled for the whole build (cfg above), and
+    // loads and stores are unaligned ones whose bounds the callers guarantee.
+    #[cfg(target_arch = "wasm32")]
+    impl V2 {
+        #[inline(always)]
+        pub unsafe fn load(p: *const f64) -> V2 {
+            V2(v128_load(p as *const v128))
+        }
+        #[inline(always)]
+        pub unsafe fn load_bits(p: *const u64) -> V2 {
+            V2(v128_load(p as *const v128))
+        }
+        #[inline(always)]
+        pub unsafe fn store(self, p: *mut f64) {
+            v128_store(p as *mut v128, self.0)
+        }
+        #[inline(always)]
+        pub fn splat(x: f64) -> V2 {
+            V2(f64x2_splat(x))
+        }
+        #[inline(always)]
+        pub fn splat_bits(x: u64) -> V2 {
+            V2(u64x2_splat(x))
+        }
+        #[inline(always)]
+        pub fn add(self, o: V2) -> V2 {
+            V2(f64x2_add(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn sub(self, o: V2) -> V2 {
+            V2(f64x2_sub(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn mul(self, o: V2) -> V2 {
+            V2(f64x2_mul(self.0, o.0))
+        }
+        /// A comparison max (`self < o ? o : self`): no NaN handling.
+        #[inline(always)]
+        pub fn max(self, o: V2) -> V2 {
+            V2(f64x2_pmax(self.0, o.0))
+        }
+        #[inline(always)]
+        pub fn swap(self) -> V2 {
+            V2(i64x2_shuffle::<1, 0>(self.0, self.0))
+        }
+        #[inline(always)]
+        pub fn first(self) -> f64 {
+            f64x2_extract_lane::<0>(self.0)
+        }
+        /// Bit 0/1 set where lane 0/1 equals `o`'s (as floats).
+        #[inline(always)]
+        pub fn eq_mask(self, o: V2) -> u64 {
+            i64x2_bitmask(f64x2_eq(self.0, o.0)) as u64
+        }
+        /// All ones in the lanes whose bits equal `o`'s.
+        #[inline(always)]
+        pub fn eq_bits(self, o: V2) -> V2 {
+            V2(i64x2_eq(self.0, o.0))
+        }
+        /// `a` where `mask` is all ones, else `b`.
+        #[inline(always)]
+        pub fn select(mask: V2, a: V2, b: V2) -> V2 {
+            V2(v128_bitselect(a.0, b.0, mask.0))
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    impl V2 {
+        #[inline(always)]
+        pub unsafe fn load(p: *const f64) -> V2 {
+            V2(_mm_loadu_pd(p))
+        }
+        #[inline(always)]
+        pub unsafe fn load_bits(p: *const u64) -> V2 {
+            V2(_mm_loadu_pd(p as *const f64))
+        }
+        #[inline(always)]
+        pub unsafe fn store(self, p: *mut f64) {
+            _mm_storeu_pd(p, self.0)
+        }
+        #[inline(always)]
+        pub fn splat(x: f64) -> V2 {
+            V2(unsafe { _mm_set1_pd(x) })
+        }
+        #[inline(always)]
+        pub fn splat_bits(x: u64) -> V2 {
+            V2(unsafe { _mm_castsi128_pd(_mm_set1_epi64x(x as i64)) })
+        }
+        #[inline(always)]
+        pub fn add(self, o: V2) -> V2 {
+            V2(unsafe { _mm_add_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub fn sub(self, o: V2) -> V2 {
+            V2(unsafe { _mm_sub_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub fn mul(self, o: V2) -> V2 {
+            V2(unsafe { _mm_mul_pd(self.0, o.0) })
+        }
+        /// A comparison max (`self > o ? self : o`, `maxpd`): no NaN handling.
+        #[inline(always)]
+        pub fn max(self, o: V2) -> V2 {
+            V2(unsafe { _mm_max_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        pub fn swap(self) -> V2 {
+            V2(unsafe { _mm_shuffle_pd::<1>(self.0, self.0) })
+        }
+        #[inline(always)]
+        pub fn first(self) -> f64 {
+            unsafe { _mm_cvtsd_f64(self.0) }
+        }
+        /// Bit 0/1 set where lane 0/1 equals `o`'s (as floats).
+        #[inline(always)]
+        pub fn eq_mask(self, o: V2) -> u64 {
+            unsafe { _mm_movemask_pd(_mm_cmpeq_pd(self.0, o.0)) as u64 }
+        }
+        /// All ones in the lanes whose bits equal `o`'s, for lanes whose two 32-bit
+        /// halves are equal (see [`super::wide_action`]): SSE2 compares 32 bits at a time.
+        #[inline(always)]
+        pub fn eq_bits(self, o: V2) -> V2 {
+            unsafe {
+                V2(_mm_castsi128_pd(_mm_cmpeq_epi32(
+                    _mm_castpd_si128(self.0),
+                    _mm_castpd_si128(o.0),
+                )))
+            }
+        }
+        /// `a` where `mask` is all ones, else `b`.
+        #[inline(always)]
+        pub fn select(mask: V2, a: V2, b: V2) -> V2 {
+            unsafe {
+                V2(_mm_or_pd(
+                    _mm_and_pd(mask.0, a.0),
+                    _mm_andnot_pd(mask.0, b.0),
+                ))
+            }
         }
     }
 }

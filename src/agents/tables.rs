@@ -30,6 +30,7 @@ use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::options::{OptionDef, NO_ACTION};
 
+use super::lanes::wide_action;
 use super::set::MAX_OPTIONS;
 
 /// The compiled option set over one MDP.
@@ -45,8 +46,8 @@ pub struct Tables {
     pub(crate) act: Vec<u8>,
     pub(crate) q_init: Vec<f64>,
     pub(crate) stay: Vec<u8>,
-    /// `act` and `stay` widened to one u64 per entry (`stay` as a mask of all ones), for
-    /// the row kernels (wasm SIMD compares and selects 64-bit lanes).
+    /// `act` and `stay` widened to one u64 per entry (`act` by [`wide_action`], `stay` as
+    /// a mask of all ones), for the row kernels, which compare and select 64-bit lanes.
     pub(crate) act_wide: Vec<u64>,
     pub(crate) stay_wide: Vec<u64>,
     pub(crate) avail_off: Vec<u32>,
@@ -190,7 +191,7 @@ impl Tables {
             n_opt,
             n_prim,
             stride,
-            act_wide: act.iter().map(|&a| a as u64).collect(),
+            act_wide: act.iter().map(|&a| wide_action(a)).collect(),
             stay_wide: stay.iter().map(|&b| 0u64.wrapping_sub(b as u64)).collect(),
             act,
             q_init,
