@@ -18,17 +18,28 @@
 
 pub(super) use imp::{intra_row, row_max, tie_mask};
 
+#[cfg(not(any(
+    all(target_arch = "wasm32", target_feature = "simd128"),
+    all(target_arch = "x86_64", target_feature = "sse2")
+)))]
+use scalar as imp;
+
 /// An action widened for a 64-bit lane compare: replicated into both 32-bit halves, so
 /// SSE2's 32-bit equality gives whole-lane masks. `act_wide` holds these.
 pub(crate) fn wide_action(a: u8) -> u64 {
     a as u64 * 0x1_0000_0001
 }
 
-#[cfg(not(any(
-    all(target_arch = "wasm32", target_feature = "simd128"),
-    all(target_arch = "x86_64", target_feature = "sse2")
-)))]
-mod imp {
+/// The kernels in plain scalar code: the fallback, and the reference the lane kernels
+/// are tested against.
+#[cfg_attr(
+    any(
+        all(target_arch = "wasm32", target_feature = "simd128"),
+        all(target_arch = "x86_64", target_feature = "sse2")
+    ),
+    allow(dead_code)
+)]
+mod scalar {
     /// The maximum of one Q row: four running maxima, then a tree. Branch-free; −∞ when
     /// nothing in the row is available.
     #[inline(always)]
@@ -331,6 +342,65 @@ mod v2 {
                     _mm_andnot_pd(mask.0, b.0),
                 ))
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// A random row of width `w`: −∞ (unavailable), ±0 and a few repeated values, so
+    /// ties and signed zeros are common.
+    fn row(rng: &mut Rng, w: usize) -> Vec<f64> {
+        let pool = [f64::NEG_INFINITY, 0.0, -0.0, 1.5, -3.25, 1e300, -7.0, 1.5];
+        (0..w)
+            .map(|_| match rng.below(3) {
+                0 => pool[rng.below(pool.len() as u32) as usize],
+                _ => rng.unit() * 200.0 - 100.0,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn lane_kernels_equal_the_scalar_ones() {
+        let mut rng = Rng::new(11);
+        for _ in 0..20_000 {
+            let w = 4 * (1 + rng.below(4) as usize);
+            let r = row(&mut rng, w);
+            let m = row_max(&r);
+            let ms = scalar::row_max(&r);
+            // Equal as floats (the sign of a zero may differ; see the module notes).
+            assert!(m == ms || (m.is_nan() && ms.is_nan()), "{r:?}");
+            assert_eq!(tie_mask(&r, m), scalar::tie_mask(&r, ms), "{r:?}");
+
+            // The intra-option row update, on two rows (s ≠ s′) or one (s = s′).
+            let same = rng.below(4) == 0;
+            let mut q: Vec<f64> = r.iter().chain(&row(&mut rng, w)).copied().collect();
+            let act: Vec<u64> = (0..w)
+                .map(|_| wide_action([0, 1, 2, 3, 255][rng.below(5) as usize]))
+                .collect();
+            let stay: Vec<u64> = (0..w)
+                .map(|_| 0u64.wrapping_sub(rng.below(2) as u64))
+                .collect();
+            let (rs, r2) = if same { (0, 0) } else { (0, w) };
+            let args = (
+                rng.below(4) as usize,
+                [0.0, -0.0, 3.5, m.max(-1.0)][rng.below(4) as usize],
+                [0.0, -10.0, 1000.0][rng.below(3) as usize],
+                [0.1, 0.5, 1.0][rng.below(3) as usize],
+                0.97,
+            );
+            let mut qs = q.clone();
+            let (a, v2, rew, alpha, gamma) = args;
+            // SAFETY: both rows are in q, act and stay have w entries, w % 4 == 0.
+            unsafe {
+                intra_row(&mut q, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma);
+                scalar::intra_row(&mut qs, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma);
+            }
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&q), bits(&qs), "{args:?}");
         }
     }
 }
