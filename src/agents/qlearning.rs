@@ -174,13 +174,11 @@ impl<'t> Agent<'t> {
         }
     }
 
-    #[inline(never)]
     fn run_any(&mut self, start: usize) -> Episode {
         let w = self.t.stride;
         self.run_impl(start, w, false)
     }
 
-    #[inline(never)]
     fn run_w<const W: usize>(&mut self, start: usize) -> Episode {
         self.run_impl(start, W, true)
     }
