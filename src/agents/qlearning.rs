@@ -51,8 +51,9 @@ use crate::mdp::{Action, StateId};
 use crate::options::NO_ACTION;
 use crate::rng::Rng;
 
+use super::lanes::{intra_row, row_max, tie_mask};
 use super::params::AgentParams;
-use super::tables::Tables;
+use super::tables::{direction, unit_cut, Tables};
 
 /// How one episode ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,61 +79,27 @@ pub struct Rollout {
 pub struct Agent<'t> {
     t: &'t Tables,
     params: AgentParams,
+    /// [`unit_cut`]`(params.epsilon)`.
+    eps_cut: u64,
     q: Vec<f64>,
     rng: Rng,
 }
 
-/// The maximum of one Q row of stride `W` (a multiple of 4): four running maxima, then
-/// a tree. Branch-free; −∞ when nothing in the row is available.
+/// The 53 random bits behind [`Rng::unit`]: `unit()` is exactly `unit_of(bits(rng))`.
 #[inline(always)]
-fn row_max(row: &[f64]) -> f64 {
-    #[inline(always)]
-    fn mx(a: f64, b: f64) -> f64 {
-        if a > b {
-            a
-        } else {
-            b
-        }
-    }
-    let mut acc = [row[0], row[1], row[2], row[3]];
-    for c in row[4..].chunks_exact(4) {
-        for j in 0..4 {
-            acc[j] = mx(acc[j], c[j]);
-        }
-    }
-    mx(mx(acc[0], acc[1]), mx(acc[2], acc[3]))
-}
-
-/// The options of a row whose value equals `m`, as a bit mask.
-#[inline(always)]
-fn tie_mask(row: &[f64], m: f64) -> u64 {
-    let mut mask = 0u64;
-    for (o, &v) in row.iter().enumerate() {
-        mask |= ((v == m) as u64) << o;
-    }
-    mask
-}
-
-/// The direction a move intended as `a` goes for a uniform `u`: the same function as
-/// [`sample_direction`] (checked exhaustively on its branches in the tests), written
-/// with a select instead of a branch that would be mispredicted a third of the time.
-#[inline(always)]
-fn direction(a: usize, u: f64, p: f64) -> usize {
-    // For u < p the quotient is negative (or −∞ at p = 1) and saturates to 0; unused.
-    let k = ((((u - p) / (1.0 - p)) * 3.0) as usize).min(2);
-    let other = k + (k >= a) as usize;
-    let keep = 0usize.wrapping_sub((u < p) as usize);
-    other ^ ((a ^ other) & keep)
+fn bits(rng: &mut Rng) -> u64 {
+    rng.next_u64() >> 11
 }
 
 /// ε-greedy choice in a state whose Q row is `row` with maximum `m`. Returns an option
 /// index, or `n_opt + a` for the random primitive `a` taken where no option can start.
+/// `eps_cut` is [`unit_cut`]`(ε)`: the test u < ε on the unit float's bits.
 #[inline(always)]
-fn choose(t: &Tables, row: &[f64], m: f64, rng: &mut Rng, epsilon: f64, s: usize) -> usize {
+fn choose(t: &Tables, row: &[f64], m: f64, rng: &mut Rng, eps_cut: u64, s: usize) -> usize {
     if m == f64::NEG_INFINITY {
         return t.n_opt + rng.below(4) as usize;
     }
-    if rng.unit() < epsilon {
+    if bits(rng) < eps_cut {
         let avail = &t.avail[t.avail_off[s] as usize..t.avail_off[s + 1] as usize];
         return avail[rng.below(avail.len() as u32) as usize] as usize;
     }
@@ -152,6 +119,7 @@ impl<'t> Agent<'t> {
         Agent {
             t: tables,
             params,
+            eps_cut: unit_cut(params.epsilon),
             q: tables.q_init.clone(),
             rng: Rng::new(seed),
         }
@@ -227,16 +195,16 @@ impl<'t> Agent<'t> {
         let no = t.n_opt;
         let np = t.n_prim;
         let dest = t.dest as usize;
+        let eps_cut = self.eps_cut;
         let AgentParams {
             alpha,
-            epsilon,
             cap,
             smdp,
             intra,
             interruption,
             ..
         } = self.params;
-        let (gamma, p) = (t.gamma, t.p_intended);
+        let gamma = t.gamma;
         // A primitive's SMDP update duplicates its intra-option one.
         let smdp_prim = smdp && !intra;
         debug_assert!(start < t.n_states && q.len() == t.n_states * w && w == t.stride);
@@ -261,7 +229,7 @@ impl<'t> Agent<'t> {
         }
 
         let mut s = start;
-        let mut cur = choose(t, row!(s), row_max(row!(s)), rng, epsilon, s);
+        let mut cur = choose(t, row!(s), row_max(row!(s)), rng, eps_cut, s);
         let mut s0 = s;
         let mut ret = 0.0;
         let mut gk = 1.0;
@@ -275,7 +243,7 @@ impl<'t> Agent<'t> {
                 cur - no
             };
             let nx = at!(t.next, s);
-            let s2 = at!(nx, direction(a, rng.unit(), p)) as usize;
+            let s2 = at!(nx, direction(&t.dir_cut, a, bits(rng))) as usize;
             let r = at!(t.reward, s2);
             steps += 1;
             let done = s2 == dest;
@@ -288,15 +256,23 @@ impl<'t> Agent<'t> {
                 m2
             };
             if intra && full {
-                let (rs, ra) = (s * w, s * w);
-                for o in 0..w {
-                    let stay = at!(t.stay, row2 + o) != 0;
-                    let u = if stay { at!(q, row2 + o) } else { v2 };
-                    let agrees = at!(t.act, ra + o) as usize == a;
-                    debug_assert!(rs + o < q.len());
-                    let qi = unsafe { q.get_unchecked_mut(rs + o) };
-                    let new = *qi + alpha * (r + gamma * u - *qi);
-                    *qi = if agrees { new } else { *qi };
+                let rs = s * w;
+                debug_assert!(rs + w <= q.len() && row2 + w <= q.len());
+                // SAFETY: rows of s and s′ are in Q; the act and stay rows have W entries.
+                unsafe {
+                    intra_row(
+                        q,
+                        rs,
+                        row2,
+                        w,
+                        t.act_wide.get_unchecked(rs..rs + w),
+                        t.stay_wide.get_unchecked(row2..row2 + w),
+                        a,
+                        v2,
+                        r,
+                        alpha,
+                        gamma,
+                    );
                 }
                 if s2 == s {
                     m2 = row_max(row!(s2));
@@ -348,7 +324,7 @@ impl<'t> Agent<'t> {
                 if steps >= cap {
                     break;
                 }
-                cur = choose(t, row!(s2), m2, rng, epsilon, s2);
+                cur = choose(t, row!(s2), m2, rng, eps_cut, s2);
                 s0 = s2;
                 ret = 0.0;
                 gk = 1.0;
@@ -395,7 +371,7 @@ impl<'t> Agent<'t> {
         }
         let pick = |s: usize, rng: &mut Rng| {
             let row = &q[s * w..(s + 1) * w];
-            choose(t, row, row_max(row), rng, 0.0, s)
+            choose(t, row, row_max(row), rng, 0, s)
         };
         let mut cur = pick(s, &mut rng);
         while (steps.len() as u32) < max_steps {
@@ -619,26 +595,106 @@ mod tests {
         );
     }
 
-    #[test]
-    fn the_branch_free_direction_equals_the_demonstrations_sampler() {
-        for p in [0.0, 0.25, 2.0 / 3.0, 0.9, 1.0] {
-            for a in Action::ALL {
-                let n = 200_000;
-                for i in 0..n {
-                    let u = i as f64 / n as f64;
-                    assert_eq!(
-                        direction(a.idx(), u, p),
-                        sample_direction(a, u, p),
-                        "{p} {a:?} {u}"
-                    );
-                }
-                for u in [p, p - 1e-16, (p + 1e-16).min(0.999), 1.0 - 1e-16] {
-                    if (0.0..1.0).contains(&u) {
-                        assert_eq!(direction(a.idx(), u, p), sample_direction(a, u, p));
+    /// FNV-1a over 64-bit words.
+    fn fnv(h: &mut u64, x: u64) {
+        for b in x.to_le_bytes() {
+            *h = (*h ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+
+    /// Hash of every episode's length and end, the final Q table's bits, the greedy
+    /// policy and a few rollouts, over option sets of every row width the loop
+    /// specialises (4, 8, the generic path) and every switch combination.
+    fn golden_hash() -> u64 {
+        use crate::grid::{Preset, FOUR_ROOMS_HALLWAYS};
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let mut strides = Vec::new();
+        for p_intended in [Dynamics::default().p_intended, 1.0] {
+            let mdp = Mdp::new(
+                &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+                Dynamics {
+                    p_intended,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let hall: Vec<StateId> = FOUR_ROOMS_HALLWAYS
+                .iter()
+                .map(|&c| mdp.state_at(c).unwrap())
+                .collect();
+            let l = [hall[0], hall[1], mdp.destination()];
+            let wide: Vec<StateId> = (0..mdp.n_states() as u32)
+                .step_by(7)
+                .take(13)
+                .map(StateId)
+                .collect();
+            let pp = PlanParams::default();
+            let sets: Vec<(bool, Vec<StateId>, u32)> = vec![
+                (true, vec![], 3000),
+                (true, hall.clone(), 3000),
+                (false, hall.clone(), 300),
+                (true, l.to_vec(), 3000),
+                (true, wide, 1000),
+            ];
+            for (prim, goals, episodes) in sets {
+                let opts = build_options(&mdp, &goals, 50.0, pp).unwrap();
+                let t = Tables::new(&mdp, prim, &opts).unwrap();
+                strides.push(t.stride);
+                for (smdp, intra, interruption, alpha, epsilon) in [
+                    (true, true, false, 0.1, 0.1),
+                    (true, false, false, 0.1, 0.1),
+                    (false, true, false, 0.1, 0.1),
+                    (true, true, true, 0.1, 0.1),
+                    (true, false, true, 0.5, 0.3),
+                    (false, true, true, 1.0, 0.0),
+                ] {
+                    let params = AgentParams {
+                        alpha,
+                        epsilon,
+                        smdp,
+                        intra,
+                        interruption,
+                        cap: 2000,
+                        episodes,
+                    };
+                    let mut agent = Agent::new(&t, params, 1234);
+                    for _ in 0..episodes {
+                        let ep = agent.episode();
+                        fnv(&mut h, ep.steps as u64 | (ep.reached as u64) << 32);
+                    }
+                    for &v in &agent.q {
+                        fnv(&mut h, v.to_bits());
+                    }
+                    for g in agent.greedy() {
+                        fnv(&mut h, g.map_or(u64::MAX, |o| o as u64));
+                    }
+                    for seed in 0..3 {
+                        let r = agent.rollout(StateId(t.starts[seed as usize * 5]), 300, seed);
+                        fnv(&mut h, r.final_state.0 as u64 | (r.reached as u64) << 32);
+                        for (s, o) in r.steps {
+                            fnv(&mut h, s.0 as u64 | (o.map_or(99, |o| o as u64) << 32));
+                        }
                     }
                 }
             }
         }
+        assert!(
+            [4, 8, 20].iter().all(|w| strides.contains(w)),
+            "{strides:?}"
+        );
+        h
+    }
+
+    // Also under Node (the wasm build's SIMD kernels): `cargo test --release --target
+    // wasm32-unknown-unknown --lib bit_identical`.
+    #[cfg_attr(not(target_arch = "wasm32"), test)]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+    fn results_are_bit_identical_to_the_reference_implementation() {
+        // The hash of the loop as it stood before its performance work (commit b78c4c7):
+        // every optimisation since must reproduce it bit for bit, natively and in wasm.
+        // (Correctness proper is tested against independent references above and in
+        // tests/agents.rs.)
+        assert_eq!(golden_hash(), 5638044557291864572);
     }
 
     #[test]
