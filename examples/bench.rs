@@ -1,4 +1,5 @@
-//! The native benchmark suite: `cargo run --release --example bench [-- --big]`.
+//! The native benchmark suite: `cargo run --release --example bench [-- --big]`, or one
+//! kernel once: `-- --grid NAME [goals|learn|learn-all]`.
 //! Prints a Markdown table; `scripts/bench.mjs` runs the same kernels in wasm.
 
 use std::time::Instant;
@@ -29,11 +30,12 @@ fn main() {
     // `--grid NAME`: only the goal solves on that grid, once (for the slow, big grids).
     if let Some(i) = args.iter().position(|a| a == "--grid") {
         let g = &args[i + 1];
+        let kernel = args.get(i + 2).map_or("goals", |s| s.as_str());
         let t = Instant::now();
-        bench::goal_solves(g, 1e-8, 1).unwrap();
+        bench::kernel(kernel, g, 1).unwrap();
         let ms = t.elapsed().as_secs_f64() * 1e3;
         println!(
-            "| all goal solves (1e-8) | {g} | {} | {ms:.0} |",
+            "| {kernel} | {g} | {} | {ms:.0} |",
             bench::states(g).unwrap()
         );
         return;
@@ -57,11 +59,38 @@ fn main() {
     if big {
         grids.extend(["open-64", "maze-64", "open-128", "maze-128"]);
     }
-    for g in grids {
+    for &g in &grids {
         let ms = time(300.0, |r| bench::goal_solves(g, 1e-8, r).unwrap());
         println!(
             "| all goal solves (1e-8) | {g} | {} | {ms:.2} |",
             bench::states(g).unwrap()
         );
+    }
+    let mut worlds = vec!["four-rooms-pond", "open-32", "maze-32", "pondrooms-32"];
+    if big {
+        worlds.extend(["open-64", "maze-64", "pondrooms-64", "open-128", "maze-128"]);
+    }
+    for g in worlds {
+        let ms = time(300.0, |r| bench::learn_pipeline(g, false, r).unwrap());
+        println!(
+            "| options pipeline, cold | {g} | {} | {ms:.2} |",
+            bench::states(g).unwrap()
+        );
+    }
+    for g in ["four-rooms-pond", "open-32", "pondrooms-32"] {
+        let ms = time(300.0, |r| bench::learn_pipeline(g, true, r).unwrap());
+        println!(
+            "| options pipeline, every goal solved | {g} | {} | {ms:.2} |",
+            bench::states(g).unwrap()
+        );
+    }
+    for set in ["A", "A+H", "A+L"] {
+        let mut best = 0.0f64;
+        for _ in 0..3 {
+            let t = Instant::now();
+            let steps = bench::agent_steps(set, 20_000).unwrap();
+            best = best.max(steps / t.elapsed().as_secs_f64() / 1e6);
+        }
+        println!("| Q-learning {set}, M primitive steps/s (best of 3) | four-rooms-pond | 121 | {best:.1} |");
     }
 }

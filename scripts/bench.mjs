@@ -34,6 +34,14 @@ for (const g of grids) {
   console.log(`| all goal solves (1e-8) | ${g} | ${time(300, (r) => wasm.benchKernel('goals', g, r)).toFixed(2)} |`);
 }
 
+const worlds = ['four-rooms-pond', 'open-32', 'maze-32', 'pondrooms-32'];
+if (big) worlds.push('open-64', 'maze-64', 'pondrooms-64', 'open-128', 'maze-128');
+for (const g of worlds) {
+  console.log(`| options pipeline, cold | ${g} | ${time(300, (r) => wasm.benchKernel('learn', g, r)).toFixed(2)} |`);
+}
+for (const g of ['four-rooms-pond', 'open-32', 'pondrooms-32']) {
+  console.log(`| options pipeline, every goal solved | ${g} | ${time(300, (r) => wasm.benchKernel('learn-all', g, r)).toFixed(2)} |`);
+}
 console.log('');
 console.log('| Q-learning on four-rooms-pond | M primitive steps/s (wasm, one core) |');
 console.log('|---|---:|');

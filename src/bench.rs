@@ -25,6 +25,22 @@ pub fn grid(name: &str) -> Result<Grid> {
     match kind {
         "open" => open_room(n, n),
         "maze" => maze(n, n, 1),
+        "pondrooms" => {
+            // An open room cut into four by a cross of ponds with a gap in each arm: the
+            // expert walks round the ponds, which the option MDPs do not know about, so
+            // no single option explains a demonstration and every goal is solved.
+            let mut g = open_room(n, n)?;
+            let (mr, mc) = (n / 2, n / 2);
+            for i in 1..n - 1 {
+                if i != n / 4 && i != 3 * n / 4 {
+                    g.set_cell(crate::grid::Coord::new(mr, i), crate::grid::Cell::Pond)?;
+                    if i != mr {
+                        g.set_cell(crate::grid::Coord::new(i, mc), crate::grid::Cell::Pond)?;
+                    }
+                }
+            }
+            Ok(g)
+        }
         _ => Err(bad()),
     }
 }
@@ -74,6 +90,8 @@ pub fn kernel(name: &str, grid: &str, reps: u32) -> Result<f64> {
         "plan" => plan(grid, reps),
         "goals" => goal_solves(grid, 1e-8, reps),
         "agent-A" | "agent-A+L" | "agent-A+H" => agent_steps(&name[6..], reps),
+        "learn" => learn_pipeline(grid, false, reps),
+        "learn-all" => learn_pipeline(grid, true, reps),
         _ => Err(Error::InvalidRequest(format!(
             "unknown benchmark kernel {name:?}"
         ))),
@@ -111,4 +129,40 @@ pub fn agent_steps(set: &str, episodes: u32) -> Result<f64> {
         steps += agent.episode().steps as u64;
     }
     Ok(steps as f64)
+}
+
+/// The options pipeline of §3, cold (a fresh policy bank each time): candidate
+/// policies, segmentation of 4 expert demonstrations (drawn once, cap 4·S so they
+/// reach the destination even in big mazes), Δ distances, DBSCAN, selection. With
+/// `all_goals` the tie-break is `lowest`, which disables the end-state shortcut, so
+/// every goal of the demonstrated component is solved (the worst case). On the `pondrooms` grids
+/// ponds cost 50 so the expert walks round them. Returns |L|.
+pub fn learn_pipeline(name: &str, all_goals: bool, reps: u32) -> Result<f64> {
+    use crate::demos::{generate, DemoParams};
+    use crate::options::{learn, LearnParams, TieBreak};
+    let mut dynamics = Dynamics::default();
+    if name.starts_with("pondrooms") {
+        dynamics.rewards.pond = -50.0;
+    }
+    let mdp = Mdp::new(&grid(name)?, dynamics)?;
+    let plan = Planner::solve(&mdp, &PlanParams::default())?;
+    let demos = generate(
+        &mdp,
+        &plan,
+        &DemoParams {
+            count: 4,
+            cap: 4 * mdp.n_states(),
+        },
+        1,
+    )?
+    .demos;
+    let mut params = LearnParams::default();
+    if all_goals {
+        params.tie_break = TieBreak::Lowest;
+    }
+    let mut size = 0;
+    for _ in 0..reps {
+        size = learn(&mdp, &demos, &params, 1)?.candidates.len();
+    }
+    Ok(size as f64)
 }
