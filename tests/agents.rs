@@ -332,6 +332,15 @@ fn bad_requests_get_clear_errors() {
             .to_string();
         assert!(e.contains(needle), "{extra}: {e}");
     }
+    // L alone with every candidate dropped as noise: a clear error naming the set.
+    let mut r = base.clone();
+    r["preset"] = json!("four-rooms-wall");
+    r["sets"] = json!(["L"]);
+    r["options"] = json!({"noise": "drop"});
+    let e = api::run("experiment", &r.to_string())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("option set L is empty"), "{e}");
     // A walled-in destination: no start can reach it.
     let e = api::run(
         "train",

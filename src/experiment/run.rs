@@ -209,7 +209,17 @@ impl<'a> Runner<'a> {
         if let Some(t) = &self.fixed[i] {
             return Ok(std::borrow::Cow::Borrowed(t));
         }
-        let opts = self.options(&self.subgoals_of(i, goals))?;
+        let subgoals = self.subgoals_of(i, goals);
+        let set = &self.exp.sets[i];
+        if subgoals.is_empty() && !set.primitives {
+            return Err(Error::InvalidRequest(format!(
+                "option set {} is empty in a repetition: the learner chose no subgoals \
+                 (with options.noise = \"drop\" every candidate may be noise); add the \
+                 primitives (e.g. \"A+L\") or keep noise points",
+                set.name
+            )));
+        }
+        let opts = self.options(&subgoals)?;
         Ok(std::borrow::Cow::Owned(Tables::new(
             self.mdp,
             self.exp.sets[i].primitives,

@@ -11,8 +11,18 @@ const requests = JSON.parse(readFileSync(new URL('../data/cross-requests.json', 
 let failed = 0;
 for (const [i, { stage, request }] of requests.entries()) {
   const json = JSON.stringify(request);
-  const native = execFileSync(binary, [stage], { input: json, maxBuffer: 1 << 30 }).toString().trimEnd();
-  const fromWasm = wasm.run(stage, json);
+  // A request may be bad on purpose: then both must fail with the same message.
+  let native, fromWasm;
+  try {
+    native = execFileSync(binary, [stage], { input: json, maxBuffer: 1 << 30, stdio: ['pipe', 'pipe', 'pipe'] }).toString().trimEnd();
+  } catch (e) {
+    native = `error: ${e.stderr.toString().trim().replace(/^options-playground: /, '')}`;
+  }
+  try {
+    fromWasm = wasm.run(stage, json);
+  } catch (e) {
+    fromWasm = `error: ${e.message}`;
+  }
   if (native === fromWasm) {
     console.log(`ok   ${i} ${stage} (${native.length} bytes identical)`);
   } else {
