@@ -9,6 +9,24 @@
 //!                          api (JSON stages) ◄─────────────┘ ─► main.rs (CLI), wasm.rs
 //! ```
 //!
+//! The whole pipeline on a tiny map (`#` wall, `~` pond, `.` free, `G` destination):
+//!
+//! ```
+//! use options_playground::{demos, grid::Grid, mdp::{Dynamics, Mdp}, options, plan};
+//!
+//! let grid = Grid::from_ascii("G..#...\n...#...\n.......\n...#...").unwrap();
+//! let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+//! let expert = plan::Planner::solve(&mdp, &plan::PlanParams::default()).unwrap();
+//! assert!(expert.converged && expert.v[mdp.destination().idx()] == 0.0);
+//!
+//! let set = demos::generate(&mdp, &expert, &demos::DemoParams::default(), 7).unwrap();
+//! assert!(set.demos.iter().all(|d| d.reached(&mdp)));
+//!
+//! let learned = options::learn(&mdp, &set.demos, &options::LearnParams::default(), 7).unwrap();
+//! // Without ponds the expert is the destination's own option: it explains everything.
+//! assert_eq!(learned.chosen, vec![mdp.destination()]);
+//! ```
+//!
 //! The core is plain Rust; `wasm.rs` alone holds the `#[wasm_bindgen]` exports and the
 //! command line (`src/main.rs`) calls the same [`api`] functions with the same JSON.
 
