@@ -18,10 +18,14 @@ const SET_COLOURS = { A: '#344054', H: '#7a2fd0', L: '#e4572e', R: '#98a2b3', 'A
 const setColour = (name, i) => SET_COLOURS[name] ?? PALETTE[i % PALETTE.length];
 
 // ---------------------------------------------------------------- messages and errors
+let sayTimer = 0;
 function say(text, kind = 'info') {
   $('message-text').textContent = text;
   $('message').classList.toggle('error', kind === 'error');
   $('message').hidden = false;
+  // Hints fade after a while; errors stay until closed.
+  clearTimeout(sayTimer);
+  if (kind !== 'error') sayTimer = setTimeout(() => { $('message').hidden = true; }, 12000);
 }
 $('message-close').onclick = () => { $('message').hidden = true; };
 function fatal(text) {
