@@ -4,7 +4,7 @@
 use options_playground::api;
 use options_playground::demos::{generate, DemoParams};
 use options_playground::grid::Preset;
-use options_playground::mdp::{Dynamics, Mdp};
+use options_playground::mdp::{Dynamics, Mdp, StateId};
 use options_playground::options::{learn, LearnParams};
 use options_playground::plan::{PlanParams, Planner};
 use serde_json::Value;
@@ -242,4 +242,41 @@ fn nan_entries_are_refused_by_the_core() {
     // JSON cannot carry NaN; the core checks anyway.
     let d = vec![vec![0.0, f64::NAN], vec![1.0, 0.0]];
     assert!(options_playground::options::dbscan(&d, &[0, 1], 1.0, 2).is_err());
+}
+
+/// The goal solves' default tolerance (1e-8 relative) gives exactly the action sets of
+/// a far tighter solve (1e-13) on rooms, mazes and a room cut by ponds, not only on the
+/// four rooms: the segmentation sees the same ties. (Measured: 1e-7 is still exact on
+/// these grids, 1e-6 is not, so the default has a tenfold margin.)
+#[test]
+fn default_goal_tolerance_gives_the_action_sets_of_a_tight_solve() {
+    use options_playground::bench;
+    use options_playground::plan::{ActionSet, GoalPlanner, LANES};
+    let default_tol = options_playground::options::LearnParams::default()
+        .goal_plan
+        .tolerance;
+    for name in ["open-20", "maze-21", "pondrooms-20"] {
+        let m = Mdp::new(&bench::grid(name).unwrap(), Dynamics::default()).unwrap();
+        let n = m.n_states();
+        let solve = |tol: f64| {
+            let mut gp = GoalPlanner::new(
+                &m,
+                50.0,
+                PlanParams {
+                    tolerance: tol,
+                    ..PlanParams::default()
+                },
+            )
+            .unwrap();
+            let mut all = vec![ActionSet(0); n * n];
+            let goals: Vec<StateId> = (0..n as u32).map(StateId).collect();
+            for (i, c) in goals.chunks(LANES).enumerate() {
+                gp.solve_batch(c, &mut all[i * LANES * n..(i * LANES + c.len()) * n]);
+            }
+            all
+        };
+        let (tight, default) = (solve(1e-13), solve(default_tol));
+        let bad = tight.iter().zip(&default).filter(|(a, b)| a != b).count();
+        assert_eq!(bad, 0, "{name}: {bad} of {} action sets differ", n * n);
+    }
 }
