@@ -94,6 +94,19 @@ impl Rng {
         &items[self.below(items.len() as u32) as usize]
     }
 
+    /// `k` distinct elements of `pool` drawn uniformly, in draw order (a partial
+    /// Fisher–Yates shuffle: one draw per element taken); all of them if `k` ≥ the
+    /// pool's size.
+    pub fn sample<T>(&mut self, mut pool: Vec<T>, k: usize) -> Vec<T> {
+        let k = k.min(pool.len());
+        for i in 0..k {
+            let j = i + self.below((pool.len() - i) as u32) as usize;
+            pool.swap(i, j);
+        }
+        pool.truncate(k);
+        pool
+    }
+
     /// Shuffles a slice in place (Fisher–Yates).
     pub fn shuffle<T>(&mut self, items: &mut [T]) {
         for i in (1..items.len()).rev() {

@@ -173,14 +173,7 @@ pub fn random_subgoals(
     k: usize,
     rng: &mut crate::rng::Rng,
 ) -> Vec<StateId> {
-    let mut pool = candidates.to_vec();
-    let k = k.min(pool.len());
-    for i in 0..k {
-        let j = i + rng.below((pool.len() - i) as u32) as usize;
-        pool.swap(i, j);
-    }
-    pool.truncate(k);
-    pool
+    rng.sample(candidates.to_vec(), k)
 }
 
 /// The subgoals in first-seen order, duplicates dropped.

@@ -65,11 +65,11 @@ pub fn run(stage: &str, request: &str) -> Result<String> {
         .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))
 }
 
-fn dispatch(stage: &str, mut req: Map<String, Value>) -> Result<Value> {
+fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
     match stage {
         "mdp" => world::mdp_stage(req),
         "plan" => world::plan_stage(req),
-        "demos" => world::demos_stage(&mut req),
+        "demos" => world::demos_stage(req),
         "segment" => options::segment_stage(req),
         "dbscan" => options::dbscan_stage(req),
         "learn-options" => options::learn_stage(req),
@@ -140,14 +140,6 @@ pub(crate) fn finish(req: Map<String, Value>, stage: &str) -> Result<()> {
         )));
     }
     Ok(())
-}
-
-/// Parses what is left of a request as the stage's parameter struct (declared with
-/// `#[serde(deny_unknown_fields, default)]`, so unknown keys are errors).
-#[allow(dead_code)] // for stages whose parameter struct is the whole rest of the request
-pub(crate) fn parse_rest<T: DeserializeOwned>(req: Map<String, Value>, stage: &str) -> Result<T> {
-    serde_json::from_value(Value::Object(req))
-        .map_err(|e| Error::InvalidRequest(format!("{stage} request: {e}")))
 }
 
 /// Serialises a result struct.

@@ -216,11 +216,11 @@ pub(crate) fn parse_demos(mdp: &Mdp, v: Value) -> Result<Vec<Demonstration>> {
 }
 
 /// The `demos` stage: expert demonstrations.
-pub(super) fn demos_stage(req: &mut Map<String, Value>) -> Result<Value> {
-    let w = World::take(req)?;
-    let params: PlanParams = take(req, "plan")?;
-    let dp: DemoParams = take(req, "demos")?;
-    finish(std::mem::take(req), "demos")?;
+pub(super) fn demos_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let w = World::take(&mut req)?;
+    let params: PlanParams = take(&mut req, "plan")?;
+    let dp: DemoParams = take(&mut req, "demos")?;
+    finish(req, "demos")?;
     dp.validate()?;
     let plan = Planner::solve(&w.mdp, &params)?;
     let set = demos::generate(&w.mdp, &plan, &dp, w.seed)?;

@@ -378,19 +378,11 @@ fn end_state_shortcut(
 /// the destination (walls are not states). Fewer when the grid has fewer states.
 pub fn random_subgoals(mdp: &Mdp, k: usize, seed: u64) -> Result<Vec<StateId>> {
     check_k(k)?;
-    let mut pool: Vec<StateId> = (0..mdp.n_states() as u32)
+    let pool: Vec<StateId> = (0..mdp.n_states() as u32)
         .map(StateId)
         .filter(|&s| s != mdp.destination())
         .collect();
-    let mut rng = Rng::stream(seed, &[stream::RANDOM_SUBGOALS]);
-    // Partial Fisher–Yates: the first k positions are a uniform k-subset, in draw order.
-    let k = k.min(pool.len());
-    for i in 0..k {
-        let j = i + rng.below((pool.len() - i) as u32) as usize;
-        pool.swap(i, j);
-    }
-    pool.truncate(k);
-    Ok(pool)
+    Ok(Rng::stream(seed, &[stream::RANDOM_SUBGOALS]).sample(pool, k))
 }
 
 #[cfg(test)]
