@@ -71,16 +71,30 @@ fn main() {
         worlds.extend(["open-64", "maze-64", "pondrooms-64", "open-128", "maze-128"]);
     }
     for g in worlds {
-        let ms = time(300.0, |r| bench::learn_pipeline(g, false, r).unwrap());
+        let ms = time(300.0, |r| {
+            bench::learn_pipeline(g, false, false, r).unwrap()
+        });
         println!(
             "| options pipeline, cold | {g} | {} | {ms:.2} |",
             bench::states(g).unwrap()
         );
     }
     for g in ["four-rooms-pond", "open-32", "pondrooms-32"] {
-        let ms = time(300.0, |r| bench::learn_pipeline(g, true, r).unwrap());
+        let ms = time(300.0, |r| bench::learn_pipeline(g, true, false, r).unwrap());
         println!(
             "| options pipeline, every goal solved | {g} | {} | {ms:.2} |",
+            bench::states(g).unwrap()
+        );
+    }
+    let mut warm = vec!["four-rooms-pond", "pondrooms-32"];
+    if big {
+        warm.push("pondrooms-64");
+    }
+    for g in warm {
+        // The first call fills the kept bank; the timed ones reuse it.
+        let ms = time(300.0, |r| bench::learn_pipeline(g, true, true, r).unwrap());
+        println!(
+            "| options pipeline, every goal needed, bank kept from the call before | {g} | {} | {ms:.2} |",
             bench::states(g).unwrap()
         );
     }

@@ -68,12 +68,14 @@ fn throughput(name: &str, t: &Tables, episodes: u32, hz: Option<f64>) {
     let params = AgentParams::default();
     let (mut best, mut best_cpu) = (0.0f64, 0.0f64);
     for round in 0..3 {
-        let mut agent = Agent::new(t, params, 42 + round);
         let cpu0 = cpu_seconds();
         let start = Instant::now();
         let mut steps = 0u64;
-        for _ in 0..episodes {
-            steps += agent.episode().steps as u64;
+        for k in 0..10 {
+            let mut agent = Agent::new(t, params, 42 + 10 * round + k);
+            for _ in 0..episodes {
+                steps += agent.episode().steps as u64;
+            }
         }
         let secs = start.elapsed().as_secs_f64();
         best = best.max(steps as f64 / secs);
@@ -107,7 +109,7 @@ fn main() {
         .collect();
     let h = build_options(&mdp, &hall, 50.0, PlanParams::default()).unwrap();
     let quick = args.iter().any(|a| a == "--quick");
-    let episodes = if quick { 10_000 } else { 30_000 };
+    let episodes = if quick { 1_000 } else { 3_000 };
     let hz = clock_hz();
     if let Some(h) = hz {
         println!(

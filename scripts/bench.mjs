@@ -39,8 +39,12 @@ if (big) worlds.push('open-64', 'maze-64', 'pondrooms-64', 'open-128', 'maze-128
 for (const g of worlds) {
   console.log(`| options pipeline, cold | ${g} | ${time(300, (r) => wasm.benchKernel('learn', g, r)).toFixed(2)} |`);
 }
-for (const g of ['four-rooms-pond', 'open-32', 'pondrooms-32']) {
+for (const g of ['four-rooms-pond', 'open-32', 'pondrooms-32'].concat(big ? ['pondrooms-64'] : [])) {
   console.log(`| options pipeline, every goal solved | ${g} | ${time(300, (r) => wasm.benchKernel('learn-all', g, r)).toFixed(2)} |`);
+}
+for (const g of ['four-rooms-pond', 'pondrooms-32'].concat(big ? ['pondrooms-64'] : [])) {
+  // The first call fills the bank the core keeps; the timed ones reuse it.
+  console.log(`| options pipeline, every goal needed, bank kept from the call before | ${g} | ${time(300, (r) => wasm.benchKernel('learn-all-warm', g, r)).toFixed(2)} |`);
 }
 console.log('');
 console.log('| Q-learning on four-rooms-pond | M primitive steps/s (wasm, one core) |');

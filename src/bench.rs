@@ -90,8 +90,11 @@ pub fn kernel(name: &str, grid: &str, reps: u32) -> Result<f64> {
         "plan" => plan(grid, reps),
         "goals" => goal_solves(grid, 1e-8, reps),
         "agent-A" | "agent-A+L" | "agent-A+H" => agent_steps(&name[6..], reps),
-        "learn" => learn_pipeline(grid, false, reps),
-        "learn-all" => learn_pipeline(grid, true, reps),
+        "learn" => learn_pipeline(grid, false, false, reps),
+        "learn-all" => learn_pipeline(grid, true, false, reps),
+        // The bank kept from the call before: what a pond stroke or a moved destination
+        // costs once the world's goals are solved.
+        "learn-all-warm" => learn_pipeline(grid, true, true, reps),
         _ => Err(Error::InvalidRequest(format!(
             "unknown benchmark kernel {name:?}"
         ))),
@@ -137,9 +140,9 @@ pub fn agent_steps(set: &str, episodes: u32) -> Result<f64> {
 /// `all_goals` the tie-break is `lowest`, which disables the end-state shortcut, so
 /// every goal of the demonstrated component is solved (the worst case). On the `pondrooms` grids
 /// ponds cost 50 so the expert walks round them. Returns |L|.
-pub fn learn_pipeline(name: &str, all_goals: bool, reps: u32) -> Result<f64> {
+pub fn learn_pipeline(name: &str, all_goals: bool, warm: bool, reps: u32) -> Result<f64> {
     use crate::demos::{generate, DemoParams};
-    use crate::options::{learn, LearnParams, TieBreak};
+    use crate::options::{forget_kept_bank, learn, LearnParams, TieBreak};
     let mut dynamics = Dynamics::default();
     if name.starts_with("pondrooms") {
         dynamics.rewards.pond = -50.0;
@@ -162,6 +165,9 @@ pub fn learn_pipeline(name: &str, all_goals: bool, reps: u32) -> Result<f64> {
     }
     let mut size = 0;
     for _ in 0..reps {
+        if !warm {
+            forget_kept_bank();
+        }
         size = learn(&mdp, &demos, &params, 1)?.candidates.len();
     }
     Ok(size as f64)

@@ -10,13 +10,15 @@
 //! A bank is valid for one (transitions, γ, c, goal-plan parameters): rewards and the
 //! destination do not enter the goal MDPs, so moving the destination or repainting a
 //! pond as free keeps the bank (a pond is a non-wall cell either way). [`PolicyBank::fits`]
-//! tells whether a bank can be reused for an MDP; the page keeps one per world handle,
-//! the JSON stages build one per request.
+//! tells whether a bank can be reused for an MDP; [`learn`](super::learn) keeps the
+//! last one per thread (so per Web Worker in the page) and reuses it when it fits.
 //!
-//! Goals are solved lazily, [`LANES`] at a time, in ascending state order among the
-//! goals asked for. The action sets do not depend on which goals share a batch (a lane
-//! may run a few sweeps past its own convergence, far below the tie tolerance; the
-//! tests check the sets equal those of [`build_options`](super::build_options)).
+//! Goals are solved lazily in canonical groups of [`LANES`]: goal g together with the
+//! other goals of LANES·⌊g/LANES⌋ .. +LANES, whichever of them were asked for. A goal's
+//! action sets are therefore a function of the goal alone, not of the order of the
+//! requests a kept bank has served (a lane may run a few sweeps past its own
+//! convergence, so batching could otherwise move a set in a pathological near-tie;
+//! the tests check the sets equal those of [`build_options`](super::build_options)).
 //!
 //! Goal-solve tolerance: [`LearnParams`](super::LearnParams) defaults `goal_plan` to a
 //! relative tolerance of 1e-8 instead of the planner's 1e-10. On every grid measured
@@ -77,22 +79,32 @@ impl PolicyBank {
         for &g in goals {
             mdp.check_state(g.0 as i64)?;
         }
-        let mut todo: Vec<StateId> = goals
+        let n = mdp.n_states();
+        // Canonical batches: goal g is always solved with the goals of its aligned group
+        // LANES·⌊g/LANES⌋ .. +LANES, so its action sets are a function of g alone, never
+        // of which goals were asked for before (a kept bank cannot change results).
+        // Lanes are paid for anyway: a group costs about what one goal does.
+        let mut groups: Vec<usize> = goals
             .iter()
-            .copied()
             .filter(|g| self.rows[g.idx()].is_none())
+            .map(|g| g.idx() / LANES)
             .collect();
-        todo.sort_unstable();
-        todo.dedup();
-        if todo.is_empty() {
+        groups.sort_unstable();
+        groups.dedup();
+        if groups.is_empty() {
             return Ok(());
         }
-        let n = mdp.n_states();
         let mut planner = GoalPlanner::new(mdp, self.c, self.params)?;
         let mut sets = vec![ActionSet::default(); LANES * n];
-        for batch in todo.chunks(LANES) {
+        let mut solved = 0;
+        for group in groups {
+            let batch: Vec<StateId> = (group * LANES..((group + 1) * LANES).min(n))
+                .map(|g| StateId(g as u32))
+                .collect();
+            debug_assert!(batch.iter().all(|g| self.rows[g.idx()].is_none()));
+            solved += batch.len();
             let sets = &mut sets[..batch.len() * n];
-            planner.solve_batch(batch, sets);
+            planner.solve_batch(&batch, sets);
             for (i, &g) in batch.iter().enumerate() {
                 let src = &sets[i * n..(i + 1) * n];
                 let mut packed = vec![0u8; n.div_ceil(2)].into_boxed_slice();
@@ -103,8 +115,13 @@ impl PolicyBank {
             }
         }
         self.sweeps += planner.total_sweeps;
-        self.solved += todo.len();
+        self.solved += solved;
         Ok(())
+    }
+
+    /// The bank's size once every goal is solved, in bytes (S goals × S/2).
+    pub fn full_bytes(&self) -> usize {
+        self.rows.len() * self.next.len().div_ceil(2)
     }
 
     /// Whether goal `g` has been solved.
@@ -176,6 +193,41 @@ mod tests {
         for o in &reference {
             let mine = bank.option(&m, o.subgoal).unwrap();
             assert_eq!(&mine, o, "goal {:?}", o.subgoal);
+        }
+    }
+
+    #[test]
+    fn a_goal_s_sets_do_not_depend_on_the_order_goals_were_asked_for() {
+        // Open rooms are full of exact ties, where a different batching could show.
+        for grid in [
+            crate::grid::open_room(11, 9).unwrap(),
+            crate::grid::maze(15, 15, 3).unwrap(),
+        ] {
+            let m = Mdp::new(&grid, Dynamics::default()).unwrap();
+            let params = PlanParams {
+                tolerance: 1e-8,
+                ..Default::default()
+            };
+            let n = m.n_states() as u32;
+            let mut forward = PolicyBank::new(&m, 50.0, params).unwrap();
+            forward
+                .ensure(&m, &(0..n).map(StateId).collect::<Vec<_>>())
+                .unwrap();
+            // Every fifth goal one at a time from the last state backwards, then the rest.
+            let mut piecemeal = PolicyBank::new(&m, 50.0, params).unwrap();
+            for g in (0..n).rev().step_by(5) {
+                piecemeal.ensure(&m, &[StateId(g)]).unwrap();
+            }
+            piecemeal
+                .ensure(&m, &(0..n).rev().map(StateId).collect::<Vec<_>>())
+                .unwrap();
+            assert_eq!(piecemeal.solved, n as usize, "no goal solved twice");
+            for g in 0..n {
+                assert_eq!(
+                    forward.rows[g as usize], piecemeal.rows[g as usize],
+                    "goal {g}"
+                );
+            }
         }
     }
 

@@ -170,7 +170,8 @@ pub struct Learned {
     pub goals_solved: usize,
 }
 
-/// Learns subgoals from demonstrations (§3), with a fresh policy bank.
+/// Learns subgoals from demonstrations (§3), reusing the policy bank of the previous
+/// call on this thread when it fits (see [`KEEP_BANK_BYTES`]).
 ///
 /// ```
 /// use options_playground::demos::Demonstration;
@@ -197,8 +198,40 @@ pub fn learn(
     seed: u64,
 ) -> Result<Learned> {
     params.validate()?;
-    let mut bank = PolicyBank::new(mdp, params.c, params.goal_plan)?;
-    learn_with(&mut bank, mdp, demos, params, seed)
+    let kept = KEPT_BANK
+        .with(|k| k.borrow_mut().take())
+        .filter(|b| b.fits(mdp, params.c, &params.goal_plan));
+    let mut bank = match kept {
+        Some(bank) => bank,
+        None => PolicyBank::new(mdp, params.c, params.goal_plan)?,
+    };
+    let learned = learn_with(&mut bank, mdp, demos, params, seed);
+    if bank.full_bytes() <= KEEP_BANK_BYTES {
+        KEPT_BANK.with(|k| *k.borrow_mut() = Some(bank));
+    }
+    learned
+}
+
+/// The largest bank [`learn`] keeps between calls, counted as if every goal were
+/// solved: 64 MB (a 90×90 open grid; 64×64 needs 7.4 MB, 128×128 would need 130 MB
+/// and is never kept).
+pub const KEEP_BANK_BYTES: usize = 64 << 20;
+
+thread_local! {
+    /// The bank of the last [`learn`] call on this thread (one Web Worker in the page,
+    /// one experiment thread natively). The next call on the same transitions, γ, c and
+    /// goal-plan parameters reuses it: moving the destination, painting ponds, new
+    /// demonstrations, other switches or another repetition of an experiment solve no
+    /// goal twice. Results cannot depend on it: a goal's action sets are a function of
+    /// the goal alone ([`PolicyBank`]'s canonical batches).
+    static KEPT_BANK: std::cell::RefCell<Option<PolicyBank>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// Drops the bank [`learn`] keeps on this thread, so the next call starts cold
+/// (benchmarks of the cold pipeline).
+pub fn forget_kept_bank() {
+    KEPT_BANK.with(|k| *k.borrow_mut() = None);
 }
 
 /// The goals a set of demonstrations needs: every state of every component a
@@ -540,7 +573,15 @@ mod tests {
         let d = demos(&mdp, 11);
         let p = LearnParams::default();
         let a = learn(&mdp, &d, &p, 5).unwrap();
-        assert_eq!(a, learn(&mdp, &d, &p, 5).unwrap());
+        let again = learn(&mdp, &d, &p, 5).unwrap();
+        // The second call may reuse the kept bank: only the work differs.
+        assert_eq!(
+            a,
+            Learned {
+                goals_solved: a.goals_solved,
+                ..again
+            }
+        );
         assert_eq!(a.chosen.len(), a.ranked.len().min(4));
         for (g, c) in a.ranked.iter().zip(&a.chosen) {
             assert!(g.contains(c));
@@ -584,6 +625,54 @@ mod tests {
         );
         let other = LearnParams { c: 10.0, ..p };
         assert!(learn_with(&mut bank, &mdp, &demos(&mdp, 2), &other, 2).is_err());
+    }
+
+    #[test]
+    fn the_kept_bank_changes_nothing_but_the_work() {
+        // `lowest` needs every goal (no end-state shortcut), so reuse shows in the count.
+        let p = LearnParams {
+            tie_break: TieBreak::Lowest,
+            ..Default::default()
+        };
+        let pond = world(Preset::FourRoomsPond);
+        let wall = world(Preset::FourRoomsWall);
+        // Four rooms with the pond moved and the destination elsewhere: the same
+        // transitions as `pond`, so its bank fits.
+        let mut g = Preset::FourRoomsPond.grid(None, 0).unwrap();
+        g.set_cell(crate::grid::Coord::new(2, 2), crate::grid::Cell::Pond)
+            .unwrap();
+        g.set_destination(crate::grid::Coord::new(9, 3)).unwrap();
+        let moved = Mdp::new(&g, Dynamics::default()).unwrap();
+        assert_eq!(moved.next(), pond.next());
+        let fresh = |mdp: &Mdp, seed: u64| {
+            let mut bank = PolicyBank::new(mdp, p.c, p.goal_plan).unwrap();
+            learn_with(&mut bank, mdp, &demos(mdp, seed), &p, seed).unwrap()
+        };
+        forget_kept_bank();
+        let steps: [(&Mdp, u64, bool); 5] = [
+            (&pond, 1, false),
+            (&pond, 2, true),
+            (&moved, 3, true),
+            (&wall, 4, false),
+            (&pond, 5, false),
+        ];
+        for (mdp, seed, reused) in steps {
+            let kept = learn(mdp, &demos(mdp, seed), &p, seed).unwrap();
+            let reference = fresh(mdp, seed);
+            assert_eq!(kept.goals_solved == 0, reused, "seed {seed}");
+            assert_eq!(
+                Learned {
+                    goals_solved: 0,
+                    ..kept
+                },
+                Learned {
+                    goals_solved: 0,
+                    ..reference
+                },
+                "seed {seed}"
+            );
+        }
+        forget_kept_bank();
     }
 
     #[test]

@@ -183,7 +183,12 @@ impl Kernel {
     /// of blocked directions are ignored) and the reward `r` for re-entering s.
     #[inline(always)]
     fn backup(&self, s: usize, w: [f64; 4], r: f64) -> f64 {
-        let mask = self.blocked[s];
+        self.backup_masked(self.blocked[s], w, r)
+    }
+
+    /// [`Kernel::backup`] for a state whose blocked directions are `mask`.
+    #[inline(always)]
+    fn backup_masked(&self, mask: u8, w: [f64; 4], r: f64) -> f64 {
         if mask == 0 {
             // No self-loop: the plain backup.
             let sum = (w[0] + w[1]) + (w[2] + w[3]);
@@ -344,6 +349,18 @@ fn fmin(a: f64, b: f64) -> f64 {
     a.min(b)
 }
 
+/// max as one compare and select, which vectorises to a single `maxpd` (SSE2) or
+/// compare-and-select (wasm) per lane pair; `f64::max` adds NaN handling. Equal to it
+/// on the sweeps' values: never NaN, never −0.0 (sums of non-negative products).
+#[inline(always)]
+fn gt_max(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// Breadth-first order from `target` over the grid moves; unreachable states follow in
 /// index order. `target` itself is excluded.
 fn sweep_order(target: StateId, dist: &[u32], order: &mut Vec<u32>) {
@@ -445,11 +462,17 @@ pub struct GoalPlanner<'a> {
     params: PlanParams,
     c: f64,
     components: Vec<u32>,
+    /// The batch's arrays are indexed by position in the sweep order, not by state, so
+    /// a sweep streams through them and a state's neighbours (one layer nearer or
+    /// farther) sit close by in memory: `v`, `w`, the successor positions `cnext`, the
+    /// blocked-direction masks `cblocked` and `goal_lane` (bit l set at lane l's goal).
     v: Vec<[f64; LANES]>,
     w: Vec<[f64; LANES]>,
-    /// Per state: bit l set when the state is lane l's goal.
+    cnext: Vec<[u32; 4]>,
+    cblocked: Vec<u8>,
     goal_lane: Vec<u8>,
     order: Vec<u32>,
+    /// Breadth-first distance during the search, then each state's position in `order`.
     dist: Vec<u32>,
     /// Total sweeps over all batches solved so far.
     pub total_sweeps: u64,
@@ -475,6 +498,8 @@ impl<'a> GoalPlanner<'a> {
             components: mdp.components(),
             v: vec![[0.0; LANES]; n],
             w: vec![[0.0; LANES]; n],
+            cnext: vec![[0; 4]; n],
+            cblocked: vec![0; n],
             goal_lane: vec![0; n],
             order: Vec::with_capacity(n),
             dist: vec![u32::MAX; n],
@@ -520,20 +545,39 @@ impl<'a> GoalPlanner<'a> {
                 }
             }
         }
-        // States unreachable from every goal keep value 0 in every lane: not swept.
-        self.v.fill([0.0; LANES]);
-        self.w.fill([0.0; LANES]);
+        // States unreachable from every goal are not swept; their neighbours are not
+        // in the order either (moves are symmetric). Renumber the order's states by
+        // position: dist becomes the position map.
+        let m = self.order.len();
+        for (i, &t) in self.order.iter().enumerate() {
+            self.dist[t as usize] = i as u32;
+        }
+        let pos = &self.dist;
+        for (i, &t) in self.order.iter().enumerate() {
+            let nx = mdp.next()[t as usize];
+            self.cnext[i] = [
+                pos[nx[0] as usize],
+                pos[nx[1] as usize],
+                pos[nx[2] as usize],
+                pos[nx[3] as usize],
+            ];
+            self.cblocked[i] = self.kernel.blocked[t as usize];
+            self.goal_lane[i] = 0;
+        }
+        self.v[..m].fill([0.0; LANES]);
+        self.w[..m].fill([0.0; LANES]);
         for (l, &g) in goals.iter().enumerate() {
-            self.goal_lane[g.idx()] |= 1 << l;
-            self.w[g.idx()][l] = self.c;
+            let i = pos[g.idx()] as usize;
+            self.goal_lane[i] |= 1 << l;
+            self.w[i][l] = self.c;
         }
         let (sweeps, converged) = self.sweep_lanes();
         self.total_sweeps += sweeps as u64;
         if !converged {
             self.unconverged += 1;
         }
+        let pos = &self.dist;
         for (l, &g) in goals.iter().enumerate() {
-            self.goal_lane[g.idx()] = 0;
             let dst = &mut out[l * n..(l + 1) * n];
             dst.fill(ActionSet(0));
             let comp = self.components[g.idx()];
@@ -541,12 +585,13 @@ impl<'a> GoalPlanner<'a> {
                 if s == g.idx() || self.components[s] != comp {
                     continue;
                 }
+                // s is reachable from g, so it and its neighbours are in the order.
                 let nx = mdp.next()[s];
                 let ws = [
-                    self.w[nx[0] as usize][l],
-                    self.w[nx[1] as usize][l],
-                    self.w[nx[2] as usize][l],
-                    self.w[nx[3] as usize][l],
+                    self.w[pos[nx[0] as usize] as usize][l],
+                    self.w[pos[nx[1] as usize] as usize][l],
+                    self.w[pos[nx[2] as usize] as usize][l],
+                    self.w[pos[nx[3] as usize] as usize][l],
                 ];
                 *out_s = self.kernel.action_set(ws, self.params.tie_tolerance).0;
             }
@@ -555,44 +600,44 @@ impl<'a> GoalPlanner<'a> {
 
     fn sweep_lanes(&mut self) -> (u32, bool) {
         let kern = &self.kernel;
-        let next = self.mdp.next();
         let (q, d, gamma, tol) = (kern.q, kern.d, kern.gamma, self.params.tolerance);
+        let m = self.order.len();
         let mut sweeps = 0;
         loop {
             sweeps += 1;
             let mut converged = true;
-            for &s in &self.order {
-                let s = s as usize;
-                let nx = next[s];
+            for s in 0..m {
+                let nx = self.cnext[s];
                 let (w0, w1, w2, w3) = (
                     self.w[nx[0] as usize],
                     self.w[nx[1] as usize],
                     self.w[nx[2] as usize],
                     self.w[nx[3] as usize],
                 );
-                let mask = kern.blocked[s];
+                let mask = self.cblocked[s];
                 let mut new = [0.0; LANES];
                 if mask == 0 && d >= 0.0 {
                     for l in 0..LANES {
                         let sum = (w0[l] + w1[l]) + (w2[l] + w3[l]);
-                        let best = fmax(fmax(w0[l], w1[l]), fmax(w2[l], w3[l]));
+                        let best = gt_max(gt_max(w0[l], w1[l]), gt_max(w2[l], w3[l]));
                         new[l] = q * sum + d * best;
                     }
                 } else {
                     for l in 0..LANES {
-                        new[l] = kern.backup(s, [w0[l], w1[l], w2[l], w3[l]], 0.0);
+                        new[l] = kern.backup_masked(mask, [w0[l], w1[l], w2[l], w3[l]], 0.0);
                     }
                 }
                 let goal = self.goal_lane[s];
                 let v = &mut self.v[s];
                 let w = &mut self.w[s];
-                let mut ok = true;
+                // Lanes that moved by more than the tolerance, as a mask (a vector
+                // compare, no branch per lane). A lane's own goal is terminal: its V
+                // stays 0 and is not tested (testing it would never pass).
+                let mut moved = 0u8;
                 for l in 0..LANES {
-                    // A lane's own goal is terminal: its V stays 0 and is not tested
-                    // (testing it would never pass and every batch ran to max_sweeps).
-                    ok &= goal & (1 << l) != 0 || (new[l] - v[l]).abs() <= tol * new[l].abs();
+                    moved |= (((new[l] - v[l]).abs() > tol * new[l].abs()) as u8) << l;
                 }
-                converged &= ok;
+                converged &= moved & !goal == 0;
                 if goal == 0 {
                     *v = new;
                     for l in 0..LANES {
