@@ -3,6 +3,8 @@
 //! `cargo run --release --example bench_agents [-- --quick] [--threads N] [--paper]`
 //!
 //! Prints, per option set on `four-rooms-pond`, primitive steps per second on one core
+//! over the work of an experiment (10 fresh agents × 3000 episodes each, so the long
+//! exploring episodes at the start count as they do in the paper's runs)
 //! (wall clock and this thread's on-CPU time, which stays meaningful when the cores
 //! are shared), an estimate of the core's clock from a dependent multiply chain and so
 //! the cycles per step; a random walk through the same MDP (the simulation alone, no
@@ -87,10 +89,10 @@ fn throughput(name: &str, t: &Tables, episodes: u32, hz: Option<f64>) {
                 format!(", {:.1} cycles/step", h / best_cpu)
             });
             println!(
-                "{name:>6}: {:>6.1} M steps/s wall, {:>6.1} M steps/s on-CPU{cycles} (best of 3; {steps} steps, {:.1} steps/episode)",
+                "{name:>6}: {:>6.1} M steps/s wall, {:>6.1} M steps/s on-CPU{cycles} (best of 3; 10 fresh agents × {episodes} episodes: {steps} steps, {:.1} per episode)",
                 best / 1e6,
                 best_cpu / 1e6,
-                steps as f64 / episodes as f64
+                steps as f64 / (10 * episodes) as f64
             );
         }
     }
