@@ -32,6 +32,7 @@
 
 pub mod error;
 pub mod rng;
+pub(crate) mod simd;
 
 pub mod demos;
 pub mod grid;

@@ -2,7 +2,7 @@
 //! branch-free intra-option update of a whole row. Rows have a stride W that is a
 //! multiple of 4 (see [`super::tables`]).
 //!
-//! The kernels are written once over a pair of f64 lanes ([`V2`]), implemented with
+//! The kernels are written once over a pair of f64 lanes ([`V2`](crate::simd::V2)), implemented with
 //! wasm SIMD (`simd128`, which the wasm build enables) and with SSE2 (every x86-64), plus
 //! a scalar fallback for other targets. Lanes matter most in wasm: V8 compiles a scalar
 //! wasm f64 `select` to a branch, and the selects here (which option is largest, which
@@ -110,7 +110,7 @@ mod scalar {
     all(target_arch = "x86_64", target_feature = "sse2")
 ))]
 mod imp {
-    use super::v2::V2;
+    use crate::simd::V2;
 
     /// The maximum of one Q row: two running lane-wise maxima, then across. −∞ when
     /// nothing in the row is available.
@@ -181,167 +181,6 @@ mod imp {
             let new = old.add(alpha.mul(r.add(gamma.mul(u)).sub(old)));
             let agrees = V2::load_bits(ap.add(j)).eq_bits(a);
             V2::select(agrees, new, old).store(qp.add(rs + j));
-        }
-    }
-}
-
-/// Two f64 lanes: the few operations the kernels need, on wasm SIMD or SSE2.
-#[cfg(any(
-    all(target_arch = "wasm32", target_feature = "simd128"),
-    all(target_arch = "x86_64", target_feature = "sse2")
-))]
-mod v2 {
-    #[cfg(target_arch = "wasm32")]
-    use core::arch::wasm32::*;
-    #[cfg(target_arch = "x86_64")]
-    use core::arch::x86_64::*;
-
-    #[cfg(target_arch = "wasm32")]
-    type R = v128;
-    #[cfg(target_arch = "x86_64")]
-    type R = __m128d;
-
-    #[derive(Clone, Copy)]
-    pub struct V2(R);
-
-    // SAFETY (all): the target feature is enabled for the whole build (cfg above), and
-    // loads and stores are unaligned ones whose bounds the callers guarantee.
-    #[cfg(target_arch = "wasm32")]
-    impl V2 {
-        #[inline(always)]
-        pub unsafe fn load(p: *const f64) -> V2 {
-            V2(v128_load(p as *const v128))
-        }
-        #[inline(always)]
-        pub unsafe fn load_bits(p: *const u64) -> V2 {
-            V2(v128_load(p as *const v128))
-        }
-        #[inline(always)]
-        pub unsafe fn store(self, p: *mut f64) {
-            v128_store(p as *mut v128, self.0)
-        }
-        #[inline(always)]
-        pub fn splat(x: f64) -> V2 {
-            V2(f64x2_splat(x))
-        }
-        #[inline(always)]
-        pub fn splat_bits(x: u64) -> V2 {
-            V2(u64x2_splat(x))
-        }
-        #[inline(always)]
-        pub fn add(self, o: V2) -> V2 {
-            V2(f64x2_add(self.0, o.0))
-        }
-        #[inline(always)]
-        pub fn sub(self, o: V2) -> V2 {
-            V2(f64x2_sub(self.0, o.0))
-        }
-        #[inline(always)]
-        pub fn mul(self, o: V2) -> V2 {
-            V2(f64x2_mul(self.0, o.0))
-        }
-        /// A comparison max (`self < o ? o : self`): no NaN handling.
-        #[inline(always)]
-        pub fn max(self, o: V2) -> V2 {
-            V2(f64x2_pmax(self.0, o.0))
-        }
-        #[inline(always)]
-        pub fn swap(self) -> V2 {
-            V2(i64x2_shuffle::<1, 0>(self.0, self.0))
-        }
-        #[inline(always)]
-        pub fn first(self) -> f64 {
-            f64x2_extract_lane::<0>(self.0)
-        }
-        /// Bit 0/1 set where lane 0/1 equals `o`'s (as floats).
-        #[inline(always)]
-        pub fn eq_mask(self, o: V2) -> u64 {
-            i64x2_bitmask(f64x2_eq(self.0, o.0)) as u64
-        }
-        /// All ones in the lanes whose bits equal `o`'s.
-        #[inline(always)]
-        pub fn eq_bits(self, o: V2) -> V2 {
-            V2(i64x2_eq(self.0, o.0))
-        }
-        /// `a` where `mask` is all ones, else `b`.
-        #[inline(always)]
-        pub fn select(mask: V2, a: V2, b: V2) -> V2 {
-            V2(v128_bitselect(a.0, b.0, mask.0))
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    impl V2 {
-        #[inline(always)]
-        pub unsafe fn load(p: *const f64) -> V2 {
-            V2(_mm_loadu_pd(p))
-        }
-        #[inline(always)]
-        pub unsafe fn load_bits(p: *const u64) -> V2 {
-            V2(_mm_loadu_pd(p as *const f64))
-        }
-        #[inline(always)]
-        pub unsafe fn store(self, p: *mut f64) {
-            _mm_storeu_pd(p, self.0)
-        }
-        #[inline(always)]
-        pub fn splat(x: f64) -> V2 {
-            V2(unsafe { _mm_set1_pd(x) })
-        }
-        #[inline(always)]
-        pub fn splat_bits(x: u64) -> V2 {
-            V2(unsafe { _mm_castsi128_pd(_mm_set1_epi64x(x as i64)) })
-        }
-        #[inline(always)]
-        pub fn add(self, o: V2) -> V2 {
-            V2(unsafe { _mm_add_pd(self.0, o.0) })
-        }
-        #[inline(always)]
-        pub fn sub(self, o: V2) -> V2 {
-            V2(unsafe { _mm_sub_pd(self.0, o.0) })
-        }
-        #[inline(always)]
-        pub fn mul(self, o: V2) -> V2 {
-            V2(unsafe { _mm_mul_pd(self.0, o.0) })
-        }
-        /// A comparison max (`self > o ? self : o`, `maxpd`): no NaN handling.
-        #[inline(always)]
-        pub fn max(self, o: V2) -> V2 {
-            V2(unsafe { _mm_max_pd(self.0, o.0) })
-        }
-        #[inline(always)]
-        pub fn swap(self) -> V2 {
-            V2(unsafe { _mm_shuffle_pd::<1>(self.0, self.0) })
-        }
-        #[inline(always)]
-        pub fn first(self) -> f64 {
-            unsafe { _mm_cvtsd_f64(self.0) }
-        }
-        /// Bit 0/1 set where lane 0/1 equals `o`'s (as floats).
-        #[inline(always)]
-        pub fn eq_mask(self, o: V2) -> u64 {
-            unsafe { _mm_movemask_pd(_mm_cmpeq_pd(self.0, o.0)) as u64 }
-        }
-        /// All ones in the lanes whose bits equal `o`'s, for lanes whose two 32-bit
-        /// halves are equal (see [`super::wide_action`]): SSE2 compares 32 bits at a time.
-        #[inline(always)]
-        pub fn eq_bits(self, o: V2) -> V2 {
-            unsafe {
-                V2(_mm_castsi128_pd(_mm_cmpeq_epi32(
-                    _mm_castpd_si128(self.0),
-                    _mm_castpd_si128(o.0),
-                )))
-            }
-        }
-        /// `a` where `mask` is all ones, else `b`.
-        #[inline(always)]
-        pub fn select(mask: V2, a: V2, b: V2) -> V2 {
-            unsafe {
-                V2(_mm_or_pd(
-                    _mm_and_pd(mask.0, a.0),
-                    _mm_andnot_pd(mask.0, b.0),
-                ))
-            }
         }
     }
 }

@@ -30,6 +30,39 @@ use crate::error::Result;
 use crate::mdp::{Mdp, StateId};
 use crate::plan::{ActionSet, GoalPlanner, PlanParams, LANES};
 
+/// Packed rows of solved goals, and the sweeps they took.
+struct Solved {
+    rows: Vec<(usize, Box<[u8]>)>,
+    sweeps: u64,
+}
+
+/// Solves the canonical goal groups `groups` (group i = goals LANES·i .. LANES·(i+1)).
+fn solve_groups(mdp: &Mdp, c: f64, params: PlanParams, groups: &[usize]) -> Result<Solved> {
+    let n = mdp.n_states();
+    let mut planner = GoalPlanner::new(mdp, c, params)?;
+    let mut sets = vec![ActionSet::default(); LANES * n];
+    let mut rows = Vec::with_capacity(groups.len() * LANES);
+    for &group in groups {
+        let batch: Vec<StateId> = (group * LANES..((group + 1) * LANES).min(n))
+            .map(|g| StateId(g as u32))
+            .collect();
+        let sets = &mut sets[..batch.len() * n];
+        planner.solve_batch(&batch, sets);
+        for (i, &g) in batch.iter().enumerate() {
+            let src = &sets[i * n..(i + 1) * n];
+            let mut packed = vec![0u8; n.div_ceil(2)].into_boxed_slice();
+            for (s, set) in src.iter().enumerate() {
+                packed[s / 2] |= set.0 << ((s & 1) * 4);
+            }
+            rows.push((g.idx(), packed));
+        }
+    }
+    Ok(Solved {
+        rows,
+        sweeps: planner.total_sweeps,
+    })
+}
+
 /// Memoised optimal-action sets of one-subgoal MDPs.
 pub struct PolicyBank {
     next: Vec<[u32; 4]>,
@@ -79,7 +112,6 @@ impl PolicyBank {
         for &g in goals {
             mdp.check_state(g.0 as i64)?;
         }
-        let n = mdp.n_states();
         // Canonical batches: goal g is always solved with the goals of its aligned group
         // LANES·⌊g/LANES⌋ .. +LANES, so its action sets are a function of g alone, never
         // of which goals were asked for before (a kept bank cannot change results).
@@ -94,28 +126,39 @@ impl PolicyBank {
         if groups.is_empty() {
             return Ok(());
         }
-        let mut planner = GoalPlanner::new(mdp, self.c, self.params)?;
-        let mut sets = vec![ActionSet::default(); LANES * n];
-        let mut solved = 0;
-        for group in groups {
-            let batch: Vec<StateId> = (group * LANES..((group + 1) * LANES).min(n))
-                .map(|g| StateId(g as u32))
-                .collect();
-            debug_assert!(batch.iter().all(|g| self.rows[g.idx()].is_none()));
-            solved += batch.len();
-            let sets = &mut sets[..batch.len() * n];
-            planner.solve_batch(&batch, sets);
-            for (i, &g) in batch.iter().enumerate() {
-                let src = &sets[i * n..(i + 1) * n];
-                let mut packed = vec![0u8; n.div_ceil(2)].into_boxed_slice();
-                for (s, set) in src.iter().enumerate() {
-                    packed[s / 2] |= set.0 << ((s & 1) * 4);
-                }
-                self.rows[g.idx()] = Some(packed);
+        let (c, params) = (self.c, self.params);
+        let solve = |groups: &[usize]| solve_groups(mdp, c, params, groups);
+        // Natively, big fills are split over the cores (contiguous runs of groups; each
+        // group's result is the same whichever thread solves it). wasm has one thread.
+        let threads = if cfg!(target_arch = "wasm32") || groups.len() < 64 {
+            1
+        } else {
+            std::thread::available_parallelism().map_or(1, |t| t.get().min(8))
+        };
+        let parts: Vec<Result<Solved>> = if threads == 1 {
+            vec![solve(&groups)]
+        } else {
+            let chunk = groups.len().div_ceil(threads);
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = groups
+                    .chunks(chunk)
+                    .map(|part| scope.spawn(move || solve(part)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().expect("a goal-solve thread panicked"))
+                    .collect()
+            })
+        };
+        for part in parts {
+            let part = part?;
+            self.sweeps += part.sweeps;
+            self.solved += part.rows.len();
+            for (g, row) in part.rows {
+                debug_assert!(self.rows[g].is_none());
+                self.rows[g] = Some(row);
             }
         }
-        self.sweeps += planner.total_sweeps;
-        self.solved += solved;
         Ok(())
     }
 

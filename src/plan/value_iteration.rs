@@ -608,13 +608,57 @@ impl<'a> GoalPlanner<'a> {
             let mut converged = true;
             for s in 0..m {
                 let nx = self.cnext[s];
+                let mask = self.cblocked[s];
+                let goal = self.goal_lane[s];
+                #[cfg(any(
+                    all(target_arch = "wasm32", target_feature = "simd128"),
+                    all(target_arch = "x86_64", target_feature = "sse2")
+                ))]
+                if mask == 0 && goal == 0 && d >= 0.0 {
+                    // The common case in explicit two-lane SIMD: the same operations in
+                    // the same order as the scalar code below, so the same bits.
+                    use crate::simd::V2;
+                    debug_assert!(nx.iter().all(|&t| (t as usize) < m));
+                    // SAFETY: positions in cnext are < m ≤ the arrays' lengths; each
+                    // entry is LANES = 4 contiguous f64, read as two pairs.
+                    unsafe {
+                        let wp = self.w.as_mut_ptr() as *mut f64;
+                        let ld = |t: u32| {
+                            let p = wp.add(t as usize * LANES) as *const f64;
+                            (V2::load(p), V2::load(p.add(2)))
+                        };
+                        let (a0, b0) = ld(nx[0]);
+                        let (a1, b1) = ld(nx[1]);
+                        let (a2, b2) = ld(nx[2]);
+                        let (a3, b3) = ld(nx[3]);
+                        let (qv, dv) = (V2::splat(q), V2::splat(d));
+                        let na = qv
+                            .mul(a0.add(a1).add(a2.add(a3)))
+                            .add(dv.mul(a0.max(a1).max(a2.max(a3))));
+                        let nb = qv
+                            .mul(b0.add(b1).add(b2.add(b3)))
+                            .add(dv.mul(b0.max(b1).max(b2.max(b3))));
+                        let vp = self.v.as_mut_ptr().add(s) as *mut f64;
+                        let (va, vb) = (V2::load(vp), V2::load(vp.add(2)));
+                        let tv = V2::splat(tol);
+                        let moved = na.sub(va).abs().gt_mask(tv.mul(na.abs()))
+                            | nb.sub(vb).abs().gt_mask(tv.mul(nb.abs())) << 2;
+                        converged &= moved == 0;
+                        na.store(vp);
+                        nb.store(vp.add(2));
+                        let gv = V2::splat(gamma);
+                        let wsp = wp.add(s * LANES);
+                        gv.mul(na).store(wsp);
+                        gv.mul(nb).store(wsp.add(2));
+                    }
+                    continue;
+                }
                 let (w0, w1, w2, w3) = (
                     self.w[nx[0] as usize],
                     self.w[nx[1] as usize],
                     self.w[nx[2] as usize],
                     self.w[nx[3] as usize],
                 );
-                let mask = self.cblocked[s];
                 let mut new = [0.0; LANES];
                 if mask == 0 && d >= 0.0 {
                     for l in 0..LANES {
@@ -627,7 +671,6 @@ impl<'a> GoalPlanner<'a> {
                         new[l] = kern.backup_masked(mask, [w0[l], w1[l], w2[l], w3[l]], 0.0);
                     }
                 }
-                let goal = self.goal_lane[s];
                 let v = &mut self.v[s];
                 let w = &mut self.w[s];
                 // Lanes that moved by more than the tolerance, as a mask (a vector
