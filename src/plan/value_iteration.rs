@@ -620,36 +620,27 @@ impl<'a> GoalPlanner<'a> {
                     use crate::simd::V2;
                     debug_assert!(nx.iter().all(|&t| (t as usize) < m));
                     // SAFETY: positions in cnext are < m ≤ the arrays' lengths; each
-                    // entry is LANES = 4 contiguous f64, read as two pairs.
+                    // entry is LANES contiguous f64, read in pairs.
                     unsafe {
                         let wp = self.w.as_mut_ptr() as *mut f64;
-                        let ld = |t: u32| {
-                            let p = wp.add(t as usize * LANES) as *const f64;
-                            (V2::load(p), V2::load(p.add(2)))
-                        };
-                        let (a0, b0) = ld(nx[0]);
-                        let (a1, b1) = ld(nx[1]);
-                        let (a2, b2) = ld(nx[2]);
-                        let (a3, b3) = ld(nx[3]);
-                        let (qv, dv) = (V2::splat(q), V2::splat(d));
-                        let na = qv
-                            .mul(a0.add(a1).add(a2.add(a3)))
-                            .add(dv.mul(a0.max(a1).max(a2.max(a3))));
-                        let nb = qv
-                            .mul(b0.add(b1).add(b2.add(b3)))
-                            .add(dv.mul(b0.max(b1).max(b2.max(b3))));
+                        let (qv, dv, tv, gv) =
+                            (V2::splat(q), V2::splat(d), V2::splat(tol), V2::splat(gamma));
                         let vp = self.v.as_mut_ptr().add(s) as *mut f64;
-                        let (va, vb) = (V2::load(vp), V2::load(vp.add(2)));
-                        let tv = V2::splat(tol);
-                        let moved = na.sub(va).abs().gt_mask(tv.mul(na.abs()))
-                            | nb.sub(vb).abs().gt_mask(tv.mul(nb.abs())) << 2;
-                        converged &= moved == 0;
-                        na.store(vp);
-                        nb.store(vp.add(2));
-                        let gv = V2::splat(gamma);
                         let wsp = wp.add(s * LANES);
-                        gv.mul(na).store(wsp);
-                        gv.mul(nb).store(wsp.add(2));
+                        let mut moved = 0;
+                        for j in (0..LANES).step_by(2) {
+                            let ld =
+                                |t: u32| V2::load(wp.add(t as usize * LANES + j) as *const f64);
+                            let (a0, a1, a2, a3) = (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]));
+                            let na = qv
+                                .mul(a0.add(a1).add(a2.add(a3)))
+                                .add(dv.mul(a0.max(a1).max(a2.max(a3))));
+                            let va = V2::load(vp.add(j));
+                            moved |= na.sub(va).abs().gt_mask(tv.mul(na.abs())) << j;
+                            na.store(vp.add(j));
+                            gv.mul(na).store(wsp.add(j));
+                        }
+                        converged &= moved == 0;
                     }
                     continue;
                 }
