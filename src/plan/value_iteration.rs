@@ -606,10 +606,10 @@ impl<'a> GoalPlanner<'a> {
         loop {
             sweeps += 1;
             let mut converged = true;
+            let (cnext, cblocked, goal_lane) =
+                (&self.cnext[..m], &self.cblocked[..m], &self.goal_lane[..m]);
             for s in 0..m {
-                let nx = self.cnext[s];
-                let mask = self.cblocked[s];
-                let goal = self.goal_lane[s];
+                let (nx, mask, goal) = (cnext[s], cblocked[s], goal_lane[s]);
                 #[cfg(any(
                     all(target_arch = "wasm32", target_feature = "simd128"),
                     all(target_arch = "x86_64", target_feature = "sse2")
@@ -635,6 +635,61 @@ impl<'a> GoalPlanner<'a> {
                             let na = qv
                                 .mul(a0.add(a1).add(a2.add(a3)))
                                 .add(dv.mul(a0.max(a1).max(a2.max(a3))));
+                            let va = V2::load(vp.add(j));
+                            moved |= na.sub(va).abs().gt_mask(tv.mul(na.abs())) << j;
+                            na.store(vp.add(j));
+                            gv.mul(na).store(wsp.add(j));
+                        }
+                        converged &= moved == 0;
+                    }
+                    continue;
+                }
+                #[cfg(any(
+                    all(target_arch = "wasm32", target_feature = "simd128"),
+                    all(target_arch = "x86_64", target_feature = "sse2")
+                ))]
+                if goal == 0 && d >= 0.0 {
+                    // A state with blocked directions: Kernel::backup_masked (r = 0) in
+                    // two-lane SIMD. A blocked direction adds +0.0 to the running sum
+                    // (the same sum as skipping it) and −∞ to the maximum.
+                    use crate::simd::V2;
+                    debug_assert!(nx.iter().all(|&t| (t as usize) < m));
+                    // SAFETY: as in the branch above.
+                    unsafe {
+                        let wp = self.w.as_mut_ptr() as *mut f64;
+                        let open = |b: u32| V2::splat_bits(((mask >> b) & 1 == 0) as u64 * !0);
+                        let (k0, k1, k2, k3) = (open(0), open(1), open(2), open(3));
+                        let (zero, ninf) = (V2::splat(0.0), V2::splat(f64::NEG_INFINITY));
+                        let nb = mask.count_ones() as usize;
+                        let (io, ib) = (
+                            V2::splat(kern.inv_open[nb]),
+                            V2::splat(kern.inv_blocked[nb]),
+                        );
+                        let (qv, dv, tv, gv) =
+                            (V2::splat(q), V2::splat(d), V2::splat(tol), V2::splat(gamma));
+                        let vp = self.v.as_mut_ptr().add(s) as *mut f64;
+                        let wsp = wp.add(s * LANES);
+                        let mut moved = 0;
+                        for j in (0..LANES).step_by(2) {
+                            let ld =
+                                |t: u32| V2::load(wp.add(t as usize * LANES + j) as *const f64);
+                            let (a0, a1, a2, a3) = (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]));
+                            let sum = zero
+                                .add(V2::select(k0, a0, zero))
+                                .add(V2::select(k1, a1, zero))
+                                .add(V2::select(k2, a2, zero))
+                                .add(V2::select(k3, a3, zero));
+                            let best = V2::select(k0, a0, ninf)
+                                .max(V2::select(k1, a1, ninf))
+                                .max(V2::select(k2, a2, ninf))
+                                .max(V2::select(k3, a3, ninf));
+                            let base = qv.mul(sum);
+                            let blocked = base.mul(ib);
+                            let na = if nb < 4 {
+                                base.add(dv.mul(best)).mul(io).max(blocked)
+                            } else {
+                                blocked
+                            };
                             let va = V2::load(vp.add(j));
                             moved |= na.sub(va).abs().gt_mask(tv.mul(na.abs())) << j;
                             na.store(vp.add(j));
