@@ -53,7 +53,7 @@ for (const set of ['A', 'A+H', 'A+L']) {
   let best = 0;
   for (let round = 0; round < 3; round++) {
     const t = process.hrtime.bigint();
-    const steps = wasm.benchKernel(`agent-${set}`, 'four-rooms-pond', 20000);
+    const steps = wasm.benchKernel(`agent-${set}`, 'four-rooms-pond', 10);
     best = Math.max(best, steps / (Number(process.hrtime.bigint() - t) / 1e9));
   }
   console.log(`| ${set} | ${(best / 1e6).toFixed(1)} |`);

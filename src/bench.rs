@@ -101,11 +101,12 @@ pub fn kernel(name: &str, grid: &str, reps: u32) -> Result<f64> {
     }
 }
 
-/// Q-learning on `four-rooms-pond`: `episodes` episodes of one agent with the set `A`,
-/// `A+H` (the hallways) or `A+L` (a typical learned set: two hallways and the
+/// Q-learning on `four-rooms-pond`: `agents` fresh agents of 3000 episodes each (the
+/// work of an experiment's repetitions, long exploring episodes included) with the set
+/// `A`, `A+H` (the hallways) or `A+L` (a typical learned set: two hallways and the
 /// destination, fixed so the figure does not depend on a learning run). Returns the
 /// number of primitive steps taken, for steps per second.
-pub fn agent_steps(set: &str, episodes: u32) -> Result<f64> {
+pub fn agent_steps(set: &str, agents: u32) -> Result<f64> {
     use crate::agents::{Agent, AgentParams, Tables};
     use crate::grid::FOUR_ROOMS_HALLWAYS;
     use crate::options::build_options;
@@ -126,10 +127,12 @@ pub fn agent_steps(set: &str, episodes: u32) -> Result<f64> {
     };
     let options = build_options(&mdp, &subgoals, 50.0, PlanParams::default())?;
     let tables = Tables::new(&mdp, true, &options)?;
-    let mut agent = Agent::new(&tables, AgentParams::default(), 42);
     let mut steps = 0u64;
-    for _ in 0..episodes {
-        steps += agent.episode().steps as u64;
+    for k in 0..agents {
+        let mut agent = Agent::new(&tables, AgentParams::default(), 42 + k as u64);
+        for _ in 0..3000 {
+            steps += agent.episode().steps as u64;
+        }
     }
     Ok(steps as f64)
 }
