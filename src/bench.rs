@@ -137,7 +137,8 @@ pub fn agent_steps(set: &str, agents: u32) -> Result<f64> {
     Ok(steps as f64)
 }
 
-/// The options pipeline of §3, cold (a fresh policy bank each time): candidate
+/// The options pipeline of §3, cold (a fresh policy bank each time; with `warm`, the
+/// bank [`learn`](crate::options::learn) kept from the call before): candidate
 /// policies, segmentation of 4 expert demonstrations (drawn once, cap 4·S so they
 /// reach the destination even in big mazes), Δ distances, DBSCAN, selection. With
 /// `all_goals` the tie-break is `lowest`, which disables the end-state shortcut, so
