@@ -45,6 +45,39 @@ fn four_rooms_wall_learns_just_the_destination_for_almost_every_seed() {
 }
 
 #[test]
+fn a_kept_bank_does_not_change_the_stages_output() {
+    // The same requests cold (bank dropped first) and after other requests on this
+    // thread, which leave a bank behind: pond strokes and a moved destination keep the
+    // transitions (the bank fits), a wall does not.
+    let reqs = [
+        r#"{"preset": "four-rooms-pond", "seed": 3, "options": {"tie_break": "lowest"}}"#,
+        r#"{"preset": "four-rooms-pond", "seed": 4, "destination": [9, 3], "options": {"tie_break": "lowest"}}"#,
+        r#"{"preset": "four-rooms-pond", "seed": 5, "options": {"set": "exact"}}"#,
+        r#"{"preset": "four-rooms-wall", "seed": 6, "options": {"tie_break": "random"}}"#,
+        r#"{"preset": "four-rooms-pond", "seed": 7, "options": {"consistency": "strict"}}"#,
+    ];
+    let cold: Vec<String> = reqs
+        .iter()
+        .map(|r| {
+            options_playground::options::forget_kept_bank();
+            api::run("learn-options", r).unwrap()
+        })
+        .collect();
+    for _ in 0..2 {
+        for (r, c) in reqs.iter().zip(&cold) {
+            assert_eq!(&api::run("learn-options", r).unwrap(), c, "{r}");
+        }
+    }
+    // A bad request in between leaves the kept bank usable.
+    assert!(api::run(
+        "learn-options",
+        r#"{"preset": "four-rooms-pond", "options": {"c": -1}}"#
+    )
+    .is_err());
+    assert_eq!(api::run("learn-options", reqs[0]).unwrap(), cold[0]);
+}
+
+#[test]
 fn learn_options_is_deterministic_and_complete() {
     let req = r#"{"preset": "four-rooms-pond", "seed": 17, "options": {"set": "exact"}}"#;
     let a = api::run("learn-options", req).unwrap();

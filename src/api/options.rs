@@ -14,7 +14,8 @@ use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::options::dbscan::{check_matrix, check_params};
 use crate::options::{
-    dbscan, learn_with, random_subgoals, LearnParams, Learned, Noise, PolicyBank, Segment,
+    dbscan, learn_with, random_subgoals, with_kept_bank, LearnParams, Learned, Noise, PolicyBank,
+    Segment,
 };
 use crate::plan::{PlanParams, Planner};
 
@@ -52,15 +53,20 @@ impl<'a> SegmentResult<'a> {
     }
 }
 
-fn learn_request(
+/// Runs `f` on the learned result and the policy bank, which is the one kept from the
+/// previous request on this thread when it fits (see [`with_kept_bank`]): results
+/// never depend on it, only the work does.
+fn learn_request<T>(
     w: &World,
     demos: &[Demonstration],
     params: &LearnParams,
-) -> Result<(Learned, PolicyBank)> {
+    f: impl FnOnce(Learned, &mut PolicyBank) -> Result<T>,
+) -> Result<T> {
     params.validate()?;
-    let mut bank = PolicyBank::new(&w.mdp, params.c, params.goal_plan)?;
-    let l = learn_with(&mut bank, &w.mdp, demos, params, w.seed)?;
-    Ok((l, bank))
+    with_kept_bank(&w.mdp, params.c, params.goal_plan, |bank| {
+        let l = learn_with(bank, &w.mdp, demos, params, w.seed)?;
+        f(l, bank)
+    })
 }
 
 /// The `segment` stage: demonstrations in, segments and L out.
@@ -69,8 +75,7 @@ pub(super) fn segment_stage(mut req: Map<String, Value>) -> Result<Value> {
     let params: LearnParams = take(&mut req, "options")?;
     let demos = required_demos(&w.mdp, &mut req)?;
     finish(req, "segment")?;
-    let (l, _) = learn_request(&w, &demos, &params)?;
-    to_value(&SegmentResult::of(&l))
+    learn_request(&w, &demos, &params, |l, _| to_value(&SegmentResult::of(&l)))
 }
 
 /// The `dbscan` stage: a square distance matrix (null = ∞) in, labels out.
@@ -156,11 +161,14 @@ pub(super) fn learn_stage(mut req: Map<String, Value>) -> Result<Value> {
             demos::generate(&w.mdp, &plan, &dp, w.seed)?.demos
         }
     };
-    let (l, mut bank) = learn_request(&w, &demos, &params)?;
     let random = random_subgoals(&w.mdp, params.k, w.seed)?;
-    let learned_opts = options_json(&w, &mut bank, &l.chosen)?;
-    let hand_opts = options_json(&w, &mut bank, &w.hand_subgoals)?;
-    let random_opts = options_json(&w, &mut bank, &random)?;
+    let (l, learned_opts, hand_opts, random_opts) =
+        learn_request(&w, &demos, &params, |l, bank| {
+            let learned_opts = options_json(&w, bank, &l.chosen)?;
+            let hand_opts = options_json(&w, bank, &w.hand_subgoals)?;
+            let random_opts = options_json(&w, bank, &random)?;
+            Ok((l, learned_opts, hand_opts, random_opts))
+        })?;
     let mut out = to_value(&SegmentResult::of(&l))?;
     let Value::Object(map) = &mut out else {
         unreachable!("a struct serialises to an object")

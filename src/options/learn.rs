@@ -198,18 +198,36 @@ pub fn learn(
     seed: u64,
 ) -> Result<Learned> {
     params.validate()?;
-    let kept = KEPT_BANK
-        .with(|k| k.borrow_mut().take())
-        .filter(|b| b.fits(mdp, params.c, &params.goal_plan));
+    with_kept_bank(mdp, params.c, params.goal_plan, |bank| {
+        learn_with(bank, mdp, demos, params, seed)
+    })
+}
+
+/// Runs `f` with the bank kept on this thread when it fits `mdp`, `c` and `goal_plan`,
+/// else with a new one, and keeps the bank afterwards (if at most [`KEEP_BANK_BYTES`]).
+/// A request whose `c` or `goal_plan` is invalid fails here and leaves the kept bank.
+pub fn with_kept_bank<T>(
+    mdp: &Mdp,
+    c: f64,
+    goal_plan: PlanParams,
+    f: impl FnOnce(&mut PolicyBank) -> Result<T>,
+) -> Result<T> {
+    let kept = KEPT_BANK.with(|k| k.borrow_mut().take());
     let mut bank = match kept {
-        Some(bank) => bank,
-        None => PolicyBank::new(mdp, params.c, params.goal_plan)?,
+        Some(bank) if bank.fits(mdp, c, &goal_plan) => bank,
+        other => match PolicyBank::new(mdp, c, goal_plan) {
+            Ok(bank) => bank,
+            Err(e) => {
+                KEPT_BANK.with(|k| *k.borrow_mut() = other);
+                return Err(e);
+            }
+        },
     };
-    let learned = learn_with(&mut bank, mdp, demos, params, seed);
+    let out = f(&mut bank);
     if bank.full_bytes() <= KEEP_BANK_BYTES {
         KEPT_BANK.with(|k| *k.borrow_mut() = Some(bank));
     }
-    learned
+    out
 }
 
 /// The largest bank [`learn`] keeps between calls, counted as if every goal were
