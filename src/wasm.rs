@@ -52,6 +52,26 @@ pub fn run(stage: &str, request: &str) -> Result<String, JsError> {
     api::run(stage, request).map_err(js_err)
 }
 
+/// The goal groups `learn-options` would still solve for `request` in this instance
+/// (see `api::learn_options_groups`), as a Uint32Array.
+#[wasm_bindgen(js_name = learnOptionsGroups)]
+pub fn learn_options_groups(request: &str) -> Result<Vec<u32>, JsError> {
+    api::learn_options_groups(request).map_err(js_err)
+}
+
+/// Solves `groups` of a `learn-options` request's goal MDPs; the packed rows as a
+/// Uint8Array (another worker imports them with `importGoalGroups`).
+#[wasm_bindgen(js_name = solveGoalGroups)]
+pub fn solve_goal_groups(request: &str, groups: &[u32]) -> Result<Vec<u8>, JsError> {
+    api::solve_goal_groups(request, groups).map_err(js_err)
+}
+
+/// Imports rows from `solveGoalGroups` into this instance's kept policy bank.
+#[wasm_bindgen(js_name = importGoalGroups)]
+pub fn import_goal_groups(request: &str, groups: &[u32], rows: &[u8]) -> Result<(), JsError> {
+    api::import_goal_groups(request, groups, rows).map_err(js_err)
+}
+
 /// The stage names `run` accepts.
 #[wasm_bindgen]
 pub fn stages() -> Vec<String> {

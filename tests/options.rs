@@ -78,6 +78,45 @@ fn a_kept_bank_does_not_change_the_stages_output() {
 }
 
 #[test]
+fn a_fill_split_across_workers_gives_the_same_output() {
+    use options_playground::options::forget_kept_bank;
+    // Every goal needed (lowest tie-break: no end-state shortcut).
+    let req = r#"{"preset": "four-rooms-pond", "seed": 9, "options": {"tie_break": "lowest"}}"#;
+    forget_kept_bank();
+    let cold = api::run("learn-options", req).unwrap();
+    forget_kept_bank();
+    let groups = api::learn_options_groups(req).unwrap();
+    assert_eq!(groups, (0..121u32.div_ceil(4)).collect::<Vec<_>>());
+    let (a, b) = groups.split_at(groups.len() / 2);
+    // As another worker would: no bank read or kept.
+    let rows_b = api::solve_goal_groups(req, b).unwrap();
+    let rows_a = api::solve_goal_groups(req, a).unwrap();
+    assert_eq!(rows_a.len(), a.len() * 4 * 61);
+    api::import_goal_groups(req, b, &rows_b).unwrap();
+    api::import_goal_groups(req, a, &rows_a).unwrap();
+    assert!(api::learn_options_groups(req).unwrap().is_empty());
+    assert_eq!(api::run("learn-options", req).unwrap(), cold);
+    // Where the end-state shortcut explains every demonstration nothing is left.
+    forget_kept_bank();
+    let wall = r#"{"preset": "four-rooms-wall", "seed": 9}"#;
+    assert!(api::learn_options_groups(wall).unwrap().is_empty());
+    // Bad input.
+    let e = |r: Result<Vec<u8>, options_playground::error::Error>| r.unwrap_err().to_string();
+    assert!(e(api::solve_goal_groups(req, &[31])).contains("does not exist"));
+    assert!(e(api::solve_goal_groups(req, &[2, 1])).contains("ascending"));
+    assert!(e(api::solve_goal_groups(req, &[1, 1])).contains("ascending"));
+    let bad = api::import_goal_groups(req, &[0], &rows_a[..10]).unwrap_err();
+    assert!(bad.to_string().contains("expected"), "{bad}");
+    assert!(
+        api::learn_options_groups(r#"{"preset": "four-rooms-pond", "demonstrations": []}"#)
+            .unwrap_err()
+            .to_string()
+            .contains("empty")
+    );
+    forget_kept_bank();
+}
+
+#[test]
 fn learn_options_is_deterministic_and_complete() {
     let req = r#"{"preset": "four-rooms-pond", "seed": 17, "options": {"set": "exact"}}"#;
     let a = api::run("learn-options", req).unwrap();

@@ -149,3 +149,34 @@ fn world_handle_edits_and_replans() {
     assert_eq!(w.policy().unwrap().to_vec()[13 + 2], 3);
     assert!(!has_panicked());
 }
+
+#[wasm_bindgen_test]
+fn goal_groups_split_and_import_give_the_same_learn_options() {
+    use options_playground::wasm::{import_goal_groups, learn_options_groups, solve_goal_groups};
+    let req = r#"{"preset":"four-rooms-pond","seed":2,"options":{"tie_break":"lowest"}}"#;
+    let direct = run("learn-options", req).unwrap();
+    // Another c, so the kept bank (from the request above) does not fit and every
+    // group is needed again. Values scale with c and the tie rule is relative, so the
+    // result must be the same as with c = 50.
+    let other = r#"{"preset":"four-rooms-pond","seed":2,"options":{"tie_break":"lowest","c":40}}"#;
+    let groups = learn_options_groups(other).unwrap();
+    assert_eq!(groups.len(), 31, "every group of 121 goals");
+    let (a, b) = groups.split_at(15);
+    let rows_a = solve_goal_groups(other, a).unwrap();
+    let rows_b = solve_goal_groups(other, b).unwrap();
+    import_goal_groups(other, b, &rows_b).unwrap();
+    import_goal_groups(other, a, &rows_a).unwrap();
+    assert!(learn_options_groups(other).unwrap().is_empty());
+    let split = run("learn-options", other).unwrap();
+    assert_eq!(
+        split, direct,
+        "rows solved in two parts, imported in reverse order"
+    );
+    // And back on the first request: the same bytes as before.
+    assert_eq!(run("learn-options", req).unwrap(), direct);
+    // Bad input: a message, no panic.
+    assert!(message(solve_goal_groups(other, &[99]).unwrap_err()).contains("does not exist"));
+    assert!(message(import_goal_groups(other, &[0], &[1, 2, 3]).unwrap_err()).contains("expected"));
+    assert!(message(learn_options_groups("{").unwrap_err()).contains("malformed JSON"));
+    assert!(!has_panicked());
+}

@@ -45,8 +45,29 @@ pub const STAGES: &[&str] = &[
     "paper",
 ];
 
-/// Runs `stage` on a JSON request and returns the JSON result.
-pub fn run(stage: &str, request: &str) -> Result<String> {
+/// The goal groups a `learn-options` request would still solve here (in this thread's
+/// kept bank), ascending: empty when its demonstrations need no more than what is kept
+/// or than the end-state shortcut. With [`solve_goal_groups`] and [`import_goal_groups`]
+/// a caller splits that work across threads or Web Workers; the result of
+/// `learn-options` afterwards is the same bytes.
+pub fn learn_options_groups(request: &str) -> Result<Vec<u32>> {
+    options::groups_of(parse_object(request)?)
+}
+
+/// Solves `groups` (ascending, distinct) of a `learn-options` request's goal MDPs and
+/// returns their rows packed: S/2 bytes per goal, goals in order.
+pub fn solve_goal_groups(request: &str, groups: &[u32]) -> Result<Vec<u8>> {
+    options::solve_groups_of(parse_object(request)?, groups)
+}
+
+/// Imports rows from [`solve_goal_groups`] (the same request and groups) into this
+/// thread's kept bank.
+pub fn import_goal_groups(request: &str, groups: &[u32], rows: &[u8]) -> Result<()> {
+    options::import_groups_of(parse_object(request)?, groups, rows)
+}
+
+/// A request as a JSON object, size-checked.
+fn parse_object(request: &str) -> Result<Map<String, Value>> {
     if request.len() > MAX_REQUEST_BYTES {
         return Err(Error::InvalidRequest(format!(
             "request is {} bytes; the limit is {MAX_REQUEST_BYTES}",
@@ -60,6 +81,12 @@ pub fn run(stage: &str, request: &str) -> Result<String> {
             "the request must be a JSON object, like {\"preset\": \"four-rooms-pond\"}".into(),
         ));
     };
+    Ok(map)
+}
+
+/// Runs `stage` on a JSON request and returns the JSON result.
+pub fn run(stage: &str, request: &str) -> Result<String> {
+    let map = parse_object(request)?;
     let out = dispatch(stage, map)?;
     serde_json::to_string(&out)
         .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))

@@ -136,8 +136,9 @@ fn options_json(w: &World, bank: &mut PolicyBank, goals: &[StateId]) -> Result<V
         .collect()
 }
 
-/// The `learn-options` stage: the whole of §3, plus the H and R baselines.
-pub(super) fn learn_stage(mut req: Map<String, Value>) -> Result<Value> {
+/// A `learn-options` request read up to the learning: the world, the demonstrations
+/// (given, or generated with the request seed) and the parameters.
+fn parse_learn(mut req: Map<String, Value>) -> Result<(World, Vec<Demonstration>, LearnParams)> {
     let w = World::take(&mut req)?;
     let given = req.remove("demonstrations");
     let plan_params: Option<PlanParams> = take_opt(&mut req, "plan")?;
@@ -161,6 +162,12 @@ pub(super) fn learn_stage(mut req: Map<String, Value>) -> Result<Value> {
             demos::generate(&w.mdp, &plan, &dp, w.seed)?.demos
         }
     };
+    Ok((w, demos, params))
+}
+
+/// The `learn-options` stage: the whole of §3, plus the H and R baselines.
+pub(super) fn learn_stage(req: Map<String, Value>) -> Result<Value> {
+    let (w, demos, params) = parse_learn(req)?;
     let random = random_subgoals(&w.mdp, params.k, w.seed)?;
     let (l, learned_opts, hand_opts, random_opts) =
         learn_request(&w, &demos, &params, |l, bank| {
@@ -187,4 +194,39 @@ pub(super) fn learn_stage(mut req: Map<String, Value>) -> Result<Value> {
         serde_json::json!({ "L": learned_opts, "H": hand_opts, "R": random_opts }),
     );
     Ok(out)
+}
+
+/// The canonical goal groups a `learn-options` request would still solve on this
+/// thread (see [`crate::options::groups_to_solve`]; the kept bank is used and kept).
+pub(super) fn groups_of(req: Map<String, Value>) -> Result<Vec<u32>> {
+    let (w, demos, params) = parse_learn(req)?;
+    with_kept_bank(&w.mdp, params.c, params.goal_plan, |bank| {
+        crate::options::groups_to_solve(bank, &w.mdp, &demos, &params)
+    })
+    .map(|g| g.into_iter().map(|g| g as u32).collect())
+}
+
+/// Solves `groups` of a `learn-options` request's goal MDPs, packed
+/// ([`PolicyBank::solve_packed`]); no bank is read or kept.
+pub(super) fn solve_groups_of(mut req: Map<String, Value>, groups: &[u32]) -> Result<Vec<u8>> {
+    // Only the world and the options matter: no demonstrations are generated.
+    let w = World::take(&mut req)?;
+    let params: LearnParams = take(&mut req, "options")?;
+    params.validate()?;
+    PolicyBank::solve_packed(&w.mdp, params.c, params.goal_plan, groups)
+}
+
+/// Imports rows from [`solve_groups_of`] (same request kind, same groups) into the bank
+/// kept on this thread.
+pub(super) fn import_groups_of(
+    mut req: Map<String, Value>,
+    groups: &[u32],
+    rows: &[u8],
+) -> Result<()> {
+    let w = World::take(&mut req)?;
+    let params: LearnParams = take(&mut req, "options")?;
+    params.validate()?;
+    with_kept_bank(&w.mdp, params.c, params.goal_plan, |bank| {
+        bank.import_packed(&w.mdp, groups, rows)
+    })
 }

@@ -26,9 +26,27 @@
 //! 1e-14 solve, with fewer sweeps.
 
 use super::option::OptionDef;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::plan::{ActionSet, GoalPlanner, PlanParams, LANES};
+
+/// `groups` as indices, checked: ascending, distinct, each below ⌈S / LANES⌉.
+fn check_groups(n: usize, groups: &[u32]) -> Result<Vec<usize>> {
+    let count = n.div_ceil(LANES);
+    for (i, &g) in groups.iter().enumerate() {
+        if g as usize >= count {
+            return Err(Error::InvalidRequest(format!(
+                "goal group {g} does not exist: this grid has {count} groups of {LANES} goals"
+            )));
+        }
+        if i > 0 && groups[i - 1] >= g {
+            return Err(Error::InvalidRequest(
+                "goal groups must be listed in ascending order, each once".into(),
+            ));
+        }
+    }
+    Ok(groups.iter().map(|&g| g as usize).collect())
+}
 
 /// Packed rows of solved goals, and the sweeps they took.
 struct Solved {
@@ -116,13 +134,7 @@ impl PolicyBank {
         // LANES·⌊g/LANES⌋ .. +LANES, so its action sets are a function of g alone, never
         // of which goals were asked for before (a kept bank cannot change results).
         // Lanes are paid for anyway: a group costs about what one goal does.
-        let mut groups: Vec<usize> = goals
-            .iter()
-            .filter(|g| self.rows[g.idx()].is_none())
-            .map(|g| g.idx() / LANES)
-            .collect();
-        groups.sort_unstable();
-        groups.dedup();
+        let groups = self.missing_groups(goals);
         if groups.is_empty() {
             return Ok(());
         }
@@ -157,6 +169,68 @@ impl PolicyBank {
             for (g, row) in part.rows {
                 debug_assert!(self.rows[g].is_none());
                 self.rows[g] = Some(row);
+            }
+        }
+        Ok(())
+    }
+
+    /// The canonical groups (group i = goals LANES·i .. LANES·(i+1)) holding goals of
+    /// `goals` not solved yet, ascending. Goals must be states of the bank's MDP.
+    pub fn missing_groups(&self, goals: &[StateId]) -> Vec<usize> {
+        let mut groups: Vec<usize> = goals
+            .iter()
+            .filter(|g| self.rows[g.idx()].is_none())
+            .map(|g| g.idx() / LANES)
+            .collect();
+        groups.sort_unstable();
+        groups.dedup();
+        groups
+    }
+
+    /// Solves the canonical `groups` of `mdp`'s goal MDPs (reward `c`, `params`) without
+    /// a bank and returns their rows packed in group order: for each goal of each group,
+    /// S/2 bytes as the bank stores them. With [`PolicyBank::import_packed`] this splits
+    /// a fill across workers; the rows are those the bank would compute itself.
+    pub fn solve_packed(mdp: &Mdp, c: f64, params: PlanParams, groups: &[u32]) -> Result<Vec<u8>> {
+        let groups = check_groups(mdp.n_states(), groups)?;
+        let solved = solve_groups(mdp, c, params, &groups)?;
+        let mut out = Vec::with_capacity(solved.rows.len() * mdp.n_states().div_ceil(2));
+        for (_, row) in &solved.rows {
+            out.extend_from_slice(row);
+        }
+        Ok(out)
+    }
+
+    /// Stores rows from [`PolicyBank::solve_packed`] for `groups` (the same list). Goals
+    /// already solved keep their rows (the same ones, by the canonical groups).
+    pub fn import_packed(&mut self, mdp: &Mdp, groups: &[u32], rows: &[u8]) -> Result<()> {
+        debug_assert!(self.fits(mdp, self.c, &self.params));
+        let n = mdp.n_states();
+        let groups = check_groups(n, groups)?;
+        let row_bytes = n.div_ceil(2);
+        let goals: Vec<usize> = groups
+            .iter()
+            .flat_map(|&g| g * LANES..((g + 1) * LANES).min(n))
+            .collect();
+        if rows.len() != goals.len() * row_bytes {
+            return Err(Error::InvalidRequest(format!(
+                "{} bytes of rows for {} goals; {} expected ({} per goal)",
+                rows.len(),
+                goals.len(),
+                goals.len() * row_bytes,
+                row_bytes
+            )));
+        }
+        for (i, &g) in goals.iter().enumerate() {
+            let row = &rows[i * row_bytes..(i + 1) * row_bytes];
+            if row_bytes * 2 > n && row[row_bytes - 1] >> 4 != 0 {
+                return Err(Error::InvalidRequest(format!(
+                    "the row of goal {g} has bits past the last state"
+                )));
+            }
+            if self.rows[g].is_none() {
+                self.rows[g] = Some(row.into());
+                self.solved += 1;
             }
         }
         Ok(())

@@ -268,15 +268,32 @@ pub fn needed_goals(mdp: &Mdp, demos: &[Demonstration]) -> Vec<StateId> {
         .collect()
 }
 
-/// [`learn`] with a caller-kept bank (reused across calls on the same world).
-pub fn learn_with(
+/// The canonical goal groups [`learn_with`] would solve for these demonstrations on top
+/// of what `bank` holds: none when the end-state shortcut applies (whose final-state
+/// goals this solves, as `learn_with` would), else the missing groups of every goal of
+/// the demonstrated components. A caller can solve them elsewhere
+/// ([`PolicyBank::solve_packed`], e.g. in other Web Workers) and import them first.
+pub fn groups_to_solve(
     bank: &mut PolicyBank,
     mdp: &Mdp,
     demos: &[Demonstration],
     params: &LearnParams,
-    seed: u64,
-) -> Result<Learned> {
+) -> Result<Vec<usize>> {
     params.validate()?;
+    check_inputs(bank, mdp, demos, params)?;
+    if end_state_shortcut(bank, mdp, demos, params)?.is_some() {
+        return Ok(Vec::new());
+    }
+    Ok(bank.missing_groups(&needed_goals(mdp, demos)))
+}
+
+/// The checks [`learn_with`] makes on its bank and demonstrations.
+fn check_inputs(
+    bank: &PolicyBank,
+    mdp: &Mdp,
+    demos: &[Demonstration],
+    params: &LearnParams,
+) -> Result<()> {
     if !bank.fits(mdp, params.c, &params.goal_plan) {
         return Err(Error::InvalidRequest(
             "the policy bank was built for another grid, dynamics, c or goal_plan".into(),
@@ -293,6 +310,19 @@ pub fn learn_with(
         }
         d.validate(mdp, i)?;
     }
+    Ok(())
+}
+
+/// [`learn`] with a caller-kept bank (reused across calls on the same world).
+pub fn learn_with(
+    bank: &mut PolicyBank,
+    mdp: &Mdp,
+    demos: &[Demonstration],
+    params: &LearnParams,
+    seed: u64,
+) -> Result<Learned> {
+    params.validate()?;
+    check_inputs(bank, mdp, demos, params)?;
     let before = bank.solved;
     let (goals, table, mut segments) = match end_state_shortcut(bank, mdp, demos, params)? {
         Some(found) => found,

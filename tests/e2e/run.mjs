@@ -484,6 +484,49 @@ if (page) {
   metrics.longTasks = all.length;
 }
 
+await step('a 64×64 pond world: the goal solves split over two workers, the same bytes', async () => {
+  // A 64×64 room crossed by ponds with four gaps: the expert walks round the ponds,
+  // which the options' MDPs do not know, so learn-options needs every goal.
+  const res = await page.evaluate(async () => {
+    const n = 64;
+    const rows = [];
+    for (let r = 0; r < n; r++) {
+      let line = '';
+      for (let c = 0; c < n; c++) {
+        const border = r === 0 || c === 0 || r === n - 1 || c === n - 1;
+        const pond = (r === n / 2 && c !== n / 4 && c !== 3 * n / 4) || (c === n / 2 && r !== n / 4 && r !== 3 * n / 4);
+        line += border ? '#' : r === 5 && c === 5 ? 'G' : pond ? '~' : '.';
+      }
+      rows.push(line);
+    }
+    const req = JSON.stringify({ map: rows, seed: 1, dynamics: { rewards: { pond: -50 } } });
+    const call = (w, stage) => new Promise((resolve, reject) => {
+      w.onmessage = (e) => (e.data.error !== undefined ? reject(new Error(e.data.error)) : resolve(e.data));
+      w.postMessage({ id: 1, stage, request: req, parse: false });
+    });
+    const w = new Worker('worker.js', { type: 'module' });
+    const split = await call(w, 'learn-options');
+    const again = await call(w, 'learn-options');
+    w.terminate();
+    // The reference: the stage run directly, in one thread (here on the main thread,
+    // after the page's long-task metric was taken).
+    const m = await import('./pkg/options_playground.js');
+    await m.default();
+    const groups = m.learnOptionsGroups(req).length;
+    const t0 = performance.now();
+    const direct = m.run('learn-options', req);
+    const directMs = performance.now() - t0;
+    return { same: split.result === direct && again.result === direct, splitMs: split.ms, againMs: again.ms, directMs, groups, cores: navigator.hardwareConcurrency };
+  });
+  check(res.same, 'the split fill changed the result');
+  check(res.groups >= 64, `only ${res.groups} goal groups needed: the test world does not exercise the split`);
+  metrics.pond64SplitMs = Math.round(res.splitMs);
+  metrics.pond64DirectMs = Math.round(res.directMs);
+  metrics.pond64KeptMs = Math.round(res.againMs);
+  return `${res.groups} goal groups; ${res.splitMs.toFixed(0)} ms in a worker with a helper (${res.cores} cores), ${res.directMs.toFixed(0)} ms in one thread; again ${res.againMs.toFixed(0)} ms (kept bank); identical`;
+});
+
+
 // Sizes: what a visitor downloads, gzip-compressed.
 const sizes = {};
 for (const dir of ['www', 'www/pkg']) {
