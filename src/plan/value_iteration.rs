@@ -472,6 +472,8 @@ pub struct GoalPlanner<'a> {
     cblocked: Vec<u8>,
     goal_lane: Vec<u8>,
     order: Vec<u32>,
+    /// `layer_end[d]`: the first position in `order` farther than d moves from the goals.
+    layer_end: Vec<u32>,
     /// Breadth-first distance during the search, then each state's position in `order`.
     dist: Vec<u32>,
     /// Total sweeps over all batches solved so far.
@@ -502,6 +504,7 @@ impl<'a> GoalPlanner<'a> {
             cblocked: vec![0; n],
             goal_lane: vec![0; n],
             order: Vec::with_capacity(n),
+            layer_end: Vec::new(),
             dist: vec![u32::MAX; n],
             total_sweeps: 0,
             unconverged: 0,
@@ -549,9 +552,15 @@ impl<'a> GoalPlanner<'a> {
         // in the order either (moves are symmetric). Renumber the order's states by
         // position: dist becomes the position map.
         let m = self.order.len();
+        self.layer_end.clear();
         for (i, &t) in self.order.iter().enumerate() {
+            let d = self.dist[t as usize] as usize;
+            while self.layer_end.len() < d {
+                self.layer_end.push(i as u32);
+            }
             self.dist[t as usize] = i as u32;
         }
+        self.layer_end.push(m as u32);
         let pos = &self.dist;
         for (i, &t) in self.order.iter().enumerate() {
             let nx = mdp.next()[t as usize];
@@ -564,14 +573,10 @@ impl<'a> GoalPlanner<'a> {
             self.cblocked[i] = self.kernel.blocked[t as usize];
             self.goal_lane[i] = 0;
         }
-        self.v[..m].fill([0.0; LANES]);
-        self.w[..m].fill([0.0; LANES]);
         for (l, &g) in goals.iter().enumerate() {
-            let i = pos[g.idx()] as usize;
-            self.goal_lane[i] |= 1 << l;
-            self.w[i][l] = self.c;
+            self.goal_lane[pos[g.idx()] as usize] |= 1 << l;
         }
-        let (sweeps, converged) = self.sweep_lanes();
+        let (sweeps, converged) = self.start_and_sweep(goals);
         self.total_sweeps += sweeps as u64;
         if !converged {
             self.unconverged += 1;
@@ -598,17 +603,36 @@ impl<'a> GoalPlanner<'a> {
         }
     }
 
+    /// V = 0 and W = c at each lane's goal, then [`GoalPlanner::sweep_lanes`].
+    fn start_and_sweep(&mut self, goals: &[StateId]) -> (u32, bool) {
+        let m = self.order.len();
+        self.v[..m].fill([0.0; LANES]);
+        self.w[..m].fill([0.0; LANES]);
+        for (l, &g) in goals.iter().enumerate() {
+            self.w[self.dist[g.idx()] as usize][l] = self.c;
+        }
+        self.sweep_lanes()
+    }
+
+    /// Gauss–Seidel sweeps over the batch behind a growing
+    /// front: sweep k covers only the states within [`FRONT_LEAD`] + [`FRONT_SPEED`]·k
+    /// moves of the goals (farther ones cannot have a useful value yet: the value
+    /// wave needs sweeps to travel out), and the stopping rule is tested only on full
+    /// sweeps, so it is the plain rule. Returns (sweeps, converged).
     fn sweep_lanes(&mut self) -> (u32, bool) {
         let kern = &self.kernel;
         let (q, d, gamma, tol) = (kern.q, kern.d, kern.gamma, self.params.tolerance);
         let m = self.order.len();
+        let max_sweeps = self.params.max_sweeps;
         let mut sweeps = 0;
         loop {
             sweeps += 1;
             let mut converged = true;
+            let front = FRONT_LEAD + FRONT_SPEED * sweeps as usize;
+            let end = self.layer_end.get(front).map_or(m, |&e| e as usize);
             let (cnext, cblocked, goal_lane) =
                 (&self.cnext[..m], &self.cblocked[..m], &self.goal_lane[..m]);
-            for s in 0..m {
+            for s in 0..end {
                 let (nx, mask, goal) = (cnext[s], cblocked[s], goal_lane[s]);
                 #[cfg(any(
                     all(target_arch = "wasm32", target_feature = "simd128"),
@@ -741,12 +765,19 @@ impl<'a> GoalPlanner<'a> {
                     }
                 }
             }
-            if converged || sweeps >= self.params.max_sweeps {
+            let converged = converged && end == m;
+            if converged || sweeps >= max_sweeps {
                 return (sweeps, converged);
             }
         }
     }
 }
+
+/// The front of [`GoalPlanner`]'s sweeps: sweep k covers the states within
+/// FRONT_LEAD + FRONT_SPEED·k moves of the batch's goals.
+pub const FRONT_LEAD: usize = 5;
+/// See [`FRONT_LEAD`].
+pub const FRONT_SPEED: usize = 2;
 
 #[cfg(test)]
 #[allow(clippy::needless_range_loop)] // index loops mirror the formulas in these tests
