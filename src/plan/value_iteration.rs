@@ -349,18 +349,6 @@ fn fmin(a: f64, b: f64) -> f64 {
     a.min(b)
 }
 
-/// max as one compare and select, which vectorises to a single `maxpd` (SSE2) or
-/// compare-and-select (wasm) per lane pair; `f64::max` adds NaN handling. Equal to it
-/// on the sweeps' values: never NaN, never −0.0 (sums of non-negative products).
-#[inline(always)]
-fn gt_max(a: f64, b: f64) -> f64 {
-    if a > b {
-        a
-    } else {
-        b
-    }
-}
-
 /// Breadth-first order from `target` over the grid moves; unreachable states follow in
 /// index order. `target` itself is excluded.
 fn sweep_order(target: StateId, dist: &[u32], order: &mut Vec<u32>) {
@@ -573,10 +561,14 @@ impl<'a> GoalPlanner<'a> {
             self.cblocked[i] = self.kernel.blocked[t as usize];
             self.goal_lane[i] = 0;
         }
+        self.v[..m].fill([0.0; LANES]);
+        self.w[..m].fill([0.0; LANES]);
         for (l, &g) in goals.iter().enumerate() {
-            self.goal_lane[pos[g.idx()] as usize] |= 1 << l;
+            let i = pos[g.idx()] as usize;
+            self.goal_lane[i] |= 1 << l;
+            self.w[i][l] = self.c;
         }
-        let (sweeps, converged) = self.start_and_sweep(goals);
+        let (sweeps, converged) = self.sweep_lanes();
         self.total_sweeps += sweeps as u64;
         if !converged {
             self.unconverged += 1;
@@ -603,17 +595,6 @@ impl<'a> GoalPlanner<'a> {
         }
     }
 
-    /// V = 0 and W = c at each lane's goal, then [`GoalPlanner::sweep_lanes`].
-    fn start_and_sweep(&mut self, goals: &[StateId]) -> (u32, bool) {
-        let m = self.order.len();
-        self.v[..m].fill([0.0; LANES]);
-        self.w[..m].fill([0.0; LANES]);
-        for (l, &g) in goals.iter().enumerate() {
-            self.w[self.dist[g.idx()] as usize][l] = self.c;
-        }
-        self.sweep_lanes()
-    }
-
     /// Gauss–Seidel sweeps over the batch behind a growing
     /// front: sweep k covers only the states within [`FRONT_LEAD`] + [`FRONT_SPEED`]·k
     /// moves of the goals (farther ones cannot have a useful value yet: the value
@@ -638,9 +619,11 @@ impl<'a> GoalPlanner<'a> {
                     all(target_arch = "wasm32", target_feature = "simd128"),
                     all(target_arch = "x86_64", target_feature = "sse2")
                 ))]
-                if mask == 0 && goal == 0 && d >= 0.0 {
+                if goal == 0 && d >= 0.0 {
                     // The common case in explicit two-lane SIMD: the same operations in
-                    // the same order as the scalar code below, so the same bits.
+                    // the same order as the scalar code below, so the same bits. A
+                    // blocked direction (Kernel::backup_masked, r = 0) adds +0.0 to the
+                    // running sum (the same sum as skipping it) and −∞ to the maximum.
                     use crate::simd::V2;
                     debug_assert!(nx.iter().all(|&t| (t as usize) < m));
                     // SAFETY: positions in cnext are < m ≤ the arrays' lengths; each
@@ -651,73 +634,58 @@ impl<'a> GoalPlanner<'a> {
                             (V2::splat(q), V2::splat(d), V2::splat(tol), V2::splat(gamma));
                         let vp = self.v.as_mut_ptr().add(s) as *mut f64;
                         let wsp = wp.add(s * LANES);
-                        let mut moved = 0;
-                        for j in (0..LANES).step_by(2) {
+                        // The neighbours' W for lanes j, j + 1.
+                        let pair = |j: usize| {
                             let ld =
                                 |t: u32| V2::load(wp.add(t as usize * LANES + j) as *const f64);
-                            let (a0, a1, a2, a3) = (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]));
-                            let na = qv
-                                .mul(a0.add(a1).add(a2.add(a3)))
-                                .add(dv.mul(a0.max(a1).max(a2.max(a3))));
+                            (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]))
+                        };
+                        // Stores V and W for lanes j, j + 1; the moved bits.
+                        let store = |j: usize, na: V2| {
                             let va = V2::load(vp.add(j));
-                            moved |= na.sub(va).abs().gt_mask(tv.mul(na.abs())) << j;
+                            let moved = na.sub(va).abs().gt_mask(tv.mul(na.abs())) << j;
                             na.store(vp.add(j));
                             gv.mul(na).store(wsp.add(j));
-                        }
-                        converged &= moved == 0;
-                    }
-                    continue;
-                }
-                #[cfg(any(
-                    all(target_arch = "wasm32", target_feature = "simd128"),
-                    all(target_arch = "x86_64", target_feature = "sse2")
-                ))]
-                if goal == 0 && d >= 0.0 {
-                    // A state with blocked directions: Kernel::backup_masked (r = 0) in
-                    // two-lane SIMD. A blocked direction adds +0.0 to the running sum
-                    // (the same sum as skipping it) and −∞ to the maximum.
-                    use crate::simd::V2;
-                    debug_assert!(nx.iter().all(|&t| (t as usize) < m));
-                    // SAFETY: as in the branch above.
-                    unsafe {
-                        let wp = self.w.as_mut_ptr() as *mut f64;
-                        let open = |b: u32| V2::splat_bits(((mask >> b) & 1 == 0) as u64 * !0);
-                        let (k0, k1, k2, k3) = (open(0), open(1), open(2), open(3));
-                        let (zero, ninf) = (V2::splat(0.0), V2::splat(f64::NEG_INFINITY));
-                        let nb = mask.count_ones() as usize;
-                        let (io, ib) = (
-                            V2::splat(kern.inv_open[nb]),
-                            V2::splat(kern.inv_blocked[nb]),
-                        );
-                        let (qv, dv, tv, gv) =
-                            (V2::splat(q), V2::splat(d), V2::splat(tol), V2::splat(gamma));
-                        let vp = self.v.as_mut_ptr().add(s) as *mut f64;
-                        let wsp = wp.add(s * LANES);
+                            moved
+                        };
                         let mut moved = 0;
-                        for j in (0..LANES).step_by(2) {
-                            let ld =
-                                |t: u32| V2::load(wp.add(t as usize * LANES + j) as *const f64);
-                            let (a0, a1, a2, a3) = (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]));
-                            let sum = zero
-                                .add(V2::select(k0, a0, zero))
-                                .add(V2::select(k1, a1, zero))
-                                .add(V2::select(k2, a2, zero))
-                                .add(V2::select(k3, a3, zero));
-                            let best = V2::select(k0, a0, ninf)
-                                .max(V2::select(k1, a1, ninf))
-                                .max(V2::select(k2, a2, ninf))
-                                .max(V2::select(k3, a3, ninf));
-                            let base = qv.mul(sum);
-                            let blocked = base.mul(ib);
-                            let na = if nb < 4 {
-                                base.add(dv.mul(best)).mul(io).max(blocked)
-                            } else {
-                                blocked
-                            };
-                            let va = V2::load(vp.add(j));
-                            moved |= na.sub(va).abs().gt_mask(tv.mul(na.abs())) << j;
-                            na.store(vp.add(j));
-                            gv.mul(na).store(wsp.add(j));
+                        if mask == 0 {
+                            for j in (0..LANES).step_by(2) {
+                                let (a0, a1, a2, a3) = pair(j);
+                                let na = qv
+                                    .mul(a0.add(a1).add(a2.add(a3)))
+                                    .add(dv.mul(a0.max(a1).max(a2.max(a3))));
+                                moved |= store(j, na);
+                            }
+                        } else {
+                            let open = |b: u32| V2::splat_bits(((mask >> b) & 1 == 0) as u64 * !0);
+                            let (k0, k1, k2, k3) = (open(0), open(1), open(2), open(3));
+                            let (zero, ninf) = (V2::splat(0.0), V2::splat(f64::NEG_INFINITY));
+                            let nb = mask.count_ones() as usize;
+                            let (io, ib) = (
+                                V2::splat(kern.inv_open[nb]),
+                                V2::splat(kern.inv_blocked[nb]),
+                            );
+                            for j in (0..LANES).step_by(2) {
+                                let (a0, a1, a2, a3) = pair(j);
+                                let sum = zero
+                                    .add(V2::select(k0, a0, zero))
+                                    .add(V2::select(k1, a1, zero))
+                                    .add(V2::select(k2, a2, zero))
+                                    .add(V2::select(k3, a3, zero));
+                                let best = V2::select(k0, a0, ninf)
+                                    .max(V2::select(k1, a1, ninf))
+                                    .max(V2::select(k2, a2, ninf))
+                                    .max(V2::select(k3, a3, ninf));
+                                let base = qv.mul(sum);
+                                let blocked = base.mul(ib);
+                                let na = if nb < 4 {
+                                    base.add(dv.mul(best)).mul(io).max(blocked)
+                                } else {
+                                    blocked
+                                };
+                                moved |= store(j, na);
+                            }
                         }
                         converged &= moved == 0;
                     }
@@ -733,7 +701,7 @@ impl<'a> GoalPlanner<'a> {
                 if mask == 0 && d >= 0.0 {
                     for l in 0..LANES {
                         let sum = (w0[l] + w1[l]) + (w2[l] + w3[l]);
-                        let best = gt_max(gt_max(w0[l], w1[l]), gt_max(w2[l], w3[l]));
+                        let best = fmax(fmax(w0[l], w1[l]), fmax(w2[l], w3[l]));
                         new[l] = q * sum + d * best;
                     }
                 } else {
