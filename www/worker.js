@@ -54,43 +54,40 @@ function helperCall(stage, request, transfer = []) {
   });
 }
 
-function learnOptions(text) {
-  return (async () => {
-    if ((self.navigator?.hardwareConcurrency ?? 1) >= 2) {
-      let groups = null;
+async function learnOptions(text) {
+  if ((self.navigator?.hardwareConcurrency ?? 1) >= 2) {
+    let groups = null;
+    try {
+      groups = learnOptionsGroups(text);
+    } catch {
+      // A bad request: `run` below reports it.
+    }
+    if (groups && groups.length >= SPLIT_MIN_GROUPS) {
+      const half = groups.length >> 1;
+      const mine = groups.slice(0, half);
+      const theirs = groups.slice(half);
+      // Wait until the helper runs (its script and module load through this worker's
+      // event loop), then both halves are solved at the same time.
+      let pending;
       try {
-        groups = learnOptionsGroups(text);
+        await Promise.race([
+          helperCall('@ping', null),
+          new Promise((_, reject) => setTimeout(() => reject(new Error('the helper did not start')), 10000)),
+        ]);
+        const copy = theirs.slice();
+        pending = helperCall('@solve-groups', { text, groups: copy }, [copy.buffer]);
       } catch {
-        // A bad request: `run` below reports it.
+        return run('learn-options', text); // no helper: this worker solves everything
       }
-      if (groups && groups.length >= SPLIT_MIN_GROUPS) {
-        const half = groups.length >> 1;
-        const mine = groups.slice(0, half);
-        const theirs = groups.slice(half);
-        // Wait until the helper runs (its script and module load through this worker's
-        // event loop), then both halves are solved at the same time.
-        let pending = null;
-        try {
-          await Promise.race([
-            helperCall('@ping', null),
-            new Promise((_, reject) => setTimeout(() => reject(new Error('the helper did not start')), 10000)),
-          ]);
-          const copy = theirs.slice();
-          pending = helperCall('@solve-groups', { text, groups: copy }, [copy.buffer]);
-        } catch {
-          // No helper: this worker solves everything.
-        }
-        importGoalGroups(text, mine, solveGoalGroups(text, mine));
-        if (!pending) return run('learn-options', text);
-        try {
-          importGoalGroups(text, theirs, await pending);
-        } catch {
-          // The helper failed: learn-options solves its half too.
-        }
+      importGoalGroups(text, mine, solveGoalGroups(text, mine));
+      try {
+        importGoalGroups(text, theirs, await pending);
+      } catch {
+        // The helper failed: learn-options solves its half too.
       }
     }
-    return run('learn-options', text);
-  })();
+  }
+  return run('learn-options', text);
 }
 
 function plan({ map, dynamics }) {

@@ -208,24 +208,24 @@ pub(super) fn groups_of(req: Map<String, Value>) -> Result<Vec<u32>> {
 
 /// Solves `groups` of a `learn-options` request's goal MDPs, packed
 /// ([`PolicyBank::solve_packed`]); no bank is read or kept.
-pub(super) fn solve_groups_of(mut req: Map<String, Value>, groups: &[u32]) -> Result<Vec<u8>> {
-    // Only the world and the options matter: no demonstrations are generated.
+pub(super) fn solve_groups_of(req: Map<String, Value>, groups: &[u32]) -> Result<Vec<u8>> {
+    let (w, params) = world_and_options(req)?;
+    PolicyBank::solve_packed(&w.mdp, params.c, params.goal_plan, groups)
+}
+
+/// The world and the checked `options` of a `learn-options` request: all the goal MDPs
+/// depend on (no demonstrations are generated).
+fn world_and_options(mut req: Map<String, Value>) -> Result<(World, LearnParams)> {
     let w = World::take(&mut req)?;
     let params: LearnParams = take(&mut req, "options")?;
     params.validate()?;
-    PolicyBank::solve_packed(&w.mdp, params.c, params.goal_plan, groups)
+    Ok((w, params))
 }
 
 /// Imports rows from [`solve_groups_of`] (same request kind, same groups) into the bank
 /// kept on this thread.
-pub(super) fn import_groups_of(
-    mut req: Map<String, Value>,
-    groups: &[u32],
-    rows: &[u8],
-) -> Result<()> {
-    let w = World::take(&mut req)?;
-    let params: LearnParams = take(&mut req, "options")?;
-    params.validate()?;
+pub(super) fn import_groups_of(req: Map<String, Value>, groups: &[u32], rows: &[u8]) -> Result<()> {
+    let (w, params) = world_and_options(req)?;
     with_kept_bank(&w.mdp, params.c, params.goal_plan, |bank| {
         bank.import_packed(&w.mdp, groups, rows)
     })

@@ -30,6 +30,11 @@ use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::plan::{ActionSet, GoalPlanner, PlanParams, LANES};
 
+/// The goals of canonical group `group` among `n` states.
+fn group_goals(group: usize, n: usize) -> std::ops::Range<usize> {
+    group * LANES..((group + 1) * LANES).min(n)
+}
+
 /// `groups` as indices, checked: ascending, distinct, each below ⌈S / LANES⌉.
 fn check_groups(n: usize, groups: &[u32]) -> Result<Vec<usize>> {
     let count = n.div_ceil(LANES);
@@ -61,9 +66,7 @@ fn solve_groups(mdp: &Mdp, c: f64, params: PlanParams, groups: &[usize]) -> Resu
     let mut sets = vec![ActionSet::default(); LANES * n];
     let mut rows = Vec::with_capacity(groups.len() * LANES);
     for &group in groups {
-        let batch: Vec<StateId> = (group * LANES..((group + 1) * LANES).min(n))
-            .map(|g| StateId(g as u32))
-            .collect();
+        let batch: Vec<StateId> = group_goals(group, n).map(|g| StateId(g as u32)).collect();
         let sets = &mut sets[..batch.len() * n];
         planner.solve_batch(&batch, sets);
         for (i, &g) in batch.iter().enumerate() {
@@ -208,10 +211,7 @@ impl PolicyBank {
         let n = mdp.n_states();
         let groups = check_groups(n, groups)?;
         let row_bytes = n.div_ceil(2);
-        let goals: Vec<usize> = groups
-            .iter()
-            .flat_map(|&g| g * LANES..((g + 1) * LANES).min(n))
-            .collect();
+        let goals: Vec<usize> = groups.iter().flat_map(|&g| group_goals(g, n)).collect();
         if rows.len() != goals.len() * row_bytes {
             return Err(Error::InvalidRequest(format!(
                 "{} bytes of rows for {} goals; {} expected ({} per goal)",
