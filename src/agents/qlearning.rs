@@ -74,6 +74,27 @@ pub struct Rollout {
     pub reached: bool,
 }
 
+/// A Q row's maximum and the options that attain it, kept per state so a decision
+/// reads one entry instead of scanning the row (see [`Agent::best`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Best {
+    /// The row's maximum (−∞ when no option can start).
+    max: f64,
+    /// [`tie_mask`] of the row at `max`.
+    ties: u64,
+}
+
+impl Best {
+    #[inline(always)]
+    fn of(row: &[f64]) -> Best {
+        let max = row_max(row);
+        Best {
+            max,
+            ties: tie_mask(row, max),
+        }
+    }
+}
+
 /// A Q-learning agent over one compiled option set.
 #[derive(Clone, Debug)]
 pub struct Agent<'t> {
@@ -82,6 +103,12 @@ pub struct Agent<'t> {
     /// [`unit_cut`]`(params.epsilon)`.
     eps_cut: u64,
     q: Vec<f64>,
+    /// Per state, [`Best::of`] its Q row, refreshed after every update of the row. The
+    /// learning loop's decisions and targets read this instead of the row, which takes
+    /// the row scan off the step's dependent chain (s → s′ → the choice at s′ → the next
+    /// s′): the scan now follows the update of the state just left, which nothing waits
+    /// for unless the agent comes straight back.
+    best: Vec<Best>,
     rng: Rng,
 }
 
@@ -91,19 +118,19 @@ fn bits(rng: &mut Rng) -> u64 {
     rng.next_u64() >> 11
 }
 
-/// ε-greedy choice in a state whose Q row is `row` with maximum `m`. Returns an option
-/// index, or `n_opt + a` for the random primitive `a` taken where no option can start.
-/// `eps_cut` is [`unit_cut`]`(ε)`: the test u < ε on the unit float's bits.
+/// ε-greedy choice in a state `s` whose Q row has the maximum and ties `b`. Returns an
+/// option index, or `n_opt + a` for the random primitive `a` taken where no option can
+/// start. `eps_cut` is [`unit_cut`]`(ε)`: the test u < ε on the unit float's bits.
 #[inline(always)]
-fn choose(t: &Tables, row: &[f64], m: f64, rng: &mut Rng, eps_cut: u64, s: usize) -> usize {
-    if m == f64::NEG_INFINITY {
+fn choose(t: &Tables, b: Best, rng: &mut Rng, eps_cut: u64, s: usize) -> usize {
+    if b.max == f64::NEG_INFINITY {
         return t.n_opt + rng.below(4) as usize;
     }
     if bits(rng) < eps_cut {
         let avail = &t.avail[t.avail_off[s] as usize..t.avail_off[s + 1] as usize];
         return avail[rng.below(avail.len() as u32) as usize] as usize;
     }
-    let mut mask = tie_mask(row, m);
+    let mut mask = b.ties;
     if mask & (mask - 1) != 0 {
         // Tied maxima: drop a uniformly drawn number of the lowest ones.
         for _ in 0..rng.below(mask.count_ones()) {
@@ -121,6 +148,11 @@ impl<'t> Agent<'t> {
             params,
             eps_cut: unit_cut(params.epsilon),
             q: tables.q_init.clone(),
+            best: tables
+                .q_init
+                .chunks_exact(tables.stride)
+                .map(Best::of)
+                .collect(),
             rng: Rng::new(seed),
         }
     }
@@ -140,6 +172,8 @@ impl<'t> Agent<'t> {
         let i = s.idx() * self.t.stride + o;
         if self.t.q_init[i] == 0.0 {
             self.q[i] = v;
+            let w = self.t.stride;
+            self.best[s.idx()] = Best::of(&self.q[s.idx() * w..(s.idx() + 1) * w]);
         }
     }
 
@@ -191,7 +225,11 @@ impl<'t> Agent<'t> {
     fn run_impl(&mut self, start: usize, w: usize, full: bool) -> Episode {
         let t = self.t;
         let q = &mut self.q[..];
-        let rng = &mut self.rng;
+        let best = &mut self.best[..];
+        // The generator's state as a local, so it lives in registers (through `self` the
+        // compiler keeps it in memory: it cannot tell it apart from Q's stores).
+        let mut rng_local = self.rng.clone();
+        let rng = &mut rng_local;
         let no = t.n_opt;
         let np = t.n_prim;
         let dest = t.dest as usize;
@@ -208,11 +246,13 @@ impl<'t> Agent<'t> {
         // A primitive's SMDP update duplicates its intra-option one.
         let smdp_prim = smdp && !intra;
         debug_assert!(start < t.n_states && q.len() == t.n_states * w && w == t.stride);
+        debug_assert!(best.len() == t.n_states);
 
         // Unchecked indexing in this loop only. Every index is in range by construction
         // of `Tables` (states < S from the MDP's successor table, options < O ≤ W, actions
         // < 4 where not NO_ACTION, `intra_off` monotone and ending at `intra.len()`), and
-        // `q.len() == S·W`; the debug assertions re-check each access in tests.
+        // `q.len() == S·W`, `best.len() == S`; the debug assertions re-check each access
+        // in tests.
         macro_rules! at {
             ($v:expr, $i:expr) => {{
                 let i = $i;
@@ -227,14 +267,23 @@ impl<'t> Agent<'t> {
                 unsafe { q.get_unchecked(b..b + w) }
             }};
         }
+        // Re-derives the cached maximum and ties of a row after it was updated.
+        macro_rules! refresh {
+            ($s:expr) => {{
+                let s = $s;
+                let b = Best::of(row!(s));
+                debug_assert!(s < best.len());
+                *unsafe { best.get_unchecked_mut(s) } = b;
+            }};
+        }
 
         let mut s = start;
-        let mut cur = choose(t, row!(s), row_max(row!(s)), rng, eps_cut, s);
+        let mut cur = choose(t, at!(best, s), rng, eps_cut, s);
         let mut s0 = s;
         let mut ret = 0.0;
         let mut gk = 1.0;
         let mut steps = 0u32;
-        loop {
+        let episode = loop {
             let a = if cur < np {
                 cur
             } else if cur < no {
@@ -242,13 +291,17 @@ impl<'t> Agent<'t> {
             } else {
                 cur - no
             };
-            let nx = at!(t.next, s);
-            let s2 = at!(nx, direction(&t.dir_cut, a, bits(rng))) as usize;
+            // One load of the successor (indexing the row in place: copying the row of
+            // four out first made the compiler spill it and reload one lane through a
+            // store-forward, on the step's critical chain).
+            let d = direction(&t.dir_cut, a, bits(rng));
+            debug_assert!(s < t.next.len() && d < 4);
+            let s2 = *unsafe { t.next.get_unchecked(s).get_unchecked(d) } as usize;
             let r = at!(t.reward, s2);
             steps += 1;
             let done = s2 == dest;
             let row2 = s2 * w;
-            let mut m2 = row_max(row!(s2));
+            let m2 = at!(best, s2).max;
             // max over s′ for the targets: 0 at the destination and where nothing can start.
             let v2 = if done || m2 == f64::NEG_INFINITY {
                 0.0
@@ -274,9 +327,7 @@ impl<'t> Agent<'t> {
                         gamma,
                     );
                 }
-                if s2 == s {
-                    m2 = row_max(row!(s2));
-                }
+                refresh!(s);
             } else if intra {
                 let k = 4 * s + a;
                 let (lo, hi) = (
@@ -296,47 +347,48 @@ impl<'t> Agent<'t> {
                     let qi = unsafe { q.get_unchecked_mut(i) };
                     *qi += alpha * (r + gamma * u - *qi);
                 }
-                if s2 == s {
-                    m2 = row_max(row!(s2));
-                }
+                refresh!(s);
             }
             ret += gk * r;
             gk *= gamma;
             let mut term = done || cur >= no || at!(t.stay, row2 + cur) == 0;
             if !term && interruption {
-                term = at!(q, row2 + cur) < m2;
+                // The row of s′ as updated by this step (it changed if s′ = s).
+                term = at!(q, row2 + cur) < at!(best, s2).max;
             }
             if term {
                 if cur < no && (if cur < np { smdp_prim } else { smdp }) {
                     let i = s0 * w + cur;
                     let qi = &mut q[i];
                     *qi += alpha * (ret + gk * v2 - *qi);
-                    if s0 == s2 {
-                        m2 = row_max(row!(s2));
-                    }
+                    refresh!(s0);
                 }
                 if done {
-                    return Episode {
+                    break Episode {
                         steps,
                         reached: true,
                     };
                 }
                 if steps >= cap {
-                    break;
+                    break Episode {
+                        steps,
+                        reached: false,
+                    };
                 }
-                cur = choose(t, row!(s2), m2, rng, eps_cut, s2);
+                cur = choose(t, at!(best, s2), rng, eps_cut, s2);
                 s0 = s2;
                 ret = 0.0;
                 gk = 1.0;
             } else if steps >= cap {
-                break;
+                break Episode {
+                    steps,
+                    reached: false,
+                };
             }
             s = s2;
-        }
-        Episode {
-            steps,
-            reached: false,
-        }
+        };
+        self.rng = rng_local;
+        episode
     }
 
     /// The greedy option in each state (first of the tied maxima in option order), `None`
@@ -369,10 +421,7 @@ impl<'t> Agent<'t> {
                 reached: true,
             };
         }
-        let pick = |s: usize, rng: &mut Rng| {
-            let row = &q[s * w..(s + 1) * w];
-            choose(t, row, row_max(row), rng, 0, s)
-        };
+        let pick = |s: usize, rng: &mut Rng| choose(t, Best::of(&q[s * w..(s + 1) * w]), rng, 0, s);
         let mut cur = pick(s, &mut rng);
         while (steps.len() as u32) < max_steps {
             let a = if cur < no {
