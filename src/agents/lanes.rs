@@ -75,13 +75,16 @@ mod scalar {
     /// Q(s,o) ← Q(s,o) + α [r + γ U(s′,o) − Q(s,o)] where option o takes a in s, the old
     /// value kept elsewhere; U(s′,o) = Q(s′,o) where o stays in s′, else `v2`.
     ///
+    /// `PRIM`: options 0..4 are the primitives (option a takes a everywhere and never
+    /// continues), so those lanes are done without reading `act_row` or `stay_row`.
+    ///
     /// # Safety
     /// Rows `rs..rs+w` and `r2..r2+w` lie in `q`, `act_row` and `stay_row` (the act
     /// row of s and the stay row of s′) have `w` entries, `w` is a multiple of 4.
     /// `r2` may equal `rs`: each lane reads its own old value before writing it.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub unsafe fn intra_row(
+    pub unsafe fn intra_row<const PRIM: bool>(
         q: &mut [f64],
         rs: usize,
         r2: usize,
@@ -94,6 +97,13 @@ mod scalar {
         alpha: f64,
         gamma: f64,
     ) {
+        if PRIM {
+            debug_assert!(act_row[..4]
+                .iter()
+                .enumerate()
+                .all(|(o, &x)| x == super::wide_action(o as u8)));
+            debug_assert!(stay_row[..4].iter().all(|&x| x == 0));
+        }
         for o in 0..w {
             let stay = *stay_row.get_unchecked(o) != 0;
             let u = if stay { *q.get_unchecked(r2 + o) } else { v2 };
@@ -144,16 +154,32 @@ mod imp {
         mask
     }
 
+    /// Lane masks of the primitives agreeing with action a: `PRIM_AGREE[a][o]` is all
+    /// ones for o = a.
+    static PRIM_AGREE: [[u64; 4]; 4] = {
+        let mut m = [[0u64; 4]; 4];
+        let mut a = 0;
+        while a < 4 {
+            m[a][a] = u64::MAX;
+            a += 1;
+        }
+        m
+    };
+
     /// The intra-option updates of the step (s, a, s′) as one pass over the row of s:
-    /// see the scalar version (in lanes.rs, for targets without these lanes).
+    /// see the scalar version (in lanes.rs, for targets without these lanes). With
+    /// `PRIM` the primitives' lanes 0..4 take the target r + γ v2 (a primitive never
+    /// continues) and agree where o = a, from a constant table: the same values, with
+    /// fewer loads and selects.
     ///
     /// # Safety
     /// Rows `rs..rs+w` and `r2..r2+w` lie in `q`, `act_row` and `stay_row` (the act
-    /// row of s and the stay row of s′) have `w` entries, `w` is a multiple of 4.
-    /// `r2` may equal `rs`: each pair reads its own old values before writing them.
+    /// row of s and the stay row of s′) have `w` entries, `w` is a multiple of 4, and
+    /// `a` < 4. `r2` may equal `rs`: each pair reads its own old values before writing
+    /// them.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub unsafe fn intra_row(
+    pub unsafe fn intra_row<const PRIM: bool>(
         q: &mut [f64],
         rs: usize,
         r2: usize,
@@ -174,8 +200,20 @@ mod imp {
             V2::splat(alpha),
             V2::splat(gamma),
         );
+        let mut from = 0;
+        if PRIM {
+            debug_assert!(a < 4);
+            let target = r.add(gamma.mul(v2));
+            let agree = PRIM_AGREE.get_unchecked(a).as_ptr();
+            for j in [0, 2] {
+                let old = V2::load(qp.add(rs + j));
+                let new = old.add(alpha.mul(target.sub(old)));
+                V2::select(V2::load_bits(agree.add(j)), new, old).store(qp.add(rs + j));
+            }
+            from = 4;
+        }
         let a = V2::splat_bits(super::wide_action(a as u8));
-        for j in (0..w).step_by(2) {
+        for j in (from..w).step_by(2) {
             let old = V2::load(qp.add(rs + j));
             let u = V2::select(V2::load_bits(sp.add(j)), V2::load(qp.add(r2 + j)), v2);
             let new = old.add(alpha.mul(r.add(gamma.mul(u)).sub(old)));
@@ -234,12 +272,30 @@ mod tests {
             let mut qs = q.clone();
             let (a, v2, rew, alpha, gamma) = args;
             // SAFETY: both rows are in q, act and stay have w entries, w % 4 == 0.
-            unsafe {
-                intra_row(&mut q, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma);
-                scalar::intra_row(&mut qs, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma);
-            }
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let q0 = q.clone();
+            // SAFETY: both rows are in q, act and stay have w entries, w % 4 == 0, a < 4.
+            unsafe {
+                intra_row::<false>(&mut q, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma);
+                scalar::intra_row::<false>(
+                    &mut qs, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma,
+                );
+            }
             assert_eq!(bits(&q), bits(&qs), "{args:?}");
+            // With primitives in lanes 0..4: the fast path equals the general one.
+            let (mut act, mut stay) = (act, stay);
+            for o in 0..4 {
+                act[o] = wide_action(o as u8);
+                stay[o] = 0;
+            }
+            let (mut qp, mut qg) = (q0.clone(), q0);
+            unsafe {
+                intra_row::<true>(&mut qp, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma);
+                scalar::intra_row::<false>(
+                    &mut qg, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma,
+                );
+            }
+            assert_eq!(bits(&qp), bits(&qg), "{args:?}");
         }
     }
 }

@@ -311,21 +311,32 @@ impl<'t> Agent<'t> {
             if intra && full {
                 let rs = s * w;
                 debug_assert!(rs + w <= q.len() && row2 + w <= q.len());
-                // SAFETY: rows of s and s′ are in Q; the act and stay rows have W entries.
-                unsafe {
-                    intra_row(
-                        q,
-                        rs,
-                        row2,
-                        w,
-                        t.act_wide.get_unchecked(rs..rs + w),
-                        t.stay_wide.get_unchecked(row2..row2 + w),
-                        a,
-                        v2,
-                        r,
-                        alpha,
-                        gamma,
-                    );
+                // SAFETY: rows of s and s′ are in Q; the act and stay rows have W entries;
+                // a < 4.
+                macro_rules! intra_pass {
+                    ($prim:literal) => {{
+                        const PRIM: bool = $prim;
+                        unsafe {
+                            intra_row::<PRIM>(
+                                q,
+                                rs,
+                                row2,
+                                w,
+                                t.act_wide.get_unchecked(rs..rs + w),
+                                t.stay_wide.get_unchecked(row2..row2 + w),
+                                a,
+                                v2,
+                                r,
+                                alpha,
+                                gamma,
+                            );
+                        }
+                    }};
+                }
+                if np == 4 {
+                    intra_pass!(true)
+                } else {
+                    intra_pass!(false)
                 }
                 refresh!(s);
             } else if intra {
