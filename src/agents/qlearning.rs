@@ -74,27 +74,6 @@ pub struct Rollout {
     pub reached: bool,
 }
 
-/// A Q row's maximum and the options that attain it, kept per state so a decision
-/// reads one entry instead of scanning the row (see [`Agent::best`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Best {
-    /// The row's maximum (−∞ when no option can start).
-    max: f64,
-    /// [`tie_mask`] of the row at `max`.
-    ties: u64,
-}
-
-impl Best {
-    #[inline(always)]
-    fn of(row: &[f64]) -> Best {
-        let max = row_max(row);
-        Best {
-            max,
-            ties: tie_mask(row, max),
-        }
-    }
-}
-
 /// A Q-learning agent over one compiled option set.
 #[derive(Clone, Debug)]
 pub struct Agent<'t> {
@@ -103,12 +82,19 @@ pub struct Agent<'t> {
     /// [`unit_cut`]`(params.epsilon)`.
     eps_cut: u64,
     q: Vec<f64>,
-    /// Per state, [`Best::of`] its Q row, refreshed after every update of the row. The
-    /// learning loop's decisions and targets read this instead of the row, which takes
-    /// the row scan off the step's dependent chain (s → s′ → the choice at s′ → the next
-    /// s′): the scan now follows the update of the state just left, which nothing waits
-    /// for unless the agent comes straight back.
-    best: Vec<Best>,
+    /// Per state, the maximum of its Q row ([`row_max`]; −∞ where no option can start),
+    /// refreshed after every update of the row. The learning loop's targets and
+    /// decisions read this instead of reducing the row of s′, which takes the reduction
+    /// off the step's dependent chain (s → s′ → the choice at s′ → the next s′): it now
+    /// follows the update of the state just left, which nothing waits for unless the
+    /// agent comes straight back.
+    best: Vec<f64>,
+    /// Per state, the row's tied maxima ([`tie_mask`] at `best`), kept the same way but
+    /// only for a set of primitives alone ([`Agent::caches_ties`]), where every step is
+    /// a decision; elsewhere they are found at a greedy decision from the row, which
+    /// costs less than keeping them (measured: A∪L 74 → 80 M steps/s natively), and
+    /// this is empty.
+    ties: Vec<u64>,
     rng: Rng,
 }
 
@@ -118,19 +104,27 @@ fn bits(rng: &mut Rng) -> u64 {
     rng.next_u64() >> 11
 }
 
-/// ε-greedy choice in a state `s` whose Q row has the maximum and ties `b`. Returns an
+/// ε-greedy choice in a state `s` whose Q row is `row` with maximum `m`. Returns an
 /// option index, or `n_opt + a` for the random primitive `a` taken where no option can
 /// start. `eps_cut` is [`unit_cut`]`(ε)`: the test u < ε on the unit float's bits.
 #[inline(always)]
-fn choose(t: &Tables, b: Best, rng: &mut Rng, eps_cut: u64, s: usize) -> usize {
-    if b.max == f64::NEG_INFINITY {
+fn choose(
+    t: &Tables,
+    row: &[f64],
+    m: f64,
+    ties: Option<u64>,
+    rng: &mut Rng,
+    eps_cut: u64,
+    s: usize,
+) -> usize {
+    if m == f64::NEG_INFINITY {
         return t.n_opt + rng.below(4) as usize;
     }
     if bits(rng) < eps_cut {
         let avail = &t.avail[t.avail_off[s] as usize..t.avail_off[s + 1] as usize];
         return avail[rng.below(avail.len() as u32) as usize] as usize;
     }
-    let mut mask = b.ties;
+    let mut mask = ties.unwrap_or_else(|| tie_mask(row, m));
     if mask & (mask - 1) != 0 {
         // Tied maxima: drop a uniformly drawn number of the lowest ones.
         for _ in 0..rng.below(mask.count_ones()) {
@@ -143,22 +137,30 @@ fn choose(t: &Tables, b: Best, rng: &mut Rng, eps_cut: u64, s: usize) -> usize {
 impl<'t> Agent<'t> {
     /// A fresh agent (Q = 0) whose draws all come from `Rng::new(seed)`.
     pub fn new(tables: &'t Tables, params: AgentParams, seed: u64) -> Agent<'t> {
+        let rows = || tables.q_init.chunks_exact(tables.stride);
         Agent {
             t: tables,
             params,
             eps_cut: unit_cut(params.epsilon),
             q: tables.q_init.clone(),
-            best: tables
-                .q_init
-                .chunks_exact(tables.stride)
-                .map(Best::of)
-                .collect(),
+            best: rows().map(row_max).collect(),
+            ties: if Self::caches_ties(tables) {
+                rows().map(|r| tie_mask(r, row_max(r))).collect()
+            } else {
+                Vec::new()
+            },
             rng: Rng::new(seed),
         }
     }
 
     pub fn tables(&self) -> &Tables {
         self.t
+    }
+
+    /// Whether the tied maxima of each row are kept too (see `Agent::ties`): for sets of
+    /// the four primitives alone.
+    fn caches_ties(t: &Tables) -> bool {
+        t.n_prim == 4 && t.n_opt == 4 && t.stride == 4
     }
 
     /// Q(s, o); −∞ where `o` cannot start in `s` (and at the destination).
@@ -173,7 +175,11 @@ impl<'t> Agent<'t> {
         if self.t.q_init[i] == 0.0 {
             self.q[i] = v;
             let w = self.t.stride;
-            self.best[s.idx()] = Best::of(&self.q[s.idx() * w..(s.idx() + 1) * w]);
+            let row = &self.q[s.idx() * w..(s.idx() + 1) * w];
+            self.best[s.idx()] = row_max(row);
+            if !self.ties.is_empty() {
+                self.ties[s.idx()] = tie_mask(row, row_max(row));
+            }
         }
     }
 
@@ -200,6 +206,7 @@ impl<'t> Agent<'t> {
     fn run(&mut self, start: usize) -> Episode {
         // Monomorphise the common row widths so `row_max` and `tie_mask` unroll fully.
         match self.t.stride {
+            4 if Self::caches_ties(self.t) => self.run_impl::<true>(start, 4, true),
             4 => self.run_w::<4>(start),
             8 => self.run_w::<8>(start),
             12 => self.run_w::<12>(start),
@@ -210,11 +217,11 @@ impl<'t> Agent<'t> {
 
     fn run_any(&mut self, start: usize) -> Episode {
         let w = self.t.stride;
-        self.run_impl(start, w, false)
+        self.run_impl::<false>(start, w, false)
     }
 
     fn run_w<const W: usize>(&mut self, start: usize) -> Episode {
-        self.run_impl(start, W, true)
+        self.run_impl::<false>(start, W, true)
     }
 
     /// `full`: do the intra-option updates as one branch-free pass over the whole row
@@ -222,10 +229,13 @@ impl<'t> Agent<'t> {
     /// of walking the list of agreeing options. Same results; faster for narrow rows,
     /// where the list's varying length costs mispredicted branches.
     #[inline(always)]
-    fn run_impl(&mut self, start: usize, w: usize, full: bool) -> Episode {
+    /// `TIES`: the tied maxima are kept per state ([`Agent::caches_ties`]).
+    fn run_impl<const TIES: bool>(&mut self, start: usize, w: usize, full: bool) -> Episode {
         let t = self.t;
         let q = &mut self.q[..];
         let best = &mut self.best[..];
+        let ties = &mut self.ties[..];
+        debug_assert!(!TIES || ties.len() == t.n_states);
         // The generator's state as a local, so it lives in registers (through `self` the
         // compiler keeps it in memory: it cannot tell it apart from Q's stores).
         let mut rng_local = self.rng.clone();
@@ -267,18 +277,33 @@ impl<'t> Agent<'t> {
                 unsafe { q.get_unchecked(b..b + w) }
             }};
         }
-        // Re-derives the cached maximum and ties of a row after it was updated.
+        // Re-derives the cached maximum of a row after it was updated.
         macro_rules! refresh {
             ($s:expr) => {{
                 let s = $s;
-                let b = Best::of(row!(s));
+                let b = row_max(row!(s));
                 debug_assert!(s < best.len());
                 *unsafe { best.get_unchecked_mut(s) } = b;
+                if TIES {
+                    let m = tie_mask(row!(s), b);
+                    debug_assert!(s < ties.len());
+                    *unsafe { ties.get_unchecked_mut(s) } = m;
+                }
             }};
         }
 
         let mut s = start;
-        let mut cur = choose(t, at!(best, s), rng, eps_cut, s);
+        // The kept tied maxima of a state, when they are kept.
+        macro_rules! kept_ties {
+            ($s:expr) => {
+                if TIES {
+                    Some(at!(ties, $s))
+                } else {
+                    None
+                }
+            };
+        }
+        let mut cur = choose(t, row!(s), at!(best, s), kept_ties!(s), rng, eps_cut, s);
         let mut s0 = s;
         let mut ret = 0.0;
         let mut gk = 1.0;
@@ -301,7 +326,7 @@ impl<'t> Agent<'t> {
             steps += 1;
             let done = s2 == dest;
             let row2 = s2 * w;
-            let m2 = at!(best, s2).max;
+            let m2 = at!(best, s2);
             // max over s′ for the targets: 0 at the destination and where nothing can start.
             let v2 = if done || m2 == f64::NEG_INFINITY {
                 0.0
@@ -365,7 +390,7 @@ impl<'t> Agent<'t> {
             let mut term = done || cur >= no || at!(t.stay, row2 + cur) == 0;
             if !term && interruption {
                 // The row of s′ as updated by this step (it changed if s′ = s).
-                term = at!(q, row2 + cur) < at!(best, s2).max;
+                term = at!(q, row2 + cur) < at!(best, s2);
             }
             if term {
                 if cur < no && (if cur < np { smdp_prim } else { smdp }) {
@@ -386,7 +411,7 @@ impl<'t> Agent<'t> {
                         reached: false,
                     };
                 }
-                cur = choose(t, at!(best, s2), rng, eps_cut, s2);
+                cur = choose(t, row!(s2), at!(best, s2), kept_ties!(s2), rng, eps_cut, s2);
                 s0 = s2;
                 ret = 0.0;
                 gk = 1.0;
@@ -432,7 +457,10 @@ impl<'t> Agent<'t> {
                 reached: true,
             };
         }
-        let pick = |s: usize, rng: &mut Rng| choose(t, Best::of(&q[s * w..(s + 1) * w]), rng, 0, s);
+        let pick = |s: usize, rng: &mut Rng| {
+            let row = &q[s * w..(s + 1) * w];
+            choose(t, row, row_max(row), None, rng, 0, s)
+        };
         let mut cur = pick(s, &mut rng);
         while (steps.len() as u32) < max_steps {
             let a = if cur < no {
