@@ -10,7 +10,7 @@
 //
 // `learn-options` with many goals to solve (a big grid whose expert walks round ponds
 // the options do not know): this worker asks a helper worker of its own (the same
-// script, started on first need) to solve half of the goal groups while it solves the
+// script, started with the first learn-options call) to solve half of the goal groups while it solves the
 // other half, imports the helper's rows into its kept bank, then runs the stage. The
 // core solves goals in canonical groups, so the result is the same bytes either way;
 // if the helper fails, the stage solves the rest itself. The helper's stage:
@@ -56,6 +56,10 @@ function helperCall(stage, request, transfer = []) {
 
 async function learnOptions(text) {
   if ((self.navigator?.hardwareConcurrency ?? 1) >= 2) {
+    // Start the helper with the first learn-options call of any size, in the
+    // background, so that it is running (script and module loaded, ≈ 0.3 s) by the
+    // time a big fill needs it: a visitor starts on a small preset, then paints.
+    if (!helper) helperCall('@ping', null).catch(() => {});
     let groups = null;
     try {
       groups = learnOptionsGroups(text);

@@ -486,44 +486,64 @@ if (page) {
 
 await step('a 64×64 pond world: the goal solves split over two workers, the same bytes', async () => {
   // A 64×64 room crossed by ponds with four gaps: the expert walks round the ponds,
-  // which the options' MDPs do not know, so learn-options needs every goal.
+  // which the options' MDPs do not know, so learn-options needs every goal. Then a
+  // wall stroke (the transitions change, so every goal is solved again) with the
+  // helper already running, as when a visitor paints. The worker first gets a small
+  // world, as on the page, which starts its helper.
   const res = await page.evaluate(async () => {
-    const n = 64;
-    const rows = [];
-    for (let r = 0; r < n; r++) {
-      let line = '';
-      for (let c = 0; c < n; c++) {
-        const border = r === 0 || c === 0 || r === n - 1 || c === n - 1;
-        const pond = (r === n / 2 && c !== n / 4 && c !== 3 * n / 4) || (c === n / 2 && r !== n / 4 && r !== 3 * n / 4);
-        line += border ? '#' : r === 5 && c === 5 ? 'G' : pond ? '~' : '.';
+    const world = (wall, n = 64) => {
+      const rows = [];
+      for (let r = 0; r < n; r++) {
+        let line = '';
+        for (let c = 0; c < n; c++) {
+          const border = r === 0 || c === 0 || r === n - 1 || c === n - 1;
+          const pond = (r === n / 2 && c !== n / 4 && c !== 3 * n / 4) || (c === n / 2 && r !== n / 4 && r !== 3 * n / 4);
+          const stroke = wall && r === 12 && c >= 40 && c < 52;
+          line += border || stroke ? '#' : r === 5 && c === 5 ? 'G' : pond ? '~' : '.';
+        }
+        rows.push(line);
       }
-      rows.push(line);
-    }
-    const req = JSON.stringify({ map: rows, seed: 1, dynamics: { rewards: { pond: -50 } } });
-    const call = (w, stage) => new Promise((resolve, reject) => {
+      return JSON.stringify({ map: rows, seed: 1, dynamics: { rewards: { pond: -50 } } });
+    };
+    const req = world(false);
+    const stroke = world(true);
+    const call = (w, stage, request) => new Promise((resolve, reject) => {
       w.onmessage = (e) => (e.data.error !== undefined ? reject(new Error(e.data.error)) : resolve(e.data));
-      w.postMessage({ id: 1, stage, request: req, parse: false });
+      w.postMessage({ id: 1, stage, request, parse: false });
     });
     const w = new Worker('worker.js', { type: 'module' });
-    const split = await call(w, 'learn-options');
-    const again = await call(w, 'learn-options');
+    // A visitor starts small: the first learn-options call starts the helper.
+    await call(w, 'learn-options', world(false, 16));
+    await new Promise((r) => setTimeout(r, 1000));
+    const split = await call(w, 'learn-options', req);
+    const again = await call(w, 'learn-options', req);
+    const painted = await call(w, 'learn-options', stroke);
     w.terminate();
     // The reference: the stage run directly, in one thread (here on the main thread,
     // after the page's long-task metric was taken).
     const m = await import('./pkg/options_playground.js');
     await m.default();
     const groups = m.learnOptionsGroups(req).length;
+    const strokeGroups = m.learnOptionsGroups(stroke).length;
     const t0 = performance.now();
     const direct = m.run('learn-options', req);
     const directMs = performance.now() - t0;
-    return { same: split.result === direct && again.result === direct, splitMs: split.ms, againMs: again.ms, directMs, groups, cores: navigator.hardwareConcurrency };
+    const directStroke = m.run('learn-options', stroke);
+    return {
+      same: split.result === direct && again.result === direct,
+      sameStroke: painted.result === directStroke,
+      splitMs: split.ms, againMs: again.ms, strokeMs: painted.ms, directMs, groups, strokeGroups,
+      cores: navigator.hardwareConcurrency,
+    };
   });
   check(res.same, 'the split fill changed the result');
-  check(res.groups >= 64, `only ${res.groups} goal groups needed: the test world does not exercise the split`);
+  check(res.sameStroke, 'the split fill after a wall stroke changed the result');
+  check(res.groups >= 64 && res.strokeGroups >= 64, `only ${res.groups} / ${res.strokeGroups} goal groups needed: the test world does not exercise the split`);
   metrics.pond64SplitMs = Math.round(res.splitMs);
   metrics.pond64DirectMs = Math.round(res.directMs);
   metrics.pond64KeptMs = Math.round(res.againMs);
-  return `${res.groups} goal groups; ${res.splitMs.toFixed(0)} ms in a worker with a helper (${res.cores} cores), ${res.directMs.toFixed(0)} ms in one thread; again ${res.againMs.toFixed(0)} ms (kept bank); identical`;
+  metrics.pond64StrokeMs = Math.round(res.strokeMs);
+  return `${res.groups} goal groups; ${res.splitMs.toFixed(0)} ms in a worker with a helper (${res.cores} cores), ${res.directMs.toFixed(0)} ms in one thread; again ${res.againMs.toFixed(0)} ms (kept bank); after a wall stroke ${res.strokeMs.toFixed(0)} ms (${res.strokeGroups} groups, helper running); identical`;
 });
 
 
