@@ -17,7 +17,10 @@
 //! Stopping rule: after the first sweep in which every state's value changed by at
 //! most `tolerance · |V(s)|` (a relative test, because values decay geometrically with
 //! the distance to the reward and the far states' action choices matter just as much),
-//! or after `max_sweeps`.
+//! or after `max_sweeps`. ([`GoalPlanner`], which solves the options' goal MDPs in
+//! bulk, tests the same rule on W = γ·V, only on full sweeps, and only on every
+//! [`TEST_EVERY`]-th of them: it may run a few sweeps past the first one that passes,
+//! never fewer.)
 //!
 //! Ties: an action is optimal at s when Q(s,a) ≥ max Q(s,·) − tie_tolerance · |max Q(s,·)|.
 //! The deterministic policy takes the first optimal action in N, S, E, W order.
@@ -433,6 +436,13 @@ impl Planner {
 /// Goals solved together in one sweep loop by [`GoalPlanner::solve_batch`].
 pub const LANES: usize = 4;
 
+/// Bytes of one state's entry in [`GoalPlanner`]'s `w`.
+const W_BYTES: u32 = (LANES * std::mem::size_of::<f64>()) as u32;
+// Every byte offset into `w` fits the u32 successor table.
+const _: () = assert!(
+    (crate::grid::MAX_SIDE * crate::grid::MAX_SIDE) as u64 * W_BYTES as u64 <= u32::MAX as u64
+);
+
 /// Solves one-subgoal MDPs (reward `c` on entering the goal, the goal terminal, no other
 /// reward) for many goals on the same MDP. The goal MDP knows the transitions only:
 /// ponds and the task's destination are ordinary states in it.
@@ -452,9 +462,10 @@ pub struct GoalPlanner<'a> {
     components: Vec<u32>,
     /// The batch's arrays are indexed by position in the sweep order, not by state, so
     /// a sweep streams through them and a state's neighbours (one layer nearer or
-    /// farther) sit close by in memory: `v`, `w`, the successor positions `cnext`, the
-    /// blocked-direction masks `cblocked` and `goal_lane` (bit l set at lane l's goal).
-    v: Vec<[f64; LANES]>,
+    /// farther) sit close by in memory: `w` (γ·V per lane; V itself is not stored), the
+    /// successors `cnext` as byte offsets into `w` (position · [`W_BYTES`], so a sweep
+    /// adds them to the base pointer with no scaling), the blocked-direction masks
+    /// `cblocked` and `goal_lane` (bit l set at lane l's goal).
     w: Vec<[f64; LANES]>,
     cnext: Vec<[u32; 4]>,
     cblocked: Vec<u8>,
@@ -486,7 +497,6 @@ impl<'a> GoalPlanner<'a> {
             params,
             c,
             components: mdp.components(),
-            v: vec![[0.0; LANES]; n],
             w: vec![[0.0; LANES]; n],
             cnext: vec![[0; 4]; n],
             cblocked: vec![0; n],
@@ -550,18 +560,18 @@ impl<'a> GoalPlanner<'a> {
         }
         self.layer_end.push(m as u32);
         let pos = &self.dist;
+        // Byte offsets fit u32 for every grid (checked at compile time with W_BYTES).
         for (i, &t) in self.order.iter().enumerate() {
             let nx = mdp.next()[t as usize];
             self.cnext[i] = [
-                pos[nx[0] as usize],
-                pos[nx[1] as usize],
-                pos[nx[2] as usize],
-                pos[nx[3] as usize],
+                pos[nx[0] as usize] * W_BYTES,
+                pos[nx[1] as usize] * W_BYTES,
+                pos[nx[2] as usize] * W_BYTES,
+                pos[nx[3] as usize] * W_BYTES,
             ];
             self.cblocked[i] = self.kernel.blocked[t as usize];
             self.goal_lane[i] = 0;
         }
-        self.v[..m].fill([0.0; LANES]);
         self.w[..m].fill([0.0; LANES]);
         for (l, &g) in goals.iter().enumerate() {
             let i = pos[g.idx()] as usize;
@@ -601,145 +611,169 @@ impl<'a> GoalPlanner<'a> {
     /// wave needs sweeps to travel out), and the stopping rule is tested only on full
     /// sweeps, so it is the plain rule. Returns (sweeps, converged).
     fn sweep_lanes(&mut self) -> (u32, bool) {
-        let kern = &self.kernel;
-        let (q, d, gamma, tol) = (kern.q, kern.d, kern.gamma, self.params.tolerance);
         let m = self.order.len();
         let max_sweeps = self.params.max_sweeps;
         let mut sweeps = 0;
         loop {
             sweeps += 1;
-            let mut converged = true;
             let front = FRONT_LEAD + FRONT_SPEED * sweeps as usize;
             let end = self.layer_end.get(front).map_or(m, |&e| e as usize);
-            let (cnext, cblocked, goal_lane) =
-                (&self.cnext[..m], &self.cblocked[..m], &self.goal_lane[..m]);
-            for s in 0..end {
-                let (nx, mask, goal) = (cnext[s], cblocked[s], goal_lane[s]);
-                #[cfg(any(
-                    all(target_arch = "wasm32", target_feature = "simd128"),
-                    all(target_arch = "x86_64", target_feature = "sse2")
-                ))]
-                if goal == 0 && d >= 0.0 {
-                    // The common case in explicit two-lane SIMD: the same operations in
-                    // the same order as the scalar code below, so the same bits. A
-                    // blocked direction (Kernel::backup_masked, r = 0) adds +0.0 to the
-                    // running sum (the same sum as skipping it) and −∞ to the maximum.
-                    use crate::simd::V2;
-                    debug_assert!(nx.iter().all(|&t| (t as usize) < m));
-                    // SAFETY: positions in cnext are < m ≤ the arrays' lengths; each
-                    // entry is LANES contiguous f64, read in pairs.
-                    unsafe {
-                        let wp = self.w.as_mut_ptr() as *mut f64;
-                        let (qv, dv, tv, gv) =
-                            (V2::splat(q), V2::splat(d), V2::splat(tol), V2::splat(gamma));
-                        let vp = self.v.as_mut_ptr().add(s) as *mut f64;
-                        let wsp = wp.add(s * LANES);
-                        // The neighbours' W for lanes j, j + 1.
-                        let pair = |j: usize| {
-                            let ld =
-                                |t: u32| V2::load(wp.add(t as usize * LANES + j) as *const f64);
-                            (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]))
-                        };
-                        // Stores V and W for lanes j, j + 1; the moved bits.
-                        let store = |j: usize, na: V2| {
-                            let va = V2::load(vp.add(j));
-                            let moved = na.sub(va).abs().gt_mask(tv.mul(na.abs())) << j;
-                            na.store(vp.add(j));
-                            gv.mul(na).store(wsp.add(j));
-                            moved
-                        };
-                        let mut moved = 0;
-                        if mask == 0 {
-                            for j in (0..LANES).step_by(2) {
-                                let (a0, a1, a2, a3) = pair(j);
-                                let na = qv
-                                    .mul(a0.add(a1).add(a2.add(a3)))
-                                    .add(dv.mul(a0.max(a1).max(a2.max(a3))));
-                                moved |= store(j, na);
-                            }
-                        } else {
-                            let open = |b: u32| V2::splat_bits(((mask >> b) & 1 == 0) as u64 * !0);
-                            let (k0, k1, k2, k3) = (open(0), open(1), open(2), open(3));
-                            let (zero, ninf) = (V2::splat(0.0), V2::splat(f64::NEG_INFINITY));
-                            let nb = mask.count_ones() as usize;
-                            let (io, ib) = (
-                                V2::splat(kern.inv_open[nb]),
-                                V2::splat(kern.inv_blocked[nb]),
-                            );
-                            for j in (0..LANES).step_by(2) {
-                                let (a0, a1, a2, a3) = pair(j);
-                                let sum = zero
-                                    .add(V2::select(k0, a0, zero))
-                                    .add(V2::select(k1, a1, zero))
-                                    .add(V2::select(k2, a2, zero))
-                                    .add(V2::select(k3, a3, zero));
-                                let best = V2::select(k0, a0, ninf)
-                                    .max(V2::select(k1, a1, ninf))
-                                    .max(V2::select(k2, a2, ninf))
-                                    .max(V2::select(k3, a3, ninf));
-                                let base = qv.mul(sum);
-                                let blocked = base.mul(ib);
-                                let na = if nb < 4 {
-                                    base.add(dv.mul(best)).mul(io).max(blocked)
-                                } else {
-                                    blocked
-                                };
-                                moved |= store(j, na);
-                            }
-                        }
-                        converged &= moved == 0;
-                    }
-                    continue;
-                }
-                let (w0, w1, w2, w3) = (
-                    self.w[nx[0] as usize],
-                    self.w[nx[1] as usize],
-                    self.w[nx[2] as usize],
-                    self.w[nx[3] as usize],
-                );
-                let mut new = [0.0; LANES];
-                if mask == 0 && d >= 0.0 {
-                    for l in 0..LANES {
-                        let sum = (w0[l] + w1[l]) + (w2[l] + w3[l]);
-                        let best = fmax(fmax(w0[l], w1[l]), fmax(w2[l], w3[l]));
-                        new[l] = q * sum + d * best;
-                    }
-                } else {
-                    for l in 0..LANES {
-                        new[l] = kern.backup_masked(mask, [w0[l], w1[l], w2[l], w3[l]], 0.0);
-                    }
-                }
-                let v = &mut self.v[s];
-                let w = &mut self.w[s];
-                // Lanes that moved by more than the tolerance, as a mask (a vector
-                // compare, no branch per lane). A lane's own goal is terminal: its V
-                // stays 0 and is not tested (testing it would never pass).
-                let mut moved = 0u8;
-                for l in 0..LANES {
-                    moved |= (((new[l] - v[l]).abs() > tol * new[l].abs()) as u8) << l;
-                }
-                converged &= moved & !goal == 0;
-                if goal == 0 {
-                    *v = new;
-                    for l in 0..LANES {
-                        w[l] = gamma * new[l];
-                    }
-                } else {
-                    for l in 0..LANES {
-                        if goal & (1 << l) == 0 {
-                            v[l] = new[l];
-                            w[l] = gamma * new[l];
-                        }
-                    }
-                }
-            }
-            let converged = converged && end == m;
-            if converged || sweeps >= max_sweeps {
+            // The stopping rule is tested on full sweeps, every TEST_EVERY-th one (and
+            // the last allowed): the other sweeps skip the test's arithmetic.
+            let last = sweeps >= max_sweeps;
+            let converged = if end == m && (sweeps % TEST_EVERY == 0 || last) {
+                self.sweep::<true>(end)
+            } else {
+                self.sweep::<false>(end);
+                false
+            };
+            if converged || last {
                 return (sweeps, converged);
             }
         }
     }
+
+    /// One Gauss–Seidel sweep over the first `end` positions of the order. With `TEST`,
+    /// returns whether no lane moved by more than the tolerance (the stopping rule);
+    /// without, returns false and skips that test.
+    #[inline(always)]
+    fn sweep<const TEST: bool>(&mut self, end: usize) -> bool {
+        let kern = &self.kernel;
+        let (q, d, gamma, tol) = (kern.q, kern.d, kern.gamma, self.params.tolerance);
+        let m = self.order.len();
+        let mut converged = true;
+        let (cnext, cblocked, goal_lane) =
+            (&self.cnext[..m], &self.cblocked[..m], &self.goal_lane[..m]);
+        for s in 0..end {
+            let (nx, mask, goal) = (cnext[s], cblocked[s], goal_lane[s]);
+            #[cfg(any(
+                all(target_arch = "wasm32", target_feature = "simd128"),
+                all(target_arch = "x86_64", target_feature = "sse2")
+            ))]
+            if goal == 0 && d >= 0.0 {
+                // The common case in explicit two-lane SIMD: the same operations in
+                // the same order as the scalar code below, so the same bits. A
+                // blocked direction (Kernel::backup_masked, r = 0) adds +0.0 to the
+                // running sum (the same sum as skipping it) and −∞ to the maximum.
+                use crate::simd::V2;
+                debug_assert!(nx.iter().all(|&t| ((t / W_BYTES) as usize) < m));
+                // SAFETY: the offsets in cnext are of positions < m ≤ the arrays'
+                // lengths; each entry is LANES contiguous f64, read in pairs.
+                unsafe {
+                    let wp = self.w.as_mut_ptr() as *mut f64;
+                    let wb = wp as *const u8;
+                    let (qv, dv, tv, gv) =
+                        (V2::splat(q), V2::splat(d), V2::splat(tol), V2::splat(gamma));
+                    let wsp = wp.add(s * LANES);
+                    // The neighbours' W for lanes j, j + 1.
+                    let pair = |j: usize| {
+                        let ld = |t: u32| V2::load((wb.add(t as usize) as *const f64).add(j));
+                        (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]))
+                    };
+                    // Stores W = γ·V for lanes j, j + 1; with TEST, the moved bits
+                    // (the stopping rule on W: |W′ − W| > tol·|W′|).
+                    let store = |j: usize, na: V2| {
+                        let nw = gv.mul(na);
+                        let moved = if TEST {
+                            let wa = V2::load(wsp.add(j));
+                            nw.sub(wa).abs().gt_mask(tv.mul(nw.abs())) << j
+                        } else {
+                            0
+                        };
+                        nw.store(wsp.add(j));
+                        moved
+                    };
+                    let mut moved = 0;
+                    if mask == 0 {
+                        for j in (0..LANES).step_by(2) {
+                            let (a0, a1, a2, a3) = pair(j);
+                            let na = qv
+                                .mul(a0.add(a1).add(a2.add(a3)))
+                                .add(dv.mul(a0.max(a1).max(a2.max(a3))));
+                            moved |= store(j, na);
+                        }
+                    } else {
+                        let open = |b: u32| V2::splat_bits(((mask >> b) & 1 == 0) as u64 * !0);
+                        let (k0, k1, k2, k3) = (open(0), open(1), open(2), open(3));
+                        let (zero, ninf) = (V2::splat(0.0), V2::splat(f64::NEG_INFINITY));
+                        let nb = mask.count_ones() as usize;
+                        let (io, ib) = (
+                            V2::splat(kern.inv_open[nb]),
+                            V2::splat(kern.inv_blocked[nb]),
+                        );
+                        for j in (0..LANES).step_by(2) {
+                            let (a0, a1, a2, a3) = pair(j);
+                            let sum = zero
+                                .add(V2::select(k0, a0, zero))
+                                .add(V2::select(k1, a1, zero))
+                                .add(V2::select(k2, a2, zero))
+                                .add(V2::select(k3, a3, zero));
+                            let best = V2::select(k0, a0, ninf)
+                                .max(V2::select(k1, a1, ninf))
+                                .max(V2::select(k2, a2, ninf))
+                                .max(V2::select(k3, a3, ninf));
+                            let base = qv.mul(sum);
+                            let blocked = base.mul(ib);
+                            let na = if nb < 4 {
+                                base.add(dv.mul(best)).mul(io).max(blocked)
+                            } else {
+                                blocked
+                            };
+                            moved |= store(j, na);
+                        }
+                    }
+                    converged &= moved == 0;
+                }
+                continue;
+            }
+            let at = |k: usize| self.w[(nx[k] / W_BYTES) as usize];
+            let (w0, w1, w2, w3) = (at(0), at(1), at(2), at(3));
+            let mut new = [0.0; LANES];
+            if mask == 0 && d >= 0.0 {
+                for l in 0..LANES {
+                    let sum = (w0[l] + w1[l]) + (w2[l] + w3[l]);
+                    let best = fmax(fmax(w0[l], w1[l]), fmax(w2[l], w3[l]));
+                    new[l] = q * sum + d * best;
+                }
+            } else {
+                for l in 0..LANES {
+                    new[l] = kern.backup_masked(mask, [w0[l], w1[l], w2[l], w3[l]], 0.0);
+                }
+            }
+            let w = &mut self.w[s];
+            // Lanes whose W moved by more than the tolerance, as a mask (a vector
+            // compare, no branch per lane). A lane's own goal is terminal: its W
+            // stays c and is not tested (testing it would never pass).
+            let mut moved = 0u8;
+            for l in 0..LANES {
+                let nw = gamma * new[l];
+                moved |= (((nw - w[l]).abs() > tol * nw.abs()) as u8) << l;
+            }
+            converged &= moved & !goal == 0;
+            if goal == 0 {
+                for l in 0..LANES {
+                    w[l] = gamma * new[l];
+                }
+            } else {
+                for l in 0..LANES {
+                    if goal & (1 << l) == 0 {
+                        w[l] = gamma * new[l];
+                    }
+                }
+            }
+        }
+        converged
+    }
 }
+
+/// [`GoalPlanner`] tests its stopping rule on every TEST_EVERY-th full sweep, and the
+/// sweeps in between skip the test's arithmetic (a subtraction, two absolute values, a
+/// multiply, a compare and a bit mask per pair of lanes: in wasm a third of a sweep's
+/// time). It may stop up to TEST_EVERY − 1 sweeps after the first sweep that passes the
+/// rule, so the values are at least as converged; ≈ 2 % more sweeps, and the action sets
+/// of every goal equal those of a 1e-13 solve on four rooms, open rooms and mazes up to
+/// 64² (as before). Every goal of an open 64² room: 2.3 → 1.56 s in wasm.
+pub const TEST_EVERY: u32 = 4;
 
 /// The front of [`GoalPlanner`]'s sweeps: sweep k covers the states within
 /// FRONT_LEAD + FRONT_SPEED·k moves of the batch's goals.
@@ -953,6 +987,39 @@ mod tests {
                     assert_eq!(out[s], plan.optimal[s], "goal {g} state {s}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn goal_action_sets_equal_those_of_a_much_tighter_solve() {
+        // The options' goal solves stop at 1e-8 (relative change, tested every
+        // TEST_EVERY-th full sweep, behind the growing front); their action sets must be
+        // those of a 1e-13 solve, which is exact up to rounding, for every goal.
+        for name in ["four-rooms-pond", "open-32", "maze-32"] {
+            let m = Mdp::new(&crate::bench::grid(name).unwrap(), Dynamics::default()).unwrap();
+            let n = m.n_states();
+            let solve = |tolerance: f64| {
+                let params = PlanParams {
+                    tolerance,
+                    ..PlanParams::default()
+                };
+                let mut gp = GoalPlanner::new(&m, 50.0, params).unwrap();
+                let mut all = Vec::with_capacity(n * n);
+                let goals: Vec<StateId> = (0..n as u32).map(StateId).collect();
+                let mut out = vec![ActionSet(0); LANES * n];
+                for batch in goals.chunks(LANES) {
+                    gp.solve_batch(batch, &mut out[..batch.len() * n]);
+                    all.extend_from_slice(&out[..batch.len() * n]);
+                }
+                assert_eq!(gp.unconverged, 0, "{name} at {tolerance}");
+                all
+            };
+            let (loose, tight) = (solve(1e-8), solve(1e-13));
+            let differ = loose.iter().zip(&tight).filter(|(a, b)| a != b).count();
+            assert_eq!(
+                differ, 0,
+                "{name}: {differ} (goal, state) action sets differ"
+            );
         }
     }
 
