@@ -167,6 +167,14 @@ impl ConsistencyTable {
 
 /// Greedy furthest-reach segmentation of every demonstration, using only the goals
 /// whose numbers are in `allowed` (ascending, into `table.goals`).
+///
+/// The reach of every allowed goal from a segment's start is found at once, over the
+/// table turned on its side: per (state, action) pair, the allowed goals consistent
+/// with it as a bit set. From the start, the set of goals still consistent is ANDed with
+/// each next step's set until it would be empty; the steps taken are the furthest reach
+/// and the last set is exactly the goals that reach that far (in ascending order, as a
+/// scan goal by goal would list them). Cost per segment: (reach + 1) · |allowed|/64
+/// word operations, instead of a walk along the demonstration per goal.
 pub fn segment_all(
     mdp: &Mdp,
     table: &ConsistencyTable,
@@ -175,25 +183,46 @@ pub fn segment_all(
     tie_break: TieBreak,
     rng: &mut Rng,
 ) -> Vec<Vec<Segment>> {
-    let mut out = Vec::with_capacity(demos.len());
+    let words = allowed.len().div_ceil(64);
+    // cols[p·words..]: bit j set when goal allowed[j] is consistent with pair p.
+    let mut cols = vec![0u64; table.pairs.len() * words];
+    for (j, &gi) in allowed.iter().enumerate() {
+        let row = table.row(gi);
+        for p in 0..table.pairs.len() {
+            if row[p / 64] >> (p % 64) & 1 == 1 {
+                cols[p * words + j / 64] |= 1 << (j % 64);
+            }
+        }
+    }
+    let mut alive = vec![0u64; words];
+    let mut next = vec![0u64; words];
     let mut tied: Vec<usize> = Vec::new();
+    let mut out = Vec::with_capacity(demos.len());
     for (d, demo) in demos.iter().enumerate() {
+        let steps = &table.steps[d];
         let n = demo.len();
         let mut segs = Vec::new();
         let mut i = 0;
         while i < n {
-            let mut best = 0;
-            tied.clear();
-            for &gi in allowed {
-                let r = table.run(gi, d, i);
-                if r > best {
-                    best = r;
-                    tied.clear();
-                }
-                if r == best && r > 0 {
-                    tied.push(gi);
-                }
+            alive.fill(!0);
+            if allowed.len() % 64 != 0 {
+                alive[words - 1] = (1 << (allowed.len() % 64)) - 1;
             }
+            let mut k = i;
+            while k < n {
+                let col = &cols[steps[k] as usize * words..][..words];
+                let mut any = 0;
+                for ((x, &a), &c) in next.iter_mut().zip(&alive).zip(col) {
+                    *x = a & c;
+                    any |= *x;
+                }
+                if any == 0 {
+                    break;
+                }
+                std::mem::swap(&mut alive, &mut next);
+                k += 1;
+            }
+            let best = k - i;
             if best == 0 {
                 segs.push(Segment {
                     start: i,
@@ -202,6 +231,14 @@ pub fn segment_all(
                 });
                 i += 1;
                 continue;
+            }
+            tied.clear();
+            for (w, &bits) in alive.iter().enumerate() {
+                let mut b = bits;
+                while b != 0 {
+                    tied.push(allowed[w * 64 + b.trailing_zeros() as usize]);
+                    b &= b - 1;
+                }
             }
             let end = i + best;
             let pick = match tie_break {
@@ -360,6 +397,106 @@ mod tests {
                 }
             }
             prop_assert_eq!(at, demos[0].len());
+        }
+    }
+
+    /// The segmentation written the plain way, goal by goal along the demonstration
+    /// (`ConsistencyTable::run`), as `segment_all` once was: the reference for the
+    /// word-parallel version.
+    fn segment_goal_by_goal(
+        mdp: &Mdp,
+        t: &ConsistencyTable,
+        allowed: &[usize],
+        demos: &[Demonstration],
+        tie_break: TieBreak,
+        rng: &mut Rng,
+    ) -> Vec<Vec<Segment>> {
+        let mut out = Vec::new();
+        for (d, demo) in demos.iter().enumerate() {
+            let (n, mut i, mut segs) = (demo.len(), 0, Vec::new());
+            while i < n {
+                let best = allowed.iter().map(|&gi| t.run(gi, d, i)).max().unwrap_or(0);
+                if best == 0 {
+                    segs.push(Segment {
+                        start: i,
+                        end: i + 1,
+                        subgoal: None,
+                    });
+                    i += 1;
+                    continue;
+                }
+                let tied: Vec<usize> = allowed
+                    .iter()
+                    .copied()
+                    .filter(|&gi| t.run(gi, d, i) == best)
+                    .collect();
+                let end = i + best;
+                let pick = match tie_break {
+                    TieBreak::Lowest => tied[0],
+                    TieBreak::Random => tied[rng.below(tied.len() as u32) as usize],
+                    TieBreak::Nearest => {
+                        let hops = mdp.reach_distances(demo.state(end));
+                        *tied
+                            .iter()
+                            .min_by_key(|&&gi| (hops[t.goals[gi].idx()], gi))
+                            .unwrap()
+                    }
+                };
+                segs.push(Segment {
+                    start: i,
+                    end,
+                    subgoal: Some(t.goals[pick]),
+                });
+                i = end;
+            }
+            out.push(segs);
+        }
+        out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn segmentation_equals_the_goal_by_goal_scan(
+            cells in proptest::collection::vec(0u8..5, 64),
+            seed in any::<u64>(),
+            strict in any::<bool>(),
+            keep in proptest::collection::vec(any::<bool>(), 64),
+            p in prop_oneof![Just(2.0 / 3.0), Just(0.9), Just(1.0)],
+        ) {
+            let Some(grid) = random_grid(&cells, 8, 8) else { return Ok(()); };
+            let mdp = Mdp::new(&grid, Dynamics { p_intended: p, ..Default::default() }).unwrap();
+            // Random walks (short segments, many ties) and expert rollouts (long ones).
+            let plan = crate::plan::Planner::solve(&mdp, &PlanParams::default()).unwrap();
+            let expert = crate::demos::generate(
+                &mdp,
+                &plan,
+                &crate::demos::DemoParams { count: 3, cap: 40 },
+                seed,
+            )
+            .map(|g| g.demos)
+            .unwrap_or_default();
+            let demos: Vec<Demonstration> = (0..3)
+                .filter_map(|k| random_demo(&mdp, seed.wrapping_add(k), 30))
+                .chain(expert)
+                .filter(|d| !d.is_empty())
+                .collect();
+            prop_assume!(!demos.is_empty());
+            let goals: Vec<StateId> = (0..mdp.n_states() as u32).map(StateId).collect();
+            let mut bank = PolicyBank::new(&mdp, 50.0, PlanParams::default()).unwrap();
+            bank.ensure(&mdp, &goals).unwrap();
+            let rule = if strict { Consistency::Strict } else { Consistency::Tied };
+            let t = ConsistencyTable::new(&mdp, &bank, &goals, &demos, rule);
+            // Every goal, and a random subset (as the exact set cover re-segments with).
+            let subset: Vec<usize> = (0..goals.len()).filter(|&i| keep[i % 64]).collect();
+            for allowed in [(0..goals.len()).collect::<Vec<_>>(), subset] {
+                for tb in [TieBreak::Nearest, TieBreak::Lowest, TieBreak::Random] {
+                    let fast = segment_all(&mdp, &t, &allowed, &demos, tb, &mut Rng::new(seed));
+                    let plain =
+                        segment_goal_by_goal(&mdp, &t, &allowed, &demos, tb, &mut Rng::new(seed));
+                    prop_assert_eq!(fast, plain);
+                }
+            }
         }
     }
 
