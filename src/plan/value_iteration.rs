@@ -457,6 +457,10 @@ const _: () = assert!(
 pub struct GoalPlanner<'a> {
     mdp: &'a Mdp,
     kernel: Kernel,
+    /// The sweeps' kernel: [`Kernel`] with q and p − q multiplied by γ, so a backup
+    /// yields W = γ·V directly (one multiply fewer per state and lane; the goal MDPs
+    /// have no reward off the goal, so nothing else scales).
+    sweep_kernel: Kernel,
     params: PlanParams,
     c: f64,
     components: Vec<u32>,
@@ -494,6 +498,13 @@ impl<'a> GoalPlanner<'a> {
         Ok(GoalPlanner {
             mdp,
             kernel: Kernel::new(mdp),
+            sweep_kernel: {
+                let mut k = Kernel::new(mdp);
+                k.q *= k.gamma;
+                k.d *= k.gamma;
+                k.blocked = Vec::new();
+                k
+            },
             params,
             c,
             components: mdp.components(),
@@ -638,8 +649,9 @@ impl<'a> GoalPlanner<'a> {
     /// without, returns false and skips that test.
     #[inline(always)]
     fn sweep<const TEST: bool>(&mut self, end: usize) -> bool {
-        let kern = &self.kernel;
-        let (q, d, gamma, tol) = (kern.q, kern.d, kern.gamma, self.params.tolerance);
+        // γ q and γ (p − q): backups give W.
+        let kern = &self.sweep_kernel;
+        let (q, d, tol) = (kern.q, kern.d, self.params.tolerance);
         let m = self.order.len();
         let mut converged = true;
         let (cnext, cblocked, goal_lane) =
@@ -662,18 +674,18 @@ impl<'a> GoalPlanner<'a> {
                 unsafe {
                     let wp = self.w.as_mut_ptr() as *mut f64;
                     let wb = wp as *const u8;
-                    let (qv, dv, tv, gv) =
-                        (V2::splat(q), V2::splat(d), V2::splat(tol), V2::splat(gamma));
+                    let (qv, dv, tv) = (V2::splat(q), V2::splat(d), V2::splat(tol));
                     let wsp = wp.add(s * LANES);
                     // The neighbours' W for lanes j, j + 1.
                     let pair = |j: usize| {
                         let ld = |t: u32| V2::load((wb.add(t as usize) as *const f64).add(j));
                         (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]))
                     };
-                    // Stores W = γ·V for lanes j, j + 1; with TEST, the moved bits
+                    // Stores W (= γ·V: the kernel is scaled) for lanes j, j + 1; with
+                    // TEST, the moved bits
                     // (the stopping rule on W: |W′ − W| > tol·|W′|).
                     let store = |j: usize, na: V2| {
-                        let nw = gv.mul(na);
+                        let nw = na;
                         let moved = if TEST {
                             let wa = V2::load(wsp.add(j));
                             nw.sub(wa).abs().gt_mask(tv.mul(nw.abs())) << j
@@ -746,18 +758,16 @@ impl<'a> GoalPlanner<'a> {
             // stays c and is not tested (testing it would never pass).
             let mut moved = 0u8;
             for l in 0..LANES {
-                let nw = gamma * new[l];
+                let nw = new[l];
                 moved |= (((nw - w[l]).abs() > tol * nw.abs()) as u8) << l;
             }
             converged &= moved & !goal == 0;
             if goal == 0 {
-                for l in 0..LANES {
-                    w[l] = gamma * new[l];
-                }
+                *w = new;
             } else {
                 for l in 0..LANES {
                     if goal & (1 << l) == 0 {
-                        w[l] = gamma * new[l];
+                        w[l] = new[l];
                     }
                 }
             }
