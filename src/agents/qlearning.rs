@@ -126,13 +126,36 @@ fn choose(
     }
     let mut mask = ties.unwrap_or_else(|| tie_mask(row, m));
     if mask & (mask - 1) != 0 {
-        // Tied maxima: drop a uniformly drawn number of the lowest ones.
-        for _ in 0..rng.below(mask.count_ones()) {
+        // Tied maxima: the k-th lowest for a uniformly drawn k (from a table for rows
+        // of up to 8 options: no loop whose length the branch predictor must guess).
+        let k = rng.below(mask.count_ones());
+        if mask < 256 {
+            return KTH_BIT[mask as usize][k as usize] as usize;
+        }
+        for _ in 0..k {
             mask &= mask - 1;
         }
     }
     mask.trailing_zeros() as usize
 }
+
+/// `KTH_BIT[m][k]`: the position of the k-th lowest set bit of the byte m.
+static KTH_BIT: [[u8; 8]; 256] = {
+    let mut t = [[0u8; 8]; 256];
+    let mut m = 0;
+    while m < 256 {
+        let (mut k, mut b) = (0, 0);
+        while b < 8 {
+            if m >> b & 1 == 1 {
+                t[m][k] = b as u8;
+                k += 1;
+            }
+            b += 1;
+        }
+        m += 1;
+    }
+    t
+};
 
 impl<'t> Agent<'t> {
     /// A fresh agent (Q = 0) whose draws all come from `Rng::new(seed)`.
