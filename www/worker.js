@@ -1,6 +1,7 @@
 // A stage worker: loads the wasm once and runs JSON stages off the main thread.
 // In:  {id, stage, request (string or object), parse (bool)}
-// Out: {id, result (string, or the parsed object when parse), ms} or {id, error, fatal}
+// Out: {id, result (string, or the parsed object when parse), ms} or {id, error, fatal};
+// a learn-options reply also says how many helpers solved a part (`helpers`).
 // `fatal` means the module panicked: the page then replaces this worker with a new one.
 //
 // One extra, non-JSON stage: `@plan` {map: ASCII rows, dynamics: [p, γ, free, pond,
@@ -9,11 +10,12 @@
 // page uses it for big grids, whose value iteration would block painting.
 //
 // `learn-options` with many goals to solve (a big grid whose expert walks round ponds
-// the options do not know): this worker asks a helper worker of its own (the same
-// script, started with the first learn-options call) to solve half of the goal groups while it solves the
-// other half, imports the helper's rows into its kept bank, then runs the stage. The
+// the options do not know): this worker asks helper workers of its own (the same
+// script, one fewer than the cores and at most 3, started with the first learn-options
+// call) to solve parts of the goal groups while it solves the first part, imports the
+// helpers' rows into its kept bank, then runs the stage. The
 // core solves goals in canonical groups, so the result is the same bytes either way;
-// if the helper fails, the stage solves the rest itself. The helper's stage:
+// if a helper fails, the stage solves the rest itself. The helper's stage:
 // `@solve-groups` {text, groups: Uint32Array} → packed rows (Uint8Array, transferred);
 // `@ping` → true once its module is loaded.
 import init, {
@@ -24,42 +26,71 @@ const ready = init();
 
 /** Fewer groups than this (4 goals each) are not worth a second worker. */
 const SPLIT_MIN_GROUPS = 64;
-let helper = null;
-let helperNext = 1;
-const helperPending = new Map();
+/** Each worker of a split gets at least this many groups. */
+const PART_MIN_GROUPS = 32;
+/**
+ * Helper workers for big fills: one fewer than the cores (this worker is the other
+ * one), at most 3. `?helpers=N` on this script's URL overrides it (0–7; the end-to-end
+ * test uses it to run the split over more workers than the machine has cores).
+ */
+const HELPERS = (() => {
+  const o = new URL(import.meta.url).searchParams.get('helpers');
+  if (o !== null && /^[0-7]$/.test(o)) return Number(o);
+  return Math.max(0, Math.min(3, (self.navigator?.hardwareConcurrency ?? 1) - 1));
+})();
+const helpers = [];
 
-function helperCall(stage, request, transfer = []) {
-  if (!helper) {
-    helper = new Worker(new URL(import.meta.url), { type: 'module' });
-    helper.onmessage = (e) => {
+/** The i-th helper, started if it is not running. */
+function helperAt(i) {
+  if (!helpers[i]) {
+    const h = { worker: new Worker(new URL(import.meta.url), { type: 'module' }), next: 1, pending: new Map() };
+    h.worker.onmessage = (e) => {
       const { id, result, error } = e.data;
-      const p = helperPending.get(id);
+      const p = h.pending.get(id);
       if (!p) return;
-      helperPending.delete(id);
+      h.pending.delete(id);
       if (error !== undefined) p.reject(new Error(error));
       else p.resolve(result);
     };
-    helper.onerror = (e) => {
+    h.worker.onerror = (e) => {
       e.preventDefault?.();
-      for (const p of helperPending.values()) p.reject(new Error('the helper worker failed'));
-      helperPending.clear();
-      helper.terminate();
-      helper = null;
+      for (const p of h.pending.values()) p.reject(new Error('a helper worker failed'));
+      h.pending.clear();
+      h.worker.terminate();
+      if (helpers[i] === h) helpers[i] = null;
     };
+    helpers[i] = h;
   }
-  const id = helperNext++;
+  return helpers[i];
+}
+
+function helperCall(i, stage, request, transfer = []) {
+  const h = helperAt(i);
+  const id = h.next++;
   return new Promise((resolve, reject) => {
-    helperPending.set(id, { resolve, reject });
-    helper.postMessage({ id, stage, request }, transfer);
+    h.pending.set(id, { resolve, reject });
+    h.worker.postMessage({ id, stage, request }, transfer);
   });
 }
 
+/** Resolves once helper i runs (its script and module load through this worker's event loop). */
+function helperReady(i) {
+  return Promise.race([
+    helperCall(i, '@ping', null),
+    new Promise((_, reject) => setTimeout(() => reject(new Error('a helper did not start')), 10000)),
+  ]);
+}
+
+/** How many helpers delivered their part for the last learn-options call. */
+let helpersUsed = 0;
+
 async function learnOptions(text) {
-  if ((self.navigator?.hardwareConcurrency ?? 1) >= 2) {
-    // Start the helper with the first learn-options call of any size, in the
-    // background, so that it is running (script and module loaded, ≈ 0.3 s) by the
-    // time a big fill needs it: a visitor starts on a small preset, then paints.
-    if (!helper) helperCall('@ping', null).catch(() => {});
+  helpersUsed = 0;
+  if (HELPERS > 0) {
+    // Start the helpers with the first learn-options call of any size, in the
+    // background, so that they are running (script and module loaded, ≈ 0.3 s) by the
+    // time a big fill needs them: a visitor starts on a small preset, then paints.
+    for (let i = 0; i < HELPERS; i++) if (!helpers[i]) helperCall(i, '@ping', null).catch(() => {});
     let groups = null;
     try {
       groups = learnOptionsGroups(text);
@@ -67,27 +98,29 @@ async function learnOptions(text) {
       // A bad request: `run` below reports it.
     }
     if (groups && groups.length >= SPLIT_MIN_GROUPS) {
-      const half = groups.length >> 1;
-      const mine = groups.slice(0, half);
-      const theirs = groups.slice(half);
-      // Wait until the helper runs (its script and module load through this worker's
-      // event loop), then both halves are solved at the same time.
-      let pending;
-      try {
-        await Promise.race([
-          helperCall('@ping', null),
-          new Promise((_, reject) => setTimeout(() => reject(new Error('the helper did not start')), 10000)),
-        ]);
+      // Contiguous parts, this worker's first; each helper that is running solves one
+      // at the same time. Whatever no helper delivers, learn-options solves itself.
+      const parts = Math.min(HELPERS + 1, Math.floor(groups.length / PART_MIN_GROUPS));
+      const cut = (k) => Math.round((k * groups.length) / parts);
+      const started = await Promise.allSettled(
+        Array.from({ length: parts - 1 }, (_, i) => helperReady(i)),
+      );
+      const pending = [];
+      for (let i = 0; i < parts - 1; i++) {
+        if (started[i].status !== 'fulfilled') continue;
+        const theirs = groups.slice(cut(i + 1), cut(i + 2));
         const copy = theirs.slice();
-        pending = helperCall('@solve-groups', { text, groups: copy }, [copy.buffer]);
-      } catch {
-        return run('learn-options', text); // no helper: this worker solves everything
+        pending.push([theirs, helperCall(i, '@solve-groups', { text, groups: copy }, [copy.buffer])]);
       }
+      const mine = groups.slice(0, cut(1));
       importGoalGroups(text, mine, solveGoalGroups(text, mine));
-      try {
-        importGoalGroups(text, theirs, await pending);
-      } catch {
-        // The helper failed: learn-options solves its half too.
+      for (const [theirs, rows] of pending) {
+        try {
+          importGoalGroups(text, theirs, await rows);
+          helpersUsed++;
+        } catch {
+          // That helper failed: learn-options solves its part too.
+        }
       }
     }
   }
@@ -131,7 +164,9 @@ self.onmessage = async (e) => {
     }
     const req = typeof request === 'string' ? request : JSON.stringify(request);
     const text = stage === 'learn-options' ? await learnOptions(req) : run(stage, req);
-    self.postMessage({ id, result: parse ? JSON.parse(text) : text, ms: performance.now() - t0 });
+    const reply = { id, result: parse ? JSON.parse(text) : text, ms: performance.now() - t0 };
+    if (stage === 'learn-options') reply.helpers = helpersUsed;
+    self.postMessage(reply);
   } catch (err) {
     self.postMessage({ id, error: String(err?.message ?? err), fatal: hasPanicked() });
   }

@@ -484,7 +484,7 @@ if (page) {
   metrics.longTasks = all.length;
 }
 
-await step('a 64×64 pond world: the goal solves split over two workers, the same bytes', async () => {
+await step('a 64×64 pond world: the goal solves split over two (and four) workers, the same bytes', async () => {
   // A 64×64 room crossed by ponds with four gaps: the expert walks round the ponds,
   // which the options' MDPs do not know, so learn-options needs every goal. Then a
   // wall stroke (the transitions change, so every goal is solved again) with the
@@ -519,6 +519,11 @@ await step('a 64×64 pond world: the goal solves split over two workers, the sam
     const again = await call(w, 'learn-options', req);
     const painted = await call(w, 'learn-options', stroke);
     w.terminate();
+    // The same split over four workers (three helpers; more than this machine's cores,
+    // so not faster here, but the parts must still give the same bytes).
+    const w4 = new Worker('worker.js?helpers=3', { type: 'module' });
+    const four = await call(w4, 'learn-options', req);
+    w4.terminate();
     // The reference: the stage run directly, in one thread (here on the main thread,
     // after the page's long-task metric was taken).
     const m = await import('./pkg/options_playground.js');
@@ -531,19 +536,24 @@ await step('a 64×64 pond world: the goal solves split over two workers, the sam
     const directStroke = m.run('learn-options', stroke);
     return {
       same: split.result === direct && again.result === direct,
+      sameFour: four.result === direct,
+      helpers: [split.helpers, painted.helpers, four.helpers],
       sameStroke: painted.result === directStroke,
-      splitMs: split.ms, againMs: again.ms, strokeMs: painted.ms, directMs, groups, strokeGroups,
+      splitMs: split.ms, againMs: again.ms, strokeMs: painted.ms, fourMs: four.ms, directMs, groups, strokeGroups,
       cores: navigator.hardwareConcurrency,
     };
   });
   check(res.same, 'the split fill changed the result');
+  check(res.sameFour, 'the split over four workers changed the result');
+  check(res.cores < 2 || (res.helpers[0] === 1 && res.helpers[1] === 1), `the two-worker splits used ${res.helpers[0]} / ${res.helpers[1]} helpers, not 1`);
+  check(res.helpers[2] === 3, `the four-worker split used ${res.helpers[2]} helpers, not 3`);
   check(res.sameStroke, 'the split fill after a wall stroke changed the result');
   check(res.groups >= 64 && res.strokeGroups >= 64, `only ${res.groups} / ${res.strokeGroups} goal groups needed: the test world does not exercise the split`);
   metrics.pond64SplitMs = Math.round(res.splitMs);
   metrics.pond64DirectMs = Math.round(res.directMs);
   metrics.pond64KeptMs = Math.round(res.againMs);
   metrics.pond64StrokeMs = Math.round(res.strokeMs);
-  return `${res.groups} goal groups; ${res.splitMs.toFixed(0)} ms in a worker with a helper (${res.cores} cores), ${res.directMs.toFixed(0)} ms in one thread; again ${res.againMs.toFixed(0)} ms (kept bank); after a wall stroke ${res.strokeMs.toFixed(0)} ms (${res.strokeGroups} groups, helper running); identical`;
+  return `${res.groups} goal groups; ${res.splitMs.toFixed(0)} ms in a worker with a helper (${res.cores} cores), ${res.directMs.toFixed(0)} ms in one thread; again ${res.againMs.toFixed(0)} ms (kept bank); after a wall stroke ${res.strokeMs.toFixed(0)} ms (${res.strokeGroups} groups, helper running); four workers ${res.fourMs.toFixed(0)} ms; identical`;
 });
 
 
