@@ -250,9 +250,9 @@ impl<'t> Agent<'t> {
     /// `full`: do the intra-option updates as one branch-free pass over the whole row
     /// (an update where the option agrees, the old value kept where it does not) instead
     /// of walking the list of agreeing options. Same results; faster for narrow rows,
-    /// where the list's varying length costs mispredicted branches.
+    /// where the list's varying length costs mispredicted branches. `TIES`: the tied
+    /// maxima are kept per state ([`Agent::caches_ties`]).
     #[inline(always)]
-    /// `TIES`: the tied maxima are kept per state ([`Agent::caches_ties`]).
     fn run_impl<const TIES: bool>(&mut self, start: usize, w: usize, full: bool) -> Episode {
         let t = self.t;
         let q = &mut self.q[..];
