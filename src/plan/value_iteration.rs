@@ -623,11 +623,20 @@ impl<'a> GoalPlanner<'a> {
     /// sweeps, so it is the plain rule. Returns (sweeps, converged).
     fn sweep_lanes(&mut self) -> (u32, bool) {
         let m = self.order.len();
+        // Corridors (a breadth-first depth well beyond a room's 2·√m) take the faster
+        // front: their optimal actions are right early and the values settle along
+        // long paths, so covering them sooner saves sweeps.
+        let depth = self.layer_end.len();
+        let speed = if depth * depth > FRONT_CORRIDOR_RATIO * FRONT_CORRIDOR_RATIO * m {
+            FRONT_SPEED_CORRIDORS
+        } else {
+            FRONT_SPEED
+        };
         let max_sweeps = self.params.max_sweeps;
         let mut sweeps = 0;
         loop {
             sweeps += 1;
-            let front = FRONT_LEAD + FRONT_SPEED * sweeps as usize;
+            let front = FRONT_LEAD + speed * sweeps as usize;
             let end = self.layer_end.get(front).map_or(m, |&e| e as usize);
             // The stopping rule is tested on full sweeps, every TEST_EVERY-th one (and
             // the last allowed): the other sweeps skip the test's arithmetic.
@@ -786,10 +795,18 @@ impl<'a> GoalPlanner<'a> {
 pub const TEST_EVERY: u32 = 4;
 
 /// The front of [`GoalPlanner`]'s sweeps: sweep k covers the states within
-/// FRONT_LEAD + FRONT_SPEED·k moves of the batch's goals.
+/// FRONT_LEAD + FRONT_SPEED·k moves of the batch's goals (FRONT_SPEED_CORRIDORS·k in
+/// corridor-like batches).
 pub const FRONT_LEAD: usize = 5;
 /// See [`FRONT_LEAD`].
 pub const FRONT_SPEED: usize = 2;
+/// The front's speed for a batch whose breadth-first depth exceeds
+/// FRONT_CORRIDOR_RATIO·√(states swept) (mazes and corridors; an open room's depth is
+/// about 2·√m). Measured: maze 64² every goal 2.1 → 1.6 s natively, rooms unchanged
+/// (speed 3 everywhere cost open rooms 7 % more state updates).
+pub const FRONT_SPEED_CORRIDORS: usize = 3;
+/// See [`FRONT_SPEED_CORRIDORS`].
+pub const FRONT_CORRIDOR_RATIO: usize = 3;
 
 #[cfg(test)]
 #[allow(clippy::needless_range_loop)] // index loops mirror the formulas in these tests
