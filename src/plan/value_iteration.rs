@@ -802,8 +802,9 @@ pub const FRONT_LEAD: usize = 5;
 pub const FRONT_SPEED: usize = 2;
 /// The front's speed for a batch whose breadth-first depth exceeds
 /// FRONT_CORRIDOR_RATIO·√(states swept) (mazes and corridors; an open room's depth is
-/// about 2·√m). Measured: maze 64² every goal 2.1 → 1.6 s natively, rooms unchanged
-/// (speed 3 everywhere cost open rooms 7 % more state updates).
+/// about 2·√m). Measured: every goal of the 64² maze in 12 % fewer instructions
+/// (cachegrind), rooms unchanged (speed 3 everywhere cost open rooms 7 % more state
+/// updates).
 pub const FRONT_SPEED_CORRIDORS: usize = 3;
 /// See [`FRONT_SPEED_CORRIDORS`].
 pub const FRONT_CORRIDOR_RATIO: usize = 3;
