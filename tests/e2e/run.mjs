@@ -557,6 +557,38 @@ await step('a 64×64 pond world: the goal solves split over two (and four) worke
 });
 
 
+await step('a 64×64 maze with every goal forced (tie-break lowest): split over two workers, the same bytes', async () => {
+  const res = await page.evaluate(async () => {
+    const m = await import('./pkg/options_playground.js');
+    await m.default();
+    const world = m.World.fromPreset('maze', 64, 64, 1);
+    const map = world.exportAscii().trim().split('\n');
+    world.free();
+    const req = JSON.stringify({ map, seed: 2, options: { tie_break: 'lowest' } });
+    const call = (w, stage, request) => new Promise((resolve, reject) => {
+      w.onmessage = (e) => (e.data.error !== undefined ? reject(new Error(e.data.error)) : resolve(e.data));
+      w.postMessage({ id: 1, stage, request, parse: false });
+    });
+    const w = new Worker('worker.js', { type: 'module' });
+    // As on the page: a small world first, which starts the helper.
+    await call(w, 'learn-options', JSON.stringify({ map: ['######', '#G...#', '#....#', '######'], seed: 0 }));
+    await new Promise((r) => setTimeout(r, 1000));
+    const split = await call(w, 'learn-options', req);
+    w.terminate();
+    const groups = m.learnOptionsGroups(req).length;
+    const t0 = performance.now();
+    const direct = m.run('learn-options', req);
+    return { same: split.result === direct, splitMs: split.ms, directMs: performance.now() - t0, groups, helpers: split.helpers, cores: navigator.hardwareConcurrency };
+  });
+  check(res.same, 'the split fill changed the result');
+  check(res.groups >= 64, `only ${res.groups} goal groups needed`);
+  check(res.cores < 2 || res.helpers === 1, `the split used ${res.helpers} helpers, not 1`);
+  metrics.maze64SplitMs = Math.round(res.splitMs);
+  metrics.maze64DirectMs = Math.round(res.directMs);
+  return `${res.groups} goal groups; ${res.splitMs.toFixed(0)} ms in a worker with a helper (${res.cores} cores), ${res.directMs.toFixed(0)} ms in one thread; identical`;
+});
+
+
 // Sizes: what a visitor downloads, gzip-compressed.
 const sizes = {};
 for (const dir of ['www', 'www/pkg']) {
