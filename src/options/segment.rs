@@ -169,13 +169,66 @@ impl ConsistencyTable {
 /// whose numbers are in `allowed` (ascending, into `table.goals`).
 ///
 /// The reach of every allowed goal from a segment's start is found at once, over the
-/// table turned on its side: per (state, action) pair, the allowed goals consistent
-/// with it as a bit set. From the start, the set of goals still consistent is ANDed with
-/// each next step's set until it would be empty; the steps taken are the furthest reach
-/// and the last set is exactly the goals that reach that far (in ascending order, as a
-/// scan goal by goal would list them). Cost per segment: (reach + 1) · |allowed|/64
-/// word operations, instead of a walk along the demonstration per goal.
+/// table turned on its side (`segment_by_columns`): per (state, action) pair, the
+/// allowed goals consistent with it as a bit set. From the start, the set of goals still
+/// consistent is ANDed with each next step's set until it would be empty; the steps
+/// taken are the furthest reach and the last set is exactly the goals that reach that
+/// far (in ascending order, as a scan goal by goal lists them). Cost per segment:
+/// (reach + 1) · |allowed|/64 word operations. When that side-on table would exceed
+/// [`SEGMENT_COLUMNS_BYTES`], the same answer comes from a walk along the demonstration
+/// per goal (`segment_goal_by_goal`); a property test checks the two agree.
 pub fn segment_all(
+    mdp: &Mdp,
+    table: &ConsistencyTable,
+    allowed: &[usize],
+    demos: &[Demonstration],
+    tie_break: TieBreak,
+    rng: &mut Rng,
+) -> Vec<Vec<Segment>> {
+    let bytes = table.pairs.len() * allowed.len().div_ceil(64) * 8;
+    if bytes <= SEGMENT_COLUMNS_BYTES {
+        segment_by_columns(mdp, table, allowed, demos, tie_break, rng)
+    } else {
+        segment_goal_by_goal(mdp, table, allowed, demos, tie_break, rng)
+    }
+}
+
+/// The most memory [`segment_all`]'s side-on table may take (64×64 grids with
+/// demonstrations of tens of thousands of distinct steps stay below it).
+pub const SEGMENT_COLUMNS_BYTES: usize = 32 << 20;
+
+/// The subgoal of a segment ending at step `end` among the `tied` goals that reach
+/// that far (ascending), by the tie-break rule.
+fn pick(
+    mdp: &Mdp,
+    table: &ConsistencyTable,
+    demo: &Demonstration,
+    end: usize,
+    tied: &[usize],
+    tie_break: TieBreak,
+    rng: &mut Rng,
+) -> StateId {
+    let gi = match tie_break {
+        TieBreak::Lowest => tied[0],
+        TieBreak::Random => tied[rng.below(tied.len() as u32) as usize],
+        TieBreak::Nearest => {
+            if tied.len() == 1 {
+                tied[0]
+            } else {
+                // Hop distances from the end state (grid moves are symmetric).
+                let hops = mdp.reach_distances(demo.state(end));
+                *tied
+                    .iter()
+                    .min_by_key(|&&gi| (hops[table.goals[gi].idx()], gi))
+                    .expect("tied is not empty")
+            }
+        }
+    };
+    table.goals[gi]
+}
+
+/// [`segment_all`] over the side-on table.
+fn segment_by_columns(
     mdp: &Mdp,
     table: &ConsistencyTable,
     allowed: &[usize],
@@ -222,8 +275,7 @@ pub fn segment_all(
                 std::mem::swap(&mut alive, &mut next);
                 k += 1;
             }
-            let best = k - i;
-            if best == 0 {
+            if k == i {
                 segs.push(Segment {
                     start: i,
                     end: i + 1,
@@ -240,27 +292,63 @@ pub fn segment_all(
                     b &= b - 1;
                 }
             }
-            let end = i + best;
-            let pick = match tie_break {
-                TieBreak::Lowest => tied[0],
-                TieBreak::Random => tied[rng.below(tied.len() as u32) as usize],
-                TieBreak::Nearest => {
-                    if tied.len() == 1 {
-                        tied[0]
-                    } else {
-                        // Hop distances from the end state (grid moves are symmetric).
-                        let hops = mdp.reach_distances(demo.state(end));
-                        *tied
-                            .iter()
-                            .min_by_key(|&&gi| (hops[table.goals[gi].idx()], gi))
-                            .expect("tied is not empty")
-                    }
+            let subgoal = pick(mdp, table, demo, k, &tied, tie_break, rng);
+            segs.push(Segment {
+                start: i,
+                end: k,
+                subgoal: Some(subgoal),
+            });
+            i = k;
+        }
+        out.push(segs);
+    }
+    out
+}
+
+/// [`segment_all`] goal by goal: for each segment start, each allowed goal's run along
+/// the demonstration ([`ConsistencyTable::run`]). No memory beyond the tied list.
+fn segment_goal_by_goal(
+    mdp: &Mdp,
+    table: &ConsistencyTable,
+    allowed: &[usize],
+    demos: &[Demonstration],
+    tie_break: TieBreak,
+    rng: &mut Rng,
+) -> Vec<Vec<Segment>> {
+    let mut tied: Vec<usize> = Vec::new();
+    let mut out = Vec::with_capacity(demos.len());
+    for (d, demo) in demos.iter().enumerate() {
+        let n = demo.len();
+        let mut segs = Vec::new();
+        let mut i = 0;
+        while i < n {
+            let mut best = 0;
+            tied.clear();
+            for &gi in allowed {
+                let r = table.run(gi, d, i);
+                if r > best {
+                    best = r;
+                    tied.clear();
                 }
-            };
+                if r == best && r > 0 {
+                    tied.push(gi);
+                }
+            }
+            if best == 0 {
+                segs.push(Segment {
+                    start: i,
+                    end: i + 1,
+                    subgoal: None,
+                });
+                i += 1;
+                continue;
+            }
+            let end = i + best;
+            let subgoal = pick(mdp, table, demo, end, &tied, tie_break, rng);
             segs.push(Segment {
                 start: i,
                 end,
-                subgoal: Some(table.goals[pick]),
+                subgoal: Some(subgoal),
             });
             i = end;
         }
@@ -400,60 +488,6 @@ mod tests {
         }
     }
 
-    /// The segmentation written the plain way, goal by goal along the demonstration
-    /// (`ConsistencyTable::run`), as `segment_all` once was: the reference for the
-    /// word-parallel version.
-    fn segment_goal_by_goal(
-        mdp: &Mdp,
-        t: &ConsistencyTable,
-        allowed: &[usize],
-        demos: &[Demonstration],
-        tie_break: TieBreak,
-        rng: &mut Rng,
-    ) -> Vec<Vec<Segment>> {
-        let mut out = Vec::new();
-        for (d, demo) in demos.iter().enumerate() {
-            let (n, mut i, mut segs) = (demo.len(), 0, Vec::new());
-            while i < n {
-                let best = allowed.iter().map(|&gi| t.run(gi, d, i)).max().unwrap_or(0);
-                if best == 0 {
-                    segs.push(Segment {
-                        start: i,
-                        end: i + 1,
-                        subgoal: None,
-                    });
-                    i += 1;
-                    continue;
-                }
-                let tied: Vec<usize> = allowed
-                    .iter()
-                    .copied()
-                    .filter(|&gi| t.run(gi, d, i) == best)
-                    .collect();
-                let end = i + best;
-                let pick = match tie_break {
-                    TieBreak::Lowest => tied[0],
-                    TieBreak::Random => tied[rng.below(tied.len() as u32) as usize],
-                    TieBreak::Nearest => {
-                        let hops = mdp.reach_distances(demo.state(end));
-                        *tied
-                            .iter()
-                            .min_by_key(|&&gi| (hops[t.goals[gi].idx()], gi))
-                            .unwrap()
-                    }
-                };
-                segs.push(Segment {
-                    start: i,
-                    end,
-                    subgoal: Some(t.goals[pick]),
-                });
-                i = end;
-            }
-            out.push(segs);
-        }
-        out
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         #[test]
@@ -491,10 +525,14 @@ mod tests {
             let subset: Vec<usize> = (0..goals.len()).filter(|&i| keep[i % 64]).collect();
             for allowed in [(0..goals.len()).collect::<Vec<_>>(), subset] {
                 for tb in [TieBreak::Nearest, TieBreak::Lowest, TieBreak::Random] {
-                    let fast = segment_all(&mdp, &t, &allowed, &demos, tb, &mut Rng::new(seed));
+                    let fast =
+                        segment_by_columns(&mdp, &t, &allowed, &demos, tb, &mut Rng::new(seed));
                     let plain =
                         segment_goal_by_goal(&mdp, &t, &allowed, &demos, tb, &mut Rng::new(seed));
-                    prop_assert_eq!(fast, plain);
+                    prop_assert_eq!(&fast, &plain);
+                    // segment_all takes one of them.
+                    let chosen = segment_all(&mdp, &t, &allowed, &demos, tb, &mut Rng::new(seed));
+                    prop_assert_eq!(chosen, fast);
                 }
             }
         }
