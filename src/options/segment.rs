@@ -227,6 +227,47 @@ fn pick(
     table.goals[gi]
 }
 
+/// The greedy loop shared by both ways of finding reaches: from each segment start
+/// `i` of demonstration `d`, `furthest(d, i, tied)` returns the furthest reach of the
+/// allowed goals and fills `tied` with the goals reaching that far (ascending); a reach
+/// of 0 gives a one-step segment without an option.
+fn segment_with(
+    mdp: &Mdp,
+    table: &ConsistencyTable,
+    demos: &[Demonstration],
+    tie_break: TieBreak,
+    rng: &mut Rng,
+    mut furthest: impl FnMut(usize, usize, &mut Vec<usize>) -> usize,
+) -> Vec<Vec<Segment>> {
+    let mut tied: Vec<usize> = Vec::new();
+    let mut out = Vec::with_capacity(demos.len());
+    for (d, demo) in demos.iter().enumerate() {
+        let mut segs = Vec::new();
+        let mut i = 0;
+        while i < demo.len() {
+            tied.clear();
+            let best = furthest(d, i, &mut tied);
+            let (end, subgoal) = if best == 0 {
+                (i + 1, None)
+            } else {
+                let end = i + best;
+                (
+                    end,
+                    Some(pick(mdp, table, demo, end, &tied, tie_break, rng)),
+                )
+            };
+            segs.push(Segment {
+                start: i,
+                end,
+                subgoal,
+            });
+            i = end;
+        }
+        out.push(segs);
+    }
+    out
+}
+
 /// [`segment_all`] over the side-on table.
 fn segment_by_columns(
     mdp: &Mdp,
@@ -240,51 +281,35 @@ fn segment_by_columns(
     // cols[p·words..]: bit j set when goal allowed[j] is consistent with pair p.
     let mut cols = vec![0u64; table.pairs.len() * words];
     for (j, &gi) in allowed.iter().enumerate() {
-        let row = table.row(gi);
         for p in 0..table.pairs.len() {
-            if row[p / 64] >> (p % 64) & 1 == 1 {
+            if table.consistent(gi, p as u32) {
                 cols[p * words + j / 64] |= 1 << (j % 64);
             }
         }
     }
     let mut alive = vec![0u64; words];
     let mut next = vec![0u64; words];
-    let mut tied: Vec<usize> = Vec::new();
-    let mut out = Vec::with_capacity(demos.len());
-    for (d, demo) in demos.iter().enumerate() {
+    segment_with(mdp, table, demos, tie_break, rng, |d, i, tied| {
         let steps = &table.steps[d];
-        let n = demo.len();
-        let mut segs = Vec::new();
-        let mut i = 0;
-        while i < n {
-            alive.fill(!0);
-            if allowed.len() % 64 != 0 {
-                alive[words - 1] = (1 << (allowed.len() % 64)) - 1;
+        alive.fill(!0);
+        if allowed.len() % 64 != 0 {
+            alive[words - 1] = (1 << (allowed.len() % 64)) - 1;
+        }
+        let mut k = i;
+        while k < steps.len() {
+            let col = &cols[steps[k] as usize * words..][..words];
+            let mut any = 0;
+            for ((x, &a), &c) in next.iter_mut().zip(&alive).zip(col) {
+                *x = a & c;
+                any |= *x;
             }
-            let mut k = i;
-            while k < n {
-                let col = &cols[steps[k] as usize * words..][..words];
-                let mut any = 0;
-                for ((x, &a), &c) in next.iter_mut().zip(&alive).zip(col) {
-                    *x = a & c;
-                    any |= *x;
-                }
-                if any == 0 {
-                    break;
-                }
-                std::mem::swap(&mut alive, &mut next);
-                k += 1;
+            if any == 0 {
+                break;
             }
-            if k == i {
-                segs.push(Segment {
-                    start: i,
-                    end: i + 1,
-                    subgoal: None,
-                });
-                i += 1;
-                continue;
-            }
-            tied.clear();
+            std::mem::swap(&mut alive, &mut next);
+            k += 1;
+        }
+        if k > i {
             for (w, &bits) in alive.iter().enumerate() {
                 let mut b = bits;
                 while b != 0 {
@@ -292,17 +317,9 @@ fn segment_by_columns(
                     b &= b - 1;
                 }
             }
-            let subgoal = pick(mdp, table, demo, k, &tied, tie_break, rng);
-            segs.push(Segment {
-                start: i,
-                end: k,
-                subgoal: Some(subgoal),
-            });
-            i = k;
         }
-        out.push(segs);
-    }
-    out
+        k - i
+    })
 }
 
 /// [`segment_all`] goal by goal: for each segment start, each allowed goal's run along
@@ -315,46 +332,20 @@ fn segment_goal_by_goal(
     tie_break: TieBreak,
     rng: &mut Rng,
 ) -> Vec<Vec<Segment>> {
-    let mut tied: Vec<usize> = Vec::new();
-    let mut out = Vec::with_capacity(demos.len());
-    for (d, demo) in demos.iter().enumerate() {
-        let n = demo.len();
-        let mut segs = Vec::new();
-        let mut i = 0;
-        while i < n {
-            let mut best = 0;
-            tied.clear();
-            for &gi in allowed {
-                let r = table.run(gi, d, i);
-                if r > best {
-                    best = r;
-                    tied.clear();
-                }
-                if r == best && r > 0 {
-                    tied.push(gi);
-                }
+    segment_with(mdp, table, demos, tie_break, rng, |d, i, tied| {
+        let mut best = 0;
+        for &gi in allowed {
+            let r = table.run(gi, d, i);
+            if r > best {
+                best = r;
+                tied.clear();
             }
-            if best == 0 {
-                segs.push(Segment {
-                    start: i,
-                    end: i + 1,
-                    subgoal: None,
-                });
-                i += 1;
-                continue;
+            if r == best && r > 0 {
+                tied.push(gi);
             }
-            let end = i + best;
-            let subgoal = pick(mdp, table, demo, end, &tied, tie_break, rng);
-            segs.push(Segment {
-                start: i,
-                end,
-                subgoal: Some(subgoal),
-            });
-            i = end;
         }
-        out.push(segs);
-    }
-    out
+        best
+    })
 }
 
 #[cfg(test)]
