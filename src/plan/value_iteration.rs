@@ -182,6 +182,19 @@ impl Kernel {
         }
     }
 
+    /// This kernel with q and p − q multiplied by γ, so that with no reward a backup
+    /// gives γ·V, i.e. W. It has no `blocked` table (callers pass masks).
+    fn scaled_by_gamma(&self) -> Kernel {
+        Kernel {
+            q: self.gamma * self.q,
+            d: self.gamma * self.d,
+            gamma: self.gamma,
+            blocked: Vec::new(),
+            inv_open: self.inv_open,
+            inv_blocked: self.inv_blocked,
+        }
+    }
+
     /// The new V(s): the local fixed point given the neighbours' W values `w` (entries
     /// of blocked directions are ignored) and the reward `r` for re-entering s.
     #[inline(always)]
@@ -495,16 +508,11 @@ impl<'a> GoalPlanner<'a> {
             "must be in (0, 1e9]",
         )?;
         let n = mdp.n_states();
+        let kernel = Kernel::new(mdp);
         Ok(GoalPlanner {
             mdp,
-            kernel: Kernel::new(mdp),
-            sweep_kernel: {
-                let mut k = Kernel::new(mdp);
-                k.q *= k.gamma;
-                k.d *= k.gamma;
-                k.blocked = Vec::new();
-                k
-            },
+            sweep_kernel: kernel.scaled_by_gamma(),
+            kernel,
             params,
             c,
             components: mdp.components(),
@@ -691,10 +699,8 @@ impl<'a> GoalPlanner<'a> {
                         (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]))
                     };
                     // Stores W (= γ·V: the kernel is scaled) for lanes j, j + 1; with
-                    // TEST, the moved bits
-                    // (the stopping rule on W: |W′ − W| > tol·|W′|).
-                    let store = |j: usize, na: V2| {
-                        let nw = na;
+                    // TEST, the moved bits (the stopping rule on W: |W′ − W| > tol·|W′|).
+                    let store = |j: usize, nw: V2| {
                         let moved = if TEST {
                             let wa = V2::load(wsp.add(j));
                             nw.sub(wa).abs().gt_mask(tv.mul(nw.abs())) << j
@@ -767,8 +773,7 @@ impl<'a> GoalPlanner<'a> {
             // stays c and is not tested (testing it would never pass).
             let mut moved = 0u8;
             for l in 0..LANES {
-                let nw = new[l];
-                moved |= (((nw - w[l]).abs() > tol * nw.abs()) as u8) << l;
+                moved |= (((new[l] - w[l]).abs() > tol * new[l].abs()) as u8) << l;
             }
             converged &= moved & !goal == 0;
             if goal == 0 {
