@@ -199,9 +199,10 @@ impl<'t> Agent<'t> {
             self.q[i] = v;
             let w = self.t.stride;
             let row = &self.q[s.idx() * w..(s.idx() + 1) * w];
-            self.best[s.idx()] = row_max(row);
+            let m = row_max(row);
+            self.best[s.idx()] = m;
             if !self.ties.is_empty() {
-                self.ties[s.idx()] = tie_mask(row, row_max(row));
+                self.ties[s.idx()] = tie_mask(row, m);
             }
         }
     }
@@ -363,9 +364,8 @@ impl<'t> Agent<'t> {
                 // a < 4.
                 macro_rules! intra_pass {
                     ($prim:literal) => {{
-                        const PRIM: bool = $prim;
                         unsafe {
-                            intra_row::<PRIM>(
+                            intra_row::<$prim>(
                                 q,
                                 rs,
                                 row2,
@@ -456,9 +456,9 @@ impl<'t> Agent<'t> {
         let w = self.t.stride;
         (0..self.t.n_states)
             .map(|s| {
-                let row = &self.q[s * w..(s + 1) * w];
-                let m = row_max(row);
-                (m != f64::NEG_INFINITY).then(|| tie_mask(row, m).trailing_zeros() as usize)
+                let m = self.best[s];
+                (m != f64::NEG_INFINITY)
+                    .then(|| tie_mask(&self.q[s * w..(s + 1) * w], m).trailing_zeros() as usize)
             })
             .collect()
     }
@@ -481,8 +481,7 @@ impl<'t> Agent<'t> {
             };
         }
         let pick = |s: usize, rng: &mut Rng| {
-            let row = &q[s * w..(s + 1) * w];
-            choose(t, row, row_max(row), None, rng, 0, s)
+            choose(t, &q[s * w..(s + 1) * w], self.best[s], None, rng, 0, s)
         };
         let mut cur = pick(s, &mut rng);
         while (steps.len() as u32) < max_steps {
@@ -502,7 +501,7 @@ impl<'t> Agent<'t> {
             }
             let mut term = cur < t.n_prim || cur >= no || t.act[s2 * w + cur] == NO_ACTION;
             if !term && self.params.interruption {
-                term = q[s2 * w + cur] < row_max(&q[s2 * w..(s2 + 1) * w]);
+                term = q[s2 * w + cur] < self.best[s2];
             }
             if term {
                 cur = pick(s2, &mut rng);
