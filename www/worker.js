@@ -81,11 +81,9 @@ function helperReady(i) {
   ]);
 }
 
-/** How many helpers delivered their part for the last learn-options call. */
-let helpersUsed = 0;
-
+/** Runs learn-options; returns {text, helpers: how many helpers delivered a part}. */
 async function learnOptions(text) {
-  helpersUsed = 0;
+  let helpersUsed = 0;
   if (HELPERS > 0) {
     // Start the helpers with the first learn-options call of any size, in the
     // background, so that they are running (script and module loaded, ≈ 0.3 s) by the
@@ -124,7 +122,7 @@ async function learnOptions(text) {
       }
     }
   }
-  return run('learn-options', text);
+  return { text: run('learn-options', text), helpers: helpersUsed };
 }
 
 function plan({ map, dynamics }) {
@@ -163,9 +161,9 @@ self.onmessage = async (e) => {
       return;
     }
     const req = typeof request === 'string' ? request : JSON.stringify(request);
-    const text = stage === 'learn-options' ? await learnOptions(req) : run(stage, req);
+    const { text, helpers } = stage === 'learn-options' ? await learnOptions(req) : { text: run(stage, req) };
     const reply = { id, result: parse ? JSON.parse(text) : text, ms: performance.now() - t0 };
-    if (stage === 'learn-options') reply.helpers = helpersUsed;
+    if (helpers !== undefined) reply.helpers = helpers;
     self.postMessage(reply);
   } catch (err) {
     self.postMessage({ id, error: String(err?.message ?? err), fatal: hasPanicked() });
