@@ -16,7 +16,7 @@
 //! maximum can see: it is compared (ties, interruption) or added to a target whose
 //! update q + α (t − q) gives the same bits for t = ±0.
 
-pub(super) use imp::{intra_row, row_max, tie_mask};
+pub(super) use imp::{intra_row, prim_update, row_max, tie_mask};
 
 #[cfg(not(any(
     all(target_arch = "wasm32", target_feature = "simd128"),
@@ -82,6 +82,7 @@ mod scalar {
     /// Rows `rs..rs+w` and `r2..r2+w` lie in `q`, `act_row` and `stay_row` (the act
     /// row of s and the stay row of s′) have `w` entries, `w` is a multiple of 4.
     /// `r2` may equal `rs`: each lane reads its own old value before writing it.
+    /// Returns the new row's maximum ([`row_max`]).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub unsafe fn intra_row<const PRIM: bool>(
@@ -96,7 +97,7 @@ mod scalar {
         r: f64,
         alpha: f64,
         gamma: f64,
-    ) {
+    ) -> f64 {
         if PRIM {
             debug_assert!(act_row[..4]
                 .iter()
@@ -112,6 +113,28 @@ mod scalar {
             let new = *qi + alpha * (r + gamma * u - *qi);
             *qi = if agrees { new } else { *qi };
         }
+        row_max(q.get_unchecked(rs..rs + w))
+    }
+
+    /// The update of the set A alone (a row of the four primitives): Q(s,a) moves
+    /// toward `target` = r + γ max Q(s′,·), the other three lanes stay; returns the
+    /// row's new maximum and tied maxima, as [`row_max`] and [`tie_mask`] would.
+    ///
+    /// # Safety
+    /// `rs..rs+4` lies in `q`, `a` < 4.
+    #[inline(always)]
+    pub unsafe fn prim_update(
+        q: &mut [f64],
+        rs: usize,
+        a: usize,
+        target: f64,
+        alpha: f64,
+    ) -> (f64, u64) {
+        let qi = q.get_unchecked_mut(rs + a);
+        *qi += alpha * (target - *qi);
+        let row = q.get_unchecked(rs..rs + 4);
+        let m = row_max(row);
+        (m, tie_mask(row, m))
     }
 }
 
@@ -166,6 +189,36 @@ mod imp {
         m
     };
 
+    /// The update of the set A alone: see the scalar version (in lanes.rs). The new
+    /// row's maximum and tied maxima come from the lanes just computed, not from
+    /// reloading the row (whose reload the compiler cannot move past the store of the
+    /// maximum, and which then waits on the row's store).
+    ///
+    /// # Safety
+    /// `rs..rs+4` lies in `q`, `a` < 4.
+    #[inline(always)]
+    pub unsafe fn prim_update(
+        q: &mut [f64],
+        rs: usize,
+        a: usize,
+        target: f64,
+        alpha: f64,
+    ) -> (f64, u64) {
+        let qp = q.as_mut_ptr().add(rs);
+        let agree = PRIM_AGREE.get_unchecked(a).as_ptr();
+        let (target, alpha) = (V2::splat(target), V2::splat(alpha));
+        let mut new = [V2::splat(0.0); 2];
+        for (h, j) in [0, 2].into_iter().enumerate() {
+            let old = V2::load(qp.add(j));
+            let upd = old.add(alpha.mul(target.sub(old)));
+            new[h] = V2::select(V2::load_bits(agree.add(j)), upd, old);
+            new[h].store(qp.add(j));
+        }
+        let m = new[0].max(new[1]);
+        let m = m.max(m.swap());
+        (m.first(), new[0].eq_mask(m) | new[1].eq_mask(m) << 2)
+    }
+
     /// The intra-option updates of the step (s, a, s′) as one pass over the row of s:
     /// see the scalar version (in lanes.rs, for targets without these lanes). With
     /// `PRIM` the primitives' lanes 0..4 take the target r + γ v2 (a primitive never
@@ -191,7 +244,7 @@ mod imp {
         r: f64,
         alpha: f64,
         gamma: f64,
-    ) {
+    ) -> f64 {
         let qp = q.as_mut_ptr();
         let (ap, sp) = (act_row.as_ptr(), stay_row.as_ptr());
         let (v2, r, alpha, gamma) = (
@@ -200,15 +253,20 @@ mod imp {
             V2::splat(alpha),
             V2::splat(gamma),
         );
+        // The new row's maximum from the lanes as they are written (two running maxima,
+        // even and odd pairs, as in `row_max`), not from reloading the row.
+        let mut acc = [V2::splat(f64::NEG_INFINITY); 2];
         let mut from = 0;
         if PRIM {
             debug_assert!(a < 4);
             let target = r.add(gamma.mul(v2));
             let agree = PRIM_AGREE.get_unchecked(a).as_ptr();
-            for j in [0, 2] {
+            for (h, j) in [0, 2].into_iter().enumerate() {
                 let old = V2::load(qp.add(rs + j));
                 let new = old.add(alpha.mul(target.sub(old)));
-                V2::select(V2::load_bits(agree.add(j)), new, old).store(qp.add(rs + j));
+                let kept = V2::select(V2::load_bits(agree.add(j)), new, old);
+                kept.store(qp.add(rs + j));
+                acc[h] = kept;
             }
             from = 4;
         }
@@ -218,8 +276,13 @@ mod imp {
             let u = V2::select(V2::load_bits(sp.add(j)), V2::load(qp.add(r2 + j)), v2);
             let new = old.add(alpha.mul(r.add(gamma.mul(u)).sub(old)));
             let agrees = V2::load_bits(ap.add(j)).eq_bits(a);
-            V2::select(agrees, new, old).store(qp.add(rs + j));
+            let kept = V2::select(agrees, new, old);
+            kept.store(qp.add(rs + j));
+            let h = (j / 2) % 2;
+            acc[h] = acc[h].max(kept);
         }
+        let m = acc[0].max(acc[1]);
+        m.max(m.swap()).first()
     }
 }
 
@@ -255,8 +318,13 @@ mod tests {
             // The intra-option row update, on two rows (s ≠ s′) or one (s = s′).
             let same = rng.below(4) == 0;
             let mut q: Vec<f64> = r.iter().chain(&row(&mut rng, w)).copied().collect();
+            // Options unavailable in s (−∞; s is the first row) take no action there, as
+            // in `Tables`, so no update meets −∞ (which would make NaN, never in Q).
             let act: Vec<u64> = (0..w)
-                .map(|_| wide_action([0, 1, 2, 3, 255][rng.below(5) as usize]))
+                .map(|o| match q[o] {
+                    f64::NEG_INFINITY => wide_action(255),
+                    _ => wide_action([0, 1, 2, 3, 255][rng.below(5) as usize]),
+                })
                 .collect();
             let stay: Vec<u64> = (0..w)
                 .map(|_| 0u64.wrapping_sub(rng.below(2) as u64))
@@ -275,27 +343,69 @@ mod tests {
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             let q0 = q.clone();
             // SAFETY: both rows are in q, act and stay have w entries, w % 4 == 0, a < 4.
-            unsafe {
-                intra_row::<false>(&mut q, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma);
-                scalar::intra_row::<false>(
-                    &mut qs, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma,
-                );
-            }
+            let (mx, mxs) = unsafe {
+                (
+                    intra_row::<false>(&mut q, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma),
+                    scalar::intra_row::<false>(
+                        &mut qs, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma,
+                    ),
+                )
+            };
             assert_eq!(bits(&q), bits(&qs), "{args:?}");
+            // The returned maximum is the new row's (equal as floats: see above).
+            assert!(
+                mx == mxs && mx == scalar::row_max(&q[rs..rs + w]),
+                "{args:?}"
+            );
             // With primitives in lanes 0..4: the fast path equals the general one.
             let (mut act, mut stay) = (act, stay);
+            let mut q0 = q0;
             for o in 0..4 {
                 act[o] = wide_action(o as u8);
                 stay[o] = 0;
+                // A primitive is available wherever a step is taken.
+                if q0[rs + o] == f64::NEG_INFINITY {
+                    q0[rs + o] = 0.0;
+                }
             }
             let (mut qp, mut qg) = (q0.clone(), q0);
-            unsafe {
-                intra_row::<true>(&mut qp, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma);
-                scalar::intra_row::<false>(
-                    &mut qg, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma,
-                );
-            }
+            let (mp, mg) = unsafe {
+                (
+                    intra_row::<true>(&mut qp, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma),
+                    scalar::intra_row::<false>(
+                        &mut qg, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma,
+                    ),
+                )
+            };
+            assert!(mp == mg, "{args:?}");
             assert_eq!(bits(&qp), bits(&qg), "{args:?}");
+        }
+    }
+
+    #[test]
+    fn the_primitives_row_update_equals_the_general_pass() {
+        let mut rng = Rng::new(12);
+        for _ in 0..20_000 {
+            let q0 = row(&mut rng, 4);
+            let a = rng.below(4) as usize;
+            if q0[a] == f64::NEG_INFINITY {
+                continue; // the chosen primitive is available: its value is finite
+            }
+            let target = [0.0, -0.0, 970.0, -10.0, q0[a], rng.unit() * 50.0][rng.below(6) as usize];
+            let alpha = [0.1, 0.5, 1.0][rng.below(3) as usize];
+            let (mut q, mut qs) = (q0.clone(), q0.clone());
+            // SAFETY: the row has 4 entries, a < 4.
+            let (m, mask) = unsafe { prim_update(&mut q, 0, a, target, alpha) };
+            let (ms, masks) = unsafe { scalar::prim_update(&mut qs, 0, a, target, alpha) };
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&q), bits(&qs), "{q0:?} {a} {target} {alpha}");
+            // Hand-computed: only lane a moves, by α (target − q).
+            let mut want = q0.clone();
+            want[a] += alpha * (target - want[a]);
+            assert_eq!(bits(&q), bits(&want));
+            assert!(m == ms && m == scalar::row_max(&want), "{q0:?}");
+            assert_eq!(mask, masks);
+            assert_eq!(mask, scalar::tie_mask(&want, scalar::row_max(&want)));
         }
     }
 }

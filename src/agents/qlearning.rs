@@ -51,7 +51,7 @@ use crate::mdp::{Action, StateId};
 use crate::options::NO_ACTION;
 use crate::rng::Rng;
 
-use super::lanes::{intra_row, row_max, tie_mask};
+use super::lanes::{intra_row, prim_update, row_max, tie_mask};
 use super::params::AgentParams;
 use super::tables::{direction, unit_cut, Tables};
 
@@ -251,15 +251,16 @@ impl<'t> Agent<'t> {
     /// `full`: do the intra-option updates as one branch-free pass over the whole row
     /// (an update where the option agrees, the old value kept where it does not) instead
     /// of walking the list of agreeing options. Same results; faster for narrow rows,
-    /// where the list's varying length costs mispredicted branches. `TIES`: the tied
-    /// maxima are kept per state ([`Agent::caches_ties`]).
+    /// where the list's varying length costs mispredicted branches. `A_ALONE`: the set
+    /// is the four primitives alone ([`Agent::caches_ties`]): their tied maxima are kept
+    /// per state, and the step drops what a primitive never needs (see below).
     #[inline(always)]
-    fn run_impl<const TIES: bool>(&mut self, start: usize, w: usize, full: bool) -> Episode {
+    fn run_impl<const A_ALONE: bool>(&mut self, start: usize, w: usize, full: bool) -> Episode {
         let t = self.t;
         let q = &mut self.q[..];
         let best = &mut self.best[..];
         let ties = &mut self.ties[..];
-        debug_assert!(!TIES || ties.len() == t.n_states);
+        debug_assert!(!A_ALONE || (ties.len() == t.n_states && w == 4 && t.n_opt == 4));
         // The generator's state as a local, so it lives in registers (through `self` the
         // compiler keeps it in memory: it cannot tell it apart from Q's stores).
         let mut rng_local = self.rng.clone();
@@ -308,7 +309,7 @@ impl<'t> Agent<'t> {
                 let b = row_max(row!(s));
                 debug_assert!(s < best.len());
                 *unsafe { best.get_unchecked_mut(s) } = b;
-                if TIES {
+                if A_ALONE {
                     let m = tie_mask(row!(s), b);
                     debug_assert!(s < ties.len());
                     *unsafe { ties.get_unchecked_mut(s) } = m;
@@ -320,7 +321,7 @@ impl<'t> Agent<'t> {
         // The kept tied maxima of a state, when they are kept.
         macro_rules! kept_ties {
             ($s:expr) => {
-                if TIES {
+                if A_ALONE {
                     Some(at!(ties, $s))
                 } else {
                     None
@@ -333,7 +334,12 @@ impl<'t> Agent<'t> {
         let mut gk = 1.0;
         let mut steps = 0u32;
         let episode = loop {
-            let a = if cur < np {
+            let a = if A_ALONE {
+                // Every state where a step is taken has the four primitives available,
+                // so the choice is never the random primitive of a state without options.
+                debug_assert!(cur < 4);
+                cur & 3
+            } else if cur < np {
                 cur
             } else if cur < no {
                 at!(t.act, s * w + cur) as usize
@@ -357,15 +363,46 @@ impl<'t> Agent<'t> {
             } else {
                 m2
             };
+            if A_ALONE {
+                // A primitive ends after its one step, so its intra-option update and its
+                // SMDP update (return r, γ¹ = γ) are the same update, made once if either
+                // switch is on; there is no return to accumulate and nothing to
+                // interrupt, and every step is a decision.
+                if intra || smdp {
+                    debug_assert!(s * 4 + 4 <= q.len() && s < best.len() && s < ties.len());
+                    // SAFETY: the row of s is in Q (S·4 entries), best and ties have S;
+                    // a < 4.
+                    unsafe {
+                        let (m, tied) = prim_update(q, s * 4, a, r + gamma * v2, alpha);
+                        *best.get_unchecked_mut(s) = m;
+                        *ties.get_unchecked_mut(s) = tied;
+                    }
+                }
+                if done {
+                    break Episode {
+                        steps,
+                        reached: true,
+                    };
+                }
+                if steps >= cap {
+                    break Episode {
+                        steps,
+                        reached: false,
+                    };
+                }
+                cur = choose(t, row!(s2), at!(best, s2), kept_ties!(s2), rng, eps_cut, s2);
+                s = s2;
+                continue;
+            }
             if intra && full {
                 let rs = s * w;
                 debug_assert!(rs + w <= q.len() && row2 + w <= q.len());
                 // SAFETY: rows of s and s′ are in Q; the act and stay rows have W entries;
-                // a < 4.
+                // a < 4; s < S = best.len().
                 macro_rules! intra_pass {
                     ($prim:literal) => {{
                         unsafe {
-                            intra_row::<$prim>(
+                            let m = intra_row::<$prim>(
                                 q,
                                 rs,
                                 row2,
@@ -378,6 +415,8 @@ impl<'t> Agent<'t> {
                                 alpha,
                                 gamma,
                             );
+                            debug_assert!(s < best.len() && ties.is_empty());
+                            *best.get_unchecked_mut(s) = m;
                         }
                     }};
                 }
@@ -386,7 +425,6 @@ impl<'t> Agent<'t> {
                 } else {
                     intra_pass!(false)
                 }
-                refresh!(s);
             } else if intra {
                 let k = 4 * s + a;
                 let (lo, hi) = (
