@@ -27,6 +27,7 @@
 //!
 //! Cost per sweep: O(S) with a small constant (four neighbours per state).
 
+use super::tree::{tree_components, TreeSolver};
 use crate::error::{check_f64, Result};
 use crate::mdp::{Action, Mdp, StateId};
 use serde::{Deserialize, Serialize};
@@ -140,22 +141,22 @@ pub struct Plan {
 /// value, rather than plugging in the old V(s), removes the self-loop weight from the
 /// error recursion: about three times fewer sweeps in corridors and along walls. The
 /// fixed point, and so the answer, is the same as plain value iteration's.
-struct Kernel {
+pub(super) struct Kernel {
     /// q = (1 − p)/3, the coefficient of every direction's W.
-    q: f64,
+    pub(super) q: f64,
     /// p − q, the intended direction's extra weight.
-    d: f64,
-    gamma: f64,
+    pub(super) d: f64,
+    pub(super) gamma: f64,
     /// Per state: bit b set when direction b is blocked.
-    blocked: Vec<u8>,
+    pub(super) blocked: Vec<u8>,
     /// 1 / (1 − γ q |B|), indexed by |B|: the divisor for an open action.
-    inv_open: [f64; 5],
+    pub(super) inv_open: [f64; 5],
     /// 1 / (1 − γ (q |B| + p − q)), indexed by |B|: the divisor for a blocked action.
     inv_blocked: [f64; 5],
 }
 
 impl Kernel {
-    fn new(mdp: &Mdp) -> Self {
+    pub(super) fn new(mdp: &Mdp) -> Self {
         let p = mdp.dynamics().p_intended;
         let q = mdp.dynamics().p_other();
         let d = p - q;
@@ -312,7 +313,7 @@ impl Kernel {
         (abs, rel)
     }
 
-    fn action_set(&self, w: [f64; 4], tie: f64) -> (ActionSet, [f64; 4]) {
+    pub(super) fn action_set(&self, w: [f64; 4], tie: f64) -> (ActionSet, [f64; 4]) {
         let q = self.q_values(w);
         let best = q[0].max(q[1]).max(q[2].max(q[3]));
         let cut = best - tie * best.abs();
@@ -492,10 +493,19 @@ pub struct GoalPlanner<'a> {
     layer_end: Vec<u32>,
     /// Breadth-first distance during the search, then each state's position in `order`.
     dist: Vec<u32>,
+    /// Per component label: whether it is a tree and p > 1/4, so its goals are solved
+    /// exactly ([`super::tree`]).
+    tree_component: Vec<bool>,
+    tree: TreeSolver,
+    /// Whether batches whose goals all lie in tree components are solved exactly
+    /// (default; off only to compare with value iteration in tests).
+    pub(crate) use_trees: bool,
     /// Total sweeps over all batches solved so far.
     pub total_sweeps: u64,
     /// Batches that hit `max_sweeps` before converging.
     pub unconverged: u32,
+    /// Goals solved exactly on a tree component, without sweeps.
+    pub tree_goals: u64,
 }
 
 impl<'a> GoalPlanner<'a> {
@@ -509,13 +519,23 @@ impl<'a> GoalPlanner<'a> {
         )?;
         let n = mdp.n_states();
         let kernel = Kernel::new(mdp);
+        let components = mdp.components();
+        let tree_component = if kernel.d > 0.0 {
+            tree_components(mdp, &components)
+        } else {
+            Vec::new()
+        };
         Ok(GoalPlanner {
             mdp,
             sweep_kernel: kernel.scaled_by_gamma(),
             kernel,
             params,
             c,
-            components: mdp.components(),
+            components,
+            tree_component,
+            tree: TreeSolver::new(n),
+            use_trees: true,
+            tree_goals: 0,
             w: vec![[0.0; LANES]; n],
             cnext: vec![[0; 4]; n],
             cblocked: vec![0; n],
@@ -545,6 +565,26 @@ impl<'a> GoalPlanner<'a> {
             (1..=LANES).contains(&k) && out.len() == k * n,
             "solve_batch: 1..=LANES goals and k·S outputs"
         );
+        // Goals all on tree components: solved exactly, one by one (a batch whose
+        // check fails anywhere is solved by value iteration instead, as a whole).
+        let on_tree = |g: &StateId| {
+            self.tree_component
+                .get(self.components[g.idx()] as usize)
+                .copied()
+                .unwrap_or(false)
+        };
+        if self.use_trees && goals.iter().all(on_tree) {
+            let (next, kernel, tie, c) =
+                (mdp.next(), &self.kernel, self.params.tie_tolerance, self.c);
+            let tree = &mut self.tree;
+            let exact = goals.iter().enumerate().all(|(l, g)| {
+                tree.solve(next, kernel, tie, g.idx(), c, &mut out[l * n..(l + 1) * n])
+            });
+            if exact {
+                self.tree_goals += k as u64;
+                return;
+            }
+        }
         // Multi-source breadth-first order from the goals.
         self.dist.fill(u32::MAX);
         self.order.clear();
@@ -1027,7 +1067,9 @@ mod tests {
     fn goal_action_sets_equal_those_of_a_much_tighter_solve() {
         // The options' goal solves stop at 1e-8 (relative change, tested every
         // TEST_EVERY-th full sweep, behind the growing front); their action sets must be
-        // those of a 1e-13 solve, which is exact up to rounding, for every goal.
+        // those of a 1e-13 solve, which is exact up to rounding, for every goal. (Value
+        // iteration throughout: the maze's goals would otherwise be solved exactly on
+        // its tree, see plan::tree.)
         for name in ["four-rooms-pond", "open-32", "maze-32"] {
             let m = Mdp::new(&crate::bench::grid(name).unwrap(), Dynamics::default()).unwrap();
             let n = m.n_states();
@@ -1037,6 +1079,7 @@ mod tests {
                     ..PlanParams::default()
                 };
                 let mut gp = GoalPlanner::new(&m, 50.0, params).unwrap();
+                gp.use_trees = false;
                 let mut all = Vec::with_capacity(n * n);
                 let goals: Vec<StateId> = (0..n as u32).map(StateId).collect();
                 let mut out = vec![ActionSet(0); LANES * n];
