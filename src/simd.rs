@@ -63,6 +63,11 @@ impl V2 {
     pub fn max(self, o: V2) -> V2 {
         V2(f64x2_pmax(self.0, o.0))
     }
+    /// A comparison min (`o < self ? o : self`): no NaN handling.
+    #[inline(always)]
+    pub fn min(self, o: V2) -> V2 {
+        V2(f64x2_pmin(self.0, o.0))
+    }
     #[inline(always)]
     pub fn swap(self) -> V2 {
         V2(i64x2_shuffle::<1, 0>(self.0, self.0))
@@ -135,6 +140,11 @@ impl V2 {
     #[inline(always)]
     pub fn max(self, o: V2) -> V2 {
         V2(unsafe { _mm_max_pd(self.0, o.0) })
+    }
+    /// A comparison min (`self < o ? self : o`, `minpd`): no NaN handling.
+    #[inline(always)]
+    pub fn min(self, o: V2) -> V2 {
+        V2(unsafe { _mm_min_pd(self.0, o.0) })
     }
     #[inline(always)]
     pub fn swap(self) -> V2 {

@@ -190,9 +190,11 @@ mod imp {
     };
 
     /// The update of the set A alone: see the scalar version (in lanes.rs). The new
-    /// row's maximum and tied maxima come from the lanes just computed, not from
-    /// reloading the row (whose reload the compiler cannot move past the store of the
-    /// maximum, and which then waits on the row's store).
+    /// row's maximum and tied maxima are the updated lane's value against the other
+    /// three lanes' maximum and tied maxima, and those come from the row as it was:
+    /// they do not wait for s′, so the step's dependent chain (on a blocked move the
+    /// next decision waits for this row) is the update, one compare and a few integer
+    /// operations, instead of the update, a reduction tree and a mask of the new row.
     ///
     /// # Safety
     /// `rs..rs+4` lies in `q`, `a` < 4.
@@ -206,18 +208,41 @@ mod imp {
     ) -> (f64, u64) {
         let qp = q.as_mut_ptr().add(rs);
         let agree = PRIM_AGREE.get_unchecked(a).as_ptr();
+        let (lo, hi) = (V2::load(qp), V2::load(qp.add(2)));
+        let (at_lo, at_hi) = (V2::load_bits(agree), V2::load_bits(agree.add(2)));
+        // The other lanes, with lane a at −∞ (a min against −∞ there, +∞ elsewhere).
+        let others_cut = PRIM_OTHERS.get_unchecked(a).as_ptr();
+        let (olo, ohi) = (
+            lo.min(V2::load(others_cut)),
+            hi.min(V2::load(others_cut.add(2))),
+        );
+        let others = olo.max(ohi);
+        let others = others.max(others.swap());
+        let tied_others = olo.eq_mask(others) | ohi.eq_mask(others) << 2;
+        // Lane a's update, in both lanes of a pair.
+        let old = V2::splat(*qp.add(a));
         let (target, alpha) = (V2::splat(target), V2::splat(alpha));
-        let mut new = [V2::splat(0.0); 2];
-        for (h, j) in [0, 2].into_iter().enumerate() {
-            let old = V2::load(qp.add(j));
-            let upd = old.add(alpha.mul(target.sub(old)));
-            new[h] = V2::select(V2::load_bits(agree.add(j)), upd, old);
-            new[h].store(qp.add(j));
-        }
-        let m = new[0].max(new[1]);
-        let m = m.max(m.swap());
-        (m.first(), new[0].eq_mask(m) | new[1].eq_mask(m) << 2)
+        let new = old.add(alpha.mul(target.sub(old)));
+        V2::select(at_lo, new, lo).store(qp);
+        V2::select(at_hi, new, hi).store(qp.add(2));
+        // new > others: a alone; new == others: a and the others' ties; below: theirs.
+        let above = new.gt_mask(others) & 1;
+        let below = others.gt_mask(new) & 1;
+        let mask = ((below ^ 1) << a) | (tied_others & above.wrapping_sub(1));
+        (new.max(others).first(), mask)
     }
+
+    /// `PRIM_OTHERS[a]`: −∞ in lane a, +∞ in the others (a row's min with it hides
+    /// lane a from a maximum; Q is never +∞).
+    static PRIM_OTHERS: [[f64; 4]; 4] = {
+        let mut m = [[f64::INFINITY; 4]; 4];
+        let mut a = 0;
+        while a < 4 {
+            m[a][a] = f64::NEG_INFINITY;
+            a += 1;
+        }
+        m
+    };
 
     /// The intra-option updates of the step (s, a, s′) as one pass over the row of s:
     /// see the scalar version (in lanes.rs, for targets without these lanes). With
