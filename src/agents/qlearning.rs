@@ -117,8 +117,8 @@ fn choose(
     eps_cut: u64,
     s: usize,
 ) -> usize {
-    // (With kept ties the set is A alone, available wherever a decision is made.)
-    if ties.is_none() && m == f64::NEG_INFINITY {
+    // (A set with the primitives has one available wherever a decision is made.)
+    if ties.is_none() && t.n_prim == 0 && m == f64::NEG_INFINITY {
         return t.n_opt + rng.below(4) as usize;
     }
     if bits(rng) < eps_cut {
@@ -360,7 +360,7 @@ impl<'t> Agent<'t> {
             let m2 = at!(best, s2);
             // max over s′ for the targets: 0 at the destination and where nothing can start
             // (for A alone, nowhere else: the primitives are available everywhere).
-            let v2 = if done || (!A_ALONE && m2 == f64::NEG_INFINITY) {
+            let v2 = if done || (!A_ALONE && np == 0 && m2 == f64::NEG_INFINITY) {
                 0.0
             } else {
                 m2
