@@ -451,7 +451,7 @@ impl<'t> Agent<'t> {
             ret += gk * r;
             gk *= gamma;
             let mut term = done || cur >= no || at!(t.stay, row2 + cur) == 0;
-            if !term && interruption {
+            if interruption && !term {
                 // The row of s′ as updated by this step (it changed if s′ = s).
                 term = at!(q, row2 + cur) < at!(best, s2);
             }
