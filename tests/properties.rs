@@ -74,11 +74,16 @@ proptest! {
             prop_assert_eq!(plan.optimal[s].first(), Some(plan.policy[s]));
         }
         prop_assert!(worst < 1e-8, "relative Bellman residual {}", worst);
-        // The greedy policy's exact value (a linear solve) equals V.
+        // The greedy policy's exact value (a linear solve) equals V up to what the tie
+        // rule allows: the policy may take, in any state, an action up to
+        // tie_tolerance·|max Q| below the best, and V has its residual, so in the sup
+        // norm |V_π − V| ≤ (tie_tolerance·max|V| + residual)/(1 − γ).
         let exact = policy_value_exact(&mdp, &plan.policy).unwrap();
+        let top = plan.v.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let bound = (params.tie_tolerance * top + 1e-8 * top) / (1.0 - d.gamma) + 1e-12 * top;
         for s in 0..mdp.n_states() {
-            prop_assert!((exact[s] - plan.v[s]).abs() <= 1e-7 * plan.v[s].abs().max(1.0),
-                "state {}: exact {} vs V {}", s, exact[s], plan.v[s]);
+            prop_assert!((exact[s] - plan.v[s]).abs() <= bound,
+                "state {}: exact {} vs V {} (bound {})", s, exact[s], plan.v[s], bound);
         }
     }
 
