@@ -19,6 +19,10 @@ cargo clippy --quiet --all-targets -- -D warnings
 cargo clippy --quiet --target wasm32-unknown-unknown --lib --test wasm -- -D warnings
 
 step "native tests (unit, integration, property, doc)"
+# Property tests draw their cases from a fixed seed here, so this run is repeatable
+# (a plain `cargo test` draws fresh cases each time; failures found that way are kept
+# in the *.proptest-regressions files and re-run first). Override to explore.
+export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-20261215}"
 cargo test --profile ci
 
 step "binding layer under Node (wasm-bindgen-test)"
