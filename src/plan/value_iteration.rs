@@ -468,6 +468,10 @@ const _: () = assert!(
 /// form a dependency chain), and the arithmetic vectorises. A lane may run a few sweeps
 /// beyond its own convergence: results depend on the batching, which is fixed (goals in
 /// state order, [`LANES`] per batch) so they are the same everywhere.
+///
+/// A batch whose goals all lie in tree-shaped components (perfect mazes; p > 1/4) is
+/// solved exactly instead, goal by goal in O(S), with the same action sets
+/// ([`super::tree`]).
 pub struct GoalPlanner<'a> {
     mdp: &'a Mdp,
     kernel: Kernel,
@@ -506,6 +510,10 @@ pub struct GoalPlanner<'a> {
     pub unconverged: u32,
     /// Goals solved exactly on a tree component, without sweeps.
     pub tree_goals: u64,
+    /// State positions swept over all batches (the sweeps' work).
+    pub positions_swept: u64,
+    /// [`TRAIL_MARGIN`]; `usize::MAX` keeps every sweep from the goals (tests).
+    pub(crate) trail_margin: usize,
 }
 
 impl<'a> GoalPlanner<'a> {
@@ -536,6 +544,8 @@ impl<'a> GoalPlanner<'a> {
             tree: TreeSolver::new(n),
             use_trees: true,
             tree_goals: 0,
+            positions_swept: 0,
+            trail_margin: TRAIL_MARGIN,
             w: vec![[0.0; LANES]; n],
             cnext: vec![[0; 4]; n],
             cblocked: vec![0; n],
@@ -682,30 +692,80 @@ impl<'a> GoalPlanner<'a> {
         };
         let max_sweeps = self.params.max_sweeps;
         let mut sweeps = 0;
+        // The trailing edge: positions before `start` have settled (the stopping rule
+        // holds there) and are left out, until a full sweep verifies the whole batch.
+        let mut start = 0;
+        let mut verify = false;
         loop {
             sweeps += 1;
             let front = FRONT_LEAD + speed * sweeps as usize;
             let end = self.layer_end.get(front).map_or(m, |&e| e as usize);
-            // The stopping rule is tested on full sweeps, every TEST_EVERY-th one (and
-            // the last allowed): the other sweeps skip the test's arithmetic.
+            // The stopping rule is tested on sweeps that reach the last layer, every
+            // TEST_EVERY-th one, and it stops only on a full, tested sweep: the plain
+            // rule. The other sweeps skip the test's arithmetic.
             let last = sweeps >= max_sweeps;
-            let converged = if end == m && (sweeps % TEST_EVERY == 0 || last) {
-                self.sweep::<true>(end)
+            if verify || last {
+                start = 0;
+            }
+            if end == m && (verify || last || sweeps % TEST_EVERY == 0) {
+                let (converged, unsettled) = self.sweep::<true>(start, end);
+                if converged && start == 0 {
+                    return (sweeps, true);
+                }
+                // Settled so far: verify on a full sweep next; else move the edge up to
+                // the first state not yet settled.
+                verify = converged;
+                if !converged {
+                    start = self.trailing_edge(unsettled);
+                }
             } else {
-                self.sweep::<false>(end);
-                false
-            };
-            if converged || last {
-                return (sweeps, converged);
+                self.sweep::<false>(start, end);
+            }
+            self.positions_swept += (end - start) as u64;
+            if last {
+                return (sweeps, false);
             }
         }
     }
 
-    /// One Gauss–Seidel sweep over the first `end` positions of the order. With `TEST`,
-    /// returns whether no lane moved by more than the tolerance (the stopping rule);
-    /// without, returns false and skips that test.
+    /// The first position of the layer [`TRAIL_MARGIN`] layers inside the one holding
+    /// position `p` (0 near the goals).
+    fn trailing_edge(&self, p: usize) -> usize {
+        let layer = self.layer_end.partition_point(|&e| e as usize <= p);
+        match layer.checked_sub(self.trail_margin) {
+            Some(j) if j > 0 => self.layer_end[j - 1] as usize,
+            _ => 0,
+        }
+    }
+
+    /// One Gauss–Seidel sweep over the positions `start..end` of the order. With `TEST`,
+    /// returns whether no lane moved by more than the tolerance (the stopping rule), and
+    /// the first position where one moved by more than [`TRAIL_SETTLED`] times it (the
+    /// order's length if none did); without, skips that test.
+    fn sweep<const TEST: bool>(&mut self, start: usize, end: usize) -> (bool, usize) {
+        let m = self.order.len();
+        if !TEST {
+            self.sweep_range::<false, false>(start, end);
+            return (false, m);
+        }
+        // The edge's extra test only up to the first state not yet settled (in a room
+        // a few layers from `start`), the plain test after it.
+        let (settled_part, unsettled) = self.sweep_range::<true, true>(start, end);
+        if unsettled == m {
+            return (settled_part, m);
+        }
+        let (rest, _) = self.sweep_range::<true, false>(unsettled + 1, end);
+        (settled_part && rest, unsettled)
+    }
+
+    /// [`GoalPlanner::sweep`] over `start..end`; with `EDGE` it stops after the first
+    /// state not yet settled and returns its position (else the order's length).
     #[inline(always)]
-    fn sweep<const TEST: bool>(&mut self, end: usize) -> bool {
+    fn sweep_range<const TEST: bool, const EDGE: bool>(
+        &mut self,
+        start: usize,
+        end: usize,
+    ) -> (bool, usize) {
         // γ q and γ (p − q): backups give W.
         let kern = &self.sweep_kernel;
         let (q, d, tol) = (kern.q, kern.d, self.params.tolerance);
@@ -713,7 +773,7 @@ impl<'a> GoalPlanner<'a> {
         let mut converged = true;
         let (cnext, cblocked, goal_lane) =
             (&self.cnext[..m], &self.cblocked[..m], &self.goal_lane[..m]);
-        for s in 0..end {
+        for s in start..end {
             let (nx, mask, goal) = (cnext[s], cblocked[s], goal_lane[s]);
             #[cfg(any(
                 all(target_arch = "wasm32", target_feature = "simd128"),
@@ -732,6 +792,7 @@ impl<'a> GoalPlanner<'a> {
                     let wp = self.w.as_mut_ptr() as *mut f64;
                     let wb = wp as *const u8;
                     let (qv, dv, tv) = (V2::splat(q), V2::splat(d), V2::splat(tol));
+                    let fv = V2::splat(TRAIL_SETTLED);
                     let wsp = wp.add(s * LANES);
                     // The neighbours' W for lanes j, j + 1.
                     let pair = |j: usize| {
@@ -739,11 +800,18 @@ impl<'a> GoalPlanner<'a> {
                         (ld(nx[0]), ld(nx[1]), ld(nx[2]), ld(nx[3]))
                     };
                     // Stores W (= γ·V: the kernel is scaled) for lanes j, j + 1; with
-                    // TEST, the moved bits (the stopping rule on W: |W′ − W| > tol·|W′|).
+                    // TEST, the moved bits (the stopping rule on W: |W′ − W| > tol·|W′|)
+                    // and, while looking for the edge, the unsettled bits above them.
                     let store = |j: usize, nw: V2| {
                         let moved = if TEST {
                             let wa = V2::load(wsp.add(j));
-                            nw.sub(wa).abs().gt_mask(tv.mul(nw.abs())) << j
+                            let (diff, lim) = (nw.sub(wa).abs(), tv.mul(nw.abs()));
+                            let stop = diff.gt_mask(lim) << j;
+                            if EDGE {
+                                stop | diff.gt_mask(lim.mul(fv)) << (j + LANES)
+                            } else {
+                                stop
+                            }
                         } else {
                             0
                         };
@@ -789,7 +857,12 @@ impl<'a> GoalPlanner<'a> {
                             moved |= store(j, na);
                         }
                     }
-                    converged &= moved == 0;
+                    if TEST {
+                        converged &= moved & ((1 << LANES) - 1) == 0;
+                    }
+                    if EDGE && moved >> LANES != 0 {
+                        return (converged, s);
+                    }
                 }
                 continue;
             }
@@ -811,11 +884,16 @@ impl<'a> GoalPlanner<'a> {
             // Lanes whose W moved by more than the tolerance, as a mask (a vector
             // compare, no branch per lane). A lane's own goal is terminal: its W
             // stays c and is not tested (testing it would never pass).
-            let mut moved = 0u8;
+            let (mut moved, mut unsettled_here) = (0u8, 0u8);
             for l in 0..LANES {
-                moved |= (((new[l] - w[l]).abs() > tol * new[l].abs()) as u8) << l;
+                let (diff, lim) = ((new[l] - w[l]).abs(), tol * new[l].abs());
+                moved |= ((diff > lim) as u8) << l;
+                unsettled_here |= ((diff > lim * TRAIL_SETTLED) as u8) << l;
             }
-            converged &= moved & !goal == 0;
+            if TEST {
+                converged &= moved & !goal == 0;
+            }
+            let unsettled_here = EDGE && unsettled_here & !goal != 0;
             if goal == 0 {
                 *w = new;
             } else {
@@ -825,8 +903,11 @@ impl<'a> GoalPlanner<'a> {
                     }
                 }
             }
+            if unsettled_here {
+                return (converged, s);
+            }
         }
-        converged
+        (converged, m)
     }
 }
 
@@ -838,6 +919,14 @@ impl<'a> GoalPlanner<'a> {
 /// of every goal equal those of a 1e-13 solve on four rooms, open rooms and mazes up to
 /// 64² (as before). Every goal of an open 64² room: 2.3 → 1.56 s in wasm.
 pub const TEST_EVERY: u32 = 4;
+
+/// Layers kept behind the innermost one not yet settled when the trailing edge advances
+/// (see `GoalPlanner::sweep_lanes`).
+pub const TRAIL_MARGIN: usize = 2;
+
+/// A state has settled, for the trailing edge, when its last tested change was at most
+/// this fraction of the stopping tolerance.
+pub const TRAIL_SETTLED: f64 = 0.03;
 
 /// The front of [`GoalPlanner`]'s sweeps: sweep k covers the states within
 /// FRONT_LEAD + FRONT_SPEED·k moves of the batch's goals (FRONT_SPEED_CORRIDORS·k in
@@ -1070,7 +1159,7 @@ mod tests {
         // those of a 1e-13 solve, which is exact up to rounding, for every goal. (Value
         // iteration throughout: the maze's goals would otherwise be solved exactly on
         // its tree, see plan::tree.)
-        for name in ["four-rooms-pond", "open-32", "maze-32"] {
+        for name in ["four-rooms-pond", "open-32", "maze-32", "open-64"] {
             let m = Mdp::new(&crate::bench::grid(name).unwrap(), Dynamics::default()).unwrap();
             let n = m.n_states();
             let solve = |tolerance: f64| {
@@ -1124,5 +1213,34 @@ mod tests {
         gp.solve_batch(&[m.destination()], &mut out);
         let empty = out.iter().filter(|s| s.is_empty()).count();
         assert_eq!(empty, 3); // the goal and the two walled-off cells
+    }
+
+    #[test]
+    fn the_trailing_edge_saves_work_and_changes_no_action_set() {
+        // Leaving settled layers out until a full sweep verifies them: fewer state
+        // updates, the same action sets as sweeping from the goals every time.
+        let m = Mdp::new(&crate::bench::grid("open-32").unwrap(), Dynamics::default()).unwrap();
+        let n = m.n_states();
+        let run = |margin: usize| {
+            let params = PlanParams {
+                tolerance: 1e-8,
+                ..PlanParams::default()
+            };
+            let mut gp = GoalPlanner::new(&m, 50.0, params).unwrap();
+            gp.trail_margin = margin;
+            let mut all = vec![ActionSet(0); n * n];
+            for start in (0..n).step_by(LANES) {
+                let goals: Vec<StateId> = (start..(start + LANES).min(n))
+                    .map(|g| StateId(g as u32))
+                    .collect();
+                gp.solve_batch(&goals, &mut all[start * n..(start + goals.len()) * n]);
+            }
+            assert_eq!(gp.unconverged, 0);
+            (all, gp.positions_swept)
+        };
+        let (with, work) = run(TRAIL_MARGIN);
+        let (without, full_work) = run(usize::MAX);
+        assert!(with == without, "action sets differ");
+        assert!(work < full_work * 97 / 100, "{work} vs {full_work}");
     }
 }
