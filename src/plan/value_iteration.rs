@@ -932,8 +932,11 @@ pub const TRAIL_SETTLED: f64 = 0.03;
 /// FRONT_LEAD + FRONT_SPEED·k moves of the batch's goals (FRONT_SPEED_CORRIDORS·k in
 /// corridor-like batches).
 pub const FRONT_LEAD: usize = 5;
-/// See [`FRONT_LEAD`].
-pub const FRONT_SPEED: usize = 2;
+/// See [`FRONT_LEAD`]. 1 since the trailing edge: with it a layer's work is the
+/// sweeps between the front's arrival and its settling, and a front of 1 layer per
+/// sweep (2 before) takes 7–9 % fewer state updates in open 32² and 64² rooms, the
+/// same action sets (½ or ⅔ a layer per sweep: more).
+pub const FRONT_SPEED: usize = 1;
 /// The front's speed for a batch whose breadth-first depth exceeds
 /// FRONT_CORRIDOR_RATIO·√(states swept) (mazes and corridors; an open room's depth is
 /// about 2·√m). Measured: every goal of the 64² maze in 12 % fewer instructions
