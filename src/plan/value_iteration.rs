@@ -1246,4 +1246,50 @@ mod tests {
         assert!(with == without, "action sets differ");
         assert!(work < full_work * 97 / 100, "{work} vs {full_work}");
     }
+
+    #[test]
+    fn the_trailing_edge_leaves_the_error_of_the_plain_rule() {
+        // Skipping settled layers must not let their error grow: against a 1e-14 solve,
+        // the values' largest relative error with the edge is no larger than without
+        // it (up to a factor for rounding), and below the tie tolerance by far.
+        let m = Mdp::new(&crate::bench::grid("open-32").unwrap(), Dynamics::default()).unwrap();
+        let n = m.n_states();
+        let planner = |tolerance: f64, margin: usize| {
+            let params = PlanParams {
+                tolerance,
+                ..PlanParams::default()
+            };
+            let mut gp = GoalPlanner::new(&m, 50.0, params).unwrap();
+            gp.trail_margin = margin;
+            gp
+        };
+        let mut edge = planner(1e-8, TRAIL_MARGIN);
+        let mut plain = planner(1e-8, usize::MAX);
+        let mut tight = planner(1e-14, usize::MAX);
+        let mut out = vec![ActionSet(0); LANES * n];
+        let (mut e_edge, mut e_plain) = (0.0f64, 0.0f64);
+        for start in (0..n).step_by(LANES * 5) {
+            let goals: Vec<StateId> = (start..(start + LANES).min(n))
+                .map(|g| StateId(g as u32))
+                .collect();
+            let k = goals.len();
+            for gp in [&mut edge, &mut plain, &mut tight] {
+                gp.solve_batch(&goals, &mut out[..k * n]);
+            }
+            for i in 0..tight.order.len() {
+                for l in 0..k {
+                    let wt = tight.w[i][l];
+                    if wt > 0.0 {
+                        e_edge = e_edge.max((edge.w[i][l] - wt).abs() / wt);
+                        e_plain = e_plain.max((plain.w[i][l] - wt).abs() / wt);
+                    }
+                }
+            }
+        }
+        assert!(
+            e_edge <= 1.5 * e_plain && e_edge < 5e-8,
+            "{e_edge:e} vs {e_plain:e}"
+        );
+        assert!(edge.positions_swept < plain.positions_swept);
+    }
 }
