@@ -925,8 +925,10 @@ pub const TEST_EVERY: u32 = 4;
 pub const TRAIL_MARGIN: usize = 2;
 
 /// A state has settled, for the trailing edge, when its last tested change was at most
-/// this fraction of the stopping tolerance.
-pub const TRAIL_SETTLED: f64 = 0.03;
+/// this fraction of the stopping tolerance. At 0.1 the open 64² room got 14 action sets
+/// other than a 1e-13 solve's; 0.03 and 0.01 none on any grid tested, and 0.01 costs
+/// 1.4 % more state updates than 0.03 there: the tenfold margin is kept.
+pub const TRAIL_SETTLED: f64 = 0.01;
 
 /// The front of [`GoalPlanner`]'s sweeps: sweep k covers the states within
 /// FRONT_LEAD + FRONT_SPEED·k moves of the batch's goals (FRONT_SPEED_CORRIDORS·k in
