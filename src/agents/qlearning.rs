@@ -359,7 +359,7 @@ impl<'t> Agent<'t> {
             let row2 = s2 * w;
             let m2 = at!(best, s2);
             // max over s′ for the targets: 0 at the destination and where nothing can start
-            // (for A alone, nowhere else: the primitives are available everywhere).
+            // (in a set with the primitives nowhere else: they are available everywhere).
             let v2 = if done || (!A_ALONE && np == 0 && m2 == f64::NEG_INFINITY) {
                 0.0
             } else {
