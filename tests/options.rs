@@ -86,12 +86,16 @@ fn a_fill_split_across_workers_gives_the_same_output() {
     let cold = api::run("learn-options", req).unwrap();
     forget_kept_bank();
     let groups = api::learn_options_groups(req).unwrap();
-    assert_eq!(groups, (0..121u32.div_ceil(4)).collect::<Vec<_>>());
+    let lanes = options_playground::plan::LANES;
+    assert_eq!(
+        groups,
+        (0..121u32.div_ceil(lanes as u32)).collect::<Vec<_>>()
+    );
     let (a, b) = groups.split_at(groups.len() / 2);
     // As another worker would: no bank read or kept.
     let rows_b = api::solve_goal_groups(req, b).unwrap();
     let rows_a = api::solve_goal_groups(req, a).unwrap();
-    assert_eq!(rows_a.len(), a.len() * 4 * 61);
+    assert_eq!(rows_a.len(), a.len() * lanes * 61);
     api::import_goal_groups(req, b, &rows_b).unwrap();
     api::import_goal_groups(req, a, &rows_a).unwrap();
     assert!(api::learn_options_groups(req).unwrap().is_empty());

@@ -160,8 +160,13 @@ fn goal_groups_split_and_import_give_the_same_learn_options() {
     // result must be the same as with c = 50.
     let other = r#"{"preset":"four-rooms-pond","seed":2,"options":{"tie_break":"lowest","c":40}}"#;
     let groups = learn_options_groups(other).unwrap();
-    assert_eq!(groups.len(), 31, "every group of 121 goals");
-    let (a, b) = groups.split_at(15);
+    let lanes = options_playground::plan::LANES;
+    assert_eq!(
+        groups.len(),
+        121usize.div_ceil(lanes),
+        "every group of 121 goals"
+    );
+    let (a, b) = groups.split_at(groups.len() / 2);
     let rows_a = solve_goal_groups(other, a).unwrap();
     let rows_b = solve_goal_groups(other, b).unwrap();
     import_goal_groups(other, b, &rows_b).unwrap();

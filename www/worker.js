@@ -24,10 +24,10 @@ import init, {
 
 const ready = init();
 
-/** Fewer groups than this (4 goals each) are not worth a second worker. */
-const SPLIT_MIN_GROUPS = 64;
+/** Fewer groups than this (8 goals each: the core's LANES) are not worth a second worker. */
+const SPLIT_MIN_GROUPS = 32;
 /** Each worker of a split gets at least this many groups. */
-const PART_MIN_GROUPS = 32;
+const PART_MIN_GROUPS = 16;
 /**
  * Helper workers for big fills: one fewer than the cores (this worker is the other
  * one), at most 3. `?helpers=N` on this script's URL overrides it (0–7; the end-to-end

@@ -525,7 +525,11 @@ mod tests {
                 let full = segment_all(&mdp, &t, &all, &d, p.tie_break, &mut Rng::new(0));
                 assert_eq!(fast.segments, full, "{preset:?} seed {seed}");
                 if preset != Preset::FourRoomsPond && seed < 4 {
-                    assert!(fast.goals_solved <= 4, "{preset:?}: the shortcut applies");
+                    // One goal asked for: its canonical group is solved.
+                    assert!(
+                        fast.goals_solved <= crate::plan::LANES,
+                        "{preset:?}: the shortcut applies"
+                    );
                 }
             }
         }
