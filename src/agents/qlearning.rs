@@ -303,18 +303,13 @@ impl<'t> Agent<'t> {
                 unsafe { q.get_unchecked(b..b + w) }
             }};
         }
-        // Re-derives the cached maximum of a row after it was updated.
+        // Re-derives the cached maximum of a row after it was updated (not for A alone,
+        // whose step keeps its maxima and ties itself).
         macro_rules! refresh {
             ($s:expr) => {{
                 let s = $s;
-                let b = row_max(row!(s));
-                debug_assert!(s < best.len());
-                *unsafe { best.get_unchecked_mut(s) } = b;
-                if A_ALONE {
-                    let m = tie_mask(row!(s), b);
-                    debug_assert!(s < ties.len());
-                    *unsafe { ties.get_unchecked_mut(s) } = m;
-                }
+                debug_assert!(!A_ALONE && s < best.len());
+                *unsafe { best.get_unchecked_mut(s) } = row_max(row!(s));
             }};
         }
 
@@ -356,6 +351,23 @@ impl<'t> Agent<'t> {
             let r = at!(t.reward, s2);
             steps += 1;
             let done = s2 == dest;
+            // Ends the episode at the destination or at the cap.
+            macro_rules! end_if_over {
+                () => {
+                    if done {
+                        break Episode {
+                            steps,
+                            reached: true,
+                        };
+                    }
+                    if steps >= cap {
+                        break Episode {
+                            steps,
+                            reached: false,
+                        };
+                    }
+                };
+            }
             let row2 = s2 * w;
             let m2 = at!(best, s2);
             // max over s′ for the targets: 0 at the destination and where nothing can start
@@ -380,18 +392,7 @@ impl<'t> Agent<'t> {
                         *ties.get_unchecked_mut(s) = tied;
                     }
                 }
-                if done {
-                    break Episode {
-                        steps,
-                        reached: true,
-                    };
-                }
-                if steps >= cap {
-                    break Episode {
-                        steps,
-                        reached: false,
-                    };
-                }
+                end_if_over!();
                 cur = choose(t, row!(s2), at!(best, s2), kept_ties!(s2), rng, eps_cut, s2);
                 s = s2;
                 continue;
@@ -462,19 +463,8 @@ impl<'t> Agent<'t> {
                     *qi += alpha * (ret + gk * v2 - *qi);
                     refresh!(s0);
                 }
-                if done {
-                    break Episode {
-                        steps,
-                        reached: true,
-                    };
-                }
-                if steps >= cap {
-                    break Episode {
-                        steps,
-                        reached: false,
-                    };
-                }
-                cur = choose(t, row!(s2), at!(best, s2), kept_ties!(s2), rng, eps_cut, s2);
+                end_if_over!();
+                cur = choose(t, row!(s2), at!(best, s2), None, rng, eps_cut, s2);
                 s0 = s2;
                 ret = 0.0;
                 gk = 1.0;
