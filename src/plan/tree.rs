@@ -169,21 +169,14 @@ fn strictly_toward(ws: [f64; 4], toward: usize) -> bool {
 mod tests {
     use super::*;
     use crate::grid::{maze, Grid};
-    use crate::mdp::{Dynamics, Mdp, StateId};
-    use crate::plan::{GoalPlanner, PlanParams, LANES};
+    use crate::mdp::{Dynamics, Mdp};
+    use crate::plan::{GoalPlanner, PlanParams};
 
     /// Every goal's action sets, by value iteration (`tree` off) or as the planner picks.
     fn all_sets(mdp: &Mdp, params: PlanParams, tree: bool) -> (Vec<ActionSet>, u64) {
-        let n = mdp.n_states();
         let mut gp = GoalPlanner::new(mdp, 50.0, params).unwrap();
         gp.use_trees = tree;
-        let mut out = vec![ActionSet(0); n * n];
-        for start in (0..n).step_by(LANES) {
-            let goals: Vec<StateId> = (start..(start + LANES).min(n))
-                .map(|g| StateId(g as u32))
-                .collect();
-            gp.solve_batch(&goals, &mut out[start * n..(start + goals.len()) * n]);
-        }
+        let out = gp.solve_all();
         assert_eq!(gp.unconverged, 0);
         (out, gp.tree_goals)
     }

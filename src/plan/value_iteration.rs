@@ -679,6 +679,19 @@ impl<'a> GoalPlanner<'a> {
         }
     }
 
+    /// Every goal's action sets (goal g's at `g·S..(g+1)·S`), solved in the canonical
+    /// batches of [`LANES`] consecutive goals: the tests' reference fill.
+    #[cfg(test)]
+    pub(crate) fn solve_all(&mut self) -> Vec<ActionSet> {
+        let n = self.mdp.n_states();
+        let mut all = vec![ActionSet(0); n * n];
+        let goals: Vec<StateId> = (0..n as u32).map(StateId).collect();
+        for (batch, out) in goals.chunks(LANES).zip(all.chunks_mut(LANES * n)) {
+            self.solve_batch(batch, out);
+        }
+        all
+    }
+
     /// Gauss–Seidel sweeps over the batch behind a growing
     /// front: sweep k covers only the states within [`FRONT_LEAD`] + [`FRONT_SPEED`]·k
     /// moves of the goals (farther ones cannot have a useful value yet: the value
@@ -1171,7 +1184,6 @@ mod tests {
         // its tree, see plan::tree.)
         for name in ["four-rooms-pond", "open-32", "maze-32", "open-64"] {
             let m = Mdp::new(&crate::bench::grid(name).unwrap(), Dynamics::default()).unwrap();
-            let n = m.n_states();
             let solve = |tolerance: f64| {
                 let params = PlanParams {
                     tolerance,
@@ -1179,13 +1191,7 @@ mod tests {
                 };
                 let mut gp = GoalPlanner::new(&m, 50.0, params).unwrap();
                 gp.use_trees = false;
-                let mut all = Vec::with_capacity(n * n);
-                let goals: Vec<StateId> = (0..n as u32).map(StateId).collect();
-                let mut out = vec![ActionSet(0); LANES * n];
-                for batch in goals.chunks(LANES) {
-                    gp.solve_batch(batch, &mut out[..batch.len() * n]);
-                    all.extend_from_slice(&out[..batch.len() * n]);
-                }
+                let all = gp.solve_all();
                 assert_eq!(gp.unconverged, 0, "{name} at {tolerance}");
                 all
             };
@@ -1230,7 +1236,6 @@ mod tests {
         // Leaving settled layers out until a full sweep verifies them: fewer state
         // updates, the same action sets as sweeping from the goals every time.
         let m = Mdp::new(&crate::bench::grid("open-32").unwrap(), Dynamics::default()).unwrap();
-        let n = m.n_states();
         let run = |margin: usize| {
             let params = PlanParams {
                 tolerance: 1e-8,
@@ -1238,13 +1243,7 @@ mod tests {
             };
             let mut gp = GoalPlanner::new(&m, 50.0, params).unwrap();
             gp.trail_margin = margin;
-            let mut all = vec![ActionSet(0); n * n];
-            for start in (0..n).step_by(LANES) {
-                let goals: Vec<StateId> = (start..(start + LANES).min(n))
-                    .map(|g| StateId(g as u32))
-                    .collect();
-                gp.solve_batch(&goals, &mut all[start * n..(start + goals.len()) * n]);
-            }
+            let all = gp.solve_all();
             assert_eq!(gp.unconverged, 0);
             (all, gp.positions_swept)
         };
