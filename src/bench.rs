@@ -9,15 +9,16 @@ use crate::grid::{maze, open_room, Grid, Preset};
 use crate::mdp::{Dynamics, Mdp, StateId};
 use crate::plan::{ActionSet, GoalPlanner, PlanParams, Planner, LANES};
 
-/// The grids the benchmarks run on: `four-rooms-pond`, `four-rooms-wall`, `open-N`
-/// and `maze-N` (N×N).
+/// The grids the benchmarks run on: `four-rooms-pond`, `four-rooms-wall`, and N×N
+/// `open-N`, `maze-N`, `rooms-N` (four rooms by walls) and `pondrooms-N` (four rooms
+/// by ponds).
 pub fn grid(name: &str) -> Result<Grid> {
     if let Ok(p) = Preset::from_name(name) {
         return p.grid(None, 0);
     }
     let bad = || {
         Error::InvalidRequest(format!(
-            "unknown benchmark grid {name:?}: use a preset, open-N or maze-N"
+            "unknown benchmark grid {name:?}: use a preset, open-N, maze-N, rooms-N or pondrooms-N"
         ))
     };
     let (kind, n) = name.split_once('-').ok_or_else(bad)?;
@@ -25,6 +26,19 @@ pub fn grid(name: &str) -> Result<Grid> {
     match kind {
         "open" => open_room(n, n),
         "maze" => maze(n, n, 1),
+        "rooms" => {
+            // The same cross as `pondrooms`, of walls: four rooms joined by one door in
+            // each arm (rooms in the goal MDPs too, unlike `pondrooms`).
+            let mut g = open_room(n, n)?;
+            let (mr, mc) = (n / 2, n / 2);
+            for i in 1..n - 1 {
+                if i != n / 4 && i != 3 * n / 4 {
+                    g.set_cell(crate::grid::Coord::new(mr, i), crate::grid::Cell::Wall)?;
+                    g.set_cell(crate::grid::Coord::new(i, mc), crate::grid::Cell::Wall)?;
+                }
+            }
+            Ok(g)
+        }
         "pondrooms" => {
             // An open room cut into four by a cross of ponds with a gap in each arm: the
             // expert walks round the ponds, which the option MDPs do not know about, so

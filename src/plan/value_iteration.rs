@@ -519,6 +519,16 @@ pub struct GoalPlanner<'a> {
     pub positions_swept: u64,
     /// [`TRAIL_MARGIN`]; `usize::MAX` keeps every sweep from the goals (tests).
     pub(crate) trail_margin: usize,
+    /// The over-relaxation factor of the first phase of every batch's sweeps (1: plain
+    /// sweeps only); NaN until the first batch that needs value iteration computes it
+    /// ([`GoalPlanner::relaxation`]). Tests set it.
+    pub(crate) omega: f64,
+    /// Batches whose over-relaxed phase ran away (values out of range) and were solved
+    /// again from zero with plain sweeps.
+    pub relax_restarts: u32,
+    /// Batches whose over-relaxed phase ran out of its sweep budget (then plain sweeps
+    /// from the values it reached, or from zero if they were out of range).
+    pub relax_timeouts: u32,
 }
 
 impl<'a> GoalPlanner<'a> {
@@ -551,6 +561,9 @@ impl<'a> GoalPlanner<'a> {
             tree_goals: 0,
             positions_swept: 0,
             trail_margin: TRAIL_MARGIN,
+            omega: f64::NAN,
+            relax_restarts: 0,
+            relax_timeouts: 0,
             w: vec![[0.0; LANES]; n],
             cnext: vec![[0; 4]; n],
             cblocked: vec![0; n],
@@ -561,6 +574,12 @@ impl<'a> GoalPlanner<'a> {
             total_sweeps: 0,
             unconverged: 0,
         })
+    }
+
+    /// The over-relaxation factor in use (NaN before the first batch solved by value
+    /// iteration; 1: plain sweeps).
+    pub fn omega(&self) -> f64 {
+        self.omega
     }
 
     /// Whether `s` can reach `t` (and back: grid moves are symmetric).
@@ -600,6 +619,41 @@ impl<'a> GoalPlanner<'a> {
                 return;
             }
         }
+        if self.omega.is_nan() {
+            self.omega = self.relaxation();
+        }
+        self.prepare(goals);
+        let (sweeps, converged) = self.sweep_lanes();
+        self.total_sweeps += sweeps as u64;
+        if !converged {
+            self.unconverged += 1;
+        }
+        let pos = &self.dist;
+        for (l, &g) in goals.iter().enumerate() {
+            let dst = &mut out[l * n..(l + 1) * n];
+            dst.fill(ActionSet(0));
+            let comp = self.components[g.idx()];
+            for (s, out_s) in dst.iter_mut().enumerate() {
+                if s == g.idx() || self.components[s] != comp {
+                    continue;
+                }
+                // s is reachable from g, so it and its neighbours are in the order.
+                let nx = mdp.next()[s];
+                let ws = [
+                    self.w[pos[nx[0] as usize] as usize][l],
+                    self.w[pos[nx[1] as usize] as usize][l],
+                    self.w[pos[nx[2] as usize] as usize][l],
+                    self.w[pos[nx[3] as usize] as usize][l],
+                ];
+                *out_s = self.kernel.action_set(ws, self.params.tie_tolerance).0;
+            }
+        }
+    }
+
+    /// Sets up the batch's arrays for `goals`: their multi-source breadth-first order,
+    /// the successors as offsets by position, and the values at the start of a solve.
+    fn prepare(&mut self, goals: &[StateId]) {
+        let mdp = self.mdp;
         // Multi-source breadth-first order from the goals.
         self.dist.fill(u32::MAX);
         self.order.clear();
@@ -652,30 +706,84 @@ impl<'a> GoalPlanner<'a> {
             self.goal_lane[i] |= 1 << l;
             self.w[i][l] = self.c;
         }
-        let (sweeps, converged) = self.sweep_lanes();
-        self.total_sweeps += sweeps as u64;
-        if !converged {
-            self.unconverged += 1;
+    }
+
+    /// The over-relaxation factor ω of this planner's sweeps, from a reference solve:
+    /// the [`LANES`] lowest-numbered states of the largest component (lowest label on
+    /// a tie) as goals, solved with plain sweeps. Over-relaxation diverges when ω times
+    /// the share of a backup that comes from states earlier in the sweep order (in the
+    /// values' own terms: the optimal chain's one-step weight γ·T(s, a*, s′)·V(s′)/V(s)
+    /// summed over the earlier s′, call it ℓ(s)) exceeds about 1 along long chains of
+    /// states, and its best ω is a little below that edge. So ω = [`RELAX_MARGIN`] /
+    /// median ℓ over the reference's states and lanes, in [1, [`RELAX_MAX`]], or 1 when
+    /// it would be below [`RELAX_MIN`] (near-deterministic moves: ℓ ≈ 1, and plain
+    /// sweeps are fast there anyway) or the largest component has fewer than
+    /// [`RELAX_MIN_STATES`] states. It depends only on the MDP and the parameters, so
+    /// every thread and worker that solves goals of the same world uses the same ω.
+    fn relaxation(&mut self) -> f64 {
+        let n = self.mdp.n_states();
+        let mut size = vec![0u32; n];
+        for &c in &self.components {
+            size[c as usize] += 1;
         }
-        let pos = &self.dist;
-        for (l, &g) in goals.iter().enumerate() {
-            let dst = &mut out[l * n..(l + 1) * n];
-            dst.fill(ActionSet(0));
-            let comp = self.components[g.idx()];
-            for (s, out_s) in dst.iter_mut().enumerate() {
-                if s == g.idx() || self.components[s] != comp {
+        // max_by_key keeps the last maximum: scan labels from the highest down.
+        let label = (0..n).rev().max_by_key(|&c| size[c]).unwrap_or(0);
+        if (size.get(label).copied().unwrap_or(0) as usize) < RELAX_MIN_STATES
+            || self.kernel.d < 0.0
+        {
+            return 1.0;
+        }
+        let goals: Vec<StateId> = (0..n as u32)
+            .filter(|&s| self.components[s as usize] as usize == label)
+            .take(LANES)
+            .map(StateId)
+            .collect();
+        self.omega = 1.0;
+        self.prepare(&goals);
+        let (sweeps, _) = self.sweep_lanes();
+        self.total_sweeps += sweeps as u64;
+        let (kern, m) = (&self.sweep_kernel, self.order.len());
+        let mut shares = Vec::with_capacity(m * LANES);
+        for i in 0..m {
+            let (nx, mask) = (self.cnext[i], self.cblocked[i]);
+            let nb = mask.count_ones() as usize;
+            if nb == 4 {
+                continue;
+            }
+            for l in 0..LANES {
+                let wi = self.w[i][l];
+                if self.goal_lane[i] & (1 << l) != 0 || wi <= 0.0 {
                     continue;
                 }
-                // s is reachable from g, so it and its neighbours are in the order.
-                let nx = mdp.next()[s];
-                let ws = [
-                    self.w[pos[nx[0] as usize] as usize][l],
-                    self.w[pos[nx[1] as usize] as usize][l],
-                    self.w[pos[nx[2] as usize] as usize][l],
-                    self.w[pos[nx[3] as usize] as usize][l],
-                ];
-                *out_s = self.kernel.action_set(ws, self.params.tie_tolerance).0;
+                let (mut earlier, mut best, mut best_earlier) = (0.0, f64::NEG_INFINITY, false);
+                for k in 0..4 {
+                    if mask & (1 << k) == 0 {
+                        let t = (nx[k] / W_BYTES) as usize;
+                        let wt = self.w[t][l];
+                        if t < i {
+                            earlier += kern.q * wt;
+                        }
+                        if wt > best {
+                            (best, best_earlier) = (wt, t < i);
+                        }
+                    }
+                }
+                if best_earlier {
+                    earlier += kern.d * best;
+                }
+                shares.push(earlier * kern.inv_open[nb] / wi);
             }
+        }
+        if shares.is_empty() {
+            return 1.0;
+        }
+        let mid = shares.len() / 2;
+        let median = *shares.select_nth_unstable_by(mid, f64::total_cmp).1;
+        let omega = (RELAX_MARGIN / median).min(RELAX_MAX);
+        if omega >= RELAX_MIN {
+            omega
+        } else {
+            1.0
         }
     }
 
@@ -692,11 +800,26 @@ impl<'a> GoalPlanner<'a> {
         all
     }
 
-    /// Gauss–Seidel sweeps over the batch behind a growing
-    /// front: sweep k covers only the states within [`FRONT_LEAD`] + [`FRONT_SPEED`]·k
-    /// moves of the goals (farther ones cannot have a useful value yet: the value
-    /// wave needs sweeps to travel out), and the stopping rule is tested only on full
-    /// sweeps, so it is the plain rule. Returns (sweeps, converged).
+    /// Gauss–Seidel sweeps over the batch, in two phases when the planner
+    /// over-relaxes (ω > 1, see [`GoalPlanner::relaxation`]):
+    ///
+    /// 1. Over-relaxed sweeps (W′ = (1 − ω)·W + ω·backup; states holding one of the
+    ///    batch's goals are updated plainly) behind a front [`RELAX_FRONT_SPEED`] layers
+    ///    per sweep fast (they need fewer sweeps than a one-layer front takes to cross a
+    ///    room), tested every [`TEST_EVERY`]-th sweep with the trailing edge, until one
+    ///    passes the stopping rule at [`RELAX_TIGHTER`] times the tolerance; then the
+    ///    values are checked to be finite and in [0, c].
+    /// 2. Plain sweeps from there, behind a growing front: sweep k covers only the
+    ///    states within [`FRONT_LEAD`] + [`FRONT_SPEED`]·k moves of the goals (farther
+    ///    ones cannot have a useful value yet: the value wave needs sweeps to travel
+    ///    out; after phase 1 the front starts at the last layer). The stopping rule is
+    ///    tested only on full sweeps, and a solve stops only on a full plain sweep that
+    ///    passes it: the plain rule, whatever phase 1 did.
+    ///
+    /// If phase 1 runs past [`RELAX_BUDGET_PER_LAYER`]·depth + [`RELAX_BUDGET`] sweeps,
+    /// phase 2 starts where it is (`relax_timeouts`); if it leaves values out of range,
+    /// the batch starts again from zero with plain sweeps only (`relax_restarts`).
+    /// Returns (sweeps, converged).
     fn sweep_lanes(&mut self) -> (u32, bool) {
         let m = self.order.len();
         // Corridors (a breadth-first depth well beyond a room's 2·√m) take the faster
@@ -709,15 +832,26 @@ impl<'a> GoalPlanner<'a> {
             FRONT_SPEED
         };
         let max_sweeps = self.params.max_sweeps;
+        let budget = RELAX_BUDGET_PER_LAYER * depth as u32 + RELAX_BUDGET;
+        let mut relaxing = self.omega > 1.0;
         let mut sweeps = 0;
+        // Where the plain phase's front starts: after phase 1, at the last layer.
+        let mut front_from = if relaxing { depth } else { 0 };
+        let mut plain_sweeps = 0;
         // The trailing edge: positions before `start` have settled (the stopping rule
         // holds there) and are left out, until a full sweep verifies the whole batch.
         let mut start = 0;
         let mut verify = false;
         loop {
             sweeps += 1;
-            let front = FRONT_LEAD + speed * sweeps as usize;
-            let end = self.layer_end.get(front).map_or(m, |&e| e as usize);
+            let end = if relaxing {
+                let front = FRONT_LEAD + RELAX_FRONT_SPEED * sweeps as usize;
+                self.layer_end.get(front).map_or(m, |&e| e as usize)
+            } else {
+                plain_sweeps += 1;
+                let front = front_from + FRONT_LEAD + speed * plain_sweeps;
+                self.layer_end.get(front).map_or(m, |&e| e as usize)
+            };
             // The stopping rule is tested on sweeps that reach the last layer, every
             // TEST_EVERY-th one, and it stops only on a full, tested sweep: the plain
             // rule. The other sweeps skip the test's arithmetic.
@@ -725,23 +859,72 @@ impl<'a> GoalPlanner<'a> {
             if verify || last {
                 start = 0;
             }
+            let swept_from = start;
             if end == m && (verify || last || sweeps % TEST_EVERY == 0) {
-                let (converged, unsettled) = self.sweep::<true>(start, end);
-                if converged && start == 0 {
-                    return (sweeps, true);
+                let (converged, unsettled) = if relaxing {
+                    self.sweep::<true, true>(start, end)
+                } else {
+                    self.sweep::<true, false>(start, end)
+                };
+                if converged && relaxing {
+                    // Phase 2 from here, starting with a full tested sweep.
+                    relaxing = false;
+                    verify = true;
+                    if !self.values_in_range() {
+                        self.restart_plain();
+                        verify = false;
+                        front_from = 0;
+                    }
+                } else {
+                    if converged && start == 0 {
+                        return (sweeps, true);
+                    }
+                    // Settled so far: verify on a full sweep next; else move the edge
+                    // up to the first state not yet settled.
+                    verify = converged;
+                    if !converged {
+                        start = self.trailing_edge(unsettled);
+                    }
                 }
-                // Settled so far: verify on a full sweep next; else move the edge up to
-                // the first state not yet settled.
-                verify = converged;
-                if !converged {
-                    start = self.trailing_edge(unsettled);
-                }
+            } else if relaxing {
+                self.sweep::<false, true>(start, end);
             } else {
-                self.sweep::<false>(start, end);
+                self.sweep::<false, false>(start, end);
             }
-            self.positions_swept += (end - start) as u64;
+            self.positions_swept += (end - swept_from) as u64;
             if last {
                 return (sweeps, false);
+            }
+            if relaxing && sweeps >= budget {
+                // Slow: plain sweeps from here (from zero if the values ran away).
+                relaxing = false;
+                self.relax_timeouts += 1;
+                if !self.values_in_range() {
+                    self.restart_plain();
+                    front_from = 0;
+                }
+                (start, verify) = (0, false);
+            }
+        }
+    }
+
+    /// Whether every lane's W is finite and in [0, c] (the range of the exact values;
+    /// an over-relaxed sweep that ran away leaves it).
+    fn values_in_range(&self) -> bool {
+        let c = self.c;
+        self.w[..self.order.len()]
+            .iter()
+            .all(|w| w.iter().all(|&x| (0.0..=c).contains(&x)))
+    }
+
+    /// Resets the batch's values to the start of a solve (W = c at each lane's goal, 0
+    /// elsewhere), for plain sweeps after an over-relaxed phase that failed.
+    fn restart_plain(&mut self) {
+        self.relax_restarts += 1;
+        let m = self.order.len();
+        for (w, &goal) in self.w[..m].iter_mut().zip(&self.goal_lane[..m]) {
+            for (l, x) in w.iter_mut().enumerate() {
+                *x = if goal & (1 << l) != 0 { self.c } else { 0.0 };
             }
         }
     }
@@ -760,33 +943,45 @@ impl<'a> GoalPlanner<'a> {
     /// returns whether no lane moved by more than the tolerance (the stopping rule), and
     /// the first position where one moved by more than [`TRAIL_SETTLED`] times it (the
     /// order's length if none did); without, skips that test.
-    fn sweep<const TEST: bool>(&mut self, start: usize, end: usize) -> (bool, usize) {
+    fn sweep<const TEST: bool, const RELAX: bool>(
+        &mut self,
+        start: usize,
+        end: usize,
+    ) -> (bool, usize) {
         let m = self.order.len();
         if !TEST {
-            self.sweep_range::<false, false>(start, end);
+            self.sweep_range::<false, false, RELAX>(start, end);
             return (false, m);
         }
         // The edge's extra test only up to the first state not yet settled (in a room
         // a few layers from `start`), the plain test after it.
-        let (settled_part, unsettled) = self.sweep_range::<true, true>(start, end);
+        let (settled_part, unsettled) = self.sweep_range::<true, true, RELAX>(start, end);
         if unsettled == m {
             return (settled_part, m);
         }
-        let (rest, _) = self.sweep_range::<true, false>(unsettled + 1, end);
+        let (rest, _) = self.sweep_range::<true, false, RELAX>(unsettled + 1, end);
         (settled_part && rest, unsettled)
     }
 
     /// [`GoalPlanner::sweep`] over `start..end`; with `EDGE` it stops after the first
     /// state not yet settled and returns its position (else the order's length).
     #[inline(always)]
-    fn sweep_range<const TEST: bool, const EDGE: bool>(
+    fn sweep_range<const TEST: bool, const EDGE: bool, const RELAX: bool>(
         &mut self,
         start: usize,
         end: usize,
     ) -> (bool, usize) {
         // γ q and γ (p − q): backups give W.
         let kern = &self.sweep_kernel;
-        let (q, d, tol) = (kern.q, kern.d, self.params.tolerance);
+        let (q, d) = (kern.q, kern.d);
+        // The over-relaxed phase stops at a tighter tolerance than the plain rule, so the
+        // plain sweep that verifies it starts from values at least as converged as plain
+        // sweeps' own (see RELAX_TIGHTER).
+        let tol = self.params.tolerance * if RELAX { RELAX_TIGHTER } else { 1.0 };
+        // Over-relaxed: W′ = (1 − ω)·W + ω·backup (ω folded into q and p − q for open
+        // states).
+        let omega = if RELAX { self.omega } else { 1.0 };
+        let keep = 1.0 - omega;
         let m = self.order.len();
         let mut converged = true;
         let (cnext, cblocked, goal_lane) =
@@ -810,6 +1005,8 @@ impl<'a> GoalPlanner<'a> {
                     let wp = self.w.as_mut_ptr() as *mut f64;
                     let wb = wp as *const u8;
                     let (qv, dv, tv) = (V2::splat(q), V2::splat(d), V2::splat(tol));
+                    let (ov, kv) = (V2::splat(omega), V2::splat(keep));
+                    let (qov, dov) = (V2::splat(q * omega), V2::splat(d * omega));
                     let fv = V2::splat(TRAIL_SETTLED);
                     let wsp = wp.add(s * LANES);
                     // The neighbours' W for lanes j, j + 1.
@@ -820,9 +1017,22 @@ impl<'a> GoalPlanner<'a> {
                     // Stores W (= γ·V: the kernel is scaled) for lanes j, j + 1; with
                     // TEST, the moved bits (the stopping rule on W: |W′ − W| > tol·|W′|)
                     // and, while looking for the edge, the unsettled bits above them.
-                    let store = |j: usize, nw: V2| {
+                    // With RELAX, `nw` is ω·backup for open states (`relaxed`) or
+                    // the backup itself: the old W's share is added here.
+                    let store = |j: usize, nw: V2, relaxed: bool| {
+                        let old = if TEST || RELAX {
+                            V2::load(wsp.add(j))
+                        } else {
+                            V2::splat(0.0)
+                        };
+                        let nw = if RELAX {
+                            let nw = if relaxed { nw } else { nw.mul(ov) };
+                            old.mul(kv).add(nw)
+                        } else {
+                            nw
+                        };
                         let moved = if TEST {
-                            let wa = V2::load(wsp.add(j));
+                            let wa = old;
                             let (diff, lim) = (nw.sub(wa).abs(), tv.mul(nw.abs()));
                             let stop = diff.gt_mask(lim) << j;
                             if EDGE {
@@ -840,10 +1050,11 @@ impl<'a> GoalPlanner<'a> {
                     if mask == 0 {
                         for j in (0..LANES).step_by(2) {
                             let (a0, a1, a2, a3) = pair(j);
-                            let na = qv
+                            let (qj, dj) = if RELAX { (qov, dov) } else { (qv, dv) };
+                            let na = qj
                                 .mul(a0.add(a1).add(a2.add(a3)))
-                                .add(dv.mul(a0.max(a1).max(a2.max(a3))));
-                            moved |= store(j, na);
+                                .add(dj.mul(a0.max(a1).max(a2.max(a3))));
+                            moved |= store(j, na, true);
                         }
                     } else {
                         let open = |b: u32| V2::splat_bits(((mask >> b) & 1 == 0) as u64 * !0);
@@ -872,7 +1083,7 @@ impl<'a> GoalPlanner<'a> {
                             } else {
                                 blocked
                             };
-                            moved |= store(j, na);
+                            moved |= store(j, na, false);
                         }
                     }
                     if TEST {
@@ -937,6 +1148,24 @@ impl<'a> GoalPlanner<'a> {
 /// of every goal equal those of a 1e-13 solve on four rooms, open rooms and mazes up to
 /// 64² (as before). Every goal of an open 64² room: 2.3 → 1.56 s in wasm.
 pub const TEST_EVERY: u32 = 4;
+
+/// See [`GoalPlanner::relaxation`]: ω = RELAX_MARGIN / median ℓ.
+pub const RELAX_MARGIN: f64 = 0.95;
+/// The over-relaxed phase's stopping tolerance, as a fraction of the plain rule's.
+pub const RELAX_TIGHTER: f64 = 0.25;
+/// The front's speed in the over-relaxed phase (layers per sweep).
+pub const RELAX_FRONT_SPEED: usize = 2;
+/// The largest ω used.
+pub const RELAX_MAX: f64 = 1.5;
+/// Below this ω, plain sweeps only.
+pub const RELAX_MIN: f64 = 1.02;
+/// Worlds whose largest component is smaller are solved with plain sweeps only.
+pub const RELAX_MIN_STATES: usize = 400;
+/// The over-relaxed phase of a batch gives up after RELAX_BUDGET_PER_LAYER·depth +
+/// RELAX_BUDGET sweeps (depth: the batch's breadth-first layers).
+pub const RELAX_BUDGET_PER_LAYER: u32 = 2;
+/// See [`RELAX_BUDGET_PER_LAYER`].
+pub const RELAX_BUDGET: u32 = 40;
 
 /// Layers kept behind the innermost one not yet settled when the trailing edge advances
 /// (see `GoalPlanner::sweep_lanes`).
@@ -1191,8 +1420,13 @@ mod tests {
                 };
                 let mut gp = GoalPlanner::new(&m, 50.0, params).unwrap();
                 gp.use_trees = false;
+                // The reference: plain sweeps (the over-relaxed phase is under test).
+                if tolerance < 1e-12 {
+                    gp.omega = 1.0;
+                }
                 let all = gp.solve_all();
                 assert_eq!(gp.unconverged, 0, "{name} at {tolerance}");
+                assert_eq!(gp.relax_restarts, 0, "{name} at {tolerance}");
                 all
             };
             let (loose, tight) = (solve(1e-8), solve(1e-13));
@@ -1272,6 +1506,9 @@ mod tests {
         let mut edge = planner(1e-8, TRAIL_MARGIN);
         let mut plain = planner(1e-8, usize::MAX);
         let mut tight = planner(1e-14, usize::MAX);
+        for gp in [&mut edge, &mut plain, &mut tight] {
+            gp.omega = 1.0;
+        }
         let mut out = vec![ActionSet(0); LANES * n];
         let (mut e_edge, mut e_plain) = (0.0f64, 0.0f64);
         for start in (0..n).step_by(LANES * 5) {
@@ -1297,5 +1534,154 @@ mod tests {
             "{e_edge:e} vs {e_plain:e}"
         );
         assert!(edge.positions_swept < plain.positions_swept);
+    }
+
+    /// Every goal's action sets at the bank's tolerance (over-relaxed as the planner
+    /// chooses, or with `omega` forced) and at 1e-13 with plain sweeps, and the planner.
+    fn relaxed_and_tight(
+        m: &Mdp,
+        omega: Option<f64>,
+    ) -> (Vec<ActionSet>, Vec<ActionSet>, GoalPlanner<'_>) {
+        let mut gp = GoalPlanner::new(m, 50.0, PlanParams::default()).unwrap();
+        if let Some(w) = omega {
+            gp.omega = w;
+        }
+        let relaxed = gp.solve_all();
+        let mut tight = GoalPlanner::new(
+            m,
+            50.0,
+            PlanParams {
+                tolerance: 1e-13,
+                ..PlanParams::default()
+            },
+        )
+        .unwrap();
+        tight.omega = 1.0;
+        (relaxed, tight.solve_all(), gp)
+    }
+
+    #[test]
+    fn over_relaxed_solves_give_the_action_sets_of_a_tight_plain_solve() {
+        // The over-relaxation factor comes from the world (GoalPlanner::relaxation);
+        // over dynamics that move it from 1.09 (p = 0.8) to 1.4 (p = 0.5), and a grid of
+        // rooms, the action sets are those of a 1e-13 plain solve, no batch gives up on
+        // over-relaxation, and the sweeps do less work than plain ones.
+        let rooms = crate::bench::grid("rooms-32").unwrap();
+        let open = crate::bench::grid("open-24").unwrap();
+        for (grid, p, gamma) in [
+            (&rooms, 2.0 / 3.0, 0.97),
+            (&open, 0.5, 0.99),
+            (&open, 0.8, 0.99),
+            (&open, 0.75, 0.9),
+        ] {
+            let d = Dynamics {
+                p_intended: p,
+                gamma,
+                ..Dynamics::default()
+            };
+            let m = Mdp::new(grid, d).unwrap();
+            let (relaxed, tight, gp) = relaxed_and_tight(&m, None);
+            let differ = relaxed.iter().zip(&tight).filter(|(a, b)| a != b).count();
+            assert_eq!(differ, 0, "p {p}, γ {gamma}: ω {}", gp.omega);
+            assert!(gp.omega > 1.0, "p {p}, γ {gamma}: ω {}", gp.omega);
+            assert_eq!(
+                (gp.relax_restarts, gp.unconverged),
+                (0, 0),
+                "p {p}, γ {gamma}"
+            );
+            let mut plain = GoalPlanner::new(&m, 50.0, PlanParams::default()).unwrap();
+            plain.omega = 1.0;
+            plain.solve_all();
+            assert!(
+                gp.positions_swept < plain.positions_swept,
+                "p {p}, γ {gamma}: {} against {}",
+                gp.positions_swept,
+                plain.positions_swept
+            );
+        }
+    }
+
+    #[test]
+    fn a_runaway_over_relaxation_falls_back_to_plain_sweeps() {
+        // ω = 1.9 runs away in this room (ω = 40: to non-finite values at once); each
+        // batch then starts again with plain sweeps and gives the tight solve's sets.
+        let m = Mdp::new(&crate::bench::grid("open-24").unwrap(), Dynamics::default()).unwrap();
+        for omega in [1.9, 40.0] {
+            let (relaxed, tight, gp) = relaxed_and_tight(&m, Some(omega));
+            assert!(gp.relax_restarts > 0, "ω {omega}");
+            assert_eq!(gp.unconverged, 0);
+            let differ = relaxed.iter().zip(&tight).filter(|(a, b)| a != b).count();
+            assert_eq!(differ, 0, "ω {omega}");
+        }
+    }
+
+    #[test]
+    fn deterministic_moves_and_small_worlds_are_not_over_relaxed() {
+        // With p = 1 a state's whole backup is the best neighbour's W, one layer nearer
+        // the goals, so every share ℓ is exactly 1 and ω = RELAX_MARGIN < 1: plain.
+        let open = crate::bench::grid("open-24").unwrap();
+        let d = Dynamics {
+            p_intended: 1.0,
+            ..Dynamics::default()
+        };
+        let m = Mdp::new(&open, d).unwrap();
+        let mut gp = GoalPlanner::new(&m, 50.0, PlanParams::default()).unwrap();
+        gp.solve_batch(&[StateId(0)], &mut vec![ActionSet(0); m.n_states()]);
+        assert_eq!(gp.omega(), 1.0);
+        // Fewer than RELAX_MIN_STATES states: no reference solve, plain sweeps.
+        let m = Mdp::new(&crate::bench::grid("open-16").unwrap(), Dynamics::default()).unwrap();
+        assert!(m.n_states() < RELAX_MIN_STATES);
+        let mut gp = GoalPlanner::new(&m, 50.0, PlanParams::default()).unwrap();
+        gp.solve_batch(&[StateId(0)], &mut vec![ActionSet(0); m.n_states()]);
+        assert_eq!(gp.omega(), 1.0);
+    }
+
+    #[test]
+    fn over_relaxation_leaves_the_error_of_the_plain_rule() {
+        // Against a 1e-14 plain solve, the over-relaxed values' largest relative error
+        // is no larger than plain sweeps' at the same tolerance (up to a factor).
+        let m = Mdp::new(&crate::bench::grid("open-32").unwrap(), Dynamics::default()).unwrap();
+        let n = m.n_states();
+        let planner = |tolerance: f64, omega: Option<f64>| {
+            let params = PlanParams {
+                tolerance,
+                ..PlanParams::default()
+            };
+            let mut gp = GoalPlanner::new(&m, 50.0, params).unwrap();
+            if let Some(w) = omega {
+                gp.omega = w;
+            }
+            gp
+        };
+        let (mut relaxed, mut plain, mut tight) = (
+            planner(1e-8, None),
+            planner(1e-8, Some(1.0)),
+            planner(1e-14, Some(1.0)),
+        );
+        let mut out = vec![ActionSet(0); LANES * n];
+        let (mut e_relaxed, mut e_plain) = (0.0f64, 0.0f64);
+        for start in (0..n).step_by(LANES * 5) {
+            let goals: Vec<StateId> = (start..(start + LANES).min(n))
+                .map(|g| StateId(g as u32))
+                .collect();
+            let k = goals.len();
+            for gp in [&mut relaxed, &mut plain, &mut tight] {
+                gp.solve_batch(&goals, &mut out[..k * n]);
+            }
+            for i in 0..tight.order.len() {
+                for l in 0..k {
+                    let wt = tight.w[i][l];
+                    if wt > 0.0 {
+                        e_relaxed = e_relaxed.max((relaxed.w[i][l] - wt).abs() / wt);
+                        e_plain = e_plain.max((plain.w[i][l] - wt).abs() / wt);
+                    }
+                }
+            }
+        }
+        assert!(relaxed.omega > 1.0);
+        assert!(
+            e_relaxed <= 1.5 * e_plain && e_relaxed < 5e-8,
+            "{e_relaxed:e} vs {e_plain:e}"
+        );
     }
 }
