@@ -55,9 +55,10 @@ fn main() {
         "maze-16",
         "open-32",
         "maze-32",
+        "rooms-32",
     ];
     if big {
-        grids.extend(["open-64", "maze-64", "open-128", "maze-128"]);
+        grids.extend(["open-64", "maze-64", "rooms-64", "open-128", "maze-128"]);
     }
     for &g in &grids {
         let ms = time(300.0, |r| bench::goal_solves(g, 1e-8, r).unwrap());
@@ -79,7 +80,11 @@ fn main() {
             bench::states(g).unwrap()
         );
     }
-    for g in ["four-rooms-pond", "open-32", "pondrooms-32"] {
+    let mut all = vec!["four-rooms-pond", "open-32", "pondrooms-32", "rooms-32"];
+    if big {
+        all.extend(["pondrooms-64", "rooms-64"]);
+    }
+    for g in all {
         let ms = time(300.0, |r| bench::learn_pipeline(g, true, false, r).unwrap());
         println!(
             "| options pipeline, every goal solved | {g} | {} | {ms:.2} |",

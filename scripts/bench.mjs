@@ -28,8 +28,8 @@ console.log('|---|---|---:|');
 for (const g of ['four-rooms-pond', 'four-rooms-wall']) {
   console.log(`| value iteration (task, 1e-10) | ${g} | ${time(300, (r) => wasm.benchKernel('plan', g, r)).toFixed(4)} |`);
 }
-const grids = ['four-rooms-pond', 'open-16', 'maze-16', 'open-32', 'maze-32'];
-if (big) grids.push('open-64', 'maze-64', 'open-128', 'maze-128');
+const grids = ['four-rooms-pond', 'open-16', 'maze-16', 'open-32', 'maze-32', 'rooms-32'];
+if (big) grids.push('open-64', 'maze-64', 'rooms-64', 'open-128', 'maze-128');
 for (const g of grids) {
   console.log(`| all goal solves (1e-8) | ${g} | ${time(300, (r) => wasm.benchKernel('goals', g, r)).toFixed(2)} |`);
 }
@@ -39,7 +39,7 @@ if (big) worlds.push('open-64', 'maze-64', 'pondrooms-64', 'open-128', 'maze-128
 for (const g of worlds) {
   console.log(`| options pipeline, cold | ${g} | ${time(300, (r) => wasm.benchKernel('learn', g, r)).toFixed(2)} |`);
 }
-for (const g of ['four-rooms-pond', 'open-32', 'pondrooms-32'].concat(big ? ['pondrooms-64'] : [])) {
+for (const g of ['four-rooms-pond', 'open-32', 'pondrooms-32', 'rooms-32'].concat(big ? ['pondrooms-64', 'rooms-64'] : [])) {
   console.log(`| options pipeline, every goal solved | ${g} | ${time(300, (r) => wasm.benchKernel('learn-all', g, r)).toFixed(2)} |`);
 }
 for (const g of ['four-rooms-pond', 'pondrooms-32'].concat(big ? ['pondrooms-64'] : [])) {
