@@ -564,7 +564,7 @@ impl<'a> GoalPlanner<'a> {
             omega: f64::NAN,
             relax_restarts: 0,
             relax_timeouts: 0,
-            w: vec![[0.0; LANES]; n],
+            w: vec![[0.0; LANES]; n + 1],
             cnext: vec![[0; 4]; n],
             cblocked: vec![0; n],
             goal_lane: vec![0; n],
@@ -688,19 +688,25 @@ impl<'a> GoalPlanner<'a> {
         }
         self.layer_end.push(m as u32);
         let pos = &self.dist;
-        // Byte offsets fit u32 for every grid (checked at compile time with W_BYTES).
+        // Byte offsets fit u32 for every grid (checked at compile time with W_BYTES). A
+        // blocked direction points at the entry after the order's, which stays 0: the
+        // sweeps add it to a state's open sum and take it into the best open W (≥ 0)
+        // without a select.
         for (i, &t) in self.order.iter().enumerate() {
-            let nx = mdp.next()[t as usize];
-            self.cnext[i] = [
-                pos[nx[0] as usize] * W_BYTES,
-                pos[nx[1] as usize] * W_BYTES,
-                pos[nx[2] as usize] * W_BYTES,
-                pos[nx[3] as usize] * W_BYTES,
-            ];
-            self.cblocked[i] = self.kernel.blocked[t as usize];
+            let (nx, blocked) = (mdp.next()[t as usize], self.kernel.blocked[t as usize]);
+            let at = |b: usize| {
+                let p = if blocked & (1 << b) != 0 {
+                    m as u32
+                } else {
+                    pos[nx[b] as usize]
+                };
+                p * W_BYTES
+            };
+            self.cnext[i] = [at(0), at(1), at(2), at(3)];
+            self.cblocked[i] = blocked;
             self.goal_lane[i] = 0;
         }
-        self.w[..m].fill([0.0; LANES]);
+        self.w[..=m].fill([0.0; LANES]);
         for (l, &g) in goals.iter().enumerate() {
             let i = pos[g.idx()] as usize;
             self.goal_lane[i] |= 1 << l;
@@ -994,13 +1000,16 @@ impl<'a> GoalPlanner<'a> {
             ))]
             if goal == 0 && d >= 0.0 {
                 // The common case in explicit two-lane SIMD: the same operations in
-                // the same order as the scalar code below, so the same bits. A
-                // blocked direction (Kernel::backup_masked, r = 0) adds +0.0 to the
-                // running sum (the same sum as skipping it) and −∞ to the maximum.
+                // the same order as the scalar code below (Kernel::backup_masked,
+                // r = 0), so the same bits. A blocked direction reads the zero entry
+                // at position m: it adds +0.0 to the running sum (the same sum as
+                // skipping it) and 0 to the maximum of the open directions' W, which
+                // are ≥ 0 (the same maximum as the scalar code's −∞).
                 use crate::simd::V2;
-                debug_assert!(nx.iter().all(|&t| ((t / W_BYTES) as usize) < m));
-                // SAFETY: the offsets in cnext are of positions < m ≤ the arrays'
-                // lengths; each entry is LANES contiguous f64, read in pairs.
+                debug_assert!(nx.iter().all(|&t| ((t / W_BYTES) as usize) <= m));
+                // SAFETY: the offsets in cnext are of positions ≤ m < the arrays'
+                // lengths (w has S + 1 entries); each entry is LANES contiguous f64,
+                // read in pairs.
                 unsafe {
                     let wp = self.w.as_mut_ptr() as *mut f64;
                     let wb = wp as *const u8;
@@ -1057,9 +1066,8 @@ impl<'a> GoalPlanner<'a> {
                             moved |= store(j, na, true);
                         }
                     } else {
-                        let open = |b: u32| V2::splat_bits(((mask >> b) & 1 == 0) as u64 * !0);
-                        let (k0, k1, k2, k3) = (open(0), open(1), open(2), open(3));
-                        let (zero, ninf) = (V2::splat(0.0), V2::splat(f64::NEG_INFINITY));
+                        // A blocked direction reads the zero entry past the order's.
+                        let zero = V2::splat(0.0);
                         let nb = mask.count_ones() as usize;
                         let (io, ib) = (
                             V2::splat(kern.inv_open[nb]),
@@ -1067,15 +1075,8 @@ impl<'a> GoalPlanner<'a> {
                         );
                         for j in (0..LANES).step_by(2) {
                             let (a0, a1, a2, a3) = pair(j);
-                            let sum = zero
-                                .add(V2::select(k0, a0, zero))
-                                .add(V2::select(k1, a1, zero))
-                                .add(V2::select(k2, a2, zero))
-                                .add(V2::select(k3, a3, zero));
-                            let best = V2::select(k0, a0, ninf)
-                                .max(V2::select(k1, a1, ninf))
-                                .max(V2::select(k2, a2, ninf))
-                                .max(V2::select(k3, a3, ninf));
+                            let sum = zero.add(a0).add(a1).add(a2).add(a3);
+                            let best = a0.max(a1).max(a2).max(a3);
                             let base = qv.mul(sum);
                             let blocked = base.mul(ib);
                             let na = if nb < 4 {
