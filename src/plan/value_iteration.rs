@@ -42,6 +42,11 @@ pub struct PlanParams {
     pub tie_tolerance: f64,
     /// Sweep limit, 1 to 1 000 000.
     pub max_sweeps: u32,
+    /// Goal solves only ([`GoalPlanner`]; the task plan is one solve and always plain):
+    /// an over-relaxed first phase with ω from the world ([`GoalPlanner`]'s
+    /// `relaxation`), then plain sweeps to the plain rule. `false`: plain sweeps only.
+    /// The same action sets by test; the switch is there to check that on any world.
+    pub over_relax: bool,
 }
 
 impl Default for PlanParams {
@@ -50,6 +55,7 @@ impl Default for PlanParams {
             tolerance: 1e-10,
             tie_tolerance: 1e-7,
             max_sweeps: 100_000,
+            over_relax: true,
         }
     }
 }
@@ -520,8 +526,8 @@ pub struct GoalPlanner<'a> {
     /// [`TRAIL_MARGIN`]; `usize::MAX` keeps every sweep from the goals (tests).
     pub(crate) trail_margin: usize,
     /// The over-relaxation factor of the first phase of every batch's sweeps (1: plain
-    /// sweeps only); NaN until the first batch that needs value iteration computes it
-    /// ([`GoalPlanner::relaxation`]). Tests set it.
+    /// sweeps only, always with `over_relax: false`); NaN until the first batch that
+    /// needs value iteration computes it ([`GoalPlanner::relaxation`]). Tests set it.
     pub(crate) omega: f64,
     /// Batches whose over-relaxed phase ran away (values out of range) and were solved
     /// again from zero with plain sweeps.
@@ -561,7 +567,7 @@ impl<'a> GoalPlanner<'a> {
             tree_goals: 0,
             positions_swept: 0,
             trail_margin: TRAIL_MARGIN,
-            omega: f64::NAN,
+            omega: if params.over_relax { f64::NAN } else { 1.0 },
             relax_restarts: 0,
             relax_timeouts: 0,
             w: vec![[0.0; LANES]; n + 1],
@@ -1684,5 +1690,28 @@ mod tests {
             e_relaxed <= 1.5 * e_plain && e_relaxed < 5e-8,
             "{e_relaxed:e} vs {e_plain:e}"
         );
+    }
+
+    #[test]
+    fn over_relax_false_gives_plain_sweeps_and_the_same_action_sets() {
+        let m = Mdp::new(
+            &crate::bench::grid("rooms-24").unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
+        let solve = |over_relax: bool| {
+            let params = PlanParams {
+                over_relax,
+                ..PlanParams::default()
+            };
+            let mut gp = GoalPlanner::new(&m, 50.0, params).unwrap();
+            let all = gp.solve_all();
+            (all, gp.omega(), gp.positions_swept)
+        };
+        let ((relaxed, omega, work), (plain, plain_omega, plain_work)) =
+            (solve(true), solve(false));
+        assert!(omega > 1.0 && plain_omega == 1.0, "{omega} {plain_omega}");
+        assert!(work < plain_work, "{work} {plain_work}");
+        assert!(relaxed == plain);
     }
 }
