@@ -1714,4 +1714,51 @@ mod tests {
         assert!(work < plain_work, "{work} {plain_work}");
         assert!(relaxed == plain);
     }
+
+    #[test]
+    fn over_relaxed_solves_match_a_tight_plain_solve_on_irregular_worlds() {
+        // Random walls (a fifth and 30 % of the cells) and a maze with loops cut into
+        // it: ω comes out between 1.02 and 1.2 on these, and the sets must still be a
+        // 1e-13 plain solve's, with no guard needed.
+        use crate::grid::{maze, open_room, Cell, Coord};
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut draw = move |pct: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x % 100 < pct
+        };
+        let mut worlds = Vec::new();
+        for pct in [20, 30] {
+            let mut g = open_room(30, 30).unwrap();
+            for r in 1..29 {
+                for c in 1..29 {
+                    if draw(pct) && (r, c) != (1, 1) {
+                        g.set_cell(Coord::new(r, c), Cell::Wall).unwrap();
+                    }
+                }
+            }
+            worlds.push(g);
+        }
+        let mut g = maze(33, 33, 3).unwrap();
+        for r in 1..32 {
+            for c in 1..32 {
+                if draw(12) {
+                    g.set_cell(Coord::new(r, c), Cell::Free).unwrap();
+                }
+            }
+        }
+        worlds.push(g);
+        for (i, grid) in worlds.iter().enumerate() {
+            let m = Mdp::new(grid, Dynamics::default()).unwrap();
+            let (relaxed, tight, gp) = relaxed_and_tight(&m, None);
+            let differ = relaxed.iter().zip(&tight).filter(|(a, b)| a != b).count();
+            assert_eq!(differ, 0, "world {i}: ω {}", gp.omega);
+            assert!(gp.omega > 1.0, "world {i}: ω {}", gp.omega);
+            assert_eq!(
+                (gp.relax_restarts, gp.relax_timeouts, gp.unconverged),
+                (0, 0, 0)
+            );
+        }
+    }
 }
