@@ -721,22 +721,26 @@ impl<'a> GoalPlanner<'a> {
     }
 
     /// The over-relaxation factor ω of this planner's sweeps, from a reference solve:
-    /// the [`LANES`] lowest-numbered states of the largest component (lowest label on
-    /// a tie) as goals, solved with plain sweeps. Over-relaxation diverges when ω times
+    /// the [`LANES`] lowest-numbered states of the largest component solved by value
+    /// iteration (not a tree's; lowest label on a tie) as goals, with plain sweeps. Over-relaxation diverges when ω times
     /// the share of a backup that comes from states earlier in the sweep order (in the
     /// values' own terms: the optimal chain's one-step weight γ·T(s, a*, s′)·V(s′)/V(s)
     /// summed over the earlier s′, call it ℓ(s)) exceeds about 1 along long chains of
     /// states, and its best ω is a little below that edge. So ω = [`RELAX_MARGIN`] /
     /// median ℓ over the reference's states and lanes, in [1, [`RELAX_MAX`]], or 1 when
     /// it would be below [`RELAX_MIN`] (near-deterministic moves: ℓ ≈ 1, and plain
-    /// sweeps are fast there anyway) or the largest component has fewer than
+    /// sweeps are fast there anyway) or that component has fewer than
     /// [`RELAX_MIN_STATES`] states. It depends only on the MDP and the parameters, so
     /// every thread and worker that solves goals of the same world uses the same ω.
     fn relaxation(&mut self) -> f64 {
         let n = self.mdp.n_states();
+        // Components whose goals are solved on their tree take no sweeps: left out.
         let mut size = vec![0u32; n];
         for &c in &self.components {
-            size[c as usize] += 1;
+            let tree = self.use_trees && self.tree_component.get(c as usize) == Some(&true);
+            if !tree {
+                size[c as usize] += 1;
+            }
         }
         // max_by_key keeps the last maximum: scan labels from the highest down.
         let label = (0..n).rev().max_by_key(|&c| size[c]).unwrap_or(0);
