@@ -26,37 +26,29 @@ pub fn grid(name: &str) -> Result<Grid> {
     match kind {
         "open" => open_room(n, n),
         "maze" => maze(n, n, 1),
-        "rooms" => {
-            // The same cross as `pondrooms`, of walls: four rooms joined by one door in
-            // each arm (rooms in the goal MDPs too, unlike `pondrooms`).
-            let mut g = open_room(n, n)?;
-            let (mr, mc) = (n / 2, n / 2);
-            for i in 1..n - 1 {
-                if i != n / 4 && i != 3 * n / 4 {
-                    g.set_cell(crate::grid::Coord::new(mr, i), crate::grid::Cell::Wall)?;
-                    g.set_cell(crate::grid::Coord::new(i, mc), crate::grid::Cell::Wall)?;
-                }
-            }
-            Ok(g)
-        }
-        "pondrooms" => {
-            // An open room cut into four by a cross of ponds with a gap in each arm: the
-            // expert walks round the ponds, which the option MDPs do not know about, so
-            // no single option explains a demonstration and every goal is solved.
-            let mut g = open_room(n, n)?;
-            let (mr, mc) = (n / 2, n / 2);
-            for i in 1..n - 1 {
-                if i != n / 4 && i != 3 * n / 4 {
-                    g.set_cell(crate::grid::Coord::new(mr, i), crate::grid::Cell::Pond)?;
-                    if i != mr {
-                        g.set_cell(crate::grid::Coord::new(i, mc), crate::grid::Cell::Pond)?;
-                    }
-                }
-            }
-            Ok(g)
-        }
+        // Four rooms joined by one door in each arm of a cross: of walls (rooms in the
+        // goal MDPs too), or of ponds, which the option MDPs do not know about: the
+        // expert walks round them, so no single option explains a demonstration and
+        // every goal is solved.
+        "rooms" => cross_room(n, crate::grid::Cell::Wall),
+        "pondrooms" => cross_room(n, crate::grid::Cell::Pond),
         _ => Err(bad()),
     }
+}
+
+/// An open n×n room cut into four by a cross of `cell` with a gap in each arm.
+fn cross_room(n: usize, cell: crate::grid::Cell) -> Result<Grid> {
+    let mut g = open_room(n, n)?;
+    let mid = n / 2;
+    for i in 1..n - 1 {
+        if i != n / 4 && i != 3 * n / 4 {
+            g.set_cell(crate::grid::Coord::new(mid, i), cell)?;
+            if i != mid {
+                g.set_cell(crate::grid::Coord::new(i, mid), cell)?;
+            }
+        }
+    }
+    Ok(g)
 }
 
 /// One value-iteration solve of the task MDP, `reps` times. Returns the sweeps of one.
