@@ -885,10 +885,8 @@ impl<'a> GoalPlanner<'a> {
                 if converged && relaxing {
                     // Phase 2 from here, starting with a full tested sweep.
                     relaxing = false;
-                    verify = true;
-                    if !self.values_in_range() {
-                        self.restart_plain();
-                        verify = false;
+                    verify = !self.restart_if_out_of_range();
+                    if !verify {
                         front_from = 0;
                     }
                 } else {
@@ -915,8 +913,7 @@ impl<'a> GoalPlanner<'a> {
                 // Slow: plain sweeps from here (from zero if the values ran away).
                 relaxing = false;
                 self.relax_timeouts += 1;
-                if !self.values_in_range() {
-                    self.restart_plain();
+                if self.restart_if_out_of_range() {
                     front_from = 0;
                 }
                 (start, verify) = (0, false);
@@ -924,25 +921,25 @@ impl<'a> GoalPlanner<'a> {
         }
     }
 
-    /// Whether every lane's W is finite and in [0, c] (the range of the exact values;
-    /// an over-relaxed sweep that ran away leaves it).
-    fn values_in_range(&self) -> bool {
-        let c = self.c;
-        self.w[..self.order.len()]
+    /// At the end of an over-relaxed phase: unless every lane's W is finite and in
+    /// [0, c] (the range of the exact values; a phase that ran away leaves it), resets
+    /// the batch's values to the start of a solve (W = c at each lane's goal, 0
+    /// elsewhere) for plain sweeps. Returns whether it did.
+    fn restart_if_out_of_range(&mut self) -> bool {
+        let (c, m) = (self.c, self.order.len());
+        if self.w[..m]
             .iter()
             .all(|w| w.iter().all(|&x| (0.0..=c).contains(&x)))
-    }
-
-    /// Resets the batch's values to the start of a solve (W = c at each lane's goal, 0
-    /// elsewhere), for plain sweeps after an over-relaxed phase that failed.
-    fn restart_plain(&mut self) {
+        {
+            return false;
+        }
         self.relax_restarts += 1;
-        let m = self.order.len();
         for (w, &goal) in self.w[..m].iter_mut().zip(&self.goal_lane[..m]) {
             for (l, x) in w.iter_mut().enumerate() {
-                *x = if goal & (1 << l) != 0 { self.c } else { 0.0 };
+                *x = if goal & (1 << l) != 0 { c } else { 0.0 };
             }
         }
+        true
     }
 
     /// The first position of the layer [`TRAIL_MARGIN`] layers inside the one holding
@@ -1498,13 +1495,44 @@ mod tests {
         assert!(work < full_work, "{work} vs {full_work}");
     }
 
+    /// Solves every fifth batch of goals with `a`, `b` and `tight` (all on the same MDP)
+    /// and returns the largest relative errors of `a`'s and `b`'s values against
+    /// `tight`'s.
+    fn largest_errors<'m>(
+        a: &mut GoalPlanner<'m>,
+        b: &mut GoalPlanner<'m>,
+        tight: &mut GoalPlanner<'m>,
+    ) -> (f64, f64) {
+        let n = tight.mdp.n_states();
+        let mut out = vec![ActionSet(0); LANES * n];
+        let (mut e_a, mut e_b) = (0.0f64, 0.0f64);
+        for start in (0..n).step_by(LANES * 5) {
+            let goals: Vec<StateId> = (start..(start + LANES).min(n))
+                .map(|g| StateId(g as u32))
+                .collect();
+            let k = goals.len();
+            for gp in [&mut *a, &mut *b, &mut *tight] {
+                gp.solve_batch(&goals, &mut out[..k * n]);
+            }
+            for i in 0..tight.order.len() {
+                for l in 0..k {
+                    let wt = tight.w[i][l];
+                    if wt > 0.0 {
+                        e_a = e_a.max((a.w[i][l] - wt).abs() / wt);
+                        e_b = e_b.max((b.w[i][l] - wt).abs() / wt);
+                    }
+                }
+            }
+        }
+        (e_a, e_b)
+    }
+
     #[test]
     fn the_trailing_edge_leaves_the_error_of_the_plain_rule() {
         // Skipping settled layers must not let their error grow: against a 1e-14 solve,
         // the values' largest relative error with the edge is no larger than without
         // it (up to a factor for rounding), and below the tie tolerance by far.
         let m = Mdp::new(&crate::bench::grid("open-32").unwrap(), Dynamics::default()).unwrap();
-        let n = m.n_states();
         let planner = |tolerance: f64, margin: usize| {
             let params = PlanParams {
                 tolerance,
@@ -1520,26 +1548,7 @@ mod tests {
         for gp in [&mut edge, &mut plain, &mut tight] {
             gp.omega = 1.0;
         }
-        let mut out = vec![ActionSet(0); LANES * n];
-        let (mut e_edge, mut e_plain) = (0.0f64, 0.0f64);
-        for start in (0..n).step_by(LANES * 5) {
-            let goals: Vec<StateId> = (start..(start + LANES).min(n))
-                .map(|g| StateId(g as u32))
-                .collect();
-            let k = goals.len();
-            for gp in [&mut edge, &mut plain, &mut tight] {
-                gp.solve_batch(&goals, &mut out[..k * n]);
-            }
-            for i in 0..tight.order.len() {
-                for l in 0..k {
-                    let wt = tight.w[i][l];
-                    if wt > 0.0 {
-                        e_edge = e_edge.max((edge.w[i][l] - wt).abs() / wt);
-                        e_plain = e_plain.max((plain.w[i][l] - wt).abs() / wt);
-                    }
-                }
-            }
-        }
+        let (e_edge, e_plain) = largest_errors(&mut edge, &mut plain, &mut tight);
         assert!(
             e_edge <= 1.5 * e_plain && e_edge < 5e-8,
             "{e_edge:e} vs {e_plain:e}"
@@ -1652,7 +1661,6 @@ mod tests {
         // Against a 1e-14 plain solve, the over-relaxed values' largest relative error
         // is no larger than plain sweeps' at the same tolerance (up to a factor).
         let m = Mdp::new(&crate::bench::grid("open-32").unwrap(), Dynamics::default()).unwrap();
-        let n = m.n_states();
         let planner = |tolerance: f64, omega: Option<f64>| {
             let params = PlanParams {
                 tolerance,
@@ -1669,26 +1677,7 @@ mod tests {
             planner(1e-8, Some(1.0)),
             planner(1e-14, Some(1.0)),
         );
-        let mut out = vec![ActionSet(0); LANES * n];
-        let (mut e_relaxed, mut e_plain) = (0.0f64, 0.0f64);
-        for start in (0..n).step_by(LANES * 5) {
-            let goals: Vec<StateId> = (start..(start + LANES).min(n))
-                .map(|g| StateId(g as u32))
-                .collect();
-            let k = goals.len();
-            for gp in [&mut relaxed, &mut plain, &mut tight] {
-                gp.solve_batch(&goals, &mut out[..k * n]);
-            }
-            for i in 0..tight.order.len() {
-                for l in 0..k {
-                    let wt = tight.w[i][l];
-                    if wt > 0.0 {
-                        e_relaxed = e_relaxed.max((relaxed.w[i][l] - wt).abs() / wt);
-                        e_plain = e_plain.max((plain.w[i][l] - wt).abs() / wt);
-                    }
-                }
-            }
-        }
+        let (e_relaxed, e_plain) = largest_errors(&mut relaxed, &mut plain, &mut tight);
         assert!(relaxed.omega > 1.0);
         assert!(
             e_relaxed <= 1.5 * e_plain && e_relaxed < 5e-8,
