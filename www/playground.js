@@ -6,7 +6,7 @@ import { loadCore } from './core.js';
 import * as requests from './requests.js';
 import { PARAMS, BY_NAME, LIMITS, SET_NAMES, defaultParams, checkParam } from './schema.js';
 import { encodeState, decodeState, LinkError, MOVES } from './codec.js';
-import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows } from './requests.js';
+import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_NAMES } from './requests.js';
 import { drawGrid, cellAt, layout, colourAt, PALETTE } from './gridview.js';
 import { LineChart } from './chart.js';
 import { StageWorker, LatestRunner, CancelledError, runExperiment } from './pool.js';
@@ -15,6 +15,9 @@ import { PAPER_SETUPS, PAPER_CLAIMS } from './paper.js';
 const $ = (id) => document.getElementById(id);
 const SAVE_KEY = 'options-playground/state';
 const SET_COLOURS = { A: '#344054', H: '#7a2fd0', L: '#e4572e', R: '#98a2b3', 'A+H': '#1f77b4', 'A+L': '#2ca02c', 'A+R': '#bcbd22' };
+// L and A∪L fixed to the options shown (requests.js SHOWN_NAMES) keep their sets' colours.
+SET_COLOURS[SHOWN_NAMES.L] = SET_COLOURS.L;
+SET_COLOURS[SHOWN_NAMES['A+L']] = SET_COLOURS['A+L'];
 const setColour = (name, i) => SET_COLOURS[name] ?? PALETTE[i % PALETTE.length];
 
 // ---------------------------------------------------------------- messages and errors
@@ -141,7 +144,7 @@ function buildControls() {
       } else {
         if (p.type === 'enum') {
           input = document.createElement('select');
-          for (const o of p.options) input.append(new Option(o, o));
+          for (const o of p.options) input.append(new Option(p.labels?.[o] ?? o, o));
         } else {
           input = document.createElement('input');
           const slider = p.type === 'float' && p.max - p.min <= 1;
@@ -726,12 +729,32 @@ const latestDemos = new LatestRunner(stageWorker);
 const latestOptions = new LatestRunner(stageWorker);
 let pipelineTimer = 0;
 let pipelineGen = 0;
+// Callers waiting for the demonstrations and options of the current world (training with
+// L fixed to the options shown): settled when the latest pipeline run has finished.
+let pipelinePending = false;
+let pipelineWaiters = [];
 function schedulePipeline() {
+  pipelinePending = true;
   clearTimeout(pipelineTimer);
   pipelineTimer = setTimeout(runPipeline, 40);
 }
+const pipelineIdle = () => (pipelinePending ? new Promise((r) => pipelineWaiters.push(r)) : Promise.resolve());
 async function runPipeline() {
   const gen = ++pipelineGen;
+  try {
+    await runPipelineStages(gen);
+  } finally {
+    if (gen === pipelineGen && !pipelinePending) pipelineWaiters.splice(0).forEach((r) => r());
+  }
+}
+/** The subgoals the options card shows, as [row, col], once the pipeline is idle (null: none learned). */
+async function shownSubgoals() {
+  if (state.params.l_source !== 'shown') return null;
+  await pipelineIdle();
+  return pipe.options ? (pipe.options.chosen ?? []).map((s) => cellOf(s)) : null;
+}
+async function runPipelineStages(gen) {
+  pipelinePending = false;
   const snapshotState = cloneState(state);
   $('demos-info').textContent = 'Generating…';
   try {
@@ -849,7 +872,14 @@ function progressText(done, total, eta) {
   return `${done} / ${total} runs${done < total ? ` · about ${eta < 90 ? `${Math.ceil(eta)} s` : `${Math.ceil(eta / 60)} min`} left` : ' · merging'}`;
 }
 $('train').onclick = async () => {
-  const req = experimentRequest(state);
+  let req;
+  try {
+    req = experimentRequest(state, await shownSubgoals());
+  } catch (e) {
+    $('progress-text').textContent = `Not started: ${e.message}`;
+    say(e.message, 'error');
+    return;
+  }
   $('progress').value = 0;
   $('progress-text').textContent = `0 / ${req.repetitions} runs · starting ${Math.min(workers(), req.repetitions)} workers`;
   const t0 = performance.now();
@@ -927,7 +957,7 @@ $('agent-train').onclick = async () => {
   $('agent-info').textContent = `Training one ${set.replace(/\+/g, '∪')} agent (${state.params.episodes} episodes)…`;
   $('agent-train').disabled = true;
   try {
-    const { result, ms } = await stageWorker.call('train', trainRequest(state, set));
+    const { result, ms } = await stageWorker.call('train', trainRequest(state, set, await shownSubgoals()));
     pipe.agent = result;
     pipe.agent.frames = agentFrames(result);
     pipe.agentStep = -1;
@@ -935,7 +965,10 @@ $('agent-train').onclick = async () => {
     const steps = result.steps ?? [];
     const tail = steps.slice(-20);
     const mean = tail.reduce((x, y) => x + y, 0) / Math.max(1, tail.length);
-    $('agent-info').textContent = `${set.replace(/\+/g, '∪')} (run 1 of the experiment): ${steps.length} episodes, last ${tail.length} average ${mean.toFixed(1)} steps, ${result.capped} capped. Tint = the greedy option in each state · ${ms.toFixed(0)} ms in a worker`;
+    const cells = (result.subgoals ?? []).map(([r, c]) => `(${r},${c})`).join(' ') || 'none';
+    const whose = !set.includes('L') ? 'run 1 of the experiment'
+      : state.params.l_source === 'shown' ? `L = the options shown: ${cells}` : `run 1 of the experiment, whose own demonstrations gave L = ${cells}`;
+    $('agent-info').textContent = `${result.set.replace(/\+/g, '∪')} (${whose}): ${steps.length} episodes, last ${tail.length} average ${mean.toFixed(1)} steps, ${result.capped} capped. Tint = the greedy option in each state · ${ms.toFixed(0)} ms in a worker`;
     agentLegend(result);
     $('layer-agent').checked = true;
     draw();

@@ -98,10 +98,27 @@ export function optionsRequest(state, generated) {
   return req;
 }
 
-export function experimentRequest(state) {
+/** The names the sets L and A∪L take when they are fixed to the options shown. */
+export const SHOWN_NAMES = Object.freeze({ L: 'L shown', 'A+L': 'A+L shown' });
+
+/**
+ * The option sets of a request. With `l_source` "shown", L and A∪L become custom sets
+ * fixed to `shown` (the [row, col] subgoals the options card shows, in its order)
+ * under the names of SHOWN_NAMES; otherwise each run learns its own L (the paper's way).
+ * Throws an Error saying what to do when the options are not there (or are none).
+ */
+export function requestSets(state, sets, shown) {
+  if (state.params.l_source !== 'shown' || !sets.some((s) => s in SHOWN_NAMES)) return [...sets];
+  if (!shown) throw new Error('L is set to the options shown, but no options are learned yet: wait for the options card, or set "L in training" to each run\'s own demonstrations');
+  if (!shown.length && sets.includes('L')) throw new Error('L is set to the options shown, but none were chosen, so L would be empty: change the options\' parameters, drop L, or set "L in training" to each run\'s own demonstrations');
+  return sets.map((s) => (s in SHOWN_NAMES ? { name: SHOWN_NAMES[s], primitives: s === 'A+L', subgoals: shown.map(([r, c]) => [r, c]) } : s));
+}
+
+/** `shown`: the subgoals the options card shows ([row, col]), for `l_source` "shown". */
+export function experimentRequest(state, shown) {
   return {
     ...worldRequest(state),
-    sets: [...state.params.sets],
+    sets: requestSets(state, state.params.sets, shown),
     repetitions: state.params.repetitions,
     window: state.params.window,
     agent: agentParams(state),
@@ -109,6 +126,6 @@ export function experimentRequest(state) {
   };
 }
 
-export function trainRequest(state, set) {
-  return { ...worldRequest(state), set, agent: agentParams(state), ...experimentOptions(state) };
+export function trainRequest(state, set, shown) {
+  return { ...worldRequest(state), set: requestSets(state, [set], shown)[0], agent: agentParams(state), ...experimentOptions(state) };
 }

@@ -8,7 +8,8 @@
 // wasm build. Two deliberate exceptions, for an interactive first run: Runs (8, core
 // 200) and Episodes (200, core 3000); the paper view runs the core's own sizes.
 //
-// Types: int, float, enum (one of `options`), bool, multi (a subset of `options`).
+// Types: int, float, enum (one of `options`, shown as `labels[option]` where given), bool,
+// multi (a subset of `options`).
 // The world itself (cells, destination, subgoals H, hand-drawn demonstrations) is not a
 // parameter: codec.js encodes it in its own compact fields.
 
@@ -65,6 +66,10 @@ export const PARAMS = [
   { key: 'ti', name: 'intra', group: 'train', type: 'bool', def: true, label: 'Intra-option learning' },
   { key: 'tI', name: 'interruption', group: 'train', type: 'bool', def: false, label: 'Interruption' },
   { key: 'tw', name: 'window', group: 'train', type: 'int', min: 1, max: 500, def: 20, label: 'Smoothing window' },
+  // Where L (and A∪L) come from in training: the paper's way, each run learning its own
+  // from fresh demonstrations, or fixed to the subgoals the options card shows (learned
+  // from the page's demonstrations, hand-drawn ones included).
+  { key: 'tl', name: 'l_source', group: 'train', type: 'enum', options: ['runs', 'shown'], labels: { runs: "each run's own demonstrations (paper)", shown: 'the options shown above' }, def: 'runs', label: 'L in training' },
 
   // View switches (kept in the link so a colleague sees the same picture).
   { key: 'vh', name: 'show_values', group: 'view', type: 'bool', def: true, label: 'Value heatmap' },

@@ -337,6 +337,42 @@ await step('copy the link, open it in a fresh context: the same numbers', async 
   return detail;
 });
 
+await step('L fixed to the options shown: the agents use the subgoals the options card shows', async () => {
+  const before = await page.evaluate(() => ({ du: window.__playground.state.params.demo_use, hand: window.__playground.state.handDemos.length }));
+  // Learn from the generated and the hand-drawn demonstrations, and train at once: the
+  // requests must wait for those options rather than use stale ones.
+  if (before.hand) await setParam(page, 'demo_use', 'both');
+  await setParam(page, 'l_source', 'shown');
+  await page.selectOption('#agent-set', 'A+L');
+  await page.click('#agent-train');
+  await waitText(page, 'agent-info', /L = the options shown/, 60000);
+  const got = await page.evaluate(() => {
+    const s = window.__playground;
+    const { cellOfState } = s.requests.stateMaps(s.state);
+    const w = s.state.width;
+    const chosen = (s.pipe.options.chosen ?? []).map((x) => [Math.floor(cellOfState[x] / w), cellOfState[x] % w]);
+    const { frames, ...a } = s.pipe.agent;
+    return { chosen, agent: a, demos: s.pipe.options.demonstrations?.length };
+  });
+  check(got.chosen.length > 0, 'no subgoals chosen');
+  check(got.agent.set === 'A+L shown', `agent set ${got.agent.set}`);
+  check(JSON.stringify(got.agent.subgoals) === JSON.stringify(got.chosen), `agent subgoals ${JSON.stringify(got.agent.subgoals)} vs shown ${JSON.stringify(got.chosen)}`);
+  check(got.agent.option_names.length === 4 + got.chosen.length, `options ${got.agent.option_names.join(' ')}`);
+  await page.click('#train');
+  await waitText(page, 'progress-text', /done in/, 120000);
+  const { res, asked } = await page.evaluate(() => ({ res: window.__playground.results, asked: window.__playground.state.params.sets }));
+  const want = asked.map((n) => ({ L: 'L shown', 'A+L': 'A+L shown' })[n] ?? n);
+  check(want.includes('A+L shown') && JSON.stringify(res.sets.map((x) => x.name)) === JSON.stringify(want), `sets ${res.sets.map((x) => x.name).join(', ')} for ${asked.join(', ')}`);
+  // Fixed subgoals: every run has exactly the shown ones.
+  for (const x of res.sets.filter((x) => x.name.endsWith(' shown'))) check(x.summary.mean_subgoals === got.chosen.length, `${x.name}: mean subgoals ${x.summary.mean_subgoals}`);
+  const legend = await page.$$eval('#legend button', (l) => l.map((e) => e.textContent));
+  check(legend.includes('A∪L shown'), `legend ${legend.join(' | ')}`);
+  await snap(page, 'l-shown');
+  await setParam(page, 'l_source', 'runs');
+  await setParam(page, 'demo_use', before.du);
+  return `L = ${JSON.stringify(got.chosen)} from ${got.demos ?? '?'} demonstrations (${before.hand} hand-drawn); agent and experiment use it`;
+}, { needs: ['train', 'experiment-slice', 'learn-options'] });
+
 await step("the page's defaults are the core's (one source of truth)", async () => {
   // Default state in a fresh context: a request the page builds equals the same request
   // with the option keys left out, result for result.
