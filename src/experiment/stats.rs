@@ -125,8 +125,17 @@ impl Partial {
         let cap = exp.agent.cap as u64;
         for s in &self.sets {
             for i in 0..e {
-                if s.steps[i] > n * cap || s.steps_sq[i] > n * cap * cap || s.capped[i] > n {
-                    return bad(format!("episode {i} of {:?} has impossible sums", s.name));
+                let (x, xx, c) = (s.steps[i], s.steps_sq[i], s.capped[i]);
+                // n episodes of 0..=cap steps each, c of them exactly cap: Σx ≤ n·cap,
+                // c·cap ≤ Σx, x ≤ x² ≤ cap·x term by term, and (Σx)² ≤ n·Σx² (Cauchy–
+                // Schwarz, which the standard error's square root relies on). In 128 bits.
+                let (x, xx, c, n, cap) = (x as u128, xx as u128, c as u128, n as u128, cap as u128);
+                if x > n * cap || c > n || c * cap > x || xx < x || xx > cap * x || x * x > n * xx {
+                    return bad(format!(
+                        "episode {} of {:?} has sums no {n} repetitions can give (Σ steps {x}, Σ steps² {xx}, capped {c}, cap {cap})",
+                        i + 1,
+                        s.name
+                    ));
                 }
             }
         }
@@ -318,6 +327,45 @@ mod tests {
         assert_eq!(s.smoothed, vec![2.0, 3.0, 7.0]);
         assert_eq!(s.summary.all, 16.0 / 3.0);
         assert_eq!(s.summary.capped_fraction, 1.0 / 9.0);
+    }
+
+    #[test]
+    fn sums_no_repetitions_can_give_are_refused() {
+        let mut e = exp(3, 1);
+        e.agent.cap = 10;
+        // Three repetitions of one episode: 4, 4 and 10 (capped) steps, recorded.
+        let mut p = Partial::zero(&e);
+        p.reps = vec![[0, 3]];
+        for (x, capped) in [(4, false), (4, false), (10, true)] {
+            p.sets[0].record(0, x, capped);
+        }
+        p.check(&e).unwrap();
+        let with = |f: &dyn Fn(&mut SetSums)| {
+            let mut q = p.clone();
+            f(&mut q.sets[0]);
+            q.check(&e)
+        };
+        // Equal episodes: (Σx)² = n·Σx² exactly, on the boundary, accepted.
+        assert!(with(&|s| (s.steps[0], s.steps_sq[0], s.capped[0]) = (12, 48, 0)).is_ok());
+        // Hand-made impossibilities (the last three break only the bound named).
+        for (x, xx, c, why) in [
+            (31, 310, 3, "Σx > n·cap"),
+            (18, 132, 4, "more capped than repetitions"),
+            (18, 132, 2, "two capped episodes need 20 steps"),
+            (18, 17, 0, "Σx² < Σx"),
+            (18, 181, 0, "Σx² > cap·Σx"),
+            (18, 107, 0, "(Σx)² = 324 > 3·107"),
+        ] {
+            let r = with(&|s| (s.steps[0], s.steps_sq[0], s.capped[0]) = (x, xx, c));
+            let err = r.expect_err(why).to_string();
+            assert!(
+                err.contains("episode 1 of \"A\" has sums no 3 repetitions can give"),
+                "{err}"
+            );
+        }
+        // A merge of checked partials is a valid total: its standard error is finite.
+        let r = Results::from_partial(&e, &p).unwrap();
+        assert!(r.sets[0].stderr[0].is_finite() && r.sets[0].stderr[0] > 0.0);
     }
 
     #[test]
