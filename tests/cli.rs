@@ -197,6 +197,71 @@ fn every_kind_of_bad_input_is_one_clear_line_and_exit_2() {
 }
 
 #[test]
+fn a_refused_value_is_named_by_its_place_in_the_request() {
+    rejects(
+        "train",
+        r#"{"preset": "four-rooms-pond", "set": "A", "agent": {"cap": 1.5}}"#,
+        "agent.cap: invalid type: floating point `1.5`, expected an integer from 0 to 4294967295",
+    );
+    rejects(
+        "train",
+        r#"{"preset": "four-rooms-pond", "set": "A", "agent": {"episodes": -3}}"#,
+        "agent.episodes: invalid value: integer `-3`, expected an integer from 0 to 4294967295",
+    );
+    rejects(
+        "segment",
+        r#"{"preset": "four-rooms-wall", "demonstrations": [{"states": [10, 11, 12], "actions": [2, 2, 0], "final_state": 2}, {"states": [10, "x"], "actions": [2, 2], "final_state": 12}]}"#,
+        "demonstrations[1].states[1]: invalid type: string \"x\", expected an integer",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "four-rooms-pond", "dynamics": {"rewards": {"pond": "deep"}}}"#,
+        "dynamics.rewards.pond: invalid type: string \"deep\", expected a number",
+    );
+    rejects(
+        "mdp",
+        r#"{"preset": "four-rooms-pond", "subgoals": [[3, 6], [7]]}"#,
+        "subgoals[1]: invalid length 1, expected a pair like [3, 6]",
+    );
+    rejects(
+        "learn-options",
+        r#"{"preset": "four-rooms-pond", "options": {"goal_plan": {"tolerance": "tight"}}}"#,
+        "options.goal_plan.tolerance: invalid type: string \"tight\", expected a number",
+    );
+    rejects(
+        "learn-options",
+        r#"{"preset": "four-rooms-pond", "options": {"tie_break": ["nearest"]}}"#,
+        "options.tie_break: invalid type: sequence, expected one of its names, as a string",
+    );
+    rejects(
+        "train",
+        r#"{"preset": "four-rooms-pond", "set": "A", "agent": {"speed": 3}}"#,
+        "agent: unknown field `speed`, expected one of `alpha`",
+    );
+    // A required field missing is named by serde itself, at its object.
+    rejects(
+        "segment",
+        r#"{"preset": "four-rooms-wall", "demonstrations": [{"states": [10], "final_state": 11}]}"#,
+        "demonstrations[0]: missing field `actions`",
+    );
+    // Two wrong fields: neither alone is to blame, so the object is named.
+    rejects(
+        "train",
+        r#"{"preset": "four-rooms-pond", "set": "A", "agent": {"cap": "x", "alpha": "y"}}"#,
+        "agent: invalid type: string",
+    );
+    // The wrong element of a long list is found (the last of 2 000 demonstrations).
+    let good = r#"{"states": [10, 11], "actions": [2, 2], "final_state": 12}"#;
+    let mut demos = vec![good; 1999].join(", ");
+    demos.push_str(r#", {"states": [10, 11], "actions": [2, 2.5], "final_state": 12}"#);
+    rejects(
+        "segment",
+        &format!(r#"{{"preset": "four-rooms-wall", "demonstrations": [{demos}]}}"#),
+        "demonstrations[1999].actions[1]: invalid type: floating point `2.5`, expected an integer",
+    );
+}
+
+#[test]
 fn demos_report_walled_off_states_and_start_elsewhere() {
     let out = cli(
         &["demos"],

@@ -36,8 +36,7 @@ pub fn learner_from(options: &Value) -> Result<BoxedLearner> {
     let params: crate::options::LearnParams = if options.is_null() {
         Default::default()
     } else {
-        serde_json::from_value(options.clone())
-            .map_err(|e| Error::InvalidRequest(format!("options: {e}")))?
+        super::parse_at(options.clone(), "options")?
     };
     params.validate()?;
     Ok(Box::new(
@@ -206,8 +205,7 @@ pub(super) fn merge_stage(mut req: Map<String, Value>) -> Result<Value> {
                 )))
             }
         }
-        let part: Partial = serde_json::from_value(Value::Object(m))
-            .map_err(|e| Error::InvalidRequest(format!("partials[{i}]: {e}")))?;
+        let part: Partial = super::parse_at(Value::Object(m), &format!("partials[{i}]"))?;
         part.check(&p.exp)?;
         total.merge(&part)?;
     }

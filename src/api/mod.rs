@@ -140,10 +140,104 @@ pub(crate) fn take<T: DeserializeOwned + Default>(
 ) -> Result<T> {
     match req.remove(key) {
         None | Some(Value::Null) => Ok(T::default()),
-        Some(v) => {
-            serde_json::from_value(v).map_err(|e| Error::InvalidRequest(format!("{key}: {e}")))
+        Some(v) => parse_at(v, key),
+    }
+}
+
+/// Parses the value of request key `key` as `T`. A refusal names the place inside the
+/// value (`agent.cap: invalid type: …`, `demonstrations[2].states[5]: …`), not just the
+/// key.
+///
+/// serde's errors on a `Value` carry no position, so the place is found after the fact,
+/// on the error path only, by [`culprit`]: level by level, the part without which the
+/// rest passes. Where no single part can be blamed (two wrong fields, a wrong length)
+/// the message is reported where the search stopped. Only `T`'s own deserializer runs,
+/// so this costs no code per type (a path-tracking deserializer added ≈ 10 KB of
+/// gzipped wasm).
+pub(crate) fn parse_at<T: DeserializeOwned>(v: Value, key: &str) -> Result<T> {
+    let fails = |doc: &Value| T::deserialize(doc).err().map(|e| e.to_string());
+    match T::deserialize(&v) {
+        Ok(t) => Ok(t),
+        Err(e) => {
+            let (place, msg) =
+                culprit(&v, &|x| x, &fails).unwrap_or((String::new(), e.to_string()));
+            Err(Error::InvalidRequest(format!(
+                "{key}{place}: {}",
+                plain(&msg)
+            )))
         }
     }
+}
+
+/// The place (`.field`, `[index]`, chained) and message of the innermost part of `v`
+/// that is wrong, `v` being embedded in a document by `wrap`; `None` when no single part
+/// can be blamed. A field is blamed when the object without it passes (or only misses
+/// that field); an element of a list when it fails on its own. Documents stay small: a
+/// list keeps only the element being tried, an object its own fields.
+fn culprit(
+    v: &Value,
+    wrap: &dyn Fn(Value) -> Value,
+    fails: &dyn Fn(&Value) -> Option<String>,
+) -> Option<(String, String)> {
+    match v {
+        Value::Object(m) => m.iter().find_map(|(k, x)| {
+            let mut without = m.clone();
+            without.remove(k);
+            let rest = fails(&wrap(Value::Object(without)));
+            if rest.is_some_and(|r| r != format!("missing field `{k}`")) {
+                return None;
+            }
+            let inner = |y: Value| {
+                let mut with = m.clone();
+                with.insert(k.clone(), y);
+                wrap(Value::Object(with))
+            };
+            // (A field missing elsewhere is not this field's fault.)
+            let msg = fails(&inner(x.clone())).filter(|m| !m.starts_with("missing field"))?;
+            // An unknown field is named by serde's message: the place is its object.
+            if msg.starts_with("unknown field") {
+                return Some((String::new(), msg));
+            }
+            let place = format!(".{k}");
+            Some(match culprit(x, &inner, fails) {
+                Some((p, m)) => (place + &p, m),
+                None => (place, msg),
+            })
+        }),
+        // Only where an array may be shorter (a list, not a pair): an element alone.
+        Value::Array(a) if fails(&wrap(Value::Array(Vec::new()))).is_none() => {
+            a.iter().enumerate().find_map(|(i, x)| {
+                let inner = |y: Value| wrap(Value::Array(vec![y]));
+                let msg = fails(&inner(x.clone()))?;
+                let place = format!("[{i}]");
+                Some(match culprit(x, &inner, fails) {
+                    Some((p, m)) => (place + &p, m),
+                    None => (place, msg),
+                })
+            })
+        }
+        _ => None,
+    }
+}
+
+/// serde's "expected u32" and the like in the words of the request's readers.
+fn plain(msg: &str) -> String {
+    const WORDS: [(&str, &str); 7] = [
+        ("expected u32", "expected an integer from 0 to 4294967295"),
+        ("expected u64", "expected an integer ≥ 0"),
+        ("expected usize", "expected an integer ≥ 0"),
+        ("expected i64", "expected an integer"),
+        ("expected f64", "expected a number"),
+        ("expected a tuple of size 2", "expected a pair like [3, 6]"),
+        (
+            "expected string or map",
+            "expected one of its names, as a string",
+        ),
+    ];
+    WORDS.iter().find(|(k, _)| msg.ends_with(k)).map_or_else(
+        || msg.to_string(),
+        |(k, v)| format!("{}{v}", &msg[..msg.len() - k.len()]),
+    )
 }
 
 /// Removes `key` and parses it as `T` if present.
@@ -153,9 +247,7 @@ pub(crate) fn take_opt<T: DeserializeOwned>(
 ) -> Result<Option<T>> {
     match req.remove(key) {
         None | Some(Value::Null) => Ok(None),
-        Some(v) => serde_json::from_value(v)
-            .map(Some)
-            .map_err(|e| Error::InvalidRequest(format!("{key}: {e}"))),
+        Some(v) => parse_at(v, key).map(Some),
     }
 }
 

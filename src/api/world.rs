@@ -195,8 +195,10 @@ pub(crate) fn parse_demos(mdp: &Mdp, v: Value) -> Result<Vec<Demonstration>> {
         #[allow(dead_code)]
         reached: Option<bool>,
     }
-    let raw: Vec<Raw> = serde_json::from_value(v)
-        .map_err(|e| Error::InvalidDemonstration(format!("demonstrations: {e}")))?;
+    let raw: Vec<Raw> = super::parse_at(v, "demonstrations").map_err(|e| match e {
+        Error::InvalidRequest(m) => Error::InvalidDemonstration(m),
+        e => e,
+    })?;
     if raw.is_empty() {
         return Err(Error::InvalidDemonstration(
             "the demonstration list is empty: give at least one".into(),
