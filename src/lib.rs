@@ -30,6 +30,7 @@
 //! The core is plain Rust; `wasm.rs` alone holds the `#[wasm_bindgen]` exports and the
 //! command line (`src/main.rs`) calls the same [`api`] functions with the same JSON.
 
+pub(crate) mod de;
 pub mod error;
 pub mod rng;
 pub(crate) mod simd;

@@ -238,6 +238,18 @@ fn a_refused_value_is_named_by_its_place_in_the_request() {
         r#"{"preset": "four-rooms-pond", "set": "A", "agent": {"speed": 3}}"#,
         "agent: unknown field `speed`, expected one of `alpha`",
     );
+    // Counts and sizes are read as 32-bit everywhere, so wasm (32-bit usize) refuses
+    // exactly what the native build refuses, with the same words.
+    rejects(
+        "demos",
+        r#"{"preset": "open-room", "demos": {"count": 4294967296}}"#,
+        "demos.count: invalid value: integer `4294967296`, expected an integer from 0 to 4294967295",
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "size": [4294967297, 3]}"#,
+        "size: invalid value: integer `4294967297`, expected an integer from 0 to 4294967295",
+    );
     // A required field missing is named by serde itself, at its object.
     rejects(
         "segment",

@@ -128,7 +128,7 @@ fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
         seed: world.seed,
     };
     let options = req.remove("options").unwrap_or(Value::Null);
-    let threads: usize = take(req, "threads")?;
+    let threads = take::<u32>(req, "threads")? as usize;
     if threads > 1024 {
         return Err(Error::param(
             "threads",
@@ -374,7 +374,7 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
     let out_dir: String = take_opt(&mut req, "out_dir")?.ok_or_else(|| {
         Error::InvalidRequest("a paper request needs \"out_dir\", the folder to write to".into())
     })?;
-    let threads: usize = take(&mut req, "threads")?;
+    let threads = take::<u32>(&mut req, "threads")? as usize;
     finish(req, "paper")?;
     let io = |path: &std::path::Path, e: std::io::Error| {
         Error::InvalidRequest(format!("cannot write {}: {e}", path.display()))

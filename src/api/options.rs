@@ -83,7 +83,8 @@ pub(super) fn dbscan_stage(mut req: Map<String, Value>) -> Result<Value> {
     let defaults = LearnParams::default();
     let raw: Option<Vec<Vec<Option<f64>>>> = take_opt(&mut req, "distances")?;
     let eps: f64 = take_opt(&mut req, "eps")?.unwrap_or(defaults.eps);
-    let min_points: usize = take_opt(&mut req, "min_points")?.unwrap_or(defaults.min_points);
+    let min_points =
+        take_opt::<u32>(&mut req, "min_points")?.map_or(defaults.min_points, |m| m as usize);
     let noise: Noise = take(&mut req, "noise")?;
     finish(req, "dbscan")?;
     let Some(raw) = raw else {

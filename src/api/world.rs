@@ -29,7 +29,7 @@ impl World {
         let seed = take_seed(req)?;
         let preset_name: Option<String> = take_opt(req, "preset")?;
         let map: Option<Vec<String>> = take_opt(req, "map")?;
-        let size: Option<(usize, usize)> = take_opt(req, "size")?;
+        let size = take_opt::<(u32, u32)>(req, "size")?.map(|(w, h)| (w as usize, h as usize));
         let maze_seed: u64 = take(req, "maze_seed")?;
         let destination: Option<(i64, i64)> = take_opt(req, "destination")?;
         let dynamics: Dynamics = take(req, "dynamics")?;

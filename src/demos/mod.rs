@@ -28,8 +28,10 @@ pub const MAX_TOTAL_STEPS: usize = 10_000_000;
 #[serde(deny_unknown_fields, default)]
 pub struct DemoParams {
     /// Number of demonstrations (paper: not stated per run; default 4).
+    #[serde(deserialize_with = "crate::de::u32_usize")]
     pub count: usize,
     /// Step cap of one demonstration (default 1000).
+    #[serde(deserialize_with = "crate::de::u32_usize")]
     pub cap: usize,
 }
 

@@ -51,7 +51,9 @@ impl Cell {
 /// A cell position: row from the top, column from the left.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Coord {
+    #[serde(deserialize_with = "crate::de::u32_usize")]
     pub row: usize,
+    #[serde(deserialize_with = "crate::de::u32_usize")]
     pub col: usize,
 }
 

@@ -73,9 +73,11 @@ pub struct LearnParams {
     /// DBSCAN radius in Δ units (default 3: two moves with p = 2/3).
     pub eps: f64,
     /// DBSCAN core threshold, self included (default 2).
+    #[serde(deserialize_with = "crate::de::u32_usize")]
     pub min_points: usize,
     pub noise: Noise,
     /// Number of learned subgoals, 1..=64 (default 4).
+    #[serde(deserialize_with = "crate::de::u32_usize")]
     pub k: usize,
     /// Value iteration for the goal solves (default: relative tolerance 1e-8).
     pub goal_plan: PlanParams,

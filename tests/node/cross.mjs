@@ -1,16 +1,19 @@
 // Runs the same seeded requests through the native command line and through the wasm
-// module under Node, and checks the two outputs are byte-identical.
-//   node tests/node/cross.mjs <path/to/native/binary> <path/to/pkg-node/options_playground.js>
+// module under Node, and checks the two outputs are byte-identical. Then does the same
+// for mutants of those requests (one place changed to a hostile value, a key removed or
+// added, an array emptied, cut or grown, or the text cut off): a refusal must be the same
+// message on both sides, an accepted mutant the same bytes, and wasm must never trap
+// (a trap is a panic, or 32-bit arithmetic the native build does not share).
+//   node tests/node/cross.mjs <path/to/native/binary> <path/to/pkg-node/options_playground.js> [mutants per request (40)]
 import { execFileSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 
-const [binary, pkg] = process.argv.slice(2);
+const [binary, pkg, perRequest = '40'] = process.argv.slice(2);
 const wasm = createRequire(import.meta.url)(pkg);
 const requests = JSON.parse(readFileSync(new URL('../data/cross-requests.json', import.meta.url), 'utf8'));
 let failed = 0;
-for (const [i, { stage, request }] of requests.entries()) {
-  const json = JSON.stringify(request);
+function compare(label, stage, json) {
   // A request may be bad on purpose: then both must fail with the same message.
   let native, fromWasm;
   try {
@@ -23,14 +26,63 @@ for (const [i, { stage, request }] of requests.entries()) {
   } catch (e) {
     fromWasm = `error: ${e.message}`;
   }
-  if (native === fromWasm) {
-    console.log(`ok   ${i} ${stage} (${native.length} bytes identical)`);
-  } else {
-    failed++;
-    let at = 0;
-    while (native[at] === fromWasm[at]) at++;
-    console.log(`FAIL ${i} ${stage}: outputs differ at byte ${at}:\n  native ${native.slice(Math.max(0, at - 40), at + 40)}\n  wasm   ${fromWasm.slice(Math.max(0, at - 40), at + 40)}`);
+  if (native === fromWasm) return { ok: true, accepted: !native.startsWith('error: '), bytes: native.length };
+  failed++;
+  let at = 0;
+  while (native[at] === fromWasm[at]) at++;
+  console.log(`FAIL ${label} ${stage}: outputs differ at byte ${at}:\n  native ${native.slice(Math.max(0, at - 40), at + 40)}\n  wasm   ${fromWasm.slice(Math.max(0, at - 40), at + 40)}\n  request ${json.slice(0, 300)}`);
+  return { ok: false };
+}
+
+for (const [i, { stage, request }] of requests.entries()) {
+  const r = compare(String(i), stage, JSON.stringify(request));
+  if (r.ok) console.log(`ok   ${i} ${stage} (${r.bytes} bytes identical)`);
+}
+const fixedFailed = failed;
+console.log(`${requests.length - failed}/${requests.length} requests byte-identical natively and in wasm under Node`);
+
+// Mutants, from a seeded xorshift so a failure reproduces.
+let x = 20261216;
+const below = (n) => { x ^= x << 13; x >>>= 0; x ^= x >>> 17; x ^= x << 5; x >>>= 0; return x % n; };
+const HOSTILE = [null, true, 0, -1, 1, 2, 0.5, 1e300, -1e300, 4294967296, 2 ** 53 + 2, -(2 ** 63), '', 'A', 'L', 'nonsense',
+  'x'.repeat(3000), [], [[]], [0], [-1, -1], [1000000, 3], [[1, 1], [1, 1]], {}, { name: '' }, ['#G#', '###'], ['G'], ['....', '..G']];
+function places(v, path, out) {
+  out.push(path);
+  if (Array.isArray(v)) v.slice(0, 4).forEach((e, i) => places(e, [...path, i], out));
+  else if (v && typeof v === 'object') for (const k of Object.keys(v)) places(v[k], [...path, k], out);
+  return out;
+}
+function mutate(req) {
+  const v = structuredClone(req);
+  const all = places(v, [], []);
+  const path = all[below(all.length)];
+  const parent = path.slice(0, -1).reduce((o, k) => o[k], v);
+  const key = path[path.length - 1];
+  const target = path.length ? parent[key] : v;
+  const kind = below(6);
+  const isObj = target && typeof target === 'object' && !Array.isArray(target);
+  if (kind === 0 && isObj && Object.keys(target).length) delete target[Object.keys(target)[below(Object.keys(target).length)]];
+  else if (kind === 1 && isObj) target.unexpected_key = 1;
+  else if (kind === 2 && Array.isArray(target)) {
+    const how = below(3);
+    if (how === 0) target.length = 0;
+    else if (how === 1) target.length = Math.floor(target.length / 2);
+    else target.push(...Array(3).fill(target[0] ?? 0));
+  } else if (path.length) parent[key] = structuredClone(HOSTILE[below(HOSTILE.length)]);
+  else return structuredClone(HOSTILE[below(HOSTILE.length)]);
+  return v;
+}
+let mutants = 0;
+let accepted = 0;
+for (const [i, { stage, request }] of requests.entries()) {
+  for (let m = 0; m < Number(perRequest); m++) {
+    let json = JSON.stringify(mutate(request));
+    if (below(10) === 0) json = json.slice(0, below(json.length));
+    mutants++;
+    const r = compare(`${i}.m${m}`, stage, json);
+    if (r.ok && r.accepted) accepted++;
   }
 }
-console.log(`${requests.length - failed}/${requests.length} requests byte-identical natively and in wasm under Node`);
+console.log(`${mutants - (failed - fixedFailed)}/${mutants} mutated requests give the same output natively and in wasm (${accepted} accepted, the rest refused with the same message)`);
+if (wasm.hasPanicked?.()) { console.log('FAIL the wasm module panicked'); failed++; }
 process.exit(failed ? 1 : 0);
