@@ -2,9 +2,10 @@
 //!
 //! Reads one JSON request from the file (or stdin when no file or `-` is given), runs
 //! the stage, and writes one JSON document to stdout. On bad input it prints one line
-//! to stderr, writes nothing to stdout, and exits with status 2.
+//! to stderr, writes nothing to stdout, and exits with status 2. An unknown stage is
+//! refused before any input is read.
 
-use std::io::{Read, Write};
+use std::io::{IsTerminal, Read, Write};
 use std::process::ExitCode;
 
 use options_playground::api;
@@ -19,6 +20,18 @@ fn main() -> ExitCode {
         [flag] if flag == "-h" || flag == "--help" => {
             println!("{USAGE}\nstages: {}", api::STAGES.join(", "));
             ExitCode::SUCCESS
+        }
+        [flag] if flag == "-V" || flag == "--version" => {
+            println!("options-playground {}", env!("CARGO_PKG_VERSION"));
+            ExitCode::SUCCESS
+        }
+        [stage, ..] if !api::STAGES.contains(&stage.as_str()) => {
+            let known = api::STAGES.join(", ");
+            let e = options_playground::error::Error::UnknownStage {
+                name: stage.clone(),
+                known,
+            };
+            finish(Err(e.to_string()))
         }
         [stage] => finish(read_stdin().and_then(|r| run(stage, &r))),
         [stage, path] if path == "-" => finish(read_stdin().and_then(|r| run(stage, &r))),
@@ -35,6 +48,11 @@ fn main() -> ExitCode {
 }
 
 fn read_stdin() -> Result<String, String> {
+    if std::io::stdin().is_terminal() {
+        eprintln!(
+            "options-playground: reading the JSON request from the terminal; end it with Ctrl-D"
+        );
+    }
     let mut s = String::new();
     std::io::stdin()
         .read_to_string(&mut s)

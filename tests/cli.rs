@@ -192,6 +192,20 @@ fn every_kind_of_bad_input_is_one_clear_line_and_exit_2() {
         "unknown key \"speed\"",
     );
     rejects("fly", r#"{"preset": "open-room"}"#, "unknown stage");
+    // Refused before any input is read: the file named after it does not exist.
+    let out = cli(&["experimnt", "/nonexistent/request.json"], "");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        err.contains("unknown stage \"experimnt\"") && err.contains("experiment"),
+        "{err}"
+    );
+    let version = cli(&["--version"], "");
+    assert!(version.status.success());
+    assert_eq!(
+        String::from_utf8(version.stdout).unwrap().trim(),
+        format!("options-playground {}", env!("CARGO_PKG_VERSION"))
+    );
     let usage = cli(&[], "");
     assert_eq!(usage.status.code(), Some(2));
 }
