@@ -307,3 +307,73 @@ fn demos_report_walled_off_states_and_start_elsewhere() {
         assert_eq!(d["final_state"], 0);
     }
 }
+
+#[test]
+fn an_experiment_writes_its_csv_and_svg_where_asked() {
+    let dir = std::env::temp_dir().join(format!("op-cli-exp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let base = r#""preset": "four-rooms-wall", "sets": ["A", "A+H"], "repetitions": 2, "seed": 3, "agent": {"episodes": 25, "cap": 500}"#;
+    let plain = cli(&["experiment"], &format!("{{{base}}}"));
+    assert!(plain.status.success());
+    let req = format!(
+        r#"{{{base}, "out_dir": {:?}, "name": "walls-2"}}"#,
+        dir.join("sub").display().to_string()
+    );
+    let out = cli(&["experiment"], &req);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut with: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let files = with.as_object_mut().unwrap().remove("files").unwrap();
+    // The numbers are those of the same experiment without files.
+    let without: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+    assert_eq!(with, without);
+    let csv_path = dir.join("sub/walls-2.csv");
+    let svg_path = dir.join("sub/walls-2.svg");
+    assert_eq!(
+        files,
+        serde_json::json!([
+            csv_path.display().to_string(),
+            svg_path.display().to_string()
+        ])
+    );
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 25, "a header and one line per episode");
+    assert!(lines[0].starts_with("episode,") && lines[0].contains("A+H"));
+    // Episode 1's mean for A is the JSON's.
+    let mean_a = without["sets"][0]["mean"][0].as_f64().unwrap();
+    let first: Vec<f64> = lines[1].split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!((first[0], first[1]), (1.0, mean_a));
+    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("walls-2"));
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    rejects(
+        "experiment",
+        &format!(r#"{{{base}, "name": "x"}}"#),
+        "give out_dir too",
+    );
+    rejects(
+        "experiment",
+        &format!(r#"{{{base}, "out_dir": "/tmp", "name": "../up"}}"#),
+        "is not a file name",
+    );
+    // A folder that cannot be made is refused before the experiment runs: a 10 000-run
+    // request would otherwise take minutes.
+    let blocker = std::env::temp_dir().join(format!("op-cli-file-{}", std::process::id()));
+    std::fs::write(&blocker, "a file").unwrap();
+    let started = std::time::Instant::now();
+    rejects(
+        "experiment",
+        &format!(
+            r#"{{"preset": "four-rooms-pond", "repetitions": 10000, "out_dir": {:?}}}"#,
+            blocker.join("sub").display().to_string()
+        ),
+        "cannot create",
+    );
+    assert!(started.elapsed().as_secs() < 30);
+    std::fs::remove_file(&blocker).unwrap();
+}

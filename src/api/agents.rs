@@ -158,11 +158,89 @@ fn run_parsed(p: &Parsed, reps: Option<(u32, u32)>) -> Result<Partial> {
 }
 
 /// The `experiment` stage.
+///
+/// On the command line, `out_dir` (with an optional file stem `name`, default
+/// `experiment`) also writes `<name>.csv` and `<name>.svg` there, as the `paper` stage
+/// does for its six, and the result gains `files`.
 pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let out_dir: Option<String> = take_opt(&mut req, "out_dir")?;
+    let name: Option<String> = take_opt(&mut req, "name")?;
     let p = take_experiment(&mut req)?;
     finish(req, "experiment")?;
+    let stem = match (&out_dir, name) {
+        (None, Some(_)) => {
+            return Err(Error::InvalidRequest(
+                "\"name\" names the files written to \"out_dir\": give out_dir too".into(),
+            ))
+        }
+        (_, Some(n)) => file_stem(n)?,
+        (_, None) => "experiment".to_string(),
+    };
+    let dir = out_dir.as_deref().map(output_dir).transpose()?;
     let partial = run_parsed(&p, None)?;
-    to_value(&Results::from_partial(&p.exp, &partial)?)
+    let results = Results::from_partial(&p.exp, &partial)?;
+    let mut v = to_value(&results)?;
+    if let Some(dir) = dir {
+        let files = write_plots(&dir, &stem, &results, &stem)?;
+        if let Value::Object(m) = &mut v {
+            m.insert("files".into(), json!(files));
+        }
+    }
+    Ok(v)
+}
+
+/// A file stem from a request: 1 to 64 letters, digits, `-`, `_` or `.`, not starting
+/// with `.` (so it cannot leave the folder or hide).
+fn file_stem(n: String) -> Result<String> {
+    let ok = (1..=64).contains(&n.len())
+        && !n.starts_with('.')
+        && n.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+    if ok {
+        Ok(n)
+    } else {
+        Err(Error::InvalidRequest(format!(
+            "name {n:?} is not a file name: use 1 to 64 letters, digits, '-', '_' or '.', not starting with '.'"
+        )))
+    }
+}
+
+/// The folder a request names for its files, created (before any long run starts, so a
+/// bad path fails at once).
+#[cfg(not(target_arch = "wasm32"))]
+fn output_dir(dir: &str) -> Result<std::path::PathBuf> {
+    let path = std::path::PathBuf::from(dir);
+    std::fs::create_dir_all(&path)
+        .map_err(|e| Error::InvalidRequest(format!("cannot create {}: {e}", path.display())))?;
+    Ok(path)
+}
+
+#[cfg(target_arch = "wasm32")]
+fn output_dir(_dir: &str) -> Result<std::path::PathBuf> {
+    Err(Error::InvalidRequest(
+        "\"out_dir\" writes files: run this from the command line (in the browser, leave out_dir out)".into(),
+    ))
+}
+
+/// Writes `<stem>.csv` and `<stem>.svg` (titled `title`) under `dir`; returns their paths.
+fn write_plots(
+    dir: &std::path::Path,
+    stem: &str,
+    results: &Results,
+    title: &str,
+) -> Result<Vec<String>> {
+    use crate::experiment::plot;
+    let io = |path: &std::path::Path, e: std::io::Error| {
+        Error::InvalidRequest(format!("cannot write {}: {e}", path.display()))
+    };
+    let csv_path = dir.join(format!("{stem}.csv"));
+    std::fs::write(&csv_path, plot::csv(results)).map_err(|e| io(&csv_path, e))?;
+    let svg_path = dir.join(format!("{stem}.svg"));
+    std::fs::write(&svg_path, plot::svg(results, title)).map_err(|e| io(&svg_path, e))?;
+    Ok(vec![
+        csv_path.display().to_string(),
+        svg_path.display().to_string(),
+    ])
 }
 
 /// The `experiment-slice` stage: integer sums over `reps: [start, end)`.
@@ -368,7 +446,6 @@ pub(super) fn paper_setups_stage(mut req: Map<String, Value>) -> Result<Value> {
 /// and a summary table under `out_dir`; the summaries as the JSON result.
 #[cfg(not(target_arch = "wasm32"))]
 pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
-    use crate::experiment::plot;
     use std::fmt::Write;
     let (scale, reading) = parse_scale(&mut req)?;
     let out_dir: String = take_opt(&mut req, "out_dir")?.ok_or_else(|| {
@@ -376,11 +453,7 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
     })?;
     let threads = take::<u32>(&mut req, "threads")? as usize;
     finish(req, "paper")?;
-    let io = |path: &std::path::Path, e: std::io::Error| {
-        Error::InvalidRequest(format!("cannot write {}: {e}", path.display()))
-    };
-    let dir = std::path::PathBuf::from(&out_dir);
-    std::fs::create_dir_all(&dir).map_err(|e| io(&dir, e))?;
+    let dir = output_dir(&out_dir)?;
     let mut table = String::from(
         "| experiment | set | first 20 | last 20 | all | capped | mean subgoals |\n|---|---|---:|---:|---:|---:|---:|\n",
     );
@@ -391,10 +464,7 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         let p = take_experiment(&mut r)?;
         let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?)?;
         let title = setup_title(&s);
-        let csv_path = dir.join(format!("{}.csv", s.id));
-        std::fs::write(&csv_path, plot::csv(&results)).map_err(|e| io(&csv_path, e))?;
-        let svg_path = dir.join(format!("{}.svg", s.id));
-        std::fs::write(&svg_path, plot::svg(&results, &title)).map_err(|e| io(&svg_path, e))?;
+        let files = write_plots(&dir, &s.id, &results, &title)?;
         for set in &results.sets {
             let m = &set.summary;
             let _ = writeln!(
@@ -406,12 +476,13 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         out.push(json!({
             "id": s.id,
             "title": title,
-            "files": [csv_path.display().to_string(), svg_path.display().to_string()],
+            "files": files,
             "sets": results.sets.iter().map(|x| json!({"name": x.name, "summary": x.summary})).collect::<Vec<_>>(),
         }));
     }
     let md = dir.join("summary.md");
-    std::fs::write(&md, &table).map_err(|e| io(&md, e))?;
+    std::fs::write(&md, &table)
+        .map_err(|e| Error::InvalidRequest(format!("cannot write {}: {e}", md.display())))?;
     Ok(json!({
         "scale": if scale == Scale::Full { "full" } else { "quick" },
         "out_dir": out_dir,
