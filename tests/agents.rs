@@ -365,3 +365,63 @@ fn paper_setups_are_six_runnable_requests() {
     let res: Value = serde_json::from_str(&run("experiment", &r)).unwrap();
     assert_eq!(res["sets"].as_array().unwrap().len(), 5);
 }
+
+#[test]
+fn a_change_is_merged_into_every_paper_setup_and_checked_before_anything_runs() {
+    let change = json!({"agent": {"interruption": true}, "sets": ["A", "A+H"], "window": null,
+        "options": {"consistency": "strict"}});
+    let out: Value = serde_json::from_str(&run(
+        "paper-setups",
+        &json!({"scale": "quick", "change": change}),
+    ))
+    .unwrap();
+    let plain: Value =
+        serde_json::from_str(&run("paper-setups", &json!({"scale": "quick"}))).unwrap();
+    for (s, p) in out["setups"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(plain["setups"].as_array().unwrap())
+    {
+        let (r, base) = (&s["request"], &p["request"]);
+        // Merged key by key: the setup's own episodes stay, interruption joins them.
+        assert_eq!(r["agent"], json!({"episodes": 300, "interruption": true}));
+        assert_eq!(r["sets"], json!(["A", "A+H"]));
+        assert!(r.get("window").is_none(), "null removes a key");
+        assert_eq!(r["options"], json!({"consistency": "strict"}));
+        assert_eq!(
+            (&r["preset"], &r["destination"]),
+            (&base["preset"], &base["destination"])
+        );
+    }
+    // Every changed request is checked as an experiment before anything runs; the paper
+    // stage then writes nothing (its folder is not even made).
+    let dir = std::env::temp_dir().join(format!("op-paper-change-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for (bad, says) in [
+        (json!({"agnet": {}}), "unknown key \"agnet\""),
+        (
+            json!({"agent": {"alpha": 2}}),
+            "agent.alpha = 2 is out of range",
+        ),
+        (
+            json!({"options": {"consistency": "stricter"}}),
+            "unknown variant `stricter`",
+        ),
+        (json!({"sets": ["A", "Q"]}), "unknown option set \"Q\""),
+        (json!(["A"]), "change must be an object"),
+    ] {
+        for stage in ["paper-setups", "paper"] {
+            let req = json!({"scale": "full", "change": bad, "out_dir": dir.display().to_string()});
+            let mut req = req.as_object().unwrap().clone();
+            if stage == "paper-setups" {
+                req.remove("out_dir");
+            }
+            let e = api::run(stage, &Value::Object(req).to_string())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(says), "{stage} {bad}: {e}");
+        }
+    }
+    assert!(!dir.exists());
+}

@@ -394,8 +394,70 @@ fn parse_scale(req: &mut Map<String, Value>) -> Result<(Scale, Reading)> {
     Ok((scale, reading))
 }
 
-/// The experiment request of one paper setup.
-fn setup_request(s: &PaperSetup, scale: Scale) -> Map<String, Value> {
+/// The `change` of a `paper` or `paper-setups` request: a JSON merge patch (RFC 7396)
+/// applied to each of the six requests, e.g. `{"options": {"consistency": "strict"},
+/// "sets": ["L", "A+L"]}` (objects merge key by key, other values replace, `null`
+/// removes). Each changed request is checked here, before anything runs.
+fn take_change(req: &mut Map<String, Value>, reading: Reading, scale: Scale) -> Result<Value> {
+    let change = req.remove("change").unwrap_or(Value::Null);
+    match &change {
+        Value::Null => return Ok(change),
+        Value::Object(_) => {}
+        _ => {
+            return Err(Error::InvalidRequest(
+                "change must be an object merged into each setup's request, e.g. {\"agent\": {\"interruption\": true}}".into(),
+            ))
+        }
+    }
+    for s in paper_setups(reading) {
+        let mut r = setup_request(&s, scale, &change);
+        // Everything an experiment checks before it runs.
+        let checked = take_experiment(&mut r).and_then(|p| {
+            finish(r, "experiment")?;
+            let learner = learner_from(&p.options)?;
+            Runner::new(
+                &p.world.mdp,
+                &p.world.hand_subgoals,
+                &p.exp,
+                Some(&*learner),
+            )
+            .map(|_| ())
+        });
+        checked.map_err(|e| Error::InvalidRequest(format!("change: {e}")))?;
+    }
+    Ok(change)
+}
+
+/// RFC 7396: `patch` merged into `target`.
+fn merge_patch(target: &mut Value, patch: &Value) {
+    match (target, patch) {
+        (Value::Object(t), Value::Object(p)) => {
+            for (k, v) in p {
+                if v.is_null() {
+                    t.remove(k);
+                } else {
+                    merge_patch(t.entry(k.clone()).or_insert(Value::Null), v);
+                }
+            }
+        }
+        (t, p) => *t = merge_patch_value(p),
+    }
+}
+
+/// A patch value as it lands where nothing of its kind was: its objects without nulls.
+fn merge_patch_value(p: &Value) -> Value {
+    let mut v = Value::Object(Map::new());
+    match p {
+        Value::Object(_) => {
+            merge_patch(&mut v, p);
+            v
+        }
+        _ => p.clone(),
+    }
+}
+
+/// The experiment request of one paper setup, with `change` (a merge patch, or null).
+fn setup_request(s: &PaperSetup, scale: Scale, change: &Value) -> Map<String, Value> {
     let v = json!({
         "preset": s.preset,
         "destination": [s.destination.row, s.destination.col],
@@ -405,6 +467,10 @@ fn setup_request(s: &PaperSetup, scale: Scale) -> Map<String, Value> {
         "window": 20,
         "seed": PAPER_SEED,
     });
+    let mut v = v;
+    if change.is_object() {
+        merge_patch(&mut v, change);
+    }
     match v {
         Value::Object(m) => m,
         _ => unreachable!("json! object"),
@@ -426,6 +492,7 @@ fn setup_title(s: &PaperSetup) -> String {
 /// The `paper-setups` stage: the six requests of §4.2.
 pub(super) fn paper_setups_stage(mut req: Map<String, Value>) -> Result<Value> {
     let (scale, reading) = parse_scale(&mut req)?;
+    let change = take_change(&mut req, reading, scale)?;
     finish(req, "paper-setups")?;
     let list: Vec<Value> = paper_setups(reading)
         .iter()
@@ -435,7 +502,7 @@ pub(super) fn paper_setups_stage(mut req: Map<String, Value>) -> Result<Value> {
                 "figure": s.figure,
                 "label": s.label,
                 "title": setup_title(s),
-                "request": Value::Object(setup_request(s, scale)),
+                "request": Value::Object(setup_request(s, scale, &change)),
             })
         })
         .collect();
@@ -452,14 +519,19 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         Error::InvalidRequest("a paper request needs \"out_dir\", the folder to write to".into())
     })?;
     let threads = take::<u32>(&mut req, "threads")? as usize;
+    let change = take_change(&mut req, reading, scale)?;
     finish(req, "paper")?;
     let dir = output_dir(&out_dir)?;
-    let mut table = String::from(
+    let mut table = String::new();
+    if !change.is_null() {
+        let _ = writeln!(table, "Each setup's request changed by `{change}`.\n");
+    }
+    table.push_str(
         "| experiment | set | first 20 | last 20 | all | capped | mean subgoals |\n|---|---|---:|---:|---:|---:|---:|\n",
     );
     let mut out = Vec::new();
     for s in paper_setups(reading) {
-        let mut r = setup_request(&s, scale);
+        let mut r = setup_request(&s, scale, &change);
         r.insert("threads".into(), json!(threads));
         let p = take_experiment(&mut r)?;
         let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?)?;
@@ -487,6 +559,7 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         "scale": if scale == Scale::Full { "full" } else { "quick" },
         "out_dir": out_dir,
         "summary_file": md.display().to_string(),
+        "change": change,
         "experiments": out,
     }))
 }
@@ -496,4 +569,46 @@ pub(super) fn paper_stage(_req: Map<String, Value>) -> Result<Value> {
     Err(Error::InvalidRequest(
         "the paper stage writes files: run it from the command line; in the browser run paper-setups and then experiment-slice".into(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// RFC 7396 Appendix A, every example: (target, patch, result).
+    #[test]
+    fn merge_patch_follows_rfc_7396() {
+        let cases = [
+            (r#"{"a":"b"}"#, r#"{"a":"c"}"#, r#"{"a":"c"}"#),
+            (r#"{"a":"b"}"#, r#"{"b":"c"}"#, r#"{"a":"b","b":"c"}"#),
+            (r#"{"a":"b"}"#, r#"{"a":null}"#, r#"{}"#),
+            (r#"{"a":"b","b":"c"}"#, r#"{"a":null}"#, r#"{"b":"c"}"#),
+            (r#"{"a":["b"]}"#, r#"{"a":"c"}"#, r#"{"a":"c"}"#),
+            (r#"{"a":"c"}"#, r#"{"a":["b"]}"#, r#"{"a":["b"]}"#),
+            (
+                r#"{"a":{"b":"c"}}"#,
+                r#"{"a":{"b":"d","c":null}}"#,
+                r#"{"a":{"b":"d"}}"#,
+            ),
+            (r#"{"a":[{"b":"c"}]}"#, r#"{"a":[1]}"#, r#"{"a":[1]}"#),
+            (r#"["a","b"]"#, r#"["c","d"]"#, r#"["c","d"]"#),
+            (r#"{"a":"b"}"#, r#"["c"]"#, r#"["c"]"#),
+            (r#"{"a":"foo"}"#, r#"null"#, r#"null"#),
+            (r#"{"a":"foo"}"#, r#""bar""#, r#""bar""#),
+            (r#"{"e":null}"#, r#"{"a":1}"#, r#"{"e":null,"a":1}"#),
+            (r#"[1,2]"#, r#"{"a":"b","c":null}"#, r#"{"a":"b"}"#),
+            (
+                r#"{}"#,
+                r#"{"a":{"bb":{"ccc":null}}}"#,
+                r#"{"a":{"bb":{}}}"#,
+            ),
+        ];
+        for (target, patch, want) in cases {
+            let mut t: Value = serde_json::from_str(target).unwrap();
+            let p: Value = serde_json::from_str(patch).unwrap();
+            merge_patch(&mut t, &p);
+            let want: Value = serde_json::from_str(want).unwrap();
+            assert_eq!(t, want, "{target} + {patch}");
+        }
+    }
 }

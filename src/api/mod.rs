@@ -255,7 +255,7 @@ pub(crate) fn take_opt<T: DeserializeOwned>(
 pub(crate) fn finish(req: Map<String, Value>, stage: &str) -> Result<()> {
     if let Some(key) = req.keys().next() {
         return Err(Error::InvalidRequest(format!(
-            "unknown key {key:?} in a {stage} request"
+            "unknown key {key:?} in the {stage} request"
         )));
     }
     Ok(())
