@@ -6,7 +6,7 @@ import { loadCore } from './core.js';
 import * as requests from './requests.js';
 import { PARAMS, BY_NAME, LIMITS, SET_NAMES, defaultParams, checkParam } from './schema.js';
 import { encodeState, decodeState, LinkError, MOVES } from './codec.js';
-import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_NAMES } from './requests.js';
+import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_NAMES, paperChange } from './requests.js';
 import { drawGrid, cellAt, layout, colourAt, PALETTE } from './gridview.js';
 import { LineChart } from './chart.js';
 import { StageWorker, LatestRunner, CancelledError, runExperiment } from './pool.js';
@@ -1018,13 +1018,17 @@ function buildPaper() {
     paperCharts.push(c);
   }
 }
+/** The paper view's last run: its six requests and the results so far (tests read it). */
+let paperRun = null;
 async function runPaper(scale) {
   if (!has('paper-setups')) return;
   let setups;
   try {
-    ({ result: setups } = await stageWorker.call('paper-setups', { scale }));
+    const change = paperChange(state);
+    ({ result: setups } = await stageWorker.call('paper-setups', change ? { scale, change } : { scale }));
   } catch (e) { say(`The paper setups could not be loaded: ${e.message}`, 'error'); return; }
   const list = setups.setups;
+  paperRun = { id: (paperRun?.id ?? 0) + 1, requests: list.map((x) => x.request ?? x), results: [] };
   const total = list.reduce((a, x) => a + (x.request ?? x).repetitions, 0);
   let doneBefore = 0;
   const t0 = performance.now();
@@ -1038,12 +1042,14 @@ async function runPaper(scale) {
         $('paper-progress-text').textContent = progressText(all, total, (el / all) * (total - all));
       });
       doneBefore += req.repetitions;
+      paperRun.results.push(res);
       const c = paperCharts[PAPER_SETUPS.findIndex((x) => x.figure === list[k].figure)] ?? paperCharts[k];
       const series = seriesOf(res);
       c.set(series, { log: state.params.log_scale, window: req.window ?? 20 });
       c.item.querySelector('.legend').innerHTML = series.map((s) => `<span class="small"><i style="background:${s.colour}"></i> ${s.name}</span>`).join(' ');
       const finals = res.sets.map((s) => `${s.name.replace(/\+/g, '∪')} ${fmtNum(s.summary.last)}`).join(', ');
-      c.item.querySelector('.measured').textContent = `Here (${res.repetitions} runs × ${res.episodes} episodes), mean steps over the last ${res.sets[0]?.summary.summary_episodes ?? 20} episodes: ${finals}.`;
+      const how = state.params.paper_switches ? ", with this page's settings" : '';
+      c.item.querySelector('.measured').textContent = `Here (${res.repetitions} runs × ${res.episodes} episodes${how}), mean steps over the last ${res.sets[0]?.summary.summary_episodes ?? 20} episodes: ${finals}.`;
     } catch (e) {
       if (!(e instanceof CancelledError)) say(`Paper experiment ${k + 1} failed: ${e.message}`, 'error');
       $('paper-progress-text').textContent = e instanceof CancelledError ? 'Cancelled' : 'Failed';
@@ -1118,6 +1124,7 @@ window.__playground = {
   cellCentreCss: (r, c) => { const b = canvas.getBoundingClientRect(); return [geom.ox + (c + 0.5) * geom.s, geom.oy + (r + 0.5) * geom.s, b]; },
   chartSeries: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),
   paperSeries: () => paperCharts.map((c) => c.series.map((x) => x.mean.length)),
+  paperRun: () => paperRun,
   runningWorkers: () => StageWorker.live - 2, // all but the stage and the plan worker
 };
 document.documentElement.dataset.ready = 'true';

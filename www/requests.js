@@ -129,3 +129,16 @@ export function experimentRequest(state, shown) {
 export function trainRequest(state, set, shown) {
   return { ...worldRequest(state), set: requestSets(state, [set], shown)[0], agent: agentParams(state), ...experimentOptions(state) };
 }
+
+/**
+ * The paper view's `change` (a merge patch for each of the six requests) when it runs
+ * with this page's settings: dynamics, demonstrations, options, c and |R| = k, and the
+ * agent's switches; episodes and runs stay the paper view's size. Null otherwise.
+ */
+export function paperChange(state) {
+  if (!state.params.paper_switches) return null;
+  const agent = agentParams(state);
+  delete agent.episodes;
+  const { dynamics } = worldRequest(state);
+  return { dynamics, agent, ...experimentOptions(state) };
+}

@@ -71,6 +71,10 @@ export const PARAMS = [
   // from the page's demonstrations, hand-drawn ones included).
   { key: 'tl', name: 'l_source', group: 'train', type: 'enum', options: ['runs', 'shown'], labels: { runs: "each run's own demonstrations (paper)", shown: 'the options shown above' }, def: 'runs', label: 'L in training' },
 
+  // The paper view: its six requests as the paper sets them, or changed to this page's
+  // dynamics and demonstration, option and agent settings (sizes stay the paper view's).
+  { key: 'ps', name: 'paper_switches', group: 'paper', type: 'bool', def: false, label: "Run them with this page's dynamics, demonstration, option and agent settings" },
+
   // View switches (kept in the link so a colleague sees the same picture).
   { key: 'vh', name: 'show_values', group: 'view', type: 'bool', def: true, label: 'Value heatmap' },
   { key: 'va', name: 'show_arrows', group: 'view', type: 'bool', def: true, label: 'Policy arrows' },

@@ -398,7 +398,7 @@ await step("the page's defaults are the core's (one source of truth)", async () 
   return 'learn-options, train and dbscan give identical results with the keys left out';
 }, { needs: ['learn-options', 'train', 'dbscan'] });
 
-await step("the paper view's quick run draws six charts", async () => {
+await step("the paper view's quick run draws six charts, and again with the page's settings", async () => {
   const fresh = await browser.newContext({ viewport: { width: 1440, height: 1000 } });
   const p = await openPage(fresh, base);
   await waitText(p, 'options-info', /chosen/, 20000); // the start-up work is over
@@ -417,8 +417,26 @@ await step("the paper view's quick run draws six charts", async () => {
   metrics.paperQuickSeconds = +((Date.now() - t0) / 1000).toFixed(1);
   metrics.longestTaskDuringPaperMs = Math.max(0, ...during);
   await p.locator('#paper').screenshot({ path: join(out, `${String(++shot).padStart(2, '0')}-paper-quick.png`) });
+  const paperL = (run) => run.results[0].sets.find((x) => x.name === 'L').summary.last;
+  const first = await p.evaluate(() => window.__playground.paperRun());
+  check(first.requests.every((r) => !('options' in r)), 'the plain run carries no page settings');
+  // Again with this page's settings: strict consistency and interruption.
+  await setParam(p, 'consistency', 'strict');
+  await p.evaluate(() => { const c = document.getElementById('param-interruption'); c.checked = true; c.dispatchEvent(new Event('change')); });
+  await p.evaluate(() => { const c = document.getElementById('param-paper_switches'); c.checked = true; c.dispatchEvent(new Event('change')); });
+  await p.click('#paper-quick');
+  // (The progress line still says "done in" from the first run: wait for this one's results.)
+  await p.waitForFunction((id) => { const r = window.__playground.paperRun(); return r.id > id && (r.results.length === 6 || /Failed|Cancelled/.test(document.getElementById('paper-progress-text').textContent)); },
+    first.id, { timeout: 240000 }).catch(() => {});
+  const second = await p.evaluate(() => window.__playground.paperRun());
+  check(second.requests.every((r) => r.options?.consistency === 'strict' && r.agent.interruption === true && r.agent.episodes === 300 && r.repetitions === 20),
+    `changed requests: ${JSON.stringify(second.requests[0]).slice(0, 300)}`);
+  check(second.results.length === 6, `${second.results.length} results`);
+  check(paperL(second) !== paperL(first), `pond [0]: L ${paperL(first)} both ways`);
+  const measured2 = await p.$$eval('.paper-item .measured', (l) => l.map((e) => e.textContent));
+  check(measured2.every((m) => /with this page's settings/.test(m)), `measured lines: ${measured2[0]}`);
   await fresh.close();
-  return `${msg}; longest task ${metrics.longestTaskDuringPaperMs.toFixed(0)} ms`;
+  return `${msg}; longest task ${metrics.longestTaskDuringPaperMs.toFixed(0)} ms; with the page's settings (strict, interruption): pond [0] L last 20 ${paperL(first).toFixed(1)} → ${paperL(second).toFixed(1)}`;
 }, { needs: ['paper-setups', 'experiment-slice', 'experiment-merge'] });
 
 await step('malformed links: a clear message, saved work survives', async () => {

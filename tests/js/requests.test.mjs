@@ -47,3 +47,19 @@ test('"shown" without options, or with none chosen for L, is a clear error', () 
   assert.deepEqual(requestSets(s, ['A+L'], []), [{ name: 'A+L shown', primitives: true, subgoals: [] }]);
   assert.deepEqual(requestSets(s, ['A', 'H'], null), ['A', 'H']);
 });
+
+test("the paper view's change carries this page's settings, not its sizes", async () => {
+  const { paperChange } = await import('../../www/requests.js');
+  assert.equal(paperChange(world()), null);
+  const s = world({ paper_switches: true, consistency: 'strict', p_intended: 0.8, alpha: 0.2, interruption: true, episodes: 77, repetitions: 3, k: 2, c: 20 });
+  const ch = paperChange(s);
+  assert.deepEqual(ch.dynamics, { p_intended: 0.8, gamma: 0.97, rewards: { free: 0, pond: -10, destination: 1000 } });
+  assert.deepEqual(ch.agent, { alpha: 0.2, epsilon: 0.1, cap: 10000, smdp: true, intra: true, interruption: true });
+  assert.equal(ch.options.consistency, 'strict');
+  assert.equal(ch.options.k, 2);
+  assert.equal(ch.option_reward, 20);
+  assert.equal(ch.random_subgoals, 2);
+  assert.deepEqual(ch.demos, { count: 4, cap: 1000 });
+  // No world, sets or sizes: the paper's six keep theirs.
+  for (const k of ['map', 'preset', 'destination', 'subgoals', 'sets', 'repetitions', 'seed']) assert.ok(!(k in ch), k);
+});
