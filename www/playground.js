@@ -1023,12 +1023,15 @@ let paperRun = null;
 async function runPaper(scale) {
   if (!has('paper-setups')) return;
   let setups;
+  const change = paperChange(state);
   try {
-    const change = paperChange(state);
     ({ result: setups } = await stageWorker.call('paper-setups', change ? { scale, change } : { scale }));
   } catch (e) { say(`The paper setups could not be loaded: ${e.message}`, 'error'); return; }
   const list = setups.setups;
-  paperRun = { id: (paperRun?.id ?? 0) + 1, requests: list.map((x) => x.request ?? x), results: [] };
+  paperRun = {
+    id: (paperRun?.id ?? 0) + 1, change, ids: list.map((x) => x.id), figures: list.map((x) => x.figure),
+    requests: list.map((x) => x.request ?? x), results: [],
+  };
   const total = list.reduce((a, x) => a + (x.request ?? x).repetitions, 0);
   let doneBefore = 0;
   const t0 = performance.now();
@@ -1043,6 +1046,7 @@ async function runPaper(scale) {
       });
       doneBefore += req.repetitions;
       paperRun.results.push(res);
+      $('paper-json').disabled = false;
       const c = paperCharts[PAPER_SETUPS.findIndex((x) => x.figure === list[k].figure)] ?? paperCharts[k];
       const series = seriesOf(res);
       c.set(series, { log: state.params.log_scale, window: req.window ?? 20 });
@@ -1060,6 +1064,12 @@ async function runPaper(scale) {
   $('paper-progress-text').textContent = `${total} / ${total} runs · done in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
 }
 $('paper-quick').onclick = () => runPaper('quick');
+// The six requests and what each gave (as far as the run got), with the link.
+$('paper-json').onclick = () => {
+  if (!paperRun?.results.length) { say('Run the paper experiments first.'); return; }
+  const runs = paperRun.results.map((result, k) => ({ id: paperRun.ids[k], figure: paperRun.figures[k], request: paperRun.requests[k], result }));
+  downloadText('paper-experiments.json', JSON.stringify({ link: location.href, change: paperRun.change, runs }, null, 1), 'application/json');
+};
 $('paper-full').onclick = () => {
   if (confirm('The full size is the paper\'s 200 runs × 3000 episodes for each of the six experiments: several minutes on all cores. Run it?')) runPaper('full');
 };

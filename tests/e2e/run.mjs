@@ -433,6 +433,11 @@ await step("the paper view's quick run draws six charts, and again with the page
     `changed requests: ${JSON.stringify(second.requests[0]).slice(0, 300)}`);
   check(second.results.length === 6, `${second.results.length} results`);
   check(paperL(second) !== paperL(first), `pond [0]: L ${paperL(first)} both ways`);
+  // The download holds the six requests and results, with the change.
+  const [dl] = await Promise.all([p.waitForEvent('download'), p.click('#paper-json')]);
+  const saved = JSON.parse(readFileSync(await dl.path(), 'utf8'));
+  check(saved.runs.length === 6 && saved.change.options.consistency === 'strict' && saved.runs[0].id === 'pond-0'
+    && JSON.stringify(saved.runs[0].result.sets) === JSON.stringify(second.results[0].sets), 'the paper download differs from the run');
   const measured2 = await p.$$eval('.paper-item .measured', (l) => l.map((e) => e.textContent));
   check(measured2.every((m) => /with this page's settings/.test(m)), `measured lines: ${measured2[0]}`);
   await fresh.close();
