@@ -44,7 +44,7 @@ export class LineChart {
     this.hoverX = null;
     this.emptyText = 'Train to see the curves';
     canvas.addEventListener('pointermove', (e) => this.#hover(e));
-    canvas.addEventListener('pointerleave', () => { this.hoverX = null; this.draw(); });
+    canvas.addEventListener('pointerleave', () => { this.hoverX = null; this.tip.hidden = true; this.draw(); });
     new ResizeObserver(() => this.draw()).observe(canvas);
   }
 
@@ -53,6 +53,9 @@ export class LineChart {
     this.series = series;
     this.log = log;
     this.window = window;
+    // A tooltip of the old curves would be stale: hidden until the pointer moves again.
+    this.hoverX = null;
+    this.tip.hidden = true;
     this.#prepare();
     this.draw();
   }

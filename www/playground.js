@@ -6,7 +6,7 @@ import { loadCore } from './core.js';
 import * as requests from './requests.js';
 import { PARAMS, BY_NAME, LIMITS, SET_NAMES, defaultParams, checkParam } from './schema.js';
 import { encodeState, decodeState, LinkError, MOVES } from './codec.js';
-import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_NAMES, paperChange } from './requests.js';
+import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_SETS, paperChange } from './requests.js';
 import { drawGrid, cellAt, layout, colourAt, PALETTE } from './gridview.js';
 import { LineChart } from './chart.js';
 import { StageWorker, LatestRunner, CancelledError, runExperiment } from './pool.js';
@@ -15,9 +15,8 @@ import { PAPER_SETUPS, PAPER_CLAIMS } from './paper.js';
 const $ = (id) => document.getElementById(id);
 const SAVE_KEY = 'options-playground/state';
 const SET_COLOURS = { A: '#344054', H: '#7a2fd0', L: '#e4572e', R: '#98a2b3', 'A+H': '#1f77b4', 'A+L': '#2ca02c', 'A+R': '#bcbd22' };
-// L and A∪L fixed to the options shown (requests.js SHOWN_NAMES) keep their sets' colours.
-SET_COLOURS[SHOWN_NAMES.L] = SET_COLOURS.L;
-SET_COLOURS[SHOWN_NAMES['A+L']] = SET_COLOURS['A+L'];
+// L and A∪L fixed to the options shown: lighter shades of L's and A∪L's colours.
+Object.assign(SET_COLOURS, { 'L shown': '#f2a07b', 'A+L shown': '#8fd18f' });
 const setColour = (name, i) => SET_COLOURS[name] ?? PALETTE[i % PALETTE.length];
 
 // ---------------------------------------------------------------- messages and errors
@@ -747,9 +746,12 @@ async function runPipeline() {
     if (gen === pipelineGen && !pipelinePending) pipelineWaiters.splice(0).forEach((r) => r());
   }
 }
-/** The subgoals the options card shows, as [row, col], once the pipeline is idle (null: none learned). */
-async function shownSubgoals() {
-  if (state.params.l_source !== 'shown') return null;
+/**
+ * The subgoals the options card shows, as [row, col], once the pipeline is idle (null:
+ * none learned), when `sets` has a "shown" set; null otherwise.
+ */
+async function shownSubgoals(sets) {
+  if (!sets.some((s) => s in SHOWN_SETS)) return null;
   await pipelineIdle();
   return pipe.options ? (pipe.options.chosen ?? []).map((s) => cellOf(s)) : null;
 }
@@ -874,7 +876,7 @@ function progressText(done, total, eta) {
 $('train').onclick = async () => {
   let req;
   try {
-    req = experimentRequest(state, await shownSubgoals());
+    req = experimentRequest(state, await shownSubgoals(state.params.sets));
   } catch (e) {
     $('progress-text').textContent = `Not started: ${e.message}`;
     say(e.message, 'error');
@@ -957,7 +959,7 @@ $('agent-train').onclick = async () => {
   $('agent-info').textContent = `Training one ${set.replace(/\+/g, '∪')} agent (${state.params.episodes} episodes)…`;
   $('agent-train').disabled = true;
   try {
-    const { result, ms } = await stageWorker.call('train', trainRequest(state, set, await shownSubgoals()));
+    const { result, ms } = await stageWorker.call('train', trainRequest(state, set, await shownSubgoals([set])));
     pipe.agent = result;
     pipe.agent.frames = agentFrames(result);
     pipe.agentStep = -1;
@@ -966,8 +968,8 @@ $('agent-train').onclick = async () => {
     const tail = steps.slice(-20);
     const mean = tail.reduce((x, y) => x + y, 0) / Math.max(1, tail.length);
     const cells = (result.subgoals ?? []).map(([r, c]) => `(${r},${c})`).join(' ') || 'none';
-    const whose = !set.includes('L') ? 'run 1 of the experiment'
-      : state.params.l_source === 'shown' ? `L = the options shown: ${cells}` : `run 1 of the experiment, whose own demonstrations gave L = ${cells}`;
+    const whose = set in SHOWN_SETS ? `L = the options shown: ${cells}`
+      : set.includes('L') ? `run 1 of the experiment, whose own demonstrations gave L = ${cells}` : 'run 1 of the experiment';
     $('agent-info').textContent = `${result.set.replace(/\+/g, '∪')} (${whose}): ${steps.length} episodes, last ${tail.length} average ${mean.toFixed(1)} steps, ${result.capped} capped. Tint = the greedy option in each state · ${ms.toFixed(0)} ms in a worker`;
     agentLegend(result);
     $('layer-agent').checked = true;

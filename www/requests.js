@@ -98,27 +98,27 @@ export function optionsRequest(state, generated) {
   return req;
 }
 
-/** The names the sets L and A∪L take when they are fixed to the options shown. */
-export const SHOWN_NAMES = Object.freeze({ L: 'L shown', 'A+L': 'A+L shown' });
+/** The page's sets fixed to the options shown, and whether each has the primitives. */
+export const SHOWN_SETS = Object.freeze({ 'L shown': false, 'A+L shown': true });
 
 /**
- * The option sets of a request. With `l_source` "shown", L and A∪L become custom sets
- * fixed to `shown` (the [row, col] subgoals the options card shows, in its order)
- * under the names of SHOWN_NAMES; otherwise each run learns its own L (the paper's way).
+ * The option sets of a request. "L shown" and "A+L shown" become custom sets of
+ * `shown`, the [row, col] subgoals the options card shows, in its order, the same in
+ * every run; L and A+L stay the core's, each run learning its own (the paper's way).
  * Throws an Error saying what to do when the options are not there (or are none).
  */
-export function requestSets(state, sets, shown) {
-  if (state.params.l_source !== 'shown' || !sets.some((s) => s in SHOWN_NAMES)) return [...sets];
-  if (!shown) throw new Error('L is set to the options shown, but no options are learned yet: wait for the options card, or set "L in training" to each run\'s own demonstrations');
-  if (!shown.length && sets.includes('L')) throw new Error('L is set to the options shown, but none were chosen, so L would be empty: change the options\' parameters, drop L, or set "L in training" to each run\'s own demonstrations');
-  return sets.map((s) => (s in SHOWN_NAMES ? { name: SHOWN_NAMES[s], primitives: s === 'A+L', subgoals: shown.map(([r, c]) => [r, c]) } : s));
+export function requestSets(sets, shown) {
+  if (!sets.some((s) => s in SHOWN_SETS)) return [...sets];
+  if (!shown) throw new Error('the "shown" sets use the options the options card shows, and none are learned yet: wait for the options card, or drop those sets');
+  if (!shown.length && sets.includes('L shown')) throw new Error('"L shown" would be empty: the options card chose no subgoals (change the options\' parameters or drop L shown)');
+  return sets.map((s) => (s in SHOWN_SETS ? { name: s, primitives: SHOWN_SETS[s], subgoals: shown.map(([r, c]) => [r, c]) } : s));
 }
 
-/** `shown`: the subgoals the options card shows ([row, col]), for `l_source` "shown". */
+/** `shown`: the subgoals the options card shows ([row, col]), for the "shown" sets. */
 export function experimentRequest(state, shown) {
   return {
     ...worldRequest(state),
-    sets: requestSets(state, state.params.sets, shown),
+    sets: requestSets(state.params.sets, shown),
     repetitions: state.params.repetitions,
     window: state.params.window,
     agent: agentParams(state),
@@ -127,7 +127,7 @@ export function experimentRequest(state, shown) {
 }
 
 export function trainRequest(state, set, shown) {
-  return { ...worldRequest(state), set: requestSets(state, [set], shown)[0], agent: agentParams(state), ...experimentOptions(state) };
+  return { ...worldRequest(state), set: requestSets([set], shown)[0], agent: agentParams(state), ...experimentOptions(state) };
 }
 
 /**

@@ -26,7 +26,13 @@ export const LIMITS = Object.freeze({
   maxSeed: 2 ** 53 - 1,
 });
 
-export const SET_NAMES = ['A', 'H', 'L', 'R', 'A+H', 'A+L', 'A+R'];
+/**
+ * The option sets the page offers: the core's seven, then L and A∪L *shown*, whose
+ * subgoals are the ones the options card shows (learned from this page's
+ * demonstrations, hand-drawn ones included), fixed across runs; requests.js sends
+ * them as custom sets. (Appended, so older links keep their meaning.)
+ */
+export const SET_NAMES = ['A', 'H', 'L', 'R', 'A+H', 'A+L', 'A+R', 'L shown', 'A+L shown'];
 
 export const PARAMS = [
   // World dynamics (§4.1: p = 2/3, γ = 0.97, free 0, pond −10, destination 1000).
@@ -66,10 +72,6 @@ export const PARAMS = [
   { key: 'ti', name: 'intra', group: 'train', type: 'bool', def: true, label: 'Intra-option learning' },
   { key: 'tI', name: 'interruption', group: 'train', type: 'bool', def: false, label: 'Interruption' },
   { key: 'tw', name: 'window', group: 'train', type: 'int', min: 1, max: 500, def: 20, label: 'Smoothing window' },
-  // Where L (and A∪L) come from in training: the paper's way, each run learning its own
-  // from fresh demonstrations, or fixed to the subgoals the options card shows (learned
-  // from the page's demonstrations, hand-drawn ones included).
-  { key: 'tl', name: 'l_source', group: 'train', type: 'enum', options: ['runs', 'shown'], labels: { runs: "each run's own demonstrations (paper)", shown: 'the options shown above' }, def: 'runs', label: 'L in training' },
 
   // The paper view: its six requests as the paper sets them, or changed to this page's
   // dynamics and demonstration, option and agent settings (sizes stay the paper view's).

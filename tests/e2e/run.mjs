@@ -337,13 +337,16 @@ await step('copy the link, open it in a fresh context: the same numbers', async 
   return detail;
 });
 
-await step('L fixed to the options shown: the agents use the subgoals the options card shows', async () => {
-  const before = await page.evaluate(() => ({ du: window.__playground.state.params.demo_use, hand: window.__playground.state.handDemos.length }));
+await step('L shown: the agents use the subgoals the options card shows, beside each run\'s own L', async () => {
+  const before = await page.evaluate(() => ({ du: window.__playground.state.params.demo_use, hand: window.__playground.state.handDemos.length, sets: [...window.__playground.state.params.sets] }));
   // Learn from the generated and the hand-drawn demonstrations, and train at once: the
   // requests must wait for those options rather than use stale ones.
   if (before.hand) await setParam(page, 'demo_use', 'both');
-  await setParam(page, 'l_source', 'shown');
-  await page.selectOption('#agent-set', 'A+L');
+  await page.evaluate(() => {
+    for (const cb of document.querySelectorAll('input[data-multi="sets"]')) cb.checked = ['A', 'L', 'A+L', 'L shown', 'A+L shown'].includes(cb.value);
+    document.querySelector('input[data-multi="sets"]').dispatchEvent(new Event('change', { bubbles: true }));
+  });
+  await page.selectOption('#agent-set', 'A+L shown');
   await page.click('#agent-train');
   await waitText(page, 'agent-info', /L = the options shown/, 60000);
   const got = await page.evaluate(() => {
@@ -352,25 +355,30 @@ await step('L fixed to the options shown: the agents use the subgoals the option
     const w = s.state.width;
     const chosen = (s.pipe.options.chosen ?? []).map((x) => [Math.floor(cellOfState[x] / w), cellOfState[x] % w]);
     const { frames, ...a } = s.pipe.agent;
-    return { chosen, agent: a, demos: s.pipe.options.demonstrations?.length };
+    return { chosen, agent: a, demos: s.pipe.options.demonstrations?.length, sets: s.state.params.sets };
   });
+  check(JSON.stringify(got.sets) === JSON.stringify(['A', 'L', 'A+L', 'L shown', 'A+L shown']), `sets ${got.sets}`);
   check(got.chosen.length > 0, 'no subgoals chosen');
   check(got.agent.set === 'A+L shown', `agent set ${got.agent.set}`);
   check(JSON.stringify(got.agent.subgoals) === JSON.stringify(got.chosen), `agent subgoals ${JSON.stringify(got.agent.subgoals)} vs shown ${JSON.stringify(got.chosen)}`);
   check(got.agent.option_names.length === 4 + got.chosen.length, `options ${got.agent.option_names.join(' ')}`);
   await page.click('#train');
   await waitText(page, 'progress-text', /done in/, 120000);
-  const { res, asked } = await page.evaluate(() => ({ res: window.__playground.results, asked: window.__playground.state.params.sets }));
-  const want = asked.map((n) => ({ L: 'L shown', 'A+L': 'A+L shown' })[n] ?? n);
-  check(want.includes('A+L shown') && JSON.stringify(res.sets.map((x) => x.name)) === JSON.stringify(want), `sets ${res.sets.map((x) => x.name).join(', ')} for ${asked.join(', ')}`);
+  const res = await page.evaluate(() => window.__playground.results);
+  check(JSON.stringify(res.sets.map((x) => x.name)) === JSON.stringify(got.sets), `sets ${res.sets.map((x) => x.name).join(', ')}`);
   // Fixed subgoals: every run has exactly the shown ones.
   for (const x of res.sets.filter((x) => x.name.endsWith(' shown'))) check(x.summary.mean_subgoals === got.chosen.length, `${x.name}: mean subgoals ${x.summary.mean_subgoals}`);
   const legend = await page.$$eval('#legend button', (l) => l.map((e) => e.textContent));
-  check(legend.includes('A∪L shown'), `legend ${legend.join(' | ')}`);
+  check(legend.includes('A∪L shown') && legend.includes('A∪L'), `legend ${legend.join(' | ')}`);
+  // The hover readout of the earlier curves does not outlive them.
+  check(await page.$eval('#chart-tip', (e) => e.hidden), 'a stale hover readout is still on the chart');
   await snap(page, 'l-shown');
-  await setParam(page, 'l_source', 'runs');
+  await page.evaluate((sets) => {
+    for (const cb of document.querySelectorAll('input[data-multi="sets"]')) cb.checked = sets.includes(cb.value);
+    document.querySelector('input[data-multi="sets"]').dispatchEvent(new Event('change', { bubbles: true }));
+  }, before.sets);
   await setParam(page, 'demo_use', before.du);
-  return `L = ${JSON.stringify(got.chosen)} from ${got.demos ?? '?'} demonstrations (${before.hand} hand-drawn); agent and experiment use it`;
+  return `L shown = ${JSON.stringify(got.chosen)} from ${got.demos ?? '?'} demonstrations (${before.hand} hand-drawn); agent and experiment use it, beside L and A∪L`;
 }, { needs: ['train', 'experiment-slice', 'learn-options'] });
 
 await step("the page's defaults are the core's (one source of truth)", async () => {

@@ -1,8 +1,8 @@
-// The page's requests: where L comes from in training (`l_source`).
+// The page's requests: the option sets fixed to the options shown, and the paper view's change.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { experimentRequest, trainRequest, requestSets, SHOWN_NAMES } from '../../www/requests.js';
-import { defaultParams } from '../../www/schema.js';
+import { experimentRequest, trainRequest, requestSets, SHOWN_SETS } from '../../www/requests.js';
+import { defaultParams, SET_NAMES } from '../../www/schema.js';
 
 function world(params = {}) {
   // A 3×4 room, destination top left; state ids are row-major over non-wall cells.
@@ -12,40 +12,41 @@ function world(params = {}) {
   };
 }
 
-test("by default each run learns its own L (the sets are passed as named)", () => {
+test('the core\'s sets are passed as named: each run learns its own L', () => {
   const s = world();
-  assert.equal(s.params.l_source, 'runs');
   const req = experimentRequest(s, [[1, 3]]);
   assert.deepEqual(req.sets, ['A', 'H', 'L', 'A+H', 'A+L']);
   assert.equal(trainRequest(s, 'A+L', [[1, 3]]).set, 'A+L');
   assert.deepEqual(req.map, ['G...', '.#~.', '....']);
+  // The shown sets come after the core's seven, so older links keep their meaning.
+  assert.deepEqual(SET_NAMES.slice(0, 7), ['A', 'H', 'L', 'R', 'A+H', 'A+L', 'A+R']);
+  assert.deepEqual(SET_NAMES.slice(7), Object.keys(SHOWN_SETS));
 });
 
-test('with "shown", L and A∪L become custom sets of the shown subgoals, in order', () => {
-  const s = world({ l_source: 'shown', sets: ['A', 'L', 'A+H', 'A+L'] });
+test('"L shown" and "A+L shown" are custom sets of the shown subgoals, in order, beside L and A∪L', () => {
+  const s = world({ sets: ['A', 'L', 'A+L', 'L shown', 'A+L shown'] });
   const shown = [[2, 1], [0, 3]];
   const req = experimentRequest(s, shown);
   assert.deepEqual(req.sets, [
     'A',
+    'L',
+    'A+L',
     { name: 'L shown', primitives: false, subgoals: [[2, 1], [0, 3]] },
-    'A+H',
     { name: 'A+L shown', primitives: true, subgoals: [[2, 1], [0, 3]] },
   ]);
   // A copy: later edits of the shown list do not reach a request already built.
   shown[0][0] = 9;
-  assert.deepEqual(req.sets[1].subgoals[0], [2, 1]);
-  assert.deepEqual(trainRequest(s, 'L', [[1, 3]]).set, { name: 'L shown', primitives: false, subgoals: [[1, 3]] });
-  assert.equal(trainRequest(s, 'H', null).set, 'H'); // no L: options not needed
-  assert.deepEqual(Object.values(SHOWN_NAMES), ['L shown', 'A+L shown']);
+  assert.deepEqual(req.sets[3].subgoals[0], [2, 1]);
+  assert.deepEqual(trainRequest(s, 'L shown', [[1, 3]]).set, { name: 'L shown', primitives: false, subgoals: [[1, 3]] });
+  assert.equal(trainRequest(s, 'H', null).set, 'H'); // no shown set: options not needed
 });
 
-test('"shown" without options, or with none chosen for L, is a clear error', () => {
-  const s = world({ l_source: 'shown' });
-  assert.throws(() => experimentRequest(s, null), /no options are learned yet/);
-  assert.throws(() => requestSets(s, ['L'], []), /none were chosen, so L would be empty/);
-  // A∪L with no subgoals is the primitives alone: allowed.
-  assert.deepEqual(requestSets(s, ['A+L'], []), [{ name: 'A+L shown', primitives: true, subgoals: [] }]);
-  assert.deepEqual(requestSets(s, ['A', 'H'], null), ['A', 'H']);
+test('a shown set without options, or an empty L shown, is a clear error', () => {
+  assert.throws(() => requestSets(['A', 'A+L shown'], null), /none are learned yet/);
+  assert.throws(() => requestSets(['L shown'], []), /"L shown" would be empty/);
+  // A∪L shown with no subgoals is the primitives alone: allowed.
+  assert.deepEqual(requestSets(['A+L shown'], []), [{ name: 'A+L shown', primitives: true, subgoals: [] }]);
+  assert.deepEqual(requestSets(['A', 'L'], null), ['A', 'L']);
 });
 
 test("the paper view's change carries this page's settings, not its sizes", async () => {
