@@ -223,6 +223,7 @@ fn output_dir(_dir: &str) -> Result<std::path::PathBuf> {
 }
 
 /// Writes `<stem>.csv` and `<stem>.svg` (titled `title`) under `dir`; returns their paths.
+#[cfg(not(target_arch = "wasm32"))]
 fn write_plots(
     dir: &std::path::Path,
     stem: &str,
@@ -241,6 +242,18 @@ fn write_plots(
         csv_path.display().to_string(),
         svg_path.display().to_string(),
     ])
+}
+
+/// In wasm there is no folder to write to ([`output_dir`] refuses first), and the plot
+/// code stays out of the module.
+#[cfg(target_arch = "wasm32")]
+fn write_plots(
+    _dir: &std::path::Path,
+    _stem: &str,
+    _results: &Results,
+    _title: &str,
+) -> Result<Vec<String>> {
+    output_dir("").map(|_| Vec::new())
 }
 
 /// The `experiment-slice` stage: integer sums over `reps: [start, end)`.
