@@ -172,15 +172,18 @@ pub(crate) fn parse_at<T: DeserializeOwned>(v: Value, key: &str) -> Result<T> {
 /// The place (`.field`, `[index]`, chained) and message of the innermost part of `v`
 /// that is wrong, `v` being embedded in a document by `wrap`; `None` when no single part
 /// can be blamed. A field is blamed when the object without it passes (or only misses
-/// that field); an element of a list when it fails on its own. Documents stay small: a
-/// list keeps only the element being tried, an object its own fields.
+/// that field); an element of a list when it fails on its own, found by halving (a
+/// part of a list fails exactly when it holds a failing element), so a long list costs
+/// a few dozen trials. Documents stay small: a list keeps only the part being tried, an
+/// object its own fields. Objects of more than [`CULPRIT_FIELDS`] fields are not
+/// searched (each field's trial copies the object).
 fn culprit(
     v: &Value,
     wrap: &dyn Fn(Value) -> Value,
     fails: &dyn Fn(&Value) -> Option<String>,
 ) -> Option<(String, String)> {
     match v {
-        Value::Object(m) => m.iter().find_map(|(k, x)| {
+        Value::Object(m) if m.len() <= CULPRIT_FIELDS => m.iter().find_map(|(k, x)| {
             let mut without = m.clone();
             without.remove(k);
             let rest = fails(&wrap(Value::Object(without)));
@@ -204,21 +207,34 @@ fn culprit(
                 None => (place, msg),
             })
         }),
-        // Only where an array may be shorter (a list, not a pair): an element alone.
+        // Only where an array may be shorter (a list, not a pair).
         Value::Array(a) if fails(&wrap(Value::Array(Vec::new()))).is_none() => {
-            a.iter().enumerate().find_map(|(i, x)| {
-                let inner = |y: Value| wrap(Value::Array(vec![y]));
-                let msg = fails(&inner(x.clone()))?;
-                let place = format!("[{i}]");
-                Some(match culprit(x, &inner, fails) {
-                    Some((p, m)) => (place + &p, m),
-                    None => (place, msg),
-                })
+            let part = |r: std::ops::Range<usize>| fails(&wrap(Value::Array(a[r].to_vec())));
+            part(0..a.len())?;
+            // The first failing element: [lo, hi) always holds one.
+            let (mut lo, mut hi) = (0, a.len());
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if part(lo..mid).is_some() {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            let inner = |y: Value| wrap(Value::Array(vec![y]));
+            let msg = fails(&inner(a[lo].clone()))?;
+            let place = format!("[{lo}]");
+            Some(match culprit(&a[lo], &inner, fails) {
+                Some((p, m)) => (place + &p, m),
+                None => (place, msg),
             })
         }
         _ => None,
     }
 }
+
+/// The most fields of one object [`culprit`] searches.
+const CULPRIT_FIELDS: usize = 64;
 
 /// serde's "expected u32" and the like in the words of the request's readers.
 fn plain(msg: &str) -> String {
@@ -265,4 +281,56 @@ pub(crate) fn finish(req: Map<String, Value>, stage: &str) -> Result<()> {
 pub(crate) fn to_value<T: Serialize>(v: &T) -> Result<Value> {
     serde_json::to_value(v)
         .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+    use std::cell::Cell;
+
+    /// The culprit search as `parse_at` runs it, counting its trials.
+    fn search<T: DeserializeOwned>(v: &Value) -> (Option<(String, String)>, usize) {
+        let trials = Cell::new(0);
+        let fails = |doc: &Value| {
+            trials.set(trials.get() + 1);
+            T::deserialize(doc).err().map(|e| e.to_string())
+        };
+        (culprit(v, &|x| x, &fails), trials.get())
+    }
+
+    #[test]
+    fn a_bad_element_of_a_long_list_is_found_in_logarithmically_many_trials() {
+        #[derive(serde::Deserialize)]
+        #[allow(dead_code)]
+        struct Doc {
+            a: Vec<u64>,
+            b: Vec<Vec<u64>>,
+        }
+        let n = 100_000;
+        for bad in [0, 1, n / 3, n - 1] {
+            let mut a: Vec<Value> = (0..n).map(|i| json!(i)).collect();
+            a[bad] = json!("x");
+            let v = json!({"a": a, "b": [[1], [2, 3]]});
+            let (found, trials) = search::<Doc>(&v);
+            let (place, msg) = found.unwrap();
+            assert_eq!(place, format!(".a[{bad}]"));
+            assert!(msg.contains("invalid type: string \"x\""), "{msg}");
+            // Halving: about log2(n) = 17 trials for the list, a few for the fields.
+            assert!(trials <= 2 * 17 + 10, "{trials} trials");
+        }
+        // Nested lists: the inner place too.
+        let v = json!({"a": [1, 2], "b": [[1], [2, 3, -4], [5]]});
+        assert_eq!(search::<Doc>(&v).0.unwrap().0, ".b[1][2]");
+    }
+
+    #[test]
+    fn an_object_of_very_many_fields_is_not_searched() {
+        let m: Map<String, Value> = (0..CULPRIT_FIELDS + 1)
+            .map(|i| (format!("k{i}"), json!(i)))
+            .collect();
+        let (found, trials) =
+            search::<std::collections::BTreeMap<String, String>>(&Value::Object(m));
+        assert!(found.is_none() && trials == 0, "{trials}");
+    }
 }
