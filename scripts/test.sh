@@ -32,6 +32,7 @@ step "native vs wasm under Node: byte-identical results"
 cargo build --release --quiet
 scripts/build-wasm.sh --node
 node tests/node/cross.mjs "$PWD/target/release/options-playground" "$PWD/target/pkg-node/options_playground.js"
+node tests/node/world.mjs "$PWD/target/pkg-node/options_playground.js"
 
 if [ -d tests/js ]; then
   step "page unit tests (node:test)"

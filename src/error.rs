@@ -88,15 +88,31 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// The message as the command line prints it and the page shows it: the display,
+    /// with any quoted text of the user's over [`CLIP_CHARS`] characters (an unknown
+    /// name, a string where a number belongs) cut to its start and its length, so a
+    /// 200 KB paste in the wrong field gives a readable line.
+    pub fn message(&self) -> String {
+        clip_quoted(&self.to_string())
+    }
+
     /// A parameter outside its allowed range.
     pub fn param(
         name: &'static str,
         value: impl std::fmt::Display,
         allowed: impl Into<String>,
     ) -> Self {
+        // A float's display writes every digit (1e300 as 301 of them); its debug form is
+        // the same number, short.
+        let mut value = value.to_string();
+        if value.len() > 24 {
+            if let Ok(f) = value.parse::<f64>() {
+                value = format!("{f:?}");
+            }
+        }
         Error::ParamOutOfRange {
             name,
-            value: value.to_string(),
+            value,
             allowed: allowed.into(),
         }
     }
@@ -108,5 +124,116 @@ pub(crate) fn check_f64(name: &'static str, value: f64, ok: bool, allowed: &str)
         Ok(())
     } else {
         Err(Error::param(name, value, allowed))
+    }
+}
+
+/// Quoted text longer than this is cut in messages ([`Error::message`]).
+pub const CLIP_CHARS: usize = 60;
+
+/// `msg` with every `"…"` or `` `…` `` literal of over [`CLIP_CHARS`] characters cut to
+/// its first 40 and a note of its length. A quote inside a `"…"` literal is escaped
+/// (`\"`, as `{:?}` writes it), so it does not end the literal.
+fn clip_quoted(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len().min(1024));
+    let mut rest = msg;
+    while let Some(i) = rest.find(['"', '`']) {
+        let q = rest[i..].chars().next().unwrap_or('"');
+        out.push_str(&rest[..=i]);
+        let body = &rest[i + 1..];
+        // The closing quote: the next one not escaped by a backslash.
+        let mut end = None;
+        let mut escaped = false;
+        for (j, c) in body.char_indices() {
+            match c {
+                '\\' if q == '"' && !escaped => escaped = true,
+                c if c == q && !escaped => {
+                    end = Some(j);
+                    break;
+                }
+                _ => escaped = false,
+            }
+        }
+        let Some(end) = end else {
+            out.push_str(body);
+            return out;
+        };
+        let literal = &body[..end];
+        let n = literal.chars().count();
+        if n > CLIP_CHARS {
+            out.extend(literal.chars().take(40));
+            out.push('…');
+            out.push(q);
+            out.push_str(&format!(" ({n} characters)"));
+        } else {
+            out.push_str(literal);
+            out.push(q);
+        }
+        rest = &body[end + q.len_utf8()..];
+    }
+    out.push_str(rest);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_quoted_text_is_cut_in_messages() {
+        let long = "x".repeat(5000);
+        let e = Error::UnknownPreset {
+            name: long.clone(),
+            known: "a, b".into(),
+        };
+        assert_eq!(
+            e.message(),
+            format!(
+                "unknown preset \"{}…\" (5000 characters); presets are: a, b",
+                "x".repeat(40)
+            )
+        );
+        // Short ones, escaped quotes, backticks, an unclosed quote: as they were or cut
+        // where they end.
+        for (msg, want) in [
+            (
+                "unknown key \"speed\" in the plan request",
+                "unknown key \"speed\" in the plan request",
+            ),
+            ("no quotes at all", "no quotes at all"),
+            ("a \"b\\\"c\" d", "a \"b\\\"c\" d"),
+            ("unclosed \"abc", "unclosed \"abc"),
+        ] {
+            assert_eq!(clip_quoted(msg), want);
+        }
+        // Huge and tiny floats are written short.
+        assert_eq!(
+            Error::param("gamma", 1e300, "must be in [0, 1)").message(),
+            "parameter gamma = 1e300 is out of range: must be in [0, 1)"
+        );
+        assert_eq!(
+            Error::param("eps", -1e-300, "> 0").message(),
+            "parameter eps = -1e-300 is out of range: > 0"
+        );
+        assert_eq!(
+            Error::param("alpha", 2.5, "(0, 1]").message(),
+            "parameter alpha = 2.5 is out of range: (0, 1]"
+        );
+        let tick = format!(
+            "invalid type: string `{}`, expected a number",
+            "é".repeat(61)
+        );
+        assert_eq!(
+            clip_quoted(&tick),
+            format!(
+                "invalid type: string `{}…` (61 characters), expected a number",
+                "é".repeat(40)
+            )
+        );
+        // An escaped quote inside a long literal does not end it early.
+        let inner = format!("\"{}\\\"{}\" tail", "a".repeat(50), "b".repeat(50));
+        assert_eq!(
+            clip_quoted(&inner),
+            format!("\"{}…\" (102 characters) tail", "a".repeat(40))
+        );
     }
 }

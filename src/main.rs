@@ -31,7 +31,7 @@ fn main() -> ExitCode {
                 name: stage.clone(),
                 known,
             };
-            finish(Err(e.to_string()))
+            finish(Err(e.message()))
         }
         [stage] => finish(read_stdin().and_then(|r| run(stage, &r))),
         [stage, path] if path == "-" => finish(read_stdin().and_then(|r| run(stage, &r))),
@@ -61,7 +61,7 @@ fn read_stdin() -> Result<String, String> {
 }
 
 fn run(stage: &str, request: &str) -> Result<String, String> {
-    api::run(stage, request).map_err(|e| e.to_string())
+    api::run(stage, request).map_err(|e| e.message())
 }
 
 fn finish(result: Result<String, String>) -> ExitCode {

@@ -26,7 +26,7 @@ use crate::plan::{Plan, PlanParams, Planner};
 static PANICKED: AtomicBool = AtomicBool::new(false);
 
 fn js_err(e: Error) -> JsError {
-    JsError::new(&e.to_string())
+    JsError::new(&e.message())
 }
 
 #[wasm_bindgen(start)]

@@ -264,6 +264,21 @@ fn a_refused_value_is_named_by_its_place_in_the_request() {
         r#"{"preset": "open-room", "size": [4294967297, 3]}"#,
         "size: invalid value: integer `4294967297`, expected an integer from 0 to 4294967295",
     );
+    // A long paste in the wrong place is cut in the message, which stays one short line.
+    let out = cli(
+        &["plan"],
+        &format!(r#"{{"preset": "{}"}}"#, "x".repeat(200_000)),
+    );
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("…\" (200000 characters); presets are:") && err.len() < 250,
+        "{err}"
+    );
+    rejects(
+        "plan",
+        r#"{"preset": "open-room", "dynamics": {"gamma": 1e300}}"#,
+        "gamma = 1e300 is out of range",
+    );
     // A required field missing is named by serde itself, at its object.
     rejects(
         "segment",
