@@ -102,19 +102,17 @@ impl Error {
         value: impl std::fmt::Display,
         allowed: impl Into<String>,
     ) -> Self {
-        // A float's display writes every digit (1e300 as 301 of them); its debug form is
-        // the same number, short.
-        let mut value = value.to_string();
-        if value.len() > 24 {
-            if let Ok(f) = value.parse::<f64>() {
-                value = format!("{f:?}");
-            }
-        }
         Error::ParamOutOfRange {
             name,
-            value,
+            value: value.to_string(),
             allowed: allowed.into(),
         }
+    }
+
+    /// [`Error::param`] for a float, written short: a float's display writes every digit
+    /// (1e300 as 301 of them), its debug form the same number as `1e300`.
+    pub fn param_f64(name: &'static str, value: f64, allowed: impl Into<String>) -> Self {
+        Error::param(name, format!("{value:?}"), allowed)
     }
 }
 
@@ -123,7 +121,7 @@ pub(crate) fn check_f64(name: &'static str, value: f64, ok: bool, allowed: &str)
     if value.is_finite() && ok {
         Ok(())
     } else {
-        Err(Error::param(name, value, allowed))
+        Err(Error::param_f64(name, value, allowed))
     }
 }
 
@@ -207,15 +205,15 @@ mod tests {
         }
         // Huge and tiny floats are written short.
         assert_eq!(
-            Error::param("gamma", 1e300, "must be in [0, 1)").message(),
+            Error::param_f64("gamma", 1e300, "must be in [0, 1)").message(),
             "parameter gamma = 1e300 is out of range: must be in [0, 1)"
         );
         assert_eq!(
-            Error::param("eps", -1e-300, "> 0").message(),
+            Error::param_f64("eps", -1e-300, "> 0").message(),
             "parameter eps = -1e-300 is out of range: > 0"
         );
         assert_eq!(
-            Error::param("alpha", 2.5, "(0, 1]").message(),
+            Error::param_f64("alpha", 2.5, "(0, 1]").message(),
             "parameter alpha = 2.5 is out of range: (0, 1]"
         );
         let tick = format!(

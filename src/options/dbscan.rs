@@ -41,7 +41,7 @@ pub struct Clustering {
 /// Checks a DBSCAN parameter pair.
 pub fn check_params(eps: f64, min_points: usize) -> Result<()> {
     if !(eps.is_finite() && eps > 0.0) {
-        return Err(Error::param("eps", eps, "must be a finite number > 0"));
+        return Err(Error::param_f64("eps", eps, "must be a finite number > 0"));
     }
     if min_points == 0 {
         return Err(Error::param("min_points", 0, "must be at least 1"));
