@@ -110,9 +110,14 @@ impl Error {
     }
 
     /// [`Error::param`] for a float, written short: a float's display writes every digit
-    /// (1e300 as 301 of them), its debug form the same number as `1e300`.
+    /// (1e300 as 301 of them), so a long one is written in its debug form, `1e300`.
     pub fn param_f64(name: &'static str, value: f64, allowed: impl Into<String>) -> Self {
-        Error::param(name, format!("{value:?}"), allowed)
+        let shown = value.to_string();
+        if shown.len() > 24 {
+            Error::param(name, format!("{value:?}"), allowed)
+        } else {
+            Error::param(name, shown, allowed)
+        }
     }
 }
 
@@ -215,6 +220,10 @@ mod tests {
         assert_eq!(
             Error::param_f64("alpha", 2.5, "(0, 1]").message(),
             "parameter alpha = 2.5 is out of range: (0, 1]"
+        );
+        assert_eq!(
+            Error::param_f64("alpha", 2.0, "(0, 1]").message(),
+            "parameter alpha = 2 is out of range: (0, 1]"
         );
         let tick = format!(
             "invalid type: string `{}`, expected a number",
