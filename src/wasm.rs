@@ -359,7 +359,7 @@ fn checked_seed(seed: f64) -> Result<u64, JsError> {
     {
         Ok(seed as u64)
     } else {
-        Err(js_err(Error::param(
+        Err(js_err(Error::param_f64(
             "seed",
             seed,
             "must be an integer between 0 and 2^53 − 1 = 9007199254740991",
