@@ -61,7 +61,33 @@ fn read_stdin() -> Result<String, String> {
 }
 
 fn run(stage: &str, request: &str) -> Result<String, String> {
-    api::run(stage, request).map_err(|e| e.message())
+    // The long stages show how far they are on a terminal (never in a pipe or a log:
+    // stderr then carries only a refusal's one line).
+    let show = matches!(stage, "experiment" | "paper") && std::io::stderr().is_terminal();
+    if !show {
+        return api::run(stage, request).map_err(|e| e.message());
+    }
+    let finished = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        scope.spawn(|| {
+            let start = std::time::Instant::now();
+            while !finished.load(std::sync::atomic::Ordering::Relaxed) {
+                std::thread::sleep(std::time::Duration::from_millis(250));
+                let (done, total) = api::PROGRESS.get();
+                if total > 0 {
+                    eprint!(
+                        "\r{stage}: {:.0} % of {total} episodes · {:.0} s ",
+                        100.0 * done as f64 / total as f64,
+                        start.elapsed().as_secs_f64()
+                    );
+                }
+            }
+            eprint!("\r\x1b[2K");
+        });
+        let result = api::run(stage, request).map_err(|e| e.message());
+        finished.store(true, std::sync::atomic::Ordering::Relaxed);
+        result
+    })
 }
 
 fn finish(result: Result<String, String>) -> ExitCode {

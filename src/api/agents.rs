@@ -154,7 +154,17 @@ fn run_parsed(p: &Parsed, reps: Option<(u32, u32)>) -> Result<Partial> {
         Some(&*learner),
     )?;
     let (a, b) = reps.unwrap_or((0, p.exp.repetitions));
-    runner.run(a..b, p.threads, &Control::default())
+    let ctl = Control {
+        progress: Some(&super::PROGRESS.done),
+        ..Control::default()
+    };
+    runner.run(a..b, p.threads, &ctl)
+}
+
+/// The episodes `p` will run over repetitions `reps` (all: None), for progress.
+fn episodes_of(p: &Parsed, reps: Option<(u32, u32)>) -> u64 {
+    let (a, b) = reps.unwrap_or((0, p.exp.repetitions));
+    (b - a) as u64 * p.exp.sets.len() as u64 * p.exp.agent.episodes as u64
 }
 
 /// The `experiment` stage.
@@ -177,6 +187,7 @@ pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<Value> {
         (_, None) => "experiment".to_string(),
     };
     let dir = out_dir.as_deref().map(output_dir).transpose()?;
+    super::PROGRESS.expect(episodes_of(&p, None));
     let partial = run_parsed(&p, None)?;
     let results = Results::from_partial(&p.exp, &partial)?;
     let mut v = to_value(&results)?;
@@ -543,10 +554,14 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         "| experiment | set | first 20 | last 20 | all | capped | mean subgoals |\n|---|---|---:|---:|---:|---:|---:|\n",
     );
     let mut out = Vec::new();
+    let mut parsed = Vec::new();
     for s in paper_setups(reading) {
         let mut r = setup_request(&s, scale, &change);
         r.insert("threads".into(), json!(threads));
-        let p = take_experiment(&mut r)?;
+        parsed.push((s, take_experiment(&mut r)?));
+    }
+    super::PROGRESS.expect(parsed.iter().map(|(_, p)| episodes_of(p, None)).sum());
+    for (s, p) in parsed {
         let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?)?;
         let title = setup_title(&s);
         let files = write_plots(&dir, &s.id, &results, &title)?;

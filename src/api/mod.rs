@@ -25,6 +25,33 @@ use serde_json::{Map, Value};
 use crate::error::{Error, Result};
 use crate::rng::MAX_SEED;
 
+/// How far the long stages (`experiment`, `paper`) of this process have got, in
+/// episodes, for a progress display (the command line shows it on a terminal). Runs in
+/// several threads at once add up; it never changes results.
+pub struct Progress {
+    done: std::sync::atomic::AtomicU64,
+    total: std::sync::atomic::AtomicU64,
+}
+
+impl Progress {
+    /// Episodes finished and episodes announced so far.
+    pub fn get(&self) -> (u64, u64) {
+        use std::sync::atomic::Ordering::Relaxed;
+        (self.done.load(Relaxed), self.total.load(Relaxed))
+    }
+
+    fn expect(&self, episodes: u64) {
+        self.total
+            .fetch_add(episodes, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+/// This process's [`Progress`].
+pub static PROGRESS: Progress = Progress {
+    done: std::sync::atomic::AtomicU64::new(0),
+    total: std::sync::atomic::AtomicU64::new(0),
+};
+
 /// The largest request accepted, in bytes (a 128×128 map with many demonstrations fits
 /// easily).
 pub const MAX_REQUEST_BYTES: usize = 64 << 20;

@@ -41,7 +41,8 @@ use crate::rng::{derive_seed, stream, Rng};
 pub struct Control<'a> {
     /// Set it (from any thread) to stop; the run returns [`Error::Cancelled`].
     pub cancel: Option<&'a AtomicBool>,
-    /// Incremented once per finished episode (of any set and repetition).
+    /// Advanced by a set's episodes each time one repetition of the set finishes (once
+    /// per set and repetition, so threads do not contend on it).
     pub progress: Option<&'a AtomicU64>,
 }
 
@@ -242,9 +243,9 @@ impl<'a> Runner<'a> {
                 }
                 let ep = agent.episode();
                 sums.record(e, ep.steps, !ep.reached);
-                if let Some(p) = ctl.progress {
-                    p.fetch_add(1, Ordering::Relaxed);
-                }
+            }
+            if let Some(p) = ctl.progress {
+                p.fetch_add(episodes as u64, Ordering::Relaxed);
             }
         }
         Ok(())

@@ -1,0 +1,30 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! The progress the long stages publish (the command line shows it on a terminal). A
+//! file of its own: this process runs nothing else, so the counts are this test's.
+
+use options_playground::api;
+use serde_json::json;
+
+#[test]
+fn experiment_and_paper_announce_their_episodes_and_count_them_done() {
+    assert_eq!(api::PROGRESS.get(), (0, 0));
+    let req = json!({"preset": "four-rooms-wall", "sets": ["A", "A+H", "L"], "repetitions": 4,
+        "seed": 1, "threads": 2, "agent": {"episodes": 30, "cap": 400}});
+    api::run("experiment", &req.to_string()).unwrap();
+    // 3 sets × 4 repetitions × 30 episodes, all done.
+    assert_eq!(api::PROGRESS.get(), (360, 360));
+    let dir = std::env::temp_dir().join(format!("op-progress-{}", std::process::id()));
+    let req = json!({"scale": "quick", "out_dir": dir.display().to_string(),
+        "change": {"sets": ["A", "A+L"], "repetitions": 2, "agent": {"episodes": 10}}});
+    api::run("paper", &req.to_string()).unwrap();
+    // Six setups × 2 sets × 2 repetitions × 10 episodes more.
+    assert_eq!(api::PROGRESS.get(), (360 + 240, 360 + 240));
+    std::fs::remove_dir_all(&dir).unwrap();
+    // A refused request announces nothing.
+    assert!(api::run(
+        "experiment",
+        r#"{"preset": "four-rooms-wall", "repetitions": 0}"#
+    )
+    .is_err());
+    assert_eq!(api::PROGRESS.get(), (600, 600));
+}
