@@ -177,3 +177,15 @@ test('decoding random garbage never throws anything but LinkError', () => {
     try { decodeState(t); } catch (e) { assert.ok(e instanceof LinkError, `${t}: ${e}`); }
   }
 });
+
+test('the shown option sets and the paper switch survive a link, spaces escaped or not', () => {
+  const s = fourRooms();
+  s.params.sets = ['A', 'L', 'L shown', 'A+L shown'];
+  s.params.paper_switches = true;
+  const text = encodeState(s);
+  for (const t of [text, text.replace(/ /g, '%20'), encodeURI(text)]) {
+    const back = decodeState(t);
+    assert.deepEqual(back.params.sets, ['A', 'L', 'L shown', 'A+L shown']);
+    assert.equal(back.params.paper_switches, true);
+  }
+});
