@@ -161,10 +161,9 @@ fn run_parsed(p: &Parsed, reps: Option<(u32, u32)>) -> Result<Partial> {
     runner.run(a..b, p.threads, &ctl)
 }
 
-/// The episodes `p` will run over repetitions `reps` (all: None), for progress.
-fn episodes_of(p: &Parsed, reps: Option<(u32, u32)>) -> u64 {
-    let (a, b) = reps.unwrap_or((0, p.exp.repetitions));
-    (b - a) as u64 * p.exp.sets.len() as u64 * p.exp.agent.episodes as u64
+/// The episodes `p` runs over all its repetitions, for progress.
+fn episodes_of(p: &Parsed) -> u64 {
+    p.exp.repetitions as u64 * p.exp.sets.len() as u64 * p.exp.agent.episodes as u64
 }
 
 /// The `experiment` stage.
@@ -187,7 +186,7 @@ pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<Value> {
         (_, None) => "experiment".to_string(),
     };
     let dir = out_dir.as_deref().map(output_dir).transpose()?;
-    super::PROGRESS.expect(episodes_of(&p, None));
+    super::PROGRESS.expect(episodes_of(&p));
     let partial = run_parsed(&p, None)?;
     let results = Results::from_partial(&p.exp, &partial)?;
     let mut v = to_value(&results)?;
@@ -452,37 +451,30 @@ fn take_change(req: &mut Map<String, Value>, reading: Reading, scale: Scale) -> 
     Ok(change)
 }
 
-/// RFC 7396: `patch` merged into `target`.
+/// RFC 7396: `patch` merged into `target` (an object patch merges key by key into an
+/// object, `null` removing the key; any other patch replaces the target).
 fn merge_patch(target: &mut Value, patch: &Value) {
-    match (target, patch) {
-        (Value::Object(t), Value::Object(p)) => {
-            for (k, v) in p {
-                if v.is_null() {
-                    t.remove(k);
-                } else {
-                    merge_patch(t.entry(k.clone()).or_insert(Value::Null), v);
-                }
+    let Value::Object(p) = patch else {
+        *target = patch.clone();
+        return;
+    };
+    if !target.is_object() {
+        *target = Value::Object(Map::new());
+    }
+    if let Value::Object(t) = target {
+        for (k, v) in p {
+            if v.is_null() {
+                t.remove(k);
+            } else {
+                merge_patch(t.entry(k.clone()).or_insert(Value::Null), v);
             }
         }
-        (t, p) => *t = merge_patch_value(p),
-    }
-}
-
-/// A patch value as it lands where nothing of its kind was: its objects without nulls.
-fn merge_patch_value(p: &Value) -> Value {
-    let mut v = Value::Object(Map::new());
-    match p {
-        Value::Object(_) => {
-            merge_patch(&mut v, p);
-            v
-        }
-        _ => p.clone(),
     }
 }
 
 /// The experiment request of one paper setup, with `change` (a merge patch, or null).
 fn setup_request(s: &PaperSetup, scale: Scale, change: &Value) -> Map<String, Value> {
-    let v = json!({
+    let mut v = json!({
         "preset": s.preset,
         "destination": [s.destination.row, s.destination.col],
         "sets": PAPER_SETS,
@@ -491,7 +483,6 @@ fn setup_request(s: &PaperSetup, scale: Scale, change: &Value) -> Map<String, Va
         "window": 20,
         "seed": PAPER_SEED,
     });
-    let mut v = v;
     if change.is_object() {
         merge_patch(&mut v, change);
     }
@@ -560,7 +551,7 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         r.insert("threads".into(), json!(threads));
         parsed.push((s, take_experiment(&mut r)?));
     }
-    super::PROGRESS.expect(parsed.iter().map(|(_, p)| episodes_of(p, None)).sum());
+    super::PROGRESS.expect(parsed.iter().map(|(_, p)| episodes_of(p)).sum());
     for (s, p) in parsed {
         let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?)?;
         let title = setup_title(&s);
