@@ -25,26 +25,25 @@ fn main() -> ExitCode {
             println!("options-playground {}", env!("CARGO_PKG_VERSION"));
             ExitCode::SUCCESS
         }
-        [stage, ..] if !api::STAGES.contains(&stage.as_str()) => {
-            let known = api::STAGES.join(", ");
-            let e = options_playground::error::Error::UnknownStage {
-                name: stage.clone(),
-                known,
-            };
-            finish(Err(e.message()))
-        }
-        [stage] => finish(read_stdin().and_then(|r| run(stage, &r))),
-        [stage, path] if path == "-" => finish(read_stdin().and_then(|r| run(stage, &r))),
-        [stage, path] => finish(
-            std::fs::read_to_string(path)
-                .map_err(|e| format!("cannot read {path}: {e}"))
-                .and_then(|r| run(stage, &r)),
-        ),
+        [stage] => finish(stage_with(stage, read_stdin)),
+        [stage, path] if path == "-" => finish(stage_with(stage, read_stdin)),
+        [stage, path] => finish(stage_with(stage, || {
+            std::fs::read_to_string(path).map_err(|e| format!("cannot read {path}: {e}"))
+        })),
         _ => {
             eprintln!("{}", USAGE.replace('\n', " "));
             ExitCode::from(2)
         }
     }
+}
+
+/// Runs `stage` on the request `read` gives, refusing an unknown stage before reading.
+fn stage_with(
+    stage: &str,
+    read: impl FnOnce() -> Result<String, String>,
+) -> Result<String, String> {
+    api::check_stage(stage).map_err(|e| e.message())?;
+    run(stage, &read()?)
 }
 
 fn read_stdin() -> Result<String, String> {

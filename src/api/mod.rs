@@ -72,6 +72,23 @@ pub const STAGES: &[&str] = &[
     "paper",
 ];
 
+/// Whether `stage` is one of [`STAGES`]: the error [`run`] gives for any other, which
+/// a caller can ask before it reads the request.
+pub fn check_stage(stage: &str) -> Result<()> {
+    if STAGES.contains(&stage) {
+        Ok(())
+    } else {
+        Err(unknown_stage(stage))
+    }
+}
+
+fn unknown_stage(stage: &str) -> Error {
+    Error::UnknownStage {
+        name: stage.to_string(),
+        known: STAGES.join(", "),
+    }
+}
+
 /// The goal groups a `learn-options` request would still solve here (in this thread's
 /// kept bank), ascending: empty when its demonstrations need no more than what is kept
 /// or than the end-state shortcut. With [`solve_goal_groups`] and [`import_goal_groups`]
@@ -133,10 +150,7 @@ fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
         "experiment-merge" => agents::merge_stage(req),
         "paper-setups" => agents::paper_setups_stage(req),
         "paper" => agents::paper_stage(req),
-        _ => Err(Error::UnknownStage {
-            name: stage.to_string(),
-            known: STAGES.join(", "),
-        }),
+        _ => Err(unknown_stage(stage)),
     }
 }
 
