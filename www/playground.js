@@ -143,7 +143,7 @@ function buildControls() {
       } else {
         if (p.type === 'enum') {
           input = document.createElement('select');
-          for (const o of p.options) input.append(new Option(p.labels?.[o] ?? o, o));
+          for (const o of p.options) input.append(new Option(o, o));
         } else {
           input = document.createElement('input');
           const slider = p.type === 'float' && p.max - p.min <= 1;
@@ -1030,10 +1030,7 @@ async function runPaper(scale) {
     ({ result: setups } = await stageWorker.call('paper-setups', change ? { scale, change } : { scale }));
   } catch (e) { say(`The paper setups could not be loaded: ${e.message}`, 'error'); return; }
   const list = setups.setups;
-  paperRun = {
-    id: (paperRun?.id ?? 0) + 1, change, ids: list.map((x) => x.id), figures: list.map((x) => x.figure),
-    requests: list.map((x) => x.request ?? x), results: [],
-  };
+  paperRun = { id: (paperRun?.id ?? 0) + 1, change, setups: list, requests: list.map((x) => x.request ?? x), results: [] };
   const total = list.reduce((a, x) => a + (x.request ?? x).repetitions, 0);
   let doneBefore = 0;
   const t0 = performance.now();
@@ -1069,7 +1066,7 @@ $('paper-quick').onclick = () => runPaper('quick');
 // The six requests and what each gave (as far as the run got), with the link.
 $('paper-json').onclick = () => {
   if (!paperRun?.results.length) { say('Run the paper experiments first.'); return; }
-  const runs = paperRun.results.map((result, k) => ({ id: paperRun.ids[k], figure: paperRun.figures[k], request: paperRun.requests[k], result }));
+  const runs = paperRun.results.map((result, k) => ({ id: paperRun.setups[k].id, figure: paperRun.setups[k].figure, request: paperRun.requests[k], result }));
   downloadText('paper-experiments.json', JSON.stringify({ link: location.href, change: paperRun.change, runs }, null, 1), 'application/json');
 };
 $('paper-full').onclick = () => {

@@ -8,8 +8,7 @@
 // wasm build. Two deliberate exceptions, for an interactive first run: Runs (8, core
 // 200) and Episodes (200, core 3000); the paper view runs the core's own sizes.
 //
-// Types: int, float, enum (one of `options`, shown as `labels[option]` where given), bool,
-// multi (a subset of `options`).
+// Types: int, float, enum (one of `options`), bool, multi (a subset of `options`).
 // The world itself (cells, destination, subgoals H, hand-drawn demonstrations) is not a
 // parameter: codec.js encodes it in its own compact fields.
 
