@@ -2,12 +2,14 @@
 // driven by playwright-core; flags from ../shared/TOOLCHAIN.md). Starts its own static
 // server, writes screenshots and report.json under test-output/e2e/, prints a summary
 // and exits non-zero on any failure.
-//   node tests/e2e/run.mjs            (needs www/pkg: scripts/build-wasm.sh)
+//   node tests/e2e/run.mjs            (needs www/pkg: scripts/build-wasm.sh, and for the
+//                                      page-against-native step target/release/options-playground)
 // A step that needs a core stage this build lacks FAILS (every stage is in main now).
 import { chromium } from 'playwright-core';
 import { mkdirSync, writeFileSync, readFileSync, readdirSync, existsSync, rmSync } from 'node:fs';
 import { gzipSync } from 'node:zlib';
 import { join } from 'node:path';
+import { execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 import { startServer } from '../../scripts/serve.mjs';
 
@@ -335,6 +337,53 @@ await step('copy the link, open it in a fresh context: the same numbers', async 
   await snap(p2, 'fresh-context-from-link');
   await fresh.close();
   return detail;
+});
+
+// The native command line, for the page-against-native step (scripts/test.sh builds
+// it before this runs).
+const nativeBin = join(root, 'target/release/options-playground');
+function native(stage, request) {
+  return JSON.parse(execFileSync(nativeBin, [stage, '-'], { input: JSON.stringify(request), maxBuffer: 1 << 28 }).toString());
+}
+/** The first place where `page` differs from `want` (every key of `want` must be in
+ * `page` with the same value; numbers compared exactly), or null. */
+function firstDifference(want, page, path = '') {
+  if (typeof want === 'number' || typeof page === 'number') {
+    return want === page ? null : `${path}: native ${want}, page ${page}`;
+  }
+  if (want === null || typeof want !== 'object') return want === page ? null : `${path}: native ${JSON.stringify(want)}, page ${JSON.stringify(page)}`;
+  if (page === null || typeof page !== 'object' || Array.isArray(want) !== Array.isArray(page)) return `${path}: native ${JSON.stringify(want).slice(0, 80)}, page ${JSON.stringify(page)?.slice(0, 80)}`;
+  if (Array.isArray(want) && want.length !== page.length) return `${path}: native has ${want.length} entries, page ${page.length}`;
+  for (const k of Object.keys(want)) {
+    const d = firstDifference(want[k], page[k], `${path}${Array.isArray(want) ? `[${k}]` : `.${k}`}`);
+    if (d) return d;
+  }
+  return null;
+}
+
+await step('the page\'s numbers are the native command line\'s, for the same requests', async () => {
+  check(existsSync(nativeBin), `${nativeBin} is missing: build it with cargo build --release`);
+  const got = await page.evaluate(() => {
+    const { state, pipe, results, requests } = window.__playground;
+    const { frames, ...agent } = pipe.agent;
+    return {
+      demos: [requests.demosRequest(state), pipe.demos],
+      options: [requests.optionsRequest(state, pipe.demos.demonstrations), pipe.options],
+      experiment: [results.request, { sets: results.sets, repetitions: results.repetitions, episodes: results.episodes }],
+      train: [requests.trainRequest(state, agent.set), agent],
+    };
+  });
+  const stages = { demos: 'demos', options: 'learn-options', experiment: 'experiment', train: 'train' };
+  let numbers = 0;
+  const count = (v) => (typeof v === 'number' ? 1 : v && typeof v === 'object' ? Object.values(v).reduce((n, x) => n + count(x), 0) : 0);
+  for (const [what, [request, pageResult]] of Object.entries(got)) {
+    const want = native(stages[what], request);
+    const d = firstDifference(what === 'experiment' ? { sets: want.sets, repetitions: want.repetitions, episodes: want.episodes } : want, pageResult);
+    check(!d, `${stages[what]}: ${d}`);
+    numbers += count(want);
+  }
+  check(got.train[1].set === 'A+L' && got.options[1].chosen.length > 0, 'nothing learned to compare');
+  return `demos, learn-options, experiment (${got.experiment[0].repetitions} runs, ${got.experiment[1].sets.length} sets) and train (A∪L) identical: ${numbers} numbers`;
 });
 
 await step('L shown: the agents use the subgoals the options card shows, beside each run\'s own L', async () => {
