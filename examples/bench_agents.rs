@@ -13,12 +13,18 @@
 
 use std::time::Instant;
 
-/// This thread's time on a CPU in seconds (Linux: /proc/thread-self/schedstat), so the
-/// rates stay meaningful when other jobs share the cores. `None` elsewhere.
+/// This thread's time on a CPU in seconds (`CLOCK_THREAD_CPUTIME_ID`, exact to the
+/// nanosecond), so the rates stay meaningful when other jobs share the cores. (The
+/// benchmark once read /proc/thread-self/schedstat, which is brought up to date only
+/// at scheduler ticks: on the 8 ms of A∪L's work it could only say 2 or 3 ticks.)
 fn cpu_seconds() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
-    Some(ns * 1e-9)
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid timespec for the call to write.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    (rc == 0).then_some(ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9)
 }
 
 use options_playground::agents::{Agent, AgentParams, Tables};
@@ -66,15 +72,20 @@ fn random_walk(mdp: &Mdp) -> Option<f64> {
     Some(steps as f64 / (cpu_seconds()? - c0))
 }
 
+/// Rounds per set: every round is the same work (the same ten seeds), so the best
+/// round is the one the rest of the machine disturbed least.
+const ROUNDS: u32 = 7;
+
 fn throughput(name: &str, t: &Tables, episodes: u32, hz: Option<f64>) {
     let params = AgentParams::default();
     let (mut best, mut best_cpu) = (0.0f64, 0.0f64);
-    for round in 0..3 {
+    let mut steps = 0u64;
+    for _ in 0..ROUNDS {
         let cpu0 = cpu_seconds();
         let start = Instant::now();
-        let mut steps = 0u64;
+        steps = 0;
         for k in 0..10 {
-            let mut agent = Agent::new(t, params, 42 + 10 * round + k);
+            let mut agent = Agent::new(t, params, 42 + k);
             for _ in 0..episodes {
                 steps += agent.episode().steps as u64;
             }
@@ -84,18 +95,16 @@ fn throughput(name: &str, t: &Tables, episodes: u32, hz: Option<f64>) {
         if let (Some(a), Some(b)) = (cpu0, cpu_seconds()) {
             best_cpu = best_cpu.max(steps as f64 / (b - a));
         }
-        if round == 2 {
-            let cycles = hz.map_or(String::new(), |h| {
-                format!(", {:.1} cycles/step", h / best_cpu)
-            });
-            println!(
-                "{name:>6}: {:>6.1} M steps/s wall, {:>6.1} M steps/s on-CPU{cycles} (best of 3; 10 fresh agents × {episodes} episodes: {steps} steps, {:.1} per episode)",
-                best / 1e6,
-                best_cpu / 1e6,
-                steps as f64 / (10 * episodes) as f64
-            );
-        }
     }
+    let cycles = hz.map_or(String::new(), |h| {
+        format!(", {:.1} cycles/step", h / best_cpu)
+    });
+    println!(
+        "{name:>6}: {:>6.1} M steps/s wall, {:>6.1} M steps/s on-CPU{cycles} (best of {ROUNDS}; 10 fresh agents × {episodes} episodes: {steps} steps, {:.1} per episode)",
+        best / 1e6,
+        best_cpu / 1e6,
+        steps as f64 / (10 * episodes) as f64
+    );
 }
 
 fn main() {
