@@ -1,0 +1,189 @@
+// Sensitivity runs of the paper's six experiments (docs/paper/variants/README.md, analysed
+// in docs/paper-results.md). Each variant is the six setups' full requests from
+// `paper-setups` (200 runs × 3000 episodes, seed 2015) with one change, a JSON merge
+// patch that `paper-setups` applies itself, run by the native command line's
+// `experiment` stage with `sets` cut to the sets the change can affect. H at [0]
+// (pond-0, wall-0) runs at 50 runs × 1000 episodes: it is nearly all of the cost and
+// always near the cap. Each cell is first 20 / last 20 / all episodes (mean steps), the
+// capped fraction when there is one, and "@n", the first episode after which the
+// smoothed curve stays at or below 1.25 × (mean of the last 100 episodes) + 2.
+// A second table says what L contains under each learner change: `train` with set L
+// and one episode for seeds 1..40 (repetition 0 of each seed).
+//
+//   cargo build --release && node scripts/variants.mjs [--only base,strict] [--threads 2] [--out FILE]
+//
+// Everything is seeded, so a rerun writes the same file; the whole set takes about ten
+// minutes on two cores.
+import { execFileSync } from 'node:child_process';
+import { existsSync, writeFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { join } from 'node:path';
+
+const root = fileURLToPath(new URL('../', import.meta.url));
+const bin = join(root, 'target/release/options-playground');
+const arg = (name, dflt) => {
+  const i = process.argv.indexOf(name);
+  return i > 0 ? process.argv[i + 1] : dflt;
+};
+const threads = Number(arg('--threads', '2'));
+const only = arg('--only', null)?.split(',');
+const outFile = arg('--out', join(root, 'docs/paper/variants/README.md'));
+
+const ALL = ['A', 'H', 'L', 'A+H', 'A+L'];
+const OPTION_SETS = ['H', 'L', 'A+H', 'A+L'];
+const LEARNED = ['L', 'A+L'];
+/** name, what the change is (markdown), the merge patch, the sets it can move, and
+ * (optionally) `setup`: a `paper-setups` parameter instead of a patch, `exps`: only
+ * these experiments, `contains`: also tabulate what L contains. */
+const VARIANTS = [
+  { name: 'base', title: 'defaults (H at [0]: 50 × 1000, the others as in `docs/paper/summary.md`)', change: null, sets: ALL, contains: true },
+  { name: 'strict', change: { options: { consistency: 'strict' } }, sets: LEARNED, contains: true },
+  { name: 'smdp-only', change: { agent: { intra: false } }, sets: OPTION_SETS },
+  { name: 'intra-only', change: { agent: { smdp: false } }, sets: OPTION_SETS },
+  { name: 'interrupt', change: { agent: { interruption: true } }, sets: OPTION_SETS },
+  { name: 'literal', title: '`reading: "literal"` for [47]: destination (3,5)', setup: { reading: 'literal' }, sets: ALL, exps: ['pond-47', 'wall-47'] },
+  { name: 'noise-drop', note: '(L alone refused: empty set)', change: { options: { noise: 'drop' } }, sets: ['A+L'] },
+  { name: 'exact', change: { options: { set: 'exact' } }, sets: LEARNED, contains: true },
+  { name: 'eps1.5', change: { options: { eps: 1.5 } }, sets: LEARNED, contains: true },
+  { name: 'eps6', change: { options: { eps: 6.0 } }, sets: LEARNED, contains: true },
+  { name: 'k2', change: { options: { k: 2 } }, sets: LEARNED },
+  { name: 'k8', change: { options: { k: 8 } }, sets: LEARNED },
+  { name: 'demos1', change: { demos: { count: 1 } }, sets: LEARNED },
+  { name: 'demos16', change: { demos: { count: 16 } }, sets: LEARNED },
+  { name: 'alpha0.5', change: { agent: { alpha: 0.5 } }, sets: ALL },
+  // Added 2026-12-16: the choices the first sensitivity runs left out.
+  { name: 'tie-lowest', change: { options: { tie_break: 'lowest' } }, sets: LEARNED, contains: true },
+  { name: 'tie-random', change: { options: { tie_break: 'random' } }, sets: LEARNED, contains: true },
+  { name: 'epsilon0.05', change: { agent: { epsilon: 0.05 } }, sets: ALL },
+  { name: 'epsilon0.2', change: { agent: { epsilon: 0.2 } }, sets: ALL },
+  { name: 'cap1000', change: { agent: { cap: 1000 } }, sets: ALL },
+  { name: 'p0.8', change: { dynamics: { p_intended: 0.8 } }, sets: ALL, contains: true },
+  { name: 'p1', change: { dynamics: { p_intended: 1.0 } }, sets: ALL, contains: true },
+  { name: 'gamma0.9', change: { dynamics: { gamma: 0.9 } }, sets: ALL, contains: true },
+  { name: 'strict+interrupt', change: { options: { consistency: 'strict' }, agent: { interruption: true } }, sets: OPTION_SETS },
+];
+
+function run(stage, request) {
+  const out = execFileSync(bin, [stage, '-'], { input: JSON.stringify(request), maxBuffer: 1 << 30 });
+  return JSON.parse(out.toString());
+}
+
+/** The first episode (1-based) after which the smoothed curve stays ≤ 1.25 × (mean of
+ * the last 100 episodes) + 2. */
+function stableAt(set) {
+  const tail = set.mean.slice(-100);
+  const bound = (1.25 * tail.reduce((a, b) => a + b, 0)) / tail.length + 2;
+  let last = -1;
+  set.smoothed.forEach((v, i) => { if (v > bound) last = i; });
+  return last + 2;
+}
+
+function cell(set, small) {
+  const s = set.summary;
+  const c = s.capped_fraction.toFixed(3);
+  const capped = c === '0.000' ? '' : ` c${c}`;
+  return `${s.first.toFixed(0)} / ${s.last.toFixed(1)} / ${s.all.toFixed(1)}${capped} @${stableAt(set)}${small ? ' (50×1000)' : ''}`;
+}
+
+function changeText(v) {
+  if (v.title) return v.title;
+  const parts = [];
+  const walk = (o, path) => {
+    for (const [k, x] of Object.entries(o)) {
+      if (x && typeof x === 'object' && !Array.isArray(x) && path.length === 0 && Object.keys(x).length > 1) parts.push(`request.${k} ⊇ ${JSON.stringify(x)}`);
+      else if (x && typeof x === 'object' && !Array.isArray(x)) walk(x, [...path, k]);
+      else parts.push(`request.${[...path, k].join('.')} = ${JSON.stringify(x)}`);
+    }
+  };
+  walk(v.change, []);
+  return parts.map((p) => `\`${p}\``).join(', ');
+}
+
+function setupsOf(v) {
+  return run('paper-setups', { scale: 'full', ...(v.change ? { change: v.change } : {}), ...(v.setup ?? {}) }).setups
+    .filter((s) => !v.exps || v.exps.includes(s.id));
+}
+
+function variantTable(v) {
+  const rows = [];
+  for (const setup of setupsOf(v)) {
+    const sets = v.sets.filter((s) => setup.request.sets.includes(s));
+    const cells = {};
+    const big = sets.filter((s) => !(s === 'H' && setup.id.endsWith('-0')));
+    if (big.length) {
+      const res = run('experiment', { ...setup.request, sets: big, threads });
+      for (const s of res.sets) cells[s.name] = cell(s, false);
+    }
+    if (sets.length > big.length) {
+      const req = { ...setup.request, sets: ['H'], repetitions: 50, agent: { ...setup.request.agent, episodes: 1000 }, threads };
+      cells.H = cell(run('experiment', req).sets[0], true);
+    }
+    rows.push(`| ${setup.id} | ${sets.map((s) => cells[s]).join(' | ')} |`);
+    process.stderr.write(`  ${v.name} ${setup.id} done\n`);
+  }
+  return [
+    `## ${v.name}: ${changeText(v)}${v.note ? ` ${v.note}` : ''}`,
+    '',
+    `| exp | ${v.sets.join(' | ')} |`,
+    `|---|${v.sets.map(() => '---:').join('|')}|`,
+    ...rows,
+    '',
+  ].join('\n');
+}
+
+function containsRows(v) {
+  const rows = [];
+  for (const setup of setupsOf(v)) {
+    const { preset, destination, options, dynamics, demos } = setup.request;
+    const counts = new Map();
+    let size = 0;
+    let dest = 0;
+    for (let seed = 1; seed <= 40; seed++) {
+      const r = run('train', { preset, destination, options, dynamics, demos, seed, set: 'L', agent: { episodes: 1 } });
+      size += r.subgoals.length;
+      if (r.subgoals.some(([a, b]) => a === destination[0] && b === destination[1])) dest++;
+      for (const g of r.subgoals) counts.set(`(${g})`, (counts.get(`(${g})`) ?? 0) + 1);
+    }
+    const top = [...counts].sort((a, b) => b[1] - a[1] || (a[0] < b[0] ? -1 : 1)).slice(0, 5).map(([g, n]) => `${g} ${n}`).join(', ');
+    rows.push(`| ${v.name} | ${setup.id} | ${(size / 40).toFixed(2)} | ${dest}/40 | ${top} |`);
+  }
+  return rows;
+}
+
+if (!existsSync(bin)) {
+  console.error(`${bin} is missing: run cargo build --release first`);
+  process.exit(2);
+}
+const chosen = VARIANTS.filter((v) => !only || only.includes(v.name));
+const t0 = Date.now();
+const parts = [
+  '# Sensitivity runs (raw numbers)',
+  '',
+  'Written by `node scripts/variants.mjs` (every number below; a rerun gives the same file). Each cell: mean steps',
+  'per episode, first 20 / last 20 / all 3000 episodes; `c` = capped fraction (shown from 0.0005); `@n` = first episode after',
+  'which the smoothed curve stays ≤ 1.25 × (mean of the last 100 episodes) + 2 ("stable"). Every run is the',
+  "setup's full request from `paper-setups` (`scale: full`: 200 runs × 3000 episodes, seed 2015) with the change",
+  'shown (a merge patch), `threads: 2`, and `sets` cut to the sets the change can affect (A is unaffected by every',
+  "option and update switch: a primitive's SMDP and intra-option updates coincide). H at [0] (pond-0, wall-0) is run",
+  'at 50 runs × 1000 episodes (`repetitions: 50`, `agent.episodes: 1000`), since it is 97 % of the cost and always',
+  'near the cap. Analysis in [../../paper-results.md](../../paper-results.md).',
+  '',
+];
+for (const v of chosen) parts.push(variantTable(v));
+const contains = chosen.filter((v) => v.contains);
+if (contains.length) {
+  parts.push(
+    '## What L contains',
+    '',
+    "`train` with `set: \"L\"`, `agent.episodes: 1`, seeds 1..40 (repetition 0 of each seed: the same distribution as",
+    "an experiment's repetitions), the setup's world and the variant's change. |L| = mean number of learned subgoals;",
+    '"dest" = runs whose L contains the destination; then the most frequent subgoals (count of 40).',
+    '',
+    '| variant | exp | \\|L\\| | dest | most frequent subgoals |',
+    '|---|---|---:|---:|---|',
+    ...contains.flatMap(containsRows),
+    '',
+  );
+}
+writeFileSync(outFile, parts.join('\n'));
+console.error(`wrote ${outFile} in ${((Date.now() - t0) / 1000).toFixed(0)} s`);
