@@ -24,6 +24,32 @@ function niceTicks(lo, hi, n) {
   return out;
 }
 
+/**
+ * Ticks for a log axis over [lo, hi] (lo ≥ 1): the powers of ten inside it, or, when
+ * that gives fewer than three (a range of one to three decades, as most learning curves
+ * here), the first of 1-3, 1-2-5 and 1-2-3-5-7 multiples of them that gives three.
+ */
+export function logTicks(lo, hi) {
+  let t = [];
+  for (const mults of [[1], [1, 3], [1, 2, 5], [1, 2, 3, 5, 7]]) {
+    t = [];
+    for (let e = Math.floor(Math.log10(lo)); e <= Math.ceil(Math.log10(hi)); e++) {
+      for (const m of mults) {
+        const v = m * 10 ** e;
+        if (v >= lo && v <= hi) t.push(v);
+      }
+    }
+    if (t.length >= 3) break;
+  }
+  return t;
+}
+
+/** A tick's label: whole numbers as they are (20, not 20.0), round thousands as 10k. */
+function tickText(v) {
+  if (Number.isInteger(v) && Math.abs(v) < 1e4) return String(v);
+  return Number.isInteger(v / 1000) ? `${v / 1000}k` : fmt(v);
+}
+
 function fmt(v) {
   if (!Number.isFinite(v)) return '–';
   const a = Math.abs(v);
@@ -130,13 +156,11 @@ export class LineChart {
     ctx.lineWidth = 1;
     ctx.textAlign = 'right';
     ctx.textBaseline = 'middle';
-    const yt = log
-      ? Array.from({ length: Math.floor(Math.log10(hi)) - Math.ceil(Math.log10(lo)) + 1 }, (_, k) => 10 ** (Math.ceil(Math.log10(lo)) + k))
-      : niceTicks(lo, hi * 1.04, this.compact ? 4 : 6);
+    const yt = log ? logTicks(lo, hi) : niceTicks(lo, hi * 1.04, this.compact ? 4 : 6);
     for (const v of yt) {
       const y = Math.round(Y(v)) + 0.5;
       ctx.beginPath(); ctx.moveTo(pad.l, y); ctx.lineTo(pad.l + pw, y); ctx.stroke();
-      ctx.fillText(fmt(v), pad.l - 5, y);
+      ctx.fillText(tickText(v), pad.l - 5, y);
     }
     ctx.textAlign = 'center';
     ctx.textBaseline = 'top';
