@@ -7,8 +7,9 @@
 // always near the cap. Each cell is first 20 / last 20 / all episodes (mean steps), the
 // capped fraction when there is one, and "@n", the first episode after which the
 // smoothed curve stays at or below 1.25 × (mean of the last 100 episodes) + 2.
-// A second table says what L contains under each learner change: `train` with set L
-// and one episode for seeds 1..40 (repetition 0 of each seed).
+// A second table says what L contained in those runs (the experiments' own
+// `subgoal_runs`): how often the destination was one of its subgoals, and which
+// subgoals came up most.
 //
 //   cargo build --release && node scripts/variants.mjs [--only base,strict] [--threads 2] [--out FILE]
 //
@@ -34,22 +35,22 @@ const OPTION_SETS = ['H', 'L', 'A+H', 'A+L'];
 const LEARNED = ['L', 'A+L'];
 /** name, what the change is (markdown), the merge patch, the sets it can move, and
  * (optionally) `setup`: a `paper-setups` parameter instead of a patch, `exps`: only
- * these experiments, `contains`: also tabulate what L contains. */
+ * these experiments, `contains`: the change moves L, so tabulate what L contains. */
 const VARIANTS = [
   { name: 'base', title: 'defaults (H at [0]: 50 × 1000, the others as in `docs/paper/summary.md`)', change: null, sets: ALL, contains: true },
   { name: 'strict', change: { options: { consistency: 'strict' } }, sets: LEARNED, contains: true },
   { name: 'smdp-only', change: { agent: { intra: false } }, sets: OPTION_SETS },
   { name: 'intra-only', change: { agent: { smdp: false } }, sets: OPTION_SETS },
   { name: 'interrupt', change: { agent: { interruption: true } }, sets: OPTION_SETS },
-  { name: 'literal', title: '`reading: "literal"` for [47]: destination (3,5)', setup: { reading: 'literal' }, sets: ALL, exps: ['pond-47', 'wall-47'] },
-  { name: 'noise-drop', note: '(L alone refused: empty set)', change: { options: { noise: 'drop' } }, sets: ['A+L'] },
+  { name: 'literal', title: '`reading: "literal"` for [47]: destination (3,5)', setup: { reading: 'literal' }, sets: ALL, exps: ['pond-47', 'wall-47'], contains: true },
+  { name: 'noise-drop', note: '(L alone refused: empty set)', change: { options: { noise: 'drop' } }, sets: ['A+L'], contains: true },
   { name: 'exact', change: { options: { set: 'exact' } }, sets: LEARNED, contains: true },
   { name: 'eps1.5', change: { options: { eps: 1.5 } }, sets: LEARNED, contains: true },
   { name: 'eps6', change: { options: { eps: 6.0 } }, sets: LEARNED, contains: true },
-  { name: 'k2', change: { options: { k: 2 } }, sets: LEARNED },
-  { name: 'k8', change: { options: { k: 8 } }, sets: LEARNED },
-  { name: 'demos1', change: { demos: { count: 1 } }, sets: LEARNED },
-  { name: 'demos16', change: { demos: { count: 16 } }, sets: LEARNED },
+  { name: 'k2', change: { options: { k: 2 } }, sets: LEARNED, contains: true },
+  { name: 'k8', change: { options: { k: 8 } }, sets: LEARNED, contains: true },
+  { name: 'demos1', change: { demos: { count: 1 } }, sets: LEARNED, contains: true },
+  { name: 'demos16', change: { demos: { count: 16 } }, sets: LEARNED, contains: true },
   { name: 'alpha0.5', change: { agent: { alpha: 0.5 } }, sets: ALL },
   // Added 2026-12-16: the choices the first sensitivity runs left out.
   { name: 'tie-lowest', change: { options: { tie_break: 'lowest' } }, sets: LEARNED, contains: true },
@@ -104,6 +105,9 @@ function setupsOf(v) {
     .filter((s) => !v.exps || v.exps.includes(s.id));
 }
 
+/** Per variant with `contains`, per setup: L's summary over the setup's runs. */
+const learned = [];
+
 function variantTable(v) {
   const rows = [];
   for (const setup of setupsOf(v)) {
@@ -113,6 +117,8 @@ function variantTable(v) {
     if (big.length) {
       const res = run('experiment', { ...setup.request, sets: big, threads });
       for (const s of res.sets) cells[s.name] = cell(s, false);
+      const l = res.sets.find((s) => s.name === 'L') ?? res.sets.find((s) => s.name === 'A+L');
+      if (v.contains && l) learned.push({ v, setup, runs: res.repetitions, summary: l.summary });
     }
     if (sets.length > big.length) {
       const req = { ...setup.request, sets: ['H'], repetitions: 50, agent: { ...setup.request.agent, episodes: 1000 }, threads };
@@ -131,23 +137,11 @@ function variantTable(v) {
   ].join('\n');
 }
 
-function containsRows(v) {
-  const rows = [];
-  for (const setup of setupsOf(v)) {
-    const { preset, destination, options, dynamics, demos } = setup.request;
-    const counts = new Map();
-    let size = 0;
-    let dest = 0;
-    for (let seed = 1; seed <= 40; seed++) {
-      const r = run('train', { preset, destination, options, dynamics, demos, seed, set: 'L', agent: { episodes: 1 } });
-      size += r.subgoals.length;
-      if (r.subgoals.some(([a, b]) => a === destination[0] && b === destination[1])) dest++;
-      for (const g of r.subgoals) counts.set(`(${g})`, (counts.get(`(${g})`) ?? 0) + 1);
-    }
-    const top = [...counts].sort((a, b) => b[1] - a[1] || (a[0] < b[0] ? -1 : 1)).slice(0, 5).map(([g, n]) => `${g} ${n}`).join(', ');
-    rows.push(`| ${v.name} | ${setup.id} | ${(size / 40).toFixed(2)} | ${dest}/40 | ${top} |`);
-  }
-  return rows;
+function containsRow({ v, setup, runs, summary }) {
+  const [dr, dc] = setup.request.destination;
+  const dest = summary.subgoal_runs.find(([r, c]) => r === dr && c === dc)?.[2] ?? 0;
+  const top = summary.subgoal_runs.slice(0, 5).map(([r, c, n]) => `(${r},${c}) ${n}`).join(', ');
+  return `| ${v.name} | ${setup.id} | ${summary.mean_subgoals.toFixed(2)} | ${dest}/${runs} | ${top} |`;
 }
 
 if (!existsSync(bin)) {
@@ -170,18 +164,17 @@ const parts = [
   '',
 ];
 for (const v of chosen) parts.push(variantTable(v));
-const contains = chosen.filter((v) => v.contains);
-if (contains.length) {
+if (learned.length) {
   parts.push(
     '## What L contains',
     '',
-    "`train` with `set: \"L\"`, `agent.episodes: 1`, seeds 1..40 (repetition 0 of each seed: the same distribution as",
-    "an experiment's repetitions), the setup's world and the variant's change. |L| = mean number of learned subgoals;",
-    '"dest" = runs whose L contains the destination; then the most frequent subgoals (count of 40).',
+    "L's subgoals in the runs above (the experiment's `subgoal_runs` for L, or A∪L where L alone is not run: they",
+    'share their subgoals in every run). |L| = mean number of learned subgoals; "dest" = runs whose L has the',
+    'destination as a subgoal; then the most frequent subgoals (runs).',
     '',
     '| variant | exp | \\|L\\| | dest | most frequent subgoals |',
     '|---|---|---:|---:|---|',
-    ...contains.flatMap(containsRows),
+    ...learned.map(containsRow),
     '',
   );
 }

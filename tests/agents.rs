@@ -197,6 +197,97 @@ fn merge_refuses_gaps_overlaps_and_other_requests() {
 }
 
 #[test]
+fn subgoal_runs_say_which_subgoals_each_set_held_in_its_repetitions() {
+    // The experiment's count, through the JSON stage, against one made here from the
+    // runner's own per-repetition draws and the sets' definitions.
+    let mut req = pond_request();
+    req["sets"] = json!(["A", "L", "A+L", "A+H", "R", {"name": "corner", "primitives": true, "subgoals": [[11, 11]]}]);
+    let out: Value = serde_json::from_str(&run("experiment", &req)).unwrap();
+    let runs = |i: usize| -> Vec<[u64; 3]> {
+        serde_json::from_value(out["sets"][i]["summary"]["subgoal_runs"].clone()).unwrap()
+    };
+
+    let mut grid = options_playground::grid::Preset::FourRoomsPond
+        .grid(None, 0)
+        .unwrap();
+    grid.set_destination(options_playground::grid::Coord::new(3, 8))
+        .unwrap();
+    let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+    let hand: Vec<StateId> = options_playground::grid::FOUR_ROOMS_HALLWAYS
+        .iter()
+        .map(|&c| mdp.state_at(c).unwrap())
+        .collect();
+    let exp = Experiment {
+        sets: ["L", "R"]
+            .iter()
+            .map(|n| SetSpec::named(n).unwrap())
+            .collect(),
+        agent: AgentParams {
+            episodes: 30,
+            cap: 3000,
+            ..Default::default()
+        },
+        repetitions: 6,
+        seed: 77,
+        plan: PlanParams {
+            max_sweeps: 3000,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let learner = api::learner_from(&Value::Null).unwrap();
+    let runner = Runner::new(&mdp, &hand, &exp, Some(&*learner)).unwrap();
+    let mut learned = std::collections::BTreeMap::new();
+    let mut random = std::collections::BTreeMap::new();
+    for r in 0..6 {
+        let g = runner.rep_subgoals(r).unwrap();
+        for s in g.learned {
+            *learned.entry(s).or_insert(0u64) += 1;
+        }
+        for s in g.random {
+            *random.entry(s).or_insert(0u64) += 1;
+        }
+    }
+    // Most frequent first, then by row and column.
+    let listed = |m: &std::collections::BTreeMap<StateId, u64>| {
+        let mut v: Vec<[u64; 3]> = m
+            .iter()
+            .map(|(&s, &n)| [mdp.coord(s).row as u64, mdp.coord(s).col as u64, n])
+            .collect();
+        v.sort_by_key(|&[r, c, n]| (std::cmp::Reverse(n), r, c));
+        v
+    };
+    assert!(runs(0).is_empty(), "A has no subgoals");
+    assert_eq!(runs(1), listed(&learned), "L");
+    assert_eq!(
+        runs(2),
+        runs(1),
+        "A+L shares L's subgoals in every repetition"
+    );
+    assert_eq!(
+        runs(3),
+        vec![[3, 6, 6], [6, 2, 6], [7, 9, 6], [10, 6, 6]],
+        "H: the hallways, every run"
+    );
+    assert_eq!(runs(4), listed(&random), "R");
+    assert!(
+        runs(4).iter().all(|g| [g[0], g[1]] != [3, 8]),
+        "R never holds the destination"
+    );
+    assert_eq!(
+        runs(4).iter().map(|g| g[2]).sum::<u64>(),
+        6 * 4,
+        "|R| = 4 in each of 6 runs"
+    );
+    assert_eq!(runs(5), vec![[11, 11, 6]], "a custom set, every run");
+    let l_total: u64 = runs(1).iter().map(|g| g[2]).sum();
+    assert_eq!(
+        l_total as f64 / 6.0,
+        out["sets"][1]["summary"]["mean_subgoals"].as_f64().unwrap()
+    );
+}
+
+#[test]
 fn train_is_repetition_zero_of_the_experiment() {
     let mut req = pond_request();
     req.as_object_mut().unwrap().remove("sets");

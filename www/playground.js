@@ -839,13 +839,28 @@ function showResults(res) {
   // The core's summary: first/last = mean steps of the first/last `summary_episodes`
   // episodes over all runs, all = of every episode.
   const k = res.sets[0]?.summary.summary_episodes ?? 20;
-  const cols = [['first', `first ${k}`], ['last', `last ${k}`], ['all', 'all'], ['capped_fraction', 'capped'], ['mean_subgoals', 'subgoals']];
+  const cols = [['first', `first ${k}`], ['last', `last ${k}`], ['all', 'all'], ['capped_fraction', 'capped'], ['mean_subgoals', 'subgoals'], ['destination', 'dest.']];
   const thead = $('summary').tHead;
   const tbody = $('summary').tBodies[0];
   thead.innerHTML = `<tr><th>Set</th>${cols.map(([, h]) => `<th>${h}</th>`).join('')}</tr>`;
   const fmt = (key, v) => (key === 'capped_fraction' ? `${(100 * v).toFixed(v && v < 0.01 ? 2 : 0)} %` : fmtNum(v));
-  tbody.innerHTML = res.sets.map((s, i) => `<tr><td><i class="sw" style="background:${setColour(s.name, i)}"></i> ${s.name.replace(/\+/g, '∪')}</td>${cols.map(([key]) => `<td>${fmt(key, s.summary[key])}</td>`).join('')}</tr>`).join('');
-  $('summary-caption').textContent = `${res.repetitions} runs × ${res.episodes} episodes: mean steps per episode; capped = episodes cut at the cap; subgoals = mean number of subgoal options in the set.`;
+  const [dr, dc] = res.destination ?? [-1, -1];
+  const cell = (s, key) => {
+    const runs = s.summary.subgoal_runs ?? [];
+    if (key === 'mean_subgoals') {
+      // What the set held across the runs, most frequent first (e.g. what L learned).
+      const top = runs.slice(0, 6).map(([r, c, n]) => `(${r},${c}) in ${n}`).join(', ');
+      return `<td${top ? ` title="subgoals across the ${res.repetitions} runs: ${top}${runs.length > 6 ? ', …' : ''}"` : ''}>${fmt(key, s.summary[key])}</td>`;
+    }
+    if (key === 'destination') {
+      if (!runs.length) return '<td>–</td>';
+      const n = runs.find(([r, c]) => r === dr && c === dc)?.[2] ?? 0;
+      return `<td title="runs whose set has the destination as a subgoal: ${n} of ${res.repetitions}">${Math.round((100 * n) / res.repetitions)} %</td>`;
+    }
+    return `<td>${fmt(key, s.summary[key])}</td>`;
+  };
+  tbody.innerHTML = res.sets.map((s, i) => `<tr><td><i class="sw" style="background:${setColour(s.name, i)}"></i> ${s.name.replace(/\+/g, '∪')}</td>${cols.map(([key]) => cell(s, key)).join('')}</tr>`).join('');
+  $('summary-caption').textContent = `${res.repetitions} runs × ${res.episodes} episodes: mean steps per episode; capped = episodes cut at the cap; subgoals = mean number of subgoal options in the set (hover: which ones); dest. = runs in which the destination is one of them.`;
 }
 function fmtNum(v) {
   if (typeof v !== 'number') return v == null ? '–' : String(v);
@@ -875,8 +890,10 @@ function progressText(done, total, eta) {
 }
 $('train').onclick = async () => {
   let req;
+  let dest;
   try {
     req = experimentRequest(state, await shownSubgoals(state.params.sets));
+    dest = [...state.destination];
   } catch (e) {
     $('progress-text').textContent = `Not started: ${e.message}`;
     say(e.message, 'error');
@@ -890,6 +907,7 @@ $('train').onclick = async () => {
     $('progress').value = 1;
     $('progress-text').textContent = `${req.repetitions} / ${req.repetitions} runs · done in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
     res.request = req;
+    res.destination = dest;
     showResults(res);
   } catch (e) {
     if (e instanceof CancelledError) { $('progress-text').textContent = 'Cancelled'; return; }
@@ -1052,7 +1070,12 @@ async function runPaper(scale) {
       c.item.querySelector('.legend').innerHTML = series.map((s) => `<span class="small"><i style="background:${s.colour}"></i> ${s.name}</span>`).join(' ');
       const finals = res.sets.map((s) => `${s.name.replace(/\+/g, '∪')} ${fmtNum(s.summary.last)}`).join(', ');
       const how = state.params.paper_switches ? ", with this page's settings" : '';
-      c.item.querySelector('.measured').textContent = `Here (${res.repetitions} runs × ${res.episodes} episodes${how}), mean steps over the last ${res.sets[0]?.summary.summary_episodes ?? 20} episodes: ${finals}.`;
+      // Whether L holds the destination decides most of the paper's claims about L.
+      const [dr, dc] = req.destination ?? [-1, -1];
+      const l = res.sets.find((s) => s.name === 'L' || s.name === 'A+L');
+      const inL = l ? (l.summary.subgoal_runs ?? []).find(([r, c]) => r === dr && c === dc)?.[2] ?? 0 : null;
+      const held = inL == null ? '' : ` L held the destination in ${inL} of ${res.repetitions} runs.`;
+      c.item.querySelector('.measured').textContent = `Here (${res.repetitions} runs × ${res.episodes} episodes${how}), mean steps over the last ${res.sets[0]?.summary.summary_episodes ?? 20} episodes: ${finals}.${held}`;
     } catch (e) {
       if (!(e instanceof CancelledError)) say(`Paper experiment ${k + 1} failed: ${e.message}`, 'error');
       $('paper-progress-text').textContent = e instanceof CancelledError ? 'Cancelled' : 'Failed';

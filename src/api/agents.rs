@@ -188,7 +188,7 @@ pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<Value> {
     let dir = out_dir.as_deref().map(output_dir).transpose()?;
     super::PROGRESS.expect(episodes_of(&p));
     let partial = run_parsed(&p, None)?;
-    let results = Results::from_partial(&p.exp, &partial)?;
+    let results = Results::from_partial(&p.exp, &partial, p.world.mdp.coords())?;
     let mut v = to_value(&results)?;
     if let Some(dir) = dir {
         let files = write_plots(&dir, &stem, &results, &stem)?;
@@ -310,7 +310,11 @@ pub(super) fn merge_stage(mut req: Map<String, Value>) -> Result<Value> {
         part.check(&p.exp)?;
         total.merge(&part)?;
     }
-    to_value(&Results::from_partial(&p.exp, &total)?)
+    to_value(&Results::from_partial(
+        &p.exp,
+        &total,
+        p.world.mdp.coords(),
+    )?)
 }
 
 /// The `train` stage: one agent, one set, the streams of repetition 0 of the same
@@ -542,7 +546,7 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         let _ = writeln!(table, "Each setup's request changed by `{change}`.\n");
     }
     table.push_str(
-        "| experiment | set | first 20 | last 20 | all | capped | mean subgoals |\n|---|---|---:|---:|---:|---:|---:|\n",
+        "| experiment | set | first 20 | last 20 | all | capped | mean subgoals | destination a subgoal | most frequent subgoals (runs) |\n|---|---|---:|---:|---:|---:|---:|---:|---|\n",
     );
     let mut out = Vec::new();
     let mut parsed = Vec::new();
@@ -553,15 +557,37 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
     }
     super::PROGRESS.expect(parsed.iter().map(|(_, p)| episodes_of(p)).sum());
     for (s, p) in parsed {
-        let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?)?;
+        let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?, p.world.mdp.coords())?;
         let title = setup_title(&s);
         let files = write_plots(&dir, &s.id, &results, &title)?;
+        let dest = p.world.mdp.coord(p.world.mdp.destination());
+        let dest = [dest.row as u64, dest.col as u64];
         for set in &results.sets {
             let m = &set.summary;
+            let in_set = m
+                .subgoal_runs
+                .iter()
+                .find(|g| [g[0], g[1]] == dest)
+                .map_or(0, |g| g[2]);
+            let top: Vec<String> = m
+                .subgoal_runs
+                .iter()
+                .take(5)
+                .map(|g| format!("({},{}) {}", g[0], g[1], g[2]))
+                .collect();
             let _ = writeln!(
                 table,
-                "| {} | {} | {:.1} | {:.1} | {:.1} | {:.4} | {:.2} |",
-                s.id, set.name, m.first, m.last, m.all, m.capped_fraction, m.mean_subgoals
+                "| {} | {} | {:.1} | {:.1} | {:.1} | {:.4} | {:.2} | {}/{} | {} |",
+                s.id,
+                set.name,
+                m.first,
+                m.last,
+                m.all,
+                m.capped_fraction,
+                m.mean_subgoals,
+                in_set,
+                results.repetitions,
+                top.join(", ")
             );
         }
         out.push(json!({

@@ -236,7 +236,7 @@ impl<'a> Runner<'a> {
             let tables = self.tables_of(i, &goals)?;
             let mut agent = Agent::new(&tables, self.exp.agent, agent_seed(self.exp.seed, set, r));
             let sums = &mut acc.sets[i];
-            sums.subgoals += tables.subgoals().len() as u64;
+            sums.record_subgoals(tables.subgoals());
             for e in 0..episodes {
                 if ctl.cancelled() || stop.load(Ordering::Relaxed) {
                     return Err(Error::Cancelled);
@@ -315,12 +315,7 @@ impl<'a> Runner<'a> {
             }
             for p in &parts {
                 for (a, b) in total.sets.iter_mut().zip(&p.sets) {
-                    for j in 0..a.steps.len() {
-                        a.steps[j] += b.steps[j];
-                        a.steps_sq[j] += b.steps_sq[j];
-                        a.capped[j] += b.capped[j];
-                    }
-                    a.subgoals += b.subgoals;
+                    a.add(b);
                 }
             }
         }

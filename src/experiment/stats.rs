@@ -10,8 +10,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::spec::{Experiment, SUMMARY_EPISODES};
+use super::spec::{Experiment, MAX_REPETITIONS, SUMMARY_EPISODES};
 use crate::error::{Error, Result};
+use crate::grid::Coord;
+use crate::mdp::StateId;
 
 /// One option set's sums.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -26,6 +28,29 @@ pub struct SetSums {
     pub capped: Vec<u64>,
     /// Σ over repetitions of the number of subgoal options in the set.
     pub subgoals: u64,
+    /// Per subgoal: `[state, repetitions whose set holds it]`, sorted by state (so the
+    /// runs add up to `subgoals`: a set's subgoals are distinct).
+    pub subgoal_runs: Vec<[u64; 2]>,
+}
+
+/// Two `subgoal_runs` lists (sorted by state) as one, adding the runs of a state in both.
+fn add_runs(a: &[[u64; 2]], b: &[[u64; 2]]) -> Vec<[u64; 2]> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        if j == b.len() || (i < a.len() && a[i][0] < b[j][0]) {
+            out.push(a[i]);
+            i += 1;
+        } else if i == a.len() || b[j][0] < a[i][0] {
+            out.push(b[j]);
+            j += 1;
+        } else {
+            out.push([a[i][0], a[i][1] + b[j][1]]);
+            i += 1;
+            j += 1;
+        }
+    }
+    out
 }
 
 impl SetSums {
@@ -36,7 +61,21 @@ impl SetSums {
             steps_sq: vec![0; episodes],
             capped: vec![0; episodes],
             subgoals: 0,
+            subgoal_runs: Vec::new(),
         }
+    }
+
+    /// Adds one repetition's subgoals (distinct states).
+    pub fn record_subgoals(&mut self, goals: &[StateId]) {
+        // (Sorted as StateIds here and as usizes in `Results::from_partial`, sorts the
+        // crate already has: another element type would add its own copy of the sort
+        // to the wasm module, ≈ 4 KB.)
+        let mut sorted = goals.to_vec();
+        sorted.sort_unstable();
+        debug_assert!(sorted.windows(2).all(|w| w[0] < w[1]), "subgoals repeat");
+        let mine: Vec<[u64; 2]> = sorted.iter().map(|g| [g.0 as u64, 1]).collect();
+        self.subgoals += goals.len() as u64;
+        self.subgoal_runs = add_runs(&self.subgoal_runs, &mine);
     }
 
     /// Adds one episode's outcome.
@@ -48,7 +87,8 @@ impl SetSums {
         self.capped[episode] += capped as u64;
     }
 
-    fn add(&mut self, o: &SetSums) {
+    /// Adds another's sums (of other repetitions of the same set).
+    pub(crate) fn add(&mut self, o: &SetSums) {
         for (a, b) in self.steps.iter_mut().zip(&o.steps) {
             *a += b;
         }
@@ -59,6 +99,7 @@ impl SetSums {
             *a += b;
         }
         self.subgoals += o.subgoals;
+        self.subgoal_runs = add_runs(&self.subgoal_runs, &o.subgoal_runs);
     }
 }
 
@@ -124,6 +165,19 @@ impl Partial {
         let n = self.n_reps();
         let cap = exp.agent.cap as u64;
         for s in &self.sets {
+            let runs = &s.subgoal_runs;
+            let total: u128 = runs.iter().map(|r| r[1] as u128).sum();
+            if runs.windows(2).any(|w| w[0][0] >= w[1][0])
+                || runs
+                    .iter()
+                    .any(|r| r[1] == 0 || r[1] > n || r[0] > u32::MAX as u64)
+                || total != s.subgoals as u128
+            {
+                return bad(format!(
+                    "the subgoal runs of {:?} are not {n} repetitions' distinct subgoals (sorted by state, each in 1..={n} runs, adding up to Σ |subgoals| = {})",
+                    s.name, s.subgoals
+                ));
+            }
             for i in 0..e {
                 let (x, xx, c) = (s.steps[i], s.steps_sq[i], s.capped[i]);
                 // n episodes of 0..=cap steps each, c of them exactly cap: Σx ≤ n·cap,
@@ -192,6 +246,10 @@ pub struct Summary {
     pub capped_fraction: f64,
     /// Mean number of subgoal options (|L| for L; fixed for the other sets).
     pub mean_subgoals: f64,
+    /// Each subgoal the set held in some repetition, as `[row, col, repetitions]`, most
+    /// frequent first (then by row and column): what L (or R) was across the runs, e.g.
+    /// how often the destination was one of its subgoals.
+    pub subgoal_runs: Vec<[u64; 3]>,
     /// The number of episodes `first` and `last` average.
     pub summary_episodes: u32,
 }
@@ -223,8 +281,9 @@ fn sum(v: &[u64]) -> u64 {
 }
 
 impl Results {
-    /// The final numbers from sums covering every repetition exactly once.
-    pub fn from_partial(exp: &Experiment, p: &Partial) -> Result<Results> {
+    /// The final numbers from sums covering every repetition exactly once; `coords`
+    /// are the MDP's cells by state ([`crate::mdp::Mdp::coords`]), for the subgoals.
+    pub fn from_partial(exp: &Experiment, p: &Partial, coords: &[Coord]) -> Result<Results> {
         if p.reps != [[0, exp.repetitions]] {
             return Err(Error::InvalidRequest(format!(
                 "the partial results cover repetitions {:?}, not exactly 0..{}",
@@ -240,6 +299,29 @@ impl Results {
             .sets
             .iter()
             .map(|s| {
+                let by_state = s
+                    .subgoal_runs
+                    .iter()
+                    .map(|&[g, n]| match coords.get(g as usize) {
+                        Some(c) => Ok([c.row as u64, c.col as u64, n]),
+                        None => Err(Error::InvalidRequest(format!(
+                            "partial result: subgoal state {g} of {:?} is not a state of this world ({} states)",
+                            s.name,
+                            coords.len()
+                        ))),
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                // Most runs first, then in state order (row-major, as states are numbered):
+                // one key (fewer runs, then index) per entry. Runs ≤ MAX_REPETITIONS (the
+                // partial is checked) and there are at most 128² states, so keys < 2^28.
+                let len = by_state.len();
+                let mut keys: Vec<usize> = by_state
+                    .iter()
+                    .enumerate()
+                    .map(|(i, g)| (MAX_REPETITIONS as usize).saturating_sub(g[2] as usize) * len + i)
+                    .collect();
+                keys.sort_unstable();
+                let subgoal_runs: Vec<[u64; 3]> = keys.iter().map(|k| by_state[k % len]).collect();
                 let mean: Vec<f64> = s.steps.iter().map(|&x| x as f64 / rf).collect();
                 let stderr = s
                     .steps
@@ -265,7 +347,7 @@ impl Results {
                     smoothed.push(acc as f64 / (rf * len));
                 }
                 let per = |v: &[u64]| sum(v) as f64 / (rf * v.len() as f64);
-                SetResult {
+                Ok(SetResult {
                     name: s.name.clone(),
                     mean,
                     stderr,
@@ -276,11 +358,12 @@ impl Results {
                         all: per(&s.steps),
                         capped_fraction: sum(&s.capped) as f64 / (rf * e as f64),
                         mean_subgoals: s.subgoals as f64 / rf,
+                        subgoal_runs,
                         summary_episodes: k as u32,
                     },
-                }
+                })
             })
-            .collect();
+            .collect::<Result<Vec<_>>>()?;
         Ok(Results {
             episodes: exp.agent.episodes,
             repetitions: exp.repetitions,
@@ -319,7 +402,7 @@ mod tests {
             p.sets[0].record(1, 4, false);
             p.sets[0].record(2, 10, false);
         }
-        let r = Results::from_partial(&e, &p).unwrap();
+        let r = Results::from_partial(&e, &p, &[]).unwrap();
         let s = &r.sets[0];
         assert_eq!(s.mean, vec![2.0, 4.0, 10.0]);
         assert_eq!(s.stderr[0], (1.0f64 / 3.0).sqrt());
@@ -364,7 +447,7 @@ mod tests {
             );
         }
         // A merge of checked partials is a valid total: its standard error is finite.
-        let r = Results::from_partial(&e, &p).unwrap();
+        let r = Results::from_partial(&e, &p, &[]).unwrap();
         assert!(r.sets[0].stderr[0].is_finite() && r.sets[0].stderr[0] > 0.0);
     }
 
@@ -379,11 +462,93 @@ mod tests {
         b.reps = vec![[2, 3]];
         a.merge(&b).unwrap();
         assert_eq!(a.reps, vec![[0, 3]]);
-        assert!(Results::from_partial(&e, &a).is_err());
+        assert!(Results::from_partial(&e, &a, &[]).is_err());
         let mut c = Partial::zero(&e);
         c.reps = vec![[3, 4]];
         a.merge(&c).unwrap();
         assert_eq!(a.reps, vec![[0, 4]]);
-        assert!(Results::from_partial(&e, &a).is_ok());
+        assert!(Results::from_partial(&e, &a, &[]).is_ok());
+    }
+
+    #[test]
+    fn subgoal_runs_count_repetitions_per_subgoal_across_any_split() {
+        let e = exp(3, 1);
+        let g = |v: &[u32]| v.iter().map(|&x| StateId(x)).collect::<Vec<_>>();
+        // Repetitions 0, 1, 2 hold {5, 2}, {2}, {7, 5, 2}: state 2 in 3 runs, 5 in 2, 7 in 1.
+        let mut whole = Partial::zero(&e);
+        whole.reps = vec![[0, 3]];
+        for goals in [g(&[5, 2]), g(&[2]), g(&[7, 5, 2])] {
+            whole.sets[0].record_subgoals(&goals);
+        }
+        assert_eq!(whole.sets[0].subgoal_runs, vec![[2, 3], [5, 2], [7, 1]]);
+        assert_eq!(whole.sets[0].subgoals, 6);
+        whole.check(&e).unwrap();
+        // The same repetitions in two slices, merged in the other order.
+        let (mut a, mut b) = (Partial::zero(&e), Partial::zero(&e));
+        a.reps = vec![[0, 2]];
+        a.sets[0].record_subgoals(&g(&[5, 2]));
+        a.sets[0].record_subgoals(&g(&[2]));
+        b.reps = vec![[2, 3]];
+        b.sets[0].record_subgoals(&g(&[7, 5, 2]));
+        b.merge(&a).unwrap();
+        assert_eq!(b, whole);
+        // Cells of states 0..8 in a 3-column grid: state s at (s / 3, s % 3). Most
+        // frequent first.
+        let coords: Vec<Coord> = (0..9)
+            .map(|s| Coord {
+                row: s / 3,
+                col: s % 3,
+            })
+            .collect();
+        let r = Results::from_partial(&e, &whole, &coords).unwrap();
+        assert_eq!(
+            r.sets[0].summary.subgoal_runs,
+            vec![[0, 2, 3], [1, 2, 2], [2, 1, 1]]
+        );
+        assert_eq!(r.sets[0].summary.mean_subgoals, 2.0);
+        // A state the world does not have is refused, not dropped.
+        let err = Results::from_partial(&e, &whole, &coords[..6])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("subgoal state 7 of \"A\" is not a state of this world (6 states)"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn subgoal_runs_no_repetitions_can_give_are_refused() {
+        let e = exp(3, 1);
+        let mut p = Partial::zero(&e);
+        p.reps = vec![[0, 3]];
+        for _ in 0..3 {
+            p.sets[0].record_subgoals(&[StateId(4), StateId(1)]);
+        }
+        p.check(&e).unwrap();
+        for (runs, subgoals, why) in [
+            (vec![[1, 4], [4, 2]], 6, "a subgoal in 4 of 3 runs"),
+            (vec![[4, 3], [1, 3]], 6, "not sorted by state"),
+            (vec![[1, 3], [1, 3]], 6, "a state twice"),
+            (vec![[1, 3], [4, 0]], 3, "a subgoal in no run"),
+            (
+                vec![[1, 3], [4, 3]],
+                5,
+                "runs not adding up to Σ |subgoals|",
+            ),
+            (
+                vec![],
+                6,
+                "subgoals without runs (a partial from before the runs were kept)",
+            ),
+        ] {
+            let mut q = p.clone();
+            q.sets[0].subgoal_runs = runs;
+            q.sets[0].subgoals = subgoals;
+            let err = q.check(&e).expect_err(why).to_string();
+            assert!(
+                err.contains("the subgoal runs of \"A\" are not 3 repetitions' distinct subgoals"),
+                "{why}: {err}"
+            );
+        }
     }
 }

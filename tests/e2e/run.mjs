@@ -246,6 +246,13 @@ await step('train a small experiment in workers: chart has data, progress 100 %'
   const view = await page.evaluate(() => ({ series: window.__playground.chartSeries(), rows: document.querySelectorAll('#summary tbody tr').length, legend: document.querySelectorAll('#legend button').length }));
   check(view.series.length === 3 && view.series.every((x) => x.points === 60 && x.finite), `chart data: ${JSON.stringify(view.series)}`);
   check(view.rows === 3 && view.legend === 3, `summary rows ${view.rows}, legend entries ${view.legend}`);
+  // The destination column: A has no subgoals, A∪H's hallways never include the
+  // destination, A∪L's share is its runs' (the experiment's subgoal_runs).
+  const table = await page.evaluate(() => [...document.querySelectorAll('#summary tbody tr')].map((tr) => [...tr.cells].map((c) => c.textContent.trim())));
+  const dest = await page.evaluate(() => window.__playground.state.destination);
+  const inL = trained.sets[2].summary.subgoal_runs.find(([r, c]) => r === dest[0] && c === dest[1])?.[2] ?? 0;
+  check(table[0][6] === '–' && table[1][6] === '0 %' && table[2][6] === `${Math.round((100 * inL) / 6)} %`, `destination column: ${table.map((r) => r[6]).join(' | ')}`);
+  check(trained.sets[1].summary.subgoal_runs.length === 4 && trained.sets[1].summary.subgoal_runs.every((g) => g[2] === 6), 'A∪H does not hold its four hallways in every run');
   await page.hover('#chart', { position: { x: 200, y: 120 } });
   check(!(await page.$eval('#chart-tip', (e) => e.hidden)), 'no hover readout on the chart');
   await snap(page, 'trained');
@@ -470,6 +477,9 @@ await step("the paper view's quick run draws six charts, and again with the page
   check(series.length === 6 && series.every((c) => c.length === 5 && c.every((n) => n === 300)), `paper charts: ${JSON.stringify(series)}`);
   const measured = await p.$$eval('.paper-item .measured', (l) => l.map((e) => e.textContent));
   check(measured.every((m) => /20 runs × 300 episodes/.test(m)), `measured lines: ${measured[0]}`);
+  // In the wall worlds L is the destination in every run (§4.2, and docs/paper-results.md).
+  const held = (m) => Number(/L held the destination in (\d+) of 20 runs/.exec(m)?.[1] ?? NaN);
+  check([1, 3, 5].every((i) => held(measured[i]) === 20), `wall cards: ${[1, 3, 5].map((i) => measured[i]).join(' / ')}`);
   const during = await p.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
   metrics.paperQuickSeconds = +((Date.now() - t0) / 1000).toFixed(1);
   metrics.longestTaskDuringPaperMs = Math.max(0, ...during);
@@ -497,8 +507,10 @@ await step("the paper view's quick run draws six charts, and again with the page
     && JSON.stringify(saved.runs[0].result.sets) === JSON.stringify(second.results[0].sets), 'the paper download differs from the run');
   const measured2 = await p.$$eval('.paper-item .measured', (l) => l.map((e) => e.textContent));
   check(measured2.every((m) => /with this page's settings/.test(m)), `measured lines: ${measured2[0]}`);
+  // Strict consistency keeps the destination out of pond [0]'s L far more often.
+  check(held(measured2[0]) < held(measured[0]), `pond [0]: L held the destination in ${held(measured[0])} → ${held(measured2[0])} of 20 runs`);
   await fresh.close();
-  return `${msg}; longest task ${metrics.longestTaskDuringPaperMs.toFixed(0)} ms; with the page's settings (strict, interruption): pond [0] L last 20 ${paperL(first).toFixed(1)} → ${paperL(second).toFixed(1)}`;
+  return `${msg}; longest task ${metrics.longestTaskDuringPaperMs.toFixed(0)} ms; with the page's settings (strict, interruption): pond [0] L last 20 ${paperL(first).toFixed(1)} → ${paperL(second).toFixed(1)}, destination in L ${held(measured[0])} → ${held(measured2[0])} of 20 runs`;
 }, { needs: ['paper-setups', 'experiment-slice', 'experiment-merge'] });
 
 await step('malformed links: a clear message, saved work survives', async () => {
