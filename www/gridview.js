@@ -102,7 +102,8 @@ function star(ctx, cx, cy, r) {
  * candidates, clusters [{cells, colour}], noise, chosen [{cell, colour, label}],
  * optionPolicy {policy, target, colour}, greedy {option per cell (-1 none), colours and
  * dirs per option (0..3 for a primitive N S E W, -1 for a subgoal option)}, agent [r,c],
- * hover, cursor, draft (a demonstration being drawn). `show` switches layers.
+ * lRuns [{cell, share}] (how often a cell was one of L's subgoals across a training's
+ * runs), hover, cursor, draft (a demonstration being drawn). `show` switches layers.
  */
 export function drawGrid(ctx, cssW, cssH, m, show) {
   const { width: w, height: h, cells } = m;
@@ -307,6 +308,27 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
         ctx.textBaseline = 'middle';
         ctx.fillText(ch.label, cx, cy + 0.5);
       }
+    }
+  }
+
+  // L across runs: a ring per cell that was one of L's subgoals in some run, its dark arc
+  // the share of the runs (a full circle: every run), drawn over the star.
+  if (show.lruns && m.lRuns) {
+    const lw = Math.max(2, s / 9);
+    for (const { cell: [r, c], share } of m.lRuns) {
+      const cx = c * s + s / 2;
+      const cy = r * s + s / 2;
+      const rad = s * 0.45;
+      const end = -Math.PI / 2 + 2 * Math.PI * Math.min(1, share);
+      ctx.lineWidth = lw;
+      ctx.strokeStyle = 'rgba(255,255,255,0.35)';
+      ctx.beginPath(); ctx.arc(cx, cy, rad, 0, 2 * Math.PI); ctx.stroke();
+      ctx.lineWidth = lw + 2;
+      ctx.strokeStyle = '#fff';
+      ctx.beginPath(); ctx.arc(cx, cy, rad, -Math.PI / 2, end); ctx.stroke();
+      ctx.lineWidth = lw;
+      ctx.strokeStyle = '#0e7490';
+      ctx.beginPath(); ctx.arc(cx, cy, rad, -Math.PI / 2, end); ctx.stroke();
     }
   }
 

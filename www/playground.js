@@ -271,7 +271,7 @@ let cursor = null;
 let draft = null;
 let hoverOption = null;
 let frameQueued = false;
-const pipe = { demos: null, options: null, agent: null, agentStep: -1 };
+const pipe = { demos: null, options: null, agent: null, agentStep: -1, lRuns: null };
 
 function draw() {
   if (frameQueued) return;
@@ -318,6 +318,7 @@ function gridModel() {
     m.chosen = (o.chosen ?? []).map((s, i) => ({ cell: cellOf(s), colour: subgoalColour(s), label: `L${i + 1}` }));
   }
   if (hoverOption) m.optionPolicy = hoverOption;
+  if (pipe.lRuns) m.lRuns = pipe.lRuns.runs.map(([r, c, n]) => ({ cell: [r, c], share: n / pipe.lRuns.reps }));
   const a = pipe.agent;
   if (a) {
     const option = new Int32Array(state.width * state.height).fill(-1);
@@ -361,13 +362,13 @@ function drawNow() {
   ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
   const show = {
     values: state.params.show_values, arrows: state.params.show_arrows, demos: $('layer-demos').checked,
-    options: $('layer-options').checked, agent: $('layer-agent').checked,
+    options: $('layer-options').checked, agent: $('layer-agent').checked, lruns: $('layer-lruns').checked,
   };
   geom = drawGrid(ctx, w, h, gridModel(), show);
   updateReadout();
 }
 new ResizeObserver(draw).observe(canvas);
-for (const id of ['layer-demos', 'layer-options', 'layer-agent']) $(id).addEventListener('change', draw);
+for (const id of ['layer-demos', 'layer-options', 'layer-agent', 'layer-lruns']) $(id).addEventListener('change', draw);
 
 function updateReadout() {
   const at = hover ?? cursor;
@@ -382,6 +383,8 @@ function updateReadout() {
   if (plan.values && Number.isFinite(plan.values[i])) text += ` · V = ${plan.values[i].toFixed(2)}`;
   if (plan.optimal?.[i]) text += ` · best: ${names.filter((_, a) => plan.optimal[i] & (1 << a)).join(' ')}`;
   if (hoverOption) text += ` · showing option ${hoverOption.label}'s policy`;
+  const lr = pipe.lRuns?.runs.find(([gr, gc]) => gr === r && gc === c);
+  if (lr) text += ` · one of ${pipe.lRuns.set.replace(/\+/g, '∪')}'s subgoals in ${lr[2]} of the last training's ${pipe.lRuns.reps} runs`;
   $('readout').textContent = text;
 }
 
@@ -824,6 +827,10 @@ function seriesOf(res) {
 }
 function showResults(res) {
   results = res;
+  // What L was across the runs, for the grid's "L across runs" layer (until the world changes).
+  const l = res.sets.find((x) => x.name === 'L') ?? res.sets.find((x) => x.name === 'A+L');
+  pipe.lRuns = l ? { set: l.name, reps: res.repetitions, runs: l.summary.subgoal_runs ?? [] } : null;
+  draw();
   const series = seriesOf(res);
   chart.set(series, { log: state.params.log_scale, window: state.params.window });
   const legend = $('legend');
@@ -936,6 +943,7 @@ $('png-chart').onclick = () => download('learning-curves.png', chart.png());
 let playTimer = 0;
 /** The trained agent belongs to the world it was trained in: an edit drops it. */
 function clearAgent() {
+  if (pipe.lRuns) { pipe.lRuns = null; draw(); } // the runs' L, too, belongs to the old world
   if (!pipe.agent) return;
   clearInterval(playTimer);
   pipe.agent = null;

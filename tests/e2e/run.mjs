@@ -253,6 +253,10 @@ await step('train a small experiment in workers: chart has data, progress 100 %'
   const inL = trained.sets[2].summary.subgoal_runs.find(([r, c]) => r === dest[0] && c === dest[1])?.[2] ?? 0;
   check(table[0][6] === '–' && table[1][6] === '0 %' && table[2][6] === `${Math.round((100 * inL) / 6)} %`, `destination column: ${table.map((r) => r[6]).join(' | ')}`);
   check(trained.sets[1].summary.subgoal_runs.length === 4 && trained.sets[1].summary.subgoal_runs.every((g) => g[2] === 6), 'A∪H does not hold its four hallways in every run');
+  // The grid's "L across runs" layer draws A∪L's subgoals with their share of the runs.
+  const lRuns = await page.evaluate(() => window.__playground.gridModel().lRuns);
+  const want = trained.sets[2].summary.subgoal_runs.map(([r, c, n]) => ({ cell: [r, c], share: n / 6 }));
+  check(JSON.stringify(lRuns) === JSON.stringify(want), `L across runs: ${JSON.stringify(lRuns)}`);
   await page.hover('#chart', { position: { x: 200, y: 120 } });
   check(!(await page.$eval('#chart-tip', (e) => e.hidden)), 'no hover readout on the chart');
   await snap(page, 'trained');
