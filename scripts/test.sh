@@ -34,6 +34,13 @@ scripts/build-wasm.sh --node
 node tests/node/cross.mjs "$PWD/target/release/options-playground" "$PWD/target/pkg-node/options_playground.js"
 node tests/node/world.mjs "$PWD/target/pkg-node/options_playground.js"
 
+step "the sensitivity-run script still runs (scripts/variants.mjs, quick scale)"
+variants_out="$(mktemp)"
+node scripts/variants.mjs --scale quick --only base,strict --out "$variants_out"
+grep -q '^## strict: ' "$variants_out" && grep -q '^| strict | pond-0 |' "$variants_out" \
+  || { echo "scripts/variants.mjs wrote no strict table or L contents" >&2; exit 1; }
+rm -f "$variants_out"
+
 if [ -d tests/js ]; then
   step "page unit tests (node:test)"
   node --test tests/js/

@@ -12,6 +12,7 @@
 // subgoals came up most.
 //
 //   cargo build --release && node scripts/variants.mjs [--only base,strict] [--threads 2] [--out FILE]
+//     [--scale quick]   (20 runs × 300 episodes, H at [0] as many: a smoke test, not the docs)
 //
 // Everything is seeded, so a rerun writes the same file; the whole set takes about ten
 // minutes on two cores.
@@ -29,6 +30,11 @@ const arg = (name, dflt) => {
 const threads = Number(arg('--threads', '2'));
 const only = arg('--only', null)?.split(',');
 const outFile = arg('--out', join(root, 'docs/paper/variants/README.md'));
+const scale = arg('--scale', 'full');
+if (!['full', 'quick'].includes(scale)) {
+  console.error(`--scale is full or quick, not ${scale}`);
+  process.exit(2);
+}
 
 const ALL = ['A', 'H', 'L', 'A+H', 'A+L'];
 const OPTION_SETS = ['H', 'L', 'A+H', 'A+L'];
@@ -79,11 +85,11 @@ function stableAt(set) {
   return last + 2;
 }
 
-function cell(set, small) {
+function cell(set, small = null) {
   const s = set.summary;
   const c = s.capped_fraction.toFixed(3);
   const capped = c === '0.000' ? '' : ` c${c}`;
-  return `${s.first.toFixed(0)} / ${s.last.toFixed(1)} / ${s.all.toFixed(1)}${capped} @${stableAt(set)}${small ? ' (50×1000)' : ''}`;
+  return `${s.first.toFixed(0)} / ${s.last.toFixed(1)} / ${s.all.toFixed(1)}${capped} @${stableAt(set)}${small ? ` (${small})` : ''}`;
 }
 
 function changeText(v) {
@@ -101,7 +107,7 @@ function changeText(v) {
 }
 
 function setupsOf(v) {
-  return run('paper-setups', { scale: 'full', ...(v.change ? { change: v.change } : {}), ...(v.setup ?? {}) }).setups
+  return run('paper-setups', { scale, ...(v.change ? { change: v.change } : {}), ...(v.setup ?? {}) }).setups
     .filter((s) => !v.exps || v.exps.includes(s.id));
 }
 
@@ -116,13 +122,14 @@ function variantTable(v) {
     const big = sets.filter((s) => !(s === 'H' && setup.id.endsWith('-0')));
     if (big.length) {
       const res = run('experiment', { ...setup.request, sets: big, threads });
-      for (const s of res.sets) cells[s.name] = cell(s, false);
+      for (const s of res.sets) cells[s.name] = cell(s);
       const l = res.sets.find((s) => s.name === 'L') ?? res.sets.find((s) => s.name === 'A+L');
       if (v.contains && l) learned.push({ v, setup, runs: res.repetitions, summary: l.summary });
     }
     if (sets.length > big.length) {
-      const req = { ...setup.request, sets: ['H'], repetitions: 50, agent: { ...setup.request.agent, episodes: 1000 }, threads };
-      cells.H = cell(run('experiment', req).sets[0], true);
+      const { repetitions, agent } = setup.request;
+      const req = { ...setup.request, sets: ['H'], repetitions: Math.min(50, repetitions), agent: { ...agent, episodes: Math.min(1000, agent.episodes) }, threads };
+      cells.H = cell(run('experiment', req).sets[0], `${req.repetitions}×${req.agent.episodes}`);
     }
     rows.push(`| ${setup.id} | ${sets.map((s) => cells[s]).join(' | ')} |`);
     process.stderr.write(`  ${v.name} ${setup.id} done\n`);
