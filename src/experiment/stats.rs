@@ -2,8 +2,8 @@
 //! Workers, slices merged later) gives bit-identical final numbers.
 //!
 //! A [`Partial`] holds, per option set and episode, Σ steps, Σ steps² and the number of
-//! repetitions whose episode hit the cap, plus Σ |subgoals| over repetitions, and the
-//! repetition ranges it covers. Sums of integers do not depend on the order of
+//! repetitions whose episode hit the cap, plus Σ |subgoals| over repetitions and, per
+//! subgoal, the repetitions whose set held it, and the repetition ranges it covers. Sums of integers do not depend on the order of
 //! addition; the final floats ([`Results`]) are computed once from the complete sums,
 //! with IEEE operations that are the same natively and in wasm (+ − × ÷ and √ are
 //! correctly rounded).
