@@ -133,6 +133,40 @@ fn pond_request() -> Value {
     })
 }
 
+/// The world of [`pond_request`] through the library: its MDP and hallways (H).
+fn pond_world() -> (Mdp, Vec<StateId>) {
+    let mut grid = options_playground::grid::Preset::FourRoomsPond
+        .grid(None, 0)
+        .unwrap();
+    grid.set_destination(options_playground::grid::Coord::new(3, 8))
+        .unwrap();
+    let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+    let hand = options_playground::grid::FOUR_ROOMS_HALLWAYS
+        .iter()
+        .map(|&c| mdp.state_at(c).unwrap())
+        .collect();
+    (mdp, hand)
+}
+
+/// [`pond_request`]'s experiment keys for `sets` and `repetitions`, through the library.
+fn pond_experiment(sets: Vec<SetSpec>, repetitions: u32) -> Experiment {
+    Experiment {
+        sets,
+        agent: AgentParams {
+            episodes: 30,
+            cap: 3000,
+            ..Default::default()
+        },
+        repetitions,
+        seed: 77,
+        plan: PlanParams {
+            max_sweeps: 3000,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
 fn run(stage: &str, v: &Value) -> String {
     api::run(stage, &v.to_string()).unwrap_or_else(|e| panic!("{stage}: {e}"))
 }
@@ -207,34 +241,14 @@ fn subgoal_runs_say_which_subgoals_each_set_held_in_its_repetitions() {
         serde_json::from_value(out["sets"][i]["summary"]["subgoal_runs"].clone()).unwrap()
     };
 
-    let mut grid = options_playground::grid::Preset::FourRoomsPond
-        .grid(None, 0)
-        .unwrap();
-    grid.set_destination(options_playground::grid::Coord::new(3, 8))
-        .unwrap();
-    let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
-    let hand: Vec<StateId> = options_playground::grid::FOUR_ROOMS_HALLWAYS
-        .iter()
-        .map(|&c| mdp.state_at(c).unwrap())
-        .collect();
-    let exp = Experiment {
-        sets: ["L", "R"]
+    let (mdp, hand) = pond_world();
+    let exp = pond_experiment(
+        ["L", "R"]
             .iter()
             .map(|n| SetSpec::named(n).unwrap())
             .collect(),
-        agent: AgentParams {
-            episodes: 30,
-            cap: 3000,
-            ..Default::default()
-        },
-        repetitions: 6,
-        seed: 77,
-        plan: PlanParams {
-            max_sweeps: 3000,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
+        6,
+    );
     let learner = api::learner_from(&Value::Null).unwrap();
     let runner = Runner::new(&mdp, &hand, &exp, Some(&*learner)).unwrap();
     let mut learned = std::collections::BTreeMap::new();
@@ -300,33 +314,9 @@ fn train_is_repetition_zero_of_the_experiment() {
     assert_eq!(out["q"].as_array().unwrap().len(), 121);
 
     // The same through the library: repetition 0 of a one-repetition experiment.
-    let grid = options_playground::grid::Preset::FourRoomsPond
-        .grid(None, 0)
-        .unwrap();
-    let mut grid = grid;
-    grid.set_destination(options_playground::grid::Coord::new(3, 8))
-        .unwrap();
-    let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
-    let hand: Vec<StateId> = options_playground::grid::FOUR_ROOMS_HALLWAYS
-        .iter()
-        .map(|&c| mdp.state_at(c).unwrap())
-        .collect();
+    let (mdp, hand) = pond_world();
     let set = SetSpec::named("A+H").unwrap();
-    let exp = Experiment {
-        sets: vec![set.clone()],
-        agent: AgentParams {
-            episodes: 30,
-            cap: 3000,
-            ..Default::default()
-        },
-        repetitions: 1,
-        seed: 77,
-        plan: PlanParams {
-            max_sweeps: 3000,
-            ..Default::default()
-        },
-        ..Default::default()
-    };
+    let exp = pond_experiment(vec![set.clone()], 1);
     let runner = Runner::new(&mdp, &hand, &exp, None).unwrap();
     let p = runner.run(0..1, 1, &Control::default()).unwrap();
     let goals = runner.rep_subgoals(0).unwrap();
