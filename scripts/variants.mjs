@@ -14,7 +14,7 @@
 //   cargo build --release && node scripts/variants.mjs [--only base,strict] [--threads 2] [--out FILE]
 //     [--scale quick]   (20 runs × 300 episodes, H at [0] as many: a smoke test, not the docs)
 //
-// Everything is seeded, so a rerun writes the same file; the whole set takes about ten
+// Everything is seeded, so a rerun writes the same file; the whole set takes about two
 // minutes on two cores.
 import { execFileSync } from 'node:child_process';
 import { existsSync, writeFileSync } from 'node:fs';

@@ -323,12 +323,12 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
       ctx.lineWidth = lw;
       ctx.strokeStyle = 'rgba(255,255,255,0.35)';
       ctx.beginPath(); ctx.arc(cx, cy, rad, 0, 2 * Math.PI); ctx.stroke();
-      ctx.lineWidth = lw + 2;
-      ctx.strokeStyle = '#fff';
-      ctx.beginPath(); ctx.arc(cx, cy, rad, -Math.PI / 2, end); ctx.stroke();
-      ctx.lineWidth = lw;
-      ctx.strokeStyle = '#0e7490';
-      ctx.beginPath(); ctx.arc(cx, cy, rad, -Math.PI / 2, end); ctx.stroke();
+      // The share's arc, dark on a white halo.
+      for (const [width, colour] of [[lw + 2, '#fff'], [lw, '#0e7490']]) {
+        ctx.lineWidth = width;
+        ctx.strokeStyle = colour;
+        ctx.beginPath(); ctx.arc(cx, cy, rad, -Math.PI / 2, end); ctx.stroke();
+      }
     }
   }
 

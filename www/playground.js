@@ -383,8 +383,8 @@ function updateReadout() {
   if (plan.values && Number.isFinite(plan.values[i])) text += ` · V = ${plan.values[i].toFixed(2)}`;
   if (plan.optimal?.[i]) text += ` · best: ${names.filter((_, a) => plan.optimal[i] & (1 << a)).join(' ')}`;
   if (hoverOption) text += ` · showing option ${hoverOption.label}'s policy`;
-  const lr = pipe.lRuns?.runs.find(([gr, gc]) => gr === r && gc === c);
-  if (lr) text += ` · one of ${pipe.lRuns.set.replace(/\+/g, '∪')}'s subgoals in ${lr[2]} of the last training's ${pipe.lRuns.reps} runs`;
+  const inL = pipe.lRuns ? runsAt(pipe.lRuns.runs, at) : 0;
+  if (inL) text += ` · one of ${pipe.lRuns.set.replace(/\+/g, '∪')}'s subgoals in ${inL} of the last training's ${pipe.lRuns.reps} runs`;
   $('readout').textContent = text;
 }
 
@@ -825,11 +825,15 @@ let running = null;
 function seriesOf(res) {
   return res.sets.map((s, i) => ({ name: s.name.replace(/\+/g, '∪'), key: s.name, colour: setColour(s.name, i), mean: s.mean, stderr: s.stderr, visible: true }));
 }
+/** The set of an experiment's results whose subgoals are each run's L: L, or A∪L where L was not run (they share them). */
+function learnedSet(res) { return res.sets.find((x) => x.name === 'L') ?? res.sets.find((x) => x.name === 'A+L'); }
+/** In how many runs a `subgoal_runs` list ([row, col, runs]) has the cell [r, c]. */
+function runsAt(runs, [r, c]) { return runs.find(([gr, gc]) => gr === r && gc === c)?.[2] ?? 0; }
 function showResults(res) {
   results = res;
   // What L was across the runs, for the grid's "L across runs" layer (until the world changes).
-  const l = res.sets.find((x) => x.name === 'L') ?? res.sets.find((x) => x.name === 'A+L');
-  pipe.lRuns = l ? { set: l.name, reps: res.repetitions, runs: l.summary.subgoal_runs ?? [] } : null;
+  const l = learnedSet(res);
+  pipe.lRuns = l ? { set: l.name, reps: res.repetitions, runs: l.summary.subgoal_runs } : null;
   draw();
   const series = seriesOf(res);
   chart.set(series, { log: state.params.log_scale, window: state.params.window });
@@ -851,9 +855,8 @@ function showResults(res) {
   const tbody = $('summary').tBodies[0];
   thead.innerHTML = `<tr><th>Set</th>${cols.map(([, h]) => `<th>${h}</th>`).join('')}</tr>`;
   const fmt = (key, v) => (key === 'capped_fraction' ? `${(100 * v).toFixed(v && v < 0.01 ? 2 : 0)} %` : fmtNum(v));
-  const [dr, dc] = res.destination ?? [-1, -1];
   const cell = (s, key) => {
-    const runs = s.summary.subgoal_runs ?? [];
+    const runs = s.summary.subgoal_runs;
     if (key === 'mean_subgoals') {
       // What the set held across the runs, most frequent first (e.g. what L learned).
       const top = runs.slice(0, 6).map(([r, c, n]) => `(${r},${c}) in ${n}`).join(', ');
@@ -861,7 +864,7 @@ function showResults(res) {
     }
     if (key === 'destination') {
       if (!runs.length) return '<td>–</td>';
-      const n = runs.find(([r, c]) => r === dr && c === dc)?.[2] ?? 0;
+      const n = runsAt(runs, res.destination);
       return `<td title="runs whose set has the destination as a subgoal: ${n} of ${res.repetitions}">${Math.round((100 * n) / res.repetitions)} %</td>`;
     }
     return `<td>${fmt(key, s.summary[key])}</td>`;
@@ -1079,10 +1082,8 @@ async function runPaper(scale) {
       const finals = res.sets.map((s) => `${s.name.replace(/\+/g, '∪')} ${fmtNum(s.summary.last)}`).join(', ');
       const how = state.params.paper_switches ? ", with this page's settings" : '';
       // Whether L holds the destination decides most of the paper's claims about L.
-      const [dr, dc] = req.destination ?? [-1, -1];
-      const l = res.sets.find((s) => s.name === 'L' || s.name === 'A+L');
-      const inL = l ? (l.summary.subgoal_runs ?? []).find(([r, c]) => r === dr && c === dc)?.[2] ?? 0 : null;
-      const held = inL == null ? '' : ` L held the destination in ${inL} of ${res.repetitions} runs.`;
+      const l = learnedSet(res);
+      const held = l ? ` L held the destination in ${runsAt(l.summary.subgoal_runs, req.destination)} of ${res.repetitions} runs.` : '';
       c.item.querySelector('.measured').textContent = `Here (${res.repetitions} runs × ${res.episodes} episodes${how}), mean steps over the last ${res.sets[0]?.summary.summary_episodes ?? 20} episodes: ${finals}.${held}`;
     } catch (e) {
       if (!(e instanceof CancelledError)) say(`Paper experiment ${k + 1} failed: ${e.message}`, 'error');
