@@ -24,24 +24,48 @@ function niceTicks(lo, hi, n) {
   return out;
 }
 
+const LOG_MULTS = [[1], [1, 3], [1, 2, 5], [1, 2, 3, 5, 7]];
+
+function logTicksWith(lo, hi, mults) {
+  const t = [];
+  for (let e = Math.floor(Math.log10(lo)); e <= Math.ceil(Math.log10(hi)); e++) {
+    for (const m of mults) {
+      const v = m * 10 ** e;
+      if (v >= lo && v <= hi) t.push(v);
+    }
+  }
+  return t;
+}
+
+/** The first of 1, 1-3, 1-2-5 and 1-2-3-5-7 multiples that gives three ticks (or the last). */
+function logMults(lo, hi) {
+  return LOG_MULTS.find((m) => logTicksWith(lo, hi, m).length >= 3) ?? LOG_MULTS[LOG_MULTS.length - 1];
+}
+
 /**
  * Ticks for a log axis over [lo, hi] (lo ≥ 1): the powers of ten inside it, or, when
  * that gives fewer than three (a range of one to three decades, as most learning curves
  * here), the first of 1-3, 1-2-5 and 1-2-3-5-7 multiples of them that gives three.
  */
 export function logTicks(lo, hi) {
-  let t = [];
-  for (const mults of [[1], [1, 3], [1, 2, 5], [1, 2, 3, 5, 7]]) {
-    t = [];
-    for (let e = Math.floor(Math.log10(lo)); e <= Math.ceil(Math.log10(hi)); e++) {
-      for (const m of mults) {
-        const v = m * 10 ** e;
-        if (v >= lo && v <= hi) t.push(v);
-      }
-    }
-    if (t.length >= 3) break;
-  }
-  return t;
+  return logTicksWith(lo, hi, logMults(lo, hi));
+}
+
+/**
+ * The log axis's range for data over [lo, hi]: at least a decade from lo ≥ 1, and each end
+ * moved out to the next tick when that is within a factor `stretch`, so that an end close
+ * to a round value is labelled (H's 8 500 steps under a 10k line, not above a 3000 one).
+ */
+export function logDomain(lo, hi, stretch = 1.26) {
+  lo = Math.max(1, lo);
+  hi = Math.max(lo * 10, hi);
+  const mults = logMults(lo, hi);
+  const seq = logTicksWith(lo / 10, hi * 10, mults);
+  const below = seq.filter((v) => v <= lo).pop();
+  const above = seq.find((v) => v >= hi);
+  if (below !== undefined && lo / below <= stretch) lo = below;
+  if (above !== undefined && above / hi <= stretch) hi = above;
+  return [lo, hi];
 }
 
 /** A tick's label: whole numbers as they are (20, not 20.0), round thousands as 10k. */
@@ -142,7 +166,7 @@ export class LineChart {
       }
     }
     const log = this.log;
-    if (log) { lo = Math.max(1, lo); hi = Math.max(lo * 10, hi); } else { lo = 0; if (hi <= lo) hi = 1; } // steps per episode: a linear axis starts at 0
+    if (log) [lo, hi] = logDomain(lo, hi); else { lo = 0; if (hi <= lo) hi = 1; } // steps per episode: a linear axis starts at 0
     const ty = log ? (v) => Math.log10(Math.max(v, lo)) : (v) => v;
     const tlo = ty(lo);
     const thi = log ? Math.log10(hi) : hi * 1.04;

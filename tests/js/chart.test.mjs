@@ -1,7 +1,7 @@
 // The chart's log-axis ticks (www/chart.js), against hand-listed cases.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { logTicks } from '../../www/chart.js';
+import { logDomain, logTicks } from '../../www/chart.js';
 
 test('three decades or more: the powers of ten alone', () => {
   assert.deepEqual(logTicks(1, 10000), [1, 10, 100, 1000, 10000]);
@@ -16,4 +16,24 @@ test('fewer: 1-3 multiples, then 1-2-5, then 1-2-3-5-7', () => {
   assert.deepEqual(logTicks(15, 60), [20, 30, 50]); // 1-3 gives one, 1-2-5 two
   assert.deepEqual(logTicks(13, 80), [20, 30, 50, 70]);
   assert.deepEqual(logTicks(14, 18), []); // nothing round inside: the axis has no ticks
+});
+
+test('the axis range: at least a decade, ends moved out to a close tick only', () => {
+  // The paper view's pond [0] figure: H at 8 500 steps gets the 10k line above it.
+  assert.deepEqual(logDomain(15, 8500), [15, 10000]);
+  assert.deepEqual(logTicks(...logDomain(15, 8500)), [100, 1000, 10000]);
+  // Curves down to 12 steps get a labelled 10 at the bottom; 500 is far from 1000.
+  assert.deepEqual(logDomain(12, 500), [10, 500]);
+  assert.deepEqual(logTicks(...logDomain(12, 500)), [10, 30, 100, 300]);
+  // Already on ticks, or too far from one (a factor over 1.26): unchanged.
+  assert.deepEqual(logDomain(10, 1000), [10, 1000]);
+  assert.deepEqual(logDomain(14, 1400), [14, 1400]);
+  // Less than a decade, or below 1: widened first.
+  assert.deepEqual(logDomain(0.2, 3), [1, 10]);
+  // (40..400 is ticked 50-100-200, so 400 then goes out to 500, a factor 1.25.)
+  assert.deepEqual(logDomain(40, 90), [40, 500]);
+  // The factor is a parameter: 2.2 reaches 10 from 14 and 3000 (the next 1-3 tick)
+  // from 1400, 2 only the first.
+  assert.deepEqual(logDomain(14, 1400, 2.2), [10, 3000]);
+  assert.deepEqual(logDomain(14, 1400, 2), [10, 1400]);
 });
