@@ -3,7 +3,8 @@
 //! Reads one JSON request from the file (or stdin when no file or `-` is given), runs
 //! the stage, and writes one JSON document to stdout. On bad input it prints one line
 //! to stderr, writes nothing to stdout, and exits with status 2. An unknown stage is
-//! refused before any input is read.
+//! refused before any input is read. On a terminal, `experiment` and `paper` also show
+//! their progress and, at the end, their summaries as a table, both on stderr.
 
 use std::io::{IsTerminal, Read, Write};
 use std::process::ExitCode;
@@ -25,11 +26,14 @@ fn main() -> ExitCode {
             println!("options-playground {}", env!("CARGO_PKG_VERSION"));
             ExitCode::SUCCESS
         }
-        [stage] => finish(stage_with(stage, read_stdin)),
-        [stage, path] if path == "-" => finish(stage_with(stage, read_stdin)),
-        [stage, path] => finish(stage_with(stage, || {
-            std::fs::read_to_string(path).map_err(|e| format!("cannot read {path}: {e}"))
-        })),
+        [stage] => finish(stage, stage_with(stage, read_stdin)),
+        [stage, path] if path == "-" => finish(stage, stage_with(stage, read_stdin)),
+        [stage, path] => finish(
+            stage,
+            stage_with(stage, || {
+                std::fs::read_to_string(path).map_err(|e| format!("cannot read {path}: {e}"))
+            }),
+        ),
         _ => {
             eprintln!("{}", USAGE.replace('\n', " "));
             ExitCode::from(2)
@@ -89,12 +93,19 @@ fn run(stage: &str, request: &str) -> Result<String, String> {
     })
 }
 
-fn finish(result: Result<String, String>) -> ExitCode {
+fn finish(stage: &str, result: Result<String, String>) -> ExitCode {
     match result {
         Ok(json) => {
             let mut out = std::io::stdout().lock();
             if writeln!(out, "{json}").and_then(|_| out.flush()).is_err() {
                 return ExitCode::from(1);
+            }
+            // For a person at a terminal, the summaries of `experiment` and `paper` as a
+            // table after the JSON (on stderr, so a redirected stdout stays one document).
+            if std::io::stderr().is_terminal() {
+                if let Some(table) = api::summary_table(stage, &json) {
+                    eprint!("\n{table}");
+                }
             }
             ExitCode::SUCCESS
         }

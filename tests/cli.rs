@@ -392,3 +392,95 @@ fn an_experiment_writes_its_csv_and_svg_where_asked() {
     assert!(started.elapsed().as_secs() < 30);
     std::fs::remove_file(&blocker).unwrap();
 }
+
+#[test]
+fn paper_writes_six_experiments_and_a_summary_that_agrees_with_its_json() {
+    let dir = std::env::temp_dir().join(format!("op-cli-paper-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let req = serde_json::json!({"scale": "quick", "out_dir": dir.display().to_string(),
+        "change": {"sets": ["A", "A+L"], "repetitions": 3, "agent": {"episodes": 12}}});
+    let out = cli(&["paper"], &req.to_string());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Not a terminal: stderr stays empty (no progress, no table).
+    assert!(out.stderr.is_empty());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let exps = v["experiments"].as_array().unwrap();
+    // The reading documented in docs/agents.md: [0] = (1,1), [45] = (3,6), [47] = (3,8).
+    let expect = [
+        ("pond-0", [1, 1]),
+        ("wall-0", [1, 1]),
+        ("pond-45", [3, 6]),
+        ("wall-45", [3, 6]),
+        ("pond-47", [3, 8]),
+        ("wall-47", [3, 8]),
+    ];
+    let ids: Vec<&str> = exps.iter().map(|e| e["id"].as_str().unwrap()).collect();
+    let mut want: Vec<&str> = expect.iter().map(|e| e.0).collect();
+    let mut got = ids.clone();
+    want.sort_unstable();
+    got.sort_unstable();
+    assert_eq!(got, want);
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    let rows: Vec<&str> = summary
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| experiment"))
+        .collect();
+    assert_eq!(rows.len(), 6 * 2, "{summary}");
+    for e in exps {
+        let id = e["id"].as_str().unwrap();
+        let dest = expect.iter().find(|x| x.0 == id).unwrap().1;
+        assert_eq!(e["destination"], serde_json::json!(dest), "{id}");
+        assert_eq!(e["repetitions"], 3, "{id}");
+        for f in e["files"].as_array().unwrap() {
+            assert!(std::path::Path::new(f.as_str().unwrap()).is_file(), "{f}");
+        }
+        for s in e["sets"].as_array().unwrap() {
+            let name = s["name"].as_str().unwrap();
+            let runs = s["summary"]["subgoal_runs"].as_array().unwrap();
+            // A holds no subgoals; A∪L's destination count is the JSON's own entry.
+            let n = runs
+                .iter()
+                .find(|g| g[0] == dest[0] && g[1] == dest[1])
+                .map_or(0, |g| g[2].as_u64().unwrap());
+            assert!(name != "A" || runs.is_empty());
+            let row = rows
+                .iter()
+                .find(|r| r.starts_with(&format!("| {id} | {name} |")))
+                .unwrap_or_else(|| panic!("no row for {id} {name}"));
+            let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+            assert_eq!(cells[8], format!("{n}/3"), "{row}");
+        }
+    }
+    // The terminal table carries the same rows: a header and one line per set.
+    let table =
+        options_playground::api::summary_table("paper", &String::from_utf8(out.stdout).unwrap())
+            .unwrap();
+    assert_eq!(table.lines().count(), 1 + 6 * 2, "{table}");
+    for e in exps {
+        let id = e["id"].as_str().unwrap();
+        for s in e["sets"].as_array().unwrap() {
+            let name = s["name"].as_str().unwrap();
+            let m = &s["summary"];
+            let line = table
+                .lines()
+                .find(|l| l.split_whitespace().take(2).eq([id, name]))
+                .unwrap_or_else(|| panic!("no line for {id} {name}:\n{table}"));
+            let words: Vec<&str> = line.split_whitespace().collect();
+            assert_eq!(
+                words[2],
+                format!("{:.1}", m["first"].as_f64().unwrap()),
+                "{line}"
+            );
+            assert_eq!(
+                words[4],
+                format!("{:.1}", m["all"].as_f64().unwrap()),
+                "{line}"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

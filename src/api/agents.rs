@@ -593,6 +593,8 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         out.push(json!({
             "id": s.id,
             "title": title,
+            "destination": dest,
+            "repetitions": results.repetitions,
             "files": files,
             "sets": results.sets.iter().map(|x| json!({"name": x.name, "summary": x.summary})).collect::<Vec<_>>(),
         }));

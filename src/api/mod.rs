@@ -13,9 +13,11 @@
 
 mod agents;
 mod options;
+mod table;
 mod world;
 
 pub use agents::learner_from;
+pub use table::summary_table;
 pub use world::World;
 
 use serde::de::DeserializeOwned;
