@@ -53,7 +53,7 @@ use crate::rng::Rng;
 
 use super::lanes::{intra_row, prim_update, row_max, tie_mask};
 use super::params::AgentParams;
-use super::tables::{direction, unit_cut, Tables};
+use super::tables::{direction, noise_slot, unit_cut, Tables};
 
 /// How one episode ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -181,10 +181,11 @@ impl<'t> Agent<'t> {
         self.t
     }
 
-    /// Whether the tied maxima of each row are kept too (see `Agent::ties`): for sets of
-    /// the four primitives alone.
+    /// Whether the tied maxima of each row are kept too (see `Agent::ties`), and the
+    /// set A's own step runs: for sets of the four primitives alone (with their
+    /// `Tables::succ`, which is built up to 2¹⁶ states).
     fn caches_ties(t: &Tables) -> bool {
-        t.n_prim == 4 && t.n_opt == 4 && t.stride == 4
+        t.n_prim == 4 && t.n_opt == 4 && t.stride == 4 && !t.succ.is_empty()
     }
 
     /// Q(s, o); −∞ where `o` cannot start in `s` (and at the destination).
@@ -330,24 +331,31 @@ impl<'t> Agent<'t> {
         let mut gk = 1.0;
         let mut steps = 0u32;
         let episode = loop {
-            let a = if A_ALONE {
-                // Every state where a step is taken has the four primitives available,
-                // so the choice is never the random primitive of a state without options.
+            let x = bits(rng);
+            // For the set A alone, the successor in one load from `succ`, indexed by
+            // where the noise sends the move (which the random bits alone decide): s′
+            // waits for s, the choice and the bits, not for the direction's select.
+            let (a, s2) = if A_ALONE {
                 debug_assert!(cur < 4);
-                cur & 3
-            } else if cur < np {
-                cur
-            } else if cur < no {
-                at!(t.act, s * w + cur) as usize
+                let a = cur & 3;
+                (
+                    a,
+                    at!(t.succ, 4 * (s * 4 + a) + noise_slot(&t.dir_cut, x)) as usize,
+                )
             } else {
-                cur - no
+                let a = if cur < np {
+                    cur
+                } else if cur < no {
+                    at!(t.act, s * w + cur) as usize
+                } else {
+                    cur - no
+                };
+                let d = direction(&t.dir_cut, a, x);
+                debug_assert!(s < t.next.len() && d < 4);
+                (a, *unsafe { t.next.get_unchecked(s).get_unchecked(d) }
+                    as usize)
             };
-            // One load of the successor (indexing the row in place: copying the row of
-            // four out first made the compiler spill it and reload one lane through a
-            // store-forward, on the step's critical chain).
-            let d = direction(&t.dir_cut, a, bits(rng));
-            debug_assert!(s < t.next.len() && d < 4);
-            let s2 = *unsafe { t.next.get_unchecked(s).get_unchecked(d) } as usize;
+            debug_assert!(a < 4 && s2 == t.next[s][direction(&t.dir_cut, a, x)] as usize);
             let r = at!(t.reward, s2);
             steps += 1;
             let done = s2 == dest;

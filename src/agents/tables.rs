@@ -18,7 +18,9 @@
 //! - `stay[s·W + o]`: 1 where option `o` continues on arriving in `s` (β_o(s) = 0):
 //!   subgoal options inside their initiation set; never a primitive, never at the
 //!   destination. The intra-option target is then a select on one byte.
-//! - the MDP's successor table and enter-rewards, copied so the loop owns its data.
+//! - the MDP's successor table and enter-rewards, copied so the loop owns its data;
+//!   for the set A alone also `succ`, the successor per (state, move, noise slot),
+//!   so A's step needs one load to reach s′.
 //! - `dir_cut`: the noise sampler as three cuts on the 53 random bits `x` that make
 //!   the unit float u = x·2⁻⁵³ (see [`unit_cut`] and [`Tables::direction`]), so a step
 //!   compares integers instead of converting, dividing and truncating floats.
@@ -55,6 +57,13 @@ pub struct Tables {
     pub(crate) intra_off: Vec<u32>,
     pub(crate) intra: Vec<u16>,
     pub(crate) next: Vec<[u32; 4]>,
+    /// For the set A alone (empty for every other set, and above 2¹⁶ states):
+    /// `succ[(4s + a)·4 + slot]`, the state the move `a` from `s` goes to when the
+    /// noise gives [`noise_slot`] `slot`. One load takes the step from s to s′, where
+    /// `next[s][direction(a, x)]` first selects the direction from `a` and the bits.
+    /// (Built for sets mixing primitives and options, it left their own loops
+    /// unchanged and still measured 3–5 % slower for A∪L natively, so it is not.)
+    pub(crate) succ: Vec<u16>,
     pub(crate) reward: Vec<f64>,
     pub(crate) dest: u32,
     pub(crate) p_intended: f64,
@@ -123,6 +132,26 @@ pub(crate) fn direction(cut: &[u64; 3], a: usize, x: u64) -> usize {
     other ^ ((a ^ other) & keep)
 }
 
+/// Where the noise sends a move, relative to the move: 0 for the intended direction,
+/// 1 + k for the k-th of the other three (N, S, E, W order). It depends on the random
+/// bits `x` alone, not on the move, so [`Tables::succ`] is indexed by it:
+/// `direction(cut, a, x) == relative_direction(a, noise_slot(cut, x))` (tested).
+#[inline(always)]
+pub(crate) fn noise_slot(cut: &[u64; 3], x: u64) -> usize {
+    let k = 1 + (x >= cut[1]) as usize + (x >= cut[2]) as usize;
+    k & 0usize.wrapping_sub((x >= cut[0]) as usize)
+}
+
+/// The direction of [`noise_slot`] `slot` for a move intended as `a`.
+pub(crate) fn relative_direction(a: usize, slot: usize) -> usize {
+    if slot == 0 {
+        a
+    } else {
+        let k = slot - 1;
+        k + (k >= a) as usize
+    }
+}
+
 impl Tables {
     /// Compiles the set {primitives if `primitives`} ∪ `options`.
     pub fn new(mdp: &Mdp, primitives: bool, options: &[OptionDef]) -> Result<Tables> {
@@ -186,6 +215,23 @@ impl Tables {
             }
         }
         let (starts, _) = start_states(mdp)?;
+        let next = mdp.next();
+        let succ = if n_opt == 4 && n_prim == 4 && n <= 1 << 16 {
+            (0..n * stride)
+                .flat_map(|i| {
+                    let (s, a) = (i / stride, act[i]);
+                    (0..4).map(move |slot| {
+                        if a == NO_ACTION {
+                            s as u16
+                        } else {
+                            next[s][relative_direction(a as usize, slot)] as u16
+                        }
+                    })
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         Ok(Tables {
             n_states: n,
             n_opt,
@@ -200,7 +246,8 @@ impl Tables {
             avail,
             intra_off,
             intra,
-            next: mdp.next().to_vec(),
+            next: next.to_vec(),
+            succ,
             reward: mdp.enter_rewards().to_vec(),
             dest,
             p_intended: mdp.dynamics().p_intended,
@@ -298,9 +345,49 @@ mod tests {
                         sample_direction(a, u, p),
                         "p {p} x {x} u {u} cuts {cut:?}"
                     );
+                    assert_eq!(
+                        relative_direction(a.idx(), noise_slot(&cut, x)),
+                        sample_direction(a, u, p),
+                        "slot: p {p} x {x} u {u} cuts {cut:?}"
+                    );
                 }
             }
         }
+    }
+
+    #[test]
+    fn succ_is_where_each_move_goes_for_each_noise_slot_and_only_for_a() {
+        use crate::grid::Preset;
+        use crate::mdp::{Dynamics, Mdp};
+        let mdp = Mdp::new(
+            &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
+        let t = Tables::new(&mdp, true, &[]).unwrap();
+        let p = mdp.dynamics().p_intended;
+        let cut = direction_cuts(p);
+        // One unit float inside each slot's range of bits, through the demos' sampler.
+        let xs = [0, cut[0], cut[1], cut[2]];
+        for s in 0..mdp.n_states() {
+            for a in Action::ALL {
+                for (slot, &x) in xs.iter().enumerate() {
+                    assert_eq!(noise_slot(&cut, x), slot);
+                    let want = mdp.next()[s][sample_direction(a, unit_of(x), p)];
+                    assert_eq!(t.succ[4 * (4 * s + a.idx()) + slot] as u32, want);
+                }
+            }
+        }
+        assert_eq!(t.succ.len(), 16 * mdp.n_states());
+        let h: Vec<_> = crate::grid::FOUR_ROOMS_HALLWAYS
+            .iter()
+            .map(|&c| mdp.state_at(c).unwrap())
+            .collect();
+        let opts =
+            crate::options::build_options(&mdp, &h, 50.0, crate::plan::PlanParams::default())
+                .unwrap();
+        assert!(Tables::new(&mdp, true, &opts).unwrap().succ.is_empty());
+        assert!(Tables::new(&mdp, false, &opts).unwrap().succ.is_empty());
     }
 
     #[test]
