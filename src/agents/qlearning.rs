@@ -350,6 +350,9 @@ impl<'t> Agent<'t> {
                 } else {
                     cur - no
                 };
+                // One load of the successor (indexing the row in place: copying the
+                // row of four out first made the compiler spill it and reload one lane
+                // through a store-forward, on the step's critical chain).
                 let d = direction(&t.dir_cut, a, x);
                 debug_assert!(s < t.next.len() && d < 4);
                 (a, *unsafe { t.next.get_unchecked(s).get_unchecked(d) }
