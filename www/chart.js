@@ -83,6 +83,26 @@ function fmt(v) {
   return v.toFixed(2);
 }
 
+/**
+ * The primitive steps an experiment result took: every set's per-episode means times the
+ * repetitions, summed (each product is an integer sum of steps, up to rounding).
+ */
+export function totalSteps(result) {
+  let n = 0;
+  for (const s of result.sets) {
+    let sum = 0;
+    for (const m of s.mean) sum += m;
+    n += Math.round(sum * result.repetitions);
+  }
+  return n;
+}
+
+/** "1.2 M steps at 61.0 M steps/s": a run's work and its rate over `seconds` of wall time. */
+export function rateText(steps, seconds) {
+  const size = steps >= 1e9 ? `${(steps / 1e9).toFixed(2)} billion` : steps >= 1e5 ? `${(steps / 1e6).toFixed(1)} M` : String(steps);
+  return seconds > 0 ? `${size} steps at ${(steps / seconds / 1e6).toFixed(1)} M steps/s` : `${size} steps`;
+}
+
 export class LineChart {
   constructor(canvas, tip, { compact = false } = {}) {
     this.canvas = canvas;

@@ -8,7 +8,7 @@ import { PARAMS, BY_NAME, LIMITS, SET_NAMES, defaultParams, checkParam } from '.
 import { encodeState, decodeState, LinkError, MOVES } from './codec.js';
 import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_SETS, paperChange } from './requests.js';
 import { drawGrid, cellAt, layout, colourAt, PALETTE } from './gridview.js';
-import { LineChart } from './chart.js';
+import { LineChart, totalSteps, rateText } from './chart.js';
 import { StageWorker, LatestRunner, CancelledError, runExperiment } from './pool.js';
 import { PAPER_SETUPS, PAPER_CLAIMS } from './paper.js';
 
@@ -915,7 +915,8 @@ $('train').onclick = async () => {
   try {
     const res = await startExperiment(req, (done, total, eta) => { $('progress').value = done / total; $('progress-text').textContent = progressText(done, total, eta); });
     $('progress').value = 1;
-    $('progress-text').textContent = `${req.repetitions} / ${req.repetitions} runs · done in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
+    const secs = (performance.now() - t0) / 1000;
+    $('progress-text').textContent = `${req.repetitions} / ${req.repetitions} runs · done in ${secs.toFixed(1)} s · ${rateText(totalSteps(res), secs)}`;
     res.request = req;
     res.destination = dest;
     showResults(res);
@@ -1092,7 +1093,9 @@ async function runPaper(scale) {
     }
   }
   $('paper-progress').value = 1;
-  $('paper-progress-text').textContent = `${total} / ${total} runs · done in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
+  const secs = (performance.now() - t0) / 1000;
+  const steps = paperRun.results.reduce((a, r) => a + totalSteps(r), 0);
+  $('paper-progress-text').textContent = `${total} / ${total} runs · done in ${secs.toFixed(1)} s · ${rateText(steps, secs)}`;
 }
 $('paper-quick').onclick = () => runPaper('quick');
 // The six requests and what each gave (as far as the run got), with the link.

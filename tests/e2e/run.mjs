@@ -241,6 +241,11 @@ await step('train a small experiment in workers: chart has data, progress 100 %'
   check(progress === 1, `progress is ${progress}`);
   trained = await page.evaluate(() => window.__playground.results);
   check(trained.sets.length === 3 && trained.sets.every((s) => s.mean.length === 60 && s.mean.every(Number.isFinite)), 'the results lack curves');
+  // The status line's work: every set's 6 × 60 episodes, summed from the means here.
+  const steps = trained.sets.reduce((a, s) => a + Math.round(s.mean.reduce((x, m) => x + m, 0) * 6), 0);
+  const line = await text(page, 'progress-text');
+  const shown = line.match(/· ([\d.]+) M steps at ([\d.]+) M steps\/s$/);
+  check(shown && Math.abs(Number(shown[1]) - steps / 1e6) <= 0.05 && Number(shown[2]) > 0, `status line "${line}" for ${steps} steps`);
   const during = await page.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
   metrics.longestTaskDuringTrainingMs = Math.max(0, ...during);
   const view = await page.evaluate(() => ({ series: window.__playground.chartSeries(), rows: document.querySelectorAll('#summary tbody tr').length, legend: document.querySelectorAll('#legend button').length }));

@@ -1,7 +1,7 @@
 // The chart's log-axis ticks (www/chart.js), against hand-listed cases.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { logDomain, logTicks } from '../../www/chart.js';
+import { logDomain, logTicks, rateText, totalSteps } from '../../www/chart.js';
 
 test('three decades or more: the powers of ten alone', () => {
   assert.deepEqual(logTicks(1, 10000), [1, 10, 100, 1000, 10000]);
@@ -36,4 +36,14 @@ test('the axis range: at least a decade, ends moved out to a close tick only', (
   // from 1400, 2 only the first.
   assert.deepEqual(logDomain(14, 1400, 2.2), [10, 3000]);
   assert.deepEqual(logDomain(14, 1400, 2), [10, 1400]);
+});
+
+test('a result\'s primitive steps and the rate line', () => {
+  // Two sets over 3 repetitions: per-episode sums 30 + 7 (A) and 4 + 5 (B) steps, as
+  // means; 10/3 and 7/3 are not exact in binary, their products with 3 round back.
+  const res = { repetitions: 3, sets: [{ mean: [10, 7 / 3] }, { mean: [4 / 3, 5 / 3] }] };
+  assert.equal(totalSteps(res), 30 + 7 + 4 + 5);
+  assert.equal(rateText(46, 0), '46 steps');
+  assert.equal(rateText(1_234_567, 0.5), '1.2 M steps at 2.5 M steps/s');
+  assert.equal(rateText(1.02e10, 72), '10.20 billion steps at 141.7 M steps/s');
 });
