@@ -117,6 +117,7 @@ fn main() {
         let demo_params = DemoParams {
             count: 4,
             cap: 4 * mdp.n_states(),
+            ..DemoParams::default()
         };
         let demos = generate(&mdp, &plan, &demo_params, 1).unwrap().demos;
         let steps: usize = demos.iter().map(|d| d.len()).sum();

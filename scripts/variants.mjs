@@ -14,7 +14,7 @@
 //   cargo build --release && node scripts/variants.mjs [--only base,strict] [--threads 2] [--out FILE]
 //     [--scale quick]   (20 runs × 300 episodes, H at [0] as many: a smoke test, not the docs)
 //
-// Everything is seeded, so a rerun writes the same file; the whole set takes about two
+// Everything is seeded, so a rerun writes the same file; the whole set takes about three
 // minutes on two cores.
 import { execFileSync } from 'node:child_process';
 import { existsSync, writeFileSync } from 'node:fs';
@@ -68,6 +68,13 @@ const VARIANTS = [
   { name: 'p1', change: { dynamics: { p_intended: 1.0 } }, sets: ALL, contains: true },
   { name: 'gamma0.9', change: { dynamics: { gamma: 0.9 } }, sets: ALL, contains: true },
   { name: 'strict+interrupt', change: { options: { consistency: 'strict' }, agent: { interruption: true } }, sets: OPTION_SETS },
+  // Added 2026-12-16 (fourth session): the expert's tie rule (decisions.md #3). At the
+  // paper's p = 2/3 it has no ties to break, so only the deterministic world can show it.
+  // With `tied` consistency any optimal move is the destination option's, so only
+  // `strict` can tell the two experts apart.
+  { name: 'p1+expert-random', change: { dynamics: { p_intended: 1.0 }, demos: { ties: 'random' } }, sets: LEARNED, contains: true },
+  { name: 'p1+strict', change: { dynamics: { p_intended: 1.0 }, options: { consistency: 'strict' } }, sets: LEARNED, contains: true },
+  { name: 'p1+strict+expert-random', change: { dynamics: { p_intended: 1.0 }, options: { consistency: 'strict' }, demos: { ties: 'random' } }, sets: LEARNED, contains: true },
 ];
 
 function run(stage, request) {

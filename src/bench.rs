@@ -165,6 +165,7 @@ pub fn learn_pipeline(name: &str, all_goals: bool, warm: bool, reps: u32) -> Res
         &DemoParams {
             count: 4,
             cap: 4 * mdp.n_states(),
+            ..DemoParams::default()
         },
         1,
     )?

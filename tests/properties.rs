@@ -92,7 +92,7 @@ proptest! {
         let mdp = Mdp::new(&g, Dynamics::default()).unwrap();
         let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
         let reach = mdp.reach_distances(mdp.destination());
-        match demos::generate(&mdp, &plan, &DemoParams { count: 5, cap: 200 }, seed) {
+        match demos::generate(&mdp, &plan, &DemoParams { count: 5, cap: 200, ..Default::default() }, seed) {
             Ok(set) => {
                 for (i, d) in set.demos.iter().enumerate() {
                     d.validate(&mdp, i).unwrap();

@@ -758,6 +758,15 @@ async function shownSubgoals(sets) {
   await pipelineIdle();
   return pipe.options ? (pipe.options.chosen ?? []).map((s) => cellOf(s)) : null;
 }
+/** With the random-tie expert: in how many states its optimal moves tie (none at the
+ * paper's p = 2/3 in four rooms, so the switch then changes nothing). */
+function tiesText(st) {
+  if (st.params.demo_ties !== 'random' || !plan.optimal) return '';
+  const d = st.destination[0] * st.width + st.destination[1];
+  let n = 0;
+  plan.optimal.forEach((m, i) => { if (i !== d && m & (m - 1)) n++; });
+  return n ? ` · the expert's moves tie in ${n} states` : ' · no state has tied moves here, so random ties change nothing';
+}
 async function runPipelineStages(gen) {
   pipelinePending = false;
   const snapshotState = cloneState(state);
@@ -767,7 +776,7 @@ async function runPipelineStages(gen) {
     if (gen !== pipelineGen) return;
     pipe.demos = result;
     const lengths = result.demonstrations.map((d) => d.actions.length);
-    $('demos-info').textContent = `${lengths.length} demonstrations, ${lengths.join(' + ')} = ${lengths.reduce((a, b) => a + b, 0)} steps${unreachableText(result.unreachable)} · ${ms.toFixed(0)} ms in a worker` + (state.handDemos.length ? ` · ${state.handDemos.length} hand-drawn` : '');
+    $('demos-info').textContent = `${lengths.length} demonstrations, ${lengths.join(' + ')} = ${lengths.reduce((a, b) => a + b, 0)} steps${unreachableText(result.unreachable)} · ${ms.toFixed(0)} ms in a worker` + (state.handDemos.length ? ` · ${state.handDemos.length} hand-drawn` : '') + tiesText(snapshotState);
     draw();
   } catch (e) {
     if (e instanceof CancelledError) return;

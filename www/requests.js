@@ -42,7 +42,7 @@ export function worldRequest(state) {
 }
 
 export function demosParams(state) {
-  return { count: state.params.demo_count, cap: state.params.demo_cap };
+  return { count: state.params.demo_count, cap: state.params.demo_cap, ties: state.params.demo_ties };
 }
 
 export function optionsParams(state) {

@@ -47,6 +47,9 @@ export const PARAMS = [
   { key: 's', name: 'seed', group: 'demos', type: 'int', min: 0, max: LIMITS.maxSeed, def: 0, label: 'Seed' },
   { key: 'dn', name: 'demo_count', group: 'demos', type: 'int', min: 1, max: 100, def: 4, label: 'Demonstrations' },
   { key: 'dc', name: 'demo_cap', group: 'demos', type: 'int', min: 1, max: 10000, def: 1000, label: 'Steps cap' },
+  // Which tied optimal move the expert takes: the first in N, S, E, W order, or one at
+  // random (only deterministic or symmetric worlds have ties; p = 2/3 four rooms none).
+  { key: 'dt', name: 'demo_ties', group: 'demos', type: 'enum', options: ['first', 'random'], def: 'first', label: 'Expert ties' },
   { key: 'du', name: 'demo_use', group: 'demos', type: 'enum', options: ['generated', 'hand', 'both'], def: 'generated', label: 'Options learn from' },
 
   // Options (§3.1–3.2).

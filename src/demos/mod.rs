@@ -4,9 +4,11 @@
 //! Choices the paper leaves open, made here:
 //! - Starts are drawn uniformly from the states that can reach the destination, never
 //!   the destination itself. States that cannot reach it are reported, not used.
-//! - The expert follows the planner's deterministic policy: the first optimal action in
-//!   N, S, E, W order (see [`crate::plan::Plan::policy`]). It does not randomise among
-//!   tied actions, so on symmetric grids its demonstrations prefer N and S over E and W.
+//! - By default the expert follows the planner's deterministic policy: the first optimal
+//!   action in N, S, E, W order (see [`crate::plan::Plan::policy`]), so on symmetric
+//!   grids its demonstrations prefer N and S over E and W. With `ties: "random"` it
+//!   takes one of the tied optimal actions ([`crate::plan::Plan::optimal`]) uniformly
+//!   at random at every step instead, from the same stream ([`ExpertTies`]).
 //! - A demonstration stops at the destination or after `cap` steps, whichever is first.
 
 use serde::{Deserialize, Serialize};
@@ -23,7 +25,21 @@ pub const MAX_CAP: usize = 1_000_000;
 /// The most steps a request may hold over all its demonstrations.
 pub const MAX_TOTAL_STEPS: usize = 10_000_000;
 
-/// How many demonstrations to draw and how long each may run.
+/// Which of its tied optimal actions the expert takes (the paper does not say).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ExpertTies {
+    /// The first optimal action in N, S, E, W order, always: a deterministic expert.
+    #[default]
+    First,
+    /// One of the optimal actions, uniformly at random, drawn at every step where there
+    /// is more than one (one draw before the step's noise draw; none where the optimal
+    /// action is unique).
+    Random,
+}
+
+/// How many demonstrations to draw, how long each may run and how the expert breaks
+/// ties.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DemoParams {
@@ -33,6 +49,8 @@ pub struct DemoParams {
     /// Step cap of one demonstration (default 1000).
     #[serde(deserialize_with = "crate::de::u32_usize")]
     pub cap: usize,
+    /// The expert's choice among tied optimal actions (default `first`).
+    pub ties: ExpertTies,
 }
 
 impl Default for DemoParams {
@@ -40,6 +58,7 @@ impl Default for DemoParams {
         DemoParams {
             count: 4,
             cap: 1000,
+            ties: ExpertTies::First,
         }
     }
 }
@@ -223,7 +242,8 @@ pub fn start_states(mdp: &Mdp) -> Result<(Vec<StateId>, Vec<StateId>)> {
 }
 
 /// Rolls the expert out `params.count` times. Random draws come from the stream
-/// (`seed`, DEMOS): for each demonstration one draw for the start, then one per step.
+/// (`seed`, DEMOS): for each demonstration one draw for the start, then one per step
+/// (and with [`ExpertTies::Random`] one more before it where the optimal actions tie).
 pub fn generate(mdp: &Mdp, plan: &Plan, params: &DemoParams, seed: u64) -> Result<DemoSet> {
     params.validate()?;
     let (starts, unreachable) = start_states(mdp)?;
@@ -236,7 +256,19 @@ pub fn generate(mdp: &Mdp, plan: &Plan, params: &DemoParams, seed: u64) -> Resul
         let mut s = *rng.choose(&starts);
         let mut steps = Vec::new();
         while s != dest && steps.len() < params.cap {
-            let a = plan.policy[s.idx()];
+            let a = match params.ties {
+                ExpertTies::First => plan.policy[s.idx()],
+                ExpertTies::Random => {
+                    let tied = plan.optimal[s.idx()];
+                    match tied.len() {
+                        0 | 1 => plan.policy[s.idx()],
+                        n => tied
+                            .iter()
+                            .nth(rng.below(n) as usize)
+                            .unwrap_or(plan.policy[s.idx()]),
+                    }
+                }
+            };
             steps.push((s, a));
             s = StateId(next[s.idx()][sample_direction(a, rng.unit(), p)]);
         }
@@ -300,6 +332,7 @@ mod tests {
             &DemoParams {
                 count: 50,
                 cap: 1000,
+                ..Default::default()
             },
             7,
         )
@@ -321,7 +354,8 @@ mod tests {
                 &plan,
                 &DemoParams {
                     count: 50,
-                    cap: 1000
+                    cap: 1000,
+                    ..Default::default()
                 },
                 7
             )
@@ -334,12 +368,135 @@ mod tests {
                 &plan,
                 &DemoParams {
                     count: 50,
-                    cap: 1000
+                    cap: 1000,
+                    ..Default::default()
                 },
                 8
             )
             .unwrap()
         );
+    }
+
+    #[test]
+    fn a_random_expert_takes_every_tied_optimal_action_equally_often() {
+        // The wall world with deterministic moves: many shortest paths, so 63 states
+        // have two optimal moves.
+        let mdp = Mdp::new(
+            &Preset::FourRoomsWall.grid(None, 0).unwrap(),
+            Dynamics {
+                p_intended: 1.0,
+                ..Dynamics::default()
+            },
+        )
+        .unwrap();
+        let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+        let tied: Vec<usize> = (0..mdp.n_states())
+            .filter(|&s| s != mdp.destination().idx() && plan.optimal[s].len() >= 2)
+            .collect();
+        assert!(
+            tied.len() >= 10,
+            "only {} states with tied moves",
+            tied.len()
+        );
+        let params = DemoParams {
+            count: 1000,
+            cap: 1000,
+            ties: ExpertTies::Random,
+        };
+        let set = generate(&mdp, &plan, &params, 3).unwrap();
+        // Per state and action: how often the expert took it there.
+        let mut counts = vec![[0u32; 4]; mdp.n_states()];
+        for (i, d) in set.demos.iter().enumerate() {
+            d.validate(&mdp, i).unwrap();
+            assert!(d.reached(&mdp));
+            for &(s, a) in &d.steps {
+                assert!(
+                    plan.optimal[s.idx()].contains(a),
+                    "state {} took {a:?}",
+                    s.0
+                );
+                counts[s.idx()][a.idx()] += 1;
+            }
+        }
+        // In every state with tied moves visited often, each tied move's share is within
+        // 5 binomial standard deviations of 1/n (a false alarm is below 1e-5 per state).
+        let mut checked = 0;
+        for &s in &tied {
+            let total: u32 = counts[s].iter().sum();
+            if total < 200 {
+                continue;
+            }
+            checked += 1;
+            let n = plan.optimal[s].len() as f64;
+            let sd = (total as f64 * (1.0 / n) * (1.0 - 1.0 / n)).sqrt();
+            for a in plan.optimal[s].iter() {
+                let c = counts[s][a.idx()] as f64;
+                assert!(
+                    (c - total as f64 / n).abs() < 5.0 * sd,
+                    "state {s}: {a:?} {c} of {total}"
+                );
+            }
+        }
+        assert!(checked >= 5, "only {checked} tied states visited often");
+        // The deterministic expert takes only the first of them; both are reproducible.
+        let first = generate(
+            &mdp,
+            &plan,
+            &DemoParams {
+                ties: ExpertTies::First,
+                ..params
+            },
+            3,
+        )
+        .unwrap();
+        assert!(first
+            .demos
+            .iter()
+            .flat_map(|d| &d.steps)
+            .all(|&(s, a)| a == plan.policy[s.idx()]));
+        assert_eq!(set, generate(&mdp, &plan, &params, 3).unwrap());
+        assert_ne!(set, first);
+    }
+
+    #[test]
+    fn at_the_papers_dynamics_no_four_rooms_state_has_tied_moves_so_the_experts_agree() {
+        // With p = 2/3 the noise breaks every tie of the four-rooms worlds: the expert's
+        // tie rule cannot move the paper's results (no extra draw is ever made).
+        for preset in [Preset::FourRoomsPond, Preset::FourRoomsWall] {
+            let mdp = Mdp::new(&preset.grid(None, 0).unwrap(), Dynamics::default()).unwrap();
+            let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+            for s in 0..mdp.n_states() {
+                if s != mdp.destination().idx() {
+                    assert_eq!(plan.optimal[s].len(), 1, "{preset:?} state {s}");
+                }
+            }
+            let params = DemoParams {
+                count: 200,
+                ..DemoParams::default()
+            };
+            let random = DemoParams {
+                ties: ExpertTies::Random,
+                ..params
+            };
+            assert_eq!(
+                generate(&mdp, &plan, &params, 11).unwrap(),
+                generate(&mdp, &plan, &random, 11).unwrap()
+            );
+        }
+    }
+
+    #[test]
+    fn the_expert_ties_switch_reads_first_or_random_and_refuses_anything_else() {
+        let read = |v: serde_json::Value| serde_json::from_value::<DemoParams>(v);
+        assert_eq!(read(serde_json::json!({})).unwrap().ties, ExpertTies::First);
+        assert_eq!(
+            read(serde_json::json!({"ties": "random"})).unwrap().ties,
+            ExpertTies::Random
+        );
+        let e = read(serde_json::json!({"ties": "any"}))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("first") && e.contains("random"), "{e}");
     }
 
     #[test]
@@ -356,6 +513,7 @@ mod tests {
                 &DemoParams {
                     count: 1000,
                     cap: 1,
+                    ..Default::default()
                 },
                 seed,
             )
@@ -376,7 +534,17 @@ mod tests {
     fn cap_stops_a_demonstration() {
         let mdp = pond();
         let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
-        let set = generate(&mdp, &plan, &DemoParams { count: 20, cap: 3 }, 1).unwrap();
+        let set = generate(
+            &mdp,
+            &plan,
+            &DemoParams {
+                count: 20,
+                cap: 3,
+                ..Default::default()
+            },
+            1,
+        )
+        .unwrap();
         assert!(set.demos.iter().all(|d| d.len() <= 3));
         assert!(set.demos.iter().any(|d| d.len() == 3 && !d.reached(&mdp)));
     }

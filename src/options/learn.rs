@@ -513,9 +513,18 @@ mod tests {
                 if seed == 4 {
                     // Capped demonstrations end elsewhere than the destination.
                     let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
-                    d = generate(&mdp, &plan, &DemoParams { count: 4, cap: 3 }, seed)
-                        .unwrap()
-                        .demos;
+                    d = generate(
+                        &mdp,
+                        &plan,
+                        &DemoParams {
+                            count: 4,
+                            cap: 3,
+                            ..Default::default()
+                        },
+                        seed,
+                    )
+                    .unwrap()
+                    .demos;
                 }
                 let p = LearnParams::default();
                 let fast = learn(&mdp, &d, &p, seed).unwrap();

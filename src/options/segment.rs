@@ -496,7 +496,7 @@ mod tests {
             let expert = crate::demos::generate(
                 &mdp,
                 &plan,
-                &crate::demos::DemoParams { count: 3, cap: 40 },
+                &crate::demos::DemoParams { count: 3, cap: 40, ..Default::default() },
                 seed,
             )
             .map(|g| g.demos)

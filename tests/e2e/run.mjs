@@ -402,6 +402,45 @@ await step('the page\'s numbers are the native command line\'s, for the same req
   return `demos, learn-options, experiment (${got.experiment[0].repetitions} runs, ${got.experiment[1].sets.length} sets) and train (A∪L) identical: ${numbers} numbers`;
 });
 
+await step('the expert\'s ties: at p = 1 a random-tie expert draws other demonstrations, the same as natively', async () => {
+  // A page of its own (a fresh context: its own saved work), so this page's world stays.
+  const ctx = await browser.newContext({ viewport: { width: 1440, height: 1000 } });
+  try {
+    const p = await openPage(ctx, base);
+    const demosAfter = async (old) => {
+      await p.waitForFunction((o) => window.__playground.pipe.demos && JSON.stringify(window.__playground.pipe.demos) !== o, old, { timeout: 20000 });
+      return p.evaluate(() => ({ request: window.__playground.requests.demosRequest(window.__playground.state), demos: window.__playground.pipe.demos }));
+    };
+    const start = await demosAfter('');
+    // At the paper's p = 2/3 four rooms has no tied moves: the same demonstrations, and
+    // the card says why.
+    await setParam(p, 'demo_ties', 'random');
+    await waitText(p, 'demos-info', /no state has tied moves here/, 20000);
+    check(JSON.stringify(await p.evaluate(() => window.__playground.pipe.demos)) === JSON.stringify(start.demos), 'random ties changed the demonstrations at p = 2/3');
+    // (A slider: it listens for input events.)
+    await p.evaluate(() => { const el = document.getElementById('param-p_intended'); el.value = '1'; el.dispatchEvent(new Event('input')); });
+    const random = await demosAfter(JSON.stringify(start.demos));
+    const tied = Number((await waitText(p, 'demos-info', /moves tie in \d+ states/, 20000)).match(/tie in (\d+) states/)[1]);
+    check(tied >= 50, `only ${tied} states with tied moves at p = 1`);
+    await setParam(p, 'demo_ties', 'first');
+    const first = await demosAfter(JSON.stringify(random.demos));
+    check(first.request.demos.ties === 'first' && random.request.demos.ties === 'random' && random.request.dynamics.p_intended === 1,
+      `requests: ${JSON.stringify([first.request.demos, random.request.demos, random.request.dynamics])}`);
+    for (const [what, got] of [['first', first], ['random', random]]) {
+      const d = firstDifference(native('demos', got.request), got.demos);
+      check(!d, `demos with ties ${what}: ${d}`);
+    }
+    // The switch is in the link (set back to first: the default, which the link leaves out).
+    check(!/(^|&)dt=/.test(await p.evaluate(() => window.__playground.encode())), 'the link keeps dt at its default');
+    await setParam(p, 'demo_ties', 'random');
+    check(/(^|&)dt=random(&|$)/.test(await p.evaluate(() => window.__playground.encode())), 'the link lacks dt=random');
+    const moves = (x) => x.demos.demonstrations.map((d) => d.actions.join('')).join(' ');
+    return `p = 2/3: unchanged; p = 1, ${tied} states tie: first ${moves(first).slice(0, 24)}…, random ${moves(random).slice(0, 24)}…, both the command line's`;
+  } finally {
+    await ctx.close();
+  }
+});
+
 await step('L shown: the agents use the subgoals the options card shows, beside each run\'s own L', async () => {
   const before = await page.evaluate(() => ({ du: window.__playground.state.params.demo_use, hand: window.__playground.state.handDemos.length, sets: [...window.__playground.state.params.sets] }));
   // Learn from the generated and the hand-drawn demonstrations, and train at once: the

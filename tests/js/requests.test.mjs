@@ -60,7 +60,7 @@ test("the paper view's change carries this page's settings, not its sizes", asyn
   assert.equal(ch.options.k, 2);
   assert.equal(ch.option_reward, 20);
   assert.equal(ch.random_subgoals, 2);
-  assert.deepEqual(ch.demos, { count: 4, cap: 1000 });
+  assert.deepEqual(ch.demos, { count: 4, cap: 1000, ties: 'first' });
   // No world, sets or sizes: the paper's six keep theirs.
   for (const k of ['map', 'preset', 'destination', 'subgoals', 'sets', 'repetitions', 'seed']) assert.ok(!(k in ch), k);
 });
