@@ -49,7 +49,7 @@ for (const g of ['four-rooms-pond', 'pondrooms-32'].concat(big ? ['pondrooms-64'
 console.log('');
 console.log('| Q-learning on four-rooms-pond | M primitive steps/s (wasm, one core) |');
 console.log('|---|---:|');
-for (const set of ['A', 'A+H', 'A+L']) {
+for (const set of ['A', 'A+H', 'A+L', 'H']) {
   let best = 0;
   for (let round = 0; round < 3; round++) {
     const t = process.hrtime.bigint();

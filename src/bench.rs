@@ -95,7 +95,7 @@ pub fn kernel(name: &str, grid: &str, reps: u32) -> Result<f64> {
     match name {
         "plan" => plan(grid, reps),
         "goals" => goal_solves(grid, 1e-8, reps),
-        "agent-A" | "agent-A+L" | "agent-A+H" => agent_steps(&name[6..], reps),
+        "agent-A" | "agent-A+L" | "agent-A+H" | "agent-H" => agent_steps(&name[6..], reps),
         "learn" => learn_pipeline(grid, false, false, reps),
         "learn-all" => learn_pipeline(grid, true, false, reps),
         // The bank kept from the call before: what a pond stroke or a moved destination
@@ -109,9 +109,10 @@ pub fn kernel(name: &str, grid: &str, reps: u32) -> Result<f64> {
 
 /// Q-learning on `four-rooms-pond`: `agents` fresh agents of 3000 episodes each (the
 /// work of an experiment's repetitions, long exploring episodes included) with the set
-/// `A`, `A+H` (the hallways) or `A+L` (a typical learned set: two hallways and the
-/// destination, fixed so the figure does not depend on a learning run). Returns the
-/// number of primitive steps taken, for steps per second.
+/// `A`, `A+H` (the hallways), `A+L` (a typical learned set: two hallways and the
+/// destination, fixed so the figure does not depend on a learning run) or `H` (the
+/// hallways alone, 300 episodes: most of them run to the cap). Returns the number of
+/// primitive steps taken, for steps per second.
 pub fn agent_steps(set: &str, agents: u32) -> Result<f64> {
     use crate::agents::{Agent, AgentParams, Tables};
     use crate::grid::FOUR_ROOMS_HALLWAYS;
@@ -123,7 +124,7 @@ pub fn agent_steps(set: &str, agents: u32) -> Result<f64> {
         .collect();
     let subgoals = match set {
         "A" => vec![],
-        "A+H" => hall,
+        "A+H" | "H" => hall,
         "A+L" => vec![hall[0], hall[1], mdp.destination()],
         _ => {
             return Err(Error::InvalidRequest(format!(
@@ -132,11 +133,13 @@ pub fn agent_steps(set: &str, agents: u32) -> Result<f64> {
         }
     };
     let options = build_options(&mdp, &subgoals, 50.0, PlanParams::default())?;
-    let tables = Tables::new(&mdp, true, &options)?;
+    let tables = Tables::new(&mdp, set != "H", &options)?;
+    // H alone mostly runs into the cap at this destination: a tenth of the episodes.
+    let episodes = if set == "H" { 300 } else { 3000 };
     let mut steps = 0u64;
     for k in 0..agents {
         let mut agent = Agent::new(&tables, AgentParams::default(), 42 + k as u64);
-        for _ in 0..3000 {
+        for _ in 0..episodes {
             steps += agent.episode().steps as u64;
         }
     }

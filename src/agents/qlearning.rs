@@ -232,7 +232,10 @@ impl<'t> Agent<'t> {
     fn run(&mut self, start: usize) -> Episode {
         // Monomorphise the common row widths so `row_max` and `tie_mask` unroll fully.
         match self.t.stride {
-            4 if Self::caches_ties(self.t) => self.run_impl::<true>(start, 4, true),
+            4 if Self::caches_ties(self.t) => self.run_impl::<true, false>(start, 4, true),
+            4 if self.t.n_prim == 0 && !self.t.succ.is_empty() => {
+                self.run_impl::<false, true>(start, 4, true)
+            }
             4 => self.run_w::<4>(start),
             8 => self.run_w::<8>(start),
             12 => self.run_w::<12>(start),
@@ -243,11 +246,11 @@ impl<'t> Agent<'t> {
 
     fn run_any(&mut self, start: usize) -> Episode {
         let w = self.t.stride;
-        self.run_impl::<false>(start, w, false)
+        self.run_impl::<false, false>(start, w, false)
     }
 
     fn run_w<const W: usize>(&mut self, start: usize) -> Episode {
-        self.run_impl::<false>(start, W, true)
+        self.run_impl::<false, false>(start, W, true)
     }
 
     /// `full`: do the intra-option updates as one branch-free pass over the whole row
@@ -255,9 +258,16 @@ impl<'t> Agent<'t> {
     /// of walking the list of agreeing options. Same results; faster for narrow rows,
     /// where the list's varying length costs mispredicted branches. `A_ALONE`: the set
     /// is the four primitives alone ([`Agent::caches_ties`]): their tied maxima are kept
-    /// per state, and the step drops what a primitive never needs (see below).
+    /// per state, and the step drops what a primitive never needs (see below). `SUCC`:
+    /// a set of up to four options without the primitives, whose successors come from
+    /// `Tables::succ` (A alone uses it too).
     #[inline(always)]
-    fn run_impl<const A_ALONE: bool>(&mut self, start: usize, w: usize, full: bool) -> Episode {
+    fn run_impl<const A_ALONE: bool, const SUCC: bool>(
+        &mut self,
+        start: usize,
+        w: usize,
+        full: bool,
+    ) -> Episode {
         let t = self.t;
         let q = &mut self.q[..];
         let best = &mut self.best[..];
@@ -341,6 +351,15 @@ impl<'t> Agent<'t> {
                 (
                     a,
                     at!(t.succ, 4 * (s * 4 + a) + noise_slot(&t.dir_cut, x)) as usize,
+                )
+            } else if SUCC && cur < no {
+                // The same for up to four options without the primitives (H, L, R
+                // alone): the option's action, loaded beside s′, feeds only the update.
+                debug_assert!(np == 0 && w == 4);
+                let i = s * 4 + cur;
+                (
+                    at!(t.act, i) as usize,
+                    at!(t.succ, 4 * i + noise_slot(&t.dir_cut, x)) as usize,
                 )
             } else {
                 let a = if cur < np {

@@ -19,8 +19,9 @@
 //!   subgoal options inside their initiation set; never a primitive, never at the
 //!   destination. The intra-option target is then a select on one byte.
 //! - the MDP's successor table and enter-rewards, copied so the loop owns its data;
-//!   for the set A alone also `succ`, the successor per (state, move, noise slot),
-//!   so A's step needs one load to reach s′.
+//!   for the set A alone and for up to four options without the primitives also
+//!   `succ`, the successor per (state, option, noise slot), so their step needs one
+//!   load to reach s′.
 //! - `dir_cut`: the noise sampler as three cuts on the 53 random bits `x` that make
 //!   the unit float u = x·2⁻⁵³ (see [`unit_cut`] and [`Tables::direction`]), so a step
 //!   compares integers instead of converting, dividing and truncating floats.
@@ -57,12 +58,14 @@ pub struct Tables {
     pub(crate) intra_off: Vec<u32>,
     pub(crate) intra: Vec<u16>,
     pub(crate) next: Vec<[u32; 4]>,
-    /// For the set A alone (empty for every other set, and above 2¹⁶ states):
-    /// `succ[(4s + a)·4 + slot]`, the state the move `a` from `s` goes to when the
-    /// noise gives [`noise_slot`] `slot`. One load takes the step from s to s′, where
-    /// `next[s][direction(a, x)]` first selects the direction from `a` and the bits.
-    /// (Built for sets mixing primitives and options, it left their own loops
-    /// unchanged and still measured 3–5 % slower for A∪L natively, so it is not.)
+    /// For the set A alone and for sets of at most four options without the
+    /// primitives (H, L or R alone; empty for every other set, and above 2¹⁶ states):
+    /// `succ[(4s + o)·4 + slot]`, the state the step goes to when option `o` (the move
+    /// `o`, for A) runs in `s` and the noise gives [`noise_slot`] `slot`; `s` where `o`
+    /// cannot run. One load takes the step from s to s′, where `next[s][direction(a,
+    /// x)]` first needs the option's action and then selects the direction. (Built for
+    /// sets mixing primitives and options, it measured 3–5 % slower for A∪L natively,
+    /// so it is not.)
     pub(crate) succ: Vec<u16>,
     pub(crate) reward: Vec<f64>,
     pub(crate) dest: u32,
@@ -216,7 +219,7 @@ impl Tables {
         }
         let (starts, _) = start_states(mdp)?;
         let next = mdp.next();
-        let succ = if n_opt == 4 && n_prim == 4 && n <= 1 << 16 {
+        let succ = if n_opt <= 4 && (n_prim == 4 || n_prim == 0) && n <= 1 << 16 {
             (0..n * stride)
                 .flat_map(|i| {
                     let (s, a) = (i / stride, act[i]);
@@ -356,7 +359,7 @@ mod tests {
     }
 
     #[test]
-    fn succ_is_where_each_move_goes_for_each_noise_slot_and_only_for_a() {
+    fn succ_is_where_each_move_goes_for_each_noise_slot_for_a_and_options_alone() {
         use crate::grid::Preset;
         use crate::mdp::{Dynamics, Mdp};
         let mdp = Mdp::new(
@@ -386,8 +389,25 @@ mod tests {
         let opts =
             crate::options::build_options(&mdp, &h, 50.0, crate::plan::PlanParams::default())
                 .unwrap();
+        // Mixed sets have none; the hallways alone (four options, no primitives) have
+        // one per option, the option's own action's successors, and `s` where it
+        // cannot run.
         assert!(Tables::new(&mdp, true, &opts).unwrap().succ.is_empty());
-        assert!(Tables::new(&mdp, false, &opts).unwrap().succ.is_empty());
+        let h = Tables::new(&mdp, false, &opts).unwrap();
+        assert_eq!(h.succ.len(), 16 * mdp.n_states());
+        for s in 0..mdp.n_states() {
+            for (o, opt) in opts.iter().enumerate() {
+                for (slot, &x) in xs.iter().enumerate() {
+                    let want = match Action::from_index(opt.policy[s] as i64) {
+                        Ok(a) if opt.policy[s] < 4 => {
+                            mdp.next()[s][sample_direction(a, unit_of(x), p)]
+                        }
+                        _ => s as u32,
+                    };
+                    assert_eq!(h.succ[4 * (4 * s + o) + slot] as u32, want, "{s} {o}");
+                }
+            }
+        }
     }
 
     #[test]
