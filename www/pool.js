@@ -97,11 +97,19 @@ export class LatestRunner {
 }
 
 /**
- * An experiment split across `workers` workers: each runs `experiment-slice` for one
- * repetition at a time; a last call to `experiment-merge` combines the exact partial
- * sums, so the result does not depend on the number of workers.
- * Returns {promise, cancel}. onProgress(done, total, etaSeconds).
+ * An experiment split across `workers` workers: each runs `experiment-slice` for a
+ * chunk of repetitions at a time; a last call to `experiment-merge` combines the exact
+ * partial sums, so the result does not depend on the number of workers or the chunks.
+ * Chunks shrink as the work runs out (a quarter of each worker's share of what is
+ * left, at least one repetition): few partials to merge (a partial is the same size
+ * whatever it covers: ≈ 120 KB for the paper's 3000 episodes × 5 sets, and merging 200
+ * of them took a second), and single repetitions at the end, so the workers finish
+ * together. Returns {promise, cancel}. onProgress(done, total, etaSeconds).
  */
+export function chunkSize(left, workers) {
+  return Math.max(1, Math.floor(left / (4 * workers)));
+}
+
 export function runExperiment(request, { workers, onProgress, onFatal }) {
   const total = request.repetitions;
   const n = Math.max(1, Math.min(workers, total));
@@ -111,17 +119,19 @@ export function runExperiment(request, { workers, onProgress, onFatal }) {
   const t0 = performance.now();
   const promise = new Promise((resolve, reject) => {
     rejectAll = reject;
-    const partials = new Array(total);
+    const partials = [];
     let nextRep = 0;
     let done = 0;
     const base = JSON.stringify(request);
-    const sliceRequest = (rep) => `${base.slice(0, -1)},"reps":[${rep},${rep + 1}]}`;
+    const sliceRequest = (start, end) => `${base.slice(0, -1)},"reps":[${start},${end}]}`;
     const feed = async (w) => {
       while (!cancelled && nextRep < total) {
-        const rep = nextRep++;
-        const { result } = await w.call('experiment-slice', sliceRequest(rep), { parse: false });
-        partials[rep] = result;
-        done++;
+        const start = nextRep;
+        const end = Math.min(total, start + chunkSize(total - start, n));
+        nextRep = end;
+        const { result } = await w.call('experiment-slice', sliceRequest(start, end), { parse: false });
+        partials.push(result);
+        done += end - start;
         const elapsed = (performance.now() - t0) / 1000;
         onProgress?.(done, total, done < total ? (elapsed / done) * (total - done) : 0);
       }
