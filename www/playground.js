@@ -898,8 +898,8 @@ function workers() {
   const n = Number($('workers').value);
   return Number.isInteger(n) && n >= 1 ? Math.min(n, 32) : navigator.hardwareConcurrency || 2;
 }
-function startExperiment(request, onProgress) {
-  const job = runExperiment(request, { workers: workers(), onProgress, onFatal: (m) => fatal(`A training worker failed: ${m}`) });
+function startExperiment(request, onProgress, pool) {
+  const job = runExperiment(request, { workers: workers(), onProgress, onFatal: (m) => fatal(`A training worker failed: ${m}`), pool });
   running = job;
   setRunning(true);
   return job.promise.finally(() => { running = null; setRunning(false); });
@@ -1071,8 +1071,18 @@ async function runPaper(scale) {
   const list = setups.setups;
   paperRun = { id: (paperRun?.id ?? 0) + 1, change, setups: list, requests: list.map((x) => x.request ?? x), results: [] };
   const total = list.reduce((a, x) => a + (x.request ?? x).repetitions, 0);
-  let doneBefore = 0;
   const t0 = performance.now();
+  // One pool for the six experiments: its workers stay warm (compiled, optimised code)
+  // from one experiment to the next.
+  const pool = Array.from({ length: workers() }, () => new StageWorker((m) => fatal(`A training worker failed: ${m}`)));
+  try {
+    await paperExperiments(list, total, t0, pool);
+  } finally {
+    pool.forEach((w) => w.terminate());
+  }
+}
+async function paperExperiments(list, total, t0, pool) {
+  let doneBefore = 0;
   for (let k = 0; k < list.length; k++) {
     const req = list[k].request ?? list[k];
     try {
@@ -1081,7 +1091,7 @@ async function runPaper(scale) {
         const el = (performance.now() - t0) / 1000;
         $('paper-progress').value = all / total;
         $('paper-progress-text').textContent = progressText(all, total, (el / all) * (total - all));
-      });
+      }, pool);
       doneBefore += req.repetitions;
       paperRun.results.push(res);
       $('paper-json').disabled = false;

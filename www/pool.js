@@ -110,10 +110,13 @@ export function chunkSize(left, workers) {
   return Math.max(1, Math.floor(left / (4 * workers)));
 }
 
-export function runExperiment(request, { workers, onProgress, onFatal }) {
+export function runExperiment(request, { workers, onProgress, onFatal, pool: kept }) {
   const total = request.repetitions;
-  const n = Math.max(1, Math.min(workers, total));
-  const pool = Array.from({ length: n }, () => new StageWorker(onFatal));
+  // A kept pool (the paper view's six experiments share one, so their workers stay
+  // warm) is used as given and left running; otherwise the workers are this run's.
+  const own = !kept;
+  const n = Math.max(1, Math.min(own ? workers : kept.length, total));
+  const pool = own ? Array.from({ length: n }, () => new StageWorker(onFatal)) : kept.slice(0, n);
   let cancelled = false;
   let rejectAll;
   const t0 = performance.now();
@@ -143,13 +146,14 @@ export function runExperiment(request, { workers, onProgress, onFatal }) {
       const mergeReq = `${base.slice(0, -1)},"partials":[${partials.join(',')}]}`;
       const { result } = await pool[0].call('experiment-merge', mergeReq, { parse: true });
       resolve(result);
-    }).catch(reject).finally(() => pool.forEach((w) => w.terminate()));
+    }).catch(reject).finally(() => { if (own) pool.forEach((w) => w.terminate()); });
   });
   return {
     promise,
     cancel() {
       if (cancelled) return;
       cancelled = true;
+      // (A kept pool too: a slice cannot be stopped otherwise; its owner starts anew.)
       pool.forEach((w) => w.terminate());
       rejectAll(new CancelledError());
     },

@@ -561,6 +561,28 @@ await step("the paper view's quick run draws six charts, and again with the page
   return `${msg}; longest task ${metrics.longestTaskDuringPaperMs.toFixed(0)} ms; with the page's settings (strict, interruption): pond [0] L last 20 ${paperL(first).toFixed(1)} → ${paperL(second).toFixed(1)}, destination in L ${held(measured[0])} → ${held(measured2[0])} of 20 runs`;
 }, { needs: ['paper-setups', 'experiment-slice', 'experiment-merge'] });
 
+await step('cancel the paper view\'s full run: its workers go, and it runs again', async () => {
+  const fresh = await browser.newContext({ viewport: { width: 1440, height: 1000 } });
+  try {
+    const p = await openPage(fresh, base);
+    p.on('dialog', (d) => d.accept());
+    await p.click('#paper-full');
+    await p.waitForFunction(() => window.__playground.runningWorkers() > 0, null, { timeout: 20000 });
+    await p.waitForTimeout(1000);
+    await p.click('#paper-cancel');
+    await waitText(p, 'paper-progress-text', /Cancelled/, 5000);
+    await p.waitForFunction(() => window.__playground.runningWorkers() === 0, null, { timeout: 5000 })
+      .catch(async () => { throw new Error(`${await p.evaluate(() => window.__playground.runningWorkers())} workers left after cancel`); });
+    await p.click('#paper-quick');
+    const msg = await waitText(p, 'paper-progress-text', /done in|Failed/, 120000);
+    check(/120 \/ 120 runs · done in/.test(msg), `after cancel: ${msg}`);
+    check(await p.evaluate(() => window.__playground.runningWorkers()) === 0, 'the quick run left workers running');
+    return `cancelled, no workers left; then ${msg}`;
+  } finally {
+    await fresh.close();
+  }
+});
+
 await step('malformed links: a clear message, saved work survives', async () => {
   const saved = await page.evaluate(() => localStorage.getItem('options-playground/state'));
   check(saved && saved.includes('g=13.13'), 'nothing saved to protect');
