@@ -342,25 +342,20 @@ impl<'t> Agent<'t> {
         let mut steps = 0u32;
         let episode = loop {
             let x = bits(rng);
-            // For the set A alone, the successor in one load from `succ`, indexed by
-            // where the noise sends the move (which the random bits alone decide): s′
-            // waits for s, the choice and the bits, not for the direction's select.
-            let (a, s2) = if A_ALONE {
-                debug_assert!(cur < 4);
-                let a = cur & 3;
-                (
-                    a,
-                    at!(t.succ, 4 * (s * 4 + a) + noise_slot(&t.dir_cut, x)) as usize,
-                )
-            } else if SUCC && cur < no {
-                // The same for up to four options without the primitives (H, L, R
-                // alone): the option's action, loaded beside s′, feeds only the update.
-                debug_assert!(np == 0 && w == 4);
+            // For the set A alone and for up to four options without the primitives (H,
+            // L, R alone), the successor in one load from `succ`, indexed by where the
+            // noise sends the move (which the random bits alone decide): s′ waits for s,
+            // the choice and the bits, not for the direction's select; an option's
+            // action, loaded beside s′, feeds only the update.
+            let (a, s2) = if A_ALONE || (SUCC && cur < no) {
+                debug_assert!(if A_ALONE { cur < 4 } else { np == 0 && w == 4 });
                 let i = s * 4 + cur;
-                (
-                    at!(t.act, i) as usize,
-                    at!(t.succ, 4 * i + noise_slot(&t.dir_cut, x)) as usize,
-                )
+                let a = if A_ALONE {
+                    cur & 3
+                } else {
+                    at!(t.act, i) as usize
+                };
+                (a, at!(t.succ, 4 * i + noise_slot(&t.dir_cut, x)) as usize)
             } else {
                 let a = if cur < np {
                     cur
