@@ -898,8 +898,9 @@ function workers() {
   const n = Number($('workers').value);
   return Number.isInteger(n) && n >= 1 ? Math.min(n, 32) : navigator.hardwareConcurrency || 2;
 }
+const trainingFailed = (m) => fatal(`A training worker failed: ${m}`);
 function startExperiment(request, onProgress, pool) {
-  const job = runExperiment(request, { workers: workers(), onProgress, onFatal: (m) => fatal(`A training worker failed: ${m}`), pool });
+  const job = runExperiment(request, { workers: workers(), onProgress, onFatal: trainingFailed, pool });
   running = job;
   setRunning(true);
   return job.promise.finally(() => { running = null; setRunning(false); });
@@ -1074,7 +1075,7 @@ async function runPaper(scale) {
   const t0 = performance.now();
   // One pool for the six experiments: its workers stay warm (compiled, optimised code)
   // from one experiment to the next.
-  const pool = Array.from({ length: workers() }, () => new StageWorker((m) => fatal(`A training worker failed: ${m}`)));
+  const pool = Array.from({ length: workers() }, () => new StageWorker(trainingFailed));
   try {
     await paperExperiments(list, total, t0, pool);
   } finally {

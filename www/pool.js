@@ -97,19 +97,23 @@ export class LatestRunner {
 }
 
 /**
- * An experiment split across `workers` workers: each runs `experiment-slice` for a
- * chunk of repetitions at a time; a last call to `experiment-merge` combines the exact
- * partial sums, so the result does not depend on the number of workers or the chunks.
- * Chunks shrink as the work runs out (a quarter of each worker's share of what is
- * left, at least one repetition): few partials to merge (a partial is the same size
- * whatever it covers: ≈ 120 KB for the paper's 3000 episodes × 5 sets, and merging 200
- * of them took a second), and single repetitions at the end, so the workers finish
- * together. Returns {promise, cancel}. onProgress(done, total, etaSeconds).
+ * The repetitions of an experiment's next slice, with `left` still to hand out over
+ * `workers`: a quarter of each worker's share of what is left, at least one. So few
+ * partials to merge (a partial is the same size whatever it covers: ≈ 120 KB for the
+ * paper's 3000 episodes × 5 sets, and merging 200 of them took a second), and single
+ * repetitions at the end, so the workers finish together.
  */
 export function chunkSize(left, workers) {
   return Math.max(1, Math.floor(left / (4 * workers)));
 }
 
+/**
+ * An experiment split across `workers` workers (or the given `pool`): each runs
+ * `experiment-slice` for a chunk of repetitions at a time ([`chunkSize`]); a last call
+ * to `experiment-merge` combines the exact partial sums, so the result does not depend
+ * on the number of workers or the chunks.
+ * Returns {promise, cancel}. onProgress(done, total, etaSeconds).
+ */
 export function runExperiment(request, { workers, onProgress, onFatal, pool: kept }) {
   const total = request.repetitions;
   // A kept pool (the paper view's six experiments share one, so their workers stay

@@ -564,17 +564,7 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         let dest = [dest.row as u64, dest.col as u64];
         for set in &results.sets {
             let m = &set.summary;
-            let in_set = m
-                .subgoal_runs
-                .iter()
-                .find(|g| [g[0], g[1]] == dest)
-                .map_or(0, |g| g[2]);
-            let top: Vec<String> = m
-                .subgoal_runs
-                .iter()
-                .take(5)
-                .map(|g| format!("({},{}) {}", g[0], g[1], g[2]))
-                .collect();
+            let in_set = crate::experiment::runs_at(&m.subgoal_runs, dest);
             let _ = writeln!(
                 table,
                 "| {} | {} | {:.1} | {:.1} | {:.1} | {:.4} | {:.2} | {}/{} | {} |",
@@ -587,7 +577,7 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
                 m.mean_subgoals,
                 in_set,
                 results.repetitions,
-                top.join(", ")
+                crate::experiment::top_subgoals(&m.subgoal_runs, 5)
             );
         }
         out.push(json!({

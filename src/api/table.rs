@@ -3,6 +3,8 @@
 
 use serde_json::Value;
 
+use crate::experiment::{runs_at, top_subgoals};
+
 /// The rows of one result's option sets: set, first, last, all, capped, mean subgoals,
 /// the destination's runs (when the destination is known), the most frequent subgoals.
 fn rows(exp: Option<&str>, result: &Value, out: &mut Vec<Vec<String>>) -> Option<()> {
@@ -35,15 +37,9 @@ fn rows(exp: Option<&str>, result: &Value, out: &mut Vec<Vec<String>>) -> Option
         row.push(format!("{:.1} %", 100.0 * num("capped_fraction")?));
         row.push(format!("{:.2}", num("mean_subgoals")?));
         if let Some(d) = dest {
-            let n = runs.iter().find(|g| [g[0], g[1]] == d).map_or(0, |g| g[2]);
-            row.push(format!("{n}/{reps}"));
+            row.push(format!("{}/{reps}", runs_at(&runs, d)));
         }
-        let top: Vec<String> = runs
-            .iter()
-            .take(4)
-            .map(|g| format!("({},{}) {}", g[0], g[1], g[2]))
-            .collect();
-        row.push(top.join(", "));
+        row.push(top_subgoals(&runs, 4));
         out.push(row);
     }
     Some(())
@@ -99,7 +95,7 @@ pub fn summary_table(stage: &str, json: &str) -> Option<String> {
         })
         .collect();
     // Names and the subgoal list read from the left, numbers line up on the right.
-    let left = |c: usize| c + 1 == cols || head[c] == "set" || head[c] == "experiment";
+    let left = |c: usize| head[c] == "set" || head[c] == "experiment";
     let line = |cells: &[String]| {
         let parts: Vec<String> = cells
             .iter()

@@ -15,4 +15,4 @@ pub mod stats;
 
 pub use run::{agent_seed, rep_seed, Control, RepSubgoals, Runner};
 pub use spec::{Experiment, Learner, MAX_REPETITIONS, MAX_WINDOW, MAX_WORK, SUMMARY_EPISODES};
-pub use stats::{Partial, Results, SetResult, SetSums, Summary};
+pub use stats::{runs_at, top_subgoals, Partial, Results, SetResult, SetSums, Summary};

@@ -233,6 +233,24 @@ impl Partial {
     }
 }
 
+/// In how many repetitions a [`Summary::subgoal_runs`] list (`[row, col, runs]`) held
+/// the cell `[row, col]` (0 if never).
+pub fn runs_at(runs: &[[u64; 3]], cell: [u64; 2]) -> u64 {
+    runs.iter()
+        .find(|g| [g[0], g[1]] == cell)
+        .map_or(0, |g| g[2])
+}
+
+/// The first `k` entries of a [`Summary::subgoal_runs`] list as "(row,col) runs, …".
+pub fn top_subgoals(runs: &[[u64; 3]], k: usize) -> String {
+    let top: Vec<String> = runs
+        .iter()
+        .take(k)
+        .map(|g| format!("({},{}) {}", g[0], g[1], g[2]))
+        .collect();
+    top.join(", ")
+}
+
 /// The summary of one option set.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
