@@ -345,6 +345,24 @@ fn an_experiment_writes_its_csv_and_svg_where_asked() {
     // The numbers are those of the same experiment without files.
     let without: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
     assert_eq!(with, without);
+    // The result names its destination (four rooms' G is the corner (1,1)), so the
+    // terminal table has the column of runs whose L holds it: none for A and A+H.
+    assert_eq!(without["destination"], serde_json::json!([1, 1]));
+    let table = options_playground::api::summary_table(
+        "experiment",
+        &String::from_utf8(plain.stdout).unwrap(),
+    )
+    .unwrap();
+    let head: Vec<&str> = table.lines().next().unwrap().split_whitespace().collect();
+    assert_eq!(
+        head[..8],
+        ["set", "first", "20", "last", "20", "all", "capped", "subgoals"],
+        "{table}"
+    );
+    assert_eq!(head[8], "dest.", "{table}");
+    for line in table.lines().skip(1) {
+        assert!(line.contains(" 0/2"), "{table}");
+    }
     let csv_path = dir.join("sub/walls-2.csv");
     let svg_path = dir.join("sub/walls-2.svg");
     assert_eq!(

@@ -899,6 +899,18 @@ function workers() {
   return Number.isInteger(n) && n >= 1 ? Math.min(n, 32) : navigator.hardwareConcurrency || 2;
 }
 const trainingFailed = (m) => fatal(`A training worker failed: ${m}`);
+// The training workers, kept between runs so their wasm stays compiled and optimised
+// (a fresh worker runs its first slices in V8's baseline code): made on the first run,
+// made anew when the worker count changes or after a cancel, which has to end them.
+let trainPool = null;
+function trainingPool() {
+  const n = workers();
+  if (!trainPool || trainPool.length !== n || trainPool.some((w) => w.terminated)) {
+    trainPool?.forEach((w) => w.terminate());
+    trainPool = Array.from({ length: n }, () => new StageWorker(trainingFailed));
+  }
+  return trainPool;
+}
 function startExperiment(request, onProgress, pool) {
   const job = runExperiment(request, { workers: workers(), onProgress, onFatal: trainingFailed, pool });
   running = job;
@@ -910,10 +922,8 @@ function progressText(done, total, eta) {
 }
 $('train').onclick = async () => {
   let req;
-  let dest;
   try {
     req = experimentRequest(state, await shownSubgoals(state.params.sets));
-    dest = [...state.destination];
   } catch (e) {
     $('progress-text').textContent = `Not started: ${e.message}`;
     say(e.message, 'error');
@@ -923,12 +933,11 @@ $('train').onclick = async () => {
   $('progress-text').textContent = `0 / ${req.repetitions} runs · starting ${Math.min(workers(), req.repetitions)} workers`;
   const t0 = performance.now();
   try {
-    const res = await startExperiment(req, (done, total, eta) => { $('progress').value = done / total; $('progress-text').textContent = progressText(done, total, eta); });
+    const res = await startExperiment(req, (done, total, eta) => { $('progress').value = done / total; $('progress-text').textContent = progressText(done, total, eta); }, trainingPool());
     $('progress').value = 1;
     const secs = (performance.now() - t0) / 1000;
     $('progress-text').textContent = `${req.repetitions} / ${req.repetitions} runs · done in ${secs.toFixed(1)} s · ${rateText(totalSteps(res), secs)}`;
     res.request = req;
-    res.destination = dest;
     showResults(res);
   } catch (e) {
     if (e instanceof CancelledError) { $('progress-text').textContent = 'Cancelled'; return; }
@@ -1073,14 +1082,9 @@ async function runPaper(scale) {
   paperRun = { id: (paperRun?.id ?? 0) + 1, change, setups: list, requests: list.map((x) => x.request ?? x), results: [] };
   const total = list.reduce((a, x) => a + (x.request ?? x).repetitions, 0);
   const t0 = performance.now();
-  // One pool for the six experiments: its workers stay warm (compiled, optimised code)
-  // from one experiment to the next.
-  const pool = Array.from({ length: workers() }, () => new StageWorker(trainingFailed));
-  try {
-    await paperExperiments(list, total, t0, pool);
-  } finally {
-    pool.forEach((w) => w.terminate());
-  }
+  // The kept training workers for all six experiments: they stay warm (compiled,
+  // optimised code) from one experiment to the next.
+  await paperExperiments(list, total, t0, trainingPool());
 }
 async function paperExperiments(list, total, t0, pool) {
   let doneBefore = 0;
@@ -1190,5 +1194,7 @@ window.__playground = {
   paperSeries: () => paperCharts.map((c) => c.series.map((x) => x.mean.length)),
   paperRun: () => paperRun,
   runningWorkers: () => StageWorker.live - 2, // all but the stage and the plan worker
+  keptWorkers: () => trainPool?.filter((w) => !w.terminated).length ?? 0,
+  workerCount: workers, // the Workers field, or the cores
 };
 document.documentElement.dataset.ready = 'true';

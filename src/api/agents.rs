@@ -189,7 +189,7 @@ pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<Value> {
     super::PROGRESS.expect(episodes_of(&p));
     let partial = run_parsed(&p, None)?;
     let results = Results::from_partial(&p.exp, &partial, p.world.mdp.coords())?;
-    let mut v = to_value(&results)?;
+    let mut v = results_value(&p, &results)?;
     if let Some(dir) = dir {
         let files = write_plots(&dir, &stem, &results, &stem)?;
         if let Value::Object(m) = &mut v {
@@ -310,11 +310,26 @@ pub(super) fn merge_stage(mut req: Map<String, Value>) -> Result<Value> {
         part.check(&p.exp)?;
         total.merge(&part)?;
     }
-    to_value(&Results::from_partial(
-        &p.exp,
-        &total,
-        p.world.mdp.coords(),
-    )?)
+    results_value(
+        &p,
+        &Results::from_partial(&p.exp, &total, p.world.mdp.coords())?,
+    )
+}
+
+/// An experiment's results as the stages return them, with the destination's cell
+/// `[row, col]` (so the result says where its runs went, as `paper`'s do, and the
+/// summary table can count the runs whose L holds it).
+fn results_value(p: &Parsed, results: &Results) -> Result<Value> {
+    let mut v = to_value(results)?;
+    if let Value::Object(m) = &mut v {
+        m.insert("destination".into(), json!(destination_of(p)));
+    }
+    Ok(v)
+}
+
+fn destination_of(p: &Parsed) -> [u64; 2] {
+    let d = p.world.mdp.coord(p.world.mdp.destination());
+    [d.row as u64, d.col as u64]
 }
 
 /// The `train` stage: one agent, one set, the streams of repetition 0 of the same
@@ -560,8 +575,7 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?, p.world.mdp.coords())?;
         let title = setup_title(&s);
         let files = write_plots(&dir, &s.id, &results, &title)?;
-        let dest = p.world.mdp.coord(p.world.mdp.destination());
-        let dest = [dest.row as u64, dest.col as u64];
+        let dest = destination_of(&p);
         for set in &results.sets {
             let m = &set.summary;
             let in_set = crate::experiment::runs_at(&m.subgoal_runs, dest);

@@ -576,8 +576,17 @@ await step('cancel the paper view\'s full run: its workers go, and it runs again
     await p.click('#paper-quick');
     const msg = await waitText(p, 'paper-progress-text', /done in|Failed/, 120000);
     check(/120 \/ 120 runs · done in/.test(msg), `after cancel: ${msg}`);
-    check(await p.evaluate(() => window.__playground.runningWorkers()) === 0, 'the quick run left workers running');
-    return `cancelled, no workers left; then ${msg}`;
+    // The training workers are kept (warm) for the next run, and only they are left.
+    const kept = await p.evaluate(() => [window.__playground.runningWorkers(), window.__playground.keptWorkers(), window.__playground.workerCount()]);
+    check(kept[0] === kept[2] && kept[1] === kept[2], `after the quick run ${kept[0]} workers are alive and ${kept[1]} kept, for ${kept[2]} asked`);
+    // A training run reuses them.
+    await setParam(p, 'repetitions', 4);
+    await setParam(p, 'episodes', 50);
+    await p.click('#train');
+    await waitText(p, 'progress-text', /done in|Failed/, 60000);
+    const after = await p.evaluate(() => window.__playground.runningWorkers());
+    check(after === kept[2], `a training run after the paper view left ${after} workers alive, for ${kept[2]} kept`);
+    return `cancelled, no workers left; then ${msg}; its ${kept[2]} workers kept and reused`;
   } finally {
     await fresh.close();
   }
