@@ -892,6 +892,8 @@ function setRunning(on) {
   $('paper-quick').disabled = on || !has('paper-setups');
   $('paper-full').disabled = on || !has('paper-setups');
   $('paper-cancel').disabled = !on;
+  $('agent-train').disabled = on;
+  $('agent-cancel').disabled = !on;
 }
 const canTrain = () => has('experiment-slice') && has('experiment-merge');
 function workers() {
@@ -1008,7 +1010,13 @@ $('agent-train').onclick = async () => {
   $('agent-info').textContent = `Training one ${set.replace(/\+/g, '∪')} agent (${state.params.episodes} episodes)…`;
   $('agent-train').disabled = true;
   try {
-    const { result, ms } = await stageWorker.call('train', trainRequest(state, set, await shownSubgoals([set])));
+    const req = trainRequest(state, set, await shownSubgoals([set]));
+    // On a training worker, not the stage worker, so a long training can be cancelled
+    // (which ends that worker) and does not hold up the other cards' stages.
+    const w = trainingPool()[0];
+    running = { cancel: () => w.terminate() };
+    setRunning(true);
+    const { result, ms } = await w.call('train', req).finally(() => { running = null; setRunning(false); });
     pipe.agent = result;
     pipe.agent.frames = agentFrames(result);
     pipe.agentStep = -1;
@@ -1024,12 +1032,12 @@ $('agent-train').onclick = async () => {
     $('layer-agent').checked = true;
     draw();
   } catch (e) {
-    if (e instanceof CancelledError) return;
-    $('agent-info').textContent = `Could not train: ${e.message}`;
+    $('agent-info').textContent = e instanceof CancelledError ? 'Cancelled.' : `Could not train: ${e.message}`;
   } finally {
-    $('agent-train').disabled = false;
+    $('agent-train').disabled = !!running;
   }
 };
+$('agent-cancel').onclick = () => running?.cancel();
 $('agent-play').onclick = () => {
   const a = pipe.agent;
   if (!a) return;

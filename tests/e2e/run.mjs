@@ -592,6 +592,40 @@ await step('cancel the paper view\'s full run: its workers go, and it runs again
   }
 });
 
+await step('cancel a long agent training: the page stays live, the agent card trains again', async () => {
+  const fresh = await browser.newContext({ viewport: { width: 1440, height: 1000 } });
+  try {
+    const p = await openPage(fresh, base);
+    // H alone at the corner: nearly every episode runs to the cap, 10⁹ steps in all.
+    await setParam(p, 'episodes', 100000);
+    await setParam(p, 'cap', 10000);
+    await p.selectOption('#agent-set', 'H');
+    await p.click('#agent-train');
+    await p.waitForFunction(() => !document.getElementById('agent-cancel').disabled, null, { timeout: 20000 });
+    check(await p.$eval('#train', (e) => e.disabled), 'Train is enabled while the agent trains');
+    // The other cards' stages still answer: new demonstrations while the agent trains.
+    const before = await text(p, 'demos-info');
+    await p.click('#new-seed');
+    await p.waitForFunction((b) => { const t = document.getElementById('demos-info').textContent; return t !== b && /demonstrations/.test(t); }, before, { timeout: 10000 })
+      .catch(() => { throw new Error('no new demonstrations while the agent trained'); });
+    await p.waitForTimeout(300);
+    const t0 = Date.now();
+    await p.click('#agent-cancel');
+    await waitText(p, 'agent-info', /Cancelled/, 5000);
+    const ms = Date.now() - t0;
+    check(ms < 2000, `cancelling took ${ms} ms`);
+    check(!(await p.$eval('#agent-train', (e) => e.disabled)) && !(await p.$eval('#train', (e) => e.disabled)), 'a button stays disabled after cancelling');
+    await setParam(p, 'episodes', 40);
+    await p.click('#agent-train');
+    await waitText(p, 'agent-info', /run 1 of the experiment\): 40 episodes/, 30000);
+    const alive = await p.evaluate(() => [window.__playground.runningWorkers(), window.__playground.workerCount()]);
+    check(alive[0] === alive[1], `${alive[0]} training workers alive after cancel and retrain, for ${alive[1]}`);
+    return `cancelled in ${ms} ms; demonstrations drawn meanwhile; trained again; ${alive[0]} workers alive`;
+  } finally {
+    await fresh.close();
+  }
+}, { needs: ['train'] });
+
 await step('malformed links: a clear message, saved work survives', async () => {
   const saved = await page.evaluate(() => localStorage.getItem('options-playground/state'));
   check(saved && saved.includes('g=13.13'), 'nothing saved to protect');
