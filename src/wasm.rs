@@ -52,6 +52,22 @@ pub fn run(stage: &str, request: &str) -> Result<String, JsError> {
     api::run(stage, request).map_err(js_err)
 }
 
+/// Runs a JSON stage as `run` does, calling `onProgress(episodes)` while a long
+/// experiment runs, with the episodes it has finished so far in this call (as each
+/// set's repetition ends, and within one after every ≈ 10⁶ primitive steps), so the
+/// worker can tell the page. A callback that throws is ignored.
+#[wasm_bindgen(js_name = runWithProgress)]
+pub fn run_with_progress(
+    stage: &str,
+    request: &str,
+    on_progress: js_sys::Function,
+) -> Result<String, JsError> {
+    let report = move |n: u64| {
+        let _ = on_progress.call1(&JsValue::NULL, &JsValue::from_f64(n as f64));
+    };
+    api::run_reporting(stage, request, Box::new(report)).map_err(js_err)
+}
+
 /// The goal groups `learn-options` would still solve for `request` in this instance
 /// (see `api::learn_options_groups`), as a Uint32Array.
 #[wasm_bindgen(js_name = learnOptionsGroups)]

@@ -330,8 +330,8 @@ fn train_is_repetition_zero_of_the_experiment() {
     );
 }
 
-#[test]
-fn a_cancelled_run_stops_with_cancelled() {
+/// The four-rooms wall world with its destination (1,1), and its hallways.
+fn wall_world() -> (Mdp, Vec<StateId>) {
     let mdp = Mdp::new(
         &options_playground::grid::Preset::FourRoomsWall
             .grid(None, 0)
@@ -339,6 +339,16 @@ fn a_cancelled_run_stops_with_cancelled() {
         Dynamics::default(),
     )
     .unwrap();
+    let hand = options_playground::grid::FOUR_ROOMS_HALLWAYS
+        .iter()
+        .map(|&c| mdp.state_at(c).unwrap())
+        .collect();
+    (mdp, hand)
+}
+
+#[test]
+fn a_cancelled_run_stops_with_cancelled() {
+    let (mdp, _) = wall_world();
     let exp = Experiment {
         sets: vec![SetSpec::named("A").unwrap()],
         repetitions: 50,
@@ -348,7 +358,7 @@ fn a_cancelled_run_stops_with_cancelled() {
     let flag = AtomicBool::new(true);
     let ctl = Control {
         cancel: Some(&flag),
-        progress: None,
+        ..Control::default()
     };
     for threads in [1, 2] {
         assert_eq!(
@@ -356,6 +366,68 @@ fn a_cancelled_run_stops_with_cancelled() {
             Error::Cancelled
         );
     }
+}
+
+/// Progress moves within a long repetition, not only at its end: after every
+/// `REPORT_STEPS` primitive steps an agent has taken, counted from its episodes' lengths
+/// (here one repetition, so the sums are that agent's own), and the reports change no
+/// result.
+#[test]
+fn progress_is_reported_within_long_repetitions_and_changes_nothing() {
+    use options_playground::experiment::REPORT_STEPS;
+    use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
+    use std::sync::Mutex;
+    let (mdp, hand) = wall_world();
+    // H alone at the corner runs into the cap: 10⁴ steps an episode, ≈ 100 episodes
+    // between reports. A converges to short episodes.
+    let exp = Experiment {
+        sets: vec![SetSpec::named("H").unwrap(), SetSpec::named("A").unwrap()],
+        agent: AgentParams {
+            episodes: 400,
+            cap: 10_000,
+            ..Default::default()
+        },
+        repetitions: 1,
+        seed: 5,
+        ..Default::default()
+    };
+    let runner = Runner::new(&mdp, &hand, &exp, None).unwrap();
+    let plain = runner.run(0..1, 1, &Control::default()).unwrap();
+    let done = AtomicU64::new(0);
+    let seen = Mutex::new(Vec::new());
+    let hook = || seen.lock().unwrap().push(done.load(Relaxed));
+    let ctl = Control {
+        progress: Some(&done),
+        on_progress: Some(&hook),
+        ..Control::default()
+    };
+    let reported = runner.run(0..1, 1, &ctl).unwrap();
+    assert_eq!(reported, plain);
+    // The reports the rule gives, from each episode's steps: set by set, a report when
+    // the steps since the last one reach REPORT_STEPS, and one at the set's end.
+    let mut want = Vec::new();
+    let mut total = 0;
+    for set in &plain.sets {
+        let (mut since, mut last) = (0, total);
+        for (e, &n) in set.steps.iter().enumerate() {
+            since += n;
+            if since >= REPORT_STEPS {
+                want.push(total + e as u64 + 1);
+                (since, last) = (0, total + e as u64 + 1);
+            }
+        }
+        total += set.steps.len() as u64;
+        if last < total {
+            want.push(total);
+        }
+    }
+    let seen = seen.into_inner().unwrap();
+    assert_eq!(seen, want);
+    assert!(
+        seen.len() >= 4,
+        "H's repetition reported only at its end: {seen:?}"
+    );
+    assert_eq!(done.load(Relaxed), 800);
 }
 
 #[test]

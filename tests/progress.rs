@@ -27,4 +27,28 @@ fn experiment_and_paper_announce_their_episodes_and_count_them_done() {
     )
     .is_err());
     assert_eq!(api::PROGRESS.get(), (600, 600));
+
+    // `run_reporting` (what wasm's runWithProgress calls): the episodes this call has
+    // finished, counted from 0, rising within H's long repetitions (capped episodes of
+    // 10⁴ steps: a report every ≈ 100), ending at all of them; the same output as `run`.
+    let req = json!({"preset": "four-rooms-wall", "sets": ["H", "A"], "repetitions": 2,
+        "seed": 4, "threads": 1, "agent": {"episodes": 300, "cap": 10000}})
+    .to_string();
+    let seen = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let log = seen.clone();
+    let out = api::run_reporting(
+        "experiment",
+        &req,
+        Box::new(move |n| log.borrow_mut().push(n)),
+    )
+    .unwrap();
+    let seen = seen.borrow().clone();
+    assert!(seen.windows(2).all(|w| w[0] < w[1]), "{seen:?}");
+    assert_eq!(seen.last(), Some(&1200));
+    assert!(seen.len() >= 2 * 2 + 4, "too few reports: {seen:?}");
+    assert!(
+        seen[0] < 300,
+        "H's first repetition reported only at its end: {seen:?}"
+    );
+    assert_eq!(out, api::run("experiment", &req).unwrap());
 }

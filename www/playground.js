@@ -920,7 +920,7 @@ function startExperiment(request, onProgress, pool) {
   return job.promise.finally(() => { running = null; setRunning(false); });
 }
 function progressText(done, total, eta) {
-  return `${done} / ${total} runs${done < total ? ` · about ${eta < 90 ? `${Math.ceil(eta)} s` : `${Math.ceil(eta / 60)} min`} left` : ' · merging'}`;
+  return `${Math.floor(done)} / ${total} runs${done < total ? ` · about ${eta < 90 ? `${Math.ceil(eta)} s` : `${Math.ceil(eta / 60)} min`} left` : ' · merging'}`;
 }
 $('train').onclick = async () => {
   let req;

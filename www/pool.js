@@ -23,8 +23,9 @@ export class StageWorker {
   #spawn() {
     this.worker = new Worker(WORKER_URL, { type: 'module' });
     this.worker.onmessage = (e) => {
-      const { id, result, error, fatal, ms } = e.data;
+      const { id, result, error, fatal, ms, progress } = e.data;
       const p = this.pending.get(id);
+      if (progress !== undefined) { p?.onProgress?.(progress); return; }
       if (fatal) this.#crash(error);
       if (!p) return;
       this.pending.delete(id);
@@ -46,12 +47,15 @@ export class StageWorker {
     this.#spawn();
   }
 
-  /** Runs a stage; resolves to {result, ms}. */
-  call(stage, request, { parse = true } = {}) {
+  /**
+   * Runs a stage; resolves to {result, ms}. With `onProgress`, an experiment stage calls
+   * it with the episodes it has finished so far (a few times a second at most).
+   */
+  call(stage, request, { parse = true, onProgress } = {}) {
     const id = this.nextId++;
     return new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve, reject });
-      this.worker.postMessage({ id, stage, request, parse });
+      this.pending.set(id, { resolve, reject, onProgress });
+      this.worker.postMessage({ id, stage, request, parse, progress: !!onProgress });
     });
   }
 
@@ -112,7 +116,8 @@ export function chunkSize(left, workers) {
  * `experiment-slice` for a chunk of repetitions at a time ([`chunkSize`]); a last call
  * to `experiment-merge` combines the exact partial sums, so the result does not depend
  * on the number of workers or the chunks.
- * Returns {promise, cancel}. onProgress(done, total, etaSeconds).
+ * Returns {promise, cancel}. onProgress(done, total, etaSeconds), where `done` counts the
+ * finished repetitions plus the running slices' finished episodes as fractions of one.
  */
 export function runExperiment(request, { workers, onProgress, onFatal, pool: kept }) {
   const total = request.repetitions;
@@ -129,6 +134,17 @@ export function runExperiment(request, { workers, onProgress, onFatal, pool: kep
     const partials = [];
     let nextRep = 0;
     let done = 0;
+    // Episodes of one repetition (all its sets), to count the episodes the running
+    // slices report as fractions of repetitions.
+    const perRep = (request.sets?.length ?? 0) * (request.agent?.episodes ?? 0);
+    const running = new Map(); // worker → episodes its slice has finished
+    const report = () => {
+      let part = 0;
+      if (perRep > 0) for (const e of running.values()) part += e / perRep;
+      const runs = Math.min(total, done + part);
+      const elapsed = (performance.now() - t0) / 1000;
+      if (runs > 0) onProgress?.(runs, total, runs < total ? (elapsed / runs) * (total - runs) : 0);
+    };
     const base = JSON.stringify(request);
     const sliceRequest = (start, end) => `${base.slice(0, -1)},"reps":[${start},${end}]}`;
     const feed = async (w) => {
@@ -136,11 +152,12 @@ export function runExperiment(request, { workers, onProgress, onFatal, pool: kep
         const start = nextRep;
         const end = Math.min(total, start + chunkSize(total - start, n));
         nextRep = end;
-        const { result } = await w.call('experiment-slice', sliceRequest(start, end), { parse: false });
+        const onSlice = (episodes) => { running.set(w, Math.min(episodes, (end - start) * perRep)); report(); };
+        const { result } = await w.call('experiment-slice', sliceRequest(start, end), { parse: false, onProgress: onSlice });
+        running.delete(w);
         partials.push(result);
         done += end - start;
-        const elapsed = (performance.now() - t0) / 1000;
-        onProgress?.(done, total, done < total ? (elapsed / done) * (total - done) : 0);
+        report();
       }
     };
     Promise.all(pool.map(feed)).then(async () => {

@@ -1,6 +1,7 @@
 // A stage worker: loads the wasm once and runs JSON stages off the main thread.
-// In:  {id, stage, request (string or object), parse (bool)}
+// In:  {id, stage, request (string or object), parse (bool), progress (bool)}
 // Out: {id, result (string, or the parsed object when parse), ms} or {id, error, fatal};
+// with `progress`, before that {id, progress: episodes finished} now and then;
 // a learn-options reply also says how many helpers solved a part (`helpers`).
 // `fatal` means the module panicked: the page then replaces this worker with a new one.
 //
@@ -19,7 +20,7 @@
 // `@solve-groups` {text, groups: Uint32Array} → packed rows (Uint8Array, transferred);
 // `@ping` → true once its module is loaded.
 import init, {
-  run, hasPanicked, World, learnOptionsGroups, solveGoalGroups, importGoalGroups,
+  run, runWithProgress, hasPanicked, World, learnOptionsGroups, solveGoalGroups, importGoalGroups,
 } from './pkg/options_playground.js';
 
 const ready = init();
@@ -136,8 +137,23 @@ function plan({ map, dynamics }) {
   }
 }
 
+/**
+ * Runs a stage that reports the episodes it has finished (`runWithProgress`), posting
+ * {id, progress} to the page at most every 100 ms. (The callback must not call back
+ * into the module.)
+ */
+function runReporting(id, stage, req) {
+  let last = performance.now();
+  return runWithProgress(stage, req, (episodes) => {
+    const now = performance.now();
+    if (now - last < 100) return;
+    last = now;
+    self.postMessage({ id, progress: episodes });
+  });
+}
+
 self.onmessage = async (e) => {
-  const { id, stage, request, parse } = e.data;
+  const { id, stage, request, parse, progress } = e.data;
   try {
     await ready;
   } catch (err) {
@@ -161,7 +177,8 @@ self.onmessage = async (e) => {
       return;
     }
     const req = typeof request === 'string' ? request : JSON.stringify(request);
-    const { text, helpers } = stage === 'learn-options' ? await learnOptions(req) : { text: run(stage, req) };
+    const { text, helpers } = stage === 'learn-options' ? await learnOptions(req)
+      : { text: progress ? runReporting(id, stage, req) : run(stage, req) };
     const reply = { id, result: parse ? JSON.parse(text) : text, ms: performance.now() - t0 };
     if (helpers !== undefined) reply.helpers = helpers;
     self.postMessage(reply);

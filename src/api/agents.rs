@@ -156,6 +156,7 @@ fn run_parsed(p: &Parsed, reps: Option<(u32, u32)>) -> Result<Partial> {
     let (a, b) = reps.unwrap_or((0, p.exp.repetitions));
     let ctl = Control {
         progress: Some(&super::PROGRESS.done),
+        on_progress: Some(&super::notify),
         ..Control::default()
     };
     runner.run(a..b, p.threads, &ctl)

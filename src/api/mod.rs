@@ -130,6 +130,38 @@ fn parse_object(request: &str) -> Result<Map<String, Value>> {
     Ok(map)
 }
 
+/// A report of episodes finished (see [`run_reporting`]).
+pub type Report = Box<dyn Fn(u64)>;
+
+thread_local! {
+    /// The report [`run_reporting`] installed for the call running on this thread.
+    static REPORT: std::cell::RefCell<Option<Report>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `stage` as [`run`] does; while it runs, `report(episodes)` is called with the
+/// episodes its experiments have finished so far in this call, each time [`PROGRESS`]
+/// advances on this thread: as each set's repetition ends, and within one after every
+/// [`crate::experiment::REPORT_STEPS`] primitive steps. (Natively only the
+/// single-threaded runs advance it on the calling thread.) wasm uses it to tell the
+/// page, since nothing else runs there during the call.
+pub fn run_reporting(stage: &str, request: &str, report: Report) -> Result<String> {
+    let start = PROGRESS.get().0;
+    let report: Report = Box::new(move |done| report(done.saturating_sub(start)));
+    REPORT.with(|r| *r.borrow_mut() = Some(report));
+    let out = run(stage, request);
+    REPORT.with(|r| *r.borrow_mut() = None);
+    out
+}
+
+/// Passes [`PROGRESS`]'s count to this thread's report, if one is installed.
+fn notify() {
+    REPORT.with(|r| {
+        if let Some(f) = &*r.borrow() {
+            f(PROGRESS.get().0)
+        }
+    });
+}
+
 /// Runs `stage` on a JSON request and returns the JSON result.
 pub fn run(stage: &str, request: &str) -> Result<String> {
     let map = parse_object(request)?;

@@ -37,18 +37,48 @@ use crate::plan::{Plan, Planner};
 use crate::rng::{derive_seed, stream, Rng};
 
 /// Cancellation and progress for long runs.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Default)]
 pub struct Control<'a> {
     /// Set it (from any thread) to stop; the run returns [`Error::Cancelled`].
     pub cancel: Option<&'a AtomicBool>,
-    /// Advanced by a set's episodes each time one repetition of the set finishes (once
-    /// per set and repetition, so threads do not contend on it).
+    /// Advanced by the episodes an agent has finished: when one repetition of a set
+    /// ends, and within a long one after every [`REPORT_STEPS`] primitive steps (so
+    /// threads hardly ever contend on it, and a run of one long repetition still moves).
     pub progress: Option<&'a AtomicU64>,
+    /// Called (on the running thread) after each advance of `progress`: how wasm, where
+    /// nothing else runs during the call, tells the page.
+    pub on_progress: Option<&'a (dyn Fn() + Sync)>,
 }
+
+impl std::fmt::Debug for Control<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Control")
+            .field("cancel", &self.cancel)
+            .field("progress", &self.progress)
+            .field("on_progress", &self.on_progress.is_some())
+            .finish()
+    }
+}
+
+/// Within a set's repetition, progress is reported after at least this many primitive
+/// steps (≈ 10–20 ms of one core's work).
+pub const REPORT_STEPS: u64 = 1 << 20;
 
 impl Control<'_> {
     fn cancelled(&self) -> bool {
         self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+
+    fn advance(&self, episodes: u64) {
+        if episodes == 0 {
+            return;
+        }
+        if let Some(p) = self.progress {
+            p.fetch_add(episodes, Ordering::Relaxed);
+            if let Some(f) = self.on_progress {
+                f();
+            }
+        }
     }
 }
 
@@ -237,16 +267,20 @@ impl<'a> Runner<'a> {
             let mut agent = Agent::new(&tables, self.exp.agent, agent_seed(self.exp.seed, set, r));
             let sums = &mut acc.sets[i];
             sums.record_subgoals(tables.subgoals());
+            let (mut reported, mut steps) = (0, 0u64);
             for e in 0..episodes {
                 if ctl.cancelled() || stop.load(Ordering::Relaxed) {
                     return Err(Error::Cancelled);
                 }
                 let ep = agent.episode();
                 sums.record(e, ep.steps, !ep.reached);
+                steps += ep.steps as u64;
+                if steps >= REPORT_STEPS {
+                    ctl.advance((e + 1 - reported) as u64);
+                    (reported, steps) = (e + 1, 0);
+                }
             }
-            if let Some(p) = ctl.progress {
-                p.fetch_add(episodes as u64, Ordering::Relaxed);
-            }
+            ctl.advance((episodes - reported) as u64);
         }
         Ok(())
     }

@@ -269,7 +269,7 @@ await step('train a small experiment in workers: chart has data, progress 100 %'
 }, { needs: ['experiment-slice', 'experiment-merge'] });
 
 await step('cancel a run without freezing the page', async () => {
-  await setParam(page, 'repetitions', 400);
+  await setParam(page, 'repetitions', 1000);
   await setParam(page, 'episodes', 2000);
   await page.click('#train');
   await page.waitForFunction(() => !document.getElementById('cancel').disabled);
@@ -281,6 +281,14 @@ await step('cancel a run without freezing the page', async () => {
   }));
   metrics.longestFrameWhileTrainingMs = Math.max(...frames);
   check(metrics.longestFrameWhileTrainingMs < 100, `a frame took ${metrics.longestFrameWhileTrainingMs.toFixed(0)} ms while training`);
+  // The bar runs ahead of the finished runs (slices of 125 here): the running slices
+  // report the episodes they have finished.
+  const moved = await page.waitForFunction(() => {
+    const v = document.getElementById('progress').value;
+    const m = document.getElementById('progress-text').textContent.match(/^(\d+) \/ 1000 runs · about/);
+    return m && v * 1000 - Number(m[1]) > 0.01 && [v, Number(m[1])];
+  }, null, { timeout: 10000 }).then((h) => h.jsonValue(), () => null);
+  check(moved !== null, `the progress bar never ran ahead of the finished runs: ${await text(page, 'progress-text')}`);
   await page.waitForTimeout(300);
   const t0 = Date.now();
   await page.click('#cancel');
@@ -291,7 +299,7 @@ await step('cancel a run without freezing the page', async () => {
   await setParam(page, 'episodes', 60);
   const leftover = await page.evaluate(() => window.__playground.runningWorkers());
   check(leftover === 0, `${leftover} training workers still alive after cancelling`);
-  return `cancelled in ${Date.now() - t0} ms; longest frame while running ${metrics.longestFrameWhileTrainingMs.toFixed(0)} ms`;
+  return `progress ${(100 * moved[0]).toFixed(2)} % with ${moved[1]} runs finished; cancelled in ${Date.now() - t0} ms; longest frame while running ${metrics.longestFrameWhileTrainingMs.toFixed(0)} ms`;
 }, { needs: ['experiment-slice', 'experiment-merge'] });
 
 let agent = null;
