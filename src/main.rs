@@ -66,7 +66,7 @@ fn read_stdin() -> Result<String, String> {
 fn run(stage: &str, request: &str) -> Result<String, String> {
     // The long stages show how far they are on a terminal (never in a pipe or a log:
     // stderr then carries only a refusal's one line).
-    let show = matches!(stage, "experiment" | "paper") && std::io::stderr().is_terminal();
+    let show = matches!(stage, "train" | "experiment" | "paper") && std::io::stderr().is_terminal();
     if !show {
         return api::run(stage, request).map_err(|e| e.message());
     }

@@ -51,4 +51,21 @@ fn experiment_and_paper_announce_their_episodes_and_count_them_done() {
         "H's first repetition reported only at its end: {seen:?}"
     );
     assert_eq!(out, api::run("experiment", &req).unwrap());
+
+    // `train` too: one agent's episodes, announced and done, reported as they pass.
+    let before = api::PROGRESS.get();
+    let req = json!({"preset": "four-rooms-wall", "set": "H", "seed": 4,
+        "agent": {"episodes": 500, "cap": 10000}})
+    .to_string();
+    let seen = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let log = seen.clone();
+    let out =
+        api::run_reporting("train", &req, Box::new(move |n| log.borrow_mut().push(n))).unwrap();
+    let seen = seen.borrow().clone();
+    assert!(seen.windows(2).all(|w| w[0] < w[1]), "{seen:?}");
+    assert_eq!(seen.last(), Some(&500));
+    assert!(seen.len() >= 3 && seen[0] < 500, "{seen:?}");
+    let after = api::PROGRESS.get();
+    assert_eq!((after.0 - before.0, after.1 - before.1), (500, 500));
+    assert_eq!(out, api::run("train", &req).unwrap());
 }

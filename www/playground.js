@@ -1016,7 +1016,9 @@ $('agent-train').onclick = async () => {
     const w = trainingPool()[0];
     running = { cancel: () => w.terminate() };
     setRunning(true);
-    const { result, ms } = await w.call('train', req).finally(() => { running = null; setRunning(false); });
+    const episodes = req.agent?.episodes ?? 0;
+    const onProgress = (n) => { $('agent-info').textContent = `Training one ${set.replace(/\+/g, '∪')} agent: ${n} of ${episodes} episodes…`; };
+    const { result, ms } = await w.call('train', req, { onProgress }).finally(() => { running = null; setRunning(false); });
     pipe.agent = result;
     pipe.agent.frames = agentFrames(result);
     pipe.agentStep = -1;

@@ -367,11 +367,20 @@ pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
     let mut agent = Agent::new(&tables, agent_params, aseed);
     let mut steps = Vec::with_capacity(agent_params.episodes as usize);
     let mut capped = 0u32;
-    for _ in 0..agent_params.episodes {
+    super::PROGRESS.expect(agent_params.episodes as u64);
+    let ctl = Control {
+        progress: Some(&super::PROGRESS.done),
+        on_progress: Some(&super::notify),
+        ..Control::default()
+    };
+    let mut tally = ctl.tally();
+    for e in 0..agent_params.episodes {
         let ep = agent.episode();
         steps.push(ep.steps);
         capped += !ep.reached as u32;
+        tally.episode(e, ep.steps);
     }
+    tally.finish(agent_params.episodes);
     let n_opt = tables.n_options();
     let q: Vec<Vec<Option<f64>>> = (0..mdp.n_states())
         .map(|s| {

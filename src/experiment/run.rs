@@ -64,9 +64,44 @@ impl std::fmt::Debug for Control<'_> {
 /// steps (≈ 10–20 ms of one core's work).
 pub const REPORT_STEPS: u64 = 1 << 20;
 
-impl Control<'_> {
-    fn cancelled(&self) -> bool {
+/// One agent's episodes as they finish ([`Control::tally`]).
+pub struct Tally<'c, 'a> {
+    ctl: &'c Control<'a>,
+    reported: u64,
+    steps: u64,
+}
+
+impl Tally<'_, '_> {
+    /// Episode `e` (0-based) took `steps`: progress advances once REPORT_STEPS steps
+    /// have gathered since it last did.
+    pub fn episode(&mut self, e: u32, steps: u32) {
+        self.steps += steps as u64;
+        if self.steps >= REPORT_STEPS {
+            self.ctl.advance(e as u64 + 1 - self.reported);
+            (self.reported, self.steps) = (e as u64 + 1, 0);
+        }
+    }
+
+    /// The agent has run `episodes` in all: the rest of them.
+    pub fn finish(self, episodes: u32) {
+        self.ctl.advance(episodes as u64 - self.reported);
+    }
+}
+
+impl<'a> Control<'a> {
+    /// Whether the run is to stop.
+    pub fn cancelled(&self) -> bool {
         self.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    }
+
+    /// A tally of one agent's episodes that advances `progress` by the rule of
+    /// [`REPORT_STEPS`].
+    pub fn tally(&self) -> Tally<'_, 'a> {
+        Tally {
+            ctl: self,
+            reported: 0,
+            steps: 0,
+        }
     }
 
     fn advance(&self, episodes: u64) {
@@ -267,20 +302,16 @@ impl<'a> Runner<'a> {
             let mut agent = Agent::new(&tables, self.exp.agent, agent_seed(self.exp.seed, set, r));
             let sums = &mut acc.sets[i];
             sums.record_subgoals(tables.subgoals());
-            let (mut reported, mut steps) = (0, 0u64);
+            let mut tally = ctl.tally();
             for e in 0..episodes {
                 if ctl.cancelled() || stop.load(Ordering::Relaxed) {
                     return Err(Error::Cancelled);
                 }
                 let ep = agent.episode();
                 sums.record(e, ep.steps, !ep.reached);
-                steps += ep.steps as u64;
-                if steps >= REPORT_STEPS {
-                    ctl.advance((e + 1 - reported) as u64);
-                    (reported, steps) = (e + 1, 0);
-                }
+                tally.episode(e as u32, ep.steps);
             }
-            ctl.advance((episodes - reported) as u64);
+            tally.finish(episodes as u32);
         }
         Ok(())
     }

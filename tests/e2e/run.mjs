@@ -611,6 +611,8 @@ await step('cancel a long agent training: the page stays live, the agent card tr
     await p.click('#agent-train');
     await p.waitForFunction(() => !document.getElementById('agent-cancel').disabled, null, { timeout: 20000 });
     check(await p.$eval('#train', (e) => e.disabled), 'Train is enabled while the agent trains');
+    // The card counts the episodes as they pass.
+    const counted = await waitText(p, 'agent-info', /: [1-9]\d* of 100000 episodes/, 10000);
     // The other cards' stages still answer: new demonstrations while the agent trains.
     const before = await text(p, 'demos-info');
     await p.click('#new-seed');
@@ -628,7 +630,7 @@ await step('cancel a long agent training: the page stays live, the agent card tr
     await waitText(p, 'agent-info', /run 1 of the experiment\): 40 episodes/, 30000);
     const alive = await p.evaluate(() => [window.__playground.runningWorkers(), window.__playground.workerCount()]);
     check(alive[0] === alive[1], `${alive[0]} training workers alive after cancel and retrain, for ${alive[1]}`);
-    return `cancelled in ${ms} ms; demonstrations drawn meanwhile; trained again; ${alive[0]} workers alive`;
+    return `"${counted}"; cancelled in ${ms} ms; demonstrations drawn meanwhile; trained again; ${alive[0]} workers alive`;
   } finally {
     await fresh.close();
   }
