@@ -4,7 +4,9 @@
 //!
 //! The kernels are written once over a pair of f64 lanes ([`V2`](crate::simd::V2)), implemented with
 //! wasm SIMD (`simd128`, which the wasm build enables) and with SSE2 (every x86-64), plus
-//! a scalar fallback for other targets. Lanes matter most in wasm: V8 compiles a scalar
+//! a scalar fallback for other targets; where the build has AVX-512 (native builds are
+//! for the machine's CPU), rows of 8 are one 512-bit vector instead (`avx512`). Lanes
+//! matter most in wasm: V8 compiles a scalar
 //! wasm f64 `select` to a branch, and the selects here (which option is largest, which
 //! agrees with the action) are as good as random. Every lane operation is the IEEE
 //! operation of the scalar code (add, sub, mul; the max a comparison; a bit select), so
@@ -16,6 +18,8 @@
 //! maximum can see: it is compared (ties, interruption) or added to a target whose
 //! update q + α (t − q) gives the same bits for t = ±0.
 
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+pub(super) use avx512::{intra_row8_masks, update_lane8};
 pub(super) use imp::{intra_row, prim_update, row_max, tie_mask};
 
 #[cfg(not(any(
@@ -149,7 +153,12 @@ mod imp {
     /// nothing in the row is available.
     #[inline(always)]
     pub fn row_max(row: &[f64]) -> f64 {
-        debug_assert!(row.len() % 4 == 0 && !row.is_empty());
+        debug_assert!(row.len().is_multiple_of(4) && !row.is_empty());
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+        if row.len() == 8 {
+            // SAFETY: the row has 8 entries.
+            return unsafe { super::avx512::row_max8(row.as_ptr()) };
+        }
         let p = row.as_ptr();
         // SAFETY: `row` has a multiple of 4 (≥ 4) entries: pairs 0..len/2 are in it.
         unsafe {
@@ -166,7 +175,12 @@ mod imp {
     /// The options of a row whose value equals `m`, as a bit mask.
     #[inline(always)]
     pub fn tie_mask(row: &[f64], m: f64) -> u64 {
-        debug_assert!(row.len() % 2 == 0);
+        debug_assert!(row.len().is_multiple_of(2));
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+        if row.len() == 8 {
+            // SAFETY: the row has 8 entries.
+            return unsafe { super::avx512::tie_mask8(row.as_ptr(), m) };
+        }
         let p = row.as_ptr();
         let ms = V2::splat(m);
         let mut mask = 0u64;
@@ -270,6 +284,22 @@ mod imp {
         alpha: f64,
         gamma: f64,
     ) -> f64 {
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+        if w == 8 {
+            debug_assert!(act_row.len() == 8 && stay_row.len() == 8);
+            return super::avx512::intra_row8(
+                q.as_mut_ptr(),
+                rs,
+                r2,
+                act_row.as_ptr(),
+                stay_row.as_ptr(),
+                a,
+                v2,
+                r,
+                alpha,
+                gamma,
+            );
+        }
         let qp = q.as_mut_ptr();
         let (ap, sp) = (act_row.as_ptr(), stay_row.as_ptr());
         let (v2, r, alpha, gamma) = (
@@ -311,6 +341,103 @@ mod imp {
     }
 }
 
+/// Rows of 8 in one 512-bit vector, where the build has AVX-512 (native builds are for
+/// the machine's CPU: see `.cargo/config.toml`). The same IEEE operations lane by lane
+/// as the pair kernels, with the selects as mask blends, so the same values (tested
+/// against the scalar kernels like the others); the row's maximum is one of its values.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+mod avx512 {
+    use core::arch::x86_64::*;
+
+    /// # Safety
+    /// `p..p+8` are readable.
+    #[inline(always)]
+    pub unsafe fn row_max8(p: *const f64) -> f64 {
+        _mm512_reduce_max_pd(_mm512_loadu_pd(p))
+    }
+
+    /// # Safety
+    /// `p..p+8` are readable.
+    #[inline(always)]
+    pub unsafe fn tie_mask8(p: *const f64, m: f64) -> u64 {
+        _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(_mm512_loadu_pd(p), _mm512_set1_pd(m)) as u64
+    }
+
+    /// The intra-option pass over a row of 8 (see the scalar `intra_row`): the
+    /// primitives' lanes need no special case, since their act entries are their own
+    /// moves and their stay entries 0, which give the same target r + γ v2.
+    ///
+    /// # Safety
+    /// Rows `rs..rs+8` and `r2..r2+8` lie in the allocation of `q`; `act` and `stay`
+    /// point to 8 entries.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn intra_row8(
+        q: *mut f64,
+        rs: usize,
+        r2: usize,
+        act: *const u64,
+        stay: *const u64,
+        a: usize,
+        v2: f64,
+        r: f64,
+        alpha: f64,
+        gamma: f64,
+    ) -> f64 {
+        let stay = _mm512_loadu_epi64(stay as *const i64);
+        let stays = _mm512_test_epi64_mask(stay, stay);
+        let wide = _mm512_set1_epi64(super::wide_action(a as u8) as i64);
+        let agrees = _mm512_cmpeq_epi64_mask(_mm512_loadu_epi64(act as *const i64), wide);
+        intra_row8_masks(q, rs, r2, agrees, stays, v2, r, alpha, gamma)
+    }
+
+    /// Q(s,o) ← Q(s,o) + α (target − Q(s,o)) in the row of 8 at `rs` (the SMDP update),
+    /// written back as the whole row, whose new maximum is returned: so the next load
+    /// of the row (a 512-bit one) can take it from the store, which a scalar store
+    /// would not let it.
+    ///
+    /// # Safety
+    /// `rs..rs+8` lies in the allocation of `q`, `o` < 8.
+    #[inline(always)]
+    pub unsafe fn update_lane8(q: *mut f64, rs: usize, o: usize, target: f64, alpha: f64) -> f64 {
+        let row = _mm512_loadu_pd(q.add(rs));
+        let old = *q.add(rs + o);
+        let new = old + alpha * (target - old);
+        let row = _mm512_mask_mov_pd(row, 1 << o, _mm512_set1_pd(new));
+        _mm512_storeu_pd(q.add(rs), row);
+        _mm512_reduce_max_pd(row)
+    }
+
+    /// [`intra_row8`] with the masks given: bit o of `agrees` where option o takes the
+    /// step's move in s, of `stays` where o continues in s′ (`Tables::agree8`,
+    /// `Tables::stay8`), so the step loads two bytes instead of two rows of lanes.
+    ///
+    /// # Safety
+    /// Rows `rs..rs+8` and `r2..r2+8` lie in the allocation of `q`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn intra_row8_masks(
+        q: *mut f64,
+        rs: usize,
+        r2: usize,
+        agrees: u8,
+        stays: u8,
+        v2: f64,
+        r: f64,
+        alpha: f64,
+        gamma: f64,
+    ) -> f64 {
+        let old = _mm512_loadu_pd(q.add(rs));
+        // U(s′,o): Q(s′,o) where o continues in s′, else the kept maximum v2.
+        let u = _mm512_mask_loadu_pd(_mm512_set1_pd(v2), stays, q.add(r2));
+        let target = _mm512_add_pd(_mm512_set1_pd(r), _mm512_mul_pd(_mm512_set1_pd(gamma), u));
+        let step = _mm512_mul_pd(_mm512_set1_pd(alpha), _mm512_sub_pd(target, old));
+        let kept = _mm512_mask_add_pd(old, agrees, old, step);
+        _mm512_storeu_pd(q.add(rs), kept);
+        _mm512_reduce_max_pd(kept)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -326,6 +453,29 @@ mod tests {
                 _ => rng.unit() * 200.0 - 100.0,
             })
             .collect()
+    }
+
+    /// The SMDP update of one lane in a row of 8 (AVX-512 builds): the scalar update of
+    /// that lane, every other lane untouched, and the new row's maximum.
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    #[test]
+    fn the_avx512_smdp_update_is_the_scalar_one() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut rng = Rng::new(12);
+        for _ in 0..20_000 {
+            let mut q = row(&mut rng, 8);
+            let o = rng.below(8) as usize;
+            if q[o] == f64::NEG_INFINITY {
+                q[o] = 0.0; // only available options are updated
+            }
+            let (target, alpha) = (rng.unit() * 200.0 - 100.0, rng.unit());
+            let mut want = q.clone();
+            want[o] += alpha * (target - want[o]);
+            // SAFETY: q has 8 entries, o < 8.
+            let m = unsafe { avx512::update_lane8(q.as_mut_ptr(), 0, o, target, alpha) };
+            assert_eq!(bits(&q), bits(&want));
+            assert!(m == scalar::row_max(&want));
+        }
     }
 
     #[test]

@@ -74,6 +74,47 @@ pub struct Rollout {
     pub reached: bool,
 }
 
+/// Q values in 64-byte-aligned storage, used as a slice: a row of 8 (the stride of
+/// A∪L and A∪H) is then one cache line, which a 512-bit load reads in one access.
+#[derive(Clone, Debug)]
+struct AlignedRows {
+    lines: Vec<Line>,
+    len: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Line([f64; 8]);
+
+impl From<&[f64]> for AlignedRows {
+    fn from(v: &[f64]) -> AlignedRows {
+        let mut lines = vec![Line([0.0; 8]); v.len().div_ceil(8)];
+        for (line, c) in lines.iter_mut().zip(v.chunks(8)) {
+            line.0[..c.len()].copy_from_slice(c);
+        }
+        AlignedRows {
+            lines,
+            len: v.len(),
+        }
+    }
+}
+
+impl std::ops::Deref for AlignedRows {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        // SAFETY: `lines` holds 8·lines.len() ≥ len contiguous f64 (a Line is a
+        // repr(C) [f64; 8] of size 64, no padding).
+        unsafe { std::slice::from_raw_parts(self.lines.as_ptr() as *const f64, self.len) }
+    }
+}
+
+impl std::ops::DerefMut for AlignedRows {
+    fn deref_mut(&mut self) -> &mut [f64] {
+        // SAFETY: as in `deref`, and `&mut self` is unique.
+        unsafe { std::slice::from_raw_parts_mut(self.lines.as_mut_ptr() as *mut f64, self.len) }
+    }
+}
+
 /// A Q-learning agent over one compiled option set.
 #[derive(Clone, Debug)]
 pub struct Agent<'t> {
@@ -81,7 +122,7 @@ pub struct Agent<'t> {
     params: AgentParams,
     /// [`unit_cut`]`(params.epsilon)`.
     eps_cut: u64,
-    q: Vec<f64>,
+    q: AlignedRows,
     /// Per state, the maximum of its Q row ([`row_max`]; −∞ where no option can start),
     /// refreshed after every update of the row. The learning loop's targets and
     /// decisions read this instead of reducing the row of s′, which takes the reduction
@@ -166,7 +207,7 @@ impl<'t> Agent<'t> {
             t: tables,
             params,
             eps_cut: unit_cut(params.epsilon),
-            q: tables.q_init.clone(),
+            q: AlignedRows::from(&tables.q_init[..]),
             best: rows().map(row_max).collect(),
             ties: if Self::caches_ties(tables) {
                 rows().map(|r| tie_mask(r, row_max(r))).collect()
@@ -448,7 +489,31 @@ impl<'t> Agent<'t> {
                         }
                     }};
                 }
-                if np == 4 {
+                #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+                let done8 = w == 8 && {
+                    // SAFETY: rows of s and s′ are in Q; agree8 has 4·S entries and
+                    // stay8 S (rows of 8); s < S = best.len().
+                    let (agrees, stays) = (at!(t.agree8, 4 * s + a), at!(t.stay8, s2));
+                    unsafe {
+                        let m = super::lanes::intra_row8_masks(
+                            q.as_mut_ptr(),
+                            rs,
+                            row2,
+                            agrees,
+                            stays,
+                            v2,
+                            r,
+                            alpha,
+                            gamma,
+                        );
+                        *best.get_unchecked_mut(s) = m;
+                    }
+                    true
+                };
+                #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+                let done8 = false;
+                if done8 {
+                } else if np == 4 {
                     intra_pass!(true)
                 } else {
                     intra_pass!(false)
@@ -484,9 +549,26 @@ impl<'t> Agent<'t> {
             if term {
                 if cur < no && (if cur < np { smdp_prim } else { smdp }) {
                     let i = s0 * w + cur;
-                    let qi = &mut q[i];
-                    *qi += alpha * (ret + gk * v2 - *qi);
-                    refresh!(s0);
+                    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+                    if w == 8 {
+                        debug_assert!(i < q.len() && s0 < best.len());
+                        // SAFETY: the row of s0 is in Q, cur < 8, s0 < S.
+                        unsafe {
+                            let m = super::lanes::update_lane8(
+                                q.as_mut_ptr(),
+                                s0 * 8,
+                                cur,
+                                ret + gk * v2,
+                                alpha,
+                            );
+                            *best.get_unchecked_mut(s0) = m;
+                        }
+                    }
+                    if !cfg!(all(target_arch = "x86_64", target_feature = "avx512f")) || w != 8 {
+                        let qi = &mut q[i];
+                        *qi += alpha * (ret + gk * v2 - *qi);
+                        refresh!(s0);
+                    }
                 }
                 end_if_over!();
                 cur = choose(t, row!(s2), at!(best, s2), None, rng, eps_cut, s2);
@@ -827,7 +909,7 @@ mod tests {
                         let ep = agent.episode();
                         fnv(&mut h, ep.steps as u64 | (ep.reached as u64) << 32);
                     }
-                    for &v in &agent.q {
+                    for &v in agent.q.iter() {
                         fnv(&mut h, v.to_bits());
                     }
                     for g in agent.greedy() {

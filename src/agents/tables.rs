@@ -18,6 +18,8 @@
 //! - `stay[s·W + o]`: 1 where option `o` continues on arriving in `s` (β_o(s) = 0):
 //!   subgoal options inside their initiation set; never a primitive, never at the
 //!   destination. The intra-option target is then a select on one byte.
+//! - for rows of 8, the same as bit masks: `agree8[4s + a]` (which options take move
+//!   a in s) and `stay8[s]`, which the AVX-512 pass reads as two bytes.
 //! - the MDP's successor table and enter-rewards, copied so the loop owns its data;
 //!   for the set A alone and for up to four options without the primitives also
 //!   `succ`, the successor per (state, option, noise slot), so their step needs one
@@ -53,6 +55,20 @@ pub struct Tables {
     /// a mask of all ones), for the row kernels, which compare and select 64-bit lanes.
     pub(crate) act_wide: Vec<u64>,
     pub(crate) stay_wide: Vec<u64>,
+    /// For rows of 8 (empty otherwise), the masks the AVX-512 intra-option pass reads
+    /// instead of the act and stay rows: `agree8[4s + a]` has bit o where option o
+    /// takes move a in s, `stay8[s]` bit o where o continues in s. (Rust 1.89 made the
+    /// AVX-512 intrinsics stable, hence the crate's `rust-version`.)
+    #[cfg_attr(
+        not(all(target_arch = "x86_64", target_feature = "avx512f")),
+        allow(dead_code)
+    )]
+    pub(crate) agree8: Vec<u8>,
+    #[cfg_attr(
+        not(all(target_arch = "x86_64", target_feature = "avx512f")),
+        allow(dead_code)
+    )]
+    pub(crate) stay8: Vec<u8>,
     pub(crate) avail_off: Vec<u32>,
     pub(crate) avail: Vec<u16>,
     pub(crate) intra_off: Vec<u32>,
@@ -79,6 +95,13 @@ pub struct Tables {
 }
 
 /// 2⁵³: the number of values of the 53 random bits behind a unit float.
+/// The bits of a row of 8 where `f` holds.
+fn bits8(row: &[u8], f: impl Fn(u8) -> bool) -> u8 {
+    row.iter()
+        .enumerate()
+        .fold(0, |m, (o, &x)| m | ((f(x) as u8) << o))
+}
+
 pub(crate) const UNIT_VALUES: u64 = 1 << 53;
 
 /// The unit float u = x·2⁻⁵³ that the bits `x` < 2⁵³ stand for (exact both ways).
@@ -240,6 +263,18 @@ impl Tables {
             n_opt,
             n_prim,
             stride,
+            agree8: if stride == 8 {
+                (0..4 * n)
+                    .map(|k| bits8(&act[k / 4 * 8..k / 4 * 8 + 8], |x| x == (k % 4) as u8))
+                    .collect()
+            } else {
+                Vec::new()
+            },
+            stay8: if stride == 8 {
+                stay.chunks(8).map(|row| bits8(row, |x| x != 0)).collect()
+            } else {
+                Vec::new()
+            },
             act_wide: act.iter().map(|&a| wide_action(a)).collect(),
             stay_wide: stay.iter().map(|&b| 0u64.wrapping_sub(b as u64)).collect(),
             act,
@@ -358,15 +393,17 @@ mod tests {
         }
     }
 
+    fn pond_mdp() -> crate::mdp::Mdp {
+        crate::mdp::Mdp::new(
+            &crate::grid::Preset::FourRoomsPond.grid(None, 0).unwrap(),
+            crate::mdp::Dynamics::default(),
+        )
+        .unwrap()
+    }
+
     #[test]
     fn succ_is_where_each_move_goes_for_each_noise_slot_for_a_and_options_alone() {
-        use crate::grid::Preset;
-        use crate::mdp::{Dynamics, Mdp};
-        let mdp = Mdp::new(
-            &Preset::FourRoomsPond.grid(None, 0).unwrap(),
-            Dynamics::default(),
-        )
-        .unwrap();
+        let mdp = pond_mdp();
         let t = Tables::new(&mdp, true, &[]).unwrap();
         let p = mdp.dynamics().p_intended;
         let cut = direction_cuts(p);
@@ -408,6 +445,44 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The masks of rows of 8, from the options' policies directly: bit o of
+    /// `agree8[4s + a]` where o takes move a in s (a primitive: o = a), bit o of
+    /// `stay8[s]` where option o continues in s (it has a move there, as a primitive
+    /// never does).
+    #[test]
+    fn the_masks_of_rows_of_8_say_which_options_take_each_move_and_continue() {
+        let mdp = pond_mdp();
+        let goals: Vec<_> = [(3, 6), (6, 2), (1, 1)]
+            .iter()
+            .map(|&(r, c)| mdp.state_at(crate::grid::Coord::new(r, c)).unwrap())
+            .collect();
+        let opts =
+            crate::options::build_options(&mdp, &goals, 50.0, crate::plan::PlanParams::default())
+                .unwrap();
+        let t = Tables::new(&mdp, true, &opts).unwrap();
+        assert_eq!(
+            (t.stride, t.agree8.len(), t.stay8.len()),
+            (8, 4 * mdp.n_states(), mdp.n_states())
+        );
+        for s in 0..mdp.n_states() {
+            let mut stays = 0u8;
+            for (i, opt) in opts.iter().enumerate() {
+                stays |= ((opt.policy[s] < 4) as u8) << (4 + i);
+            }
+            assert_eq!(t.stay8[s], stays, "{s}");
+            for a in 0..4u8 {
+                let mut agree = 1u8 << a;
+                for (i, opt) in opts.iter().enumerate() {
+                    agree |= ((opt.policy[s] == a) as u8) << (4 + i);
+                }
+                assert_eq!(t.agree8[4 * s + a as usize], agree, "{s} {a}");
+            }
+        }
+        // Other widths have none.
+        let a = Tables::new(&mdp, true, &[]).unwrap();
+        assert!(a.agree8.is_empty() && a.stay8.is_empty());
     }
 
     #[test]

@@ -292,7 +292,7 @@ fn segment_by_columns(
     segment_with(mdp, table, demos, tie_break, rng, |d, i, tied| {
         let steps = &table.steps[d];
         alive.fill(!0);
-        if allowed.len() % 64 != 0 {
+        if !allowed.len().is_multiple_of(64) {
             alive[words - 1] = (1 << (allowed.len() % 64)) - 1;
         }
         let mut k = i;
