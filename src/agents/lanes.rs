@@ -391,10 +391,11 @@ mod avx512 {
         intra_row8_masks(q, rs, r2, agrees, stays, v2, r, alpha, gamma)
     }
 
-    /// Q(s,o) ← Q(s,o) + α (target − Q(s,o)) in the row of 8 at `rs` (the SMDP update),
-    /// written back as the whole row, whose new maximum is returned: so the next load
-    /// of the row (a 512-bit one) can take it from the store, which a scalar store
-    /// would not let it.
+    /// Q(s,o) ← Q(s,o) + α (target − Q(s,o)) in the row of 8 at `rs` (the SMDP update);
+    /// returns the row's new maximum, reduced from the register, where the scalar
+    /// update and a `row_max` would reload the row just after the store of one lane
+    /// (a 512-bit load that cannot take its data from that store). (LLVM writes the
+    /// row back as a masked store of the lane.)
     ///
     /// # Safety
     /// `rs..rs+8` lies in the allocation of `q`, `o` < 8.
