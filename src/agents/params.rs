@@ -46,6 +46,12 @@ impl Default for AgentParams {
 }
 
 impl AgentParams {
+    /// Whether the update switches are the defaults: intra-option and SMDP updates on,
+    /// interruption off (the learning loop has a step compiled for them).
+    pub fn default_switches(&self) -> bool {
+        self.intra && self.smdp && !self.interruption
+    }
+
     pub fn validate(&self) -> Result<()> {
         check_f64(
             "agent.alpha",

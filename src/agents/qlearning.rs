@@ -273,11 +273,16 @@ impl<'t> Agent<'t> {
     fn run(&mut self, start: usize) -> Episode {
         // Monomorphise the common row widths so `row_max` and `tie_mask` unroll fully.
         match self.t.stride {
-            4 if Self::caches_ties(self.t) => self.run_impl::<true, false>(start, 4, true),
+            4 if Self::caches_ties(self.t) => self.run_impl::<true, false, false>(start, 4, true),
             4 if self.t.n_prim == 0 && !self.t.succ.is_empty() => {
-                self.run_impl::<false, true>(start, 4, true)
+                self.run_impl::<false, true, false>(start, 4, true)
             }
             4 => self.run_w::<4>(start),
+            // Natively (the wasm module stays smaller without it): rows of 8 with the
+            // primitives and the default switches, the commonest of the paper's sets
+            // (A∪L, A∪H), with those fixed at compile time.
+            #[cfg(not(target_arch = "wasm32"))]
+            8 if self.t.n_prim == 4 && self.params.default_switches() => self.run_fixed8(start),
             8 => self.run_w::<8>(start),
             12 => self.run_w::<12>(start),
             16 => self.run_w::<16>(start),
@@ -285,13 +290,21 @@ impl<'t> Agent<'t> {
         }
     }
 
+    /// The loop of [`run_impl`](Self::run_impl)`::<FIXED>` for rows of 8, in a function
+    /// of its own (inlined into `run` beside the general loop of 8, it made both slower).
+    #[cfg(not(target_arch = "wasm32"))]
+    #[inline(never)]
+    fn run_fixed8(&mut self, start: usize) -> Episode {
+        self.run_impl::<false, false, true>(start, 8, true)
+    }
+
     fn run_any(&mut self, start: usize) -> Episode {
         let w = self.t.stride;
-        self.run_impl::<false, false>(start, w, false)
+        self.run_impl::<false, false, false>(start, w, false)
     }
 
     fn run_w<const W: usize>(&mut self, start: usize) -> Episode {
-        self.run_impl::<false, false>(start, W, true)
+        self.run_impl::<false, false, false>(start, W, true)
     }
 
     /// `full`: do the intra-option updates as one branch-free pass over the whole row
@@ -301,9 +314,12 @@ impl<'t> Agent<'t> {
     /// is the four primitives alone ([`Agent::caches_ties`]): their tied maxima are kept
     /// per state, and the step drops what a primitive never needs (see below). `SUCC`:
     /// a set of up to four options without the primitives, whose successors come from
-    /// `Tables::succ` (A alone uses it too).
+    /// `Tables::succ` (A alone uses it too). `FIXED`: the set has the primitives and the
+    /// switches are the defaults (intra-option and SMDP updates on, interruption off),
+    /// known at compile time so their tests leave the loop, which also frees registers
+    /// (measured natively on rows of 8: A∪L +4–5 %).
     #[inline(always)]
-    fn run_impl<const A_ALONE: bool, const SUCC: bool>(
+    fn run_impl<const A_ALONE: bool, const SUCC: bool, const FIXED: bool>(
         &mut self,
         start: usize,
         w: usize,
@@ -319,7 +335,8 @@ impl<'t> Agent<'t> {
         let mut rng_local = self.rng.clone();
         let rng = &mut rng_local;
         let no = t.n_opt;
-        let np = t.n_prim;
+        debug_assert!(!FIXED || (t.n_prim == 4 && self.params.default_switches()));
+        let np = if FIXED { 4 } else { t.n_prim };
         let dest = t.dest as usize;
         let eps_cut = self.eps_cut;
         let AgentParams {
@@ -330,6 +347,11 @@ impl<'t> Agent<'t> {
             interruption,
             ..
         } = self.params;
+        let (smdp, intra, interruption) = if FIXED {
+            (true, true, false)
+        } else {
+            (smdp, intra, interruption)
+        };
         let gamma = t.gamma;
         // A primitive's SMDP update duplicates its intra-option one.
         let smdp_prim = smdp && !intra;
