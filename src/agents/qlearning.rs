@@ -115,6 +115,9 @@ impl std::ops::DerefMut for AlignedRows {
     }
 }
 
+/// Whether the build has AVX-512, whose kernels take rows of 8 (`lanes::avx512`).
+const AVX512: bool = cfg!(all(target_arch = "x86_64", target_feature = "avx512f"));
+
 /// A Q-learning agent over one compiled option set.
 #[derive(Clone, Debug)]
 pub struct Agent<'t> {
@@ -511,30 +514,27 @@ impl<'t> Agent<'t> {
                         }
                     }};
                 }
-                #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-                let done8 = w == 8 && {
-                    // SAFETY: rows of s and s′ are in Q; agree8 has 4·S entries and
-                    // stay8 S (rows of 8); s < S = best.len().
-                    let (agrees, stays) = (at!(t.agree8, 4 * s + a), at!(t.stay8, s2));
-                    unsafe {
-                        let m = super::lanes::intra_row8_masks(
-                            q.as_mut_ptr(),
-                            rs,
-                            row2,
-                            agrees,
-                            stays,
-                            v2,
-                            r,
-                            alpha,
-                            gamma,
-                        );
-                        *best.get_unchecked_mut(s) = m;
+                if AVX512 && w == 8 {
+                    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+                    {
+                        let (agrees, stays) = (at!(t.agree8, 4 * s + a), at!(t.stay8, s2));
+                        // SAFETY: rows of s and s′ are in Q; agree8 has 4·S entries and
+                        // stay8 S (rows of 8); s < S = best.len().
+                        unsafe {
+                            let m = super::lanes::intra_row8_masks(
+                                q.as_mut_ptr(),
+                                rs,
+                                row2,
+                                agrees,
+                                stays,
+                                v2,
+                                r,
+                                alpha,
+                                gamma,
+                            );
+                            *best.get_unchecked_mut(s) = m;
+                        }
                     }
-                    true
-                };
-                #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
-                let done8 = false;
-                if done8 {
                 } else if np == 4 {
                     intra_pass!(true)
                 } else {
@@ -571,22 +571,23 @@ impl<'t> Agent<'t> {
             if term {
                 if cur < no && (if cur < np { smdp_prim } else { smdp }) {
                     let i = s0 * w + cur;
-                    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-                    if w == 8 {
-                        debug_assert!(i < q.len() && s0 < best.len());
-                        // SAFETY: the row of s0 is in Q, cur < 8, s0 < S.
-                        unsafe {
-                            let m = super::lanes::update_lane8(
-                                q.as_mut_ptr(),
-                                s0 * 8,
-                                cur,
-                                ret + gk * v2,
-                                alpha,
-                            );
-                            *best.get_unchecked_mut(s0) = m;
+                    if AVX512 && w == 8 {
+                        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+                        {
+                            debug_assert!(i < q.len() && s0 < best.len());
+                            // SAFETY: the row of s0 is in Q, cur < 8, s0 < S.
+                            unsafe {
+                                let m = super::lanes::update_lane8(
+                                    q.as_mut_ptr(),
+                                    s0 * 8,
+                                    cur,
+                                    ret + gk * v2,
+                                    alpha,
+                                );
+                                *best.get_unchecked_mut(s0) = m;
+                            }
                         }
-                    }
-                    if !cfg!(all(target_arch = "x86_64", target_feature = "avx512f")) || w != 8 {
+                    } else {
                         let qi = &mut q[i];
                         *qi += alpha * (ret + gk * v2 - *qi);
                         refresh!(s0);

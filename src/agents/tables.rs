@@ -94,7 +94,6 @@ pub struct Tables {
     subgoals: Vec<StateId>,
 }
 
-/// 2⁵³: the number of values of the 53 random bits behind a unit float.
 /// The bits of a row of 8 where `f` holds.
 fn bits8(row: &[u8], f: impl Fn(u8) -> bool) -> u8 {
     row.iter()
@@ -102,6 +101,7 @@ fn bits8(row: &[u8], f: impl Fn(u8) -> bool) -> u8 {
         .fold(0, |m, (o, &x)| m | ((f(x) as u8) << o))
 }
 
+/// 2⁵³: the number of values of the 53 random bits behind a unit float.
 pub(crate) const UNIT_VALUES: u64 = 1 << 53;
 
 /// The unit float u = x·2⁻⁵³ that the bits `x` < 2⁵³ stand for (exact both ways).

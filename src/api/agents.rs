@@ -18,7 +18,7 @@ use crate::agents::{Agent, AgentParams, SetSpec};
 use crate::demos::{DemoParams, Demonstration};
 use crate::error::{Error, Result};
 use crate::experiment::paper::{paper_setups, PaperSetup, Reading, Scale, PAPER_SEED, PAPER_SETS};
-use crate::experiment::{agent_seed, Control, Experiment, Partial, Results, Runner};
+use crate::experiment::{agent_seed, Experiment, Partial, Results, Runner};
 use crate::mdp::{Mdp, StateId};
 use crate::plan::PlanParams;
 use crate::rng::{derive_seed, Rng};
@@ -154,12 +154,7 @@ fn run_parsed(p: &Parsed, reps: Option<(u32, u32)>) -> Result<Partial> {
         Some(&*learner),
     )?;
     let (a, b) = reps.unwrap_or((0, p.exp.repetitions));
-    let ctl = Control {
-        progress: Some(&super::PROGRESS.done),
-        on_progress: Some(&super::notify),
-        ..Control::default()
-    };
-    runner.run(a..b, p.threads, &ctl)
+    runner.run(a..b, p.threads, &super::progress_control())
 }
 
 /// The episodes `p` runs over all its repetitions, for progress.
@@ -368,11 +363,7 @@ pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
     let mut steps = Vec::with_capacity(agent_params.episodes as usize);
     let mut capped = 0u32;
     super::PROGRESS.expect(agent_params.episodes as u64);
-    let ctl = Control {
-        progress: Some(&super::PROGRESS.done),
-        on_progress: Some(&super::notify),
-        ..Control::default()
-    };
+    let ctl = super::progress_control();
     let mut tally = ctl.tally();
     for e in 0..agent_params.episodes {
         let ep = agent.episode();

@@ -153,6 +153,16 @@ pub fn run_reporting(stage: &str, request: &str, report: Report) -> Result<Strin
     out
 }
 
+/// The control of the long stages' runs: they advance [`PROGRESS`] and notify this
+/// thread's report.
+fn progress_control() -> crate::experiment::Control<'static> {
+    crate::experiment::Control {
+        progress: Some(&PROGRESS.done),
+        on_progress: Some(&notify),
+        ..Default::default()
+    }
+}
+
 /// Passes [`PROGRESS`]'s count to this thread's report, if one is installed.
 fn notify() {
     REPORT.with(|r| {
