@@ -126,8 +126,8 @@ impl WorldHandle {
 
 #[wasm_bindgen(js_class = World)]
 impl WorldHandle {
-    /// A world from a preset name (`four-rooms-pond`, …); `width`/`height` apply to the
-    /// open room and the maze (0 = the preset's default), `seed` to the maze.
+    /// A world from a preset name (`four-rooms-pond`, …) at `width` × `height` (0 × 0:
+    /// the preset's default size; four rooms scale), `seed` for the maze.
     #[wasm_bindgen(js_name = fromPreset)]
     pub fn from_preset(
         name: &str,
@@ -146,6 +146,19 @@ impl WorldHandle {
         }
         let seed = checked_seed(seed)?;
         Ok(Self::with_grid(preset.grid(size, seed).map_err(js_err)?))
+    }
+
+    /// The hand-made subgoals H that come with a preset at a size (0 × 0: its default
+    /// size), as flat [row, col, row, col, …]: the four hallways of four rooms.
+    #[wasm_bindgen(js_name = presetSubgoals)]
+    pub fn preset_subgoals(name: &str, width: u32, height: u32) -> Result<Vec<u32>, JsError> {
+        let preset = Preset::from_name(name).map_err(js_err)?;
+        let size = (width != 0 || height != 0).then_some((width as usize, height as usize));
+        Ok(preset
+            .hand_subgoals(size)
+            .iter()
+            .flat_map(|c| [c.row as u32, c.col as u32])
+            .collect())
     }
 
     /// A world from an ASCII map (`#` wall, `~` pond, `.` free, `G` destination).
@@ -249,7 +262,8 @@ impl WorldHandle {
         Ok(())
     }
 
-    /// Resizes, keeping the top-left part (refuses to cut off the destination).
+    /// Resizes, keeping the top-left part (refuses to cut off the destination); a
+    /// walled-in world keeps its outer wall at the new edges (see `Grid::resize`).
     pub fn resize(&mut self, width: u32, height: u32) -> Result<(), JsError> {
         self.grid
             .resize(width as usize, height as usize)

@@ -74,7 +74,7 @@ impl World {
                 .into_iter()
                 .map(|(r, c)| grid.checked_coord(r, c))
                 .collect::<Result<_>>()?,
-            None => preset.map(|p| p.hand_subgoals()).unwrap_or_default(),
+            None => preset.map(|p| p.hand_subgoals(size)).unwrap_or_default(),
         };
         let mut hand_subgoals = Vec::with_capacity(coords.len());
         for c in coords {

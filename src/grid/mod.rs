@@ -196,8 +196,21 @@ impl Grid {
         }
     }
 
+    /// Whether every cell of the outer ring is a wall (a walled-in world).
+    pub fn walled(&self) -> bool {
+        (0..self.cells.len()).all(|i| {
+            let c = self.coord(i);
+            let ring =
+                c.row == 0 || c.col == 0 || c.row + 1 == self.height || c.col + 1 == self.width;
+            !ring || self.cells[i] == Cell::Wall
+        })
+    }
+
     /// Changes the size, keeping the top-left part; new cells are free. Refused if the
-    /// destination would fall outside.
+    /// destination would fall outside. A walled-in world stays walled in and joined to
+    /// its new area: the outer ring moves to the new edges, and the old ring's cells that
+    /// end up inside become free (so a grown world is one connected area, not the old
+    /// one in a corner behind its own wall).
     pub fn resize(&mut self, width: usize, height: usize) -> Result<()> {
         check_size(width, height)?;
         let d = self.destination();
@@ -207,10 +220,31 @@ impl Grid {
                 hint: "move the destination inside the new size first",
             });
         }
+        let walled = self.walled();
+        if walled && (d.row + 1 == height || d.col + 1 == width) {
+            return Err(Error::DestinationCell {
+                what: "on the outer wall after this resize",
+                hint: "move the destination further in first",
+            });
+        }
         let mut cells = vec![Cell::Free; width * height];
         for row in 0..height.min(self.height) {
             for col in 0..width.min(self.width) {
                 cells[row * width + col] = self.cells[row * self.width + col];
+            }
+        }
+        if walled {
+            for row in 0..height {
+                for col in 0..width {
+                    let i = row * width + col;
+                    let ring = row == 0 || col == 0 || row + 1 == height || col + 1 == width;
+                    let old_ring = row + 1 == self.height || col + 1 == self.width;
+                    if ring {
+                        cells[i] = Cell::Wall;
+                    } else if old_ring && row < self.height && col < self.width {
+                        cells[i] = Cell::Free;
+                    }
+                }
             }
         }
         *self = Grid {
@@ -270,6 +304,25 @@ mod tests {
         assert_eq!(g.cell(Coord::new(2, 5)).unwrap(), Cell::Free);
         g.set_destination(Coord::new(2, 5)).unwrap();
         assert!(g.resize(3, 3).is_err());
+    }
+
+    #[test]
+    fn a_walled_world_stays_walled_and_joined_to_its_new_area() {
+        let mut g = Grid::from_rows(&["#####", "#G..#", "#.#.#", "#####"]).unwrap();
+        g.resize(7, 6).unwrap();
+        assert_eq!(
+            g.to_ascii(),
+            ["#######", "#G....#", "#.#...#", "#.....#", "#.....#", "#######"].join("\n") + "\n"
+        );
+        // Shrinking keeps the ring at the new edge; the destination may not end on it.
+        let mut g = Grid::from_rows(&["######", "#....#", "#.G..#", "#....#", "######"]).unwrap();
+        g.resize(4, 4).unwrap();
+        assert_eq!(
+            g.to_ascii(),
+            ["####", "#..#", "#.G#", "####"].join("\n") + "\n"
+        );
+        let e = g.resize(3, 4).unwrap_err().to_string();
+        assert!(e.contains("outer wall"), "{e}");
     }
 
     #[test]

@@ -8,6 +8,9 @@ use crate::rng::{stream, Rng};
 /// The four-rooms layout of Sutton, Precup & Singh (1999), 13×13 with its outer walls:
 /// 104 free cells, hallways at (3,6), (6,2), (7,9) and (10,6). `G` is the corner (1,1),
 /// the paper's destination [0] (see `experiment::paper` for the reading of its labels).
+/// [`four_rooms`] draws it at any size; this picture is the independent check that it
+/// gives exactly this grid at 13×13.
+#[cfg(test)]
 const FOUR_ROOMS: [&str; 13] = [
     "#############",
     "#G....#.....#",
@@ -63,27 +66,14 @@ impl Preset {
         }
     }
 
-    /// The preset's grid. `size` (width, height) applies to the open room (default 13×13)
-    /// and the maze (default 21×21); `seed` to the maze only.
+    /// The preset's grid. `size` (width, height) applies to every preset: the four rooms
+    /// scale with it (13×13 by default, the paper's grid; see [`four_rooms`]), the open
+    /// room defaults to 13×13 and the maze to 21×21; `seed` applies to the maze only.
     pub fn grid(self, size: Option<(usize, usize)>, seed: u64) -> Result<Grid> {
         match self {
             Preset::FourRoomsWall | Preset::FourRoomsPond => {
-                if size.is_some_and(|s| s != (13, 13)) {
-                    return Err(Error::InvalidRequest(
-                        "the four-rooms presets are 13×13; width and height apply to open-room and maze".into(),
-                    ));
-                }
-                let mut g = Grid::from_rows(&FOUR_ROOMS)?;
-                if self == Preset::FourRoomsPond {
-                    for i in 0..g.cells.len() {
-                        let c = g.coord(i);
-                        let outer = c.row == 0 || c.col == 0 || c.row == 12 || c.col == 12;
-                        if g.cells[i] == Cell::Wall && !outer {
-                            g.cells[i] = Cell::Pond;
-                        }
-                    }
-                }
-                Ok(g)
+                let (w, h) = size.unwrap_or((13, 13));
+                four_rooms(w, h, self == Preset::FourRoomsPond)
             }
             Preset::OpenRoom => {
                 let (w, h) = size.unwrap_or((13, 13));
@@ -96,13 +86,103 @@ impl Preset {
         }
     }
 
-    /// The hand-made subgoals that come with the preset: the hallways for four rooms.
-    pub fn hand_subgoals(self) -> Vec<Coord> {
+    /// The hand-made subgoals that come with the preset at `size` (None: the default
+    /// size): the four hallways for four rooms, none for the others.
+    pub fn hand_subgoals(self, size: Option<(usize, usize)>) -> Vec<Coord> {
         match self {
-            Preset::FourRoomsWall | Preset::FourRoomsPond => FOUR_ROOMS_HALLWAYS.to_vec(),
+            Preset::FourRoomsWall | Preset::FourRoomsPond => {
+                let (w, h) = size.unwrap_or((13, 13));
+                FourRoomsLines::new(w, h).hallways().to_vec()
+            }
             _ => Vec::new(),
         }
     }
+}
+
+/// The smallest four-rooms world: each room then has at least one cell beside its
+/// hallways.
+pub const FOUR_ROOMS_MIN_SIDE: usize = 7;
+
+/// Where the barriers of a four-rooms world of a given size lie: the 13×13 layout's
+/// lines scaled by (side − 1) / 12 and rounded half up, so 13×13 gives the paper's grid
+/// exactly and every size keeps four rooms joined by four one-cell hallways.
+struct FourRoomsLines {
+    width: usize,
+    height: usize,
+    /// The vertical barrier's column (6 at 13×13).
+    col: usize,
+    /// The left horizontal barrier's row (6) and the right one's (7).
+    left_row: usize,
+    right_row: usize,
+    /// Hallways: in the vertical barrier at rows `up` (3) and `down` (10); in the left
+    /// barrier at column `left` (2), in the right one at `right` (9).
+    up: usize,
+    down: usize,
+    left: usize,
+    right: usize,
+}
+
+impl FourRoomsLines {
+    fn new(width: usize, height: usize) -> FourRoomsLines {
+        // round(k · (n − 1) / 12), half up, in integers.
+        let at = |k: usize, n: usize| (2 * k * (n - 1) + 12) / 24;
+        FourRoomsLines {
+            width,
+            height,
+            col: at(6, width),
+            left_row: at(6, height),
+            right_row: at(7, height),
+            up: at(3, height),
+            down: at(10, height),
+            left: at(2, width),
+            right: at(9, width),
+        }
+    }
+
+    /// The hallways in the order of [`FOUR_ROOMS_HALLWAYS`].
+    fn hallways(&self) -> [Coord; 4] {
+        [
+            Coord::new(self.up, self.col),
+            Coord::new(self.left_row, self.left),
+            Coord::new(self.right_row, self.right),
+            Coord::new(self.down, self.col),
+        ]
+    }
+
+    /// Whether (row, col) is on a barrier: the outer ring or an inner line.
+    fn barrier(&self, row: usize, col: usize) -> (bool, bool) {
+        let outer = row == 0 || col == 0 || row == self.height - 1 || col == self.width - 1;
+        let inner = (col == self.col && row != self.up && row != self.down)
+            || (row == self.left_row && col < self.col && col != self.left)
+            || (row == self.right_row && col > self.col && col != self.right);
+        (outer, inner && !outer)
+    }
+}
+
+/// Four rooms of `width` × `height` (at least [`FOUR_ROOMS_MIN_SIDE`] a side): an outer
+/// wall, a vertical barrier and two horizontal half-barriers with one hallway each, the
+/// destination in the top-left room's corner (1,1). With `ponds` the inner barriers are
+/// ponds (the paper's pond flavour), else walls. 13×13 is Sutton, Precup & Singh's grid.
+pub fn four_rooms(width: usize, height: usize, ponds: bool) -> Result<Grid> {
+    if width < FOUR_ROOMS_MIN_SIDE || height < FOUR_ROOMS_MIN_SIDE {
+        return Err(Error::InvalidRequest(format!(
+            "four rooms need at least {m}×{m} cells (asked for {width}×{height}); use open-room for smaller worlds",
+            m = FOUR_ROOMS_MIN_SIDE
+        )));
+    }
+    let mut g = Grid::new(width, height)?;
+    let lines = FourRoomsLines::new(width, height);
+    for i in 0..g.cells.len() {
+        let c = g.coord(i);
+        g.cells[i] = match lines.barrier(c.row, c.col) {
+            (true, _) => Cell::Wall,
+            (false, true) if ponds => Cell::Pond,
+            (false, true) => Cell::Wall,
+            _ => Cell::Free,
+        };
+    }
+    g.set_destination(Coord::new(1, 1))?;
+    Ok(g)
 }
 
 /// An open room: walls on the border, free inside, destination at the top-left inner
@@ -199,6 +279,81 @@ mod tests {
         let g = Preset::FourRoomsPond.grid(None, 0).unwrap();
         assert_eq!(g.n_open(), 121);
         assert_eq!(g.cells().iter().filter(|&&c| c == Cell::Pond).count(), 17);
+    }
+
+    #[test]
+    fn four_rooms_at_13_is_the_papers_ascii_grid() {
+        let paper = Grid::from_rows(&FOUR_ROOMS).unwrap();
+        assert_eq!(four_rooms(13, 13, false).unwrap(), paper);
+        assert_eq!(
+            Preset::FourRoomsWall.hand_subgoals(None),
+            FOUR_ROOMS_HALLWAYS
+        );
+        assert_eq!(
+            Preset::FourRoomsPond.hand_subgoals(Some((13, 13))),
+            FOUR_ROOMS_HALLWAYS
+        );
+    }
+
+    /// Every size keeps four rooms: the free cells split into exactly four 4-connected
+    /// parts when the hallways are closed, into one when they are open, and each hallway
+    /// sits between two barrier cells.
+    #[test]
+    fn four_rooms_of_every_size_have_four_rooms_and_four_hallways() {
+        fn parts(g: &Grid, closed: &[Coord]) -> usize {
+            let (w, h) = (g.width(), g.height());
+            let open = |i: usize| g.cells[i] == Cell::Free && !closed.contains(&g.coord(i));
+            let mut seen = vec![false; w * h];
+            let mut n = 0;
+            for start in 0..w * h {
+                if seen[start] || !open(start) {
+                    continue;
+                }
+                n += 1;
+                let mut stack = vec![start];
+                seen[start] = true;
+                while let Some(i) = stack.pop() {
+                    let (r, c) = (i / w, i % w);
+                    let next = [
+                        (r > 0, i.wrapping_sub(w)),
+                        (r + 1 < h, i + w),
+                        (c > 0, i.wrapping_sub(1)),
+                        (c + 1 < w, i + 1),
+                    ];
+                    for (ok, j) in next {
+                        if ok && !seen[j] && open(j) {
+                            seen[j] = true;
+                            stack.push(j);
+                        }
+                    }
+                }
+            }
+            n
+        }
+        for w in FOUR_ROOMS_MIN_SIDE..=40 {
+            for h in [FOUR_ROOMS_MIN_SIDE, 8, 13, 20, w] {
+                let g = four_rooms(w, h, false).unwrap();
+                let halls = Preset::FourRoomsWall.hand_subgoals(Some((w, h)));
+                assert_eq!(parts(&g, &[]), 1, "{w}×{h} is not connected");
+                assert_eq!(parts(&g, &halls), 4, "{w}×{h} has no four rooms");
+                for hall in &halls {
+                    assert_eq!(
+                        g.cell(*hall).unwrap(),
+                        Cell::Free,
+                        "{w}×{h}: hallway {hall}"
+                    );
+                }
+                let p = four_rooms(w, h, true).unwrap();
+                assert_eq!(
+                    p.n_open(),
+                    (w - 2) * (h - 2),
+                    "{w}×{h}: ponds replace the inner walls"
+                );
+            }
+        }
+        assert_eq!(four_rooms(128, 128, true).unwrap().width(), 128);
+        let e = four_rooms(6, 13, false).unwrap_err().to_string();
+        assert!(e.contains("at least 7×7") && e.contains("6×13"), "{e}");
     }
 
     #[test]
