@@ -18,6 +18,11 @@ export async function loadCore() {
       const wd = World.fromPreset(name, width, height, seed);
       try { return gridOf(wd); } finally { wd.free(); }
     },
+    /** The hand-made subgoals H a preset comes with at a size, as [[row, col], …]. */
+    presetSubgoals(name, width, height) {
+      const flat = World.presetSubgoals(name, width, height);
+      return Array.from({ length: flat.length / 2 }, (_, k) => [flat[2 * k], flat[2 * k + 1]]);
+    },
     /** Parses an ASCII map into grid fields; throws the core's message on bad input. */
     parseAscii(text) {
       const wd = World.fromAscii(text);

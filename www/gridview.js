@@ -33,7 +33,8 @@ const POND_RGB = hexRgb(POND);
 // One pixel per cell, scaled up without smoothing: the base layer of a 128×128 grid is
 // then one drawImage (about a millisecond) instead of 16 384 fillRects (tens of ms).
 let baseCanvas = null;
-function baseLayer(w, h, cells, values, vmin, span) {
+const LOST_RGB = [208, 213, 221]; // a cell that cannot reach the destination
+function baseLayer(w, h, cells, values, vmin, span, reach, washed) {
   if (!baseCanvas) baseCanvas = typeof OffscreenCanvas !== 'undefined' ? new OffscreenCanvas(w, h) : Object.assign(document.createElement('canvas'), { width: w, height: h });
   if (baseCanvas.width !== w || baseCanvas.height !== h) { baseCanvas.width = w; baseCanvas.height = h; }
   const bctx = baseCanvas.getContext('2d');
@@ -43,8 +44,14 @@ function baseLayer(w, h, cells, values, vmin, span) {
   for (let i = 0; i < w * h; i++) {
     const code = cells[i];
     const v = values ? values[i] : NaN;
+    const lost = reach && code !== 1 && !reach[i];
     if (code === 1) { rgb[0] = WALL_RGB[0]; rgb[1] = WALL_RGB[1]; rgb[2] = WALL_RGB[2]; }
-    else if (Number.isFinite(v)) heatRgb((v - vmin) / span, rgb);
+    else if (lost) { rgb[0] = LOST_RGB[0]; rgb[1] = LOST_RGB[1]; rgb[2] = LOST_RGB[2]; }
+    else if (Number.isFinite(v)) {
+      heatRgb((v - vmin) / span, rgb);
+      // Values of the world before an edit, kept while the new ones are computed: washed out.
+      if (washed) for (let k = 0; k < 3; k++) rgb[k] = Math.round(rgb[k] * 0.35 + 255 * 0.65);
+    }
     else { rgb[0] = 255; rgb[1] = 255; rgb[2] = 255; }
     if (code === 2) {
       // Pond: its blue over the value colour (alpha 0.72), or plain blue without values.
@@ -118,6 +125,7 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
   let vmax = -Infinity;
   if (show.values && m.values) {
     for (let i = 0; i < m.values.length; i++) {
+      if (m.reach && !m.reach[i]) continue; // unreachable cells are not on the scale
       const v = m.values[i];
       if (Number.isFinite(v)) { if (v < vmin) vmin = v; if (v > vmax) vmax = v; }
     }
@@ -125,7 +133,23 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
   const span = vmax - vmin || 1;
   const values = show.values && m.values && m.values.length === w * h ? m.values : null;
   ctx.imageSmoothingEnabled = false;
-  ctx.drawImage(baseLayer(w, h, cells, values, vmin, span), 0, 0, w * s, h * s);
+  ctx.drawImage(baseLayer(w, h, cells, values, vmin, span, m.reach, m.valuesStale), 0, 0, w * s, h * s);
+  geom.valueRange = values && vmax >= vmin ? [vmin, vmax] : null;
+  // Cells that cannot reach the destination: hatched over their grey.
+  if (m.reach && s >= 5) {
+    ctx.strokeStyle = 'rgba(71,84,103,0.55)';
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    for (let i = 0; i < w * h; i++) {
+      if (cells[i] === 1 || m.reach[i]) continue;
+      const x = (i % w) * s;
+      const y = Math.floor(i / w) * s;
+      ctx.moveTo(x, y + s * 0.5); ctx.lineTo(x + s * 0.5, y);
+      ctx.moveTo(x, y + s); ctx.lineTo(x + s, y);
+      ctx.moveTo(x + s * 0.5, y + s); ctx.lineTo(x + s, y + s * 0.5);
+    }
+    ctx.stroke();
+  }
   // Waves on the ponds when cells are big enough to show them.
   if (s >= 10) {
     ctx.strokeStyle = 'rgba(255,255,255,0.55)';
@@ -194,7 +218,7 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
     ctx.beginPath();
     for (let i = 0; i < m.optimal.length; i++) {
       const mask = m.optimal[i];
-      if (!mask) continue;
+      if (!mask || (m.reach && !m.reach[i])) continue; // no move helps where the destination cannot be reached
       for (let a = 0; a < 4; a++) if (mask & (1 << a)) arrow(ctx, (i % w) * s + s / 2, Math.floor(i / w) * s + s / 2, a, len, head);
     }
     ctx.stroke();
@@ -352,3 +376,35 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
   ctx.restore();
   return geom;
 }
+
+/**
+ * The legend of what a frame drew: one entry per kind of mark present in the model `m`
+ * with the layers `show`, as {icon: SVG markup, text}. `valueRange` [min, max] of the
+ * heatmap when it is drawn.
+ */
+export function legendItems(m, show, valueRange) {
+  const svg = (body) => `<svg viewBox="0 0 16 16" width="16" height="16" aria-hidden="true">${body}</svg>`;
+  const items = [];
+  const add = (icon, text) => items.push({ icon: svg(icon), text });
+  add(`<polygon points="8,1 10,6 15,6 11,9.5 12.5,15 8,11.5 3.5,15 5,9.5 1,6 6,6" fill="${DEST}" stroke="#7a5c00"/>`, 'destination (+1000)');
+  add(`<rect width="16" height="16" fill="${WALL}"/>`, 'wall');
+  if (m.cells.includes(2)) add(`<rect width="16" height="16" fill="${POND}"/>`, 'pond (−10 per step in it)');
+  if (m.reach && m.cells.some((c, i) => c !== 1 && !m.reach[i])) add(`<rect width="16" height="16" fill="rgb(${LOST_RGB})"/><path d="M0 8L8 0M0 16L16 0M8 16L16 8" stroke="#475467" stroke-width="1"/>`, 'cannot reach the destination');
+  if (show.values && valueRange) {
+    const stops = RAMP.map((c, i) => `<stop offset="${i / (RAMP.length - 1)}" stop-color="rgb(${c})"/>`).join('');
+    items.push({ icon: `<svg viewBox="0 0 48 16" width="48" height="16" aria-hidden="true"><defs><linearGradient id="lg-ramp">${stops}</linearGradient></defs><rect width="48" height="16" fill="url(#lg-ramp)"/></svg>`, text: `value V from ${fmt(valueRange[0])} to ${fmt(valueRange[1])}${m.valuesStale ? ' (being recomputed)' : ''}` });
+  }
+  if (show.arrows && m.optimal && !m.greedy) add('<path d="M3 8H13M9.5 4.5L13 8L9.5 11.5" stroke="#1d2433" stroke-width="1.6" fill="none"/>', "expert's optimal move");
+  if (m.subgoals?.length) add(`<polygon points="8,1.5 14.5,8 8,14.5 1.5,8" fill="none" stroke="${H_COLOUR}" stroke-width="2"/>`, 'hand-made subgoal H');
+  if (show.demos && m.demos?.length) add('<path d="M2 13L7 8L14 8" stroke="#e4572e" stroke-width="2.2" fill="none"/><circle cx="2.5" cy="13" r="2" fill="#e4572e"/>', 'demonstration (dot: start; colour: option segment)');
+  if (show.demos && m.demos?.some((d) => d.hand)) add('<path d="M2 8H14" stroke="#111" stroke-width="2" stroke-dasharray="3 2"/>', 'hand-drawn demonstration');
+  if (show.options && m.candidates?.length) add('<circle cx="8" cy="8" r="2" fill="#111"/>', 'candidate subgoal (end of a segment)');
+  if (show.options && m.clusters?.length) add(`<circle cx="8" cy="8" r="5.5" fill="none" stroke="${PALETTE[1]}" stroke-width="2"/>`, 'DBSCAN cluster (ring colour)');
+  if (show.options && m.noise?.length) add('<path d="M4.5 4.5L11.5 11.5M11.5 4.5L4.5 11.5" stroke="#555" stroke-width="1.6"/>', 'noise point (in no cluster)');
+  if (show.options && m.chosen?.length) add(`<circle cx="8" cy="8" r="6" fill="${PALETTE[0]}" stroke="#fff"/><text x="8" y="11" font-size="8" text-anchor="middle" fill="#fff" font-family="sans-serif">L1</text>`, 'learned subgoal L (hover: its option)');
+  if (show.lruns && m.lRuns?.length) add('<circle cx="8" cy="8" r="6" fill="none" stroke="#ccc" stroke-width="2"/><path d="M8 2A6 6 0 0 1 14 8" stroke="#0e7490" stroke-width="2.4" fill="none"/>', 'in L across the runs (arc: share of runs)');
+  if (show.agent && m.greedy) add(`<rect width="16" height="16" fill="${PALETTE[0]}c0"/>`, "trained agent's greedy option (tile colour; arrow: a primitive move)");
+  if (show.agent && m.agent) add('<circle cx="8" cy="8" r="5" fill="#111" stroke="#fff" stroke-width="2"/>', 'agent in the played episode');
+  return items;
+}
+const fmt = (v) => (Math.abs(v) >= 100 ? v.toFixed(0) : v.toFixed(1));

@@ -3,11 +3,13 @@
 // worker (pool.js). Views (gridview.js, chart.js) are given their data.
 
 import { loadCore } from './core.js';
+import { run as coreRun } from './pkg/options_playground.js';
 import * as requests from './requests.js';
-import { PARAMS, BY_NAME, LIMITS, SET_NAMES, defaultParams, checkParam } from './schema.js';
+import { PARAMS, BY_NAME, LIMITS, SET_NAMES, SET_HELP, defaultParams, checkParam, pageWords, applyCoreSchema } from './schema.js';
 import { encodeState, decodeState, LinkError, MOVES } from './codec.js';
-import { stateMaps, demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_SETS, paperChange } from './requests.js';
-import { drawGrid, cellAt, layout, colourAt, PALETTE } from './gridview.js';
+import { demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_SETS, paperChange, setReasons } from './requests.js';
+import { Store } from './store.js';
+import { drawGrid, cellAt, layout, colourAt, PALETTE, legendItems } from './gridview.js';
 import { LineChart, totalSteps, rateText } from './chart.js';
 import { StageWorker, LatestRunner, CancelledError, runExperiment } from './pool.js';
 import { PAPER_SETUPS, PAPER_CLAIMS } from './paper.js';
@@ -48,13 +50,18 @@ try {
   fatal(`The simulation core (WebAssembly) could not be loaded: ${e.message ?? e}. Is this page served over http(s)? Try reloading.`);
   throw e;
 }
-$('version').textContent = `Core ${core.version}; stages: ${core.stages.join(', ')}.`;
+$('version').textContent = `Core ${core.version}.`;
 const has = (stage) => core.stages.includes(stage);
+// The core's own description of its requests (ranges, defaults, choices, help): the
+// controls and the link codec check against it (schema.js applyCoreSchema).
+if (has('schema')) {
+  try { applyCoreSchema(JSON.parse(coreRun('schema', '{}'))); } catch (e) { console.warn('the core schema could not be read:', e); }
+}
 
 // ---------------------------------------------------------------- state
 function presetState(name, width = 0, height = 0, seed = 0) {
   const g = core.presetGrid(name, width, height, seed);
-  return { ...g, subgoals: name.startsWith('four-rooms') ? [[3, 6], [6, 2], [7, 9], [10, 6]] : [], handDemos: [] };
+  return { ...g, subgoals: core.presetSubgoals(name, g.width, g.height), handDemos: [] };
 }
 function defaultState() {
   return { ...presetState('four-rooms-pond'), params: defaultParams() };
@@ -88,7 +95,9 @@ let state;
   if (!state) state = fromLink ?? readSaved() ?? defaultState();
 }
 core.setWorld(state);
-let maps = stateMaps(state);
+// The one owner of the page's state and of every result derived from it (store.js).
+const store = new Store(state);
+store.subscribe(() => draw()); // a new result: redraw the grid and the cards
 let autosave = false; // only the user's own edits overwrite saved work
 
 let linkTimer = 0;
@@ -105,14 +114,42 @@ function stateChanged({ save = true } = {}) {
 function userEdited() { autosave = true; stateChanged(); }
 
 // ---------------------------------------------------------------- controls from the schema
+// Every field is checked as it is typed (schema.js checkParam, with the core's ranges):
+// a bad value gets a red outline and the message beside the field, is not taken into
+// the state, and blocks the buttons that would use it (trainBlocked) until fixed.
 const controls = new Map();
+/** Fields whose typed value is not allowed now: name → {group, message}. */
+const invalidFields = new Map();
+function markField(name, group, input, errEl, message) {
+  if (message) invalidFields.set(name, { group, message }); else invalidFields.delete(name);
+  input.classList?.toggle('invalid', !!message);
+  if (message) input.setAttribute('aria-invalid', 'true'); else input.removeAttribute('aria-invalid');
+  errEl.textContent = message ?? '';
+  errEl.hidden = !message;
+  renderCards();
+}
+function helpText(p) {
+  return p.help ?? '';
+}
 function buildControls() {
   for (const box of document.querySelectorAll('.params[data-group]')) {
-    for (const p of PARAMS.filter((q) => q.group === box.dataset.group && !q.hidden)) {
+    const level = box.dataset.level;
+    for (const p of PARAMS.filter((q) => q.group === box.dataset.group && !q.hidden && (!level || (level === 'more') === !!q.more))) {
       const id = `param-${p.name}`;
       const label = document.createElement('label');
       label.htmlFor = id;
       label.textContent = p.label;
+      const help = helpText(p);
+      // The help as a tooltip and as the field's accessible description.
+      const desc = document.createElement('span');
+      desc.id = `${id}-help`;
+      desc.className = 'sr-only';
+      desc.textContent = help;
+      const errEl = document.createElement('span');
+      errEl.className = 'field-error';
+      errEl.id = `${id}-error`;
+      errEl.hidden = true;
+      if (help) label.title = help;
       let input;
       let out = document.createElement('span');
       if (p.type === 'bool') {
@@ -122,6 +159,7 @@ function buildControls() {
         input.type = 'checkbox';
         input.id = id;
         wrap.append(input, ` ${p.label}`);
+        if (help) wrap.title = help;
         box.append(wrap);
       } else if (p.type === 'multi') {
         const wrap = document.createElement('div');
@@ -134,6 +172,7 @@ function buildControls() {
           cb.type = 'checkbox';
           cb.value = o;
           cb.dataset.multi = p.name;
+          l.title = SET_HELP[o] ?? '';
           l.append(cb, ` ${o.replace('+', '∪')}`);
           wrap.append(l);
         }
@@ -143,7 +182,11 @@ function buildControls() {
       } else {
         if (p.type === 'enum') {
           input = document.createElement('select');
-          for (const o of p.options) input.append(new Option(o, o));
+          for (const o of p.options) {
+            const opt = new Option(o, o);
+            if (p.choiceHelp?.[o]) opt.title = p.choiceHelp[o];
+            input.append(opt);
+          }
         } else {
           input = document.createElement('input');
           const slider = p.type === 'float' && p.max - p.min <= 1;
@@ -157,38 +200,63 @@ function buildControls() {
         input.id = id;
         box.append(label, input, out);
       }
-      controls.set(p.name, { p, input, out });
+      box.append(errEl, desc);
+      input.setAttribute('aria-describedby', `${id}-help ${id}-error`);
+      controls.set(p.name, { p, input, out, errEl });
       const read = () => {
         if (p.type === 'bool') return input.checked;
         if (p.type === 'multi') return [...input.querySelectorAll('input:checked')].map((x) => x.value);
         if (p.type === 'enum') return input.value;
-        return input.value === '' ? NaN : Number(input.value);
+        return input.value.trim() === '' ? NaN : Number(input.value);
       };
-      const apply = () => {
+      const check = (commit) => {
+        let v;
         try {
-          const v = checkParam(p, read());
-          input.removeAttribute?.('aria-invalid');
-          state.params[p.name] = v;
-          if (out.tagName === 'OUTPUT') out.textContent = formatParam(p, v);
-          paramChanged(p);
+          v = checkParam(p, read());
         } catch (e) {
-          input.setAttribute?.('aria-invalid', 'true');
-          say(e.message, 'error');
+          markField(p.name, p.group, input, errEl, e.message);
+          return;
         }
+        markField(p.name, p.group, input, errEl, null);
+        if (!commit) return;
+        state.params[p.name] = v;
+        if (out.tagName === 'OUTPUT') out.textContent = formatParam(p, v);
+        paramChanged(p);
       };
-      input.addEventListener(p.type === 'float' && input.type === 'range' ? 'input' : 'change', apply);
+      const live = input.type === 'range' || p.type === 'multi' || p.type === 'bool' || p.type === 'enum';
+      input.addEventListener('input', () => check(live));
+      input.addEventListener('change', () => check(true));
     }
   }
   for (const el of document.querySelectorAll('[data-param]')) {
     const p = BY_NAME[el.dataset.param];
-    controls.set(p.name, { p, input: el, out: document.createElement('span') });
+    if (p.help) el.parentElement.title = p.help;
+    controls.set(p.name, { p, input: el, out: document.createElement('span'), errEl: document.createElement('span') });
     el.addEventListener('change', () => { state.params[p.name] = el.checked; paramChanged(p); });
+  }
+  // Workers and the size fields are not link parameters, but are checked the same way.
+  const workersP = { label: 'Workers', type: 'int', min: 1, max: 32 };
+  $('workers').addEventListener('input', () => {
+    let msg = null;
+    try { checkParam(workersP, $('workers').value.trim() === '' ? NaN : Number($('workers').value)); } catch (e) { msg = e.message; }
+    markField('workers', 'train', $('workers'), $('workers-error'), msg);
+  });
+  const sizeP = (label) => ({ label, type: 'int', min: LIMITS.minSide, max: LIMITS.maxSide });
+  for (const [id, label] of [['size-w', 'Width'], ['size-h', 'Height']]) {
+    $(id).addEventListener('input', () => {
+      let msg = null;
+      try { checkParam(sizeP(label), $(id).value.trim() === '' ? NaN : Number($(id).value)); } catch (e) { msg = e.message; }
+      markField(id, 'size', $(id), $('size-error'), msg);
+    });
   }
 }
 function formatParam(p, v) {
   return p.type === 'float' ? (Math.abs(v) < 1 ? v.toFixed(3).replace(/0+$/, '').replace(/\.$/, '') : String(v)) : String(v);
 }
 function syncControls() {
+  for (const [name, f] of invalidFields) if (f.group !== 'train' || name !== 'workers') invalidFields.delete(name);
+  for (const el of document.querySelectorAll('.invalid')) if (el.id !== 'workers') { el.classList.remove('invalid'); el.removeAttribute('aria-invalid'); }
+  for (const el of document.querySelectorAll('.field-error')) if (el.id !== 'workers-error') el.hidden = true;
   for (const { p, input, out } of controls.values()) {
     const v = state.params[p.name];
     if (p.type === 'bool') input.checked = v;
@@ -210,7 +278,7 @@ function paramChanged(p) {
   if (p.group === 'world') { core.setDynamics(state.params); clearAgent(); replan(); schedulePipeline(); }
   else if (p.group === 'demos' || p.group === 'options') schedulePipeline();
   else if (p.name === 'log_scale' || p.name === 'window') { chart.options({ log: state.params.log_scale, window: state.params.window }); paperCharts.forEach((c) => c.options({ log: state.params.log_scale })); }
-  else if (p.group === 'view') draw();
+  else draw(); // the view switches, and the train card's out-of-date marks
 }
 
 // ---------------------------------------------------------------- the live plan and drawing
@@ -220,29 +288,28 @@ function paramChanged(p) {
 // worker of their own, latest edit wins: the page keeps drawing the last values while
 // the next ones are computed, and the main thread never blocks on a solve.
 const WORKER_PLAN_CELLS = 32 * 32;
-let plan = { values: null, optimal: null, info: null };
-let planGen = 0;
+const NO_PLAN = Object.freeze({ values: null, optimal: null, info: null });
 const planWorker = new StageWorker((msg) => fatal(`The planning worker failed: ${msg}. It was restarted; your work is saved.`));
 const latestPlan = new LatestRunner(planWorker);
 function planText(i, ms, where) {
   return `${state.width}×${state.height}, ${i.n_states} states · value iteration: ${i.sweeps} sweeps, residual ${i.relative_residual.toExponential(1)} ${i.converged ? '(converged)' : '(NOT converged)'} · ${ms.toFixed(1)} ms${where}`;
 }
+/** The plan of the world on screen, or NO_PLAN while it is being computed. */
+const currentPlan = () => store.current('plan') ?? NO_PLAN;
 function replan() {
-  const gen = ++planGen;
-  if (plan.values && plan.values.length !== state.width * state.height) plan = { values: null, optimal: null, info: null };
+  const key = store.key('plan');
+  if (store.status('plan') === 'current') { draw(); return; }
   if (state.width * state.height > WORKER_PLAN_CELLS) {
     const p = state.params;
-    const size = `${state.width}×${state.height}`;
-    $('plan-info').textContent = plan.info ? `${$('plan-info').textContent.replace(/ · planning…$/, '')} · planning…` : `${size} · planning…`;
+    $('plan-info').textContent = `${state.width}×${state.height} · planning…`;
     latestPlan.run('@plan', { map: asciiRows(state), dynamics: [p.p_intended, p.gamma, p.r_free, p.r_pond, p.r_dest] }).then(({ result, ms }) => {
-      if (gen !== planGen) return;
-      plan = result;
-      $('plan-info').textContent = planText(result.info, ms, ' in a worker');
+      store.put('plan', key, result);
+      if (store.status('plan') === 'current') $('plan-info').textContent = planText(result.info, ms, ' in a worker');
       draw();
     }, (e) => {
-      if (e instanceof CancelledError || gen !== planGen) return;
-      plan = { values: null, optimal: null, info: null };
-      $('plan-info').textContent = `No plan: ${e.message}`;
+      if (e instanceof CancelledError || key !== store.key('plan')) return;
+      store.put('plan', key, NO_PLAN);
+      $('plan-info').textContent = `No plan: ${pageWords(e.message)}`;
       draw();
     });
     draw();
@@ -250,11 +317,12 @@ function replan() {
   }
   try {
     const t0 = performance.now();
-    plan = core.plan();
+    const plan = core.plan();
+    store.put('plan', key, plan);
     $('plan-info').textContent = planText(plan.info, performance.now() - t0, '');
   } catch (e) {
-    plan = { values: null, optimal: null, info: null };
-    $('plan-info').textContent = `No plan: ${e.message}`;
+    store.put('plan', key, NO_PLAN);
+    $('plan-info').textContent = `No plan: ${pageWords(e.message)}`;
     checkPanic();
   }
   draw();
@@ -271,7 +339,22 @@ let cursor = null;
 let draft = null;
 let hoverOption = null;
 let frameQueued = false;
-const pipe = { demos: null, options: null, agent: null, agentStep: -1, lRuns: null };
+/**
+ * The results of the world on screen, read from the store: each is null unless it was
+ * computed from exactly today's inputs. (`agentStep`: the played episode's frame.)
+ */
+const pipe = {
+  get demos() { return store.current('demos'); },
+  get options() { return store.current('options'); },
+  get agent() { return store.current('agent'); },
+  /** What L was across the runs of the current training: {set, reps, runs}. */
+  get lRuns() {
+    const res = store.current('experiment');
+    const l = res && learnedSet(res);
+    return l ? { set: l.name, reps: res.repetitions, runs: l.summary.subgoal_runs } : null;
+  },
+  agentStep: -1,
+};
 
 function draw() {
   if (frameQueued) return;
@@ -279,13 +362,17 @@ function draw() {
   requestAnimationFrame(() => { frameQueued = false; drawNow(); });
 }
 
-function cellsOfStates(states) { return states.map((s) => { const i = maps.cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }); }
-function cellOf(s) { const i = maps.cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }
+function cellsOfStates(states) { return states.map((s) => { const i = store.maps.cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }); }
+function cellOf(s) { const i = store.maps.cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }
 
 function gridModel() {
+  // Only results of the world on screen are drawn (store.current); the values of the
+  // world before an edit stay, washed out, while a big grid's new plan is computed.
+  const stalePlan = store.stale('plan');
+  const plan = store.current('plan') ?? (stalePlan && stalePlan.values?.length === state.width * state.height ? { ...stalePlan, optimal: null, stale: true } : NO_PLAN);
   const m = {
     width: state.width, height: state.height, cells: state.cells, destination: state.destination,
-    values: plan.values, optimal: plan.optimal, subgoals: state.subgoals, hover, cursor, draft,
+    values: plan.values, optimal: plan.optimal, valuesStale: plan.stale, reach: store.reach.mask, subgoals: state.subgoals, hover, cursor, draft,
   };
   const o = pipe.options;
   const demoList = [];
@@ -322,7 +409,7 @@ function gridModel() {
   const a = pipe.agent;
   if (a) {
     const option = new Int32Array(state.width * state.height).fill(-1);
-    a.greedy.forEach((g, s) => { if (g != null && s < maps.cellOfState.length) option[maps.cellOfState[s]] = g; });
+    a.greedy.forEach((g, s) => { if (g != null && s < store.maps.cellOfState.length) option[store.maps.cellOfState[s]] = g; });
     m.greedy = { option, colours: a.option_names.map((n, i) => optionColour(n, i)), dirs: a.option_names.map((n) => ['N', 'S', 'E', 'W'].indexOf(n)) };
     if (pipe.agentStep >= 0 && a.frames?.[pipe.agentStep]) {
       const step = a.frames[pipe.agentStep];
@@ -364,22 +451,41 @@ function drawNow() {
     values: state.params.show_values, arrows: state.params.show_arrows, demos: $('layer-demos').checked,
     options: $('layer-options').checked, agent: $('layer-agent').checked, lruns: $('layer-lruns').checked,
   };
-  geom = drawGrid(ctx, w, h, gridModel(), show);
+  const model = gridModel();
+  geom = drawGrid(ctx, w, h, model, show);
+  renderLegend(model, show, geom.valueRange);
   updateReadout();
+  renderCards();
 }
 new ResizeObserver(draw).observe(canvas);
 for (const id of ['layer-demos', 'layer-options', 'layer-agent', 'layer-lruns']) $(id).addEventListener('change', draw);
 
+let legendHtml = '';
+function renderLegend(model, show, valueRange) {
+  const html = legendItems(model, show, valueRange).map((x) => `<span class="legend-item">${x.icon}${x.text}</span>`).join('');
+  if (html !== legendHtml) { legendHtml = html; $('grid-legend').innerHTML = html; }
+  // The canvas's text alternative: what is on the grid, in words.
+  const o = pipe.options;
+  const chosen = o ? (o.chosen ?? []).map((id) => `(${cellOf(id).join(',')})`).join(' ') : '';
+  const text = `${state.width} by ${state.height} grid world, destination at (${state.destination.join(',')}); `
+    + `${store.maps.cellOfState.length} states${store.reach.unreachable ? `, ${store.reach.unreachable} of them cannot reach the destination` : ''}; `
+    + `${state.subgoals.length} hand-made subgoals H${state.subgoals.length ? ` at ${state.subgoals.map((x) => `(${x.join(',')})`).join(' ')}` : ''}; `
+    + `${pipe.demos ? `${pipe.demos.demonstrations.length} demonstrations` : 'demonstrations being computed'}; `
+    + `${o ? `learned subgoals L: ${chosen || 'none'}` : 'options being learned'}.`;
+  if ($('grid-summary').textContent !== text) $('grid-summary').textContent = text;
+}
 function updateReadout() {
   const at = hover ?? cursor;
   if (!at) { $('readout').innerHTML = '&nbsp;'; return; }
   const [r, c] = at;
   const i = r * state.width + c;
   const kind = ['free', 'wall', 'pond'][state.cells[i]];
-  const s = maps.stateOfCell[i];
+  const s = store.maps.stateOfCell[i];
   const names = ['N', 'S', 'E', 'W'];
   let text = `(${r},${c}) ${r === state.destination[0] && c === state.destination[1] ? 'destination' : kind}`;
   if (s >= 0) text += ` · state ${s}`;
+  const plan = currentPlan();
+  if (s >= 0 && !store.reach.mask[i]) text += ' · cannot reach the destination';
   if (plan.values && Number.isFinite(plan.values[i])) text += ` · V = ${plan.values[i].toFixed(2)}`;
   if (plan.optimal?.[i]) text += ` · best: ${names.filter((_, a) => plan.optimal[i] & (1 << a)).join(' ')}`;
   if (hoverOption) text += ` · showing option ${hoverOption.label}'s policy`;
@@ -401,7 +507,6 @@ function restore(snap) {
 }
 function worldReplaced() {
   core.setWorld(state);
-  maps = stateMaps(state);
   clearAgent();
   syncControls();
   replan();
@@ -441,7 +546,7 @@ function applyTool(t, [r, c], first) {
     if (isWall([r, c])) { if (first) say('The destination cannot be on a wall.'); return false; }
     if (!isDest([r, c])) {
       core.setDestination(r, c);
-      state.cells[i] = 0;
+      state.cells[i] = core.gridState().cells[i]; // the core's rule: a pond under it becomes free
       state.destination = [r, c];
       changed = true;
     }
@@ -451,7 +556,6 @@ function applyTool(t, [r, c], first) {
     if (k >= 0) state.subgoals.splice(k, 1); else if (state.subgoals.length < LIMITS.maxSubgoals) state.subgoals.push([r, c]);
     changed = true;
   }
-  if (changed && code !== undefined && code !== state.cells[i]) maps = stateMaps(state);
   return changed;
 }
 
@@ -494,7 +598,6 @@ function strokeTo(cell, first = false) {
   stroke.last = cell;
   if (changed) {
     stroke.changed = true;
-    maps = stateMaps(state);
     state.params.preset = 'custom';
     clearAgent();
     replan();
@@ -573,13 +676,13 @@ function updateHoverOption() {
   const at = hover ?? cursor;
   const o = pipe.options;
   if (!at || !o?.options) return;
-  const s = maps.stateOfCell[at[0] * state.width + at[1]];
+  const s = store.maps.stateOfCell[at[0] * state.width + at[1]];
   for (const [setName, list] of Object.entries(o.options)) {
     const k = (list ?? []).findIndex((opt) => opt.subgoal === s);
     if (k < 0) continue;
     const opt = list[k];
     const policy = new Uint8Array(state.width * state.height).fill(255);
-    opt.policy.forEach((a, st) => { if (st < maps.cellOfState.length) policy[maps.cellOfState[st]] = a; });
+    opt.policy.forEach((a, st) => { if (st < store.maps.cellOfState.length) policy[store.maps.cellOfState[st]] = a; });
     const ci = (o.chosen ?? []).indexOf(s);
     hoverOption = { policy, colour: subgoalColour(s), label: `${setName}${k + 1} → (${at[0]},${at[1]})`, set: setName };
     if (setName === 'L' || ci >= 0) break;
@@ -632,8 +735,10 @@ $('preset').addEventListener('change', () => {
       const [, flavour, label] = v.split(':');
       const setup = PAPER_SETUPS.find((s) => s.flavour === flavour && s.label === label);
       const next = presetState(`four-rooms-${flavour}`);
-      next.destination = setup.destination;
-      next.cells[setup.destination[0] * 13 + setup.destination[1]] = 0;
+      // The core moves the destination (a pond under it becomes free, its rule).
+      core.setWorld(next);
+      core.setDestination(setup.destination[0], setup.destination[1]);
+      Object.assign(next, core.gridState());
       state.params.preset = `four-rooms-${flavour}`;
       loadWorld(next);
       core.setWorld(state);
@@ -650,13 +755,16 @@ $('preset').addEventListener('change', () => {
 $('resize').onclick = () => {
   const w = Number($('size-w').value);
   const h = Number($('size-h').value);
+  const sizeError = (text) => { $('size-error').textContent = text; $('size-error').hidden = !text; };
   if (!Number.isInteger(w) || !Number.isInteger(h) || w < LIMITS.minSide || h < LIMITS.minSide || w > LIMITS.maxSide || h > LIMITS.maxSide) {
-    say(`Width and height must be whole numbers from ${LIMITS.minSide} to ${LIMITS.maxSide}.`, 'error');
+    sizeError(`Width and height must be whole numbers from ${LIMITS.minSide} to ${LIMITS.maxSide}.`);
     return;
   }
   try {
     const before = snapshot();
-    if (state.params.preset === 'maze' || state.params.preset === 'open-room') {
+    // A preset keeps its kind at the new size (a bigger four rooms, with its hallways
+    // as H); an edited world grows or shrinks as one walled area (the core's resize).
+    if (['maze', 'open-room', 'four-rooms-pond', 'four-rooms-wall'].includes(state.params.preset)) {
       Object.assign(state, presetState(state.params.preset, w, h, state.params.maze_seed));
     } else {
       core.resize(w, h);
@@ -665,10 +773,11 @@ $('resize').onclick = () => {
       state.handDemos = state.handDemos.filter((d) => demoCellsOf(d).every(([r, c]) => r < h && c < w));
       state.params.preset = 'custom';
     }
+    sizeError('');
     pushUndo(before);
     worldReplaced();
     userEdited();
-  } catch (e) { say(e.message, 'error'); syncControls(); }
+  } catch (e) { core.setWorld(state); sizeError(`Not resized: ${pageWords(e.message)}`); }
 };
 $('maze-seed').addEventListener('change', () => {
   const v = Number($('maze-seed').value);
@@ -761,6 +870,7 @@ async function shownSubgoals(sets) {
 /** With the random-tie expert: in how many states its optimal moves tie (none at the
  * paper's p = 2/3 in four rooms, so the switch then changes nothing). */
 function tiesText(st) {
+  const plan = currentPlan();
   if (st.params.demo_ties !== 'random' || !plan.optimal) return '';
   const d = st.destination[0] * st.width + st.destination[1];
   let n = 0;
@@ -770,52 +880,56 @@ function tiesText(st) {
 async function runPipelineStages(gen) {
   pipelinePending = false;
   const snapshotState = cloneState(state);
-  $('demos-info').textContent = 'Generating…';
+  // The keys of the inputs these requests are built from: results are filed under them,
+  // so a reply that arrives after another edit is never taken for the new world's.
+  const demosKey = store.key('demos');
+  const optionsKey = store.key('options');
+  const maps = store.maps; // the numbering of the world these requests describe
+  renderCards();
   try {
     const { result, ms } = await latestDemos.run('demos', demosRequest(snapshotState));
     if (gen !== pipelineGen) return;
-    pipe.demos = result;
     const lengths = result.demonstrations.map((d) => d.actions.length);
-    $('demos-info').textContent = `${lengths.length} demonstrations, ${lengths.join(' + ')} = ${lengths.reduce((a, b) => a + b, 0)} steps${unreachableText(result.unreachable)} · ${ms.toFixed(0)} ms in a worker` + (state.handDemos.length ? ` · ${state.handDemos.length} hand-drawn` : '') + tiesText(snapshotState);
-    draw();
+    const n = lengths.length;
+    store.put('demos', demosKey, result);
+    store.put('note:demos', demosKey, `${n} demonstration${n === 1 ? '' : 's'}, ${lengths.join(' + ')} = ${lengths.reduce((a, b) => a + b, 0)} steps${unreachableText(result.unreachable)} · ${ms.toFixed(0)} ms in a worker` + (snapshotState.handDemos.length ? ` · ${snapshotState.handDemos.length} hand-drawn` : '') + tiesText(snapshotState));
   } catch (e) {
     if (e instanceof CancelledError) return;
-    pipe.demos = null;
-    $('demos-info').textContent = `No demonstrations: ${e.message}`;
-    draw();
+    store.put('demos', demosKey, null);
+    store.put('note:demos', demosKey, `No demonstrations: ${pageWords(e.message)}`);
     return;
   }
   if (!has('learn-options')) {
-    $('options-info').textContent = 'The options stage (learn-options) is not in this build of the core yet.';
+    store.put('note:options', optionsKey, 'The options stage (learn-options) is not in this build of the core yet.');
     return;
   }
-  if (state.params.demo_use === 'hand' && !state.handDemos.length) {
-    pipe.options = null;
-    $('options-info').textContent = 'Draw a demonstration with the Demo tool first (or let the options learn from generated demonstrations).';
-    draw();
+  if (snapshotState.params.demo_use === 'hand' && !snapshotState.handDemos.length) {
+    store.put('options', optionsKey, null);
+    store.put('note:options', optionsKey, 'Draw a demonstration with the Demo tool first (or let the options learn from generated demonstrations).');
     return;
   }
-  $('options-info').textContent = 'Learning options…';
   try {
-    const { result, ms } = await latestOptions.run('learn-options', optionsRequest(snapshotState, pipe.demos?.demonstrations));
+    const demos = store.results.get('demos');
+    const { result, ms } = await latestOptions.run('learn-options', optionsRequest(snapshotState, demos?.key === demosKey ? demos.value?.demonstrations : []));
     if (gen !== pipelineGen) return;
-    pipe.options = result;
     hoverOption = null;
-    const chosen = (result.chosen ?? []).map((s) => `(${cellOf(s).join(',')})`).join(' ');
+    // State ids → cells with the numbering of the world these options were learned in.
+    const cellOfId = (id) => { const i = maps.cellOfState[id]; return [Math.floor(i / snapshotState.width), i % snapshotState.width]; };
+    const chosenIds = result.chosen ?? [];
+    const chosen = chosenIds.map((id) => `(${cellOfId(id).join(',')})`).join(' ');
     const nClusters = result.clusters?.length ?? new Set((result.labels ?? []).filter((l) => l >= 0)).size;
     const noise = (result.labels ?? []).filter((l) => l < 0).length;
-    $('options-info').innerHTML = '';
-    $('options-info').append(
-      `${result.candidates.length} candidate subgoals L (greedy cover ${result.greedy_size}${result.exact_size != null ? `, exact cover ${result.exact_size}${result.proven_optimal ? ', proven optimal' : ', budget ran out'}` : ''}`
-      + `${result.primitive_steps ? `; ${result.primitive_steps} primitive steps` : ''}) → DBSCAN: ${nClusters} cluster${nClusters === 1 ? '' : 's'} + ${noise} noise point${noise === 1 ? '' : 's'}`
-      + `${noise ? (state.params.noise === 'singletons' ? ' (kept as singletons)' : ' (dropped)') : ''} → top ${state.params.k} chosen: ${chosen || 'none'} · ${ms.toFixed(0)} ms in a worker`,
-    );
-    draw();
+    const nCand = result.candidates.length;
+    const plural = (k, word) => `${k} ${word}${k === 1 ? '' : 's'}`;
+    const text = `${plural(nCand, 'candidate subgoal')} (greedy cover ${result.greedy_size}${result.exact_size != null ? `, exact cover ${result.exact_size}${result.proven_optimal ? ', proven optimal' : ', budget ran out'}` : ''}`
+      + `${result.primitive_steps ? `; ${plural(result.primitive_steps, 'primitive step')}` : ''}) → DBSCAN: ${plural(nClusters, 'cluster')} + ${plural(noise, 'noise point')}`
+      + `${noise ? (snapshotState.params.noise === 'singletons' ? ' (kept as singletons)' : ' (dropped)') : ''} → the top ${snapshotState.params.k} cluster${snapshotState.params.k === 1 ? '' : 's'} give ${chosenIds.length ? `L = ${chosen}` : 'no subgoal'} · ${ms.toFixed(0)} ms in a worker`;
+    store.put('options', optionsKey, result);
+    store.put('note:options', optionsKey, text);
   } catch (e) {
     if (e instanceof CancelledError) return;
-    pipe.options = null;
-    $('options-info').textContent = `Options could not be learned: ${e.message}`;
-    draw();
+    store.put('options', optionsKey, null);
+    store.put('note:options', optionsKey, `Options could not be learned: ${pageWords(e.message)}`);
   }
 }
 function unreachableText(u) {
@@ -823,13 +937,12 @@ function unreachableText(u) {
   return n ? `; ${n} start${n > 1 ? 's' : ''} cannot reach the destination` : '';
 }
 $('json-options').onclick = () => {
-  if (!pipe.options) { say('No learned options yet.'); return; }
+  if (!pipe.options) { say('No learned options for this world yet: wait for the options card.'); return; }
   downloadText('options.json', JSON.stringify({ link: location.href, request: optionsRequest(state, pipe.demos?.demonstrations), result: pipe.options }, null, 1), 'application/json');
 };
 
 // ---------------------------------------------------------------- training
 const chart = new LineChart($('chart'), $('chart-tip'));
-let results = null;
 let running = null;
 function seriesOf(res) {
   return res.sets.map((s, i) => ({ name: s.name.replace(/\+/g, '∪'), key: s.name, colour: setColour(s.name, i), mean: s.mean, stderr: s.stderr, visible: true }));
@@ -838,11 +951,8 @@ function seriesOf(res) {
 function learnedSet(res) { return res.sets.find((x) => x.name === 'L') ?? res.sets.find((x) => x.name === 'A+L'); }
 /** In how many runs a `subgoal_runs` list ([row, col, runs]) has the cell [r, c]. */
 function runsAt(runs, [r, c]) { return runs.find(([gr, gc]) => gr === r && gc === c)?.[2] ?? 0; }
+/** Draws an experiment's curves and summary (once per new result; renderCards greys them when out of date). */
 function showResults(res) {
-  results = res;
-  // What L was across the runs, for the grid's "L across runs" layer (until the world changes).
-  const l = learnedSet(res);
-  pipe.lRuns = l ? { set: l.name, reps: res.repetitions, runs: l.summary.subgoal_runs } : null;
   draw();
   const series = seriesOf(res);
   chart.set(series, { log: state.params.log_scale, window: state.params.window });
@@ -886,15 +996,118 @@ function fmtNum(v) {
   return Number.isInteger(v) ? String(v) : Math.abs(v) >= 100 ? v.toFixed(0) : v.toFixed(2);
 }
 
+/**
+ * Why Train cannot start now, in the page's words ('' when it can): a field it needs
+ * holds a value that is not allowed, or no ticked option set can run.
+ */
+function trainBlocked() {
+  if (!canTrain()) return 'The training stages are not in this build of the core.';
+  for (const [name, f] of invalidFields) {
+    if (['world', 'demos', 'options', 'train'].includes(f.group)) return `Fix ${f.message.replace(/^(\S[^]*?) must/, '$1: it must')} first.`;
+    if (name === 'workers') return `Fix Workers first: ${f.message}.`;
+  }
+  const shown = pipe.options ? (pipe.options.chosen ?? []).length : null;
+  const why = setReasons(state, shown);
+  const ticked = state.params.sets;
+  if (!ticked.length) return 'Tick at least one option set.';
+  if (ticked.every((x) => x in why)) return `No ticked set can run: ${ticked.map((x) => `${x.replace(/\+/g, '∪')}: ${why[x]}`).join('; ')}.`;
+  return '';
+}
+/**
+ * Brings every card in line with the store: each shows its current result, or its last
+ * one greyed and marked out of date, or nothing. Called on every frame the page draws.
+ */
+function renderCards() {
+  const note = (id, stage, pending) => {
+    const el = $(id);
+    const cur = store.current(`note:${stage}`);
+    const old = store.stale(`note:${stage}`);
+    el.classList.toggle('stale', cur == null && old != null);
+    el.textContent = cur ?? (old != null ? `${pending} (out of date: ${old})` : pending);
+  };
+  note('demos-info', 'demos', 'Generating demonstrations for the world on screen…');
+  note('options-info', 'options', 'Learning options for the world on screen…');
+  // World card: states, and the cells that cannot reach the destination.
+  const { unreachable } = store.reach;
+  const nStates = store.maps.cellOfState.length;
+  const lostH = state.subgoals.filter(([r, c]) => !store.reach.mask[r * state.width + c]);
+  $('world-info').innerHTML = '';
+  $('world-info').append(`${state.width}×${state.height}, ${nStates} state${nStates === 1 ? '' : 's'}`);
+  if (unreachable) {
+    const b = document.createElement('b');
+    b.className = 'warn';
+    b.textContent = ` · ${unreachable} cannot reach the destination (grey, hatched): walled off from it`;
+    $('world-info').append(b);
+  }
+  if (lostH.length) {
+    const b = document.createElement('b');
+    b.className = 'warn';
+    b.textContent = ` · ${lostH.length === 1 ? 'subgoal H' : `${lostH.length} H subgoals`} ${lostH.map(([r, c]) => `(${r},${c})`).join(' ')} cannot reach the destination: options to ${lostH.length === 1 ? 'it' : 'them'} never lead there`;
+    $('world-info').append(b);
+  }
+  // Train card: which sets cannot run and why; whether Train can start.
+  const shown = pipe.options ? (pipe.options.chosen ?? []).length : null;
+  const why = setReasons(state, shown);
+  for (const cb of document.querySelectorAll('input[data-multi=sets]')) {
+    const reason = why[cb.value];
+    cb.disabled = !!reason;
+    cb.parentElement.classList.toggle('unavailable', !!reason);
+    cb.parentElement.title = reason ? `${cb.value.replace(/\+/g, '∪')} cannot run: ${reason}` : SET_HELP[cb.value] ?? '';
+  }
+  const left = state.params.sets.filter((x) => x in why);
+  $('sets-why').hidden = !left.length;
+  $('sets-why').textContent = left.length ? `Left out of the run: ${[...new Set(left.map((x) => why[x]))].map((r) => `${left.filter((x) => why[x] === r).map((x) => x.replace(/\+/g, '∪')).join(' and ')} (${r})`).join('; ')}.` : '';
+  const blocked = trainBlocked();
+  $('train').disabled = !!running || !!blocked || !ready;
+  $('train').title = !ready ? 'Loading the simulation core…' : blocked || 'Train every ticked set that can run';
+  $('train-why').textContent = blocked;
+  $('train-why').hidden = !blocked;
+  const paperBlocked = state.params.paper_switches && blocked && !/option set/.test(blocked) ? blocked : '';
+  $('paper-quick').disabled = !!running || !has('paper-setups') || !!paperBlocked || !ready;
+  $('paper-full').disabled = $('paper-quick').disabled;
+  $('resize').disabled = invalidFields.has('size-w') || invalidFields.has('size-h');
+  // The training's note (done / failed / cancelled) belongs to its inputs.
+  if (!running) {
+    const n = store.current('note:experiment');
+    $('progress-text').textContent = n ?? '';
+    if (n == null) $('progress').value = 0;
+  }
+  // Curves and summary: greyed with one button to recompute when out of date.
+  const expStale = store.status('experiment') === 'stale';
+  $('results-stale').hidden = !expStale;
+  $('card-results').classList.toggle('stale', expStale);
+  // The trained agent.
+  const agent = store.current('agent');
+  const agentStale = store.status('agent') === 'stale';
+  $('agent-stale').hidden = !agentStale;
+  $('agent-play').disabled = !agent;
+  if (agent !== shownAgent) {
+    shownAgent = agent;
+    if (agent) agentLegend(agent); else $('agent-legend').innerHTML = '';
+    if (!agent) { clearInterval(playTimer); pipe.agentStep = -1; }
+  }
+  if (pipe.agentStep < 0 && !agentBusy) {
+    const n = store.current('note:agent');
+    $('agent-info').textContent = n ?? (agentStale ? 'The world or a setting changed since this agent was trained.' : AGENT_HINT);
+  }
+}
+const AGENT_HINT = 'Trains one agent of the chosen set (run 1 of the experiment above, same parameters); the greedy option in each state is then drawn on the grid, and an episode can be played.';
+let shownAgent = null;
+let agentBusy = false;
+let ready = false;
+
 function setRunning(on) {
-  $('train').disabled = on || !canTrain();
   $('cancel').disabled = !on;
-  $('paper-quick').disabled = on || !has('paper-setups');
-  $('paper-full').disabled = on || !has('paper-setups');
   $('paper-cancel').disabled = !on;
   $('agent-train').disabled = on;
   $('agent-cancel').disabled = !on;
+  renderCards(); // Train and the paper's buttons
 }
+// Closing or reloading while a run is going asks first (the run would be lost).
+let runStarted = 0;
+window.addEventListener('beforeunload', (e) => {
+  if (running && performance.now() - runStarted > 3000) { e.preventDefault(); e.returnValue = ''; }
+});
 const canTrain = () => has('experiment-slice') && has('experiment-merge');
 function workers() {
   const n = Number($('workers').value);
@@ -916,6 +1129,7 @@ function trainingPool() {
 function startExperiment(request, onProgress, pool) {
   const job = runExperiment(request, { workers: workers(), onProgress, onFatal: trainingFailed, pool });
   running = job;
+  runStarted = performance.now();
   setRunning(true);
   return job.promise.finally(() => { running = null; setRunning(false); });
 }
@@ -923,12 +1137,15 @@ function progressText(done, total, eta) {
   return `${Math.floor(done)} / ${total} runs${done < total ? ` · about ${eta < 90 ? `${Math.ceil(eta)} s` : `${Math.ceil(eta / 60)} min`} left` : ' · merging'}`;
 }
 $('train').onclick = async () => {
+  if (trainBlocked()) { renderCards(); return; }
   let req;
+  let key;
   try {
-    req = experimentRequest(state, await shownSubgoals(state.params.sets));
+    const shown = await shownSubgoals(state.params.sets);
+    key = store.key('experiment');
+    req = experimentRequest(state, shown);
   } catch (e) {
-    $('progress-text').textContent = `Not started: ${e.message}`;
-    say(e.message, 'error');
+    store.put('note:experiment', store.key('experiment'), `Not started: ${pageWords(e.message)}`);
     return;
   }
   $('progress').value = 0;
@@ -938,18 +1155,22 @@ $('train').onclick = async () => {
     const res = await startExperiment(req, (done, total, eta) => { $('progress').value = done / total; $('progress-text').textContent = progressText(done, total, eta); }, trainingPool());
     $('progress').value = 1;
     const secs = (performance.now() - t0) / 1000;
-    $('progress-text').textContent = `${req.repetitions} / ${req.repetitions} runs · done in ${secs.toFixed(1)} s · ${rateText(totalSteps(res), secs)}`;
     res.request = req;
+    store.put('experiment', key, res);
+    store.put('note:experiment', key, `${req.repetitions} / ${req.repetitions} runs · done in ${secs.toFixed(1)} s · ${rateText(totalSteps(res), secs)}`);
     showResults(res);
   } catch (e) {
-    if (e instanceof CancelledError) { $('progress-text').textContent = 'Cancelled'; return; }
-    $('progress-text').textContent = `Failed: ${e.message}`;
-    say(`Training failed: ${e.message}`, 'error');
+    $('progress').value = 0;
+    if (e instanceof CancelledError) { store.put('note:experiment', key, 'Cancelled'); return; }
+    store.put('note:experiment', key, `Failed: ${pageWords(e.message)}`);
   }
 };
 $('cancel').onclick = () => running?.cancel();
+$('stale-train').onclick = () => $('train').click();
+$('agent-retrain').onclick = () => $('agent-train').click();
 $('paper-cancel').onclick = () => running?.cancel();
 $('csv').onclick = () => {
+  const results = store.any('experiment');
   if (!results) { say('Train first: there are no curves yet.'); return; }
   const head = ['episode', ...results.sets.flatMap((s) => [`${s.name} mean`, `${s.name} stderr`])];
   const n = Math.max(...results.sets.map((s) => s.mean.length));
@@ -958,8 +1179,10 @@ $('csv').onclick = () => {
   downloadText('learning-curves.csv', rows.join('\n') + '\n', 'text/csv');
 };
 $('json-results').onclick = () => {
+  const results = store.any('experiment');
   if (!results) { say('Train first: there are no results yet.'); return; }
-  downloadText('results.json', JSON.stringify({ link: location.href, ...results }, null, 1), 'application/json');
+  // The request is in the file, so results that are out of date still say what they are of.
+  downloadText('results.json', JSON.stringify({ link: location.href, current: store.status('experiment') === 'current', ...results }, null, 1), 'application/json');
 };
 $('png-chart').onclick = () => download('learning-curves.png', chart.png());
 
@@ -968,14 +1191,10 @@ $('png-chart').onclick = () => download('learning-curves.png', chart.png());
 let playTimer = 0;
 /** The trained agent belongs to the world it was trained in: an edit drops it. */
 function clearAgent() {
-  if (pipe.lRuns) { pipe.lRuns = null; draw(); } // the runs' L, too, belongs to the old world
-  if (!pipe.agent) return;
+  // The agent is the store's: an edit makes it out of date by itself; only its
+  // playback belongs here.
   clearInterval(playTimer);
-  pipe.agent = null;
   pipe.agentStep = -1;
-  $('agent-play').disabled = true;
-  $('agent-legend').innerHTML = '';
-  $('agent-info').textContent = 'The world changed: train the agent again to see its greedy policy here.';
 }
 function fillAgentSets() {
   const sel = $('agent-set');
@@ -1009,34 +1228,40 @@ $('agent-train').onclick = async () => {
   clearInterval(playTimer);
   $('agent-info').textContent = `Training one ${set.replace(/\+/g, '∪')} agent (${state.params.episodes} episodes)…`;
   $('agent-train').disabled = true;
+  agentBusy = true;
+  pipe.agentStep = -1;
+  let key = store.key('agent', set);
   try {
-    const req = trainRequest(state, set, await shownSubgoals([set]));
+    const shown = await shownSubgoals([set]);
+    key = store.key('agent', set);
+    const req = trainRequest(state, set, shown);
     // On a training worker, not the stage worker, so a long training can be cancelled
     // (which ends that worker) and does not hold up the other cards' stages.
     const w = trainingPool()[0];
     running = { cancel: () => w.terminate() };
+    runStarted = performance.now();
     setRunning(true);
     const episodes = req.agent?.episodes ?? 0;
     const onProgress = (n) => { $('agent-info').textContent = `Training one ${set.replace(/\+/g, '∪')} agent: ${n} of ${episodes} episodes…`; };
     const { result, ms } = await w.call('train', req, { onProgress }).finally(() => { running = null; setRunning(false); });
-    pipe.agent = result;
-    pipe.agent.frames = agentFrames(result);
+    result.frames = agentFrames(result);
     pipe.agentStep = -1;
-    $('agent-play').disabled = false;
+    store.put('agent', key, result, set);
     const steps = result.steps ?? [];
     const tail = steps.slice(-20);
     const mean = tail.reduce((x, y) => x + y, 0) / Math.max(1, tail.length);
     const cells = (result.subgoals ?? []).map(([r, c]) => `(${r},${c})`).join(' ') || 'none';
     const whose = set in SHOWN_SETS ? `L = the options shown: ${cells}`
       : set.includes('L') ? `run 1 of the experiment, whose own demonstrations gave L = ${cells}` : 'run 1 of the experiment';
-    $('agent-info').textContent = `${result.set.replace(/\+/g, '∪')} (${whose}): ${steps.length} episodes, last ${tail.length} average ${mean.toFixed(1)} steps, ${result.capped} capped. Tint = the greedy option in each state · ${ms.toFixed(0)} ms in a worker`;
-    agentLegend(result);
+    store.put('note:agent', key, `${result.set.replace(/\+/g, '∪')} (${whose}): ${steps.length} episodes, last ${tail.length} average ${mean.toFixed(1)} steps, ${result.capped} capped. Tint = the greedy option in each state · ${ms.toFixed(0)} ms in a worker`, set);
     $('layer-agent').checked = true;
     draw();
   } catch (e) {
-    $('agent-info').textContent = e instanceof CancelledError ? 'Cancelled.' : `Could not train: ${e.message}`;
+    store.drop('agent');
+    store.put('note:agent', key, e instanceof CancelledError ? 'Cancelled.' : `Could not train: ${pageWords(e.message)}`, set);
   } finally {
     $('agent-train').disabled = !!running;
+    agentBusy = false;
   }
 };
 $('agent-cancel').onclick = () => running?.cancel();
@@ -1051,7 +1276,8 @@ $('agent-play').onclick = () => {
     const st = frames[pipe.agentStep];
     const what = st.end
       ? (a.rollout_end.reached ? 'reached the destination' : `stopped after ${a.rollout.length} steps without reaching it`)
-      : st.option == null ? 'a random primitive move (no option can start here)' : `option ${a.option_names[st.option]}`;
+      : st.option == null ? 'a random primitive move (no option can start here)'
+        : ['N', 'S', 'E', 'W'].includes(a.option_names[st.option]) ? `the primitive move ${a.option_names[st.option]}` : `option ${a.option_names[st.option]}`;
     $('agent-info').textContent = `step ${Math.min(pipe.agentStep + 1, a.rollout.length)} / ${a.rollout.length} · ${what}`;
     draw();
   };
@@ -1197,7 +1423,7 @@ schedulePipeline();
 stateChanged({ save: false });
 // A read-only window for the browser tests (tests/e2e) and the curious console user.
 window.__playground = {
-  get state() { return state; }, pipe, get results() { return results; }, stageWorker, encode: () => encodeState(state),
+  get state() { return state; }, pipe, store, get results() { return store.current('experiment'); }, stageWorker, encode: () => encodeState(state),
   requests, gridModel, cellSize: () => geom?.s ?? 0,
   cellCentreCss: (r, c) => { const b = canvas.getBoundingClientRect(); return [geom.ox + (c + 0.5) * geom.s, geom.oy + (r + 0.5) * geom.s, b]; },
   chartSeries: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),
@@ -1207,4 +1433,6 @@ window.__playground = {
   keptWorkers: () => trainPool?.filter((w) => !w.terminated).length ?? 0,
   workerCount: workers, // the Workers field, or the cores
 };
+ready = true;
+renderCards();
 document.documentElement.dataset.ready = 'true';

@@ -102,23 +102,52 @@ export function optionsRequest(state, generated) {
 export const SHOWN_SETS = Object.freeze({ 'L shown': false, 'A+L shown': true });
 
 /**
- * The option sets of a request. "L shown" and "A+L shown" become custom sets of
- * `shown`, the [row, col] subgoals the options card shows, in its order, the same in
- * every run; L and A+L stay the core's, each run learning its own (the paper's way).
- * Throws an Error saying what to do when the options are not there (or are none).
+ * Why a set cannot run in this world, in the page's words, by set name (absent: it can).
+ * `shownCount`: how many subgoals the options card shows (the "shown" sets use them), or
+ * null while none are learned.
  */
-export function requestSets(sets, shown) {
-  if (!sets.some((s) => s in SHOWN_SETS)) return [...sets];
-  if (!shown) throw new Error('the "shown" sets use the options the options card shows, and none are learned yet: wait for the options card, or drop those sets');
-  if (!shown.length && sets.includes('L shown')) throw new Error('"L shown" would be empty: the options card chose no subgoals (change the options\' parameters or drop L shown)');
-  return sets.map((s) => (s in SHOWN_SETS ? { name: s, primitives: SHOWN_SETS[s], subgoals: shown.map(([r, c]) => [r, c]) } : s));
+export function setReasons(state, shownCount) {
+  const out = {};
+  if (!state.subgoals.length) {
+    for (const s of ['H', 'A+H']) out[s] = 'H needs subgoals: mark some with the Subgoal H tool';
+  }
+  if (shownCount === null) {
+    for (const s of Object.keys(SHOWN_SETS)) out[s] = 'needs the options card to show learned subgoals first';
+  } else if (shownCount === 0) {
+    out['L shown'] = 'the options card chose no subgoals, so this set would be empty';
+  }
+  return out;
+}
+
+/** The ticked sets that can run (setReasons), in the page's order. */
+export function runnableSets(state, shownCount) {
+  const why = setReasons(state, shownCount);
+  return state.params.sets.filter((s) => !(s in why));
+}
+
+/**
+ * The option sets of a request: the ticked sets that can run. "L shown" and "A+L shown"
+ * become custom sets of `shown`, the [row, col] subgoals the options card shows, in its
+ * order, the same in every run; L and A+L stay the core's, each run learning its own
+ * (the paper's way). Throws when no ticked set can run. `lenient` (for keys): the shown
+ * sets are kept as names, whatever `shown` is.
+ */
+export function requestSets(state, sets, shown, { lenient = false } = {}) {
+  const why = lenient ? setReasons(state, Infinity) : setReasons(state, shown ? shown.length : null);
+  const ok = sets.filter((s) => !(s in why));
+  if (!ok.length) {
+    const first = sets.find((s) => s in why);
+    throw new Error(first ? `${first.replace(/\+/g, '∪')} cannot run: ${why[first]}` : 'tick at least one option set');
+  }
+  if (lenient) return ok;
+  return ok.map((s) => (s in SHOWN_SETS ? { name: s, primitives: SHOWN_SETS[s], subgoals: shown.map(([r, c]) => [r, c]) } : s));
 }
 
 /** `shown`: the subgoals the options card shows ([row, col]), for the "shown" sets. */
-export function experimentRequest(state, shown) {
+export function experimentRequest(state, shown, opts) {
   return {
     ...worldRequest(state),
-    sets: requestSets(state.params.sets, shown),
+    sets: requestSets(state, state.params.sets, shown, opts),
     repetitions: state.params.repetitions,
     window: state.params.window,
     agent: agentParams(state),
@@ -126,8 +155,8 @@ export function experimentRequest(state, shown) {
   };
 }
 
-export function trainRequest(state, set, shown) {
-  return { ...worldRequest(state), set: requestSets([set], shown)[0], agent: agentParams(state), ...experimentOptions(state) };
+export function trainRequest(state, set, shown, opts) {
+  return { ...worldRequest(state), set: requestSets(state, [set], shown, opts)[0], agent: agentParams(state), ...experimentOptions(state) };
 }
 
 /**

@@ -33,56 +33,72 @@ export const LIMITS = Object.freeze({
  */
 export const SET_NAMES = ['A', 'H', 'L', 'R', 'A+H', 'A+L', 'A+R', 'L shown', 'A+L shown'];
 
+/**
+ * What each option set is, in one plain sentence each (§4.2 of the paper compares A, H,
+ * L, A∪H and A∪L; R is this playground's baseline).
+ */
+export const SET_HELP = Object.freeze({
+  A: 'A: the four primitive moves only (N, S, E, W); plain Q-learning, the baseline.',
+  H: 'H: options to hand-made subgoals (the Subgoal H cells; the hallways in four rooms), without primitive moves (§4.2).',
+  L: 'L: options to the subgoals learned from demonstrations (§3); each run draws its own demonstrations and learns its own L, without primitive moves.',
+  R: 'R: options to as many random cells as L has (k), a control for "any subgoals at all", without primitive moves.',
+  'A+H': 'A∪H: the primitive moves and the options to the hand-made subgoals H (§4.2).',
+  'A+L': 'A∪L: the primitive moves and the options to the learned subgoals L (§4.2).',
+  'A+R': 'A∪R: the primitive moves and the options to random subgoals.',
+  'L shown': 'L shown: options to exactly the subgoals the options card shows (from this page\'s demonstrations, hand-drawn ones included), the same in every run.',
+  'A+L shown': 'A∪L shown: the primitive moves and the options to the subgoals the options card shows, the same in every run.',
+});
+
 export const PARAMS = [
   // World dynamics (§4.1: p = 2/3, γ = 0.97, free 0, pond −10, destination 1000).
-  { key: 'p', name: 'p_intended', group: 'world', type: 'float', min: 0, max: 1, step: 0.01, def: 2 / 3, label: 'P(intended move)' },
-  { key: 'ga', name: 'gamma', group: 'world', type: 'float', min: 0, max: 0.999, step: 0.001, def: 0.97, label: 'Discount γ' },
-  { key: 'rf', name: 'r_free', group: 'world', type: 'float', min: -1000, max: 1000, step: 1, def: 0, label: 'Reward: free cell' },
-  { key: 'rp', name: 'r_pond', group: 'world', type: 'float', min: -1000, max: 1000, step: 1, def: -10, label: 'Reward: pond' },
-  { key: 'rd', name: 'r_dest', group: 'world', type: 'float', min: -1e6, max: 1e6, step: 1, def: 1000, label: 'Reward: destination' },
+  { key: 'p', name: 'p_intended', path: 'dynamics.p_intended', group: 'world', type: 'float', min: 0, max: 1, step: 0.01, def: 2 / 3, label: 'P(intended move)' },
+  { key: 'ga', name: 'gamma', path: 'dynamics.gamma', group: 'world', type: 'float', min: 0, max: 0.999, step: 0.001, def: 0.97, label: 'Discount γ' },
+  { key: 'rf', name: 'r_free', path: 'dynamics.rewards.free', group: 'world', type: 'float', min: -1000, max: 1000, step: 1, def: 0, label: 'Reward: free cell' },
+  { key: 'rp', name: 'r_pond', path: 'dynamics.rewards.pond', group: 'world', type: 'float', min: -1000, max: 1000, step: 1, def: -10, label: 'Reward: pond' },
+  { key: 'rd', name: 'r_dest', path: 'dynamics.rewards.destination', group: 'world', type: 'float', min: -1e6, max: 1e6, step: 1, def: 1000, label: 'Reward: destination' },
   { key: 'pr', name: 'preset', group: 'world', type: 'enum', options: ['four-rooms-pond', 'four-rooms-wall', 'open-room', 'maze', 'custom'], def: 'four-rooms-pond', label: 'Preset', hidden: true },
-  { key: 'ms', name: 'maze_seed', group: 'world', type: 'int', min: 0, max: LIMITS.maxSeed, def: 0, label: 'Maze seed', hidden: true },
+  { key: 'ms', name: 'maze_seed', path: 'maze_seed', group: 'world', type: 'int', min: 0, max: LIMITS.maxSeed, def: 0, pageMax: LIMITS.maxSeed, label: 'Maze seed', hidden: true },
 
   // Demonstrations.
-  { key: 's', name: 'seed', group: 'demos', type: 'int', min: 0, max: LIMITS.maxSeed, def: 0, label: 'Seed' },
-  { key: 'dn', name: 'demo_count', group: 'demos', type: 'int', min: 1, max: 100, def: 4, label: 'Demonstrations' },
-  { key: 'dc', name: 'demo_cap', group: 'demos', type: 'int', min: 1, max: 10000, def: 1000, label: 'Steps cap' },
+  { key: 's', name: 'seed', path: 'seed', group: 'demos', type: 'int', min: 0, max: LIMITS.maxSeed, def: 0, pageMax: LIMITS.maxSeed, label: 'Seed', help: 'Every random choice (demonstration starts, the agents\' exploration, R\'s subgoals) flows from this one number: the same seed gives the same numbers on every machine.' },
+  { key: 'dn', name: 'demo_count', path: 'demos.count', group: 'demos', type: 'int', min: 1, max: 100, def: 4, label: 'Demonstrations' },
+  { key: 'dc', name: 'demo_cap', path: 'demos.cap', group: 'demos', type: 'int', min: 1, max: 10000, def: 1000, label: 'Steps cap' },
   // Which tied optimal move the expert takes: the first in N, S, E, W order, or one at
   // random (only deterministic or symmetric worlds have ties; p = 2/3 four rooms none).
-  { key: 'dt', name: 'demo_ties', group: 'demos', type: 'enum', options: ['first', 'random'], def: 'first', label: 'Expert ties' },
+  { key: 'dt', name: 'demo_ties', path: 'demos.ties', group: 'demos', type: 'enum', options: ['first', 'random'], def: 'first', label: 'Expert ties' },
   { key: 'du', name: 'demo_use', group: 'demos', type: 'enum', options: ['generated', 'hand', 'both'], def: 'generated', label: 'Options learn from' },
 
   // Options (§3.1–3.2).
-  { key: 'oc', name: 'c', group: 'options', type: 'float', min: 0.001, max: 1e9, step: 1, def: 50, label: 'Option reward c' },
-  { key: 'ok', name: 'consistency', group: 'options', type: 'enum', options: ['tied', 'strict'], def: 'tied', label: 'Consistency' },
-  { key: 'ot', name: 'tie_break', group: 'options', type: 'enum', options: ['nearest', 'lowest', 'random'], def: 'nearest', label: 'Tie-break' },
-  { key: 'os', name: 'set', group: 'options', type: 'enum', options: ['greedy', 'exact'], def: 'greedy', label: 'Cover' },
-  { key: 'ob', name: 'exact_budget', group: 'options', type: 'int', min: 1, max: 100_000_000, def: 200000, label: 'Exact search budget' },
-  { key: 'oe', name: 'eps', group: 'options', type: 'float', min: 0.01, max: 1e6, step: 0.1, def: 3, label: 'DBSCAN eps' },
-  { key: 'om', name: 'min_points', group: 'options', type: 'int', min: 1, max: 1000, def: 2, label: 'DBSCAN min_points' },
-  { key: 'on', name: 'noise', group: 'options', type: 'enum', options: ['singletons', 'drop'], def: 'singletons', label: 'Noise points' },
-  { key: 'oK', name: 'k', group: 'options', type: 'int', min: 1, max: 64, def: 4, label: 'Top-k clusters' },
+  { key: 'oc', name: 'c', more: true, path: 'options.c', group: 'options', type: 'float', min: 0.001, max: 1e9, step: 1, def: 50, label: 'Option reward c' },
+  { key: 'ok', name: 'consistency', more: true, path: 'options.consistency', group: 'options', type: 'enum', options: ['tied', 'strict'], def: 'tied', label: 'Consistency' },
+  { key: 'ot', name: 'tie_break', more: true, path: 'options.tie_break', group: 'options', type: 'enum', options: ['nearest', 'lowest', 'random'], def: 'nearest', label: 'Tie-break' },
+  { key: 'os', name: 'set', more: true, path: 'options.set', group: 'options', type: 'enum', options: ['greedy', 'exact'], def: 'greedy', label: 'Cover' },
+  { key: 'ob', name: 'exact_budget', more: true, path: 'options.exact_budget', group: 'options', type: 'int', min: 1, max: 100_000_000, def: 200000, label: 'Exact search budget' },
+  { key: 'oe', name: 'eps', path: 'options.eps', group: 'options', type: 'float', min: 0.01, max: 1e6, step: 0.1, def: 3, label: 'DBSCAN eps' },
+  { key: 'om', name: 'min_points', path: 'options.min_points', group: 'options', type: 'int', min: 1, max: 1000, def: 2, label: 'DBSCAN min_points' },
+  { key: 'on', name: 'noise', more: true, path: 'options.noise', group: 'options', type: 'enum', options: ['singletons', 'drop'], def: 'singletons', label: 'Noise points' },
+  { key: 'oK', name: 'k', path: 'options.k', group: 'options', type: 'int', min: 1, max: 64, def: 4, label: 'Top-k clusters' },
 
   // Agents (§4.1: ε = 0.1) and the experiment (§4.2: 200 runs × 3000 episodes, window 20).
-  { key: 'ts', name: 'sets', group: 'train', type: 'multi', options: SET_NAMES, def: ['A', 'H', 'L', 'A+H', 'A+L'], label: 'Option sets' },
-  { key: 'tr', name: 'repetitions', group: 'train', type: 'int', min: 1, max: 10_000, def: 8, label: 'Runs' },
-  { key: 'te', name: 'episodes', group: 'train', type: 'int', min: 1, max: 100_000, def: 200, label: 'Episodes' },
-  { key: 'ta', name: 'alpha', group: 'train', type: 'float', min: 0.001, max: 1, step: 0.01, def: 0.1, label: 'Learning rate α' },
-  { key: 'tx', name: 'epsilon', group: 'train', type: 'float', min: 0, max: 1, step: 0.01, def: 0.1, label: 'Exploration ε' },
-  { key: 'tc', name: 'cap', group: 'train', type: 'int', min: 1, max: 1_000_000, def: 10000, label: 'Steps cap / episode' },
-  { key: 'tm', name: 'smdp', group: 'train', type: 'bool', def: true, label: 'SMDP update at option end' },
-  { key: 'ti', name: 'intra', group: 'train', type: 'bool', def: true, label: 'Intra-option learning' },
-  { key: 'tI', name: 'interruption', group: 'train', type: 'bool', def: false, label: 'Interruption' },
-  { key: 'tw', name: 'window', group: 'train', type: 'int', min: 1, max: 500, def: 20, label: 'Smoothing window' },
+  { key: 'ts', name: 'sets', path: 'sets', group: 'train', type: 'multi', options: SET_NAMES, def: ['A', 'H', 'L', 'A+H', 'A+L'], label: 'Option sets' },
+  { key: 'tr', name: 'repetitions', path: 'repetitions', group: 'train', type: 'int', min: 1, max: 10_000, def: 8, pageDefault: true, label: 'Runs' },
+  { key: 'te', name: 'episodes', path: 'agent.episodes', group: 'train', type: 'int', min: 1, max: 100_000, def: 200, pageDefault: true, label: 'Episodes' },
+  { key: 'ta', name: 'alpha', more: true, path: 'agent.alpha', group: 'train', type: 'float', min: 0.001, max: 1, step: 0.01, def: 0.1, label: 'Learning rate α' },
+  { key: 'tx', name: 'epsilon', more: true, path: 'agent.epsilon', group: 'train', type: 'float', min: 0, max: 1, step: 0.01, def: 0.1, label: 'Exploration ε' },
+  { key: 'tc', name: 'cap', more: true, path: 'agent.cap', group: 'train', type: 'int', min: 1, max: 1_000_000, def: 10000, label: 'Steps cap / episode' },
+  { key: 'tm', name: 'smdp', more: true, path: 'agent.smdp', group: 'train', type: 'bool', def: true, label: 'SMDP update at option end' },
+  { key: 'ti', name: 'intra', more: true, path: 'agent.intra', group: 'train', type: 'bool', def: true, label: 'Intra-option learning' },
+  { key: 'tI', name: 'interruption', more: true, path: 'agent.interruption', group: 'train', type: 'bool', def: false, label: 'Interruption' },
+  { key: 'tw', name: 'window', more: true, path: 'window', group: 'train', type: 'int', min: 1, max: 500, def: 20, label: 'Smoothing window' },
 
   // The paper view: its six requests as the paper sets them, or changed to this page's
   // dynamics and demonstration, option and agent settings (sizes stay the paper view's).
-  { key: 'ps', name: 'paper_switches', group: 'paper', type: 'bool', def: false, label: "Run them with this page's dynamics, demonstration, option and agent settings" },
+  { key: 'ps', name: 'paper_switches', group: 'paper', type: 'bool', def: false, label: "Run them with this page's dynamics, demonstration, option and agent settings", help: 'Off: the six experiments exactly as the paper sets them. On: with the dynamics, demonstration, option and agent settings of the cards above (their sizes stay the paper view\'s).' },
 
   // View switches (kept in the link so a colleague sees the same picture).
-  { key: 'vh', name: 'show_values', group: 'view', type: 'bool', def: true, label: 'Value heatmap' },
-  { key: 'va', name: 'show_arrows', group: 'view', type: 'bool', def: true, label: 'Policy arrows' },
-  { key: 'vl', name: 'log_scale', group: 'view', type: 'bool', def: true, label: 'Log scale' },
+  { key: 'vh', name: 'show_values', group: 'view', type: 'bool', def: true, label: 'Value heatmap', help: 'Colours each cell by its optimal value V (value iteration, §4.1): pale = low, dark purple = high.' },
+  { key: 'va', name: 'show_arrows', group: 'view', type: 'bool', def: true, label: 'Policy arrows', help: 'Arrows for the expert\'s optimal moves in each cell (all of them where several tie).' },
+  { key: 'vl', name: 'log_scale', group: 'view', type: 'bool', def: true, label: 'Log scale', help: 'Steps per episode on a logarithmic axis: early episodes take thousands of steps, late ones tens.' },
 ];
 
 /** Field names the codec uses for the world; no parameter may take them. */
@@ -98,27 +114,35 @@ export function defaultParams() {
   return out;
 }
 
+/** What a parameter allows, in the page's words. */
+export function allowedText(p) {
+  const num = (x) => (Math.abs(x) >= 1e6 ? x.toExponential(0).replace('e+', 'e') : String(Number(x.toPrecision(6))));
+  switch (p.type) {
+    case 'int': return `a whole number from ${num(p.min)} to ${num(p.max)}`;
+    case 'float': {
+      const lo = p.minOpen ? `above ${num(p.min)}` : `from ${num(p.min)}`;
+      const hi = p.maxOpen ? `below ${num(p.max)}` : `to ${num(p.max)}`;
+      return `a number ${lo} ${p.minOpen && p.maxOpen ? 'and' : ''} ${hi}`.replace(/\s+/g, ' ');
+    }
+    case 'enum': return `one of ${p.options.join(', ')}`;
+    case 'bool': return 'on or off';
+    default: return `one or more of ${p.options.map((o) => o.replace(/\+/g, '∪')).join(', ')}`;
+  }
+}
+
 /**
  * Checks one value against its declaration; returns the normalised value or throws an
- * Error naming the parameter and what is allowed.
+ * Error that says, in the page's words, which field and what it allows.
  */
 export function checkParam(p, v) {
-  const allowed = () => {
-    switch (p.type) {
-      case 'int': return `an integer from ${p.min} to ${p.max}`;
-      case 'float': return `a number from ${p.min} to ${p.max}`;
-      case 'enum': return `one of ${p.options.join(', ')}`;
-      case 'bool': return 'true or false';
-      default: return `a list drawn from ${p.options.join(', ')}`;
-    }
-  };
-  const bad = () => new Error(`${p.label} (${p.name}) = ${JSON.stringify(v)} is not allowed: give ${allowed()}`);
+  const typed = typeof v === 'number' && Number.isNaN(v) ? 'nothing' : Array.isArray(v) ? (v.length ? v.join(', ') : 'none') : JSON.stringify(v);
+  const bad = () => new Error(`${p.label} must be ${allowedText(p)}${p.type === 'multi' && Array.isArray(v) && !v.length ? '' : ` (it is ${typed})`}`);
   switch (p.type) {
     case 'int':
       if (typeof v !== 'number' || !Number.isSafeInteger(v) || v < p.min || v > p.max) throw bad();
       return v;
     case 'float':
-      if (typeof v !== 'number' || !Number.isFinite(v) || v < p.min || v > p.max) throw bad();
+      if (typeof v !== 'number' || !Number.isFinite(v) || v < p.min || v > p.max || (p.minOpen && v === p.min) || (p.maxOpen && v === p.max)) throw bad();
       return v;
     case 'enum':
       if (!p.options.includes(v)) throw bad();
@@ -133,4 +157,77 @@ export function checkParam(p, v) {
     default:
       throw new Error(`unknown parameter type ${p.type}`);
   }
+}
+
+/** Request names the core's messages use, by path and by last segment, → page labels. */
+const LABEL_OF = (() => {
+  const out = new Map([['option_reward', 'Option reward c'], ['random_subgoals', 'Top-k clusters (|R|)'], ['subgoals', 'Subgoal H cells'], ['map', 'the grid'], ['destination', 'Goal']]);
+  for (const p of PARAMS) {
+    if (!p.path) continue;
+    out.set(p.path, p.label);
+    const last = p.path.split('.').pop();
+    if (!out.has(last)) out.set(last, p.label);
+  }
+  return out;
+})();
+
+/**
+ * A core message in the page's words: the request names it starts with or assigns
+ * (`agent.cap: …`, `parameter agent.alpha = 2 is out of range: …`) become the labels of
+ * the page's fields. The one place where core wording meets page wording.
+ */
+export function pageWords(message) {
+  let m = String(message ?? '');
+  m = m.replace(/^([a-z_]+(?:\.[a-z_]+)*(?:\[\d+\])?): /, (all, path) => {
+    const label = LABEL_OF.get(path.replace(/\[\d+\]$/, ''));
+    return label ? `${label}: ` : all;
+  });
+  m = m.replace(/(?:parameter )?\b([a-z_]+(?:\.[a-z_]+)*) = /g, (all, path) => {
+    const label = LABEL_OF.get(path);
+    return label ? `${label} = ` : all;
+  });
+  return m;
+}
+
+/**
+ * Takes ranges, defaults, choices and help from the core's `schema` stage (its JSON:
+ * {types: {Name: {fields: [{name, help, default, shape}]}}, stages: {stage: {fields}}}),
+ * so the page's controls check exactly what the core accepts. The page keeps its own
+ * labels, link keys, groups and the two defaults it overrides on purpose (Runs 8,
+ * Episodes 200). Returns the names of the parameters the schema described.
+ */
+export function applyCoreSchema(schema) {
+  const described = [];
+  const stage = schema?.stages?.experiment;
+  if (!stage) return described;
+  const typeFields = (name) => schema.types?.[name]?.fields ?? [];
+  const find = (fields, path) => {
+    const [head, ...rest] = path;
+    const f = fields.find((x) => x.name === head);
+    if (!f || !rest.length) return f;
+    const obj = f.shape?.kind === 'object' ? f.shape : f.shape?.kind === 'one_of' ? f.shape.shapes.find((x) => x.kind === 'object') : null;
+    return obj ? find(typeFields(obj.type), rest) : null;
+  };
+  const worldFields = schema.stages?.demos?.fields ?? [];
+  for (const p of PARAMS) {
+    if (!p.path) continue;
+    const f = find(stage.fields, p.path.split('.')) ?? find(worldFields, p.path.split('.'));
+    if (!f) continue;
+    described.push(p.name);
+    if (f.help) p.help = f.help;
+    const sh = f.shape?.kind === 'one_of' ? f.shape.shapes.find((x) => ['int', 'number', 'choice', 'bool'].includes(x.kind)) : f.shape;
+    if (!sh) continue;
+    if (sh.kind === 'int' && p.type === 'int') {
+      if (sh.min != null) p.min = Math.max(p.min ?? -Infinity, Number(sh.min));
+      if (sh.max != null) p.max = Math.min(Number(sh.max), p.pageMax ?? Infinity);
+    } else if (sh.kind === 'number' && p.type === 'float') {
+      if (sh.min != null) { p.min = sh.min; p.minOpen = !!sh.min_open; }
+      if (sh.max != null) { p.max = sh.max; p.maxOpen = !!sh.max_open; }
+    } else if (sh.kind === 'choice' && p.type === 'enum') {
+      p.options = sh.values.map((x) => x.value);
+      p.choiceHelp = Object.fromEntries(sh.values.map((x) => [x.value, x.help]));
+    }
+    if (!p.pageDefault && f.default != null && typeof f.default !== 'object') p.def = f.default;
+  }
+  return described;
 }

@@ -41,12 +41,24 @@ test('"L shown" and "A+L shown" are custom sets of the shown subgoals, in order,
   assert.equal(trainRequest(s, 'H', null).set, 'H'); // no shown set: options not needed
 });
 
-test('a shown set without options, or an empty L shown, is a clear error', () => {
-  assert.throws(() => requestSets(['A', 'A+L shown'], null), /none are learned yet/);
-  assert.throws(() => requestSets(['L shown'], []), /"L shown" would be empty/);
+test('a set that cannot run is left out with its reason; none left is a clear error', async () => {
+  const { setReasons, runnableSets } = await import('../../www/requests.js');
+  const s = world();
+  // Shown sets before the options card has learned anything: left out.
+  assert.deepEqual(requestSets(s, ['A', 'A+L shown'], null), ['A']);
+  assert.throws(() => requestSets(s, ['L shown'], null), /L shown cannot run: needs the options card/);
+  assert.throws(() => requestSets(s, ['L shown'], []), /L shown cannot run: the options card chose no subgoals/);
   // A∪L shown with no subgoals is the primitives alone: allowed.
-  assert.deepEqual(requestSets(['A+L shown'], []), [{ name: 'A+L shown', primitives: true, subgoals: [] }]);
-  assert.deepEqual(requestSets(['A', 'L'], null), ['A', 'L']);
+  assert.deepEqual(requestSets(s, ['A+L shown'], []), [{ name: 'A+L shown', primitives: true, subgoals: [] }]);
+  assert.deepEqual(requestSets(s, ['A', 'L'], null), ['A', 'L']);
+  // A world without H: H and A∪H say why and are left out of the default run.
+  const open = { ...world(), subgoals: [] };
+  assert.deepEqual(Object.keys(setReasons(open, 3)), ['H', 'A+H']);
+  assert.match(setReasons(open, 3).H, /H needs subgoals: mark some with the Subgoal H tool/);
+  assert.deepEqual(runnableSets(open, 3), ['A', 'L', 'A+L']);
+  assert.deepEqual(experimentRequest(open, null).sets, ['A', 'L', 'A+L']);
+  assert.throws(() => requestSets(open, ['H'], null), /H cannot run: H needs subgoals/);
+  assert.throws(() => requestSets(open, [], null), /tick at least one option set/);
 });
 
 test("the paper view's change carries this page's settings, not its sizes", async () => {

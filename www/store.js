@@ -1,0 +1,168 @@
+// The page's one state owner. It holds the world and the parameters the user edits (the
+// `state` the link encodes), the numbering of the world's cells as the core's states,
+// which cells can reach the destination, and every derived result (plan,
+// demonstrations, learned options, experiment results, the trained agent, and the
+// messages those stages gave), each filed under the key of exactly the inputs it was
+// computed from.
+//
+// A result is *current* when its key equals the key of today's inputs for its stage;
+// views ask for current results only (`current`), so nothing computed for another world
+// or other parameters is ever drawn as if it belonged to this one. A result that is no
+// longer current can still be asked for as `stale` (to show it greyed with "out of
+// date"), but never drawn on the grid: its cells belong to another world. Keys are the
+// stage's request itself (the JSON the core would be sent), hashed: the request is, by
+// construction, everything the core reads.
+//
+// Pure: no DOM, no wasm. The page (playground.js) subscribes and redraws; node:test
+// runs it too (tests/js/store.test.mjs).
+
+import {
+  stateMaps, worldRequest, demosRequest, optionsRequest, experimentRequest, trainRequest, SHOWN_SETS,
+} from './requests.js';
+
+/** FNV-1a (32-bit) of a string, as 8 hex digits: short keys for long requests. */
+export function hashText(text) {
+  let h = 0x811c9dc5;
+  for (let i = 0; i < text.length; i++) {
+    h ^= text.charCodeAt(i);
+    h = Math.imul(h, 0x01000193) >>> 0;
+  }
+  return h.toString(16).padStart(8, '0');
+}
+const keyOf = (value) => `${hashText(JSON.stringify(value))}:${JSON.stringify(value).length}`;
+
+/**
+ * Cells from which the destination can be reached: 4-connected to it through non-wall
+ * cells. Every move of the grid world has a positive probability of going each way the
+ * agent asks (p intended, the rest shared), so reachability is the grid's connectivity
+ * and does not depend on the dynamics. Returns {mask: Uint8Array per cell (1 =
+ * reaches), unreachable: count of non-wall cells that cannot}.
+ */
+export function reachability(state) {
+  const { width: w, height: h, cells } = state;
+  const mask = new Uint8Array(w * h);
+  const d = state.destination[0] * w + state.destination[1];
+  const stack = [d];
+  mask[d] = 1;
+  while (stack.length) {
+    const i = stack.pop();
+    const r = Math.floor(i / w);
+    const c = i % w;
+    for (const [ok, j] of [[r > 0, i - w], [r + 1 < h, i + w], [c > 0, i - 1], [c + 1 < w, i + 1]]) {
+      if (ok && !mask[j] && cells[j] !== 1) { mask[j] = 1; stack.push(j); }
+    }
+  }
+  let unreachable = 0;
+  for (let i = 0; i < w * h; i++) if (cells[i] !== 1 && !mask[i]) unreachable++;
+  return { mask, unreachable };
+}
+
+/** The stages whose results the store keeps, and what each is keyed by. */
+export const STAGES = Object.freeze(['plan', 'demos', 'options', 'experiment', 'agent']);
+
+export class Store {
+  constructor(state) {
+    this.state = state;
+    this.results = new Map(); // stage → {key, value, extra}
+    this.listeners = new Set();
+    this.world = { sig: null, maps: null, reach: null };
+  }
+
+  subscribe(f) { this.listeners.add(f); return () => this.listeners.delete(f); }
+  notify() { for (const f of this.listeners) f(); }
+
+  /**
+   * The maps and reachability of today's world, recomputed when its cells or
+   * destination differ from the last call's. Nothing has to announce an edit: keys and
+   * maps are always derived from `state` as it is now.
+   */
+  worldNow() {
+    const s = this.state;
+    const sig = `${s.width}x${s.height}:${s.destination}:${s.cells.join('')}`;
+    if (sig !== this.world.sig) this.world = { sig, maps: null, reach: null };
+    return this.world;
+  }
+
+  /** Row-major numbering of the non-wall cells (the core's state ids) of this world. */
+  get maps() {
+    const w = this.worldNow();
+    w.maps ??= stateMaps(this.state);
+    return w.maps;
+  }
+
+  /** reachability(state) of this world. */
+  get reach() {
+    const w = this.worldNow();
+    w.reach ??= reachability(this.state);
+    return w.reach;
+  }
+
+  /**
+   * The key of today's inputs for `stage`: a hash of the request the stage would send.
+   * `extra` names what else it reads: the set, for `agent`. A stage with a "shown" set
+   * folds in the options' key, since those sets take the options card's subgoals.
+   */
+  key(stage, extra = '') {
+    if (stage.startsWith('note:')) return this.key(stage.slice(5), extra); // a stage's message
+    const s = this.state;
+    switch (stage) {
+      case 'world': {
+        const { map, subgoals } = worldRequest(s);
+        return keyOf({ map, subgoals });
+      }
+      case 'plan': {
+        const { map, dynamics } = worldRequest(s);
+        return keyOf({ map, dynamics });
+      }
+      case 'demos': return keyOf(demosRequest(s));
+      case 'options': return keyOf({ request: optionsRequest(s, []), demos: s.params.demo_use === 'both' ? this.key('demos') : '' });
+      case 'experiment': {
+        let req;
+        try { req = experimentRequest(s, [], { lenient: true }); } catch (e) { return `none:${e.message}`; }
+        delete req.window; // smoothing is drawn by the chart, not computed by the core
+        const shown = s.params.sets.some((x) => x in SHOWN_SETS) ? this.key('options') : '';
+        return keyOf({ req, shown });
+      }
+      case 'agent': {
+        let req;
+        try { req = trainRequest(s, extra, [], { lenient: true }); } catch (e) { return `none:${e.message}`; }
+        return keyOf({ req, shown: extra in SHOWN_SETS ? this.key('options') : '' });
+      }
+      default: throw new Error(`unknown stage ${stage}`);
+    }
+  }
+
+  /** Files `value` as the result of `stage` for the inputs whose key is `key`. */
+  put(stage, key, value, extra = '') {
+    this.results.set(stage, { key, value, extra });
+    this.notify();
+  }
+
+  /** Forgets the result of `stage`. */
+  drop(stage) {
+    if (this.results.delete(stage)) this.notify();
+  }
+
+  /** 'none', 'current' or 'stale'. */
+  status(stage) {
+    const r = this.results.get(stage);
+    if (!r) return 'none';
+    return r.key === this.key(stage, r.extra) ? 'current' : 'stale';
+  }
+
+  /** The result of `stage` if it belongs to today's inputs, else null. */
+  current(stage) {
+    return this.status(stage) === 'current' ? this.results.get(stage).value : null;
+  }
+
+  /** The result of `stage` if it exists but belongs to other inputs, else null. */
+  stale(stage) {
+    return this.status(stage) === 'stale' ? this.results.get(stage).value : null;
+  }
+
+  /** The result of `stage` whatever its inputs (for downloads that say which they are). */
+  any(stage) { return this.results.get(stage)?.value ?? null; }
+
+  /** The extra input (e.g. the agent's set) the result of `stage` was computed with. */
+  extraOf(stage) { return this.results.get(stage)?.extra ?? ''; }
+}
