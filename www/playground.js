@@ -897,7 +897,11 @@ async function runPipelineStages(gen) {
     if (e instanceof CancelledError) return;
     store.put('demos', demosKey, null);
     store.put('note:demos', demosKey, `No demonstrations: ${pageWords(e.message)}`);
-    return;
+    if (snapshotState.params.demo_use !== 'hand') {
+      store.put('options', optionsKey, null);
+      store.put('note:options', optionsKey, 'No options: there are no demonstrations to learn them from (see the card above).');
+      return;
+    }
   }
   if (!has('learn-options')) {
     store.put('note:options', optionsKey, 'The options stage (learn-options) is not in this build of the core yet.');
@@ -1161,7 +1165,8 @@ $('train').onclick = async () => {
     showResults(res);
   } catch (e) {
     $('progress').value = 0;
-    if (e instanceof CancelledError) { store.put('note:experiment', key, 'Cancelled'); return; }
+    // A cancel is said about the page as it is now; a failure belongs to the run's inputs.
+    if (e instanceof CancelledError) { store.put('note:experiment', store.key('experiment'), 'Cancelled'); return; }
     store.put('note:experiment', key, `Failed: ${pageWords(e.message)}`);
   }
 };
@@ -1258,7 +1263,8 @@ $('agent-train').onclick = async () => {
     draw();
   } catch (e) {
     store.drop('agent');
-    store.put('note:agent', key, e instanceof CancelledError ? 'Cancelled.' : `Could not train: ${pageWords(e.message)}`, set);
+    if (e instanceof CancelledError) store.put('note:agent', store.key('agent', set), 'Cancelled.', set);
+    else store.put('note:agent', key, `Could not train: ${pageWords(e.message)}`, set);
   } finally {
     $('agent-train').disabled = !!running;
     agentBusy = false;
@@ -1423,7 +1429,12 @@ schedulePipeline();
 stateChanged({ save: false });
 // A read-only window for the browser tests (tests/e2e) and the curious console user.
 window.__playground = {
-  get state() { return state; }, pipe, store, get results() { return store.current('experiment'); }, stageWorker, encode: () => encodeState(state),
+  stages: core.stages, get state() { return state; }, pipe, store,
+  // For the tests: one click of a tool on a cell (the Space key's path), a frame drawn
+  // now, and a hash of the grid canvas's pixels.
+  paint: (t, r, c) => { strokeStart([r, c], t); strokeEnd(); },
+  drawNow,
+  pixelHash: () => { const d = ctx.getImageData(0, 0, canvas.width, canvas.height).data; let x = 0x811c9dc5; for (let i = 0; i < d.length; i++) x = Math.imul(x ^ d[i], 0x01000193) >>> 0; return x; }, get results() { return store.current('experiment'); }, stageWorker, encode: () => encodeState(state),
   requests, gridModel, cellSize: () => geom?.s ?? 0,
   cellCentreCss: (r, c) => { const b = canvas.getBoundingClientRect(); return [geom.ox + (c + 0.5) * geom.s, geom.oy + (r + 0.5) * geom.s, b]; },
   chartSeries: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),

@@ -118,8 +118,7 @@ let stages = [];
 
 await step('load the page: four rooms on screen with its plan', async () => {
   page = await openPage(context, base);
-  stages = await page.evaluate(() => document.getElementById('version').textContent);
-  stages = stages.replace(/.*stages: /, '').replace(/\.$/, '').split(', ');
+  stages = await page.evaluate(() => window.__playground.stages);
   const info = await waitText(page, 'plan-info', /converged/);
   check(/13×13, 121 states/.test(info), `plan info: ${info}`);
   check(page.errors.length === 0, `errors: ${page.errors.join('; ')}`);
@@ -190,7 +189,7 @@ await step('draw a demonstration by hand (only possible moves)', async () => {
 });
 
 await step('learn options and see the subgoals drawn', async () => {
-  const info = await waitText(page, 'options-info', /chosen/, 20000);
+  const info = await waitText(page, 'options-info', /give (L = |no subgoal)/, 20000);
   const o = await page.evaluate(() => window.__playground.pipe.options);
   check(o && Array.isArray(o.chosen) && o.chosen.length > 0, 'no chosen subgoals');
   check(Array.isArray(o.segments) && o.segments.length > 0, 'no segments');
@@ -221,7 +220,7 @@ await step('learn options and see the subgoals drawn', async () => {
   await snap(page, 'options');
   // A switch re-runs the stage at once.
   await page.selectOption('#param-consistency', 'strict');
-  await waitText(page, 'options-info', /chosen/);
+  await waitText(page, 'options-info', /give (L = |no subgoal)/);
   return info;
 }, { needs: ['learn-options'] });
 
@@ -335,7 +334,7 @@ await step('copy the link, open it in a fresh context: the same numbers', async 
   check(JSON.stringify(await v(p2)) === JSON.stringify(await v(page)), 'demonstration states differ');
   let detail = `link ${url.length} chars; plan and demonstrations identical`;
   if (stages.includes('learn-options')) {
-    await waitText(p2, 'options-info', /chosen/);
+    await waitText(p2, 'options-info', /give (L = |no subgoal)/);
     const o1 = await page.evaluate(() => JSON.stringify(window.__playground.pipe.options));
     const o2 = await p2.evaluate(() => JSON.stringify(window.__playground.pipe.options));
     check(o1 === o2, 'learned options differ');
@@ -521,7 +520,7 @@ await step("the page's defaults are the core's (one source of truth)", async () 
 await step("the paper view's quick run draws six charts, and again with the page's settings", async () => {
   const fresh = await browser.newContext({ viewport: { width: 1440, height: 1000 } });
   const p = await openPage(fresh, base);
-  await waitText(p, 'options-info', /chosen/, 20000); // the start-up work is over
+  await waitText(p, 'options-info', /give (L = |no subgoal)/, 20000); // the start-up work is over
   await p.waitForTimeout(500);
   const lt0 = await p.evaluate(() => window.__longtasks.length);
   const t0 = Date.now();

@@ -1,0 +1,205 @@
+// The page shows only what belongs to the world on screen, and a newcomer's first
+// minutes do not stall on a failing default (issue: page truth and first use).
+//   node tests/e2e/truth.mjs          (needs www/pkg: scripts/build-wasm.sh)
+// For every kind of edit, made after each stage had its result (options shown, curves
+// trained, an agent trained) and while the pipeline is still computing, it checks at
+// once and again when the page is idle that (1) every result the grid model draws is
+// current (the store's key of its inputs equals the key of today's inputs) and (2) the
+// canvas pixels equal those drawn with every out-of-date layer switched off — so no
+// overlay from before the edit is on the canvas.
+import { harness, pipelineDone, train } from './harness.mjs';
+
+const h = await harness('truth');
+const { check } = h;
+
+/**
+ * In the page, now: which results are out of date, what the grid model holds of them,
+ * and whether the canvas equals the canvas without their layers.
+ */
+const audit = (p) => p.evaluate(() => {
+  const g = window.__playground;
+  const st = g.store;
+  const stale = {
+    demos: st.status('demos') !== 'current',
+    options: st.status('options') !== 'current',
+    experiment: st.status('experiment') !== 'current',
+    agent: st.status('agent') !== 'current',
+  };
+  g.drawNow();
+  const m = g.gridModel();
+  const problems = [];
+  const generated = m.demos.filter((d) => !d.hand).length;
+  if (stale.demos && stale.options && generated) problems.push(`${generated} generated demonstrations drawn without current demos or options`);
+  if (stale.options && (m.chosen || m.candidates || m.clusters)) problems.push('learned options drawn while out of date');
+  if (stale.experiment && m.lRuns) problems.push('L across runs drawn while the training is out of date');
+  if (stale.agent && (m.greedy || m.agent)) problems.push("the agent's policy drawn while out of date");
+  if (m.values && m.values.length !== m.width * m.height) problems.push('values of another size');
+  const withLayers = g.pixelHash();
+  const layer = { demos: 'layer-demos', options: 'layer-options', experiment: 'layer-lruns', agent: 'layer-agent' };
+  const off = Object.keys(layer).filter((k) => stale[k] && (k !== 'demos' || stale.options));
+  const saved = off.map((k) => [k, document.getElementById(layer[k]).checked]);
+  for (const k of off) document.getElementById(layer[k]).checked = false;
+  g.drawNow();
+  const without = g.pixelHash();
+  for (const [k, v] of saved) document.getElementById(layer[k]).checked = v;
+  g.drawNow();
+  if (withLayers !== without) problems.push(`the canvas differs from the canvas without the out-of-date layers (${off.join(', ')})`);
+  // Cards: an out-of-date message is marked as such, never shown as current.
+  const trainNote = document.getElementById('progress-text').textContent;
+  if (stale.experiment && /done in/.test(trainNote) && !window.__playground.store.current('note:experiment')) problems.push(`Train still says "${trainNote}"`);
+  if (stale.experiment && st.status('experiment') === 'stale' && document.getElementById('results-stale').hidden) problems.push('out-of-date curves are not marked');
+  return { stale, problems };
+});
+
+// The edits, each as the page performs it (same code paths as the tools and fields).
+const EDITS = {
+  wall: (p) => p.evaluate(() => window.__playground.paint('wall', 4, 4)),
+  pond: (p) => p.evaluate(() => window.__playground.paint('pond', 4, 4)),
+  destination: (p) => p.evaluate(() => window.__playground.paint('dest', 10, 10)),
+  'wall in the destination': (p) => p.evaluate(() => { window.__playground.paint('wall', 1, 2); window.__playground.paint('wall', 2, 1); }),
+  'H subgoal': (p) => p.evaluate(() => window.__playground.paint('subgoal', 9, 3)),
+  resize: (p) => p.evaluate(() => { document.getElementById('size-w').value = '20'; document.getElementById('size-h').value = '16'; document.getElementById('resize').click(); }),
+  preset: (p) => p.evaluate(() => { const el = document.getElementById('preset'); el.value = 'four-rooms-wall'; el.dispatchEvent(new Event('change')); }),
+  reset: (p) => p.evaluate(() => { window.__playground.paint('wall', 4, 4); document.getElementById('reset').click(); }),
+  'dynamics (γ)': (p) => p.evaluate(() => { const el = document.getElementById('param-gamma'); el.value = '0.9'; el.dispatchEvent(new Event('input')); }),
+  'demonstrations (seed)': (p) => p.evaluate(() => { const el = document.getElementById('param-seed'); el.value = '5'; el.dispatchEvent(new Event('change')); }),
+  'options (eps)': (p) => p.evaluate(() => { const el = document.getElementById('param-eps'); el.value = '1.5'; el.dispatchEvent(new Event('change')); }),
+  'agent (α)': (p) => p.evaluate(() => { const el = document.getElementById('param-alpha'); el.value = '0.3'; el.dispatchEvent(new Event('input')); }),
+};
+
+/** A page that has shown options, trained the default sets and trained an A∪L agent. */
+async function trainedPage() {
+  const p = await h.open();
+  h.page = p;
+  await pipelineDone(p);
+  const t = await train(p);
+  check(/done in/.test(t.note), `the default training did not finish: ${t.note}`);
+  await p.selectOption('#agent-set', 'A+L');
+  await p.click('#agent-train');
+  await p.waitForFunction(() => window.__playground.store.status('agent') === 'current', null, { timeout: 30000 });
+  const a = await audit(p);
+  check(!a.problems.length && !Object.values(a.stale).some(Boolean), `before any edit: ${JSON.stringify(a)}`);
+  return p;
+}
+
+for (const [name, edit] of Object.entries(EDITS)) {
+  await h.step(`edit after every stage: ${name}`, async () => {
+    const p = await trainedPage();
+    await edit(p);
+    const now = await audit(p);
+    check(!now.problems.length, `right after the edit: ${now.problems.join('; ')}`);
+    // Cheap stages re-run by themselves: once idle, the grid shows the new world's.
+    await pipelineDone(p).catch(() => {});
+    const idle = await audit(p);
+    check(!idle.problems.length, `when idle: ${idle.problems.join('; ')}`);
+    // Reset brings back the very inputs the training was for: its results are current again.
+    if (name === 'reset') check(!idle.stale.experiment && !idle.stale.agent, 'the default world\'s training is not current after Reset');
+    else check(idle.stale.experiment && idle.stale.agent, `the training and the agent stayed current after "${name}"`);
+    const file = await h.snap(p, `after-${name}`);
+    check(p.errors.length === 0, `page errors: ${p.errors.join('; ')}`);
+    await p.context().close();
+    return `stale: ${Object.entries(now.stale).filter(([, v]) => v).map(([k]) => k).join(', ')}; ${file}`;
+  });
+}
+
+await h.step('edits while the pipeline is computing never draw the previous world', async () => {
+  const p = await h.open();
+  h.page = p;
+  // Edit repeatedly before the first options arrive, auditing after each edit.
+  for (const [r, c] of [[4, 4], [4, 5], [8, 8], [5, 10]]) {
+    await p.evaluate(([r, c]) => window.__playground.paint('wall', r, c), [r, c]);
+    const a = await audit(p);
+    check(!a.problems.length, `after a wall at (${r},${c}): ${a.problems.join('; ')}`);
+    await p.waitForTimeout(15);
+  }
+  await pipelineDone(p);
+  const a = await audit(p);
+  check(!a.problems.length && !a.stale.options, `when idle: ${JSON.stringify(a)}`);
+  await p.context().close();
+});
+
+await h.step('every preset trains by default (sets that cannot run are left out, with the reason)', async () => {
+  const p = await h.open();
+  h.page = p;
+  const presets = await p.$$eval('#preset option:not([disabled])', (os) => os.map((o) => o.value));
+  const out = [];
+  for (const v of presets) {
+    await p.selectOption('#preset', v);
+    await pipelineDone(p);
+    const t = await train(p);
+    check(/done in/.test(t.note), `${v}: ${t.note}`);
+    const why = await p.$eval('#sets-why', (e) => (e.hidden ? '' : e.textContent));
+    if (v === 'open-room' || v === 'maze') {
+      check(!t.sets.includes('H') && !t.sets.includes('A+H'), `${v} ran H: ${t.sets}`);
+      check(/H needs subgoals: mark some with the Subgoal H tool/.test(why), `${v}: no reason shown (${why})`);
+    }
+    out.push(`${v}: ${t.sets.join(' ')}`);
+  }
+  await p.context().close();
+  return out.join('; ');
+});
+
+await h.step('fields validate as typed; Train waits for a valid value', async () => {
+  const p = await h.open();
+  h.page = p;
+  await pipelineDone(p);
+  const type = (id, v) => p.evaluate(([id, v]) => { const el = document.getElementById(id); el.value = v; el.dispatchEvent(new Event('input')); }, [id, v]);
+  const state = (id) => p.evaluate((id) => {
+    const el = document.getElementById(id);
+    const err = document.getElementById(`${id}-error`);
+    return { invalid: el.classList.contains('invalid'), message: err && !err.hidden ? err.textContent : '', train: document.getElementById('train').disabled, why: document.getElementById('train-why').textContent };
+  }, id);
+  await type('param-repetitions', '-5');
+  let s = await state('param-repetitions');
+  check(s.invalid && /Runs must be a whole number from 1 to/.test(s.message) && s.train, `Runs −5: ${JSON.stringify(s)}`);
+  // The message is beside the field, on screen where the typing happens.
+  const box = await p.$eval('#param-repetitions-error', (e) => { const r = e.getBoundingClientRect(); return [r.top, r.bottom]; });
+  check(box[0] > 0 && box[1] < 900, `the message is off screen at ${box}`);
+  const reps = await p.evaluate(() => window.__playground.state.params.repetitions);
+  check(reps === 8, `an invalid value reached the state: ${reps}`);
+  await h.snap(p, 'runs-invalid');
+  await type('param-repetitions', '3');
+  s = await state('param-repetitions');
+  check(!s.invalid && !s.message && !s.train, `Runs 3: ${JSON.stringify(s)}`);
+  for (const v of ['0', '1000', 'abc']) {
+    await type('workers', v);
+    s = await state('workers');
+    check(s.invalid && /Workers must be a whole number from 1 to 32/.test(s.message) && s.train, `Workers ${v}: ${JSON.stringify(s)}`);
+  }
+  await type('workers', '2');
+  // Every set unticked: Train says so and stays disabled.
+  await p.evaluate(() => { for (const cb of document.querySelectorAll('input[data-multi=sets]')) { cb.checked = false; } document.querySelector('input[data-multi=sets]').dispatchEvent(new Event('input', { bubbles: true })); });
+  s = await state('workers');
+  check(s.train && /Option sets must be|Tick at least one/.test(s.why + (await p.$eval('#param-sets-error', (e) => e.textContent))), `no sets: ${JSON.stringify(s)}`);
+  await p.context().close();
+});
+
+await h.step('resizing four rooms keeps four rooms; unreachable cells are counted and drawn', async () => {
+  const p = await h.open();
+  h.page = p;
+  await p.evaluate(() => { document.getElementById('size-w').value = '32'; document.getElementById('size-h').value = '32'; document.getElementById('resize').click(); });
+  await pipelineDone(p);
+  const s = await p.evaluate(() => ({ w: window.__playground.state.width, H: window.__playground.state.subgoals, lost: window.__playground.store.reach.unreachable, info: document.getElementById('world-info').textContent, preset: window.__playground.state.params.preset }));
+  check(s.w === 32 && s.lost === 0 && s.H.length === 4, `after resize: ${JSON.stringify(s)}`);
+  await h.snap(p, 'four-rooms-32');
+  // Wall in the destination: every other cell is cut off, and the page says so.
+  await p.evaluate(() => { window.__playground.paint('wall', 1, 2); window.__playground.paint('wall', 2, 1); });
+  const t = await p.evaluate(() => ({ lost: window.__playground.store.reach.unreachable, info: document.getElementById('world-info').textContent, legend: document.getElementById('grid-legend').textContent }));
+  check(t.lost > 800 && /cannot reach the destination/.test(t.info) && /cannot reach the destination/.test(t.legend), `walled in: ${JSON.stringify(t)}`);
+  check(/H subgoals .* cannot reach the destination/.test(t.info), `no warning for unreachable H: ${t.info}`);
+  await h.snap(p, 'walled-in');
+  await p.context().close();
+});
+
+await h.step('the world, Train and the curves are on the first screen (1440×900 and 1280×720)', async () => {
+  for (const [w, hgt] of [[1440, 900], [1280, 720]]) {
+    const p = await h.open(h.base, { width: w, height: hgt });
+    h.page = p;
+    const boxes = await p.evaluate(() => Object.fromEntries(['grid', 'train', 'chart'].map((id) => { const r = document.getElementById(id).getBoundingClientRect(); return [id, [r.top, r.bottom, r.left, r.right]]; })));
+    for (const [id, [top, , left, right]] of Object.entries(boxes)) check(top >= 0 && top < hgt - 40 && left >= 0 && right <= w + 1, `${w}×${hgt}: #${id} at ${boxes[id]}`);
+    await h.snap(p, `first-screen-${w}x${hgt}`);
+    await p.context().close();
+  }
+});
+
+await h.finish();
