@@ -54,5 +54,7 @@ if [ -f tests/e2e/run.mjs ]; then
   step "end-to-end tests in headless Chromium"
   scripts/build-wasm.sh
   node tests/e2e/run.mjs
+  # What the page shows belongs to the world on screen; the first minutes work.
+  node tests/e2e/truth.mjs
 fi
 printf '\n[test] all tests passed\n'

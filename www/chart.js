@@ -162,13 +162,13 @@ export class LineChart {
     ctx.clearRect(0, 0, w, h);
     ctx.fillStyle = '#fff';
     ctx.fillRect(0, 0, w, h);
-    const pad = this.compact ? { l: 40, r: 16, t: 8, b: 24 } : { l: 52, r: 18, t: 10, b: 34 }; // r: room for the last x label
+    const pad = this.compact ? { l: 46, r: 16, t: 8, b: 34 } : { l: 52, r: 18, t: 10, b: 34 }; // r: room for the last x label
     const pw = w - pad.l - pad.r;
     const ph = h - pad.t - pad.b;
     const vis = this.series.filter((s) => s.visible !== false && s.mean.length);
     ctx.font = '11px system-ui, sans-serif';
     if (!vis.length || pw < 20 || ph < 20) {
-      ctx.fillStyle = '#98a2b3';
+      ctx.fillStyle = '#475467';
       ctx.textAlign = 'center';
       ctx.fillText(this.series.length ? 'All series hidden' : this.emptyText, w / 2, h / 2);
       this.geom = null;
@@ -213,14 +213,13 @@ export class LineChart {
       if (x < pad.l - 1 || x > pad.l + pw + 1) continue;
       ctx.fillText(String(v), x, pad.t + ph + 5);
     }
-    if (!this.compact) {
-      ctx.fillText('episode', pad.l + pw / 2, pad.t + ph + 19);
-      ctx.save();
-      ctx.translate(12, pad.t + ph / 2);
-      ctx.rotate(-Math.PI / 2);
-      ctx.fillText('steps per episode', 0, -6);
-      ctx.restore();
-    }
+    // Axis titles, in the compact charts of the paper view too.
+    ctx.fillText('episode', pad.l + pw / 2, pad.t + ph + 19);
+    ctx.save();
+    ctx.translate(12, pad.t + ph / 2);
+    ctx.rotate(-Math.PI / 2);
+    ctx.fillText(this.compact ? 'steps / episode' : 'steps per episode', 0, -6);
+    ctx.restore();
     ctx.strokeStyle = '#98a2b3';
     ctx.beginPath(); ctx.moveTo(pad.l + 0.5, pad.t); ctx.lineTo(pad.l + 0.5, pad.t + ph); ctx.lineTo(pad.l + pw, pad.t + ph + 0.5); ctx.stroke();
 

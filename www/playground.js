@@ -82,6 +82,7 @@ function readSaved() {
 }
 
 let state;
+let openedFromLink = false;
 {
   const hash = location.hash;
   let fromLink = null;
@@ -93,6 +94,7 @@ let state;
     state = saved ?? defaultState();
   }
   if (!state) state = fromLink ?? readSaved() ?? defaultState();
+  openedFromLink = !!fromLink;
 }
 core.setWorld(state);
 // The one owner of the page's state and of every result derived from it (store.js).
@@ -1403,6 +1405,7 @@ window.addEventListener('hashchange', () => {
   try {
     const next = decodeState(location.hash);
     if (!next) return;
+    pushUndo(snapshot()); // the world before the link stays one Undo away
     Object.assign(state, next);
     worldReplaced();
     core.setDynamics(state.params);
@@ -1415,8 +1418,24 @@ if ('serviceWorker' in navigator && location.protocol.startsWith('http')) {
   navigator.serviceWorker.register('./sw.js').catch(() => {});
 }
 
+// The article's "try this" links: page states, encoded like any shared link.
+const TRIES = {
+  paper: () => defaultState(),
+  hallway: () => ({ ...defaultState(), destination: [3, 6] }), // a free hallway cell: the paper's [45]
+  big: () => ({ ...presetState('four-rooms-pond', 32, 32), params: { ...defaultParams(), episodes: 300 } }),
+  hand: () => { const s = defaultState(); Object.assign(s.params, { demo_use: 'both', sets: ['A', 'L', 'A+L', 'L shown'] }); return s; },
+  strict: () => { const s = defaultState(); s.params.consistency = 'strict'; return s; },
+};
+function linkTries() {
+  for (const a of document.querySelectorAll('[data-try]')) {
+    a.href = `#${encodeState(TRIES[a.dataset.try]())}`;
+    a.addEventListener('click', () => { setTimeout(() => $('grid').scrollIntoView({ behavior: 'smooth', block: 'center' }), 0); });
+  }
+}
+
 // ---------------------------------------------------------------- start
 buildControls();
+linkTries();
 buildPaper();
 syncControls();
 core.setDynamics(state.params);
@@ -1445,5 +1464,11 @@ window.__playground = {
   workerCount: workers, // the Workers field, or the cores
 };
 ready = true;
+// A shared link opens with its world, demonstrations and options; its training is one
+// click away (not run by itself: it may take minutes of someone else's machine).
+if (openedFromLink) {
+  const p = state.params;
+  store.put('note:experiment', store.key('experiment'), `This link's experiment: press Train to reproduce its numbers (${p.repetitions} runs × ${p.episodes} episodes).`);
+}
 renderCards();
 document.documentElement.dataset.ready = 'true';

@@ -202,4 +202,23 @@ await h.step('the world, Train and the curves are on the first screen (1440×900
   }
 });
 
+await h.step("the article's try-this links open their worlds; a shared link says how to reproduce it", async () => {
+  const p = await h.open();
+  h.page = p;
+  const links = await p.$$eval('[data-try]', (as) => as.map((a) => [a.dataset.try, a.getAttribute('href')]));
+  check(links.length >= 4, `${links.length} links`);
+  const out = [];
+  for (const [name, href] of links) {
+    const q = await h.open(h.base + href);
+    await pipelineDone(q);
+    const s = await q.evaluate(() => ({ w: window.__playground.state.width, dest: window.__playground.state.destination, note: document.getElementById('progress-text').textContent, errors: 0 }));
+    check(/press Train to reproduce/.test(s.note), `${name}: no hint (${s.note})`);
+    check(q.errors.length === 0, `${name}: ${q.errors.join('; ')}`);
+    out.push(`${name}: ${s.w}×${s.w}, destination (${s.dest})`);
+    await q.context().close();
+  }
+  await p.context().close();
+  return out.join('; ');
+});
+
 await h.finish();
