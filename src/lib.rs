@@ -33,6 +33,7 @@
 pub(crate) mod de;
 pub mod error;
 pub mod rng;
+pub mod schema;
 pub(crate) mod simd;
 
 pub mod demos;

@@ -2,12 +2,34 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_f64, Error, Result};
+use crate::error::{Error, Result};
+use crate::schema::{Defaults, Describe, Field, Int, Num, Shape};
 
 /// Most episodes one agent may run.
 pub const MAX_EPISODES: u32 = 100_000;
 /// Largest step cap of one episode.
 pub const MAX_CAP: u32 = 1_000_000;
+
+/// The range of `alpha`.
+pub const ALPHA: Num = Num {
+    min: 0.0,
+    max: 1.0,
+    min_open: true,
+    max_open: false,
+    allowed: "must be in (0, 1]",
+};
+/// The range of `epsilon`.
+pub const EPSILON: Num = Num {
+    min: 0.0,
+    max: 1.0,
+    min_open: false,
+    max_open: false,
+    allowed: "must be in [0, 1]",
+};
+/// The range of `cap`.
+pub const CAP: Int = Int::between(1, MAX_CAP as u64);
+/// The range of `episodes`.
+pub const EPISODES: Int = Int::between(1, MAX_EPISODES as u64);
 
 /// Q-learning over options (§2.2). Defaults: the paper's ε = 0.1 and the issue's
 /// α = 0.1 (the paper gives none), cap 10 000 primitive steps, 3000 episodes (§4.2),
@@ -53,32 +75,10 @@ impl AgentParams {
     }
 
     pub fn validate(&self) -> Result<()> {
-        check_f64(
-            "agent.alpha",
-            self.alpha,
-            self.alpha > 0.0 && self.alpha <= 1.0,
-            "must be in (0, 1]",
-        )?;
-        check_f64(
-            "agent.epsilon",
-            self.epsilon,
-            (0.0..=1.0).contains(&self.epsilon),
-            "must be in [0, 1]",
-        )?;
-        if !(1..=MAX_CAP).contains(&self.cap) {
-            return Err(Error::param(
-                "agent.cap",
-                self.cap,
-                format!("must be between 1 and {MAX_CAP}"),
-            ));
-        }
-        if !(1..=MAX_EPISODES).contains(&self.episodes) {
-            return Err(Error::param(
-                "agent.episodes",
-                self.episodes,
-                format!("must be between 1 and {MAX_EPISODES}"),
-            ));
-        }
+        ALPHA.check("agent.alpha", self.alpha)?;
+        EPSILON.check("agent.epsilon", self.epsilon)?;
+        CAP.check("agent.cap", self.cap)?;
+        EPISODES.check("agent.episodes", self.episodes)?;
         if !self.smdp && !self.intra {
             return Err(Error::InvalidRequest(
                 "agent.smdp and agent.intra are both off: the agent would never learn; turn one on"
@@ -86,6 +86,55 @@ impl AgentParams {
             ));
         }
         Ok(())
+    }
+}
+
+impl Describe for AgentParams {
+    const NAME: &'static str = "AgentParams";
+
+    fn help() -> &'static str {
+        "The learning agent: Q-learning over the options of a set (§2.2), as in the experiments of §4.2."
+    }
+
+    fn fields() -> Vec<Field> {
+        let d = Defaults::of::<Self>();
+        vec![
+            d.field(
+                "alpha",
+                ALPHA.shape(),
+                "Step size α of the Q-learning updates (§2.2; the paper gives no value).",
+            ),
+            d.field(
+                "epsilon",
+                EPSILON.shape(),
+                "Exploration rate ε: the share of choices made uniformly among the options available in the state (§4.2).",
+            ),
+            d.field(
+                "cap",
+                CAP.shape(),
+                "Primitive steps after which an episode is cut; an option running at the cap stops without an update (not in the paper).",
+            ),
+            d.field(
+                "episodes",
+                EPISODES.shape(),
+                "Episodes each agent learns for in every repetition (§4.2: 3000).",
+            ),
+            d.field(
+                "smdp",
+                Shape::Bool,
+                "SMDP Q-learning update of an option when it terminates, with its discounted return (§2.2).",
+            ),
+            d.field(
+                "intra",
+                Shape::Bool,
+                "Intra-option updates: on every primitive step, every option that would have taken that action is updated (§2.2).",
+            ),
+            d.field(
+                "interruption",
+                Shape::Bool,
+                "Stop a running option where continuing it is worth less than the best option available there (§2.2, last paragraph).",
+            ),
+        ]
     }
 }
 

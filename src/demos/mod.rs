@@ -17,6 +17,7 @@ use crate::error::{Error, Result};
 use crate::mdp::{Action, Mdp, StateId};
 use crate::plan::Plan;
 use crate::rng::{stream, Rng};
+use crate::schema::{Defaults, Describe, Field, Int, Shape};
 
 /// The most demonstrations one request may ask for.
 pub const MAX_DEMOS: usize = 1000;
@@ -24,6 +25,23 @@ pub const MAX_DEMOS: usize = 1000;
 pub const MAX_CAP: usize = 1_000_000;
 /// The most steps a request may hold over all its demonstrations.
 pub const MAX_TOTAL_STEPS: usize = 10_000_000;
+
+/// The range of `count`.
+pub const COUNT: Int = Int::between(1, MAX_DEMOS as u64);
+/// The range of `cap`.
+pub const CAP: Int = Int::between(1, MAX_CAP as u64);
+
+/// The values of [`ExpertTies`], with their help.
+pub const TIES: &[(&str, &str)] = &[
+    (
+        "first",
+        "The first optimal action in N, S, E, W order, always: a deterministic expert.",
+    ),
+    (
+        "random",
+        "One of the tied optimal actions, uniformly at random, at every step where several tie.",
+    ),
+];
 
 /// Which of its tied optimal actions the expert takes (the paper does not say).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -65,20 +83,8 @@ impl Default for DemoParams {
 
 impl DemoParams {
     pub fn validate(&self) -> Result<()> {
-        if self.count == 0 || self.count > MAX_DEMOS {
-            return Err(Error::param(
-                "demos.count",
-                self.count,
-                format!("must be between 1 and {MAX_DEMOS}"),
-            ));
-        }
-        if self.cap == 0 || self.cap > MAX_CAP {
-            return Err(Error::param(
-                "demos.cap",
-                self.cap,
-                format!("must be between 1 and {MAX_CAP}"),
-            ));
-        }
+        COUNT.check_usize("demos.count", self.count)?;
+        CAP.check_usize("demos.cap", self.cap)?;
         if self.count.saturating_mul(self.cap) > MAX_TOTAL_STEPS {
             return Err(Error::param(
                 "demos.count × demos.cap",
@@ -87,6 +93,35 @@ impl DemoParams {
             ));
         }
         Ok(())
+    }
+}
+
+impl Describe for DemoParams {
+    const NAME: &'static str = "DemoParams";
+
+    fn help() -> &'static str {
+        "The expert demonstrations: the optimal policy of the task MDP rolled out from uniformly random starts (§3)."
+    }
+
+    fn fields() -> Vec<Field> {
+        let d = Defaults::of::<Self>();
+        vec![
+            d.field(
+                "count",
+                COUNT.shape(),
+                "Number of demonstrations drawn, in each repetition of an experiment (§3; the paper does not say how many).",
+            ),
+            d.field(
+                "cap",
+                CAP.shape(),
+                "Steps after which a demonstration is cut if it has not reached the destination (count × cap ≤ 10 000 000).",
+            ),
+            d.field(
+                "ties",
+                Shape::Choice(TIES),
+                "Which of its tied optimal actions the expert takes (the paper does not say).",
+            ),
+        ]
     }
 }
 

@@ -3,9 +3,10 @@
 
 use crate::agents::{check_sets, AgentParams, SetSpec, Subgoals, MAX_OPTIONS};
 use crate::demos::{DemoParams, Demonstration};
-use crate::error::{check_f64, Error, Result};
+use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::plan::PlanParams;
+use crate::schema::{Int, Num};
 
 /// Most repetitions of one experiment.
 pub const MAX_REPETITIONS: u32 = 10_000;
@@ -19,6 +20,21 @@ pub const MAX_WINDOW: u32 = 100_000;
 pub const SUMMARY_EPISODES: u32 = 20;
 /// The partial sums of squared steps must stay exact in a JSON number: reps·cap² ≤ 2^53.
 pub const MAX_EXACT: u64 = 1 << 53;
+
+/// The range of `repetitions`.
+pub const REPETITIONS: Int = Int::between(1, MAX_REPETITIONS as u64);
+/// The range of `window`.
+pub const WINDOW: Int = Int::between(1, MAX_WINDOW as u64);
+/// The range of `option_reward`.
+pub const OPTION_REWARD: Num = Num {
+    min: 0.0,
+    max: crate::mdp::MAX_REWARD,
+    min_open: true,
+    max_open: false,
+    allowed: "must be in (0, 1e9]",
+};
+/// The range of `random_subgoals` (R and A+R stay within [`MAX_OPTIONS`]).
+pub const RANDOM_SUBGOALS: Int = Int::between(1, MAX_OPTIONS as u64 - 4);
 
 /// The learner of subgoals from demonstrations (the options stage, §3): given the MDP,
 /// one repetition's demonstrations and that repetition's seed, the subgoals of L.
@@ -82,33 +98,10 @@ impl Experiment {
                 }
             }
         }
-        if !(1..=MAX_REPETITIONS).contains(&self.repetitions) {
-            return Err(Error::param(
-                "repetitions",
-                self.repetitions,
-                format!("must be between 1 and {MAX_REPETITIONS}"),
-            ));
-        }
-        if !(1..=MAX_WINDOW).contains(&self.window) {
-            return Err(Error::param(
-                "window",
-                self.window,
-                format!("must be between 1 and {MAX_WINDOW}"),
-            ));
-        }
-        check_f64(
-            "option_reward",
-            self.option_reward,
-            self.option_reward > 0.0 && self.option_reward <= crate::mdp::MAX_REWARD,
-            "must be in (0, 1e9]",
-        )?;
-        if !(1..=(MAX_OPTIONS as u32 - 4)).contains(&self.random_subgoals) {
-            return Err(Error::param(
-                "random_subgoals",
-                self.random_subgoals,
-                format!("must be between 1 and {}", MAX_OPTIONS - 4),
-            ));
-        }
+        REPETITIONS.check("repetitions", self.repetitions)?;
+        WINDOW.check("window", self.window)?;
+        OPTION_REWARD.check("option_reward", self.option_reward)?;
+        RANDOM_SUBGOALS.check("random_subgoals", self.random_subgoals)?;
         let cap = self.agent.cap as u64;
         let reps = self.repetitions as u64;
         if reps * cap * cap > MAX_EXACT {

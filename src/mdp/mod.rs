@@ -11,8 +11,9 @@
 //! planners and agents use), and the aggregated sparse transition lists
 //! ([`Mdp::transitions`], at most 5 distinct successors per state and action).
 
-use crate::error::{check_f64, Error, Result};
+use crate::error::{Error, Result};
 use crate::grid::{Cell, Coord, Grid};
+use crate::schema::{Defaults, Describe, Field, Num, Shape};
 use serde::{Deserialize, Serialize};
 
 /// A state: an index into the MDP's non-wall cells.
@@ -113,32 +114,42 @@ impl Default for Dynamics {
     }
 }
 
+/// The range of `p_intended`.
+pub const P_INTENDED: Num = Num {
+    min: 0.0,
+    max: 1.0,
+    min_open: false,
+    max_open: false,
+    allowed: "must be in [0, 1]",
+};
+/// The range of `gamma`.
+pub const GAMMA: Num = Num {
+    min: 0.0,
+    max: 1.0,
+    min_open: false,
+    max_open: true,
+    allowed: "must be in [0, 1)",
+};
+/// The range of every reward.
+pub const REWARD: Num = Num {
+    min: -MAX_REWARD,
+    max: MAX_REWARD,
+    min_open: false,
+    max_open: false,
+    allowed: "must be finite with |reward| ≤ 1e9",
+};
+
 impl Dynamics {
     pub fn validate(&self) -> Result<()> {
-        check_f64(
-            "p_intended",
-            self.p_intended,
-            (0.0..=1.0).contains(&self.p_intended),
-            "must be in [0, 1]",
-        )?;
-        check_f64(
-            "gamma",
-            self.gamma,
-            (0.0..1.0).contains(&self.gamma),
-            "must be in [0, 1)",
-        )?;
+        P_INTENDED.check("p_intended", self.p_intended)?;
+        GAMMA.check("gamma", self.gamma)?;
         let r = &self.rewards;
         for (name, v) in [
             ("rewards.free", r.free),
             ("rewards.pond", r.pond),
             ("rewards.destination", r.destination),
         ] {
-            check_f64(
-                name,
-                v,
-                v.abs() <= MAX_REWARD,
-                "must be finite with |reward| ≤ 1e9",
-            )?;
+            REWARD.check(name, v)?;
         }
         Ok(())
     }
@@ -146,6 +157,64 @@ impl Dynamics {
     /// Probability of each unintended move.
     pub fn p_other(&self) -> f64 {
         (1.0 - self.p_intended) / 3.0
+    }
+}
+
+impl Describe for Rewards {
+    const NAME: &'static str = "Rewards";
+
+    fn help() -> &'static str {
+        "The reward received on entering a cell, by its kind (§4.1)."
+    }
+
+    fn fields() -> Vec<Field> {
+        let d = Defaults::of::<Self>();
+        vec![
+            d.field(
+                "free",
+                REWARD.shape(),
+                "Reward on entering a free cell, or on a move that stays on one (§4.1: 0).",
+            ),
+            d.field(
+                "pond",
+                REWARD.shape(),
+                "Reward on entering a pond cell, or on a move that stays on one (§4.1: −10).",
+            ),
+            d.field(
+                "destination",
+                REWARD.shape(),
+                "Reward on entering the destination, which ends the episode (§4.1: 1000).",
+            ),
+        ]
+    }
+}
+
+impl Describe for Dynamics {
+    const NAME: &'static str = "Dynamics";
+
+    fn help() -> &'static str {
+        "The moves and rewards that, with the grid, make the task MDP (§4.1)."
+    }
+
+    fn fields() -> Vec<Field> {
+        let d = Defaults::of::<Self>();
+        vec![
+            d.field(
+                "p_intended",
+                P_INTENDED.shape(),
+                "Probability that a move goes the intended way; each other direction has a third of the rest (§4.1: 2/3).",
+            ),
+            d.field(
+                "gamma",
+                GAMMA.shape(),
+                "Discount factor γ of the task, of the options' goal MDPs and of the agents' updates (§4.1: 0.97).",
+            ),
+            d.field(
+                "rewards",
+                Shape::Object(Rewards::NAME),
+                "The rewards on entering a free cell, a pond and the destination (§4.1).",
+            ),
+        ]
     }
 }
 

@@ -23,14 +23,15 @@ use serde::{Deserialize, Serialize};
 
 use super::bank::PolicyBank;
 use super::cover::min_cover;
-use super::dbscan::{check_params, dbscan};
+use super::dbscan::dbscan;
 use super::distance::{distances_among, DeltaGraph};
 use super::segment::{segment_all, Consistency, ConsistencyTable, Segment, TieBreak};
 use crate::demos::Demonstration;
-use crate::error::{check_f64, Error, Result};
+use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::plan::PlanParams;
 use crate::rng::{stream, Rng};
+use crate::schema::{Defaults, Describe, Field, Int, Num, Shape, U32_MAX};
 
 /// The largest k (number of learned subgoals).
 pub const MAX_K: usize = 64;
@@ -103,37 +104,150 @@ impl Default for LearnParams {
     }
 }
 
+/// The range of `c`.
+pub const C: Num = Num {
+    min: 0.0,
+    max: crate::mdp::MAX_REWARD,
+    min_open: true,
+    max_open: false,
+    allowed: "must be in (0, 1e9]",
+};
+/// The range of `exact_budget`.
+pub const EXACT_BUDGET: Int = Int::worded(0, MAX_EXACT_BUDGET, "must be at most 100000000");
+/// The range of `eps` (DBSCAN's own check, [`super::dbscan::check_params`], agrees).
+pub const EPS: Num = Num {
+    min: 0.0,
+    max: f64::INFINITY,
+    min_open: true,
+    max_open: true,
+    allowed: "must be a finite number > 0",
+};
+/// The range of `min_points`.
+pub const MIN_POINTS: Int = Int::worded(1, U32_MAX, "must be at least 1");
+/// The range of `k`.
+pub const K: Int = Int::between(1, MAX_K as u64);
+
+/// The values of [`Consistency`], with their help.
+pub const CONSISTENCY: &[(&str, &str)] = &[
+    (
+        "tied",
+        "A demonstrated action is consistent with an option where it is one of the option's tied optimal actions.",
+    ),
+    (
+        "strict",
+        "A demonstrated action is consistent with an option only where it is the option's own (first optimal) action.",
+    ),
+];
+/// The values of [`TieBreak`], with their help.
+pub const TIE_BREAK: &[(&str, &str)] = &[
+    (
+        "nearest",
+        "The subgoal fewest moves from the segment's end state, then the lowest state id.",
+    ),
+    ("lowest", "The subgoal with the lowest state id."),
+    (
+        "random",
+        "A subgoal uniformly at random, from the SEGMENT stream of the request seed.",
+    ),
+];
+/// The values of [`SetMode`], with their help.
+pub const SET_MODE: &[(&str, &str)] = &[
+    (
+        "greedy",
+        "The union of the subgoals of every demonstration's greedy segmentation (the paper's procedure).",
+    ),
+    (
+        "exact",
+        "A minimum set of subgoals that still segments every demonstration, by branch and bound within exact_budget nodes.",
+    ),
+];
+/// The values of [`Noise`], with their help.
+pub const NOISE: &[(&str, &str)] = &[
+    (
+        "singletons",
+        "Each noise point is a group of its own, so a lone subgoal can still be among the top k.",
+    ),
+    ("drop", "Noise points are never chosen."),
+];
+
 /// Checks k for the learned and the random subgoals.
 pub fn check_k(k: usize) -> Result<()> {
-    if k == 0 || k > MAX_K {
-        return Err(Error::param(
-            "k",
-            k,
-            format!("must be between 1 and {MAX_K}"),
-        ));
-    }
-    Ok(())
+    K.check_usize("k", k).map(|_| ())
 }
 
 impl LearnParams {
     pub fn validate(&self) -> Result<()> {
-        check_f64(
-            "c",
-            self.c,
-            self.c > 0.0 && self.c <= crate::mdp::MAX_REWARD,
-            "must be in (0, 1e9]",
-        )?;
+        C.check("c", self.c)?;
         self.goal_plan.validate()?;
-        check_params(self.eps, self.min_points)?;
+        EPS.check("eps", self.eps)?;
+        MIN_POINTS.check_usize("min_points", self.min_points)?;
         check_k(self.k)?;
-        if self.exact_budget > MAX_EXACT_BUDGET {
-            return Err(Error::param(
-                "exact_budget",
-                self.exact_budget,
-                format!("must be at most {MAX_EXACT_BUDGET}"),
-            ));
-        }
+        EXACT_BUDGET.check("exact_budget", self.exact_budget)?;
         Ok(())
+    }
+}
+
+impl Describe for LearnParams {
+    const NAME: &'static str = "LearnParams";
+
+    fn help() -> &'static str {
+        "Learning options from demonstrations (§3): segmentation into subgoals, DBSCAN reduction and the choice of k subgoals."
+    }
+
+    fn fields() -> Vec<Field> {
+        let d = Defaults::of::<Self>();
+        vec![
+            d.field(
+                "c",
+                C.shape(),
+                "Reward on entering the subgoal in the goal MDP each candidate option's policy solves (§3: 50).",
+            ),
+            d.field(
+                "consistency",
+                Shape::Choice(CONSISTENCY),
+                "When a demonstrated action counts as consistent with an option in the segmentation (§3.1; the paper does not say how ties count).",
+            ),
+            d.field(
+                "tie_break",
+                Shape::Choice(TIE_BREAK),
+                "Which subgoal the segmentation takes among options that reach equally far along a demonstration (§3.1; the paper does not say).",
+            ),
+            d.field(
+                "set",
+                Shape::Choice(SET_MODE),
+                "Which set of subgoals L the segmentation gives before reduction (§3.1).",
+            ),
+            d.field(
+                "exact_budget",
+                EXACT_BUDGET.shape(),
+                "Node budget of the branch and bound of set exact; the result says whether the set was proven minimal within it.",
+            ),
+            d.field(
+                "eps",
+                EPS.shape(),
+                "DBSCAN radius in Δ units, Δ being the shortest path over moves weighted 1/T(s, a, s′) (§3.2; 3 is two intended moves at p = 2/3).",
+            ),
+            d.field(
+                "min_points",
+                MIN_POINTS.shape(),
+                "DBSCAN core threshold: the subgoals within eps a core point needs, itself included (§3.2).",
+            ),
+            d.field(
+                "noise",
+                Shape::Choice(NOISE),
+                "What DBSCAN's noise points become before the k largest groups are chosen (§3.2; the paper does not say).",
+            ),
+            d.field(
+                "k",
+                K.shape(),
+                "Number of learned subgoals: one representative drawn from each of the k largest groups (§3.2).",
+            ),
+            d.field(
+                "goal_plan",
+                Shape::Object(crate::plan::PlanParams::NAME),
+                "Value iteration of the candidate options' goal MDPs (§3), solved to a relative tolerance of 1e-8 by default.",
+            ),
+        ]
     }
 }
 

@@ -30,6 +30,7 @@
 use super::tree::{tree_components, TreeSolver};
 use crate::error::{check_f64, Result};
 use crate::mdp::{Action, Mdp, StateId};
+use crate::schema::{Defaults, Describe, Field, Int, Num, Shape};
 use serde::{Deserialize, Serialize};
 
 /// Convergence and tie parameters.
@@ -60,28 +61,65 @@ impl Default for PlanParams {
     }
 }
 
+/// The range of `tolerance`.
+pub const TOLERANCE: Num = Num {
+    min: 0.0,
+    max: 0.1,
+    min_open: true,
+    max_open: false,
+    allowed: "must be in (0, 0.1]",
+};
+/// The range of `tie_tolerance`.
+pub const TIE_TOLERANCE: Num = Num {
+    min: 0.0,
+    max: 0.1,
+    min_open: false,
+    max_open: false,
+    allowed: "must be in [0, 0.1]",
+};
+/// The range of `max_sweeps`.
+pub const MAX_SWEEPS: Int = Int::worded(1, 1_000_000, "must be in 1..=1000000");
+
 impl PlanParams {
     pub fn validate(&self) -> Result<()> {
-        check_f64(
-            "tolerance",
-            self.tolerance,
-            self.tolerance > 0.0 && self.tolerance <= 0.1,
-            "must be in (0, 0.1]",
-        )?;
-        check_f64(
-            "tie_tolerance",
-            self.tie_tolerance,
-            (0.0..=0.1).contains(&self.tie_tolerance),
-            "must be in [0, 0.1]",
-        )?;
-        if !(1..=1_000_000).contains(&self.max_sweeps) {
-            return Err(crate::error::Error::param(
-                "max_sweeps",
-                self.max_sweeps,
-                "must be in 1..=1000000",
-            ));
-        }
+        TOLERANCE.check("tolerance", self.tolerance)?;
+        TIE_TOLERANCE.check("tie_tolerance", self.tie_tolerance)?;
+        MAX_SWEEPS.check("max_sweeps", self.max_sweeps)?;
         Ok(())
+    }
+}
+
+impl Describe for PlanParams {
+    const NAME: &'static str = "PlanParams";
+
+    fn help() -> &'static str {
+        "Value iteration: when it stops and which actions count as tied optimal ones (for the expert of §3 and the options' policies)."
+    }
+
+    fn fields() -> Vec<Field> {
+        let d = Defaults::of::<Self>();
+        vec![
+            d.field(
+                "tolerance",
+                TOLERANCE.shape(),
+                "Value iteration stops after a sweep in which no state's value changed by more than this, relative to the value.",
+            ),
+            d.field(
+                "tie_tolerance",
+                TIE_TOLERANCE.shape(),
+                "Actions whose Q is within this share of the best Q count as tied optimal actions.",
+            ),
+            d.field(
+                "max_sweeps",
+                MAX_SWEEPS.shape(),
+                "Most sweeps value iteration runs before it stops unconverged.",
+            ),
+            d.field(
+                "over_relax",
+                Shape::Bool,
+                "Over-relaxed first sweeps in the options' goal solves (goal_plan only; the task plan always sweeps plainly); the same action sets either way.",
+            ),
+        ]
     }
 }
 

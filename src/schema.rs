@@ -1,0 +1,344 @@
+//! What every stage's request may hold: names, types, ranges, defaults and a line of
+//! help, from the parameter types themselves (issue 18 §1). The `schema` stage returns
+//! it as JSON; the page builds its controls, validation and defaults from it and the
+//! key tables of `docs/api.md`, `docs/options.md` and `docs/agents.md` are generated
+//! from it (`tests/schema.rs`).
+//!
+//! Single sources: each range is a constant ([`Num`], [`Int`]) beside its parameter
+//! type, used both by the type's `validate` and by its [`Describe`] impl; defaults are
+//! read from the types' `Default` impls ([`Defaults`]), never written twice. The trait
+//! is hand-written (schemars cost 37 KB of gzipped wasm).
+
+use serde::Serialize;
+use serde_json::{json, Map, Value};
+
+use crate::error::{Error, Result};
+
+/// A parameter type of a request, described field by field.
+pub trait Describe {
+    /// The name under which the schema lists the type (`"AgentParams"`).
+    const NAME: &'static str;
+    /// One sentence on what the type is.
+    fn help() -> &'static str;
+    /// Its fields, in declaration order.
+    fn fields() -> Vec<Field>;
+}
+
+/// One key of a request or of a parameter object.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Field {
+    pub name: &'static str,
+    /// One plain sentence: what the key does, and where in the paper it applies.
+    pub help: &'static str,
+    pub shape: Shape,
+    /// The value used when the key is absent (or null); null when there is none.
+    pub default: Value,
+    /// Whether the request must give the key.
+    pub required: bool,
+}
+
+impl Field {
+    /// A key without a default value: absent means "not given" (the stage decides).
+    pub fn optional(name: &'static str, shape: Shape, help: &'static str) -> Field {
+        Field {
+            name,
+            help,
+            shape,
+            default: Value::Null,
+            required: false,
+        }
+    }
+
+    /// A key the request must give.
+    pub fn required(name: &'static str, shape: Shape, help: &'static str) -> Field {
+        Field {
+            required: true,
+            ..Field::optional(name, shape, help)
+        }
+    }
+
+    /// A key with a default value.
+    pub fn with_default(
+        name: &'static str,
+        shape: Shape,
+        default: Value,
+        help: &'static str,
+    ) -> Field {
+        Field {
+            default,
+            ..Field::optional(name, shape, help)
+        }
+    }
+}
+
+/// The type and range of a value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    Bool,
+    Int(Int),
+    Num(Num),
+    Text,
+    /// One of these strings: (value, one line of help).
+    Choice(&'static [(&'static str, &'static str)]),
+    /// A cell `[row, col]`.
+    Cell,
+    /// A list of values of one shape, with at most `max_len` of them.
+    List(Box<Shape>, Option<usize>),
+    /// An object described by the [`Describe`] type of this name.
+    Object(&'static str),
+    /// A value of any one of these shapes.
+    OneOf(Vec<Shape>),
+    /// Any JSON value (checked by the stage).
+    Any,
+}
+
+/// A closed or open range of floats; an infinite end is unbounded. Values must be
+/// finite. `allowed` is the range in the words of the error message.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num {
+    pub min: f64,
+    pub max: f64,
+    pub min_open: bool,
+    pub max_open: bool,
+    pub allowed: &'static str,
+}
+
+impl Num {
+    /// Whether `v` is finite and in the range.
+    pub fn contains(&self, v: f64) -> bool {
+        v.is_finite()
+            && (if self.min_open {
+                v > self.min
+            } else {
+                v >= self.min
+            })
+            && (if self.max_open {
+                v < self.max
+            } else {
+                v <= self.max
+            })
+    }
+
+    /// `v`, or the error "parameter {name} = {v} is out of range: {allowed}".
+    pub fn check(&self, name: &'static str, v: f64) -> Result<f64> {
+        if self.contains(v) {
+            Ok(v)
+        } else {
+            Err(Error::param_f64(name, v, self.allowed))
+        }
+    }
+
+    pub fn shape(self) -> Shape {
+        Shape::Num(self)
+    }
+}
+
+/// An inclusive range of integers. `allowed` is the range in the words of the error
+/// message; `None` says "must be between {min} and {max}".
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Int {
+    pub min: i64,
+    pub max: u64,
+    pub allowed: Option<&'static str>,
+}
+
+impl Int {
+    /// `min..=max`, refused as "must be between {min} and {max}".
+    pub const fn between(min: i64, max: u64) -> Int {
+        Int {
+            min,
+            max,
+            allowed: None,
+        }
+    }
+
+    /// `min..=max`, refused with `allowed`.
+    pub const fn worded(min: i64, max: u64, allowed: &'static str) -> Int {
+        Int {
+            min,
+            max,
+            allowed: Some(allowed),
+        }
+    }
+
+    pub fn contains(&self, v: u64) -> bool {
+        (self.min <= 0 || v >= self.min as u64) && v <= self.max
+    }
+
+    /// `v`, or the error "parameter {name} = {v} is out of range: {allowed}".
+    pub fn check<T: Into<u64> + Copy>(&self, name: &'static str, v: T) -> Result<T> {
+        self.check_u64(name, v.into()).map(|_| v)
+    }
+
+    /// [`Int::check`] for a `usize` (a count held as `usize`, read as `u32`).
+    pub fn check_usize(&self, name: &'static str, v: usize) -> Result<usize> {
+        self.check_u64(name, v as u64).map(|_| v)
+    }
+
+    fn check_u64(&self, name: &'static str, v: u64) -> Result<()> {
+        if self.contains(v) {
+            Ok(())
+        } else {
+            Err(Error::param(name, v, self.allowed_text()))
+        }
+    }
+
+    /// The range in the words of the error message.
+    pub fn allowed_text(&self) -> String {
+        match self.allowed {
+            Some(a) => a.to_string(),
+            None => format!("must be between {} and {}", self.min, self.max),
+        }
+    }
+
+    pub fn shape(self) -> Shape {
+        Shape::Int(self)
+    }
+}
+
+/// The largest `u32`, the limit of counts read as `u32`.
+pub const U32_MAX: u64 = u32::MAX as u64;
+
+/// A type's defaults as JSON (its `Default` serialised), to take each field's default
+/// from: the only place a default is written is the `Default` impl.
+pub struct Defaults(Map<String, Value>);
+
+impl Defaults {
+    pub fn of<T: Serialize + Default>() -> Defaults {
+        match serde_json::to_value(T::default()) {
+            Ok(Value::Object(m)) => Defaults(m),
+            _ => Defaults(Map::new()),
+        }
+    }
+
+    /// The field `name` with its default. A name the type does not serialise gets a
+    /// null default (and `tests/schema.rs` fails on it).
+    pub fn field(&self, name: &'static str, shape: Shape, help: &'static str) -> Field {
+        Field::with_default(
+            name,
+            shape,
+            self.0.get(name).cloned().unwrap_or(Value::Null),
+            help,
+        )
+    }
+}
+
+/// The field `name` of shape `Object(T::NAME)`, with `T`'s defaults.
+pub fn object_field<T: Describe + Serialize + Default>(
+    name: &'static str,
+    help: &'static str,
+) -> Field {
+    Field::with_default(
+        name,
+        Shape::Object(T::NAME),
+        serde_json::to_value(T::default()).unwrap_or(Value::Null),
+        help,
+    )
+}
+
+impl Shape {
+    /// The shape as the schema writes it: `{"kind": …, …}`.
+    pub fn to_json(&self) -> Value {
+        let end = |x: f64| {
+            if x.is_finite() {
+                json!(x)
+            } else {
+                Value::Null
+            }
+        };
+        match self {
+            Shape::Bool => json!({"kind": "bool"}),
+            Shape::Int(i) => json!({"kind": "int", "min": i.min, "max": i.max}),
+            Shape::Num(n) => json!({
+                "kind": "number",
+                "min": end(n.min),
+                "max": end(n.max),
+                "min_open": n.min_open,
+                "max_open": n.max_open,
+            }),
+            Shape::Text => json!({"kind": "text"}),
+            Shape::Choice(values) => json!({
+                "kind": "choice",
+                "values": values
+                    .iter()
+                    .map(|(v, h)| json!({"value": v, "help": h}))
+                    .collect::<Vec<_>>(),
+            }),
+            Shape::Cell => json!({"kind": "cell"}),
+            Shape::List(of, max_len) => {
+                json!({"kind": "list", "of": of.to_json(), "max_len": max_len})
+            }
+            Shape::Object(name) => json!({"kind": "object", "type": name}),
+            Shape::OneOf(shapes) => json!({
+                "kind": "one_of",
+                "shapes": shapes.iter().map(Shape::to_json).collect::<Vec<_>>(),
+            }),
+            Shape::Any => json!({"kind": "any"}),
+        }
+    }
+}
+
+/// Fields as the schema writes them, in order.
+pub fn fields_json(fields: &[Field]) -> Value {
+    Value::Array(
+        fields
+            .iter()
+            .map(|f| {
+                // (serde_json's maps are sorted: the keys come out alphabetically.)
+                let mut m = Map::new();
+                m.insert("name".into(), json!(f.name));
+                m.insert("help".into(), json!(f.help));
+                m.insert("default".into(), f.default.clone());
+                m.insert("required".into(), json!(f.required));
+                m.insert("shape".into(), f.shape.to_json());
+                Value::Object(m)
+            })
+            .collect(),
+    )
+}
+
+/// A [`Describe`] type as the schema writes it: `{"help", "fields"}`.
+pub fn type_json<T: Describe>() -> (&'static str, Value) {
+    (
+        T::NAME,
+        json!({"help": T::help(), "fields": fields_json(&T::fields())}),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_check_their_ends() {
+        let a = Num {
+            min: 0.0,
+            max: 1.0,
+            min_open: true,
+            max_open: false,
+            allowed: "must be in (0, 1]",
+        };
+        assert!(!a.contains(0.0) && a.contains(1.0) && a.contains(1e-300));
+        assert!(!a.contains(f64::NAN) && !a.contains(1.0000000000000002));
+        assert_eq!(
+            a.check("alpha", 2.0).unwrap_err().message(),
+            "parameter alpha = 2 is out of range: must be in (0, 1]"
+        );
+        let unbounded = Num {
+            min: 0.0,
+            max: f64::INFINITY,
+            min_open: true,
+            max_open: true,
+            allowed: "> 0",
+        };
+        assert!(unbounded.contains(1e300) && !unbounded.contains(f64::INFINITY));
+        assert_eq!(unbounded.shape().to_json()["max"], Value::Null);
+        let i = Int::between(1, 10);
+        assert!(!i.contains(0) && i.contains(1) && i.contains(10) && !i.contains(11));
+        assert_eq!(
+            i.check("k", 11u32).unwrap_err().message(),
+            "parameter k = 11 is out of range: must be between 1 and 10"
+        );
+        assert!(Int::between(0, 3).contains(0));
+    }
+}
