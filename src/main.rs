@@ -3,7 +3,7 @@
 //! Reads one JSON request from the file (or stdin when no file or `-` is given), runs
 //! the stage, and writes one JSON document to stdout. On bad input it prints one line
 //! to stderr, writes nothing to stdout, and exits with status 2. An unknown stage is
-//! refused before any input is read. On a terminal, `experiment` and `paper` also show
+//! refused before any input is read; `schema` at a terminal reads none. On a terminal, `experiment` and `paper` also show
 //! their progress and, at the end, their summaries as a table, both on stderr.
 
 use std::io::{IsTerminal, Read, Write};
@@ -25,6 +25,10 @@ fn main() -> ExitCode {
         [flag] if flag == "-V" || flag == "--version" => {
             println!("options-playground {}", env!("CARGO_PKG_VERSION"));
             ExitCode::SUCCESS
+        }
+        // `schema` takes no keys: at a terminal it needs no request typed.
+        [stage] if stage == "schema" && std::io::stdin().is_terminal() => {
+            finish(stage, run(stage, "{}"))
         }
         [stage] => finish(stage, stage_with(stage, read_stdin)),
         [stage, path] if path == "-" => finish(stage, stage_with(stage, read_stdin)),

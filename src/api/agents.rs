@@ -127,15 +127,8 @@ fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
         random_subgoals: take_opt(req, "random_subgoals")?.unwrap_or(d.random_subgoals),
         seed: world.seed,
     };
-    let options = req.remove("options").unwrap_or(Value::Null);
-    let threads = take::<u32>(req, "threads")? as usize;
-    if threads > 1024 {
-        return Err(Error::param(
-            "threads",
-            threads,
-            "must be 0 (all cores) to 1024",
-        ));
-    }
+    let options = super::remove(req, "options").unwrap_or(Value::Null);
+    let threads = super::schema::THREADS.check("threads", take::<u32>(req, "threads")?)? as usize;
     Ok(Parsed {
         world,
         exp,
@@ -333,7 +326,7 @@ fn destination_of(p: &Parsed) -> [u64; 2] {
 pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
     let world = World::take(&mut req)?;
     let set = parse_set(
-        req.remove("set").ok_or_else(|| {
+        super::remove(&mut req, "set").ok_or_else(|| {
             Error::InvalidRequest("a train request needs \"set\", e.g. \"A+L\"".into())
         })?,
         &world,
@@ -351,7 +344,7 @@ pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
         random_subgoals: take_opt(&mut req, "random_subgoals")?.unwrap_or(d.random_subgoals),
         seed: world.seed,
     };
-    let options = req.remove("options").unwrap_or(Value::Null);
+    let options = super::remove(&mut req, "options").unwrap_or(Value::Null);
     finish(req, "train")?;
     let learner = learner_from(&options)?;
     let mdp = &world.mdp;
@@ -442,7 +435,7 @@ fn parse_scale(req: &mut Map<String, Value>) -> Result<(Scale, Reading)> {
 /// "sets": ["L", "A+L"]}` (objects merge key by key, other values replace, `null`
 /// removes). Each changed request is checked here, before anything runs.
 fn take_change(req: &mut Map<String, Value>, reading: Reading, scale: Scale) -> Result<Value> {
-    let change = req.remove("change").unwrap_or(Value::Null);
+    let change = super::remove(req, "change").unwrap_or(Value::Null);
     match &change {
         Value::Null => return Ok(change),
         Value::Object(_) => {}

@@ -13,6 +13,7 @@
 
 mod agents;
 mod options;
+pub mod schema;
 mod table;
 mod world;
 
@@ -25,7 +26,6 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use crate::error::{Error, Result};
-use crate::rng::MAX_SEED;
 
 /// How far the long stages (`experiment`, `paper`) of this process have got, in
 /// episodes, for a progress display (the command line shows it on a terminal). Runs in
@@ -72,6 +72,7 @@ pub const STAGES: &[&str] = &[
     "experiment-merge",
     "paper-setups",
     "paper",
+    "schema",
 ];
 
 /// Whether `stage` is one of [`STAGES`]: the error [`run`] gives for any other, which
@@ -194,27 +195,38 @@ fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
         "experiment-merge" => agents::merge_stage(req),
         "paper-setups" => agents::paper_setups_stage(req),
         "paper" => agents::paper_stage(req),
+        "schema" => schema::schema_stage(req),
         _ => Err(unknown_stage(stage)),
     }
 }
 
+/// The seed of a request that gives none.
+pub const DEFAULT_SEED: u64 = 0;
+
+/// Removes `key` from the request. Every key a stage reads is removed through here
+/// (in unit tests it is recorded, to check the schema against what the stages read).
+pub(crate) fn remove(req: &mut Map<String, Value>, key: &str) -> Option<Value> {
+    #[cfg(test)]
+    READ_KEYS.with(|r| r.borrow_mut().push(key.to_string()));
+    req.remove(key)
+}
+
+#[cfg(test)]
+thread_local! {
+    /// The keys [`remove`] was asked for on this thread, in order.
+    pub(crate) static READ_KEYS: std::cell::RefCell<Vec<String>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Removes `seed` from the request: an integer in 0..=2^53−1 (default 0).
 pub(crate) fn take_seed(req: &mut Map<String, Value>) -> Result<u64> {
-    match req.remove("seed") {
-        None | Some(Value::Null) => Ok(0),
+    match remove(req, "seed") {
+        None | Some(Value::Null) => Ok(DEFAULT_SEED),
         Some(Value::Number(n)) => match n.as_u64() {
-            Some(s) if s <= MAX_SEED => Ok(s),
-            _ => Err(Error::param(
-                "seed",
-                n,
-                "must be an integer between 0 and 2^53 − 1 = 9007199254740991",
-            )),
+            Some(s) => schema::SEED.check("seed", s),
+            None => Err(Error::param("seed", n, schema::SEED.allowed_text())),
         },
-        Some(v) => Err(Error::param(
-            "seed",
-            v,
-            "must be an integer between 0 and 2^53 − 1 = 9007199254740991",
-        )),
+        Some(v) => Err(Error::param("seed", v, schema::SEED.allowed_text())),
     }
 }
 
@@ -223,7 +235,7 @@ pub(crate) fn take<T: DeserializeOwned + Default>(
     req: &mut Map<String, Value>,
     key: &str,
 ) -> Result<T> {
-    match req.remove(key) {
+    match remove(req, key) {
         None | Some(Value::Null) => Ok(T::default()),
         Some(v) => parse_at(v, key),
     }
@@ -346,7 +358,7 @@ pub(crate) fn take_opt<T: DeserializeOwned>(
     req: &mut Map<String, Value>,
     key: &str,
 ) -> Result<Option<T>> {
-    match req.remove(key) {
+    match remove(req, key) {
         None | Some(Value::Null) => Ok(None),
         Some(v) => parse_at(v, key).map(Some),
     }

@@ -12,7 +12,7 @@ use super::{finish, take, take_opt, to_value, World};
 use crate::demos::{self, DemoParams, Demonstration};
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
-use crate::options::dbscan::{check_matrix, check_params};
+use crate::options::dbscan::check_matrix;
 use crate::options::{
     dbscan, learn_with, random_subgoals, with_kept_bank, LearnParams, Learned, Noise, PolicyBank,
     Segment,
@@ -21,7 +21,7 @@ use crate::plan::{PlanParams, Planner};
 
 /// Reads the required `demonstrations` key.
 fn required_demos(mdp: &Mdp, req: &mut Map<String, Value>) -> Result<Vec<Demonstration>> {
-    match req.remove("demonstrations") {
+    match super::remove(req, "demonstrations") {
         None | Some(Value::Null) => Err(Error::InvalidDemonstration(
             "the request has no \"demonstrations\": give [{states, actions, final_state}, …]"
                 .into(),
@@ -92,7 +92,8 @@ pub(super) fn dbscan_stage(mut req: Map<String, Value>) -> Result<Value> {
             "the request has no \"distances\": give a square matrix [[…], …] (null for ∞)".into(),
         ));
     };
-    check_params(eps, min_points)?;
+    crate::options::learn::EPS.check("eps", eps)?;
+    crate::options::learn::MIN_POINTS.check_usize("min_points", min_points)?;
     let d: Vec<Vec<f64>> = raw
         .into_iter()
         .map(|row| {
@@ -141,7 +142,7 @@ fn options_json(w: &World, bank: &mut PolicyBank, goals: &[StateId]) -> Result<V
 /// (given, or generated with the request seed) and the parameters.
 fn parse_learn(mut req: Map<String, Value>) -> Result<(World, Vec<Demonstration>, LearnParams)> {
     let w = World::take(&mut req)?;
-    let given = req.remove("demonstrations");
+    let given = super::remove(&mut req, "demonstrations");
     let plan_params: Option<PlanParams> = take_opt(&mut req, "plan")?;
     let demo_params: Option<DemoParams> = take_opt(&mut req, "demos")?;
     let params: LearnParams = take(&mut req, "options")?;
