@@ -295,6 +295,75 @@ fn the_schema_stage_refuses_keys_and_is_served_by_the_command_line() {
     );
 }
 
+// ---- the issue-19 fixes that came with it ----
+
+#[test]
+fn seventeen_digit_doubles_parse_exactly() {
+    // Below 1 by one ulp: accepted as γ < 1 (without float_roundtrip it read as 1).
+    let out = run(
+        "mdp",
+        r#"{"preset": "open-room", "size": [3, 3], "dynamics": {"gamma": 0.9999999999999999}}"#,
+    )
+    .unwrap();
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["dynamics"]["gamma"].as_f64(), Some(1.0f64.next_down()));
+    // Every double written by the stages reads back as itself.
+    for x in [
+        0.1f64,
+        2.0 / 3.0,
+        1e-300,
+        0.30000000000000004,
+        123456.78901234567,
+    ] {
+        let back: f64 = serde_json::from_str(&serde_json::to_string(&x).unwrap()).unwrap();
+        assert_eq!(back.to_bits(), x.to_bits(), "{x}");
+    }
+}
+
+#[test]
+fn seed_minus_zero_is_zero() {
+    let with = |seed: &str| {
+        run(
+            "demos",
+            &format!(r#"{{"preset": "four-rooms-pond", "seed": {seed}}}"#),
+        )
+    };
+    assert_eq!(with("-0").unwrap(), with("0").unwrap());
+    // Other floats are still refused, 0.0 included (an integer is asked for).
+    for bad in ["0.0", "0.5", "-1", "1e300"] {
+        let e = with(bad).unwrap_err().message();
+        assert!(
+            e.starts_with("parameter seed = ") && e.contains("must be an integer between 0"),
+            "{bad}: {e}"
+        );
+    }
+}
+
+#[test]
+fn cells_out_of_the_grid_are_named_by_their_place() {
+    let world = r#""preset": "open-room", "size": [5, 5]"#;
+    let cases = [
+        (
+            "mdp",
+            format!(r#"{{{world}, "subgoals": [[1, 1], [2, 2], [9, 9]]}}"#),
+            "subgoals[2]: cell (9,9) is outside the 5×5 grid",
+        ),
+        (
+            "train",
+            format!(r#"{{{world}, "set": {{"name": "x", "subgoals": [[-1, 0]]}}}}"#),
+            "set.subgoals[0]: cell (-1,0) is outside the 5×5 grid",
+        ),
+        (
+            "experiment",
+            format!(r#"{{{world}, "sets": ["A", {{"name": "x", "subgoals": [[1, 1], [1, 5]]}}]}}"#),
+            "sets[1].subgoals[1]: cell (1,5) is outside the 5×5 grid",
+        ),
+    ];
+    for (stage, req, want) in cases {
+        assert_eq!(run(stage, &req).unwrap_err().message(), want, "{req}");
+    }
+}
+
 // ---- the docs' key tables ----
 
 fn fmt_num(x: f64) -> String {

@@ -46,8 +46,9 @@ pub fn learner_from(options: &Value) -> Result<BoxedLearner> {
     ))
 }
 
-/// Parses one set: a built-in name or a custom `{name, primitives, subgoals}`.
-fn parse_set(v: Value, w: &World) -> Result<SetSpec> {
+/// Parses one set: a built-in name or a custom `{name, primitives, subgoals}`. `place`
+/// is where the set is in the request (`set`, `sets[2]`), for cell errors.
+fn parse_set(v: Value, w: &World, place: &str) -> Result<SetSpec> {
     match v {
         Value::String(name) => SetSpec::named(&name),
         Value::Object(mut m) => {
@@ -58,8 +59,10 @@ fn parse_set(v: Value, w: &World) -> Result<SetSpec> {
             let cells: Vec<(i64, i64)> = take(&mut m, "subgoals")?;
             finish(m, "custom option set")?;
             let mut goals = Vec::with_capacity(cells.len());
-            for (r, c) in cells {
-                let at = w.grid.checked_coord(r, c)?;
+            for (i, (r, c)) in cells.into_iter().enumerate() {
+                let at = w.grid.checked_coord(r, c).map_err(|e| {
+                    Error::InvalidRequest(format!("{place}.subgoals[{i}]: {e}"))
+                })?;
                 match w.mdp.state_at(at) {
                     Some(s) => goals.push(s),
                     None => {
@@ -108,7 +111,8 @@ fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
     let sets = match sets {
         Some(v) => v
             .into_iter()
-            .map(|s| parse_set(s, &world))
+            .enumerate()
+            .map(|(i, s)| parse_set(s, &world, &format!("sets[{i}]")))
             .collect::<Result<Vec<_>>>()?,
         None => PAPER_SETS
             .iter()
@@ -330,6 +334,7 @@ pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
             Error::InvalidRequest("a train request needs \"set\", e.g. \"A+L\"".into())
         })?,
         &world,
+        "set",
     )?;
     let agent_params: AgentParams = take(&mut req, "agent")?;
     let d = Experiment::default();

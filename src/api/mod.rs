@@ -218,12 +218,14 @@ thread_local! {
         const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// Removes `seed` from the request: an integer in 0..=2^53−1 (default 0).
+/// Removes `seed` from the request: an integer in 0..=2^53−1 (default 0); `-0` is 0.
 pub(crate) fn take_seed(req: &mut Map<String, Value>) -> Result<u64> {
     match remove(req, "seed") {
         None | Some(Value::Null) => Ok(DEFAULT_SEED),
         Some(Value::Number(n)) => match n.as_u64() {
             Some(s) => schema::SEED.check("seed", s),
+            // JSON's `-0` (serde_json reads it as the float −0.0, like `-0.0`).
+            None if n.as_f64().is_some_and(|x| x == 0.0 && x.is_sign_negative()) => Ok(0),
             None => Err(Error::param("seed", n, schema::SEED.allowed_text())),
         },
         Some(v) => Err(Error::param("seed", v, schema::SEED.allowed_text())),

@@ -72,7 +72,11 @@ impl World {
         let coords: Vec<Coord> = match subgoals {
             Some(list) => list
                 .into_iter()
-                .map(|(r, c)| grid.checked_coord(r, c))
+                .enumerate()
+                .map(|(i, (r, c))| {
+                    grid.checked_coord(r, c)
+                        .map_err(|e| Error::InvalidRequest(format!("subgoals[{i}]: {e}")))
+                })
                 .collect::<Result<_>>()?,
             None => preset.map(|p| p.hand_subgoals()).unwrap_or_default(),
         };
