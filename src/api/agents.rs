@@ -46,8 +46,9 @@ pub fn learner_from(options: &Value) -> Result<BoxedLearner> {
     ))
 }
 
-/// Parses one set: a built-in name or a custom `{name, primitives, subgoals}`.
-fn parse_set(v: Value, w: &World) -> Result<SetSpec> {
+/// Parses one set: a built-in name or a custom `{name, primitives, subgoals}`. `place`
+/// is where the set is in the request (`set`, `sets[2]`), for cell errors.
+fn parse_set(v: Value, w: &World, place: &str) -> Result<SetSpec> {
     match v {
         Value::String(name) => SetSpec::named(&name),
         Value::Object(mut m) => {
@@ -58,8 +59,10 @@ fn parse_set(v: Value, w: &World) -> Result<SetSpec> {
             let cells: Vec<(i64, i64)> = take(&mut m, "subgoals")?;
             finish(m, "custom option set")?;
             let mut goals = Vec::with_capacity(cells.len());
-            for (r, c) in cells {
-                let at = w.grid.checked_coord(r, c)?;
+            for (i, (r, c)) in cells.into_iter().enumerate() {
+                let at = w.grid.checked_coord(r, c).map_err(|e| {
+                    Error::InvalidRequest(format!("{place}.subgoals[{i}]: {e}"))
+                })?;
                 match w.mdp.state_at(at) {
                     Some(s) => goals.push(s),
                     None => {
@@ -108,7 +111,8 @@ fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
     let sets = match sets {
         Some(v) => v
             .into_iter()
-            .map(|s| parse_set(s, &world))
+            .enumerate()
+            .map(|(i, s)| parse_set(s, &world, &format!("sets[{i}]")))
             .collect::<Result<Vec<_>>>()?,
         None => PAPER_SETS
             .iter()
@@ -127,15 +131,8 @@ fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
         random_subgoals: take_opt(req, "random_subgoals")?.unwrap_or(d.random_subgoals),
         seed: world.seed,
     };
-    let options = req.remove("options").unwrap_or(Value::Null);
-    let threads = take::<u32>(req, "threads")? as usize;
-    if threads > 1024 {
-        return Err(Error::param(
-            "threads",
-            threads,
-            "must be 0 (all cores) to 1024",
-        ));
-    }
+    let options = super::remove(req, "options").unwrap_or(Value::Null);
+    let threads = super::schema::THREADS.check("threads", take::<u32>(req, "threads")?)? as usize;
     Ok(Parsed {
         world,
         exp,
@@ -333,10 +330,11 @@ fn destination_of(p: &Parsed) -> [u64; 2] {
 pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
     let world = World::take(&mut req)?;
     let set = parse_set(
-        req.remove("set").ok_or_else(|| {
+        super::remove(&mut req, "set").ok_or_else(|| {
             Error::InvalidRequest("a train request needs \"set\", e.g. \"A+L\"".into())
         })?,
         &world,
+        "set",
     )?;
     let agent_params: AgentParams = take(&mut req, "agent")?;
     let d = Experiment::default();
@@ -351,7 +349,7 @@ pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
         random_subgoals: take_opt(&mut req, "random_subgoals")?.unwrap_or(d.random_subgoals),
         seed: world.seed,
     };
-    let options = req.remove("options").unwrap_or(Value::Null);
+    let options = super::remove(&mut req, "options").unwrap_or(Value::Null);
     finish(req, "train")?;
     let learner = learner_from(&options)?;
     let mdp = &world.mdp;
@@ -442,7 +440,7 @@ fn parse_scale(req: &mut Map<String, Value>) -> Result<(Scale, Reading)> {
 /// "sets": ["L", "A+L"]}` (objects merge key by key, other values replace, `null`
 /// removes). Each changed request is checked here, before anything runs.
 fn take_change(req: &mut Map<String, Value>, reading: Reading, scale: Scale) -> Result<Value> {
-    let change = req.remove("change").unwrap_or(Value::Null);
+    let change = super::remove(req, "change").unwrap_or(Value::Null);
     match &change {
         Value::Null => return Ok(change),
         Value::Object(_) => {}
