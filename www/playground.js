@@ -193,8 +193,10 @@ function buildControls() {
           input = document.createElement('input');
           const slider = p.type === 'float' && p.max - p.min <= 1;
           input.type = slider ? 'range' : 'number';
-          input.min = p.min;
-          input.max = p.max;
+          // An open end is not a value a slider may reach: one step inside it.
+          const inset = slider ? Number(p.step ?? 0.001) : 0;
+          if (p.min > -Number.MAX_VALUE) input.min = p.minOpen ? p.min + inset : p.min;
+          if (p.max < Number.MAX_VALUE) input.max = p.maxOpen ? p.max - inset : p.max;
           input.step = p.type === 'int' ? 1 : p.step ?? 'any';
           if (!slider) input.className = 'num wide';
           if (slider) out = document.createElement('output');

@@ -2,11 +2,13 @@
 // (playground.js builds them from this list) both read it, so a parameter cannot exist in
 // one and be forgotten by the other. `key` is the short name used in the link.
 //
-// Defaults are the core's (src/options/learn.rs LearnParams, src/agents/params.rs
-// AgentParams, src/demos DemoParams, src/mdp Dynamics), so a request the page builds
-// means the same as one that leaves the key out; tests/e2e checks this against the
-// wasm build. Two deliberate exceptions, for an interactive first run: Runs (8, core
-// 200) and Episodes (200, core 3000); the paper view runs the core's own sizes.
+// A parameter with a `path` is a key of the core's requests: its range, default, choices
+// and help come from the core's `schema` stage (applyCoreSchema, called before anything
+// reads them), so the page checks exactly what the core accepts. The page keeps only its
+// labels, link keys, groups, slider steps and three deliberate choices of its own:
+// `pageDefault` (Runs 8 and Episodes 200 for an interactive first run; the paper view
+// runs the core's sizes) and `pageMax` (what a link may make the page compute on load:
+// seeds that JavaScript numbers hold exactly, at most 100 demonstrations, …).
 //
 // Types: int, float, enum (one of `options`), bool, multi (a subset of `options`).
 // The world itself (cells, destination, subgoals H, hand-drawn demonstrations) is not a
@@ -51,45 +53,45 @@ export const SET_HELP = Object.freeze({
 
 export const PARAMS = [
   // World dynamics (§4.1: p = 2/3, γ = 0.97, free 0, pond −10, destination 1000).
-  { key: 'p', name: 'p_intended', path: 'dynamics.p_intended', group: 'world', type: 'float', min: 0, max: 1, step: 0.01, def: 2 / 3, label: 'P(intended move)' },
-  { key: 'ga', name: 'gamma', path: 'dynamics.gamma', group: 'world', type: 'float', min: 0, max: 0.999, step: 0.001, def: 0.97, label: 'Discount γ' },
-  { key: 'rf', name: 'r_free', path: 'dynamics.rewards.free', group: 'world', type: 'float', min: -1000, max: 1000, step: 1, def: 0, label: 'Reward: free cell' },
-  { key: 'rp', name: 'r_pond', path: 'dynamics.rewards.pond', group: 'world', type: 'float', min: -1000, max: 1000, step: 1, def: -10, label: 'Reward: pond' },
-  { key: 'rd', name: 'r_dest', path: 'dynamics.rewards.destination', group: 'world', type: 'float', min: -1e6, max: 1e6, step: 1, def: 1000, label: 'Reward: destination' },
+  { key: 'p', name: 'p_intended', path: 'dynamics.p_intended', group: 'world', type: 'float', step: 0.01, label: 'P(intended move)' },
+  { key: 'ga', name: 'gamma', path: 'dynamics.gamma', group: 'world', type: 'float', step: 0.001, label: 'Discount γ' },
+  { key: 'rf', name: 'r_free', path: 'dynamics.rewards.free', group: 'world', type: 'float', step: 1, label: 'Reward: free cell' },
+  { key: 'rp', name: 'r_pond', path: 'dynamics.rewards.pond', group: 'world', type: 'float', step: 1, label: 'Reward: pond' },
+  { key: 'rd', name: 'r_dest', path: 'dynamics.rewards.destination', group: 'world', type: 'float', step: 1, label: 'Reward: destination' },
   { key: 'pr', name: 'preset', group: 'world', type: 'enum', options: ['four-rooms-pond', 'four-rooms-wall', 'open-room', 'maze', 'custom'], def: 'four-rooms-pond', label: 'Preset', hidden: true },
-  { key: 'ms', name: 'maze_seed', path: 'maze_seed', group: 'world', type: 'int', min: 0, max: LIMITS.maxSeed, def: 0, pageMax: LIMITS.maxSeed, label: 'Maze seed', hidden: true },
+  { key: 'ms', name: 'maze_seed', path: 'maze_seed', group: 'world', type: 'int', pageMax: LIMITS.maxSeed, label: 'Maze seed', hidden: true },
 
   // Demonstrations.
-  { key: 's', name: 'seed', path: 'seed', group: 'demos', type: 'int', min: 0, max: LIMITS.maxSeed, def: 0, pageMax: LIMITS.maxSeed, label: 'Seed', help: 'Every random choice (demonstration starts, the agents\' exploration, R\'s subgoals) flows from this one number: the same seed gives the same numbers on every machine.' },
-  { key: 'dn', name: 'demo_count', path: 'demos.count', group: 'demos', type: 'int', min: 1, max: 100, def: 4, label: 'Demonstrations' },
-  { key: 'dc', name: 'demo_cap', path: 'demos.cap', group: 'demos', type: 'int', min: 1, max: 10000, def: 1000, label: 'Steps cap' },
+  { key: 's', name: 'seed', path: 'seed', group: 'demos', type: 'int', pageMax: LIMITS.maxSeed, label: 'Seed', help: 'Every random choice (demonstration starts, the agents\' exploration, R\'s subgoals) flows from this one number: the same seed gives the same numbers on every machine.' },
+  { key: 'dn', name: 'demo_count', path: 'demos.count', group: 'demos', type: 'int', pageMax: 100, label: 'Demonstrations' },
+  { key: 'dc', name: 'demo_cap', path: 'demos.cap', group: 'demos', type: 'int', pageMax: 10000, label: 'Steps cap' },
   // Which tied optimal move the expert takes: the first in N, S, E, W order, or one at
   // random (only deterministic or symmetric worlds have ties; p = 2/3 four rooms none).
-  { key: 'dt', name: 'demo_ties', path: 'demos.ties', group: 'demos', type: 'enum', options: ['first', 'random'], def: 'first', label: 'Expert ties' },
-  { key: 'du', name: 'demo_use', group: 'demos', type: 'enum', options: ['generated', 'hand', 'both'], def: 'generated', label: 'Options learn from' },
+  { key: 'dt', name: 'demo_ties', path: 'demos.ties', group: 'demos', type: 'enum', label: 'Expert ties' },
+  { key: 'du', name: 'demo_use', group: 'demos', type: 'enum', options: ['generated', 'hand', 'both'], def: 'generated', label: 'Options learn from', help: "Which demonstrations the options card learns from: the expert's generated ones, the ones you drew with the Demo tool, or both. (Training runs always draw their own, except the L shown sets.)" },
 
   // Options (§3.1–3.2).
-  { key: 'oc', name: 'c', more: true, path: 'options.c', group: 'options', type: 'float', min: 0.001, max: 1e9, step: 1, def: 50, label: 'Option reward c' },
-  { key: 'ok', name: 'consistency', more: true, path: 'options.consistency', group: 'options', type: 'enum', options: ['tied', 'strict'], def: 'tied', label: 'Consistency' },
-  { key: 'ot', name: 'tie_break', more: true, path: 'options.tie_break', group: 'options', type: 'enum', options: ['nearest', 'lowest', 'random'], def: 'nearest', label: 'Tie-break' },
-  { key: 'os', name: 'set', more: true, path: 'options.set', group: 'options', type: 'enum', options: ['greedy', 'exact'], def: 'greedy', label: 'Cover' },
-  { key: 'ob', name: 'exact_budget', more: true, path: 'options.exact_budget', group: 'options', type: 'int', min: 1, max: 100_000_000, def: 200000, label: 'Exact search budget' },
-  { key: 'oe', name: 'eps', path: 'options.eps', group: 'options', type: 'float', min: 0.01, max: 1e6, step: 0.1, def: 3, label: 'DBSCAN eps' },
-  { key: 'om', name: 'min_points', path: 'options.min_points', group: 'options', type: 'int', min: 1, max: 1000, def: 2, label: 'DBSCAN min_points' },
-  { key: 'on', name: 'noise', more: true, path: 'options.noise', group: 'options', type: 'enum', options: ['singletons', 'drop'], def: 'singletons', label: 'Noise points' },
-  { key: 'oK', name: 'k', path: 'options.k', group: 'options', type: 'int', min: 1, max: 64, def: 4, label: 'Top-k clusters' },
+  { key: 'oc', name: 'c', more: true, path: 'options.c', group: 'options', type: 'float', step: 1, label: 'Option reward c' },
+  { key: 'ok', name: 'consistency', more: true, path: 'options.consistency', group: 'options', type: 'enum', label: 'Consistency' },
+  { key: 'ot', name: 'tie_break', more: true, path: 'options.tie_break', group: 'options', type: 'enum', label: 'Tie-break' },
+  { key: 'os', name: 'set', more: true, path: 'options.set', group: 'options', type: 'enum', label: 'Cover' },
+  { key: 'ob', name: 'exact_budget', more: true, path: 'options.exact_budget', group: 'options', type: 'int', pageMax: 1_000_000, label: 'Exact search budget' },
+  { key: 'oe', name: 'eps', path: 'options.eps', group: 'options', type: 'float', step: 0.1, label: 'DBSCAN eps' },
+  { key: 'om', name: 'min_points', path: 'options.min_points', group: 'options', type: 'int', pageMax: 1000, label: 'DBSCAN min_points' },
+  { key: 'on', name: 'noise', more: true, path: 'options.noise', group: 'options', type: 'enum', label: 'Noise points' },
+  { key: 'oK', name: 'k', path: 'options.k', group: 'options', type: 'int', pageMax: 64, label: 'Top-k clusters' },
 
   // Agents (§4.1: ε = 0.1) and the experiment (§4.2: 200 runs × 3000 episodes, window 20).
   { key: 'ts', name: 'sets', path: 'sets', group: 'train', type: 'multi', options: SET_NAMES, def: ['A', 'H', 'L', 'A+H', 'A+L'], label: 'Option sets' },
-  { key: 'tr', name: 'repetitions', path: 'repetitions', group: 'train', type: 'int', min: 1, max: 10_000, def: 8, pageDefault: true, label: 'Runs' },
-  { key: 'te', name: 'episodes', path: 'agent.episodes', group: 'train', type: 'int', min: 1, max: 100_000, def: 200, pageDefault: true, label: 'Episodes' },
-  { key: 'ta', name: 'alpha', more: true, path: 'agent.alpha', group: 'train', type: 'float', min: 0.001, max: 1, step: 0.01, def: 0.1, label: 'Learning rate α' },
-  { key: 'tx', name: 'epsilon', more: true, path: 'agent.epsilon', group: 'train', type: 'float', min: 0, max: 1, step: 0.01, def: 0.1, label: 'Exploration ε' },
-  { key: 'tc', name: 'cap', more: true, path: 'agent.cap', group: 'train', type: 'int', min: 1, max: 1_000_000, def: 10000, label: 'Steps cap / episode' },
-  { key: 'tm', name: 'smdp', more: true, path: 'agent.smdp', group: 'train', type: 'bool', def: true, label: 'SMDP update at option end' },
-  { key: 'ti', name: 'intra', more: true, path: 'agent.intra', group: 'train', type: 'bool', def: true, label: 'Intra-option learning' },
-  { key: 'tI', name: 'interruption', more: true, path: 'agent.interruption', group: 'train', type: 'bool', def: false, label: 'Interruption' },
-  { key: 'tw', name: 'window', more: true, path: 'window', group: 'train', type: 'int', min: 1, max: 500, def: 20, label: 'Smoothing window' },
+  { key: 'tr', name: 'repetitions', path: 'repetitions', group: 'train', type: 'int', def: 8, pageDefault: true, label: 'Runs' },
+  { key: 'te', name: 'episodes', path: 'agent.episodes', group: 'train', type: 'int', def: 200, pageDefault: true, label: 'Episodes' },
+  { key: 'ta', name: 'alpha', more: true, path: 'agent.alpha', group: 'train', type: 'float', step: 0.01, label: 'Learning rate α' },
+  { key: 'tx', name: 'epsilon', more: true, path: 'agent.epsilon', group: 'train', type: 'float', step: 0.01, label: 'Exploration ε' },
+  { key: 'tc', name: 'cap', more: true, path: 'agent.cap', group: 'train', type: 'int', label: 'Steps cap / episode' },
+  { key: 'tm', name: 'smdp', more: true, path: 'agent.smdp', group: 'train', type: 'bool', label: 'SMDP update at option end' },
+  { key: 'ti', name: 'intra', more: true, path: 'agent.intra', group: 'train', type: 'bool', label: 'Intra-option learning' },
+  { key: 'tI', name: 'interruption', more: true, path: 'agent.interruption', group: 'train', type: 'bool', label: 'Interruption' },
+  { key: 'tw', name: 'window', more: true, path: 'window', group: 'train', type: 'int', pageMax: 500, label: 'Smoothing window' },
 
   // The paper view: its six requests as the paper sets them, or changed to this page's
   // dynamics and demonstration, option and agent settings (sizes stay the paper view's).
@@ -120,9 +122,12 @@ export function allowedText(p) {
   switch (p.type) {
     case 'int': return `a whole number from ${num(p.min)} to ${num(p.max)}`;
     case 'float': {
-      const lo = p.minOpen ? `above ${num(p.min)}` : `from ${num(p.min)}`;
-      const hi = p.maxOpen ? `below ${num(p.max)}` : `to ${num(p.max)}`;
-      return `a number ${lo} ${p.minOpen && p.maxOpen ? 'and' : ''} ${hi}`.replace(/\s+/g, ' ');
+      const [a, b] = [num(p.min), num(p.max)];
+      if (p.max === Number.MAX_VALUE) return p.min === -Number.MAX_VALUE ? 'a finite number' : `a number ${p.minOpen ? 'above' : 'of at least'} ${a}`;
+      if (p.minOpen && p.maxOpen) return `a number between ${a} and ${b}, both excluded`;
+      if (p.minOpen) return `a number above ${a}, up to ${b}`;
+      if (p.maxOpen) return `a number from ${a} to just below ${b}`;
+      return `a number from ${a} to ${b}`;
     }
     case 'enum': return `one of ${p.options.join(', ')}`;
     case 'bool': return 'on or off';
@@ -198,6 +203,7 @@ export function pageWords(message) {
  */
 export function applyCoreSchema(schema) {
   const described = [];
+  if (applied) return PARAMS.filter((p) => p.path).map((p) => p.name);
   const stage = schema?.stages?.experiment;
   if (!stage) return described;
   const typeFields = (name) => schema.types?.[name]?.fields ?? [];
@@ -214,20 +220,27 @@ export function applyCoreSchema(schema) {
     const f = find(stage.fields, p.path.split('.')) ?? find(worldFields, p.path.split('.'));
     if (!f) continue;
     described.push(p.name);
-    if (f.help) p.help = f.help;
+    p.help ??= f.help; // the page's own words, where it has them, win
     const sh = f.shape?.kind === 'one_of' ? f.shape.shapes.find((x) => ['int', 'number', 'choice', 'bool'].includes(x.kind)) : f.shape;
     if (!sh) continue;
     if (sh.kind === 'int' && p.type === 'int') {
-      if (sh.min != null) p.min = Math.max(p.min ?? -Infinity, Number(sh.min));
-      if (sh.max != null) p.max = Math.min(Number(sh.max), p.pageMax ?? Infinity);
+      p.min = Number(sh.min ?? 0);
+      p.max = Math.min(Number(sh.max ?? Number.MAX_SAFE_INTEGER), p.pageMax ?? Infinity);
     } else if (sh.kind === 'number' && p.type === 'float') {
-      if (sh.min != null) { p.min = sh.min; p.minOpen = !!sh.min_open; }
-      if (sh.max != null) { p.max = sh.max; p.maxOpen = !!sh.max_open; }
+      // An unbounded end is the largest finite double, so every check stays a comparison.
+      p.min = sh.min ?? -Number.MAX_VALUE;
+      p.minOpen = sh.min != null && !!sh.min_open;
+      p.max = sh.max ?? Number.MAX_VALUE;
+      p.maxOpen = sh.max != null && !!sh.max_open;
     } else if (sh.kind === 'choice' && p.type === 'enum') {
       p.options = sh.values.map((x) => x.value);
       p.choiceHelp = Object.fromEntries(sh.values.map((x) => [x.value, x.help]));
     }
     if (!p.pageDefault && f.default != null && typeof f.default !== 'object') p.def = f.default;
   }
+  const missing = PARAMS.filter((p) => p.path && !described.includes(p.name)).map((p) => p.path);
+  if (missing.length) throw new Error(`the core's schema does not describe ${missing.join(', ')}`);
+  applied = true;
   return described;
 }
+let applied = false;

@@ -183,7 +183,7 @@ await h.step('resizing four rooms keeps four rooms; unreachable cells are counte
   check(s.w === 32 && s.lost === 0 && s.H.length === 4, `after resize: ${JSON.stringify(s)}`);
   await h.snap(p, 'four-rooms-32');
   // Wall in the destination: every other cell is cut off, and the page says so.
-  await p.evaluate(() => { window.__playground.paint('wall', 1, 2); window.__playground.paint('wall', 2, 1); });
+  await p.evaluate(() => { window.__playground.paint('wall', 1, 2); window.__playground.paint('wall', 2, 1); window.__playground.drawNow(); });
   const t = await p.evaluate(() => ({ lost: window.__playground.store.reach.unreachable, info: document.getElementById('world-info').textContent, legend: document.getElementById('grid-legend').textContent }));
   check(t.lost > 800 && /cannot reach the destination/.test(t.info) && /cannot reach the destination/.test(t.legend), `walled in: ${JSON.stringify(t)}`);
   check(/H subgoals .* cannot reach the destination/.test(t.info), `no warning for unreachable H: ${t.info}`);

@@ -1,4 +1,5 @@
 // The URL codec: round trips, the size targets of issue 5, and every malformed link.
+import './core-schema.mjs'; // first: the parameters' ranges and defaults are the core's
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { encodeState, decodeState, LinkError, packCells, unpackCells, toBase64url, fromBase64url } from '../../www/codec.js';

@@ -1,4 +1,5 @@
 // The page's requests: the option sets fixed to the options shown, and the paper view's change.
+import './core-schema.mjs'; // first: the parameters' ranges and defaults are the core's
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { experimentRequest, trainRequest, requestSets, SHOWN_SETS } from '../../www/requests.js';
