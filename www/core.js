@@ -1,11 +1,36 @@
 // The one module that owns wasm handles on the main thread: the editable World (with its
 // cached plan, for the live heatmap). Everything it returns is a copy (typed arrays,
 // plain objects); nothing keeps a view into wasm memory.
+// The wasm is fetched and compiled once, here; the compiled WebAssembly.Module is handed
+// to pool.js, which posts it to every worker it starts (a Module can be posted, and a
+// worker instantiates it without fetching or compiling anything).
 import init, { World, hasPanicked, version, stages } from './pkg/options_playground.js';
 import { asciiRows } from './requests.js';
+import { shareWasmModule } from './pool.js';
+
+const WASM_URL = new URL('./pkg/options_playground_bg.wasm', import.meta.url);
+
+/**
+ * Fetches and compiles the wasm: streaming (compiling while the bytes arrive), or, when
+ * that fails (a server that does not say application/wasm), from the whole response.
+ */
+export async function compileWasm(url = WASM_URL) {
+  if (WebAssembly.compileStreaming) {
+    try {
+      return await WebAssembly.compileStreaming(fetch(url));
+    } catch {
+      // Fall through: fetch again (a revalidation) and compile the bytes.
+    }
+  }
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`${url} answered ${res.status}`);
+  return WebAssembly.compile(await res.arrayBuffer());
+}
 
 export async function loadCore() {
-  await init();
+  const module = await compileWasm();
+  await init({ module_or_path: module });
+  shareWasmModule(module);
   let world = World.fromPreset('four-rooms-pond', 0, 0, 0);
   const gridOf = (wd) => ({ width: wd.width, height: wd.height, cells: wd.cells(), destination: Array.from(wd.destination()) });
   const replace = (next) => { world.free(); world = next; };

@@ -3,6 +3,18 @@
 
 const WORKER_URL = new URL('./worker.js', import.meta.url);
 
+/** The compiled wasm the workers instantiate (core.js shares it), or null. */
+let wasmModule = null;
+
+/**
+ * Gives every worker started from now on the compiled wasm (a WebAssembly.Module): it is
+ * the first message a new worker gets, so the worker neither fetches nor compiles the
+ * module. Without it a worker fetches and compiles the module itself.
+ */
+export function shareWasmModule(module) {
+  wasmModule = module instanceof WebAssembly.Module ? module : null;
+}
+
 export class CancelledError extends Error {
   constructor() { super('cancelled'); this.name = 'CancelledError'; }
 }
@@ -22,6 +34,7 @@ export class StageWorker {
 
   #spawn() {
     this.worker = new Worker(WORKER_URL, { type: 'module' });
+    if (wasmModule) this.worker.postMessage({ wasmModule });
     this.worker.onmessage = (e) => {
       const { id, result, error, fatal, ms, progress } = e.data;
       const p = this.pending.get(id);

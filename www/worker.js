@@ -1,4 +1,7 @@
 // A stage worker: loads the wasm once and runs JSON stages off the main thread.
+// In:  {wasmModule: a compiled WebAssembly.Module}, as the first message: the module to
+//      instantiate (pool.js posts the page's; no fetch, no compile). A worker whose first
+//      message is a stage instead fetches and compiles the module itself.
 // In:  {id, stage, request (string or object), parse (bool), progress (bool)}
 // Out: {id, result (string, or the parsed object when parse), ms} or {id, error, fatal};
 // with `progress`, before that {id, progress: episodes finished} now and then;
@@ -14,7 +17,8 @@
 // the options do not know): this worker asks helper workers of its own (the same
 // script, one fewer than the cores and at most 3, started with the first learn-options
 // call) to solve parts of the goal groups while it solves the first part, imports the
-// helpers' rows into its kept bank, then runs the stage. The
+// helpers' rows into its kept bank, then runs the stage. Each helper gets this worker's
+// compiled module as its first message. The
 // core solves goals in canonical groups, so the result is the same bytes either way;
 // if a helper fails, the stage solves the rest itself. The helper's stage:
 // `@solve-groups` {text, groups: Uint32Array} → packed rows (Uint8Array, transferred);
@@ -23,7 +27,33 @@ import init, {
   run, runWithProgress, hasPanicked, World, learnOptionsGroups, solveGoalGroups, importGoalGroups,
 } from './pkg/options_playground.js';
 
-const ready = init();
+const WASM_URL = new URL('./pkg/options_playground_bg.wasm', import.meta.url);
+/** The compiled module this worker runs (its parent's, or compiled here); helpers get it. */
+let wasmModule = null;
+let ready = null;
+
+/** Fetches and compiles the module (as core.js does on the page). */
+async function compileWasm() {
+  if (WebAssembly.compileStreaming) {
+    try {
+      return await WebAssembly.compileStreaming(fetch(WASM_URL));
+    } catch {
+      // Fall through: fetch again and compile the bytes.
+    }
+  }
+  const res = await fetch(WASM_URL);
+  if (!res.ok) throw new Error(`${WASM_URL} answered ${res.status}`);
+  return WebAssembly.compile(await res.arrayBuffer());
+}
+
+/** Loads the module once: the given compiled one, or one fetched and compiled here. */
+function load(module) {
+  ready ??= (async () => {
+    wasmModule = module ?? await compileWasm();
+    await init({ module_or_path: wasmModule });
+  })();
+  return ready;
+}
 
 /** Fewer groups than this (8 goals each: the core's LANES) are not worth a second worker. */
 const SPLIT_MIN_GROUPS = 32;
@@ -45,6 +75,8 @@ const helpers = [];
 function helperAt(i) {
   if (!helpers[i]) {
     const h = { worker: new Worker(new URL(import.meta.url), { type: 'module' }), next: 1, pending: new Map() };
+    // Helpers start once this worker's module is loaded: they instantiate the same one.
+    if (wasmModule) h.worker.postMessage({ wasmModule });
     h.worker.onmessage = (e) => {
       const { id, result, error } = e.data;
       const p = h.pending.get(id);
@@ -153,9 +185,15 @@ function runReporting(id, stage, req) {
 }
 
 self.onmessage = async (e) => {
+  if (e.data?.wasmModule !== undefined) {
+    const m = e.data.wasmModule;
+    // A failure is reported to the first stage that waits for the module.
+    load(m instanceof WebAssembly.Module ? m : null).catch(() => {});
+    return;
+  }
   const { id, stage, request, parse, progress } = e.data;
   try {
-    await ready;
+    await load(null);
   } catch (err) {
     self.postMessage({ id, error: `the wasm module failed to load in a worker: ${err?.message ?? err}`, fatal: true });
     return;
