@@ -1,9 +1,10 @@
 // The wasm benchmark suite under Node: the same kernels as `cargo run --release
-// --example bench`, timed here with process.hrtime. Needs `scripts/build-wasm.sh --node`.
+// --example bench`, timed here with process.hrtime. Needs `scripts/build-wasm.sh --bench`
+// (the module with the `bench` feature, whose benchKernel export the page's lacks).
 //   node scripts/bench.mjs [--big]
 import { createRequire } from 'node:module';
 
-const wasm = createRequire(import.meta.url)('../target/pkg-node/options_playground.js');
+const wasm = createRequire(import.meta.url)('../target/pkg-bench/options_playground.js');
 const big = process.argv.includes('--big');
 
 function time(budgetMs, f) {
