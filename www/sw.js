@@ -1,14 +1,26 @@
 // Offline support: network first (so a rebuild shows at once), the cache when offline.
 // Every successful same-origin GET refreshes the cache; install precaches the app shell.
-const CACHE = 'options-playground-v1';
-const SHELL = ['./', './index.html', './style.css', './playground.js', './core.js', './schema.js', './codec.js', './requests.js',
+// The page may be served from any sub-path (…/sub/path/sw.js): the shell's URLs are
+// relative to this script, its scope is this script's folder (the default), and the
+// cache is named after that scope, so two copies of the page on one origin (two paths
+// of a static host) neither share nor delete each other's caches. The server's
+// `Cache-Control: no-cache` and validators make the network fetches revalidations
+// (a 304, no body) when nothing changed.
+const PREFIX = 'options-playground-';
+const CACHE = `${PREFIX}v2 ${self.registration.scope}`;
+// './' is the page (index.html under its folder's URL, as it is visited); fetching
+// './index.html' too would download the page a second time.
+const SHELL = ['./', './style.css', './playground.js', './core.js', './schema.js', './codec.js', './requests.js',
   './gridview.js', './chart.js', './pool.js', './worker.js', './paper.js', './pkg/options_playground.js', './pkg/options_playground_bg.wasm'];
+
+/** Is `key` an older cache of this scope (or the one name all scopes used to share)? */
+const stale = (key) => key !== CACHE && (key === `${PREFIX}v1` || (key.startsWith(PREFIX) && key.endsWith(` ${self.registration.scope}`)));
 
 self.addEventListener('install', (e) => {
   e.waitUntil(caches.open(CACHE).then((c) => c.addAll(SHELL)).then(() => self.skipWaiting()));
 });
 self.addEventListener('activate', (e) => {
-  e.waitUntil(caches.keys().then((keys) => Promise.all(keys.filter((k) => k !== CACHE).map((k) => caches.delete(k)))).then(() => self.clients.claim()));
+  e.waitUntil(caches.keys().then((keys) => Promise.all(keys.filter(stale).map((k) => caches.delete(k)))).then(() => self.clients.claim()));
 });
 self.addEventListener('fetch', (e) => {
   const req = e.request;
@@ -18,13 +30,17 @@ self.addEventListener('fetch', (e) => {
       const res = await fetch(req);
       if (res.ok) {
         const copy = res.clone();
-        caches.open(CACHE).then((c) => c.put(req, copy));
+        e.waitUntil(caches.open(CACHE).then((c) => c.put(req, copy)));
       }
       return res;
     } catch {
-      const hit = await caches.match(req, { ignoreSearch: true });
+      const cache = await caches.open(CACHE);
+      const hit = await cache.match(req, { ignoreSearch: true });
       if (hit) return hit;
-      if (req.mode === 'navigate') return caches.match('./index.html');
+      if (req.mode === 'navigate') {
+        const page = await cache.match('./');
+        if (page) return page;
+      }
       throw new Error('offline and not cached');
     }
   })());
