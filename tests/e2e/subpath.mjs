@@ -1,0 +1,60 @@
+// The static site (scripts/build-site.sh) served under a sub-path, in headless Chromium:
+// the page reaches data-ready; every request stays under the sub-path; the wasm's bytes
+// are sent once (the workers instantiate the page's compiled module); the service
+// worker's scope is the sub-path; a reload revalidates (304s, a few KB) and an offline
+// reload still reaches data-ready from the service worker's cache; the bytes of the first
+// visit and of the reload are within their targets (scripts/bench-load.mjs).
+//   node tests/e2e/subpath.mjs            (copies the built www/pkg: scripts/build-wasm.sh first)
+//   node tests/e2e/subpath.mjs --build    (scripts/build-site.sh builds the wasm itself)
+import { mkdtempSync, rmSync, existsSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { execFileSync } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
+import { measureLoad, gzipSizes, TARGETS } from '../../scripts/bench-load.mjs';
+
+const root = fileURLToPath(new URL('../../', import.meta.url));
+const build = process.argv.includes('--build');
+if (!build && !existsSync(join(root, 'www/pkg/options_playground_bg.wasm'))) {
+  console.error('www/pkg is missing: run scripts/build-wasm.sh first (or pass --build)');
+  process.exit(2);
+}
+const BASE = '/sub/path/';
+const tmp = mkdtempSync(join(tmpdir(), 'site-'));
+const site = join(tmp, 'site');
+let failed = 0;
+const check = (cond, message) => {
+  console.log(`${cond ? 'PASS' : 'FAIL'} ${message}`);
+  if (!cond) failed++;
+};
+try {
+  execFileSync(join(root, 'scripts/build-site.sh'), build ? [site] : ['--no-build', site], { stdio: 'inherit' });
+  const r = await measureLoad({ root: site, base: BASE, offline: true });
+  const { first, reload, offline } = r;
+  const outside = [first, reload].flatMap((v) => v.requests).filter((q) => !q.path.startsWith(BASE));
+  check(outside.length === 0, `every request under ${BASE}${outside.length ? `: ${outside.map((q) => q.path).join(', ')}` : ''}`);
+  const failedReqs = [first, reload].flatMap((v) => v.requests).filter((q) => q.status >= 400);
+  check(failedReqs.length === 0, `no request failed${failedReqs.length ? `: ${failedReqs.map((q) => `${q.status} ${q.path}`).join(', ')}` : ''}`);
+  check(r.errors.length === 0, `no page errors${r.errors.length ? `: ${r.errors.join('; ')}` : ''}`);
+  check(r.swScript === `${r.url}sw.js`, `the service worker under the sub-path controls the page (${r.swScript})`);
+  // The page's compileStreaming fetch is the one with a body; the service worker's
+  // precache revalidates it (304). A worker fetching its own module would add requests.
+  const wasm = first.requests.filter((q) => q.path.endsWith('.wasm'));
+  check(wasm.filter((q) => q.status === 200).length === 1 && wasm.length <= 2,
+    `first visit: the wasm is sent once (${wasm.map((q) => q.status).join(', ')})`);
+  const wasmReload = reload.requests.filter((q) => q.path.endsWith('.wasm'));
+  check(wasmReload.length === 1 && wasmReload[0].status === 304, `reload: the wasm is revalidated once (${wasmReload.map((q) => q.status).join(', ')})`);
+  check(reload.requests.every((q) => q.status === 304), `reload: every request is a 304 (${reload.requests.filter((q) => q.status !== 304).map((q) => `${q.status} ${q.path}`).join(', ') || 'yes'})`);
+  check(first.wire <= TARGETS.firstKB * 1024, `first visit ${(first.wire / 1024).toFixed(1)} KB on the wire ≤ ${TARGETS.firstKB} KB`);
+  check(reload.wire <= TARGETS.reloadKB * 1024, `reload ${(reload.wire / 1024).toFixed(1)} KB on the wire ≤ ${TARGETS.reloadKB} KB`);
+  check(offline && offline.requests.length === 0, 'offline reload reaches data-ready from the service worker\'s cache, no request reaches the server');
+  const sizes = gzipSizes(site);
+  const total = Object.values(sizes).reduce((a, s) => a + s.gzip, 0);
+  check(total < TARGETS.gzipKB * 1024, `site files ${(total / 1024).toFixed(1)} KB gzip < ${TARGETS.gzipKB} KB`);
+} catch (e) {
+  check(false, e.stack ?? e.message);
+} finally {
+  rmSync(tmp, { recursive: true, force: true });
+}
+console.log(failed ? `\n${failed} failed` : '\nall passed');
+process.exit(failed ? 1 : 0);
