@@ -238,4 +238,8 @@ if (process.argv[1] && resolve(process.argv[1]) === fileURLToPath(import.meta.ur
   const shown = host === '0.0.0.0' || host === '::' ? '127.0.0.1' : bracket(host);
   const base = (args.base ?? '/').replace(/^\/?/, '/').replace(/\/?$/, '/');
   console.log(`[serve] Options Playground at http://${shown}:${server.address().port}${base}  (Ctrl-C stops)`);
+  if (host === '0.0.0.0' || host === '::') {
+    const lan = Object.values(networkInterfaces()).flat().filter((a) => a && !a.internal && (host === '::' || a.family === 'IPv4'));
+    for (const a of lan) console.log(`[serve]   also http://${bracket(a.address)}:${server.address().port}${base}`);
+  }
 }
