@@ -18,7 +18,7 @@ mkdir -p "$out/pkg"
 [ "$out" = dist/site ] && [ ! -e dist/.gitignore ] && echo '*' > dist/.gitignore
 # The page: what www/ holds except the wasm package (built or copied below).
 for f in www/*; do
-  [ -f "$f" ] && cp "$f" "$out/"
+  if [ -f "$f" ]; then cp "$f" "$out/"; fi
 done
 if [ "$build" = 1 ]; then
   scripts/build-wasm.sh --out "$out/pkg"
