@@ -56,5 +56,7 @@ if [ -f tests/e2e/run.mjs ]; then
   node tests/e2e/run.mjs
   # What the page shows belongs to the world on screen; the first minutes work.
   node tests/e2e/truth.mjs
+  # The static site works under a sub-path, fetching the wasm once.
+  node tests/e2e/subpath.mjs
 fi
 printf '\n[test] all tests passed\n'
