@@ -10,11 +10,13 @@
 mod lanes;
 pub mod params;
 pub mod qlearning;
+pub mod reference;
 pub mod set;
 pub mod tables;
 
 pub use params::{AgentParams, MAX_CAP, MAX_EPISODES};
 pub use qlearning::{Agent, Episode, Rollout};
+pub use reference::ReferenceAgent;
 pub use set::{
     check_sets, dedup_subgoals, random_subgoals, SetSpec, Subgoals, MAX_OPTIONS, SET_NAMES,
 };

@@ -118,6 +118,27 @@ impl std::ops::DerefMut for AlignedRows {
 /// Whether the build has AVX-512, whose kernels take rows of 8 (`lanes::avx512`).
 const AVX512: bool = cfg!(all(target_arch = "x86_64", target_feature = "avx512f"));
 
+/// The variants of the learning loop, by the kind of set and the switches (see
+/// [`Agent::run`]); every one computes the same function, the rules of the module
+/// documentation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub(crate) enum Loop {
+    /// The set A alone (`run_impl::<A_ALONE>`, kept tied maxima, one load per move).
+    AAlone,
+    /// Up to four options without the primitives (`run_impl::<SUCC>`).
+    Succ,
+    /// Rows of 4 otherwise (A or ≤ 4 options on worlds above 2¹⁶ states).
+    Rows4,
+    /// Rows of 8 with the primitives and the default switches (`run_impl::<FIXED>`).
+    Fixed8,
+    /// Rows of 8, 12, 16 otherwise (the branch-free intra-option pass).
+    Rows8,
+    Rows12,
+    Rows16,
+    /// Wider rows (the list of agreeing options).
+    Any,
+}
+
 /// A Q-learning agent over one compiled option set.
 #[derive(Clone, Debug)]
 pub struct Agent<'t> {
@@ -321,23 +342,33 @@ impl<'t> Agent<'t> {
     /// kind of set, not once per caller.)
     fn run(&mut self, start: usize, each: &mut dyn FnMut(Episode) -> bool) -> Episode {
         // Monomorphise the common row widths so `row_max` and `tie_mask` unroll fully.
-        match self.t.stride {
-            4 if Self::runs_a_alone(self.t) => {
-                self.run_impl::<true, false, false>(start, 4, true, each)
-            }
-            4 if self.t.n_prim == 0 && !self.t.succ.is_empty() => {
-                self.run_impl::<false, true, false>(start, 4, true, each)
-            }
-            4 => self.run_w::<4>(start, each),
+        match Self::loop_for(self.t, &self.params) {
+            Loop::AAlone => self.run_impl::<true, false, false>(start, 4, true, each),
+            Loop::Succ => self.run_impl::<false, true, false>(start, 4, true, each),
+            Loop::Rows4 => self.run_w::<4>(start, each),
+            Loop::Fixed8 => self.run_fixed8(start, each),
+            Loop::Rows8 => self.run_w::<8>(start, each),
+            Loop::Rows12 => self.run_w::<12>(start, each),
+            Loop::Rows16 => self.run_w::<16>(start, each),
+            Loop::Any => self.run_any(start, each),
+        }
+    }
+
+    /// Which loop [`Agent::run`] runs for the set `t` with `params`.
+    pub(crate) fn loop_for(t: &Tables, params: &AgentParams) -> Loop {
+        match t.stride {
+            4 if Self::runs_a_alone(t) => Loop::AAlone,
+            4 if t.n_prim == 0 && !t.succ.is_empty() => Loop::Succ,
+            4 => Loop::Rows4,
             // Rows of 8 with the primitives and the default switches, the commonest of
             // the paper's sets (A∪L, A∪H), with those fixed at compile time (measured
             // under Node too: A∪L 55.5 → 61.5, A∪H 55.3 → 62.3 M steps/s; 2.8 KB of
             // module).
-            8 if Self::runs_fixed8(self.t, &self.params) => self.run_fixed8(start, each),
-            8 => self.run_w::<8>(start, each),
-            12 => self.run_w::<12>(start, each),
-            16 => self.run_w::<16>(start, each),
-            _ => self.run_any(start, each),
+            8 if Self::runs_fixed8(t, params) => Loop::Fixed8,
+            8 => Loop::Rows8,
+            12 => Loop::Rows12,
+            16 => Loop::Rows16,
+            _ => Loop::Any,
         }
     }
 

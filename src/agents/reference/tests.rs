@@ -1,0 +1,299 @@
+//! The fast learning loop against the reference, bit for bit: every loop variant
+//! ([`Loop`]) × every valid switch combination (smdp, intra, interruption) × several
+//! step sizes, exploration rates and caps, on the four rooms (pond, walls), an open
+//! room, a maze and a world with ponds, with and without noise. Compared: every
+//! episode's length and end, the episode after them (the streams continue alike), every
+//! Q value's bits, the greedy policy and greedy rollouts.
+//!
+//! Also run under Node (the wasm build's SIMD kernels): `cargo test --release --target
+//! wasm32-unknown-unknown --lib bit_identical`.
+
+use std::collections::BTreeSet;
+
+use crate::agents::qlearning::Loop;
+use crate::agents::{Agent, AgentParams, ReferenceAgent, Tables};
+use crate::grid::{Grid, Preset};
+use crate::mdp::{Dynamics, Mdp, StateId};
+use crate::options::{build_options, OptionDef};
+use crate::plan::PlanParams;
+
+/// The valid switch combinations (smdp, intra, interruption): all but both updates off.
+const SWITCHES: [(bool, bool, bool); 6] = [
+    (true, true, false),
+    (true, false, false),
+    (false, true, false),
+    (true, true, true),
+    (true, false, true),
+    (false, true, true),
+];
+
+/// (α, ε) pairs, rotated over the runs: greedy runs (ε = 0) lean on the tie-breaking,
+/// ε = 1 on the exploration draws.
+const STEP_EXPLORE: [(f64, f64); 5] = [(0.1, 0.1), (0.5, 0.3), (1.0, 0.0), (0.3, 1.0), (0.1, 0.0)];
+
+/// One option set of a test world: whether it has the primitives, its subgoals, and
+/// whether to drop `Tables::succ` (as worlds above 2¹⁶ states have none), which sends
+/// the set A and sets of up to four options to the general loop of rows of 4.
+struct SetCase {
+    primitives: bool,
+    subgoals: Vec<usize>,
+    drop_succ: bool,
+}
+
+/// The sets to run on a world whose subgoal pool has `pool` entries: the hand-made
+/// subgoals first (H), then the destination, then the other states. Each set name says
+/// the loop it is meant for; the loops actually run are recorded and checked.
+fn set_cases(pool: usize) -> Vec<SetCase> {
+    let prefix = |k: usize| (0..k).collect::<Vec<_>>();
+    let mut v = vec![
+        // A: the A-alone loop, and the general loop of rows of 4.
+        (true, vec![], false),
+        (true, vec![], true),
+        // One option alone (nothing can start at its subgoal: random primitives), and
+        // four alone (H on the four rooms): the succ loop and rows of 4.
+        (false, prefix(1), false),
+        (false, prefix(1), true),
+        (false, prefix(4), false),
+        (false, prefix(4), true),
+        // Rows of 8 with the primitives: A + 1 option, A∪L-like (two hallways and the
+        // destination), A∪H; without them: 5 and 8 options.
+        (true, prefix(1), false),
+        (true, vec![0, 1, 4], false),
+        (true, prefix(4), false),
+        (false, prefix(5), false),
+        (false, prefix(8), false),
+        // Rows of 12 and 16, with and without the primitives.
+        (true, prefix(7), false),
+        (false, prefix(9), false),
+        (true, prefix(12), false),
+        (false, prefix(16), false),
+        // Wider rows (the list of agreeing options), up to the largest set.
+        (true, prefix(13), false),
+        (false, prefix(17), false),
+        (true, prefix(60), false),
+    ];
+    v.retain(|(_, g, _)| g.iter().all(|&i| i < pool));
+    v.into_iter()
+        .map(|(primitives, subgoals, drop_succ)| SetCase {
+            primitives,
+            subgoals,
+            drop_succ,
+        })
+        .collect()
+}
+
+/// The subgoal pool of a world: its hand-made subgoals, the destination, then the even
+/// and the odd states (at most 60).
+fn pool(mdp: &Mdp, hand: &[StateId]) -> Vec<StateId> {
+    let mut pool: Vec<StateId> = hand.to_vec();
+    let all = (0..mdp.n_states() as u32).map(StateId);
+    for s in std::iter::once(mdp.destination())
+        .chain(all.clone().step_by(2))
+        .chain(all.skip(1).step_by(2))
+    {
+        if !pool.contains(&s) {
+            pool.push(s);
+        }
+    }
+    pool.truncate(60);
+    pool
+}
+
+/// Runs the fast agent and the reference side by side and asserts they agree bit for
+/// bit. Returns the loop the fast agent ran.
+fn compare(
+    mdp: &Mdp,
+    primitives: bool,
+    options: &[OptionDef],
+    t: &Tables,
+    params: AgentParams,
+    seed: u64,
+    label: &str,
+) -> Loop {
+    let mut fast = Agent::new(t, params, seed);
+    let mut slow = ReferenceAgent::new(mdp, primitives, options, params, seed).unwrap();
+    assert_eq!(slow.n_options(), t.n_options());
+    let n = params.episodes;
+    let (mut fe, mut se) = (Vec::new(), Vec::new());
+    assert_eq!(
+        fast.episodes(n, |_, ep| {
+            fe.push(ep);
+            true
+        }),
+        n
+    );
+    assert_eq!(
+        slow.episodes(n, |_, ep| {
+            se.push(ep);
+            true
+        }),
+        n
+    );
+    if let Some(e) = (0..n as usize).find(|&e| fe[e] != se[e]) {
+        panic!(
+            "{label}: episode {e} differs: fast {:?}, reference {:?}",
+            fe[e], se[e]
+        );
+    }
+    for s in 0..mdp.n_states() as u32 {
+        let s = StateId(s);
+        for o in 0..t.n_options() {
+            let (f, r) = (fast.q_at(s, o), slow.q_at(s, o));
+            assert_eq!(
+                f.to_bits(),
+                r.to_bits(),
+                "{label}: Q({}, {o}) fast {f:e}, reference {r:e}",
+                s.0
+            );
+        }
+        for o in t.n_options()..t.stride {
+            assert_eq!(fast.q_at(s, o), f64::NEG_INFINITY, "{label}: padding");
+        }
+    }
+    assert_eq!(fast.greedy(), slow.greedy(), "{label}: greedy policy");
+    for k in 0..2u64 {
+        let start = StateId(t.starts()[(k as usize * 7) % t.starts().len()]);
+        assert_eq!(
+            fast.rollout(start, 200, k),
+            slow.rollout(start, 200, k),
+            "{label}: rollout {k}"
+        );
+    }
+    // The streams continue alike, and so does learning.
+    assert_eq!(fast.episode(), slow.episode(), "{label}: the next episode");
+    Agent::loop_for(t, &params)
+}
+
+/// Every set of [`set_cases`] on `mdp` × every switch combination; returns the (loop,
+/// switches) pairs that ran.
+fn check_world(
+    name: &str,
+    mdp: &Mdp,
+    hand: &[StateId],
+    episodes: u32,
+) -> BTreeSet<(Loop, (bool, bool, bool))> {
+    let pool = pool(mdp, hand);
+    let built = build_options(mdp, &pool, 50.0, PlanParams::default()).unwrap();
+    let mut ran = BTreeSet::new();
+    for (i, case) in set_cases(pool.len()).iter().enumerate() {
+        let options: Vec<OptionDef> = case.subgoals.iter().map(|&g| built[g].clone()).collect();
+        let mut t = Tables::new(mdp, case.primitives, &options).unwrap();
+        if case.drop_succ {
+            t.succ.clear();
+        }
+        for (c, &(smdp, intra, interruption)) in SWITCHES.iter().enumerate() {
+            let (alpha, epsilon) = STEP_EXPLORE[(i + c) % STEP_EXPLORE.len()];
+            let params = AgentParams {
+                alpha,
+                epsilon,
+                // Now and then a cap of a few steps, which cuts options while they run.
+                cap: if (i + c) % 4 == 3 { 9 } else { 400 },
+                episodes,
+                smdp,
+                intra,
+                interruption,
+            };
+            let label = format!(
+                "{name}, set {i} (primitives {}, {} subgoals, stride {}, succ dropped {}), \
+                 {params:?}",
+                case.primitives,
+                options.len(),
+                t.stride,
+                case.drop_succ
+            );
+            let seed = 1000 + 10 * i as u64 + c as u64;
+            let lp = compare(mdp, case.primitives, &options, &t, params, seed, &label);
+            ran.insert((lp, (smdp, intra, interruption)));
+        }
+    }
+    ran
+}
+
+fn hand_subgoals(mdp: &Mdp, preset: Preset) -> Vec<StateId> {
+    preset
+        .hand_subgoals()
+        .iter()
+        .map(|&c| mdp.state_at(c).unwrap())
+        .collect()
+}
+
+fn mdp(grid: &Grid, p_intended: f64) -> Mdp {
+    Mdp::new(
+        grid,
+        Dynamics {
+            p_intended,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+/// Every loop variant with every switch combination it can run with (the loop of rows
+/// of 8 with the default switches fixed runs with those alone; its other combinations
+/// run in the general loop of rows of 8).
+fn all_variants() -> BTreeSet<(Loop, (bool, bool, bool))> {
+    use Loop::*;
+    let loops = [AAlone, Succ, Rows4, Fixed8, Rows8, Rows12, Rows16, Any];
+    loops
+        .into_iter()
+        .flat_map(|lp| SWITCHES.map(|sw| (lp, sw)))
+        .filter(|&(lp, sw)| lp != Fixed8 || sw == (true, true, false))
+        .collect()
+}
+
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn fast_loops_are_bit_identical_to_the_reference_in_the_four_rooms_with_ponds() {
+    let preset = Preset::FourRoomsPond;
+    let m = mdp(
+        &preset.grid(None, 0).unwrap(),
+        Dynamics::default().p_intended,
+    );
+    let ran = check_world("four-rooms-pond", &m, &hand_subgoals(&m, preset), 25);
+    let missing: Vec<_> = all_variants().difference(&ran).copied().collect();
+    assert!(missing.is_empty(), "not run: {missing:?}");
+}
+
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn fast_loops_are_bit_identical_to_the_reference_in_the_four_rooms_with_walls() {
+    // Deterministic moves (p = 1), so options run to their subgoals undisturbed.
+    let preset = Preset::FourRoomsWall;
+    let m = mdp(&preset.grid(None, 0).unwrap(), 1.0);
+    let ran = check_world("four-rooms-wall", &m, &hand_subgoals(&m, preset), 25);
+    let missing: Vec<_> = all_variants().difference(&ran).copied().collect();
+    assert!(missing.is_empty(), "not run: {missing:?}");
+}
+
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn fast_loops_are_bit_identical_to_the_reference_in_an_open_room_and_a_maze() {
+    let room = Preset::OpenRoom.grid(Some((8, 7)), 0).unwrap();
+    check_world("open-room 8×7", &mdp(&room, 0.8), &[], 25);
+    let maze = Preset::Maze.grid(Some((11, 9)), 5).unwrap();
+    check_world(
+        "maze 11×9",
+        &mdp(&maze, Dynamics::default().p_intended),
+        &[],
+        25,
+    );
+}
+
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn fast_loops_are_bit_identical_to_the_reference_in_a_world_with_ponds() {
+    let grid = Grid::from_ascii(
+        "....#.....\n\
+         .~~.#.~~..\n\
+         .~~...~~..\n\
+         ....#.....\n\
+         ##.###.###\n\
+         ...~#....G\n\
+         .~~~#.~~..\n\
+         ........~.",
+    )
+    .unwrap();
+    let m = mdp(&grid, Dynamics::default().p_intended);
+    let ran = check_world("ponds", &m, &[], 25);
+    assert!(ran.iter().any(|&(lp, _)| lp == Loop::Any), "{ran:?}");
+}
