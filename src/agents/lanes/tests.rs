@@ -1,0 +1,173 @@
+//! The lane kernels against the scalar ones (and a hand computation), on random rows
+//! with −∞, signed zeros and repeated values.
+
+use super::*;
+use crate::rng::Rng;
+
+/// A random row of width `w`: −∞ (unavailable), ±0 and a few repeated values, so
+/// ties and signed zeros are common.
+fn row(rng: &mut Rng, w: usize) -> Vec<f64> {
+    let pool = [f64::NEG_INFINITY, 0.0, -0.0, 1.5, -3.25, 1e300, -7.0, 1.5];
+    (0..w)
+        .map(|_| match rng.below(3) {
+            0 => pool[rng.below(pool.len() as u32) as usize],
+            _ => rng.unit() * 200.0 - 100.0,
+        })
+        .collect()
+}
+
+/// The SMDP update of one lane in a row of 8 (AVX-512 builds): the scalar update of
+/// that lane, every other lane untouched, and the new row's maximum.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[test]
+fn the_avx512_smdp_update_is_the_scalar_one() {
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let mut rng = Rng::new(12);
+    for _ in 0..20_000 {
+        let mut q = row(&mut rng, 8);
+        let o = rng.below(8) as usize;
+        if q[o] == f64::NEG_INFINITY {
+            q[o] = 0.0; // only available options are updated
+        }
+        let (target, alpha) = (rng.unit() * 200.0 - 100.0, rng.unit());
+        let mut want = q.clone();
+        want[o] += alpha * (target - want[o]);
+        // SAFETY: q has 8 entries, o < 8.
+        let (m, tied) = unsafe { avx512::update_lane8(q.as_mut_ptr(), 0, o, target, alpha) };
+        assert_eq!(bits(&q), bits(&want));
+        assert!(m == scalar::row_max(&want));
+        assert_eq!(tied, scalar::tie_mask(&want, m));
+    }
+}
+
+#[test]
+fn lane_kernels_equal_the_scalar_ones() {
+    let mut rng = Rng::new(11);
+    for _ in 0..20_000 {
+        let w = 4 * (1 + rng.below(4) as usize);
+        let r = row(&mut rng, w);
+        let m = row_max(&r);
+        let ms = scalar::row_max(&r);
+        // Equal as floats (the sign of a zero may differ; see the module notes).
+        assert!(m == ms || (m.is_nan() && ms.is_nan()), "{r:?}");
+        assert_eq!(tie_mask(&r, m), scalar::tie_mask(&r, ms), "{r:?}");
+
+        // The intra-option row update, on two rows (s ≠ s′) or one (s = s′).
+        let same = rng.below(4) == 0;
+        let mut q: Vec<f64> = r.iter().chain(&row(&mut rng, w)).copied().collect();
+        // Options unavailable in s (−∞; s is the first row) take no action there, as
+        // in `Tables`, so no update meets −∞ (which would make NaN, never in Q).
+        let act: Vec<u64> = (0..w)
+            .map(|o| match q[o] {
+                f64::NEG_INFINITY => wide_action(255),
+                _ => wide_action([0, 1, 2, 3, 255][rng.below(5) as usize]),
+            })
+            .collect();
+        let stay: Vec<u64> = (0..w)
+            .map(|_| 0u64.wrapping_sub(rng.below(2) as u64))
+            .collect();
+        let (rs, r2) = if same { (0, 0) } else { (0, w) };
+        let args = (
+            rng.below(4) as usize,
+            [0.0, -0.0, 3.5, m.max(-1.0)][rng.below(4) as usize],
+            [0.0, -10.0, 1000.0][rng.below(3) as usize],
+            [0.1, 0.5, 1.0][rng.below(3) as usize],
+            0.97,
+        );
+        let mut qs = q.clone();
+        let (a, v2, rew, alpha, gamma) = args;
+        // SAFETY: both rows are in q, act and stay have w entries, w % 4 == 0.
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let q0 = q.clone();
+        // SAFETY: both rows are in q, act and stay have w entries, w % 4 == 0, a < 4.
+        let (mx, mxs) = unsafe {
+            (
+                intra_row::<false>(&mut q, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma),
+                scalar::intra_row::<false>(
+                    &mut qs, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma,
+                ),
+            )
+        };
+        assert_eq!(bits(&q), bits(&qs), "{args:?}");
+        // The returned maximum is the new row's (equal as floats: see above).
+        assert!(
+            mx == mxs && mx == scalar::row_max(&q[rs..rs + w]),
+            "{args:?}"
+        );
+        // Rows of 8 with AVX-512: the pass on the masks (as `Tables::agree8` and
+        // `stay8` hold them) gives the same row, and the new row's tied maxima.
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+        if w == 8 {
+            let mask = |f: &dyn Fn(usize) -> bool| (0..8).fold(0u8, |m, o| m | (f(o) as u8) << o);
+            let agrees = mask(&|o| act[o] == wide_action(a as u8));
+            let stays = mask(&|o| stay[o] != 0);
+            let mut qm = q0.clone();
+            // SAFETY: both rows are in qm.
+            let (m8, tied) = unsafe {
+                avx512::intra_row8_masks(
+                    qm.as_mut_ptr(),
+                    rs,
+                    r2,
+                    agrees,
+                    stays,
+                    v2,
+                    rew,
+                    alpha,
+                    gamma,
+                )
+            };
+            assert_eq!(bits(&qm), bits(&qs), "{args:?}");
+            assert!(m8 == mxs, "{args:?}");
+            assert_eq!(tied, scalar::tie_mask(&qs[rs..rs + 8], mxs), "{args:?}");
+        }
+        // With primitives in lanes 0..4: the fast path equals the general one.
+        let (mut act, mut stay) = (act, stay);
+        let mut q0 = q0;
+        for o in 0..4 {
+            act[o] = wide_action(o as u8);
+            stay[o] = 0;
+            // A primitive is available wherever a step is taken.
+            if q0[rs + o] == f64::NEG_INFINITY {
+                q0[rs + o] = 0.0;
+            }
+        }
+        let (mut qp, mut qg) = (q0.clone(), q0);
+        let (mp, mg) = unsafe {
+            (
+                intra_row::<true>(&mut qp, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma),
+                scalar::intra_row::<false>(
+                    &mut qg, rs, r2, w, &act, &stay, a, v2, rew, alpha, gamma,
+                ),
+            )
+        };
+        assert!(mp == mg, "{args:?}");
+        assert_eq!(bits(&qp), bits(&qg), "{args:?}");
+    }
+}
+
+#[test]
+fn the_primitives_row_update_equals_the_general_pass() {
+    let mut rng = Rng::new(12);
+    for _ in 0..20_000 {
+        let q0 = row(&mut rng, 4);
+        let a = rng.below(4) as usize;
+        if q0[a] == f64::NEG_INFINITY {
+            continue; // the chosen primitive is available: its value is finite
+        }
+        let target = [0.0, -0.0, 970.0, -10.0, q0[a], rng.unit() * 50.0][rng.below(6) as usize];
+        let alpha = [0.1, 0.5, 1.0][rng.below(3) as usize];
+        let (mut q, mut qs) = (q0.clone(), q0.clone());
+        // SAFETY: the row has 4 entries, a < 4.
+        let (m, mask) = unsafe { prim_update(&mut q, 0, a, target, alpha) };
+        let (ms, masks) = unsafe { scalar::prim_update(&mut qs, 0, a, target, alpha) };
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&q), bits(&qs), "{q0:?} {a} {target} {alpha}");
+        // Hand-computed: only lane a moves, by α (target − q).
+        let mut want = q0.clone();
+        want[a] += alpha * (target - want[a]);
+        assert_eq!(bits(&q), bits(&want));
+        assert!(m == ms && m == scalar::row_max(&want), "{q0:?}");
+        assert_eq!(mask, masks);
+        assert_eq!(mask, scalar::tie_mask(&want, scalar::row_max(&want)));
+    }
+}
