@@ -7,6 +7,7 @@
 //!
 //! See [`qlearning`] for the update rules and every choice the paper leaves open.
 
+mod fast;
 mod lanes;
 pub mod params;
 pub mod qlearning;

@@ -45,15 +45,21 @@
 //!
 //! Cost: per primitive step, one max over the options available in s′ plus one update
 //! per agreeing option; per decision, one more scan of the available options.
+//!
+//! This file holds the agent and its public interface; the loops that run it are in
+//! `fast/` (which variant runs for which set: `fast/mod.rs`), the row kernels in
+//! `lanes/`, the compiled set in `tables.rs`. [`ReferenceAgent`](super::ReferenceAgent)
+//! computes the same rules plainly; the tests hold the loops to it bit for bit.
 
 use crate::demos::sample_direction;
 use crate::mdp::{Action, StateId};
 use crate::options::NO_ACTION;
 use crate::rng::Rng;
 
-use super::lanes::{intra_row, prim_update, row_max, tie_mask};
+use super::fast::{choose, AlignedRows};
+use super::lanes::{row_max, tie_mask};
 use super::params::AgentParams;
-use super::tables::{direction, noise_slot, unit_cut, Tables};
+use super::tables::{unit_cut, Tables};
 
 /// How one episode ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -74,156 +80,28 @@ pub struct Rollout {
     pub reached: bool,
 }
 
-/// Q values in 64-byte-aligned storage, used as a slice: a row of 8 (the stride of
-/// A∪L and A∪H) is then one cache line, which a 512-bit load reads in one access.
-#[derive(Clone, Debug)]
-struct AlignedRows {
-    lines: Vec<Line>,
-    len: usize,
-}
-
-#[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
-struct Line([f64; 8]);
-
-impl From<&[f64]> for AlignedRows {
-    fn from(v: &[f64]) -> AlignedRows {
-        let mut lines = vec![Line([0.0; 8]); v.len().div_ceil(8)];
-        for (line, c) in lines.iter_mut().zip(v.chunks(8)) {
-            line.0[..c.len()].copy_from_slice(c);
-        }
-        AlignedRows {
-            lines,
-            len: v.len(),
-        }
-    }
-}
-
-impl std::ops::Deref for AlignedRows {
-    type Target = [f64];
-    fn deref(&self) -> &[f64] {
-        // SAFETY: `lines` holds 8·lines.len() ≥ len contiguous f64 (a Line is a
-        // repr(C) [f64; 8] of size 64, no padding).
-        unsafe { std::slice::from_raw_parts(self.lines.as_ptr() as *const f64, self.len) }
-    }
-}
-
-impl std::ops::DerefMut for AlignedRows {
-    fn deref_mut(&mut self) -> &mut [f64] {
-        // SAFETY: as in `deref`, and `&mut self` is unique.
-        unsafe { std::slice::from_raw_parts_mut(self.lines.as_mut_ptr() as *mut f64, self.len) }
-    }
-}
-
-/// Whether the build has AVX-512, whose kernels take rows of 8 (`lanes::avx512`).
-const AVX512: bool = cfg!(all(target_arch = "x86_64", target_feature = "avx512f"));
-
-/// The variants of the learning loop, by the kind of set and the switches (see
-/// [`Agent::run`]); every one computes the same function, the rules of the module
-/// documentation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub(crate) enum Loop {
-    /// The set A alone (`run_impl::<A_ALONE>`, kept tied maxima, one load per move).
-    AAlone,
-    /// Up to four options without the primitives (`run_impl::<SUCC>`).
-    Succ,
-    /// Rows of 4 otherwise (A or ≤ 4 options on worlds above 2¹⁶ states).
-    Rows4,
-    /// Rows of 8 with the primitives and the default switches (`run_impl::<FIXED>`).
-    Fixed8,
-    /// Rows of 8, 12, 16 otherwise (the branch-free intra-option pass).
-    Rows8,
-    Rows12,
-    Rows16,
-    /// Wider rows (the list of agreeing options).
-    Any,
-}
-
 /// A Q-learning agent over one compiled option set.
 #[derive(Clone, Debug)]
 pub struct Agent<'t> {
-    t: &'t Tables,
-    params: AgentParams,
+    pub(super) t: &'t Tables,
+    pub(super) params: AgentParams,
     /// [`unit_cut`]`(params.epsilon)`.
-    eps_cut: u64,
-    q: AlignedRows,
+    pub(super) eps_cut: u64,
+    pub(super) q: AlignedRows,
     /// Per state, the maximum of its Q row ([`row_max`]; −∞ where no option can start),
     /// refreshed after every update of the row. The learning loop's targets and
     /// decisions read this instead of reducing the row of s′, which takes the reduction
-    /// off the step's dependent chain (s → s′ → the choice at s′ → the next s′): it now
+    /// off the step's dependent chain (s → s′ → the choice at s′ → the next s′): it
     /// follows the update of the state just left, which nothing waits for unless the
     /// agent comes straight back.
-    best: Vec<f64>,
+    pub(super) best: Vec<f64>,
     /// Per state, the row's tied maxima ([`tie_mask`] at `best`), kept the same way
     /// ([`Agent::keeps_ties`]), which takes the compare of a row off a greedy
     /// decision's chain; elsewhere they are found at the decision from the row, and
     /// this is empty.
-    ties: Vec<u64>,
-    rng: Rng,
+    pub(super) ties: Vec<u64>,
+    pub(super) rng: Rng,
 }
-
-/// The 53 random bits behind [`Rng::unit`]: `unit()` is exactly `unit_of(bits(rng))`.
-#[inline(always)]
-fn bits(rng: &mut Rng) -> u64 {
-    rng.next_u64() >> 11
-}
-
-/// ε-greedy choice in a state `s` whose Q row is `row` with maximum `m`. Returns an
-/// option index, or `n_opt + a` for the random primitive `a` taken where no option can
-/// start. `eps_cut` is [`unit_cut`]`(ε)`: the test u < ε on the unit float's bits.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn choose(
-    t: &Tables,
-    np: usize,
-    row: &[f64],
-    m: f64,
-    ties: Option<u64>,
-    rng: &mut Rng,
-    eps_cut: u64,
-    s: usize,
-) -> usize {
-    // (A set with the primitives has one available wherever a decision is made; `np`
-    // is `t.n_prim`, known at compile time in the loops that fix it.)
-    if ties.is_none() && np == 0 && m == f64::NEG_INFINITY {
-        return t.n_opt + rng.below(4) as usize;
-    }
-    if bits(rng) < eps_cut {
-        let avail = &t.avail[t.avail_off[s] as usize..t.avail_off[s + 1] as usize];
-        return avail[rng.below(avail.len() as u32) as usize] as usize;
-    }
-    let mut mask = ties.unwrap_or_else(|| tie_mask(row, m));
-    if mask & (mask - 1) != 0 {
-        // Tied maxima: the k-th lowest for a uniformly drawn k (from a table for rows
-        // of up to 8 options: no loop whose length the branch predictor must guess).
-        let k = rng.below(mask.count_ones());
-        if mask < 256 {
-            return KTH_BIT[mask as usize][k as usize] as usize;
-        }
-        for _ in 0..k {
-            mask &= mask - 1;
-        }
-    }
-    mask.trailing_zeros() as usize
-}
-
-/// `KTH_BIT[m][k]`: the position of the k-th lowest set bit of the byte m.
-static KTH_BIT: [[u8; 8]; 256] = {
-    let mut t = [[0u8; 8]; 256];
-    let mut m = 0;
-    while m < 256 {
-        let (mut k, mut b) = (0, 0);
-        while b < 8 {
-            if m >> b & 1 == 1 {
-                t[m][k] = b as u8;
-                k += 1;
-            }
-            b += 1;
-        }
-        m += 1;
-    }
-    t
-};
 
 impl<'t> Agent<'t> {
     /// A fresh agent (Q = 0) whose draws all come from `Rng::new(seed)`.
@@ -246,27 +124,6 @@ impl<'t> Agent<'t> {
 
     pub fn tables(&self) -> &Tables {
         self.t
-    }
-
-    /// Whether the set A's own step runs: for sets of the four primitives alone (with
-    /// their `Tables::succ`, which is built up to 2¹⁶ states).
-    fn runs_a_alone(t: &Tables) -> bool {
-        t.n_prim == 4 && t.n_opt == 4 && t.stride == 4 && !t.succ.is_empty()
-    }
-
-    /// Whether the loop for rows of 8 with the primitives and the default switches
-    /// fixed at compile time runs ([`Agent::run_fixed8`]).
-    fn runs_fixed8(t: &Tables, params: &AgentParams) -> bool {
-        t.stride == 8 && t.n_prim == 4 && params.default_switches()
-    }
-
-    /// Whether the tied maxima of each row are kept (see `Agent::ties`): for the set A
-    /// alone, where every step is a decision, and in the loop of rows of 8 with the
-    /// AVX-512 kernels, which find them in the register beside the maximum for three
-    /// instructions (measured: A∪L +5 %). Elsewhere keeping them costs more than it
-    /// saves (SSE2: A∪L 80 → 74 M steps/s).
-    fn keeps_ties(t: &Tables, params: &AgentParams) -> bool {
-        Self::runs_a_alone(t) || (AVX512 && Self::runs_fixed8(t, params))
     }
 
     /// Q(s, o); −∞ where `o` cannot start in `s` (and at the destination).
@@ -301,8 +158,7 @@ impl<'t> Agent<'t> {
     /// which stops the run early by returning false (cancellation). Returns the number
     /// of episodes run. The loop runs from one episode into the next without leaving
     /// its registers, which saves the call, the loads of its tables and a
-    /// mispredicted return per episode (measured natively, where A∪L's episodes
-    /// average 23 steps: 0.5–1.5 cycles per step, 2–4 %; under Node no slower).
+    /// mispredicted return per episode (A∪L's episodes average 23 steps once learned).
     pub fn episodes(&mut self, n: u32, mut each: impl FnMut(u32, Episode) -> bool) -> u32 {
         if n == 0 {
             return 0;
@@ -333,402 +189,6 @@ impl<'t> Agent<'t> {
             };
         }
         self.run(start.idx(), &mut |_| false)
-    }
-
-    /// The learning loop: see the module documentation for the rules it implements.
-    /// Runs an episode from `start`, then calls `each` with it and, while that returns
-    /// true, runs the next from a start drawn as [`Agent::episode`] draws it. Returns
-    /// the last episode. (`each` is a trait object, so the loop is compiled once per
-    /// kind of set, not once per caller.)
-    fn run(&mut self, start: usize, each: &mut dyn FnMut(Episode) -> bool) -> Episode {
-        // Monomorphise the common row widths so `row_max` and `tie_mask` unroll fully.
-        match Self::loop_for(self.t, &self.params) {
-            Loop::AAlone => self.run_impl::<true, false, false>(start, 4, true, each),
-            Loop::Succ => self.run_impl::<false, true, false>(start, 4, true, each),
-            Loop::Rows4 => self.run_w::<4>(start, each),
-            Loop::Fixed8 => self.run_fixed8(start, each),
-            Loop::Rows8 => self.run_w::<8>(start, each),
-            Loop::Rows12 => self.run_w::<12>(start, each),
-            Loop::Rows16 => self.run_w::<16>(start, each),
-            Loop::Any => self.run_any(start, each),
-        }
-    }
-
-    /// Which loop [`Agent::run`] runs for the set `t` with `params`.
-    pub(crate) fn loop_for(t: &Tables, params: &AgentParams) -> Loop {
-        match t.stride {
-            4 if Self::runs_a_alone(t) => Loop::AAlone,
-            4 if t.n_prim == 0 && !t.succ.is_empty() => Loop::Succ,
-            4 => Loop::Rows4,
-            // Rows of 8 with the primitives and the default switches, the commonest of
-            // the paper's sets (A∪L, A∪H), with those fixed at compile time (measured
-            // under Node too: A∪L 55.5 → 61.5, A∪H 55.3 → 62.3 M steps/s; 2.8 KB of
-            // module).
-            8 if Self::runs_fixed8(t, params) => Loop::Fixed8,
-            8 => Loop::Rows8,
-            12 => Loop::Rows12,
-            16 => Loop::Rows16,
-            _ => Loop::Any,
-        }
-    }
-
-    /// The loop of [`run_impl`](Self::run_impl)`::<FIXED>` for rows of 8, in a function
-    /// of its own (inlined into `run` beside the general loop of 8, it made both slower).
-    #[inline(never)]
-    fn run_fixed8(&mut self, start: usize, each: &mut dyn FnMut(Episode) -> bool) -> Episode {
-        self.run_impl::<false, false, true>(start, 8, true, each)
-    }
-
-    fn run_any(&mut self, start: usize, each: &mut dyn FnMut(Episode) -> bool) -> Episode {
-        let w = self.t.stride;
-        self.run_impl::<false, false, false>(start, w, false, each)
-    }
-
-    fn run_w<const W: usize>(
-        &mut self,
-        start: usize,
-        each: &mut dyn FnMut(Episode) -> bool,
-    ) -> Episode {
-        self.run_impl::<false, false, false>(start, W, true, each)
-    }
-
-    /// `full`: do the intra-option updates as one branch-free pass over the whole row
-    /// (an update where the option agrees, the old value kept where it does not) instead
-    /// of walking the list of agreeing options. Same results; faster for narrow rows,
-    /// where the list's varying length costs mispredicted branches. `A_ALONE`: the set
-    /// is the four primitives alone ([`Agent::runs_a_alone`]): their tied maxima are kept
-    /// per state, and the step drops what a primitive never needs (see below). `SUCC`:
-    /// a set of up to four options without the primitives, whose successors come from
-    /// `Tables::succ` (A alone uses it too). `FIXED`: the set has the primitives and the
-    /// switches are the defaults (intra-option and SMDP updates on, interruption off),
-    /// known at compile time so their tests leave the loop, which also frees registers
-    /// (measured natively on rows of 8: A∪L +4–5 %).
-    #[inline(always)]
-    fn run_impl<const A_ALONE: bool, const SUCC: bool, const FIXED: bool>(
-        &mut self,
-        start: usize,
-        w: usize,
-        full: bool,
-        each: &mut dyn FnMut(Episode) -> bool,
-    ) -> Episode {
-        let t = self.t;
-        let q = &mut self.q[..];
-        let best = &mut self.best[..];
-        let ties = &mut self.ties[..];
-        debug_assert!(!A_ALONE || (ties.len() == t.n_states && w == 4 && t.n_opt == 4));
-        // The generator's state as a local, so it lives in registers (through `self` the
-        // compiler keeps it in memory: it cannot tell it apart from Q's stores).
-        let mut rng_local = self.rng.clone();
-        let rng = &mut rng_local;
-        let no = t.n_opt;
-        debug_assert!(!FIXED || (t.n_prim == 4 && self.params.default_switches()));
-        let np = if FIXED || A_ALONE { 4 } else { t.n_prim };
-        let dest = t.dest as usize;
-        let eps_cut = self.eps_cut;
-        let AgentParams {
-            alpha,
-            cap,
-            smdp,
-            intra,
-            interruption,
-            ..
-        } = self.params;
-        let (smdp, intra, interruption) = if FIXED {
-            (true, true, false)
-        } else {
-            (smdp, intra, interruption)
-        };
-        let gamma = t.gamma;
-        // A primitive's SMDP update duplicates its intra-option one.
-        let smdp_prim = smdp && !intra;
-        debug_assert!(start < t.n_states && q.len() == t.n_states * w && w == t.stride);
-        debug_assert!(best.len() == t.n_states);
-
-        // Unchecked indexing in this loop only. Every index is in range by construction
-        // of `Tables` (states < S from the MDP's successor table, options < O ≤ W, actions
-        // < 4 where not NO_ACTION, `intra_off` monotone and ending at `intra.len()`), and
-        // `q.len() == S·W`, `best.len() == S`; the debug assertions re-check each access
-        // in tests.
-        macro_rules! at {
-            ($v:expr, $i:expr) => {{
-                let i = $i;
-                debug_assert!(i < $v.len());
-                *unsafe { $v.get_unchecked(i) }
-            }};
-        }
-        macro_rules! row {
-            ($s:expr) => {{
-                let b = $s * w;
-                debug_assert!(b + w <= q.len());
-                unsafe { q.get_unchecked(b..b + w) }
-            }};
-        }
-        // Re-derives the cached maximum of a row after it was updated (not for A alone,
-        // whose step keeps its maxima and ties itself).
-        macro_rules! refresh {
-            ($s:expr) => {{
-                let s = $s;
-                debug_assert!(!A_ALONE && s < best.len());
-                *unsafe { best.get_unchecked_mut(s) } = row_max(row!(s));
-            }};
-        }
-
-        let mut s = start;
-        // The kept tied maxima of a state, when they are kept.
-        // (In the loop of rows of 8 with AVX-512, `Agent::keeps_ties`.)
-        let kept = A_ALONE || (FIXED && AVX512);
-        debug_assert!(kept != ties.is_empty());
-        macro_rules! kept_ties {
-            ($s:expr) => {
-                if kept {
-                    Some(at!(ties, $s))
-                } else {
-                    None
-                }
-            };
-        }
-        // The ε-greedy choice in state `$s`.
-        macro_rules! choose_at {
-            ($s:expr) => {{
-                let s = $s;
-                choose(t, np, row!(s), at!(best, s), kept_ties!(s), rng, eps_cut, s)
-            }};
-        }
-        let last = loop {
-            let mut cur = choose_at!(s);
-            let mut s0 = s;
-            let mut ret = 0.0;
-            let mut gk = 1.0;
-            let mut steps = 0u32;
-            let episode = loop {
-                let x = bits(rng);
-                // For the set A alone and for up to four options without the primitives (H,
-                // L, R alone), the successor in one load from `succ`, indexed by where the
-                // noise sends the move (which the random bits alone decide): s′ waits for s,
-                // the choice and the bits, not for the direction's select; an option's
-                // action, loaded beside s′, feeds only the update.
-                let (a, s2) = if A_ALONE || (SUCC && cur < no) {
-                    debug_assert!(if A_ALONE { cur < 4 } else { np == 0 && w == 4 });
-                    let i = s * 4 + cur;
-                    let a = if A_ALONE {
-                        cur & 3
-                    } else {
-                        at!(t.act, i) as usize
-                    };
-                    (a, at!(t.succ, 4 * i + noise_slot(&t.dir_cut, x)) as usize)
-                } else {
-                    // (With the primitives every choice is an option: cur < no.)
-                    let a = if cur < np {
-                        cur
-                    } else if FIXED || cur < no {
-                        at!(t.act, s * w + cur) as usize
-                    } else {
-                        cur - no
-                    };
-                    // One load of the successor (indexing the row in place: copying the
-                    // row of four out first made the compiler spill it and reload one lane
-                    // through a store-forward, on the step's critical chain).
-                    let d = direction(&t.dir_cut, a, x);
-                    debug_assert!(s < t.next.len() && d < 4);
-                    (a, *unsafe { t.next.get_unchecked(s).get_unchecked(d) }
-                        as usize)
-                };
-                debug_assert!(a < 4 && s2 == t.next[s][direction(&t.dir_cut, a, x)] as usize);
-                let r = at!(t.reward, s2);
-                steps += 1;
-                let done = s2 == dest;
-                // Ends the episode at the destination or at the cap.
-                macro_rules! end_if_over {
-                    () => {
-                        if done {
-                            break Episode {
-                                steps,
-                                reached: true,
-                            };
-                        }
-                        if steps >= cap {
-                            break Episode {
-                                steps,
-                                reached: false,
-                            };
-                        }
-                    };
-                }
-                let row2 = s2 * w;
-                let m2 = at!(best, s2);
-                // max over s′ for the targets: 0 at the destination and where nothing can start
-                // (in a set with the primitives nowhere else: they are available everywhere).
-                let v2 = if done || (!A_ALONE && np == 0 && m2 == f64::NEG_INFINITY) {
-                    0.0
-                } else {
-                    m2
-                };
-                if A_ALONE {
-                    // A primitive ends after its one step, so its intra-option update and its
-                    // SMDP update (return r, γ¹ = γ) are the same update, made once if either
-                    // switch is on; there is no return to accumulate and nothing to
-                    // interrupt, and every step is a decision.
-                    if intra || smdp {
-                        debug_assert!(s * 4 + 4 <= q.len() && s < best.len() && s < ties.len());
-                        // SAFETY: the row of s is in Q (S·4 entries), best and ties have S;
-                        // a < 4.
-                        unsafe {
-                            let (m, tied) = prim_update(q, s * 4, a, r + gamma * v2, alpha);
-                            *best.get_unchecked_mut(s) = m;
-                            *ties.get_unchecked_mut(s) = tied;
-                        }
-                    }
-                    end_if_over!();
-                    cur = choose_at!(s2);
-                    s = s2;
-                    continue;
-                }
-                // Rows of 8: which options continue in s′, as the bits of one byte (the
-                // AVX-512 intra-option pass's mask, and the termination test's).
-                let stays8 = if AVX512 && w == 8 {
-                    at!(t.stay8, s2)
-                } else {
-                    0
-                };
-                if intra && full {
-                    let rs = s * w;
-                    debug_assert!(rs + w <= q.len() && row2 + w <= q.len());
-                    // SAFETY: rows of s and s′ are in Q; the act and stay rows have W entries;
-                    // a < 4; s < S = best.len().
-                    macro_rules! intra_pass {
-                        ($prim:literal) => {{
-                            unsafe {
-                                let m = intra_row::<$prim>(
-                                    q,
-                                    rs,
-                                    row2,
-                                    w,
-                                    t.act_wide.get_unchecked(rs..rs + w),
-                                    t.stay_wide.get_unchecked(row2..row2 + w),
-                                    a,
-                                    v2,
-                                    r,
-                                    alpha,
-                                    gamma,
-                                );
-                                debug_assert!(s < best.len() && ties.is_empty());
-                                *best.get_unchecked_mut(s) = m;
-                            }
-                        }};
-                    }
-                    if AVX512 && w == 8 {
-                        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-                        {
-                            let agrees = at!(t.agree8, 4 * s + a);
-                            // SAFETY: rows of s and s′ are in Q; agree8 has 4·S entries and
-                            // stay8 S (rows of 8); s < S = best.len() (= ties.len() if kept).
-                            unsafe {
-                                let (m, tied) = super::lanes::intra_row8_masks(
-                                    q.as_mut_ptr(),
-                                    rs,
-                                    row2,
-                                    agrees,
-                                    stays8,
-                                    v2,
-                                    r,
-                                    alpha,
-                                    gamma,
-                                );
-                                *best.get_unchecked_mut(s) = m;
-                                if kept {
-                                    *ties.get_unchecked_mut(s) = tied;
-                                }
-                            }
-                        }
-                    } else if np == 4 {
-                        intra_pass!(true)
-                    } else {
-                        intra_pass!(false)
-                    }
-                } else if intra {
-                    let k = 4 * s + a;
-                    let (lo, hi) = (
-                        at!(t.intra_off, k) as usize,
-                        at!(t.intra_off, k + 1) as usize,
-                    );
-                    debug_assert!(lo <= hi && hi <= t.intra.len());
-                    for &o in unsafe { t.intra.get_unchecked(lo..hi) } {
-                        let o = o as usize;
-                        let u = if at!(t.stay, row2 + o) != 0 {
-                            at!(q, row2 + o)
-                        } else {
-                            v2
-                        };
-                        let i = s * w + o;
-                        debug_assert!(i < q.len());
-                        let qi = unsafe { q.get_unchecked_mut(i) };
-                        *qi += alpha * (r + gamma * u - *qi);
-                    }
-                    refresh!(s);
-                }
-                ret += gk * r;
-                gk *= gamma;
-                let mut term = done
-                    || if FIXED && AVX512 && w == 8 {
-                        // (cur < 8: with the primitives, every choice is an option.)
-                        stays8 >> cur & 1 == 0
-                    } else {
-                        cur >= no || at!(t.stay, row2 + cur) == 0
-                    };
-                if interruption && !term {
-                    // The row of s′ as updated by this step (it changed if s′ = s).
-                    term = at!(q, row2 + cur) < at!(best, s2);
-                }
-                if term {
-                    if (FIXED || cur < no) && (if cur < np { smdp_prim } else { smdp }) {
-                        let i = s0 * w + cur;
-                        if AVX512 && w == 8 {
-                            #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-                            {
-                                debug_assert!(i < q.len() && s0 < best.len());
-                                // SAFETY: the row of s0 is in Q, cur < 8, s0 < S (= ties.len()
-                                // if kept).
-                                unsafe {
-                                    let (m, tied) = super::lanes::update_lane8(
-                                        q.as_mut_ptr(),
-                                        s0 * 8,
-                                        cur,
-                                        ret + gk * v2,
-                                        alpha,
-                                    );
-                                    *best.get_unchecked_mut(s0) = m;
-                                    if kept {
-                                        *ties.get_unchecked_mut(s0) = tied;
-                                    }
-                                }
-                            }
-                        } else {
-                            let qi = &mut q[i];
-                            *qi += alpha * (ret + gk * v2 - *qi);
-                            refresh!(s0);
-                        }
-                    }
-                    end_if_over!();
-                    cur = choose_at!(s2);
-                    s0 = s2;
-                    ret = 0.0;
-                    gk = 1.0;
-                } else if steps >= cap {
-                    break Episode {
-                        steps,
-                        reached: false,
-                    };
-                }
-                s = s2;
-            };
-            if !each(episode) {
-                break episode;
-            }
-            // The next episode's start, drawn as `Agent::draw_start` draws it.
-            s = at!(t.starts, rng.below(t.starts.len() as u32) as usize) as usize;
-        };
-        self.rng = rng_local;
-        last
     }
 
     /// The greedy option in each state (first of the tied maxima in option order), `None`

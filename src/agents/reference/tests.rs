@@ -10,7 +10,7 @@
 
 use std::collections::BTreeSet;
 
-use crate::agents::qlearning::Loop;
+use crate::agents::fast::Loop;
 use crate::agents::{Agent, AgentParams, ReferenceAgent, Tables};
 use crate::grid::{Grid, Preset};
 use crate::mdp::{Dynamics, Mdp, StateId};
