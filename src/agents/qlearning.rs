@@ -56,10 +56,11 @@ use crate::mdp::{Action, StateId};
 use crate::options::NO_ACTION;
 use crate::rng::Rng;
 
+use super::fast::encodings::unit_cut;
 use super::fast::{choose, AlignedRows};
 use super::lanes::{row_max, tie_mask};
 use super::params::AgentParams;
-use super::tables::{unit_cut, Tables};
+use super::tables::Tables;
 
 /// How one episode ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

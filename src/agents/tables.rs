@@ -1,7 +1,8 @@
 //! An option set compiled into flat arrays for the learning loop.
 //!
 //! Everything the loop reads per primitive step is a short contiguous slice of a small
-//! array (four rooms with A∪L: under 10 KB in all, so L1-resident):
+//! array (four rooms with A∪L: under 10 KB in all, so L1-resident). The set itself, in
+//! the plain form the other encodings are derived from:
 //!
 //! - Rows have a stride W = O rounded up to a multiple of 4, so a row's maximum is a
 //!   fixed, unrolled tree of 4-wide maxima.
@@ -18,15 +19,13 @@
 //! - `stay[s·W + o]`: 1 where option `o` continues on arriving in `s` (β_o(s) = 0):
 //!   subgoal options inside their initiation set; never a primitive, never at the
 //!   destination. The intra-option target is then a select on one byte.
-//! - for rows of 8, the same as bit masks: `agree8[4s + a]` (which options take move
-//!   a in s) and `stay8[s]`, which the AVX-512 pass reads as two bytes.
-//! - the MDP's successor table and enter-rewards, copied so the loop owns its data;
-//!   for the set A alone and for up to four options without the primitives also
-//!   `succ`, the successor per (state, option, noise slot), so their step needs one
-//!   load to reach s′.
-//! - `dir_cut`: the noise sampler as three cuts on the 53 random bits `x` that make
-//!   the unit float u = x·2⁻⁵³ (see [`unit_cut`] and [`Tables::direction`]), so a step
-//!   compares integers instead of converting, dividing and truncating floats.
+//! - the MDP's successor table and enter-rewards, copied so the loop owns its data.
+//!
+//! Derived from these for the fast loops (`fast/encodings.rs`, which says what each
+//! holds and who reads it): `act_wide` and `stay_wide` (64-bit lanes), `agree8` and
+//! `stay8` (bit masks for rows of 8), `succ` (the successor per state, option and noise
+//! slot, for A alone and up to four options without the primitives) and `dir_cut` (the
+//! noise sampler as integer cuts on the random bits).
 //!
 //! Building costs O(S·O).
 
@@ -35,7 +34,7 @@ use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::options::{OptionDef, NO_ACTION};
 
-use super::lanes::wide_action;
+use super::fast::encodings::{direction_cuts, lane_words, masks8, successors};
 use super::set::MAX_OPTIONS;
 
 /// The compiled option set over one MDP.
@@ -51,14 +50,15 @@ pub struct Tables {
     pub(crate) act: Vec<u8>,
     pub(crate) q_init: Vec<f64>,
     pub(crate) stay: Vec<u8>,
-    /// `act` and `stay` widened to one u64 per entry (`act` by [`wide_action`], `stay` as
-    /// a mask of all ones), for the row kernels, which compare and select 64-bit lanes.
+    /// `act` and `stay` widened to one u64 per entry, for the row kernels, which compare
+    /// and select 64-bit lanes (`encodings::lane_words`).
     pub(crate) act_wide: Vec<u64>,
     pub(crate) stay_wide: Vec<u64>,
     /// For rows of 8 (empty otherwise), the masks the AVX-512 intra-option pass reads
     /// instead of the act and stay rows: `agree8[4s + a]` has bit o where option o
-    /// takes move a in s, `stay8[s]` bit o where o continues in s. (Rust 1.89 made the
-    /// AVX-512 intrinsics stable, hence the crate's `rust-version`.)
+    /// takes move a in s, `stay8[s]` bit o where o continues in s
+    /// (`encodings::masks8`). (Rust 1.89 made the AVX-512 intrinsics stable, hence the
+    /// crate's `rust-version`.)
     #[cfg_attr(
         not(all(target_arch = "x86_64", target_feature = "avx512f")),
         allow(dead_code)
@@ -77,105 +77,22 @@ pub struct Tables {
     /// For the set A alone and for sets of at most four options without the
     /// primitives (H, L or R alone; empty for every other set, and above 2¹⁶ states):
     /// `succ[(4s + o)·4 + slot]`, the state the step goes to when option `o` (the move
-    /// `o`, for A) runs in `s` and the noise gives [`noise_slot`] `slot`; `s` where `o`
-    /// cannot run. One load takes the step from s to s′, where `next[s][direction(a,
-    /// x)]` first needs the option's action and then selects the direction. (Built for
-    /// sets mixing primitives and options, it measured 3–5 % slower for A∪L natively,
-    /// so it is not.)
+    /// `o`, for A) runs in `s` and the noise gives `noise_slot` `slot`; `s` where `o`
+    /// cannot run (`encodings::successors`). One load takes the step from s to s′, where
+    /// `next[s][direction(a, x)]` first needs the option's action and then selects the
+    /// direction. Sets mixing primitives and options have none: for them it measured
+    /// slower (A∪L natively; `docs/perf-history.md`).
     pub(crate) succ: Vec<u16>,
     pub(crate) reward: Vec<f64>,
     pub(crate) dest: u32,
     pub(crate) p_intended: f64,
     /// `[keep, k1, k2]`: for the bits `x` of a unit float u, u < p ⟺ x < keep, and the
-    /// index k of the unintended direction is (x ≥ k1) + (x ≥ k2).
+    /// index k of the unintended direction is (x ≥ k1) + (x ≥ k2)
+    /// (`encodings::direction_cuts`).
     pub(crate) dir_cut: [u64; 3],
     pub(crate) gamma: f64,
     pub(crate) starts: Vec<u32>,
     subgoals: Vec<StateId>,
-}
-
-/// The bits of a row of 8 where `f` holds.
-fn bits8(row: &[u8], f: impl Fn(u8) -> bool) -> u8 {
-    row.iter()
-        .enumerate()
-        .fold(0, |m, (o, &x)| m | ((f(x) as u8) << o))
-}
-
-/// 2⁵³: the number of values of the 53 random bits behind a unit float.
-pub(crate) const UNIT_VALUES: u64 = 1 << 53;
-
-/// The unit float u = x·2⁻⁵³ that the bits `x` < 2⁵³ stand for (exact both ways).
-#[inline(always)]
-pub(crate) fn unit_of(x: u64) -> f64 {
-    // Signed: x < 2⁵³, and i64 → f64 is one instruction where u64 → f64 is several.
-    x as i64 as f64 * (1.0 / UNIT_VALUES as f64)
-}
-
-/// The first bits `x` in 0..=2⁵³ for which `pred(unit_of(x))` holds, for a predicate that
-/// is monotone in u (false, then true); 2⁵³ when it never holds.
-fn first_unit(pred: impl Fn(f64) -> bool) -> u64 {
-    let (mut lo, mut hi) = (0u64, UNIT_VALUES);
-    while lo < hi {
-        let mid = lo + (hi - lo) / 2;
-        if pred(unit_of(mid)) {
-            hi = mid;
-        } else {
-            lo = mid + 1;
-        }
-    }
-    lo
-}
-
-/// The cut for the test u < `v`: u < v ⟺ x < unit_cut(v).
-pub(crate) fn unit_cut(v: f64) -> u64 {
-    // "Not u < v", NaN included, so the cut matches the comparison exactly.
-    first_unit(|u| u.partial_cmp(&v) != Some(std::cmp::Ordering::Less))
-}
-
-/// [`Tables::dir_cut`] for the probability `p` of the intended direction: the places
-/// where the sampler's expressions u < p and ⌊3 (u − p)/(1 − p)⌋ (capped at 2) change
-/// value. Each is monotone in u (every IEEE operation in it is monotone in its varying
-/// operand), so a binary search over x evaluating exactly those expressions finds the
-/// cuts, and the sampler is reproduced bit for bit.
-pub(crate) fn direction_cuts(p: f64) -> [u64; 3] {
-    let f = |u: f64| ((u - p) / (1.0 - p)) * 3.0;
-    [
-        unit_cut(p),
-        first_unit(|u| u >= p && f(u) >= 1.0),
-        first_unit(|u| u >= p && f(u) >= 2.0),
-    ]
-}
-
-/// The direction a move intended as `a` goes for the unit float with bits `x`, given
-/// [`direction_cuts`]`(p)`: the same function as [`crate::demos::sample_direction`]
-/// (tested on every cut), with integer compares and a select instead of float
-/// arithmetic and a branch that would be mispredicted a third of the time.
-#[inline(always)]
-pub(crate) fn direction(cut: &[u64; 3], a: usize, x: u64) -> usize {
-    let k = (x >= cut[1]) as usize + (x >= cut[2]) as usize;
-    let other = k + (k >= a) as usize;
-    let keep = 0usize.wrapping_sub((x < cut[0]) as usize);
-    other ^ ((a ^ other) & keep)
-}
-
-/// Where the noise sends a move, relative to the move: 0 for the intended direction,
-/// 1 + k for the k-th of the other three (N, S, E, W order). It depends on the random
-/// bits `x` alone, not on the move, so [`Tables::succ`] is indexed by it:
-/// `direction(cut, a, x) == relative_direction(a, noise_slot(cut, x))` (tested).
-#[inline(always)]
-pub(crate) fn noise_slot(cut: &[u64; 3], x: u64) -> usize {
-    let k = 1 + (x >= cut[1]) as usize + (x >= cut[2]) as usize;
-    k & 0usize.wrapping_sub((x >= cut[0]) as usize)
-}
-
-/// The direction of [`noise_slot`] `slot` for a move intended as `a`.
-pub(crate) fn relative_direction(a: usize, slot: usize) -> usize {
-    if slot == 0 {
-        a
-    } else {
-        let k = slot - 1;
-        k + (k >= a) as usize
-    }
 }
 
 impl Tables {
@@ -243,40 +160,25 @@ impl Tables {
         let (starts, _) = start_states(mdp)?;
         let next = mdp.next();
         let succ = if n_opt <= 4 && (n_prim == 4 || n_prim == 0) && n <= 1 << 16 {
-            (0..n * stride)
-                .flat_map(|i| {
-                    let (s, a) = (i / stride, act[i]);
-                    (0..4).map(move |slot| {
-                        if a == NO_ACTION {
-                            s as u16
-                        } else {
-                            next[s][relative_direction(a as usize, slot)] as u16
-                        }
-                    })
-                })
-                .collect()
+            successors(&act, stride, next)
         } else {
             Vec::new()
         };
+        let (agree8, stay8) = if stride == 8 {
+            masks8(&act, &stay)
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let (act_wide, stay_wide) = lane_words(&act, &stay);
         Ok(Tables {
             n_states: n,
             n_opt,
             n_prim,
             stride,
-            agree8: if stride == 8 {
-                (0..4 * n)
-                    .map(|k| bits8(&act[k / 4 * 8..k / 4 * 8 + 8], |x| x == (k % 4) as u8))
-                    .collect()
-            } else {
-                Vec::new()
-            },
-            stay8: if stride == 8 {
-                stay.chunks(8).map(|row| bits8(row, |x| x != 0)).collect()
-            } else {
-                Vec::new()
-            },
-            act_wide: act.iter().map(|&a| wide_action(a)).collect(),
-            stay_wide: stay.iter().map(|&b| 0u64.wrapping_sub(b as u64)).collect(),
+            agree8,
+            stay8,
+            act_wide,
+            stay_wide,
             act,
             q_init,
             stay,
@@ -358,40 +260,9 @@ impl Tables {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::agents::fast::encodings::{noise_slot, unit_of};
     use crate::demos::sample_direction;
     use crate::mdp::Action;
-
-    #[test]
-    fn integer_cuts_reproduce_the_noise_sampler() {
-        for p in [0.0, 1e-300, 0.25, 0.5, 2.0 / 3.0, 0.8, 0.9, 0.999_999, 1.0] {
-            let cut = direction_cuts(p);
-            // Around every cut, at both ends and on a grid over [0, 1).
-            let mut xs: Vec<u64> = cut
-                .iter()
-                .flat_map(|&c| c.saturating_sub(3)..c.saturating_add(3))
-                .chain(0..3)
-                .chain(UNIT_VALUES - 3..UNIT_VALUES)
-                .chain((0..1000).map(|i| i * (UNIT_VALUES / 1000) + i))
-                .filter(|&x| x < UNIT_VALUES)
-                .collect();
-            xs.sort();
-            for x in xs {
-                for a in Action::ALL {
-                    let u = unit_of(x);
-                    assert_eq!(
-                        direction(&cut, a.idx(), x),
-                        sample_direction(a, u, p),
-                        "p {p} x {x} u {u} cuts {cut:?}"
-                    );
-                    assert_eq!(
-                        relative_direction(a.idx(), noise_slot(&cut, x)),
-                        sample_direction(a, u, p),
-                        "slot: p {p} x {x} u {u} cuts {cut:?}"
-                    );
-                }
-            }
-        }
-    }
 
     fn pond_mdp() -> crate::mdp::Mdp {
         crate::mdp::Mdp::new(
@@ -483,23 +354,5 @@ mod tests {
         // Other widths have none.
         let a = Tables::new(&mdp, true, &[]).unwrap();
         assert!(a.agree8.is_empty() && a.stay8.is_empty());
-    }
-
-    #[test]
-    fn unit_cut_is_the_comparison_with_a_unit_float() {
-        for v in [0.0, 1e-300, 0.1, 0.3, 0.5, 1.0 - 1e-16, 1.0, 1.5] {
-            let c = unit_cut(v);
-            for x in [c.saturating_sub(1), c, c + 1] {
-                if x < UNIT_VALUES {
-                    assert_eq!(x < c, unit_of(x) < v, "{v} {x}");
-                }
-            }
-        }
-        // unit_of is the project RNG's unit().
-        let mut a = crate::rng::Rng::new(3);
-        let mut b = a.clone();
-        for _ in 0..1000 {
-            assert_eq!(unit_of(a.next_u64() >> 11).to_bits(), b.unit().to_bits());
-        }
     }
 }

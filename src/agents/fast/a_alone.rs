@@ -12,10 +12,10 @@
 //! 4, `succ` built) and the invariants `Tables::new` establishes (checked by debug
 //! assertions at every unchecked access).
 
+use super::encodings::{direction, noise_slot};
 use crate::agents::lanes::prim_update;
 use crate::agents::params::AgentParams;
 use crate::agents::qlearning::{Agent, Episode};
-use crate::agents::tables::{direction, noise_slot};
 
 use super::{bits, choose};
 

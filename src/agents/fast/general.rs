@@ -10,10 +10,10 @@
 //! Assumes the invariants `Tables::new` establishes (checked by debug assertions at
 //! every unchecked access) and Q without NaN (`lanes`).
 
+use super::encodings::{direction, noise_slot};
 use crate::agents::lanes::{intra_row, row_max};
 use crate::agents::params::AgentParams;
 use crate::agents::qlearning::{Agent, Episode};
-use crate::agents::tables::{direction, noise_slot};
 
 use super::{bits, choose, AVX512};
 

@@ -39,6 +39,7 @@ macro_rules! at {
 }
 
 mod a_alone;
+pub(crate) mod encodings;
 mod fixed8;
 mod general;
 
