@@ -550,11 +550,13 @@ mod tests {
     // wasm32-unknown-unknown --lib bit_identical`.
     #[cfg_attr(not(target_arch = "wasm32"), test)]
     #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
-    fn results_are_bit_identical_to_the_reference_implementation() {
-        // The hash of the loop as it stood before its performance work (commit b78c4c7):
-        // every optimisation since must reproduce it bit for bit, natively and in wasm.
-        // (Correctness proper is tested against independent references above and in
-        // tests/agents.rs.)
+    fn results_are_bit_identical_to_the_golden_hash() {
+        // A regression check: the hash of the loop as it stood before its performance
+        // work (commit b78c4c7), which every change since reproduces bit for bit,
+        // natively and in wasm. The proof that each loop variant computes the rules is
+        // `reference/tests.rs`, against `ReferenceAgent`; the tests above and in
+        // tests/agents.rs check the rules against hand computations and the exact
+        // option-level optimum.
         assert_eq!(golden_hash(), 5638044557291864572);
     }
 

@@ -116,7 +116,8 @@ pub(super) fn bits(rng: &mut Rng) -> u64 {
 
 /// ε-greedy choice in a state `s` whose Q row is `row` with maximum `m`. Returns an
 /// option index, or `n_opt + a` for the random primitive `a` taken where no option can
-/// start. `eps_cut` is [`unit_cut`](encodings::unit_cut)`(ε)`: the test u < ε on the unit float's bits.
+/// start. `eps_cut` is [`unit_cut`](encodings::unit_cut)`(ε)`: the test u < ε on the
+/// unit float's bits.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(in crate::agents) fn choose(

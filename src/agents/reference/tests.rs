@@ -173,9 +173,21 @@ fn check_world(
     episodes: u32,
 ) -> BTreeSet<(Loop, (bool, bool, bool))> {
     let pool = pool(mdp, hand);
-    let built = build_options(mdp, &pool, 50.0, PlanParams::default()).unwrap();
+    check_sets(name, mdp, &pool, &set_cases(pool.len()), episodes)
+}
+
+/// Every set of `cases` (subgoals as indices into `pool`) × every switch combination;
+/// returns the (loop, switches) pairs that ran.
+fn check_sets(
+    name: &str,
+    mdp: &Mdp,
+    pool: &[StateId],
+    cases: &[SetCase],
+    episodes: u32,
+) -> BTreeSet<(Loop, (bool, bool, bool))> {
+    let built = build_options(mdp, pool, 50.0, PlanParams::default()).unwrap();
     let mut ran = BTreeSet::new();
-    for (i, case) in set_cases(pool.len()).iter().enumerate() {
+    for (i, case) in cases.iter().enumerate() {
         let options: Vec<OptionDef> = case.subgoals.iter().map(|&g| built[g].clone()).collect();
         let mut t = Tables::new(mdp, case.primitives, &options).unwrap();
         if case.drop_succ {
@@ -296,4 +308,52 @@ fn fast_loops_are_bit_identical_to_the_reference_in_a_world_with_ponds() {
     let m = mdp(&grid, Dynamics::default().p_intended);
     let ran = check_world("ponds", &m, &[], 25);
     assert!(ran.iter().any(|&(lp, _)| lp == Loop::Any), "{ran:?}");
+}
+
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn fast_loops_are_bit_identical_to_the_reference_where_options_cannot_start() {
+    // The right part is sealed off: options to subgoals there can start nowhere the
+    // agent goes. With one reachable subgoal among them, nothing can start at it, so
+    // every loop without the primitives takes random primitives there; with the
+    // primitives, whole columns of Q stay −∞.
+    let grid = Grid::from_ascii(
+        "G.~...#.....\n\
+         ......#.....\n\
+         .~~...#.....\n\
+         ......#.....\n\
+         ...~..#.....",
+    )
+    .unwrap();
+    let m = mdp(&grid, Dynamics::default().p_intended);
+    let reachable = m.state_at(crate::grid::Coord::new(3, 4)).unwrap();
+    let sealed: Vec<StateId> = (0..m.n_states() as u32)
+        .map(StateId)
+        .filter(|&s| m.coord(s).col > 6)
+        .collect();
+    assert_eq!(sealed.len(), 25);
+    let pool: Vec<StateId> = std::iter::once(reachable).chain(sealed).collect();
+    let one_and_sealed = |k: usize| (0..=k).collect::<Vec<_>>();
+    let cases: Vec<SetCase> = [
+        (false, one_and_sealed(3), false),
+        (false, one_and_sealed(3), true),
+        (false, one_and_sealed(4), false),
+        (false, one_and_sealed(8), false),
+        (false, one_and_sealed(12), false),
+        (false, one_and_sealed(16), false),
+        (true, (1..5).collect(), false),
+        (true, (1..14).collect(), false),
+    ]
+    .into_iter()
+    .map(|(primitives, subgoals, drop_succ)| SetCase {
+        primitives,
+        subgoals,
+        drop_succ,
+    })
+    .collect();
+    let ran = check_sets("sealed", &m, &pool, &cases, 25);
+    use Loop::*;
+    for lp in [Succ, Rows4, Fixed8, Rows8, Rows12, Rows16, Any] {
+        assert!(ran.iter().any(|&(l, _)| l == lp), "{lp:?} not run: {ran:?}");
+    }
 }
