@@ -4,7 +4,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use options_playground::agents::{Agent, AgentParams, SetSpec, Tables};
+use options_playground::agents::{Agent, AgentParams, ReferenceAgent, SetSpec, Tables};
 use options_playground::api;
 use options_playground::experiment::{agent_seed, Control, Experiment, Runner};
 use options_playground::grid::Grid;
@@ -328,6 +328,87 @@ fn train_is_repetition_zero_of_the_experiment() {
         p.sets[0].steps,
         steps.iter().map(|&x| x as u64).collect::<Vec<_>>()
     );
+}
+
+/// An experiment's agents are the reference's: the sets of the paper (A, H, L, A∪H, A∪L)
+/// and R, A∪R, with the subgoals each repetition learned from its demonstrations or
+/// drew, run by the experiment's own runner and seeds and by [`ReferenceAgent`] on
+/// options built from the same subgoals give the same episodes, bit for bit, and the
+/// same Q after them.
+#[test]
+fn experiment_agents_equal_the_reference_with_learned_subgoals() {
+    let (mdp, hand) = pond_world();
+    let sets: Vec<SetSpec> = ["A", "H", "L", "A+H", "A+L", "R", "A+R"]
+        .iter()
+        .map(|n| SetSpec::named(n).unwrap())
+        .collect();
+    let exp = pond_experiment(sets.clone(), 3);
+    let learner = api::learner_from(&Value::Null).unwrap();
+    let runner = Runner::new(&mdp, &hand, &exp, Some(&*learner)).unwrap();
+    let p = runner.run(0..3, 1, &Control::default()).unwrap();
+    for r in 0..3 {
+        let goals = runner.rep_subgoals(r).unwrap();
+        for (i, set) in sets.iter().enumerate() {
+            let t = runner.tables_of(i, &goals).unwrap();
+            let opts = build_options(&mdp, t.subgoals(), exp.option_reward, exp.plan).unwrap();
+            // The same options as the runner's (so a difference below is the loop's).
+            let mine = Tables::new(&mdp, set.primitives, &opts).unwrap();
+            for s in 0..mdp.n_states() as u32 {
+                for o in 0..t.n_options() {
+                    let s = StateId(s);
+                    assert_eq!(mine.action(s, o), t.action(s, o), "{} rep {r}", set.name);
+                }
+            }
+            let seed = agent_seed(exp.seed, set, r);
+            let mut fast = Agent::new(&t, exp.agent, seed);
+            let mut slow =
+                ReferenceAgent::new(&mdp, set.primitives, &opts, exp.agent, seed).unwrap();
+            let (mut fe, mut se) = (Vec::new(), Vec::new());
+            fast.episodes(exp.agent.episodes, |_, ep| {
+                fe.push(ep.steps as u64);
+                true
+            });
+            slow.episodes(exp.agent.episodes, |_, ep| {
+                se.push(ep.steps as u64);
+                true
+            });
+            assert_eq!(fe, se, "{} rep {r}", set.name);
+            for s in 0..mdp.n_states() as u32 {
+                for o in 0..t.n_options() {
+                    let s = StateId(s);
+                    assert_eq!(
+                        fast.q_at(s, o).to_bits(),
+                        slow.q_at(s, o).to_bits(),
+                        "{} rep {r}: Q({}, {o})",
+                        set.name,
+                        s.0
+                    );
+                }
+            }
+        }
+    }
+    // And the runner's sums are those episodes' (the experiment runs the same agents).
+    for (i, set) in sets.iter().enumerate() {
+        let mut sum = vec![0u64; exp.agent.episodes as usize];
+        for r in 0..3 {
+            let goals = runner.rep_subgoals(r).unwrap();
+            let t = runner.tables_of(i, &goals).unwrap();
+            let opts = build_options(&mdp, t.subgoals(), exp.option_reward, exp.plan).unwrap();
+            let mut slow = ReferenceAgent::new(
+                &mdp,
+                set.primitives,
+                &opts,
+                exp.agent,
+                agent_seed(exp.seed, set, r),
+            )
+            .unwrap();
+            slow.episodes(exp.agent.episodes, |e, ep| {
+                sum[e as usize] += ep.steps as u64;
+                true
+            });
+        }
+        assert_eq!(p.sets[i].steps, sum, "{}", set.name);
+    }
 }
 
 /// The four-rooms wall world with its destination (1,1), and its hallways.
