@@ -27,17 +27,20 @@
 //!   of them in option order for k = `below(ties)` (a draw only when tied).
 //! - **Step** with action a (the running option's action in s): one unit float u, the
 //!   direction [`sample_direction`]`(a, u, p)`, s′ = the MDP's successor that way,
-//!   r = R(s′) (rewards on entering). Then, reading Q as it was before the step:
-//!   v = max Q(s′, ·) (0 at the destination);
+//!   r = R(s′) (rewards on entering). The targets read Q as it was before the step:
+//!   v = max Q(s′, ·) (0 at the destination) and Q(s′, o); then, in this order:
 //!   - if `intra`: for every option o whose policy takes a in s (the primitive a among
 //!     them), Q(s,o) ← Q(s,o) + α (r + γ U − Q(s,o)), U = Q(s′,o) if o continues in s′
 //!     else v;
 //!   - the running option's return: R ← R + γᵏ r, γᵏ ← γᵏ · γ (from R = 0, γ⁰ = 1 at its
 //!     start s₀);
-//!   - it terminates at the destination, where β = 1, after a random primitive, and if
-//!     `interruption` also where Q(s′,o) < max Q(s′,·) on Q after the step's updates;
+//!   - the running option terminates in s′ where it does not continue there (β = 1), a
+//!     random primitive always, and with `interruption` also where
+//!     Q(s′,o) < max Q(s′,·), on Q after the step's updates;
 //!   - at termination, if `smdp` (and, for a primitive, only if `intra` is off: its
-//!     intra-option update is the same update), Q(s₀,o) ← Q(s₀,o) + α (R + γᵏ v − Q(s₀,o)).
+//!     intra-option update is the same update),
+//!     Q(s₀,o) ← Q(s₀,o) + α (R + γᵏ v − Q(s₀,o)), from Q(s₀,o) as this step's
+//!     intra-option updates left it.
 //! - An episode starts in a uniformly random start state ([`start_states`]; draw:
 //!   `below(count)`), and ends at the destination or after `cap` primitive steps. The
 //!   destination is checked first, then the cap; an option cut by the cap without
