@@ -10,7 +10,7 @@
 //! is hand-written (schemars cost 37 KB of gzipped wasm).
 
 use serde::Serialize;
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value};
 
 use crate::error::{Error, Result};
 
@@ -236,73 +236,105 @@ pub fn object_field<T: Describe + Serialize + Default>(
     )
 }
 
+/// An object of these keys (a function, not `json!`: the schema's code stays small in
+/// wasm).
+#[inline(never)]
+pub fn obj(pairs: Vec<(&'static str, Value)>) -> Value {
+    Value::Object(pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+}
+
+#[inline(never)]
+fn text(s: &str) -> Value {
+    Value::String(s.to_string())
+}
+
+/// A finite end of a range as a number, an infinite one as null.
+#[inline(never)]
+fn end(x: f64) -> Value {
+    serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
+}
+
 impl Shape {
     /// The shape as the schema writes it: `{"kind": …, …}`.
     pub fn to_json(&self) -> Value {
-        let end = |x: f64| {
-            if x.is_finite() {
-                json!(x)
-            } else {
-                Value::Null
-            }
-        };
-        match self {
-            Shape::Bool => json!({"kind": "bool"}),
-            Shape::Int(i) => json!({"kind": "int", "min": i.min, "max": i.max}),
-            Shape::Num(n) => json!({
-                "kind": "number",
-                "min": end(n.min),
-                "max": end(n.max),
-                "min_open": n.min_open,
-                "max_open": n.max_open,
-            }),
-            Shape::Text => json!({"kind": "text"}),
-            Shape::Choice(values) => json!({
-                "kind": "choice",
-                "values": values
-                    .iter()
-                    .map(|(v, h)| json!({"value": v, "help": h}))
-                    .collect::<Vec<_>>(),
-            }),
-            Shape::Cell => json!({"kind": "cell"}),
-            Shape::List(of, max_len) => {
-                json!({"kind": "list", "of": of.to_json(), "max_len": max_len})
-            }
-            Shape::Object(name) => json!({"kind": "object", "type": name}),
-            Shape::OneOf(shapes) => json!({
-                "kind": "one_of",
-                "shapes": shapes.iter().map(Shape::to_json).collect::<Vec<_>>(),
-            }),
-            Shape::Any => json!({"kind": "any"}),
-        }
+        let kind = |k: &str| ("kind", text(k));
+        obj(match self {
+            Shape::Bool => vec![kind("bool")],
+            Shape::Int(i) => vec![
+                kind("int"),
+                ("min", Value::from(i.min)),
+                ("max", Value::from(i.max)),
+            ],
+            Shape::Num(n) => vec![
+                kind("number"),
+                ("min", end(n.min)),
+                ("max", end(n.max)),
+                ("min_open", Value::Bool(n.min_open)),
+                ("max_open", Value::Bool(n.max_open)),
+            ],
+            Shape::Text => vec![kind("text")],
+            Shape::Choice(values) => vec![
+                kind("choice"),
+                (
+                    "values",
+                    Value::Array(
+                        values
+                            .iter()
+                            .map(|(v, h)| obj(vec![("value", text(v)), ("help", text(h))]))
+                            .collect(),
+                    ),
+                ),
+            ],
+            Shape::Cell => vec![kind("cell")],
+            Shape::List(of, max_len) => vec![
+                kind("list"),
+                ("of", of.to_json()),
+                (
+                    "max_len",
+                    max_len.map_or(Value::Null, |n| Value::from(n as u64)),
+                ),
+            ],
+            Shape::Object(name) => vec![kind("object"), ("type", text(name))],
+            Shape::OneOf(shapes) => vec![
+                kind("one_of"),
+                (
+                    "shapes",
+                    Value::Array(shapes.iter().map(Shape::to_json).collect()),
+                ),
+            ],
+            Shape::Any => vec![kind("any")],
+        })
     }
 }
 
-/// Fields as the schema writes them, in order.
+/// Fields as the schema writes them, in order (the keys of each field come out
+/// sorted: serde_json's maps are).
 pub fn fields_json(fields: &[Field]) -> Value {
     Value::Array(
         fields
             .iter()
             .map(|f| {
-                // (serde_json's maps are sorted: the keys come out alphabetically.)
-                let mut m = Map::new();
-                m.insert("name".into(), json!(f.name));
-                m.insert("help".into(), json!(f.help));
-                m.insert("default".into(), f.default.clone());
-                m.insert("required".into(), json!(f.required));
-                m.insert("shape".into(), f.shape.to_json());
-                Value::Object(m)
+                obj(vec![
+                    ("name", text(f.name)),
+                    ("help", text(f.help)),
+                    ("default", f.default.clone()),
+                    ("required", Value::Bool(f.required)),
+                    ("shape", f.shape.to_json()),
+                ])
             })
             .collect(),
     )
 }
 
-/// A [`Describe`] type as the schema writes it: `{"help", "fields"}`.
+/// A type as the schema writes it: `{"help", "fields"}`.
+#[inline(never)]
+pub fn described(help: &'static str, fields: Vec<Field>) -> Value {
+    obj(vec![("help", text(help)), ("fields", fields_json(&fields))])
+}
+
+/// A [`Describe`] type as the schema writes it, with its name.
 pub fn type_json<T: Describe>() -> (&'static str, Value) {
-    (
-        T::NAME,
-        json!({"help": T::help(), "fields": fields_json(&T::fields())}),
-    )
+    (T::NAME, described(T::help(), T::fields()))
 }
 
 #[cfg(test)]

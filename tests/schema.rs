@@ -372,8 +372,10 @@ fn fmt_num(x: f64) -> String {
         format!("{}1e{e}", if x < 0.0 { "−" } else { "" })
     } else if x.fract() == 0.0 && x.abs() < 1e15 {
         format!("{}", x as i64).replace('-', "−")
+    } else if x < 0.0 {
+        format!("−{:?}", -x)
     } else {
-        format!("{x:?}").replace('-', "−")
+        format!("{x:?}")
     }
 }
 

@@ -14,7 +14,7 @@ use crate::grid::{MAX_SIDE, MIN_SIDE};
 use crate::mdp::{Dynamics, Rewards};
 use crate::options::LearnParams;
 use crate::plan::PlanParams;
-use crate::schema::{fields_json, object_field, type_json, Describe, Field, Int, Num, Shape};
+use crate::schema::{described, obj, object_field, type_json, Describe, Field, Int, Num, Shape};
 
 /// The version of the schema document; raised when its form changes.
 pub const VERSION: u32 = 1;
@@ -490,18 +490,15 @@ pub(super) fn schema_stage(req: Map<String, Value>) -> Result<Value> {
         .iter()
         .map(|&s| {
             let fields = stage_fields(s).unwrap_or_default();
-            (
-                s.to_string(),
-                json!({"help": stage_help(s), "fields": fields_json(&fields)}),
-            )
+            (s.to_string(), described(stage_help(s), fields))
         })
         .collect();
-    Ok(json!({
-        "version": VERSION,
-        "stage_order": super::STAGES,
-        "types": types,
-        "stages": stages,
-    }))
+    Ok(obj(vec![
+        ("version", Value::from(VERSION)),
+        ("stage_order", json!(super::STAGES)),
+        ("types", Value::Object(types)),
+        ("stages", Value::Object(stages)),
+    ]))
 }
 
 #[cfg(test)]
@@ -610,6 +607,22 @@ mod tests {
                 .collect();
             described.sort();
             assert_eq!(read, described, "{stage}: keys read vs described");
+        }
+    }
+
+    /// The record above sees every key only if every stage removes its keys through
+    /// `api::remove` (or `take`, `take_opt`, `take_seed`, which use it).
+    #[test]
+    fn stages_read_keys_only_through_the_recorded_remove() {
+        for (file, text) in [
+            ("agents.rs", include_str!("agents.rs")),
+            ("options.rs", include_str!("options.rs")),
+            ("world.rs", include_str!("world.rs")),
+            ("mod.rs", include_str!("mod.rs")),
+        ] {
+            let direct = text.matches("req.remove(").count();
+            let allowed = if file == "mod.rs" { 1 } else { 0 };
+            assert_eq!(direct, allowed, "{file}: read keys with super::remove");
         }
     }
 
