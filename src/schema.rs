@@ -6,11 +6,12 @@
 //!
 //! Single sources: each range is a constant ([`Num`], [`Int`]) beside its parameter
 //! type, used both by the type's `validate` and by its [`Describe`] impl; defaults are
-//! read from the types' `Default` impls ([`Defaults`]), never written twice. The trait
-//! is hand-written (schemars cost 37 KB of gzipped wasm).
+//! read from the types' `Default` impls ([`fields_of`]), never written twice. The trait
+//! is hand-written (schemars cost 37 KB of gzipped wasm), and the keys are constant
+//! tables ([`Key`]), data rather than code, so the schema costs little wasm.
 
 use serde::Serialize;
-use serde_json::{Map, Value};
+use serde_json::Value;
 
 use crate::error::{Error, Result};
 
@@ -24,11 +25,44 @@ pub trait Describe {
     fn fields() -> Vec<Field>;
 }
 
-/// One key of a request or of a parameter object.
+/// One key of a request or of a parameter object, as a constant: everything but its
+/// default, which [`fill`] adds from the type's `Default`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Key {
+    pub name: &'static str,
+    /// One plain sentence: what the key does, and where in the paper it applies.
+    pub help: &'static str,
+    pub shape: Shape,
+    /// Whether the request must give the key.
+    pub required: bool,
+}
+
+impl Key {
+    /// A key the request may leave out.
+    pub const fn new(name: &'static str, shape: Shape, help: &'static str) -> Key {
+        Key {
+            name,
+            help,
+            shape,
+            required: false,
+        }
+    }
+
+    /// A key the request must give.
+    pub const fn required(name: &'static str, shape: Shape, help: &'static str) -> Key {
+        Key {
+            name,
+            help,
+            shape,
+            required: true,
+        }
+    }
+}
+
+/// One key with its default.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Field {
     pub name: &'static str,
-    /// One plain sentence: what the key does, and where in the paper it applies.
     pub help: &'static str,
     pub shape: Shape,
     /// The value used when the key is absent (or null); null when there is none.
@@ -37,42 +71,8 @@ pub struct Field {
     pub required: bool,
 }
 
-impl Field {
-    /// A key without a default value: absent means "not given" (the stage decides).
-    pub fn optional(name: &'static str, shape: Shape, help: &'static str) -> Field {
-        Field {
-            name,
-            help,
-            shape,
-            default: Value::Null,
-            required: false,
-        }
-    }
-
-    /// A key the request must give.
-    pub fn required(name: &'static str, shape: Shape, help: &'static str) -> Field {
-        Field {
-            required: true,
-            ..Field::optional(name, shape, help)
-        }
-    }
-
-    /// A key with a default value.
-    pub fn with_default(
-        name: &'static str,
-        shape: Shape,
-        default: Value,
-        help: &'static str,
-    ) -> Field {
-        Field {
-            default,
-            ..Field::optional(name, shape, help)
-        }
-    }
-}
-
-/// The type and range of a value.
-#[derive(Clone, Debug, PartialEq)]
+/// The type and range of a value. Constant, so that key tables are data.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
     Bool,
     Int(Int),
@@ -83,11 +83,11 @@ pub enum Shape {
     /// A cell `[row, col]`.
     Cell,
     /// A list of values of one shape, with at most `max_len` of them.
-    List(Box<Shape>, Option<usize>),
+    List(&'static Shape, Option<usize>),
     /// An object described by the [`Describe`] type of this name.
     Object(&'static str),
     /// A value of any one of these shapes.
-    OneOf(Vec<Shape>),
+    OneOf(&'static [Shape]),
     /// Any JSON value (checked by the stage).
     Any,
 }
@@ -128,7 +128,7 @@ impl Num {
         }
     }
 
-    pub fn shape(self) -> Shape {
+    pub const fn shape(self) -> Shape {
         Shape::Num(self)
     }
 }
@@ -191,7 +191,7 @@ impl Int {
         }
     }
 
-    pub fn shape(self) -> Shape {
+    pub const fn shape(self) -> Shape {
         Shape::Int(self)
     }
 }
@@ -199,40 +199,26 @@ impl Int {
 /// The largest `u32`, the limit of counts read as `u32`.
 pub const U32_MAX: u64 = u32::MAX as u64;
 
-/// A type's defaults as JSON (its `Default` serialised), to take each field's default
-/// from: the only place a default is written is the `Default` impl.
-pub struct Defaults(Map<String, Value>);
-
-impl Defaults {
-    pub fn of<T: Serialize + Default>() -> Defaults {
-        match serde_json::to_value(T::default()) {
-            Ok(Value::Object(m)) => Defaults(m),
-            _ => Defaults(Map::new()),
-        }
-    }
-
-    /// The field `name` with its default. A name the type does not serialise gets a
-    /// null default (and `tests/schema.rs` fails on it).
-    pub fn field(&self, name: &'static str, shape: Shape, help: &'static str) -> Field {
-        Field::with_default(
-            name,
-            shape,
-            self.0.get(name).cloned().unwrap_or(Value::Null),
-            help,
-        )
-    }
+/// `keys` with their defaults: the entry of `defaults` of each key's name (null where
+/// there is none; `tests/schema.rs` checks that every key of a type has one).
+#[inline(never)]
+pub fn fill(keys: &[Key], defaults: &Value) -> Vec<Field> {
+    keys.iter()
+        .map(|k| Field {
+            name: k.name,
+            help: k.help,
+            shape: k.shape,
+            default: defaults.get(k.name).cloned().unwrap_or(Value::Null),
+            required: k.required,
+        })
+        .collect()
 }
 
-/// The field `name` of shape `Object(T::NAME)`, with `T`'s defaults.
-pub fn object_field<T: Describe + Serialize + Default>(
-    name: &'static str,
-    help: &'static str,
-) -> Field {
-    Field::with_default(
-        name,
-        Shape::Object(T::NAME),
-        serde_json::to_value(T::default()).unwrap_or(Value::Null),
-        help,
+/// `keys` with the defaults of `T`: its `Default`, serialised.
+pub fn fields_of<T: Serialize + Default>(keys: &[Key]) -> Vec<Field> {
+    fill(
+        keys,
+        &serde_json::to_value(T::default()).unwrap_or(Value::Null),
     )
 }
 
@@ -240,7 +226,12 @@ pub fn object_field<T: Describe + Serialize + Default>(
 /// wasm).
 #[inline(never)]
 pub fn obj(pairs: Vec<(&'static str, Value)>) -> Value {
-    Value::Object(pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+    // Inserted one by one: collecting a map sorts first, which costs 6 KB of wasm.
+    let mut m = serde_json::Map::new();
+    for (k, v) in pairs {
+        m.insert(k.to_string(), v);
+    }
+    Value::Object(m)
 }
 
 #[inline(never)]

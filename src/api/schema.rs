@@ -14,7 +14,7 @@ use crate::grid::{MAX_SIDE, MIN_SIDE};
 use crate::mdp::{Dynamics, Rewards};
 use crate::options::LearnParams;
 use crate::plan::PlanParams;
-use crate::schema::{described, obj, object_field, type_json, Describe, Field, Int, Num, Shape};
+use crate::schema::{described, fill, obj, type_json, Describe, Field, Int, Key, Num, Shape};
 
 /// The version of the schema document; raised when its form changes.
 pub const VERSION: u32 = 1;
@@ -97,8 +97,42 @@ const DISTANCE: Num = Num {
     allowed: "must be ≥ 0",
 };
 
+const STATE: Shape = Int::between(0, u32::MAX as u64).shape();
+const ACTION: Shape = Int::between(0, 3).shape();
+const SIDE: Shape = Int::between(MIN_SIDE as i64, MAX_SIDE as u64).shape();
+const ENTRY: Shape = DISTANCE.shape();
+const ROW: Shape = Shape::List(&ENTRY, None);
+const CELLS: Shape = Shape::List(&Shape::Cell, None);
+const SET: Shape = Shape::OneOf(&[Shape::Choice(SETS), Shape::Object(OptionSetKeys::NAME)]);
+const REP: Shape = Int::between(0, u32::MAX as u64).shape();
+const DEMONSTRATION: Shape = Shape::Object(DemonstrationKeys::NAME);
+
 /// A demonstration as requests give it.
 pub struct DemonstrationKeys;
+
+/// The keys of a demonstration.
+pub const DEMONSTRATION_KEYS: &[Key] = &[
+    Key::required(
+        "states",
+        Shape::List(&STATE, None),
+        "The state of every step, in order.",
+    ),
+    Key::required(
+        "actions",
+        Shape::List(&ACTION, None),
+        "The action of every step: 0 N, 1 S, 2 E, 3 W.",
+    ),
+    Key::required(
+        "final_state",
+        STATE,
+        "The state the last action led to (the destination when the demonstration reached it).",
+    ),
+    Key::new(
+        "reached",
+        Shape::Bool,
+        "Ignored: results carry it, so a result's demonstrations can be sent back as they are.",
+    ),
+];
 
 impl Describe for DemonstrationKeys {
     const NAME: &'static str = "Demonstration";
@@ -108,34 +142,31 @@ impl Describe for DemonstrationKeys {
     }
 
     fn fields() -> Vec<Field> {
-        let state = Int::between(0, u32::MAX as u64).shape();
-        vec![
-            Field::required(
-                "states",
-                Shape::List(Box::new(state.clone()), None),
-                "The state of every step, in order.",
-            ),
-            Field::required(
-                "actions",
-                Shape::List(Box::new(Int::between(0, 3).shape()), None),
-                "The action of every step: 0 N, 1 S, 2 E, 3 W.",
-            ),
-            Field::required(
-                "final_state",
-                state,
-                "The state the last action led to (the destination when the demonstration reached it).",
-            ),
-            Field::optional(
-                "reached",
-                Shape::Bool,
-                "Ignored: results carry it, so a result's demonstrations can be sent back as they are.",
-            ),
-        ]
+        fill(DEMONSTRATION_KEYS, &Value::Null)
     }
 }
 
 /// A custom option set as requests give it.
 pub struct OptionSetKeys;
+
+/// The keys of a custom option set.
+pub const OPTION_SET_KEYS: &[Key] = &[
+    Key::required(
+        "name",
+        Shape::Text,
+        "The set's name in results: 1 to 64 bytes, unique, not a built-in name.",
+    ),
+    Key::new(
+        "primitives",
+        Shape::Bool,
+        "Whether the four primitive actions are options of the set too.",
+    ),
+    Key::new(
+        "subgoals",
+        CELLS,
+        "The cells of the set's subgoals, one option each: on the grid, not walls, distinct.",
+    ),
+];
 
 impl Describe for OptionSetKeys {
     const NAME: &'static str = "OptionSet";
@@ -145,307 +176,264 @@ impl Describe for OptionSetKeys {
     }
 
     fn fields() -> Vec<Field> {
-        vec![
-            Field::required(
-                "name",
-                Shape::Text,
-                "The set's name in results: 1 to 64 bytes, unique, not a built-in name.",
-            ),
-            Field::with_default(
-                "primitives",
-                Shape::Bool,
-                json!(bool::default()),
-                "Whether the four primitive actions are options of the set too.",
-            ),
-            Field::with_default(
-                "subgoals",
-                Shape::List(Box::new(Shape::Cell), None),
-                json!(Vec::<[i64; 2]>::default()),
-                "The cells of the set's subgoals, one option each: on the grid, not walls, distinct.",
-            ),
-        ]
+        // The defaults `parse_set` takes (`take` gives `T::default()`).
+        let defaults = obj(vec![
+            ("primitives", Value::Bool(bool::default())),
+            ("subgoals", json!(Vec::<[i64; 2]>::default())),
+        ]);
+        fill(OPTION_SET_KEYS, &defaults)
     }
 }
 
 /// The keys that name the world, which every stage but `dbscan`, `paper-setups`,
 /// `paper` and `schema` reads ([`super::World::take`]).
-pub fn world_fields() -> Vec<Field> {
-    let side = Int::between(MIN_SIDE as i64, MAX_SIDE as u64).shape();
-    vec![
-        Field::optional(
-            "preset",
-            Shape::Choice(PRESETS),
-            "The world, by name; give either preset or map.",
-        ),
-        Field::optional(
-            "map",
-            Shape::List(Box::new(Shape::Text), Some(MAX_SIDE)),
-            "The world as ASCII rows instead of a preset: # wall, ~ pond, . free, G destination.",
-        ),
-        Field::optional(
-            "size",
-            Shape::List(Box::new(side), Some(2)),
-            "[width, height] of the open room or the maze, instead of the preset's own size.",
-        ),
-        Field::with_default(
-            "maze_seed",
-            Int::between(0, u64::MAX).shape(),
-            json!(u64::default()),
-            "Seed of the maze's carving, separate from seed so that reseeding an experiment keeps the maze.",
-        ),
-        Field::optional(
-            "destination",
-            Shape::Cell,
-            "Moves the destination to this cell: a pond there becomes free, a wall is refused.",
-        ),
-        object_field::<Dynamics>(
-            "dynamics",
-            "The moves' noise, the discount and the rewards of the task MDP (§4.1).",
-        ),
-        Field::optional(
-            "subgoals",
-            Shape::List(Box::new(Shape::Cell), None),
-            "The hand-made subgoals H (§4.2); the four-rooms presets default to their four hallways, other worlds to none.",
-        ),
-        Field::with_default(
-            "seed",
-            SEED.shape(),
-            json!(super::DEFAULT_SEED),
-            "Seed of every random draw of the request; each stage draws from its own stream of it.",
-        ),
-    ]
-}
+pub const WORLD_KEYS: &[Key] = &[
+    Key::new(
+        "preset",
+        Shape::Choice(PRESETS),
+        "The world, by name; give either preset or map.",
+    ),
+    Key::new(
+        "map",
+        Shape::List(&Shape::Text, Some(MAX_SIDE)),
+        "The world as ASCII rows instead of a preset: # wall, ~ pond, . free, G destination.",
+    ),
+    Key::new(
+        "size",
+        Shape::List(&SIDE, Some(2)),
+        "[width, height] of the open room or the maze, instead of the preset's own size.",
+    ),
+    Key::new(
+        "maze_seed",
+        Int::between(0, u64::MAX).shape(),
+        "Seed of the maze's carving, separate from seed so that reseeding an experiment keeps the maze.",
+    ),
+    Key::new(
+        "destination",
+        Shape::Cell,
+        "Moves the destination to this cell: a pond there becomes free, a wall is refused.",
+    ),
+    Key::new(
+        "dynamics",
+        Shape::Object(Dynamics::NAME),
+        "The moves' noise, the discount and the rewards of the task MDP (§4.1).",
+    ),
+    Key::new(
+        "subgoals",
+        CELLS,
+        "The hand-made subgoals H (§4.2); the four-rooms presets default to their four hallways, other worlds to none.",
+    ),
+    Key::new(
+        "seed",
+        SEED.shape(),
+        "Seed of every random draw of the request; each stage draws from its own stream of it.",
+    ),
+];
 
-fn set_shape() -> Shape {
-    Shape::OneOf(vec![
-        Shape::Choice(SETS),
-        Shape::Object(OptionSetKeys::NAME),
+const PLAN: Key = Key::new(
+    "plan",
+    Shape::Object(PlanParams::NAME),
+    "Value iteration of the task MDP, whose optimal policy is the expert (§3).",
+);
+const DEMOS: Key = Key::new(
+    "demos",
+    Shape::Object(DemoParams::NAME),
+    "The expert demonstrations drawn from the plan with the request seed (§3).",
+);
+const OPTIONS: Key = Key::new(
+    "options",
+    Shape::Object(LearnParams::NAME),
+    "The parameters of learning options from demonstrations (§3).",
+);
+const AGENT: Key = Key::new(
+    "agent",
+    Shape::Object(AgentParams::NAME),
+    "The learning agent of every set (§2.2).",
+);
+const OPTION_REWARD_KEY: Key = Key::new(
+    "option_reward",
+    OPTION_REWARD.shape(),
+    "Reward c on entering the subgoal in the goal MDP each option's policy solves (§3: 50).",
+);
+const RANDOM_SUBGOALS_KEY: Key = Key::new(
+    "random_subgoals",
+    RANDOM_SUBGOALS.shape(),
+    "How many random subgoals the sets R and A+R have.",
+);
+const THREADS_KEY: Key = Key::new(
+    "threads",
+    THREADS.shape(),
+    "Threads of the command line's run, 0 for all cores; ignored in wasm and never changes results.",
+);
+const SCALE: Key = Key::new(
+    "scale",
+    Shape::Choice(SCALES),
+    "How many repetitions and episodes the six setups of §4.2 run.",
+);
+const READING: Key = Key::new(
+    "reading",
+    Shape::Choice(READINGS),
+    "How the paper's cell labels are read, which places one of the destinations.",
+);
+const CHANGE: Key = Key::new(
+    "change",
+    Shape::Any,
+    "A JSON merge patch (RFC 7396) applied to each setup's request, for sensitivity runs.",
+);
+
+/// The keys `train` shares with the experiments, besides the world's.
+const TRAIN_KEYS: &[Key] = &[
+    Key::required("set", SET, "The option set of the agent (§4.2)."),
+    AGENT,
+    DEMOS,
+    PLAN,
+    OPTION_REWARD_KEY,
+    RANDOM_SUBGOALS_KEY,
+    OPTIONS,
+];
+
+/// The keys of an experiment request besides the world's (`take_experiment`).
+const EXPERIMENT_KEYS: &[Key] = &[
+    Key::new(
+        "sets",
+        Shape::List(&SET, Some(16)),
+        "The option sets compared, each learning with its own agent (§4.2).",
+    ),
+    AGENT,
+    Key::new(
+        "repetitions",
+        REPETITIONS.shape(),
+        "Independent runs; each draws fresh demonstrations and learns fresh options (§4.2: 200).",
+    ),
+    Key::new(
+        "window",
+        WINDOW.shape(),
+        "Trailing window, in episodes, of the smoothed curve (§4.2: 20).",
+    ),
+    DEMOS,
+    PLAN,
+    OPTION_REWARD_KEY,
+    RANDOM_SUBGOALS_KEY,
+    OPTIONS,
+    THREADS_KEY,
+];
+
+/// The defaults of every stage key that has one, by name (a name has the same default
+/// in every stage that reads it): each from the `Default` the stage falls back to.
+fn stage_defaults() -> Value {
+    let d = Experiment::default();
+    let of = |v: std::result::Result<Value, serde_json::Error>| v.unwrap_or(Value::Null);
+    obj(vec![
+        ("maze_seed", Value::from(u64::default())),
+        ("dynamics", of(serde_json::to_value(Dynamics::default()))),
+        ("seed", Value::from(super::DEFAULT_SEED)),
+        ("plan", of(serde_json::to_value(PlanParams::default()))),
+        ("demos", of(serde_json::to_value(DemoParams::default()))),
+        ("options", of(serde_json::to_value(LearnParams::default()))),
+        ("agent", of(serde_json::to_value(AgentParams::default()))),
+        ("sets", json!(PAPER_SETS)),
+        ("repetitions", Value::from(d.repetitions)),
+        ("window", Value::from(d.window)),
+        ("option_reward", Value::from(d.option_reward)),
+        ("random_subgoals", Value::from(d.random_subgoals)),
+        ("threads", Value::from(u32::default())),
+        ("scale", Value::from(SCALES[0].0)),
+        ("reading", Value::from(READINGS[0].0)),
     ])
 }
 
-fn demonstrations(required: bool, help: &'static str) -> Field {
-    let shape = Shape::List(Box::new(Shape::Object(DemonstrationKeys::NAME)), None);
-    if required {
-        Field::required("demonstrations", shape, help)
-    } else {
-        Field::optional("demonstrations", shape, help)
-    }
-}
+const SEGMENT_KEYS: &[Key] = &[
+    OPTIONS,
+    Key::required(
+        "demonstrations",
+        Shape::List(&DEMONSTRATION, None),
+        "The demonstrations to segment.",
+    ),
+];
+const DBSCAN_KEYS: &[Key] = &[Key::required(
+    "distances",
+    Shape::List(&ROW, None),
+    "A square matrix of distances among the points, null for ∞.",
+)];
+const LEARN_STAGE_KEYS: &[Key] = &[
+    Key::new(
+        "demonstrations",
+        Shape::List(&DEMONSTRATION, None),
+        "The demonstrations to learn from; without them, plan and demos generate them with the request seed.",
+    ),
+    PLAN,
+    DEMOS,
+    OPTIONS,
+];
+const FILE_KEYS: &[Key] = &[
+    Key::new(
+        "out_dir",
+        Shape::Text,
+        "Command line only: the folder to write <name>.csv and <name>.svg to.",
+    ),
+    Key::new(
+        "name",
+        Shape::Text,
+        "The stem of the file names written to out_dir (default experiment): 1 to 64 letters, digits, dashes, underscores or dots.",
+    ),
+];
+const SLICE_KEYS: &[Key] = &[Key::required(
+    "reps",
+    Shape::List(&REP, Some(2)),
+    "The repetitions [start, end) this slice runs.",
+)];
+const MERGE_KEYS: &[Key] = &[Key::required(
+    "partials",
+    Shape::List(&Shape::Any, None),
+    "The experiment-slice results of this request, covering every repetition once.",
+)];
+const PAPER_KEYS: &[Key] = &[
+    SCALE,
+    READING,
+    Key::required(
+        "out_dir",
+        Shape::Text,
+        "The folder to write each setup's CSV and SVG and summary.md to.",
+    ),
+    THREADS_KEY,
+    CHANGE,
+];
 
-fn plan_field() -> Field {
-    object_field::<PlanParams>(
-        "plan",
-        "Value iteration of the task MDP, whose optimal policy is the expert (§3).",
-    )
-}
-
-fn demos_field() -> Field {
-    object_field::<DemoParams>(
-        "demos",
-        "The expert demonstrations drawn from the plan with the request seed (§3).",
-    )
-}
-
-fn options_field() -> Field {
-    object_field::<LearnParams>(
-        "options",
-        "The parameters of learning options from demonstrations (§3).",
-    )
-}
-
-/// The keys an experiment's agents and repetitions share with `train`.
-fn agent_fields() -> Vec<Field> {
-    let d = Experiment::default();
-    vec![
-        object_field::<AgentParams>("agent", "The learning agent of every set (§2.2)."),
-        demos_field(),
-        plan_field(),
-        Field::with_default(
-            "option_reward",
-            OPTION_REWARD.shape(),
-            json!(d.option_reward),
-            "Reward c on entering the subgoal in the goal MDP each option's policy solves (§3: 50).",
-        ),
-        Field::with_default(
-            "random_subgoals",
-            RANDOM_SUBGOALS.shape(),
-            json!(d.random_subgoals),
-            "How many random subgoals the sets R and A+R have.",
-        ),
-        options_field(),
-    ]
-}
-
-/// The keys of an experiment request besides the world's
-/// ([`super::agents`]'s `take_experiment`).
-fn experiment_fields() -> Vec<Field> {
-    let d = Experiment::default();
-    let mut f = world_fields();
-    f.push(Field::with_default(
-        "sets",
-        Shape::List(Box::new(set_shape()), Some(16)),
-        json!(PAPER_SETS),
-        "The option sets compared, each learning with its own agent (§4.2).",
-    ));
-    let mut shared = agent_fields();
-    f.push(shared.remove(0));
-    f.push(Field::with_default(
-        "repetitions",
-        REPETITIONS.shape(),
-        json!(d.repetitions),
-        "Independent runs; each draws fresh demonstrations and learns fresh options (§4.2: 200).",
-    ));
-    f.push(Field::with_default(
-        "window",
-        WINDOW.shape(),
-        json!(d.window),
-        "Trailing window, in episodes, of the smoothed curve (§4.2: 20).",
-    ));
-    f.extend(shared);
-    f.push(threads_field());
-    f
-}
-
-fn threads_field() -> Field {
-    Field::with_default(
-        "threads",
-        THREADS.shape(),
-        json!(u32::default()),
-        "Threads of the command line's run, 0 for all cores; ignored in wasm and never changes results.",
-    )
-}
-
-fn scale_fields() -> Vec<Field> {
-    vec![
-        Field::with_default(
-            "scale",
-            Shape::Choice(SCALES),
-            json!(SCALES[0].0),
-            "How many repetitions and episodes the six setups of §4.2 run.",
-        ),
-        Field::with_default(
-            "reading",
-            Shape::Choice(READINGS),
-            json!(READINGS[0].0),
-            "How the paper's cell labels are read, which places one of the destinations.",
-        ),
-    ]
-}
-
-fn change_field() -> Field {
-    Field::optional(
-        "change",
-        Shape::Any,
-        "A JSON merge patch (RFC 7396) applied to each setup's request, for sensitivity runs.",
-    )
-}
-
-fn out_dir(required: bool, help: &'static str) -> Field {
-    if required {
-        Field::required("out_dir", Shape::Text, help)
-    } else {
-        Field::optional("out_dir", Shape::Text, help)
-    }
-}
-
-/// The keys of `stage`'s request, in the order the docs list them; `None` for an
-/// unknown stage.
-pub fn stage_fields(stage: &str) -> Option<Vec<Field>> {
-    let with_world = |extra: Vec<Field>| {
-        let mut f = world_fields();
-        f.extend(extra);
-        f
-    };
-    let learn = LearnParams::fields();
-    let learn_field = |name: &str| learn.iter().find(|f| f.name == name).cloned();
+/// The keys of `stage`'s request, in the order the docs list them, as tables.
+fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
     Some(match stage {
-        "mdp" => world_fields(),
-        "plan" => with_world(vec![plan_field()]),
-        "demos" => with_world(vec![plan_field(), demos_field()]),
-        "segment" => with_world(vec![
-            options_field(),
-            demonstrations(true, "The demonstrations to segment."),
-        ]),
-        "dbscan" => {
-            let mut f = vec![Field::required(
-                "distances",
-                Shape::List(
-                    Box::new(Shape::List(Box::new(DISTANCE.shape()), None)),
-                    None,
-                ),
-                "A square matrix of distances among the points, null for ∞.",
-            )];
-            f.extend(["eps", "min_points", "noise"].iter().filter_map(|n| learn_field(n)));
-            f
-        }
-        "learn-options" => with_world(vec![
-            demonstrations(
-                false,
-                "The demonstrations to learn from; without them, plan and demos generate them with the request seed.",
-            ),
-            plan_field(),
-            demos_field(),
-            options_field(),
-        ]),
-        "train" => {
-            let mut f = world_fields();
-            f.push(Field::required(
-                "set",
-                set_shape(),
-                "The option set of the agent (§4.2).",
-            ));
-            f.extend(agent_fields());
-            f
-        }
-        "experiment" => {
-            let mut f = experiment_fields();
-            f.push(out_dir(
-                false,
-                "Command line only: the folder to write <name>.csv and <name>.svg to.",
-            ));
-            f.push(Field::optional(
-                "name",
-                Shape::Text,
-                "The stem of the file names written to out_dir (default experiment): 1 to 64 letters, digits, dashes, underscores or dots.",
-            ));
-            f
-        }
-        "experiment-slice" => {
-            let mut f = experiment_fields();
-            f.push(Field::required(
-                "reps",
-                Shape::List(Box::new(Int::between(0, u32::MAX as u64).shape()), Some(2)),
-                "The repetitions [start, end) this slice runs.",
-            ));
-            f
-        }
-        "experiment-merge" => {
-            let mut f = experiment_fields();
-            f.push(Field::required(
-                "partials",
-                Shape::List(Box::new(Shape::Any), None),
-                "The experiment-slice results of this request, covering every repetition once.",
-            ));
-            f
-        }
-        "paper-setups" => {
-            let mut f = scale_fields();
-            f.push(change_field());
-            f
-        }
-        "paper" => {
-            let mut f = scale_fields();
-            f.push(out_dir(
-                true,
-                "The folder to write each setup's CSV and SVG and summary.md to.",
-            ));
-            f.push(threads_field());
-            f.push(change_field());
-            f
-        }
+        "mdp" => vec![WORLD_KEYS],
+        "plan" => vec![WORLD_KEYS, &[PLAN]],
+        "demos" => vec![WORLD_KEYS, &[PLAN, DEMOS]],
+        "segment" => vec![WORLD_KEYS, SEGMENT_KEYS],
+        "dbscan" => vec![DBSCAN_KEYS],
+        "learn-options" => vec![WORLD_KEYS, LEARN_STAGE_KEYS],
+        "train" => vec![WORLD_KEYS, TRAIN_KEYS],
+        "experiment" => vec![WORLD_KEYS, EXPERIMENT_KEYS, FILE_KEYS],
+        "experiment-slice" => vec![WORLD_KEYS, EXPERIMENT_KEYS, SLICE_KEYS],
+        "experiment-merge" => vec![WORLD_KEYS, EXPERIMENT_KEYS, MERGE_KEYS],
+        "paper-setups" => vec![&[SCALE, READING, CHANGE]],
+        "paper" => vec![PAPER_KEYS],
         "schema" => Vec::new(),
         _ => return None,
     })
+}
+
+/// The keys of `stage`'s request with their defaults, in the order the docs list
+/// them; `None` for an unknown stage.
+pub fn stage_fields(stage: &str) -> Option<Vec<Field>> {
+    let tables = stage_keys(stage)?;
+    let defaults = stage_defaults();
+    let mut fields: Vec<Field> = tables.iter().flat_map(|t| fill(t, &defaults)).collect();
+    if stage == "dbscan" {
+        // DBSCAN's own parameters, as in `options` (and with its defaults).
+        fields.extend(
+            LearnParams::fields()
+                .into_iter()
+                .filter(|f| matches!(f.name, "eps" | "min_points" | "noise")),
+        );
+    }
+    Some(fields)
 }
 
 /// One line of help per stage.
@@ -473,7 +461,8 @@ fn stage_help(stage: &str) -> &'static str {
 /// The `schema` stage.
 pub(super) fn schema_stage(req: Map<String, Value>) -> Result<Value> {
     finish(req, "schema")?;
-    let types: Map<String, Value> = [
+    let mut types = Map::new();
+    for (name, t) in [
         type_json::<AgentParams>(),
         type_json::<DemoParams>(),
         type_json::<LearnParams>(),
@@ -482,17 +471,14 @@ pub(super) fn schema_stage(req: Map<String, Value>) -> Result<Value> {
         type_json::<Rewards>(),
         type_json::<DemonstrationKeys>(),
         type_json::<OptionSetKeys>(),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect();
-    let stages: Map<String, Value> = super::STAGES
-        .iter()
-        .map(|&s| {
-            let fields = stage_fields(s).unwrap_or_default();
-            (s.to_string(), described(stage_help(s), fields))
-        })
-        .collect();
+    ] {
+        types.insert(name.to_string(), t);
+    }
+    let mut stages = Map::new();
+    for &s in super::STAGES {
+        let fields = stage_fields(s).unwrap_or_default();
+        stages.insert(s.to_string(), described(stage_help(s), fields));
+    }
     Ok(obj(vec![
         ("version", Value::from(VERSION)),
         ("stage_order", json!(super::STAGES)),

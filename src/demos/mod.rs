@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::mdp::{Action, Mdp, StateId};
 use crate::plan::Plan;
 use crate::rng::{stream, Rng};
-use crate::schema::{Defaults, Describe, Field, Int, Shape};
+use crate::schema::{fields_of, Describe, Field, Int, Key, Shape};
 
 /// The most demonstrations one request may ask for.
 pub const MAX_DEMOS: usize = 1000;
@@ -96,6 +96,25 @@ impl DemoParams {
     }
 }
 
+/// The keys of [`DemoParams`].
+pub const DEMO_KEYS: &[Key] = &[
+        Key::new(
+            "count",
+            COUNT.shape(),
+            "Number of demonstrations drawn, in each repetition of an experiment (§3; the paper does not say how many).",
+        ),
+        Key::new(
+            "cap",
+            CAP.shape(),
+            "Steps after which a demonstration is cut if it has not reached the destination (count × cap ≤ 10 000 000).",
+        ),
+        Key::new(
+            "ties",
+            Shape::Choice(TIES),
+            "Which of its tied optimal actions the expert takes (the paper does not say).",
+        ),
+];
+
 impl Describe for DemoParams {
     const NAME: &'static str = "DemoParams";
 
@@ -104,24 +123,7 @@ impl Describe for DemoParams {
     }
 
     fn fields() -> Vec<Field> {
-        let d = Defaults::of::<Self>();
-        vec![
-            d.field(
-                "count",
-                COUNT.shape(),
-                "Number of demonstrations drawn, in each repetition of an experiment (§3; the paper does not say how many).",
-            ),
-            d.field(
-                "cap",
-                CAP.shape(),
-                "Steps after which a demonstration is cut if it has not reached the destination (count × cap ≤ 10 000 000).",
-            ),
-            d.field(
-                "ties",
-                Shape::Choice(TIES),
-                "Which of its tied optimal actions the expert takes (the paper does not say).",
-            ),
-        ]
+        fields_of::<Self>(DEMO_KEYS)
     }
 }
 

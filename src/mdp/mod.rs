@@ -13,7 +13,7 @@
 
 use crate::error::{Error, Result};
 use crate::grid::{Cell, Coord, Grid};
-use crate::schema::{Defaults, Describe, Field, Num, Shape};
+use crate::schema::{fields_of, Describe, Field, Key, Num, Shape};
 use serde::{Deserialize, Serialize};
 
 /// A state: an index into the MDP's non-wall cells.
@@ -160,6 +160,25 @@ impl Dynamics {
     }
 }
 
+/// The keys of [`Rewards`].
+pub const REWARD_KEYS: &[Key] = &[
+    Key::new(
+        "free",
+        REWARD.shape(),
+        "Reward on entering a free cell, or on a move that stays on one (§4.1: 0).",
+    ),
+    Key::new(
+        "pond",
+        REWARD.shape(),
+        "Reward on entering a pond cell, or on a move that stays on one (§4.1: −10).",
+    ),
+    Key::new(
+        "destination",
+        REWARD.shape(),
+        "Reward on entering the destination, which ends the episode (§4.1: 1000).",
+    ),
+];
+
 impl Describe for Rewards {
     const NAME: &'static str = "Rewards";
 
@@ -168,26 +187,28 @@ impl Describe for Rewards {
     }
 
     fn fields() -> Vec<Field> {
-        let d = Defaults::of::<Self>();
-        vec![
-            d.field(
-                "free",
-                REWARD.shape(),
-                "Reward on entering a free cell, or on a move that stays on one (§4.1: 0).",
-            ),
-            d.field(
-                "pond",
-                REWARD.shape(),
-                "Reward on entering a pond cell, or on a move that stays on one (§4.1: −10).",
-            ),
-            d.field(
-                "destination",
-                REWARD.shape(),
-                "Reward on entering the destination, which ends the episode (§4.1: 1000).",
-            ),
-        ]
+        fields_of::<Self>(REWARD_KEYS)
     }
 }
+
+/// The keys of [`Dynamics`].
+pub const DYNAMICS_KEYS: &[Key] = &[
+        Key::new(
+            "p_intended",
+            P_INTENDED.shape(),
+            "Probability that a move goes the intended way; each other direction has a third of the rest (§4.1: 2/3).",
+        ),
+        Key::new(
+            "gamma",
+            GAMMA.shape(),
+            "Discount factor γ of the task, of the options' goal MDPs and of the agents' updates (§4.1: 0.97).",
+        ),
+        Key::new(
+            "rewards",
+            Shape::Object(Rewards::NAME),
+            "The rewards on entering a free cell, a pond and the destination (§4.1).",
+        ),
+];
 
 impl Describe for Dynamics {
     const NAME: &'static str = "Dynamics";
@@ -197,24 +218,7 @@ impl Describe for Dynamics {
     }
 
     fn fields() -> Vec<Field> {
-        let d = Defaults::of::<Self>();
-        vec![
-            d.field(
-                "p_intended",
-                P_INTENDED.shape(),
-                "Probability that a move goes the intended way; each other direction has a third of the rest (§4.1: 2/3).",
-            ),
-            d.field(
-                "gamma",
-                GAMMA.shape(),
-                "Discount factor γ of the task, of the options' goal MDPs and of the agents' updates (§4.1: 0.97).",
-            ),
-            d.field(
-                "rewards",
-                Shape::Object(Rewards::NAME),
-                "The rewards on entering a free cell, a pond and the destination (§4.1).",
-            ),
-        ]
+        fields_of::<Self>(DYNAMICS_KEYS)
     }
 }
 

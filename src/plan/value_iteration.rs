@@ -30,7 +30,7 @@
 use super::tree::{tree_components, TreeSolver};
 use crate::error::{check_f64, Result};
 use crate::mdp::{Action, Mdp, StateId};
-use crate::schema::{Defaults, Describe, Field, Int, Num, Shape};
+use crate::schema::{fields_of, Describe, Field, Int, Key, Num, Shape};
 use serde::{Deserialize, Serialize};
 
 /// Convergence and tie parameters.
@@ -89,6 +89,30 @@ impl PlanParams {
     }
 }
 
+/// The keys of [`PlanParams`].
+pub const PLAN_KEYS: &[Key] = &[
+        Key::new(
+            "tolerance",
+            TOLERANCE.shape(),
+            "Value iteration stops after a sweep in which no state's value changed by more than this, relative to the value.",
+        ),
+        Key::new(
+            "tie_tolerance",
+            TIE_TOLERANCE.shape(),
+            "Actions whose Q is within this share of the best Q count as tied optimal actions.",
+        ),
+        Key::new(
+            "max_sweeps",
+            MAX_SWEEPS.shape(),
+            "Most sweeps value iteration runs before it stops unconverged.",
+        ),
+        Key::new(
+            "over_relax",
+            Shape::Bool,
+            "Over-relaxed first sweeps in the options' goal solves (goal_plan only; the task plan always sweeps plainly); the same action sets either way.",
+        ),
+];
+
 impl Describe for PlanParams {
     const NAME: &'static str = "PlanParams";
 
@@ -97,29 +121,7 @@ impl Describe for PlanParams {
     }
 
     fn fields() -> Vec<Field> {
-        let d = Defaults::of::<Self>();
-        vec![
-            d.field(
-                "tolerance",
-                TOLERANCE.shape(),
-                "Value iteration stops after a sweep in which no state's value changed by more than this, relative to the value.",
-            ),
-            d.field(
-                "tie_tolerance",
-                TIE_TOLERANCE.shape(),
-                "Actions whose Q is within this share of the best Q count as tied optimal actions.",
-            ),
-            d.field(
-                "max_sweeps",
-                MAX_SWEEPS.shape(),
-                "Most sweeps value iteration runs before it stops unconverged.",
-            ),
-            d.field(
-                "over_relax",
-                Shape::Bool,
-                "Over-relaxed first sweeps in the options' goal solves (goal_plan only; the task plan always sweeps plainly); the same action sets either way.",
-            ),
-        ]
+        fields_of::<Self>(PLAN_KEYS)
     }
 }
 
