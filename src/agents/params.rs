@@ -91,41 +91,41 @@ impl AgentParams {
 
 /// The keys of [`AgentParams`].
 pub const AGENT_KEYS: &[Key] = &[
-        Key::new(
-            "alpha",
-            ALPHA.shape(),
-            "Step size α of the Q-learning updates (§2.2; the paper gives no value).",
-        ),
-        Key::new(
-            "epsilon",
-            EPSILON.shape(),
-            "Exploration rate ε: the share of choices made uniformly among the options available in the state (§4.2).",
-        ),
-        Key::new(
-            "cap",
-            CAP.shape(),
-            "Primitive steps after which an episode is cut; an option running at the cap stops without an update (not in the paper).",
-        ),
-        Key::new(
-            "episodes",
-            EPISODES.shape(),
-            "Episodes each agent learns for in every repetition (§4.2: 3000).",
-        ),
-        Key::new(
-            "smdp",
-            Shape::Bool,
-            "SMDP Q-learning update of an option when it terminates, with its discounted return (§2.2).",
-        ),
-        Key::new(
-            "intra",
-            Shape::Bool,
-            "Intra-option updates: on every primitive step, every option that would have taken that action is updated (§2.2).",
-        ),
-        Key::new(
-            "interruption",
-            Shape::Bool,
-            "Stop a running option where continuing it is worth less than the best option available there (§2.2, last paragraph).",
-        ),
+    Key::new(
+        "alpha",
+        ALPHA.shape(),
+        "Step size α of the Q-learning updates (§2.2; the paper gives no value).",
+    ),
+    Key::new(
+        "epsilon",
+        EPSILON.shape(),
+        "Exploration rate ε: the share of choices made uniformly among the options available in the state (§4.2).",
+    ),
+    Key::new(
+        "cap",
+        CAP.shape(),
+        "Primitive steps after which an episode is cut; an option running at the cap stops without an update (not in the paper).",
+    ),
+    Key::new(
+        "episodes",
+        EPISODES.shape(),
+        "Episodes each agent learns for in every repetition (§4.2: 3000).",
+    ),
+    Key::new(
+        "smdp",
+        Shape::Bool,
+        "SMDP Q-learning update of an option when it terminates, with its discounted return (§2.2).",
+    ),
+    Key::new(
+        "intra",
+        Shape::Bool,
+        "Intra-option updates: on every primitive step, every option that would have taken that action is updated (§2.2).",
+    ),
+    Key::new(
+        "interruption",
+        Shape::Bool,
+        "Stop a running option where continuing it is worth less than the best option available there (§2.2, last paragraph).",
+    ),
 ];
 
 impl Describe for AgentParams {

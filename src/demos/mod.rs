@@ -98,21 +98,21 @@ impl DemoParams {
 
 /// The keys of [`DemoParams`].
 pub const DEMO_KEYS: &[Key] = &[
-        Key::new(
-            "count",
-            COUNT.shape(),
-            "Number of demonstrations drawn, in each repetition of an experiment (§3; the paper does not say how many).",
-        ),
-        Key::new(
-            "cap",
-            CAP.shape(),
-            "Steps after which a demonstration is cut if it has not reached the destination (count × cap ≤ 10 000 000).",
-        ),
-        Key::new(
-            "ties",
-            Shape::Choice(TIES),
-            "Which of its tied optimal actions the expert takes (the paper does not say).",
-        ),
+    Key::new(
+        "count",
+        COUNT.shape(),
+        "Number of demonstrations drawn, in each repetition of an experiment (§3; the paper does not say how many).",
+    ),
+    Key::new(
+        "cap",
+        CAP.shape(),
+        "Steps after which a demonstration is cut if it has not reached the destination (count × cap ≤ 10 000 000).",
+    ),
+    Key::new(
+        "ties",
+        Shape::Choice(TIES),
+        "Which of its tied optimal actions the expert takes (the paper does not say).",
+    ),
 ];
 
 impl Describe for DemoParams {

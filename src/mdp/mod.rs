@@ -193,21 +193,21 @@ impl Describe for Rewards {
 
 /// The keys of [`Dynamics`].
 pub const DYNAMICS_KEYS: &[Key] = &[
-        Key::new(
-            "p_intended",
-            P_INTENDED.shape(),
-            "Probability that a move goes the intended way; each other direction has a third of the rest (§4.1: 2/3).",
-        ),
-        Key::new(
-            "gamma",
-            GAMMA.shape(),
-            "Discount factor γ of the task, of the options' goal MDPs and of the agents' updates (§4.1: 0.97).",
-        ),
-        Key::new(
-            "rewards",
-            Shape::Object(Rewards::NAME),
-            "The rewards on entering a free cell, a pond and the destination (§4.1).",
-        ),
+    Key::new(
+        "p_intended",
+        P_INTENDED.shape(),
+        "Probability that a move goes the intended way; each other direction has a third of the rest (§4.1: 2/3).",
+    ),
+    Key::new(
+        "gamma",
+        GAMMA.shape(),
+        "Discount factor γ of the task, of the options' goal MDPs and of the agents' updates (§4.1: 0.97).",
+    ),
+    Key::new(
+        "rewards",
+        Shape::Object(Rewards::NAME),
+        "The rewards on entering a free cell, a pond and the destination (§4.1).",
+    ),
 ];
 
 impl Describe for Dynamics {

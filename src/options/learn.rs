@@ -189,56 +189,56 @@ impl LearnParams {
 
 /// The keys of [`LearnParams`].
 pub const LEARN_KEYS: &[Key] = &[
-        Key::new(
-            "c",
-            C.shape(),
-            "Reward on entering the subgoal in the goal MDP each candidate option's policy solves (§3: 50).",
-        ),
-        Key::new(
-            "consistency",
-            Shape::Choice(CONSISTENCY),
-            "When a demonstrated action counts as consistent with an option in the segmentation (§3.1; the paper does not say how ties count).",
-        ),
-        Key::new(
-            "tie_break",
-            Shape::Choice(TIE_BREAK),
-            "Which subgoal the segmentation takes among options that reach equally far along a demonstration (§3.1; the paper does not say).",
-        ),
-        Key::new(
-            "set",
-            Shape::Choice(SET_MODE),
-            "Which set of subgoals L the segmentation gives before reduction (§3.1).",
-        ),
-        Key::new(
-            "exact_budget",
-            EXACT_BUDGET.shape(),
-            "Node budget of the branch and bound of set exact; the result says whether the set was proven minimal within it.",
-        ),
-        Key::new(
-            "eps",
-            EPS.shape(),
-            "DBSCAN radius in Δ units, Δ being the shortest path over moves weighted 1/T(s, a, s′) (§3.2; 3 is two intended moves at p = 2/3).",
-        ),
-        Key::new(
-            "min_points",
-            MIN_POINTS.shape(),
-            "DBSCAN core threshold: the subgoals within eps a core point needs, itself included (§3.2).",
-        ),
-        Key::new(
-            "noise",
-            Shape::Choice(NOISE),
-            "What DBSCAN's noise points become before the k largest groups are chosen (§3.2; the paper does not say).",
-        ),
-        Key::new(
-            "k",
-            K.shape(),
-            "Number of learned subgoals: one representative drawn from each of the k largest groups (§3.2).",
-        ),
-        Key::new(
-            "goal_plan",
-            Shape::Object(crate::plan::PlanParams::NAME),
-            "Value iteration of the candidate options' goal MDPs (§3), solved to a relative tolerance of 1e-8 by default.",
-        ),
+    Key::new(
+        "c",
+        C.shape(),
+        "Reward on entering the subgoal in the goal MDP each candidate option's policy solves (§3: 50).",
+    ),
+    Key::new(
+        "consistency",
+        Shape::Choice(CONSISTENCY),
+        "When a demonstrated action counts as consistent with an option in the segmentation (§3.1; the paper does not say how ties count).",
+    ),
+    Key::new(
+        "tie_break",
+        Shape::Choice(TIE_BREAK),
+        "Which subgoal the segmentation takes among options that reach equally far along a demonstration (§3.1; the paper does not say).",
+    ),
+    Key::new(
+        "set",
+        Shape::Choice(SET_MODE),
+        "Which set of subgoals L the segmentation gives before reduction (§3.1).",
+    ),
+    Key::new(
+        "exact_budget",
+        EXACT_BUDGET.shape(),
+        "Node budget of the branch and bound of set exact; the result says whether the set was proven minimal within it.",
+    ),
+    Key::new(
+        "eps",
+        EPS.shape(),
+        "DBSCAN radius in Δ units, Δ being the shortest path over moves weighted 1/T(s, a, s′) (§3.2; 3 is two intended moves at p = 2/3).",
+    ),
+    Key::new(
+        "min_points",
+        MIN_POINTS.shape(),
+        "DBSCAN core threshold: the subgoals within eps a core point needs, itself included (§3.2).",
+    ),
+    Key::new(
+        "noise",
+        Shape::Choice(NOISE),
+        "What DBSCAN's noise points become before the k largest groups are chosen (§3.2; the paper does not say).",
+    ),
+    Key::new(
+        "k",
+        K.shape(),
+        "Number of learned subgoals: one representative drawn from each of the k largest groups (§3.2).",
+    ),
+    Key::new(
+        "goal_plan",
+        Shape::Object(crate::plan::PlanParams::NAME),
+        "Value iteration of the candidate options' goal MDPs (§3), solved to a relative tolerance of 1e-8 by default.",
+    ),
 ];
 
 impl Describe for LearnParams {

@@ -91,26 +91,26 @@ impl PlanParams {
 
 /// The keys of [`PlanParams`].
 pub const PLAN_KEYS: &[Key] = &[
-        Key::new(
-            "tolerance",
-            TOLERANCE.shape(),
-            "Value iteration stops after a sweep in which no state's value changed by more than this, relative to the value.",
-        ),
-        Key::new(
-            "tie_tolerance",
-            TIE_TOLERANCE.shape(),
-            "Actions whose Q is within this share of the best Q count as tied optimal actions.",
-        ),
-        Key::new(
-            "max_sweeps",
-            MAX_SWEEPS.shape(),
-            "Most sweeps value iteration runs before it stops unconverged.",
-        ),
-        Key::new(
-            "over_relax",
-            Shape::Bool,
-            "Over-relaxed first sweeps in the options' goal solves (goal_plan only; the task plan always sweeps plainly); the same action sets either way.",
-        ),
+    Key::new(
+        "tolerance",
+        TOLERANCE.shape(),
+        "Value iteration stops after a sweep in which no state's value changed by more than this, relative to the value.",
+    ),
+    Key::new(
+        "tie_tolerance",
+        TIE_TOLERANCE.shape(),
+        "Actions whose Q is within this share of the best Q count as tied optimal actions.",
+    ),
+    Key::new(
+        "max_sweeps",
+        MAX_SWEEPS.shape(),
+        "Most sweeps value iteration runs before it stops unconverged.",
+    ),
+    Key::new(
+        "over_relax",
+        Shape::Bool,
+        "Over-relaxed first sweeps in the options' goal solves (goal_plan only; the task plan always sweeps plainly); the same action sets either way.",
+    ),
 ];
 
 impl Describe for PlanParams {
