@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Writes the page as a self-contained static folder for any static host, under any
 # sub-path (every URL in it is relative): the files of www/ and the wasm package built in
-# release with wasm-opt (as scripts/build-wasm.sh builds it), nothing else.
+# release with wasm-opt (as scripts/build-wasm.sh builds it), its JavaScript and CSS
+# minified; nothing else.
 #   scripts/build-site.sh [DIR]              build the wasm into DIR/pkg (default dist/site)
 #   scripts/build-site.sh --no-build [DIR]   copy the already built www/pkg instead
 # Serve it to try it: node scripts/serve.mjs --root DIR [--base /sub/path/].
@@ -28,6 +29,14 @@ else
 fi
 # Only what the page loads: not the TypeScript declarations or wasm-pack's .gitignore.
 find "$out/pkg" -type f ! -name options_playground.js ! -name options_playground_bg.wasm -delete
+# Minified, file by file (names, modules and relative URLs unchanged): what a visitor
+# downloads. esbuild comes from npm (package.json); www/ stays the readable source.
+esbuild="$PWD/node_modules/.bin/esbuild"
+[ -x "$esbuild" ] || { echo "[build-site] esbuild is missing: run scripts/setup.sh" >&2; exit 2; }
+for f in $(find "$out" -type f \( -name '*.js' -o -name '*.css' \)); do
+  fmt=(); case "$f" in *.js) fmt=(--format=esm);; esac
+  "$esbuild" "$f" --minify "${fmt[@]}" --log-level=warning --allow-overwrite --outfile="$f"
+done
 # GitHub Pages (when published from a branch) must not run Jekyll over the folder.
 touch "$out/.nojekyll"
 

@@ -29,6 +29,8 @@
 //!
 //! The core is plain Rust; `wasm.rs` alone holds the `#[wasm_bindgen]` exports and the
 //! command line (`src/main.rs`) calls the same [`api`] functions with the same JSON.
+// The page's build has only the stages it calls; what only the others use is unused there.
+#![cfg_attr(not(feature = "all-stages"), allow(dead_code, unused_imports))]
 
 pub(crate) mod de;
 pub mod error;

@@ -54,8 +54,11 @@ $('version').textContent = `Core ${core.version}.`;
 const has = (stage) => core.stages.includes(stage);
 // The core's own description of its requests (ranges, defaults, choices, help): the
 // controls and the link codec check against it (schema.js applyCoreSchema).
-if (has('schema')) {
-  try { applyCoreSchema(JSON.parse(coreRun('schema', '{}'))); } catch (e) { console.warn('the core schema could not be read:', e); }
+try {
+  applyCoreSchema(JSON.parse(coreRun('schema', '{}')));
+} catch (e) {
+  fatal(`The simulation core does not describe its requests as this page expects (${e.message}): the page and its core are from different builds. Reload the page.`);
+  throw e;
 }
 
 // ---------------------------------------------------------------- state
@@ -841,7 +844,14 @@ $('reset').onclick = () => {
 // ---------------------------------------------------------------- pipeline: demos → options
 const stageWorker = new StageWorker((msg) => fatal(`A worker failed: ${msg}. It was restarted; your work is saved.`));
 const latestDemos = new LatestRunner(stageWorker);
-const latestOptions = new LatestRunner(stageWorker);
+// Learning options can take tens of seconds on a big grid: it has a worker of its own,
+// and a newer request (an edit) or Cancel ends a call that has run for more than a
+// moment instead of queueing behind it.
+const optionsWorker = new StageWorker((msg) => fatal(`The options worker failed: ${msg}. It was restarted; your work is saved.`));
+const latestOptions = new LatestRunner(optionsWorker, { abortAfterMs: 300 });
+let optionsCancelled = false;
+$('options-cancel').onclick = () => { optionsCancelled = true; latestOptions.cancel(); };
+$('options-retry').onclick = () => { optionsCancelled = false; $('options-cancelled').hidden = true; schedulePipeline(); };
 let pipelineTimer = 0;
 let pipelineGen = 0;
 // Callers waiting for the demonstrations and options of the current world (training with
@@ -918,7 +928,25 @@ async function runPipelineStages(gen) {
   }
   try {
     const demos = store.results.get('demos');
-    const { result, ms } = await latestOptions.run('learn-options', optionsRequest(snapshotState, demos?.key === demosKey ? demos.value?.demonstrations : []));
+    optionsCancelled = false;
+    $('options-cancelled').hidden = true;
+    // Progress (goal groups solved) and Cancel appear when the stage takes a while.
+    const t0 = performance.now();
+    const onProgress = ({ done, total }) => {
+      if (gen !== pipelineGen || performance.now() - t0 < 400) return;
+      $('options-progress-wrap').hidden = false;
+      $('options-progress').value = done / total;
+      const secs = (performance.now() - t0) / 1000;
+      const left = done ? (secs / done) * (total - done) : NaN;
+      $('options-progress-text').textContent = `${done} / ${total} goal groups solved${Number.isFinite(left) && done < total ? ` · about ${Math.ceil(left)} s left` : ''}`;
+    };
+    let reply;
+    try {
+      reply = await latestOptions.run('learn-options', optionsRequest(snapshotState, demos?.key === demosKey ? demos.value?.demonstrations : []), { onProgress });
+    } finally {
+      if (gen === pipelineGen) $('options-progress-wrap').hidden = true;
+    }
+    const { result, ms } = reply;
     if (gen !== pipelineGen) return;
     hoverOption = null;
     // State ids → cells with the numbering of the world these options were learned in.
@@ -935,7 +963,10 @@ async function runPipelineStages(gen) {
     store.put('options', optionsKey, result);
     store.put('note:options', optionsKey, text);
   } catch (e) {
-    if (e instanceof CancelledError) return;
+    if (e instanceof CancelledError) {
+      if (optionsCancelled && gen === pipelineGen) $('options-cancelled').hidden = false;
+      return;
+    }
     store.put('options', optionsKey, null);
     store.put('note:options', optionsKey, `Options could not be learned: ${pageWords(e.message)}`);
   }
@@ -1461,7 +1492,7 @@ window.__playground = {
   chartSeries: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),
   paperSeries: () => paperCharts.map((c) => c.series.map((x) => x.mean.length)),
   paperRun: () => paperRun,
-  runningWorkers: () => StageWorker.live - 2, // all but the stage and the plan worker
+  runningWorkers: () => StageWorker.live - 3, // all but the stage, options and plan workers
   keptWorkers: () => trainPool?.filter((w) => !w.terminated).length ?? 0,
   workerCount: workers, // the Workers field, or the cores
 };

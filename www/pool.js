@@ -72,6 +72,19 @@ export class StageWorker {
     });
   }
 
+  /**
+   * Ends the running call at once (its caller and every pending one get a
+   * CancelledError) and starts a fresh worker in its place: the way to stop a long
+   * stage, since a wasm call cannot be interrupted.
+   */
+  abort() {
+    if (this.terminated) return;
+    this.worker.terminate();
+    for (const p of this.pending.values()) p.reject(new CancelledError());
+    this.pending.clear();
+    this.#spawn();
+  }
+
   terminate() {
     if (!this.terminated) StageWorker.live--;
     this.terminated = true;
@@ -87,14 +100,32 @@ export class StageWorker {
  * a CancelledError. Keeps the controls live without queueing stale work.
  */
 export class LatestRunner {
-  constructor(worker) { this.worker = worker; this.busy = false; this.next = null; }
+  /**
+   * `abortAfterMs`: a newer request ends a call that has run longer than this (the
+   * worker is replaced: StageWorker.abort), instead of waiting for it. Only for a
+   * worker of its own: an abort ends every call on that worker.
+   */
+  constructor(worker, { abortAfterMs = Infinity } = {}) {
+    this.worker = worker;
+    this.busy = false;
+    this.next = null;
+    this.abortAfterMs = abortAfterMs;
+    this.started = 0;
+  }
 
-  run(stage, request) {
+  run(stage, request, { onProgress } = {}) {
     return new Promise((resolve, reject) => {
       if (this.next) this.next.reject(new CancelledError());
-      this.next = { stage, request, resolve, reject };
+      this.next = { stage, request, resolve, reject, onProgress };
+      if (this.busy && performance.now() - this.started > this.abortAfterMs) this.worker.abort();
       this.#pump();
     });
+  }
+
+  /** Ends the running call (if any) and drops the queued one: both callers get a CancelledError. */
+  cancel() {
+    if (this.next) { this.next.reject(new CancelledError()); this.next = null; }
+    if (this.busy) this.worker.abort();
   }
 
   async #pump() {
@@ -102,8 +133,9 @@ export class LatestRunner {
     const job = this.next;
     this.next = null;
     this.busy = true;
+    this.started = performance.now();
     try {
-      job.resolve(await this.worker.call(job.stage, job.request));
+      job.resolve(await this.worker.call(job.stage, job.request, { onProgress: job.onProgress }));
     } catch (e) {
       job.reject(e);
     } finally {

@@ -204,8 +204,9 @@ export function pageWords(message) {
 export function applyCoreSchema(schema) {
   const described = [];
   if (applied) return PARAMS.filter((p) => p.path).map((p) => p.name);
-  const stage = schema?.stages?.experiment;
-  if (!stage) return described;
+  // The stage the page's Train sends: it reads every key the page has a control for.
+  const stage = schema?.stages?.['experiment-slice'];
+  if (!stage) throw new Error("the core's schema does not describe the experiment-slice stage");
   const typeFields = (name) => schema.types?.[name]?.fields ?? [];
   const find = (fields, path) => {
     const [head, ...rest] = path;

@@ -114,9 +114,22 @@ function helperReady(i) {
   ]);
 }
 
-/** Runs learn-options; returns {text, helpers: how many helpers delivered a part}. */
-async function learnOptions(text) {
+/** Groups this worker solves between two progress reports. */
+const CHUNK_GROUPS = 8;
+
+/**
+ * Runs learn-options; returns {text, helpers: how many helpers delivered a part}. With
+ * many goal groups to solve, `report({done, total})` hears how many are solved, after
+ * each chunk of this worker's part and each helper's part.
+ */
+async function learnOptions(text, report) {
   let helpersUsed = 0;
+  if (HELPERS === 0 && report) {
+    // No helpers: solve the groups here, chunk by chunk, to say how far it is.
+    let groups = null;
+    try { groups = learnOptionsGroups(text); } catch { /* a bad request: `run` reports it */ }
+    if (groups && groups.length >= SPLIT_MIN_GROUPS) solveChunked(text, groups, 0, groups.length, report);
+  }
   if (HELPERS > 0) {
     // Start the helpers with the first learn-options call of any size, in the
     // background, so that they are running (script and module loaded, ≈ 0.3 s) by the
@@ -143,12 +156,14 @@ async function learnOptions(text) {
         const copy = theirs.slice();
         pending.push([theirs, helperCall(i, '@solve-groups', { text, groups: copy }, [copy.buffer])]);
       }
-      const mine = groups.slice(0, cut(1));
-      importGoalGroups(text, mine, solveGoalGroups(text, mine));
+      const mine = cut(1);
+      let done = solveChunked(text, groups, 0, mine, report);
       for (const [theirs, rows] of pending) {
         try {
           importGoalGroups(text, theirs, await rows);
           helpersUsed++;
+          done += theirs.length;
+          report?.({ done, total: groups.length });
         } catch {
           // That helper failed: learn-options solves its part too.
         }
@@ -156,6 +171,20 @@ async function learnOptions(text) {
     }
   }
   return { text: run('learn-options', text), helpers: helpersUsed };
+}
+
+/**
+ * Solves groups[from..to) into this worker's kept bank, CHUNK_GROUPS at a time, telling
+ * `report` after each chunk; returns how many it solved. (The core solves goals in
+ * canonical groups, so chunks give the same bytes as one call.)
+ */
+function solveChunked(text, groups, from, to, report) {
+  for (let a = from; a < to; a += CHUNK_GROUPS) {
+    const part = groups.slice(a, Math.min(to, a + CHUNK_GROUPS));
+    importGoalGroups(text, part, solveGoalGroups(text, part));
+    report?.({ done: Math.min(to, a + CHUNK_GROUPS) - from, total: groups.length });
+  }
+  return to - from;
 }
 
 function plan({ map, dynamics }) {
@@ -215,7 +244,8 @@ self.onmessage = async (e) => {
       return;
     }
     const req = typeof request === 'string' ? request : JSON.stringify(request);
-    const { text, helpers } = stage === 'learn-options' ? await learnOptions(req)
+    const report = progress ? (p) => self.postMessage({ id, progress: p }) : null;
+    const { text, helpers } = stage === 'learn-options' ? await learnOptions(req, report)
       : { text: progress ? runReporting(id, stage, req) : run(stage, req) };
     const reply = { id, result: parse ? JSON.parse(text) : text, ms: performance.now() - t0 };
     if (helpers !== undefined) reply.helpers = helpers;

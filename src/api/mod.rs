@@ -60,17 +60,23 @@ pub const MAX_REQUEST_BYTES: usize = 64 << 20;
 
 /// Every stage, in pipeline order.
 pub const STAGES: &[&str] = &[
+    #[cfg(feature = "all-stages")]
     "mdp",
+    #[cfg(feature = "all-stages")]
     "plan",
     "demos",
+    #[cfg(feature = "all-stages")]
     "segment",
+    #[cfg(feature = "all-stages")]
     "dbscan",
     "learn-options",
     "train",
+    #[cfg(feature = "all-stages")]
     "experiment",
     "experiment-slice",
     "experiment-merge",
     "paper-setups",
+    #[cfg(feature = "all-stages")]
     "paper",
     "schema",
 ];
@@ -183,17 +189,23 @@ pub fn run(stage: &str, request: &str) -> Result<String> {
 
 fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
     match stage {
+        #[cfg(feature = "all-stages")]
         "mdp" => world::mdp_stage(req),
+        #[cfg(feature = "all-stages")]
         "plan" => world::plan_stage(req),
         "demos" => world::demos_stage(req),
+        #[cfg(feature = "all-stages")]
         "segment" => options::segment_stage(req),
+        #[cfg(feature = "all-stages")]
         "dbscan" => options::dbscan_stage(req),
         "learn-options" => options::learn_stage(req),
         "train" => agents::train_stage(req),
+        #[cfg(feature = "all-stages")]
         "experiment" => agents::experiment_stage(req),
         "experiment-slice" => agents::slice_stage(req),
         "experiment-merge" => agents::merge_stage(req),
         "paper-setups" => agents::paper_setups_stage(req),
+        #[cfg(feature = "all-stages")]
         "paper" => agents::paper_stage(req),
         "schema" => schema::schema_stage(req),
         _ => Err(unknown_stage(stage)),

@@ -75,6 +75,8 @@ async function openPage(context, url) {
   await p.goto(url);
   await p.waitForSelector('html[data-ready=true]', { timeout: 15000 });
   p.readyMs = Date.now() - t0;
+  // The steps below use parameters the page folds away (More option parameters, …).
+  await p.evaluate(() => { for (const d of document.querySelectorAll('details.more')) d.open = true; });
   return p;
 }
 const ui = (p) => p.evaluate(() => {
@@ -508,14 +510,14 @@ await step("the page's defaults are the core's (one source of truth)", async () 
     t.agent.episodes = 30;
     const t1 = await call('train', t);
     const t2 = await call('train', { ...R.worldRequest(state), set: 'A+L', agent: { episodes: 30 } });
-    const d1 = await call('dbscan', { distances: [[0, 1.5, 4.5], [1.5, 0, 3], [4.5, 3, 0]], eps: state.params.eps, min_points: state.params.min_points, noise: state.params.noise });
-    const d2 = await call('dbscan', { distances: [[0, 1.5, 4.5], [1.5, 0, 3], [4.5, 3, 0]] });
-    return { options: o1 === o2, train: t1 === t2, dbscan: d1 === d2 };
+    // (The DBSCAN keys are among learn-options' options; the page's module has no
+    // separate dbscan stage.)
+    return { options: o1 === o2, train: t1 === t2 };
   });
   await fresh.close();
-  check(same.options && same.train && same.dbscan, `defaults differ from the core's: ${JSON.stringify(same)}`);
-  return 'learn-options, train and dbscan give identical results with the keys left out';
-}, { needs: ['learn-options', 'train', 'dbscan'] });
+  check(same.options && same.train, `defaults differ from the core's: ${JSON.stringify(same)}`);
+  return 'learn-options and train give identical results with the keys left out';
+}, { needs: ['learn-options', 'train'] });
 
 await step("the paper view's quick run draws six charts, and again with the page's settings", async () => {
   const fresh = await browser.newContext({ viewport: { width: 1440, height: 1000 } });
