@@ -104,7 +104,7 @@ pub const AGENT_KEYS: &[Key] = &[
     Key::new(
         "cap",
         CAP.shape(),
-        "Primitive steps after which an episode is cut; an option running at the cap stops without an update (not in the paper).",
+        "Primitive steps after which an episode is cut; an option running at the cap is cut without its SMDP update (not in the paper).",
     ),
     Key::new(
         "episodes",

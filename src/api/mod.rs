@@ -9,7 +9,9 @@
 //! `dynamics` ({p_intended, gamma, rewards: {free, pond, destination}}), `subgoals`
 //! ([[row, col], …], the hand-made subgoals H; the four-rooms presets default to their
 //! hallways) and `seed` (an integer in 0..=2^53−1, default 0). The remaining keys are
-//! the stage's own; unknown keys are errors.
+//! the stage's own; unknown keys are errors. The `schema` stage describes every stage's
+//! keys (types, ranges, defaults, help; [`schema`]), and a unit test checks that each
+//! stage reads exactly the keys described.
 
 mod agents;
 mod options;
