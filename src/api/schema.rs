@@ -39,7 +39,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ),
 ];
 
-/// The built-in option sets, with their help (the names are [`SET_NAMES`]).
+/// The built-in option sets, with their help (the names are [`crate::agents::SET_NAMES`]).
 pub const SETS: &[(&str, &str)] = &[
     ("A", "The four primitive actions only (§4.2)."),
     ("H", "The options of the hand-made subgoals H only (§4.2)."),
