@@ -223,7 +223,7 @@ fn check_sets(
 
 fn hand_subgoals(mdp: &Mdp, preset: Preset) -> Vec<StateId> {
     preset
-        .hand_subgoals()
+        .hand_subgoals(None)
         .iter()
         .map(|&c| mdp.state_at(c).unwrap())
         .collect()
