@@ -308,7 +308,7 @@ export function decodeState(fragment) {
   const params = defaultParams();
   for (const [key, value] of fields) {
     if (WORLD_FIELDS.includes(key)) continue;
-    const p = BY_KEY[key];
+    const p = Object.hasOwn(BY_KEY, key) ? BY_KEY[key] : null; // not __proto__, constructor, …
     if (!p) throw new LinkError(`the link has an unknown field ${JSON.stringify(key.slice(0, 20))}`);
     params[p.name] = parseParam(p, value);
   }

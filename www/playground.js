@@ -964,7 +964,10 @@ async function runPipelineStages(gen) {
     store.put('note:options', optionsKey, text);
   } catch (e) {
     if (e instanceof CancelledError) {
-      if (optionsCancelled && gen === pipelineGen) $('options-cancelled').hidden = false;
+      if (optionsCancelled && gen === pipelineGen) {
+        $('options-cancelled').hidden = false;
+        store.put('note:options', optionsKey, 'Not learned: cancelled.');
+      }
       return;
     }
     store.put('options', optionsKey, null);

@@ -140,7 +140,8 @@ export function allowedText(p) {
  * Error that says, in the page's words, which field and what it allows.
  */
 export function checkParam(p, v) {
-  const typed = typeof v === 'number' && Number.isNaN(v) ? 'nothing' : Array.isArray(v) ? (v.length ? v.join(', ') : 'none') : JSON.stringify(v);
+  const whole = typeof v === 'number' && Number.isNaN(v) ? 'nothing' : Array.isArray(v) ? (v.length ? v.join(', ') : 'none') : JSON.stringify(v);
+  const typed = whole.length > 60 ? `${whole.slice(0, 57)}…` : whole; // a message stays a line
   const bad = () => new Error(`${p.label} must be ${allowedText(p)}${p.type === 'multi' && Array.isArray(v) && !v.length ? '' : ` (it is ${typed})`}`);
   switch (p.type) {
     case 'int':

@@ -29,7 +29,13 @@ export function hashText(text) {
   }
   return h.toString(16).padStart(8, '0');
 }
-const keyOf = (value) => `${hashText(JSON.stringify(value))}:${JSON.stringify(value).length}`;
+/** FNV-1a of a string from another offset basis: with hashText, 64 bits of key. */
+function hashText2(text) {
+  let h = 0x01000193 ^ 0x9e3779b9;
+  for (let i = 0; i < text.length; i++) h = Math.imul(h ^ text.charCodeAt(i), 0x01000193) >>> 0;
+  return h.toString(16).padStart(8, '0');
+}
+const keyOf = (value) => { const t = JSON.stringify(value); return `${hashText(t)}${hashText2(t)}:${t.length}`; };
 
 /**
  * Cells from which the destination can be reached: 4-connected to it through non-wall
@@ -66,6 +72,23 @@ export class Store {
     this.results = new Map(); // stage → {key, value, extra}
     this.listeners = new Set();
     this.world = { sig: null, maps: null, reach: null };
+    this.memo = { fp: null, keys: new Map() };
+  }
+
+  /**
+   * A fingerprint of the whole state (FNV-1a over the cells' bytes, the size and
+   * destination, and the JSON of the parameters, H and hand-drawn demonstrations),
+   * cheap enough to take on every call: keys are memoised under it, so a frame that
+   * asks for many keys builds each request once, and any change of the state, however
+   * made, gives another fingerprint.
+   */
+  fingerprint() {
+    const s = this.state;
+    let h = 0x811c9dc5;
+    const cells = s.cells;
+    for (let i = 0; i < cells.length; i++) h = Math.imul(h ^ cells[i], 0x01000193) >>> 0;
+    const rest = JSON.stringify([s.width, s.height, s.destination, s.subgoals, s.handDemos, s.params]);
+    return `${h.toString(16)}:${cells.length}:${hashText(rest)}:${rest.length}`;
   }
 
   subscribe(f) { this.listeners.add(f); return () => this.listeners.delete(f); }
@@ -78,7 +101,9 @@ export class Store {
    */
   worldNow() {
     const s = this.state;
-    const sig = `${s.width}x${s.height}:${s.destination}:${s.cells.join('')}`;
+    let h = 0x811c9dc5;
+    for (let i = 0; i < s.cells.length; i++) h = Math.imul(h ^ s.cells[i], 0x01000193) >>> 0;
+    const sig = `${s.width}x${s.height}:${s.destination}:${h}`;
     if (sig !== this.world.sig) this.world = { sig, maps: null, reach: null };
     return this.world;
   }
@@ -104,6 +129,15 @@ export class Store {
    */
   key(stage, extra = '') {
     if (stage.startsWith('note:')) return this.key(stage.slice(5), extra); // a stage's message
+    const fp = this.fingerprint();
+    if (this.memo.fp !== fp) this.memo = { fp, keys: new Map() };
+    const name = `${stage}|${extra}`;
+    let k = this.memo.keys.get(name);
+    if (k === undefined) { k = this.keyNow(stage, extra); this.memo.keys.set(name, k); }
+    return k;
+  }
+
+  keyNow(stage, extra) {
     const s = this.state;
     switch (stage) {
       case 'world': {

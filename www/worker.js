@@ -251,6 +251,9 @@ self.onmessage = async (e) => {
     if (helpers !== undefined) reply.helpers = helpers;
     self.postMessage(reply);
   } catch (err) {
-    self.postMessage({ id, error: String(err?.message ?? err), fatal: hasPanicked() });
+    // A panic, or any trap (`unreachable` after an allocation failure, …), leaves the
+    // module dead: fatal, so the page replaces this worker (and keeps the user's state).
+    const trapped = err instanceof WebAssembly.RuntimeError;
+    self.postMessage({ id, error: trapped ? `the core stopped (${err.message})` : String(err?.message ?? err), fatal: trapped || hasPanicked() });
   }
 };

@@ -221,4 +221,45 @@ await h.step("the article's try-this links open their worlds; a shared link says
   return out.join('; ');
 });
 
+await h.step('learning options on a big world shows progress and can be cancelled; an edit does not queue behind it', async () => {
+  const p = await h.open();
+  h.page = p;
+  await pipelineDone(p);
+  // 128×128 with pond columns and wall rows: the expert walks round ponds the options do
+  // not know, so thousands of goal groups are solved (tens of seconds).
+  const rows = [];
+  for (let r = 0; r < 128; r++) {
+    let row = '';
+    for (let c = 0; c < 128; c++) {
+      const border = r === 0 || c === 0 || r === 127 || c === 127;
+      row += border ? '#' : r === 1 && c === 1 ? 'G' : c % 16 === 8 && r % 40 !== 20 ? '~' : r % 32 === 16 && c % 50 < 40 ? '#' : '.';
+    }
+    rows.push(row);
+  }
+  await p.evaluate((text) => { const ta = document.getElementById('ascii'); ta.hidden = false; ta.value = text; document.getElementById('ascii-import').click(); }, rows.join('\n'));
+  await p.waitForFunction(() => !document.getElementById('options-progress-wrap').hidden, null, { timeout: 30000 });
+  await p.waitForFunction(() => /^\d+ \/ \d+ goal groups solved/.test(document.getElementById('options-progress-text').textContent), null, { timeout: 10000 });
+  const progress = await p.$eval('#options-progress-text', (e) => e.textContent);
+  const a = await audit(p);
+  check(!a.problems.length && a.stale.options, `while learning: ${JSON.stringify(a)}`);
+  await h.snap(p, 'options-progress');
+  await p.click('#options-cancel');
+  await p.waitForFunction(() => !document.getElementById('options-cancelled').hidden, null, { timeout: 3000 });
+  const info = await p.$eval('#options-info', (e) => e.textContent);
+  check(/cancelled/i.test(info), `after cancel: ${info}`);
+  // A small world right after: its options arrive at once (the worker was replaced).
+  await p.selectOption('#preset', 'four-rooms-wall');
+  const t0 = Date.now();
+  await pipelineDone(p, 15000);
+  const ms = Date.now() - t0;
+  // An edit during a long fill ends it too: start the big world again, then edit.
+  await p.evaluate((text) => { const ta = document.getElementById('ascii'); ta.hidden = false; ta.value = text; document.getElementById('ascii-import').click(); }, rows.join('\n'));
+  await p.waitForFunction(() => !document.getElementById('options-progress-wrap').hidden, null, { timeout: 30000 });
+  await p.selectOption('#preset', 'four-rooms-pond');
+  await pipelineDone(p, 15000);
+  check(p.errors.length === 0, `page errors: ${p.errors.join('; ')}`);
+  await p.context().close();
+  return `"${progress}"; options of the next world ${ms} ms after cancelling`;
+});
+
 await h.finish();

@@ -139,6 +139,11 @@ test('malformed links are refused with a message that says what is wrong', () =>
   rejects(`#v1&${g}&d=1.1&ts=A,Z`, /Option sets must be one or more of A, H/);
   rejects(`#v1&${g}&d=1.1&ts=`, /Option sets must be one or more of/);
   rejects(`#v1&${g}&d=1.1&vh=yes`, /must be 0 or 1/);
+  rejects(`#v1&${g}&d=1.1&__proto__=1`, /unknown field "__proto__"/);
+  rejects(`#v1&${g}&d=1.1&constructor=1`, /unknown field "constructor"/);
+  rejects(`#v1&${g}&d=1.1&toString=1`, /unknown field "toString"/);
+  // A long list gives a one-line message, not the list.
+  assert.throws(() => decodeState(`#v1&${g}&d=1.1&ts=${Array(5000).fill('A').join(',')}`), (e) => e instanceof LinkError && e.message.length < 400);
   rejects(`#v1&${g}&d=1.1&zz=1`, /unknown field "zz"/);
   rejects(`#v1&${g}&d=1.1&s=1&s=2`, /appears twice/);
   rejects(`#v1&${g}&d=1.1&junk`, /without a name or value/);
