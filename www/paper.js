@@ -1,15 +1,7 @@
-// The paper's six experiments (Tamassia et al. 2015, §4.1–4.2, Figures 2–7) and what the
-// paper reports for each. Destinations are the paper's labels read as row·13 + column on
-// the 13×13 grid: [0] → (1,1) (the corner cell), [45] → (3,6) (a hallway), [47] → (3,8).
-export const PAPER_SETUPS = [
-  { figure: 2, flavour: 'pond', label: '0', destination: [1, 1] },
-  { figure: 3, flavour: 'wall', label: '0', destination: [1, 1] },
-  { figure: 4, flavour: 'pond', label: '45', destination: [3, 6] },
-  { figure: 5, flavour: 'wall', label: '45', destination: [3, 6] },
-  { figure: 6, flavour: 'pond', label: '47', destination: [3, 8] },
-  { figure: 7, flavour: 'wall', label: '47', destination: [3, 8] },
-];
-
+// What the paper reports for each of its six experiments (Tamassia et al. 2015, §4.2,
+// Figures 2–7), by figure. The setups themselves (flavour, destination, sizes) are the
+// core's: the `paper-setups` stage (src/experiment/paper.rs), which also documents how
+// the labels [0], [45], [47] are read.
 export const PAPER_CLAIMS = {
   2: 'A∪H and A∪L both converge, A∪H consistently better. A is worse at first but ends best. H performs very poorly (its options are far from the destination); L quite poorly too, with a slight advantage.',
   3: 'A∪L and L both outperform A∪H and A: in the wall world usually the only learned option is the destination itself. H performs very poorly.',

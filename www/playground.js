@@ -12,7 +12,7 @@ import { Store } from './store.js';
 import { drawGrid, cellAt, layout, colourAt, PALETTE, legendItems } from './gridview.js';
 import { LineChart, totalSteps, rateText } from './chart.js';
 import { StageWorker, LatestRunner, CancelledError, runExperiment } from './pool.js';
-import { PAPER_SETUPS, PAPER_CLAIMS } from './paper.js';
+import { PAPER_CLAIMS } from './paper.js';
 
 const $ = (id) => document.getElementById(id);
 const SAVE_KEY = 'options-playground/state';
@@ -54,7 +54,15 @@ $('version').textContent = `Core ${core.version}.`;
 const has = (stage) => core.stages.includes(stage);
 // The core's own description of its requests (ranges, defaults, choices, help): the
 // controls and the link codec check against it (schema.js applyCoreSchema).
+/**
+ * The paper's six setups as the core defines them (`paper-setups`): figure, flavour,
+ * label and destination, for the preset menu and the paper view.
+ */
+let PAPER_SETUPS = [];
 try {
+  PAPER_SETUPS = JSON.parse(coreRun('paper-setups', '{"scale":"quick"}')).setups.map((x) => ({
+    figure: x.figure, flavour: x.request.preset.replace('four-rooms-', ''), label: x.label.replace(/[[\]]/g, ''), destination: x.request.destination,
+  }));
   applyCoreSchema(JSON.parse(coreRun('schema', '{}')));
 } catch (e) {
   fatal(`The simulation core does not describe its requests as this page expects (${e.message}): the page and its core are from different builds. Reload the page.`);

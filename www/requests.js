@@ -2,6 +2,8 @@
 // Every request names its world by an explicit ASCII `map` and explicit `subgoals`, so
 // a link reproduces the same numbers whatever the presets become.
 
+import { MOVES } from './codec.js'; // the moves N, S, E, W as (row, col) steps: one table
+
 const CH = ['.', '#', '~'];
 
 /** The grid as ASCII rows (`#` wall, `~` pond, `.` free, `G` destination). */
@@ -70,7 +72,6 @@ function experimentOptions(state) {
 /** Hand-drawn demonstrations in the core's form ({states, actions, final_state}). */
 export function handDemonstrations(state, maps = stateMaps(state)) {
   const w = state.width;
-  const MOVES = [[-1, 0], [1, 0], [0, 1], [0, -1]];
   return state.handDemos.map((d) => {
     let [r, c] = d.start;
     const states = [];
