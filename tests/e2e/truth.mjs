@@ -262,4 +262,19 @@ await h.step('learning options on a big world shows progress and can be cancelle
   return `"${progress}"; options of the next world ${ms} ms after cancelling`;
 });
 
+await h.step('closing the page during a long run asks first', async () => {
+  const p = await h.open();
+  h.page = p;
+  await pipelineDone(p);
+  await p.evaluate(() => { const el = document.getElementById('param-episodes'); el.value = '100000'; el.dispatchEvent(new Event('change')); });
+  await p.click('#train');
+  await p.waitForTimeout(3500);
+  let asked = false;
+  p.on('dialog', async (d) => { asked = d.type() === 'beforeunload'; await d.dismiss(); });
+  await p.close({ runBeforeUnload: true });
+  await new Promise((r) => setTimeout(r, 500));
+  check(asked, 'no beforeunload question during a 3.5 s run');
+  await p.context().close().catch(() => {});
+});
+
 await h.finish();
