@@ -18,6 +18,8 @@ step "format and lints"
 cargo fmt --check
 cargo clippy --quiet --all-targets -- -D warnings
 cargo clippy --quiet --target wasm32-unknown-unknown --lib --test wasm -- -D warnings
+# The page's module: only the stages the page calls (feature all-stages off).
+cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features -- -D warnings
 
 step "native tests (unit, integration, property, doc)"
 # Property tests draw their cases from a fixed seed here, so this run is repeatable

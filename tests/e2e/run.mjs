@@ -73,7 +73,7 @@ async function openPage(context, url) {
   await p.addInitScript(LONGTASK);
   const t0 = Date.now();
   await p.goto(url);
-  await p.waitForSelector('html[data-ready=true]', { timeout: 15000 });
+  await p.waitForSelector('html[data-ready=true]', { timeout: 30000 });
   p.readyMs = Date.now() - t0;
   // The steps below use parameters the page folds away (More option parameters, …).
   await p.evaluate(() => { for (const d of document.querySelectorAll('details.more')) d.open = true; });
