@@ -1349,13 +1349,49 @@ function buildPaper() {
   for (const s of PAPER_SETUPS) {
     const item = document.createElement('article');
     item.className = 'paper-item';
-    item.innerHTML = `<h3>Fig. ${s.figure}: ${s.flavour}, destination [${s.label}] (${s.destination.join(',')})</h3><div class="chart-wrap"><canvas aria-label="Figure ${s.figure} curves"></canvas><div class="chart-tip" hidden></div></div><div class="legend"></div><p class="claim"><b>Paper:</b> ${PAPER_CLAIMS[s.figure]}</p><p class="claim measured"></p>`;
+    item.innerHTML = `<h3>Fig. ${s.figure}: ${s.flavour}, destination [${s.label}] (${s.destination.join(',')})</h3><div class="chart-wrap"><canvas aria-label="Figure ${s.figure} curves"></canvas><div class="chart-tip" hidden></div></div><div class="legend"></div><p class="claim"><b>Paper:</b> ${PAPER_CLAIMS[s.figure]}</p><p class="claim measured"></p><ul class="verdicts" aria-label="The paper's claims on this run"></ul>`;
     box.append(item);
     const c = new LineChart(item.querySelector('canvas'), item.querySelector('.chart-tip'), { compact: true });
     c.emptyText = 'Run the paper experiments';
     c.item = item;
+    c.figure = s.figure;
     paperCharts.push(c);
   }
+  const general = document.createElement('article');
+  general.className = 'paper-item paper-general';
+  general.innerHTML = '<h3>The general claims (end of §4.2 and §5)</h3><ul class="verdicts" aria-label="The paper\'s general claims on this run"><li class="muted">Judged when all six experiments have run.</li></ul>';
+  box.append(general);
+}
+/**
+ * The paper's claims judged on the run so far (the core's rules, `paper-verdicts`):
+ * each figure's under its chart, the general ones below the six.
+ */
+async function showVerdicts() {
+  if (!has('paper-verdicts') || !paperRun) return;
+  const outcomes = paperRun.results.map((results, k) => ({ id: paperRun.setups[k].id, results }));
+  let claims;
+  try {
+    ({ result: { claims } } = await stageWorker.call('paper-verdicts', { outcomes }));
+  } catch (e) { say(`The claims could not be judged: ${pageWords(e.message)}`, 'error'); return; }
+  const item = (c) => {
+    const li = document.createElement('li');
+    const v = document.createElement('b');
+    v.className = `verdict v-${c.verdict.replace(/ /g, '-')}`;
+    v.textContent = c.verdict;
+    li.append(v, ` ${c.number}. ${c.claim} `);
+    const why = document.createElement('span');
+    why.className = 'muted small';
+    why.textContent = c.verdict === 'not run' ? '' : `(${c.because})`;
+    li.append(why);
+    li.title = `Rule: ${c.rule}`;
+    return li;
+  };
+  for (const c of paperCharts) {
+    const ul = c.item.querySelector('.verdicts');
+    ul.replaceChildren(...claims.filter((x) => x.figures.includes(c.figure) && x.verdict !== 'not run').map(item));
+  }
+  const general = claims.filter((x) => !x.figures.length);
+  if (general.some((x) => x.verdict !== 'not run')) $('paper-grid').querySelector('.paper-general .verdicts').replaceChildren(...general.map(item));
 }
 /** The paper view's last run: its six requests and the results so far (tests read it). */
 let paperRun = null;
@@ -1368,6 +1404,7 @@ async function runPaper(scale) {
   } catch (e) { say(`The paper setups could not be loaded: ${e.message}`, 'error'); return; }
   const list = setups.setups;
   paperRun = { id: (paperRun?.id ?? 0) + 1, change, setups: list, requests: list.map((x) => x.request ?? x), results: [] };
+  for (const c of paperCharts) c.item.querySelector('.verdicts').replaceChildren();
   const total = list.reduce((a, x) => a + (x.request ?? x).repetitions, 0);
   const t0 = performance.now();
   // The kept training workers for all six experiments: they stay warm (compiled,
@@ -1398,6 +1435,7 @@ async function paperExperiments(list, total, t0, pool) {
       const l = learnedSet(res);
       const held = l ? ` L held the destination in ${runsAt(l.summary.subgoal_runs, req.destination)} of ${res.repetitions} runs.` : '';
       c.item.querySelector('.measured').textContent = `Here (${res.repetitions} runs × ${res.episodes} episodes${how}), mean steps over the last ${res.sets[0]?.summary.summary_episodes ?? 20} episodes: ${finals}.${held}`;
+      await showVerdicts();
     } catch (e) {
       if (!(e instanceof CancelledError)) say(`Paper experiment ${k + 1} failed: ${e.message}`, 'error');
       $('paper-progress-text').textContent = e instanceof CancelledError ? 'Cancelled' : 'Failed';

@@ -570,11 +570,13 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         parsed.push((s, take_experiment(&mut r)?));
     }
     super::PROGRESS.expect(parsed.iter().map(|(_, p)| episodes_of(p)).sum());
+    let mut outcomes = Vec::new();
     for (s, p) in parsed {
         let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?, p.world.mdp.coords())?;
         let title = setup_title(&s);
         let files = write_plots(&dir, &s.id, &results, &title)?;
         let dest = destination_of(&p);
+        outcomes.push(crate::experiment::claims::outcome(&s.id, &results, dest));
         for set in &results.sets {
             let m = &set.summary;
             let in_set = crate::experiment::runs_at(&m.subgoal_runs, dest);
@@ -602,6 +604,10 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
             "sets": results.sets.iter().map(|x| json!({"name": x.name, "summary": x.summary})).collect::<Vec<_>>(),
         }));
     }
+    // The paper's claims, judged on this run by the rules of experiment::claims.
+    let judged = crate::experiment::claims::judge(&outcomes);
+    table.push_str("\n## The paper's claims on this run\n\n");
+    table.push_str(&crate::experiment::claims::verdicts_markdown(&judged));
     let md = dir.join("summary.md");
     std::fs::write(&md, &table)
         .map_err(|e| Error::InvalidRequest(format!("cannot write {}: {e}", md.display())))?;
@@ -611,6 +617,11 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<Value> {
         "summary_file": md.display().to_string(),
         "change": change,
         "experiments": out,
+        "claims": judged.iter().map(|j| json!({
+            "number": j.number,
+            "verdict": j.verdict.map_or("not run", |v| v.as_str()),
+            "because": j.because,
+        })).collect::<Vec<_>>(),
     }))
 }
 

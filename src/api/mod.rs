@@ -14,6 +14,7 @@
 //! stage reads exactly the keys described.
 
 mod agents;
+mod claims;
 mod options;
 pub mod schema;
 mod table;
@@ -78,6 +79,7 @@ pub const STAGES: &[&str] = &[
     "experiment-slice",
     "experiment-merge",
     "paper-setups",
+    "paper-verdicts",
     #[cfg(feature = "all-stages")]
     "paper",
     "schema",
@@ -207,6 +209,7 @@ fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
         "experiment-slice" => agents::slice_stage(req),
         "experiment-merge" => agents::merge_stage(req),
         "paper-setups" => agents::paper_setups_stage(req),
+        "paper-verdicts" => claims::verdicts_stage(req),
         #[cfg(feature = "all-stages")]
         "paper" => agents::paper_stage(req),
         "schema" => schema::schema_stage(req),

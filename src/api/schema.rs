@@ -387,6 +387,11 @@ const MERGE_KEYS: &[Key] = &[Key::required(
     Shape::List(&Shape::Any, None),
     "The experiment-slice results of this request, covering every repetition once.",
 )];
+const VERDICT_KEYS: &[Key] = &[Key::required(
+    "outcomes",
+    Shape::List(&Shape::Any, Some(6)),
+    "The six experiments' results, each as {id: pond-0 … wall-47, results: what experiment-merge gave}.",
+)];
 const PAPER_KEYS: &[Key] = &[
     SCALE,
     READING,
@@ -413,6 +418,7 @@ fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
         "experiment-slice" => vec![WORLD_KEYS, EXPERIMENT_KEYS, SLICE_KEYS],
         "experiment-merge" => vec![WORLD_KEYS, EXPERIMENT_KEYS, MERGE_KEYS],
         "paper-setups" => vec![&[SCALE, READING, CHANGE]],
+        "paper-verdicts" => vec![VERDICT_KEYS],
         "paper" => vec![PAPER_KEYS],
         "schema" => Vec::new(),
         _ => return None,
@@ -452,6 +458,9 @@ fn stage_help(stage: &str) -> &'static str {
         "experiment-slice" => "Some repetitions of an experiment, as exact integer sums to merge.",
         "experiment-merge" => "Merges experiment-slice results into what experiment gives.",
         "paper-setups" => "The requests of the six experiments of §4.2.",
+        "paper-verdicts" => {
+            "The paper's claims about its six experiments, judged on a run of them."
+        }
         "paper" => "Runs the six experiments of §4.2 and writes their files (command line only).",
         "schema" => "This description of every stage's request.",
         _ => "",
@@ -562,6 +571,7 @@ mod tests {
                 json!({"change": 5}),
                 Some("change must be an object"),
             ),
+            ("paper-verdicts", json!({"outcomes": []}), None),
             (
                 "paper",
                 json!({"change": 5}),

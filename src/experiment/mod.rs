@@ -7,6 +7,7 @@
 //!                       (slices, Web Workers) ─► Partial::merge ───────┘
 //! ```
 
+pub mod claims;
 pub mod paper;
 pub mod plot;
 pub mod run;

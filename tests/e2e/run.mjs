@@ -537,6 +537,11 @@ await step("the paper view's quick run draws six charts, and again with the page
   // In the wall worlds L is the destination in every run (§4.2, and docs/paper-results.md).
   const held = (m) => Number(/L held the destination in (\d+) of 20 runs/.exec(m)?.[1] ?? NaN);
   check([1, 3, 5].every((i) => held(measured[i]) === 20), `wall cards: ${[1, 3, 5].map((i) => measured[i]).join(' / ')}`);
+  // Every one of the paper's 25 claims gets a verdict for this run, by the core's rules.
+  await p.waitForFunction(() => document.querySelectorAll('#paper-grid .verdicts .verdict').length === 25, null, { timeout: 10000 })
+    .catch(async () => { throw new Error(`verdicts: ${await p.$$eval('#paper-grid .verdicts .verdict', (l) => l.length)} of 25`); });
+  const verdicts = await p.$$eval('#paper-grid .verdicts .verdict', (l) => l.map((e) => e.textContent));
+  check(verdicts.every((v) => ['holds', 'partly', 'does not hold'].includes(v)), `verdicts: ${verdicts.join(', ')}`);
   const during = await p.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
   metrics.paperQuickSeconds = +((Date.now() - t0) / 1000).toFixed(1);
   metrics.longestTaskDuringPaperMs = Math.max(0, ...during);
