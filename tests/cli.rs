@@ -13,12 +13,11 @@ fn cli(args: &[&str], stdin: &str) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("the binary runs");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(stdin.as_bytes())
-        .unwrap();
+    // The program may refuse and exit before it has read all of stdin: a broken pipe
+    // here is its answer, not a failure of the test.
+    if let Err(e) = child.stdin.take().unwrap().write_all(stdin.as_bytes()) {
+        assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "{e}");
+    }
     child.wait_with_output().unwrap()
 }
 
@@ -443,11 +442,21 @@ fn paper_writes_six_experiments_and_a_summary_that_agrees_with_its_json() {
     got.sort_unstable();
     assert_eq!(got, want);
     let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
-    let rows: Vec<&str> = summary
+    // The experiments' table, then the claims judged on this run (one row per claim).
+    let (experiments, claims) = summary
+        .split_once("## The paper's claims on this run")
+        .expect("the claims' section");
+    let rows: Vec<&str> = experiments
         .lines()
         .filter(|l| l.starts_with("| ") && !l.starts_with("| experiment"))
         .collect();
     assert_eq!(rows.len(), 6 * 2, "{summary}");
+    let claim_rows = claims
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| #"))
+        .count();
+    assert_eq!(claim_rows, 25, "{claims}");
+    assert_eq!(v["claims"].as_array().map(Vec::len), Some(25));
     for e in exps {
         let id = e["id"].as_str().unwrap();
         let dest = expect.iter().find(|x| x.0 == id).unwrap().1;
