@@ -35,7 +35,9 @@ fn main() -> ExitCode {
         [stage, path] => finish(
             stage,
             stage_with(stage, || {
-                std::fs::read_to_string(path).map_err(|e| format!("cannot read {path}: {e}"))
+                let file =
+                    std::fs::File::open(path).map_err(|e| format!("cannot read {path}: {e}"))?;
+                read_bounded(file, path)
             }),
         ),
         _ => {
@@ -60,11 +62,24 @@ fn read_stdin() -> Result<String, String> {
             "options-playground: reading the JSON request from the terminal; end it with Ctrl-D"
         );
     }
-    let mut s = String::new();
-    std::io::stdin()
-        .read_to_string(&mut s)
-        .map_err(|e| format!("cannot read stdin: {e}"))?;
-    Ok(s)
+    read_bounded(std::io::stdin().lock(), "stdin")
+}
+
+/// Reads a request of at most [`api::MAX_REQUEST_BYTES`] from `from`: one byte more
+/// than that is a refusal, and nothing past it is read (an endless stdin ends there).
+fn read_bounded(from: impl Read, name: &str) -> Result<String, String> {
+    let limit = api::MAX_REQUEST_BYTES;
+    let mut bytes = Vec::new();
+    from.take(limit as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read {name}: {e}"))?;
+    if bytes.len() > limit {
+        return Err(format!(
+            "the request in {name} is over the limit of {limit} bytes; send a smaller one"
+        ));
+    }
+    String::from_utf8(bytes)
+        .map_err(|_| format!("cannot read {name}: stream did not contain valid UTF-8"))
 }
 
 fn run(stage: &str, request: &str) -> Result<String, String> {

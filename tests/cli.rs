@@ -502,3 +502,57 @@ fn paper_writes_six_experiments_and_a_summary_that_agrees_with_its_json() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 19, item 6: stdin was read whole before the size check (a 200 MB request
+/// peaked at 207 MB; an endless stdin read until memory ran out). Now at most the limit
+/// and one byte are read: an endless stream, written lazily in chunks, is refused with
+/// the limit in the message, and the writer meets a closed pipe.
+#[test]
+fn an_endless_stdin_is_refused_at_the_request_limit() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_options-playground"))
+        .args(["plan"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || {
+        let chunk = vec![b' '; 1 << 16];
+        let mut written: u64 = 0;
+        // Endless, but bounded here so a regression cannot fill the disk or memory:
+        // 4 × the limit.
+        while written < 4 * options_playground::api::MAX_REQUEST_BYTES as u64 {
+            match stdin.write_all(&chunk) {
+                Ok(()) => written += chunk.len() as u64,
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return written,
+                Err(e) => panic!("writing stdin: {e}"),
+            }
+        }
+        written
+    });
+    let out = child.wait_with_output().unwrap();
+    let written = writer.join().unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(out.stdout.is_empty());
+    let limit = options_playground::api::MAX_REQUEST_BYTES.to_string();
+    assert!(
+        err.contains(&format!("over the limit of {limit} bytes")),
+        "{err}"
+    );
+    assert!(
+        written < 4 * options_playground::api::MAX_REQUEST_BYTES as u64,
+        "the command line read past the limit ({written} bytes)"
+    );
+    // A file over the limit too (sparse: no bytes written).
+    let path = std::env::temp_dir().join(format!("op-big-{}.json", std::process::id()));
+    let f = std::fs::File::create(&path).unwrap();
+    f.set_len(options_playground::api::MAX_REQUEST_BYTES as u64 + 10)
+        .unwrap();
+    let out = cli(&["plan", path.to_str().unwrap()], "");
+    std::fs::remove_file(&path).unwrap();
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("over the limit of {limit} bytes")), "{err}");
+}
