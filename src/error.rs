@@ -80,6 +80,16 @@ pub enum Error {
     #[error("unknown stage {name:?}; stages are: {known}")]
     UnknownStage { name: String, known: String },
 
+    /// A valid request whose estimated work or memory exceeds a limit, refused before
+    /// the work starts (see the "Limits" section of docs/api.md).
+    #[error("{place}: {estimate} is over the limit of {limit}; lower {lower}")]
+    TooLarge {
+        place: &'static str,
+        estimate: String,
+        limit: String,
+        lower: &'static str,
+    },
+
     #[error("cancelled")]
     Cancelled,
 }
@@ -109,6 +119,33 @@ impl Error {
         }
     }
 
+    /// A request over a work or memory limit: where (`learn-options`, `experiment`),
+    /// the estimate, the limit, and the parameter to lower.
+    pub fn too_large(
+        place: &'static str,
+        estimate: impl Into<String>,
+        limit: impl Into<String>,
+        lower: &'static str,
+    ) -> Self {
+        Error::TooLarge {
+            place,
+            estimate: estimate.into(),
+            limit: limit.into(),
+            lower,
+        }
+    }
+
+    /// An allocation of `bytes` for `what` that failed (a fallible `try_reserve`): an
+    /// error instead of an abort.
+    pub fn out_of_memory(what: &'static str, bytes: usize) -> Self {
+        Error::too_large(
+            what,
+            format!("an allocation of {}", bytes_text(bytes as u64)),
+            "the memory available",
+            "the request's sizes",
+        )
+    }
+
     /// [`Error::param`] for a float, written short: a float's display writes every digit
     /// (1e300 as 301 of them), so a long one is written in its debug form, `1e300`.
     pub fn param_f64(name: &'static str, value: f64, allowed: impl Into<String>) -> Self {
@@ -128,6 +165,24 @@ pub(crate) fn check_f64(name: &'static str, value: f64, ok: bool, allowed: &str)
     } else {
         Err(Error::param_f64(name, value, allowed))
     }
+}
+
+/// A byte count as people read it: `512 B`, `3.4 MB`, `7.9 GB` (decimal units).
+pub fn bytes_text(b: u64) -> String {
+    match b {
+        0..1_000 => format!("{b} B"),
+        1_000..1_000_000 => format!("{:.1} kB", b as f64 / 1e3),
+        1_000_000..1_000_000_000 => format!("{:.1} MB", b as f64 / 1e6),
+        _ => format!("{:.1} GB", b as f64 / 1e9),
+    }
+}
+
+/// `v` reserved to hold `n` more elements, or the crate's error naming `what`.
+pub fn try_vec<T>(n: usize, what: &'static str) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|_| Error::out_of_memory(what, n.saturating_mul(std::mem::size_of::<T>())))?;
+    Ok(v)
 }
 
 /// Quoted text longer than this is cut in messages ([`Error::message`]).

@@ -199,6 +199,18 @@ pub(crate) fn parse_demos(mdp: &Mdp, v: Value) -> Result<Vec<Demonstration>> {
         #[allow(dead_code)]
         reached: Option<bool>,
     }
+    // The limit on steps, checked before the steps are read into vectors.
+    if let Value::Array(list) = &v {
+        let total: usize = list
+            .iter()
+            .map(|d| {
+                d.get("states")
+                    .and_then(Value::as_array)
+                    .map_or(0, Vec::len)
+            })
+            .sum();
+        check_total_steps(total)?;
+    }
     let raw: Vec<Raw> = super::parse_at(v, "demonstrations").map_err(|e| match e {
         Error::InvalidRequest(m) => Error::InvalidDemonstration(m),
         e => e,
@@ -208,17 +220,26 @@ pub(crate) fn parse_demos(mdp: &Mdp, v: Value) -> Result<Vec<Demonstration>> {
             "the demonstration list is empty: give at least one".into(),
         ));
     }
-    let total: usize = raw.iter().map(|r| r.states.len()).sum();
-    if total > demos::MAX_TOTAL_STEPS {
-        return Err(Error::InvalidDemonstration(format!(
-            "the demonstrations have {total} steps in all; the limit is {}",
-            demos::MAX_TOTAL_STEPS
-        )));
-    }
     raw.iter()
         .enumerate()
         .map(|(i, r)| Demonstration::from_raw(mdp, i, &r.states, &r.actions, r.final_state))
         .collect()
+}
+
+/// Refuses demonstrations of more than [`demos::MAX_TOTAL_STEPS`] steps in all.
+fn check_total_steps(total: usize) -> Result<()> {
+    if total > demos::MAX_TOTAL_STEPS {
+        return Err(Error::too_large(
+            "demonstrations",
+            format!(
+                "{total} steps in all (≈ {} of results)",
+                crate::error::bytes_text(total as u64 * demos::BYTES_PER_STEP)
+            ),
+            format!("{} steps", demos::MAX_TOTAL_STEPS),
+            "the number or the length of the demonstrations",
+        ));
+    }
+    Ok(())
 }
 
 /// The `demos` stage: expert demonstrations.

@@ -21,10 +21,18 @@ use crate::schema::{fields_of, Describe, Field, Int, Key, Shape};
 
 /// The most demonstrations one request may ask for.
 pub const MAX_DEMOS: usize = 1000;
-/// The largest step cap of one demonstration.
-pub const MAX_CAP: usize = 1_000_000;
-/// The most steps a request may hold over all its demonstrations.
-pub const MAX_TOTAL_STEPS: usize = 10_000_000;
+/// The largest step cap of one demonstration: 250 000, so that the default count (4)
+/// at the largest cap stays within [`MAX_TOTAL_STEPS`].
+pub const MAX_CAP: usize = 250_000;
+/// The most steps a request may hold over all its demonstrations: 10^6. A step costs
+/// ≈ 800 bytes at the peak of the `segment` and `learn-options` results (a one-step
+/// segment is a JSON object, a step's state and action are JSON values), so the limit
+/// is ≈ 0.8 GB, which fits wasm's 4 GB with room for the policy bank; the 10^7 this
+/// was before aborted natively at 7.8 GB and trapped wasm.
+pub const MAX_TOTAL_STEPS: usize = 1_000_000;
+/// Peak bytes of results per demonstration step (measured on `segment` with one-step
+/// segments, the worst case), for the estimate in messages.
+pub const BYTES_PER_STEP: u64 = 800;
 
 /// The range of `count`.
 pub const COUNT: Int = Int::between(1, MAX_DEMOS as u64);
@@ -85,11 +93,16 @@ impl DemoParams {
     pub fn validate(&self) -> Result<()> {
         COUNT.check_usize("demos.count", self.count)?;
         CAP.check_usize("demos.cap", self.cap)?;
-        if self.count.saturating_mul(self.cap) > MAX_TOTAL_STEPS {
-            return Err(Error::param(
-                "demos.count × demos.cap",
-                self.count * self.cap,
-                format!("must be at most {MAX_TOTAL_STEPS}"),
+        let total = self.count.saturating_mul(self.cap);
+        if total > MAX_TOTAL_STEPS {
+            return Err(Error::too_large(
+                "demos",
+                format!(
+                    "count × cap = {total} demonstration steps (≈ {} of results)",
+                    crate::error::bytes_text(total as u64 * BYTES_PER_STEP)
+                ),
+                format!("{MAX_TOTAL_STEPS} steps"),
+                "demos.count or demos.cap",
             ));
         }
         Ok(())
@@ -106,7 +119,7 @@ pub const DEMO_KEYS: &[Key] = &[
     Key::new(
         "cap",
         CAP.shape(),
-        "Steps after which a demonstration is cut if it has not reached the destination (count × cap ≤ 10 000 000).",
+        "Steps after which a demonstration is cut if it has not reached the destination (count × cap ≤ 1 000 000).",
     ),
     Key::new(
         "ties",

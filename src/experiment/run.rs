@@ -117,6 +117,11 @@ impl<'a> Control<'a> {
     }
 }
 
+/// The most memory the threads of one run hold of their own together (see
+/// [`Runner::thread_bytes`]): 2 GB. `threads` is lowered to fit (it never changes
+/// results).
+pub const MAX_THREADS_BYTES: u64 = 2_000_000_000;
+
 /// The seed of repetition `r`'s demonstrations, learning and random subgoals.
 pub fn rep_seed(seed: u64, r: u32) -> u64 {
     derive_seed(seed, &[stream::REPETITION, r as u64])
@@ -159,6 +164,7 @@ impl<'a> Runner<'a> {
         learner: Option<Learner<'a>>,
     ) -> Result<Runner<'a>> {
         exp.validate(hand.len())?;
+        exp.check_work(mdp.n_states())?;
         let (candidates, _) = start_states(mdp)?;
         if exp.needs_learner() && learner.is_none() {
             return Err(Error::InvalidRequest(
@@ -321,7 +327,37 @@ impl<'a> Runner<'a> {
         Ok(())
     }
 
-    /// Runs repetitions `reps` on `threads` threads (0: all cores; always one on wasm).
+    /// The memory one thread of [`Runner::run`] holds of its own, estimated: its sums
+    /// (three numbers per episode and set) and, when a set is L or A+L, its learner's
+    /// policy bank (half a byte per state and goal).
+    pub fn thread_bytes(&self) -> u64 {
+        let sums = 24 * self.exp.sets.len() as u64 * self.exp.agent.episodes as u64;
+        let s = self.mdp.n_states() as u64;
+        let bank = if self.exp.needs_learner() {
+            s * s.div_ceil(2)
+        } else {
+            0
+        };
+        sums + bank
+    }
+
+    /// The threads [`Runner::run`] uses for `n` repetitions when asked for `threads`
+    /// (0: all cores): at most the cores, at most what [`MAX_THREADS_BYTES`] holds of
+    /// each thread's own memory ([`Runner::thread_bytes`]), at most `n`, at least one;
+    /// one on wasm. More threads than cores only add memory (`threads: 1024` once
+    /// aborted after 8 s: 1 024 × 38 MB of per-thread sums).
+    pub fn threads_for(&self, threads: usize, n: usize) -> usize {
+        if cfg!(target_arch = "wasm32") {
+            return 1;
+        }
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let asked = if threads == 0 { cores } else { threads };
+        let fit = (MAX_THREADS_BYTES / self.thread_bytes().max(1)).max(1);
+        asked.min(cores).min(fit as usize).clamp(1, n.max(1))
+    }
+
+    /// Runs repetitions `reps` on `threads` threads (0: all cores; never more than the
+    /// cores nor than [`MAX_THREADS_BYTES`] holds; always one on wasm).
     /// The result does not depend on `threads`.
     pub fn run(&self, reps: Range<u32>, threads: usize, ctl: &Control) -> Result<Partial> {
         if reps.start >= reps.end || reps.end > self.exp.repetitions {
@@ -331,14 +367,7 @@ impl<'a> Runner<'a> {
             )));
         }
         let n = (reps.end - reps.start) as usize;
-        let threads = if cfg!(target_arch = "wasm32") {
-            1
-        } else if threads == 0 {
-            std::thread::available_parallelism().map_or(1, |n| n.get())
-        } else {
-            threads
-        }
-        .clamp(1, n);
+        let threads = self.threads_for(threads, n);
         let stop = AtomicBool::new(false);
         let mut total = Partial::zero(self.exp);
         if threads == 1 {

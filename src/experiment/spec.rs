@@ -14,6 +14,12 @@ pub const MAX_REPETITIONS: u32 = 10_000;
 /// every set and repetition hitting the cap): 10^11, about 15 minutes on one core at
 /// the loop's speed. The paper's full set is 3·10^10 per experiment in that worst case.
 pub const MAX_WORK: u64 = 100_000_000_000;
+/// The learner's work per repetition in primitive-step equivalents, per states²: its
+/// goal solves are one per state of the demonstrated components, each O(states ·
+/// sweeps). Measured: an L experiment on an open 128×128 world costs ≈ 7 s a
+/// repetition, ≈ 3 · states² steps at the loop's speed (≈ 10^8 steps a second).
+pub const LEARNER_STEPS_PER_STATE2: u64 = 3;
+
 /// Largest trailing window of the smoothed curve.
 pub const MAX_WINDOW: u32 = 100_000;
 /// Episodes at each end that the summary averages (fewer if the run is shorter).
@@ -117,6 +123,47 @@ impl Experiment {
                 "repetitions × sets × agent.episodes × agent.cap",
                 work,
                 format!("must be at most {MAX_WORK} primitive steps (the worst case)"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The work estimate of the whole experiment on a world of `n_states` states, in
+    /// primitive steps: every episode of every set and repetition at the cap, plus the
+    /// learner's goal solves ([`LEARNER_STEPS_PER_STATE2`] · states²) in each
+    /// repetition when some set is L or A+L. The learner's bank is kept between
+    /// repetitions on a thread when it fits ([`crate::options::KEEP_BANK_BYTES`]); then
+    /// it is counted once. At most [`MAX_WORK`].
+    pub fn check_work(&self, n_states: usize) -> Result<()> {
+        let reps = self.repetitions as u64;
+        let agents = self.sets.len() as u64 * self.agent.episodes as u64 * self.agent.cap as u64;
+        let s = n_states as u64;
+        let learner = if self.needs_learner() {
+            let per_rep = LEARNER_STEPS_PER_STATE2 * s * s;
+            let kept = s * s.div_ceil(2) <= crate::options::KEEP_BANK_BYTES as u64;
+            if kept {
+                per_rep
+            } else {
+                per_rep * reps
+            }
+        } else {
+            0
+        };
+        let work = reps * agents + learner;
+        if work > MAX_WORK {
+            return Err(Error::too_large(
+                "experiment",
+                format!(
+                    "an estimated work of {work:.2e} primitive steps (repetitions × sets × agent.episodes × agent.cap = {}{})",
+                    reps * agents,
+                    if learner > 0 {
+                        format!(", plus the learner's goal solves ≈ {learner:.2e} (≈ {LEARNER_STEPS_PER_STATE2} × states² = {} per repetition)", LEARNER_STEPS_PER_STATE2 * s * s)
+                    } else {
+                        String::new()
+                    }
+                ),
+                format!("{MAX_WORK:.0e} (≈ 15 minutes on one core)"),
+                "repetitions (or agent.episodes, agent.cap, the sets, the world's size)",
             ));
         }
         Ok(())

@@ -35,8 +35,20 @@ use crate::schema::{fields_of, Describe, Field, Int, Key, Num, Shape, U32_MAX};
 
 /// The largest k (number of learned subgoals).
 pub const MAX_K: usize = 64;
-/// The largest branch-and-bound node budget of the exact set mode.
-pub const MAX_EXACT_BUDGET: u64 = 100_000_000;
+/// The largest branch-and-bound node budget of the exact set mode: 10^6. A node costs
+/// up to ≈ 1.1 ms on a 128×128 world with hand-drawn demonstrations (it scans every
+/// candidate's coverage), so the budget bounds the search to ≈ 20 minutes there (the
+/// 10^8 allowed before was ≈ 30 hours); the default, 200 000, to ≈ 4 minutes.
+pub const MAX_EXACT_BUDGET: u64 = 1_000_000;
+/// The most candidate subgoals L may hold before reduction: 4096. Their Δ distance
+/// matrix is part of the result (`distances`), |L|² numbers at ≈ 64 bytes each at the
+/// peak (the matrix, its JSON values and its text), so the limit is ≈ 1.1 GB; checked
+/// as soon as L is known, before the distances are computed. (16 000 candidates, from
+/// 16 000 one-step demonstrations on an open 128×128 world, aborted natively at 7.9 GB
+/// and trapped wasm.)
+pub const MAX_CANDIDATES: usize = 4096;
+/// Peak bytes per entry of the distance matrix among the candidates, for messages.
+pub const BYTES_PER_DISTANCE: u64 = 64;
 
 /// Which set of subgoals L is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -69,7 +81,7 @@ pub struct LearnParams {
     pub consistency: Consistency,
     pub tie_break: TieBreak,
     pub set: SetMode,
-    /// Node budget of the exact set cover, 0..=1e8 (default 200 000).
+    /// Node budget of the exact set cover, 0..=1e6 (default 200 000).
     pub exact_budget: u64,
     /// DBSCAN radius in Δ units (default 3: two moves with p = 2/3).
     pub eps: f64,
@@ -113,7 +125,7 @@ pub const C: Num = Num {
     allowed: "must be in (0, 1e9]",
 };
 /// The range of `exact_budget`.
-pub const EXACT_BUDGET: Int = Int::worded(0, MAX_EXACT_BUDGET, "must be at most 100000000");
+pub const EXACT_BUDGET: Int = Int::worded(0, MAX_EXACT_BUDGET, "must be at most 1000000");
 /// The range of `eps` (DBSCAN's own check, [`super::dbscan::check_params`], agrees).
 pub const EPS: Num = Num {
     min: 0.0,
@@ -487,6 +499,7 @@ pub fn learn_with(
             (cover.chosen, Some(n), cover.proven_optimal, cover.nodes)
         }
     };
+    check_candidates(l_idx.len())?;
     let candidates: Vec<StateId> = l_idx.iter().map(|&i| goals[i]).collect();
     let distances = distances_among(&DeltaGraph::new(mdp), &candidates);
     let keys: Vec<u32> = candidates.iter().map(|s| s.0).collect();
@@ -527,6 +540,26 @@ pub fn learn_with(
         chosen,
         goals_solved,
     })
+}
+
+/// Refuses an L of more than [`MAX_CANDIDATES`] subgoals, before its distance matrix.
+pub fn check_candidates(n: usize) -> Result<()> {
+    if n <= MAX_CANDIDATES {
+        return Ok(());
+    }
+    let bytes = |n: usize| (n as u64).pow(2) * BYTES_PER_DISTANCE;
+    Err(Error::too_large(
+        "learn-options",
+        format!(
+            "L has {n} candidate subgoals, whose distance matrix needs ≈ {}",
+            crate::error::bytes_text(bytes(n))
+        ),
+        format!(
+            "{MAX_CANDIDATES} candidates (≈ {})",
+            crate::error::bytes_text(bytes(MAX_CANDIDATES))
+        ),
+        "the number of demonstrations (fewer or shorter ones give fewer candidates)",
+    ))
 }
 
 type Tabulated = (Vec<StateId>, ConsistencyTable, Vec<Vec<Segment>>);
