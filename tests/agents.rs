@@ -230,6 +230,51 @@ fn merge_refuses_gaps_overlaps_and_other_requests() {
     assert!(e.contains("fingerprint"), "{e}");
 }
 
+/// Issue 19, item 9: a merge refused an explicitly written default (`window: 20`) as
+/// "computed for another request". The fingerprint is of the request with its defaults
+/// left out, so writing one or not is the same request; a real change still differs.
+#[test]
+fn a_default_written_out_gives_the_same_fingerprint() {
+    let req = json!({"preset": "four-rooms-wall", "sets": ["A"], "repetitions": 2,
+        "agent": {"episodes": 5, "cap": 200}});
+    let fp = |r: &Value| {
+        let mut r = r.clone();
+        r["reps"] = json!([0, 1]);
+        let v: Value = serde_json::from_str(&run("experiment-slice", &r)).unwrap();
+        v["fingerprint"].as_str().unwrap().to_string()
+    };
+    let base = fp(&req);
+    let mut explicit = req.clone();
+    explicit["window"] = json!(20);
+    explicit["seed"] = json!(0);
+    explicit["agent"]["alpha"] = json!(0.1);
+    explicit["dynamics"] = json!({"gamma": 0.97, "rewards": {"pond": -10.0}});
+    explicit["options"] = json!({"goal_plan": {"tolerance": 1e-8}});
+    explicit["option_reward"] = json!(50);
+    explicit["subgoals"] = Value::Null;
+    assert_eq!(fp(&explicit), base);
+    // goal_plan's own default tolerance (1e-8) is not plan's (1e-10).
+    let mut other = req.clone();
+    other["options"] = json!({"goal_plan": {"tolerance": 1e-10}});
+    assert_ne!(fp(&other), base);
+    other = req.clone();
+    other["window"] = json!(21);
+    assert_ne!(fp(&other), base);
+    // The merge of slices of the short request, asked with the default written out.
+    let partials: Vec<Value> = [[0, 1], [1, 2]]
+        .iter()
+        .map(|r| {
+            let mut q = req.clone();
+            q["reps"] = json!(r);
+            serde_json::from_str(&run("experiment-slice", &q)).unwrap()
+        })
+        .collect();
+    let mut m = req.clone();
+    m["window"] = json!(20);
+    m["partials"] = Value::Array(partials);
+    run("experiment-merge", &m);
+}
+
 #[test]
 fn subgoal_runs_say_which_subgoals_each_set_held_in_its_repetitions() {
     // The experiment's count, through the JSON stage, against one made here from the

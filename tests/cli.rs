@@ -554,5 +554,8 @@ fn an_endless_stdin_is_refused_at_the_request_limit() {
     std::fs::remove_file(&path).unwrap();
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains(&format!("over the limit of {limit} bytes")), "{err}");
+    assert!(
+        err.contains(&format!("over the limit of {limit} bytes")),
+        "{err}"
+    );
 }

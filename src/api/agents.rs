@@ -90,19 +90,50 @@ struct Parsed {
 
 /// A hash of the request minus the keys that do not change results (`reps`,
 /// `threads`, `partials`), so that partial results of different requests are not
-/// merged by mistake. serde_json maps are sorted, so the text is canonical.
+/// merged by mistake. serde_json maps are sorted, so the text is canonical. The
+/// request is normalised first: a key (or a key of an object like `agent`) written
+/// with its default value, or null, is left out as if absent, so writing a default or
+/// leaving it out gives the same fingerprint (and a request that writes none hashes as
+/// it always did).
 fn fingerprint(req: &Map<String, Value>) -> String {
     let mut m = req.clone();
     for k in ["reps", "threads", "partials"] {
         m.remove(k);
     }
-    let text = format!("agents-v1 {}", Value::Object(m));
+    let m = match strip_defaults(&Value::Object(m), &super::schema::stage_defaults()) {
+        Some(v) => v,
+        None => Value::Object(Map::new()),
+    };
+    let text = format!("agents-v1 {m}");
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
         h ^= b as u64;
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
     format!("{h:016x}")
+}
+
+/// `v` without what equals `default` (`None` when all of it does): null is absent; an
+/// object loses the keys equal to the default's (recursively); numbers compare by
+/// value (`20` and `20.0`).
+fn strip_defaults(v: &Value, default: &Value) -> Option<Value> {
+    match (v, default) {
+        (Value::Null, _) => None,
+        (Value::Object(m), Value::Object(d)) => {
+            let kept: Map<String, Value> = m
+                .iter()
+                .filter_map(|(k, x)| match d.get(k) {
+                    Some(dx) => strip_defaults(x, dx).map(|y| (k.clone(), y)),
+                    None if x.is_null() => None,
+                    None => Some((k.clone(), x.clone())),
+                })
+                .collect();
+            (!kept.is_empty()).then_some(Value::Object(kept))
+        }
+        (Value::Number(a), Value::Number(b)) if a == b || a.as_f64() == b.as_f64() => None,
+        _ if v == default => None,
+        _ => Some(v.clone()),
+    }
 }
 
 fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {

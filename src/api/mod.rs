@@ -129,8 +129,9 @@ fn parse_object(request: &str) -> Result<Map<String, Value>> {
             request.len()
         )));
     }
-    let value: Value = serde_json::from_str(request)
-        .map_err(|e| Error::InvalidRequest(format!("malformed JSON request: {e}")))?;
+    let value: Value = crate::de::parse_unique_keys(request).map_err(|(e, duplicate)| {
+        Error::InvalidRequest(duplicate.unwrap_or_else(|| format!("malformed JSON request: {e}")))
+    })?;
     let Value::Object(map) = value else {
         return Err(Error::InvalidRequest(
             "the request must be a JSON object, like {\"preset\": \"four-rooms-pond\"}".into(),
@@ -435,6 +436,50 @@ mod tests {
         // Nested lists: the inner place too.
         let v = json!({"a": [1, 2], "b": [[1], [2, 3, -4], [5]]});
         assert_eq!(search::<Doc>(&v).0.unwrap().0, ".b[1][2]");
+    }
+
+    /// Issue 19, item 9: serde_json's map kept the last of two equal keys silently.
+    #[test]
+    fn a_key_given_twice_is_refused_with_its_place() {
+        for (req, want) in [
+            (
+                r#"{"preset": "four-rooms-wall", "seed": 1, "seed": 2}"#,
+                r#"key "seed" is given twice in the request"#,
+            ),
+            (
+                r#"{"preset": "four-rooms-wall", "plan": {"tolerance": 1e-9, "tolerance": 1e-3}}"#,
+                r#"key "tolerance" is given twice in plan"#,
+            ),
+            (
+                r#"{"preset": "four-rooms-wall", "demonstrations": [{"states": [1]}, {"a": 1, "b": {"c": 1, "c": 1}}]}"#,
+                r#"key "c" is given twice in demonstrations[1].b"#,
+            ),
+        ] {
+            let e = run("plan", req).unwrap_err().message();
+            assert!(e.starts_with(want), "{req}: {e}");
+        }
+        // Everything else parses as serde_json parses it: numbers exactly, malformed
+        // text with serde_json's message.
+        let v = crate::de::parse_unique_keys(
+            r#"{"a": [0.9999999999999999, -0, 18446744073709551615, -3, "x", null, true, {}]}"#,
+        )
+        .unwrap();
+        let direct: Value = serde_json::from_str(
+            r#"{"a": [0.9999999999999999, -0, 18446744073709551615, -3, "x", null, true, {}]}"#,
+        )
+        .unwrap();
+        assert_eq!(v, direct);
+        assert_eq!(v.to_string(), direct.to_string());
+        let e = run("plan", r#"{"a": 1"#).unwrap_err().message();
+        assert!(e.starts_with("malformed JSON request: EOF"), "{e}");
+        let e = run("plan", r#"{"a": 1} x"#).unwrap_err().message();
+        assert!(
+            e.starts_with("malformed JSON request: trailing characters"),
+            "{e}"
+        );
+        let deep = format!("{}{}", "[".repeat(200), "]".repeat(200));
+        let e = run("plan", &deep).unwrap_err().message();
+        assert!(e.contains("recursion limit"), "{e}");
     }
 
     #[test]

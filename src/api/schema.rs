@@ -320,7 +320,7 @@ const EXPERIMENT_KEYS: &[Key] = &[
 
 /// The defaults of every stage key that has one, by name (a name has the same default
 /// in every stage that reads it): each from the `Default` the stage falls back to.
-fn stage_defaults() -> Value {
+pub(super) fn stage_defaults() -> Value {
     let d = Experiment::default();
     let of = |v: std::result::Result<Value, serde_json::Error>| v.unwrap_or(Value::Null);
     obj(vec![
