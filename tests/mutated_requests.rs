@@ -284,3 +284,118 @@ fn the_mutator_changes_requests_and_reaches_every_kind_of_change() {
     }
     assert!(removed > 0 && added > 0 && arrays > 0 && replaced > 0);
 }
+
+/// RFC 7396: `patch` merged into `target` (null removes a key).
+fn merge_patch(target: &mut Value, patch: &Value) {
+    let Value::Object(p) = patch else {
+        *target = patch.clone();
+        return;
+    };
+    if !target.is_object() {
+        *target = json!({});
+    }
+    let t = target.as_object_mut().unwrap();
+    for (k, v) in p {
+        if v.is_null() {
+            t.remove(k);
+        } else {
+            merge_patch(t.entry(k.clone()).or_insert(Value::Null), v);
+        }
+    }
+}
+
+/// Issue 19: "valid but huge" mutants. Each corpus request gets, where its stage reads
+/// the keys, sizes that are valid one by one but whose estimate is over a limit (work,
+/// demonstration steps, the exact cover's budget): each must be refused by the
+/// estimate, with the limit in the message, before any of the work runs (the watchdog
+/// of [`run_case`] stays as a backstop; none comes near it).
+#[test]
+fn valid_but_huge_requests_are_refused_by_their_estimate() {
+    let many_steps = {
+        let n = options_playground::demos::MAX_TOTAL_STEPS / 2 + 1;
+        let one = json!({"states": vec![0; n], "actions": vec![0; n], "final_state": 0});
+        json!([one.clone(), one])
+    };
+    let open_128 = json!({"preset": "open-room", "map": null, "size": [128, 128],
+        "destination": null, "subgoals": null});
+    // (stages, patch, what the refusal says)
+    let huge: Vec<(&[&str], Value, &str)> = vec![
+        (
+            &[
+                "demos",
+                "learn-options",
+                "train",
+                "experiment",
+                "experiment-slice",
+            ],
+            json!({"demos": {"count": 1000, "cap": 250000}}),
+            "over the limit of 1000000 steps",
+        ),
+        (
+            &["segment", "learn-options"],
+            json!({"options": {"set": "exact", "exact_budget": 100000000u64}}),
+            "must be at most 1000000",
+        ),
+        (
+            &["segment", "learn-options"],
+            json!({"demonstrations": many_steps, "demos": null, "plan": null}),
+            "over the limit of 1000000 steps",
+        ),
+        (
+            &["experiment", "experiment-slice"],
+            {
+                let mut p = open_128.clone();
+                merge_patch(
+                    &mut p,
+                    &json!({"sets": ["L"], "repetitions": 10000,
+                        "agent": {"episodes": 1, "cap": 1}}),
+                );
+                p
+            },
+            "over the limit of 1e11",
+        ),
+        (
+            &["experiment", "experiment-slice"],
+            json!({"repetitions": 10000, "agent": {"episodes": 100000, "cap": 100000}}),
+            "must be at most",
+        ),
+    ];
+    let mut checked = 0;
+    for (stage, req) in corpus() {
+        if !huge.iter().any(|(s, _, _)| s.contains(&stage.as_str())) {
+            continue;
+        }
+        // Only requests valid as they are (the corpus also holds refused ones).
+        if api::run(&stage, &req.to_string()).is_err() {
+            continue;
+        }
+        for (stages, patch, want) in &huge {
+            if !stages.contains(&stage.as_str()) {
+                continue;
+            }
+            let mut r = req.clone();
+            // Generated demonstrations cannot be combined with given ones.
+            if patch.get("demos").is_some() {
+                r.as_object_mut().unwrap().remove("demonstrations");
+            }
+            merge_patch(&mut r, patch);
+            if stage == "experiment-slice" {
+                r["reps"] = json!([0, 1]);
+            }
+            let text = r.to_string();
+            let shown: String = text.chars().take(300).collect();
+            match api::run(&stage, &text) {
+                Ok(_) => panic!("{stage}: accepted a huge request: {shown}"),
+                Err(e) => {
+                    let msg = e.message();
+                    assert!(
+                        msg.contains(want),
+                        "{stage}: {msg:?} lacks {want:?}: {shown}"
+                    );
+                }
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= 12, "only {checked} huge mutants");
+}

@@ -73,6 +73,8 @@ fn learn_request<T>(
 pub(super) fn segment_stage(mut req: Map<String, Value>) -> Result<Value> {
     let w = World::take(&mut req)?;
     let params: LearnParams = take(&mut req, "options")?;
+    // The limits first (exact_budget), before the demonstrations are read.
+    params.validate()?;
     let demos = required_demos(&w.mdp, &mut req)?;
     finish(req, "segment")?;
     learn_request(&w, &demos, &params, |l, _| to_value(&SegmentResult::of(&l)))
