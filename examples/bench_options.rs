@@ -164,7 +164,7 @@ fn main() {
             l.sort();
             l.dedup();
             let t2 = Instant::now();
-            let d = distances_among(&DeltaGraph::new(&mdp), &l);
+            let d = distances_among(&DeltaGraph::new(&mdp), &l).unwrap();
             let t3 = Instant::now();
             let keys: Vec<u32> = l.iter().map(|s| s.0).collect();
             let c = dbscan(&d, &keys, params.eps, params.min_points).unwrap();

@@ -236,6 +236,21 @@ fn clip_quoted(msg: &str) -> String {
 mod tests {
     use super::*;
 
+    /// Issue 19, item 3: an allocation that cannot be had is the crate's error.
+    #[test]
+    fn a_failed_allocation_is_an_error_not_an_abort() {
+        let e = try_vec::<u64>(usize::MAX / 4, "the distance matrix among L").unwrap_err();
+        assert!(
+            e.message()
+                .starts_with("the distance matrix among L: an allocation of"),
+            "{e}"
+        );
+        assert!(e.message().contains("lower the request's sizes"), "{e}");
+        assert_eq!(try_vec::<u8>(10, "x").unwrap().capacity(), 10);
+        assert_eq!(bytes_text(512), "512 B");
+        assert_eq!(bytes_text(7_900_000_000), "7.9 GB");
+    }
+
     #[test]
     fn long_quoted_text_is_cut_in_messages() {
         let long = "x".repeat(5000);

@@ -64,14 +64,16 @@ fn solve_groups(mdp: &Mdp, c: f64, params: PlanParams, groups: &[usize]) -> Resu
     let n = mdp.n_states();
     let mut planner = GoalPlanner::new(mdp, c, params)?;
     let mut sets = vec![ActionSet::default(); LANES * n];
-    let mut rows = Vec::with_capacity(groups.len() * LANES);
+    let mut rows = crate::error::try_vec(groups.len() * LANES, "the policy bank")?;
     for &group in groups {
         let batch: Vec<StateId> = group_goals(group, n).map(|g| StateId(g as u32)).collect();
         let sets = &mut sets[..batch.len() * n];
         planner.solve_batch(&batch, sets);
         for (i, &g) in batch.iter().enumerate() {
             let src = &sets[i * n..(i + 1) * n];
-            let mut packed = vec![0u8; n.div_ceil(2)].into_boxed_slice();
+            let mut packed = crate::error::try_vec(n.div_ceil(2), "the policy bank")?;
+            packed.resize(n.div_ceil(2), 0u8);
+            let mut packed = packed.into_boxed_slice();
             for (s, set) in src.iter().enumerate() {
                 packed[s / 2] |= set.0 << ((s & 1) * 4);
             }
@@ -197,7 +199,10 @@ impl PolicyBank {
     pub fn solve_packed(mdp: &Mdp, c: f64, params: PlanParams, groups: &[u32]) -> Result<Vec<u8>> {
         let groups = check_groups(mdp.n_states(), groups)?;
         let solved = solve_groups(mdp, c, params, &groups)?;
-        let mut out = Vec::with_capacity(solved.rows.len() * mdp.n_states().div_ceil(2));
+        let mut out = crate::error::try_vec(
+            solved.rows.len() * mdp.n_states().div_ceil(2),
+            "the solved goal groups",
+        )?;
         for (_, row) in &solved.rows {
             out.extend_from_slice(row);
         }

@@ -14,6 +14,7 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+use crate::error::{try_vec, Result};
 use crate::mdp::{Action, Mdp, StateId};
 
 /// The Δ graph: per state, its out-edges (successor, Δ) to other states.
@@ -75,8 +76,9 @@ impl PartialOrd for Entry {
 }
 
 /// The shortest-path distances `d[i][j]` from `members[i]` to `members[j]` over the Δ
-/// graph (+∞ where unreachable, 0 on the diagonal).
-pub fn distances_among(graph: &DeltaGraph, members: &[StateId]) -> Vec<Vec<f64>> {
+/// graph (+∞ where unreachable, 0 on the diagonal). The matrix is allocated fallibly:
+/// a failure is the crate's error, not an abort.
+pub fn distances_among(graph: &DeltaGraph, members: &[StateId]) -> Result<Vec<Vec<f64>>> {
     let n = graph.n_states();
     let mut index = vec![usize::MAX; n];
     for (i, m) in members.iter().enumerate() {
@@ -85,9 +87,10 @@ pub fn distances_among(graph: &DeltaGraph, members: &[StateId]) -> Vec<Vec<f64>>
     let mut dist = vec![f64::INFINITY; n];
     let mut touched: Vec<u32> = Vec::new();
     let mut heap = BinaryHeap::new();
-    let mut out = Vec::with_capacity(members.len());
+    let mut out = try_vec(members.len(), "the distance matrix among L")?;
     for &src in members {
-        let mut row = vec![f64::INFINITY; members.len()];
+        let mut row = try_vec(members.len(), "the distance matrix among L")?;
+        row.resize(members.len(), f64::INFINITY);
         let mut left = members.len();
         dist[src.idx()] = 0.0;
         touched.push(src.0);
@@ -122,7 +125,7 @@ pub fn distances_among(graph: &DeltaGraph, members: &[StateId]) -> Vec<Vec<f64>>
         touched.clear();
         out.push(row);
     }
-    out
+    Ok(out)
 }
 
 /// All-pairs shortest paths by Floyd–Warshall (O(S³)): the paper's method, kept as the
@@ -168,7 +171,7 @@ mod tests {
         let g = DeltaGraph::new(&m);
         assert_eq!(g.delta(StateId(0), StateId(1)), 1.5);
         assert_eq!(g.delta(StateId(0), StateId(2)), f64::INFINITY);
-        let d = distances_among(&g, &[StateId(0), StateId(2), StateId(5)]);
+        let d = distances_among(&g, &[StateId(0), StateId(2), StateId(5)]).unwrap();
         assert_eq!(d[0], vec![0.0, 3.0, 4.5]);
         assert_eq!(d[2], vec![4.5, 1.5, 0.0]);
     }
@@ -176,7 +179,7 @@ mod tests {
     #[test]
     fn walled_off_states_are_infinitely_far() {
         let m = Mdp::new(&Grid::from_ascii("G#.\n##.").unwrap(), Dynamics::default()).unwrap();
-        let d = distances_among(&DeltaGraph::new(&m), &[StateId(0), StateId(1)]);
+        let d = distances_among(&DeltaGraph::new(&m), &[StateId(0), StateId(1)]).unwrap();
         assert_eq!(d, vec![vec![0.0, f64::INFINITY], vec![f64::INFINITY, 0.0]]);
     }
 
@@ -190,7 +193,7 @@ mod tests {
         let g = DeltaGraph::new(&m);
         let all = floyd_warshall(&g);
         let members: Vec<StateId> = (0..m.n_states() as u32).step_by(7).map(StateId).collect();
-        let d = distances_among(&g, &members);
+        let d = distances_among(&g, &members).unwrap();
         for (i, a) in members.iter().enumerate() {
             for (j, b) in members.iter().enumerate() {
                 assert_eq!(d[i][j], all[a.idx()][b.idx()]);
@@ -221,7 +224,7 @@ mod tests {
             let all = floyd_warshall(&g);
             let members: Vec<StateId> = (0..m.n_states() as u32)
                 .filter(|&s| pick[s as usize]).map(StateId).collect();
-            let d = distances_among(&g, &members);
+            let d = distances_among(&g, &members).unwrap();
             for (i, a) in members.iter().enumerate() {
                 for (j, b) in members.iter().enumerate() {
                     let (x, y) = (d[i][j], all[a.idx()][b.idx()]);

@@ -501,7 +501,7 @@ pub fn learn_with(
     };
     check_candidates(l_idx.len())?;
     let candidates: Vec<StateId> = l_idx.iter().map(|&i| goals[i]).collect();
-    let distances = distances_among(&DeltaGraph::new(mdp), &candidates);
+    let distances = distances_among(&DeltaGraph::new(mdp), &candidates)?;
     let keys: Vec<u32> = candidates.iter().map(|s| s.0).collect();
     let cl = dbscan(&distances, &keys, params.eps, params.min_points)?;
     let clusters: Vec<Vec<StateId>> = cl
