@@ -38,6 +38,37 @@ for (const [i, { stage, request }] of requests.entries()) {
   const r = compare(String(i), stage, JSON.stringify(request));
   if (r.ok) console.log(`ok   ${i} ${stage} (${r.bytes} bytes identical)`);
 }
+// Issue 19's probes: valid requests over a limit, refused by the estimate before the
+// work starts, with the same message natively and in wasm (each once aborted natively
+// or trapped the module).
+const oneStep = [];
+for (let r = 0; r < 68; r++) {
+  for (let c = 0; c < 67; c++) {
+    const s = r * 68 + c;
+    if (s !== 0) oneStep.push({ states: [s], actions: [2], final_state: s + 1 });
+  }
+}
+const longDemo = { states: Array(500001).fill(0), actions: Array(500001).fill(0), final_state: 0 };
+const refusals = [
+  ['learn-options', { preset: 'open-room', size: [70, 70], destination: [1, 1], demonstrations: oneStep }, 'over the limit of 4096 candidates'],
+  ['demos', { preset: 'four-rooms-pond', demos: { count: 1000, cap: 1001 } }, 'over the limit of 1000000 steps'],
+  ['segment', { preset: 'four-rooms-pond', demonstrations: [longDemo, longDemo] }, 'over the limit of 1000000 steps'],
+  ['learn-options', { preset: 'four-rooms-pond', options: { set: 'exact', exact_budget: 100000000 } }, 'at most 1000000'],
+  ['experiment-slice', { preset: 'open-room', size: [128, 128], sets: ['L'], repetitions: 10000, reps: [0, 1], agent: { episodes: 1, cap: 1 } }, 'over the limit of 1e11'],
+];
+for (const [i, [stage, request, want]] of refusals.entries()) {
+  const json = JSON.stringify(request);
+  const r = compare(`refusal ${i}`, stage, json);
+  let msg = '';
+  try { wasm.run(stage, json); } catch (e) { msg = e.message; }
+  if (r.ok && !r.accepted && msg.includes(want)) console.log(`ok   refusal ${i} ${stage} (the same message, with its limit)`);
+  else if (r.ok) { failed++; console.log(`FAIL refusal ${i} ${stage}: ${msg || 'accepted'} (wanted ${want})`); }
+}
+for (const [stage, text, want] of [['plan', '{"preset": "four-rooms-wall", "seed": 1, "seed": 2}', 'given twice']]) {
+  const r = compare('duplicate key', stage, text);
+  if (r.ok && !r.accepted) console.log('ok   duplicate key (the same message)');
+  else if (r.ok) { failed++; console.log(`FAIL duplicate key accepted (${want})`); }
+}
 const fixedFailed = failed;
 console.log(`${requests.length - failed}/${requests.length} requests byte-identical natively and in wasm under Node`);
 
