@@ -151,3 +151,39 @@ fn threads_are_capped_to_the_cores_and_their_memory() {
     assert!(runner.threads_for(0, 1024) <= cores);
     assert_eq!(runner.threads_for(1024, 1), 1);
 }
+
+/// An open 128² world at p 0.26, γ 0.999, tie-break lowest (no end-state shortcut: every
+/// goal is solved) did not finish in 400 s. The goal solves' estimate (goals × states ×
+/// a bound on the sweeps) refuses it once the goals to solve are known, before any is
+/// solved. The demonstrations here are few: their number does not change the goals.
+#[test]
+fn slow_goal_solves_are_refused_before_they_start() {
+    let req = json!({"preset": "open-room", "size": [128, 128],
+        "dynamics": {"p_intended": 0.26, "gamma": 0.999},
+        "demos": {"count": 2, "cap": 50},
+        "options": {"tie_break": "lowest"}});
+    let e = refused("learn-options", &req);
+    assert!(
+        e.starts_with("learn-options: an estimated 4.64e12 state updates (15876 goal MDPs"),
+        "{e}"
+    );
+    assert!(e.contains("over the limit of 1.5e12"), "{e}");
+    assert!(e.contains("lower dynamics.gamma"), "{e}");
+    let groups = api::learn_options_groups(&req.to_string())
+        .unwrap_err()
+        .message();
+    assert_eq!(groups, e);
+    // γ = 0.99 is within it (the sweeps bound: 1 833).
+    let plan = options_playground::plan::PlanParams {
+        tolerance: 1e-8,
+        ..Default::default()
+    };
+    assert_eq!(
+        options_playground::options::learn::sweeps_bound(0.99, &plan),
+        1833
+    );
+    assert_eq!(
+        options_playground::options::learn::sweeps_bound(0.0, &plan),
+        1
+    );
+}

@@ -47,6 +47,14 @@ pub const MAX_EXACT_BUDGET: u64 = 1_000_000;
 /// 16 000 one-step demonstrations on an open 128×128 world, aborted natively at 7.9 GB
 /// and trapped wasm.)
 pub const MAX_CANDIDATES: usize = 4096;
+/// The most work the goal solves of one `learn-options` call may be estimated at, in
+/// state updates: goals to solve × states × a bound on the sweeps of each
+/// ([`sweeps_bound`]). 1.5·10^12 is ≈ 10 × every goal of the open 128×128 world at the
+/// defaults (15 876² states × 605 sweeps ≈ 1.5·10^11, ≈ 7 s natively), so about a
+/// minute or two; γ = 0.999 there (≈ 18 400 sweeps, 4.6·10^12) is over it (one such
+/// request did not finish in 400 s). Checked when the goals to solve are known: after
+/// the end-state shortcut, which needs only the final states' goals, has failed.
+pub const MAX_GOAL_WORK: u64 = 1_500_000_000_000;
 /// Peak bytes per entry of the distance matrix among the candidates, for messages.
 pub const BYTES_PER_DISTANCE: u64 = 64;
 
@@ -414,7 +422,15 @@ pub fn groups_to_solve(
     if end_state_shortcut(bank, mdp, demos, params)?.is_some() {
         return Ok(Vec::new());
     }
-    Ok(bank.missing_groups(&needed_goals(mdp, demos)))
+    let goals = needed_goals(mdp, demos);
+    check_goal_work(mdp, missing_goals(bank, mdp, &goals), params)?;
+    Ok(bank.missing_groups(&goals))
+}
+
+/// How many goals [`PolicyBank::ensure`] would solve for `goals` (whole canonical
+/// groups of them).
+fn missing_goals(bank: &PolicyBank, mdp: &Mdp, goals: &[StateId]) -> usize {
+    (bank.missing_groups(goals).len() * crate::plan::LANES).min(mdp.n_states())
 }
 
 /// The checks [`learn_with`] makes on its bank and demonstrations.
@@ -458,6 +474,7 @@ pub fn learn_with(
         Some(found) => found,
         None => {
             let goals = needed_goals(mdp, demos);
+            check_goal_work(mdp, missing_goals(bank, mdp, &goals), params)?;
             bank.ensure(mdp, &goals)?;
             let table = ConsistencyTable::new(mdp, bank, &goals, demos, params.consistency);
             let all: Vec<usize> = (0..goals.len()).collect();
@@ -540,6 +557,40 @@ pub fn learn_with(
         chosen,
         goals_solved,
     })
+}
+
+/// A bound on the sweeps one goal solve takes: plain value iteration's contraction,
+/// the sweeps until γ^n ≤ `goal_plan.tolerance` (relative), at most `max_sweeps` (the
+/// solver's Gauss–Seidel order usually needs far fewer). By repeated multiplication, so
+/// the same on every platform.
+pub fn sweeps_bound(gamma: f64, plan: &PlanParams) -> u64 {
+    let (mut x, mut n) = (1.0f64, 0u64);
+    while x > plan.tolerance && n < plan.max_sweeps as u64 {
+        x *= gamma;
+        n += 1;
+    }
+    n.max(1)
+}
+
+/// Refuses goal solves estimated over [`MAX_GOAL_WORK`]: `n_goals` goal MDPs of the
+/// world's states, each within [`sweeps_bound`] sweeps.
+pub fn check_goal_work(mdp: &Mdp, n_goals: usize, params: &LearnParams) -> Result<()> {
+    let s = mdp.n_states() as u64;
+    let sweeps = sweeps_bound(mdp.gamma(), &params.goal_plan);
+    let work = (n_goals as u64).saturating_mul(s).saturating_mul(sweeps);
+    if work <= MAX_GOAL_WORK {
+        return Ok(());
+    }
+    Err(Error::too_large(
+        "learn-options",
+        format!(
+            "an estimated {work:.2e} state updates ({n_goals} goal MDPs of {s} states, each within ≈ {sweeps} sweeps at γ = {}, goal_plan.tolerance = {:e})",
+            mdp.gamma(),
+            params.goal_plan.tolerance
+        ),
+        format!("{MAX_GOAL_WORK:.1e} (≈ 10 × every goal of the 128×128 world at the defaults)"),
+        "dynamics.gamma, goal_plan.max_sweeps or the world's size",
+    ))
 }
 
 /// Refuses an L of more than [`MAX_CANDIDATES`] subgoals, before its distance matrix.
