@@ -127,28 +127,28 @@ impl Search<'_> {
 
 /// A minimum cover of the union of `sets` (bit sets of `n_elements` elements) by as
 /// few of them as possible, exact within `budget` search nodes. `incumbent` is a
-/// known cover (indices), used as the starting upper bound if it is one.
-pub fn min_cover(sets: &[Bits], n_elements: usize, incumbent: &[usize], budget: u64) -> Cover {
+/// known cover (indices), used as the starting upper bound if it is one. The sets are
+/// borrowed (the consistency table's rows), not copied; only those kept after the
+/// reduction are.
+pub fn min_cover(sets: &[&[u64]], n_elements: usize, incumbent: &[usize], budget: u64) -> Cover {
     let words = n_elements.div_ceil(64);
     let mut universe = vec![0u64; words];
     for s in sets {
-        for (u, x) in universe.iter_mut().zip(s) {
+        for (u, x) in universe.iter_mut().zip(s.iter()) {
             *u |= x;
         }
     }
     // Reduction: merge identical sets (keep the lowest index), drop strict subsets.
-    let mut order: Vec<usize> = (0..sets.len())
-        .filter(|&i| popcount(&sets[i]) > 0)
-        .collect();
-    order.sort_by(|&a, &b| popcount(&sets[b]).cmp(&popcount(&sets[a])).then(a.cmp(&b)));
+    let mut order: Vec<usize> = (0..sets.len()).filter(|&i| popcount(sets[i]) > 0).collect();
+    order.sort_by(|&a, &b| popcount(sets[b]).cmp(&popcount(sets[a])).then(a.cmp(&b)));
     let mut kept: Vec<usize> = Vec::new();
     for &i in &order {
-        if !kept.iter().any(|&k| subset(&sets[i], &sets[k])) {
+        if !kept.iter().any(|&k| subset(sets[i], sets[k])) {
             kept.push(i);
         }
     }
     kept.sort_unstable();
-    let reduced: Vec<Bits> = kept.iter().map(|&i| sets[i].clone()).collect();
+    let reduced: Vec<Bits> = kept.iter().map(|&i| sets[i].to_vec()).collect();
     let mut covering = vec![Vec::new(); n_elements];
     for (r, s) in reduced.iter().enumerate() {
         for (e, cov) in covering.iter_mut().enumerate() {
@@ -161,7 +161,7 @@ pub fn min_cover(sets: &[Bits], n_elements: usize, incumbent: &[usize], budget: 
     let covers = |idx: &[usize]| {
         let mut u = vec![0u64; words];
         for &i in idx {
-            for (a, x) in u.iter_mut().zip(&sets[i]) {
+            for (a, x) in u.iter_mut().zip(sets[i].iter()) {
                 *a |= x;
             }
         }
@@ -220,6 +220,10 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    fn refs(sets: &[Bits]) -> Vec<&[u64]> {
+        sets.iter().map(|s| s.as_slice()).collect()
+    }
+
     fn bits(elems: &[usize], n: usize) -> Bits {
         let mut b = vec![0u64; n.div_ceil(64)];
         for &e in elems {
@@ -266,7 +270,7 @@ mod tests {
             bits(&[0], n),
             bits(&[5], n),
         ];
-        let c = min_cover(&sets, n, &[2, 3, 4], 1000);
+        let c = min_cover(&refs(&sets), n, &[2, 3, 4], 1000);
         assert_eq!(c.chosen, vec![0, 1]);
         assert!(c.proven_optimal);
     }
@@ -281,7 +285,7 @@ mod tests {
             bits(&[0], n),
             bits(&[5], n),
         ];
-        let c = min_cover(&sets, n, &[2, 3, 4], 0);
+        let c = min_cover(&refs(&sets), n, &[2, 3, 4], 0);
         assert!(!c.proven_optimal);
         assert!(c.chosen.len() <= 3);
     }
@@ -295,7 +299,7 @@ mod tests {
             let sets: Vec<Bits> = raw.iter().map(|e| bits(e, n)).collect();
             prop_assume!(sets.iter().any(|s| popcount(s) > 0));
             let all: Vec<usize> = (0..sets.len()).collect();
-            let c = min_cover(&sets, n, &all, 1_000_000);
+            let c = min_cover(&refs(&sets), n, &all, 1_000_000);
             prop_assert!(c.proven_optimal);
             prop_assert_eq!(c.chosen.len(), brute_force(&sets, n));
             // It is a cover.

@@ -500,7 +500,7 @@ pub fn learn_with(
     let (l_idx, exact_size, proven_optimal, exact_nodes) = match params.set {
         SetMode::Greedy => (greedy, None, false, 0),
         SetMode::Exact => {
-            let rows: Vec<Vec<u64>> = (0..goals.len()).map(|i| table.row(i).to_vec()).collect();
+            let rows: Vec<&[u64]> = (0..goals.len()).map(|i| table.row(i)).collect();
             let cover = min_cover(&rows, table.pairs.len(), &greedy, params.exact_budget);
             // Re-segment with L's options only (fewest segments given L).
             let mut rng = Rng::stream(seed, &[stream::SEGMENT]);
