@@ -55,6 +55,7 @@ const refusals = [
   ['segment', { preset: 'four-rooms-pond', demonstrations: [longDemo, longDemo] }, 'over the limit of 1000000 steps'],
   ['learn-options', { preset: 'four-rooms-pond', options: { set: 'exact', exact_budget: 100000000 } }, 'at most 1000000'],
   ['experiment-slice', { preset: 'open-room', size: [128, 128], sets: ['L'], repetitions: 10000, reps: [0, 1], agent: { episodes: 1, cap: 1 } }, 'over the limit of 1e11'],
+  ['learn-options', { preset: 'open-room', size: [128, 128], dynamics: { p_intended: 0.26, gamma: 0.999 }, demos: { count: 2, cap: 50 }, options: { tie_break: 'lowest' } }, 'over the limit of 1.5e12'],
 ];
 for (const [i, [stage, request, want]] of refusals.entries()) {
   const json = JSON.stringify(request);
