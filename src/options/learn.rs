@@ -35,8 +35,28 @@ use crate::schema::{fields_of, Describe, Field, Int, Key, Num, Shape, U32_MAX};
 
 /// The largest k (number of learned subgoals).
 pub const MAX_K: usize = 64;
-/// The largest branch-and-bound node budget of the exact set mode.
-pub const MAX_EXACT_BUDGET: u64 = 100_000_000;
+/// The largest branch-and-bound node budget of the exact set mode: 10^6. A node costs
+/// up to ≈ 1.1 ms on a 128×128 world with hand-drawn demonstrations (it scans every
+/// candidate's coverage), so the budget bounds the search to ≈ 20 minutes there (the
+/// 10^8 allowed before was ≈ 30 hours); the default, 200 000, to ≈ 4 minutes.
+pub const MAX_EXACT_BUDGET: u64 = 1_000_000;
+/// The most candidate subgoals L may hold before reduction: 4096. Their Δ distance
+/// matrix is part of the result (`distances`), |L|² numbers at ≈ 64 bytes each at the
+/// peak (the matrix, its JSON values and its text), so the limit is ≈ 1.1 GB; checked
+/// as soon as L is known, before the distances are computed. (16 000 candidates, from
+/// 16 000 one-step demonstrations on an open 128×128 world, aborted natively at 7.9 GB
+/// and trapped wasm.)
+pub const MAX_CANDIDATES: usize = 4096;
+/// The most work the goal solves of one `learn-options` call may be estimated at, in
+/// state updates: goals to solve × states × a bound on the sweeps of each
+/// ([`sweeps_bound`]). 1.5·10^12 is ≈ 10 × every goal of the open 128×128 world at the
+/// defaults (15 876² states × 605 sweeps ≈ 1.5·10^11, ≈ 7 s natively), so about a
+/// minute or two; γ = 0.999 there (≈ 18 400 sweeps, 4.6·10^12) is over it (one such
+/// request did not finish in 400 s). Checked when the goals to solve are known: after
+/// the end-state shortcut, which needs only the final states' goals, has failed.
+pub const MAX_GOAL_WORK: u64 = 1_500_000_000_000;
+/// Peak bytes per entry of the distance matrix among the candidates, for messages.
+pub const BYTES_PER_DISTANCE: u64 = 64;
 
 /// Which set of subgoals L is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -69,7 +89,7 @@ pub struct LearnParams {
     pub consistency: Consistency,
     pub tie_break: TieBreak,
     pub set: SetMode,
-    /// Node budget of the exact set cover, 0..=1e8 (default 200 000).
+    /// Node budget of the exact set cover, 0..=1e6 (default 200 000).
     pub exact_budget: u64,
     /// DBSCAN radius in Δ units (default 3: two moves with p = 2/3).
     pub eps: f64,
@@ -113,7 +133,7 @@ pub const C: Num = Num {
     allowed: "must be in (0, 1e9]",
 };
 /// The range of `exact_budget`.
-pub const EXACT_BUDGET: Int = Int::worded(0, MAX_EXACT_BUDGET, "must be at most 100000000");
+pub const EXACT_BUDGET: Int = Int::worded(0, MAX_EXACT_BUDGET, "must be at most 1000000");
 /// The range of `eps` (DBSCAN's own check, [`super::dbscan::check_params`], agrees).
 pub const EPS: Num = Num {
     min: 0.0,
@@ -402,7 +422,15 @@ pub fn groups_to_solve(
     if end_state_shortcut(bank, mdp, demos, params)?.is_some() {
         return Ok(Vec::new());
     }
-    Ok(bank.missing_groups(&needed_goals(mdp, demos)))
+    let goals = needed_goals(mdp, demos);
+    check_goal_work(mdp, missing_goals(bank, mdp, &goals), params)?;
+    Ok(bank.missing_groups(&goals))
+}
+
+/// How many goals [`PolicyBank::ensure`] would solve for `goals` (whole canonical
+/// groups of them).
+fn missing_goals(bank: &PolicyBank, mdp: &Mdp, goals: &[StateId]) -> usize {
+    (bank.missing_groups(goals).len() * crate::plan::LANES).min(mdp.n_states())
 }
 
 /// The checks [`learn_with`] makes on its bank and demonstrations.
@@ -446,6 +474,7 @@ pub fn learn_with(
         Some(found) => found,
         None => {
             let goals = needed_goals(mdp, demos);
+            check_goal_work(mdp, missing_goals(bank, mdp, &goals), params)?;
             bank.ensure(mdp, &goals)?;
             let table = ConsistencyTable::new(mdp, bank, &goals, demos, params.consistency);
             let all: Vec<usize> = (0..goals.len()).collect();
@@ -471,7 +500,7 @@ pub fn learn_with(
     let (l_idx, exact_size, proven_optimal, exact_nodes) = match params.set {
         SetMode::Greedy => (greedy, None, false, 0),
         SetMode::Exact => {
-            let rows: Vec<Vec<u64>> = (0..goals.len()).map(|i| table.row(i).to_vec()).collect();
+            let rows: Vec<&[u64]> = (0..goals.len()).map(|i| table.row(i)).collect();
             let cover = min_cover(&rows, table.pairs.len(), &greedy, params.exact_budget);
             // Re-segment with L's options only (fewest segments given L).
             let mut rng = Rng::stream(seed, &[stream::SEGMENT]);
@@ -487,8 +516,9 @@ pub fn learn_with(
             (cover.chosen, Some(n), cover.proven_optimal, cover.nodes)
         }
     };
+    check_candidates(l_idx.len())?;
     let candidates: Vec<StateId> = l_idx.iter().map(|&i| goals[i]).collect();
-    let distances = distances_among(&DeltaGraph::new(mdp), &candidates);
+    let distances = distances_among(&DeltaGraph::new(mdp), &candidates)?;
     let keys: Vec<u32> = candidates.iter().map(|s| s.0).collect();
     let cl = dbscan(&distances, &keys, params.eps, params.min_points)?;
     let clusters: Vec<Vec<StateId>> = cl
@@ -527,6 +557,60 @@ pub fn learn_with(
         chosen,
         goals_solved,
     })
+}
+
+/// A bound on the sweeps one goal solve takes: plain value iteration's contraction,
+/// the sweeps until γ^n ≤ `goal_plan.tolerance` (relative), at most `max_sweeps` (the
+/// solver's Gauss–Seidel order usually needs far fewer). By repeated multiplication, so
+/// the same on every platform.
+pub fn sweeps_bound(gamma: f64, plan: &PlanParams) -> u64 {
+    let (mut x, mut n) = (1.0f64, 0u64);
+    while x > plan.tolerance && n < plan.max_sweeps as u64 {
+        x *= gamma;
+        n += 1;
+    }
+    n.max(1)
+}
+
+/// Refuses goal solves estimated over [`MAX_GOAL_WORK`]: `n_goals` goal MDPs of the
+/// world's states, each within [`sweeps_bound`] sweeps.
+pub fn check_goal_work(mdp: &Mdp, n_goals: usize, params: &LearnParams) -> Result<()> {
+    let s = mdp.n_states() as u64;
+    let sweeps = sweeps_bound(mdp.gamma(), &params.goal_plan);
+    let work = (n_goals as u64).saturating_mul(s).saturating_mul(sweeps);
+    if work <= MAX_GOAL_WORK {
+        return Ok(());
+    }
+    Err(Error::too_large(
+        "learn-options",
+        format!(
+            "an estimated {work:.2e} state updates ({n_goals} goal MDPs of {s} states, each within ≈ {sweeps} sweeps at γ = {}, goal_plan.tolerance = {:e})",
+            mdp.gamma(),
+            params.goal_plan.tolerance
+        ),
+        format!("{MAX_GOAL_WORK:.1e} (≈ 10 × every goal of the 128×128 world at the defaults)"),
+        "dynamics.gamma, goal_plan.max_sweeps or the world's size",
+    ))
+}
+
+/// Refuses an L of more than [`MAX_CANDIDATES`] subgoals, before its distance matrix.
+pub fn check_candidates(n: usize) -> Result<()> {
+    if n <= MAX_CANDIDATES {
+        return Ok(());
+    }
+    let bytes = |n: usize| (n as u64).pow(2) * BYTES_PER_DISTANCE;
+    Err(Error::too_large(
+        "learn-options",
+        format!(
+            "L has {n} candidate subgoals, whose distance matrix needs ≈ {}",
+            crate::error::bytes_text(bytes(n))
+        ),
+        format!(
+            "{MAX_CANDIDATES} candidates (≈ {})",
+            crate::error::bytes_text(bytes(MAX_CANDIDATES))
+        ),
+        "the number of demonstrations (fewer or shorter ones give fewer candidates)",
+    ))
 }
 
 type Tabulated = (Vec<StateId>, ConsistencyTable, Vec<Vec<Segment>>);
