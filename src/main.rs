@@ -11,6 +11,8 @@ use std::process::ExitCode;
 
 use options_playground::api;
 
+mod sweep_cli;
+
 const USAGE: &str = "usage: options-playground <stage> [request.json | -]\n\
 reads a JSON request (from the file, or stdin) and prints the JSON result;\n\
 see docs/api.md for the request and result of each stage";
@@ -19,9 +21,16 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.as_slice() {
         [flag] if flag == "-h" || flag == "--help" => {
-            println!("{USAGE}\nstages: {}", api::STAGES.join(", "));
+            println!(
+                "{USAGE}\nstages: {}\n{}",
+                api::STAGES.join(", "),
+                sweep_cli::USAGE
+            );
             ExitCode::SUCCESS
         }
+        // The sweep commands (src/sweep_cli.rs, docs/sweeps.md).
+        [cmd, rest @ ..] if cmd == "sweep" => sweep_cli::sweep(rest),
+        [cmd, rest @ ..] if cmd == "run-slice" => sweep_cli::run_slice(rest),
         [flag] if flag == "-V" || flag == "--version" => {
             println!("options-playground {}", env!("CARGO_PKG_VERSION"));
             ExitCode::SUCCESS

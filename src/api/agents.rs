@@ -81,17 +81,17 @@ fn parse_set(v: Value, w: &World, place: &str) -> Result<SetSpec> {
 }
 
 /// The experiment keys of a request (everything but the world and the stage's own).
-struct Parsed {
-    world: World,
-    exp: Experiment,
-    options: Value,
+pub(super) struct Parsed {
+    pub(super) world: World,
+    pub(super) exp: Experiment,
+    pub(super) options: Value,
     threads: usize,
 }
 
 /// A hash of the request minus the keys that do not change results (`reps`,
 /// `threads`, `partials`), so that partial results of different requests are not
 /// merged by mistake. serde_json maps are sorted, so the text is canonical.
-fn fingerprint(req: &Map<String, Value>) -> String {
+pub(super) fn fingerprint(req: &Map<String, Value>) -> String {
     let mut m = req.clone();
     for k in ["reps", "threads", "partials"] {
         m.remove(k);
@@ -105,7 +105,7 @@ fn fingerprint(req: &Map<String, Value>) -> String {
     format!("{h:016x}")
 }
 
-fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
+pub(super) fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
     let world = World::take(req)?;
     let sets: Option<Vec<Value>> = take_opt(req, "sets")?;
     let sets = match sets {
@@ -227,7 +227,7 @@ fn output_dir(_dir: &str) -> Result<std::path::PathBuf> {
 
 /// Writes `<stem>.csv` and `<stem>.svg` (titled `title`) under `dir`; returns their paths.
 #[cfg(not(target_arch = "wasm32"))]
-fn write_plots(
+pub(super) fn write_plots(
     dir: &std::path::Path,
     stem: &str,
     results: &Results,
@@ -312,7 +312,7 @@ pub(super) fn merge_stage(mut req: Map<String, Value>) -> Result<Value> {
 /// An experiment's results as the stages return them, with the destination's cell
 /// `[row, col]` (so the result says where its runs went, as `paper`'s do, and the
 /// summary table can count the runs whose L holds it).
-fn results_value(p: &Parsed, results: &Results) -> Result<Value> {
+pub(super) fn results_value(p: &Parsed, results: &Results) -> Result<Value> {
     let mut v = to_value(results)?;
     if let Value::Object(m) = &mut v {
         m.insert("destination".into(), json!(destination_of(p)));
@@ -320,7 +320,7 @@ fn results_value(p: &Parsed, results: &Results) -> Result<Value> {
     Ok(v)
 }
 
-fn destination_of(p: &Parsed) -> [u64; 2] {
+pub(super) fn destination_of(p: &Parsed) -> [u64; 2] {
     let d = p.world.mdp.coord(p.world.mdp.destination());
     [d.row as u64, d.col as u64]
 }
@@ -471,7 +471,7 @@ fn take_change(req: &mut Map<String, Value>, reading: Reading, scale: Scale) -> 
 
 /// RFC 7396: `patch` merged into `target` (an object patch merges key by key into an
 /// object, `null` removing the key; any other patch replaces the target).
-fn merge_patch(target: &mut Value, patch: &Value) {
+pub(super) fn merge_patch(target: &mut Value, patch: &Value) {
     let Value::Object(p) = patch else {
         *target = patch.clone();
         return;

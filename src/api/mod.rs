@@ -16,6 +16,9 @@
 mod agents;
 mod options;
 pub mod schema;
+/// Sweeps: plans, slices and merges of many experiments (command line only).
+#[cfg(not(target_arch = "wasm32"))]
+pub mod sweep;
 mod table;
 mod world;
 

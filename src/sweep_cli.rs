@@ -1,0 +1,310 @@
+//! The sweep commands of the command line (see `docs/sweeps.md`):
+//!
+//! ```text
+//! options-playground sweep plan SWEEP.json|- --out DIR
+//! options-playground sweep run DIR [--jobs J] [--threads T]
+//! options-playground run-slice DIR|SLICES.jsonl [INDEX] [--out FILE] [--threads T]
+//! options-playground sweep merge DIR [--partials PDIR] [--out ODIR] [--allow-partial]
+//! options-playground sweep status DIR [--partials PDIR]
+//! ```
+//!
+//! `run-slice` (also `sweep run-slice`) takes INDEX from `SLURM_ARRAY_TASK_ID` when it
+//! is not given. Refusals are one line on stderr and exit status 2; `status` exits 3
+//! while slices are failed or missing.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use options_playground::api::sweep::{self, Plan};
+use serde_json::json;
+
+pub const USAGE: &str = "sweeps: options-playground sweep plan SWEEP.json|- --out DIR\n\
+\x20      options-playground sweep run DIR [--jobs J] [--threads T]\n\
+\x20      options-playground run-slice DIR|SLICES.jsonl [INDEX | $SLURM_ARRAY_TASK_ID] [--out FILE] [--threads T]\n\
+\x20      options-playground sweep merge DIR [--partials PDIR] [--out ODIR] [--allow-partial]\n\
+\x20      options-playground sweep status DIR [--partials PDIR]\n\
+see docs/sweeps.md";
+
+/// `options-playground sweep <command> …`.
+pub fn sweep(args: &[String]) -> ExitCode {
+    let result = match args.split_first() {
+        Some((cmd, rest)) => match cmd.as_str() {
+            "plan" => plan(rest),
+            "run" => run_all(rest),
+            "run-slice" => return run_slice(rest),
+            "merge" => merge(rest),
+            "status" => return status(rest),
+            _ => Err(format!("unknown sweep command {cmd:?}")),
+        },
+        None => Err("a sweep command is missing".into()),
+    };
+    done(result)
+}
+
+fn done(result: Result<String, String>) -> ExitCode {
+    match result {
+        Ok(out) => {
+            if !out.is_empty() {
+                println!("{out}");
+            }
+            ExitCode::SUCCESS
+        }
+        Err(msg) => {
+            let usage = if msg.starts_with("usage") || msg.contains("command") {
+                format!("\n{USAGE}")
+            } else {
+                String::new()
+            };
+            eprintln!("options-playground: {}{usage}", msg.replace('\n', " "));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Flags and positional arguments: `flags` take a value, `switches` do not.
+struct Args {
+    positional: Vec<String>,
+    values: Vec<(String, String)>,
+    switches: Vec<String>,
+}
+
+impl Args {
+    fn parse(args: &[String], flags: &[&str], switches: &[&str]) -> Result<Args, String> {
+        let mut a = Args {
+            positional: Vec::new(),
+            values: Vec::new(),
+            switches: Vec::new(),
+        };
+        let mut it = args.iter();
+        while let Some(x) = it.next() {
+            if flags.contains(&x.as_str()) {
+                let v = it.next().ok_or_else(|| format!("{x} needs a value"))?;
+                a.values.push((x.clone(), v.clone()));
+            } else if switches.contains(&x.as_str()) {
+                a.switches.push(x.clone());
+            } else if x.starts_with("--") {
+                return Err(format!("unknown option {x} for this command"));
+            } else {
+                a.positional.push(x.clone());
+            }
+        }
+        Ok(a)
+    }
+
+    fn value(&self, flag: &str) -> Option<&str> {
+        self.values
+            .iter()
+            .rev()
+            .find(|(f, _)| f == flag)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn number(&self, flag: &str) -> Result<Option<u32>, String> {
+        self.value(flag)
+            .map(|v| {
+                v.parse()
+                    .map_err(|_| format!("{flag} takes a whole number, not {v:?}"))
+            })
+            .transpose()
+    }
+
+    fn one(&self, what: &str) -> Result<&str, String> {
+        match self.positional.as_slice() {
+            [x] => Ok(x),
+            [] => Err(format!("usage: give the {what}")),
+            _ => Err(format!(
+                "usage: one {what}, not {}",
+                self.positional.join(" ")
+            )),
+        }
+    }
+}
+
+fn plan(args: &[String]) -> Result<String, String> {
+    let a = Args::parse(args, &["--out"], &[])?;
+    let input = a.one("sweep request file (or -)")?;
+    let out = a
+        .value("--out")
+        .ok_or("usage: sweep plan needs --out DIR, the plan directory")?;
+    let text = if input == "-" {
+        let mut s = String::new();
+        std::io::stdin()
+            .read_to_string(&mut s)
+            .map_err(|e| format!("cannot read stdin: {e}"))?;
+        s
+    } else {
+        std::fs::read_to_string(input).map_err(|e| format!("cannot read {input}: {e}"))?
+    };
+    let plan = sweep::plan(&text).map_err(|e| e.message())?;
+    let files = plan.write(Path::new(out)).map_err(|e| e.message())?;
+    Ok(json!({
+        "sweep": plan.id,
+        "points": plan.points.len(),
+        "slices": plan.slices.len(),
+        "last_index": plan.slices.len().saturating_sub(1),
+        "files": files,
+    })
+    .to_string())
+}
+
+/// The plan directory and the slices file of a DIR-or-file argument.
+fn plan_paths(arg: &str) -> (PathBuf, PathBuf) {
+    let p = PathBuf::from(arg);
+    if p.is_dir() {
+        (p.clone(), p.join(sweep::SLICES))
+    } else {
+        let dir = p
+            .parent()
+            .map(Path::to_path_buf)
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or_else(|| PathBuf::from("."));
+        (dir, p)
+    }
+}
+
+/// `options-playground run-slice …` (also `sweep run-slice`).
+pub fn run_slice(args: &[String]) -> ExitCode {
+    done(run_slice_inner(args))
+}
+
+fn run_slice_inner(args: &[String]) -> Result<String, String> {
+    let a = Args::parse(args, &["--out", "--threads"], &[])?;
+    let (target, index) = match a.positional.as_slice() {
+        [t] => {
+            let v = std::env::var("SLURM_ARRAY_TASK_ID").map_err(|_| {
+                "usage: run-slice needs a slice index, as an argument or in SLURM_ARRAY_TASK_ID"
+                    .to_string()
+            })?;
+            (t, v)
+        }
+        [t, i] => (t, i.clone()),
+        _ => return Err("usage: run-slice DIR|SLICES.jsonl [INDEX]".into()),
+    };
+    let index: usize = index
+        .trim()
+        .parse()
+        .map_err(|_| format!("the slice index must be a whole number, not {index:?}"))?;
+    let threads = a.number("--threads")?;
+    let (dir, slices) = plan_paths(target);
+    let line = sweep::read_line(&slices, index).map_err(|e| e.message())?;
+    let out = match a.value("--out") {
+        Some(f) => PathBuf::from(f),
+        None => dir.join(sweep::PARTIALS).join(sweep::partial_name(index)),
+    };
+    sweep::run_line(&line, &out, threads).map_err(|e| format!("slice {index}: {}", e.message()))?;
+    Ok(String::new())
+}
+
+/// Runs every slice not done yet, `--jobs` at a time, in this process.
+fn run_all(args: &[String]) -> Result<String, String> {
+    let a = Args::parse(args, &["--jobs", "--threads"], &[])?;
+    let dir = PathBuf::from(a.one("plan directory")?);
+    let jobs = a.number("--jobs")?.unwrap_or(1).max(1) as usize;
+    let threads = a.number("--threads")?;
+    let plan = Plan::read(&dir).map_err(|e| e.message())?;
+    let partials = dir.join(sweep::PARTIALS);
+    let st = sweep::status(&plan, &partials).map_err(|e| e.message())?;
+    let todo: Vec<usize> = st
+        .failed
+        .iter()
+        .map(|f| f.0)
+        .chain(st.missing.iter().copied())
+        .collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let errors = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(todo.len()) {
+            s.spawn(|| loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(&i) = todo.get(k) else { break };
+                let out = partials.join(sweep::partial_name(i));
+                let r = sweep::read_line(&dir.join(sweep::SLICES), i)
+                    .and_then(|line| sweep::run_line(&line, &out, threads));
+                if let Err(e) = r {
+                    errors
+                        .lock()
+                        .unwrap()
+                        .push(format!("slice {i}: {}", e.message()));
+                }
+            });
+        }
+    });
+    let errors = errors.into_inner().unwrap();
+    if let Some(first) = errors.first() {
+        return Err(format!("{} slices failed; first: {first}", errors.len()));
+    }
+    Ok(json!({"ran": todo.len(), "slices": plan.slices.len()}).to_string())
+}
+
+fn merge(args: &[String]) -> Result<String, String> {
+    let a = Args::parse(args, &["--partials", "--out"], &["--allow-partial"])?;
+    let dir = PathBuf::from(a.one("plan directory")?);
+    let plan = Plan::read(&dir).map_err(|e| e.message())?;
+    let partials = a
+        .value("--partials")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| dir.join(sweep::PARTIALS));
+    let out = a
+        .value("--out")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| dir.join("results"));
+    let allow = a.switches.iter().any(|s| s == "--allow-partial");
+    let m = sweep::merge(&plan, &partials, &out, allow).map_err(|e| e.message())?;
+    if !m.incomplete.is_empty() {
+        eprintln!(
+            "options-playground: PARTIAL result: incomplete points {}",
+            m.incomplete.join(", ")
+        );
+    }
+    Ok(json!({
+        "sweep": plan.id,
+        "out_dir": out.display().to_string(),
+        "partial": !m.incomplete.is_empty(),
+        "incomplete": m.incomplete,
+        "files": m.files,
+    })
+    .to_string())
+}
+
+fn status(args: &[String]) -> ExitCode {
+    let r = (|| -> Result<(String, bool), String> {
+        let a = Args::parse(args, &["--partials"], &[])?;
+        let dir = PathBuf::from(a.one("plan directory")?);
+        let plan = Plan::read(&dir).map_err(|e| e.message())?;
+        let partials = a
+            .value("--partials")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| dir.join(sweep::PARTIALS));
+        let st = sweep::status(&plan, &partials).map_err(|e| e.message())?;
+        let complete = st.failed.is_empty() && st.missing.is_empty();
+        eprintln!(
+            "{} slices: {} done, {} failed, {} missing",
+            plan.slices.len(),
+            st.done.len(),
+            st.failed.len(),
+            st.missing.len()
+        );
+        let out = json!({
+            "sweep": plan.id,
+            "slices": plan.slices.len(),
+            "done": st.done.len(),
+            "failed": st.failed.len(),
+            "missing": st.missing.len(),
+            "failed_slices": st.failed.iter().map(|(i, why)| json!({"slice": i, "why": why})).collect::<Vec<_>>(),
+            "missing_slices": st.missing,
+        });
+        Ok((out.to_string(), complete))
+    })();
+    match r {
+        Ok((out, complete)) => {
+            println!("{out}");
+            if complete {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(3)
+            }
+        }
+        Err(e) => done(Err(e)),
+    }
+}
