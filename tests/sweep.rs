@@ -1,0 +1,563 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! Sweeps on the command line (docs/sweeps.md): a sweep run in slices — by GNU parallel,
+//! by xargs -P, in any order, cut two ways — merges to the same bytes as the same sweep
+//! run as one process, and as `experiment` on each point's request; every file-level
+//! refusal names its file; `SLURM_ARRAY_TASK_ID` picks the slice; `status` counts.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_options-playground");
+
+/// A fresh empty directory under the system's temporary one.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("op-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The one line a refused command prints (exit status 2).
+fn refused(args: &[&str]) -> String {
+    let out = run(args);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{args:?} should be refused: {err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err:?}");
+    err
+}
+
+/// A tiny sweep: 2 × 2 points of 5 repetitions × 15 episodes in a 6×6 room.
+fn sweep_request(slice: Option<u32>) -> String {
+    let slice = slice.map_or(String::new(), |s| format!(r#", "slice": {s}"#));
+    format!(
+        r#"{{"base": {{"preset": "open-room", "size": [6, 6], "sets": ["A", "A+L"], "repetitions": 5,
+             "agent": {{"episodes": 15, "cap": 300}}, "seed": 7, "window": 4}},
+           "axes": [{{"name": "epsilon", "values": [{{"name": "e0.1"}}, {{"name": "e0.3", "change": {{"agent": {{"epsilon": 0.3}}}}}}]}},
+                    {{"name": "demos", "values": [{{"name": "d2", "change": {{"demos": {{"count": 2}}}}}}, {{"name": "d4", "change": {{"demos": {{"count": 4}}}}}}]}}]
+           {slice}}}"#
+    )
+}
+
+/// Plans `request` into `dir`; returns the number of slices.
+fn plan(dir: &Path, request: &str) -> usize {
+    let file = dir.with_extension("request.json");
+    std::fs::write(&file, request).unwrap();
+    let out = ok(&[
+        "sweep",
+        "plan",
+        file.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    v["slices"].as_u64().unwrap() as usize
+}
+
+/// Every file of a directory, by name, with its bytes.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            (
+                p.file_name().unwrap().to_str().unwrap().to_string(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+fn merged(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    ok(&["sweep", "merge", dir.to_str().unwrap()]);
+    files(&dir.join("results"))
+}
+
+/// The same sweep as one process (`sweep run`, one slice per point).
+fn one_process(root: &Path) -> Vec<(String, Vec<u8>)> {
+    let dir = root.join("whole");
+    assert_eq!(plan(&dir, &sweep_request(None)), 4);
+    ok(&["sweep", "run", dir.to_str().unwrap()]);
+    merged(&dir)
+}
+
+fn indices(n: usize, reverse: bool) -> Vec<String> {
+    let mut v: Vec<String> = (0..n).map(|i| i.to_string()).collect();
+    if reverse {
+        v.reverse();
+    }
+    v
+}
+
+#[test]
+fn slices_run_by_xargs_in_any_order_merge_to_the_one_process_bytes() {
+    let root = scratch("xargs");
+    let whole = one_process(&root);
+    // 4 points × 5 repetitions: 7 files each (json, csv, svg) + summary.md/csv.
+    assert_eq!(whole.len(), 14);
+    // Each point's JSON, CSV and SVG are those of `experiment` on its request.
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(root.join("whole/sweep.json")).unwrap()).unwrap();
+    let p = &manifest["points"][3];
+    assert_eq!(p["name"], "e0.3.d4");
+    let mut req = p["request"].as_object().unwrap().clone();
+    let exp_dir = root.join("experiment");
+    req.insert("out_dir".into(), exp_dir.to_str().unwrap().into());
+    req.insert("name".into(), "e0.3.d4".into());
+    let req_file = root.join("point.json");
+    std::fs::write(&req_file, serde_json::Value::Object(req).to_string()).unwrap();
+    ok(&["experiment", req_file.to_str().unwrap()]);
+    let get = |name: &str| &whole.iter().find(|(n, _)| n == name).unwrap().1;
+    for ext in ["csv", "svg"] {
+        let f = format!("e0.3.d4.{ext}");
+        assert!(std::fs::read(exp_dir.join(&f)).unwrap() == *get(&f), "{f}");
+    }
+    let plain = p["request"].to_string();
+    std::fs::write(&req_file, plain).unwrap();
+    assert!(ok(&["experiment", req_file.to_str().unwrap()]).as_bytes() == get("e0.3.d4.json"));
+
+    for (slice, reverse) in [(2, true), (3, false), (1, true)] {
+        let dir = root.join(format!("slice{slice}"));
+        let n = plan(&dir, &sweep_request(Some(slice)));
+        assert_eq!(n, 4 * 5usize.div_ceil(slice as usize));
+        let mut child = Command::new("xargs")
+            .args([
+                "-P",
+                "2",
+                "-I{}",
+                BIN,
+                "run-slice",
+                dir.to_str().unwrap(),
+                "{}",
+            ])
+            .stdin(std::process::Stdio::piped())
+            .spawn()
+            .expect("xargs runs");
+        use std::io::Write;
+        let list = indices(n, reverse).join("\n") + "\n";
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(list.as_bytes())
+            .unwrap();
+        assert!(child.wait().unwrap().success());
+        assert!(
+            merged(&dir) == whole,
+            "slice size {slice}, reverse {reverse}"
+        );
+    }
+    // Completion out of order, serially: last slice first, then the rest.
+    let dir = root.join("serial");
+    let n = plan(&dir, &sweep_request(Some(2)));
+    for i in indices(n, true) {
+        ok(&["run-slice", dir.to_str().unwrap(), &i]);
+    }
+    assert!(merged(&dir) == whole);
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn slices_run_by_gnu_parallel_merge_to_the_one_process_bytes() {
+    let has_parallel = Command::new("parallel")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success() && String::from_utf8_lossy(&o.stdout).contains("GNU"));
+    if !has_parallel {
+        println!("NOTICE: GNU parallel not found: skipping the GNU parallel sweep test (apt-get install parallel)");
+        return;
+    }
+    let root = scratch("parallel");
+    let whole = one_process(&root);
+    for (slice, reverse) in [(2, true), (4, false)] {
+        let dir = root.join(format!("slice{slice}"));
+        let n = plan(&dir, &sweep_request(Some(slice)));
+        let joblog = dir.join("joblog");
+        // Slice 1 fails the first time (its line broken), as a crashed node would.
+        let lines = std::fs::read_to_string(dir.join("slices.jsonl")).unwrap();
+        let mut broken: Vec<serde_json::Value> = lines
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        broken[1]["request"]["reps"] = serde_json::json!([0, 99]);
+        let broken: String = broken.iter().map(|v| format!("{v}\n")).collect();
+        std::fs::write(dir.join("slices.jsonl"), broken).unwrap();
+        let parallel = |resume: bool| {
+            let mut args: Vec<String> = vec!["--will-cite".into(), "-j".into(), "2".into()];
+            if resume {
+                args.push("--resume-failed".into());
+            }
+            args.extend(
+                [
+                    "--joblog",
+                    joblog.to_str().unwrap(),
+                    BIN,
+                    "run-slice",
+                    dir.to_str().unwrap(),
+                    "{}",
+                    ":::",
+                ]
+                .iter()
+                .map(|s| s.to_string()),
+            );
+            args.extend(indices(n, reverse));
+            Command::new("parallel").args(&args).output().unwrap()
+        };
+        let out = parallel(false);
+        assert_eq!(out.status.code(), Some(1), "one job failed");
+        let st = run(&["sweep", "status", dir.to_str().unwrap()]);
+        assert_eq!(st.status.code(), Some(3));
+        let s: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
+        assert_eq!(
+            (s["done"].as_u64(), s["failed"].as_u64()),
+            (Some(n as u64 - 1), Some(1))
+        );
+        let e = refused(&["sweep", "merge", dir.to_str().unwrap()]);
+        assert!(e.contains("slice-00001.json (slice 1"), "{e}");
+        // Fixed, `--resume-failed` with the same joblog runs only the failed slice.
+        std::fs::write(dir.join("slices.jsonl"), &lines).unwrap();
+        let out = parallel(true);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let log = std::fs::read_to_string(&joblog).unwrap();
+        // A header, n first runs, one rerun.
+        assert_eq!(log.lines().count(), n + 2, "{log}");
+        assert!(run(&["sweep", "status", dir.to_str().unwrap()])
+            .status
+            .success());
+        assert!(merged(&dir) == whole, "slice size {slice}");
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn the_slurm_array_task_id_picks_the_slice() {
+    let root = scratch("slurm");
+    let dir = root.join("plan");
+    let n = plan(&dir, &sweep_request(Some(3)));
+    for i in 0..n {
+        let out = Command::new(BIN)
+            .args(["run-slice", dir.to_str().unwrap()])
+            .env("SLURM_ARRAY_TASK_ID", i.to_string())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(dir.join(format!("partials/slice-{i:05}.json")).is_file());
+    }
+    // The plan's lines file works as well as its directory, with a named output.
+    let out = Command::new(BIN)
+        .args(["run-slice", dir.join("slices.jsonl").to_str().unwrap()])
+        .args(["--out", root.join("elsewhere/two.json").to_str().unwrap()])
+        .env("SLURM_ARRAY_TASK_ID", "2")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert_eq!(
+        std::fs::read(root.join("elsewhere/two.json")).unwrap(),
+        std::fs::read(dir.join("partials/slice-00002.json")).unwrap()
+    );
+    let whole = one_process(&root);
+    assert!(merged(&dir) == whole);
+    // Without an index and without the variable: refused; beyond the plan: refused.
+    let out = Command::new(BIN)
+        .args(["run-slice", dir.to_str().unwrap()])
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("SLURM_ARRAY_TASK_ID"));
+    let e = refused(&["run-slice", dir.to_str().unwrap(), &n.to_string()]);
+    assert!(e.contains(&format!("slice {n} is not in")), "{e}");
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn every_file_level_refusal_names_the_file() {
+    let root = scratch("refusals");
+    let dir = root.join("plan");
+    let n = plan(&dir, &sweep_request(Some(2)));
+    ok(&["sweep", "run", dir.to_str().unwrap()]);
+    let d = dir.to_str().unwrap();
+    let parts = dir.join("partials");
+    let one = parts.join("slice-00001.json");
+    let keep = std::fs::read(&one).unwrap();
+
+    // Missing: named, with the file expected; --allow-partial merges, labelled partial.
+    std::fs::remove_file(&one).unwrap();
+    let e = refused(&["sweep", "merge", d]);
+    assert!(
+        e.contains("1 of 12 slices are missing") && e.contains("slice-00001.json"),
+        "{e}"
+    );
+    assert!(e.contains("repetitions 2..4"), "{e}");
+    let out = ok(&[
+        "sweep",
+        "merge",
+        d,
+        "--allow-partial",
+        "--out",
+        root.join("part").to_str().unwrap(),
+    ]);
+    assert!(out.contains("\"partial\":true"), "{out}");
+    let md = std::fs::read_to_string(root.join("part/summary.md")).unwrap();
+    assert!(
+        md.contains("PARTIAL RESULT") && md.contains("3 of 5 (partial)"),
+        "{md}"
+    );
+    let j = std::fs::read_to_string(root.join("part/e0.1.d2.json")).unwrap();
+    assert!(
+        j.contains(r#""partial":{"of":5,"reps":[[0,2],[4,5]]}"#),
+        "{j}"
+    );
+    assert!(j.contains(r#""repetitions":3"#), "{j}");
+    std::fs::write(&one, &keep).unwrap();
+
+    // Truncated.
+    let cut = parts.join("slice-00002.json");
+    let whole = std::fs::read(&cut).unwrap();
+    std::fs::write(&cut, &whole[..whole.len() / 2]).unwrap();
+    let e = refused(&["sweep", "merge", d]);
+    assert!(e.contains("slice-00002.json is truncated"), "{e}");
+    // ... and status counts it failed.
+    let out = run(&["sweep", "status", d]);
+    assert_eq!(out.status.code(), Some(3));
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        (
+            s["done"].as_u64(),
+            s["failed"].as_u64(),
+            s["missing"].as_u64()
+        ),
+        (Some(n as u64 - 1), Some(1), Some(0))
+    );
+    std::fs::write(&cut, &whole).unwrap();
+
+    // Duplicated (the same slice under another name).
+    let dup = parts.join("z-copy.json");
+    std::fs::write(&dup, &keep).unwrap();
+    let e = refused(&["sweep", "merge", d]);
+    assert!(
+        e.contains("z-copy.json is a duplicate")
+            && e.contains("slice-00001.json already holds repetitions 2..4"),
+        "{e}"
+    );
+    std::fs::remove_file(&dup).unwrap();
+
+    // Overlapping: the same sweep cut in threes ([0, 3) overlaps [2, 4)).
+    let other = root.join("threes");
+    plan(&other, &sweep_request(Some(3)));
+    ok(&["run-slice", other.to_str().unwrap(), "0"]);
+    let over = parts.join("x-three.json");
+    std::fs::copy(other.join("partials/slice-00000.json"), &over).unwrap();
+    let e = refused(&["sweep", "merge", d]);
+    assert!(
+        e.contains("overlaps") && e.contains("x-three.json") && e.contains("repetitions 0..2"),
+        "{e}"
+    );
+    // Replacing the slices it overlaps, it merges to the same bytes.
+    std::fs::remove_file(parts.join("slice-00000.json")).unwrap();
+    std::fs::remove_file(parts.join("slice-00001.json")).unwrap();
+    ok(&[
+        "run-slice",
+        other.to_str().unwrap(),
+        "1",
+        "--out",
+        parts.join("x-three-b.json").to_str().unwrap(),
+    ]);
+    // (slice 2 is [4, 5) here; the threes' slice 1 is [3, 5): overlap again.)
+    let e = refused(&["sweep", "merge", d]);
+    assert!(e.contains("overlaps"), "{e}");
+    std::fs::remove_file(parts.join("slice-00002.json")).unwrap();
+    let mixed = merged(&dir);
+    std::fs::remove_file(&over).unwrap();
+    std::fs::remove_file(parts.join("x-three-b.json")).unwrap();
+    ok(&["sweep", "run", d]);
+    assert!(
+        merged(&dir) == mixed,
+        "a mixed cut merges to the same bytes"
+    );
+
+    // Foreign: another sweep's partial, and one whose request was changed.
+    let alien = root.join("alien");
+    plan(
+        &alien,
+        &sweep_request(Some(2)).replace("\"seed\": 7", "\"seed\": 8"),
+    );
+    ok(&["run-slice", alien.to_str().unwrap(), "0"]);
+    let f = parts.join("foreign.json");
+    std::fs::copy(alien.join("partials/slice-00000.json"), &f).unwrap();
+    let e = refused(&["sweep", "merge", d]);
+    assert!(
+        e.contains("foreign.json is foreign: it belongs to sweep"),
+        "{e}"
+    );
+    let text = String::from_utf8(keep.clone()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut v2 = v.clone();
+    v2["partial"]["fingerprint"] = "0123456789abcdef".into();
+    std::fs::write(&f, v2.to_string()).unwrap();
+    let e = refused(&["sweep", "merge", d]);
+    assert!(
+        e.contains("foreign.json is foreign") && e.contains("fingerprint differs"),
+        "{e}"
+    );
+    let mut v3 = v.clone();
+    v3["point"] = "nowhere".into();
+    std::fs::write(&f, v3.to_string()).unwrap();
+    let e = refused(&["sweep", "merge", d]);
+    assert!(
+        e.contains("foreign.json is foreign: this plan has no point \"nowhere\""),
+        "{e}"
+    );
+    // Not a partial at all.
+    std::fs::write(&f, "{\"hello\": 1}").unwrap();
+    let e = refused(&["sweep", "merge", d]);
+    assert!(
+        e.contains("foreign.json is not a partial result of a sweep"),
+        "{e}"
+    );
+    // Tampered sums: refused by the experiment's own check, naming the file.
+    let mut v4 = v.clone();
+    v4["partial"]["sets"][0]["capped"][0] = 99.into();
+    std::fs::remove_file(&f).unwrap();
+    std::fs::write(&one, v4.to_string()).unwrap();
+    let e = refused(&["sweep", "merge", d]);
+    assert!(
+        e.contains("slice-00001.json partial result: episode 1"),
+        "{e}"
+    );
+    std::fs::write(&one, &keep).unwrap();
+    assert!(merged(&dir) == mixed);
+
+    // Planning into a directory holding another sweep is refused.
+    let e = refused(&[
+        "sweep",
+        "plan",
+        root.join("alien.request.json").to_str().unwrap(),
+        "--out",
+        d,
+    ]);
+    assert!(e.contains("holds another sweep's plan"), "{e}");
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn status_counts_done_failed_and_missing_slices() {
+    let root = scratch("status");
+    let dir = root.join("plan");
+    let n = plan(&dir, &sweep_request(Some(5)));
+    assert_eq!(n, 4);
+    let d = dir.to_str().unwrap();
+    ok(&["run-slice", d, "0"]);
+    // A slice whose request is refused leaves a .failed note with the reason.
+    let lines = std::fs::read_to_string(dir.join("slices.jsonl")).unwrap();
+    let mut broken: Vec<serde_json::Value> = lines
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    broken[1]["request"]["reps"] = serde_json::json!([0, 9]);
+    let broken: String = broken.iter().map(|v| format!("{v}\n")).collect();
+    std::fs::write(dir.join("slices.jsonl"), broken).unwrap();
+    let e = refused(&["run-slice", d, "1"]);
+    assert!(e.contains("slice 1:"), "{e}");
+    std::fs::write(dir.join("slices.jsonl"), &lines).unwrap();
+    let out = run(&["sweep", "status", d]);
+    assert_eq!(out.status.code(), Some(3));
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["done"], 1);
+    assert_eq!(s["failed"], 1);
+    assert_eq!(s["missing"], 2);
+    assert_eq!(s["failed_slices"][0]["slice"], 1);
+    assert_eq!(s["missing_slices"], serde_json::json!([2, 3]));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("4 slices: 1 done, 1 failed, 2 missing"));
+    // `sweep run` reruns the failed and the missing ones.
+    let out = ok(&["sweep", "run", d, "--jobs", "2", "--threads", "1"]);
+    assert!(out.contains("\"ran\":3"), "{out}");
+    assert!(!dir.join("partials/slice-00001.failed").exists());
+    assert!(run(&["sweep", "status", d]).status.success());
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_sweep_over_the_paper_setups_names_its_points_by_setup() {
+    let root = scratch("paper");
+    let dir = root.join("plan");
+    let req = r#"{"paper": {"scale": "quick", "change": {"sets": ["A", "A+H"], "repetitions": 2, "agent": {"episodes": 6, "cap": 200}}},
+                  "setups": ["pond-0", "wall-47"],
+                  "axes": [{"name": "alpha", "values": [{"name": "a0.1"}, {"name": "a0.5", "change": {"agent": {"alpha": 0.5}}}]}],
+                  "slice": 1}"#;
+    assert_eq!(plan(&dir, req), 8);
+    ok(&["sweep", "run", dir.to_str().unwrap(), "--jobs", "2"]);
+    let names: Vec<String> = merged(&dir).into_iter().map(|f| f.0).collect();
+    assert!(names.contains(&"wall-47.a0.5.svg".to_string()), "{names:?}");
+    let md = std::fs::read_to_string(dir.join("results/summary.md")).unwrap();
+    assert!(md.contains("| point | setup | alpha | set |"), "{md}");
+    assert!(
+        md.contains("| pond-0.a0.1 | pond-0 | a0.1 | A+H | 2 |"),
+        "{md}"
+    );
+    let csv = std::fs::read_to_string(dir.join("results/summary.csv")).unwrap();
+    assert!(
+        csv.starts_with("point,setup,alpha,set,repetitions,first,"),
+        "{csv}"
+    );
+    assert_eq!(csv.lines().count(), 1 + 4 * 2);
+    // Bad sweeps are refused before anything runs.
+    for (bad, why) in [
+        (r#"{"axes": []}"#, "exactly one of \"base\""),
+        (
+            r#"{"paper": {}, "setups": ["pond-9"]}"#,
+            "\"pond-9\" is not a paper setup",
+        ),
+        (
+            r#"{"base": {"preset": "open-room", "repetitions": 0}}"#,
+            "point base:",
+        ),
+        (
+            r#"{"base": {}, "axes": [{"name": "x", "values": []}]}"#,
+            "has no values",
+        ),
+        (r#"{"base": {}, "colour": 1}"#, "unknown key \"colour\""),
+    ] {
+        let f = root.join("bad.json");
+        std::fs::write(&f, bad).unwrap();
+        let e = refused(&[
+            "sweep",
+            "plan",
+            f.to_str().unwrap(),
+            "--out",
+            root.join("bad").to_str().unwrap(),
+        ]);
+        assert!(e.contains(why), "{bad}: {e}");
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}
