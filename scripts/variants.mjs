@@ -11,18 +11,28 @@
 // `subgoal_runs`): how often the destination was one of its subgoals, and which
 // subgoals came up most.
 //
+// The runs are one sweep (docs/sweeps.md): every run a point, planned into a plan
+// directory, run by `options-playground sweep run` (all slices not yet done) and merged
+// by `sweep merge`; the tables are read from the merged per-point results, which are
+// `experiment`'s bit for bit.
+//
 //   cargo build --release && node scripts/variants.mjs [--only base,strict] [--threads 2] [--out FILE]
 //     [--scale quick]   (20 runs × 300 episodes, H at [0] as many: a smoke test, not the docs)
+//     [--plan DIR]      keep the plan in DIR (default: a temporary directory, removed)
+//     [--slice N]       N repetitions per slice (default: one slice per run)
+//     [--plan-only]     write the plan and stop: run its slices anywhere (docs/sweeps.md),
+//                       then rerun with the same --plan DIR to merge and write the tables
 //
 // Everything is seeded, so a rerun writes the same file; the whole set takes about three
 // minutes on two cores.
 import { execFileSync } from 'node:child_process';
-import { existsSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { fileURLToPath } from 'node:url';
 import { join } from 'node:path';
 
 const root = fileURLToPath(new URL('../', import.meta.url));
-const bin = join(root, 'target/release/options-playground');
+const bin = join(process.env.CARGO_TARGET_DIR ?? join(root, 'target'), 'release/options-playground');
 const arg = (name, dflt) => {
   const i = process.argv.indexOf(name);
   return i > 0 ? process.argv[i + 1] : dflt;
@@ -31,6 +41,13 @@ const threads = Number(arg('--threads', '2'));
 const only = arg('--only', null)?.split(',');
 const outFile = arg('--out', join(root, 'docs/paper/variants/README.md'));
 const scale = arg('--scale', 'full');
+const planArg = arg('--plan', null);
+const slice = arg('--slice', null);
+const planOnly = process.argv.includes('--plan-only');
+if (planOnly && !planArg) {
+  console.error('--plan-only needs --plan DIR (where the plan stays)');
+  process.exit(2);
+}
 if (!['full', 'quick'].includes(scale)) {
   console.error(`--scale is full or quick, not ${scale}`);
   process.exit(2);
@@ -82,6 +99,38 @@ function run(stage, request) {
   return JSON.parse(out.toString());
 }
 
+/** The sweep's points, in order: `{name, request}`, each run's full experiment request. */
+const points = [];
+/** A run to do: its point's name (its results are read back by name after the merge). */
+function point(name, request) {
+  points.push({ name, request });
+  return name;
+}
+/** The merged results by point name (filled by `runSweep`). */
+const results = new Map();
+
+/** Plans every point as one sweep (base {} and one axis whose values are the full
+ * requests), runs the slices not done yet and merges; false with --plan-only. */
+function runSweep() {
+  const dir = planArg ?? mkdtempSync(join(tmpdir(), 'variants-'));
+  const request = {
+    base: {},
+    axes: [{ name: 'run', values: points.map((p) => ({ name: p.name, change: p.request })) }],
+    ...(slice ? { slice: Number(slice) } : {}),
+  };
+  execFileSync(bin, ['sweep', 'plan', '-', '--out', dir], { input: JSON.stringify(request), stdio: ['pipe', 'ignore', 'inherit'] });
+  if (planOnly) {
+    console.error(`planned ${points.length} runs in ${dir}: run its slices (docs/sweeps.md), then rerun with --plan ${dir}`);
+    return false;
+  }
+  execFileSync(bin, ['sweep', 'run', dir, '--threads', String(threads)], { stdio: ['ignore', 'ignore', 'inherit'] });
+  execFileSync(bin, ['sweep', 'merge', dir], { stdio: ['ignore', 'ignore', 'inherit'] });
+  const manifest = JSON.parse(readFileSync(join(dir, 'sweep.json'), 'utf8'));
+  for (const p of manifest.points) results.set(p.name, JSON.parse(readFileSync(join(dir, 'results', `${p.stem}.json`), 'utf8')));
+  if (!planArg) rmSync(dir, { recursive: true, force: true });
+  return true;
+}
+
 /** The first episode (1-based) after which the smoothed curve stays ≤ 1.25 × (mean of
  * the last 100 episodes) + 2. */
 function stableAt(set) {
@@ -121,25 +170,36 @@ function setupsOf(v) {
 /** Per variant with `contains`, per setup: L's summary over the setup's runs. */
 const learned = [];
 
+/** Adds the variant's runs to the sweep; returns what writes its table from the results. */
 function variantTable(v) {
-  const rows = [];
+  const runs = [];
   for (const setup of setupsOf(v)) {
     const sets = v.sets.filter((s) => setup.request.sets.includes(s));
-    const cells = {};
     const big = sets.filter((s) => !(s === 'H' && setup.id.endsWith('-0')));
-    if (big.length) {
-      const res = run('experiment', { ...setup.request, sets: big, threads });
+    const r = { setup, sets };
+    if (big.length) r.big = point(`${v.name}.${setup.id}`, { ...setup.request, sets: big });
+    if (sets.length > big.length) {
+      const { repetitions, agent } = setup.request;
+      r.req = { ...setup.request, sets: ['H'], repetitions: Math.min(50, repetitions), agent: { ...agent, episodes: Math.min(1000, agent.episodes) } };
+      r.small = point(`${v.name}.${setup.id}.H`, r.req);
+    }
+    runs.push(r);
+  }
+  return () => render(v, runs);
+}
+
+function render(v, runs) {
+  const rows = [];
+  for (const { setup, sets, big, small, req } of runs) {
+    const cells = {};
+    if (big) {
+      const res = results.get(big);
       for (const s of res.sets) cells[s.name] = cell(s);
       const l = res.sets.find((s) => s.name === 'L') ?? res.sets.find((s) => s.name === 'A+L');
       if (v.contains && l) learned.push({ v, setup, runs: res.repetitions, summary: l.summary });
     }
-    if (sets.length > big.length) {
-      const { repetitions, agent } = setup.request;
-      const req = { ...setup.request, sets: ['H'], repetitions: Math.min(50, repetitions), agent: { ...agent, episodes: Math.min(1000, agent.episodes) }, threads };
-      cells.H = cell(run('experiment', req).sets[0], `${req.repetitions}×${req.agent.episodes}`);
-    }
+    if (small) cells.H = cell(results.get(small).sets[0], `${req.repetitions}×${req.agent.episodes}`);
     rows.push(`| ${setup.id} | ${sets.map((s) => cells[s]).join(' | ')} |`);
-    process.stderr.write(`  ${v.name} ${setup.id} done\n`);
   }
   return [
     `## ${v.name}: ${changeText(v)}${v.note ? ` ${v.note}` : ''}`,
@@ -177,7 +237,9 @@ const parts = [
   'near the cap. Analysis in [../../paper-results.md](../../paper-results.md).',
   '',
 ];
-for (const v of chosen) parts.push(variantTable(v));
+const tables = chosen.map(variantTable);
+if (!runSweep()) process.exit(0);
+for (const t of tables) parts.push(t());
 if (learned.length) {
   parts.push(
     '## What L contains',
