@@ -212,6 +212,10 @@ fn run_all(args: &[String]) -> Result<String, String> {
         .chain(st.missing.iter().copied())
         .collect();
     let next = std::sync::atomic::AtomicUsize::new(0);
+    let finished = std::sync::atomic::AtomicUsize::new(0);
+    // How far it is, on a terminal only.
+    let show = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let start = std::time::Instant::now();
     let errors = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..jobs.min(todo.len()) {
@@ -227,9 +231,20 @@ fn run_all(args: &[String]) -> Result<String, String> {
                         .unwrap()
                         .push(format!("slice {i}: {}", e.message()));
                 }
+                let finished = 1 + finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if show {
+                    eprint!(
+                        "\rsweep run: {finished} of {} slices · {:.0} s ",
+                        todo.len(),
+                        start.elapsed().as_secs_f64()
+                    );
+                }
             });
         }
     });
+    if show && !todo.is_empty() {
+        eprintln!();
+    }
     let errors = errors.into_inner().unwrap();
     if let Some(first) = errors.first() {
         return Err(format!("{} slices failed; first: {first}", errors.len()));

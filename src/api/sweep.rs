@@ -882,3 +882,78 @@ fn slice_of_name(path: &Path) -> Option<usize> {
         .parse()
         .ok()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_cross_in_order_and_changes_merge_into_the_base() {
+        let p = plan(
+            r#"{"base": {"preset": "open-room", "size": [5, 5], "sets": ["A"], "repetitions": 5, "agent": {"episodes": 3, "alpha": 0.2}},
+                "axes": [{"name": "x", "values": [{"name": "a"}, {"name": "b c", "change": {"agent": {"epsilon": 0.3}}}]},
+                         {"name": "y", "values": [{"name": "1", "change": {"agent": {"alpha": null}}}, {"name": "2", "change": {"repetitions": 2}}]}],
+                "slice": 2}"#,
+        )
+        .unwrap();
+        let names: Vec<&str> = p.points.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["a.1", "a.2", "b c.1", "b c.2"]);
+        assert_eq!(p.points[2].stem, "b_c.1");
+        assert_eq!(p.axes, ["x", "y"]);
+        assert_eq!(p.points[2].values, ["b c", "1"]);
+        assert_eq!(
+            Value::Object(p.points[2].request.clone())["agent"],
+            json!({"episodes": 3, "epsilon": 0.3})
+        );
+        // 5 repetitions in slices of 2: 3 slices; 2 repetitions: 1.
+        let cut: Vec<(usize, (u32, u32))> = p.slices.iter().map(|s| (s.point, s.reps)).collect();
+        assert_eq!(
+            cut,
+            [
+                (0, (0, 2)),
+                (0, (2, 4)),
+                (0, (4, 5)),
+                (1, (0, 2)),
+                (2, (0, 2)),
+                (2, (2, 4)),
+                (2, (4, 5)),
+                (3, (0, 2))
+            ]
+        );
+        assert_eq!(p.points[1].slices, (3, 4));
+        // The id depends on the points, not on the slicing.
+        let whole = plan(&p.request.to_string().replace("\"slice\":2", "\"slice\":5")).unwrap();
+        assert_eq!(whole.id, p.id);
+        assert_eq!(whole.slices.len(), 4);
+        // A plan read back from its manifest is the same plan.
+        let dir = std::env::temp_dir().join(format!("op-sweep-unit-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        p.write(&dir).unwrap();
+        let back = Plan::read(&dir).unwrap();
+        assert_eq!(back.id, p.id);
+        assert_eq!(
+            back.slices
+                .iter()
+                .map(|s| (s.point, s.reps))
+                .collect::<Vec<_>>(),
+            cut
+        );
+        for i in 0..p.slices.len() {
+            assert_eq!(read_line(&dir.join(SLICES), i).unwrap(), p.slice_line(i));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn stems_stay_in_their_folder() {
+        assert_eq!(stem_of("../x/y"), "_._x_y");
+        assert_eq!(stem_of("p1+strict.pond-0"), "p1+strict.pond-0");
+        let e = plan(r#"{"base": {"preset": "open-room", "sets": ["A"]}, "axes": [{"name": "x", "values": [{"name": "a b"}, {"name": "a_b"}]}]}"#)
+            .unwrap_err();
+        assert!(
+            e.message()
+                .contains("two points have the file name \"a_b\""),
+            "{e}"
+        );
+    }
+}
