@@ -319,6 +319,8 @@ fn every_file_level_refusal_names_the_file() {
         "{e}"
     );
     assert!(e.contains("repetitions 2..4"), "{e}");
+    // A refused merge writes nothing (it stages its files and moves them at the end).
+    assert!(files(&dir.join("results")).is_empty());
     let out = ok(&[
         "sweep",
         "merge",

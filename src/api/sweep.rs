@@ -555,9 +555,12 @@ fn json_files(dir: &Path) -> Result<Vec<PathBuf>> {
 /// One point's merge in progress.
 struct Acc {
     parsed: Parsed,
-    total: Partial,
+    /// The sums so far; `None` once the point is complete and written.
+    total: Option<Partial>,
     /// The ranges taken so far, with their files.
     taken: Vec<([u32; 2], PathBuf)>,
+    /// Its rows of the summary (markdown, CSV), once written.
+    rows: Option<(String, String)>,
 }
 
 /// What [`merge`] wrote.
@@ -574,16 +577,41 @@ pub struct Merged {
 /// `summary.md` / `summary.csv` across the points. Refuses, naming the file, a foreign,
 /// duplicated, overlapping or truncated partial, and names the missing slices — unless
 /// `allow_partial`, which merges what there is, labelled partial.
+///
+/// One file is read at a time, and a point's sums are written out and dropped as soon
+/// as its repetitions are complete (with the default file names, in plan order), so
+/// memory stays about one point's. Everything is written to a staging folder next to
+/// `out` and moved into `out` only when the whole merge has passed.
 pub fn merge(plan: &Plan, partials: &Path, out: &Path, allow_partial: bool) -> Result<Merged> {
+    std::fs::create_dir_all(out).map_err(|e| io_err("create", out, e))?;
+    let staging = out.join(format!(".merging-{}", std::process::id()));
+    std::fs::create_dir_all(&staging).map_err(|e| io_err("create", &staging, e))?;
+    let result = merge_into(plan, partials, &staging, allow_partial).and_then(|m| {
+        let mut files = Vec::with_capacity(m.files.len());
+        for f in &m.files {
+            let from = staging.join(f);
+            let to = out.join(f);
+            std::fs::rename(&from, &to).map_err(|e| io_err("write", &to, e))?;
+            files.push(to.display().to_string());
+        }
+        Ok(Merged { files, ..m })
+    });
+    let _ = std::fs::remove_dir_all(&staging);
+    result
+}
+
+/// [`merge`] into `dir`; the files are named by their file names only.
+fn merge_into(plan: &Plan, partials: &Path, dir: &Path, allow_partial: bool) -> Result<Merged> {
     let mut accs: Vec<Acc> = Vec::with_capacity(plan.points.len());
     for p in &plan.points {
         let parsed = take_experiment(&mut p.request.clone())
             .map_err(|e| invalid(format!("point {}: {}", p.name, e.message())))?;
-        let total = Partial::zero(&parsed.exp);
+        let total = Some(Partial::zero(&parsed.exp));
         accs.push(Acc {
             parsed,
             total,
             taken: Vec::new(),
+            rows: None,
         });
     }
     let by_name: BTreeMap<&str, usize> = plan
@@ -593,6 +621,7 @@ pub fn merge(plan: &Plan, partials: &Path, out: &Path, allow_partial: bool) -> R
         .map(|(i, p)| (p.name.as_str(), i))
         .collect();
     let refuse = |path: &Path, why: String| invalid(format!("{} {why}", path.display()));
+    let mut files = Vec::new();
     for path in json_files(partials)? {
         let f = read_partial(&path).map_err(|why| refuse(&path, why))?;
         if f.sweep != plan.id {
@@ -652,24 +681,33 @@ pub fn merge(plan: &Plan, partials: &Path, out: &Path, allow_partial: bool) -> R
         };
         part.check(&acc.parsed.exp)
             .map_err(|e| refuse(&path, e.message()))?;
-        acc.total
-            .merge(&part)
-            .map_err(|e| refuse(&path, e.message()))?;
         for r in &part.reps {
             acc.taken.push((*r, path.clone()));
         }
-        let _ = f.slice;
+        // (A complete point's ranges cover 0..repetitions: any further file overlaps.)
+        let Some(total) = &mut acc.total else {
+            continue;
+        };
+        total.merge(&part).map_err(|e| refuse(&path, e.message()))?;
+        if total.reps == [[0, point.repetitions]] {
+            let total = acc.total.take().expect("present");
+            acc.rows = Some(write_point(point, &acc.parsed, &total, dir, &mut files)?);
+        }
     }
     // Every slice whose repetitions are not all merged.
+    let covered = |k: usize| -> Vec<[u32; 2]> {
+        match &accs[k].total {
+            Some(t) => t.reps.clone(),
+            None => vec![[0, plan.points[k].repetitions]],
+        }
+    };
     let mut missing = Vec::new();
     for (i, s) in plan.slices.iter().enumerate() {
-        let covered: u32 = accs[s.point]
-            .total
-            .reps
+        let have: u32 = covered(s.point)
             .iter()
             .map(|r| r[1].min(s.reps.1).saturating_sub(r[0].max(s.reps.0)))
             .sum();
-        if covered < s.reps.1 - s.reps.0 {
+        if have < s.reps.1 - s.reps.0 {
             missing.push(i);
         }
     }
@@ -696,92 +734,23 @@ pub fn merge(plan: &Plan, partials: &Path, out: &Path, allow_partial: bool) -> R
             if missing.len() > 20 { ", …" } else { "" }
         )));
     }
-    std::fs::create_dir_all(out).map_err(|e| io_err("create", out, e))?;
-    let mut files = Vec::new();
     let mut incomplete = Vec::new();
-    let mut md = String::new();
-    let mut csv = String::new();
-    let axes = plan.axes.join(",");
-    let _ = writeln!(
-        csv,
-        "point,{axes}{}set,repetitions,first,last,all,capped_fraction,mean_subgoals,destination_subgoal_runs",
-        if axes.is_empty() { "" } else { "," }
-    );
-    let mut md_rows = String::new();
-    for (p, acc) in plan.points.iter().zip(&accs) {
-        let n: u32 = acc.total.reps.iter().map(|r| r[1] - r[0]).sum();
-        if n == 0 {
-            incomplete.push(p.name.clone());
+    for (k, p) in plan.points.iter().enumerate() {
+        if accs[k].rows.is_some() {
             continue;
         }
-        let complete = n == p.repetitions;
-        // Over the repetitions merged: an experiment of n repetitions, labelled partial.
-        let (exp, total) = if complete {
-            (acc.parsed.exp.clone(), acc.total.clone())
-        } else {
-            incomplete.push(p.name.clone());
-            let mut e = acc.parsed.exp.clone();
-            e.repetitions = n;
-            let mut t = acc.total.clone();
-            t.reps = vec![[0, n]];
-            (e, t)
+        incomplete.push(p.name.clone());
+        let Some(total) = accs[k].total.take().filter(|t| !t.reps.is_empty()) else {
+            continue;
         };
-        let results = Results::from_partial(&exp, &total, acc.parsed.world.mdp.coords())?;
-        let mut v = results_value(&acc.parsed, &results)?;
-        if !complete {
-            if let Value::Object(m) = &mut v {
-                m.insert(
-                    "partial".into(),
-                    json!({"reps": acc.total.reps, "of": p.repetitions}),
-                );
-            }
-        }
-        let path = out.join(format!("{}.json", p.stem));
-        let text = serde_json::to_string(&v).map_err(|e| invalid(e.to_string()))?;
-        std::fs::write(&path, format!("{text}\n")).map_err(|e| io_err("write", &path, e))?;
-        files.push(path.display().to_string());
-        files.extend(write_plots(out, &p.stem, &results, &p.stem)?);
-        let dest = destination_of(&acc.parsed);
-        let reps = if complete {
-            n.to_string()
-        } else {
-            format!("{n} of {} (partial)", p.repetitions)
-        };
-        let vals: String = p.values.iter().map(|v| format!("{v} | ")).collect();
-        let cvals: String = p
-            .values
-            .iter()
-            .map(|v| format!("{},", csv_field(v)))
-            .collect();
-        for set in &results.sets {
-            let m = &set.summary;
-            let in_set = runs_at(&m.subgoal_runs, dest);
-            let _ = writeln!(
-                md_rows,
-                "| {} | {vals}{} | {reps} | {:.1} | {:.1} | {:.1} | {:.4} | {:.2} | {in_set}/{n} | {} |",
-                p.name,
-                set.name,
-                m.first,
-                m.last,
-                m.all,
-                m.capped_fraction,
-                m.mean_subgoals,
-                top_subgoals(&m.subgoal_runs, 5)
-            );
-            let _ = writeln!(
-                csv,
-                "{},{cvals}{},{n},{},{},{},{},{},{in_set}",
-                csv_field(&p.name),
-                csv_field(&set.name),
-                m.first,
-                m.last,
-                m.all,
-                m.capped_fraction,
-                m.mean_subgoals
-            );
-        }
+        accs[k].rows = Some(write_point(p, &accs[k].parsed, &total, dir, &mut files)?);
     }
-    let _ = writeln!(md, "# Sweep {}\n", plan.id);
+    let axes = plan.axes.join(",");
+    let mut csv = format!(
+        "point,{axes}{}set,repetitions,first,last,all,capped_fraction,mean_subgoals,destination_subgoal_runs\n",
+        if axes.is_empty() { "" } else { "," }
+    );
+    let mut md = format!("# Sweep {}\n\n", plan.id);
     if !incomplete.is_empty() {
         let _ = writeln!(
             md,
@@ -797,18 +766,104 @@ pub fn merge(plan: &Plan, partials: &Path, out: &Path, allow_partial: bool) -> R
         md,
         "| point | {head}set | runs | first 20 | last 20 | all | capped | mean subgoals | destination a subgoal | most frequent subgoals (runs) |\n|---|{rule}---|---:|---:|---:|---:|---:|---:|---:|---|"
     );
-    md.push_str(&md_rows);
-    let md_path = out.join("summary.md");
-    std::fs::write(&md_path, &md).map_err(|e| io_err("write", &md_path, e))?;
-    let csv_path = out.join("summary.csv");
-    std::fs::write(&csv_path, &csv).map_err(|e| io_err("write", &csv_path, e))?;
-    files.push(md_path.display().to_string());
-    files.push(csv_path.display().to_string());
+    for (m, c) in accs.iter().filter_map(|a| a.rows.as_ref()) {
+        md.push_str(m);
+        csv.push_str(c);
+    }
+    for (name, text) in [("summary.md", &md), ("summary.csv", &csv)] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| io_err("write", &path, e))?;
+        files.push(name.to_string());
+    }
     Ok(Merged {
         files,
         incomplete,
         summary_md: md,
     })
+}
+
+/// Writes one point's `<stem>.json`, `.csv` and `.svg` into `dir` from its sums (all
+/// its repetitions, or — labelled partial — some); returns its summary rows (markdown,
+/// CSV) and adds the file names to `files`.
+fn write_point(
+    p: &Point,
+    parsed: &Parsed,
+    total: &Partial,
+    dir: &Path,
+    files: &mut Vec<String>,
+) -> Result<(String, String)> {
+    let n: u32 = total.reps.iter().map(|r| r[1] - r[0]).sum();
+    let complete = n == p.repetitions;
+    // Over the repetitions merged: an experiment of n repetitions, labelled partial.
+    let results = if complete {
+        Results::from_partial(&parsed.exp, total, parsed.world.mdp.coords())?
+    } else {
+        let mut e = parsed.exp.clone();
+        e.repetitions = n;
+        let t = Partial {
+            reps: vec![[0, n]],
+            sets: total.sets.clone(),
+        };
+        Results::from_partial(&e, &t, parsed.world.mdp.coords())?
+    };
+    let mut v = results_value(parsed, &results)?;
+    if !complete {
+        if let Value::Object(m) = &mut v {
+            m.insert(
+                "partial".into(),
+                json!({"reps": total.reps, "of": p.repetitions}),
+            );
+        }
+    }
+    let name = format!("{}.json", p.stem);
+    let path = dir.join(&name);
+    let text = serde_json::to_string(&v).map_err(|e| invalid(e.to_string()))?;
+    std::fs::write(&path, format!("{text}\n")).map_err(|e| io_err("write", &path, e))?;
+    files.push(name);
+    write_plots(dir, &p.stem, &results, &p.stem)?;
+    files.push(format!("{}.csv", p.stem));
+    files.push(format!("{}.svg", p.stem));
+    let dest = destination_of(parsed);
+    let reps = if complete {
+        n.to_string()
+    } else {
+        format!("{n} of {} (partial)", p.repetitions)
+    };
+    let vals: String = p.values.iter().map(|v| format!("{v} | ")).collect();
+    let cvals: String = p
+        .values
+        .iter()
+        .map(|v| format!("{},", csv_field(v)))
+        .collect();
+    let (mut md, mut csv) = (String::new(), String::new());
+    for set in &results.sets {
+        let m = &set.summary;
+        let in_set = runs_at(&m.subgoal_runs, dest);
+        let _ = writeln!(
+            md,
+            "| {} | {vals}{} | {reps} | {:.1} | {:.1} | {:.1} | {:.4} | {:.2} | {in_set}/{n} | {} |",
+            p.name,
+            set.name,
+            m.first,
+            m.last,
+            m.all,
+            m.capped_fraction,
+            m.mean_subgoals,
+            top_subgoals(&m.subgoal_runs, 5)
+        );
+        let _ = writeln!(
+            csv,
+            "{},{cvals}{},{n},{},{},{},{},{},{in_set}",
+            csv_field(&p.name),
+            csv_field(&set.name),
+            m.first,
+            m.last,
+            m.all,
+            m.capped_fraction,
+            m.mean_subgoals
+        );
+    }
+    Ok((md, csv))
 }
 
 /// A CSV field, quoted when it must be.
