@@ -51,8 +51,11 @@ fn done(result: Result<String, String>) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(msg) => {
-            let usage = if msg.starts_with("usage") || msg.contains("command") {
-                format!("\n{USAGE}")
+            let usage = if msg.starts_with("usage")
+                || msg.starts_with("unknown sweep command")
+                || msg.starts_with("a sweep command")
+            {
+                format!("; {}", USAGE.replace('\n', " "))
             } else {
                 String::new()
             };

@@ -469,6 +469,17 @@ fn every_file_level_refusal_names_the_file() {
         d,
     ]);
     assert!(e.contains("holds another sweep's plan"), "{e}");
+    let e = refused(&[
+        "sweep",
+        "plan",
+        root.join("threes.request.json").to_str().unwrap(),
+        "--out",
+        d,
+    ]);
+    assert!(
+        e.contains("holds this sweep cut in slices of 2 repetitions, not 3"),
+        "{e}"
+    );
     let _ = std::fs::remove_dir_all(&root);
 }
 

@@ -402,6 +402,14 @@ impl Plan {
         if manifest.exists() {
             match Plan::read(dir) {
                 Ok(old) if old.id == self.id && old.slice_size == self.slice_size => {}
+                Ok(old) if old.id == self.id => {
+                    return Err(invalid(format!(
+                        "{} holds this sweep cut in slices of {} repetitions, not {}: plan into a new directory",
+                        dir.display(),
+                        old.slice_size,
+                        self.slice_size
+                    )))
+                }
                 _ => {
                     return Err(invalid(format!(
                         "{} holds another sweep's plan: plan into a new directory",
@@ -885,7 +893,7 @@ pub struct Status {
 }
 
 /// The status of every slice of `plan` from the files in `partials`: done (a readable
-/// partial file of this sweep, any name), failed (a `slice-<i>.failed` note, or a
+/// partial file of this sweep and slice, any name), failed (a `slice-<i>.failed` note, or a
 /// `slice-<i>.json` that is truncated or not this slice's) or missing.
 pub fn status(plan: &Plan, partials: &Path) -> Result<Status> {
     let n = plan.slices.len();
@@ -894,7 +902,14 @@ pub fn status(plan: &Plan, partials: &Path) -> Result<Status> {
     if partials.is_dir() {
         for path in json_files(partials)? {
             match read_partial(&path) {
-                Ok(f) if f.sweep == plan.id && (f.slice as usize) < n => {
+                // This sweep's partial of exactly this slice.
+                Ok(f)
+                    if f.sweep == plan.id
+                        && plan.slices.get(f.slice as usize).is_some_and(|s| {
+                            plan.points[s.point].name == f.point
+                                && f.partial.reps == [[s.reps.0, s.reps.1]]
+                        }) =>
+                {
                     done[f.slice as usize] = true;
                 }
                 Ok(_) => {}
