@@ -51,5 +51,12 @@ if [ "${1:-}" = "--browser" ]; then
     $SUDO apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium chromium-driver >/dev/null
   fi
+  # GNU parallel, for the sweep tests (tests/sweep.rs); moreutils' "parallel" is another tool
+  if ! parallel --version 2>/dev/null | grep -q 'GNU parallel'; then
+    say "installing Debian's GNU parallel"
+    SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq parallel >/dev/null
+  fi
 fi
 say "toolchain ready"
