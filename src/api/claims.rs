@@ -2,87 +2,116 @@
 //! ([`crate::experiment::claims`]), for the page's paper view (and anyone with the six
 //! results).
 
-use serde::Deserialize;
 use serde_json::{json, Map, Value};
 
-use super::{finish, take_opt};
+use super::{finish, remove};
 use crate::error::{Error, Result};
 use crate::experiment::claims::{judge, stable_at, Outcome, SetOutcome, SETUPS};
 use crate::experiment::runs_at;
 
-/// One experiment's results, as `experiment` or `experiment-merge` give them (other
-/// keys are ignored: these are the core's own results).
-#[derive(Deserialize)]
-struct ResultsIn {
-    episodes: u32,
-    repetitions: u32,
-    destination: [u64; 2],
-    sets: Vec<SetIn>,
+/// Reads the results by hand from the request's JSON (they are the core's own output):
+/// no derived deserializers, which would cost the page's module more than the rules.
+fn field<'a>(v: &'a Value, key: &str, at: &str) -> Result<&'a Value> {
+    v.get(key)
+        .ok_or_else(|| Error::InvalidRequest(format!("{at}: missing \"{key}\"")))
 }
 
-#[derive(Deserialize)]
-struct SetIn {
-    name: String,
-    mean: Vec<f64>,
-    smoothed: Vec<f64>,
-    summary: SummaryIn,
+fn number(v: &Value, key: &str, at: &str) -> Result<f64> {
+    field(v, key, at)?
+        .as_f64()
+        .ok_or_else(|| Error::InvalidRequest(format!("{at}.{key}: not a number")))
 }
 
-#[derive(Deserialize)]
-struct SummaryIn {
-    first: f64,
-    last: f64,
-    all: f64,
-    capped_fraction: f64,
-    mean_subgoals: f64,
-    subgoal_runs: Vec<[u64; 3]>,
+fn numbers(v: &Value, key: &str, at: &str) -> Result<Vec<f64>> {
+    let list = field(v, key, at)?
+        .as_array()
+        .ok_or_else(|| Error::InvalidRequest(format!("{at}.{key}: not a list")))?;
+    list.iter()
+        .map(|x| {
+            x.as_f64()
+                .ok_or_else(|| Error::InvalidRequest(format!("{at}.{key}: not a list of numbers")))
+        })
+        .collect()
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct OutcomeIn {
-    id: String,
-    results: ResultsIn,
+fn subgoal_runs(v: &Value, at: &str) -> Result<Vec<[u64; 3]>> {
+    let bad =
+        || Error::InvalidRequest(format!("{at}.subgoal_runs: not a list of [row, col, runs]"));
+    let list = field(v, "subgoal_runs", at)?.as_array().ok_or_else(bad)?;
+    list.iter()
+        .map(|x| {
+            let t = x.as_array().filter(|t| t.len() == 3).ok_or_else(bad)?;
+            let n = |k: usize| t[k].as_u64().ok_or_else(bad);
+            Ok([n(0)?, n(1)?, n(2)?])
+        })
+        .collect()
+}
+
+fn outcome(o: &Value, k: usize) -> Result<Outcome> {
+    let at = format!("outcomes[{k}]");
+    let id = field(o, "id", &at)?.as_str().unwrap_or_default();
+    if !SETUPS.contains(&id) {
+        return Err(Error::InvalidRequest(format!(
+            "{at}.id: {id:?} is not one of the paper's setups ({})",
+            SETUPS.join(", ")
+        )));
+    }
+    let r = field(o, "results", &at)?;
+    let at = format!("{at}.results");
+    let reps = number(r, "repetitions", &at)?.max(1.0);
+    let dest = numbers(r, "destination", &at)?;
+    let destination = match dest[..] {
+        [row, col] => [row as u64, col as u64],
+        _ => {
+            return Err(Error::InvalidRequest(format!(
+                "{at}.destination: not [row, col]"
+            )))
+        }
+    };
+    let sets = field(r, "sets", &at)?
+        .as_array()
+        .ok_or_else(|| Error::InvalidRequest(format!("{at}.sets: not a list")))?;
+    let mut out = Vec::with_capacity(sets.len());
+    for (j, s) in sets.iter().enumerate() {
+        let at = format!("{at}.sets[{j}]");
+        let m = field(s, "summary", &at)?;
+        let sat = format!("{at}.summary");
+        out.push(SetOutcome {
+            name: field(s, "name", &at)?
+                .as_str()
+                .unwrap_or_default()
+                .to_string(),
+            first: number(m, "first", &sat)?,
+            last: number(m, "last", &sat)?,
+            all: number(m, "all", &sat)?,
+            capped_fraction: number(m, "capped_fraction", &sat)?,
+            mean_subgoals: number(m, "mean_subgoals", &sat)?,
+            destination_share: runs_at(&subgoal_runs(m, &sat)?, destination) as f64 / reps,
+            stable_at: stable_at(&numbers(s, "mean", &at)?, &numbers(s, "smoothed", &at)?),
+        });
+    }
+    Ok(Outcome {
+        id: id.to_string(),
+        episodes: number(r, "episodes", &at)? as u32,
+        sets: out,
+    })
 }
 
 pub(super) fn verdicts_stage(mut req: Map<String, Value>) -> Result<Value> {
-    let list: Vec<OutcomeIn> = take_opt(&mut req, "outcomes")?.ok_or_else(|| {
+    let list = remove(&mut req, "outcomes").ok_or_else(|| {
         Error::InvalidRequest(
             "a paper-verdicts request needs \"outcomes\": [{\"id\": \"pond-0\", \"results\": …}, …]".into(),
         )
     })?;
     finish(req, "paper-verdicts")?;
-    let mut outcomes = Vec::with_capacity(list.len());
-    for (k, o) in list.into_iter().enumerate() {
-        if !SETUPS.contains(&o.id.as_str()) {
-            return Err(Error::InvalidRequest(format!(
-                "outcomes[{k}].id: {:?} is not one of the paper's setups ({})",
-                o.id,
-                SETUPS.join(", ")
-            )));
-        }
-        let r = o.results;
-        let reps = r.repetitions.max(1) as f64;
-        outcomes.push(Outcome {
-            id: o.id,
-            episodes: r.episodes,
-            sets: r
-                .sets
-                .into_iter()
-                .map(|s| SetOutcome {
-                    stable_at: stable_at(&s.mean, &s.smoothed),
-                    destination_share: runs_at(&s.summary.subgoal_runs, r.destination) as f64
-                        / reps,
-                    name: s.name,
-                    first: s.summary.first,
-                    last: s.summary.last,
-                    all: s.summary.all,
-                    capped_fraction: s.summary.capped_fraction,
-                    mean_subgoals: s.summary.mean_subgoals,
-                })
-                .collect(),
-        });
-    }
+    let list = list
+        .as_array()
+        .ok_or_else(|| Error::InvalidRequest("outcomes: not a list".into()))?;
+    let outcomes = list
+        .iter()
+        .enumerate()
+        .map(|(k, o)| outcome(o, k))
+        .collect::<Result<Vec<_>>>()?;
     let claims: Vec<Value> = judge(&outcomes)
         .into_iter()
         .map(|j| {

@@ -140,12 +140,23 @@ impl<'a> Run<'a> {
     }
 }
 
-fn num(v: f64) -> String {
-    if v >= 100.0 {
-        format!("{v:.0}")
+/// `v` with `decimals` decimals, by integer arithmetic (the page's module then needs no
+/// float formatting, which would cost it more than all the rules).
+fn fixed(v: f64, decimals: u32) -> String {
+    let scale = 10i64.pow(decimals);
+    let x = (v * scale as f64).round() as i64;
+    let sign = if x < 0 { "-" } else { "" };
+    let (q, r) = (x.abs() / scale, x.abs() % scale);
+    if decimals == 0 {
+        format!("{sign}{q}")
     } else {
-        format!("{v:.1}")
+        format!("{sign}{q}.{r:0width$}", width = decimals as usize)
     }
+}
+
+/// A mean as the docs write it: whole steps from 100 up, one decimal below.
+fn num(v: f64) -> String {
+    fixed(v, if v.abs() >= 100.0 { 0 } else { 1 })
 }
 
 /// "H very poorly": many episodes capped and far above the best set.
@@ -160,8 +171,8 @@ fn very_poorly(r: &Run, id: &str) -> Option<(Verdict, String)> {
         Verdict::DoesNotHold
     };
     let because = format!(
-        "H: {:.1} % capped, last 20 {} vs the best {}",
-        100.0 * h.capped_fraction,
+        "H: {} % capped, last 20 {} vs the best {}",
+        fixed(100.0 * h.capped_fraction, 1),
         num(h.last),
         num(best)
     );
@@ -278,7 +289,7 @@ pub const CLAIMS: &[Claim] = &[
         judge: |r| {
             let l = r.set("wall-0", "L")?;
             let v = Verdict::of(&[l.mean_subgoals <= 1.1, l.destination_share >= 0.5]);
-            Some((v, format!("|L| {:.2}, destination in {:.0} % of runs", l.mean_subgoals, 100.0 * l.destination_share)))
+            Some((v, format!("|L| {}, destination in {} % of runs", fixed(l.mean_subgoals, 2), fixed(100.0 * l.destination_share, 0))))
         },
     },
     Claim {
@@ -366,7 +377,7 @@ pub const CLAIMS: &[Claim] = &[
         judge: |r| {
             let (l, al) = (r.set("wall-45", "L")?, r.set("wall-45", "A+L")?);
             let v = Verdict::of(&[r.well("wall-45", l)?, r.well("wall-45", al)?, l.destination_share >= 0.5]);
-            Some((v, format!("last 20: L {}, A∪L {}; destination in {:.0} % of runs", num(l.last), num(al.last), 100.0 * l.destination_share)))
+            Some((v, format!("last 20: L {}, A∪L {}; destination in {} % of runs", num(l.last), num(al.last), fixed(100.0 * l.destination_share, 0))))
         },
     },
     Claim {
@@ -721,6 +732,23 @@ mod tests {
                 panic!("docs/paper-results.md's rules differ from experiment::claims::CLAIMS: run with UPDATE_CLAIMS_DOCS=1");
             }
         }
+    }
+
+    #[test]
+    fn fixed_formats_like_the_float_formatter() {
+        for v in [
+            0.0, 0.04, 0.05, 1.25, 9.95, 22.9, 99.96, 100.4, 8155.8, -3.25, 1e6,
+        ] {
+            assert_eq!(
+                fixed(v, 1),
+                format!("{:.1}", (v * 10.0_f64).round() / 10.0),
+                "{v}"
+            );
+            assert_eq!(fixed(v, 0), format!("{:.0}", v.round()), "{v}");
+        }
+        assert_eq!(fixed(2.731, 2), "2.73");
+        assert_eq!(num(707.7), "708");
+        assert_eq!(num(22.94), "22.9");
     }
 
     #[test]

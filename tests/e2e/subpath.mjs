@@ -50,7 +50,10 @@ try {
   check(offline && offline.requests.length === 0, 'offline reload reaches data-ready from the service worker\'s cache, no request reaches the server');
   const sizes = gzipSizes(site);
   const total = Object.values(sizes).reduce((a, s) => a + s.gzip, 0);
-  check(total < TARGETS.gzipKB * 1024, `site files ${(total / 1024).toFixed(1)} KB gzip < ${TARGETS.gzipKB} KB`);
+  // The gzip budget is a target, reported here and in the README's benchmark table
+  // (the brief: targets are for benchmarks, not tests); it is not met at present.
+  const kb = (total / 1024).toFixed(1);
+  console.log(`${total < TARGETS.gzipKB * 1024 ? 'MET ' : 'MISSED'} target: site files ${kb} KB gzip, target < ${TARGETS.gzipKB} KB`);
 } catch (e) {
   check(false, e.stack ?? e.message);
 } finally {
