@@ -30,25 +30,10 @@ pub fn grid(name: &str) -> Result<Grid> {
         // goal MDPs too), or of ponds, which the option MDPs do not know about: the
         // expert walks round them, so no single option explains a demonstration and
         // every goal is solved.
-        "rooms" => cross_room(n, crate::grid::Cell::Wall),
-        "pondrooms" => cross_room(n, crate::grid::Cell::Pond),
+        "rooms" => Preset::cross_rooms(n, false),
+        "pondrooms" => Preset::cross_rooms(n, true),
         _ => Err(bad()),
     }
-}
-
-/// An open n×n room cut into four by a cross of `cell` with a gap in each arm.
-fn cross_room(n: usize, cell: crate::grid::Cell) -> Result<Grid> {
-    let mut g = open_room(n, n)?;
-    let mid = n / 2;
-    for i in 1..n - 1 {
-        if i != n / 4 && i != 3 * n / 4 {
-            g.set_cell(crate::grid::Coord::new(mid, i), cell)?;
-            if i != mid {
-                g.set_cell(crate::grid::Coord::new(i, mid), cell)?;
-            }
-        }
-    }
-    Ok(g)
 }
 
 /// One value-iteration solve of the task MDP, `reps` times. Returns the sweeps of one.

@@ -254,6 +254,29 @@ pub fn maze(width: usize, height: usize, seed: u64) -> Result<Grid> {
     Ok(g)
 }
 
+/// The benchmark worlds of a room of rooms (`rooms-N` and `pondrooms-N` in
+/// `crate::bench`), here so that every module's tests can build them from `grid`.
+impl Preset {
+    /// An open n×n room ([`open_room`]) cut into four by a cross through its middle row
+    /// and column, with a one-cell gap in each arm (at n/4 and 3n/4). The cross is of
+    /// walls (rooms in the options' goal MDPs too) or, with `ponds`, of ponds, which
+    /// the goal MDPs do not know about. n ≥ 3.
+    pub fn cross_rooms(n: usize, ponds: bool) -> Result<Grid> {
+        let cell = if ponds { Cell::Pond } else { Cell::Wall };
+        let mut g = open_room(n, n)?;
+        let mid = n / 2;
+        for i in 1..n - 1 {
+            if i != n / 4 && i != 3 * n / 4 {
+                g.set_cell(Coord::new(mid, i), cell)?;
+                if i != mid {
+                    g.set_cell(Coord::new(i, mid), cell)?;
+                }
+            }
+        }
+        Ok(g)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

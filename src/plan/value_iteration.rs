@@ -1247,7 +1247,7 @@ pub const FRONT_CORRIDOR_RATIO: usize = 3;
 #[allow(clippy::needless_range_loop)] // index loops mirror the formulas in these tests
 mod tests {
     use super::*;
-    use crate::grid::{Grid, Preset};
+    use crate::grid::{maze, open_room, Grid, Preset};
     use crate::mdp::Dynamics;
     use crate::plan::policy_value_exact;
 
@@ -1459,8 +1459,14 @@ mod tests {
         // those of a 1e-13 solve, which is exact up to rounding, for every goal. (Value
         // iteration throughout: the maze's goals would otherwise be solved exactly on
         // its tree, see plan::tree.)
-        for name in ["four-rooms-pond", "open-32", "maze-32", "open-64"] {
-            let m = Mdp::new(&crate::bench::grid(name).unwrap(), Dynamics::default()).unwrap();
+        let worlds = [
+            ("four-rooms-pond", Preset::FourRoomsPond.grid(None, 0)),
+            ("open-32", open_room(32, 32)),
+            ("maze-32", maze(32, 32, 1)),
+            ("open-64", open_room(64, 64)),
+        ];
+        for (name, grid) in worlds {
+            let m = Mdp::new(&grid.unwrap(), Dynamics::default()).unwrap();
             let solve = |tolerance: f64| {
                 let params = PlanParams {
                     tolerance,
@@ -1517,7 +1523,7 @@ mod tests {
     fn the_trailing_edge_saves_work_and_changes_no_action_set() {
         // Leaving settled layers out until a full sweep verifies them: fewer state
         // updates, the same action sets as sweeping from the goals every time.
-        let m = Mdp::new(&crate::bench::grid("open-32").unwrap(), Dynamics::default()).unwrap();
+        let m = Mdp::new(&open_room(32, 32).unwrap(), Dynamics::default()).unwrap();
         let run = |margin: usize| {
             let params = PlanParams {
                 tolerance: 1e-8,
@@ -1572,7 +1578,7 @@ mod tests {
         // Skipping settled layers must not let their error grow: against a 1e-14 solve,
         // the values' largest relative error with the edge is no larger than without
         // it (up to a factor for rounding), and below the tie tolerance by far.
-        let m = Mdp::new(&crate::bench::grid("open-32").unwrap(), Dynamics::default()).unwrap();
+        let m = Mdp::new(&open_room(32, 32).unwrap(), Dynamics::default()).unwrap();
         let planner = |tolerance: f64, margin: usize| {
             let params = PlanParams {
                 tolerance,
@@ -1626,8 +1632,8 @@ mod tests {
         // over dynamics that move it from 1.09 (p = 0.8) to 1.4 (p = 0.5), and a grid of
         // rooms, the action sets are those of a 1e-13 plain solve, no batch gives up on
         // over-relaxation, and the sweeps do less work than plain ones.
-        let rooms = crate::bench::grid("rooms-32").unwrap();
-        let open = crate::bench::grid("open-24").unwrap();
+        let rooms = Preset::cross_rooms(32, false).unwrap();
+        let open = open_room(24, 24).unwrap();
         for (grid, p, gamma) in [
             (&rooms, 2.0 / 3.0, 0.97),
             (&open, 0.5, 0.99),
@@ -1665,7 +1671,7 @@ mod tests {
     fn a_runaway_over_relaxation_falls_back_to_plain_sweeps() {
         // ω = 1.9 runs away in this room (ω = 40: to non-finite values at once); each
         // batch then starts again with plain sweeps and gives the tight solve's sets.
-        let m = Mdp::new(&crate::bench::grid("open-24").unwrap(), Dynamics::default()).unwrap();
+        let m = Mdp::new(&open_room(24, 24).unwrap(), Dynamics::default()).unwrap();
         for omega in [1.9, 40.0] {
             let (relaxed, tight, gp) = relaxed_and_tight(&m, Some(omega));
             assert!(gp.relax_restarts > 0, "ω {omega}");
@@ -1679,7 +1685,7 @@ mod tests {
     fn deterministic_moves_and_small_worlds_are_not_over_relaxed() {
         // With p = 1 a state's whole backup is the best neighbour's W, one layer nearer
         // the goals, so every share ℓ is exactly 1 and ω = RELAX_MARGIN < 1: plain.
-        let open = crate::bench::grid("open-24").unwrap();
+        let open = open_room(24, 24).unwrap();
         let d = Dynamics {
             p_intended: 1.0,
             ..Dynamics::default()
@@ -1689,7 +1695,7 @@ mod tests {
         gp.solve_batch(&[StateId(0)], &mut vec![ActionSet(0); m.n_states()]);
         assert_eq!(gp.omega(), 1.0);
         // Fewer than RELAX_MIN_STATES states: no reference solve, plain sweeps.
-        let m = Mdp::new(&crate::bench::grid("open-16").unwrap(), Dynamics::default()).unwrap();
+        let m = Mdp::new(&open_room(16, 16).unwrap(), Dynamics::default()).unwrap();
         assert!(m.n_states() < RELAX_MIN_STATES);
         let mut gp = GoalPlanner::new(&m, 50.0, PlanParams::default()).unwrap();
         gp.solve_batch(&[StateId(0)], &mut vec![ActionSet(0); m.n_states()]);
@@ -1700,7 +1706,7 @@ mod tests {
     fn over_relaxation_leaves_the_error_of_the_plain_rule() {
         // Against a 1e-14 plain solve, the over-relaxed values' largest relative error
         // is no larger than plain sweeps' at the same tolerance (up to a factor).
-        let m = Mdp::new(&crate::bench::grid("open-32").unwrap(), Dynamics::default()).unwrap();
+        let m = Mdp::new(&open_room(32, 32).unwrap(), Dynamics::default()).unwrap();
         let planner = |tolerance: f64, omega: Option<f64>| {
             let params = PlanParams {
                 tolerance,
@@ -1728,7 +1734,7 @@ mod tests {
     #[test]
     fn over_relax_false_gives_plain_sweeps_and_the_same_action_sets() {
         let m = Mdp::new(
-            &crate::bench::grid("rooms-24").unwrap(),
+            &Preset::cross_rooms(24, false).unwrap(),
             Dynamics::default(),
         )
         .unwrap();
@@ -1753,7 +1759,7 @@ mod tests {
         // Random walls (a fifth and 30 % of the cells) and a maze with loops cut into
         // it: ω comes out between 1.02 and 1.2 on these, and the sets must still be a
         // 1e-13 plain solve's, with no guard needed.
-        use crate::grid::{maze, open_room, Cell, Coord};
+        use crate::grid::{Cell, Coord};
         let mut x = 0x2545_f491_4f6c_dd1du64;
         let mut draw = move |pct: u64| {
             x ^= x << 13;
