@@ -29,7 +29,7 @@
 //! solve's to about 1e-12. Used by [`GoalPlanner`](super::GoalPlanner) for batches whose
 //! goals all lie in tree components, when p > 1/4.
 
-use super::value_iteration::{ActionSet, Kernel};
+use super::kernel::{ActionSet, Kernel};
 use crate::mdp::Mdp;
 
 /// Per component label: whether that component of `mdp` is a tree under the grid moves
