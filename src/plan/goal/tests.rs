@@ -400,3 +400,168 @@ fn over_relaxed_solves_match_a_tight_plain_solve_on_irregular_worlds() {
         );
     }
 }
+
+/// Solves every goal of `m` twice, with the SIMD sweep and with the scalar one (the
+/// test knob `scalar_sweeps`), and requires the same bits: each batch's W at every
+/// position, every action set, ω and the work counters. `omega` forces ω (None: the
+/// planner's own); `use_trees: false` sends tree components to value iteration too.
+#[cfg(any(
+    all(target_arch = "wasm32", target_feature = "simd128"),
+    all(target_arch = "x86_64", target_feature = "sse2")
+))]
+fn assert_scalar_sweep_is_simd_sweep(
+    name: &str,
+    m: &Mdp,
+    params: PlanParams,
+    omega: Option<f64>,
+    use_trees: bool,
+) {
+    let n = m.n_states();
+    let mut planners = [false, true].map(|scalar| {
+        let mut gp = GoalPlanner::new(m, 50.0, params).unwrap();
+        gp.scalar_sweeps = scalar;
+        gp.use_trees = use_trees;
+        if let Some(w) = omega {
+            gp.omega = w;
+        }
+        gp
+    });
+    let mut outs = [vec![ActionSet(0); LANES * n], vec![ActionSet(0); LANES * n]];
+    let goals: Vec<StateId> = (0..n as u32).map(StateId).collect();
+    let mut swept = 0;
+    for batch in goals.chunks(LANES) {
+        let k = batch.len();
+        for (gp, out) in planners.iter_mut().zip(&mut outs) {
+            gp.solve_batch(batch, &mut out[..k * n]);
+        }
+        let [simd, scalar] = &planners;
+        assert_eq!(simd.order, scalar.order);
+        let bits = |gp: &GoalPlanner| -> Vec<u64> {
+            gp.w[..=gp.order.len()]
+                .iter()
+                .flatten()
+                .map(|x| x.to_bits())
+                .collect()
+        };
+        if simd.tree_goals == 0 || !use_trees {
+            swept += 1;
+            assert!(
+                bits(simd) == bits(scalar),
+                "{name}: the values of the batch from goal {} differ",
+                batch[0].0
+            );
+        }
+        assert!(
+            outs[0][..k * n] == outs[1][..k * n],
+            "{name}: the action sets of the batch from goal {} differ",
+            batch[0].0
+        );
+    }
+    let counters = |gp: &GoalPlanner| {
+        (
+            gp.omega.to_bits(),
+            gp.total_sweeps,
+            gp.positions_swept,
+            gp.unconverged,
+            gp.relax_restarts,
+            gp.relax_timeouts,
+            gp.tree_goals,
+        )
+    };
+    assert_eq!(counters(&planners[0]), counters(&planners[1]), "{name}");
+    assert!(
+        swept > 0 && planners[0].total_sweeps > 0,
+        "{name}: no sweeps"
+    );
+}
+
+#[cfg(any(
+    all(target_arch = "wasm32", target_feature = "simd128"),
+    all(target_arch = "x86_64", target_feature = "sse2")
+))]
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn the_scalar_sweep_is_bit_identical_to_the_simd_sweep_in_four_rooms() {
+    // Both flavours at the paper's 13×13 (too small to over-relax: plain sweeps) and at
+    // 32×32 (over-relaxed first).
+    for (preset, flavour) in [
+        (Preset::FourRoomsWall, "walls"),
+        (Preset::FourRoomsPond, "ponds"),
+    ] {
+        for size in [None, Some((32, 32))] {
+            let m = Mdp::new(&preset.grid(size, 0).unwrap(), Dynamics::default()).unwrap();
+            let name = format!("four rooms by {flavour} at {size:?}");
+            assert_scalar_sweep_is_simd_sweep(&name, &m, PlanParams::default(), None, true);
+        }
+    }
+}
+
+#[cfg(any(
+    all(target_arch = "wasm32", target_feature = "simd128"),
+    all(target_arch = "x86_64", target_feature = "sse2")
+))]
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn the_scalar_sweep_is_bit_identical_to_the_simd_sweep_in_a_maze() {
+    // A perfect maze by value iteration (its tree solves take no sweeps), and one with
+    // loops cut into it (swept either way).
+    use crate::grid::{Cell, Coord};
+    let perfect = maze(25, 25, 3).unwrap();
+    let mut loops = perfect.clone();
+    for r in (2..23).step_by(4) {
+        for c in (2..23).step_by(6) {
+            loops.set_cell(Coord::new(r, c), Cell::Free).unwrap();
+        }
+    }
+    for (name, grid, use_trees) in [
+        ("perfect maze", &perfect, false),
+        ("maze with loops", &loops, true),
+    ] {
+        let m = Mdp::new(grid, Dynamics::default()).unwrap();
+        assert_scalar_sweep_is_simd_sweep(name, &m, PlanParams::default(), None, use_trees);
+    }
+}
+
+#[cfg(any(
+    all(target_arch = "wasm32", target_feature = "simd128"),
+    all(target_arch = "x86_64", target_feature = "sse2")
+))]
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn the_scalar_sweep_is_bit_identical_to_the_simd_sweep_in_a_world_with_ponds() {
+    // A room of rooms joined through ponds (ordinary states of the goal MDPs), with
+    // ponds costing 50 in the task.
+    let mut d = Dynamics::default();
+    d.rewards.pond = -50.0;
+    let m = Mdp::new(&Preset::cross_rooms(24, true).unwrap(), d).unwrap();
+    assert_scalar_sweep_is_simd_sweep("pond rooms", &m, PlanParams::default(), None, true);
+}
+
+#[cfg(any(
+    all(target_arch = "wasm32", target_feature = "simd128"),
+    all(target_arch = "x86_64", target_feature = "sse2")
+))]
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn the_scalar_sweep_is_bit_identical_to_the_simd_sweep_in_an_open_room() {
+    // Over-relaxed as the planner chooses, plain only, a runaway ω (caught by the guard:
+    // values out of range, perhaps not finite), and p < 1/4 (the worst neighbour).
+    let open = open_room(24, 24).unwrap();
+    let m = Mdp::new(&open, Dynamics::default()).unwrap();
+    let plain = PlanParams {
+        over_relax: false,
+        ..PlanParams::default()
+    };
+    assert_scalar_sweep_is_simd_sweep("open room", &m, PlanParams::default(), None, true);
+    assert_scalar_sweep_is_simd_sweep("open room, plain", &m, plain, None, true);
+    for omega in [1.9, 40.0] {
+        let name = format!("open room, ω {omega}");
+        assert_scalar_sweep_is_simd_sweep(&name, &m, PlanParams::default(), Some(omega), true);
+    }
+    let d = Dynamics {
+        p_intended: 0.2,
+        ..Dynamics::default()
+    };
+    let m = Mdp::new(&open_room(12, 12).unwrap(), d).unwrap();
+    assert_scalar_sweep_is_simd_sweep("open room, p 0.2", &m, PlanParams::default(), None, true);
+}
