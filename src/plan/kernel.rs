@@ -67,8 +67,9 @@ impl ActionSet {
 /// V(s) = max_a Q(s, a) is max_a of the per-action fixed points
 /// x_a = (Q(s, a) without the V(s) term) / (1 − γ P_self(a)). Updating V(s) to that
 /// value, rather than plugging in the old V(s), removes the self-loop weight from the
-/// error recursion: about three times fewer sweeps in corridors and along walls. The
-/// fixed point, and so the answer, is the same as plain value iteration's.
+/// error recursion: far fewer sweeps in corridors and along walls, where most states
+/// have a blocked direction. The fixed point, and so the answer, is the same as plain
+/// value iteration's.
 pub(super) struct Kernel {
     /// q = (1 − p)/3, the coefficient of every direction's W.
     pub(super) q: f64,
@@ -195,8 +196,8 @@ impl Kernel {
 
 /// max for the sweeps, where no value is NaN. In wasm `f64::max` must treat NaN
 /// specially (wasm's `f64.max` propagates NaN), which costs a compare-and-select
-/// sequence per call; a plain compare and select is 3–4× faster there. Natively
-/// `f64::max` is a single `maxsd` and the select is slower, so it stays. Same result
+/// sequence per call; a plain compare and select is much cheaper there. Natively
+/// `f64::max` is a single `maxsd`, cheaper than the select, so it stays. Same result
 /// on non-NaN input (values here are never −0.0 against +0.0: they are sums of
 /// non-negative products, or ordinary rewards).
 #[cfg(target_arch = "wasm32")]

@@ -34,12 +34,11 @@ use crate::error::{check_f64, Result};
 use crate::mdp::{Mdp, StateId};
 use schedule::TRAIL_MARGIN;
 
-/// Goals solved together in one sweep loop by [`GoalPlanner::solve_batch`]. 8 since the
-/// trailing edge and the tree solves: every goal of the open 64² room 1.22 → 1.04 s in
-/// wasm and 0.98 → 0.89 s natively (the successor offsets, masks and branches of a state
-/// shared by twice the goals), mazes with loops 6 % slower natively (1.38 → 1.47 s for
-/// the 64² maze by value iteration), perfect mazes unaffected (solved on their tree).
-/// It fixes the canonical goal groups of the bank, so native and wasm must agree on it.
+/// Goals solved together in one sweep loop by [`GoalPlanner::solve_batch`]: a state's
+/// successor offsets, blocked mask, goal bits and branches serve this many goals, and
+/// the lanes' independent updates hide each other's latency; more lanes also run more
+/// of a batch past its own convergence. It fixes the canonical goal groups of the bank,
+/// so native and wasm must agree on it.
 pub const LANES: usize = 8;
 
 /// Solves one-subgoal MDPs (reward `c` on entering the goal, the goal terminal, no other

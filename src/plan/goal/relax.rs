@@ -92,11 +92,15 @@ impl GoalPlanner<'_> {
     }
 }
 
-/// See [`GoalPlanner::relaxation`]: ω = RELAX_MARGIN / median ℓ.
+/// ω = RELAX_MARGIN / median ℓ (see [`GoalPlanner::relaxation`]): over-relaxation runs
+/// away once ω·ℓ exceeds about 1 along long chains, and its best ω lies just below that
+/// edge; the 5 % margin keeps the guards from firing on the worlds tested.
 pub(super) const RELAX_MARGIN: f64 = 0.95;
-/// The largest ω used.
+/// The largest ω used, whatever ℓ the reference solve gives.
 pub(super) const RELAX_MAX: f64 = 1.5;
-/// Below this ω, plain sweeps only.
+/// Below this ω, plain sweeps only: near-deterministic moves give ℓ ≈ 1, where
+/// over-relaxation gains little and plain sweeps are fast anyway.
 pub(super) const RELAX_MIN: f64 = 1.02;
-/// Worlds whose largest component is smaller are solved with plain sweeps only.
+/// Worlds whose largest component (off trees) is smaller are solved with plain sweeps
+/// only: their solves are short, and a reference solve would cost more than it saves.
 pub(super) const RELAX_MIN_STATES: usize = 400;

@@ -170,48 +170,56 @@ impl GoalPlanner<'_> {
     }
 }
 
-/// [`GoalPlanner`] tests its stopping rule on every TEST_EVERY-th full sweep, and the
-/// sweeps in between skip the test's arithmetic (a subtraction, two absolute values, a
-/// multiply, a compare and a bit mask per pair of lanes: in wasm a third of a sweep's
-/// time). It may stop up to TEST_EVERY − 1 sweeps after the first sweep that passes the
-/// rule, so the values are at least as converged; ≈ 2 % more sweeps, and the action sets
-/// of every goal equal those of a 1e-13 solve on four rooms, open rooms and mazes up to
-/// 64² (as before). Every goal of an open 64² room: 2.3 → 1.56 s in wasm.
+/// The stopping rule is tested on every TEST_EVERY-th full sweep only; the sweeps in
+/// between skip the test's arithmetic (a subtraction, two absolute values, a multiply,
+/// a compare and a bit mask per pair of lanes, a large share of a sweep in wasm). A
+/// batch may so stop up to TEST_EVERY − 1 sweeps after the first sweep that passes the
+/// rule, never before it: its values are at least as converged as the plain rule's.
 pub(super) const TEST_EVERY: u32 = 4;
-/// The over-relaxed phase's stopping tolerance, as a fraction of the plain rule's.
+/// The over-relaxed phase's stopping tolerance, as a fraction of the plain rule's: the
+/// plain sweeps that follow then start from values at least as converged as plain
+/// sweeps' own would be, so over-relaxation leaves the plain rule's error and action
+/// sets (at the tolerance itself a few action sets of large open rooms differed from a
+/// 1e-13 solve).
 pub(super) const RELAX_TIGHTER: f64 = 0.25;
-/// The front's speed in the over-relaxed phase (layers per sweep).
+/// The front's speed in the over-relaxed phase (layers per sweep): over-relaxed sweeps
+/// need fewer sweeps than a one-layer front takes to cross a room, so it moves faster
+/// than the plain phase's.
 pub(super) const RELAX_FRONT_SPEED: usize = 2;
-/// The over-relaxed phase of a batch gives up after RELAX_BUDGET_PER_LAYER·depth +
-/// RELAX_BUDGET sweeps (depth: the batch's breadth-first layers).
+/// The over-relaxed phase of a batch hands over to plain sweeps after
+/// RELAX_BUDGET_PER_LAYER·depth + RELAX_BUDGET sweeps (depth: the batch's breadth-first
+/// layers), a guard against an ω too large for the batch: an over-relaxed phase that
+/// converges takes far fewer.
 pub(super) const RELAX_BUDGET_PER_LAYER: u32 = 2;
 /// See [`RELAX_BUDGET_PER_LAYER`].
 pub(super) const RELAX_BUDGET: u32 = 40;
 
 /// Layers kept behind the innermost one not yet settled when the trailing edge advances
-/// (see `GoalPlanner::sweep_lanes`).
+/// (see `GoalPlanner::sweep_lanes`): the layers just inside it are still moving a
+/// little, and are swept until they settle too.
 pub(super) const TRAIL_MARGIN: usize = 2;
 
 /// A state has settled, for the trailing edge, when its last tested change was at most
-/// this fraction of the stopping tolerance. At 0.1 the open 64² room got 14 action sets
-/// other than a 1e-13 solve's; 0.03 and 0.01 none on any grid tested, and 0.01 costs
-/// 1.4 % more state updates than 0.03 there: the tenfold margin is kept.
+/// this fraction of the stopping tolerance: a tenfold margin below the largest fraction
+/// at which every tested world still gives a 1e-13 solve's action sets, so the layers
+/// left out keep the plain rule's error (test
+/// `the_trailing_edge_leaves_the_error_of_the_plain_rule`).
 pub(super) const TRAIL_SETTLED: f64 = 0.01;
 
 /// The front of [`GoalPlanner`]'s sweeps: sweep k covers the states within
 /// FRONT_LEAD + FRONT_SPEED·k moves of the batch's goals (FRONT_SPEED_CORRIDORS·k in
-/// corridor-like batches).
+/// corridor-like batches). States beyond it cannot hold a useful value yet: the value
+/// wave needs sweeps to travel out.
 pub(super) const FRONT_LEAD: usize = 5;
-/// See [`FRONT_LEAD`]. 1 since the trailing edge: with it a layer's work is the
-/// sweeps between the front's arrival and its settling, and a front of 1 layer per
-/// sweep (2 before) takes 7–9 % fewer state updates in open 32² and 64² rooms, the
-/// same action sets (½ or ⅔ a layer per sweep: more).
+/// See [`FRONT_LEAD`]. One layer per sweep: with the trailing edge a layer's work is
+/// the sweeps between the front's arrival and its settling, which a slow front keeps
+/// short; a slower one leaves the far layers waiting.
 pub(super) const FRONT_SPEED: usize = 1;
 /// The front's speed for a batch whose breadth-first depth exceeds
 /// FRONT_CORRIDOR_RATIO·√(states swept) (mazes and corridors; an open room's depth is
-/// about 2·√m). Measured: every goal of the 64² maze in 12 % fewer instructions
-/// (cachegrind), rooms unchanged (speed 3 everywhere cost open rooms 7 % more state
-/// updates).
+/// about 2·√m): along corridors the optimal actions are right early and the values
+/// settle along long paths, so covering them sooner saves sweeps; in rooms that speed
+/// would cost updates, so they keep [`FRONT_SPEED`].
 pub(super) const FRONT_SPEED_CORRIDORS: usize = 3;
 /// See [`FRONT_SPEED_CORRIDORS`].
 pub(super) const FRONT_CORRIDOR_RATIO: usize = 3;
