@@ -18,6 +18,13 @@
 mod order;
 mod relax;
 mod schedule;
+#[cfg(any(
+    test,
+    not(any(
+        all(target_arch = "wasm32", target_feature = "simd128"),
+        all(target_arch = "x86_64", target_feature = "sse2")
+    ))
+))]
 mod sweep;
 #[cfg(any(
     all(target_arch = "wasm32", target_feature = "simd128"),
@@ -88,11 +95,14 @@ pub struct GoalPlanner<'a> {
     /// Whether batches whose goals all lie in tree components are solved exactly
     /// (default; off only to compare with value iteration in tests).
     pub(crate) use_trees: bool,
-    /// Whether the sweeps run in scalar code where the SIMD sweep exists (off by
-    /// default; on only to compare the two in tests).
-    #[cfg(any(
-        all(target_arch = "wasm32", target_feature = "simd128"),
-        all(target_arch = "x86_64", target_feature = "sse2")
+    /// Whether the sweeps run in scalar code where the SIMD sweep exists (tests only:
+    /// to compare the two).
+    #[cfg(all(
+        test,
+        any(
+            all(target_arch = "wasm32", target_feature = "simd128"),
+            all(target_arch = "x86_64", target_feature = "sse2")
+        )
     ))]
     pub(crate) scalar_sweeps: bool,
     /// Total sweeps over all batches solved so far.
@@ -144,9 +154,12 @@ impl<'a> GoalPlanner<'a> {
             tree_component,
             tree: TreeSolver::new(n),
             use_trees: true,
-            #[cfg(any(
-                all(target_arch = "wasm32", target_feature = "simd128"),
-                all(target_arch = "x86_64", target_feature = "sse2")
+            #[cfg(all(
+                test,
+                any(
+                    all(target_arch = "wasm32", target_feature = "simd128"),
+                    all(target_arch = "x86_64", target_feature = "sse2")
+                )
             ))]
             scalar_sweeps: false,
             tree_goals: 0,

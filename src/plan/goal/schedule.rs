@@ -168,6 +168,61 @@ impl GoalPlanner<'_> {
         let (rest, _) = self.sweep_range::<true, false, RELAX>(unsettled + 1, end);
         (settled_part && rest, unsettled)
     }
+
+    /// One sweep over the positions `start..end` ([`GoalPlanner::sweep`]); with `EDGE`
+    /// it stops after the first state not yet settled and returns its position (else
+    /// the order's length). The SIMD sweep where there is one (`sweep_simd.rs`), else
+    /// the scalar sweep (`sweep.rs`); the tests can choose the scalar one anywhere.
+    #[cfg(all(
+        not(test),
+        any(
+            all(target_arch = "wasm32", target_feature = "simd128"),
+            all(target_arch = "x86_64", target_feature = "sse2")
+        )
+    ))]
+    #[inline(always)]
+    fn sweep_range<const TEST: bool, const EDGE: bool, const RELAX: bool>(
+        &mut self,
+        start: usize,
+        end: usize,
+    ) -> (bool, usize) {
+        self.sweep_range_simd::<TEST, EDGE, RELAX>(start, end)
+    }
+
+    /// See the other `sweep_range`: the SIMD sweep unless `scalar_sweeps` is set.
+    #[cfg(all(
+        test,
+        any(
+            all(target_arch = "wasm32", target_feature = "simd128"),
+            all(target_arch = "x86_64", target_feature = "sse2")
+        )
+    ))]
+    #[inline(always)]
+    fn sweep_range<const TEST: bool, const EDGE: bool, const RELAX: bool>(
+        &mut self,
+        start: usize,
+        end: usize,
+    ) -> (bool, usize) {
+        if self.scalar_sweeps {
+            self.sweep_range_scalar::<TEST, EDGE, RELAX>(start, end)
+        } else {
+            self.sweep_range_simd::<TEST, EDGE, RELAX>(start, end)
+        }
+    }
+
+    /// See the other `sweep_range`: targets without SIMD have the scalar sweep only.
+    #[cfg(not(any(
+        all(target_arch = "wasm32", target_feature = "simd128"),
+        all(target_arch = "x86_64", target_feature = "sse2")
+    )))]
+    #[inline(always)]
+    fn sweep_range<const TEST: bool, const EDGE: bool, const RELAX: bool>(
+        &mut self,
+        start: usize,
+        end: usize,
+    ) -> (bool, usize) {
+        self.sweep_range_scalar::<TEST, EDGE, RELAX>(start, end)
+    }
 }
 
 /// The stopping rule is tested on every TEST_EVERY-th full sweep only; the sweeps in

@@ -4,7 +4,9 @@
 //! tested when asked. It is the reference for the SIMD sweep (`sweep_simd.rs`), which
 //! does the same operations in the same order two lanes at a time: the test
 //! `the_scalar_sweep_is_bit_identical_to_the_simd_sweep` runs a planner with either
-//! and compares every value's bits and every action set. Targets without SIMD use it.
+//! and compares every value's bits and every action set (the test knob `scalar_sweeps`
+//! picks this sweep). Compiled for targets without SIMD, which run it, and for the
+//! tests; other builds run the SIMD sweep only.
 //!
 //! Assumes a batch set up by [`GoalPlanner::prepare`]: successors as byte offsets
 //! (position · `W_BYTES`) into `w`, a blocked direction pointing at the zero entry at
@@ -16,28 +18,9 @@ use super::{GoalPlanner, LANES};
 use crate::plan::kernel::{fmax, Kernel};
 
 impl GoalPlanner<'_> {
-    /// [`GoalPlanner::sweep`] over `start..end`; with `EDGE` it stops after the first
-    /// state not yet settled and returns its position (else the order's length). Runs
-    /// the SIMD sweep where there is one, unless the test knob `scalar_sweeps` is set.
-    #[inline(always)]
-    pub(super) fn sweep_range<const TEST: bool, const EDGE: bool, const RELAX: bool>(
-        &mut self,
-        start: usize,
-        end: usize,
-    ) -> (bool, usize) {
-        #[cfg(any(
-            all(target_arch = "wasm32", target_feature = "simd128"),
-            all(target_arch = "x86_64", target_feature = "sse2")
-        ))]
-        if !self.scalar_sweeps {
-            return self.sweep_range_simd::<TEST, EDGE, RELAX>(start, end);
-        }
-        self.sweep_range_scalar::<TEST, EDGE, RELAX>(start, end)
-    }
-
     /// [`GoalPlanner::sweep_range`] in scalar code.
     #[inline(always)]
-    fn sweep_range_scalar<const TEST: bool, const EDGE: bool, const RELAX: bool>(
+    pub(super) fn sweep_range_scalar<const TEST: bool, const EDGE: bool, const RELAX: bool>(
         &mut self,
         start: usize,
         end: usize,

@@ -11,14 +11,15 @@
 
 use super::order::W_BYTES;
 use super::schedule::{RELAX_TIGHTER, TRAIL_SETTLED};
-use super::sweep::update_plain;
 use super::{GoalPlanner, LANES};
+use crate::plan::kernel::fmax;
 use crate::simd::V2;
 
 impl GoalPlanner<'_> {
     /// [`GoalPlanner::sweep_range`] in two-lane SIMD: the states with no goal of the
-    /// batch when p ≥ 1/4 (all but a few), two lanes per operation; the others by
-    /// [`update_plain`], as in the scalar sweep.
+    /// batch when p ≥ 1/4 (all but a few), two lanes per operation; the others by the
+    /// scalar sweep's `update_plain`, written out here (as a call it changes LLVM's
+    /// code for the whole loop, for more instructions per state).
     #[inline(always)]
     pub(super) fn sweep_range_simd<const TEST: bool, const EDGE: bool, const RELAX: bool>(
         &mut self,
@@ -139,9 +140,44 @@ impl GoalPlanner<'_> {
                 }
                 continue;
             }
-            let (ok, stop) = update_plain::<TEST, EDGE>(&mut self.w, kern, tol, s, nx, mask, goal);
-            converged &= ok;
-            if stop {
+            let at = |k: usize| self.w[(nx[k] / W_BYTES) as usize];
+            let (w0, w1, w2, w3) = (at(0), at(1), at(2), at(3));
+            let mut new = [0.0; LANES];
+            if mask == 0 && d >= 0.0 {
+                for l in 0..LANES {
+                    let sum = (w0[l] + w1[l]) + (w2[l] + w3[l]);
+                    let best = fmax(fmax(w0[l], w1[l]), fmax(w2[l], w3[l]));
+                    new[l] = q * sum + d * best;
+                }
+            } else {
+                for l in 0..LANES {
+                    new[l] = kern.backup_masked(mask, [w0[l], w1[l], w2[l], w3[l]], 0.0);
+                }
+            }
+            let w = &mut self.w[s];
+            // Lanes whose W moved by more than the tolerance, as a mask (a vector
+            // compare, no branch per lane). A lane's own goal is terminal: its W
+            // stays c and is not tested (testing it would never pass).
+            let (mut moved, mut unsettled_here) = (0u8, 0u8);
+            for l in 0..LANES {
+                let (diff, lim) = ((new[l] - w[l]).abs(), tol * new[l].abs());
+                moved |= ((diff > lim) as u8) << l;
+                unsettled_here |= ((diff > lim * TRAIL_SETTLED) as u8) << l;
+            }
+            if TEST {
+                converged &= moved & !goal == 0;
+            }
+            let unsettled_here = EDGE && unsettled_here & !goal != 0;
+            if goal == 0 {
+                *w = new;
+            } else {
+                for l in 0..LANES {
+                    if goal & (1 << l) == 0 {
+                        w[l] = new[l];
+                    }
+                }
+            }
+            if unsettled_here {
                 return (converged, s);
             }
         }
