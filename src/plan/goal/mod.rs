@@ -7,7 +7,7 @@
 //! ([`schedule`]) runs an over-relaxed phase with ω from the world ([`relax`]) and then
 //! plain sweeps behind a growing front and a trailing edge, and stops only on a full
 //! plain sweep that passes the plain rule; each sweep's backups are the kernel's
-//! ([`sweep`], and [`sweep_simd`] in two-lane SIMD, the same bits). Batches whose goals
+//! (`sweep.rs`, and `sweep_simd.rs` in two-lane SIMD, the same bits). Batches whose goals
 //! all lie in tree components are solved exactly instead ([`super::tree`]).
 //!
 //! Assumes grid moves: symmetric (a state reaches a goal iff the goal reaches it), four
@@ -62,7 +62,7 @@ pub const LANES: usize = 8;
 ///
 /// A batch whose goals all lie in tree-shaped components (perfect mazes; p > 1/4) is
 /// solved exactly instead, goal by goal in O(S), with the same action sets
-/// ([`super::tree`]).
+/// (`plan/tree.rs`).
 pub struct GoalPlanner<'a> {
     mdp: &'a Mdp,
     kernel: Kernel,
