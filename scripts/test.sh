@@ -21,6 +21,16 @@ cargo clippy --quiet --target wasm32-unknown-unknown --lib --test wasm -- -D war
 # The page's module: only the stages the page calls (feature all-stages off).
 cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features -- -D warnings
 
+step "the AVX-512 kernels: type-checked on any x86-64, tested where the CPU has them"
+# The default native build is portable (SSE2); target-cpu=native is an opt-in (see
+# .cargo/config.toml). Its AVX-512 paths are checked here rather than in every build.
+if [ "$(uname -m)" = x86_64 ]; then
+  RUSTFLAGS="-C target-feature=+avx512f,+avx512vl" cargo clippy --quiet --all-targets -- -D warnings
+  if grep -q avx512f /proc/cpuinfo; then
+    RUSTFLAGS="-C target-cpu=native" cargo test --profile ci --lib
+  fi
+fi
+
 step "native tests (unit, integration, property, doc)"
 # Property tests draw their cases from a fixed seed here, so this run is repeatable
 # (a plain `cargo test` draws fresh cases each time; failures found that way are kept
