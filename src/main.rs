@@ -11,7 +11,14 @@ use std::process::ExitCode;
 
 use options_playground::api;
 
+// The sweeps write files: the command line's, not a wasm build's (the binary is built
+// for wasm32 only because `cargo test --target wasm32-unknown-unknown` builds every target).
+#[cfg(not(target_arch = "wasm32"))]
 mod sweep_cli;
+#[cfg(target_arch = "wasm32")]
+mod sweep_cli {
+    pub const USAGE: &str = "";
+}
 
 const USAGE: &str = "usage: options-playground <stage> [request.json | -]\n\
 reads a JSON request (from the file, or stdin) and prints the JSON result;\n\
@@ -29,7 +36,9 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         // The sweep commands (src/sweep_cli.rs, docs/sweeps.md).
+        #[cfg(not(target_arch = "wasm32"))]
         [cmd, rest @ ..] if cmd == "sweep" => sweep_cli::sweep(rest),
+        #[cfg(not(target_arch = "wasm32"))]
         [cmd, rest @ ..] if cmd == "run-slice" => sweep_cli::run_slice(rest),
         [flag] if flag == "-V" || flag == "--version" => {
             println!("options-playground {}", env!("CARGO_PKG_VERSION"));
