@@ -8,7 +8,7 @@ import * as requests from './requests.js';
 import { PARAMS, BY_NAME, LIMITS, SET_NAMES, SET_HELP, defaultParams, checkParam, pageWords, applyCoreSchema } from './schema.js';
 import { encodeState, decodeState, LinkError, MOVES } from './codec.js';
 import { demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_SETS, paperChange, setReasons } from './requests.js';
-import { Store } from './store.js';
+import { Store, fnv } from './store.js';
 import { drawGrid, cellAt, layout, colourAt, PALETTE, legendItems } from './gridview.js';
 import { LineChart, totalSteps, rateText } from './chart.js';
 import { StageWorker, LatestRunner, CancelledError, runExperiment } from './pool.js';
@@ -1046,18 +1046,23 @@ function fmtNum(v) {
   return Number.isInteger(v) ? String(v) : Math.abs(v) >= 100 ? v.toFixed(0) : v.toFixed(2);
 }
 
+/** The first field a run reads (Workers included) whose typed value is not allowed, in words ('' when none). */
+function fieldBlocking() {
+  for (const f of invalidFields.values()) {
+    if (['world', 'demos', 'options', 'train'].includes(f.group)) return `Fix ${f.message.replace(/^(\S[^]*?) must/, '$1: it must')} first.`;
+  }
+  return '';
+}
+/** Why each set cannot run now (setReasons, with the subgoals the options card shows). */
+const setsWhy = () => setReasons(state, pipe.options ? (pipe.options.chosen ?? []).length : null);
 /**
  * Why Train cannot start now, in the page's words ('' when it can): a field it needs
  * holds a value that is not allowed, or no ticked option set can run.
  */
-function trainBlocked() {
+function trainBlocked(why = setsWhy()) {
   if (!canTrain()) return 'The training stages are not in this build of the core.';
-  for (const [name, f] of invalidFields) {
-    if (['world', 'demos', 'options', 'train'].includes(f.group)) return `Fix ${f.message.replace(/^(\S[^]*?) must/, '$1: it must')} first.`;
-    if (name === 'workers') return `Fix Workers first: ${f.message}.`;
-  }
-  const shown = pipe.options ? (pipe.options.chosen ?? []).length : null;
-  const why = setReasons(state, shown);
+  const field = fieldBlocking();
+  if (field) return field;
   const ticked = state.params.sets;
   if (!ticked.length) return 'Tick at least one option set.';
   if (ticked.every((x) => x in why)) return `No ticked set can run: ${ticked.map((x) => `${x.replace(/\+/g, '∪')}: ${why[x]}`).join('; ')}.`;
@@ -1081,23 +1086,17 @@ function renderCards() {
   const { unreachable } = store.reach;
   const nStates = store.maps.cellOfState.length;
   const lostH = state.subgoals.filter(([r, c]) => !store.reach.mask[r * state.width + c]);
-  $('world-info').innerHTML = '';
-  $('world-info').append(`${state.width}×${state.height}, ${nStates} state${nStates === 1 ? '' : 's'}`);
-  if (unreachable) {
-    const b = document.createElement('b');
-    b.className = 'warn';
-    b.textContent = ` · ${unreachable} cannot reach the destination (grey, hatched): walled off from it`;
-    $('world-info').append(b);
-  }
-  if (lostH.length) {
-    const b = document.createElement('b');
-    b.className = 'warn';
-    b.textContent = ` · ${lostH.length === 1 ? 'subgoal H' : `${lostH.length} H subgoals`} ${lostH.map(([r, c]) => `(${r},${c})`).join(' ')} cannot reach the destination: options to ${lostH.length === 1 ? 'it' : 'them'} never lead there`;
-    $('world-info').append(b);
+  const warnings = [
+    unreachable ? ` · ${unreachable} cannot reach the destination (grey, hatched): walled off from it` : '',
+    lostH.length ? ` · ${lostH.length === 1 ? 'subgoal H' : `${lostH.length} H subgoals`} ${lostH.map(([r, c]) => `(${r},${c})`).join(' ')} cannot reach the destination: options to ${lostH.length === 1 ? 'it' : 'them'} never lead there` : '',
+  ].filter(Boolean);
+  const worldText = [`${state.width}×${state.height}, ${nStates} state${nStates === 1 ? '' : 's'}`, ...warnings];
+  if (worldText.join('|') !== worldInfoShown) { // rebuilt only when it changes, not every frame
+    worldInfoShown = worldText.join('|');
+    $('world-info').replaceChildren(worldText[0], ...warnings.map((t) => Object.assign(document.createElement('b'), { className: 'warn', textContent: t })));
   }
   // Train card: which sets cannot run and why; whether Train can start.
-  const shown = pipe.options ? (pipe.options.chosen ?? []).length : null;
-  const why = setReasons(state, shown);
+  const why = setsWhy();
   for (const cb of document.querySelectorAll('input[data-multi=sets]')) {
     const reason = why[cb.value];
     cb.disabled = !!reason;
@@ -1107,12 +1106,13 @@ function renderCards() {
   const left = state.params.sets.filter((x) => x in why);
   $('sets-why').hidden = !left.length;
   $('sets-why').textContent = left.length ? `Left out of the run: ${[...new Set(left.map((x) => why[x]))].map((r) => `${left.filter((x) => why[x] === r).map((x) => x.replace(/\+/g, '∪')).join(' and ')} (${r})`).join('; ')}.` : '';
-  const blocked = trainBlocked();
+  const blocked = trainBlocked(why);
   $('train').disabled = !!running || !!blocked || !ready;
   $('train').title = !ready ? 'Loading the simulation core…' : blocked || 'Train every ticked set that can run';
   $('train-why').textContent = blocked;
   $('train-why').hidden = !blocked;
-  const paperBlocked = state.params.paper_switches && blocked && !/option set/.test(blocked) ? blocked : '';
+  // The paper view runs its own sets; with this page's settings it reads their fields.
+  const paperBlocked = state.params.paper_switches ? fieldBlocking() : '';
   $('paper-quick').disabled = !!running || !has('paper-setups') || !!paperBlocked || !ready;
   $('paper-full').disabled = $('paper-quick').disabled;
   $('resize').disabled = invalidFields.has('size-w') || invalidFields.has('size-h');
@@ -1143,6 +1143,7 @@ function renderCards() {
 }
 const AGENT_HINT = 'Trains one agent of the chosen set (run 1 of the experiment above, same parameters); the greedy option in each state is then drawn on the grid, and an episode can be played.';
 let shownAgent = null;
+let worldInfoShown = '';
 let agentBusy = false;
 let ready = false;
 
@@ -1535,7 +1536,7 @@ window.__playground = {
   // now, and a hash of the grid canvas's pixels.
   paint: (t, r, c) => { strokeStart([r, c], t); strokeEnd(); },
   drawNow,
-  pixelHash: () => { const d = ctx.getImageData(0, 0, canvas.width, canvas.height).data; let x = 0x811c9dc5; for (let i = 0; i < d.length; i++) x = Math.imul(x ^ d[i], 0x01000193) >>> 0; return x; }, get results() { return store.current('experiment'); }, stageWorker, encode: () => encodeState(state),
+  pixelHash: () => fnv(ctx.getImageData(0, 0, canvas.width, canvas.height).data), get results() { return store.current('experiment'); }, stageWorker, encode: () => encodeState(state),
   requests, gridModel, cellSize: () => geom?.s ?? 0,
   cellCentreCss: (r, c) => { const b = canvas.getBoundingClientRect(); return [geom.ox + (c + 0.5) * geom.s, geom.oy + (r + 0.5) * geom.s, b]; },
   chartSeries: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),

@@ -20,22 +20,21 @@ import {
   stateMaps, worldRequest, demosRequest, optionsRequest, experimentRequest, trainRequest, SHOWN_SETS,
 } from './requests.js';
 
-/** FNV-1a (32-bit) of a string, as 8 hex digits: short keys for long requests. */
-export function hashText(text) {
-  let h = 0x811c9dc5;
-  for (let i = 0; i < text.length; i++) {
-    h ^= text.charCodeAt(i);
-    h = Math.imul(h, 0x01000193) >>> 0;
-  }
-  return h.toString(16).padStart(8, '0');
+/**
+ * FNV-1a (32-bit) of a string (its UTF-16 code units) or of an array of bytes, from
+ * offset basis `basis`: the one hash of the page (keys, fingerprints, test pixels).
+ */
+export function fnv(data, basis = 0x811c9dc5) {
+  let h = basis;
+  const text = typeof data === 'string';
+  for (let i = 0; i < data.length; i++) h = Math.imul(h ^ (text ? data.charCodeAt(i) : data[i]), 0x01000193) >>> 0;
+  return h;
 }
-/** FNV-1a of a string from another offset basis: with hashText, 64 bits of key. */
-function hashText2(text) {
-  let h = 0x01000193 ^ 0x9e3779b9;
-  for (let i = 0; i < text.length; i++) h = Math.imul(h ^ text.charCodeAt(i), 0x01000193) >>> 0;
-  return h.toString(16).padStart(8, '0');
-}
-const keyOf = (value) => { const t = JSON.stringify(value); return `${hashText(t)}${hashText2(t)}:${t.length}`; };
+const hex = (h) => h.toString(16).padStart(8, '0');
+/** FNV-1a of a string, as 8 hex digits: short keys for long requests. */
+export const hashText = (text) => hex(fnv(text));
+/** A key of 64 bits: FNV-1a from two offset bases, and the length. */
+const keyOf = (value) => { const t = JSON.stringify(value); return `${hashText(t)}${hex(fnv(t, 0x01000193 ^ 0x9e3779b9))}:${t.length}`; };
 
 /**
  * Cells from which the destination can be reached: 4-connected to it through non-wall
@@ -63,9 +62,6 @@ export function reachability(state) {
   return { mask, unreachable };
 }
 
-/** The stages whose results the store keeps, and what each is keyed by. */
-export const STAGES = Object.freeze(['plan', 'demos', 'options', 'experiment', 'agent']);
-
 export class Store {
   constructor(state) {
     this.state = state;
@@ -84,11 +80,8 @@ export class Store {
    */
   fingerprint() {
     const s = this.state;
-    let h = 0x811c9dc5;
-    const cells = s.cells;
-    for (let i = 0; i < cells.length; i++) h = Math.imul(h ^ cells[i], 0x01000193) >>> 0;
     const rest = JSON.stringify([s.width, s.height, s.destination, s.subgoals, s.handDemos, s.params]);
-    return `${h.toString(16)}:${cells.length}:${hashText(rest)}:${rest.length}`;
+    return `${hex(fnv(s.cells))}:${s.cells.length}:${hashText(rest)}:${rest.length}`;
   }
 
   subscribe(f) { this.listeners.add(f); return () => this.listeners.delete(f); }
@@ -101,9 +94,7 @@ export class Store {
    */
   worldNow() {
     const s = this.state;
-    let h = 0x811c9dc5;
-    for (let i = 0; i < s.cells.length; i++) h = Math.imul(h ^ s.cells[i], 0x01000193) >>> 0;
-    const sig = `${s.width}x${s.height}:${s.destination}:${h}`;
+    const sig = `${s.width}x${s.height}:${s.destination}:${fnv(s.cells)}`;
     if (sig !== this.world.sig) this.world = { sig, maps: null, reach: null };
     return this.world;
   }
@@ -140,10 +131,6 @@ export class Store {
   keyNow(stage, extra) {
     const s = this.state;
     switch (stage) {
-      case 'world': {
-        const { map, subgoals } = worldRequest(s);
-        return keyOf({ map, subgoals });
-      }
       case 'plan': {
         const { map, dynamics } = worldRequest(s);
         return keyOf({ map, dynamics });
@@ -196,7 +183,4 @@ export class Store {
 
   /** The result of `stage` whatever its inputs (for downloads that say which they are). */
   any(stage) { return this.results.get(stage)?.value ?? null; }
-
-  /** The extra input (e.g. the agent's set) the result of `stage` was computed with. */
-  extraOf(stage) { return this.results.get(stage)?.extra ?? ''; }
 }
