@@ -34,6 +34,7 @@
 
 pub(crate) mod de;
 pub mod error;
+pub mod json;
 pub mod rng;
 pub mod schema;
 pub(crate) mod simd;

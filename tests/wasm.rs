@@ -185,3 +185,36 @@ fn goal_groups_split_and_import_give_the_same_learn_options() {
     assert!(message(learn_options_groups("{").unwrap_err()).contains("malformed JSON"));
     assert!(!has_panicked());
 }
+
+/// Issue 19, item 8, in wasm: every double written with 17 significant digits (or
+/// shortest) reads back as itself, through the request reader and through a stage.
+#[wasm_bindgen_test]
+fn seventeen_digit_doubles_read_back_exactly_in_wasm() {
+    let mut x = 0x9E37_79B9_7F4A_7C15u64;
+    let mut checked = 0;
+    while checked < 5000 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        let d = f64::from_bits(x);
+        if !d.is_finite() {
+            continue;
+        }
+        for text in [format!("{d:e}"), format!("{d:.16e}")] {
+            let v = options_playground::json::parse(&text).unwrap();
+            assert_eq!(v.as_f64().map(f64::to_bits), Some(d.to_bits()), "{text}");
+        }
+        checked += 1;
+    }
+    let out = run(
+        "mdp",
+        r#"{"preset": "open-room", "size": [3, 3], "dynamics": {"gamma": 0.9999999999999999}}"#,
+    )
+    .unwrap();
+    let v = options_playground::json::parse(&out).unwrap();
+    assert_eq!(
+        v["dynamics"]["gamma"].as_f64(),
+        Some(1.0f64.next_down()),
+        "γ one ulp below 1 stays below 1"
+    );
+}

@@ -134,8 +134,11 @@ fn parse_object(request: &str) -> Result<Map<String, Value>> {
             request.len()
         )));
     }
-    let value: Value = crate::de::parse_unique_keys(request).map_err(|(e, duplicate)| {
-        Error::InvalidRequest(duplicate.unwrap_or_else(|| format!("malformed JSON request: {e}")))
+    let value = crate::json::parse(request).map_err(|e| {
+        Error::InvalidRequest(match e {
+            crate::json::ParseError::Syntax(m) => format!("malformed JSON request: {m}"),
+            crate::json::ParseError::DuplicateKey(m) => m,
+        })
     })?;
     let Value::Object(map) = value else {
         return Err(Error::InvalidRequest(
@@ -466,7 +469,7 @@ mod tests {
         }
         // Everything else parses as serde_json parses it: numbers exactly, malformed
         // text with serde_json's message.
-        let v = crate::de::parse_unique_keys(
+        let v = crate::json::parse(
             r#"{"a": [0.9999999999999999, -0, 18446744073709551615, -3, "x", null, true, {}]}"#,
         )
         .unwrap();

@@ -153,7 +153,7 @@ pub fn plan(request: &str) -> Result<Plan> {
             names.push("setup".to_string());
             let out = super::run("paper-setups", &Value::Object(p).to_string())
                 .map_err(|e| invalid(format!("paper: {}", e.message())))?;
-            let v: Value = serde_json::from_str(&out).map_err(|e| invalid(e.to_string()))?;
+            let v = crate::json::parse(&out).map_err(|e| invalid(e.to_string()))?;
             let mut list = Vec::new();
             for s in v["setups"].as_array().into_iter().flatten() {
                 let id = s["id"].as_str().unwrap_or_default().to_string();
@@ -325,7 +325,7 @@ impl Plan {
         let path = dir.join(MANIFEST);
         let text = std::fs::read_to_string(&path).map_err(|e| io_err("read", &path, e))?;
         let bad = |why: String| invalid(format!("{} is not a sweep plan: {why}", path.display()));
-        let v: Value = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        let v = crate::json::parse(&text).map_err(|e| bad(e.to_string()))?;
         if v["format"] != PLAN_FORMAT {
             return Err(bad(format!("its format is not {PLAN_FORMAT:?}")));
         }
@@ -455,7 +455,7 @@ pub fn read_line(path: &Path, i: usize) -> Result<Value> {
     for line in std::io::BufReader::new(f).lines() {
         let line = line.map_err(|e| io_err("read", path, e))?;
         if n == i {
-            return serde_json::from_str(&line)
+            return crate::json::parse(&line)
                 .map_err(|e| invalid(format!("{} line {}: {e}", path.display(), i + 1)));
         }
         n += 1;
@@ -531,6 +531,9 @@ struct SliceResult {
 }
 
 /// Why a partial file cannot be used.
+///
+/// Read by serde_json straight into the typed structs (a partial holds integers only,
+/// so its float reading does not matter; the request reader, src/json, builds trees).
 fn read_partial(path: &Path) -> std::result::Result<PartialFile, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot be read: {e}"))?;
     serde_json::from_slice(&bytes).map_err(|e| {

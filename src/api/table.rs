@@ -48,7 +48,7 @@ fn rows(exp: Option<&str>, result: &Value, out: &mut Vec<Vec<String>>) -> Option
 /// The table for the result `json` of `stage` (`experiment` or `paper`); `None` for
 /// another stage or a document without the summaries.
 pub fn summary_table(stage: &str, json: &str) -> Option<String> {
-    let v: Value = serde_json::from_str(json).ok()?;
+    let v = crate::json::parse(json).ok()?;
     let mut body = Vec::new();
     let with_dest;
     let mut head: Vec<&str> = Vec::new();
