@@ -38,6 +38,7 @@ pub mod json;
 pub mod rng;
 pub mod schema;
 pub(crate) mod simd;
+pub(crate) mod sort;
 
 pub mod demos;
 pub mod grid;

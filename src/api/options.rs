@@ -110,7 +110,9 @@ pub(super) fn dbscan_stage(mut req: Map<String, Value>) -> Result<Value> {
     let mut ranked = c.clusters.clone();
     if noise == Noise::Singletons {
         ranked.extend((0..d.len()).filter(|&i| c.labels[i] < 0).map(|i| vec![i]));
-        ranked.sort_by(|a, b| b.len().cmp(&a.len()).then(a[0].cmp(&b[0])));
+        crate::sort::sort_by(&mut ranked, |a, b| {
+            b.len().cmp(&a.len()).then(a[0].cmp(&b[0]))
+        });
     }
     to_value(&serde_json::json!({
         "labels": c.labels,

@@ -594,14 +594,14 @@ mod tests {
                 _ => panic!("{stage}: {:?} for {req}", out.map(|o| o.len())),
             }
             let mut read: Vec<String> = READ_KEYS.with(|r| r.borrow().clone());
-            read.sort();
+            crate::sort::sort(&mut read);
             read.dedup();
             let mut described: Vec<String> = stage_fields(stage)
                 .unwrap()
                 .iter()
                 .map(|f| f.name.to_string())
                 .collect();
-            described.sort();
+            crate::sort::sort(&mut described);
             assert_eq!(read, described, "{stage}: keys read vs described");
         }
     }

@@ -409,7 +409,7 @@ impl<'a> Runner<'a> {
             if !errors.is_empty() {
                 // Report what one thread would have met first: a real error at the lowest
                 // repetition, rather than the Cancelled it caused elsewhere.
-                errors.sort_by_key(|(r, e)| (*e == Error::Cancelled, *r));
+                crate::sort::sort_by_key(&mut errors, |(r, e)| (*e == Error::Cancelled, *r));
                 return Err(errors.swap_remove(0).1);
             }
             for p in &parts {

@@ -71,7 +71,7 @@ impl SetSums {
         // crate already has: another element type would add its own copy of the sort
         // to the wasm module, ≈ 4 KB.)
         let mut sorted = goals.to_vec();
-        sorted.sort_unstable();
+        crate::sort::sort(&mut sorted);
         debug_assert!(sorted.windows(2).all(|w| w[0] < w[1]), "subgoals repeat");
         let mine: Vec<[u64; 2]> = sorted.iter().map(|g| [g.0 as u64, 1]).collect();
         self.subgoals += goals.len() as u64;
@@ -210,7 +210,7 @@ impl Partial {
             ));
         }
         let mut ranges: Vec<[u32; 2]> = self.reps.iter().chain(&o.reps).copied().collect();
-        ranges.sort();
+        crate::sort::sort(&mut ranges);
         let mut merged: Vec<[u32; 2]> = Vec::with_capacity(ranges.len());
         for r in ranges {
             match merged.last_mut() {
@@ -338,7 +338,7 @@ impl Results {
                     .enumerate()
                     .map(|(i, g)| (MAX_REPETITIONS as usize).saturating_sub(g[2] as usize) * len + i)
                     .collect();
-                keys.sort_unstable();
+                crate::sort::sort(&mut keys);
                 let subgoal_runs: Vec<[u64; 3]> = keys.iter().map(|k| by_state[k % len]).collect();
                 let mean: Vec<f64> = s.steps.iter().map(|&x| x as f64 / rf).collect();
                 let stderr = s

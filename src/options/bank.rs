@@ -187,7 +187,7 @@ impl PolicyBank {
             .filter(|g| self.rows[g.idx()].is_none())
             .map(|g| g.idx() / LANES)
             .collect();
-        groups.sort_unstable();
+        crate::sort::sort(&mut groups);
         groups.dedup();
         groups
     }

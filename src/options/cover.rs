@@ -108,7 +108,7 @@ impl Search<'_> {
             .iter()
             .map(|&s| (and_count(&self.sets[s], uncovered), s))
             .collect();
-        options.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+        crate::sort::sort_by(&mut options, |a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
         for (_, s) in options {
             let saved = uncovered.clone();
             for (u, x) in uncovered.iter_mut().zip(&self.sets[s]) {
@@ -140,14 +140,16 @@ pub fn min_cover(sets: &[&[u64]], n_elements: usize, incumbent: &[usize], budget
     }
     // Reduction: merge identical sets (keep the lowest index), drop strict subsets.
     let mut order: Vec<usize> = (0..sets.len()).filter(|&i| popcount(sets[i]) > 0).collect();
-    order.sort_by(|&a, &b| popcount(sets[b]).cmp(&popcount(sets[a])).then(a.cmp(&b)));
+    crate::sort::sort_by(&mut order, |&a, &b| {
+        popcount(sets[b]).cmp(&popcount(sets[a])).then(a.cmp(&b))
+    });
     let mut kept: Vec<usize> = Vec::new();
     for &i in &order {
         if !kept.iter().any(|&k| subset(sets[i], sets[k])) {
             kept.push(i);
         }
     }
-    kept.sort_unstable();
+    crate::sort::sort(&mut kept);
     let reduced: Vec<Bits> = kept.iter().map(|&i| sets[i].to_vec()).collect();
     let mut covering = vec![Vec::new(); n_elements];
     for (r, s) in reduced.iter().enumerate() {
@@ -206,7 +208,7 @@ pub fn min_cover(sets: &[&[u64]], n_elements: usize, incumbent: &[usize], budget
     } else {
         best.iter_mut().map(|r| kept[*r]).collect()
     };
-    chosen.sort_unstable();
+    crate::sort::sort(&mut chosen);
     Cover {
         chosen,
         proven_optimal: !search.aborted,

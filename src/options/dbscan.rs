@@ -145,7 +145,7 @@ pub fn dbscan(d: &[Vec<f64>], keys: &[u32], eps: f64, min_points: usize) -> Resu
     let mut groups: Vec<Vec<usize>> = Vec::new();
     let mut group_of_root = vec![usize::MAX; n];
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&i| keys[i]);
+    crate::sort::sort_by_key(&mut order, |&i| keys[i]);
     for &i in &order {
         let r = owner[i];
         if r == usize::MAX {
@@ -158,7 +158,9 @@ pub fn dbscan(d: &[Vec<f64>], keys: &[u32], eps: f64, min_points: usize) -> Resu
         groups[group_of_root[r]].push(i);
     }
     // Members are ascending by key, so the first member holds the smallest key.
-    groups.sort_by(|a, b| b.len().cmp(&a.len()).then(keys[a[0]].cmp(&keys[b[0]])));
+    crate::sort::sort_by(&mut groups, |a, b| {
+        b.len().cmp(&a.len()).then(keys[a[0]].cmp(&keys[b[0]]))
+    });
     let mut labels = vec![-1i32; n];
     for (c, members) in groups.iter().enumerate() {
         for &i in members {

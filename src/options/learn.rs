@@ -534,7 +534,9 @@ pub fn learn_with(
             }
         }
     }
-    ranked.sort_by(|a, b| b.len().cmp(&a.len()).then(a[0].cmp(&b[0])));
+    crate::sort::sort_by(&mut ranked, |a, b| {
+        b.len().cmp(&a.len()).then(a[0].cmp(&b[0]))
+    });
     let mut rng = Rng::stream(seed, &[stream::SELECT]);
     let chosen = ranked
         .iter()
@@ -636,7 +638,7 @@ fn end_state_shortcut(
         return Ok(None);
     }
     let mut finals: Vec<StateId> = demos.iter().map(|d| d.final_state).collect();
-    finals.sort_unstable();
+    crate::sort::sort(&mut finals);
     finals.dedup();
     bank.ensure(mdp, &finals)?;
     let table = ConsistencyTable::new(mdp, bank, &finals, demos, params.consistency);

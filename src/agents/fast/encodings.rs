@@ -160,7 +160,7 @@ mod tests {
                 .chain((0..1000).map(|i| i * (UNIT_VALUES / 1000) + i))
                 .filter(|&x| x < UNIT_VALUES)
                 .collect();
-            xs.sort();
+            crate::sort::sort(&mut xs);
             for x in xs {
                 for a in Action::ALL {
                     let u = unit_of(x);

@@ -82,7 +82,8 @@ impl GoalPlanner<'_> {
             return 1.0;
         }
         let mid = shares.len() / 2;
-        let median = *shares.select_nth_unstable_by(mid, f64::total_cmp).1;
+        crate::sort::sort_by(&mut shares, f64::total_cmp);
+        let median = shares[mid];
         let omega = (RELAX_MARGIN / median).min(RELAX_MAX);
         if omega >= RELAX_MIN {
             omega
