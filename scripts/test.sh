@@ -5,7 +5,8 @@
 #   3. the binding layer and the learning loop's golden hash under Node
 #      (wasm-bindgen-test),
 #   4. native vs wasm-under-Node byte comparison of seeded requests,
-#   5. the page's JavaScript unit tests and the end-to-end tests in headless Chromium.
+#   5. the page's JavaScript unit tests and the end-to-end tests in headless Chromium
+#      (run.mjs, truth.mjs, trap.mjs, subpath.mjs).
 # Reports land in test-output/. Exits non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -68,6 +69,8 @@ if [ -f tests/e2e/run.mjs ]; then
   node tests/e2e/run.mjs
   # What the page shows belongs to the world on screen; the first minutes work.
   node tests/e2e/truth.mjs
+  # A trap of the module in a worker: the panel, a new worker, the user's work kept.
+  node tests/e2e/trap.mjs
   # The static site works under a sub-path, fetching the wasm once.
   node tests/e2e/subpath.mjs
 fi
