@@ -6,7 +6,7 @@
 #      (wasm-bindgen-test),
 #   4. native vs wasm-under-Node byte comparison of seeded requests,
 #   5. the page's JavaScript unit tests and the end-to-end tests in headless Chromium
-#      (run.mjs, truth.mjs, trap.mjs, subpath.mjs).
+#      (the scenarios in tests/e2e/, timing checks apart in timing.mjs).
 # Reports land in test-output/. Exits non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -63,15 +63,12 @@ if [ -d tests/js ]; then
   node --test tests/js/
 fi
 
-if [ -f tests/e2e/run.mjs ]; then
+if [ -d tests/e2e ]; then
   step "end-to-end tests in headless Chromium"
   scripts/build-wasm.sh
-  node tests/e2e/run.mjs
-  # What the page shows belongs to the world on screen; the first minutes work.
-  node tests/e2e/truth.mjs
-  # A trap of the module in a worker: the panel, a new worker, the user's work kept.
-  node tests/e2e/trap.mjs
-  # The static site works under a sub-path, fetching the wasm once.
-  node tests/e2e/subpath.mjs
+  # The scenarios (tests/e2e/harness.mjs lists them); each writes test-output/e2e/<name>/.
+  for scenario in first-use paper resilience big truth trap subpath timing; do
+    node "tests/e2e/$scenario.mjs"
+  done
 fi
 printf '\n[test] all tests passed\n'

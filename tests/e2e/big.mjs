@@ -1,0 +1,142 @@
+// Big worlds: painting on 128×128 (the plan in its worker, the link's size), and the
+// goal solves of learn-options split over two and four workers giving the same bytes.
+//   node tests/e2e/big.mjs   (needs www/pkg: scripts/build-wasm.sh)
+import { harness, ui, cellCentre, drag, text, waitText, setParam } from './harness.mjs';
+
+const h = await harness('big');
+const { browser, base, check, step, metrics } = h;
+const openPage = (context, url) => h.openPage(context, url);
+const snap = (p, label, opts = {}) => h.snap(p, label, { fullPage: true, ...opts });
+const context = await browser.newContext({ viewport: { width: 1440, height: 1000 } });
+const page = await openPage(context, base);
+h.page = page;
+
+await step('big grid: 128×128 stays responsive', async () => {
+  await page.fill('#size-w', '128');
+  await page.fill('#size-h', '128');
+  await page.click('#resize');
+  await waitText(page, 'plan-info', /128×128/);
+  const lt0 = await page.evaluate(() => window.__longtasks.length);
+  await page.click('label[title^="Paint walls"]');
+  await drag(page, [[20, 20], [20, 100], [90, 100]]);
+  await page.waitForTimeout(300);
+  const during = await page.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
+  metrics.longestTaskPainting128Ms = Math.max(0, ...during);
+  // The plan of the painted grid arrives from the plan worker.
+  const info = await waitText(page, 'plan-info', /128×128.*converged.* in a worker$/, 20000);
+  const walls = await page.evaluate(() => { const s = window.__playground.state; return s.cells[20 * 128 + 60]; });
+  check(walls === 1, 'the stroke did not paint (20,60)');
+  const encoded = (await ui(page)).encoded;
+  metrics.link128Chars = encoded.length;
+  await snap(page, 'grid-128', { fullPage: false });
+  await page.click('#undo');
+  await page.click('#undo');
+  return `longest task while painting ${metrics.longestTaskPainting128Ms.toFixed(0)} ms; link ${encoded.length} chars; ${info.replace(/^.*· value/, 'value')}`;
+});
+
+await step('a 64×64 pond world: the goal solves split over two (and four) workers, the same bytes', async () => {
+  // A 64×64 room crossed by ponds with four gaps: the expert walks round the ponds,
+  // which the options' MDPs do not know, so learn-options needs every goal. Then a
+  // wall stroke (the transitions change, so every goal is solved again) with the
+  // helper already running, as when a visitor paints. The worker first gets a small
+  // world, as on the page, which starts its helper.
+  const res = await page.evaluate(async () => {
+    const world = (wall, n = 64) => {
+      const rows = [];
+      for (let r = 0; r < n; r++) {
+        let line = '';
+        for (let c = 0; c < n; c++) {
+          const border = r === 0 || c === 0 || r === n - 1 || c === n - 1;
+          const pond = (r === n / 2 && c !== n / 4 && c !== 3 * n / 4) || (c === n / 2 && r !== n / 4 && r !== 3 * n / 4);
+          const stroke = wall && r === 12 && c >= 40 && c < 52;
+          line += border || stroke ? '#' : r === 5 && c === 5 ? 'G' : pond ? '~' : '.';
+        }
+        rows.push(line);
+      }
+      return JSON.stringify({ map: rows, seed: 1, dynamics: { rewards: { pond: -50 } } });
+    };
+    const req = world(false);
+    const stroke = world(true);
+    const call = (w, stage, request) => new Promise((resolve, reject) => {
+      w.onmessage = (e) => (e.data.error !== undefined ? reject(new Error(e.data.error)) : resolve(e.data));
+      w.postMessage({ id: 1, stage, request, parse: false });
+    });
+    const w = new Worker('worker.js', { type: 'module' });
+    // A visitor starts small: the first learn-options call starts the helper.
+    await call(w, 'learn-options', world(false, 16));
+    await new Promise((r) => setTimeout(r, 1000));
+    const split = await call(w, 'learn-options', req);
+    const again = await call(w, 'learn-options', req);
+    const painted = await call(w, 'learn-options', stroke);
+    w.terminate();
+    // The same split over four workers (three helpers; more than this machine's cores,
+    // so not faster here, but the parts must still give the same bytes).
+    const w4 = new Worker('worker.js?helpers=3', { type: 'module' });
+    const four = await call(w4, 'learn-options', req);
+    w4.terminate();
+    // The reference: the stage run directly, in one thread (here on the main thread,
+    // after the page's long-task metric was taken).
+    const m = await import('./pkg/options_playground.js');
+    await m.default();
+    const groups = m.learnOptionsGroups(req).length;
+    const strokeGroups = m.learnOptionsGroups(stroke).length;
+    const t0 = performance.now();
+    const direct = m.run('learn-options', req);
+    const directMs = performance.now() - t0;
+    const directStroke = m.run('learn-options', stroke);
+    return {
+      same: split.result === direct && again.result === direct,
+      sameFour: four.result === direct,
+      helpers: [split.helpers, painted.helpers, four.helpers],
+      sameStroke: painted.result === directStroke,
+      splitMs: split.ms, againMs: again.ms, strokeMs: painted.ms, fourMs: four.ms, directMs, groups, strokeGroups,
+      cores: navigator.hardwareConcurrency,
+    };
+  });
+  check(res.same, 'the split fill changed the result');
+  check(res.sameFour, 'the split over four workers changed the result');
+  check(res.cores < 2 || (res.helpers[0] === 1 && res.helpers[1] === 1), `the two-worker splits used ${res.helpers[0]} / ${res.helpers[1]} helpers, not 1`);
+  check(res.helpers[2] === 3, `the four-worker split used ${res.helpers[2]} helpers, not 3`);
+  check(res.sameStroke, 'the split fill after a wall stroke changed the result');
+  check(res.groups >= 64 && res.strokeGroups >= 64, `only ${res.groups} / ${res.strokeGroups} goal groups needed: the test world does not exercise the split`);
+  metrics.pond64SplitMs = Math.round(res.splitMs);
+  metrics.pond64DirectMs = Math.round(res.directMs);
+  metrics.pond64KeptMs = Math.round(res.againMs);
+  metrics.pond64StrokeMs = Math.round(res.strokeMs);
+  return `${res.groups} goal groups; ${res.splitMs.toFixed(0)} ms in a worker with a helper (${res.cores} cores), ${res.directMs.toFixed(0)} ms in one thread; again ${res.againMs.toFixed(0)} ms (kept bank); after a wall stroke ${res.strokeMs.toFixed(0)} ms (${res.strokeGroups} groups, helper running); four workers ${res.fourMs.toFixed(0)} ms; identical`;
+});
+
+
+await step('a 64×64 maze with every goal forced (tie-break lowest): split over two workers, the same bytes', async () => {
+  const res = await page.evaluate(async () => {
+    const m = await import('./pkg/options_playground.js');
+    await m.default();
+    const world = m.World.fromPreset('maze', 64, 64, 1);
+    const map = world.exportAscii().trim().split('\n');
+    world.free();
+    const req = JSON.stringify({ map, seed: 2, options: { tie_break: 'lowest' } });
+    const call = (w, stage, request) => new Promise((resolve, reject) => {
+      w.onmessage = (e) => (e.data.error !== undefined ? reject(new Error(e.data.error)) : resolve(e.data));
+      w.postMessage({ id: 1, stage, request, parse: false });
+    });
+    const w = new Worker('worker.js', { type: 'module' });
+    // As on the page: a small world first, which starts the helper.
+    await call(w, 'learn-options', JSON.stringify({ map: ['######', '#G...#', '#....#', '######'], seed: 0 }));
+    await new Promise((r) => setTimeout(r, 1000));
+    const split = await call(w, 'learn-options', req);
+    w.terminate();
+    const groups = m.learnOptionsGroups(req).length;
+    const t0 = performance.now();
+    const direct = m.run('learn-options', req);
+    return { same: split.result === direct, splitMs: split.ms, directMs: performance.now() - t0, groups, helpers: split.helpers, cores: navigator.hardwareConcurrency };
+  });
+  check(res.same, 'the split fill changed the result');
+  check(res.groups >= 64, `only ${res.groups} goal groups needed`);
+  check(res.cores < 2 || res.helpers === 1, `the split used ${res.helpers} helpers, not 1`);
+  metrics.maze64SplitMs = Math.round(res.splitMs);
+  metrics.maze64DirectMs = Math.round(res.directMs);
+  return `${res.groups} goal groups; ${res.splitMs.toFixed(0)} ms in a worker with a helper (${res.cores} cores), ${res.directMs.toFixed(0)} ms in one thread; identical`;
+});
+
+
+await h.finish();
