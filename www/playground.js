@@ -377,7 +377,8 @@ function draw() {
   requestAnimationFrame(() => { frameQueued = false; drawNow(); });
 }
 
-function cellsOfStates(states) { return states.map((s) => { const i = store.maps.cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }); }
+// (store.maps hashes the world's cells: asked once per call, never once per state.)
+function cellsOfStates(states) { const { cellOfState } = store.maps; return states.map((s) => { const i = cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }); }
 function cellOf(s) { const i = store.maps.cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }
 
 function gridModel() {
@@ -424,7 +425,8 @@ function gridModel() {
   const a = pipe.agent;
   if (a) {
     const option = new Int32Array(state.width * state.height).fill(-1);
-    a.greedy.forEach((g, s) => { if (g != null && s < store.maps.cellOfState.length) option[store.maps.cellOfState[s]] = g; });
+    const { cellOfState } = store.maps;
+    a.greedy.forEach((g, s) => { if (g != null && s < cellOfState.length) option[cellOfState[s]] = g; });
     m.greedy = { option, colours: a.option_names.map((n, i) => optionColour(n, i)), dirs: a.option_names.map((n) => ['N', 'S', 'E', 'W'].indexOf(n)) };
     if (pipe.agentStep >= 0 && a.frames?.[pipe.agentStep]) {
       const step = a.frames[pipe.agentStep];
@@ -697,7 +699,8 @@ function updateHoverOption() {
     if (k < 0) continue;
     const opt = list[k];
     const policy = new Uint8Array(state.width * state.height).fill(255);
-    opt.policy.forEach((a, st) => { if (st < store.maps.cellOfState.length) policy[store.maps.cellOfState[st]] = a; });
+    const { cellOfState } = store.maps;
+    opt.policy.forEach((a, st) => { if (st < cellOfState.length) policy[cellOfState[st]] = a; });
     const ci = (o.chosen ?? []).indexOf(s);
     hoverOption = { policy, colour: subgoalColour(s), label: `${setName}${k + 1} → (${at[0]},${at[1]})`, set: setName };
     if (setName === 'L' || ci >= 0) break;
@@ -1083,9 +1086,9 @@ function renderCards() {
   note('demos-info', 'demos', 'Generating demonstrations for the world on screen…');
   note('options-info', 'options', 'Learning options for the world on screen…');
   // World card: states, and the cells that cannot reach the destination.
-  const { unreachable } = store.reach;
+  const { unreachable, mask } = store.reach;
   const nStates = store.maps.cellOfState.length;
-  const lostH = state.subgoals.filter(([r, c]) => !store.reach.mask[r * state.width + c]);
+  const lostH = state.subgoals.filter(([r, c]) => !mask[r * state.width + c]);
   const warnings = [
     unreachable ? ` · ${unreachable} cannot reach the destination (grey, hatched): walled off from it` : '',
     lostH.length ? ` · ${lostH.length === 1 ? 'subgoal H' : `${lostH.length} H subgoals`} ${lostH.map(([r, c]) => `(${r},${c})`).join(' ')} cannot reach the destination: options to ${lostH.length === 1 ? 'it' : 'them'} never lead there` : '',
