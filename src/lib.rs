@@ -45,6 +45,7 @@ pub mod grid;
 pub mod mdp;
 pub mod options;
 pub mod plan;
+pub mod quality;
 
 pub mod agents;
 pub mod experiment;
