@@ -185,7 +185,7 @@ fn hitting_times_fundamental(p: &[f64], n: usize) -> Result<Vec<f64>> {
     let mut pi = vec![0.0; n];
     pi[n - 1] = 1.0;
     solve(&mut a, &mut pi, n, 1);
-    if pi.iter().any(|&x| !(x > 0.0)) {
+    if pi.iter().any(|&x| x.is_nan() || x <= 0.0) {
         return Err(Error::InvalidRequest(
             "the decision walk's stationary distribution could not be computed".into(),
         ));
