@@ -45,19 +45,13 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         // `schema` takes no keys: at a terminal it needs no request typed.
-        [stage] if stage == "schema" && std::io::stdin().is_terminal() => {
-            finish(stage, run(stage, "{}"))
-        }
-        [stage] => finish(stage, stage_with(stage, read_stdin)),
-        [stage, path] if path == "-" => finish(stage, stage_with(stage, read_stdin)),
-        [stage, path] => finish(
-            stage,
-            stage_with(stage, || {
-                let file =
-                    std::fs::File::open(path).map_err(|e| format!("cannot read {path}: {e}"))?;
-                read_bounded(file, path)
-            }),
-        ),
+        [stage] if stage == "schema" && std::io::stdin().is_terminal() => finish(run(stage, "{}")),
+        [stage] => finish(stage_with(stage, read_stdin)),
+        [stage, path] if path == "-" => finish(stage_with(stage, read_stdin)),
+        [stage, path] => finish(stage_with(stage, || {
+            let file = std::fs::File::open(path).map_err(|e| format!("cannot read {path}: {e}"))?;
+            read_bounded(file, path)
+        })),
         _ => {
             eprintln!("{}", USAGE.replace('\n', " "));
             ExitCode::from(2)
@@ -66,10 +60,7 @@ fn main() -> ExitCode {
 }
 
 /// Runs `stage` on the request `read` gives, refusing an unknown stage before reading.
-fn stage_with(
-    stage: &str,
-    read: impl FnOnce() -> Result<String, String>,
-) -> Result<String, String> {
+fn stage_with(stage: &str, read: impl FnOnce() -> Result<String, String>) -> Outcome {
     api::check_stage(stage).map_err(|e| e.message())?;
     run(stage, &read()?)
 }
@@ -100,12 +91,16 @@ fn read_bounded(from: impl Read, name: &str) -> Result<String, String> {
         .map_err(|_| format!("cannot read {name}: stream did not contain valid UTF-8"))
 }
 
-fn run(stage: &str, request: &str) -> Result<String, String> {
+/// A stage's JSON result, with the summary table of `experiment` and `paper`, or the
+/// refusal's message.
+type Outcome = Result<(String, Option<api::SummaryTable>), String>;
+
+fn run(stage: &str, request: &str) -> Outcome {
     // The long stages show how far they are on a terminal (never in a pipe or a log:
     // stderr then carries only a refusal's one line).
     let show = matches!(stage, "train" | "experiment" | "paper") && std::io::stderr().is_terminal();
     if !show {
-        return api::run(stage, request).map_err(|e| e.message());
+        return api::run_with_summary(stage, request).map_err(|e| e.message());
     }
     let finished = std::sync::atomic::AtomicBool::new(false);
     std::thread::scope(|scope| {
@@ -124,25 +119,23 @@ fn run(stage: &str, request: &str) -> Result<String, String> {
             }
             eprint!("\r\x1b[2K");
         });
-        let result = api::run(stage, request).map_err(|e| e.message());
+        let result = api::run_with_summary(stage, request).map_err(|e| e.message());
         finished.store(true, std::sync::atomic::Ordering::Relaxed);
         result
     })
 }
 
-fn finish(stage: &str, result: Result<String, String>) -> ExitCode {
+fn finish(result: Outcome) -> ExitCode {
     match result {
-        Ok(json) => {
+        Ok((json, summary)) => {
             let mut out = std::io::stdout().lock();
             if writeln!(out, "{json}").and_then(|_| out.flush()).is_err() {
                 return ExitCode::from(1);
             }
             // For a person at a terminal, the summaries of `experiment` and `paper` as a
             // table after the JSON (on stderr, so a redirected stdout stays one document).
-            if std::io::stderr().is_terminal() {
-                if let Some(table) = api::summary_table(stage, &json) {
-                    eprint!("\n{table}");
-                }
+            if let Some(table) = summary.filter(|_| std::io::stderr().is_terminal()) {
+                eprint!("\n{}", table.text());
             }
             ExitCode::SUCCESS
         }

@@ -13,18 +13,21 @@
 //! keys (types, ranges, defaults, help; [`schema`]), and a unit test checks that each
 //! stage reads exactly the keys described.
 
-mod agents;
 mod claims;
+mod experiment;
+mod files;
 mod options;
+mod paper;
 pub mod schema;
 /// Sweeps: plans, slices and merges of many experiments (command line only).
 #[cfg(not(target_arch = "wasm32"))]
 pub mod sweep;
 mod table;
+mod train;
 mod world;
 
-pub use agents::learner_from;
-pub use table::summary_table;
+pub use experiment::learner_from;
+pub use table::{summary_table, Line, SummaryTable};
 pub use world::World;
 
 use serde::de::DeserializeOwned;
@@ -189,12 +192,27 @@ fn notify() {
 
 /// Runs `stage` on a JSON request and returns the JSON result.
 pub fn run(stage: &str, request: &str) -> Result<String> {
-    let map = parse_object(request)?;
-    let out = dispatch(stage, map)?;
-    serde_json::to_string(&out)
-        .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))
+    run_with_summary(stage, request).map(|(json, _)| json)
 }
 
+/// Runs `stage` as [`run`] does; `experiment` and `paper` also give their summary as a
+/// table for a person at a terminal ([`SummaryTable::text`]), made from the typed
+/// results rather than read back from the JSON.
+pub fn run_with_summary(stage: &str, request: &str) -> Result<(String, Option<SummaryTable>)> {
+    let map = parse_object(request)?;
+    let (out, summary) = match stage {
+        #[cfg(feature = "all-stages")]
+        "experiment" => experiment::experiment_stage(map).map(|(v, t)| (v, Some(t)))?,
+        #[cfg(feature = "all-stages")]
+        "paper" => paper::paper_stage(map).map(|(v, t)| (v, Some(t)))?,
+        _ => (dispatch(stage, map)?, None),
+    };
+    let json = serde_json::to_string(&out)
+        .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))?;
+    Ok((json, summary))
+}
+
+/// The stages without a summary table (see [`run_with_summary`]).
 fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
     match stage {
         #[cfg(feature = "all-stages")]
@@ -207,15 +225,11 @@ fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
         #[cfg(feature = "all-stages")]
         "dbscan" => options::dbscan_stage(req),
         "learn-options" => options::learn_stage(req),
-        "train" => agents::train_stage(req),
-        #[cfg(feature = "all-stages")]
-        "experiment" => agents::experiment_stage(req),
-        "experiment-slice" => agents::slice_stage(req),
-        "experiment-merge" => agents::merge_stage(req),
-        "paper-setups" => agents::paper_setups_stage(req),
+        "train" => train::train_stage(req),
+        "experiment-slice" => experiment::slice_stage(req),
+        "experiment-merge" => experiment::merge_stage(req),
+        "paper-setups" => paper::paper_setups_stage(req),
         "paper-verdicts" => claims::verdicts_stage(req),
-        #[cfg(feature = "all-stages")]
-        "paper" => agents::paper_stage(req),
         "schema" => schema::schema_stage(req),
         _ => Err(unknown_stage(stage)),
     }

@@ -611,7 +611,10 @@ mod tests {
     #[test]
     fn stages_read_keys_only_through_the_recorded_remove() {
         for (file, text) in [
-            ("agents.rs", include_str!("agents.rs")),
+            ("train.rs", include_str!("train.rs")),
+            ("experiment.rs", include_str!("experiment.rs")),
+            ("paper.rs", include_str!("paper.rs")),
+            ("files.rs", include_str!("files.rs")),
             ("options.rs", include_str!("options.rs")),
             ("world.rs", include_str!("world.rs")),
             ("mod.rs", include_str!("mod.rs")),

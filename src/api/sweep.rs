@@ -22,12 +22,13 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
 
-use super::agents::{
-    destination_of, fingerprint, merge_patch, results_value, take_experiment, write_plots, Parsed,
-};
+use super::experiment::{destination_of, fingerprint, results_value, take_experiment, Parsed};
+use super::files::write_plots;
 use super::finish;
+use super::paper::merge_patch;
+use super::table::Line;
 use crate::error::{Error, Result};
-use crate::experiment::{runs_at, top_subgoals, Partial, Results, SetSums};
+use crate::experiment::{Partial, Results, SetSums};
 
 /// The `format` of a plan's `sweep.json`.
 pub const PLAN_FORMAT: &str = "options-playground sweep plan v1";
@@ -846,18 +847,14 @@ fn write_point(
     let (mut md, mut csv) = (String::new(), String::new());
     for set in &results.sets {
         let m = &set.summary;
-        let in_set = runs_at(&m.subgoal_runs, dest);
+        let line = Line::of(&set.name, m, Some(dest));
+        let in_set = line.destination_runs.unwrap_or(0);
         let _ = writeln!(
             md,
-            "| {} | {vals}{} | {reps} | {:.1} | {:.1} | {:.1} | {:.4} | {:.2} | {in_set}/{n} | {} |",
+            "| {} | {vals}{} | {reps} | {} |",
             p.name,
             set.name,
-            m.first,
-            m.last,
-            m.all,
-            m.capped_fraction,
-            m.mean_subgoals,
-            top_subgoals(&m.subgoal_runs, 5)
+            line.markdown_cells(n)
         );
         let _ = writeln!(
             csv,

@@ -1,124 +1,279 @@
-//! The summary of an `experiment` or `paper` result as a plain-text table, for a person
-//! at a terminal (the command line prints it to stderr there; stdout keeps the JSON).
+//! The summary of experiments, written once from their typed results: one [`Line`] per
+//! option set, shown as the plain-text table of a terminal ([`SummaryTable::text`]; the
+//! command line prints it to stderr after `experiment` and `paper`, stdout keeping the
+//! JSON) and as the markdown rows of `paper`'s and the sweeps' `summary.md`
+//! ([`Line::markdown_cells`]). A saved result is read back into the same types
+//! ([`summary_table`]).
+//!
+//! (The page draws its own table from the result JSON: `showResults` in
+//! www/playground.js.)
 
-use serde_json::Value;
+use serde::Deserialize;
 
-use crate::experiment::{runs_at, top_subgoals};
+use crate::experiment::{runs_at, top_subgoals, Results, Summary};
 
-/// The rows of one result's option sets: set, first, last, all, capped, mean subgoals,
-/// the destination's runs (when the destination is known), the most frequent subgoals.
-fn rows(exp: Option<&str>, result: &Value, out: &mut Vec<Vec<String>>) -> Option<()> {
-    let reps = result.get("repetitions")?.as_u64()?;
-    let dest = result.get("destination").and_then(|d| {
-        let d = d.as_array()?;
-        Some([d.first()?.as_u64()?, d.get(1)?.as_u64()?])
-    });
-    for set in result.get("sets")?.as_array()? {
-        let m = set.get("summary")?;
-        let num = |k: &str| m.get(k).and_then(Value::as_f64);
-        let runs: Vec<[u64; 3]> = m
-            .get("subgoal_runs")?
-            .as_array()?
-            .iter()
-            .filter_map(|g| {
-                let g = g.as_array()?;
-                Some([
-                    g.first()?.as_u64()?,
-                    g.get(1)?.as_u64()?,
-                    g.get(2)?.as_u64()?,
-                ])
-            })
-            .collect();
-        let mut row = exp.map(str::to_string).into_iter().collect::<Vec<_>>();
-        row.push(set.get("name")?.as_str()?.to_string());
-        for k in ["first", "last", "all"] {
-            row.push(format!("{:.1}", num(k)?));
-        }
-        row.push(format!("{:.1} %", 100.0 * num("capped_fraction")?));
-        row.push(format!("{:.2}", num("mean_subgoals")?));
-        if let Some(d) = dest {
-            row.push(format!("{}/{reps}", runs_at(&runs, d)));
-        }
-        row.push(top_subgoals(&runs, 4));
-        out.push(row);
-    }
-    Some(())
+/// One option set's summary, as every table shows it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Line {
+    pub set: String,
+    pub first: f64,
+    pub last: f64,
+    pub all: f64,
+    pub capped_fraction: f64,
+    pub mean_subgoals: f64,
+    /// `[row, col, repetitions]`, most frequent first (see [`Summary::subgoal_runs`]).
+    pub subgoal_runs: Vec<[u64; 3]>,
+    /// The repetitions whose set holds the destination, when the destination is known.
+    pub destination_runs: Option<u64>,
 }
 
-/// The table for the result `json` of `stage` (`experiment` or `paper`); `None` for
-/// another stage or a document without the summaries.
+impl Line {
+    /// The line of set `name` with `summary`; `destination` is the experiment's.
+    pub fn of(name: &str, summary: &Summary, destination: Option<[u64; 2]>) -> Line {
+        Line {
+            set: name.to_string(),
+            first: summary.first,
+            last: summary.last,
+            all: summary.all,
+            capped_fraction: summary.capped_fraction,
+            mean_subgoals: summary.mean_subgoals,
+            subgoal_runs: summary.subgoal_runs.clone(),
+            destination_runs: destination.map(|d| runs_at(&summary.subgoal_runs, d)),
+        }
+    }
+
+    /// The markdown cells from `first` on, of `runs` repetitions: `first | last | all |
+    /// capped | mean subgoals | destination runs/runs | the five most frequent subgoals`
+    /// (no leading or trailing `|`).
+    pub fn markdown_cells(&self, runs: impl std::fmt::Display) -> String {
+        format!(
+            "{:.1} | {:.1} | {:.1} | {:.4} | {:.2} | {}/{runs} | {}",
+            self.first,
+            self.last,
+            self.all,
+            self.capped_fraction,
+            self.mean_subgoals,
+            self.destination_runs.unwrap_or(0),
+            top_subgoals(&self.subgoal_runs, 5)
+        )
+    }
+
+    /// The cells of the terminal table after the set's name.
+    fn text_cells(&self, repetitions: u64) -> Vec<String> {
+        let mut row = Vec::new();
+        for x in [self.first, self.last, self.all] {
+            row.push(format!("{x:.1}"));
+        }
+        row.push(format!("{:.1} %", 100.0 * self.capped_fraction));
+        row.push(format!("{:.2}", self.mean_subgoals));
+        if let Some(n) = self.destination_runs {
+            row.push(format!("{n}/{repetitions}"));
+        }
+        row.push(top_subgoals(&self.subgoal_runs, 4));
+        row
+    }
+}
+
+/// The summary of one experiment (`experiment`) or several (`paper`, each row naming
+/// its experiment).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SummaryTable {
+    /// Whether rows name their experiment (the `paper` stage's table).
+    by_experiment: bool,
+    /// Whether the destination's runs are shown.
+    with_destination: bool,
+    /// The episodes `first` and `last` average (from the first set).
+    window: Option<u32>,
+    rows: Vec<Row>,
+}
+
+/// One line of a [`SummaryTable`].
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Row {
+    pub(super) experiment: Option<String>,
+    pub(super) repetitions: u64,
+    pub(super) line: Line,
+}
+
+impl SummaryTable {
+    /// The table of one experiment's results, to the destination `destination`.
+    pub(super) fn of_experiment(results: &Results, destination: [u64; 2]) -> SummaryTable {
+        let mut t = SummaryTable {
+            with_destination: true,
+            ..Default::default()
+        };
+        t.push(None, results, Some(destination));
+        t
+    }
+
+    /// An empty table of experiments by name (the `paper` stage's).
+    pub(super) fn by_experiment() -> SummaryTable {
+        SummaryTable {
+            by_experiment: true,
+            with_destination: true,
+            ..Default::default()
+        }
+    }
+
+    /// Adds the lines of one experiment's results (named `experiment` in a table by
+    /// experiment); returns them.
+    pub(super) fn push(
+        &mut self,
+        experiment: Option<&str>,
+        results: &Results,
+        destination: Option<[u64; 2]>,
+    ) -> &[Row] {
+        let start = self.rows.len();
+        for set in &results.sets {
+            self.window.get_or_insert(set.summary.summary_episodes);
+            self.rows.push(Row {
+                experiment: experiment.map(str::to_string),
+                repetitions: results.repetitions as u64,
+                line: Line::of(&set.name, &set.summary, destination),
+            });
+        }
+        &self.rows[start..]
+    }
+
+    /// The table as aligned plain text: a header line, then one line per set.
+    pub fn text(&self) -> String {
+        let n = self.window.unwrap_or(20);
+        let (first, last) = (format!("first {n}"), format!("last {n}"));
+        let mut head: Vec<&str> = Vec::new();
+        if self.by_experiment {
+            head.push("experiment");
+        }
+        head.extend(["set", &first, &last, "all", "capped", "subgoals"]);
+        if self.with_destination {
+            head.push("dest.");
+        }
+        head.push("most frequent subgoals (runs)");
+        let body: Vec<Vec<String>> = self
+            .rows
+            .iter()
+            .map(|r| {
+                let mut row: Vec<String> = r.experiment.iter().cloned().collect();
+                row.push(r.line.set.clone());
+                row.extend(r.line.text_cells(r.repetitions));
+                row
+            })
+            .collect();
+        let cols = head.len();
+        let width: Vec<usize> = (0..cols)
+            .map(|c| {
+                body.iter()
+                    .map(|r| r.get(c).map_or(0, |x| x.chars().count()))
+                    .chain([head[c].chars().count()])
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        // Names and the subgoal list read from the left, numbers line up on the right.
+        let left = |c: usize| head[c] == "set" || head[c] == "experiment";
+        let line = |cells: &[String]| {
+            let parts: Vec<String> = cells
+                .iter()
+                .enumerate()
+                .map(|(c, x)| {
+                    if c + 1 == cols {
+                        x.clone()
+                    } else if left(c) {
+                        format!("{x:<w$}", w = width[c])
+                    } else {
+                        format!("{x:>w$}", w = width[c])
+                    }
+                })
+                .collect();
+            parts.join("  ").trim_end().to_string()
+        };
+        let mut out = line(&head.iter().map(|h| h.to_string()).collect::<Vec<_>>());
+        out.push('\n');
+        for r in &body {
+            out.push_str(&line(r));
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// A saved result, read back as far as the summary needs it (other keys are ignored).
+#[derive(Deserialize)]
+struct Saved {
+    id: Option<String>,
+    repetitions: u64,
+    destination: Option<[u64; 2]>,
+    sets: Vec<SavedSet>,
+}
+
+#[derive(Deserialize)]
+struct SavedSet {
+    name: String,
+    summary: SavedSummary,
+}
+
+#[derive(Deserialize)]
+struct SavedSummary {
+    first: f64,
+    last: f64,
+    all: f64,
+    capped_fraction: f64,
+    mean_subgoals: f64,
+    subgoal_runs: Vec<[u64; 3]>,
+    summary_episodes: Option<u32>,
+}
+
+#[derive(Deserialize)]
+struct SavedPaper {
+    experiments: Vec<Saved>,
+}
+
+impl SummaryTable {
+    fn push_saved(&mut self, saved: Saved) {
+        for set in saved.sets {
+            let m = set.summary;
+            if let Some(n) = m.summary_episodes {
+                self.window.get_or_insert(n);
+            }
+            self.rows.push(Row {
+                experiment: saved.id.clone().filter(|_| self.by_experiment),
+                repetitions: saved.repetitions,
+                line: Line {
+                    set: set.name,
+                    first: m.first,
+                    last: m.last,
+                    all: m.all,
+                    capped_fraction: m.capped_fraction,
+                    mean_subgoals: m.mean_subgoals,
+                    destination_runs: saved.destination.map(|d| runs_at(&m.subgoal_runs, d)),
+                    subgoal_runs: m.subgoal_runs,
+                },
+            });
+        }
+    }
+}
+
+/// The table of a saved result `json` of `stage` (`experiment` or `paper`), read back
+/// into the typed lines; `None` for another stage or a document without the summaries.
 pub fn summary_table(stage: &str, json: &str) -> Option<String> {
-    let v: Value = serde_json::from_str(json).ok()?;
-    let mut body = Vec::new();
-    let with_dest;
-    let mut head: Vec<&str> = Vec::new();
+    let mut t = SummaryTable::default();
     match stage {
         "experiment" => {
-            with_dest = v.get("destination").is_some();
-            rows(None, &v, &mut body)?;
+            let saved: Saved = serde_json::from_str(json).ok()?;
+            t.with_destination = saved.destination.is_some();
+            t.push_saved(saved);
         }
         "paper" => {
-            head.push("experiment");
-            with_dest = true;
-            for e in v.get("experiments")?.as_array()? {
-                rows(Some(e.get("id")?.as_str()?), e, &mut body)?;
+            let saved: SavedPaper = serde_json::from_str(json).ok()?;
+            t.by_experiment = true;
+            t.with_destination = true;
+            for e in saved.experiments {
+                e.id.as_ref()?;
+                t.push_saved(e);
             }
         }
         _ => return None,
     }
-    // The summary's window (20 unless the runs were shorter), from the first set.
-    let n = [&v]
-        .into_iter()
-        .chain(v.get("experiments").and_then(|e| e.get(0)))
-        .find_map(|r| {
-            r.get("sets")?
-                .get(0)?
-                .get("summary")?
-                .get("summary_episodes")?
-                .as_u64()
-        })
-        .unwrap_or(20);
-    let (first, last) = (format!("first {n}"), format!("last {n}"));
-    head.extend(["set", &first, &last, "all", "capped", "subgoals"]);
-    if with_dest {
-        head.push("dest.");
-    }
-    head.push("most frequent subgoals (runs)");
-    let cols = head.len();
-    let width: Vec<usize> = (0..cols)
-        .map(|c| {
-            body.iter()
-                .map(|r| r.get(c).map_or(0, |x| x.chars().count()))
-                .chain([head[c].chars().count()])
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    // Names and the subgoal list read from the left, numbers line up on the right.
-    let left = |c: usize| head[c] == "set" || head[c] == "experiment";
-    let line = |cells: &[String]| {
-        let parts: Vec<String> = cells
-            .iter()
-            .enumerate()
-            .map(|(c, x)| {
-                if c + 1 == cols {
-                    x.clone()
-                } else if left(c) {
-                    format!("{x:<w$}", w = width[c])
-                } else {
-                    format!("{x:>w$}", w = width[c])
-                }
-            })
-            .collect();
-        parts.join("  ").trim_end().to_string()
-    };
-    let mut out = line(&head.iter().map(|h| h.to_string()).collect::<Vec<_>>());
-    out.push('\n');
-    for r in &body {
-        out.push_str(&line(r));
-        out.push('\n');
-    }
-    Some(out)
+    Some(t.text())
 }
 
 #[cfg(test)]
@@ -162,6 +317,18 @@ mod tests {
             "set  first 5  last 5  all  capped  subgoals  most frequent subgoals (runs)\n\
              A       10.0     5.0  7.2  50.0 %      0.00\n"
         );
+    }
+
+    /// The table made from the typed results is the one read back from their JSON.
+    #[test]
+    fn the_typed_table_is_the_one_read_back_from_the_result() {
+        let req = r#"{"preset": "four-rooms-pond", "sets": ["A", "A+L", "A+R"], "repetitions": 2,
+            "agent": {"episodes": 25}, "seed": 3}"#;
+        let (json, table) = crate::api::run_with_summary("experiment", req).unwrap();
+        let text = table.unwrap().text();
+        assert_eq!(summary_table("experiment", &json).unwrap(), text);
+        assert_eq!(text.lines().count(), 4, "{text}");
+        assert!(text.starts_with("set  first 20"), "{text}");
     }
 
     #[test]

@@ -1,0 +1,293 @@
+//! The experiment stages: `experiment` (command line: with files), `experiment-slice`
+//! (integer sums over a range of repetitions) and `experiment-merge` (slices → what
+//! `experiment` gives), and what `train`, `paper` and the sweeps share with them: the
+//! request's option sets, its learner and its fingerprint.
+//!
+//! Keys besides the world's (see `docs/agents.md` for the full reference):
+//! - `sets`: `"A"`, `"H"`, `"L"`, `"R"`, `"A+H"`, `"A+L"`, `"A+R"`, or
+//!   `{"name", "primitives": bool, "subgoals": [[row, col], …]}`.
+//! - `agent`: {alpha, epsilon, cap, episodes, smdp, intra, interruption}.
+//! - `repetitions`, `window`, `demos` {count, cap}, `plan` {…}, `option_reward` (c),
+//!   `random_subgoals` (|R|), `options` (the options stage's parameters, passed as is
+//!   to [`learner_from`]), `threads` (0 = all cores; never changes results).
+//! - `experiment-slice`: `reps: [start, end)`; `experiment-merge`: `partials: […]`.
+
+use serde_json::{json, Map, Value};
+
+use super::files::{file_stem, output_dir, write_plots};
+use super::table::SummaryTable;
+use super::{finish, take, take_opt, to_value, World};
+use crate::agents::SetSpec;
+use crate::demos::{DemoParams, Demonstration};
+use crate::error::{Error, Result};
+use crate::experiment::paper::PAPER_SETS;
+use crate::experiment::{Experiment, Partial, Results, Runner};
+use crate::mdp::{Mdp, StateId};
+use crate::plan::PlanParams;
+
+/// A learner of subgoals as the experiment runner takes it (see
+/// [`crate::experiment::Learner`]).
+pub type BoxedLearner =
+    Box<dyn Fn(&Mdp, &[Demonstration], u64) -> Result<Vec<StateId>> + Sync + Send>;
+
+/// The options stage's learner (`options::learn`, §3), configured by the request's
+/// `"options"` value (absent or null: the defaults). Its parameters are checked here,
+/// before any repetition runs. L is the chosen subgoals (top-k cluster
+/// representatives).
+pub fn learner_from(options: &Value) -> Result<BoxedLearner> {
+    let params: crate::options::LearnParams = if options.is_null() {
+        Default::default()
+    } else {
+        super::parse_at(options.clone(), "options")?
+    };
+    params.validate()?;
+    Ok(Box::new(
+        move |mdp: &Mdp, demos: &[Demonstration], seed: u64| {
+            crate::options::learn(mdp, demos, &params, seed).map(|l| l.chosen)
+        },
+    ))
+}
+
+/// Parses one set: a built-in name or a custom `{name, primitives, subgoals}`. `place`
+/// is where the set is in the request (`set`, `sets[2]`), for cell errors.
+pub(super) fn parse_set(v: Value, w: &World, place: &str) -> Result<SetSpec> {
+    match v {
+        Value::String(name) => SetSpec::named(&name),
+        Value::Object(mut m) => {
+            let name: String = take_opt(&mut m, "name")?.ok_or_else(|| {
+                Error::InvalidRequest("a custom option set needs a \"name\"".into())
+            })?;
+            let primitives: bool = take(&mut m, "primitives")?;
+            let cells: Vec<(i64, i64)> = take(&mut m, "subgoals")?;
+            finish(m, "custom option set")?;
+            let mut goals = Vec::with_capacity(cells.len());
+            for (i, (r, c)) in cells.into_iter().enumerate() {
+                let at = w.grid.checked_coord(r, c).map_err(|e| {
+                    Error::InvalidRequest(format!("{place}.subgoals[{i}]: {e}"))
+                })?;
+                match w.mdp.state_at(at) {
+                    Some(s) => goals.push(s),
+                    None => {
+                        return Err(Error::InvalidRequest(format!(
+                            "subgoal {at} of option set {name:?} is on a wall"
+                        )))
+                    }
+                }
+            }
+            SetSpec::custom(&name, primitives, goals, &w.mdp)
+        }
+        other => Err(Error::InvalidRequest(format!(
+            "an option set is a name like \"A+L\" or an object {{\"name\", \"primitives\", \"subgoals\"}}, not {other}"
+        ))),
+    }
+}
+
+/// The experiment keys of a request (everything but the world and the stage's own).
+pub(super) struct Parsed {
+    pub(super) world: World,
+    pub(super) exp: Experiment,
+    pub(super) options: Value,
+    threads: usize,
+}
+
+/// A hash of the request minus the keys that do not change results (`reps`,
+/// `threads`, `partials`), so that partial results of different requests are not
+/// merged by mistake. serde_json maps are sorted, so the text is canonical. The
+/// request is normalised first: a key (or a key of an object like `agent`) written
+/// with its default value, or null, is left out as if absent, so writing a default or
+/// leaving it out gives the same fingerprint (and a request that writes none hashes as
+/// it always did).
+pub(super) fn fingerprint(req: &Map<String, Value>) -> String {
+    let mut m = req.clone();
+    for k in ["reps", "threads", "partials"] {
+        m.remove(k);
+    }
+    let m = match strip_defaults(&Value::Object(m), &super::schema::stage_defaults()) {
+        Some(v) => v,
+        None => Value::Object(Map::new()),
+    };
+    let text = format!("agents-v1 {m}");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// `v` without what equals `default` (`None` when all of it does): null is absent; an
+/// object loses the keys equal to the default's (recursively); numbers compare by
+/// value (`20` and `20.0`).
+fn strip_defaults(v: &Value, default: &Value) -> Option<Value> {
+    match (v, default) {
+        (Value::Null, _) => None,
+        (Value::Object(m), Value::Object(d)) => {
+            let kept: Map<String, Value> = m
+                .iter()
+                .filter_map(|(k, x)| match d.get(k) {
+                    Some(dx) => strip_defaults(x, dx).map(|y| (k.clone(), y)),
+                    None if x.is_null() => None,
+                    None => Some((k.clone(), x.clone())),
+                })
+                .collect();
+            (!kept.is_empty()).then_some(Value::Object(kept))
+        }
+        (Value::Number(a), Value::Number(b)) if a == b || a.as_f64() == b.as_f64() => None,
+        _ if v == default => None,
+        _ => Some(v.clone()),
+    }
+}
+
+pub(super) fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
+    let world = World::take(req)?;
+    let sets: Option<Vec<Value>> = take_opt(req, "sets")?;
+    let sets = match sets {
+        Some(v) => v
+            .into_iter()
+            .enumerate()
+            .map(|(i, s)| parse_set(s, &world, &format!("sets[{i}]")))
+            .collect::<Result<Vec<_>>>()?,
+        None => PAPER_SETS
+            .iter()
+            .map(|n| SetSpec::named(n))
+            .collect::<Result<_>>()?,
+    };
+    let d = Experiment::default();
+    let exp = Experiment {
+        sets,
+        agent: take(req, "agent")?,
+        repetitions: take_opt(req, "repetitions")?.unwrap_or(d.repetitions),
+        window: take_opt(req, "window")?.unwrap_or(d.window),
+        demos: take::<DemoParams>(req, "demos")?,
+        plan: take::<PlanParams>(req, "plan")?,
+        option_reward: take_opt(req, "option_reward")?.unwrap_or(d.option_reward),
+        random_subgoals: take_opt(req, "random_subgoals")?.unwrap_or(d.random_subgoals),
+        seed: world.seed,
+    };
+    let options = super::remove(req, "options").unwrap_or(Value::Null);
+    let threads = super::schema::THREADS.check("threads", take::<u32>(req, "threads")?)? as usize;
+    Ok(Parsed {
+        world,
+        exp,
+        options,
+        threads,
+    })
+}
+
+/// Runs repetitions `reps` of a parsed request.
+pub(super) fn run_parsed(p: &Parsed, reps: Option<(u32, u32)>) -> Result<Partial> {
+    let learner = learner_from(&p.options)?;
+    let runner = Runner::new(
+        &p.world.mdp,
+        &p.world.hand_subgoals,
+        &p.exp,
+        Some(&*learner),
+    )?;
+    let (a, b) = reps.unwrap_or((0, p.exp.repetitions));
+    runner.run(a..b, p.threads, &super::progress_control())
+}
+
+/// The episodes `p` runs over all its repetitions, for progress.
+pub(super) fn episodes_of(p: &Parsed) -> u64 {
+    p.exp.repetitions as u64 * p.exp.sets.len() as u64 * p.exp.agent.episodes as u64
+}
+
+/// The `experiment` stage.
+///
+/// On the command line, `out_dir` (with an optional file stem `name`, default
+/// `experiment`) also writes `<name>.csv` and `<name>.svg` there, as the `paper` stage
+/// does for its six, and the result gains `files`. The summary comes back as a table
+/// for a terminal too.
+pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<(Value, SummaryTable)> {
+    let out_dir: Option<String> = take_opt(&mut req, "out_dir")?;
+    let name: Option<String> = take_opt(&mut req, "name")?;
+    let p = take_experiment(&mut req)?;
+    finish(req, "experiment")?;
+    let stem = match (&out_dir, name) {
+        (None, Some(_)) => {
+            return Err(Error::InvalidRequest(
+                "\"name\" names the files written to \"out_dir\": give out_dir too".into(),
+            ))
+        }
+        (_, Some(n)) => file_stem(n)?,
+        (_, None) => "experiment".to_string(),
+    };
+    let dir = out_dir.as_deref().map(output_dir).transpose()?;
+    super::PROGRESS.expect(episodes_of(&p));
+    let partial = run_parsed(&p, None)?;
+    let results = Results::from_partial(&p.exp, &partial, p.world.mdp.coords())?;
+    let mut v = results_value(&p, &results)?;
+    if let Some(dir) = dir {
+        let files = write_plots(&dir, &stem, &results, &stem)?;
+        if let Value::Object(m) = &mut v {
+            m.insert("files".into(), json!(files));
+        }
+    }
+    Ok((v, SummaryTable::of_experiment(&results, destination_of(&p))))
+}
+
+/// The `experiment-slice` stage: integer sums over `reps: [start, end)`.
+pub(super) fn slice_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let fp = fingerprint(&req);
+    let reps: (u32, u32) = take_opt(&mut req, "reps")?.ok_or_else(|| {
+        Error::InvalidRequest("an experiment-slice request needs \"reps\": [start, end)".into())
+    })?;
+    let p = take_experiment(&mut req)?;
+    finish(req, "experiment-slice")?;
+    let partial = run_parsed(&p, Some(reps))?;
+    let mut v = to_value(&partial)?;
+    if let Value::Object(m) = &mut v {
+        m.insert("fingerprint".into(), Value::String(fp));
+    }
+    Ok(v)
+}
+
+/// The `experiment-merge` stage: the request plus `partials` → what `experiment` gives.
+pub(super) fn merge_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let fp = fingerprint(&req);
+    let partials: Vec<Value> = take_opt(&mut req, "partials")?.ok_or_else(|| {
+        Error::InvalidRequest("an experiment-merge request needs \"partials\": […]".into())
+    })?;
+    let p = take_experiment(&mut req)?;
+    finish(req, "experiment-merge")?;
+    p.exp.validate(p.world.hand_subgoals.len())?;
+    let mut total = Partial::zero(&p.exp);
+    for (i, v) in partials.into_iter().enumerate() {
+        let Value::Object(mut m) = v else {
+            return Err(Error::InvalidRequest(format!(
+                "partials[{i}] is not an object"
+            )));
+        };
+        match m.remove("fingerprint") {
+            Some(Value::String(f)) if f == fp => {}
+            _ => {
+                return Err(Error::InvalidRequest(format!(
+                    "partials[{i}] was computed for another request (its fingerprint differs)"
+                )))
+            }
+        }
+        let part: Partial = super::parse_at(Value::Object(m), &format!("partials[{i}]"))?;
+        part.check(&p.exp)?;
+        total.merge(&part)?;
+    }
+    results_value(
+        &p,
+        &Results::from_partial(&p.exp, &total, p.world.mdp.coords())?,
+    )
+}
+
+/// An experiment's results as the stages return them, with the destination's cell
+/// `[row, col]` (so the result says where its runs went, as `paper`'s do, and the
+/// summary table can count the runs whose L holds it).
+pub(super) fn results_value(p: &Parsed, results: &Results) -> Result<Value> {
+    let mut v = to_value(results)?;
+    if let Value::Object(m) = &mut v {
+        m.insert("destination".into(), json!(destination_of(p)));
+    }
+    Ok(v)
+}
+
+pub(super) fn destination_of(p: &Parsed) -> [u64; 2] {
+    let d = p.world.mdp.coord(p.world.mdp.destination());
+    [d.row as u64, d.col as u64]
+}

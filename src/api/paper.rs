@@ -1,0 +1,270 @@
+//! The paper's stages: `paper-setups` (the six requests of §4.2, each changed by an
+//! optional merge patch) and, on the command line, `paper` (all six run, with their
+//! files, the summary and the claims judged on the run).
+
+use serde_json::{json, Map, Value};
+
+use super::experiment::{destination_of, episodes_of, learner_from, run_parsed, take_experiment};
+use super::files::{output_dir, write_plots};
+use super::table::SummaryTable;
+use super::{finish, take, take_opt};
+use crate::error::{Error, Result};
+use crate::experiment::paper::{paper_setups, PaperSetup, Reading, Scale, PAPER_SEED, PAPER_SETS};
+use crate::experiment::{Results, Runner};
+
+fn parse_scale(req: &mut Map<String, Value>) -> Result<(Scale, Reading)> {
+    let scale: Option<String> = take_opt(req, "scale")?;
+    let scale = match scale.as_deref() {
+        None | Some("quick") => Scale::Quick,
+        Some("full") => Scale::Full,
+        Some(s) => {
+            return Err(Error::InvalidRequest(format!(
+                "scale {s:?}: use \"quick\" (20 × 300) or \"full\" (200 × 3000)"
+            )))
+        }
+    };
+    let reading: Option<String> = take_opt(req, "reading")?;
+    let reading = match reading.as_deref() {
+        None | Some("index") => Reading::Index,
+        Some("literal") => Reading::Literal,
+        Some(s) => {
+            return Err(Error::InvalidRequest(format!(
+                "reading {s:?}: use \"index\" ([47] = (3,8)) or \"literal\" ([47] = (3,5))"
+            )))
+        }
+    };
+    Ok((scale, reading))
+}
+
+/// The `change` of a `paper` or `paper-setups` request: a JSON merge patch (RFC 7396)
+/// applied to each of the six requests, e.g. `{"options": {"consistency": "strict"},
+/// "sets": ["L", "A+L"]}` (objects merge key by key, other values replace, `null`
+/// removes). Each changed request is checked here, before anything runs.
+fn take_change(req: &mut Map<String, Value>, reading: Reading, scale: Scale) -> Result<Value> {
+    let change = super::remove(req, "change").unwrap_or(Value::Null);
+    match &change {
+        Value::Null => return Ok(change),
+        Value::Object(_) => {}
+        _ => {
+            return Err(Error::InvalidRequest(
+                "change must be an object merged into each setup's request, e.g. {\"agent\": {\"interruption\": true}}".into(),
+            ))
+        }
+    }
+    for s in paper_setups(reading) {
+        let mut r = setup_request(&s, scale, &change);
+        // Everything an experiment checks before it runs.
+        let checked = take_experiment(&mut r).and_then(|p| {
+            finish(r, "experiment")?;
+            let learner = learner_from(&p.options)?;
+            Runner::new(
+                &p.world.mdp,
+                &p.world.hand_subgoals,
+                &p.exp,
+                Some(&*learner),
+            )
+            .map(|_| ())
+        });
+        checked.map_err(|e| Error::InvalidRequest(format!("change: {e}")))?;
+    }
+    Ok(change)
+}
+
+/// RFC 7396: `patch` merged into `target` (an object patch merges key by key into an
+/// object, `null` removing the key; any other patch replaces the target).
+pub(super) fn merge_patch(target: &mut Value, patch: &Value) {
+    let Value::Object(p) = patch else {
+        *target = patch.clone();
+        return;
+    };
+    if !target.is_object() {
+        *target = Value::Object(Map::new());
+    }
+    if let Value::Object(t) = target {
+        for (k, v) in p {
+            if v.is_null() {
+                t.remove(k);
+            } else {
+                merge_patch(t.entry(k.clone()).or_insert(Value::Null), v);
+            }
+        }
+    }
+}
+
+/// The experiment request of one paper setup, with `change` (a merge patch, or null).
+fn setup_request(s: &PaperSetup, scale: Scale, change: &Value) -> Map<String, Value> {
+    let mut v = json!({
+        "preset": s.preset,
+        "destination": [s.destination.row, s.destination.col],
+        "sets": PAPER_SETS,
+        "repetitions": scale.repetitions(),
+        "agent": {"episodes": scale.episodes()},
+        "window": 20,
+        "seed": PAPER_SEED,
+    });
+    if change.is_object() {
+        merge_patch(&mut v, change);
+    }
+    match v {
+        Value::Object(m) => m,
+        _ => unreachable!("json! object"),
+    }
+}
+
+fn setup_title(s: &PaperSetup) -> String {
+    let flavour = if s.preset.ends_with("pond") {
+        "pond"
+    } else {
+        "wall"
+    };
+    format!(
+        "Fig. {}: {flavour}, destination {} = {}",
+        s.figure, s.label, s.destination
+    )
+}
+
+/// The `paper-setups` stage: the six requests of §4.2.
+pub(super) fn paper_setups_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let (scale, reading) = parse_scale(&mut req)?;
+    let change = take_change(&mut req, reading, scale)?;
+    finish(req, "paper-setups")?;
+    let list: Vec<Value> = paper_setups(reading)
+        .iter()
+        .map(|s| {
+            json!({
+                "id": s.id,
+                "figure": s.figure,
+                "label": s.label,
+                "title": setup_title(s),
+                "request": Value::Object(setup_request(s, scale, &change)),
+            })
+        })
+        .collect();
+    Ok(json!({ "setups": list }))
+}
+
+/// The `paper` stage (command line): all six experiments, CSV and SVG per experiment
+/// and a summary table under `out_dir`; the summaries as the JSON result, and as a
+/// table for a terminal.
+#[cfg(not(target_arch = "wasm32"))]
+pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<(Value, SummaryTable)> {
+    use std::fmt::Write;
+    let (scale, reading) = parse_scale(&mut req)?;
+    let out_dir: String = take_opt(&mut req, "out_dir")?.ok_or_else(|| {
+        Error::InvalidRequest("a paper request needs \"out_dir\", the folder to write to".into())
+    })?;
+    let threads = take::<u32>(&mut req, "threads")? as usize;
+    let change = take_change(&mut req, reading, scale)?;
+    finish(req, "paper")?;
+    let dir = output_dir(&out_dir)?;
+    let mut table = String::new();
+    if !change.is_null() {
+        let _ = writeln!(table, "Each setup's request changed by `{change}`.\n");
+    }
+    table.push_str(
+        "| experiment | set | first 20 | last 20 | all | capped | mean subgoals | destination a subgoal | most frequent subgoals (runs) |\n|---|---|---:|---:|---:|---:|---:|---:|---|\n",
+    );
+    let mut out = Vec::new();
+    let mut parsed = Vec::new();
+    for s in paper_setups(reading) {
+        let mut r = setup_request(&s, scale, &change);
+        r.insert("threads".into(), json!(threads));
+        parsed.push((s, take_experiment(&mut r)?));
+    }
+    super::PROGRESS.expect(parsed.iter().map(|(_, p)| episodes_of(p)).sum());
+    let mut outcomes = Vec::new();
+    let mut summary = SummaryTable::by_experiment();
+    for (s, p) in parsed {
+        let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?, p.world.mdp.coords())?;
+        let title = setup_title(&s);
+        let files = write_plots(&dir, &s.id, &results, &title)?;
+        let dest = destination_of(&p);
+        outcomes.push(crate::experiment::claims::outcome(&s.id, &results, dest));
+        for row in summary.push(Some(&s.id), &results, Some(dest)) {
+            let _ = writeln!(
+                table,
+                "| {} | {} | {} |",
+                s.id,
+                row.line.set,
+                row.line.markdown_cells(results.repetitions)
+            );
+        }
+        out.push(json!({
+            "id": s.id,
+            "title": title,
+            "destination": dest,
+            "repetitions": results.repetitions,
+            "files": files,
+            "sets": results.sets.iter().map(|x| json!({"name": x.name, "summary": x.summary})).collect::<Vec<_>>(),
+        }));
+    }
+    // The paper's claims, judged on this run by the rules of experiment::claims.
+    let judged = crate::experiment::claims::judge(&outcomes);
+    table.push_str("\n## The paper's claims on this run\n\n");
+    table.push_str(&crate::experiment::claims::verdicts_markdown(&judged));
+    let md = dir.join("summary.md");
+    std::fs::write(&md, &table)
+        .map_err(|e| Error::InvalidRequest(format!("cannot write {}: {e}", md.display())))?;
+    let v = json!({
+        "scale": if scale == Scale::Full { "full" } else { "quick" },
+        "out_dir": out_dir,
+        "summary_file": md.display().to_string(),
+        "change": change,
+        "experiments": out,
+        "claims": judged.iter().map(|j| json!({
+            "number": j.number,
+            "verdict": j.verdict.map_or("not run", |v| v.as_str()),
+            "because": j.because,
+        })).collect::<Vec<_>>(),
+    });
+    Ok((v, summary))
+}
+
+#[cfg(target_arch = "wasm32")]
+pub(super) fn paper_stage(_req: Map<String, Value>) -> Result<(Value, SummaryTable)> {
+    Err(Error::InvalidRequest(
+        "the paper stage writes files: run it from the command line; in the browser run paper-setups and then experiment-slice".into(),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// RFC 7396 Appendix A, every example: (target, patch, result).
+    #[test]
+    fn merge_patch_follows_rfc_7396() {
+        let cases = [
+            (r#"{"a":"b"}"#, r#"{"a":"c"}"#, r#"{"a":"c"}"#),
+            (r#"{"a":"b"}"#, r#"{"b":"c"}"#, r#"{"a":"b","b":"c"}"#),
+            (r#"{"a":"b"}"#, r#"{"a":null}"#, r#"{}"#),
+            (r#"{"a":"b","b":"c"}"#, r#"{"a":null}"#, r#"{"b":"c"}"#),
+            (r#"{"a":["b"]}"#, r#"{"a":"c"}"#, r#"{"a":"c"}"#),
+            (r#"{"a":"c"}"#, r#"{"a":["b"]}"#, r#"{"a":["b"]}"#),
+            (
+                r#"{"a":{"b":"c"}}"#,
+                r#"{"a":{"b":"d","c":null}}"#,
+                r#"{"a":{"b":"d"}}"#,
+            ),
+            (r#"{"a":[{"b":"c"}]}"#, r#"{"a":[1]}"#, r#"{"a":[1]}"#),
+            (r#"["a","b"]"#, r#"["c","d"]"#, r#"["c","d"]"#),
+            (r#"{"a":"b"}"#, r#"["c"]"#, r#"["c"]"#),
+            (r#"{"a":"foo"}"#, r#"null"#, r#"null"#),
+            (r#"{"a":"foo"}"#, r#""bar""#, r#""bar""#),
+            (r#"{"e":null}"#, r#"{"a":1}"#, r#"{"e":null,"a":1}"#),
+            (r#"[1,2]"#, r#"{"a":"b","c":null}"#, r#"{"a":"b"}"#),
+            (
+                r#"{}"#,
+                r#"{"a":{"bb":{"ccc":null}}}"#,
+                r#"{"a":{"bb":{}}}"#,
+            ),
+        ];
+        for (target, patch, want) in cases {
+            let mut t: Value = serde_json::from_str(target).unwrap();
+            let p: Value = serde_json::from_str(patch).unwrap();
+            merge_patch(&mut t, &p);
+            let want: Value = serde_json::from_str(want).unwrap();
+            assert_eq!(t, want, "{target} + {patch}");
+        }
+    }
+}
