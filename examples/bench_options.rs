@@ -21,9 +21,7 @@ use options_playground::grid::{Cell, Coord, Grid, Preset};
 use options_playground::mdp::{Dynamics, Mdp};
 use options_playground::options::distance::{distances_among, DeltaGraph};
 use options_playground::options::segment::{segment_all, ConsistencyTable};
-use options_playground::options::{
-    dbscan, forget_kept_bank, learn, needed_goals, LearnParams, PolicyBank,
-};
+use options_playground::options::{dbscan, learn, needed_goals, LearnParams, PolicyBank};
 use options_playground::plan::{PlanParams, Planner};
 use options_playground::rng::Rng;
 
@@ -134,7 +132,6 @@ fn main() {
         let mut sweeps = 0.0;
         for _ in 0..reps {
             if learn_only {
-                forget_kept_bank();
                 let t5 = Instant::now();
                 let learned = learn(&mdp, &demos, &params, 1).unwrap();
                 t_all.push(ms(t5.elapsed()));
@@ -177,7 +174,6 @@ fn main() {
             l_size = l.len();
             sweeps = bank.sweeps as f64 / goals.len().div_ceil(4) as f64;
             // The public entry point, cold, end to end (selection included).
-            forget_kept_bank();
             let t5 = Instant::now();
             let learned = learn(&mdp, &demos, &params, 1).unwrap();
             t_all.push(ms(t5.elapsed()));

@@ -133,7 +133,7 @@ pub fn agent_steps(set: &str, agents: u32) -> Result<f64> {
 }
 
 /// The options pipeline of §3, cold (a fresh policy bank each time; with `warm`, the
-/// bank [`learn`](crate::options::learn) kept from the call before): candidate
+/// bank a [`KeptBank`](crate::options::KeptBank) kept from the call before): candidate
 /// policies, segmentation of 4 expert demonstrations (drawn once, cap 4·S so they
 /// reach the destination even in big mazes), Δ distances, DBSCAN, selection. With
 /// `all_goals` the tie-break is `lowest`, which disables the end-state shortcut, so
@@ -141,7 +141,7 @@ pub fn agent_steps(set: &str, agents: u32) -> Result<f64> {
 /// ponds cost 50 so the expert walks round them. Returns |L|.
 pub fn learn_pipeline(name: &str, all_goals: bool, warm: bool, reps: u32) -> Result<f64> {
     use crate::demos::{generate, DemoParams};
-    use crate::options::{forget_kept_bank, learn, LearnParams, TieBreak};
+    use crate::options::{KeptBank, LearnParams, TieBreak};
     let mut dynamics = Dynamics::default();
     if name.starts_with("pondrooms") {
         dynamics.rewards.pond = -50.0;
@@ -164,11 +164,12 @@ pub fn learn_pipeline(name: &str, all_goals: bool, warm: bool, reps: u32) -> Res
         params.tie_break = TieBreak::Lowest;
     }
     let mut size = 0;
+    let mut kept = KeptBank::new();
     for _ in 0..reps {
         if !warm {
-            forget_kept_bank();
+            kept.clear();
         }
-        size = learn(&mdp, &demos, &params, 1)?.candidates.len();
+        size = kept.learn(&mdp, &demos, &params, 1)?.candidates.len();
     }
     Ok(size as f64)
 }

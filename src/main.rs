@@ -100,7 +100,8 @@ fn run(stage: &str, request: &str) -> Outcome {
     // stderr then carries only a refusal's one line).
     let show = matches!(stage, "train" | "experiment" | "paper") && std::io::stderr().is_terminal();
     if !show {
-        return api::run_with_summary(stage, request).map_err(|e| e.message());
+        return api::run_with_summary(&mut api::KeptBank::new(), stage, request)
+            .map_err(|e| e.message());
     }
     let finished = std::sync::atomic::AtomicBool::new(false);
     std::thread::scope(|scope| {
@@ -119,7 +120,8 @@ fn run(stage: &str, request: &str) -> Outcome {
             }
             eprint!("\r\x1b[2K");
         });
-        let result = api::run_with_summary(stage, request).map_err(|e| e.message());
+        let result = api::run_with_summary(&mut api::KeptBank::new(), stage, request)
+            .map_err(|e| e.message());
         finished.store(true, std::sync::atomic::Ordering::Relaxed);
         result
     })

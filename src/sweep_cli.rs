@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use options_playground::api::sweep::{self, Plan};
+use options_playground::api::KeptBank;
 use serde_json::json;
 
 pub const USAGE: &str = "sweeps: options-playground sweep plan SWEEP.json|- --out DIR\n\
@@ -195,7 +196,8 @@ fn run_slice_inner(args: &[String]) -> Result<String, String> {
         Some(f) => PathBuf::from(f),
         None => dir.join(sweep::PARTIALS).join(sweep::partial_name(index)),
     };
-    sweep::run_line(&line, &out, threads).map_err(|e| format!("slice {index}: {}", e.message()))?;
+    sweep::run_line(&line, &out, threads, &mut KeptBank::new())
+        .map_err(|e| format!("slice {index}: {}", e.message()))?;
     Ok(String::new())
 }
 
@@ -222,25 +224,29 @@ fn run_all(args: &[String]) -> Result<String, String> {
     let errors = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..jobs.min(todo.len()) {
-            s.spawn(|| loop {
-                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(&i) = todo.get(k) else { break };
-                let out = partials.join(sweep::partial_name(i));
-                let r = sweep::read_line(&dir.join(sweep::SLICES), i)
-                    .and_then(|line| sweep::run_line(&line, &out, threads));
-                if let Err(e) = r {
-                    errors
-                        .lock()
-                        .unwrap()
-                        .push(format!("slice {i}: {}", e.message()));
-                }
-                let finished = 1 + finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                if show {
-                    eprint!(
-                        "\rsweep run: {finished} of {} slices · {:.0} s ",
-                        todo.len(),
-                        start.elapsed().as_secs_f64()
-                    );
+            // Each job keeps one policy bank across its slices.
+            s.spawn(|| {
+                let mut kept = KeptBank::new();
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&i) = todo.get(k) else { break };
+                    let out = partials.join(sweep::partial_name(i));
+                    let r = sweep::read_line(&dir.join(sweep::SLICES), i)
+                        .and_then(|line| sweep::run_line(&line, &out, threads, &mut kept));
+                    if let Err(e) = r {
+                        errors
+                            .lock()
+                            .unwrap()
+                            .push(format!("slice {i}: {}", e.message()));
+                    }
+                    let finished = 1 + finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if show {
+                        eprint!(
+                            "\rsweep run: {finished} of {} slices · {:.0} s ",
+                            todo.len(),
+                            start.elapsed().as_secs_f64()
+                        );
+                    }
                 }
             });
         }

@@ -1,8 +1,11 @@
 //! The wasm boundary: every `#[wasm_bindgen]` export lives here and nowhere else.
 //!
-//! Two ways in:
+//! The ways in:
 //! - [`run`]: the JSON stages of [`crate::api`], exactly as the command line runs them
 //!   (the same request gives the same bytes natively and in wasm).
+//! - [`KeptBankHandle`] (`KeptBank` in JS): the policy bank a Web Worker keeps between
+//!   its calls, explicit and owned by it, with [`LearnRequestHandle`] (`LearnRequest`),
+//!   a `learn-options` request parsed once for the split fill across workers.
 //! - [`WorldHandle`] (`World` in JS): a long-lived grid the page edits cell by cell,
 //!   with the plan of its current state cached until the next edit. Results come back
 //!   as typed arrays or plain objects; nothing keeps a view into wasm memory.
@@ -46,46 +49,138 @@ pub fn has_panicked() -> bool {
 }
 
 /// Runs a JSON stage (`mdp`, `plan`, `demos`, …) on a JSON request string and returns
-/// the JSON result string. Throws an `Error` with the message on bad input.
+/// the JSON result string. Throws an `Error` with the message on bad input. Nothing
+/// outlives the call (a caller that learns again keeps a `KeptBank` and runs through
+/// it).
 #[wasm_bindgen]
 pub fn run(stage: &str, request: &str) -> Result<String, JsError> {
     api::run(stage, request).map_err(js_err)
 }
 
 /// Runs a JSON stage as `run` does, calling `onProgress(episodes)` while a long
-/// experiment runs, with the episodes it has finished so far in this call (as each
-/// set's repetition ends, and within one after every ≈ 10⁶ primitive steps), so the
-/// worker can tell the page. A callback that throws is ignored.
+/// experiment runs (see `KeptBank.runWithProgress`).
 #[wasm_bindgen(js_name = runWithProgress)]
 pub fn run_with_progress(
     stage: &str,
     request: &str,
     on_progress: js_sys::Function,
 ) -> Result<String, JsError> {
-    let report = move |n: u64| {
-        let _ = on_progress.call1(&JsValue::NULL, &JsValue::from_f64(n as f64));
-    };
-    api::run_reporting(stage, request, Box::new(report)).map_err(js_err)
-}
-
-/// The goal groups `learn-options` would still solve for `request` in this instance
-/// (see `api::learn_options_groups`), as a Uint32Array.
-#[wasm_bindgen(js_name = learnOptionsGroups)]
-pub fn learn_options_groups(request: &str) -> Result<Vec<u32>, JsError> {
-    api::learn_options_groups(request).map_err(js_err)
+    KeptBankHandle::new().run_with_progress(stage, request, on_progress)
 }
 
 /// Solves `groups` of a `learn-options` request's goal MDPs; the packed rows as a
-/// Uint8Array (another worker imports them with `importGoalGroups`).
+/// Uint8Array (another worker imports them with `LearnRequest.importGroups`). Reads
+/// only the request's world and options, and keeps nothing.
 #[wasm_bindgen(js_name = solveGoalGroups)]
 pub fn solve_goal_groups(request: &str, groups: &[u32]) -> Result<Vec<u8>, JsError> {
     api::solve_goal_groups(request, groups).map_err(js_err)
 }
 
-/// Imports rows from `solveGoalGroups` into this instance's kept policy bank.
-#[wasm_bindgen(js_name = importGoalGroups)]
-pub fn import_goal_groups(request: &str, groups: &[u32], rows: &[u8]) -> Result<(), JsError> {
-    api::import_goal_groups(request, groups, rows).map_err(js_err)
+/// The policy bank a caller keeps between its calls (`KeptBank` in JS; one per Web
+/// Worker in the page): the stages that learn options reuse what it holds when it fits
+/// and keep what they solve in it. Results are the same bytes as `run`'s; only the work
+/// differs. It lives until the caller frees it (`free()`) or its worker ends.
+#[wasm_bindgen(js_name = KeptBank)]
+pub struct KeptBankHandle {
+    kept: api::KeptBank,
+}
+
+impl Default for KeptBankHandle {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+#[wasm_bindgen(js_class = KeptBank)]
+impl KeptBankHandle {
+    /// An empty bank: the first call that learns options fills it.
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> KeptBankHandle {
+        KeptBankHandle {
+            kept: api::KeptBank::new(),
+        }
+    }
+
+    /// Runs a JSON stage as the free `run` does, with this bank.
+    pub fn run(&mut self, stage: &str, request: &str) -> Result<String, JsError> {
+        api::run_kept(&mut self.kept, stage, request).map_err(js_err)
+    }
+
+    /// Runs a JSON stage with this bank, calling `onProgress(episodes)` while a long
+    /// experiment runs, with the episodes it has finished so far in this call (as each
+    /// set's repetition ends, and within one after every ≈ 10⁶ primitive steps), so the
+    /// worker can tell the page. A callback that throws is ignored; it must not call
+    /// into the module.
+    #[wasm_bindgen(js_name = runWithProgress)]
+    pub fn run_with_progress(
+        &mut self,
+        stage: &str,
+        request: &str,
+        on_progress: js_sys::Function,
+    ) -> Result<String, JsError> {
+        let report = move |n: u64| {
+            let _ = on_progress.call1(&JsValue::NULL, &JsValue::from_f64(n as f64));
+        };
+        api::run_reporting(&mut self.kept, stage, request, Box::new(report)).map_err(js_err)
+    }
+
+    /// Drops what the bank holds (the next call starts cold).
+    pub fn clear(&mut self) {
+        self.kept.clear();
+    }
+}
+
+/// A `learn-options` request parsed once (`LearnRequest` in JS), for the split fill:
+/// `groups(bank)` are the goal groups still to solve, `solveGroups` solves some (here
+/// or, through `solveGoalGroups`, in another worker), `importGroups(bank, …)` adds
+/// their rows to the bank, and `run(bank)` gives the stage's result, the same bytes as
+/// `run('learn-options', request)`.
+#[wasm_bindgen(js_name = LearnRequest)]
+pub struct LearnRequestHandle {
+    request: api::LearnRequest,
+}
+
+#[wasm_bindgen(js_class = LearnRequest)]
+impl LearnRequestHandle {
+    /// Parses the request (every key, as the stage does; the demonstrations are
+    /// generated here if none are given). Throws the stage's error on a bad request.
+    #[wasm_bindgen(constructor)]
+    pub fn new(request: &str) -> Result<LearnRequestHandle, JsError> {
+        Ok(LearnRequestHandle {
+            request: api::LearnRequest::parse(request).map_err(js_err)?,
+        })
+    }
+
+    /// The goal groups the stage would still solve with `bank`, ascending, as a
+    /// Uint32Array.
+    pub fn groups(&self, bank: &mut KeptBankHandle) -> Result<Vec<u32>, JsError> {
+        self.request.groups(&mut bank.kept).map_err(js_err)
+    }
+
+    /// Solves `groups` (ascending, distinct); the packed rows as a Uint8Array.
+    #[wasm_bindgen(js_name = solveGroups)]
+    pub fn solve_groups(&self, groups: &[u32]) -> Result<Vec<u8>, JsError> {
+        self.request.solve_groups(groups).map_err(js_err)
+    }
+
+    /// Imports packed rows of `groups` (from `solveGroups` or `solveGoalGroups` of the
+    /// same request) into `bank`.
+    #[wasm_bindgen(js_name = importGroups)]
+    pub fn import_groups(
+        &self,
+        bank: &mut KeptBankHandle,
+        groups: &[u32],
+        rows: &[u8],
+    ) -> Result<(), JsError> {
+        self.request
+            .import_groups(&mut bank.kept, groups, rows)
+            .map_err(js_err)
+    }
+
+    /// The `learn-options` result (JSON text), learned with `bank`.
+    pub fn run(&self, bank: &mut KeptBankHandle) -> Result<String, JsError> {
+        self.request.result(&mut bank.kept).map_err(js_err)
+    }
 }
 
 /// The stage names `run` accepts.

@@ -9,7 +9,7 @@ use options_playground::api;
 use options_playground::experiment::{agent_seed, Control, Experiment, Runner};
 use options_playground::grid::Grid;
 use options_playground::mdp::{Dynamics, Mdp, StateId};
-use options_playground::options::build_options;
+use options_playground::options::{build_options, KeptBank};
 use options_playground::plan::PlanParams;
 use options_playground::Error;
 use serde_json::{json, Value};
@@ -298,8 +298,9 @@ fn subgoal_runs_say_which_subgoals_each_set_held_in_its_repetitions() {
     let runner = Runner::new(&mdp, &hand, &exp, Some(&*learner)).unwrap();
     let mut learned = std::collections::BTreeMap::new();
     let mut random = std::collections::BTreeMap::new();
+    let mut kept = KeptBank::new();
     for r in 0..6 {
-        let g = runner.rep_subgoals(r).unwrap();
+        let g = runner.rep_subgoals(r, &mut kept).unwrap();
         for s in g.learned {
             *learned.entry(s).or_insert(0u64) += 1;
         }
@@ -364,7 +365,7 @@ fn train_is_repetition_zero_of_the_experiment() {
     let exp = pond_experiment(vec![set.clone()], 1);
     let runner = Runner::new(&mdp, &hand, &exp, None).unwrap();
     let p = runner.run(0..1, 1, &Control::default()).unwrap();
-    let goals = runner.rep_subgoals(0).unwrap();
+    let goals = runner.rep_subgoals(0, &mut KeptBank::new()).unwrap();
     let t = runner.tables_of(0, &goals).unwrap();
     let mut agent = Agent::new(&t, exp.agent, agent_seed(77, &set, 0));
     let again: Vec<u32> = (0..30).map(|_| agent.episode().steps).collect();
@@ -391,8 +392,9 @@ fn experiment_agents_equal_the_reference_with_learned_subgoals() {
     let learner = api::learner_from(&Value::Null).unwrap();
     let runner = Runner::new(&mdp, &hand, &exp, Some(&*learner)).unwrap();
     let p = runner.run(0..3, 1, &Control::default()).unwrap();
+    let mut kept = KeptBank::new();
     for r in 0..3 {
-        let goals = runner.rep_subgoals(r).unwrap();
+        let goals = runner.rep_subgoals(r, &mut kept).unwrap();
         for (i, set) in sets.iter().enumerate() {
             let t = runner.tables_of(i, &goals).unwrap();
             let opts = build_options(&mdp, t.subgoals(), exp.option_reward, exp.plan).unwrap();
@@ -436,7 +438,7 @@ fn experiment_agents_equal_the_reference_with_learned_subgoals() {
     for (i, set) in sets.iter().enumerate() {
         let mut sum = vec![0u64; exp.agent.episodes as usize];
         for r in 0..3 {
-            let goals = runner.rep_subgoals(r).unwrap();
+            let goals = runner.rep_subgoals(r, &mut kept).unwrap();
             let t = runner.tables_of(i, &goals).unwrap();
             let opts = build_options(&mdp, t.subgoals(), exp.option_reward, exp.plan).unwrap();
             let mut slow = ReferenceAgent::new(

@@ -169,7 +169,7 @@ fn slow_goal_solves_are_refused_before_they_start() {
     );
     assert!(e.contains("over the limit of 1.5e12"), "{e}");
     assert!(e.contains("lower dynamics.gamma"), "{e}");
-    let groups = api::learn_options_groups(&req.to_string())
+    let groups = api::learn_options_groups(&mut api::KeptBank::new(), &req.to_string())
         .unwrap_err()
         .message();
     assert_eq!(groups, e);

@@ -46,9 +46,9 @@ fn four_rooms_wall_learns_just_the_destination_for_almost_every_seed() {
 
 #[test]
 fn a_kept_bank_does_not_change_the_stages_output() {
-    // The same requests cold (bank dropped first) and after other requests on this
-    // thread, which leave a bank behind: pond strokes and a moved destination keep the
-    // transitions (the bank fits), a wall does not.
+    // The same requests cold (`run`: a bank of its own) and through one kept bank after
+    // other requests, which leave a bank behind: pond strokes and a moved destination
+    // keep the transitions (the bank fits), a wall does not.
     let reqs = [
         r#"{"preset": "four-rooms-pond", "seed": 3, "options": {"tie_break": "lowest"}}"#,
         r#"{"preset": "four-rooms-pond", "seed": 4, "destination": [9, 3], "options": {"tie_break": "lowest"}}"#,
@@ -58,34 +58,70 @@ fn a_kept_bank_does_not_change_the_stages_output() {
     ];
     let cold: Vec<String> = reqs
         .iter()
-        .map(|r| {
-            options_playground::options::forget_kept_bank();
-            api::run("learn-options", r).unwrap()
-        })
+        .map(|r| api::run("learn-options", r).unwrap())
         .collect();
+    let mut kept = api::KeptBank::new();
     for _ in 0..2 {
         for (r, c) in reqs.iter().zip(&cold) {
-            assert_eq!(&api::run("learn-options", r).unwrap(), c, "{r}");
+            assert_eq!(
+                &api::run_kept(&mut kept, "learn-options", r).unwrap(),
+                c,
+                "{r}"
+            );
+            assert!(!kept.is_empty());
         }
     }
     // A bad request in between leaves the kept bank usable.
-    assert!(api::run(
+    assert!(api::run_kept(
+        &mut kept,
         "learn-options",
         r#"{"preset": "four-rooms-pond", "options": {"c": -1}}"#
     )
     .is_err());
-    assert_eq!(api::run("learn-options", reqs[0]).unwrap(), cold[0]);
+    assert_eq!(
+        api::run_kept(&mut kept, "learn-options", reqs[0]).unwrap(),
+        cold[0]
+    );
+    // The other stages that learn give the same bytes through a kept bank too.
+    let train =
+        r#"{"preset": "four-rooms-pond", "seed": 3, "set": "A+L", "agent": {"episodes": 20}}"#;
+    let slice = r#"{"preset": "four-rooms-pond", "seed": 3, "sets": ["L"], "repetitions": 3, "reps": [0, 3], "agent": {"episodes": 20}}"#;
+    for (stage, r) in [
+        ("train", train),
+        ("experiment-slice", slice),
+        ("segment", reqs[0]),
+    ] {
+        let r = if stage == "segment" {
+            // segment takes given demonstrations: those learn-options drew.
+            let out: serde_json::Value = serde_json::from_str(&cold[0]).unwrap();
+            serde_json::json!({"preset": "four-rooms-pond", "seed": 3,
+                "options": {"tie_break": "lowest"},
+                "demonstrations": out["demonstrations"]})
+            .to_string()
+        } else {
+            r.to_string()
+        };
+        let fresh = api::run(stage, &r).unwrap();
+        assert_eq!(
+            api::run_kept(&mut kept, stage, &r).unwrap(),
+            fresh,
+            "{stage}"
+        );
+        assert_eq!(
+            api::run_kept(&mut kept, stage, &r).unwrap(),
+            fresh,
+            "{stage}"
+        );
+    }
 }
 
 #[test]
 fn a_fill_split_across_workers_gives_the_same_output() {
-    use options_playground::options::forget_kept_bank;
     // Every goal needed (lowest tie-break: no end-state shortcut).
     let req = r#"{"preset": "four-rooms-pond", "seed": 9, "options": {"tie_break": "lowest"}}"#;
-    forget_kept_bank();
     let cold = api::run("learn-options", req).unwrap();
-    forget_kept_bank();
-    let groups = api::learn_options_groups(req).unwrap();
+    let mut kept = api::KeptBank::new();
+    let groups = api::learn_options_groups(&mut kept, req).unwrap();
     let lanes = options_playground::plan::LANES;
     assert_eq!(
         groups,
@@ -96,28 +132,48 @@ fn a_fill_split_across_workers_gives_the_same_output() {
     let rows_b = api::solve_goal_groups(req, b).unwrap();
     let rows_a = api::solve_goal_groups(req, a).unwrap();
     assert_eq!(rows_a.len(), a.len() * lanes * 61);
-    api::import_goal_groups(req, b, &rows_b).unwrap();
-    api::import_goal_groups(req, a, &rows_a).unwrap();
-    assert!(api::learn_options_groups(req).unwrap().is_empty());
-    assert_eq!(api::run("learn-options", req).unwrap(), cold);
+    api::import_goal_groups(&mut kept, req, b, &rows_b).unwrap();
+    api::import_goal_groups(&mut kept, req, a, &rows_a).unwrap();
+    assert!(api::learn_options_groups(&mut kept, req)
+        .unwrap()
+        .is_empty());
+    assert_eq!(
+        api::run_kept(&mut kept, "learn-options", req).unwrap(),
+        cold
+    );
+    // The same with the request parsed once, as the page's worker does.
+    let parsed = api::LearnRequest::parse(req).unwrap();
+    let mut once = api::KeptBank::new();
+    assert_eq!(parsed.groups(&mut once).unwrap(), groups);
+    let rows = parsed.solve_groups(b).unwrap();
+    assert_eq!(rows, rows_b);
+    parsed.import_groups(&mut once, b, &rows).unwrap();
+    parsed.import_groups(&mut once, a, &rows_a).unwrap();
+    assert!(parsed.groups(&mut once).unwrap().is_empty());
+    assert_eq!(parsed.result(&mut once).unwrap(), cold);
+    assert_eq!(parsed.result(&mut api::KeptBank::new()).unwrap(), cold);
     // Where the end-state shortcut explains every demonstration nothing is left.
-    forget_kept_bank();
     let wall = r#"{"preset": "four-rooms-wall", "seed": 9}"#;
-    assert!(api::learn_options_groups(wall).unwrap().is_empty());
+    assert!(api::learn_options_groups(&mut api::KeptBank::new(), wall)
+        .unwrap()
+        .is_empty());
     // Bad input.
     let e = |r: Result<Vec<u8>, options_playground::error::Error>| r.unwrap_err().to_string();
     assert!(e(api::solve_goal_groups(req, &[31])).contains("does not exist"));
     assert!(e(api::solve_goal_groups(req, &[2, 1])).contains("ascending"));
     assert!(e(api::solve_goal_groups(req, &[1, 1])).contains("ascending"));
-    let bad = api::import_goal_groups(req, &[0], &rows_a[..10]).unwrap_err();
+    let bad = api::import_goal_groups(&mut kept, req, &[0], &rows_a[..10]).unwrap_err();
     assert!(bad.to_string().contains("expected"), "{bad}");
-    assert!(
-        api::learn_options_groups(r#"{"preset": "four-rooms-pond", "demonstrations": []}"#)
-            .unwrap_err()
-            .to_string()
-            .contains("empty")
-    );
-    forget_kept_bank();
+    let empty = r#"{"preset": "four-rooms-pond", "demonstrations": []}"#;
+    assert!(api::learn_options_groups(&mut kept, empty)
+        .unwrap_err()
+        .to_string()
+        .contains("empty"));
+    let e = api::LearnRequest::parse(empty)
+        .and_then(|r| r.groups(&mut kept))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("empty"), "{e}");
 }
 
 #[test]

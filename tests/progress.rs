@@ -37,6 +37,7 @@ fn experiment_and_paper_announce_their_episodes_and_count_them_done() {
     let seen = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
     let log = seen.clone();
     let out = api::run_reporting(
+        &mut api::KeptBank::new(),
         "experiment",
         &req,
         Box::new(move |n| log.borrow_mut().push(n)),
@@ -59,8 +60,13 @@ fn experiment_and_paper_announce_their_episodes_and_count_them_done() {
     .to_string();
     let seen = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
     let log = seen.clone();
-    let out =
-        api::run_reporting("train", &req, Box::new(move |n| log.borrow_mut().push(n))).unwrap();
+    let out = api::run_reporting(
+        &mut api::KeptBank::new(),
+        "train",
+        &req,
+        Box::new(move |n| log.borrow_mut().push(n)),
+    )
+    .unwrap();
     let seen = seen.borrow().clone();
     assert!(seen.windows(2).all(|w| w[0] < w[1]), "{seen:?}");
     assert_eq!(seen.last(), Some(&500));

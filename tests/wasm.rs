@@ -152,14 +152,17 @@ fn world_handle_edits_and_replans() {
 
 #[wasm_bindgen_test]
 fn goal_groups_split_and_import_give_the_same_learn_options() {
-    use options_playground::wasm::{import_goal_groups, learn_options_groups, solve_goal_groups};
+    use options_playground::wasm::{solve_goal_groups, KeptBankHandle, LearnRequestHandle};
     let req = r#"{"preset":"four-rooms-pond","seed":2,"options":{"tie_break":"lowest"}}"#;
     let direct = run("learn-options", req).unwrap();
+    let mut bank = KeptBankHandle::new();
+    assert_eq!(bank.run("learn-options", req).unwrap(), direct);
     // Another c, so the kept bank (from the request above) does not fit and every
     // group is needed again. Values scale with c and the tie rule is relative, so the
     // result must be the same as with c = 50.
     let other = r#"{"preset":"four-rooms-pond","seed":2,"options":{"tie_break":"lowest","c":40}}"#;
-    let groups = learn_options_groups(other).unwrap();
+    let parsed = LearnRequestHandle::new(other).unwrap();
+    let groups = parsed.groups(&mut bank).unwrap();
     let lanes = options_playground::plan::LANES;
     assert_eq!(
         groups.len(),
@@ -167,21 +170,29 @@ fn goal_groups_split_and_import_give_the_same_learn_options() {
         "every group of 121 goals"
     );
     let (a, b) = groups.split_at(groups.len() / 2);
-    let rows_a = solve_goal_groups(other, a).unwrap();
+    // One part as another worker solves it (from the text), one here.
+    let rows_a = parsed.solve_groups(a).unwrap();
     let rows_b = solve_goal_groups(other, b).unwrap();
-    import_goal_groups(other, b, &rows_b).unwrap();
-    import_goal_groups(other, a, &rows_a).unwrap();
-    assert!(learn_options_groups(other).unwrap().is_empty());
-    let split = run("learn-options", other).unwrap();
+    parsed.import_groups(&mut bank, b, &rows_b).unwrap();
+    parsed.import_groups(&mut bank, a, &rows_a).unwrap();
+    assert!(parsed.groups(&mut bank).unwrap().is_empty());
+    let split = parsed.run(&mut bank).unwrap();
     assert_eq!(
         split, direct,
         "rows solved in two parts, imported in reverse order"
     );
     // And back on the first request: the same bytes as before.
-    assert_eq!(run("learn-options", req).unwrap(), direct);
+    assert_eq!(bank.run("learn-options", req).unwrap(), direct);
+    bank.clear();
+    assert_eq!(bank.run("learn-options", other).unwrap(), direct);
     // Bad input: a message, no panic.
     assert!(message(solve_goal_groups(other, &[99]).unwrap_err()).contains("does not exist"));
-    assert!(message(import_goal_groups(other, &[0], &[1, 2, 3]).unwrap_err()).contains("expected"));
-    assert!(message(learn_options_groups("{").unwrap_err()).contains("malformed JSON"));
+    assert!(message(
+        parsed
+            .import_groups(&mut bank, &[0], &[1, 2, 3])
+            .unwrap_err()
+    )
+    .contains("expected"));
+    assert!(message(LearnRequestHandle::new("{").err().unwrap()).contains("malformed JSON"));
     assert!(!has_panicked());
 }

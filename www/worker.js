@@ -13,24 +13,31 @@
 // what core.js computes on the main thread; the arrays are transferred, not copied. The
 // page uses it for big grids, whose value iteration would block painting.
 //
+// The worker owns one policy bank (`KeptBank`), created with the module and kept for
+// the worker's life: every stage runs through it, so a request on the same transitions
+// as an earlier one (a moved destination, painted ponds, the next experiment slice)
+// solves no goal twice. Results are the same bytes as without it.
+//
 // `learn-options` with many goals to solve (a big grid whose expert walks round ponds
-// the options do not know): this worker asks helper workers of its own (the same
-// script, one fewer than the cores and at most 3, started with the first learn-options
-// call) to solve parts of the goal groups while it solves the first part, imports the
-// helpers' rows into its kept bank, then runs the stage. Each helper gets this worker's
-// compiled module as its first message. The
+// the options do not know): this worker parses the request once (`LearnRequest`), asks
+// helper workers of its own (the same script, one fewer than the cores and at most 3,
+// started with the first learn-options call) to solve parts of the goal groups while
+// it solves the first part, imports the helpers' rows into its bank, then runs the
+// stage. Each helper gets this worker's compiled module as its first message. The
 // core solves goals in canonical groups, so the result is the same bytes either way;
 // if a helper fails, the stage solves the rest itself. The helper's stage:
 // `@solve-groups` {text, groups: Uint32Array} → packed rows (Uint8Array, transferred);
 // `@ping` → true once its module is loaded.
 import init, {
-  run, runWithProgress, hasPanicked, World, learnOptionsGroups, solveGoalGroups, importGoalGroups,
+  hasPanicked, World, KeptBank, LearnRequest, solveGoalGroups,
 } from './pkg/options_playground.js';
 
 const WASM_URL = new URL('./pkg/options_playground_bg.wasm', import.meta.url);
 /** The compiled module this worker runs (its parent's, or compiled here); helpers get it. */
 let wasmModule = null;
 let ready = null;
+/** This worker's policy bank (see above), made once the module is loaded. */
+let bank = null;
 
 /** Fetches and compiles the module (as core.js does on the page). */
 async function compileWasm() {
@@ -51,6 +58,7 @@ function load(module) {
   ready ??= (async () => {
     wasmModule = module ?? await compileWasm();
     await init({ module_or_path: wasmModule });
+    bank = new KeptBank();
   })();
   return ready;
 }
@@ -123,12 +131,23 @@ const CHUNK_GROUPS = 8;
  * each chunk of this worker's part and each helper's part.
  */
 async function learnOptions(text, report) {
+  // Parsed once for every step below; a bad request throws the stage's own error.
+  const req = new LearnRequest(text);
+  try {
+    return await learnParsed(req, text, report);
+  } finally {
+    req.free();
+  }
+}
+
+/** learn-options on the parsed request `req` (its text for the helpers). */
+async function learnParsed(req, text, report) {
   let helpersUsed = 0;
   if (HELPERS === 0 && report) {
     // No helpers: solve the groups here, chunk by chunk, to say how far it is.
     let groups = null;
-    try { groups = learnOptionsGroups(text); } catch { /* a bad request: `run` reports it */ }
-    if (groups && groups.length >= SPLIT_MIN_GROUPS) solveChunked(text, groups, 0, groups.length, report);
+    try { groups = req.groups(bank); } catch { /* the stage below reports it */ }
+    if (groups && groups.length >= SPLIT_MIN_GROUPS) solveChunked(req, groups, 0, groups.length, report);
   }
   if (HELPERS > 0) {
     // Start the helpers with the first learn-options call of any size, in the
@@ -137,9 +156,9 @@ async function learnOptions(text, report) {
     for (let i = 0; i < HELPERS; i++) if (!helpers[i]) helperCall(i, '@ping', null).catch(() => {});
     let groups = null;
     try {
-      groups = learnOptionsGroups(text);
+      groups = req.groups(bank);
     } catch {
-      // A bad request: `run` below reports it.
+      // The work is refused (too large, …): the stage below reports it.
     }
     if (groups && groups.length >= SPLIT_MIN_GROUPS) {
       // Contiguous parts, this worker's first; each helper that is running solves one
@@ -154,13 +173,14 @@ async function learnOptions(text, report) {
         if (started[i].status !== 'fulfilled') continue;
         const theirs = groups.slice(cut(i + 1), cut(i + 2));
         const copy = theirs.slice();
+        // Helpers take the text: they read only its world and options.
         pending.push([theirs, helperCall(i, '@solve-groups', { text, groups: copy }, [copy.buffer])]);
       }
       const mine = cut(1);
-      let done = solveChunked(text, groups, 0, mine, report);
+      let done = solveChunked(req, groups, 0, mine, report);
       for (const [theirs, rows] of pending) {
         try {
-          importGoalGroups(text, theirs, await rows);
+          req.importGroups(bank, theirs, await rows);
           helpersUsed++;
           done += theirs.length;
           report?.({ done, total: groups.length });
@@ -170,18 +190,18 @@ async function learnOptions(text, report) {
       }
     }
   }
-  return { text: run('learn-options', text), helpers: helpersUsed };
+  return { text: req.run(bank), helpers: helpersUsed };
 }
 
 /**
- * Solves groups[from..to) into this worker's kept bank, CHUNK_GROUPS at a time, telling
- * `report` after each chunk; returns how many it solved. (The core solves goals in
- * canonical groups, so chunks give the same bytes as one call.)
+ * Solves groups[from..to) of the parsed request into this worker's bank, CHUNK_GROUPS
+ * at a time, telling `report` after each chunk; returns how many it solved. (The core
+ * solves goals in canonical groups, so chunks give the same bytes as one call.)
  */
-function solveChunked(text, groups, from, to, report) {
+function solveChunked(req, groups, from, to, report) {
   for (let a = from; a < to; a += CHUNK_GROUPS) {
     const part = groups.slice(a, Math.min(to, a + CHUNK_GROUPS));
-    importGoalGroups(text, part, solveGoalGroups(text, part));
+    req.importGroups(bank, part, req.solveGroups(part));
     report?.({ done: Math.min(to, a + CHUNK_GROUPS) - from, total: groups.length });
   }
   return to - from;
@@ -205,7 +225,7 @@ function plan({ map, dynamics }) {
  */
 function runReporting(id, stage, req) {
   let last = performance.now();
-  return runWithProgress(stage, req, (episodes) => {
+  return bank.runWithProgress(stage, req, (episodes) => {
     const now = performance.now();
     if (now - last < 100) return;
     last = now;
@@ -246,7 +266,7 @@ self.onmessage = async (e) => {
     const req = typeof request === 'string' ? request : JSON.stringify(request);
     const report = progress ? (p) => self.postMessage({ id, progress: p }) : null;
     const { text, helpers } = stage === 'learn-options' ? await learnOptions(req, report)
-      : { text: progress ? runReporting(id, stage, req) : run(stage, req) };
+      : { text: progress ? runReporting(id, stage, req) : bank.run(stage, req) };
     const reply = { id, result: parse ? JSON.parse(text) : text, ms: performance.now() - t0 };
     if (helpers !== undefined) reply.helpers = helpers;
     self.postMessage(reply);

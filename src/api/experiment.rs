@@ -23,17 +23,18 @@ use crate::error::{Error, Result};
 use crate::experiment::paper::PAPER_SETS;
 use crate::experiment::{Experiment, Partial, Results, Runner};
 use crate::mdp::{Mdp, StateId};
+use crate::options::KeptBank;
 use crate::plan::PlanParams;
 
 /// A learner of subgoals as the experiment runner takes it (see
 /// [`crate::experiment::Learner`]).
 pub type BoxedLearner =
-    Box<dyn Fn(&Mdp, &[Demonstration], u64) -> Result<Vec<StateId>> + Sync + Send>;
+    Box<dyn Fn(&mut KeptBank, &Mdp, &[Demonstration], u64) -> Result<Vec<StateId>> + Sync + Send>;
 
 /// The options stage's learner (`options::learn`, §3), configured by the request's
 /// `"options"` value (absent or null: the defaults). Its parameters are checked here,
 /// before any repetition runs. L is the chosen subgoals (top-k cluster
-/// representatives).
+/// representatives); the bank it is given is the one its thread keeps.
 pub fn learner_from(options: &Value) -> Result<BoxedLearner> {
     let params: crate::options::LearnParams = if options.is_null() {
         Default::default()
@@ -42,8 +43,8 @@ pub fn learner_from(options: &Value) -> Result<BoxedLearner> {
     };
     params.validate()?;
     Ok(Box::new(
-        move |mdp: &Mdp, demos: &[Demonstration], seed: u64| {
-            crate::options::learn(mdp, demos, &params, seed).map(|l| l.chosen)
+        move |bank: &mut KeptBank, mdp: &Mdp, demos: &[Demonstration], seed: u64| {
+            bank.learn(mdp, demos, &params, seed).map(|l| l.chosen)
         },
     ))
 }
@@ -174,8 +175,13 @@ pub(super) fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
     })
 }
 
-/// Runs repetitions `reps` of a parsed request.
-pub(super) fn run_parsed(p: &Parsed, reps: Option<(u32, u32)>) -> Result<Partial> {
+/// Runs repetitions `reps` of a parsed request, the learner keeping its policy bank in
+/// `bank` (see [`Runner::run_kept`]).
+pub(super) fn run_parsed(
+    p: &Parsed,
+    reps: Option<(u32, u32)>,
+    bank: &mut KeptBank,
+) -> Result<Partial> {
     let learner = learner_from(&p.options)?;
     let runner = Runner::new(
         &p.world.mdp,
@@ -184,7 +190,7 @@ pub(super) fn run_parsed(p: &Parsed, reps: Option<(u32, u32)>) -> Result<Partial
         Some(&*learner),
     )?;
     let (a, b) = reps.unwrap_or((0, p.exp.repetitions));
-    runner.run(a..b, p.threads, &super::progress_control())
+    runner.run_kept(a..b, p.threads, &super::progress_control(), bank)
 }
 
 /// The episodes `p` runs over all its repetitions, for progress.
@@ -198,7 +204,10 @@ pub(super) fn episodes_of(p: &Parsed) -> u64 {
 /// `experiment`) also writes `<name>.csv` and `<name>.svg` there, as the `paper` stage
 /// does for its six, and the result gains `files`. The summary comes back as a table
 /// for a terminal too.
-pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<(Value, SummaryTable)> {
+pub(super) fn experiment_stage(
+    mut req: Map<String, Value>,
+    bank: &mut KeptBank,
+) -> Result<(Value, SummaryTable)> {
     let out_dir: Option<String> = take_opt(&mut req, "out_dir")?;
     let name: Option<String> = take_opt(&mut req, "name")?;
     let p = take_experiment(&mut req)?;
@@ -214,7 +223,7 @@ pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<(Value, Su
     };
     let dir = out_dir.as_deref().map(output_dir).transpose()?;
     super::PROGRESS.expect(episodes_of(&p));
-    let partial = run_parsed(&p, None)?;
+    let partial = run_parsed(&p, None, bank)?;
     let results = Results::from_partial(&p.exp, &partial, p.world.mdp.coords())?;
     let mut v = results_value(&p, &results)?;
     if let Some(dir) = dir {
@@ -227,14 +236,14 @@ pub(super) fn experiment_stage(mut req: Map<String, Value>) -> Result<(Value, Su
 }
 
 /// The `experiment-slice` stage: integer sums over `reps: [start, end)`.
-pub(super) fn slice_stage(mut req: Map<String, Value>) -> Result<Value> {
+pub(super) fn slice_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> Result<Value> {
     let fp = fingerprint(&req);
     let reps: (u32, u32) = take_opt(&mut req, "reps")?.ok_or_else(|| {
         Error::InvalidRequest("an experiment-slice request needs \"reps\": [start, end)".into())
     })?;
     let p = take_experiment(&mut req)?;
     finish(req, "experiment-slice")?;
-    let partial = run_parsed(&p, Some(reps))?;
+    let partial = run_parsed(&p, Some(reps), bank)?;
     let mut v = to_value(&partial)?;
     if let Value::Object(m) = &mut v {
         m.insert("fingerprint".into(), Value::String(fp));

@@ -26,7 +26,9 @@ mod table;
 mod train;
 mod world;
 
+pub use crate::options::KeptBank;
 pub use experiment::learner_from;
+pub use options::LearnRequest;
 pub use table::{summary_table, Line, SummaryTable};
 pub use world::World;
 
@@ -108,25 +110,40 @@ fn unknown_stage(stage: &str) -> Error {
     }
 }
 
-/// The goal groups a `learn-options` request would still solve here (in this thread's
-/// kept bank), ascending: empty when its demonstrations need no more than what is kept
-/// or than the end-state shortcut. With [`solve_goal_groups`] and [`import_goal_groups`]
-/// a caller splits that work across threads or Web Workers; the result of
-/// `learn-options` afterwards is the same bytes.
-pub fn learn_options_groups(request: &str) -> Result<Vec<u32>> {
-    options::groups_of(parse_object(request)?)
+/// The goal groups a `learn-options` request would still solve with `kept`'s bank,
+/// ascending: empty when its demonstrations need no more than what is kept or than the
+/// end-state shortcut. With [`solve_goal_groups`] and [`import_goal_groups`] a caller
+/// splits that work across threads or Web Workers; the result of `learn-options`
+/// afterwards (run with the same `kept`) is the same bytes. A caller that takes every
+/// step parses the request once with [`LearnRequest`] instead.
+pub fn learn_options_groups(kept: &mut KeptBank, request: &str) -> Result<Vec<u32>> {
+    LearnRequest::parse(request)?.groups(kept)
 }
 
 /// Solves `groups` (ascending, distinct) of a `learn-options` request's goal MDPs and
-/// returns their rows packed: S/2 bytes per goal, goals in order.
+/// returns their rows packed: S/2 bytes per goal, goals in order. Reads only the world
+/// and the options (a helper of the split needs no demonstrations).
 pub fn solve_goal_groups(request: &str, groups: &[u32]) -> Result<Vec<u8>> {
     options::solve_groups_of(parse_object(request)?, groups)
 }
 
-/// Imports rows from [`solve_goal_groups`] (the same request and groups) into this
-/// thread's kept bank.
-pub fn import_goal_groups(request: &str, groups: &[u32], rows: &[u8]) -> Result<()> {
-    options::import_groups_of(parse_object(request)?, groups, rows)
+/// Imports rows from [`solve_goal_groups`] (the same request and groups) into `kept`'s
+/// bank.
+pub fn import_goal_groups(
+    kept: &mut KeptBank,
+    request: &str,
+    groups: &[u32],
+    rows: &[u8],
+) -> Result<()> {
+    options::import_groups_of(parse_object(request)?, kept, groups, rows)
+}
+
+impl LearnRequest {
+    /// Parses a `learn-options` request once (size-checked, every key read, the
+    /// demonstrations generated if none are given).
+    pub fn parse(request: &str) -> Result<LearnRequest> {
+        LearnRequest::take(parse_object(request)?)
+    }
 }
 
 /// A request as a JSON object, size-checked.
@@ -162,11 +179,17 @@ thread_local! {
 /// [`crate::experiment::REPORT_STEPS`] primitive steps. (Natively only the
 /// single-threaded runs advance it on the calling thread.) wasm uses it to tell the
 /// page, since nothing else runs there during the call.
-pub fn run_reporting(stage: &str, request: &str, report: Report) -> Result<String> {
+/// `kept` is the caller's policy bank, as for [`run_kept`].
+pub fn run_reporting(
+    kept: &mut KeptBank,
+    stage: &str,
+    request: &str,
+    report: Report,
+) -> Result<String> {
     let start = PROGRESS.get().0;
     let report: Report = Box::new(move |done| report(done.saturating_sub(start)));
     REPORT.with(|r| *r.borrow_mut() = Some(report));
-    let out = run(stage, request);
+    let out = run_kept(kept, stage, request);
     REPORT.with(|r| *r.borrow_mut() = None);
     out
 }
@@ -190,30 +213,47 @@ fn notify() {
     });
 }
 
-/// Runs `stage` on a JSON request and returns the JSON result.
+/// Runs `stage` on a JSON request and returns the JSON result. Nothing outlives the
+/// call: the stages that learn options start with an empty policy bank.
 pub fn run(stage: &str, request: &str) -> Result<String> {
-    run_with_summary(stage, request).map(|(json, _)| json)
+    run_kept(&mut KeptBank::new(), stage, request)
 }
 
-/// Runs `stage` as [`run`] does; `experiment` and `paper` also give their summary as a
-/// table for a person at a terminal ([`SummaryTable::text`]), made from the typed
+/// Runs `stage` as [`run`] does, with the caller's policy bank: `learn-options`,
+/// `segment`, `train` and the experiments reuse what it holds when it fits (the same
+/// transitions, c and goal plan) and keep what they solve in it. The result is the
+/// same bytes as [`run`]'s; only the work differs.
+pub fn run_kept(kept: &mut KeptBank, stage: &str, request: &str) -> Result<String> {
+    run_with_summary(kept, stage, request).map(|(json, _)| json)
+}
+
+/// Runs `stage` as [`run_kept`] does; `experiment` and `paper` also give their summary
+/// as a table for a person at a terminal ([`SummaryTable::text`]), made from the typed
 /// results rather than read back from the JSON.
-pub fn run_with_summary(stage: &str, request: &str) -> Result<(String, Option<SummaryTable>)> {
+pub fn run_with_summary(
+    kept: &mut KeptBank,
+    stage: &str,
+    request: &str,
+) -> Result<(String, Option<SummaryTable>)> {
     let map = parse_object(request)?;
     let (out, summary) = match stage {
         #[cfg(feature = "all-stages")]
-        "experiment" => experiment::experiment_stage(map).map(|(v, t)| (v, Some(t)))?,
+        "experiment" => experiment::experiment_stage(map, kept).map(|(v, t)| (v, Some(t)))?,
         #[cfg(feature = "all-stages")]
-        "paper" => paper::paper_stage(map).map(|(v, t)| (v, Some(t)))?,
-        _ => (dispatch(stage, map)?, None),
+        "paper" => paper::paper_stage(map, kept).map(|(v, t)| (v, Some(t)))?,
+        _ => (dispatch(stage, map, kept)?, None),
     };
-    let json = serde_json::to_string(&out)
-        .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))?;
-    Ok((json, summary))
+    Ok((to_text(&out)?, summary))
+}
+
+/// A result as the stages write it.
+fn to_text(v: &Value) -> Result<String> {
+    serde_json::to_string(v)
+        .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))
 }
 
 /// The stages without a summary table (see [`run_with_summary`]).
-fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
+fn dispatch(stage: &str, req: Map<String, Value>, kept: &mut KeptBank) -> Result<Value> {
     match stage {
         #[cfg(feature = "all-stages")]
         "mdp" => world::mdp_stage(req),
@@ -221,12 +261,12 @@ fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
         "plan" => world::plan_stage(req),
         "demos" => world::demos_stage(req),
         #[cfg(feature = "all-stages")]
-        "segment" => options::segment_stage(req),
+        "segment" => options::segment_stage(req, kept),
         #[cfg(feature = "all-stages")]
         "dbscan" => options::dbscan_stage(req),
-        "learn-options" => options::learn_stage(req),
-        "train" => train::train_stage(req),
-        "experiment-slice" => experiment::slice_stage(req),
+        "learn-options" => options::learn_stage(req, kept),
+        "train" => train::train_stage(req, kept),
+        "experiment-slice" => experiment::slice_stage(req, kept),
         "experiment-merge" => experiment::merge_stage(req),
         "paper-setups" => paper::paper_setups_stage(req),
         "paper-verdicts" => claims::verdicts_stage(req),

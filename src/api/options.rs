@@ -14,8 +14,7 @@ use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::options::dbscan::check_matrix;
 use crate::options::{
-    dbscan, learn_with, random_subgoals, with_kept_bank, LearnParams, Learned, Noise, PolicyBank,
-    Segment,
+    dbscan, learn_with, random_subgoals, KeptBank, LearnParams, Learned, Noise, PolicyBank, Segment,
 };
 use crate::plan::{PlanParams, Planner};
 
@@ -53,31 +52,34 @@ impl<'a> SegmentResult<'a> {
     }
 }
 
-/// Runs `f` on the learned result and the policy bank, which is the one kept from the
-/// previous request on this thread when it fits (see [`with_kept_bank`]): results
-/// never depend on it, only the work does.
+/// Runs `f` on the learned result and the policy bank, which is the one `kept` holds
+/// when it fits (see [`KeptBank::with`]): results never depend on it, only the work
+/// does.
 fn learn_request<T>(
+    kept: &mut KeptBank,
     w: &World,
     demos: &[Demonstration],
     params: &LearnParams,
     f: impl FnOnce(Learned, &mut PolicyBank) -> Result<T>,
 ) -> Result<T> {
     params.validate()?;
-    with_kept_bank(&w.mdp, params.c, params.goal_plan, |bank| {
+    kept.with(&w.mdp, params.c, params.goal_plan, |bank| {
         let l = learn_with(bank, &w.mdp, demos, params, w.seed)?;
         f(l, bank)
     })
 }
 
 /// The `segment` stage: demonstrations in, segments and L out.
-pub(super) fn segment_stage(mut req: Map<String, Value>) -> Result<Value> {
+pub(super) fn segment_stage(mut req: Map<String, Value>, kept: &mut KeptBank) -> Result<Value> {
     let w = World::take(&mut req)?;
     let params: LearnParams = take(&mut req, "options")?;
     // The limits first (exact_budget), before the demonstrations are read.
     params.validate()?;
     let demos = required_demos(&w.mdp, &mut req)?;
     finish(req, "segment")?;
-    learn_request(&w, &demos, &params, |l, _| to_value(&SegmentResult::of(&l)))
+    learn_request(kept, &w, &demos, &params, |l, _| {
+        to_value(&SegmentResult::of(&l))
+    })
 }
 
 /// The `dbscan` stage: a square distance matrix (null = ∞) in, labels out.
@@ -141,77 +143,117 @@ fn options_json(w: &World, bank: &mut PolicyBank, goals: &[StateId]) -> Result<V
 }
 
 /// A `learn-options` request read up to the learning: the world, the demonstrations
-/// (given, or generated with the request seed) and the parameters.
-fn parse_learn(mut req: Map<String, Value>) -> Result<(World, Vec<Demonstration>, LearnParams)> {
-    let w = World::take(&mut req)?;
-    let given = super::remove(&mut req, "demonstrations");
-    let plan_params: Option<PlanParams> = take_opt(&mut req, "plan")?;
-    let demo_params: Option<DemoParams> = take_opt(&mut req, "demos")?;
-    let params: LearnParams = take(&mut req, "options")?;
-    finish(req, "learn-options")?;
-    params.validate()?;
-    let demos = match given {
-        Some(v) if !v.is_null() => {
-            if plan_params.is_some() || demo_params.is_some() {
-                return Err(Error::InvalidRequest(
-                    "\"plan\" and \"demos\" generate demonstrations; they cannot be combined with given \"demonstrations\"".into(),
-                ));
+/// (given, or generated with the request seed) and the parameters. Parsed once, it
+/// answers every step of the split protocol ([`LearnRequest::groups`],
+/// [`LearnRequest::solve_groups`], [`LearnRequest::import_groups`]) and the stage
+/// itself ([`LearnRequest::result`]).
+pub struct LearnRequest {
+    w: World,
+    demos: Vec<Demonstration>,
+    params: LearnParams,
+}
+
+impl LearnRequest {
+    /// Reads a `learn-options` request (every key, as the stage does).
+    pub(super) fn take(mut req: Map<String, Value>) -> Result<LearnRequest> {
+        let w = World::take(&mut req)?;
+        let given = super::remove(&mut req, "demonstrations");
+        let plan_params: Option<PlanParams> = take_opt(&mut req, "plan")?;
+        let demo_params: Option<DemoParams> = take_opt(&mut req, "demos")?;
+        let params: LearnParams = take(&mut req, "options")?;
+        finish(req, "learn-options")?;
+        params.validate()?;
+        let demos = match given {
+            Some(v) if !v.is_null() => {
+                if plan_params.is_some() || demo_params.is_some() {
+                    return Err(Error::InvalidRequest(
+                        "\"plan\" and \"demos\" generate demonstrations; they cannot be combined with given \"demonstrations\"".into(),
+                    ));
+                }
+                parse_demos(&w.mdp, v)?
             }
-            parse_demos(&w.mdp, v)?
-        }
-        _ => {
-            let dp = demo_params.unwrap_or_default();
-            dp.validate()?;
-            let plan = Planner::solve(&w.mdp, &plan_params.unwrap_or_default())?;
-            demos::generate(&w.mdp, &plan, &dp, w.seed)?.demos
-        }
-    };
-    Ok((w, demos, params))
+            _ => {
+                let dp = demo_params.unwrap_or_default();
+                dp.validate()?;
+                let plan = Planner::solve(&w.mdp, &plan_params.unwrap_or_default())?;
+                demos::generate(&w.mdp, &plan, &dp, w.seed)?.demos
+            }
+        };
+        Ok(LearnRequest { w, demos, params })
+    }
+
+    /// The canonical goal groups the stage would still solve with `kept`'s bank
+    /// ascending (see [`crate::options::groups_to_solve`]; the bank is used and kept).
+    pub fn groups(&self, kept: &mut KeptBank) -> Result<Vec<u32>> {
+        let (w, p) = (&self.w, &self.params);
+        kept.with(&w.mdp, p.c, p.goal_plan, |bank| {
+            crate::options::groups_to_solve(bank, &w.mdp, &self.demos, p)
+        })
+        .map(|g| g.into_iter().map(|g| g as u32).collect())
+    }
+
+    /// Solves `groups` (ascending, distinct) of the request's goal MDPs, packed
+    /// ([`PolicyBank::solve_packed`]): S/2 bytes per goal, goals in order. No bank is
+    /// read or kept.
+    pub fn solve_groups(&self, groups: &[u32]) -> Result<Vec<u8>> {
+        let p = &self.params;
+        PolicyBank::solve_packed(&self.w.mdp, p.c, p.goal_plan, groups)
+    }
+
+    /// Imports rows from [`LearnRequest::solve_groups`] (of the same world and options,
+    /// the same groups) into `kept`'s bank.
+    pub fn import_groups(&self, kept: &mut KeptBank, groups: &[u32], rows: &[u8]) -> Result<()> {
+        let (w, p) = (&self.w, &self.params);
+        kept.with(&w.mdp, p.c, p.goal_plan, |bank| {
+            bank.import_packed(&w.mdp, groups, rows)
+        })
+    }
+
+    /// The `learn-options` result: the whole of §3, plus the H and R baselines.
+    pub(super) fn value(&self, kept: &mut KeptBank) -> Result<Value> {
+        let (w, demos, params) = (&self.w, &self.demos, &self.params);
+        let random = random_subgoals(&w.mdp, params.k, w.seed)?;
+        let (l, learned_opts, hand_opts, random_opts) =
+            learn_request(kept, w, demos, params, |l, bank| {
+                let learned_opts = options_json(w, bank, &l.chosen)?;
+                let hand_opts = options_json(w, bank, &w.hand_subgoals)?;
+                let random_opts = options_json(w, bank, &random)?;
+                Ok((l, learned_opts, hand_opts, random_opts))
+            })?;
+        let mut out = to_value(&SegmentResult::of(&l))?;
+        let Value::Object(map) = &mut out else {
+            unreachable!("a struct serialises to an object")
+        };
+        map.insert("demonstrations".into(), demos_json(&w.mdp, demos));
+        map.insert("distances".into(), to_value(&l.distances)?);
+        map.insert("labels".into(), to_value(&l.labels)?);
+        map.insert("core".into(), to_value(&l.core)?);
+        map.insert("clusters".into(), to_value(&l.clusters)?);
+        map.insert("ranked".into(), to_value(&l.ranked)?);
+        map.insert("chosen".into(), to_value(&l.chosen)?);
+        map.insert("hand".into(), to_value(&w.hand_subgoals)?);
+        map.insert("random".into(), to_value(&random)?);
+        map.insert(
+            "options".into(),
+            serde_json::json!({ "L": learned_opts, "H": hand_opts, "R": random_opts }),
+        );
+        Ok(out)
+    }
+
+    /// The `learn-options` result as [`super::run`] writes it.
+    pub fn result(&self, kept: &mut KeptBank) -> Result<String> {
+        super::to_text(&self.value(kept)?)
+    }
 }
 
-/// The `learn-options` stage: the whole of §3, plus the H and R baselines.
-pub(super) fn learn_stage(req: Map<String, Value>) -> Result<Value> {
-    let (w, demos, params) = parse_learn(req)?;
-    let random = random_subgoals(&w.mdp, params.k, w.seed)?;
-    let (l, learned_opts, hand_opts, random_opts) =
-        learn_request(&w, &demos, &params, |l, bank| {
-            let learned_opts = options_json(&w, bank, &l.chosen)?;
-            let hand_opts = options_json(&w, bank, &w.hand_subgoals)?;
-            let random_opts = options_json(&w, bank, &random)?;
-            Ok((l, learned_opts, hand_opts, random_opts))
-        })?;
-    let mut out = to_value(&SegmentResult::of(&l))?;
-    let Value::Object(map) = &mut out else {
-        unreachable!("a struct serialises to an object")
-    };
-    map.insert("demonstrations".into(), demos_json(&w.mdp, &demos));
-    map.insert("distances".into(), to_value(&l.distances)?);
-    map.insert("labels".into(), to_value(&l.labels)?);
-    map.insert("core".into(), to_value(&l.core)?);
-    map.insert("clusters".into(), to_value(&l.clusters)?);
-    map.insert("ranked".into(), to_value(&l.ranked)?);
-    map.insert("chosen".into(), to_value(&l.chosen)?);
-    map.insert("hand".into(), to_value(&w.hand_subgoals)?);
-    map.insert("random".into(), to_value(&random)?);
-    map.insert(
-        "options".into(),
-        serde_json::json!({ "L": learned_opts, "H": hand_opts, "R": random_opts }),
-    );
-    Ok(out)
-}
-
-/// The canonical goal groups a `learn-options` request would still solve on this
-/// thread (see [`crate::options::groups_to_solve`]; the kept bank is used and kept).
-pub(super) fn groups_of(req: Map<String, Value>) -> Result<Vec<u32>> {
-    let (w, demos, params) = parse_learn(req)?;
-    with_kept_bank(&w.mdp, params.c, params.goal_plan, |bank| {
-        crate::options::groups_to_solve(bank, &w.mdp, &demos, &params)
-    })
-    .map(|g| g.into_iter().map(|g| g as u32).collect())
+/// The `learn-options` stage.
+pub(super) fn learn_stage(req: Map<String, Value>, kept: &mut KeptBank) -> Result<Value> {
+    LearnRequest::take(req)?.value(kept)
 }
 
 /// Solves `groups` of a `learn-options` request's goal MDPs, packed
-/// ([`PolicyBank::solve_packed`]); no bank is read or kept.
+/// ([`PolicyBank::solve_packed`]); no bank is read or kept, and only the world and the
+/// options are read (no demonstrations are generated).
 pub(super) fn solve_groups_of(req: Map<String, Value>, groups: &[u32]) -> Result<Vec<u8>> {
     let (w, params) = world_and_options(req)?;
     PolicyBank::solve_packed(&w.mdp, params.c, params.goal_plan, groups)
@@ -226,11 +268,16 @@ fn world_and_options(mut req: Map<String, Value>) -> Result<(World, LearnParams)
     Ok((w, params))
 }
 
-/// Imports rows from [`solve_groups_of`] (same request kind, same groups) into the bank
-/// kept on this thread.
-pub(super) fn import_groups_of(req: Map<String, Value>, groups: &[u32], rows: &[u8]) -> Result<()> {
+/// Imports rows from [`solve_groups_of`] (same request kind, same groups) into `kept`'s
+/// bank; only the world and the options are read.
+pub(super) fn import_groups_of(
+    req: Map<String, Value>,
+    kept: &mut KeptBank,
+    groups: &[u32],
+    rows: &[u8],
+) -> Result<()> {
     let (w, params) = world_and_options(req)?;
-    with_kept_bank(&w.mdp, params.c, params.goal_plan, |bank| {
+    kept.with(&w.mdp, params.c, params.goal_plan, |bank| {
         bank.import_packed(&w.mdp, groups, rows)
     })
 }

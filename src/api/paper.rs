@@ -4,13 +4,13 @@
 
 use serde_json::{json, Map, Value};
 
-use super::experiment::{destination_of, episodes_of, learner_from, run_parsed, take_experiment};
-use super::files::{output_dir, write_plots};
+use super::experiment::{learner_from, take_experiment};
 use super::table::SummaryTable;
-use super::{finish, take, take_opt};
+use super::{finish, take_opt};
 use crate::error::{Error, Result};
 use crate::experiment::paper::{paper_setups, PaperSetup, Reading, Scale, PAPER_SEED, PAPER_SETS};
-use crate::experiment::{Results, Runner};
+use crate::experiment::Runner;
+use crate::options::KeptBank;
 
 fn parse_scale(req: &mut Map<String, Value>) -> Result<(Scale, Reading)> {
     let scale: Option<String> = take_opt(req, "scale")?;
@@ -147,7 +147,14 @@ pub(super) fn paper_setups_stage(mut req: Map<String, Value>) -> Result<Value> {
 /// and a summary table under `out_dir`; the summaries as the JSON result, and as a
 /// table for a terminal.
 #[cfg(not(target_arch = "wasm32"))]
-pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<(Value, SummaryTable)> {
+pub(super) fn paper_stage(
+    mut req: Map<String, Value>,
+    bank: &mut KeptBank,
+) -> Result<(Value, SummaryTable)> {
+    use super::experiment::{destination_of, episodes_of, run_parsed};
+    use super::files::{output_dir, write_plots};
+    use super::take;
+    use crate::experiment::Results;
     use std::fmt::Write;
     let (scale, reading) = parse_scale(&mut req)?;
     let out_dir: String = take_opt(&mut req, "out_dir")?.ok_or_else(|| {
@@ -175,7 +182,8 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<(Value, Summary
     let mut outcomes = Vec::new();
     let mut summary = SummaryTable::by_experiment();
     for (s, p) in parsed {
-        let results = Results::from_partial(&p.exp, &run_parsed(&p, None)?, p.world.mdp.coords())?;
+        let results =
+            Results::from_partial(&p.exp, &run_parsed(&p, None, bank)?, p.world.mdp.coords())?;
         let title = setup_title(&s);
         let files = write_plots(&dir, &s.id, &results, &title)?;
         let dest = destination_of(&p);
@@ -221,7 +229,10 @@ pub(super) fn paper_stage(mut req: Map<String, Value>) -> Result<(Value, Summary
 }
 
 #[cfg(target_arch = "wasm32")]
-pub(super) fn paper_stage(_req: Map<String, Value>) -> Result<(Value, SummaryTable)> {
+pub(super) fn paper_stage(
+    _req: Map<String, Value>,
+    _bank: &mut KeptBank,
+) -> Result<(Value, SummaryTable)> {
     Err(Error::InvalidRequest(
         "the paper stage writes files: run it from the command line; in the browser run paper-setups and then experiment-slice".into(),
     ))

@@ -27,6 +27,7 @@ use super::files::write_plots;
 use super::finish;
 use super::paper::merge_patch;
 use super::table::Line;
+use super::KeptBank;
 use crate::error::{Error, Result};
 use crate::experiment::{Partial, Results, SetSums};
 
@@ -471,10 +472,11 @@ pub fn read_line(path: &Path, i: usize) -> Result<Value> {
 /// Runs one plan line (`{sweep, slice, point, reps, request}`) and writes its partial
 /// file to `out` (through a temporary file, so a half-written one is never seen). On a
 /// refusal, writes the message to `<out without .json>.failed` instead. `threads`
-/// overrides the request's (it never changes results).
-pub fn run_line(line: &Value, out: &Path, threads: Option<u32>) -> Result<()> {
+/// overrides the request's (it never changes results). `kept` is the caller's policy
+/// bank, reused across the slices it runs (see [`super::run_kept`]).
+pub fn run_line(line: &Value, out: &Path, threads: Option<u32>, kept: &mut KeptBank) -> Result<()> {
     let failed = out.with_extension("failed");
-    let result = run_line_inner(line, out, threads);
+    let result = run_line_inner(line, out, threads, kept);
     match &result {
         Ok(()) => {
             let _ = std::fs::remove_file(&failed);
@@ -486,7 +488,12 @@ pub fn run_line(line: &Value, out: &Path, threads: Option<u32>) -> Result<()> {
     result
 }
 
-fn run_line_inner(line: &Value, out: &Path, threads: Option<u32>) -> Result<()> {
+fn run_line_inner(
+    line: &Value,
+    out: &Path,
+    threads: Option<u32>,
+    kept: &mut KeptBank,
+) -> Result<()> {
     let (Some(sweep), Some(slice), Some(point), Some(request)) = (
         line["sweep"].as_str(),
         line["slice"].as_u64(),
@@ -501,7 +508,11 @@ fn run_line_inner(line: &Value, out: &Path, threads: Option<u32>) -> Result<()> 
     if let Some(t) = threads {
         request.insert("threads".into(), json!(t));
     }
-    let partial = super::run("experiment-slice", &Value::Object(request).to_string())?;
+    let partial = super::run_kept(
+        kept,
+        "experiment-slice",
+        &Value::Object(request).to_string(),
+    )?;
     let text = format!(
         "{{\"sweep\":{},\"point\":{},\"slice\":{slice},\"partial\":{partial}}}\n",
         json!(sweep),

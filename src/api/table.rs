@@ -107,6 +107,7 @@ impl SummaryTable {
     }
 
     /// An empty table of experiments by name (the `paper` stage's).
+    #[cfg(not(target_arch = "wasm32"))]
     pub(super) fn by_experiment() -> SummaryTable {
         SummaryTable {
             by_experiment: true,
@@ -279,6 +280,7 @@ pub fn summary_table(stage: &str, json: &str) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::options::KeptBank;
 
     #[test]
     fn a_paper_result_reads_as_an_aligned_table() {
@@ -324,7 +326,8 @@ mod tests {
     fn the_typed_table_is_the_one_read_back_from_the_result() {
         let req = r#"{"preset": "four-rooms-pond", "sets": ["A", "A+L", "A+R"], "repetitions": 2,
             "agent": {"episodes": 25}, "seed": 3}"#;
-        let (json, table) = crate::api::run_with_summary("experiment", req).unwrap();
+        let (json, table) =
+            crate::api::run_with_summary(&mut KeptBank::new(), "experiment", req).unwrap();
         let text = table.unwrap().text();
         assert_eq!(summary_table("experiment", &json).unwrap(), text);
         assert_eq!(text.lines().count(), 4, "{text}");

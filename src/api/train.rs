@@ -14,11 +14,12 @@ use crate::agents::{Agent, AgentParams};
 use crate::error::{Error, Result};
 use crate::experiment::{agent_seed, Experiment, Runner};
 use crate::mdp::StateId;
+use crate::options::KeptBank;
 use crate::rng::{derive_seed, Rng};
 
 /// The `train` stage: one agent, one set, the streams of repetition 0 of the same
 /// experiment (so its `steps` equal that repetition's).
-pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
+pub(super) fn train_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> Result<Value> {
     let world = World::take(&mut req)?;
     let set = parse_set(
         super::remove(&mut req, "set").ok_or_else(|| {
@@ -45,7 +46,7 @@ pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
     let learner = learner_from(&options)?;
     let mdp = &world.mdp;
     let runner = Runner::new(mdp, &world.hand_subgoals, &exp, Some(&*learner))?;
-    let goals = runner.rep_subgoals(0)?;
+    let goals = runner.rep_subgoals(0, bank)?;
     let tables = runner.tables_of(0, &goals)?;
     let aseed = agent_seed(exp.seed, &set, 0);
     let mut agent = Agent::new(&tables, agent_params, aseed);

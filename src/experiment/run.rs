@@ -17,6 +17,10 @@
 //!
 //! Threads: `std::thread::scope`, repetitions handed out one at a time from an atomic
 //! counter (the costs of repetitions vary). On wasm there are no threads: one loop.
+//! Each thread keeps the learner's policy bank across its repetitions (a
+//! [`KeptBank`]); the caller's own, given to [`Runner::run_kept`], goes to the first
+//! thread and comes back, so a caller that runs again (the page's worker, slice after
+//! slice) solves no goal twice.
 //! Cancellation: the loop checks the cancel flag before every episode.
 
 use std::collections::HashMap;
@@ -32,6 +36,7 @@ use crate::agents::{
 use crate::demos::{self, start_states};
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
+use crate::options::KeptBank;
 use crate::options::{build_options, OptionDef};
 use crate::plan::{Plan, Planner};
 use crate::rng::{derive_seed, stream, Rng};
@@ -236,12 +241,13 @@ impl<'a> Runner<'a> {
 
     /// Repetition `r`'s learned subgoals (if a set needs them) and random ones (if a set
     /// needs them).
-    pub fn rep_subgoals(&self, r: u32) -> Result<RepSubgoals> {
+    /// needs them). `bank` is the learner's kept policy bank (see [`KeptBank`]).
+    pub fn rep_subgoals(&self, r: u32, bank: &mut KeptBank) -> Result<RepSubgoals> {
         let seed = rep_seed(self.exp.seed, r);
         let mut out = RepSubgoals::default();
         if let (Some(learn), Some(plan)) = (self.learner, &self.plan) {
             let set = demos::generate(self.mdp, plan, &self.exp.demos, seed)?;
-            let goals = learn(self.mdp, &set.demos, seed)?;
+            let goals = learn(bank, self.mdp, &set.demos, seed)?;
             for g in &goals {
                 self.mdp.check_state(g.0 as i64)?;
             }
@@ -300,8 +306,15 @@ impl<'a> Runner<'a> {
     }
 
     /// Runs repetition `r` of every set, adding its outcomes to `acc`.
-    fn run_rep(&self, r: u32, acc: &mut Partial, ctl: &Control, stop: &AtomicBool) -> Result<()> {
-        let goals = self.rep_subgoals(r)?;
+    fn run_rep(
+        &self,
+        r: u32,
+        bank: &mut KeptBank,
+        acc: &mut Partial,
+        ctl: &Control,
+        stop: &AtomicBool,
+    ) -> Result<()> {
+        let goals = self.rep_subgoals(r, bank)?;
         let episodes = self.exp.agent.episodes as usize;
         for (i, set) in self.exp.sets.iter().enumerate() {
             let tables = self.tables_of(i, &goals)?;
@@ -358,8 +371,21 @@ impl<'a> Runner<'a> {
 
     /// Runs repetitions `reps` on `threads` threads (0: all cores; never more than the
     /// cores nor than [`MAX_THREADS_BYTES`] holds; always one on wasm).
-    /// The result does not depend on `threads`.
+    /// The result does not depend on `threads`. Each thread keeps a policy bank of its
+    /// own for the learner, dropped at the end (see [`Runner::run_kept`]).
     pub fn run(&self, reps: Range<u32>, threads: usize, ctl: &Control) -> Result<Partial> {
+        self.run_kept(reps, threads, ctl, &mut KeptBank::new())
+    }
+
+    /// [`Runner::run`] with the caller's kept policy bank: the first thread uses it (and
+    /// keeps what it solves in it), the others keep banks of their own for the run.
+    pub fn run_kept(
+        &self,
+        reps: Range<u32>,
+        threads: usize,
+        ctl: &Control,
+        bank: &mut KeptBank,
+    ) -> Result<Partial> {
         if reps.start >= reps.end || reps.end > self.exp.repetitions {
             return Err(Error::InvalidRequest(format!(
                 "repetition range {}..{} must be non-empty and within 0..{}",
@@ -372,22 +398,35 @@ impl<'a> Runner<'a> {
         let mut total = Partial::zero(self.exp);
         if threads == 1 {
             for r in reps.clone() {
-                self.run_rep(r, &mut total, ctl, &stop)?;
+                self.run_rep(r, bank, &mut total, ctl, &stop)?;
             }
         } else {
             let next = AtomicU32::new(reps.start);
             let errors: Mutex<Vec<(u32, Error)>> = Mutex::new(Vec::new());
-            let parts: Vec<Partial> = std::thread::scope(|sc| {
-                let handles: Vec<_> = (0..threads)
-                    .map(|_| {
-                        sc.spawn(|| {
+            // The caller's bank goes to the first thread; the others start their own.
+            let banks: Vec<KeptBank> = (0..threads)
+                .map(|t| {
+                    if t == 0 {
+                        std::mem::take(bank)
+                    } else {
+                        KeptBank::new()
+                    }
+                })
+                .collect();
+            let end = reps.end;
+            let parts: Vec<(Partial, KeptBank)> = std::thread::scope(|sc| {
+                let handles: Vec<_> = banks
+                    .into_iter()
+                    .map(|mut bank| {
+                        let (next, stop, errors) = (&next, &stop, &errors);
+                        sc.spawn(move || {
                             let mut acc = Partial::zero(self.exp);
                             loop {
                                 let r = next.fetch_add(1, Ordering::Relaxed);
-                                if r >= reps.end || stop.load(Ordering::Relaxed) {
+                                if r >= end || stop.load(Ordering::Relaxed) {
                                     break;
                                 }
-                                if let Err(e) = self.run_rep(r, &mut acc, ctl, &stop) {
+                                if let Err(e) = self.run_rep(r, &mut bank, &mut acc, ctl, stop) {
                                     stop.store(true, Ordering::Relaxed);
                                     errors
                                         .lock()
@@ -396,7 +435,7 @@ impl<'a> Runner<'a> {
                                     break;
                                 }
                             }
-                            acc
+                            (acc, bank)
                         })
                     })
                     .collect();
@@ -405,6 +444,16 @@ impl<'a> Runner<'a> {
                     .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
                     .collect()
             });
+            let mut parts = parts.into_iter();
+            let parts: Vec<Partial> = match parts.next() {
+                Some((first, kept)) => {
+                    *bank = kept;
+                    std::iter::once(first)
+                        .chain(parts.map(|(p, _)| p))
+                        .collect()
+                }
+                None => Vec::new(),
+            };
             let mut errors = errors.into_inner().unwrap_or_else(|p| p.into_inner());
             if !errors.is_empty() {
                 // Report what one thread would have met first: a real error at the lowest

@@ -5,6 +5,7 @@ use crate::agents::{check_sets, AgentParams, SetSpec, Subgoals, MAX_OPTIONS};
 use crate::demos::{DemoParams, Demonstration};
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
+use crate::options::KeptBank;
 use crate::plan::PlanParams;
 use crate::schema::{Int, Num};
 
@@ -42,9 +43,11 @@ pub const OPTION_REWARD: Num = Num {
 /// The range of `random_subgoals` (R and A+R stay within [`MAX_OPTIONS`]).
 pub const RANDOM_SUBGOALS: Int = Int::between(1, MAX_OPTIONS as u64 - 4);
 
-/// The learner of subgoals from demonstrations (the options stage, §3): given the MDP,
+/// The learner of subgoals from demonstrations (the options stage, §3): given the
+/// policy bank its thread keeps between repetitions (a learner may ignore it), the MDP,
 /// one repetition's demonstrations and that repetition's seed, the subgoals of L.
-pub type Learner<'a> = &'a (dyn Fn(&Mdp, &[Demonstration], u64) -> Result<Vec<StateId>> + Sync);
+pub type Learner<'a> =
+    &'a (dyn Fn(&mut KeptBank, &Mdp, &[Demonstration], u64) -> Result<Vec<StateId>> + Sync);
 
 /// One experiment on one world (the world itself is the caller's: grid, destination,
 /// dynamics and hand-made subgoals come with the MDP).
@@ -131,8 +134,8 @@ impl Experiment {
     /// The work estimate of the whole experiment on a world of `n_states` states, in
     /// primitive steps: every episode of every set and repetition at the cap, plus the
     /// learner's goal solves ([`LEARNER_STEPS_PER_STATE2`] · states²) in each
-    /// repetition when some set is L or A+L. The learner's bank is kept between
-    /// repetitions on a thread when it fits ([`crate::options::KEEP_BANK_BYTES`]); then
+    /// repetition when some set is L or A+L. Each thread keeps the learner's bank
+    /// between its repetitions when it fits ([`crate::options::KEEP_BANK_BYTES`]); then
     /// it is counted once. At most [`MAX_WORK`].
     pub fn check_work(&self, n_states: usize) -> Result<()> {
         let reps = self.repetitions as u64;

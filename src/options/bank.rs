@@ -10,8 +10,9 @@
 //! A bank is valid for one (transitions, γ, c, goal-plan parameters): rewards and the
 //! destination do not enter the goal MDPs, so moving the destination or repainting a
 //! pond as free keeps the bank (a pond is a non-wall cell either way). [`PolicyBank::fits`]
-//! tells whether a bank can be reused for an MDP; [`learn`](super::learn) keeps the
-//! last one per thread (so per Web Worker in the page) and reuses it when it fits.
+//! tells whether a bank can be reused for an MDP; a [`KeptBank`](super::KeptBank) holds
+//! one between calls for its owner (each experiment thread, the page's worker) and
+//! reuses it when it fits.
 //!
 //! Goals are solved lazily in canonical groups of [`LANES`]: goal g together with the
 //! other goals of LANES·⌊g/LANES⌋ .. +LANES, whichever of them were asked for. A goal's

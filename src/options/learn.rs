@@ -308,8 +308,8 @@ pub struct Learned {
     pub goals_solved: usize,
 }
 
-/// Learns subgoals from demonstrations (§3), reusing the policy bank of the previous
-/// call on this thread when it fits (see [`KEEP_BANK_BYTES`]).
+/// Learns subgoals from demonstrations (§3), with a policy bank of its own (a caller
+/// that learns again on the same transitions keeps one: [`KeptBank::learn`]).
 ///
 /// ```
 /// use options_playground::demos::Demonstration;
@@ -335,60 +335,84 @@ pub fn learn(
     params: &LearnParams,
     seed: u64,
 ) -> Result<Learned> {
-    params.validate()?;
-    with_kept_bank(mdp, params.c, params.goal_plan, |bank| {
-        learn_with(bank, mdp, demos, params, seed)
-    })
+    KeptBank::new().learn(mdp, demos, params, seed)
 }
 
-/// Runs `f` with the bank kept on this thread when it fits `mdp`, `c` and `goal_plan`,
-/// else with a new one, and keeps the bank afterwards (if at most [`KEEP_BANK_BYTES`]).
-/// A request whose `c` or `goal_plan` is invalid fails here and leaves the kept bank.
-pub fn with_kept_bank<T>(
-    mdp: &Mdp,
-    c: f64,
-    goal_plan: PlanParams,
-    f: impl FnOnce(&mut PolicyBank) -> Result<T>,
-) -> Result<T> {
-    let kept = KEPT_BANK.with(|k| k.borrow_mut().take());
-    let mut bank = match kept {
-        Some(bank) if bank.fits(mdp, c, &goal_plan) => bank,
-        other => match PolicyBank::new(mdp, c, goal_plan) {
-            Ok(bank) => bank,
-            Err(e) => {
-                KEPT_BANK.with(|k| *k.borrow_mut() = other);
-                return Err(e);
-            }
-        },
-    };
-    let out = f(&mut bank);
-    if bank.full_bytes() <= KEEP_BANK_BYTES {
-        KEPT_BANK.with(|k| *k.borrow_mut() = Some(bank));
+/// A policy bank that outlives one call, owned by whoever calls again: the command
+/// line for one request, each thread of an experiment for its repetitions, the page's
+/// worker for its requests. The next call on the same transitions, γ, c and goal-plan
+/// parameters reuses it: moving the destination, painting ponds, new demonstrations,
+/// other switches or another repetition of an experiment solve no goal twice. Results
+/// cannot depend on it (a goal's action sets are a function of the goal alone:
+/// [`PolicyBank`]'s canonical batches); only the work does.
+#[derive(Default)]
+pub struct KeptBank {
+    bank: Option<PolicyBank>,
+}
+
+impl KeptBank {
+    /// An empty keeper: the first call builds the bank.
+    pub fn new() -> KeptBank {
+        KeptBank::default()
     }
-    out
+
+    /// Runs `f` with the kept bank when it fits `mdp`, `c` and `goal_plan`, else with a
+    /// new one, and keeps the bank afterwards (if at most [`KEEP_BANK_BYTES`]). A
+    /// request whose `c` or `goal_plan` is invalid fails here and leaves the kept bank.
+    pub fn with<T>(
+        &mut self,
+        mdp: &Mdp,
+        c: f64,
+        goal_plan: PlanParams,
+        f: impl FnOnce(&mut PolicyBank) -> Result<T>,
+    ) -> Result<T> {
+        let mut bank = match self.bank.take() {
+            Some(bank) if bank.fits(mdp, c, &goal_plan) => bank,
+            other => match PolicyBank::new(mdp, c, goal_plan) {
+                Ok(bank) => bank,
+                Err(e) => {
+                    self.bank = other;
+                    return Err(e);
+                }
+            },
+        };
+        let out = f(&mut bank);
+        if bank.full_bytes() <= KEEP_BANK_BYTES {
+            self.bank = Some(bank);
+        }
+        out
+    }
+
+    /// [`learn`] with this bank (reused when it fits, kept afterwards).
+    pub fn learn(
+        &mut self,
+        mdp: &Mdp,
+        demos: &[Demonstration],
+        params: &LearnParams,
+        seed: u64,
+    ) -> Result<Learned> {
+        params.validate()?;
+        self.with(mdp, params.c, params.goal_plan, |bank| {
+            learn_with(bank, mdp, demos, params, seed)
+        })
+    }
+
+    /// Drops the kept bank, so the next call starts cold (benchmarks of the cold
+    /// pipeline).
+    pub fn clear(&mut self) {
+        self.bank = None;
+    }
+
+    /// Whether a bank is kept.
+    pub fn is_empty(&self) -> bool {
+        self.bank.is_none()
+    }
 }
 
-/// The largest bank [`learn`] keeps between calls, counted as if every goal were
+/// The largest bank a [`KeptBank`] keeps between calls, counted as if every goal were
 /// solved: 64 MB (a 90×90 open grid; 64×64 needs 7.4 MB, 128×128 would need 130 MB
 /// and is never kept).
 pub const KEEP_BANK_BYTES: usize = 64 << 20;
-
-thread_local! {
-    /// The bank of the last [`learn`] call on this thread (one Web Worker in the page,
-    /// one experiment thread natively). The next call on the same transitions, γ, c and
-    /// goal-plan parameters reuses it: moving the destination, painting ponds, new
-    /// demonstrations, other switches or another repetition of an experiment solve no
-    /// goal twice. Results cannot depend on it: a goal's action sets are a function of
-    /// the goal alone ([`PolicyBank`]'s canonical batches).
-    static KEPT_BANK: std::cell::RefCell<Option<PolicyBank>> =
-        const { std::cell::RefCell::new(None) };
-}
-
-/// Drops the bank [`learn`] keeps on this thread, so the next call starts cold
-/// (benchmarks of the cold pipeline).
-pub fn forget_kept_bank() {
-    KEPT_BANK.with(|k| *k.borrow_mut() = None);
-}
 
 /// The goals a set of demonstrations needs: every state of every component a
 /// demonstration visits, ascending.
@@ -911,7 +935,7 @@ mod tests {
             let mut bank = PolicyBank::new(mdp, p.c, p.goal_plan).unwrap();
             learn_with(&mut bank, mdp, &demos(mdp, seed), &p, seed).unwrap()
         };
-        forget_kept_bank();
+        let mut kept = KeptBank::new();
         let steps: [(&Mdp, u64, bool); 5] = [
             (&pond, 1, false),
             (&pond, 2, true),
@@ -920,13 +944,13 @@ mod tests {
             (&pond, 5, false),
         ];
         for (mdp, seed, reused) in steps {
-            let kept = learn(mdp, &demos(mdp, seed), &p, seed).unwrap();
+            let again = kept.learn(mdp, &demos(mdp, seed), &p, seed).unwrap();
             let reference = fresh(mdp, seed);
-            assert_eq!(kept.goals_solved == 0, reused, "seed {seed}");
+            assert_eq!(again.goals_solved == 0, reused, "seed {seed}");
             assert_eq!(
                 Learned {
                     goals_solved: 0,
-                    ..kept
+                    ..again
                 },
                 Learned {
                     goals_solved: 0,
@@ -935,7 +959,9 @@ mod tests {
                 "seed {seed}"
             );
         }
-        forget_kept_bank();
+        // A call without a keeper starts cold every time.
+        let p2 = learn(&pond, &demos(&pond, 2), &p, 2).unwrap();
+        assert_eq!(p2.goals_solved, pond.n_states());
     }
 
     #[test]

@@ -18,8 +18,8 @@ pub mod segment;
 pub use bank::PolicyBank;
 pub use dbscan::{dbscan, Clustering};
 pub use learn::{
-    forget_kept_bank, groups_to_solve, learn, learn_with, needed_goals, random_subgoals,
-    with_kept_bank, LearnParams, Learned, Noise, SetMode, KEEP_BANK_BYTES, MAX_K,
+    groups_to_solve, learn, learn_with, needed_goals, random_subgoals, KeptBank, LearnParams,
+    Learned, Noise, SetMode, KEEP_BANK_BYTES, MAX_K,
 };
 pub use option::{build_options, OptionDef, NO_ACTION};
 pub use segment::{Consistency, Segment, TieBreak};

@@ -785,8 +785,10 @@ await step('a 64×64 pond world: the goal solves split over two (and four) worke
     // after the page's long-task metric was taken).
     const m = await import('./pkg/options_playground.js');
     await m.default();
-    const groups = m.learnOptionsGroups(req).length;
-    const strokeGroups = m.learnOptionsGroups(stroke).length;
+    // The groups a fresh bank needs (the request parsed once, as the worker does).
+    const groupsOf = (text) => new m.LearnRequest(text).groups(new m.KeptBank()).length;
+    const groups = groupsOf(req);
+    const strokeGroups = groupsOf(stroke);
     const t0 = performance.now();
     const direct = m.run('learn-options', req);
     const directMs = performance.now() - t0;
@@ -832,7 +834,7 @@ await step('a 64×64 maze with every goal forced (tie-break lowest): split over 
     await new Promise((r) => setTimeout(r, 1000));
     const split = await call(w, 'learn-options', req);
     w.terminate();
-    const groups = m.learnOptionsGroups(req).length;
+    const groups = new m.LearnRequest(req).groups(new m.KeptBank()).length;
     const t0 = performance.now();
     const direct = m.run('learn-options', req);
     return { same: split.result === direct, splitMs: split.ms, directMs: performance.now() - t0, groups, helpers: split.helpers, cores: navigator.hardwareConcurrency };
