@@ -50,7 +50,7 @@ fn clock_hz() -> Option<f64> {
 /// The simulation alone: uniformly random primitive moves through the noise to the
 /// destination, same sampler, no Q. Returns on-CPU steps per second.
 fn random_walk(mdp: &Mdp) -> Option<f64> {
-    use options_playground::demos::sample_direction;
+    use options_playground::mdp::sample_direction;
     use options_playground::mdp::Action;
     use options_playground::rng::Rng;
     let mut rng = Rng::new(5);

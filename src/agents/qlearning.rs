@@ -51,7 +51,7 @@
 //! `lanes/`, the compiled set in `tables.rs`. [`ReferenceAgent`](super::ReferenceAgent)
 //! computes the same rules plainly; the tests hold the loops to it bit for bit.
 
-use crate::demos::sample_direction;
+use crate::mdp::sample_direction;
 use crate::mdp::{Action, StateId};
 use crate::options::NO_ACTION;
 use crate::rng::Rng;

@@ -50,8 +50,8 @@
 //! Every draw comes from one [`Rng`] in the order above, which is the order of the fast
 //! loop, so the same seed gives the same episodes and the same Q, bit for bit.
 
-use crate::demos::{sample_direction, start_states};
 use crate::error::Result;
+use crate::mdp::{sample_direction, start_states};
 use crate::mdp::{Action, Mdp, StateId};
 use crate::options::OptionDef;
 use crate::rng::Rng;

@@ -29,8 +29,8 @@
 //!
 //! Building costs O(S·O).
 
-use crate::demos::start_states;
 use crate::error::{Error, Result};
+use crate::mdp::start_states;
 use crate::mdp::{Mdp, StateId};
 use crate::options::{OptionDef, NO_ACTION};
 
@@ -261,7 +261,7 @@ impl Tables {
 mod tests {
     use super::*;
     use crate::agents::fast::encodings::{noise_slot, unit_of};
-    use crate::demos::sample_direction;
+    use crate::mdp::sample_direction;
     use crate::mdp::Action;
 
     fn pond_mdp() -> crate::mdp::Mdp {

@@ -3,7 +3,8 @@
 //!
 //! Choices the paper leaves open, made here:
 //! - Starts are drawn uniformly from the states that can reach the destination, never
-//!   the destination itself. States that cannot reach it are reported, not used.
+//!   the destination itself ([`start_states`](crate::mdp::start_states), which the
+//!   agents' episodes use too). States that cannot reach it are reported, not used.
 //! - By default the expert follows the planner's deterministic policy: the first optimal
 //!   action in N, S, E, W order (see [`crate::plan::Plan::policy`]), so on symmetric
 //!   grids its demonstrations prefer N and S over E and W. With `ties: "random"` it
@@ -14,7 +15,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::mdp::{Action, Mdp, StateId};
+use crate::mdp::{sample_direction, start_states, Action, Mdp, StateId};
 use crate::plan::Plan;
 use crate::rng::{stream, Rng};
 use crate::schema::{fields_of, Describe, Field, Int, Key, Shape};
@@ -248,49 +249,6 @@ pub struct DemoSet {
     pub unreachable: Vec<StateId>,
 }
 
-/// Draws the direction a move actually goes, given the intended action and a uniform
-/// `u` in [0, 1): the intended one when u < p, else one of the other three, equally
-/// likely. Only comparisons and one multiply: the same on every platform.
-#[inline]
-pub fn sample_direction(a: Action, u: f64, p: f64) -> usize {
-    if u < p {
-        a.idx()
-    } else {
-        // (u − p)/(1 − p) is uniform in [0, 1): pick one of the other three.
-        let k = (((u - p) / (1.0 - p)) * 3.0) as usize;
-        let k = k.min(2);
-        // The k-th direction other than a, in N, S, E, W order.
-        if k < a.idx() {
-            k
-        } else {
-            k + 1
-        }
-    }
-}
-
-/// The starts a demonstration (or an episode) may use: every state that can reach the
-/// destination, except the destination. Returns them and the unreachable states.
-pub fn start_states(mdp: &Mdp) -> Result<(Vec<StateId>, Vec<StateId>)> {
-    let dist = mdp.reach_distances(mdp.destination());
-    let mut starts = Vec::new();
-    let mut unreachable = Vec::new();
-    for (s, &d) in dist.iter().enumerate() {
-        if d == u32::MAX {
-            unreachable.push(StateId(s as u32));
-        } else if s != mdp.destination().idx() {
-            starts.push(StateId(s as u32));
-        }
-    }
-    if starts.is_empty() {
-        let c = mdp.coord(mdp.destination());
-        return Err(Error::DestinationUnreachable {
-            row: c.row,
-            col: c.col,
-        });
-    }
-    Ok((starts, unreachable))
-}
-
 /// Rolls the expert out `params.count` times. Random draws come from the stream
 /// (`seed`, DEMOS): for each demonstration one draw for the start, then one per step
 /// (and with [`ExpertTies::Random`] one more before it where the optimal actions tie).
@@ -343,33 +301,6 @@ mod tests {
             Dynamics::default(),
         )
         .unwrap()
-    }
-
-    #[test]
-    fn sample_direction_frequencies_match_the_dynamics() {
-        // Exact bins: with u on a fine lattice the four directions get p, q, q, q.
-        let p = 2.0 / 3.0;
-        let n = 900_000;
-        for a in Action::ALL {
-            let mut counts = [0usize; 4];
-            for i in 0..n {
-                counts[sample_direction(a, (i as f64 + 0.5) / n as f64, p)] += 1;
-            }
-            for (b, &c) in counts.iter().enumerate() {
-                let expect = if b == a.idx() { p } else { (1.0 - p) / 3.0 };
-                assert!(
-                    (c as f64 / n as f64 - expect).abs() < 1e-5,
-                    "{a:?}->{b}: {c}"
-                );
-            }
-        }
-        // Deterministic dynamics always go the intended way; p = 0 never does.
-        for a in Action::ALL {
-            assert_eq!(sample_direction(a, 0.999_999, 1.0), a.idx());
-            for i in 0..100 {
-                assert_ne!(sample_direction(a, i as f64 / 100.0, 0.0), a.idx());
-            }
-        }
     }
 
     #[test]

@@ -33,8 +33,9 @@ use super::stats::Partial;
 use crate::agents::{
     dedup_subgoals, random_subgoals, Agent, SetSpec, Subgoals, Tables, MAX_OPTIONS,
 };
-use crate::demos::{self, start_states};
+use crate::demos;
 use crate::error::{Error, Result};
+use crate::mdp::start_states;
 use crate::mdp::{Mdp, StateId};
 use crate::options::KeptBank;
 use crate::options::{build_options, OptionDef};

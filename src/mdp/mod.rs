@@ -10,6 +10,10 @@
 //! deterministic successor of each state in each direction ([`Mdp::next`], what the
 //! planners and agents use), and the aggregated sparse transition lists
 //! ([`Mdp::transitions`], at most 5 distinct successors per state and action).
+//!
+//! Sampling the model, for whatever walks through it (the expert's demonstrations, the
+//! agents' episodes): [`sample_direction`] draws where a move goes from one uniform
+//! float, and [`start_states`] are the states an episode may start from.
 
 use crate::error::{Error, Result};
 use crate::grid::{Cell, Coord, Grid};
@@ -463,10 +467,99 @@ impl Mdp {
     }
 }
 
+/// The noise of the dynamics: the direction a move actually goes, given the intended
+/// action and a uniform `u` in [0, 1) (one draw per step, for the expert's
+/// demonstrations and the agents alike): the intended one when u < p, else one of the other three, equally
+/// likely. Only comparisons and one multiply: the same on every platform.
+#[inline]
+pub fn sample_direction(a: Action, u: f64, p: f64) -> usize {
+    if u < p {
+        a.idx()
+    } else {
+        // (u − p)/(1 − p) is uniform in [0, 1): pick one of the other three.
+        let k = (((u - p) / (1.0 - p)) * 3.0) as usize;
+        let k = k.min(2);
+        // The k-th direction other than a, in N, S, E, W order.
+        if k < a.idx() {
+            k
+        } else {
+            k + 1
+        }
+    }
+}
+
+/// The starts a demonstration or an agent's episode may use: every state that can
+/// reach the destination, except the destination. Returns them and the unreachable
+/// states (walled-off pockets); refuses a world where no state reaches it.
+pub fn start_states(mdp: &Mdp) -> Result<(Vec<StateId>, Vec<StateId>)> {
+    let dist = mdp.reach_distances(mdp.destination());
+    let mut starts = Vec::new();
+    let mut unreachable = Vec::new();
+    for (s, &d) in dist.iter().enumerate() {
+        if d == u32::MAX {
+            unreachable.push(StateId(s as u32));
+        } else if s != mdp.destination().idx() {
+            starts.push(StateId(s as u32));
+        }
+    }
+    if starts.is_empty() {
+        let c = mdp.coord(mdp.destination());
+        return Err(Error::DestinationUnreachable {
+            row: c.row,
+            col: c.col,
+        });
+    }
+    Ok((starts, unreachable))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::grid::Preset;
+
+    #[test]
+    fn sample_direction_frequencies_match_the_dynamics() {
+        // Exact bins: with u on a fine lattice the four directions get p, q, q, q.
+        let p = 2.0 / 3.0;
+        let n = 900_000;
+        for a in Action::ALL {
+            let mut counts = [0usize; 4];
+            for i in 0..n {
+                counts[sample_direction(a, (i as f64 + 0.5) / n as f64, p)] += 1;
+            }
+            for (b, &c) in counts.iter().enumerate() {
+                let expect = if b == a.idx() { p } else { (1.0 - p) / 3.0 };
+                assert!(
+                    (c as f64 / n as f64 - expect).abs() < 1e-5,
+                    "{a:?}->{b}: {c}"
+                );
+            }
+        }
+        // Deterministic dynamics always go the intended way; p = 0 never does.
+        for a in Action::ALL {
+            assert_eq!(sample_direction(a, 0.999_999, 1.0), a.idx());
+            for i in 0..100 {
+                assert_ne!(sample_direction(a, i as f64 / 100.0, 0.0), a.idx());
+            }
+        }
+    }
+
+    #[test]
+    fn start_states_leave_out_the_destination_and_walled_off_pockets() {
+        // G . # .    states 0 1 _ 2 / 3 4 _ _: state 2, (0,3), is walled off, so the
+        // . . # #    starts are 1, 3 and 4.
+        let grid = Grid::from_ascii("G.#.\n..##").unwrap();
+        let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+        let (starts, unreachable) = start_states(&mdp).unwrap();
+        assert_eq!(starts, vec![StateId(1), StateId(3), StateId(4)]);
+        assert_eq!(unreachable, vec![StateId(2)]);
+        let walled = Grid::from_ascii("G#.\n##.").unwrap();
+        let mdp = Mdp::new(&walled, Dynamics::default()).unwrap();
+        assert!(matches!(
+            start_states(&mdp),
+            Err(Error::DestinationUnreachable { row: 0, col: 0 })
+        ));
+    }
 
     fn four_rooms() -> Mdp {
         Mdp::new(

@@ -10,7 +10,7 @@
 //! | `dir_cut` ([`direction_cuts`]), ε cut ([`unit_cut`]) | where u < p, u < ε and the unintended direction change, on the 53 bits of u | every loop: integer compares instead of float arithmetic |
 //!
 //! Each says the same as the plain tables or the sampler
-//! ([`sample_direction`](crate::demos::sample_direction)): tested here (the cuts, on every
+//! ([`sample_direction`](crate::mdp::sample_direction)): tested here (the cuts, on every
 //! cut ± 3 and a grid) and in `tables.rs` (succ and the masks, from the options'
 //! policies). Assumes `act` and `stay` in rows of a stride that is a multiple of 4, the
 //! primitives' entries their own moves, and `stay` 0 for every primitive and at the
@@ -110,7 +110,7 @@ pub(crate) fn direction_cuts(p: f64) -> [u64; 3] {
 }
 
 /// The direction a move intended as `a` goes for the unit float with bits `x`, given
-/// [`direction_cuts`]`(p)`: the same function as [`crate::demos::sample_direction`]
+/// [`direction_cuts`]`(p)`: the same function as [`crate::mdp::sample_direction`]
 /// (tested on every cut), with integer compares and a select instead of float
 /// arithmetic and a branch that would be mispredicted a third of the time.
 #[inline(always)]
@@ -144,7 +144,7 @@ pub(crate) fn relative_direction(a: usize, slot: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::demos::sample_direction;
+    use crate::mdp::sample_direction;
     use crate::mdp::Action;
 
     #[test]
