@@ -184,7 +184,12 @@ fn every_kind_of_bad_input_is_one_clear_line_and_exit_2() {
         r#"{"preset": "open-room", "demos": {"number": 3}}"#,
         "unknown field",
     );
-    rejects("demos", r###"{"map": ["G#.", "##."]}"###, "walled in");
+    let walled_in: Vec<&str> = include_str!("data/walled-in.txt").lines().collect();
+    rejects(
+        "demos",
+        &serde_json::json!({ "map": walled_in }).to_string(),
+        "walled in",
+    );
     rejects(
         "plan",
         r#"{"preset": "open-room", "speed": 3}"#,

@@ -618,7 +618,7 @@ mod tests {
 
     #[test]
     fn the_cap_cuts_an_episode() {
-        let mdp = det("G....\n#####");
+        let mdp = det(crate::grid::fixtures::CORRIDOR);
         let t = Tables::new(&mdp, true, &[]).unwrap();
         let mut agent = Agent::new(
             &t,

@@ -11,6 +11,8 @@
 //! ```
 
 mod ascii;
+#[cfg(test)]
+pub(crate) mod fixtures;
 mod presets;
 
 pub use presets::{maze, open_room, Preset, FOUR_ROOMS_HALLWAYS, PRESET_NAMES};

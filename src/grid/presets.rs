@@ -5,28 +5,6 @@ use super::{Cell, Coord, Grid};
 use crate::error::{Error, Result};
 use crate::rng::{stream, Rng};
 
-/// The four-rooms layout of Sutton, Precup & Singh (1999), 13×13 with its outer walls:
-/// 104 free cells, hallways at (3,6), (6,2), (7,9) and (10,6). `G` is the corner (1,1),
-/// the paper's destination [0] (see `experiment::paper` for the reading of its labels).
-/// [`four_rooms`] draws it at any size; this picture is the independent check that it
-/// gives exactly this grid at 13×13.
-#[cfg(test)]
-const FOUR_ROOMS: [&str; 13] = [
-    "#############",
-    "#G....#.....#",
-    "#.....#.....#",
-    "#...........#",
-    "#.....#.....#",
-    "#.....#.....#",
-    "##.####.....#",
-    "#.....###.###",
-    "#.....#.....#",
-    "#.....#.....#",
-    "#...........#",
-    "#.....#.....#",
-    "#############",
-];
-
 /// The four hallways of the four-rooms layout, (row, col): the hand-made subgoals H.
 pub const FOUR_ROOMS_HALLWAYS: [Coord; 4] = [
     Coord { row: 3, col: 6 },
@@ -306,7 +284,12 @@ mod tests {
 
     #[test]
     fn four_rooms_at_13_is_the_papers_ascii_grid() {
-        let paper = Grid::from_rows(&FOUR_ROOMS).unwrap();
+        // The layout of Sutton, Precup & Singh (1999), 13×13 with its outer walls: 104
+        // free cells, hallways at (3,6), (6,2), (7,9) and (10,6), `G` the corner (1,1),
+        // the paper's destination [0] (see `experiment::paper` for the reading of its
+        // labels). `four_rooms` draws it at any size; this picture is the independent
+        // check that it gives exactly this grid at 13×13.
+        let paper = Grid::from_ascii(crate::grid::fixtures::FOUR_ROOMS).unwrap();
         assert_eq!(four_rooms(13, 13, false).unwrap(), paper);
         assert_eq!(
             Preset::FourRoomsWall.hand_subgoals(None),

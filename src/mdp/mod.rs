@@ -553,7 +553,7 @@ mod tests {
         let (starts, unreachable) = start_states(&mdp).unwrap();
         assert_eq!(starts, vec![StateId(1), StateId(3), StateId(4)]);
         assert_eq!(unreachable, vec![StateId(2)]);
-        let walled = Grid::from_ascii("G#.\n##.").unwrap();
+        let walled = Grid::from_ascii(crate::grid::fixtures::WALLED_IN).unwrap();
         let mdp = Mdp::new(&walled, Dynamics::default()).unwrap();
         assert!(matches!(
             start_states(&mdp),

@@ -178,7 +178,8 @@ mod tests {
 
     #[test]
     fn walled_off_states_are_infinitely_far() {
-        let m = Mdp::new(&Grid::from_ascii("G#.\n##.").unwrap(), Dynamics::default()).unwrap();
+        let walled = Grid::from_ascii(crate::grid::fixtures::WALLED_IN).unwrap();
+        let m = Mdp::new(&walled, Dynamics::default()).unwrap();
         let d = distances_among(&DeltaGraph::new(&m), &[StateId(0), StateId(1)]).unwrap();
         assert_eq!(d, vec![vec![0.0, f64::INFINITY], vec![f64::INFINITY, 0.0]]);
     }

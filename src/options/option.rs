@@ -104,7 +104,7 @@ mod tests {
     #[test]
     fn corridor_option_walks_to_its_subgoal_and_stops_there() {
         // One row: G . . . .; subgoal at col 3. Left of it the option goes E, right W.
-        let grid = Grid::from_ascii("G....\n#####").unwrap();
+        let grid = Grid::from_ascii(crate::grid::fixtures::CORRIDOR).unwrap();
         let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
         let o = &build_options(&mdp, &[StateId(3)], 50.0, PlanParams::default()).unwrap()[0];
         assert_eq!(

@@ -535,7 +535,7 @@ mod tests {
         // G . . . . with the walk 4 → 3 → 2 (W, W): options towards 0, 1, 2 are all
         // consistent for both steps; 2 is where the segment ends, so `nearest` picks
         // it, `lowest` the destination 0.
-        let grid = Grid::from_ascii("G....\n#####").unwrap();
+        let grid = Grid::from_ascii(crate::grid::fixtures::CORRIDOR).unwrap();
         let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
         let goals: Vec<StateId> = (0..5).map(StateId).collect();
         let mut bank = PolicyBank::new(&mdp, 50.0, PlanParams::default()).unwrap();

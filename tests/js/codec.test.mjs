@@ -2,14 +2,12 @@
 import './core-schema.mjs'; // first: the parameters' ranges and defaults are the core's
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import { encodeState, decodeState, LinkError, packCells, unpackCells, toBase64url, fromBase64url } from '../../www/codec.js';
 import { defaultParams, PARAMS, LIMITS, WORLD_FIELDS } from '../../www/schema.js';
 
-const FOUR_ROOMS = [
-  '#############', '#G....#.....#', '#.....#.....#', '#...........#', '#.....#.....#',
-  '#.....#.....#', '##.####.....#', '#.....###.###', '#.....#.....#', '#.....#.....#',
-  '#...........#', '#.....#.....#', '#############',
-];
+// The shared test map (tests/data/README.md): four rooms, 13×13 with its outer walls.
+const FOUR_ROOMS = readFileSync(new URL('../data/four-rooms.txt', import.meta.url), 'utf8').trim().split('\n');
 
 function fourRooms(pond = true) {
   const cells = new Uint8Array(169);
