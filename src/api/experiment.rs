@@ -31,7 +31,7 @@ use crate::plan::PlanParams;
 pub type BoxedLearner =
     Box<dyn Fn(&mut KeptBank, &Mdp, &[Demonstration], u64) -> Result<Vec<StateId>> + Sync + Send>;
 
-/// The options stage's learner (`options::learn`, §3), configured by the request's
+/// The options stage's learner (`KeptBank::learn`, §3), configured by the request's
 /// `"options"` value (absent or null: the defaults). Its parameters are checked here,
 /// before any repetition runs. L is the chosen subgoals (top-k cluster
 /// representatives); the bank it is given is the one its thread keeps.

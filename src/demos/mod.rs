@@ -3,8 +3,8 @@
 //!
 //! Choices the paper leaves open, made here:
 //! - Starts are drawn uniformly from the states that can reach the destination, never
-//!   the destination itself ([`start_states`](crate::mdp::start_states), which the
-//!   agents' episodes use too). States that cannot reach it are reported, not used.
+//!   the destination itself ([`start_states`], which the agents' episodes use too).
+//!   States that cannot reach it are reported, not used.
 //! - By default the expert follows the planner's deterministic policy: the first optimal
 //!   action in N, S, E, W order (see [`crate::plan::Plan::policy`]), so on symmetric
 //!   grids its demonstrations prefer N and S over E and W. With `ties: "random"` it
