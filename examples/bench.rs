@@ -72,9 +72,7 @@ fn main() {
         worlds.extend(["open-64", "maze-64", "pondrooms-64", "open-128", "maze-128"]);
     }
     for g in worlds {
-        let ms = time(300.0, |r| {
-            bench::learn_pipeline(g, false, false, r).unwrap()
-        });
+        let ms = time(300.0, |r| bench::learn_pipeline(g, false, None, r).unwrap());
         println!(
             "| options pipeline, cold | {g} | {} | {ms:.2} |",
             bench::states(g).unwrap()
@@ -85,7 +83,7 @@ fn main() {
         all.extend(["pondrooms-64", "rooms-64"]);
     }
     for g in all {
-        let ms = time(300.0, |r| bench::learn_pipeline(g, true, false, r).unwrap());
+        let ms = time(300.0, |r| bench::learn_pipeline(g, true, None, r).unwrap());
         println!(
             "| options pipeline, every goal solved | {g} | {} | {ms:.2} |",
             bench::states(g).unwrap()
@@ -97,7 +95,10 @@ fn main() {
     }
     for g in warm {
         // The first call fills the kept bank; the timed ones reuse it.
-        let ms = time(300.0, |r| bench::learn_pipeline(g, true, true, r).unwrap());
+        let mut kept = options_playground::options::KeptBank::new();
+        let ms = time(300.0, |r| {
+            bench::learn_pipeline(g, true, Some(&mut kept), r).unwrap()
+        });
         println!(
             "| options pipeline, every goal needed, bank kept from the call before | {g} | {} | {ms:.2} |",
             bench::states(g).unwrap()

@@ -6,6 +6,10 @@ import { createRequire } from 'node:module';
 
 const wasm = createRequire(import.meta.url)('../target/pkg-bench/options_playground.js');
 const big = process.argv.includes('--big');
+// The policy bank the kernels may keep between calls (only learn-all-warm uses it), one
+// for the run, as the page's worker keeps one.
+const bank = new wasm.KeptBank();
+const kernel = (name, grid, reps) => wasm.benchKernel(name, grid, reps, bank);
 
 function time(budgetMs, f) {
   const now = () => Number(process.hrtime.bigint()) / 1e6;
@@ -27,25 +31,25 @@ function time(budgetMs, f) {
 console.log('| kernel | grid | wasm ms |');
 console.log('|---|---|---:|');
 for (const g of ['four-rooms-pond', 'four-rooms-wall']) {
-  console.log(`| value iteration (task, 1e-10) | ${g} | ${time(300, (r) => wasm.benchKernel('plan', g, r)).toFixed(4)} |`);
+  console.log(`| value iteration (task, 1e-10) | ${g} | ${time(300, (r) => kernel('plan', g, r)).toFixed(4)} |`);
 }
 const grids = ['four-rooms-pond', 'open-16', 'maze-16', 'open-32', 'maze-32', 'rooms-32'];
 if (big) grids.push('open-64', 'maze-64', 'rooms-64', 'open-128', 'maze-128');
 for (const g of grids) {
-  console.log(`| all goal solves (1e-8) | ${g} | ${time(300, (r) => wasm.benchKernel('goals', g, r)).toFixed(2)} |`);
+  console.log(`| all goal solves (1e-8) | ${g} | ${time(300, (r) => kernel('goals', g, r)).toFixed(2)} |`);
 }
 
 const worlds = ['four-rooms-pond', 'open-32', 'maze-32', 'pondrooms-32'];
 if (big) worlds.push('open-64', 'maze-64', 'pondrooms-64', 'open-128', 'maze-128');
 for (const g of worlds) {
-  console.log(`| options pipeline, cold | ${g} | ${time(300, (r) => wasm.benchKernel('learn', g, r)).toFixed(2)} |`);
+  console.log(`| options pipeline, cold | ${g} | ${time(300, (r) => kernel('learn', g, r)).toFixed(2)} |`);
 }
 for (const g of ['four-rooms-pond', 'open-32', 'pondrooms-32', 'rooms-32'].concat(big ? ['pondrooms-64', 'rooms-64'] : [])) {
-  console.log(`| options pipeline, every goal solved | ${g} | ${time(300, (r) => wasm.benchKernel('learn-all', g, r)).toFixed(2)} |`);
+  console.log(`| options pipeline, every goal solved | ${g} | ${time(300, (r) => kernel('learn-all', g, r)).toFixed(2)} |`);
 }
 for (const g of ['four-rooms-pond', 'pondrooms-32'].concat(big ? ['pondrooms-64'] : [])) {
-  // The first call fills the bank the core keeps; the timed ones reuse it.
-  console.log(`| options pipeline, every goal needed, bank kept from the call before | ${g} | ${time(300, (r) => wasm.benchKernel('learn-all-warm', g, r)).toFixed(2)} |`);
+  // The first call fills the kept bank; the timed ones reuse it.
+  console.log(`| options pipeline, every goal needed, bank kept from the call before | ${g} | ${time(300, (r) => kernel('learn-all-warm', g, r)).toFixed(2)} |`);
 }
 console.log('');
 console.log('| Q-learning on four-rooms-pond | M primitive steps/s (wasm, one core) |');
@@ -55,11 +59,11 @@ for (const set of ['A', 'A+H', 'A+L', 'H']) {
   // the optimised code of the big learning-loop function when its background compile
   // ends, which on a busy host can take longer than the timed rounds (the experiments,
   // which run for seconds to minutes, see the optimised code).
-  wasm.benchKernel(`agent-${set}`, 'four-rooms-pond', 10);
+  kernel(`agent-${set}`, 'four-rooms-pond', 10);
   let best = 0;
   for (let round = 0; round < 5; round++) {
     const t = process.hrtime.bigint();
-    const steps = wasm.benchKernel(`agent-${set}`, 'four-rooms-pond', 10);
+    const steps = kernel(`agent-${set}`, 'four-rooms-pond', 10);
     best = Math.max(best, steps / (Number(process.hrtime.bigint() - t) / 1e9));
   }
   console.log(`| ${set} | ${(best / 1e6).toFixed(1)} |`);

@@ -7,6 +7,7 @@
 use crate::error::{Error, Result};
 use crate::grid::{maze, open_room, Grid, Preset};
 use crate::mdp::{Dynamics, Mdp, StateId};
+use crate::options::KeptBank;
 use crate::plan::{ActionSet, GoalPlanner, PlanParams, Planner, LANES};
 
 /// The grids the benchmarks run on: `four-rooms-pond`, `four-rooms-wall`, and N×N
@@ -75,17 +76,25 @@ pub fn states(name: &str) -> Result<usize> {
     Ok(Mdp::new(&grid(name)?, Dynamics::default())?.n_states())
 }
 
-/// Runs a kernel by name (`plan`, `goals`): the entry point of the wasm suite.
+/// Runs a kernel by name (`plan`, `goals`, …) with a policy bank of its own (so
+/// `learn-all-warm` is warm only after its first repetition; see [`kernel_kept`]).
 pub fn kernel(name: &str, grid: &str, reps: u32) -> Result<f64> {
+    kernel_kept(name, grid, reps, &mut KeptBank::new())
+}
+
+/// Runs a kernel by name: the entry point of the wasm suite. `kept` is the caller's
+/// policy bank, which `learn-all-warm` reuses and keeps between calls (as the page's
+/// worker keeps one); the other kernels do not touch it.
+pub fn kernel_kept(name: &str, grid: &str, reps: u32, kept: &mut KeptBank) -> Result<f64> {
     match name {
         "plan" => plan(grid, reps),
         "goals" => goal_solves(grid, 1e-8, reps),
         "agent-A" | "agent-A+L" | "agent-A+H" | "agent-H" => agent_steps(&name[6..], reps),
-        "learn" => learn_pipeline(grid, false, false, reps),
-        "learn-all" => learn_pipeline(grid, true, false, reps),
+        "learn" => learn_pipeline(grid, false, None, reps),
+        "learn-all" => learn_pipeline(grid, true, None, reps),
         // The bank kept from the call before: what a pond stroke or a moved destination
         // costs once the world's goals are solved.
-        "learn-all-warm" => learn_pipeline(grid, true, true, reps),
+        "learn-all-warm" => learn_pipeline(grid, true, Some(kept), reps),
         _ => Err(Error::InvalidRequest(format!(
             "unknown benchmark kernel {name:?}"
         ))),
@@ -132,16 +141,21 @@ pub fn agent_steps(set: &str, agents: u32) -> Result<f64> {
     Ok(steps as f64)
 }
 
-/// The options pipeline of §3, cold (a fresh policy bank each time; with `warm`, the
-/// bank a [`KeptBank`](crate::options::KeptBank) kept from the call before): candidate
+/// The options pipeline of §3, cold (a fresh policy bank each time; with `kept`, the
+/// caller's bank, kept from the call before): candidate
 /// policies, segmentation of 4 expert demonstrations (drawn once, cap 4·S so they
 /// reach the destination even in big mazes), Δ distances, DBSCAN, selection. With
 /// `all_goals` the tie-break is `lowest`, which disables the end-state shortcut, so
 /// every goal of the demonstrated component is solved (the worst case). On the `pondrooms` grids
 /// ponds cost 50 so the expert walks round them. Returns |L|.
-pub fn learn_pipeline(name: &str, all_goals: bool, warm: bool, reps: u32) -> Result<f64> {
+pub fn learn_pipeline(
+    name: &str,
+    all_goals: bool,
+    kept: Option<&mut KeptBank>,
+    reps: u32,
+) -> Result<f64> {
     use crate::demos::{generate, DemoParams};
-    use crate::options::{KeptBank, LearnParams, TieBreak};
+    use crate::options::{LearnParams, TieBreak};
     let mut dynamics = Dynamics::default();
     if name.starts_with("pondrooms") {
         dynamics.rewards.pond = -50.0;
@@ -164,7 +178,9 @@ pub fn learn_pipeline(name: &str, all_goals: bool, warm: bool, reps: u32) -> Res
         params.tie_break = TieBreak::Lowest;
     }
     let mut size = 0;
-    let mut kept = KeptBank::new();
+    let warm = kept.is_some();
+    let mut own = KeptBank::new();
+    let kept = kept.unwrap_or(&mut own);
     for _ in 0..reps {
         if !warm {
             kept.clear();

@@ -492,11 +492,17 @@ fn checked_seed(seed: f64) -> Result<u64, JsError> {
     }
 }
 
-/// Runs a benchmark kernel `reps` times (see `crate::bench`); JS does the timing.
+/// Runs a benchmark kernel `reps` times (see `crate::bench::kernel_kept`; `bank` is the
+/// one `learn-all-warm` keeps between calls); JS does the timing.
 /// Only in builds with the `bench` feature (`scripts/build-wasm.sh --bench`): the page's
 /// module leaves the kernels out.
 #[cfg(feature = "bench")]
 #[wasm_bindgen(js_name = benchKernel)]
-pub fn bench_kernel(kernel: &str, grid: &str, reps: u32) -> Result<f64, JsError> {
-    crate::bench::kernel(kernel, grid, reps).map_err(js_err)
+pub fn bench_kernel(
+    kernel: &str,
+    grid: &str,
+    reps: u32,
+    bank: &mut KeptBankHandle,
+) -> Result<f64, JsError> {
+    crate::bench::kernel_kept(kernel, grid, reps, &mut bank.kept).map_err(js_err)
 }
