@@ -51,7 +51,7 @@
 //! `lanes/`, the compiled set in `tables.rs`. [`ReferenceAgent`](super::ReferenceAgent)
 //! computes the same rules plainly; the tests hold the loops to it bit for bit.
 
-use crate::demos::sample_direction;
+use crate::mdp::sample_direction;
 use crate::mdp::{Action, StateId};
 use crate::options::NO_ACTION;
 use crate::rng::Rng;
@@ -618,7 +618,7 @@ mod tests {
 
     #[test]
     fn the_cap_cuts_an_episode() {
-        let mdp = det("G....\n#####");
+        let mdp = det(crate::grid::fixtures::CORRIDOR);
         let t = Tables::new(&mdp, true, &[]).unwrap();
         let mut agent = Agent::new(
             &t,

@@ -22,12 +22,14 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
 
-use super::agents::{
-    destination_of, fingerprint, merge_patch, results_value, take_experiment, write_plots, Parsed,
-};
+use super::experiment::{destination_of, fingerprint, results_value, take_experiment, Parsed};
+use super::files::write_plots;
 use super::finish;
+use super::paper::merge_patch;
+use super::table::Line;
+use super::KeptBank;
 use crate::error::{Error, Result};
-use crate::experiment::{runs_at, top_subgoals, Partial, Results, SetSums};
+use crate::experiment::{Partial, Results, SetSums};
 
 /// The `format` of a plan's `sweep.json`.
 pub const PLAN_FORMAT: &str = "options-playground sweep plan v1";
@@ -470,10 +472,11 @@ pub fn read_line(path: &Path, i: usize) -> Result<Value> {
 /// Runs one plan line (`{sweep, slice, point, reps, request}`) and writes its partial
 /// file to `out` (through a temporary file, so a half-written one is never seen). On a
 /// refusal, writes the message to `<out without .json>.failed` instead. `threads`
-/// overrides the request's (it never changes results).
-pub fn run_line(line: &Value, out: &Path, threads: Option<u32>) -> Result<()> {
+/// overrides the request's (it never changes results). `kept` is the caller's policy
+/// bank, reused across the slices it runs (see [`super::run_kept`]).
+pub fn run_line(line: &Value, out: &Path, threads: Option<u32>, kept: &mut KeptBank) -> Result<()> {
     let failed = out.with_extension("failed");
-    let result = run_line_inner(line, out, threads);
+    let result = run_line_inner(line, out, threads, kept);
     match &result {
         Ok(()) => {
             let _ = std::fs::remove_file(&failed);
@@ -485,7 +488,12 @@ pub fn run_line(line: &Value, out: &Path, threads: Option<u32>) -> Result<()> {
     result
 }
 
-fn run_line_inner(line: &Value, out: &Path, threads: Option<u32>) -> Result<()> {
+fn run_line_inner(
+    line: &Value,
+    out: &Path,
+    threads: Option<u32>,
+    kept: &mut KeptBank,
+) -> Result<()> {
     let (Some(sweep), Some(slice), Some(point), Some(request)) = (
         line["sweep"].as_str(),
         line["slice"].as_u64(),
@@ -500,7 +508,11 @@ fn run_line_inner(line: &Value, out: &Path, threads: Option<u32>) -> Result<()> 
     if let Some(t) = threads {
         request.insert("threads".into(), json!(t));
     }
-    let partial = super::run("experiment-slice", &Value::Object(request).to_string())?;
+    let partial = super::run_kept(
+        kept,
+        "experiment-slice",
+        &Value::Object(request).to_string(),
+    )?;
     let text = format!(
         "{{\"sweep\":{},\"point\":{},\"slice\":{slice},\"partial\":{partial}}}\n",
         json!(sweep),
@@ -849,18 +861,14 @@ fn write_point(
     let (mut md, mut csv) = (String::new(), String::new());
     for set in &results.sets {
         let m = &set.summary;
-        let in_set = runs_at(&m.subgoal_runs, dest);
+        let line = Line::of(&set.name, m, Some(dest));
+        let in_set = line.destination_runs.unwrap_or(0);
         let _ = writeln!(
             md,
-            "| {} | {vals}{} | {reps} | {:.1} | {:.1} | {:.1} | {:.4} | {:.2} | {in_set}/{n} | {} |",
+            "| {} | {vals}{} | {reps} | {} |",
             p.name,
             set.name,
-            m.first,
-            m.last,
-            m.all,
-            m.capped_fraction,
-            m.mean_subgoals,
-            top_subgoals(&m.subgoal_runs, 5)
+            line.markdown_cells(n)
         );
         let _ = writeln!(
             csv,
