@@ -9,6 +9,10 @@
 //!                          api (JSON stages) ◄─────────────┘ ─► main.rs (CLI), wasm.rs
 //! ```
 //!
+//! `discover` sits beside `options`: other ways to find options (visit frequency,
+//! diverse density, betweenness, eigenoptions, covering options), from the MDP and the
+//! demonstrations, for the same agents.
+//!
 //! The whole pipeline on a tiny map (`#` wall, `~` pond, `.` free, `G` destination):
 //!
 //! ```
@@ -43,6 +47,8 @@ pub mod grid;
 pub mod mdp;
 pub mod options;
 pub mod plan;
+
+pub mod discover;
 
 pub mod agents;
 pub mod experiment;

@@ -46,6 +46,8 @@ pub mod stream {
     pub const AGENT: u64 = 5;
     pub const REPETITION: u64 = 6;
     pub const MAZE: u64 = 7;
+    /// The random walks whose failures are diverse density's negative bags.
+    pub const DIVERSE_DENSITY: u64 = 8;
 }
 
 /// The project's PRNG.

@@ -1,0 +1,132 @@
+//! Subgoals at the local maxima of betweenness centrality (Şimşek & Barto 2009, "Skill
+//! characterization based on betweenness", NIPS 21).
+//!
+//! Computes, on the transition graph ([`super::graph`]), the betweenness of every state
+//! v: C(v) = Σ_{s ≠ v ≠ t} σ_st(v) / σ_st over ordered pairs (s, t) with t reachable
+//! from s, σ_st the number of shortest paths from s to t and σ_st(v) the number through
+//! v, by Brandes' algorithm (2001): one breadth-first search per source, then the
+//! dependencies accumulated backwards. O(S·E) time, O(S + E) memory.
+//!
+//! Decisions the paper leaves open (docs/decisions.md):
+//! - Unweighted: every edge has length 1 and every pair weight 1 (the paper allows
+//!   weights w_st, e.g. by reward; none here). Pairs are ordered, so in the symmetric
+//!   grid graph each unordered pair counts twice (a constant factor, no change of order).
+//! - A local maximum is a state whose betweenness is ≥ every graph neighbour's, where
+//!   an equal neighbour with a lower state id wins (so of a plateau of equals exactly
+//!   the lowest-id state of each locally tied pair qualifies).
+//! - The destination is never a subgoal (its option would end the episode like the
+//!   task); it still counts as a neighbour when maxima are found.
+//! - The k maxima of highest betweenness are the subgoals (ties: lowest state id);
+//!   fewer when the graph has fewer maxima.
+//! - Initiation set: the paper's is the states within a local neighbourhood; the
+//!   option harness here takes the initiation set to be where the option's policy is
+//!   defined, and an option that stopped at the neighbourhood's edge would end where its
+//!   subgoal is not yet reached, so the subgoal option's own rule is kept: every state
+//!   that can reach the subgoal ([`crate::options::OptionDef`]).
+
+use super::graph::Graph;
+use super::{top_k, Picked};
+use crate::error::Result;
+use crate::mdp::Mdp;
+
+/// Betweenness per vertex of `g` (Brandes 2001), over ordered pairs.
+pub fn betweenness(g: &Graph) -> Vec<f64> {
+    let n = g.len();
+    let mut cb = vec![0.0; n];
+    let mut sigma = vec![0.0f64; n];
+    let mut dist = vec![u32::MAX; n];
+    let mut delta = vec![0.0f64; n];
+    let mut order = Vec::with_capacity(n);
+    for s in 0..n {
+        sigma.iter_mut().for_each(|x| *x = 0.0);
+        dist.iter_mut().for_each(|x| *x = u32::MAX);
+        delta.iter_mut().for_each(|x| *x = 0.0);
+        order.clear();
+        sigma[s] = 1.0;
+        dist[s] = 0;
+        order.push(s);
+        let mut head = 0;
+        while head < order.len() {
+            let v = order[head];
+            head += 1;
+            for &w in g.neighbours(v) {
+                let w = w as usize;
+                if dist[w] == u32::MAX {
+                    dist[w] = dist[v] + 1;
+                    order.push(w);
+                }
+                if dist[w] == dist[v] + 1 {
+                    sigma[w] += sigma[v];
+                }
+            }
+        }
+        // Backwards through the BFS order, each v collects the dependency of its
+        // successors on shortest paths (w with dist[w] = dist[v] + 1), all of which are
+        // final by then.
+        for &v in order.iter().rev() {
+            for &w in g.neighbours(v) {
+                let w = w as usize;
+                if dist[w] != u32::MAX && dist[w] == dist[v] + 1 {
+                    delta[v] += sigma[v] / sigma[w] * (1.0 + delta[w]);
+                }
+            }
+            if v != s {
+                cb[v] += delta[v];
+            }
+        }
+    }
+    cb
+}
+
+/// The vertices that are local maxima of `score` over their (undirected) neighbours,
+/// ascending; an equal neighbour with a lower index wins.
+pub fn local_maxima(g: &Graph, score: &[f64]) -> Vec<usize> {
+    let adj = g.undirected();
+    (0..g.len())
+        .filter(|&v| {
+            adj[v].iter().all(|&u| {
+                let u = u as usize;
+                score[v] > score[u] || (score[v] == score[u] && v < u)
+            })
+        })
+        .collect()
+}
+
+/// The `k` local maxima of betweenness with the highest betweenness, never the
+/// destination. `score` is per state (0 outside the graph).
+pub fn subgoals(mdp: &Mdp, k: usize) -> Result<Picked> {
+    super::check_k(k)?;
+    let g = Graph::of_mdp(mdp)?;
+    let cb = betweenness(&g);
+    let mut score = vec![0.0; mdp.n_states()];
+    for v in 0..g.len() {
+        score[g.state(v).idx()] = cb[v];
+    }
+    let maxima = local_maxima(&g, &cb)
+        .into_iter()
+        .map(|v| g.state(v))
+        .filter(|&s| s != mdp.destination());
+    let subgoals = top_k(maxima, &score, k);
+    Picked::new(subgoals, score, "betweenness")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn star_centre_carries_every_pair_of_leaves() {
+        // Centre 0, leaves 1..=4: each ordered pair of leaves (12) passes through 0.
+        let e: Vec<_> = (1..5).flat_map(|i| [(0, i), (i, 0)]).collect();
+        let g = Graph::from_edges(5, &e).unwrap();
+        let cb = betweenness(&g);
+        assert_eq!(cb, vec![12.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(local_maxima(&g, &cb), vec![0]);
+    }
+
+    #[test]
+    fn plateau_of_equal_neighbours_keeps_the_lowest_index() {
+        let g = Graph::from_edges(3, &[(0, 1), (1, 0), (1, 2), (2, 1)]).unwrap();
+        assert_eq!(local_maxima(&g, &[1.0, 1.0, 0.0]), vec![0]);
+    }
+}

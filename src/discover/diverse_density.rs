@@ -1,0 +1,336 @@
+//! Subgoals at the peaks of diverse density (McGovern & Barto 2001, "Automatic
+//! discovery of subgoals in reinforcement learning using diverse density", ICML).
+//!
+//! Multiple-instance learning over trajectories: a trajectory is a bag of the states it
+//! visits; successful trajectories are positive bags, unsuccessful ones negative. The
+//! diverse density of a concept (a state) t is, by the noisy-or model (Maron &
+//! Lozano-Pérez 1998, as in the paper):
+//!
+//! DD(t) = Π_{i+} (1 − Π_j (1 − p(B⁺_ij, t))) · Π_{i−} Π_j (1 − p(B⁻_ij, t)),
+//! p(b, t) = exp(−‖b − t‖² / σ²),
+//!
+//! ‖·‖ the Euclidean distance between the cells (row, col). It is computed in logs
+//! (ln DD = −∞ for a state some negative bag holds). O(S · total bag size).
+//!
+//! Decisions the paper leaves open (docs/decisions.md):
+//! - Positive bags: the demonstrations that reach the destination (the same ones L
+//!   learns from), their states without the final (goal) state; each bag holds a state
+//!   once. A request without any is refused.
+//! - Negative bags: [`DdParams::walks`] random walks (uniform primitive actions under
+//!   the world's noisy dynamics, start uniform over the start states, at most
+//!   [`DdParams::walk_cap`] steps) that do not reach the destination; walks that reach
+//!   it are dropped (they would be positive bags of another policy). They are drawn
+//!   from the stream (seed, DIVERSE_DENSITY), the seed being the repetition's.
+//! - Instance distance: Euclidean between cells, walls ignored, σ = [`DdParams::sigma`]
+//!   cells (the paper's Gaussian on the state's coordinates).
+//! - Episodes: the paper's agent sees one trajectory per episode. Here bags arrive in
+//!   rounds, one per positive bag (in demonstration order), the negative bags spread
+//!   evenly over the rounds (round i gets negatives ⌊i·m/n⌋..⌊(i+1)·m/n⌋).
+//! - Peaks and the running-average filter: after each round the peak is the state of
+//!   largest DD (ties: lowest id; never the destination); every state's running
+//!   average is ρ ← λρ + [peak], λ = [`DdParams::lambda`]. The paper then keeps the
+//!   concepts whose ρ passes a threshold; here the k of largest ρ with ρ > 0 (ties:
+//!   larger final DD, then lowest id), so there are at most as many subgoals as rounds
+//!   that found distinct peaks, possibly fewer than k. No static filter on start
+//!   states: random starts make them low-DD already.
+
+use super::{check_k, Picked};
+use crate::demos::{sample_direction, start_states, Demonstration};
+use crate::error::{Error, Result};
+use crate::mdp::{Action, Mdp, StateId};
+use crate::rng::{stream, Rng};
+
+/// The parameters of diverse density.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DdParams {
+    /// Random walks drawn for the negative bags.
+    pub walks: u32,
+    /// Steps of each walk at most.
+    pub walk_cap: u32,
+    /// The Gaussian's width in cells.
+    pub sigma: f64,
+    /// The running average's decay λ.
+    pub lambda: f64,
+}
+
+impl Default for DdParams {
+    fn default() -> Self {
+        DdParams {
+            walks: 20,
+            walk_cap: 100,
+            sigma: 1.0,
+            lambda: 0.7,
+        }
+    }
+}
+
+impl DdParams {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=1000).contains(&self.walks) {
+            return Err(Error::param("walks", self.walks, "must be in 1..=1000"));
+        }
+        if !(1..=10_000).contains(&self.walk_cap) {
+            return Err(Error::param(
+                "walk_cap",
+                self.walk_cap,
+                "must be in 1..=10000",
+            ));
+        }
+        if !(self.sigma.is_finite() && self.sigma > 0.0 && self.sigma <= 1000.0) {
+            return Err(Error::param("sigma", self.sigma, "must be in (0, 1000]"));
+        }
+        if !(self.lambda.is_finite() && self.lambda > 0.0 && self.lambda <= 1.0) {
+            return Err(Error::param("lambda", self.lambda, "must be in (0, 1]"));
+        }
+        Ok(())
+    }
+}
+
+/// `n` random walks of uniform primitive actions, at most `cap` steps each, starts
+/// uniform over the start states; from the stream (seed, DIVERSE_DENSITY). Per walk one
+/// draw for the start, then two per step (the action, then the noise).
+pub fn random_walks(mdp: &Mdp, n: u32, cap: u32, seed: u64) -> Result<Vec<Demonstration>> {
+    let (starts, _) = start_states(mdp)?;
+    let mut rng = Rng::stream(seed, &[stream::DIVERSE_DENSITY]);
+    let p = mdp.dynamics().p_intended;
+    let dest = mdp.destination();
+    let mut out = Vec::with_capacity(n as usize);
+    for _ in 0..n {
+        let mut s = *rng.choose(&starts);
+        let mut steps = Vec::new();
+        while s != dest && steps.len() < cap as usize {
+            let a = Action::ALL[rng.below(4) as usize];
+            steps.push((s, a));
+            s = StateId(mdp.next()[s.idx()][sample_direction(a, rng.unit(), p)]);
+        }
+        out.push(Demonstration {
+            steps,
+            final_state: s,
+        });
+    }
+    Ok(out)
+}
+
+/// The distinct states of a bag, ascending.
+fn bag(states: impl Iterator<Item = StateId>) -> Vec<StateId> {
+    let mut b: Vec<StateId> = states.collect();
+    b.sort();
+    b.dedup();
+    b
+}
+
+/// Diverse density in logs, accumulated bag by bag.
+struct LogDd<'a> {
+    mdp: &'a Mdp,
+    inv_s2: f64,
+    log: Vec<f64>,
+}
+
+impl LogDd<'_> {
+    fn p(&self, b: StateId, t: usize) -> f64 {
+        let (cb, ct) = (self.mdp.coord(b), self.mdp.coord(StateId(t as u32)));
+        let (dr, dc) = (cb.row as f64 - ct.row as f64, cb.col as f64 - ct.col as f64);
+        (-(dr * dr + dc * dc) * self.inv_s2).exp()
+    }
+
+    fn add(&mut self, bag: &[StateId], positive: bool) {
+        for t in 0..self.log.len() {
+            // Π_j (1 − p): exactly 0 when the bag holds t.
+            let miss: f64 = bag.iter().map(|&b| 1.0 - self.p(b, t)).product();
+            self.log[t] += if positive {
+                (1.0 - miss).ln()
+            } else {
+                miss.ln()
+            };
+        }
+    }
+}
+
+/// The subgoals of diverse density from the demonstrations (positive bags) and random
+/// walks drawn from `seed` (negative bags). `score` is the final ln DD per state.
+pub fn subgoals(
+    mdp: &Mdp,
+    demos: &[Demonstration],
+    k: usize,
+    params: &DdParams,
+    seed: u64,
+) -> Result<Picked> {
+    check_k(k)?;
+    params.validate()?;
+    let dest = mdp.destination();
+    let positive: Vec<Vec<StateId>> = demos
+        .iter()
+        .filter(|d| d.reached(mdp))
+        .map(|d| bag(d.steps.iter().map(|&(s, _)| s)))
+        .collect();
+    if positive.is_empty() {
+        return Err(Error::InvalidRequest(
+            "diverse density needs at least one demonstration that reaches the destination (a positive bag)".into(),
+        ));
+    }
+    let negative: Vec<Vec<StateId>> = random_walks(mdp, params.walks, params.walk_cap, seed)?
+        .into_iter()
+        .filter(|w| !w.reached(mdp))
+        .map(|w| bag(w.states()))
+        .collect();
+    let (starts, _) = start_states(mdp)?;
+    let mut dd = LogDd {
+        mdp,
+        inv_s2: 1.0 / (params.sigma * params.sigma),
+        log: vec![0.0; mdp.n_states()],
+    };
+    let mut rho = vec![0.0; mdp.n_states()];
+    let (n, m) = (positive.len(), negative.len());
+    for (i, pos) in positive.iter().enumerate() {
+        dd.add(pos, true);
+        for neg in &negative[i * m / n..(i + 1) * m / n] {
+            dd.add(neg, false);
+        }
+        // Start states ascending: the first of the largest is the lowest id.
+        let mut peak: Option<StateId> = None;
+        for &s in &starts {
+            if dd.log[s.idx()] > peak.map_or(f64::NEG_INFINITY, |p| dd.log[p.idx()]) {
+                peak = Some(s);
+            }
+        }
+        rho.iter_mut().for_each(|r| *r *= params.lambda);
+        if let Some(p) = peak {
+            rho[p.idx()] += 1.0;
+        }
+    }
+    let mut ranked: Vec<StateId> = starts
+        .iter()
+        .copied()
+        .filter(|&s| rho[s.idx()] > 0.0 && s != dest)
+        .collect();
+    ranked.sort_by(|a, b| {
+        rho[b.idx()]
+            .total_cmp(&rho[a.idx()])
+            .then(dd.log[b.idx()].total_cmp(&dd.log[a.idx()]))
+            .then(a.cmp(b))
+    });
+    ranked.truncate(k);
+    Picked::new(ranked, dd.log, "diverse density")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+    use crate::mdp::Dynamics;
+
+    fn walk(states: &[u32], last: u32) -> Demonstration {
+        Demonstration {
+            steps: states.iter().map(|&s| (StateId(s), Action::East)).collect(),
+            final_state: StateId(last),
+        }
+    }
+
+    /// The noisy-or terms by hand on a corridor 0..=6 (σ = 1): a positive bag {2, 3}
+    /// gives ln(1 − (1 − e^{−d(2,t)²})(1 − e^{−d(3,t)²})) at every t; a negative bag
+    /// {0} then adds ln(1 − e^{−d(0,t)²}), −∞ at 0 itself.
+    #[test]
+    fn noisy_or_by_hand_on_a_corridor() {
+        let mdp = Mdp::new(
+            &Grid::from_ascii("......G\n#######").unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
+        let mut dd = LogDd {
+            mdp: &mdp,
+            inv_s2: 1.0,
+            log: vec![0.0; 7],
+        };
+        dd.add(&[StateId(2), StateId(3)], true);
+        // Pr(t | B+) = 1 − (1 − e^{−d(2,t)²})(1 − e^{−d(3,t)²}).
+        let e = |d: f64| (-d * d).exp();
+        for t in 0..7 {
+            let want = (1.0 - (1.0 - e(t as f64 - 2.0)) * (1.0 - e(t as f64 - 3.0))).ln();
+            assert!((dd.log[t] - want).abs() < 1e-12, "{t}");
+        }
+        dd.add(&[StateId(0)], false);
+        assert_eq!(dd.log[0], f64::NEG_INFINITY);
+        let want1 = (1.0 - (1.0 - e(1.0)) * (1.0 - e(2.0))).ln() + (1.0 - e(1.0)).ln();
+        assert!((dd.log[1] - want1).abs() < 1e-12);
+    }
+
+    /// With σ = 0.1 only exact matches count (e^{−100} ≈ 0): the peak of every round
+    /// is then the lowest-id state that every positive bag so far holds and no negative
+    /// bag does. Two demonstrations from row 2 through (1,4) along row 0 to G share
+    /// (0,1)…(0,4), (1,4) and (2,2)…(2,4).
+    #[test]
+    fn peaks_are_states_in_every_positive_bag_and_no_negative_one() {
+        let mdp = Mdp::new(
+            &Grid::from_ascii("G....\n####.\n.....").unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
+        let id = |r, c| mdp.state_at(crate::grid::Coord::new(r, c)).unwrap();
+        let demos: Vec<_> = [(2, 0), (2, 2)]
+            .iter()
+            .map(|&(r, c)| {
+                let mut steps = Vec::new();
+                for col in c..5 {
+                    steps.push((id(r, col), Action::East));
+                }
+                steps.push((id(1, 4), Action::North));
+                for col in (1..5).rev() {
+                    steps.push((id(0, col), Action::West));
+                }
+                Demonstration {
+                    steps,
+                    final_state: mdp.destination(),
+                }
+            })
+            .collect();
+        let params = DdParams {
+            sigma: 0.1,
+            walks: 1,
+            walk_cap: 1,
+            ..DdParams::default()
+        };
+        let p = subgoals(&mdp, &demos, 2, &params, 3).unwrap();
+        let walks = random_walks(&mdp, 1, 1, 3).unwrap();
+        let negatives: Vec<StateId> = walks.iter().flat_map(|w| w.states()).collect();
+        let both: Vec<StateId> = (0..mdp.n_states() as u32)
+            .map(StateId)
+            .filter(|s| demos.iter().all(|d| d.steps.iter().any(|&(t, _)| t == *s)))
+            .filter(|s| !negatives.contains(s))
+            .collect();
+        assert_eq!(p.subgoals[0], both[0]);
+        assert!(p.score[both[0].idx()] > -1e-9);
+    }
+
+    #[test]
+    fn no_successful_demonstration_is_an_error() {
+        let mdp = Mdp::new(
+            &Grid::from_ascii("...G\n####").unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
+        let failed = walk(&[0], 1);
+        assert!(subgoals(&mdp, &[failed], 2, &DdParams::default(), 0).is_err());
+        let bad = DdParams {
+            lambda: 0.0,
+            ..DdParams::default()
+        };
+        assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn walks_are_the_same_for_the_same_seed_and_differ_across_seeds() {
+        let mdp = Mdp::new(
+            &Grid::from_ascii("....\n....\n...G").unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
+        let a = random_walks(&mdp, 5, 30, 7).unwrap();
+        assert_eq!(a, random_walks(&mdp, 5, 30, 7).unwrap());
+        assert_ne!(a, random_walks(&mdp, 5, 30, 8).unwrap());
+        assert!(a
+            .iter()
+            .all(|w| w.len() <= 30 && w.validate(&mdp, 0).is_ok()));
+    }
+}

@@ -1,0 +1,337 @@
+//! The smallest eigenpairs of a graph's normalized Laplacian (Machado et al. 2017,
+//! Jinnai et al. 2019), dense or sparse.
+//!
+//! - Up to [`DENSE_MAX`] vertices: the dense symmetric eigendecomposition of nalgebra
+//!   (`SymmetricEigen`: Householder tridiagonalisation, then implicit symmetric QR with
+//!   Wilkinson shifts). Its code uses only +, −, ×, ÷, √ and |·| on f64 (no `hypot`, no
+//!   FMA, no BLAS), each correctly rounded by IEEE 754 on every platform, in a fixed
+//!   order, so native and wasm get the same bits (the cross test checks it).
+//! - Above: Lanczos with full reorthogonalisation (Golub & Van Loan §10.1; every new
+//!   vector is orthogonalised twice against all earlier ones, "twice is enough"),
+//!   started from a fixed pseudo-random vector; the Ritz pairs of the tridiagonal (by
+//!   the dense solver) are accepted once every wanted one has a true residual
+//!   ‖Lx − λx‖ ≤ [`RESIDUAL`]. An invariant subspace found early (β = 0: a
+//!   disconnected graph or an eigenvalue of multiplicity > 1 exhausted) restarts from a
+//!   fresh vector orthogonal to all earlier ones. Limit: Lanczos from one vector finds
+//!   the further copies of a multiple eigenvalue only through rounding or such a
+//!   restart, so in a world with symmetries it may return a later eigenvalue where the
+//!   dense solve would return a second copy; the residual test still holds for
+//!   everything it returns. Cost O(m·E + m²·S) for m steps.
+//!
+//! Eigenvalues come in ascending order, ties in the solver's order. Signs are fixed:
+//! each vector has unit norm and its component of largest magnitude is positive (ties
+//! within a relative 1e-9, as symmetric worlds make them: the lowest index), so the output does not depend on the solver's sign. Within an
+//! eigenspace of dimension > 1 the basis is the solver's (deterministic, but any basis
+//! is as right).
+
+use nalgebra::{DMatrix, SymmetricEigen};
+
+use super::graph::{Graph, Laplacian};
+use crate::error::{Error, Result};
+use crate::rng::Rng;
+
+/// The most vertices solved densely (32 × 32 open cells).
+pub const DENSE_MAX: usize = 1024;
+
+/// The residual ‖Lx − λx‖ every returned pair meets.
+pub const RESIDUAL: f64 = 1e-8;
+
+/// Eigenpairs, eigenvalues ascending; `vectors[i]` belongs to `values[i]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Eigenpairs {
+    pub values: Vec<f64>,
+    pub vectors: Vec<Vec<f64>>,
+}
+
+/// The `k` smallest eigenpairs of `g`'s normalized Laplacian (the trivial one first),
+/// dense up to [`DENSE_MAX`] vertices, Lanczos above.
+pub fn smallest(g: &Graph, k: usize) -> Result<Eigenpairs> {
+    let n = g.len();
+    if k == 0 || k > n {
+        return Err(Error::InvalidRequest(format!(
+            "{k} eigenvectors asked of a graph of {n} states: ask for 1 to {n}"
+        )));
+    }
+    if n <= DENSE_MAX {
+        dense_smallest(&g.laplacian_dense(), n, k)
+    } else {
+        lanczos_smallest(&g.laplacian(), k)
+    }
+}
+
+/// The `k` smallest eigenpairs of the symmetric row-major `n`×`n` matrix `m`.
+pub fn dense_smallest(m: &[f64], n: usize, k: usize) -> Result<Eigenpairs> {
+    let (values, vectors) = dense_all(m, n)?;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
+    let mut out = Eigenpairs {
+        values: Vec::with_capacity(k),
+        vectors: Vec::with_capacity(k),
+    };
+    for &i in &order[..k] {
+        let mut v = vectors[i].clone();
+        fix_sign(&mut v);
+        out.values.push(values[i]);
+        out.vectors.push(v);
+    }
+    Ok(out)
+}
+
+/// Every eigenpair of a symmetric matrix, in the solver's order.
+fn dense_all(m: &[f64], n: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let a = DMatrix::from_row_slice(n, n, m);
+    let e = SymmetricEigen::try_new(a, 1e-15, 100_000).ok_or_else(|| {
+        Error::InvalidRequest(format!(
+            "the dense eigensolver did not converge on a {n}×{n} matrix"
+        ))
+    })?;
+    let vectors = (0..n)
+        .map(|j| e.eigenvectors.column(j).iter().copied().collect())
+        .collect();
+    Ok((e.eigenvalues.iter().copied().collect(), vectors))
+}
+
+/// Components within this relative distance of the largest magnitude tie for it in
+/// [`fix_sign`].
+pub const SIGN_TIE: f64 = 1e-9;
+
+/// Normalises `v` and makes its component of largest magnitude positive (ties, within
+/// [`SIGN_TIE`] relative: the lowest index).
+pub fn fix_sign(v: &mut [f64]) {
+    let norm = dot(v, v).sqrt();
+    if norm == 0.0 {
+        return;
+    }
+    // Ties within a relative 1e-9: symmetric worlds have components of equal
+    // magnitude, which the solvers give with different rounding.
+    let max = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let best = v
+        .iter()
+        .position(|x| x.abs() >= max * (1.0 - SIGN_TIE))
+        .unwrap_or(0);
+    let f = if v[best] < 0.0 {
+        -1.0 / norm
+    } else {
+        1.0 / norm
+    };
+    for x in v.iter_mut() {
+        *x *= f;
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// x −= (x·q) q for every q in `basis`, twice.
+fn orthogonalise(x: &mut [f64], basis: &[Vec<f64>]) {
+    for _ in 0..2 {
+        for q in basis {
+            let c = dot(x, q);
+            for (xi, qi) in x.iter_mut().zip(q) {
+                *xi -= c * qi;
+            }
+        }
+    }
+}
+
+/// A unit vector orthogonal to `basis`, from the fixed stream `rng` (None if the basis
+/// already spans the space).
+fn fresh_vector(n: usize, basis: &[Vec<f64>], rng: &mut Rng) -> Option<Vec<f64>> {
+    for _ in 0..8 {
+        let mut v: Vec<f64> = (0..n).map(|_| rng.unit() - 0.5).collect();
+        orthogonalise(&mut v, basis);
+        let norm = dot(&v, &v).sqrt();
+        if norm > 1e-8 {
+            v.iter_mut().for_each(|x| *x /= norm);
+            return Some(v);
+        }
+    }
+    None
+}
+
+/// The `k` smallest eigenpairs of `lap` by Lanczos with full reorthogonalisation.
+pub fn lanczos_smallest(lap: &Laplacian, k: usize) -> Result<Eigenpairs> {
+    let n = lap.len();
+    if k == 0 || k > n {
+        return Err(Error::InvalidRequest(format!(
+            "{k} eigenvectors asked of a graph of {n} states: ask for 1 to {n}"
+        )));
+    }
+    // A fixed stream: the start vector is part of the method, not of the request.
+    let mut rng = Rng::new(0x1a2c_2005);
+    let mut basis: Vec<Vec<f64>> = Vec::new();
+    let (mut alpha, mut beta) = (Vec::<f64>::new(), Vec::<f64>::new());
+    let mut v = fresh_vector(n, &basis, &mut rng).expect("n ≥ 1");
+    let mut w = vec![0.0; n];
+    let mut next_check = (2 * k + 20).min(n);
+    loop {
+        lap.apply(&v, &mut w);
+        let a = dot(&w, &v);
+        basis.push(v.clone());
+        orthogonalise(&mut w, &basis);
+        let b = dot(&w, &w).sqrt();
+        alpha.push(a);
+        let m = basis.len();
+        let exhausted = m == n;
+        if m >= next_check || exhausted || b < 1e-12 {
+            if let Some(pairs) = ritz_pairs(lap, &basis, &alpha, &beta, k)? {
+                return Ok(pairs);
+            }
+            next_check = (m + 10).max(m + m / 4).min(n);
+        }
+        if exhausted {
+            return Err(Error::InvalidRequest(format!(
+                "the Lanczos eigensolver did not reach a residual of {RESIDUAL:e} on a graph of {n} states"
+            )));
+        }
+        if b < 1e-12 {
+            // An invariant subspace: go on from a fresh direction.
+            match fresh_vector(n, &basis, &mut rng) {
+                Some(f) => v = f,
+                None => {
+                    return Err(Error::InvalidRequest(
+                        "the Lanczos eigensolver ran out of directions".into(),
+                    ))
+                }
+            }
+            beta.push(0.0);
+        } else {
+            v = w.iter().map(|x| x / b).collect();
+            beta.push(b);
+        }
+    }
+}
+
+/// The `k` smallest Ritz pairs of the Lanczos basis, if every one has a true residual
+/// within [`RESIDUAL`].
+fn ritz_pairs(
+    lap: &Laplacian,
+    basis: &[Vec<f64>],
+    alpha: &[f64],
+    beta: &[f64],
+    k: usize,
+) -> Result<Option<Eigenpairs>> {
+    let m = basis.len();
+    if m < k {
+        return Ok(None);
+    }
+    let n = lap.len();
+    let mut t = vec![0.0; m * m];
+    for i in 0..m {
+        t[i * m + i] = alpha[i];
+        if i + 1 < m {
+            t[i * m + i + 1] = beta[i];
+            t[(i + 1) * m + i] = beta[i];
+        }
+    }
+    let small = dense_smallest(&t, m, k)?;
+    let mut out = Eigenpairs {
+        values: Vec::with_capacity(k),
+        vectors: Vec::with_capacity(k),
+    };
+    let mut lx = vec![0.0; n];
+    for (theta, y) in small.values.iter().zip(&small.vectors) {
+        let mut x = vec![0.0; n];
+        for (q, &c) in basis.iter().zip(y) {
+            for (xi, qi) in x.iter_mut().zip(q) {
+                *xi += c * qi;
+            }
+        }
+        fix_sign(&mut x);
+        lap.apply(&x, &mut lx);
+        let r = lx
+            .iter()
+            .zip(&x)
+            .map(|(a, b)| (a - theta * b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        if r > RESIDUAL {
+            return Ok(None);
+        }
+        out.values.push(*theta);
+        out.vectors.push(x);
+    }
+    Ok(Some(out))
+}
+
+/// ‖Lx − λx‖ for a pair (for tests and callers that want to see it).
+pub fn residual(lap: &Laplacian, value: f64, x: &[f64]) -> f64 {
+    let mut lx = vec![0.0; x.len()];
+    lap.apply(x, &mut lx);
+    lx.iter()
+        .zip(x)
+        .map(|(a, b)| (a - value * b).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check_pairs(lap: &Laplacian, p: &Eigenpairs) {
+        for (i, (l, x)) in p.values.iter().zip(&p.vectors).enumerate() {
+            assert!(residual(lap, *l, x) <= RESIDUAL, "pair {i}");
+            for (j, y) in p.vectors.iter().enumerate() {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((dot(x, y) - want).abs() < 1e-9, "⟨x{i}, x{j}⟩");
+            }
+        }
+        assert!(p.values.windows(2).all(|w| w[0] <= w[1]));
+    }
+
+    /// A path of n vertices: the normalized Laplacian's eigenvalues are
+    /// 1 − cos(πj/(n−1)), j = 0..n (Chung 1997, Example 1.4).
+    #[test]
+    fn path_eigenvalues_match_the_closed_form_densely_and_by_lanczos() {
+        let n = 30;
+        let edges: Vec<(u32, u32)> = (0..n as u32 - 1)
+            .flat_map(|i| [(i, i + 1), (i + 1, i)])
+            .collect();
+        let g = Graph::from_edges(n, &edges).unwrap();
+        let lap = g.laplacian();
+        let dense = dense_smallest(&g.laplacian_dense(), n, 6).unwrap();
+        let sparse = lanczos_smallest(&lap, 6).unwrap();
+        for p in [&dense, &sparse] {
+            check_pairs(&lap, p);
+            for j in 0..6 {
+                let want = 1.0 - (std::f64::consts::PI * j as f64 / (n - 1) as f64).cos();
+                assert!((p.values[j] - want).abs() < 1e-12, "λ{j}");
+            }
+        }
+        for j in 0..6 {
+            let d: f64 = dot(&dense.vectors[j], &sparse.vectors[j]);
+            assert!((d - 1.0).abs() < 1e-9, "same vector, same sign: {d}");
+        }
+    }
+
+    #[test]
+    fn fix_sign_makes_the_largest_component_positive_lowest_index_on_ties() {
+        let mut v = vec![0.5, -1.0, 0.2];
+        fix_sign(&mut v);
+        assert!(v[1] > 0.0 && (dot(&v, &v) - 1.0).abs() < 1e-15);
+        let mut t = vec![-1.0, 1.0];
+        fix_sign(&mut t);
+        assert!(t[0] > 0.0 && t[1] < 0.0);
+    }
+
+    #[test]
+    fn disconnected_graph_restarts_lanczos_and_finds_both_zero_eigenvalues() {
+        // Two triangles: λ = 0 twice.
+        let e = [(0, 1), (1, 2), (2, 0), (3, 4), (4, 5), (5, 3)];
+        let both: Vec<_> = e.iter().flat_map(|&(a, b)| [(a, b), (b, a)]).collect();
+        let g = Graph::from_edges(6, &both).unwrap();
+        let p = lanczos_smallest(&g.laplacian(), 3).unwrap();
+        check_pairs(&g.laplacian(), &p);
+        assert!(p.values[0].abs() < 1e-12 && p.values[1].abs() < 1e-12);
+        assert!((p.values[2] - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn too_many_eigenvectors_are_refused() {
+        let g = Graph::from_edges(3, &[(0, 1), (1, 0)]).unwrap();
+        assert!(smallest(&g, 4).is_err());
+        assert!(smallest(&g, 0).is_err());
+    }
+}
