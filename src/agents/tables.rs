@@ -92,7 +92,10 @@ pub struct Tables {
     pub(crate) dir_cut: [u64; 3],
     pub(crate) gamma: f64,
     pub(crate) starts: Vec<u32>,
+    /// The subgoals of the subgoal options, in option order.
     subgoals: Vec<StateId>,
+    /// Per option after the primitives: its subgoal, None for an option without one.
+    targets: Vec<Option<StateId>>,
 }
 
 impl Tables {
@@ -194,7 +197,8 @@ impl Tables {
             dir_cut: direction_cuts(mdp.dynamics().p_intended),
             gamma: mdp.gamma(),
             starts: starts.iter().map(|s| s.0).collect(),
-            subgoals: options.iter().map(|o| o.subgoal).collect(),
+            subgoals: options.iter().filter_map(|o| o.subgoal).collect(),
+            targets: options.iter().map(|o| o.subgoal).collect(),
         })
     }
 
@@ -212,7 +216,8 @@ impl Tables {
         self.n_prim == 4
     }
 
-    /// The subgoals of options `n_prim..`, in option order.
+    /// The subgoals of the subgoal options among options `n_prim..`, in option order
+    /// (all of them, unless the set holds options without a subgoal).
     pub fn subgoals(&self) -> &[StateId] {
         &self.subgoals
     }
@@ -246,13 +251,19 @@ impl Tables {
         &self.starts
     }
 
-    /// A display name per option: N, S, E, W, then `→(r,c)` per subgoal.
+    /// A display name per option: N, S, E, W, then `→(r,c)` per subgoal option and
+    /// `o<i>` (its option index) for an option without a subgoal.
     pub fn option_names(&self, mdp: &Mdp) -> Vec<String> {
         let mut names: Vec<String> = ["N", "S", "E", "W"][..self.n_prim]
             .iter()
             .map(|s| s.to_string())
             .collect();
-        names.extend(self.subgoals.iter().map(|&g| format!("→{}", mdp.coord(g))));
+        for (i, t) in self.targets.iter().enumerate() {
+            names.push(match t {
+                Some(g) => format!("→{}", mdp.coord(*g)),
+                None => format!("o{}", self.n_prim + i),
+            });
+        }
         names
     }
 }

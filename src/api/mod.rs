@@ -15,6 +15,8 @@
 
 mod agents;
 mod claims;
+#[cfg(feature = "all-stages")]
+mod discover;
 mod options;
 pub mod schema;
 /// Sweeps: plans, slices and merges of many experiments (command line only).
@@ -76,6 +78,8 @@ pub const STAGES: &[&str] = &[
     #[cfg(feature = "all-stages")]
     "dbscan",
     "learn-options",
+    #[cfg(feature = "all-stages")]
+    "discover",
     "train",
     #[cfg(feature = "all-stages")]
     "experiment",
@@ -207,6 +211,8 @@ fn dispatch(stage: &str, req: Map<String, Value>) -> Result<Value> {
         #[cfg(feature = "all-stages")]
         "dbscan" => options::dbscan_stage(req),
         "learn-options" => options::learn_stage(req),
+        #[cfg(feature = "all-stages")]
+        "discover" => discover::discover_stage(req),
         "train" => agents::train_stage(req),
         #[cfg(feature = "all-stages")]
         "experiment" => agents::experiment_stage(req),

@@ -339,6 +339,17 @@ pub(super) fn stage_defaults() -> Value {
         ("threads", Value::from(u32::default())),
         ("scale", Value::from(SCALES[0].0)),
         ("reading", Value::from(READINGS[0].0)),
+        #[cfg(feature = "all-stages")]
+        ("k", Value::from(super::discover::K_DEFAULT)),
+        #[cfg(feature = "all-stages")]
+        ("initiation", Value::from(INITIATIONS[0].0)),
+        #[cfg(feature = "all-stages")]
+        (
+            "dd",
+            of(serde_json::to_value(
+                crate::discover::diverse_density::DdParams::default(),
+            )),
+        ),
     ])
 }
 
@@ -404,6 +415,52 @@ const PAPER_KEYS: &[Key] = &[
     CHANGE,
 ];
 
+/// The initiation rules of the `discover` stage's subgoal options (visits only).
+#[cfg(feature = "all-stages")]
+pub const INITIATIONS: &[(&str, &str)] = &[
+    (
+        "precede",
+        "The states that precede the subgoal in at least the average number of demonstrations (Stolle & Precup 2002); the option terminates outside them.",
+    ),
+    (
+        "reach",
+        "Every state that can reach the subgoal, as for H, L and R.",
+    ),
+];
+
+/// The keys of a `discover` request besides the world's.
+#[cfg(feature = "all-stages")]
+const DISCOVER_KEYS: &[Key] = &[
+    Key::required(
+        "method",
+        Shape::Choice(super::discover::METHODS),
+        "The option-discovery method.",
+    ),
+    Key::new(
+        "k",
+        Int::between(1, crate::discover::MAX_K as u64).shape(),
+        "Subgoals wanted (visits, diverse-density, betweenness: at most this many), eigenvectors (eigenoptions: 2k options) or rounds (covering: up to 2k options); at most 30 for the last two.",
+    ),
+    Key::new(
+        "initiation",
+        Shape::Choice(INITIATIONS),
+        "Visits only: the initiation set of each subgoal's option.",
+    ),
+    Key::new(
+        "dd",
+        Shape::Object(crate::discover::diverse_density::DdParams::NAME),
+        "Diverse-density only: the negative bags and the noisy-or.",
+    ),
+    Key::new(
+        "demonstrations",
+        Shape::List(&DEMONSTRATION, None),
+        "Visits and diverse-density: the demonstrations to read; without them, plan and demos generate them with the request seed.",
+    ),
+    PLAN,
+    DEMOS,
+    OPTION_REWARD_KEY,
+];
+
 /// The keys of `stage`'s request, in the order the docs list them, as tables.
 fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
     Some(match stage {
@@ -413,6 +470,8 @@ fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
         "segment" => vec![WORLD_KEYS, SEGMENT_KEYS],
         "dbscan" => vec![DBSCAN_KEYS],
         "learn-options" => vec![WORLD_KEYS, LEARN_STAGE_KEYS],
+        #[cfg(feature = "all-stages")]
+        "discover" => vec![WORLD_KEYS, DISCOVER_KEYS],
         "train" => vec![WORLD_KEYS, TRAIN_KEYS],
         "experiment" => vec![WORLD_KEYS, EXPERIMENT_KEYS, FILE_KEYS],
         "experiment-slice" => vec![WORLD_KEYS, EXPERIMENT_KEYS, SLICE_KEYS],
@@ -453,6 +512,10 @@ fn stage_help(stage: &str) -> &'static str {
         "learn-options" => {
             "The whole of §3: demonstrations to learned subgoals, with the H and R baselines."
         }
+        #[cfg(feature = "all-stages")]
+        "discover" => {
+            "Options found another way (issue 20): visit frequency, diverse density, betweenness, eigenoptions or covering options."
+        }
         "train" => "One agent on one option set: repetition 0 of the same experiment (§2.2).",
         "experiment" => "Agents of several option sets over many repetitions: the curves of §4.2.",
         "experiment-slice" => "Some repetitions of an experiment, as exact integer sums to merge.",
@@ -480,6 +543,8 @@ pub(super) fn schema_stage(req: Map<String, Value>) -> Result<Value> {
         type_json::<Rewards>(),
         type_json::<DemonstrationKeys>(),
         type_json::<OptionSetKeys>(),
+        #[cfg(feature = "all-stages")]
+        type_json::<crate::discover::diverse_density::DdParams>(),
     ] {
         types.insert(name.to_string(), t);
     }
@@ -544,6 +609,11 @@ mod tests {
             (
                 "learn-options",
                 json!({"plan": null, "demos": null}),
+                Some("the demonstration list is empty"),
+            ),
+            (
+                "discover",
+                json!({"method": "visits", "plan": null, "demos": null}),
                 Some("the demonstration list is empty"),
             ),
             (

@@ -18,6 +18,12 @@
 //!   task); it still counts as a neighbour when maxima are found.
 //! - The k maxima of highest betweenness are the subgoals (ties: lowest state id);
 //!   fewer when the graph has fewer maxima.
+//! - Finding, not a choice: on the paper's four rooms the hallway cells themselves are
+//!   not local maxima. A hallway's neighbour carries every pair the hallway carries but
+//!   those that end at the hallway, plus in-room pairs, so it scores a little higher
+//!   ((3,5) 3 004, (3,6) 2 922, (3,7) 3 048); the eight highest maxima are the cells
+//!   flanking the four hallways (tests/discover.rs). k = 4 therefore gives the flanks
+//!   of two hallways, not the four hallways.
 //! - Initiation set: the paper's is the states within a local neighbourhood; the
 //!   option harness here takes the initiation set to be where the option's policy is
 //!   defined, and an option that stopped at the neighbourhood's edge would end where its

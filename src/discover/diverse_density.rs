@@ -39,9 +39,11 @@ use crate::demos::{sample_direction, start_states, Demonstration};
 use crate::error::{Error, Result};
 use crate::mdp::{Action, Mdp, StateId};
 use crate::rng::{stream, Rng};
+use crate::schema::{fields_of, Describe, Field, Int, Key, Num};
+use serde::{Deserialize, Serialize};
 
 /// The parameters of diverse density.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DdParams {
     /// Random walks drawn for the negative bags.
@@ -65,26 +67,71 @@ impl Default for DdParams {
     }
 }
 
+/// The range of `walks`.
+pub const WALKS: Int = Int::between(1, 1000);
+/// The range of `walk_cap`.
+pub const WALK_CAP: Int = Int::between(1, 10_000);
+/// The range of `sigma`.
+pub const SIGMA: Num = Num {
+    min: 0.0,
+    max: 1000.0,
+    min_open: true,
+    max_open: false,
+    allowed: "must be in (0, 1000]",
+};
+/// The range of `lambda`.
+pub const LAMBDA: Num = Num {
+    min: 0.0,
+    max: 1.0,
+    min_open: true,
+    max_open: false,
+    allowed: "must be in (0, 1]",
+};
+
 impl DdParams {
     /// Checks the ranges.
     pub fn validate(&self) -> Result<()> {
-        if !(1..=1000).contains(&self.walks) {
-            return Err(Error::param("walks", self.walks, "must be in 1..=1000"));
-        }
-        if !(1..=10_000).contains(&self.walk_cap) {
-            return Err(Error::param(
-                "walk_cap",
-                self.walk_cap,
-                "must be in 1..=10000",
-            ));
-        }
-        if !(self.sigma.is_finite() && self.sigma > 0.0 && self.sigma <= 1000.0) {
-            return Err(Error::param("sigma", self.sigma, "must be in (0, 1000]"));
-        }
-        if !(self.lambda.is_finite() && self.lambda > 0.0 && self.lambda <= 1.0) {
-            return Err(Error::param("lambda", self.lambda, "must be in (0, 1]"));
-        }
+        WALKS.check("walks", self.walks)?;
+        WALK_CAP.check("walk_cap", self.walk_cap)?;
+        SIGMA.check("sigma", self.sigma)?;
+        LAMBDA.check("lambda", self.lambda)?;
         Ok(())
+    }
+}
+
+/// The keys of [`DdParams`].
+pub const DD_KEYS: &[Key] = &[
+    Key::new(
+        "walks",
+        WALKS.shape(),
+        "Random walks (uniform primitive actions) drawn with the seed; those that miss the destination are the negative bags.",
+    ),
+    Key::new(
+        "walk_cap",
+        WALK_CAP.shape(),
+        "Steps of each random walk at most.",
+    ),
+    Key::new(
+        "sigma",
+        SIGMA.shape(),
+        "Width in cells of the Gaussian p(b, t) = exp(-|b - t|^2 / sigma^2) of the noisy-or.",
+    ),
+    Key::new(
+        "lambda",
+        LAMBDA.shape(),
+        "Decay of the running average of peaks (rho <- lambda rho + [peak]) after each round of bags.",
+    ),
+];
+
+impl Describe for DdParams {
+    const NAME: &'static str = "DdParams";
+
+    fn help() -> &'static str {
+        "Diverse density (McGovern & Barto 2001): the negative bags and the noisy-or's width."
+    }
+
+    fn fields() -> Vec<Field> {
+        fields_of::<Self>(DD_KEYS)
     }
 }
 

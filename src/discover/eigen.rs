@@ -9,8 +9,9 @@
 //! - Above: Lanczos with full reorthogonalisation (Golub & Van Loan §10.1; every new
 //!   vector is orthogonalised twice against all earlier ones, "twice is enough"),
 //!   started from a fixed pseudo-random vector; the Ritz pairs of the tridiagonal (by
-//!   the dense solver) are accepted once every wanted one has a true residual
-//!   ‖Lx − λx‖ ≤ [`RESIDUAL`]. An invariant subspace found early (β = 0: a
+//!   the dense solver) are accepted once the 2k + 10 smallest (not only the k wanted)
+//!   have a true residual ‖Lx − λx‖ ≤ [`RESIDUAL`] (a converged pair is an eigenpair,
+//!   but not necessarily one of the smallest until the Krylov space has met them all). An invariant subspace found early (β = 0: a
 //!   disconnected graph or an eigenvalue of multiplicity > 1 exhausted) restarts from a
 //!   fresh vector orthogonal to all earlier ones. Limit: Lanczos from one vector finds
 //!   the further copies of a multiple eigenvalue only through rounding or such a
@@ -164,7 +165,11 @@ pub fn lanczos_smallest(lap: &Laplacian, k: usize) -> Result<Eigenpairs> {
     let (mut alpha, mut beta) = (Vec::<f64>::new(), Vec::<f64>::new());
     let mut v = fresh_vector(n, &basis, &mut rng).expect("n ≥ 1");
     let mut w = vec![0.0; n];
-    let mut next_check = (2 * k + 20).min(n);
+    // Converged Ritz pairs are eigenpairs but need not be the smallest: an eigenvector
+    // the Krylov space has hardly met yet leaves a gap. Waiting until 2k + 10 pairs have
+    // converged gives the smaller ones that time.
+    let guard = (2 * k + 10).min(n);
+    let mut next_check = (2 * guard + 20).min(n);
     loop {
         lap.apply(&v, &mut w);
         let a = dot(&w, &v);
@@ -175,7 +180,9 @@ pub fn lanczos_smallest(lap: &Laplacian, k: usize) -> Result<Eigenpairs> {
         let m = basis.len();
         let exhausted = m == n;
         if m >= next_check || exhausted || b < 1e-12 {
-            if let Some(pairs) = ritz_pairs(lap, &basis, &alpha, &beta, k)? {
+            if let Some(mut pairs) = ritz_pairs(lap, &basis, &alpha, &beta, guard)? {
+                pairs.values.truncate(k);
+                pairs.vectors.truncate(k);
                 return Ok(pairs);
             }
             next_check = (m + 10).max(m + m / 4).min(n);

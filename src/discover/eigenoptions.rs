@@ -1,1 +1,211 @@
-//! placeholder
+//! Eigenoptions (Machado, Bellemare & Bowling 2017, "A Laplacian framework for option
+//! discovery in reinforcement learning", ICML, §3–4).
+//!
+//! For each of the k smallest non-trivial eigenvectors e of the normalized Laplacian
+//! of the transition graph ([`super::graph`], [`super::eigen`]), and for each of its
+//! signs (±e, the paper's "both directions"), one option: the optimal policy of the
+//! eigenpurpose r(s, s′) = e[s′] − e[s] with a terminate action of value 0,
+//!
+//! Q(s, a) = Σ_{s′} T(s, a, s′) (e[s′] − e[s] + γ V(s′)),  V(s) = max(0, max_a Q(s, a)),
+//!
+//! by value iteration under the world's own transitions T and discount γ, V = 0 at the
+//! destination (the episode ends there). The option acts where some action has
+//! positive value and terminates elsewhere; its initiation set is where it acts (the
+//! paper's I: the states where it does not terminate at once). These are not subgoal
+//! options ([`crate::options::OptionDef::subgoal`] is None). O(sweeps · S) after the
+//! eigensolve.
+//!
+//! Decisions the paper leaves open (docs/decisions.md):
+//! - Tabular: the eigenvector itself is the state's feature, so the eigenpurpose uses
+//!   e directly; the Laplacian is the normalized one of the paper, on the symmetric
+//!   adjacency without self-loops.
+//! - "Positive value": Q > [`POSITIVE`] (absolute; e has unit norm), so that rounding at
+//!   an eigenvector's maximum does not keep an option alive.
+//! - Policy ties: the first action in N, S, E, W order within a relative 1e-9 of the
+//!   best Q (the expert's tie rule); the optimal-action sets keep every such action.
+//! - Value iteration: Jacobi sweeps until no V changes by more than 1e-12, at most
+//!   [`MAX_SWEEPS`] (a γ too close to 1 is refused, not run forever).
+//! - Option order: e₁ then −e₁, e₂, −e₂, … (ascending eigenvalue; signs fixed as
+//!   [`super::eigen`] says, so "+" is the sign whose largest component is positive).
+
+use super::eigen::{smallest, Eigenpairs};
+use super::graph::Graph;
+use super::{check_k, MAX_K};
+use crate::error::{Error, Result};
+use crate::mdp::{Action, Mdp};
+use crate::options::{OptionDef, NO_ACTION};
+use crate::plan::ActionSet;
+
+/// An action's value must exceed this for the option to act.
+pub const POSITIVE: f64 = 1e-10;
+
+/// The most value-iteration sweeps per option.
+pub const MAX_SWEEPS: usize = 100_000;
+
+/// The eigenoptions of a world.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Eigenoptions {
+    /// The k non-trivial eigenvalues, ascending.
+    pub values: Vec<f64>,
+    /// Per eigenvalue, the eigenvector per state (None for a state outside the graph).
+    pub vectors: Vec<Vec<Option<f64>>>,
+    /// 2k options: +e₁, −e₁, +e₂, −e₂, …
+    pub options: Vec<OptionDef>,
+}
+
+/// The eigenoptions of the `k` smallest non-trivial eigenvectors (2k options).
+pub fn eigenoptions(mdp: &Mdp, k: usize) -> Result<Eigenoptions> {
+    check_k(2 * k).map_err(|_| {
+        Error::param(
+            "k",
+            k,
+            format!("must be in 1..={} (two options per eigenvector)", MAX_K / 2),
+        )
+    })?;
+    let g = Graph::of_mdp(mdp)?;
+    if k + 1 > g.len() {
+        return Err(Error::param(
+            "k",
+            k,
+            format!(
+                "this world's graph has {} states, so at most {} non-trivial eigenvectors",
+                g.len(),
+                g.len() - 1
+            ),
+        ));
+    }
+    let Eigenpairs { values, vectors } = smallest(&g, k + 1)?;
+    let mut out = Eigenoptions {
+        values: values[1..].to_vec(),
+        vectors: Vec::with_capacity(k),
+        options: Vec::with_capacity(2 * k),
+    };
+    for v in &vectors[1..] {
+        let mut per_state = vec![None; mdp.n_states()];
+        for (i, &x) in v.iter().enumerate() {
+            per_state[g.state(i).idx()] = Some(x);
+        }
+        for sign in [1.0, -1.0] {
+            let e: Vec<f64> = per_state
+                .iter()
+                .map(|x| x.map_or(0.0, |x| sign * x))
+                .collect();
+            out.options.push(climb(mdp, &g, &e)?);
+        }
+        out.vectors.push(per_state);
+    }
+    Ok(out)
+}
+
+/// The option that climbs `e` (per state; only the graph's states are used).
+pub fn climb(mdp: &Mdp, g: &Graph, e: &[f64]) -> Result<OptionDef> {
+    let n = mdp.n_states();
+    let dest = mdp.destination();
+    let gamma = mdp.gamma();
+    let inside: Vec<bool> = (0..n)
+        .map(|s| g.vertex(crate::mdp::StateId(s as u32)).is_some())
+        .collect();
+    let q = |v: &[f64], s: usize, a: Action| -> f64 {
+        mdp.transitions(crate::mdp::StateId(s as u32), a)
+            .map(|(t, p)| p * (e[t.idx()] - e[s] + gamma * v[t.idx()]))
+            .sum()
+    };
+    let mut v = vec![0.0; n];
+    let mut next = vec![0.0; n];
+    let mut sweeps = 0;
+    loop {
+        let mut change: f64 = 0.0;
+        for s in 0..n {
+            if !inside[s] || s == dest.idx() {
+                next[s] = 0.0;
+                continue;
+            }
+            let best = Action::ALL
+                .iter()
+                .map(|&a| q(&v, s, a))
+                .fold(0.0f64, f64::max);
+            change = change.max((best - v[s]).abs());
+            next[s] = best;
+        }
+        std::mem::swap(&mut v, &mut next);
+        sweeps += 1;
+        if change <= 1e-12 {
+            break;
+        }
+        if sweeps >= MAX_SWEEPS {
+            return Err(Error::InvalidRequest(format!(
+                "an eigenoption's value iteration did not converge in {MAX_SWEEPS} sweeps: lower dynamics.gamma (now {gamma})"
+            )));
+        }
+    }
+    let mut policy = vec![NO_ACTION; n];
+    let mut optimal = vec![ActionSet::default(); n];
+    for s in 0..n {
+        if !inside[s] || s == dest.idx() {
+            continue;
+        }
+        let qs: Vec<f64> = Action::ALL.iter().map(|&a| q(&v, s, a)).collect();
+        let best = qs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if best <= POSITIVE {
+            continue;
+        }
+        let mut set = 0u8;
+        for (a, &x) in qs.iter().enumerate() {
+            if x >= best - 1e-9 * best.abs() {
+                set |= 1 << a;
+            }
+        }
+        optimal[s] = ActionSet(set);
+        policy[s] = set.trailing_zeros() as u8;
+    }
+    Ok(OptionDef {
+        subgoal: None,
+        policy,
+        optimal,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Grid;
+    use crate::mdp::{Dynamics, StateId};
+
+    /// On a corridor with p = 1 and e increasing to the east, the option walks east
+    /// everywhere and stops at the east end (where nothing climbs further).
+    #[test]
+    fn option_climbs_its_vector_and_stops_at_the_top() {
+        let grid = Grid::from_ascii("G.....\n######").unwrap();
+        let d = Dynamics {
+            p_intended: 1.0,
+            ..Dynamics::default()
+        };
+        let mdp = Mdp::new(&grid, d).unwrap();
+        let g = Graph::of_mdp(&mdp).unwrap();
+        let e: Vec<f64> = (0..6).map(|i| i as f64 * 0.1).collect();
+        let o = climb(&mdp, &g, &e).unwrap();
+        let east = Action::East as u8;
+        assert_eq!(o.policy, vec![NO_ACTION, east, east, east, east, NO_ACTION]);
+        let west = climb(&mdp, &g, &e.iter().map(|x| -x).collect::<Vec<_>>()).unwrap();
+        // Westward it would enter G, where the episode (and the value) ends: from 1 the
+        // step into G still gains e[1] − e[0] > 0, so it acts there too.
+        assert_eq!(west.policy[1], Action::West as u8);
+        assert_eq!(west.policy[5], Action::West as u8);
+    }
+
+    #[test]
+    fn eigenoptions_come_in_sign_pairs_and_k_is_bounded() {
+        let grid = Grid::from_ascii("G..\n...").unwrap();
+        let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+        let eo = eigenoptions(&mdp, 2).unwrap();
+        assert_eq!((eo.values.len(), eo.options.len()), (2, 4));
+        assert!(eo.values[0] > 1e-9);
+        for o in &eo.options {
+            assert!(o.subgoal.is_none());
+            assert!((0..6).any(|s| o.can_start(StateId(s))));
+            assert!(!o.can_start(mdp.destination()));
+        }
+        assert!(eigenoptions(&mdp, 6).is_err(), "6 states: at most 5");
+        assert!(eigenoptions(&mdp, 0).is_err());
+    }
+}

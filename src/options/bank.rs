@@ -313,7 +313,7 @@ mod tests {
         bank.ensure(&m, &all).unwrap();
         assert_eq!(bank.solved, m.n_states());
         for o in &reference {
-            let mine = bank.option(&m, o.subgoal).unwrap();
+            let mine = bank.option(&m, o.subgoal.unwrap()).unwrap();
             assert_eq!(&mine, o, "goal {:?}", o.subgoal);
         }
     }

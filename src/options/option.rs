@@ -22,7 +22,10 @@ pub const NO_ACTION: u8 = u8::MAX;
 /// One option over the task MDP.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OptionDef {
-    pub subgoal: StateId,
+    /// The state the option runs to, for a subgoal option (H, L, R and the subgoal
+    /// methods of `discover`); None for an option defined otherwise (an eigenoption,
+    /// whose termination set is where its intrinsic value runs out).
+    pub subgoal: Option<StateId>,
     /// Per state: the action index (0..4) the option takes, or [`NO_ACTION`] where the
     /// option cannot be started (and terminates if it gets there).
     pub policy: Vec<u8>,
@@ -63,7 +66,7 @@ impl OptionDef {
             .map(|set| set.first().map_or(NO_ACTION, |a| a as u8))
             .collect();
         OptionDef {
-            subgoal,
+            subgoal: Some(subgoal),
             policy,
             optimal,
         }
@@ -148,7 +151,7 @@ mod tests {
                     None => break,
                 }
             }
-            assert!(s == o.subgoal || s == mdp.destination());
+            assert!(Some(s) == o.subgoal || s == mdp.destination());
         }
     }
 }

@@ -1,0 +1,214 @@
+//! The `discover` stage (issue 20): one option-discovery method on one world, its
+//! options as cells. See `docs/options.md` ("Other ways to find options") for the
+//! request and result, and [`crate::discover`] for the methods.
+//!
+//! Deterministic (no timings), so native and wasm give the same bytes.
+
+use serde_json::{json, Map, Value};
+
+use super::world::{demos_json, parse_demos};
+use super::{finish, take, take_opt, World};
+use crate::demos::{self, DemoParams, Demonstration};
+use crate::discover::diverse_density::DdParams;
+use crate::discover::visits::Initiation;
+use crate::discover::{betweenness, covering, diverse_density, eigenoptions, visits, Picked};
+use crate::error::{Error, Result};
+use crate::experiment::spec::OPTION_REWARD;
+use crate::mdp::{Mdp, StateId};
+use crate::options::OptionDef;
+use crate::plan::{PlanParams, Planner};
+
+/// The methods, as requests name them: (name, help).
+pub const METHODS: &[(&str, &str)] = &[
+    (
+        "visits",
+        "Visit frequency (Stolle & Precup 2002): the states the demonstrations visit most.",
+    ),
+    (
+        "diverse-density",
+        "Diverse density (McGovern & Barto 2001): demonstrations as positive bags, failed random walks as negative ones.",
+    ),
+    (
+        "betweenness",
+        "Betweenness (Simsek & Barto 2009): local maxima of betweenness centrality on the transition graph.",
+    ),
+    (
+        "eigenoptions",
+        "Eigenoptions (Machado et al. 2017): climb the k smallest non-trivial Laplacian eigenvectors, both signs.",
+    ),
+    (
+        "covering",
+        "Covering options (Jinnai et al. 2019): k rounds joining the Fiedler vector's extremes.",
+    ),
+];
+
+/// The default `k`.
+pub const K_DEFAULT: u32 = 4;
+
+fn cell(mdp: &Mdp, s: StateId) -> Value {
+    let c = mdp.coord(s);
+    json!([c.row, c.col])
+}
+
+/// A number, or null where it is not finite (ln DD = −∞).
+fn num(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
+fn option_json(mdp: &Mdp, o: &OptionDef) -> Value {
+    let n = mdp.n_states() as u32;
+    let starts: Vec<StateId> = (0..n).map(StateId).filter(|&s| o.can_start(s)).collect();
+    json!({
+        "subgoal": o.subgoal.map(|g| cell(mdp, g)),
+        "initiation": starts.iter().map(|&s| cell(mdp, s)).collect::<Vec<_>>(),
+        "policy": starts.iter().map(|&s| {
+            let c = mdp.coord(s);
+            json!([c.row, c.col, o.policy[s.idx()]])
+        }).collect::<Vec<_>>(),
+        "termination": (0..n).map(StateId).filter(|&s| o.terminates(s)).map(|s| cell(mdp, s)).collect::<Vec<_>>(),
+    })
+}
+
+fn scores_json(mdp: &Mdp, score: &[f64]) -> Value {
+    Value::Array(
+        (0..mdp.n_states() as u32)
+            .map(|s| {
+                let c = mdp.coord(StateId(s));
+                json!([c.row, c.col, num(score[s as usize])])
+            })
+            .collect(),
+    )
+}
+
+/// The demonstrations of a request: given, or generated from `plan` and `demos` with
+/// the request seed (as `learn-options` does).
+fn demonstrations(
+    w: &World,
+    given: Option<Value>,
+    plan: &PlanParams,
+    demo_params: Option<DemoParams>,
+) -> Result<Vec<Demonstration>> {
+    match given {
+        Some(v) if !v.is_null() => {
+            if demo_params.is_some() {
+                return Err(Error::InvalidRequest(
+                    "\"demos\" generates demonstrations; it cannot be combined with given \"demonstrations\"".into(),
+                ));
+            }
+            parse_demos(&w.mdp, v)
+        }
+        _ => {
+            let dp = demo_params.unwrap_or_default();
+            dp.validate()?;
+            let expert = Planner::solve(&w.mdp, plan)?;
+            Ok(demos::generate(&w.mdp, &expert, &dp, w.seed)?.demos)
+        }
+    }
+}
+
+/// The `discover` stage.
+pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let w = World::take(&mut req)?;
+    let method: Option<String> = take_opt(&mut req, "method")?;
+    let k: u32 = take_opt(&mut req, "k")?.unwrap_or(K_DEFAULT);
+    let initiation: Initiation = take(&mut req, "initiation")?;
+    let dd: DdParams = take(&mut req, "dd")?;
+    let given = super::remove(&mut req, "demonstrations");
+    let plan: PlanParams = take(&mut req, "plan")?;
+    let demo_params: Option<DemoParams> = take_opt(&mut req, "demos")?;
+    let c: f64 = take_opt(&mut req, "option_reward")?
+        .unwrap_or(crate::experiment::Experiment::default().option_reward);
+    finish(req, "discover")?;
+    let names = || METHODS.iter().map(|m| m.0).collect::<Vec<_>>().join(", ");
+    let Some(method) = method else {
+        return Err(Error::InvalidRequest(format!(
+            "the request has no \"method\": use one of {}",
+            names()
+        )));
+    };
+    plan.validate()?;
+    OPTION_REWARD.check("option_reward", c)?;
+    dd.validate()?;
+    let k = k as usize;
+    let mdp = &w.mdp;
+    let mut out = Map::new();
+    out.insert("method".into(), json!(method));
+    let picked: Picked = match method.as_str() {
+        "visits" | "diverse-density" => {
+            let demos = demonstrations(&w, given, &plan, demo_params)?;
+            out.insert("demonstrations".into(), demos_json(mdp, &demos));
+            if method == "visits" {
+                visits::subgoals(mdp, &demos, k, initiation)?
+            } else {
+                diverse_density::subgoals(mdp, &demos, k, &dd, w.seed)?
+            }
+        }
+        "betweenness" => betweenness::subgoals(mdp, k)?,
+        "covering" => {
+            let cov = covering::covering(mdp, k)?;
+            out.insert(
+                "origins".into(),
+                json!(cov
+                    .origins
+                    .iter()
+                    .map(|&s| cell(mdp, s))
+                    .collect::<Vec<_>>()),
+            );
+            out.insert("lambda2".into(), json!(cov.lambda2));
+            cov.picked
+        }
+        "eigenoptions" => {
+            let eo = eigenoptions::eigenoptions(mdp, k)?;
+            out.insert("subgoals".into(), json!([]));
+            out.insert("eigenvalues".into(), json!(eo.values));
+            out.insert(
+                "eigenvectors".into(),
+                Value::Array(
+                    eo.vectors
+                        .iter()
+                        .map(|v| {
+                            Value::Array(
+                                (0..mdp.n_states() as u32)
+                                    .filter_map(|s| {
+                                        let c = mdp.coord(StateId(s));
+                                        v[s as usize].map(|x| json!([c.row, c.col, x]))
+                                    })
+                                    .collect(),
+                            )
+                        })
+                        .collect(),
+                ),
+            );
+            out.insert(
+                "options".into(),
+                Value::Array(eo.options.iter().map(|o| option_json(mdp, o)).collect()),
+            );
+            return Ok(Value::Object(out));
+        }
+        other => {
+            return Err(Error::InvalidRequest(format!(
+                "unknown discovery method {other:?}: use one of {}",
+                names()
+            )))
+        }
+    };
+    let opts = picked.options(mdp, c, plan)?;
+    out.insert(
+        "subgoals".into(),
+        json!(picked
+            .subgoals
+            .iter()
+            .map(|&s| cell(mdp, s))
+            .collect::<Vec<_>>()),
+    );
+    out.insert("scores".into(), scores_json(mdp, &picked.score));
+    out.insert(
+        "options".into(),
+        Value::Array(opts.iter().map(|o| option_json(mdp, o)).collect()),
+    );
+    Ok(Value::Object(out))
+}

@@ -1,0 +1,330 @@
+//! The option-discovery methods (issue 20) against independent truth: brute force,
+//! closed forms and hand-checked worlds.
+
+use options_playground::demos::{generate, DemoParams};
+use options_playground::discover::eigen::{self, residual, smallest, RESIDUAL};
+use options_playground::discover::{
+    betweenness, covering, diverse_density, eigenoptions, visits, Graph,
+};
+use options_playground::grid::{Coord, Grid, Preset, FOUR_ROOMS_HALLWAYS};
+use options_playground::mdp::{Dynamics, Mdp, StateId};
+use options_playground::plan::{PlanParams, Planner};
+use options_playground::rng::Rng;
+
+fn mdp_of(map: &str) -> Mdp {
+    Mdp::new(&Grid::from_ascii(map).unwrap(), Dynamics::default()).unwrap()
+}
+
+fn four_rooms() -> Mdp {
+    Mdp::new(
+        &Preset::FourRoomsWall.grid(None, 0).unwrap(),
+        Dynamics::default(),
+    )
+    .unwrap()
+}
+
+/// Betweenness by brute force: all-pairs BFS distances and shortest-path counts, then
+/// σ_st(v) = σ_sv·σ_vt where d(s,v) + d(v,t) = d(s,t).
+fn brute_betweenness(n: usize, adj: &[Vec<usize>]) -> Vec<f64> {
+    let mut d = vec![vec![usize::MAX; n]; n];
+    let mut sigma = vec![vec![0f64; n]; n];
+    for s in 0..n {
+        d[s][s] = 0;
+        sigma[s][s] = 1.0;
+        // Layer by layer: σ of a layer from the layer before.
+        let mut frontier = vec![s];
+        let mut depth = 0;
+        while !frontier.is_empty() {
+            let mut next = Vec::new();
+            for &v in &frontier {
+                for &w in &adj[v] {
+                    if d[s][w] == usize::MAX {
+                        d[s][w] = depth + 1;
+                        next.push(w);
+                    }
+                }
+            }
+            for &w in &next {
+                sigma[s][w] = (0..n)
+                    .filter(|&v| d[s][v] == depth && adj[v].contains(&w))
+                    .map(|v| sigma[s][v])
+                    .sum();
+            }
+            frontier = next;
+            depth += 1;
+        }
+    }
+    (0..n)
+        .map(|v| {
+            let mut c = 0.0;
+            for s in 0..n {
+                for t in 0..n {
+                    if s == t || s == v || t == v || d[s][t] == usize::MAX {
+                        continue;
+                    }
+                    if d[s][v] != usize::MAX
+                        && d[v][t] != usize::MAX
+                        && d[s][v] + d[v][t] == d[s][t]
+                    {
+                        c += sigma[s][v] * sigma[v][t] / sigma[s][t];
+                    }
+                }
+            }
+            c
+        })
+        .collect()
+}
+
+#[test]
+fn brandes_betweenness_equals_brute_force_on_random_graphs() {
+    let mut rng = Rng::new(2009);
+    for trial in 0..60 {
+        let n = 2 + rng.below(11) as usize;
+        let directed = trial % 2 == 1;
+        let mut edges = Vec::new();
+        for u in 0..n as u32 {
+            for v in 0..n as u32 {
+                if u != v && rng.unit() < 0.3 {
+                    edges.push((u, v));
+                    if !directed {
+                        edges.push((v, u));
+                    }
+                }
+            }
+        }
+        let g = Graph::from_edges(n, &edges).unwrap();
+        let adj: Vec<Vec<usize>> = (0..n)
+            .map(|v| g.neighbours(v).iter().map(|&w| w as usize).collect())
+            .collect();
+        let want = brute_betweenness(n, &adj);
+        let got = betweenness::betweenness(&g);
+        for v in 0..n {
+            assert!(
+                (got[v] - want[v]).abs() <= 1e-9 * want[v].max(1.0),
+                "trial {trial} vertex {v}: {} vs {}",
+                got[v],
+                want[v]
+            );
+        }
+    }
+}
+
+/// In the paper's four rooms the hallways are *not* local maxima of betweenness on the
+/// transition graph: a hallway's neighbour carries every pair the hallway carries but
+/// those that end at the hallway, plus in-room pairs, and wins (row 3: (3,5) 3 004,
+/// (3,6) 2 922, (3,7) 3 048; Brandes checked against the brute force above). So the
+/// eight highest local maxima are the eight cells that flank the four hallways, two
+/// per hallway, and each hallway is within 5 % of its flanks.
+#[test]
+fn betweenness_top_eight_local_maxima_in_four_rooms_flank_the_four_hallways() {
+    let mdp = four_rooms();
+    let p = betweenness::subgoals(&mdp, 8).unwrap();
+    assert_eq!(p.subgoals.len(), 8);
+    let mut flanked: Vec<Coord> = p
+        .subgoals
+        .iter()
+        .map(|&s| {
+            let c = mdp.coord(s);
+            let near: Vec<Coord> = FOUR_ROOMS_HALLWAYS
+                .iter()
+                .copied()
+                .filter(|h| h.row.abs_diff(c.row) + h.col.abs_diff(c.col) == 1)
+                .collect();
+            assert_eq!(near.len(), 1, "{c:?} is next to exactly one hallway");
+            let h = near[0];
+            let hs = p.score[mdp.state_at(h).unwrap().idx()];
+            assert!(hs >= 0.95 * p.score[s.idx()], "hallway {h:?}: {hs}");
+            h
+        })
+        .collect();
+    flanked.sort();
+    let mut want: Vec<Coord> = FOUR_ROOMS_HALLWAYS.iter().flat_map(|&h| [h, h]).collect();
+    want.sort();
+    assert_eq!(flanked, want);
+}
+
+/// A corridor of n free cells above a wall row.
+fn corridor(n: usize) -> Mdp {
+    let mut top = "G".to_string() + &".".repeat(n - 1);
+    top.push('\n');
+    mdp_of(&(top + &"#".repeat(n)))
+}
+
+#[test]
+fn path_graph_eigenvectors_match_the_closed_form() {
+    // Normalized Laplacian of a path 0..n−1: λ_j = 1 − cos(πj/(n−1)),
+    // x_j(i) ∝ √d_i · cos(πji/(n−1)) (Chung 1997, Example 1.4).
+    let n = 12;
+    let g = Graph::of_mdp(&corridor(n)).unwrap();
+    let p = smallest(&g, 5).unwrap();
+    let lap = g.laplacian();
+    for j in 0..5 {
+        let lam = 1.0 - (std::f64::consts::PI * j as f64 / (n - 1) as f64).cos();
+        assert!((p.values[j] - lam).abs() < 1e-12, "λ{j}");
+        let mut x: Vec<f64> = (0..n)
+            .map(|i| {
+                let d: f64 = if i == 0 || i == n - 1 { 1.0 } else { 2.0 };
+                d.sqrt() * (std::f64::consts::PI * (j * i) as f64 / (n - 1) as f64).cos()
+            })
+            .collect();
+        eigen::fix_sign(&mut x);
+        let dot: f64 = x.iter().zip(&p.vectors[j]).map(|(a, b)| a * b).sum();
+        assert!(
+            (dot - 1.0).abs() < 1e-10,
+            "x{j}: ⟨closed form, solver⟩ = {dot}"
+        );
+        assert!(residual(&lap, p.values[j], &p.vectors[j]) <= RESIDUAL);
+    }
+}
+
+#[test]
+fn ring_graph_eigenvalues_match_the_cycle_closed_form() {
+    // A ring of 16 cells around a walled block: the cycle C16, λ = 1 − cos(2πj/16),
+    // j = 0, 1, 1, 2, 2, …
+    let mdp = mdp_of("G....\n.###.\n.###.\n.###.\n.....");
+    let g = Graph::of_mdp(&mdp).unwrap();
+    assert_eq!(g.len(), 16);
+    let p = smallest(&g, 7).unwrap();
+    let want = [0, 1, 1, 2, 2, 3, 3];
+    let lap = g.laplacian();
+    for (i, &j) in want.iter().enumerate() {
+        let lam = 1.0 - (2.0 * std::f64::consts::PI * j as f64 / 16.0).cos();
+        assert!(
+            (p.values[i] - lam).abs() < 1e-12,
+            "λ{i}: {} vs {lam}",
+            p.values[i]
+        );
+        assert!(residual(&lap, p.values[i], &p.vectors[i]) <= RESIDUAL);
+        for (k, y) in p.vectors.iter().enumerate() {
+            let d: f64 = p.vectors[i].iter().zip(y).map(|(a, b)| a * b).sum();
+            assert!((d - if i == k { 1.0 } else { 0.0 }).abs() < 1e-10);
+        }
+    }
+}
+
+#[test]
+fn fiedler_vector_splits_two_rooms_at_their_door() {
+    // Two 4×4 rooms joined by one door at (2, 4).
+    let mdp = mdp_of("G...#....\n....#....\n.........\n....#....");
+    let g = Graph::of_mdp(&mdp).unwrap();
+    let p = smallest(&g, 2).unwrap();
+    let f = &p.vectors[1];
+    let sign_of =
+        |r: usize, c: usize| f[g.vertex(mdp.state_at(Coord::new(r, c)).unwrap()).unwrap()].signum();
+    let left = sign_of(0, 0);
+    for r in 0..4 {
+        for c in 0..4 {
+            assert_eq!(sign_of(r, c), left, "left room ({r},{c})");
+            assert_eq!(sign_of(r, c + 5), -left, "right room ({r},{})", c + 5);
+        }
+    }
+}
+
+#[test]
+fn lanczos_on_a_big_open_room_meets_the_residual_and_agrees_with_dense_values() {
+    // 36 × 36 inner cells = 1 296 states > DENSE_MAX: `smallest` uses Lanczos.
+    let mdp = Mdp::new(
+        &Preset::OpenRoom.grid(Some((38, 38)), 0).unwrap(),
+        Dynamics::default(),
+    )
+    .unwrap();
+    let g = Graph::of_mdp(&mdp).unwrap();
+    assert!(g.len() > eigen::DENSE_MAX);
+    let p = smallest(&g, 4).unwrap();
+    let lap = g.laplacian();
+    for (i, (l, x)) in p.values.iter().zip(&p.vectors).enumerate() {
+        assert!(residual(&lap, *l, x) <= RESIDUAL, "pair {i}");
+        for (k, y) in p.vectors.iter().enumerate() {
+            let d: f64 = x.iter().zip(y).map(|(a, b)| a * b).sum();
+            assert!(
+                (d - if i == k { 1.0 } else { 0.0 }).abs() < 1e-9,
+                "⟨x{i}, x{k}⟩"
+            );
+        }
+    }
+    let dense = eigen::dense_smallest(&g.laplacian_dense(), g.len(), 4).unwrap();
+    for i in 0..4 {
+        assert!(
+            (p.values[i] - dense.values[i]).abs() < 1e-10,
+            "λ{i}: {} vs {}",
+            p.values[i],
+            dense.values[i]
+        );
+    }
+}
+
+#[test]
+fn methods_are_deterministic_for_a_seed() {
+    let mdp = Mdp::new(
+        &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+        Dynamics::default(),
+    )
+    .unwrap();
+    let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+    let demos = generate(
+        &mdp,
+        &plan,
+        &DemoParams {
+            count: 8,
+            ..DemoParams::default()
+        },
+        5,
+    )
+    .unwrap()
+    .demos;
+    let dd = |seed| diverse_density::subgoals(&mdp, &demos, 4, &Default::default(), seed).unwrap();
+    assert_eq!(dd(1), dd(1));
+    let v = |_| visits::subgoals(&mdp, &demos, 4, visits::Initiation::Precede).unwrap();
+    assert_eq!(v(0), v(1));
+    assert_eq!(
+        eigenoptions::eigenoptions(&mdp, 3).unwrap(),
+        eigenoptions::eigenoptions(&mdp, 3).unwrap()
+    );
+    assert_eq!(
+        covering::covering(&mdp, 3).unwrap(),
+        covering::covering(&mdp, 3).unwrap()
+    );
+}
+
+#[test]
+fn visit_subgoals_are_states_the_demonstrations_pass_most() {
+    let mdp = four_rooms();
+    let plan = Planner::solve(&mdp, &PlanParams::default()).unwrap();
+    let demos = generate(
+        &mdp,
+        &plan,
+        &DemoParams {
+            count: 30,
+            ..DemoParams::default()
+        },
+        3,
+    )
+    .unwrap()
+    .demos;
+    let p = visits::subgoals(&mdp, &demos, 3, visits::Initiation::Precede).unwrap();
+    // Counted independently: visits per state, never the final state.
+    let mut count = vec![0usize; mdp.n_states()];
+    for d in &demos {
+        for &(s, _) in &d.steps {
+            count[s.idx()] += 1;
+        }
+    }
+    let top = p.subgoals.iter().map(|s| count[s.idx()]).min().unwrap();
+    let others = (0..mdp.n_states())
+        .filter(|&s| !p.subgoals.contains(&StateId(s as u32)) && s != mdp.destination().idx())
+        .map(|s| count[s])
+        .max()
+        .unwrap();
+    assert!(top >= others);
+    // Each option starts only in its initiation set, which precedes the subgoal.
+    let opts = p.options(&mdp, 50.0, PlanParams::default()).unwrap();
+    for (o, init) in opts.iter().zip(&p.initiation) {
+        let init = init.as_ref().unwrap();
+        for s in 0..mdp.n_states() {
+            if o.can_start(StateId(s as u32)) {
+                assert!(init[s]);
+            }
+        }
+        assert!(init.iter().any(|&b| b));
+    }
+}
