@@ -19,6 +19,7 @@ pub use params::{AgentParams, MAX_CAP, MAX_EPISODES};
 pub use qlearning::{Agent, Episode, Rollout};
 pub use reference::ReferenceAgent;
 pub use set::{
-    check_sets, dedup_subgoals, random_subgoals, SetSpec, Subgoals, MAX_OPTIONS, SET_NAMES,
+    check_sets, dedup_subgoals, random_subgoals, Method, SetSpec, Subgoals, DISCOVERED_SET_NAMES,
+    MAX_OPTIONS, SET_NAMES,
 };
 pub use tables::Tables;

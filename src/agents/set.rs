@@ -2,8 +2,10 @@
 //!
 //! The paper compares A (the four primitive actions), H (options to the hand-made
 //! subgoals, the hallways), L (options to the subgoals learned from demonstrations) and
-//! the unions A∪H, A∪L; this module adds R (options to random subgoals), A∪R and custom
-//! sets. A primitive action is the option that runs one step: β = 1 everywhere, it can
+//! the unions A∪H, A∪L; this module adds R (options to random subgoals), A∪R, custom
+//! sets and (builds with every stage) the sets of the discovery methods of
+//! `crate::discover`: V (visit frequency), DD (diverse density), B (betweenness),
+//! E (eigenoptions), C (covering options), each alone and with the primitives (A+V, …). A primitive action is the option that runs one step: β = 1 everywhere, it can
 //! start in every state.
 //!
 //! Option indices within a set: the four primitives first (0 N, 1 S, 2 E, 3 W) when the
@@ -20,6 +22,34 @@ pub const MAX_OPTIONS: usize = 64;
 /// The names of the built-in sets, as they appear in requests.
 pub const SET_NAMES: [&str; 7] = ["A", "H", "L", "R", "A+H", "A+L", "A+R"];
 
+/// The names of the discovery methods' sets ([`Method`]), as requests name them; only
+/// in builds with every stage (the page's module leaves the methods out).
+pub const DISCOVERED_SET_NAMES: [&str; 10] =
+    ["V", "A+V", "DD", "A+DD", "B", "A+B", "E", "A+E", "C", "A+C"];
+
+/// An option-discovery method of `crate::discover` behind a set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// V: the most visited states of the repetition's demonstrations.
+    Visits,
+    /// DD: diverse density over the repetition's demonstrations and random walks.
+    DiverseDensity,
+    /// B: local maxima of betweenness (the same in every repetition).
+    Betweenness,
+    /// E: eigenoptions (not subgoal options; the same in every repetition).
+    Eigen,
+    /// C: covering options (the same in every repetition).
+    Covering,
+}
+
+impl Method {
+    /// Whether the method reads the repetition's demonstrations (so its options are
+    /// rebuilt in each repetition).
+    pub fn per_repetition(self) -> bool {
+        matches!(self, Method::Visits | Method::DiverseDensity)
+    }
+}
+
 /// Where a set's subgoals come from.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Subgoals {
@@ -33,6 +63,8 @@ pub enum Subgoals {
     Random,
     /// A fixed list.
     Custom(Vec<StateId>),
+    /// The options a discovery method finds.
+    Discovered(Method),
 }
 
 /// An option set as a request names it.
@@ -56,12 +88,15 @@ impl SetSpec {
             "A+H" => (true, Subgoals::Hand),
             "A+L" => (true, Subgoals::Learned),
             "A+R" => (true, Subgoals::Random),
-            _ => {
-                return Err(Error::InvalidRequest(format!(
-                    "unknown option set {name:?}: use one of {} or a custom set {{\"name\", \"primitives\", \"subgoals\"}}",
-                    SET_NAMES.join(", ")
-                )))
-            }
+            _ => match discovered(name) {
+                Some(m) => (name.starts_with("A+"), Subgoals::Discovered(m)),
+                None => {
+                    return Err(Error::InvalidRequest(format!(
+                        "unknown option set {name:?}: use one of {} or a custom set {{\"name\", \"primitives\", \"subgoals\"}}",
+                        known_names()
+                    )))
+                }
+            },
         };
         Ok(SetSpec {
             name: name.to_string(),
@@ -83,7 +118,7 @@ impl SetSpec {
                 "a custom option set needs a name of 1 to 64 bytes".into(),
             ));
         }
-        if SET_NAMES.contains(&name) {
+        if SET_NAMES.contains(&name) || DISCOVERED_SET_NAMES.contains(&name) {
             return Err(Error::InvalidRequest(format!(
                 "custom option set name {name:?} is taken by a built-in set; pick another"
             )));
@@ -119,7 +154,11 @@ impl SetSpec {
     /// Whether the set's subgoals are drawn per repetition (L, R), so its options must
     /// be rebuilt each time.
     pub fn varies(&self) -> bool {
-        matches!(self.subgoals, Subgoals::Learned | Subgoals::Random)
+        match self.subgoals {
+            Subgoals::Learned | Subgoals::Random => true,
+            Subgoals::Discovered(m) => m.per_repetition(),
+            _ => false,
+        }
     }
 
     /// The label of the set's random stream: FNV-1a of its name. Two sets with the same
@@ -134,13 +173,37 @@ impl SetSpec {
     }
 }
 
+/// The method of a discovered set's name, in builds with every stage.
+fn discovered(name: &str) -> Option<Method> {
+    if !cfg!(feature = "all-stages") {
+        return None;
+    }
+    Some(match name.strip_prefix("A+").unwrap_or(name) {
+        "V" => Method::Visits,
+        "DD" => Method::DiverseDensity,
+        "B" => Method::Betweenness,
+        "E" => Method::Eigen,
+        "C" => Method::Covering,
+        _ => return None,
+    })
+}
+
+/// The set names a request may use in this build, for error messages.
+fn known_names() -> String {
+    let mut names = SET_NAMES.to_vec();
+    if cfg!(feature = "all-stages") {
+        names.extend(DISCOVERED_SET_NAMES);
+    }
+    names.join(", ")
+}
+
 /// Checks a list of sets: not empty, at most 16, names unique, H only where the world
 /// has hand-made subgoals.
 pub fn check_sets(sets: &[SetSpec], n_hand: usize) -> Result<()> {
     if sets.is_empty() {
         return Err(Error::InvalidRequest(format!(
             "the list of option sets is empty: name at least one of {}",
-            SET_NAMES.join(", ")
+            known_names()
         )));
     }
     if sets.len() > 16 {
@@ -200,6 +263,12 @@ mod tests {
         assert!(SetSpec::named("A+A").is_err());
         assert!(SetSpec::named("A+L").unwrap().primitives);
         assert!(!SetSpec::named("L").unwrap().primitives);
+        for n in DISCOVERED_SET_NAMES {
+            let s = SetSpec::named(n).unwrap();
+            assert_eq!(s.primitives, n.starts_with("A+"));
+            assert!(matches!(s.subgoals, Subgoals::Discovered(_)));
+        }
+        assert!(SetSpec::named("A+A+V").is_err());
     }
 
     #[test]

@@ -160,6 +160,7 @@ pub(super) fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
         plan: take::<PlanParams>(req, "plan")?,
         option_reward: take_opt(req, "option_reward")?.unwrap_or(d.option_reward),
         random_subgoals: take_opt(req, "random_subgoals")?.unwrap_or(d.random_subgoals),
+        discover: take_discover(req)?,
         seed: world.seed,
     };
     let options = super::remove(req, "options").unwrap_or(Value::Null);
@@ -170,6 +171,16 @@ pub(super) fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
         options,
         threads,
     })
+}
+
+/// The `discover` key of an experiment or train request (builds with every stage;
+/// elsewhere the key is unknown, as the sets that read it are).
+fn take_discover(req: &mut Map<String, Value>) -> Result<crate::discover::DiscoverParams> {
+    if cfg!(feature = "all-stages") {
+        take(req, "discover")
+    } else {
+        Ok(Default::default())
+    }
 }
 
 /// Runs repetitions `reps` of a parsed request.
@@ -378,6 +389,7 @@ pub(super) fn train_stage(mut req: Map<String, Value>) -> Result<Value> {
         plan: take(&mut req, "plan")?,
         option_reward: take_opt(&mut req, "option_reward")?.unwrap_or(d.option_reward),
         random_subgoals: take_opt(&mut req, "random_subgoals")?.unwrap_or(d.random_subgoals),
+        discover: take_discover(&mut req)?,
         seed: world.seed,
     };
     let options = super::remove(&mut req, "options").unwrap_or(Value::Null);

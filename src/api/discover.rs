@@ -42,9 +42,6 @@ pub const METHODS: &[(&str, &str)] = &[
     ),
 ];
 
-/// The default `k`.
-pub const K_DEFAULT: u32 = 4;
-
 fn cell(mdp: &Mdp, s: StateId) -> Value {
     let c = mdp.coord(s);
     json!([c.row, c.col])
@@ -114,7 +111,7 @@ fn demonstrations(
 pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
     let w = World::take(&mut req)?;
     let method: Option<String> = take_opt(&mut req, "method")?;
-    let k: u32 = take_opt(&mut req, "k")?.unwrap_or(K_DEFAULT);
+    let k: u32 = take_opt(&mut req, "k")?.unwrap_or(crate::discover::K_DEFAULT);
     let initiation: Initiation = take(&mut req, "initiation")?;
     let dd: DdParams = take(&mut req, "dd")?;
     let given = super::remove(&mut req, "demonstrations");

@@ -56,6 +56,22 @@ pub const SETS: &[(&str, &str)] = &[
     ("A+R", "The primitives and the random options."),
 ];
 
+/// The sets of the option-discovery methods (names: [`crate::agents::DISCOVERED_SET_NAMES`];
+/// builds with every stage only). Parameters: the request's `discover`.
+#[cfg(feature = "all-stages")]
+pub const DISCOVERED_SETS: &[(&str, &str)] = &[
+    ("V", "Options to the states the repetition's demonstrations visit most (Stolle & Precup 2002)."),
+    ("A+V", "The primitives and V."),
+    ("DD", "Options to the peaks of diverse density of the repetition's demonstrations (McGovern & Barto 2001)."),
+    ("A+DD", "The primitives and DD."),
+    ("B", "Options to the local maxima of betweenness (Simsek & Barto 2009), the same in every repetition."),
+    ("A+B", "The primitives and B."),
+    ("E", "Eigenoptions (Machado et al. 2017): 2k options climbing Laplacian eigenvectors, the same in every repetition."),
+    ("A+E", "The primitives and E."),
+    ("C", "Covering options (Jinnai et al. 2019) as subgoal options, the same in every repetition."),
+    ("A+C", "The primitives and C."),
+];
+
 /// The scales of the paper's runs.
 pub const SCALES: &[(&str, &str)] = &[
     (
@@ -103,7 +119,12 @@ const SIDE: Shape = Int::between(MIN_SIDE as i64, MAX_SIDE as u64).shape();
 const ENTRY: Shape = DISTANCE.shape();
 const ROW: Shape = Shape::List(&ENTRY, None);
 const CELLS: Shape = Shape::List(&Shape::Cell, None);
-const SET: Shape = Shape::OneOf(&[Shape::Choice(SETS), Shape::Object(OptionSetKeys::NAME)]);
+const SET: Shape = Shape::OneOf(&[
+    Shape::Choice(SETS),
+    #[cfg(feature = "all-stages")]
+    Shape::Choice(DISCOVERED_SETS),
+    Shape::Object(OptionSetKeys::NAME),
+]);
 const REP: Shape = Int::between(0, u32::MAX as u64).shape();
 const DEMONSTRATION: Shape = Shape::Object(DemonstrationKeys::NAME);
 
@@ -260,6 +281,12 @@ const RANDOM_SUBGOALS_KEY: Key = Key::new(
     RANDOM_SUBGOALS.shape(),
     "How many random subgoals the sets R and A+R have.",
 );
+#[cfg(feature = "all-stages")]
+const DISCOVER_KEY: Key = Key::new(
+    "discover",
+    Shape::Object(crate::discover::DiscoverParams::NAME),
+    "The option-discovery methods of the sets V, DD, B, E and C (and their unions with A).",
+);
 const THREADS_KEY: Key = Key::new(
     "threads",
     THREADS.shape(),
@@ -289,6 +316,8 @@ const TRAIN_KEYS: &[Key] = &[
     PLAN,
     OPTION_REWARD_KEY,
     RANDOM_SUBGOALS_KEY,
+    #[cfg(feature = "all-stages")]
+    DISCOVER_KEY,
     OPTIONS,
 ];
 
@@ -314,6 +343,8 @@ const EXPERIMENT_KEYS: &[Key] = &[
     PLAN,
     OPTION_REWARD_KEY,
     RANDOM_SUBGOALS_KEY,
+    #[cfg(feature = "all-stages")]
+    DISCOVER_KEY,
     OPTIONS,
     THREADS_KEY,
 ];
@@ -340,14 +371,21 @@ pub(super) fn stage_defaults() -> Value {
         ("scale", Value::from(SCALES[0].0)),
         ("reading", Value::from(READINGS[0].0)),
         #[cfg(feature = "all-stages")]
-        ("k", Value::from(super::discover::K_DEFAULT)),
+        ("k", Value::from(crate::discover::K_DEFAULT)),
         #[cfg(feature = "all-stages")]
-        ("initiation", Value::from(INITIATIONS[0].0)),
+        ("initiation", Value::from(crate::discover::INITIATIONS[0].0)),
         #[cfg(feature = "all-stages")]
         (
             "dd",
             of(serde_json::to_value(
                 crate::discover::diverse_density::DdParams::default(),
+            )),
+        ),
+        #[cfg(feature = "all-stages")]
+        (
+            "discover",
+            of(serde_json::to_value(
+                crate::discover::DiscoverParams::default(),
             )),
         ),
     ])
@@ -415,42 +453,17 @@ const PAPER_KEYS: &[Key] = &[
     CHANGE,
 ];
 
-/// The initiation rules of the `discover` stage's subgoal options (visits only).
+/// The `discover` stage's method.
 #[cfg(feature = "all-stages")]
-pub const INITIATIONS: &[(&str, &str)] = &[
-    (
-        "precede",
-        "The states that precede the subgoal in at least the average number of demonstrations (Stolle & Precup 2002); the option terminates outside them.",
-    ),
-    (
-        "reach",
-        "Every state that can reach the subgoal, as for H, L and R.",
-    ),
-];
+const METHOD_KEY: Key = Key::required(
+    "method",
+    Shape::Choice(super::discover::METHODS),
+    "The option-discovery method.",
+);
 
-/// The keys of a `discover` request besides the world's.
+/// The keys of a `discover` request after the method's parameters.
 #[cfg(feature = "all-stages")]
-const DISCOVER_KEYS: &[Key] = &[
-    Key::required(
-        "method",
-        Shape::Choice(super::discover::METHODS),
-        "The option-discovery method.",
-    ),
-    Key::new(
-        "k",
-        Int::between(1, crate::discover::MAX_K as u64).shape(),
-        "Subgoals wanted (visits, diverse-density, betweenness: at most this many), eigenvectors (eigenoptions: 2k options) or rounds (covering: up to 2k options); at most 30 for the last two.",
-    ),
-    Key::new(
-        "initiation",
-        Shape::Choice(INITIATIONS),
-        "Visits only: the initiation set of each subgoal's option.",
-    ),
-    Key::new(
-        "dd",
-        Shape::Object(crate::discover::diverse_density::DdParams::NAME),
-        "Diverse-density only: the negative bags and the noisy-or.",
-    ),
+const DISCOVER_STAGE_KEYS: &[Key] = &[
     Key::new(
         "demonstrations",
         Shape::List(&DEMONSTRATION, None),
@@ -471,7 +484,12 @@ fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
         "dbscan" => vec![DBSCAN_KEYS],
         "learn-options" => vec![WORLD_KEYS, LEARN_STAGE_KEYS],
         #[cfg(feature = "all-stages")]
-        "discover" => vec![WORLD_KEYS, DISCOVER_KEYS],
+        "discover" => vec![
+            WORLD_KEYS,
+            &[METHOD_KEY],
+            crate::discover::DISCOVER_KEYS,
+            DISCOVER_STAGE_KEYS,
+        ],
         "train" => vec![WORLD_KEYS, TRAIN_KEYS],
         "experiment" => vec![WORLD_KEYS, EXPERIMENT_KEYS, FILE_KEYS],
         "experiment-slice" => vec![WORLD_KEYS, EXPERIMENT_KEYS, SLICE_KEYS],
@@ -545,6 +563,8 @@ pub(super) fn schema_stage(req: Map<String, Value>) -> Result<Value> {
         type_json::<OptionSetKeys>(),
         #[cfg(feature = "all-stages")]
         type_json::<crate::discover::diverse_density::DdParams>(),
+        #[cfg(feature = "all-stages")]
+        type_json::<crate::discover::DiscoverParams>(),
     ] {
         types.insert(name.to_string(), t);
     }
@@ -699,6 +719,15 @@ mod tests {
         }
         assert_eq!(names(PRESETS), crate::grid::PRESET_NAMES.to_vec());
         assert_eq!(names(SETS), crate::agents::SET_NAMES.to_vec());
+        assert_eq!(
+            names(DISCOVERED_SETS),
+            crate::agents::DISCOVERED_SET_NAMES.to_vec()
+        );
+        assert_eq!(
+            names(crate::discover::INITIATIONS),
+            ["precede", "reach"].to_vec()
+        );
+        assert_eq!(crate::discover::MAX_K, crate::agents::MAX_OPTIONS - 4);
         for (scale, _) in SCALES {
             let r = run("paper-setups", &json!({ "scale": scale }).to_string());
             assert!(r.is_ok(), "{scale}");

@@ -31,8 +31,11 @@
 //!   average is ρ ← λρ + [peak], λ = [`DdParams::lambda`]. The paper then keeps the
 //!   concepts whose ρ passes a threshold; here the k of largest ρ with ρ > 0 (ties:
 //!   larger final DD, then lowest id), so there are at most as many subgoals as rounds
-//!   that found distinct peaks, possibly fewer than k. No static filter on start
-//!   states: random starts make them low-DD already.
+//!   that found distinct peaks, possibly fewer than k.
+//! - Static filter: the paper excludes a region around the goal (every successful
+//!   trajectory ends there, so it is trivially dense) and the start. Here the states
+//!   within [`DdParams::goal_filter`] moves of the destination (default 2) are never
+//!   peaks; starts are not filtered, as random starts make them low-DD already.
 
 use super::{check_k, Picked};
 use crate::demos::{sample_direction, start_states, Demonstration};
@@ -54,6 +57,9 @@ pub struct DdParams {
     pub sigma: f64,
     /// The running average's decay λ.
     pub lambda: f64,
+    /// The static filter: states within this many moves of the destination are never
+    /// peaks.
+    pub goal_filter: u32,
 }
 
 impl Default for DdParams {
@@ -63,6 +69,7 @@ impl Default for DdParams {
             walk_cap: 100,
             sigma: 1.0,
             lambda: 0.7,
+            goal_filter: 2,
         }
     }
 }
@@ -79,6 +86,8 @@ pub const SIGMA: Num = Num {
     max_open: false,
     allowed: "must be in (0, 1000]",
 };
+/// The range of `goal_filter`.
+pub const GOAL_FILTER: Int = Int::between(0, 1000);
 /// The range of `lambda`.
 pub const LAMBDA: Num = Num {
     min: 0.0,
@@ -95,6 +104,7 @@ impl DdParams {
         WALK_CAP.check("walk_cap", self.walk_cap)?;
         SIGMA.check("sigma", self.sigma)?;
         LAMBDA.check("lambda", self.lambda)?;
+        GOAL_FILTER.check("goal_filter", self.goal_filter)?;
         Ok(())
     }
 }
@@ -120,6 +130,11 @@ pub const DD_KEYS: &[Key] = &[
         "lambda",
         LAMBDA.shape(),
         "Decay of the running average of peaks (rho <- lambda rho + [peak]) after each round of bags.",
+    ),
+    Key::new(
+        "goal_filter",
+        GOAL_FILTER.shape(),
+        "The paper's static filter: states within this many moves of the destination are never peaks (every successful trajectory passes them).",
     ),
 ];
 
@@ -222,7 +237,12 @@ pub fn subgoals(
         .filter(|w| !w.reached(mdp))
         .map(|w| bag(w.states()))
         .collect();
-    let (starts, _) = start_states(mdp)?;
+    let (all_starts, _) = start_states(mdp)?;
+    let to_goal = mdp.reach_distances(dest);
+    let starts: Vec<StateId> = all_starts
+        .into_iter()
+        .filter(|s| to_goal[s.idx()] > params.goal_filter)
+        .collect();
     let mut dd = LogDd {
         mdp,
         inv_s2: 1.0 / (params.sigma * params.sigma),
@@ -336,6 +356,7 @@ mod tests {
             sigma: 0.1,
             walks: 1,
             walk_cap: 1,
+            goal_filter: 0,
             ..DdParams::default()
         };
         let p = subgoals(&mdp, &demos, 2, &params, 3).unwrap();
@@ -348,6 +369,16 @@ mod tests {
             .collect();
         assert_eq!(p.subgoals[0], both[0]);
         assert!(p.score[both[0].idx()] > -1e-9);
+        // The static filter: nothing within 2 moves of G, so the first shared state
+        // 3 or more moves away.
+        let filtered = DdParams {
+            goal_filter: 2,
+            ..params
+        };
+        let f = subgoals(&mdp, &demos, 2, &filtered, 3).unwrap();
+        let d = mdp.reach_distances(mdp.destination());
+        let far: Vec<StateId> = both.iter().copied().filter(|s| d[s.idx()] > 2).collect();
+        assert_eq!(f.subgoals[0], far[0]);
     }
 
     #[test]

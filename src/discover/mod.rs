@@ -24,15 +24,94 @@ pub mod visits;
 
 pub use graph::Graph;
 
-use crate::agents::MAX_OPTIONS;
+use serde::{Deserialize, Serialize};
+
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::options::{build_options, OptionDef, NO_ACTION};
 use crate::plan::{ActionSet, PlanParams};
 
-/// The most subgoals a method may be asked for: an option set holds
-/// [`MAX_OPTIONS`] options, four of them the primitives.
-pub const MAX_K: usize = MAX_OPTIONS - 4;
+/// The most subgoals a method may be asked for: an option set holds 64 options
+/// (`agents::MAX_OPTIONS`, downstream, so tested equal rather than imported), four of
+/// them the primitives.
+pub const MAX_K: usize = 60;
+
+/// The default number of subgoals (eigenvectors for E, rounds for C).
+pub const K_DEFAULT: u32 = 4;
+
+/// The parameters of the discovery methods in an experiment's sets V, DD, B, E and C.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DiscoverParams {
+    /// Subgoals for V, DD and B (at most this many); eigenvectors for E (2k options);
+    /// rounds for C (up to 2k options).
+    pub k: u32,
+    /// V's initiation sets.
+    pub initiation: visits::Initiation,
+    /// DD's negative bags and noisy-or.
+    pub dd: diverse_density::DdParams,
+}
+
+impl Default for DiscoverParams {
+    fn default() -> Self {
+        DiscoverParams {
+            k: K_DEFAULT,
+            initiation: visits::Initiation::default(),
+            dd: diverse_density::DdParams::default(),
+        }
+    }
+}
+
+impl DiscoverParams {
+    /// Checks the ranges (k for the subgoal methods; E and C check their own bound).
+    pub fn validate(&self) -> Result<()> {
+        check_k(self.k as usize)?;
+        self.dd.validate()
+    }
+}
+
+/// The initiation rules, as requests name them.
+pub const INITIATIONS: &[(&str, &str)] = &[
+    (
+        "precede",
+        "The states that precede the subgoal in at least the average number of demonstrations (Stolle & Precup 2002); the option terminates outside them.",
+    ),
+    (
+        "reach",
+        "Every state that can reach the subgoal, as for H, L and R.",
+    ),
+];
+
+/// The keys of [`DiscoverParams`].
+pub const DISCOVER_KEYS: &[crate::schema::Key] = &[
+    crate::schema::Key::new(
+        "k",
+        crate::schema::Int::between(1, MAX_K as u64).shape(),
+        "Subgoals wanted (visits, diverse density, betweenness: at most this many), eigenvectors (eigenoptions: 2k options) or rounds (covering: up to 2k options); at most 30 for the last two.",
+    ),
+    crate::schema::Key::new(
+        "initiation",
+        crate::schema::Shape::Choice(INITIATIONS),
+        "Visit frequency only: the initiation set of each subgoal's option.",
+    ),
+    crate::schema::Key::new(
+        "dd",
+        crate::schema::Shape::Object(<diverse_density::DdParams as crate::schema::Describe>::NAME),
+        "Diverse density only: the negative bags and the noisy-or.",
+    ),
+];
+
+impl crate::schema::Describe for DiscoverParams {
+    const NAME: &'static str = "DiscoverParams";
+
+    fn help() -> &'static str {
+        "The option-discovery methods (issue 20): how many subgoals or options, and each method's own parameters."
+    }
+
+    fn fields() -> Vec<crate::schema::Field> {
+        crate::schema::fields_of::<Self>(DISCOVER_KEYS)
+    }
+}
 
 /// Checks a requested number of subgoals or options.
 pub fn check_k(k: usize) -> Result<()> {

@@ -26,7 +26,7 @@ use crate::error::Result;
 use crate::mdp::{Mdp, StateId};
 
 /// How the subgoal options' initiation sets are chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Initiation {
     /// The states that precede the subgoal in at least the average number of

@@ -27,9 +27,10 @@ use std::sync::Mutex;
 use super::spec::{Experiment, Learner};
 use super::stats::Partial;
 use crate::agents::{
-    dedup_subgoals, random_subgoals, Agent, SetSpec, Subgoals, Tables, MAX_OPTIONS,
+    dedup_subgoals, random_subgoals, Agent, Method, SetSpec, Subgoals, Tables, MAX_OPTIONS,
 };
 use crate::demos::{self, start_states};
+use crate::discover::Picked;
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::options::{build_options, OptionDef};
@@ -137,6 +138,10 @@ pub fn agent_seed(seed: u64, set: &SetSpec, r: u32) -> u64 {
 pub struct RepSubgoals {
     pub learned: Vec<StateId>,
     pub random: Vec<StateId>,
+    /// V's pick from the repetition's demonstrations (when a set is V or A+V).
+    pub visits: Option<Picked>,
+    /// DD's pick (when a set is DD or A+DD).
+    pub diverse_density: Option<Picked>,
 }
 
 /// An experiment ready to run on one MDP: the expert's plan and the fixed sets' tables
@@ -171,7 +176,7 @@ impl<'a> Runner<'a> {
                 "option set L needs a learner of options, and none is configured".into(),
             ));
         }
-        let plan = if exp.needs_learner() {
+        let plan = if exp.needs_demos() {
             Some(Planner::solve(mdp, &exp.plan)?)
         } else {
             None
@@ -191,7 +196,12 @@ impl<'a> Runner<'a> {
                 Subgoals::None => Vec::new(),
                 Subgoals::Hand => runner.hand.clone(),
                 Subgoals::Custom(g) => g.clone(),
-                Subgoals::Learned | Subgoals::Random => {
+                Subgoals::Discovered(m) if !m.per_repetition() => {
+                    let t = Tables::new(mdp, s.primitives, &runner.graph_options(*m)?)?;
+                    runner.fixed.push(Some(t));
+                    continue;
+                }
+                Subgoals::Learned | Subgoals::Random | Subgoals::Discovered(_) => {
                     runner.fixed.push(None);
                     continue;
                 }
@@ -200,6 +210,86 @@ impl<'a> Runner<'a> {
             runner.fixed.push(Some(t));
         }
         Ok(runner)
+    }
+
+    /// The options of a graph method (B, E, C), the same in every repetition, so
+    /// computed once per experiment.
+    #[cfg(feature = "all-stages")]
+    fn graph_options(&self, m: Method) -> Result<Vec<OptionDef>> {
+        use crate::discover::{betweenness, covering, eigenoptions};
+        let k = self.exp.discover.k as usize;
+        let picked = match m {
+            Method::Betweenness => betweenness::subgoals(self.mdp, k)?,
+            Method::Covering => covering::covering(self.mdp, k)?.picked,
+            Method::Eigen => return Ok(eigenoptions::eigenoptions(self.mdp, k)?.options),
+            Method::Visits | Method::DiverseDensity => {
+                unreachable!("per-repetition methods are built in tables_of")
+            }
+        };
+        self.picked_options(&picked)
+    }
+
+    #[cfg(not(feature = "all-stages"))]
+    fn graph_options(&self, _: Method) -> Result<Vec<OptionDef>> {
+        Err(not_in_build())
+    }
+
+    /// A pick's options: each subgoal's (memoised) option, restricted to the pick's
+    /// initiation set where it gives one.
+    fn picked_options(&self, picked: &Picked) -> Result<Vec<OptionDef>> {
+        let mut opts = self.options(&picked.subgoals)?;
+        for (o, init) in opts.iter_mut().zip(&picked.initiation) {
+            if let Some(init) = init {
+                crate::discover::restrict(o, init);
+            }
+        }
+        Ok(opts)
+    }
+
+    /// V's and DD's picks from one repetition's demonstrations.
+    #[cfg(feature = "all-stages")]
+    fn demo_picks(
+        &self,
+        demos: &[crate::demos::Demonstration],
+        seed: u64,
+        out: &mut RepSubgoals,
+    ) -> Result<()> {
+        use crate::discover::{diverse_density, visits};
+        let p = &self.exp.discover;
+        let wants = |m: Method| {
+            self.exp
+                .sets
+                .iter()
+                .any(|s| s.subgoals == Subgoals::Discovered(m))
+        };
+        if wants(Method::Visits) {
+            out.visits = Some(visits::subgoals(
+                self.mdp,
+                demos,
+                p.k as usize,
+                p.initiation,
+            )?);
+        }
+        if wants(Method::DiverseDensity) {
+            out.diverse_density = Some(diverse_density::subgoals(
+                self.mdp,
+                demos,
+                p.k as usize,
+                &p.dd,
+                seed,
+            )?);
+        }
+        Ok(())
+    }
+
+    #[cfg(not(feature = "all-stages"))]
+    fn demo_picks(
+        &self,
+        _: &[crate::demos::Demonstration],
+        _: u64,
+        _: &mut RepSubgoals,
+    ) -> Result<()> {
+        Ok(())
     }
 
     /// The options to `goals`, in order, each solved alone and memoised.
@@ -239,9 +329,15 @@ impl<'a> Runner<'a> {
     pub fn rep_subgoals(&self, r: u32) -> Result<RepSubgoals> {
         let seed = rep_seed(self.exp.seed, r);
         let mut out = RepSubgoals::default();
-        if let (Some(learn), Some(plan)) = (self.learner, &self.plan) {
-            let set = demos::generate(self.mdp, plan, &self.exp.demos, seed)?;
-            let goals = learn(self.mdp, &set.demos, seed)?;
+        let demos = match &self.plan {
+            Some(plan) => Some(demos::generate(self.mdp, plan, &self.exp.demos, seed)?.demos),
+            None => None,
+        };
+        if let Some(d) = &demos {
+            self.demo_picks(d, seed, &mut out)?;
+        }
+        if let (Some(learn), Some(demos), true) = (self.learner, &demos, self.exp.needs_learner()) {
+            let goals = learn(self.mdp, demos, seed)?;
             for g in &goals {
                 self.mdp.check_state(g.0 as i64)?;
             }
@@ -273,6 +369,17 @@ impl<'a> Runner<'a> {
             Subgoals::Learned => goals.learned.clone(),
             Subgoals::Random => goals.random.clone(),
             Subgoals::Custom(g) => g.clone(),
+            Subgoals::Discovered(Method::Visits) => goals
+                .visits
+                .as_ref()
+                .map_or(Vec::new(), |p| p.subgoals.clone()),
+            Subgoals::Discovered(Method::DiverseDensity) => goals
+                .diverse_density
+                .as_ref()
+                .map_or(Vec::new(), |p| p.subgoals.clone()),
+            Subgoals::Discovered(_) => self.fixed[i]
+                .as_ref()
+                .map_or(Vec::new(), |t| t.subgoals().to_vec()),
         }
     }
 
@@ -291,7 +398,15 @@ impl<'a> Runner<'a> {
                 set.name
             )));
         }
-        let opts = self.options(&subgoals)?;
+        let picked = match set.subgoals {
+            Subgoals::Discovered(Method::Visits) => goals.visits.as_ref(),
+            Subgoals::Discovered(Method::DiverseDensity) => goals.diverse_density.as_ref(),
+            _ => None,
+        };
+        let opts = match picked {
+            Some(p) => self.picked_options(p)?,
+            None => self.options(&subgoals)?,
+        };
         Ok(std::borrow::Cow::Owned(Tables::new(
             self.mdp,
             self.exp.sets[i].primitives,
@@ -421,4 +536,14 @@ impl<'a> Runner<'a> {
         total.reps = vec![[reps.start, reps.end]];
         Ok(total)
     }
+}
+
+/// The error of a discovered set in a build without the discovery methods (`named`
+/// refuses their names there, so only a hand-built `SetSpec` gets here).
+#[cfg(not(feature = "all-stages"))]
+fn not_in_build() -> Error {
+    Error::InvalidRequest(
+        "the option-discovery sets (V, DD, B, E, C) are not in this build (the page's module)"
+            .into(),
+    )
 }

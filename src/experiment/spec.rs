@@ -65,6 +65,8 @@ pub struct Experiment {
     pub option_reward: f64,
     /// How many random subgoals R has.
     pub random_subgoals: u32,
+    /// The discovery methods of the sets V, DD, B, E and C.
+    pub discover: crate::discover::DiscoverParams,
     pub seed: u64,
 }
 
@@ -82,6 +84,7 @@ impl Default for Experiment {
             plan: PlanParams::default(),
             option_reward: 50.0,
             random_subgoals: 4,
+            discover: crate::discover::DiscoverParams::default(),
             seed: 0,
         }
     }
@@ -108,6 +111,7 @@ impl Experiment {
         WINDOW.check("window", self.window)?;
         OPTION_REWARD.check("option_reward", self.option_reward)?;
         RANDOM_SUBGOALS.check("random_subgoals", self.random_subgoals)?;
+        self.discover.validate()?;
         let cap = self.agent.cap as u64;
         let reps = self.repetitions as u64;
         if reps * cap * cap > MAX_EXACT {
@@ -172,5 +176,15 @@ impl Experiment {
     /// Whether some set needs demonstrations and the learner (L, A+L).
     pub fn needs_learner(&self) -> bool {
         self.sets.iter().any(|s| s.subgoals == Subgoals::Learned)
+    }
+
+    /// Whether some set reads each repetition's demonstrations (L, V, DD and their
+    /// unions with A).
+    pub fn needs_demos(&self) -> bool {
+        self.sets.iter().any(|s| match s.subgoals {
+            Subgoals::Learned => true,
+            Subgoals::Discovered(m) => m.per_repetition(),
+            _ => false,
+        })
     }
 }
