@@ -561,7 +561,16 @@ const DOCS: &[(&str, &[&str])] = &[
             "Demonstration",
         ],
     ),
-    ("docs/options.md", &["LearnParams", "stage:dbscan"]),
+    (
+        "docs/options.md",
+        &[
+            "LearnParams",
+            "stage:dbscan",
+            "stage:discover:own",
+            "DiscoverParams",
+            "DdParams",
+        ],
+    ),
     (
         "docs/agents.md",
         &["stage:experiment:own", "AgentParams", "OptionSet"],

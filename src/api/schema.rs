@@ -56,10 +56,24 @@ pub const SETS: &[(&str, &str)] = &[
     ("A+R", "The primitives and the random options."),
 ];
 
-/// The sets of the option-discovery methods (names: [`crate::agents::DISCOVERED_SET_NAMES`];
-/// builds with every stage only). Parameters: the request's `discover`.
+/// [`SETS`] and then the sets of the option-discovery methods (names:
+/// [`crate::agents::DISCOVERED_SET_NAMES`]; builds with every stage only; parameters:
+/// the request's `discover`). The first seven are [`SETS`] (tested).
 #[cfg(feature = "all-stages")]
-pub const DISCOVERED_SETS: &[(&str, &str)] = &[
+pub const ALL_SETS: &[(&str, &str)] = &[
+    ("A", "The four primitive actions only (§4.2)."),
+    ("H", "The options of the hand-made subgoals H only (§4.2)."),
+    (
+        "L",
+        "The options of the subgoals learned from the repetition's demonstrations only (§3).",
+    ),
+    (
+        "R",
+        "The options of random_subgoals random states only, drawn afresh in every repetition.",
+    ),
+    ("A+H", "The primitives and the options of H (§4.2)."),
+    ("A+L", "The primitives and the learned options (§4.2)."),
+    ("A+R", "The primitives and the random options."),
     ("V", "Options to the states the repetition's demonstrations visit most (Stolle & Precup 2002)."),
     ("A+V", "The primitives and V."),
     ("DD", "Options to the peaks of diverse density of the repetition's demonstrations (McGovern & Barto 2001)."),
@@ -119,10 +133,11 @@ const SIDE: Shape = Int::between(MIN_SIDE as i64, MAX_SIDE as u64).shape();
 const ENTRY: Shape = DISTANCE.shape();
 const ROW: Shape = Shape::List(&ENTRY, None);
 const CELLS: Shape = Shape::List(&Shape::Cell, None);
+#[cfg(not(feature = "all-stages"))]
+const SET: Shape = Shape::OneOf(&[Shape::Choice(SETS), Shape::Object(OptionSetKeys::NAME)]);
+#[cfg(feature = "all-stages")]
 const SET: Shape = Shape::OneOf(&[
-    Shape::Choice(SETS),
-    #[cfg(feature = "all-stages")]
-    Shape::Choice(DISCOVERED_SETS),
+    Shape::Choice(ALL_SETS),
     Shape::Object(OptionSetKeys::NAME),
 ]);
 const REP: Shape = Int::between(0, u32::MAX as u64).shape();
@@ -719,8 +734,9 @@ mod tests {
         }
         assert_eq!(names(PRESETS), crate::grid::PRESET_NAMES.to_vec());
         assert_eq!(names(SETS), crate::agents::SET_NAMES.to_vec());
+        assert_eq!(&ALL_SETS[..SETS.len()], SETS);
         assert_eq!(
-            names(DISCOVERED_SETS),
+            names(&ALL_SETS[SETS.len()..]),
             crate::agents::DISCOVERED_SET_NAMES.to_vec()
         );
         assert_eq!(

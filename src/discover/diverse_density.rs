@@ -12,6 +12,10 @@
 //! ‖·‖ the Euclidean distance between the cells (row, col). It is computed in logs
 //! (ln DD = −∞ for a state some negative bag holds). O(S · total bag size).
 //!
+//! exp and ln are this file's own ([`exp_neg`], [`ln`]: range reduction and a fixed
+//! polynomial, only +, −, ×, ÷ in a fixed order), not the platform's libm, whose last
+//! bits differ between glibc and wasm; so DD is the same bits natively and in wasm.
+//!
 //! Decisions the paper leaves open (docs/decisions.md):
 //! - Positive bags: the demonstrations that reach the destination (the same ones L
 //!   learns from), their states without the final (goal) state; each bag holds a state
@@ -124,7 +128,7 @@ pub const DD_KEYS: &[Key] = &[
     Key::new(
         "sigma",
         SIGMA.shape(),
-        "Width in cells of the Gaussian p(b, t) = exp(-|b - t|^2 / sigma^2) of the noisy-or.",
+        "Width in cells of the noisy-or's Gaussian: an instance b counts for t with exp(-d(b, t)^2 / sigma^2), d the distance between the cells.",
     ),
     Key::new(
         "lambda",
@@ -194,20 +198,84 @@ impl LogDd<'_> {
     fn p(&self, b: StateId, t: usize) -> f64 {
         let (cb, ct) = (self.mdp.coord(b), self.mdp.coord(StateId(t as u32)));
         let (dr, dc) = (cb.row as f64 - ct.row as f64, cb.col as f64 - ct.col as f64);
-        (-(dr * dr + dc * dc) * self.inv_s2).exp()
+        exp_neg((dr * dr + dc * dc) * self.inv_s2)
     }
 
     fn add(&mut self, bag: &[StateId], positive: bool) {
         for t in 0..self.log.len() {
             // Π_j (1 − p): exactly 0 when the bag holds t.
             let miss: f64 = bag.iter().map(|&b| 1.0 - self.p(b, t)).product();
-            self.log[t] += if positive {
-                (1.0 - miss).ln()
-            } else {
-                miss.ln()
-            };
+            self.log[t] += if positive { ln(1.0 - miss) } else { ln(miss) };
         }
     }
+}
+
+/// ln 2, split so that n · LN2_HI is exact for |n| < 2¹¹ (fdlibm's constants).
+const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+
+/// e^(−x) for x ≥ 0 (0 beyond 745, where it underflows), to about 1 ulp: x = n ln 2 + r
+/// with |r| ≤ ln 2 / 2, e^r by its Taylor series to r¹⁸/18! (error < 1e-17), then the
+/// exact scaling by 2⁻ⁿ. Platform-independent: only +, −, × in a fixed order.
+pub fn exp_neg(x: f64) -> f64 {
+    if x.is_nan() || x < 0.0 {
+        return f64::NAN;
+    }
+    if x > 745.0 {
+        return 0.0;
+    }
+    let y = -x;
+    let n = (y / LN2_HI + if y < 0.0 { -0.5 } else { 0.5 }) as i64;
+    let r = (y - n as f64 * LN2_HI) - n as f64 * LN2_LO;
+    // Horner from the top term down.
+    let mut sum = 1.0;
+    for k in (1..=18).rev() {
+        sum = 1.0 + sum * r / k as f64;
+    }
+    // 2ⁿ in two exact steps (n ≥ −1075 here), so subnormal results are one rounding.
+    let half = n / 2;
+    sum * pow2(half) * pow2(n - half)
+}
+
+/// 2ⁿ for −1022 ≤ n ≤ 1023 (exact), from the bits.
+fn pow2(n: i64) -> f64 {
+    f64::from_bits(((n + 1023) as u64) << 52)
+}
+
+/// ln x for x ≥ 0 (−∞ at 0), to about 1 ulp: x = m · 2ᵉ with m in [√½, √2) (exact,
+/// from the bits), ln m = 2 atanh z with z = (m − 1)/(m + 1), |z| ≤ 0.172, by its series
+/// to z³⁹ (error < 1e-30). Platform-independent like [`exp_neg`].
+pub fn ln(x: f64) -> f64 {
+    if x.is_nan() || x < 0.0 {
+        return f64::NAN;
+    }
+    if x == 0.0 {
+        return f64::NEG_INFINITY;
+    }
+    if x.is_infinite() {
+        return x;
+    }
+    // Subnormals: scale up by 2⁵⁴ first.
+    let (x, shift) = if x < f64::MIN_POSITIVE {
+        (x * 18_014_398_509_481_984.0, -54)
+    } else {
+        (x, 0)
+    };
+    let bits = x.to_bits();
+    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023 + shift;
+    let mut m = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
+    if m >= std::f64::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let z = (m - 1.0) / (m + 1.0);
+    let z2 = z * z;
+    let mut sum = 0.0;
+    for k in (0..20).rev() {
+        sum = 1.0 / (2 * k + 1) as f64 + z2 * sum;
+    }
+    let lnm = 2.0 * z * sum;
+    e as f64 * LN2_HI + (e as f64 * LN2_LO + lnm)
 }
 
 /// The subgoals of diverse density from the demonstrations (positive bags) and random
@@ -379,6 +447,36 @@ mod tests {
         let d = mdp.reach_distances(mdp.destination());
         let far: Vec<StateId> = both.iter().copied().filter(|s| d[s.idx()] > 2).collect();
         assert_eq!(f.subgoals[0], far[0]);
+    }
+
+    #[test]
+    fn own_exp_and_ln_agree_with_libm_to_a_few_ulps() {
+        let mut rng = Rng::new(11);
+        for i in 0..20_000 {
+            let x = if i % 2 == 0 {
+                rng.unit() * 50.0
+            } else {
+                rng.unit() * 745.0
+            };
+            let (a, b) = (exp_neg(x), (-x).exp());
+            assert!(
+                (a - b).abs() <= 4.0 * f64::EPSILON * b + f64::MIN_POSITIVE * 4.0,
+                "exp(-{x}): {a} vs {b}"
+            );
+            let y = rng.unit() * 10f64.powi(rng.below(40) as i32 - 20);
+            if y > 0.0 {
+                let (c, d) = (ln(y), y.ln());
+                assert!(
+                    (c - d).abs() <= 4.0 * f64::EPSILON * d.abs().max(1e-300),
+                    "ln({y}): {c} vs {d}"
+                );
+            }
+        }
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert_eq!(ln(1.0), 0.0);
+        assert_eq!(ln(0.0), f64::NEG_INFINITY);
+        assert_eq!(exp_neg(800.0), 0.0);
+        assert!((ln(5e-324) - (5e-324f64).ln()).abs() < 1e-12);
     }
 
     #[test]

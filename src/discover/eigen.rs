@@ -250,7 +250,7 @@ fn ritz_pairs(
         let r = lx
             .iter()
             .zip(&x)
-            .map(|(a, b)| (a - theta * b).powi(2))
+            .map(|(a, b)| (a - theta * b) * (a - theta * b))
             .sum::<f64>()
             .sqrt();
         if r > RESIDUAL {
@@ -268,7 +268,7 @@ pub fn residual(lap: &Laplacian, value: f64, x: &[f64]) -> f64 {
     lap.apply(x, &mut lx);
     lx.iter()
         .zip(x)
-        .map(|(a, b)| (a - value * b).powi(2))
+        .map(|(a, b)| (a - value * b) * (a - value * b))
         .sum::<f64>()
         .sqrt()
 }

@@ -87,7 +87,7 @@ pub const DISCOVER_KEYS: &[crate::schema::Key] = &[
     crate::schema::Key::new(
         "k",
         crate::schema::Int::between(1, MAX_K as u64).shape(),
-        "Subgoals wanted (visits, diverse density, betweenness: at most this many), eigenvectors (eigenoptions: 2k options) or rounds (covering: up to 2k options); at most 30 for the last two.",
+        "Subgoals (visits, diverse density, betweenness: at most k), eigenvectors (eigenoptions: 2k options) or rounds (covering: up to 2k options; both at most 30).",
     ),
     crate::schema::Key::new(
         "initiation",
