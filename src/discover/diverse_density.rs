@@ -211,8 +211,8 @@ impl LogDd<'_> {
 }
 
 /// ln 2, split so that n · LN2_HI is exact for |n| < 2¹¹ (fdlibm's constants).
-const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 
 /// e^(−x) for x ≥ 0 (0 beyond 745, where it underflows), to about 1 ulp: x = n ln 2 + r
 /// with |r| ≤ ln 2 / 2, e^r by its Taylor series to r¹⁸/18! (error < 1e-17), then the
