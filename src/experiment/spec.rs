@@ -111,6 +111,9 @@ impl Experiment {
         WINDOW.check("window", self.window)?;
         OPTION_REWARD.check("option_reward", self.option_reward)?;
         RANDOM_SUBGOALS.check("random_subgoals", self.random_subgoals)?;
+        // Only the sets of builds with every stage read it (the page's module keeps the
+        // default and leaves the methods out).
+        #[cfg(feature = "all-stages")]
         self.discover.validate()?;
         let cap = self.agent.cap as u64;
         let reps = self.repetitions as u64;
