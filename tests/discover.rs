@@ -328,3 +328,58 @@ fn visit_subgoals_are_states_the_demonstrations_pass_most() {
         assert!(init.iter().any(|&b| b));
     }
 }
+
+#[test]
+fn bad_discover_requests_get_clear_errors() {
+    use options_playground::api;
+    let err = |req: &str| api::run("discover", req).unwrap_err().to_string();
+    assert!(err(r#####"{"preset": "four-rooms-wall"}"#####).contains("no \"method\""));
+    assert!(
+        err(r#####"{"preset": "four-rooms-wall", "method": "pagerank"}"#####)
+            .contains("unknown discovery method")
+    );
+    assert!(
+        err(r#####"{"preset": "four-rooms-wall", "method": "betweenness", "k": 0}"#####)
+            .contains("k = 0")
+    );
+    assert!(
+        err(r#####"{"preset": "four-rooms-wall", "method": "betweenness", "k": 61}"#####)
+            .contains("1..=60")
+    );
+    assert!(
+        err(r#####"{"preset": "four-rooms-wall", "method": "eigenoptions", "k": 31}"#####)
+            .contains("1..=30")
+    );
+    assert!(
+        err(r#####"{"map": ["G.", "##"], "method": "eigenoptions", "k": 2}"#####)
+            .contains("at most 1 non-trivial")
+    );
+    // One free cell besides the destination... walled in: nothing reaches it.
+    assert!(err(r#####"{"map": ["G#.", "###"], "method": "covering"}"#####).contains("walled in"));
+    // A world of two states has no betweenness maximum but the destination.
+    assert!(
+        err(r#####"{"map": ["G.", "##"], "method": "betweenness"}"#####)
+            .contains("found no subgoal")
+    );
+    let failed = r#####"{"map": ["G...", "####"], "method": "diverse-density",
+        "demonstrations": [{"states": [3], "actions": [3], "final_state": 2}]}"#####;
+    assert!(err(failed).contains("reaches the destination"));
+    assert!(err(
+        r#####"{"preset": "four-rooms-wall", "method": "visits", "dd": {"sigma": 0}}"#####
+    )
+    .contains("sigma"));
+    assert!(err(
+        r#####"{"preset": "four-rooms-wall", "method": "visits", "initiation": "all"}"#####
+    )
+    .contains("initiation"));
+    let set = api::run(
+        "experiment",
+        r#####"{"preset": "four-rooms-wall", "sets": ["A+X"], "repetitions": 1}"#####,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        set.contains("A+DD"),
+        "the error lists the discovery sets: {set}"
+    );
+}

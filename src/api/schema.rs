@@ -136,10 +136,7 @@ const CELLS: Shape = Shape::List(&Shape::Cell, None);
 #[cfg(not(feature = "all-stages"))]
 const SET: Shape = Shape::OneOf(&[Shape::Choice(SETS), Shape::Object(OptionSetKeys::NAME)]);
 #[cfg(feature = "all-stages")]
-const SET: Shape = Shape::OneOf(&[
-    Shape::Choice(ALL_SETS),
-    Shape::Object(OptionSetKeys::NAME),
-]);
+const SET: Shape = Shape::OneOf(&[Shape::Choice(ALL_SETS), Shape::Object(OptionSetKeys::NAME)]);
 const REP: Shape = Int::between(0, u32::MAX as u64).shape();
 const DEMONSTRATION: Shape = Shape::Object(DemonstrationKeys::NAME);
 

@@ -163,7 +163,9 @@ pub fn lanczos_smallest(lap: &Laplacian, k: usize) -> Result<Eigenpairs> {
     let mut rng = Rng::new(0x1a2c_2005);
     let mut basis: Vec<Vec<f64>> = Vec::new();
     let (mut alpha, mut beta) = (Vec::<f64>::new(), Vec::<f64>::new());
-    let mut v = fresh_vector(n, &basis, &mut rng).expect("n ≥ 1");
+    let mut v = fresh_vector(n, &basis, &mut rng).ok_or_else(|| {
+        Error::InvalidRequest("the Lanczos eigensolver found no start vector".into())
+    })?;
     let mut w = vec![0.0; n];
     // Converged Ritz pairs are eigenpairs but need not be the smallest: an eigenvector
     // the Krylov space has hardly met yet leaves a gap. Waiting until 2k + 10 pairs have
