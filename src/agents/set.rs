@@ -118,7 +118,9 @@ impl SetSpec {
                 "a custom option set needs a name of 1 to 64 bytes".into(),
             ));
         }
-        if SET_NAMES.contains(&name) || DISCOVERED_SET_NAMES.contains(&name) {
+        if SET_NAMES.contains(&name)
+            || (cfg!(feature = "all-stages") && DISCOVERED_SET_NAMES.contains(&name))
+        {
             return Err(Error::InvalidRequest(format!(
                 "custom option set name {name:?} is taken by a built-in set; pick another"
             )));

@@ -369,18 +369,28 @@ impl<'a> Runner<'a> {
             Subgoals::Learned => goals.learned.clone(),
             Subgoals::Random => goals.random.clone(),
             Subgoals::Custom(g) => g.clone(),
-            Subgoals::Discovered(Method::Visits) => goals
-                .visits
-                .as_ref()
-                .map_or(Vec::new(), |p| p.subgoals.clone()),
-            Subgoals::Discovered(Method::DiverseDensity) => goals
-                .diverse_density
-                .as_ref()
-                .map_or(Vec::new(), |p| p.subgoals.clone()),
-            Subgoals::Discovered(_) => self.fixed[i]
-                .as_ref()
-                .map_or(Vec::new(), |t| t.subgoals().to_vec()),
+            Subgoals::Discovered(_) => match self.pick_of(i, goals) {
+                Some(p) => p.subgoals.clone(),
+                None => self.fixed[i]
+                    .as_ref()
+                    .map_or(Vec::new(), |t| t.subgoals().to_vec()),
+            },
         }
+    }
+
+    /// The repetition's pick of set `i` when it is V or DD (or their unions with A).
+    #[cfg(feature = "all-stages")]
+    fn pick_of<'g>(&self, i: usize, goals: &'g RepSubgoals) -> Option<&'g Picked> {
+        match self.exp.sets[i].subgoals {
+            Subgoals::Discovered(Method::Visits) => goals.visits.as_ref(),
+            Subgoals::Discovered(Method::DiverseDensity) => goals.diverse_density.as_ref(),
+            _ => None,
+        }
+    }
+
+    #[cfg(not(feature = "all-stages"))]
+    fn pick_of<'g>(&self, _: usize, _: &'g RepSubgoals) -> Option<&'g Picked> {
+        None
     }
 
     /// Set `i`'s tables in a repetition (built now for L and R, shared otherwise).
@@ -398,12 +408,7 @@ impl<'a> Runner<'a> {
                 set.name
             )));
         }
-        let picked = match set.subgoals {
-            Subgoals::Discovered(Method::Visits) => goals.visits.as_ref(),
-            Subgoals::Discovered(Method::DiverseDensity) => goals.diverse_density.as_ref(),
-            _ => None,
-        };
-        let opts = match picked {
+        let opts = match self.pick_of(i, goals) {
             Some(p) => self.picked_options(p)?,
             None => self.options(&subgoals)?,
         };
