@@ -383,3 +383,45 @@ fn bad_discover_requests_get_clear_errors() {
         "the error lists the discovery sets: {set}"
     );
 }
+
+/// On a corridor with deterministic moves the first eigenvector is the closed form
+/// x(i) ∝ √d_i cos(πi/(n−1)) (see above), largest one cell in from each end (the √d
+/// factor); +x and −x climb to opposite ends. Each option must walk towards its
+/// vector's maximum from everywhere and stop exactly there (and at G).
+#[test]
+fn corridor_eigenoptions_walk_to_their_eigenvectors_maxima() {
+    let n = 9;
+    let mut top = "G".to_string() + &".".repeat(n - 1);
+    top.push('\n');
+    let grid = Grid::from_ascii(&(top + &"#".repeat(n))).unwrap();
+    let dynamics = Dynamics {
+        p_intended: 1.0,
+        ..Dynamics::default()
+    };
+    let mdp = Mdp::new(&grid, dynamics).unwrap();
+    let eo = eigenoptions::eigenoptions(&mdp, 1).unwrap();
+    let closed: Vec<f64> = (0..n)
+        .map(|i| {
+            let d: f64 = if i == 0 || i == n - 1 { 1.0 } else { 2.0 };
+            d.sqrt() * (std::f64::consts::PI * i as f64 / (n - 1) as f64).cos()
+        })
+        .collect();
+    for (o, sign) in eo.options.iter().zip([1.0, -1.0]) {
+        let v: Vec<f64> = eo.vectors[0].iter().map(|x| sign * x.unwrap()).collect();
+        // The solver's vector is ± the closed form.
+        let dot: f64 = v.iter().zip(&closed).map(|(a, b)| a * b).sum();
+        let norm: f64 = closed.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((dot.abs() / norm - 1.0).abs() < 1e-10);
+        let top = (0..n).fold(0, |b, i| if v[i] > v[b] { i } else { b });
+        for s in 0..n {
+            let id = StateId(s as u32);
+            if s == 0 || s == top {
+                assert!(o.terminates(id), "terminates at {s} (top {top})");
+            } else {
+                // E left of the top, W right of it.
+                let towards = if s < top { 2 } else { 3 };
+                assert_eq!(o.policy[s], towards, "state {s}, top {top}");
+            }
+        }
+    }
+}
