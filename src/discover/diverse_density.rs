@@ -32,7 +32,7 @@
 //!   evenly over the rounds (round i gets negatives ⌊i·m/n⌋..⌊(i+1)·m/n⌋).
 //! - Peaks and the running-average filter: after each round the peak is the state of
 //!   largest DD (ties: lowest id; never the destination); every state's running
-//!   average is ρ ← λρ + [peak], λ = [`DdParams::lambda`]. The paper then keeps the
+//!   average is ρ ← λρ + \[peak\], λ = [`DdParams::lambda`]. The paper then keeps the
 //!   concepts whose ρ passes a threshold; here the k of largest ρ with ρ > 0 (ties:
 //!   larger final DD, then lowest id), so there are at most as many subgoals as rounds
 //!   that found distinct peaks, possibly fewer than k.

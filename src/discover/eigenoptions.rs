@@ -4,9 +4,9 @@
 //! For each of the k smallest non-trivial eigenvectors e of the normalized Laplacian
 //! of the transition graph ([`super::graph`], [`super::eigen`]), and for each of its
 //! signs (±e, the paper's "both directions"), one option: the optimal policy of the
-//! eigenpurpose r(s, s′) = e[s′] − e[s] with a terminate action of value 0,
+//! eigenpurpose r(s, s′) = e\[s′\] − e\[s\] with a terminate action of value 0,
 //!
-//! Q(s, a) = Σ_{s′} T(s, a, s′) (e[s′] − e[s] + γ V(s′)),  V(s) = max(0, max_a Q(s, a)),
+//! Q(s, a) = Σ_{s′} T(s, a, s′) (e\[s′\] − e\[s\] + γ V(s′)),  V(s) = max(0, max_a Q(s, a)),
 //!
 //! by value iteration under the world's own transitions T and discount γ, V = 0 at the
 //! destination (the episode ends there). The option acts where some action has

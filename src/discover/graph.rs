@@ -17,7 +17,7 @@
 //! Normalized Laplacian (Chung 1997; Machado et al. 2017 §3):
 //! L = I − D^{-1/2} A D^{-1/2}, A the 0/1 adjacency, D its degrees. A vertex of degree
 //! 0 (a world of one state) has L_ii = 1 and no other entry. Complexity: building
-//! O(S), [`Graph::laplacian_dense`] O(S²) memory, [`Graph::laplacian_apply`] O(E).
+//! O(S), [`Graph::laplacian_dense`] O(S²) memory, [`Laplacian::apply`] O(E).
 
 use crate::demos::start_states;
 use crate::error::{Error, Result};
