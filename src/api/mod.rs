@@ -14,6 +14,8 @@
 //! stage reads exactly the keys described.
 
 mod claims;
+#[cfg(feature = "all-stages")]
+mod discover;
 mod experiment;
 mod files;
 mod options;
@@ -81,6 +83,8 @@ pub const STAGES: &[&str] = &[
     #[cfg(feature = "all-stages")]
     "dbscan",
     "learn-options",
+    #[cfg(feature = "all-stages")]
+    "discover",
     "train",
     #[cfg(feature = "all-stages")]
     "experiment",
@@ -268,6 +272,8 @@ fn dispatch(stage: &str, req: Map<String, Value>, kept: &mut KeptBank) -> Result
         #[cfg(feature = "all-stages")]
         "dbscan" => options::dbscan_stage(req),
         "learn-options" => options::learn_stage(req, kept),
+        #[cfg(feature = "all-stages")]
+        "discover" => discover::discover_stage(req),
         "train" => train::train_stage(req, kept),
         "experiment-slice" => experiment::slice_stage(req, kept),
         "experiment-merge" => experiment::merge_stage(req),

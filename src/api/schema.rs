@@ -56,6 +56,36 @@ pub const SETS: &[(&str, &str)] = &[
     ("A+R", "The primitives and the random options."),
 ];
 
+/// [`SETS`] and then the sets of the option-discovery methods (names:
+/// [`crate::agents::DISCOVERED_SET_NAMES`]; builds with every stage only; parameters:
+/// the request's `discover`). The first seven are [`SETS`] (tested).
+#[cfg(feature = "all-stages")]
+pub const ALL_SETS: &[(&str, &str)] = &[
+    ("A", "The four primitive actions only (§4.2)."),
+    ("H", "The options of the hand-made subgoals H only (§4.2)."),
+    (
+        "L",
+        "The options of the subgoals learned from the repetition's demonstrations only (§3).",
+    ),
+    (
+        "R",
+        "The options of random_subgoals random states only, drawn afresh in every repetition.",
+    ),
+    ("A+H", "The primitives and the options of H (§4.2)."),
+    ("A+L", "The primitives and the learned options (§4.2)."),
+    ("A+R", "The primitives and the random options."),
+    ("V", "Options to the states the repetition's demonstrations visit most (Stolle & Precup 2002)."),
+    ("A+V", "The primitives and V."),
+    ("DD", "Options to the peaks of diverse density of the repetition's demonstrations (McGovern & Barto 2001)."),
+    ("A+DD", "The primitives and DD."),
+    ("B", "Options to the local maxima of betweenness (Simsek & Barto 2009), the same in every repetition."),
+    ("A+B", "The primitives and B."),
+    ("E", "Eigenoptions (Machado et al. 2017): 2k options climbing Laplacian eigenvectors, the same in every repetition."),
+    ("A+E", "The primitives and E."),
+    ("C", "Covering options (Jinnai et al. 2019) as subgoal options, the same in every repetition."),
+    ("A+C", "The primitives and C."),
+];
+
 /// The scales of the paper's runs.
 pub const SCALES: &[(&str, &str)] = &[
     (
@@ -103,7 +133,10 @@ const SIDE: Shape = Int::between(MIN_SIDE as i64, MAX_SIDE as u64).shape();
 const ENTRY: Shape = DISTANCE.shape();
 const ROW: Shape = Shape::List(&ENTRY, None);
 const CELLS: Shape = Shape::List(&Shape::Cell, None);
+#[cfg(not(feature = "all-stages"))]
 const SET: Shape = Shape::OneOf(&[Shape::Choice(SETS), Shape::Object(OptionSetKeys::NAME)]);
+#[cfg(feature = "all-stages")]
+const SET: Shape = Shape::OneOf(&[Shape::Choice(ALL_SETS), Shape::Object(OptionSetKeys::NAME)]);
 const REP: Shape = Int::between(0, u32::MAX as u64).shape();
 const DEMONSTRATION: Shape = Shape::Object(DemonstrationKeys::NAME);
 
@@ -260,6 +293,12 @@ const RANDOM_SUBGOALS_KEY: Key = Key::new(
     RANDOM_SUBGOALS.shape(),
     "How many random subgoals the sets R and A+R have.",
 );
+#[cfg(feature = "all-stages")]
+const DISCOVER_KEY: Key = Key::new(
+    "discover",
+    Shape::Object(crate::discover::DiscoverParams::NAME),
+    "The option-discovery methods of the sets V, DD, B, E and C (and their unions with A).",
+);
 const THREADS_KEY: Key = Key::new(
     "threads",
     THREADS.shape(),
@@ -289,6 +328,8 @@ const TRAIN_KEYS: &[Key] = &[
     PLAN,
     OPTION_REWARD_KEY,
     RANDOM_SUBGOALS_KEY,
+    #[cfg(feature = "all-stages")]
+    DISCOVER_KEY,
     OPTIONS,
 ];
 
@@ -314,6 +355,8 @@ const EXPERIMENT_KEYS: &[Key] = &[
     PLAN,
     OPTION_REWARD_KEY,
     RANDOM_SUBGOALS_KEY,
+    #[cfg(feature = "all-stages")]
+    DISCOVER_KEY,
     OPTIONS,
     THREADS_KEY,
 ];
@@ -339,6 +382,24 @@ pub(super) fn stage_defaults() -> Value {
         ("threads", Value::from(u32::default())),
         ("scale", Value::from(SCALES[0].0)),
         ("reading", Value::from(READINGS[0].0)),
+        #[cfg(feature = "all-stages")]
+        ("k", Value::from(crate::discover::K_DEFAULT)),
+        #[cfg(feature = "all-stages")]
+        ("initiation", Value::from(crate::discover::INITIATIONS[0].0)),
+        #[cfg(feature = "all-stages")]
+        (
+            "dd",
+            of(serde_json::to_value(
+                crate::discover::diverse_density::DdParams::default(),
+            )),
+        ),
+        #[cfg(feature = "all-stages")]
+        (
+            "discover",
+            of(serde_json::to_value(
+                crate::discover::DiscoverParams::default(),
+            )),
+        ),
     ])
 }
 
@@ -404,6 +465,27 @@ const PAPER_KEYS: &[Key] = &[
     CHANGE,
 ];
 
+/// The `discover` stage's method.
+#[cfg(feature = "all-stages")]
+const METHOD_KEY: Key = Key::required(
+    "method",
+    Shape::Choice(super::discover::METHODS),
+    "The option-discovery method.",
+);
+
+/// The keys of a `discover` request after the method's parameters.
+#[cfg(feature = "all-stages")]
+const DISCOVER_STAGE_KEYS: &[Key] = &[
+    Key::new(
+        "demonstrations",
+        Shape::List(&DEMONSTRATION, None),
+        "Visits and diverse-density: the demonstrations to read; without them, plan and demos generate them with the request seed.",
+    ),
+    PLAN,
+    DEMOS,
+    OPTION_REWARD_KEY,
+];
+
 /// The keys of `stage`'s request, in the order the docs list them, as tables.
 fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
     Some(match stage {
@@ -413,6 +495,13 @@ fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
         "segment" => vec![WORLD_KEYS, SEGMENT_KEYS],
         "dbscan" => vec![DBSCAN_KEYS],
         "learn-options" => vec![WORLD_KEYS, LEARN_STAGE_KEYS],
+        #[cfg(feature = "all-stages")]
+        "discover" => vec![
+            WORLD_KEYS,
+            &[METHOD_KEY],
+            crate::discover::DISCOVER_KEYS,
+            DISCOVER_STAGE_KEYS,
+        ],
         "train" => vec![WORLD_KEYS, TRAIN_KEYS],
         "experiment" => vec![WORLD_KEYS, EXPERIMENT_KEYS, FILE_KEYS],
         "experiment-slice" => vec![WORLD_KEYS, EXPERIMENT_KEYS, SLICE_KEYS],
@@ -453,6 +542,10 @@ fn stage_help(stage: &str) -> &'static str {
         "learn-options" => {
             "The whole of §3: demonstrations to learned subgoals, with the H and R baselines."
         }
+        #[cfg(feature = "all-stages")]
+        "discover" => {
+            "Options found another way (issue 20): visit frequency, diverse density, betweenness, eigenoptions or covering options."
+        }
         "train" => "One agent on one option set: repetition 0 of the same experiment (§2.2).",
         "experiment" => "Agents of several option sets over many repetitions: the curves of §4.2.",
         "experiment-slice" => "Some repetitions of an experiment, as exact integer sums to merge.",
@@ -480,6 +573,10 @@ pub(super) fn schema_stage(req: Map<String, Value>) -> Result<Value> {
         type_json::<Rewards>(),
         type_json::<DemonstrationKeys>(),
         type_json::<OptionSetKeys>(),
+        #[cfg(feature = "all-stages")]
+        type_json::<crate::discover::diverse_density::DdParams>(),
+        #[cfg(feature = "all-stages")]
+        type_json::<crate::discover::DiscoverParams>(),
     ] {
         types.insert(name.to_string(), t);
     }
@@ -544,6 +641,11 @@ mod tests {
             (
                 "learn-options",
                 json!({"plan": null, "demos": null}),
+                Some("the demonstration list is empty"),
+            ),
+            (
+                "discover",
+                json!({"method": "visits", "plan": null, "demos": null}),
                 Some("the demonstration list is empty"),
             ),
             (
@@ -632,6 +734,16 @@ mod tests {
         }
         assert_eq!(names(PRESETS), crate::grid::PRESET_NAMES.to_vec());
         assert_eq!(names(SETS), crate::agents::SET_NAMES.to_vec());
+        assert_eq!(&ALL_SETS[..SETS.len()], SETS);
+        assert_eq!(
+            names(&ALL_SETS[SETS.len()..]),
+            crate::agents::DISCOVERED_SET_NAMES.to_vec()
+        );
+        assert_eq!(
+            names(crate::discover::INITIATIONS),
+            ["precede", "reach"].to_vec()
+        );
+        assert_eq!(crate::discover::MAX_K, crate::agents::MAX_OPTIONS - 4);
         for (scale, _) in SCALES {
             let r = run("paper-setups", &json!({ "scale": scale }).to_string());
             assert!(r.is_ok(), "{scale}");

@@ -39,6 +39,7 @@ pub(super) fn train_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> R
         plan: take(&mut req, "plan")?,
         option_reward: take_opt(&mut req, "option_reward")?.unwrap_or(d.option_reward),
         random_subgoals: take_opt(&mut req, "random_subgoals")?.unwrap_or(d.random_subgoals),
+        discover: super::experiment::take_discover(&mut req)?,
         seed: world.seed,
     };
     let options = super::remove(&mut req, "options").unwrap_or(Value::Null);

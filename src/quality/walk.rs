@@ -2,7 +2,7 @@
 //! run it to its end under the world's noisy moves (see the module doc of
 //! [`quality`](super)).
 
-use crate::demos::sample_direction;
+use crate::mdp::sample_direction;
 use crate::mdp::{Action, Mdp, StateId};
 use crate::options::OptionDef;
 use crate::rng::Rng;
