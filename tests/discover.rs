@@ -425,3 +425,28 @@ fn corridor_eigenoptions_walk_to_their_eigenvectors_maxima() {
         }
     }
 }
+
+/// The `discover` stage with `quality`: the options measured without learning, exact
+/// where the world is small, with and without the primitives, and the primitives alone
+/// for comparison.
+#[test]
+fn discover_measures_the_options_quality_when_asked() {
+    use serde_json::Value;
+    let run = |req: &str| -> Value {
+        serde_json::from_str(&options_playground::api::run("discover", req).unwrap()).unwrap()
+    };
+    let plain = run(r#"{"preset": "four-rooms-wall", "method": "betweenness"}"#);
+    assert!(plain.get("quality").is_none());
+    let q = run(r#"{"preset": "four-rooms-wall", "method": "betweenness", "quality": true}"#);
+    let q = &q["quality"];
+    for key in ["with_primitives", "alone", "primitives_only"] {
+        assert_eq!(q[key]["decisions"]["exact"], true, "{key}");
+        assert_eq!(q[key]["cover_time"]["exact"], false, "{key}");
+    }
+    assert_eq!(q["with_primitives"]["options"], 4);
+    assert_eq!(q["with_primitives"]["unreachable_pairs"], 0);
+    assert!(q["alone"]["unreachable_pairs"].as_u64().unwrap() > 0);
+    // The same request, the same numbers (the cover walks are seeded).
+    let again = run(r#"{"preset": "four-rooms-wall", "method": "betweenness", "quality": true}"#);
+    assert_eq!(&again["quality"], q);
+}

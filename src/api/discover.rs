@@ -119,6 +119,7 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
     let demo_params: Option<DemoParams> = take_opt(&mut req, "demos")?;
     let c: f64 = take_opt(&mut req, "option_reward")?
         .unwrap_or(crate::experiment::Experiment::default().option_reward);
+    let quality: bool = take_opt(&mut req, "quality")?.unwrap_or(false);
     finish(req, "discover")?;
     let names = || METHODS.iter().map(|m| m.0).collect::<Vec<_>>().join(", ");
     let Some(method) = method else {
@@ -184,6 +185,9 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
                 "options".into(),
                 Value::Array(eo.options.iter().map(|o| option_json(mdp, o)).collect()),
             );
+            if quality {
+                out.insert("quality".into(), quality_json(mdp, &eo.options, w.seed)?);
+            }
             return Ok(Value::Object(out));
         }
         other => {
@@ -207,5 +211,18 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
         "options".into(),
         Value::Array(opts.iter().map(|o| option_json(mdp, o)).collect()),
     );
+    if quality {
+        out.insert("quality".into(), quality_json(mdp, &opts, w.seed)?);
+    }
     Ok(Value::Object(out))
+}
+
+/// The options' quality without learning ([`crate::quality`]): with the primitives
+/// (the set A+…) and without them.
+fn quality_json(mdp: &Mdp, opts: &[OptionDef], seed: u64) -> Result<Value> {
+    let params = crate::quality::QualityParams::default();
+    let with = crate::quality::assess(mdp, true, opts, &params, seed)?;
+    let without = crate::quality::assess(mdp, false, opts, &params, seed)?;
+    let primitives = crate::quality::assess(mdp, true, &[], &params, seed)?;
+    super::to_value(&json!({ "with_primitives": with, "alone": without, "primitives_only": primitives }))
 }

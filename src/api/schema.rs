@@ -383,6 +383,8 @@ pub(super) fn stage_defaults() -> Value {
         ("scale", Value::from(SCALES[0].0)),
         ("reading", Value::from(READINGS[0].0)),
         #[cfg(feature = "all-stages")]
+        ("quality", Value::from(false)),
+        #[cfg(feature = "all-stages")]
         ("k", Value::from(crate::discover::K_DEFAULT)),
         #[cfg(feature = "all-stages")]
         ("initiation", Value::from(crate::discover::INITIATIONS[0].0)),
@@ -484,6 +486,11 @@ const DISCOVER_STAGE_KEYS: &[Key] = &[
     PLAN,
     DEMOS,
     OPTION_REWARD_KEY,
+    Key::new(
+        "quality",
+        Shape::Bool,
+        "Also measure the options without learning (src/quality): expected decisions between states and cover time, with and without the primitives.",
+    ),
 ];
 
 /// The keys of `stage`'s request, in the order the docs list them, as tables.
