@@ -58,6 +58,13 @@ grep -q '^## strict: ' "$variants_out" && grep -q '^| strict | pond-0 |' "$varia
   || { echo "scripts/variants.mjs wrote no strict table or L contents" >&2; exit 1; }
 rm -f "$variants_out"
 
+step "the beyond-the-paper script still runs (scripts/beyond.mjs, quick scale)"
+beyond_out="$(mktemp)"
+node scripts/beyond.mjs --scale quick --out "$beyond_out"
+grep -q '^| A∪E | ' "$beyond_out" && [ "$(grep -c '^## Fig' "$beyond_out")" = 6 ] \
+  || { echo "scripts/beyond.mjs wrote no six tables with the method sets" >&2; exit 1; }
+rm -f "$beyond_out"
+
 if [ -d tests/js ]; then
   step "page unit tests (node:test)"
   node --test tests/js/
