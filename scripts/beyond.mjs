@@ -22,7 +22,13 @@ const bin = arg('--bin', 'target/release/options-playground');
 const threads = Number(arg('--threads', String(cpus().length)));
 if (!['quick', 'full'].includes(scale)) { console.error('--scale is quick or full'); process.exit(2); }
 
-const run = (stage, request) => JSON.parse(execFileSync(bin, [stage, '-'], { input: JSON.stringify(request), maxBuffer: 1 << 30 }).toString());
+const run = (stage, request) => {
+  try {
+    return JSON.parse(execFileSync(bin, [stage, '-'], { input: JSON.stringify(request), maxBuffer: 1 << 30, stdio: ['pipe', 'pipe', 'pipe'] }).toString());
+  } catch (e) {
+    throw new Error(e.stderr?.toString().trim() || e.message);
+  }
+};
 
 export const METHODS = [
   ['V', 'visits'], ['DD', 'diverse-density'], ['B', 'betweenness'], ['E', 'eigenoptions'], ['C', 'covering'],
@@ -36,7 +42,21 @@ const t0 = Date.now();
 for (const setup of setups) {
   const request = { ...setup.request, sets: SETS, threads };
   const t = Date.now();
-  const result = run('experiment', request);
+  // A set without the primitives whose method finds nothing in some run's
+  // demonstrations cannot run there (as L could not): it is left out, and said so.
+  const empty = [];
+  let result;
+  for (;;) {
+    try {
+      result = run('experiment', request);
+      break;
+    } catch (e) {
+      const m = /option set (\S+) is empty in a repetition/.exec(e.message);
+      if (!m) throw e;
+      empty.push(m[1]);
+      request.sets = request.sets.filter((x) => x !== m[1]);
+    }
+  }
   const seconds = ((Date.now() - t) / 1000).toFixed(0);
   // Quality without learning of the world-fixed methods' options (B, E, C; H too).
   const world = { preset: request.preset, destination: request.destination, seed: request.seed };
@@ -52,6 +72,7 @@ for (const setup of setups) {
     const m = s.summary;
     lines.push(`| ${s.name.replace('+', '∪')} | ${fmt(m.all)} | ${fmt(m.last)} | ${fmt(100 * m.capped_fraction, 2)} % | ${quality[s.name] !== undefined ? fmt(quality[s.name], 0) : ''} |`);
   }
+  for (const name of empty) lines.push(`| ${name} | (left out: its method found no subgoal in some run's demonstrations) | | | |`);
   lines.push('');
   console.error(`${setup.id}: ${seconds} s`);
 }

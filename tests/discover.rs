@@ -450,3 +450,32 @@ fn discover_measures_the_options_quality_when_asked() {
     let again = run(r#"{"preset": "four-rooms-wall", "method": "betweenness", "quality": true}"#);
     assert_eq!(&again["quality"], q);
 }
+
+/// A demonstration-based method that finds nothing in a repetition leaves its set empty
+/// there, as L can be: with the primitives the set runs on them alone; without, the
+/// experiment is refused with what happened and what to do.
+#[test]
+fn a_method_finding_nothing_in_a_repetition_empties_its_set_there() {
+    // Every state is within diverse density's static filter (2 moves) of the
+    // destination: no state can be a peak.
+    let map = "[\"####\", \"#G.#\", \"#..#\", \"####\"]";
+    let world = format!("\"map\": {map}, \"repetitions\": 2, \"agent\": {{\"episodes\": 5}}");
+    let run = |sets: &str| {
+        options_playground::api::run("experiment", &format!("{{{world}, \"sets\": {sets}}}"))
+    };
+    let out: serde_json::Value = serde_json::from_str(&run(r#"["A+DD"]"#).unwrap()).unwrap();
+    assert_eq!(out["sets"][0]["summary"]["mean_subgoals"], 0.0);
+    let e = run(r#"["DD"]"#).unwrap_err().message();
+    assert!(
+        e.contains("option set DD is empty in a repetition") && e.contains("A+DD"),
+        "{e}"
+    );
+    // The discover stage, asked directly, says the method found nothing.
+    let e = options_playground::api::run(
+        "discover",
+        &format!("{{\"map\": {map}, \"method\": \"diverse-density\"}}"),
+    )
+    .unwrap_err()
+    .message();
+    assert!(e.contains("diverse density found no subgoal"), "{e}");
+}

@@ -140,9 +140,10 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
             let demos = demonstrations(&w, given, &plan, demo_params)?;
             out.insert("demonstrations".into(), demos_json(mdp, &demos));
             if method == "visits" {
-                visits::subgoals(mdp, &demos, k, initiation)?
+                visits::subgoals(mdp, &demos, k, initiation)?.require("visit frequency")?
             } else {
                 diverse_density::subgoals(mdp, &demos, k, &dd, w.seed)?
+                    .require("diverse density")?
             }
         }
         "betweenness" => betweenness::subgoals(mdp, k)?,
@@ -224,5 +225,7 @@ fn quality_json(mdp: &Mdp, opts: &[OptionDef], seed: u64) -> Result<Value> {
     let with = crate::quality::assess(mdp, true, opts, &params, seed)?;
     let without = crate::quality::assess(mdp, false, opts, &params, seed)?;
     let primitives = crate::quality::assess(mdp, true, &[], &params, seed)?;
-    super::to_value(&json!({ "with_primitives": with, "alone": without, "primitives_only": primitives }))
+    super::to_value(
+        &json!({ "with_primitives": with, "alone": without, "primitives_only": primitives }),
+    )
 }

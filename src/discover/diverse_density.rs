@@ -348,7 +348,7 @@ pub fn subgoals(
             .then(a.cmp(b))
     });
     ranked.truncate(k);
-    Picked::new(ranked, dd.log, "diverse density")
+    Ok(Picked::of(ranked, dd.log))
 }
 
 #[cfg(test)]

@@ -135,17 +135,29 @@ pub struct Picked {
 impl Picked {
     /// A pick without initiation restrictions; refused when `subgoals` is empty.
     pub fn new(subgoals: Vec<StateId>, score: Vec<f64>, method: &str) -> Result<Picked> {
-        if subgoals.is_empty() {
+        Picked::of(subgoals, score).require(method)
+    }
+
+    /// A pick without initiation restrictions, possibly empty (a method reading one
+    /// repetition's demonstrations may find nothing in them: its set is then empty in
+    /// that repetition, as L can be).
+    pub fn of(subgoals: Vec<StateId>, score: Vec<f64>) -> Picked {
+        let initiation = vec![None; subgoals.len()];
+        Picked {
+            subgoals,
+            score,
+            initiation,
+        }
+    }
+
+    /// The pick, refused when it is empty.
+    pub fn require(self, method: &str) -> Result<Picked> {
+        if self.subgoals.is_empty() {
             return Err(Error::InvalidRequest(format!(
                 "{method} found no subgoal in this world (a subgoal cannot be the destination)"
             )));
         }
-        let initiation = vec![None; subgoals.len()];
-        Ok(Picked {
-            subgoals,
-            score,
-            initiation,
-        })
+        Ok(self)
     }
 
     /// The subgoals' options: each built like H's ([`build_options`]), then, where an

@@ -90,7 +90,7 @@ pub fn subgoals(
         .map(StateId)
         .filter(|&s| score[s.idx()] > 0.0 && s != dest);
     let goals = top_k(visited, &score, k);
-    let mut picked = Picked::new(goals, score, "visit frequency")?;
+    let mut picked = Picked::of(goals, score);
     if initiation == Initiation::Precede {
         picked.initiation = picked
             .subgoals

@@ -408,10 +408,15 @@ impl<'a> Runner<'a> {
         let subgoals = self.subgoals_of(i, goals);
         let set = &self.exp.sets[i];
         if subgoals.is_empty() && !set.primitives {
+            let why = match set.subgoals {
+                Subgoals::Learned => {
+                    "the learner chose no subgoals (with options.noise = \"drop\" every \
+                     candidate may be noise); add the primitives (e.g. \"A+L\") or keep noise points"
+                }
+                _ => "its method found no subgoal in that repetition's demonstrations; add the primitives (e.g. \"A+DD\")",
+            };
             return Err(Error::InvalidRequest(format!(
-                "option set {} is empty in a repetition: the learner chose no subgoals \
-                 (with options.noise = \"drop\" every candidate may be noise); add the \
-                 primitives (e.g. \"A+L\") or keep noise points",
+                "option set {} is empty in a repetition: {why}",
                 set.name
             )));
         }
