@@ -12,7 +12,7 @@
 //
 // quick: 20 runs × 300 episodes (seconds); full: the paper's 200 × 3000.
 import { execFileSync } from 'node:child_process';
-import { writeFileSync } from 'node:fs';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
 
 const arg = (name, dflt) => { const i = process.argv.indexOf(name); return i > 0 ? process.argv[i + 1] : dflt; };
@@ -84,5 +84,7 @@ const head = [
   '(the same as L\'s); B, E and C are the same in every run. Lower is better. The last column is the options\' quality without any learning',
   '(`discover` with `quality`: the mean over pairs of states of the expected decisions of a uniformly random walk over the set, exact here).', '',
 ];
-const text = [...head, ...lines].join('\n');
+// The reading of the numbers is written by hand: kept from the file being replaced.
+const kept = out && existsSync(out) ? /\n(## What it shows\n[\s\S]*?)(?=\n## Fig|$)/.exec(readFileSync(out, 'utf8'))?.[1] : null;
+const text = [...head, ...(kept ? [kept.trimEnd(), ''] : []), ...lines].join('\n');
 if (out) writeFileSync(out, text + '\n'); else process.stdout.write(text + '\n');
