@@ -157,9 +157,13 @@ mod tests {
     }
 
     #[test]
-    fn no_visited_state_is_an_error_and_k_is_bounded() {
+    fn no_visited_state_is_an_empty_pick_and_k_is_bounded() {
         let m = corridor();
-        assert!(subgoals(&m, &[], 2, Initiation::Reach).is_err());
+        // Nothing visited: an empty pick (the experiment's set is empty in that run;
+        // the discover stage refuses it, tests/discover.rs).
+        let none = subgoals(&m, &[], 2, Initiation::Reach).unwrap();
+        assert!(none.subgoals.is_empty());
+        assert!(none.require("visit frequency").is_err());
         assert!(subgoals(&m, &[walk(&[4], 5)], 0, Initiation::Reach).is_err());
         assert!(subgoals(&m, &[walk(&[4], 5)], 61, Initiation::Reach).is_err());
     }
