@@ -68,3 +68,20 @@ for (const set of ['A', 'A+H', 'A+L', 'H']) {
   }
   console.log(`| ${set} | ${(best / 1e6).toFixed(1)} |`);
 }
+
+// The option-discovery methods (issue 20): the whole `discover` stage (its request read,
+// demonstrations drawn for visits and diverse density, the options built, the JSON
+// written), k = 4, as the CLI and a page would call it.
+console.log('');
+console.log('| discover, k = 4 | world | wasm ms |');
+console.log('|---|---|---:|');
+const methods = ['visits', 'diverse-density', 'betweenness', 'eigenoptions', 'covering'];
+const discoverWorlds = [['four-rooms-pond', { preset: 'four-rooms-pond' }]];
+if (big) discoverWorlds.push(['open 64²', { preset: 'open-room', size: [64, 64] }]);
+for (const [name, world] of discoverWorlds) {
+  for (const method of methods) {
+    const req = JSON.stringify({ ...world, method });
+    const ms = time(name === 'open 64²' ? 3000 : 300, (r) => { for (let i = 0; i < r; i++) wasm.run('discover', req); });
+    console.log(`| ${method} | ${name} | ${ms.toFixed(name === 'open 64²' ? 0 : 2)} |`);
+  }
+}

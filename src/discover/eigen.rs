@@ -7,8 +7,11 @@
 //!   FMA, no BLAS), each correctly rounded by IEEE 754 on every platform, in a fixed
 //!   order, so native and wasm get the same bits (the cross test checks it).
 //! - Above: Lanczos with full reorthogonalisation (Golub & Van Loan §10.1; every new
-//!   vector is orthogonalised twice against all earlier ones, "twice is enough"),
-//!   started from a fixed pseudo-random vector; the Ritz pairs of the tridiagonal (by
+//!   vector is orthogonalised twice against all earlier ones, "twice is enough") on the
+//!   filtered operator −(I − L/2)^q (`filter_degree`: same eigenvectors, the
+//!   smallest eigenvalues of L mapped far apart from the rest), started from a fixed
+//!   pseudo-random vector; each Ritz vector's eigenvalue is its Rayleigh quotient with
+//!   L. The Ritz pairs of the tridiagonal (by
 //!   the dense solver) are accepted once the 2k + 10 smallest (not only the k wanted)
 //!   have a true residual ‖Lx − λx‖ ≤ [`RESIDUAL`] (a converged pair is an eigenpair,
 //!   but not necessarily one of the smallest until the Krylov space has met them all). An invariant subspace found early (β = 0: a
@@ -167,13 +170,14 @@ pub fn lanczos_smallest(lap: &Laplacian, k: usize) -> Result<Eigenpairs> {
         Error::InvalidRequest("the Lanczos eigensolver found no start vector".into())
     })?;
     let mut w = vec![0.0; n];
+    let mut tmp = vec![0.0; n];
     // Converged Ritz pairs are eigenpairs but need not be the smallest: an eigenvector
     // the Krylov space has hardly met yet leaves a gap. Waiting until 2k + 10 pairs have
     // converged gives the smaller ones that time.
     let guard = (2 * k + 10).min(n);
     let mut next_check = (2 * guard + 20).min(n);
     loop {
-        lap.apply(&v, &mut w);
+        filter(lap, &v, &mut w, &mut tmp);
         let a = dot(&w, &v);
         basis.push(v.clone());
         orthogonalise(&mut w, &basis);
@@ -212,6 +216,30 @@ pub fn lanczos_smallest(lap: &Laplacian, k: usize) -> Result<Eigenpairs> {
     }
 }
 
+/// The polynomial filter's degree q for a graph of `n` vertices: Lanczos runs on
+/// −(I − L/2)^q, whose smallest eigenvalues belong to L's smallest (λ ↦ −(1 − λ/2)^q
+/// is increasing on L's spectrum [0, 2]) and stand far apart from the rest, which the
+/// power squeezes towards 0: far fewer Lanczos steps (each with q matrix products,
+/// cheap next to the reorthogonalisation against every earlier vector; 64² open: 0.4 s
+/// instead of 3.9 s natively). The degree grows with the graph (n/128, at most 24) so
+/// that the 2k + 10 pairs the convergence test waits for are never squeezed below
+/// rounding, as they would be on a small graph whose whole spectrum they span.
+fn filter_degree(n: usize) -> usize {
+    (n / 128).clamp(1, 24)
+}
+
+/// w = −(I − L/2)^q v (`tmp`: scratch of the same length).
+fn filter(lap: &Laplacian, v: &[f64], w: &mut [f64], tmp: &mut [f64]) {
+    w.copy_from_slice(v);
+    for _ in 0..filter_degree(v.len()) {
+        lap.apply(w, tmp);
+        for (wi, li) in w.iter_mut().zip(tmp.iter()) {
+            *wi -= 0.5 * li;
+        }
+    }
+    w.iter_mut().for_each(|x| *x = -*x);
+}
+
 /// The `k` smallest Ritz pairs of the Lanczos basis, if every one has a true residual
 /// within [`RESIDUAL`].
 fn ritz_pairs(
@@ -240,7 +268,7 @@ fn ritz_pairs(
         vectors: Vec::with_capacity(k),
     };
     let mut lx = vec![0.0; n];
-    for (theta, y) in small.values.iter().zip(&small.vectors) {
+    for y in &small.vectors {
         let mut x = vec![0.0; n];
         for (q, &c) in basis.iter().zip(y) {
             for (xi, qi) in x.iter_mut().zip(q) {
@@ -249,6 +277,9 @@ fn ritz_pairs(
         }
         fix_sign(&mut x);
         lap.apply(&x, &mut lx);
+        // The Ritz value belongs to the filtered operator: L's eigenvalue is the
+        // Rayleigh quotient (x has unit norm).
+        let theta = &dot(&x, &lx);
         let r = lx
             .iter()
             .zip(&x)
@@ -261,7 +292,12 @@ fn ritz_pairs(
         out.values.push(*theta);
         out.vectors.push(x);
     }
-    Ok(Some(out))
+    // Ascending by L's eigenvalue (the filter keeps the order, but Rayleigh quotients of
+    // a multiple eigenvalue differ in their last bits).
+    let mut pairs: Vec<(f64, Vec<f64>)> = out.values.into_iter().zip(out.vectors).collect();
+    crate::sort::sort_by(&mut pairs, |a, b| a.0.total_cmp(&b.0));
+    let (values, vectors) = pairs.into_iter().unzip();
+    Ok(Some(Eigenpairs { values, vectors }))
 }
 
 /// ‖Lx − λx‖ for a pair (for tests and callers that want to see it).

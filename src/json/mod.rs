@@ -4,7 +4,7 @@
 //! with two differences that are the reason it exists:
 //! - an object that gives a key twice is refused, naming the key and its object
 //!   (serde_json keeps the last value silently);
-//! - every number reads as the double nearest to what was written ([`decimal`]), with
+//! - every number reads as the double nearest to what was written (`decimal.rs`), with
 //!   no float-parsing tables: the page's module is smaller than with serde_json's own
 //!   reader and its `float_roundtrip` feature.
 //!

@@ -25,7 +25,7 @@ const PER_TARGET_MAX_STATES: usize = 128;
 /// The mean over ordered pairs (s, g), s ≠ g, of the expected decisions from s until a
 /// decision ends in g, among the pairs where that is finite, and how many pairs it is
 /// not; `None` when the chain is reducible (a set without primitives) and the world
-/// has more than [`PER_TARGET_MAX_STATES`] states. `states`: the measured states.
+/// has more than `PER_TARGET_MAX_STATES` (128) states. `states`: the measured states.
 pub fn expected_decisions_exact(
     mdp: &Mdp,
     primitives: bool,
