@@ -78,7 +78,7 @@ struct Reader<'t> {
     depth: usize,
 }
 
-impl Reader<'_> {
+impl<'t> Reader<'t> {
     /// A syntax error at the byte the reader stopped at, placed as serde_json places
     /// it: the column of that byte (1-based), or of the last one at the end.
     fn error(&self, what: &str) -> ParseError {
@@ -164,22 +164,31 @@ impl Reader<'_> {
         }
         loop {
             out.push(self.value(&Place::Index(place, out.len()))?);
-            self.skip_ws();
-            match self.peek() {
-                Some(b',') => {
-                    self.at += 1;
-                    self.skip_ws();
-                    if self.peek() == Some(b']') {
-                        return Err(self.error("trailing comma"));
-                    }
-                }
-                Some(b']') => {
-                    self.at += 1;
-                    return Ok(Value::Array(out));
-                }
-                None => return Err(self.error("EOF while parsing a list")),
-                Some(_) => return Err(self.error("expected `,` or `]`")),
+            if !self.more(b']', "EOF while parsing a list", "expected `,` or `]`")? {
+                return Ok(Value::Array(out));
             }
+        }
+    }
+
+    /// After an element or a member: true at a comma (another follows), false at the
+    /// closing `close` (both consumed).
+    fn more(&mut self, close: u8, eof: &str, expected: &str) -> Result<bool, ParseError> {
+        self.skip_ws();
+        match self.peek() {
+            Some(b',') => {
+                self.at += 1;
+                self.skip_ws();
+                if self.peek() == Some(close) {
+                    return Err(self.error("trailing comma"));
+                }
+                Ok(true)
+            }
+            Some(c) if c == close => {
+                self.at += 1;
+                Ok(false)
+            }
+            None => Err(self.error(eof)),
+            Some(_) => Err(self.error(expected)),
         }
     }
 
@@ -215,21 +224,8 @@ impl Reader<'_> {
                 )));
             }
             out.insert(key, value);
-            self.skip_ws();
-            match self.peek() {
-                Some(b',') => {
-                    self.at += 1;
-                    self.skip_ws();
-                    if self.peek() == Some(b'}') {
-                        return Err(self.error("trailing comma"));
-                    }
-                }
-                Some(b'}') => {
-                    self.at += 1;
-                    return Ok(Value::Object(out));
-                }
-                None => return Err(self.error("EOF while parsing an object")),
-                Some(_) => return Err(self.error("expected `,` or `}`")),
+            if !self.more(b'}', "EOF while parsing an object", "expected `,` or `}`")? {
+                return Ok(Value::Object(out));
             }
         }
     }
@@ -347,16 +343,7 @@ impl Reader<'_> {
         let mut frac: &[u8] = &[];
         if self.peek() == Some(b'.') {
             self.at += 1;
-            let start = self.at;
-            self.digits();
-            if self.at == start {
-                return Err(self.error(if self.peek().is_none() {
-                    "EOF while parsing a value"
-                } else {
-                    "invalid number"
-                }));
-            }
-            frac = &self.text[start..self.at];
+            frac = self.required_digits()?;
         }
         let mut exp = 0i64;
         let has_exp = matches!(self.peek(), Some(b'e' | b'E'));
@@ -373,17 +360,8 @@ impl Reader<'_> {
                 }
                 _ => false,
             };
-            let start = self.at;
-            self.digits();
-            if self.at == start {
-                return Err(self.error(if self.peek().is_none() {
-                    "EOF while parsing a value"
-                } else {
-                    "invalid number"
-                }));
-            }
             // Saturates: beyond ±10^6 every nonzero number is out of range or 0.
-            for &d in &self.text[start..self.at] {
+            for &d in self.required_digits()? {
                 exp = (exp * 10 + i64::from(d - b'0')).min(1_000_000);
             }
             if exp_negative {
@@ -400,6 +378,20 @@ impl Reader<'_> {
             Some(x) => Ok(Number::from_f64(x).map_or(Value::Null, Value::Number)),
             None => Err(self.error_after("number out of range")),
         }
+    }
+
+    /// One or more digits (a fraction's or an exponent's), as serde_json refuses none.
+    fn required_digits(&mut self) -> Result<&'t [u8], ParseError> {
+        let start = self.at;
+        self.digits();
+        if self.at == start {
+            return Err(self.error(if self.peek().is_none() {
+                "EOF while parsing a value"
+            } else {
+                "invalid number"
+            }));
+        }
+        Ok(&self.text[start..self.at])
     }
 
     fn digits(&mut self) {
