@@ -1,7 +1,7 @@
 // Big worlds: painting on 128×128 (the plan in its worker, the link's size), and the
 // goal solves of learn-options split over two and four workers giving the same bytes.
 //   node tests/e2e/big.mjs   (needs www/pkg: scripts/build-wasm.sh)
-import { harness, ui, cellCentre, drag, text, waitText, setParam } from './harness.mjs';
+import { harness, ui, waitText, resize, paintStroke128 } from './harness.mjs';
 
 const h = await harness('big');
 const { browser, base, check, step, metrics } = h;
@@ -11,17 +11,10 @@ const context = await browser.newContext({ viewport: { width: 1440, height: 1000
 const page = await openPage(context, base);
 h.page = page;
 
-await step('big grid: 128×128 stays responsive', async () => {
-  await page.fill('#size-w', '128');
-  await page.fill('#size-h', '128');
-  await page.click('#resize');
-  await waitText(page, 'plan-info', /128×128/);
-  const lt0 = await page.evaluate(() => window.__longtasks.length);
-  await page.click('label[title^="Paint walls"]');
-  await drag(page, [[20, 20], [20, 100], [90, 100]]);
-  await page.waitForTimeout(300);
-  const during = await page.evaluate((k) => window.__longtasks.slice(k).map((x) => x.d), lt0);
-  metrics.longestTaskPainting128Ms = Math.max(0, ...during);
+// (How long the main thread is busy while painting here: timing.mjs.)
+await step('big grid: 128×128 paints and plans in its worker', async () => {
+  await resize(page, 128, 128);
+  await paintStroke128(page);
   // The plan of the painted grid arrives from the plan worker.
   const info = await waitText(page, 'plan-info', /128×128.*converged.* in a worker$/, 20000);
   const walls = await page.evaluate(() => { const s = window.__playground.state; return s.cells[20 * 128 + 60]; });
@@ -31,7 +24,7 @@ await step('big grid: 128×128 stays responsive', async () => {
   await snap(page, 'grid-128', { fullPage: false });
   await page.click('#undo');
   await page.click('#undo');
-  return `longest task while painting ${metrics.longestTaskPainting128Ms.toFixed(0)} ms; link ${encoded.length} chars; ${info.replace(/^.*· value/, 'value')}`;
+  return `link ${encoded.length} chars; ${info.replace(/^.*· value/, 'value')}`;
 });
 
 await step('a 64×64 pond world: the goal solves split over two (and four) workers, the same bytes', async () => {

@@ -4,7 +4,7 @@
 //   node tests/e2e/first-use.mjs   (needs www/pkg: scripts/build-wasm.sh, and
 //                                   target/release/options-playground)
 import { existsSync } from 'node:fs';
-import { harness, ui, cellCentre, drag, text, waitText, setParam, native, firstDifference, nativeBin } from './harness.mjs';
+import { harness, ui, cellCentre, drag, text, waitText, setParam, chooseSets, native, firstDifference, nativeBin } from './harness.mjs';
 
 const h = await harness('first-use');
 const { browser, base, check, step, metrics } = h;
@@ -123,10 +123,7 @@ await step('learn options and see the subgoals drawn', async () => {
 
 let trained = null;
 await step('train a small experiment in workers: chart has data, progress 100 %', async () => {
-  await page.evaluate(() => {
-    for (const cb of document.querySelectorAll('input[data-multi=sets]')) cb.checked = ['A', 'A+H', 'A+L'].includes(cb.value);
-    document.querySelector('input[data-multi=sets]').dispatchEvent(new Event('change', { bubbles: true }));
-  });
+  await chooseSets(page, ['A', 'A+H', 'A+L']);
   await page.evaluate(() => document.querySelector('.multi').dispatchEvent(new Event('change')));
   await setParam(page, 'repetitions', 6);
   await setParam(page, 'episodes', 60);
@@ -319,10 +316,7 @@ await step('L shown: the agents use the subgoals the options card shows, beside 
   // Learn from the generated and the hand-drawn demonstrations, and train at once: the
   // requests must wait for those options rather than use stale ones.
   if (before.hand) await setParam(page, 'demo_use', 'both');
-  await page.evaluate(() => {
-    for (const cb of document.querySelectorAll('input[data-multi="sets"]')) cb.checked = ['A', 'L', 'A+L', 'L shown', 'A+L shown'].includes(cb.value);
-    document.querySelector('input[data-multi="sets"]').dispatchEvent(new Event('change', { bubbles: true }));
-  });
+  await chooseSets(page, ['A', 'L', 'A+L', 'L shown', 'A+L shown']);
   await page.selectOption('#agent-set', 'A+L shown');
   await page.click('#agent-train');
   await waitText(page, 'agent-info', /L = the options shown/, 60000);
@@ -350,10 +344,7 @@ await step('L shown: the agents use the subgoals the options card shows, beside 
   // The hover readout of the earlier curves does not outlive them.
   check(await page.$eval('#chart-tip', (e) => e.hidden), 'a stale hover readout is still on the chart');
   await snap(page, 'l-shown');
-  await page.evaluate((sets) => {
-    for (const cb of document.querySelectorAll('input[data-multi="sets"]')) cb.checked = sets.includes(cb.value);
-    document.querySelector('input[data-multi="sets"]').dispatchEvent(new Event('change', { bubbles: true }));
-  }, before.sets);
+  await chooseSets(page, before.sets);
   await setParam(page, 'demo_use', before.du);
   return `L shown = ${JSON.stringify(got.chosen)} from ${got.demos ?? '?'} demonstrations (${before.hand} hand-drawn); agent and experiment use it, beside L and A∪L`;
 }, { needs: ['train', 'experiment-slice', 'learn-options'] });

@@ -179,6 +179,20 @@ export const setParam = (p, name, value) => p.evaluate(([name, value]) => {
   el.dispatchEvent(new Event('change'));
 }, [name, value]);
 
+/** Resizes the world to w × h with the World card's fields and waits for its plan. */
+export async function resize(p, w, h) {
+  await p.fill('#size-w', String(w));
+  await p.fill('#size-h', String(h));
+  await p.click('#resize');
+  await waitText(p, 'plan-info', new RegExp(`${w}×${h}`));
+}
+
+/** One wall stroke across a 128×128 world: (20,20) → (20,100) → (90,100). */
+export async function paintStroke128(p) {
+  await p.click('label[title^="Paint walls"]');
+  await drag(p, [[20, 20], [20, 100], [90, 100]]);
+}
+
 /** Ticks the option sets `names` (and only them). */
 export const chooseSets = (p, names) => p.evaluate((names) => {
   for (const cb of document.querySelectorAll('input[data-multi="sets"]')) cb.checked = names.includes(cb.value);

@@ -5,7 +5,7 @@
 // test-output/e2e/timing/report.json. The bounds are generous (these machines are
 // shared and noisy): they catch a page that freezes, not one that is slow.
 //   node tests/e2e/timing.mjs   (needs www/pkg: scripts/build-wasm.sh)
-import { harness, drag, waitText, setParam, chooseSets } from './harness.mjs';
+import { harness, waitText, setParam, chooseSets, resize, paintStroke128 } from './harness.mjs';
 
 const h = await harness('timing');
 const { browser, base, check, step, metrics } = h;
@@ -82,13 +82,9 @@ await step('a 1 MB link is refused within 8 s', async () => {
 });
 
 await step('painting on 128×128: the longest main-thread task', async () => {
-  await page.fill('#size-w', '128');
-  await page.fill('#size-h', '128');
-  await page.click('#resize');
-  await waitText(page, 'plan-info', /128×128/);
+  await resize(page, 128, 128);
   const lt0 = await page.evaluate(() => window.__longtasks.length);
-  await page.click('label[title^="Paint walls"]');
-  await drag(page, [[20, 20], [20, 100], [90, 100]]);
+  await paintStroke128(page);
   await page.waitForTimeout(300);
   metrics.longestTaskPainting128Ms = await longest(page, lt0);
   await waitText(page, 'plan-info', /128×128.*converged/, 20000);
