@@ -47,6 +47,10 @@ fn cell(mdp: &Mdp, s: StateId) -> Value {
     json!([c.row, c.col])
 }
 
+fn cells(mdp: &Mdp, states: &[StateId]) -> Value {
+    Value::Array(states.iter().map(|&s| cell(mdp, s)).collect())
+}
+
 /// A number, or null where it is not finite (ln DD = −∞).
 fn num(x: f64) -> Value {
     if x.is_finite() {
@@ -135,30 +139,30 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
     let mdp = &w.mdp;
     let mut out = Map::new();
     out.insert("method".into(), json!(method));
-    let picked: Picked = match method.as_str() {
+    // The subgoal methods' pick: its subgoals and scores into the result, its options.
+    let picked = |out: &mut Map<String, Value>, p: Picked| -> Result<Vec<OptionDef>> {
+        out.insert("subgoals".into(), cells(mdp, &p.subgoals));
+        out.insert("scores".into(), scores_json(mdp, &p.score));
+        p.options(mdp, c, plan)
+    };
+    let opts = match method.as_str() {
         "visits" | "diverse-density" => {
             let demos = demonstrations(&w, given, &plan, demo_params)?;
             out.insert("demonstrations".into(), demos_json(mdp, &demos));
-            if method == "visits" {
+            let p = if method == "visits" {
                 visits::subgoals(mdp, &demos, k, initiation)?.require("visit frequency")?
             } else {
                 diverse_density::subgoals(mdp, &demos, k, &dd, w.seed)?
                     .require("diverse density")?
-            }
+            };
+            picked(&mut out, p)?
         }
-        "betweenness" => betweenness::subgoals(mdp, k)?,
+        "betweenness" => picked(&mut out, betweenness::subgoals(mdp, k)?)?,
         "covering" => {
             let cov = covering::covering(mdp, k)?;
-            out.insert(
-                "origins".into(),
-                json!(cov
-                    .origins
-                    .iter()
-                    .map(|&s| cell(mdp, s))
-                    .collect::<Vec<_>>()),
-            );
+            out.insert("origins".into(), cells(mdp, &cov.origins));
             out.insert("lambda2".into(), json!(cov.lambda2));
-            cov.picked
+            picked(&mut out, cov.picked)?
         }
         "eigenoptions" => {
             let eo = eigenoptions::eigenoptions(mdp, k)?;
@@ -182,14 +186,7 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
                         .collect(),
                 ),
             );
-            out.insert(
-                "options".into(),
-                Value::Array(eo.options.iter().map(|o| option_json(mdp, o)).collect()),
-            );
-            if quality {
-                out.insert("quality".into(), quality_json(mdp, &eo.options, w.seed)?);
-            }
-            return Ok(Value::Object(out));
+            eo.options
         }
         other => {
             return Err(Error::InvalidRequest(format!(
@@ -198,16 +195,6 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
             )))
         }
     };
-    let opts = picked.options(mdp, c, plan)?;
-    out.insert(
-        "subgoals".into(),
-        json!(picked
-            .subgoals
-            .iter()
-            .map(|&s| cell(mdp, s))
-            .collect::<Vec<_>>()),
-    );
-    out.insert("scores".into(), scores_json(mdp, &picked.score));
     out.insert(
         "options".into(),
         Value::Array(opts.iter().map(|o| option_json(mdp, o)).collect()),
