@@ -48,6 +48,8 @@ pub mod stream {
     pub const MAZE: u64 = 7;
     /// The random walks whose failures are diverse density's negative bags.
     pub const DIVERSE_DENSITY: u64 = 8;
+    /// The simulated decision walks that measure an option set (src/quality).
+    pub const QUALITY: u64 = 9;
 }
 
 /// The project's PRNG.

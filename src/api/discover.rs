@@ -212,7 +212,9 @@ fn quality_json(mdp: &Mdp, opts: &[OptionDef], seed: u64) -> Result<Value> {
     let with = crate::quality::assess(mdp, true, opts, &params, seed)?;
     let without = crate::quality::assess(mdp, false, opts, &params, seed)?;
     let primitives = crate::quality::assess(mdp, true, &[], &params, seed)?;
-    super::to_value(
-        &json!({ "with_primitives": with, "alone": without, "primitives_only": primitives }),
-    )
+    let mut out = Map::new();
+    out.insert("with_primitives".into(), super::to_value(&with)?);
+    out.insert("alone".into(), super::to_value(&without)?);
+    out.insert("primitives_only".into(), super::to_value(&primitives)?);
+    Ok(Value::Object(out))
 }

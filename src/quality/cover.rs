@@ -8,11 +8,10 @@ use super::Estimate;
 pub(super) fn cover_time(walk: &Walk, walks: u32, cap: u32, seed: u64) -> Estimate {
     let mut rng = walk.rng(seed, 2);
     let states = walk.states();
-    let n_states = walk.states().iter().map(|s| s.idx() + 1).max().unwrap_or(0);
     let mut samples = Vec::with_capacity(walks as usize);
     let mut capped = 0;
     for _ in 0..walks {
-        let mut seen = vec![false; n_states];
+        let mut seen = vec![false; walk.n_states()];
         let mut left = states.len();
         let mut at = states[rng.below(states.len() as u32) as usize];
         seen[at.idx()] = true;
@@ -20,7 +19,7 @@ pub(super) fn cover_time(walk: &Walk, walks: u32, cap: u32, seed: u64) -> Estima
         let mut n = 0;
         while left > 0 && n < cap {
             at = walk.decide(at, &mut rng, |s| {
-                if s.idx() < n_states && !seen[s.idx()] {
+                if !seen[s.idx()] {
                     seen[s.idx()] = true;
                     left -= 1;
                 }

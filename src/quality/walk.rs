@@ -5,12 +5,9 @@
 use crate::mdp::sample_direction;
 use crate::mdp::{Action, Mdp, StateId};
 use crate::options::OptionDef;
-use crate::rng::Rng;
+use crate::rng::{stream, Rng};
 
 use super::{measured_states, Estimate};
-
-/// The stream label of the walks' random draws (derived from the request seed).
-const QUALITY_STREAM: u64 = 9;
 
 /// A choice of the walk: a primitive action, or an option (index into the set's
 /// options).
@@ -42,6 +39,11 @@ impl<'a> Walk<'a> {
     /// The states measured: those that can reach the destination.
     pub fn states(&self) -> &[StateId] {
         &self.states
+    }
+
+    /// The number of the MDP's states (measured or not).
+    pub fn n_states(&self) -> usize {
+        self.mdp.n_states()
     }
 
     /// One decision from `s`: the state it ends in; `entered` sees every state the
@@ -96,7 +98,7 @@ impl<'a> Walk<'a> {
     /// The mean expected decisions over ordered pairs, estimated from `walks` pairs
     /// drawn uniformly (s ≠ g), each walked once.
     pub fn pair_estimate(&self, walks: u32, cap: u32, seed: u64) -> Estimate {
-        let mut rng = Rng::stream(seed, &[QUALITY_STREAM, 1]);
+        let mut rng = self.rng(seed, 1);
         let n = self.states.len() as u32;
         let mut samples = Vec::with_capacity(walks as usize);
         let mut capped = 0;
@@ -114,7 +116,7 @@ impl<'a> Walk<'a> {
     }
 
     pub(crate) fn rng(&self, seed: u64, label: u64) -> Rng {
-        Rng::stream(seed, &[QUALITY_STREAM, label])
+        Rng::stream(seed, &[stream::QUALITY, label])
     }
 }
 
