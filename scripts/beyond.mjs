@@ -58,14 +58,15 @@ for (const setup of setups) {
     }
   }
   const seconds = ((Date.now() - t) / 1000).toFixed(0);
-  // Quality without learning of the world-fixed methods' options (B, E, C; H too).
+  // Quality without learning of the world-fixed methods' options (B, E, C), and of A
+  // (every discover result with quality carries the primitives alone too).
   const world = { preset: request.preset, destination: request.destination, seed: request.seed };
   const quality = {};
   for (const [set, method] of METHODS.filter(([s]) => ['B', 'E', 'C'].includes(s))) {
-    quality[`A+${set}`] = run('discover', { ...world, method, quality: true }).quality.with_primitives.decisions.value;
+    const q = run('discover', { ...world, method, quality: true }).quality;
+    quality[`A+${set}`] = q.with_primitives.decisions.value;
+    quality.A = q.primitives_only.decisions.value;
   }
-  const prim = run('discover', { ...world, method: 'betweenness', quality: true }).quality.primitives_only.decisions.value;
-  quality.A = prim;
   lines.push(`## ${setup.title}`, '', `${request.repetitions} runs × ${request.agent.episodes} episodes, seed ${request.seed} (${seconds} s).`, '',
     '| set | mean steps, all episodes | last 20 | capped | expected decisions between states (with A, no learning) |', '|---|---:|---:|---:|---:|');
   for (const s of result.sets) {
