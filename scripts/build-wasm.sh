@@ -24,11 +24,11 @@ case "${1:-}" in
   --out)
     [ -n "${2:-}" ] || { echo "usage: scripts/build-wasm.sh --out DIR" >&2; exit 2; }
     mkdir -p "$2"
-    build --target web --out-dir "$(cd "$2" && pwd)" -- --no-default-features
+    build --target web --out-dir "$(cd "$2" && pwd)" -- --no-default-features --features discover
     ;;
   "")
     # The page's module: only the stages the page calls (Cargo.toml, feature all-stages).
-    build --target web --out-dir www/pkg -- --no-default-features
+    build --target web --out-dir www/pkg -- --no-default-features --features discover
     ;;
   *)
     echo "usage: scripts/build-wasm.sh [--node | --bench | --out DIR]" >&2

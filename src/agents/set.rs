@@ -119,7 +119,7 @@ impl SetSpec {
             ));
         }
         if SET_NAMES.contains(&name)
-            || (cfg!(feature = "all-stages") && DISCOVERED_SET_NAMES.contains(&name))
+            || (cfg!(feature = "discover") && DISCOVERED_SET_NAMES.contains(&name))
         {
             return Err(Error::InvalidRequest(format!(
                 "custom option set name {name:?} is taken by a built-in set; pick another"
@@ -177,7 +177,7 @@ impl SetSpec {
 
 /// The method of a discovered set's name, in builds with every stage.
 fn discovered(name: &str) -> Option<Method> {
-    if !cfg!(feature = "all-stages") {
+    if !cfg!(feature = "discover") {
         return None;
     }
     Some(match name.strip_prefix("A+").unwrap_or(name) {
@@ -193,7 +193,7 @@ fn discovered(name: &str) -> Option<Method> {
 /// The set names a request may use in this build, for error messages.
 fn known_names() -> String {
     let mut names = SET_NAMES.to_vec();
-    if cfg!(feature = "all-stages") {
+    if cfg!(feature = "discover") {
         names.extend(DISCOVERED_SET_NAMES);
     }
     names.join(", ")

@@ -181,7 +181,7 @@ pub(super) fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
 pub(super) fn take_discover(
     req: &mut Map<String, Value>,
 ) -> Result<crate::discover::DiscoverParams> {
-    if cfg!(feature = "all-stages") {
+    if cfg!(feature = "discover") {
         take(req, "discover")
     } else {
         Ok(Default::default())

@@ -14,7 +14,7 @@
 //! stage reads exactly the keys described.
 
 mod claims;
-#[cfg(feature = "all-stages")]
+#[cfg(feature = "discover")]
 mod discover;
 mod experiment;
 mod files;
@@ -83,7 +83,7 @@ pub const STAGES: &[&str] = &[
     #[cfg(feature = "all-stages")]
     "dbscan",
     "learn-options",
-    #[cfg(feature = "all-stages")]
+    #[cfg(feature = "discover")]
     "discover",
     "train",
     #[cfg(feature = "all-stages")]
@@ -272,7 +272,7 @@ fn dispatch(stage: &str, req: Map<String, Value>, kept: &mut KeptBank) -> Result
         #[cfg(feature = "all-stages")]
         "dbscan" => options::dbscan_stage(req),
         "learn-options" => options::learn_stage(req, kept),
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         "discover" => discover::discover_stage(req),
         "train" => train::train_stage(req, kept),
         "experiment-slice" => experiment::slice_stage(req, kept),

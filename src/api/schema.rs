@@ -59,7 +59,7 @@ pub const SETS: &[(&str, &str)] = &[
 /// [`SETS`] and then the sets of the option-discovery methods (names:
 /// [`crate::agents::DISCOVERED_SET_NAMES`]; builds with every stage only; parameters:
 /// the request's `discover`). The first seven are [`SETS`] (tested).
-#[cfg(feature = "all-stages")]
+#[cfg(feature = "discover")]
 pub const ALL_SETS: &[(&str, &str)] = &[
     ("A", "The four primitive actions only (§4.2)."),
     ("H", "The options of the hand-made subgoals H only (§4.2)."),
@@ -133,9 +133,9 @@ const SIDE: Shape = Int::between(MIN_SIDE as i64, MAX_SIDE as u64).shape();
 const ENTRY: Shape = DISTANCE.shape();
 const ROW: Shape = Shape::List(&ENTRY, None);
 const CELLS: Shape = Shape::List(&Shape::Cell, None);
-#[cfg(not(feature = "all-stages"))]
+#[cfg(not(feature = "discover"))]
 const SET: Shape = Shape::OneOf(&[Shape::Choice(SETS), Shape::Object(OptionSetKeys::NAME)]);
-#[cfg(feature = "all-stages")]
+#[cfg(feature = "discover")]
 const SET: Shape = Shape::OneOf(&[Shape::Choice(ALL_SETS), Shape::Object(OptionSetKeys::NAME)]);
 const REP: Shape = Int::between(0, u32::MAX as u64).shape();
 const DEMONSTRATION: Shape = Shape::Object(DemonstrationKeys::NAME);
@@ -293,7 +293,7 @@ const RANDOM_SUBGOALS_KEY: Key = Key::new(
     RANDOM_SUBGOALS.shape(),
     "How many random subgoals the sets R and A+R have.",
 );
-#[cfg(feature = "all-stages")]
+#[cfg(feature = "discover")]
 const DISCOVER_KEY: Key = Key::new(
     "discover",
     Shape::Object(crate::discover::DiscoverParams::NAME),
@@ -328,7 +328,7 @@ const TRAIN_KEYS: &[Key] = &[
     PLAN,
     OPTION_REWARD_KEY,
     RANDOM_SUBGOALS_KEY,
-    #[cfg(feature = "all-stages")]
+    #[cfg(feature = "discover")]
     DISCOVER_KEY,
     OPTIONS,
 ];
@@ -355,7 +355,7 @@ const EXPERIMENT_KEYS: &[Key] = &[
     PLAN,
     OPTION_REWARD_KEY,
     RANDOM_SUBGOALS_KEY,
-    #[cfg(feature = "all-stages")]
+    #[cfg(feature = "discover")]
     DISCOVER_KEY,
     OPTIONS,
     THREADS_KEY,
@@ -382,20 +382,20 @@ pub(super) fn stage_defaults() -> Value {
         ("threads", Value::from(u32::default())),
         ("scale", Value::from(SCALES[0].0)),
         ("reading", Value::from(READINGS[0].0)),
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         ("quality", Value::from(false)),
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         ("k", Value::from(crate::discover::K_DEFAULT)),
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         ("initiation", Value::from(crate::discover::INITIATIONS[0].0)),
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         (
             "dd",
             of(serde_json::to_value(
                 crate::discover::diverse_density::DdParams::default(),
             )),
         ),
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         (
             "discover",
             of(serde_json::to_value(
@@ -468,7 +468,7 @@ const PAPER_KEYS: &[Key] = &[
 ];
 
 /// The `discover` stage's method.
-#[cfg(feature = "all-stages")]
+#[cfg(feature = "discover")]
 const METHOD_KEY: Key = Key::required(
     "method",
     Shape::Choice(super::discover::METHODS),
@@ -476,7 +476,7 @@ const METHOD_KEY: Key = Key::required(
 );
 
 /// The keys of a `discover` request after the method's parameters.
-#[cfg(feature = "all-stages")]
+#[cfg(feature = "discover")]
 const DISCOVER_STAGE_KEYS: &[Key] = &[
     Key::new(
         "demonstrations",
@@ -502,7 +502,7 @@ fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
         "segment" => vec![WORLD_KEYS, SEGMENT_KEYS],
         "dbscan" => vec![DBSCAN_KEYS],
         "learn-options" => vec![WORLD_KEYS, LEARN_STAGE_KEYS],
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         "discover" => vec![
             WORLD_KEYS,
             &[METHOD_KEY],
@@ -549,7 +549,7 @@ fn stage_help(stage: &str) -> &'static str {
         "learn-options" => {
             "The whole of §3: demonstrations to learned subgoals, with the H and R baselines."
         }
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         "discover" => {
             "Options found another way (issue 20): visit frequency, diverse density, betweenness, eigenoptions or covering options."
         }
@@ -580,9 +580,9 @@ pub(super) fn schema_stage(req: Map<String, Value>) -> Result<Value> {
         type_json::<Rewards>(),
         type_json::<DemonstrationKeys>(),
         type_json::<OptionSetKeys>(),
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         type_json::<crate::discover::diverse_density::DdParams>(),
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         type_json::<crate::discover::DiscoverParams>(),
     ] {
         types.insert(name.to_string(), t);

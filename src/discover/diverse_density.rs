@@ -183,7 +183,7 @@ pub fn random_walks(mdp: &Mdp, n: u32, cap: u32, seed: u64) -> Result<Vec<Demons
 /// The distinct states of a bag, ascending.
 fn bag(states: impl Iterator<Item = StateId>) -> Vec<StateId> {
     let mut b: Vec<StateId> = states.collect();
-    b.sort();
+    crate::sort::sort(&mut b);
     b.dedup();
     b
 }
@@ -341,7 +341,7 @@ pub fn subgoals(
         .copied()
         .filter(|&s| rho[s.idx()] > 0.0 && s != dest)
         .collect();
-    ranked.sort_by(|a, b| {
+    crate::sort::sort_by(&mut ranked, |a, b| {
         rho[b.idx()]
             .total_cmp(&rho[a.idx()])
             .then(dd.log[b.idx()].total_cmp(&dd.log[a.idx()]))

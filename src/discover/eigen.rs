@@ -34,8 +34,9 @@ use super::graph::{Graph, Laplacian};
 use crate::error::{Error, Result};
 use crate::rng::Rng;
 
-/// The most vertices solved densely (32 × 32 open cells).
-pub const DENSE_MAX: usize = 1024;
+/// The most vertices solved densely (16 × 16 open cells). Above, Lanczos is faster: a
+/// dense solve grows as n³ (about 0.5 s natively at 900 vertices, against 0.1 s).
+pub const DENSE_MAX: usize = 256;
 
 /// The residual ‖Lx − λx‖ every returned pair meets.
 pub const RESIDUAL: f64 = 1e-8;
@@ -67,7 +68,9 @@ pub fn smallest(g: &Graph, k: usize) -> Result<Eigenpairs> {
 pub fn dense_smallest(m: &[f64], n: usize, k: usize) -> Result<Eigenpairs> {
     let (values, vectors) = dense_all(m, n)?;
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
+    crate::sort::sort_by(&mut order, |&a, &b| {
+        values[a].total_cmp(&values[b]).then(a.cmp(&b))
+    });
     let mut out = Eigenpairs {
         values: Vec::with_capacity(k),
         vectors: Vec::with_capacity(k),

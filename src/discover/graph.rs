@@ -40,7 +40,7 @@ impl Graph {
     pub fn of_mdp(mdp: &Mdp) -> Result<Graph> {
         let (mut states, _) = start_states(mdp)?;
         states.push(mdp.destination());
-        states.sort();
+        crate::sort::sort(&mut states);
         let mut vertex_of = vec![u32::MAX; mdp.n_states()];
         for (i, s) in states.iter().enumerate() {
             vertex_of[s.idx()] = i as u32;
@@ -56,7 +56,7 @@ impl Graph {
                     // A successor of a state that reaches the destination reaches it.
                     .filter(|&v| v != u32::MAX)
                     .collect();
-                out.sort_unstable();
+                crate::sort::sort(&mut out);
                 out.dedup();
                 out
             })
@@ -83,7 +83,7 @@ impl Graph {
             }
         }
         for a in &mut adj {
-            a.sort_unstable();
+            crate::sort::sort(a);
             a.dedup();
         }
         Ok(Graph {
@@ -147,7 +147,7 @@ impl Graph {
             }
         }
         for a in &mut adj {
-            a.sort_unstable();
+            crate::sort::sort(a);
             a.dedup();
         }
         adj

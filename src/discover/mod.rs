@@ -190,7 +190,9 @@ pub fn top_k(
     k: usize,
 ) -> Vec<StateId> {
     let mut c: Vec<StateId> = candidates.into_iter().collect();
-    c.sort_by(|a, b| score[b.idx()].total_cmp(&score[a.idx()]).then(a.cmp(b)));
+    crate::sort::sort_by(&mut c, |a, b| {
+        score[b.idx()].total_cmp(&score[a.idx()]).then(a.cmp(b))
+    });
     c.truncate(k);
     c
 }

@@ -220,7 +220,7 @@ impl<'a> Runner<'a> {
 
     /// The options of a graph method (B, E, C), the same in every repetition, so
     /// computed once per experiment.
-    #[cfg(feature = "all-stages")]
+    #[cfg(feature = "discover")]
     fn graph_options(&self, m: Method) -> Result<Vec<OptionDef>> {
         use crate::discover::{betweenness, covering, eigenoptions};
         let k = self.exp.discover.k as usize;
@@ -235,7 +235,7 @@ impl<'a> Runner<'a> {
         self.picked_options(&picked)
     }
 
-    #[cfg(not(feature = "all-stages"))]
+    #[cfg(not(feature = "discover"))]
     fn graph_options(&self, _: Method) -> Result<Vec<OptionDef>> {
         Err(not_in_build())
     }
@@ -253,7 +253,7 @@ impl<'a> Runner<'a> {
     }
 
     /// V's and DD's picks from one repetition's demonstrations.
-    #[cfg(feature = "all-stages")]
+    #[cfg(feature = "discover")]
     fn demo_picks(
         &self,
         demos: &[crate::demos::Demonstration],
@@ -288,7 +288,7 @@ impl<'a> Runner<'a> {
         Ok(())
     }
 
-    #[cfg(not(feature = "all-stages"))]
+    #[cfg(not(feature = "discover"))]
     fn demo_picks(
         &self,
         _: &[crate::demos::Demonstration],
@@ -386,7 +386,7 @@ impl<'a> Runner<'a> {
     }
 
     /// The repetition's pick of set `i` when it is V or DD (or their unions with A).
-    #[cfg(feature = "all-stages")]
+    #[cfg(feature = "discover")]
     fn pick_of<'g>(&self, i: usize, goals: &'g RepSubgoals) -> Option<&'g Picked> {
         match self.exp.sets[i].subgoals {
             Subgoals::Discovered(Method::Visits) => goals.visits.as_ref(),
@@ -395,7 +395,7 @@ impl<'a> Runner<'a> {
         }
     }
 
-    #[cfg(not(feature = "all-stages"))]
+    #[cfg(not(feature = "discover"))]
     fn pick_of<'g>(&self, _: usize, _: &'g RepSubgoals) -> Option<&'g Picked> {
         None
     }
@@ -600,7 +600,7 @@ impl<'a> Runner<'a> {
 
 /// The error of a discovered set in a build without the discovery methods (`named`
 /// refuses their names there, so only a hand-built `SetSpec` gets here).
-#[cfg(not(feature = "all-stages"))]
+#[cfg(not(feature = "discover"))]
 fn not_in_build() -> Error {
     Error::InvalidRequest(
         "the option-discovery sets (V, DD, B, E, C) are not in this build (the page's module)"

@@ -116,7 +116,7 @@ impl Experiment {
         RANDOM_SUBGOALS.check("random_subgoals", self.random_subgoals)?;
         // Only the sets of builds with every stage read it (the page's module keeps the
         // default and leaves the methods out).
-        #[cfg(feature = "all-stages")]
+        #[cfg(feature = "discover")]
         self.discover.validate()?;
         let cap = self.agent.cap as u64;
         let reps = self.repetitions as u64;

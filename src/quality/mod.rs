@@ -78,6 +78,10 @@ pub struct QualityParams {
     pub cover_walks: u32,
     /// The most decisions one walk takes, per state of the world.
     pub cap_per_state: u32,
+    /// The most moves one estimate spends over all its walks (`walk::Budget`): a set
+    /// whose walks keep hitting the cap, or whose options run long, is measured in
+    /// bounded time from fewer walks (`samples` says how many).
+    pub budget: u64,
 }
 
 impl Default for QualityParams {
@@ -86,6 +90,7 @@ impl Default for QualityParams {
             pair_walks: 2000,
             cover_walks: 64,
             cap_per_state: 1000,
+            budget: 1 << 22,
         }
     }
 }
@@ -122,14 +127,14 @@ pub fn assess(
             };
             (e, unreachable)
         }
-        None => (walk.pair_estimate(params.pair_walks, cap, seed), 0),
+        None => (walk.pair_estimate(params.pair_walks, cap, params.budget, seed), 0),
     };
     Ok(Quality {
         options: options.len(),
         primitives,
         decisions,
         unreachable_pairs,
-        cover_time: cover::cover_time(&walk, params.cover_walks, cap, seed),
+        cover_time: cover::cover_time(&walk, params.cover_walks, cap, params.budget, seed),
     })
 }
 

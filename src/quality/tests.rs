@@ -116,7 +116,7 @@ fn exact_decisions_agree_with_simulated_walks() {
     let (exact, _) = expected_decisions_exact(&mdp, true, &opts, walk.states())
         .unwrap()
         .unwrap();
-    let est = walk.pair_estimate(20_000, 1_000_000, 3);
+    let est = walk.pair_estimate(20_000, 1_000_000, u64::MAX, 3);
     assert_eq!(est.capped, 0);
     assert!(
         (est.value - exact).abs() < 4.0 * est.stderr,
@@ -148,14 +148,17 @@ fn a_set_without_primitives_reports_the_pairs_it_never_stops_at() {
     let hall = mdp.state_at(crate::grid::Coord { row: 3, col: 6 }).unwrap();
     let inner = mdp.state_at(crate::grid::Coord { row: 2, col: 2 }).unwrap();
     let mut rng = Rng::stream(1, &[]);
-    assert_eq!(walk.decisions_between(hall, inner, 10_000, &mut rng), None);
+    assert_eq!(
+        walk.decisions_between(hall, inner, 10_000, &mut walk::Budget(u64::MAX), &mut rng),
+        Err(10_000)
+    );
 }
 
 #[test]
 fn cover_time_of_two_cells_is_four_decisions() {
     let mdp = world("####\n#G.#\n####");
     let walk = Walk::new(&mdp, true, &[]);
-    let est = cover::cover_time(&walk, 20_000, 1_000_000, 5);
+    let est = cover::cover_time(&walk, 20_000, 1_000_000, u64::MAX, 5);
     assert!(
         (est.value - 4.0).abs() < 4.0 * est.stderr,
         "{} ± {}",
@@ -175,7 +178,8 @@ fn assess_labels_exact_and_estimated_and_is_seeded() {
         q,
         assess(&mdp, true, &opts, &QualityParams::default(), 7).unwrap()
     );
-    assert!(q.cover_time.value > 0.0 && q.cover_time.samples == 64 && q.cover_time.capped == 0);
+    let c = &q.cover_time;
+    assert!(c.value > 0.0 && (1..=64).contains(&c.samples) && c.capped == 0);
     // A big world: the expected decisions are estimated, and say so.
     let big = Mdp::new(
         &crate::grid::Preset::OpenRoom
@@ -191,4 +195,26 @@ fn assess_labels_exact_and_estimated_and_is_seeded() {
     };
     let qb = assess(&big, true, &[], &params, 1).unwrap();
     assert!(!qb.decisions.exact && qb.decisions.samples == 50);
+}
+
+#[test]
+fn the_budget_bounds_walks_that_never_end() {
+    // The hallway options alone stop only at the hallways (and nowhere else), so walks
+    // to any other cell never end: each is cut at the cap. The budget then stops new
+    // walks once its moves are spent: a decision is at least one move, so 1000 moves
+    // with a cap of 300 decisions allow four walks at most, none reaching its target.
+    let mdp = four_rooms();
+    let opts = hallways(&mdp);
+    let walk = Walk::new(&mdp, false, &opts);
+    let cover = cover::cover_time(&walk, 64, 300, 1000, 3);
+    assert!(cover.samples <= 4 && cover.capped == cover.samples && cover.value <= 300.0);
+    // With the primitives the walks end well within the cap, so the budget is what
+    // limits them: the walks taken are the first ones of the unbudgeted estimate.
+    let walk = Walk::new(&mdp, true, &opts);
+    let pairs = walk.pair_estimate(10_000, 1_000_000, 5_000, 4);
+    assert!(pairs.samples < 10_000 && pairs.capped == 0);
+    assert_eq!(
+        pairs,
+        walk.pair_estimate(pairs.samples, 1_000_000, u64::MAX, 4)
+    );
 }

@@ -77,40 +77,54 @@ impl<'a> Walk<'a> {
         }
     }
 
-    /// Decisions from `s` until a decision ends in `g`, at most `cap`; `None` when cut.
+    /// Decisions from `s` until a decision ends in `g`: `Ok(n)`; or `Err(n)` when the
+    /// walk was cut after `n` decisions, at the cap or once `budget` moves have been
+    /// spent (it counts them down).
     pub fn decisions_between(
         &self,
         s: StateId,
         g: StateId,
         cap: u32,
+        budget: &mut Budget,
         rng: &mut Rng,
-    ) -> Option<u32> {
+    ) -> std::result::Result<u32, u32> {
         let mut at = s;
-        for n in 1..=cap {
-            at = self.decide(at, rng, |_| {});
+        for n in 0..cap {
+            if budget.spent() {
+                return Err(n);
+            }
+            at = self.decide(at, rng, |_| budget.take());
             if at == g {
-                return Some(n);
+                return Ok(n + 1);
             }
         }
-        None
+        Err(cap)
     }
 
     /// The mean expected decisions over ordered pairs, estimated from `walks` pairs
-    /// drawn uniformly (s ≠ g), each walked once.
-    pub fn pair_estimate(&self, walks: u32, cap: u32, seed: u64) -> Estimate {
+    /// drawn uniformly (s ≠ g), each walked once, within `budget` moves in all
+    /// ([`Budget`]).
+    pub fn pair_estimate(&self, walks: u32, cap: u32, budget: u64, seed: u64) -> Estimate {
         let mut rng = self.rng(seed, 1);
         let n = self.states.len() as u32;
         let mut samples = Vec::with_capacity(walks as usize);
         let mut capped = 0;
+        let mut left = Budget(budget);
         for _ in 0..walks {
+            if left.spent() {
+                break;
+            }
             let s = self.states[rng.below(n) as usize];
             let mut g = s;
             while g == s {
                 g = self.states[rng.below(n) as usize];
             }
-            let d = self.decisions_between(s, g, cap, &mut rng);
-            capped += u32::from(d.is_none());
-            samples.push(d.unwrap_or(cap) as f64);
+            let d = self.decisions_between(s, g, cap, &mut left, &mut rng);
+            if d.is_err() && left.spent() && !samples.is_empty() {
+                break; // cut by the budget, not by the cap: not a sample
+            }
+            capped += u32::from(d.is_err());
+            samples.push(d.unwrap_or_else(|n| n) as f64);
         }
         estimate(&samples, capped)
     }
@@ -122,6 +136,22 @@ impl<'a> Walk<'a> {
 
 /// Per state: the choices that can start there. Primitives everywhere but the
 /// destination (as for the agents), options where their policy has an action.
+/// The moves an estimate may still spend. Its walks stop once it is spent, so a set
+/// whose walks never end (options without the primitives that never stop at some
+/// states) or whose options run long is measured in bounded time. A walk cut by the
+/// budget is not a sample, unless it is the first (then it counts as cut, with the
+/// decisions it took: a lower bound, as every capped walk is).
+pub struct Budget(pub u64);
+
+impl Budget {
+    pub fn spent(&self) -> bool {
+        self.0 == 0
+    }
+    pub fn take(&mut self) {
+        self.0 = self.0.saturating_sub(1);
+    }
+}
+
 pub(crate) fn choices(mdp: &Mdp, primitives: bool, options: &[OptionDef]) -> Vec<Vec<Choice>> {
     (0..mdp.n_states() as u32)
         .map(StateId)
