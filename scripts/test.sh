@@ -19,7 +19,9 @@ step "format and lints"
 cargo fmt --check
 cargo clippy --quiet --all-targets -- -D warnings
 cargo clippy --quiet --target wasm32-unknown-unknown --lib --test wasm -- -D warnings
-# The page's module: only the stages the page calls (feature all-stages off).
+# The page's module: only the stages the page calls (all-stages off, discover on);
+# and the bare core without the discovery methods.
+cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features --features discover -- -D warnings
 cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features -- -D warnings
 
 step "the AVX-512 kernels: type-checked on any x86-64, tested where the CPU has them"

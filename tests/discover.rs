@@ -361,6 +361,10 @@ fn bad_discover_requests_get_clear_errors() {
         err(r#####"{"map": ["G.", "##"], "method": "betweenness"}"#####)
             .contains("found no subgoal")
     );
+    assert!(
+        err(r#####"{"preset": "open-room", "method": "subgoals"}"#####)
+            .contains("this request has none")
+    );
     let failed = r#####"{"map": ["G...", "####"], "method": "diverse-density",
         "demonstrations": [{"states": [3], "actions": [3], "final_state": 2}]}"#####;
     assert!(err(failed).contains("reaches the destination"));
@@ -478,4 +482,52 @@ fn a_method_finding_nothing_in_a_repetition_empties_its_set_there() {
     .unwrap_err()
     .message();
     assert!(e.contains("diverse density found no subgoal"), "{e}");
+}
+
+#[test]
+fn the_subgoals_method_measures_the_given_cells_as_h_is_built() {
+    // The four hallways through `subgoals`: the options are H's (built by
+    // build_options with the request's c) and the quality is that of those options.
+    use options_playground::options::build_options;
+    use options_playground::quality::{assess, QualityParams};
+    let out: serde_json::Value = serde_json::from_str(
+        &options_playground::api::run(
+            "discover",
+            r#"{"preset": "four-rooms-pond", "method": "subgoals", "option_reward": 50,
+                "subgoals": [[3, 6], [6, 2], [7, 9], [10, 6]], "quality": true, "seed": 4}"#,
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let mdp = Mdp::new(
+        &Preset::FourRoomsPond.grid(None, 0).unwrap(),
+        Dynamics::default(),
+    )
+    .unwrap();
+    let goals: Vec<StateId> = FOUR_ROOMS_HALLWAYS
+        .iter()
+        .map(|&c| mdp.state_at(c).unwrap())
+        .collect();
+    let opts = build_options(&mdp, &goals, 50.0, PlanParams::default()).unwrap();
+    let q = assess(&mdp, true, &opts, &QualityParams::default(), 4).unwrap();
+    let with = &out["quality"]["with_primitives"];
+    assert_eq!(with["options"], 4);
+    assert_eq!(
+        with["decisions"]["value"].as_f64().unwrap(),
+        q.decisions.value
+    );
+    assert_eq!(
+        with["cover_time"]["value"].as_f64().unwrap(),
+        q.cover_time.value
+    );
+    assert_eq!(
+        out["subgoals"],
+        serde_json::json!([[3, 6], [6, 2], [7, 9], [10, 6]])
+    );
+    for (o, want) in out["options"].as_array().unwrap().iter().zip(&opts) {
+        let starts = (0..mdp.n_states() as u32)
+            .filter(|&s| want.can_start(StateId(s)))
+            .count();
+        assert_eq!(o["initiation"].as_array().unwrap().len(), starts);
+    }
 }

@@ -3,7 +3,7 @@
 //! The paper compares A (the four primitive actions), H (options to the hand-made
 //! subgoals, the hallways), L (options to the subgoals learned from demonstrations) and
 //! the unions A∪H, A∪L; this module adds R (options to random subgoals), A∪R, custom
-//! sets and (builds with every stage) the sets of the discovery methods of
+//! sets and (builds with the `discover` feature) the sets of the discovery methods of
 //! `crate::discover`: V (visit frequency), DD (diverse density), B (betweenness),
 //! E (eigenoptions), C (covering options), each alone and with the primitives (A+V, …). A primitive action is the option that runs one step: β = 1 everywhere, it can
 //! start in every state.
@@ -23,7 +23,7 @@ pub const MAX_OPTIONS: usize = 64;
 pub const SET_NAMES: [&str; 7] = ["A", "H", "L", "R", "A+H", "A+L", "A+R"];
 
 /// The names of the discovery methods' sets ([`Method`]), as requests name them; only
-/// in builds with every stage (the page's module leaves the methods out).
+/// in builds with the `discover` feature (every build but a bare `--no-default-features`).
 pub const DISCOVERED_SET_NAMES: [&str; 10] =
     ["V", "A+V", "DD", "A+DD", "B", "A+B", "E", "A+E", "C", "A+C"];
 
@@ -175,7 +175,7 @@ impl SetSpec {
     }
 }
 
-/// The method of a discovered set's name, in builds with every stage.
+/// The method of a discovered set's name, in builds with the `discover` feature.
 fn discovered(name: &str) -> Option<Method> {
     if !cfg!(feature = "discover") {
         return None;

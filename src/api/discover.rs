@@ -40,6 +40,10 @@ pub const METHODS: &[(&str, &str)] = &[
         "covering",
         "Covering options (Jinnai et al. 2019): k rounds joining the Fiedler vector's extremes.",
     ),
+    (
+        "subgoals",
+        "The request's own subgoals (H, or any cells such as a learned L), built like H's options: to measure a fixed set beside the methods.",
+    ),
 ];
 
 fn cell(mdp: &Mdp, s: StateId) -> Value {
@@ -158,6 +162,15 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
             picked(&mut out, p)?
         }
         "betweenness" => picked(&mut out, betweenness::subgoals(mdp, k)?)?,
+        "subgoals" => {
+            if w.hand_subgoals.is_empty() {
+                return Err(Error::InvalidRequest(
+                    "method \"subgoals\" measures the request's \"subgoals\" ([row, col] cells), and this request has none".into(),
+                ));
+            }
+            let given = Picked::of(w.hand_subgoals.clone(), vec![0.0; mdp.n_states()]);
+            picked(&mut out, given)?
+        }
         "covering" => {
             let cov = covering::covering(mdp, k)?;
             out.insert("origins".into(), cells(mdp, &cov.origins));

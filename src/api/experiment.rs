@@ -176,7 +176,7 @@ pub(super) fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
     })
 }
 
-/// The `discover` key of an experiment or train request (builds with every stage;
+/// The `discover` key of an experiment or train request (builds with `discover`;
 /// elsewhere the key is unknown, as the sets that read it are).
 pub(super) fn take_discover(
     req: &mut Map<String, Value>,

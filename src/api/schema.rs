@@ -57,7 +57,7 @@ pub const SETS: &[(&str, &str)] = &[
 ];
 
 /// [`SETS`] and then the sets of the option-discovery methods (names:
-/// [`crate::agents::DISCOVERED_SET_NAMES`]; builds with every stage only; parameters:
+/// [`crate::agents::DISCOVERED_SET_NAMES`]; builds with `discover` only; parameters:
 /// the request's `discover`). The first seven are [`SETS`] (tested).
 #[cfg(feature = "discover")]
 pub const ALL_SETS: &[(&str, &str)] = &[

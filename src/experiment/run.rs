@@ -603,7 +603,7 @@ impl<'a> Runner<'a> {
 #[cfg(not(feature = "discover"))]
 fn not_in_build() -> Error {
     Error::InvalidRequest(
-        "the option-discovery sets (V, DD, B, E, C) are not in this build (the page's module)"
+        "the option-discovery sets (V, DD, B, E, C) are not in this build (built without the discover feature)"
             .into(),
     )
 }

@@ -114,7 +114,7 @@ impl Experiment {
         WINDOW.check("window", self.window)?;
         OPTION_REWARD.check("option_reward", self.option_reward)?;
         RANDOM_SUBGOALS.check("random_subgoals", self.random_subgoals)?;
-        // Only the sets of builds with every stage read it (the page's module keeps the
+        // Only the sets of builds with `discover` read it (a build without keeps the
         // default and leaves the methods out).
         #[cfg(feature = "discover")]
         self.discover.validate()?;

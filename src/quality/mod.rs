@@ -127,7 +127,10 @@ pub fn assess(
             };
             (e, unreachable)
         }
-        None => (walk.pair_estimate(params.pair_walks, cap, params.budget, seed), 0),
+        None => (
+            walk.pair_estimate(params.pair_walks, cap, params.budget, seed),
+            0,
+        ),
     };
     Ok(Quality {
         options: options.len(),
