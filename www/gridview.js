@@ -190,13 +190,59 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
     }
   }
 
+  // A discovery method on the grid (the comparison card): the values washed out, its
+  // score as a heat (an eigenvector diverging blue − / red +), its subgoals as squares
+  // (below), and a chosen option's policy (arrows) and termination cells (crosses).
+  const meth = m.method;
+  if (meth) {
+    let lo = Infinity;
+    let hi = -Infinity;
+    for (const x of meth.heat) if (Number.isFinite(x)) { if (x < lo) lo = x; if (x > hi) hi = x; }
+    const amp = Math.max(Math.abs(lo), Math.abs(hi)) || 1;
+    meth.range = lo <= hi ? [lo, hi] : null;
+    for (let i = 0; i < w * h; i++) {
+      if (cells[i] === 1) continue;
+      const x = meth.heat[i];
+      const px = (i % w) * s;
+      const py = Math.floor(i / w) * s;
+      ctx.fillStyle = 'rgba(255,255,255,0.7)';
+      ctx.fillRect(px, py, s + 0.5, s + 0.5);
+      if (!Number.isFinite(x)) continue;
+      if (meth.signed) ctx.fillStyle = x >= 0 ? `rgba(214,39,40,${(0.85 * x / amp).toFixed(3)})` : `rgba(31,119,180,${(0.85 * -x / amp).toFixed(3)})`;
+      else ctx.fillStyle = `rgba(14,116,144,${(0.08 + 0.8 * (hi > lo ? (x - lo) / (hi - lo) : 1)).toFixed(3)})`;
+      ctx.fillRect(px, py, s + 0.5, s + 0.5);
+    }
+    if (meth.option) {
+      ctx.strokeStyle = '#111';
+      ctx.lineWidth = Math.max(1, s / 14);
+      ctx.beginPath();
+      const t = meth.option.termination;
+      const d = s * 0.16;
+      for (let i = 0; i < t.length; i++) {
+        if (!t[i] || cells[i] === 1) continue;
+        const cx = (i % w) * s + s / 2;
+        const cy = Math.floor(i / w) * s + s / 2;
+        ctx.moveTo(cx - d, cy - d); ctx.lineTo(cx + d, cy + d);
+        ctx.moveTo(cx + d, cy - d); ctx.lineTo(cx - d, cy + d);
+      }
+      ctx.stroke();
+    }
+  }
+
   // Arrows: an option's policy when one is hovered, else the greedy agent's primitive
   // moves, else the expert's optimal actions (all of the tied ones).
   const len = s * 0.32;
   const head = Math.max(2, s * 0.14);
   ctx.lineCap = 'round';
   ctx.lineJoin = 'round';
-  if (m.optionPolicy) {
+  if (meth?.option) {
+    ctx.strokeStyle = '#1d2433';
+    ctx.lineWidth = Math.max(1, s / 12);
+    ctx.beginPath();
+    const p = meth.option.policy;
+    for (let i = 0; i < p.length; i++) if (p[i] < 4) arrow(ctx, (i % w) * s + s / 2, Math.floor(i / w) * s + s / 2, p[i], len, head);
+    ctx.stroke();
+  } else if (m.optionPolicy) {
     ctx.strokeStyle = m.optionPolicy.colour;
     ctx.lineWidth = Math.max(1, s / 12);
     ctx.beginPath();
@@ -294,6 +340,26 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
     ctx.beginPath();
     for (const [r, c] of m.subgoals) diamond(ctx, c * s + s / 2, r * s + s / 2, s * 0.42);
     ctx.stroke();
+  }
+
+  // The shown method's subgoals: dark squares with the method's name and number (C's
+  // origins, the Fiedler extremes its options start from, as rings).
+  if (meth) {
+    ctx.lineWidth = Math.max(1.5, s / 10);
+    ctx.strokeStyle = '#101828';
+    for (const [r, c] of meth.origins ?? []) { ctx.beginPath(); ctx.arc(c * s + s / 2, r * s + s / 2, s * 0.3, 0, 2 * Math.PI); ctx.stroke(); }
+    meth.subgoals.forEach(([r, c], k) => {
+      const chosen = meth.option?.subgoal && meth.option.subgoal[0] === r && meth.option.subgoal[1] === c;
+      ctx.fillStyle = chosen ? '#d92d20' : '#101828';
+      ctx.fillRect(c * s + s * 0.18, r * s + s * 0.18, s * 0.64, s * 0.64);
+      if (s >= 16) {
+        ctx.fillStyle = '#fff';
+        ctx.font = `bold ${Math.round(s * 0.26)}px system-ui, sans-serif`;
+        ctx.textAlign = 'center';
+        ctx.textBaseline = 'middle';
+        ctx.fillText(`${meth.id}${k + 1}`, c * s + s / 2, r * s + s / 2 + 0.5);
+      }
+    });
   }
 
   // The destination: a gold star.
@@ -394,7 +460,16 @@ export function legendItems(m, show, valueRange) {
     const stops = RAMP.map((c, i) => `<stop offset="${i / (RAMP.length - 1)}" stop-color="rgb(${c})"/>`).join('');
     items.push({ icon: `<svg viewBox="0 0 48 16" width="48" height="16" aria-hidden="true"><defs><linearGradient id="lg-ramp">${stops}</linearGradient></defs><rect width="48" height="16" fill="url(#lg-ramp)"/></svg>`, text: `value V from ${fmt(valueRange[0])} to ${fmt(valueRange[1])}${m.valuesStale ? ' (being recomputed)' : ''}` });
   }
-  if (show.arrows && m.optimal && !m.greedy) add('<path d="M3 8H13M9.5 4.5L13 8L9.5 11.5" stroke="#1d2433" stroke-width="1.6" fill="none"/>', "expert's optimal move");
+  if (m.method) {
+    const mm = m.method;
+    const fmt = (x) => (Math.abs(x) >= 1000 || (Math.abs(x) < 0.01 && x !== 0) ? x.toExponential(1) : x.toFixed(2));
+    if (mm.range && mm.signed) add('<rect width="8" height="16" fill="rgba(31,119,180,0.85)"/><rect x="8" width="8" height="16" fill="rgba(214,39,40,0.85)"/>', `${mm.id}: ${mm.heatLabel} (blue −, red +; ${fmt(mm.range[0])} to ${fmt(mm.range[1])})`);
+    else if (mm.range) add('<rect width="16" height="16" fill="rgba(14,116,144,0.7)"/>', `${mm.id}: ${mm.heatLabel} (pale ${fmt(mm.range[0])} to dark ${fmt(mm.range[1])})`);
+    if (mm.subgoals.length) add('<rect x="3" y="3" width="10" height="10" fill="#101828"/>', `${mm.id}'s subgoal${mm.origins?.length ? ' (ring: where its option starts)' : ''}`);
+    if (mm.option) add('<path d="M3 8H13M9.5 4.5L13 8L9.5 11.5" stroke="#1d2433" stroke-width="1.6" fill="none"/>', "the chosen option's policy (where it can start)");
+    if (mm.option) add('<path d="M4 4L12 12M12 4L4 12" stroke="#111" stroke-width="1.6"/>', 'where the chosen option terminates');
+  }
+  if (show.arrows && m.optimal && !m.greedy && !m.method?.option) add('<path d="M3 8H13M9.5 4.5L13 8L9.5 11.5" stroke="#1d2433" stroke-width="1.6" fill="none"/>', "expert's optimal move");
   if (m.subgoals?.length) add(`<polygon points="8,1.5 14.5,8 8,14.5 1.5,8" fill="none" stroke="${H_COLOUR}" stroke-width="2"/>`, 'hand-made subgoal H');
   if (show.demos && m.demos?.length) add('<path d="M2 13L7 8L14 8" stroke="#e4572e" stroke-width="2.2" fill="none"/><circle cx="2.5" cy="13" r="2" fill="#e4572e"/>', 'demonstration (dot: start; colour: option segment)');
   if (show.demos && m.demos?.some((d) => d.hand)) add('<path d="M2 8H14" stroke="#111" stroke-width="2" stroke-dasharray="3 2"/>', 'hand-drawn demonstration');

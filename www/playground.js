@@ -13,12 +13,18 @@ import { drawGrid, cellAt, layout, colourAt, PALETTE, legendItems } from './grid
 import { LineChart, totalSteps, rateText } from './chart.js';
 import { StageWorker, LatestRunner, CancelledError, runExperiment } from './pool.js';
 import { PAPER_CLAIMS } from './paper.js';
+import { mountCompare } from './compare.js';
 
 const $ = (id) => document.getElementById(id);
 const SAVE_KEY = 'options-playground/state';
 const SET_COLOURS = { A: '#344054', H: '#7a2fd0', L: '#e4572e', R: '#98a2b3', 'A+H': '#1f77b4', 'A+L': '#2ca02c', 'A+R': '#bcbd22' };
 // L and A∪L fixed to the options shown: lighter shades of L's and A∪L's colours.
 Object.assign(SET_COLOURS, { 'L shown': '#f2a07b', 'A+L shown': '#8fd18f' });
+// The discovery methods' sets: the method alone lighter, with the primitives darker.
+Object.assign(SET_COLOURS, {
+  V: '#f5b971', 'A+V': '#d9822b', DD: '#c7a3e8', 'A+DD': '#8e44ad', B: '#d2b48c', 'A+B': '#7c5a2e',
+  E: '#f4a6b7', 'A+E': '#c2185b', C: '#b8d98d', 'A+C': '#5f8a1f',
+});
 const setColour = (name, i) => SET_COLOURS[name] ?? PALETTE[i % PALETTE.length];
 
 // ---------------------------------------------------------------- messages and errors
@@ -421,6 +427,7 @@ function gridModel() {
     m.chosen = (o.chosen ?? []).map((s, i) => ({ cell: cellOf(s), colour: subgoalColour(s), label: `L${i + 1}` }));
   }
   if (hoverOption) m.optionPolicy = hoverOption;
+  m.method = compare.overlay();
   if (pipe.lRuns) m.lRuns = pipe.lRuns.runs.map(([r, c, n]) => ({ cell: [r, c], share: n / pipe.lRuns.reps }));
   const a = pipe.agent;
   if (a) {
@@ -863,6 +870,25 @@ const latestOptions = new LatestRunner(optionsWorker, { abortAfterMs: 300 });
 let optionsCancelled = false;
 $('options-cancel').onclick = () => { optionsCancelled = true; latestOptions.cancel(); };
 $('options-retry').onclick = () => { optionsCancelled = false; $('options-cancelled').hidden = true; schedulePipeline(); };
+// The comparison card: a worker of its own, latest world wins (compare.js).
+const compareWorker = new StageWorker((msg) => fatal(`The comparison worker failed: ${msg}. It was restarted; your work is saved.`));
+const compare = mountCompare({
+  $, store, state, pageWords, draw,
+  worker: new LatestRunner(compareWorker, { abortAfterMs: 300 }),
+  ready: () => ready && has('discover'),
+  optionsSettled: () => store.status('options') === 'current',
+  shown: () => (pipe.options ? (pipe.options.chosen ?? []).map((s) => cellOf(s)) : null),
+  generated: () => pipe.demos?.demonstrations ?? [],
+  viewChanged: () => { userEdited(); draw(); },
+  trainSets: (sets) => {
+    state.params.sets = SET_NAMES.filter((x) => sets.includes(x));
+    userEdited();
+    syncControls();
+    renderCards();
+    $('card-results').scrollIntoView({ behavior: 'smooth', block: 'start' });
+    $('train').click();
+  },
+});
 let pipelineTimer = 0;
 let pipelineGen = 0;
 // Callers waiting for the demonstrations and options of the current world (training with
@@ -1098,6 +1124,7 @@ function renderCards() {
     worldInfoShown = worldText.join('|');
     $('world-info').replaceChildren(worldText[0], ...warnings.map((t) => Object.assign(document.createElement('b'), { className: 'warn', textContent: t })));
   }
+  compare.tick();
   // Train card: which sets cannot run and why; whether Train can start.
   const why = setsWhy();
   for (const cb of document.querySelectorAll('input[data-multi=sets]')) {
@@ -1532,6 +1559,8 @@ if (!canTrain()) $('progress-text').textContent = 'The training stages (experime
 if (!has('paper-setups')) $('paper-progress-text').textContent = 'The paper-setups stage is not in this build of the core yet.';
 schedulePipeline();
 stateChanged({ save: false });
+// A link that shows a method on the grid opens the comparison card, which measures it.
+if (state.params.method_view !== 'none') $('card-compare').open = true;
 // A read-only window for the browser tests (tests/e2e) and the curious console user.
 window.__playground = {
   stages: core.stages, get state() { return state; }, pipe, store,
@@ -1540,12 +1569,12 @@ window.__playground = {
   paint: (t, r, c) => { strokeStart([r, c], t); strokeEnd(); },
   drawNow,
   pixelHash: () => fnv(ctx.getImageData(0, 0, canvas.width, canvas.height).data), get results() { return store.current('experiment'); }, stageWorker, encode: () => encodeState(state),
-  requests, gridModel, cellSize: () => geom?.s ?? 0,
+  requests, gridModel, compareRequests: () => requests.compareRequests(state, pipe.options ? (pipe.options.chosen ?? []).map((x) => cellOf(x)) : null, pipe.demos?.demonstrations ?? []), cellSize: () => geom?.s ?? 0,
   cellCentreCss: (r, c) => { const b = canvas.getBoundingClientRect(); return [geom.ox + (c + 0.5) * geom.s, geom.oy + (r + 0.5) * geom.s, b]; },
   chartSeries: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),
   paperSeries: () => paperCharts.map((c) => c.series.map((x) => x.mean.length)),
   paperRun: () => paperRun,
-  runningWorkers: () => StageWorker.live - 3, // all but the stage, options and plan workers
+  runningWorkers: () => StageWorker.live - 4, // all but the stage, options, plan and comparison workers
   keptWorkers: () => trainPool?.filter((w) => !w.terminated).length ?? 0,
   workerCount: workers, // the Workers field, or the cores
 };

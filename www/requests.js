@@ -66,7 +66,56 @@ export function agentParams(state) {
  * run are built exactly as the options card shows them.
  */
 function experimentOptions(state) {
-  return { option_reward: state.params.c, random_subgoals: state.params.k, demos: demosParams(state), options: optionsParams(state) };
+  return { option_reward: state.params.c, random_subgoals: state.params.k, demos: demosParams(state), options: optionsParams(state), discover: discoverParams(state) };
+}
+
+/** The discovery methods' parameters (the sets V, DD, B, E, C and the comparison card). */
+export function discoverParams(state) {
+  return { k: state.params.method_k, initiation: state.params.method_initiation };
+}
+
+/**
+ * The comparison card's rows: the page's id (its set names are the id and A+id), the
+ * core's `discover` method, and the row's label. H and L are measured through the
+ * `subgoals` method (H's cells, and the subgoals the options card shows).
+ */
+export const COMPARE_METHODS = Object.freeze([
+  { id: 'H', method: 'subgoals', label: 'H: hand-made subgoals' },
+  { id: 'L', method: 'subgoals', label: 'L: learned from the demonstrations (§3)' },
+  { id: 'V', method: 'visits', label: 'V: visit frequency (Stolle & Precup 2002)' },
+  { id: 'DD', method: 'diverse-density', label: 'DD: diverse density (McGovern & Barto 2001)' },
+  { id: 'B', method: 'betweenness', label: 'B: betweenness (Şimşek & Barto 2009)' },
+  { id: 'E', method: 'eigenoptions', label: 'E: eigenoptions (Machado et al. 2017)' },
+  { id: 'C', method: 'covering', label: 'C: covering options (Jinnai et al. 2019)' },
+]);
+
+/**
+ * The comparison card's `discover` requests, [id, request] per row that can run: H
+ * when the world has subgoals H, L when `shown` (the options card's subgoals, [row,
+ * col]) has some. V and DD read the demonstrations the options card learns from (the
+ * generated ones, `generated`, and the hand-drawn ones, as `demo_use` says), so the
+ * methods that read demonstrations are compared on the same ones as L.
+ */
+export function compareRequests(state, shown, generated) {
+  const base = { ...worldRequest(state), option_reward: state.params.c, quality: true };
+  const out = [];
+  for (const m of COMPARE_METHODS) {
+    if (m.id === 'H') {
+      if (state.subgoals.length) out.push([m.id, { ...base, method: m.method }]);
+    } else if (m.id === 'L') {
+      if (shown?.length) out.push([m.id, { ...base, subgoals: shown.map(([r, c]) => [r, c]), method: m.method }]);
+    } else {
+      const req = { ...base, method: m.method, k: state.params.method_k };
+      if (m.id === 'V') req.initiation = state.params.method_initiation;
+      if (m.id === 'V' || m.id === 'DD') {
+        const { demos, demonstrations } = optionsRequest(state, generated);
+        if (demos) req.demos = demos;
+        else req.demonstrations = demonstrations;
+      }
+      out.push([m.id, req]);
+    }
+  }
+  return out;
 }
 
 /** Hand-drawn demonstrations in the core's form ({states, actions, final_state}). */

@@ -33,7 +33,8 @@ export const LIMITS = Object.freeze({
  * demonstrations, hand-drawn ones included), fixed across runs; requests.js sends
  * them as custom sets. (Appended, so older links keep their meaning.)
  */
-export const SET_NAMES = ['A', 'H', 'L', 'R', 'A+H', 'A+L', 'A+R', 'L shown', 'A+L shown'];
+export const SET_NAMES = ['A', 'H', 'L', 'R', 'A+H', 'A+L', 'A+R', 'L shown', 'A+L shown',
+  'V', 'A+V', 'DD', 'A+DD', 'B', 'A+B', 'E', 'A+E', 'C', 'A+C'];
 
 /**
  * What each option set is, in one plain sentence each (§4.2 of the paper compares A, H,
@@ -49,6 +50,16 @@ export const SET_HELP = Object.freeze({
   'A+R': 'A∪R: the primitive moves and the options to random subgoals.',
   'L shown': 'L shown: options to exactly the subgoals the options card shows (from this page\'s demonstrations, hand-drawn ones included), the same in every run.',
   'A+L shown': 'A∪L shown: the primitive moves and the options to the subgoals the options card shows, the same in every run.',
+  V: 'V: options to the k cells the run\'s demonstrations visit most (Stolle & Precup 2002), without primitive moves.',
+  'A+V': 'A∪V: the primitive moves and V.',
+  DD: 'DD: options to the peaks of diverse density of the run\'s demonstrations (McGovern & Barto 2001), without primitive moves.',
+  'A+DD': 'A∪DD: the primitive moves and DD.',
+  B: 'B: options to the k local maxima of betweenness on the transition graph (Şimşek & Barto 2009), without primitive moves.',
+  'A+B': 'A∪B: the primitive moves and B.',
+  E: 'E: eigenoptions, climbing the k smallest Laplacian eigenvectors both ways (Machado et al. 2017), without primitive moves.',
+  'A+E': 'A∪E: the primitive moves and E.',
+  C: 'C: covering options between the Fiedler vector\'s extremes, k rounds (Jinnai et al. 2019), without primitive moves.',
+  'A+C': 'A∪C: the primitive moves and C.',
 });
 
 export const PARAMS = [
@@ -92,6 +103,11 @@ export const PARAMS = [
   { key: 'ti', name: 'intra', more: true, path: 'agent.intra', group: 'train', type: 'bool', label: 'Intra-option learning' },
   { key: 'tI', name: 'interruption', more: true, path: 'agent.interruption', group: 'train', type: 'bool', label: 'Interruption' },
   { key: 'tw', name: 'window', more: true, path: 'window', group: 'train', type: 'int', pageMax: 500, label: 'Smoothing window' },
+
+  // Other ways to find options (the comparison card and the sets V, DD, B, E, C).
+  { key: 'mk', name: 'method_k', path: 'discover.k', group: 'methods', type: 'int', label: 'Methods\' k' },
+  { key: 'mi', name: 'method_initiation', path: 'discover.initiation', group: 'methods', type: 'enum', label: 'V\'s initiation set' },
+  { key: 'mv', name: 'method_view', group: 'view', type: 'enum', options: ['none', 'H', 'L', 'V', 'DD', 'B', 'E', 'C'], def: 'none', label: 'Method on the grid', hidden: true },
 
   // The paper view: its six requests as the paper sets them, or changed to this page's
   // dynamics and demonstration, option and agent settings (sizes stay the paper view's).

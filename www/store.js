@@ -17,7 +17,7 @@
 // runs it too (tests/js/store.test.mjs).
 
 import {
-  stateMaps, worldRequest, demosRequest, optionsRequest, experimentRequest, trainRequest, SHOWN_SETS,
+  stateMaps, worldRequest, demosRequest, optionsRequest, experimentRequest, trainRequest, compareRequests, SHOWN_SETS,
 } from './requests.js';
 
 /**
@@ -144,6 +144,9 @@ export class Store {
         const shown = s.params.sets.some((x) => x in SHOWN_SETS) ? this.key('options') : '';
         return keyOf({ req, shown });
       }
+      // The comparison card: its requests, and the options card's result (L's row
+      // measures the subgoals it shows; V and DD read its demonstrations).
+      case 'compare': return keyOf({ reqs: compareRequests(s, null, []), options: this.key('options') });
       case 'agent': {
         let req;
         try { req = trainRequest(s, extra, [], { lenient: true }); } catch (e) { return `none:${e.message}`; }

@@ -9,7 +9,8 @@
 // Scenarios: first-use.mjs (the pipeline card by card, a link, the same numbers as the
 // command line), paper.mjs, resilience.mjs (cancels, bad links, offline, crashes, a
 // narrow screen), big.mjs (128² and the split goal solves), truth.mjs (results belong to
-// the world on screen), trap.mjs (a trapped module), subpath.mjs (the built site), and
+// the world on screen), compare.mjs (the other discovery methods, measured and trained),
+// trap.mjs (a trapped module), subpath.mjs (the built site), and
 // timing.mjs (the responsiveness checks, apart from the functional ones).
 import { chromium } from 'playwright-core';
 import { mkdirSync, writeFileSync, existsSync, rmSync } from 'node:fs';

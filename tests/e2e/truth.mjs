@@ -34,6 +34,7 @@ const audit = (p) => p.evaluate(() => {
   if (stale.experiment && m.lRuns) problems.push('L across runs drawn while the training is out of date');
   if (stale.agent && (m.greedy || m.agent)) problems.push("the agent's policy drawn while out of date");
   if (m.values && m.values.length !== m.width * m.height) problems.push('values of another size');
+  if (m.method && st.status('compare') !== 'current') problems.push("a method's options drawn while the comparison is out of date");
   const withLayers = g.pixelHash();
   const layer = { demos: 'layer-demos', options: 'layer-options', experiment: 'layer-lruns', agent: 'layer-agent' };
   const off = Object.keys(layer).filter((k) => stale[k] && (k !== 'demos' || stale.options));

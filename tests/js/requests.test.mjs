@@ -21,7 +21,10 @@ test('the core\'s sets are passed as named: each run learns its own L', () => {
   assert.deepEqual(req.map, ['G...', '.#~.', '....']);
   // The shown sets come after the core's seven, so older links keep their meaning.
   assert.deepEqual(SET_NAMES.slice(0, 7), ['A', 'H', 'L', 'R', 'A+H', 'A+L', 'A+R']);
-  assert.deepEqual(SET_NAMES.slice(7), Object.keys(SHOWN_SETS));
+  assert.deepEqual(SET_NAMES.slice(7, 9), Object.keys(SHOWN_SETS));
+  // Then the discovery methods' sets, each alone and with the primitives.
+  assert.deepEqual(SET_NAMES.slice(9), ['V', 'A+V', 'DD', 'A+DD', 'B', 'A+B', 'E', 'A+E', 'C', 'A+C']);
+  assert.deepEqual(req.discover, { k: 4, initiation: 'precede' });
 });
 
 test('"L shown" and "A+L shown" are custom sets of the shown subgoals, in order, beside L and A∪L', () => {

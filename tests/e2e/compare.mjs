@@ -1,0 +1,111 @@
+// The comparison card (issue 20): the other option-discovery methods measured on the
+// world on screen, in the browser's wasm, equal to the native command line byte for
+// byte; drawn on the grid only while they belong to the world; their sets trained onto
+// one chart; a bad parameter refused; a link that reopens the same view.
+//   node tests/e2e/compare.mjs          (needs www/pkg and target/release)
+import { harness, pipelineDone, train, native, firstDifference, setParam, waitText } from './harness.mjs';
+
+const h = await harness('compare');
+const { check } = h;
+
+const compareDone = (p, timeout = 60000) => p.waitForFunction(() => {
+  const c = window.__playground.store.current('compare');
+  return c && c.done;
+}, null, { timeout });
+const rows = (p) => p.$$eval('#compare-body tr', (trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent.trim())));
+
+const p = await h.open();
+h.page = p;
+await pipelineDone(p);
+
+await h.step('opening the card measures every method on the world on screen', async () => {
+  await p.click('#card-compare > summary');
+  await compareDone(p);
+  const r = await rows(p);
+  const ids = r.map((x) => x[1]);
+  check(ids.join(',') === 'A,H,L,V,DD,B,E,C,none', `rows ${ids.join(',')}`);
+  for (const x of r.slice(0, 8)) check(/\d/.test(x[3]) && /\d/.test(x[5]), `row ${x[1]} has no numbers: ${x.join(' | ')}`);
+  check(r[0][2] === '0' && r[6][2] === '8', `options: A ${r[0][2]}, E ${r[6][2]} (k = 4 eigenvectors, two signs)`);
+  await h.snap(p, 'compare-card', { element: '#card-compare' });
+  return r.slice(0, 8).map((x) => `${x[1]} ${x[3]}`).join(', ');
+});
+
+await h.step('every row equals the native command line, byte for byte', async () => {
+  const reqs = await p.evaluate(() => window.__playground.compareRequests());
+  const page = await p.evaluate(() => window.__playground.store.current('compare').results);
+  check(reqs.length === 7, `${reqs.length} requests`);
+  for (const [id, req] of reqs) {
+    const want = native('discover', req);
+    const diff = firstDifference(want, page[id]);
+    check(!diff, `${id}: ${diff}`);
+    check(JSON.stringify(want) === JSON.stringify(page[id]), `${id}: same values, other bytes`);
+  }
+  return `${reqs.length} methods`;
+});
+
+await h.step('a method on the grid: eigenoptions as a signed heat, one option\'s policy and termination', async () => {
+  await p.check('input[name=method-view][value=E]');
+  await p.selectOption('#compare-option', '0');
+  const m = await p.evaluate(() => { window.__playground.drawNow(); const x = window.__playground.gridModel().method; return x && { id: x.id, signed: x.signed, heat: Array.from(x.heat).filter(Number.isFinite).length, arrows: Array.from(x.option.policy).filter((a) => a < 4).length, ends: Array.from(x.option.termination).filter(Boolean).length }; });
+  check(m && m.id === 'E' && m.signed && m.heat > 50 && m.arrows > 0 && m.ends > 0, JSON.stringify(m));
+  const legend = await p.textContent('#grid-legend');
+  check(/eigenvector 1/.test(legend) && /terminates/.test(legend), `legend: ${legend}`);
+  check(/mv=E/.test(await p.evaluate(() => window.__playground.encode())), 'the link keeps the method shown');
+  await h.snap(p, 'eigenoption-on-grid', { element: '#canvas-wrap' });
+  await p.check('input[name=method-view][value=B]');
+  const b = await p.evaluate(() => { const x = window.__playground.gridModel().method; return x && { signed: x.signed, subgoals: x.subgoals.length }; });
+  check(b && !b.signed && b.subgoals >= 1 && b.subgoals <= 4, `B: ${JSON.stringify(b)}`);
+  await h.snap(p, 'betweenness-on-grid', { element: '#canvas-wrap' });
+  return `E: ${m.heat} cells, ${m.arrows} arrows, ${m.ends} ends`;
+});
+
+await h.step('an edit takes the method off the grid at once, and the card measures the new world', async () => {
+  const before = await p.evaluate(() => window.__playground.store.key('compare'));
+  await p.evaluate(() => window.__playground.paint('wall', 2, 2));
+  const now = await p.evaluate(() => ({ method: window.__playground.gridModel().method, status: window.__playground.store.status('compare') }));
+  check(now.status !== 'current' && now.method === null, `right after the edit: ${now.status}, method ${now.method ? 'drawn' : 'none'}`);
+  await compareDone(p);
+  const after = await p.evaluate(() => ({ key: window.__playground.store.key('compare'), method: !!window.__playground.gridModel().method }));
+  check(after.key !== before && after.method, 'measured again and drawn');
+});
+
+await h.step('a bad k is refused with the allowed range; a k too big for E and C says so in their rows', async () => {
+  await setParam(p, 'method_k', 99);
+  await waitText(p, 'card-compare', /from 1 to 60/);
+  await setParam(p, 'method_k', 40);
+  await compareDone(p);
+  const r = await rows(p);
+  const e = r.find((x) => x[1] === 'E');
+  check(/30/.test(e[2]), `E's row: ${e.join(' | ')}`);
+  check(/\d/.test(r.find((x) => x[1] === 'B')[3]), 'B still measured');
+  await setParam(p, 'method_k', 4);
+  await compareDone(p);
+});
+
+await h.step('Train A∪ each puts every method\'s curve on one chart', async () => {
+  await p.evaluate(() => { document.getElementById('param-repetitions').value = '2'; document.getElementById('param-repetitions').dispatchEvent(new Event('change')); document.getElementById('param-episodes').value = '40'; document.getElementById('param-episodes').dispatchEvent(new Event('change')); });
+  await p.click('#compare-train');
+  await p.waitForFunction(() => document.getElementById('cancel').disabled && window.__playground.store.status('note:experiment') === 'current', null, { timeout: 120000 });
+  const sets = await p.evaluate(() => window.__playground.results?.sets.map((s) => s.name));
+  const want = ['A', 'A+H', 'A+L', 'A+V', 'A+DD', 'A+B', 'A+E', 'A+C'];
+  check(sets && want.every((x) => sets.includes(x)), `trained ${sets}`);
+  const series = await p.evaluate(() => window.__playground.chartSeries());
+  check(series.length === want.length && series.every((x) => x.finite && x.points > 0), JSON.stringify(series));
+  await h.snap(p, 'method-curves', { element: '#card-results' });
+  return sets.join(' ');
+});
+
+await h.step('the link reopens the card with the same method on the grid and the same numbers', async () => {
+  const link = `${h.base}#${await p.evaluate(() => window.__playground.encode())}`;
+  const want = await p.evaluate(() => window.__playground.store.current('compare').results);
+  const q = await h.open(link, { width: 1280, height: 720 });
+  await pipelineDone(q);
+  await compareDone(q);
+  const got = await q.evaluate(() => ({ open: document.getElementById('card-compare').open, results: window.__playground.store.current('compare').results, method: window.__playground.gridModel().method?.id }));
+  check(got.open && got.method === 'B', `card open ${got.open}, method ${got.method}`);
+  check(JSON.stringify(got.results) === JSON.stringify(want), 'other numbers');
+  await h.snap(q, 'link-1280', { fullPage: false });
+  check(!q.errors.length && !p.errors.length, `page errors: ${[...p.errors, ...q.errors].join('; ')}`);
+});
+
+await h.finish();

@@ -1,0 +1,218 @@
+// The comparison card (issue 20): the options of other discovery methods beside H and
+// L, drawn on the grid and measured without learning (the core's `discover` stage with
+// `quality`), and their sets sent to the learning curves.
+//
+// The pure part (node:test runs it): `overlayOf` turns one method's result into what
+// the grid draws, `metricRows` turns the results into the table's rows. The card itself
+// (`mountCompare`) runs the requests in a worker of its own, latest world wins, and
+// files the results in the store under the key of exactly the inputs they came from,
+// so nothing measured on another world is ever drawn or listed as this one's.
+
+import { COMPARE_METHODS, compareRequests } from './requests.js';
+import { CancelledError } from './pool.js';
+
+/** The methods' ids in the card's order, after A (the primitives alone). */
+export const COMPARE_IDS = COMPARE_METHODS.map((m) => m.id);
+
+/** A number of decisions, as the table prints it ("≈" for an estimate). */
+export function fmtEstimate(e) {
+  if (!e || !Number.isFinite(e.value)) return '—';
+  const v = e.value >= 1e5 ? e.value.toExponential(1).replace('e+', 'e') : e.value >= 100 ? e.value.toFixed(0) : e.value.toFixed(1);
+  return `${e.exact ? '' : '≈'}${v}${e.capped ? '+' : ''}`;
+}
+
+/** What an estimate is, in words (the cell's tooltip). */
+export function estimateText(e, what) {
+  if (!e) return '';
+  if (e.exact) return `${what}: exact (linear solves)`;
+  return `${what}: estimated from ${e.samples} simulated walk${e.samples === 1 ? '' : 's'} (± ${e.stderr.toPrecision(2)} standard error)`
+    + `${e.capped ? `; ${e.capped} cut at the cap, so the value is a lower bound` : ''}`;
+}
+
+/**
+ * The table's rows from the results by id ({id: result or {error}}): A first (the
+ * primitives alone, from any result), then each method that ran, in COMPARE_IDS order.
+ * Each row: {id, label, options, withA, alone, cover, unreachable, error}.
+ */
+export function metricRows(results) {
+  const rows = [];
+  const any = COMPARE_IDS.map((id) => results[id]).find((r) => r?.quality);
+  if (any) {
+    const q = any.quality.primitives_only;
+    rows.push({ id: 'A', label: 'A: the four primitive moves only', options: 0, withA: q.decisions, alone: null, cover: q.cover_time, unreachable: 0 });
+  }
+  for (const m of COMPARE_METHODS) {
+    const r = results[m.id];
+    if (!r) continue;
+    if (r.error) { rows.push({ id: m.id, label: m.label, error: r.error }); continue; }
+    const q = r.quality;
+    rows.push({
+      id: m.id, label: m.label, options: r.options.length,
+      withA: q.with_primitives.decisions, alone: q.alone.decisions, cover: q.with_primitives.cover_time,
+      unreachable: q.alone.unreachable_pairs,
+    });
+  }
+  return rows;
+}
+
+/**
+ * What the grid draws for one method's result in a `width`×`height` world:
+ * {heat: Float64Array per cell (NaN: none), signed, heatLabel, subgoals: [[r, c]],
+ * option: {initiation, termination: Uint8Array per cell, policy: Uint8Array per cell
+ * (255: none)} when `optionIndex` ≥ 0}. The heat is the method's score (visits, ln DD,
+ * betweenness), or for eigenoptions the eigenvector of the chosen option (its sign).
+ */
+export function overlayOf(id, result, optionIndex, width, height) {
+  const n = width * height;
+  const heat = new Float64Array(n).fill(NaN);
+  const at = (r, c) => (r >= 0 && r < height && c >= 0 && c < width ? r * width + c : -1);
+  let signed = false;
+  let heatLabel = '';
+  const opts = result.options ?? [];
+  const chosen = optionIndex >= 0 && optionIndex < opts.length ? optionIndex : -1;
+  if (id === 'E' && result.eigenvectors?.length) {
+    const e = chosen >= 0 ? chosen >> 1 : 0;
+    const sign = chosen >= 0 && chosen % 2 ? -1 : 1;
+    for (const [r, c, x] of result.eigenvectors[e] ?? []) { const i = at(r, c); if (i >= 0) heat[i] = sign * x; }
+    signed = true;
+    heatLabel = `${sign < 0 ? '−' : ''}eigenvector ${e + 1} (λ = ${Number(result.eigenvalues?.[e] ?? NaN).toPrecision(3)})`;
+  } else if (result.scores && id !== 'H' && id !== 'L' && id !== 'C') {
+    for (const [r, c, x] of result.scores) { const i = at(r, c); if (i >= 0 && x != null) heat[i] = x; }
+    heatLabel = { V: 'visits by the demonstrations', DD: 'ln diverse density', B: 'betweenness' }[id] ?? 'score';
+  }
+  const out = { heat, signed, heatLabel, subgoals: (result.subgoals ?? []).map(([r, c]) => [r, c]), option: null };
+  if (id === 'C') out.origins = (result.origins ?? []).map(([r, c]) => [r, c]);
+  if (chosen >= 0) {
+    const o = opts[chosen];
+    const initiation = new Uint8Array(n);
+    const termination = new Uint8Array(n);
+    const policy = new Uint8Array(n).fill(255);
+    for (const [r, c] of o.initiation) { const i = at(r, c); if (i >= 0) initiation[i] = 1; }
+    for (const [r, c] of o.termination) { const i = at(r, c); if (i >= 0) termination[i] = 1; }
+    for (const [r, c, a] of o.policy) { const i = at(r, c); if (i >= 0 && a < 4) policy[i] = a; }
+    out.option = { initiation, termination, policy, subgoal: o.subgoal };
+  }
+  return out;
+}
+
+/** The option choices of a result, for the card's option menu. */
+export function optionLabels(id, result) {
+  return (result.options ?? []).map((o, i) => (id === 'E'
+    ? `${i % 2 ? '−' : '+'}e${(i >> 1) + 1}`
+    : o.subgoal ? `→ (${o.subgoal.join(',')})` : `option ${i + 1}`));
+}
+
+/**
+ * Mounts the card. `deps`: {$, store, state, worker (a LatestRunner of its own),
+ * shown() → the options card's subgoals ([row, col]) or null, generated() → the
+ * demonstrations the options card learned from, pageWords, draw, trainSets(sets)}.
+ * Returns {tick, overlay}: `tick` (called on every redraw) starts a run when the card
+ * is open and its results are not those of the world on screen; `overlay` is what the
+ * grid draws (null when nothing is chosen or the results are not current).
+ */
+export function mountCompare(deps) {
+  const { $, store, state } = deps;
+  let runningKey = null;
+  let optionIndex = -1;
+  let shownHtml = '';
+
+  async function run(key) {
+    runningKey = key;
+    const reqs = compareRequests(state, deps.shown(), deps.generated());
+    const results = {};
+    const t0 = performance.now();
+    for (const [id, req] of reqs) {
+      try {
+        const { result } = await deps.worker.run('discover', req);
+        results[id] = result;
+      } catch (e) {
+        if (e instanceof CancelledError) { if (runningKey === key) runningKey = null; return; }
+        results[id] = { error: deps.pageWords(e.message) };
+      }
+      if (store.key('compare') !== key) { if (runningKey === key) runningKey = null; return; }
+      store.put('compare', key, { results: { ...results }, done: false, ms: performance.now() - t0 });
+    }
+    store.put('compare', key, { results, done: true, ms: performance.now() - t0 });
+    if (runningKey === key) runningKey = null;
+  }
+
+  function tick() {
+    const open = $('card-compare').open;
+    if (open && deps.ready() && deps.optionsSettled()) {
+      const key = store.key('compare');
+      const cur = store.current('compare');
+      if ((!cur || !cur.done) && runningKey !== key) run(key);
+    }
+    render();
+  }
+
+  function render() {
+    const cur = store.current('compare');
+    const old = store.stale('compare');
+    const res = cur ?? old;
+    const view = state.params.method_view;
+    const rows = res ? metricRows(res.results) : [];
+    const status = cur ? (cur.done ? `Measured in ${(cur.ms / 1000).toFixed(1)} s in a worker.` : 'Measuring…')
+      : old ? 'Out of date: measuring the world on screen…' : $('card-compare').open ? 'Measuring the world on screen…' : '';
+    const html = rows.map((r) => {
+      const radio = r.id === 'A' ? '' : `<input type="radio" name="method-view" value="${r.id}" aria-label="Show ${r.id} on the grid"${view === r.id ? ' checked' : ''}${r.error || !cur ? ' disabled' : ''}>`;
+      if (r.error) return `<tr><td>${radio}</td><th scope="row" title="${esc(r.label)}">${esc(r.id.replace(/\+/g, '∪'))}</th><td colspan="4" class="why small">${esc(r.error)}</td></tr>`;
+      const alone = r.alone ? `${fmtEstimate(r.alone)}${r.unreachable ? '*' : ''}` : '';
+      return `<tr><td>${radio}</td><th scope="row" title="${esc(r.label)}">${r.id}</th><td>${r.options}</td>`
+        + `<td title="${esc(estimateText(r.withA, 'decisions'))}">${fmtEstimate(r.withA)}</td>`
+        + `<td title="${esc(estimateText(r.alone, 'decisions') + (r.unreachable ? `; ${r.unreachable} ordered pairs can never be reached without the primitives and are left out` : ''))}">${alone}</td>`
+        + `<td title="${esc(estimateText(r.cover, 'cover time'))}">${fmtEstimate(r.cover)}</td></tr>`;
+    }).join('') + (rows.length ? `<tr><td><input type="radio" name="method-view" value="none" aria-label="Show no method on the grid"${view === 'none' ? ' checked' : ''}></td><th scope="row" class="muted">none</th><td colspan="4" class="muted small">no method on the grid</td></tr>` : '');
+    const full = `${status}|${cur ? 'c' : 'o'}|${html}`;
+    if (full !== shownHtml) {
+      shownHtml = full;
+      $('compare-status').textContent = status;
+      $('compare-table').classList.toggle('stale', !cur && !!old);
+      $('compare-body').innerHTML = html || '<tr><td colspan="6" class="muted">Open this card to measure the methods on the world on screen.</td></tr>';
+      renderOptions();
+    }
+  }
+
+  function renderOptions() {
+    const cur = store.current('compare');
+    const view = state.params.method_view;
+    const r = cur?.results?.[view];
+    const sel = $('compare-option');
+    const labels = r && !r.error ? optionLabels(view, r) : [];
+    sel.disabled = !labels.length;
+    const want = ['all', ...labels].join('|');
+    if (sel.dataset.labels !== want) {
+      sel.dataset.labels = want;
+      sel.replaceChildren(new Option(labels.length ? `all ${labels.length} options` : 'no method shown', '-1'), ...labels.map((l, i) => new Option(l, String(i))));
+      if (optionIndex >= labels.length) optionIndex = -1;
+      sel.value = String(optionIndex);
+    }
+  }
+
+  $('compare-body').addEventListener('change', (e) => {
+    if (e.target.name !== 'method-view') return;
+    state.params.method_view = e.target.value;
+    optionIndex = -1;
+    deps.viewChanged();
+  });
+  $('compare-option').addEventListener('change', (e) => { optionIndex = Number(e.target.value); deps.draw(); });
+  $('card-compare').addEventListener('toggle', () => deps.draw());
+  $('compare-train').onclick = () => {
+    const ids = COMPARE_IDS.filter((id) => !(id === 'H' && !state.subgoals.length));
+    deps.trainSets(['A', ...ids.map((id) => `A+${id}`)]);
+  };
+
+  function overlay() {
+    const view = state.params.method_view;
+    if (view === 'none') return null;
+    const r = store.current('compare')?.results?.[view];
+    if (!r || r.error) return null;
+    return { id: view, ...overlayOf(view, r, optionIndex, state.width, state.height) };
+  }
+
+  return { tick, overlay };
+}
+
+function esc(t) {
+  return String(t).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
+}
