@@ -19,7 +19,10 @@ import { startServer } from './serve.mjs';
 
 export const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
   '--disable-background-networking', '--disable-component-update', '--disable-sync'];
-export const TARGETS = { firstKB: 350, reloadKB: 30, gzipKB: 300 };
+// Issue 20 let the page's gzip weight grow to 350 KB for the option-discovery methods
+// (it was 300 KB); a first visit transfers that weight plus its requests' headers and
+// the service worker's revalidations (about 12 KB).
+export const TARGETS = { firstKB: 362, reloadKB: 30, gzipKB: 350 };
 const defaultRoot = fileURLToPath(new URL('../www/', import.meta.url));
 
 /** gzip -9 sizes of the page's files (.html, .js, .css, .wasm in root and root/pkg). */

@@ -120,19 +120,21 @@ export function mountCompare(deps) {
     runningKey = key;
     const reqs = compareRequests(state, deps.shown(), deps.generated());
     const results = {};
+    const times = {}; // ms in the worker, per row
     const t0 = performance.now();
     for (const [id, req] of reqs) {
       try {
-        const { result } = await deps.worker.run('discover', req);
+        const { result, ms } = await deps.worker.run('discover', req);
         results[id] = result;
+        times[id] = ms;
       } catch (e) {
         if (e instanceof CancelledError) { if (runningKey === key) runningKey = null; return; }
         results[id] = { error: deps.pageWords(e.message) };
       }
       if (store.key('compare') !== key) { if (runningKey === key) runningKey = null; return; }
-      store.put('compare', key, { results: { ...results }, done: false, ms: performance.now() - t0 });
+      store.put('compare', key, { results: { ...results }, times: { ...times }, done: false, ms: performance.now() - t0 });
     }
-    store.put('compare', key, { results, done: true, ms: performance.now() - t0 });
+    store.put('compare', key, { results, times, done: true, ms: performance.now() - t0 });
     if (runningKey === key) runningKey = null;
   }
 

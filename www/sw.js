@@ -11,7 +11,7 @@ const CACHE = `${PREFIX}v2 ${self.registration.scope}`;
 // './' is the page (index.html under its folder's URL, as it is visited); fetching
 // './index.html' too would download the page a second time.
 const SHELL = ['./', './style.css', './playground.js', './core.js', './schema.js', './codec.js', './requests.js',
-  './gridview.js', './chart.js', './pool.js', './worker.js', './paper.js', './pkg/options_playground.js', './pkg/options_playground_bg.wasm'];
+  './gridview.js', './chart.js', './pool.js', './worker.js', './paper.js', './store.js', './compare.js', './pkg/options_playground.js', './pkg/options_playground_bg.wasm'];
 
 /** Is `key` an older cache of this scope (or the one name all scopes used to share)? */
 const stale = (key) => key !== CACHE && (key === `${PREFIX}v1` || (key.startsWith(PREFIX) && key.endsWith(` ${self.registration.scope}`)));

@@ -108,4 +108,22 @@ await h.step('the link reopens the card with the same method on the grid and the
   check(!q.errors.length && !p.errors.length, `page errors: ${[...p.errors, ...q.errors].join('; ')}`);
 });
 
+await h.step('at 64² every method is measured in the page (metrics: ms per method in the worker)', async () => {
+  const q = await h.open(`${h.base}`, { width: 1440, height: 900 });
+  h.page = q;
+  await q.selectOption('#preset', 'four-rooms-wall');
+  await q.fill('#size-w', '64');
+  await q.fill('#size-h', '64');
+  await q.click('#resize');
+  await pipelineDone(q, 120000);
+  await q.click('#card-compare > summary');
+  await compareDone(q, 300000);
+  const c = await q.evaluate(() => window.__playground.store.current('compare'));
+  const bad = Object.entries(c.results).filter(([, r]) => r.error);
+  check(!bad.length, `errors: ${bad.map(([id, r]) => `${id}: ${r.error}`).join('; ')}`);
+  for (const [id, ms] of Object.entries(c.times)) h.metrics[`discover-64-${id}-ms`] = Math.round(ms);
+  await h.snap(q, 'compare-64', { element: '#card-compare' });
+  return Object.entries(c.times).map(([id, ms]) => `${id} ${ms.toFixed(0)} ms`).join(', ');
+});
+
 await h.finish();
