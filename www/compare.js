@@ -103,9 +103,11 @@ export function optionLabels(id, result) {
 }
 
 /**
- * Mounts the card. `deps`: {$, store, state, worker (a LatestRunner of its own),
- * shown() → the options card's subgoals ([row, col]) or null, generated() → the
- * demonstrations the options card learned from, pageWords, draw, trainSets(sets)}.
+ * Mounts the card. `deps`: {$, store, state, runner() → a LatestRunner of its own,
+ * ready() → whether the core (with `discover`) is loaded, optionsSettled() → whether
+ * the options card has its result for the world on screen, shown() → its subgoals
+ * ([row, col]) or null, generated() → the demonstrations it learned from, pageWords,
+ * draw, viewChanged() (the method shown changed: save and redraw), trainSets(sets)}.
  * Returns {tick, overlay}: `tick` (called on every redraw) starts a run when the card
  * is open and its results are not those of the world on screen; `overlay` is what the
  * grid draws (null when nothing is chosen or the results are not current).
@@ -124,7 +126,7 @@ export function mountCompare(deps) {
     const t0 = performance.now();
     for (const [id, req] of reqs) {
       try {
-        const { result, ms } = await deps.worker.run('discover', req);
+        const { result, ms } = await deps.runner().run('discover', req);
         results[id] = result;
         times[id] = ms;
       } catch (e) {

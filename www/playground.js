@@ -870,11 +870,17 @@ const latestOptions = new LatestRunner(optionsWorker, { abortAfterMs: 300 });
 let optionsCancelled = false;
 $('options-cancel').onclick = () => { optionsCancelled = true; latestOptions.cancel(); };
 $('options-retry').onclick = () => { optionsCancelled = false; $('options-cancelled').hidden = true; schedulePipeline(); };
-// The comparison card: a worker of its own, latest world wins (compare.js).
-const compareWorker = new StageWorker((msg) => fatal(`The comparison worker failed: ${msg}. It was restarted; your work is saved.`));
+// The comparison card: a worker of its own, started when the card first measures,
+// latest world wins (compare.js).
+let compareWorker = null;
+let compareRunner = null;
 const compare = mountCompare({
   $, store, state, pageWords, draw,
-  worker: new LatestRunner(compareWorker, { abortAfterMs: 300 }),
+  runner: () => {
+    compareWorker ??= new StageWorker((msg) => fatal(`The comparison worker failed: ${msg}. It was restarted; your work is saved.`));
+    compareRunner ??= new LatestRunner(compareWorker, { abortAfterMs: 300 });
+    return compareRunner;
+  },
   ready: () => ready && has('discover'),
   optionsSettled: () => store.status('options') === 'current',
   shown: () => (pipe.options ? (pipe.options.chosen ?? []).map((s) => cellOf(s)) : null),
@@ -1574,7 +1580,7 @@ window.__playground = {
   chartSeries: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),
   paperSeries: () => paperCharts.map((c) => c.series.map((x) => x.mean.length)),
   paperRun: () => paperRun,
-  runningWorkers: () => StageWorker.live - 4, // all but the stage, options, plan and comparison workers
+  runningWorkers: () => StageWorker.live - 3 - (compareWorker ? 1 : 0), // all but the stage, options, plan and comparison workers
   keptWorkers: () => trainPool?.filter((w) => !w.terminated).length ?? 0,
   workerCount: workers, // the Workers field, or the cores
 };
