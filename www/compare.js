@@ -117,6 +117,7 @@ export function mountCompare(deps) {
   let runningKey = null;
   let optionIndex = -1;
   let shownHtml = '';
+  const untick = new Set(); // rows left out of "Train A∪ the ticked"
 
   async function run(key) {
     runningKey = key;
@@ -160,19 +161,21 @@ export function mountCompare(deps) {
       : old ? 'Out of date: measuring the world on screen…' : $('card-compare').open ? 'Measuring the world on screen…' : '';
     const html = rows.map((r) => {
       const radio = r.id === 'A' ? '' : `<input type="radio" name="method-view" value="${r.id}" aria-label="Show ${r.id} on the grid"${view === r.id ? ' checked' : ''}${r.error || !cur ? ' disabled' : ''}>`;
-      if (r.error) return `<tr><td>${radio}</td><th scope="row" title="${esc(r.label)}">${esc(r.id.replace(/\+/g, '∪'))}</th><td colspan="4" class="why small">${esc(r.error)}</td></tr>`;
+      const tick = `<input type="checkbox" name="method-train" value="${r.id}" aria-label="Train ${r.id === 'A' ? 'A' : `A∪${r.id}`}"${untick.has(r.id) ? '' : ' checked'}${r.error ? ' disabled' : ''}>`;
+      if (r.error) return `<tr><td>${radio}</td><td>${tick}</td><th scope="row" title="${esc(r.label)}">${esc(r.id.replace(/\+/g, '∪'))}</th><td colspan="4" class="why small">${esc(r.error)}</td></tr>`;
       const alone = r.alone ? `${fmtEstimate(r.alone)}${r.unreachable ? '*' : ''}` : '';
-      return `<tr><td>${radio}</td><th scope="row" title="${esc(r.label)}">${r.id}</th><td>${r.options}</td>`
+      return `<tr><td>${radio}</td><td>${tick}</td><th scope="row" title="${esc(r.label)}">${r.id}</th><td>${r.options}</td>`
         + `<td title="${esc(estimateText(r.withA, 'decisions'))}">${fmtEstimate(r.withA)}</td>`
         + `<td title="${esc(estimateText(r.alone, 'decisions') + (r.unreachable ? `; ${r.unreachable} ordered pairs can never be reached without the primitives and are left out` : ''))}">${alone}</td>`
         + `<td title="${esc(estimateText(r.cover, 'cover time'))}">${fmtEstimate(r.cover)}</td></tr>`;
-    }).join('') + (rows.length ? `<tr><td><input type="radio" name="method-view" value="none" aria-label="Show no method on the grid"${view === 'none' ? ' checked' : ''}></td><th scope="row" class="muted">none</th><td colspan="4" class="muted small">no method on the grid</td></tr>` : '');
+    }).join('') + (rows.length ? `<tr><td><input type="radio" name="method-view" value="none" aria-label="Show no method on the grid"${view === 'none' ? ' checked' : ''}></td><td></td><th scope="row" class="muted">none</th><td colspan="4" class="muted small">no method on the grid</td></tr>` : '');
     const full = `${status}|${cur ? 'c' : 'o'}|${html}`;
+    $('compare-train').disabled = !cur || !rows.some((r) => !r.error && !untick.has(r.id));
     if (full !== shownHtml) {
       shownHtml = full;
       $('compare-status').textContent = status;
       $('compare-table').classList.toggle('stale', !cur && !!old);
-      $('compare-body').innerHTML = html || '<tr><td colspan="6" class="muted">Open this card to measure the methods on the world on screen.</td></tr>';
+      $('compare-body').innerHTML = html || '<tr><td colspan="7" class="muted">Open this card to measure the methods on the world on screen.</td></tr>';
       renderOptions();
     }
   }
@@ -194,6 +197,12 @@ export function mountCompare(deps) {
   }
 
   $('compare-body').addEventListener('change', (e) => {
+    if (e.target.name === 'method-train') {
+      if (e.target.checked) untick.delete(e.target.value); else untick.add(e.target.value);
+      shownHtml = '';
+      render();
+      return;
+    }
     if (e.target.name !== 'method-view') return;
     state.params.method_view = e.target.value;
     optionIndex = -1;
@@ -202,8 +211,10 @@ export function mountCompare(deps) {
   $('compare-option').addEventListener('change', (e) => { optionIndex = Number(e.target.value); deps.draw(); });
   $('card-compare').addEventListener('toggle', () => deps.draw());
   $('compare-train').onclick = () => {
-    const ids = COMPARE_IDS.filter((id) => !(id === 'H' && !state.subgoals.length));
-    deps.trainSets(['A', ...ids.map((id) => `A+${id}`)]);
+    const res = store.current('compare')?.results ?? {};
+    const ids = COMPARE_IDS.filter((id) => res[id] && !res[id].error && !untick.has(id));
+    const sets = [...(untick.has('A') ? [] : ['A']), ...ids.map((id) => `A+${id}`)];
+    if (sets.length) deps.trainSets(sets);
   };
 
   function overlay() {

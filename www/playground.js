@@ -22,7 +22,7 @@ const SET_COLOURS = { A: '#344054', H: '#7a2fd0', L: '#e4572e', R: '#98a2b3', 'A
 Object.assign(SET_COLOURS, { 'L shown': '#f2a07b', 'A+L shown': '#8fd18f' });
 // The discovery methods' sets: the method alone lighter, with the primitives darker.
 Object.assign(SET_COLOURS, {
-  V: '#f5b971', 'A+V': '#d9822b', DD: '#c7a3e8', 'A+DD': '#8e44ad', B: '#d2b48c', 'A+B': '#7c5a2e',
+  V: '#f5b971', 'A+V': '#d9822b', DD: '#9edae5', 'A+DD': '#17becf', B: '#d2b48c', 'A+B': '#7c5a2e',
   E: '#f4a6b7', 'A+E': '#c2185b', C: '#b8d98d', 'A+C': '#5f8a1f',
 });
 const setColour = (name, i) => SET_COLOURS[name] ?? PALETTE[i % PALETTE.length];
@@ -67,7 +67,7 @@ const has = (stage) => core.stages.includes(stage);
 let PAPER_SETUPS = [];
 try {
   PAPER_SETUPS = JSON.parse(coreRun('paper-setups', '{"scale":"quick"}')).setups.map((x) => ({
-    figure: x.figure, flavour: x.request.preset.replace('four-rooms-', ''), label: x.label.replace(/[[\]]/g, ''), destination: x.request.destination,
+    figure: x.figure, flavour: x.request.preset.replace('four-rooms-', ''), label: x.label.replace(/[[\]]/g, ''), destination: x.request.destination, sets: x.request.sets,
   }));
   applyCoreSchema(JSON.parse(coreRun('schema', '{}')));
 } catch (e) {
@@ -1051,29 +1051,37 @@ function showResults(res) {
     b.onclick = () => { s.visible = !s.visible; b.setAttribute('aria-pressed', String(s.visible)); chart.draw(); };
     legend.append(b);
   });
-  // The core's summary: first/last = mean steps of the first/last `summary_episodes`
-  // episodes over all runs, all = of every episode.
-  const k = res.sets[0]?.summary.summary_episodes ?? 20;
-  const cols = [['first', `first ${k}`], ['last', `last ${k}`], ['all', 'all'], ['capped_fraction', 'capped'], ['mean_subgoals', 'subgoals'], ['destination', 'dest.']];
+  // The core's summary lines (the `summary` stage, the same lines as the command line's
+  // table): first/last = mean steps of the first/last `summary_episodes` episodes over
+  // all runs, all = of every episode; the runs whose set held the destination.
+  let sum;
+  try {
+    sum = JSON.parse(coreRun('summary', JSON.stringify({ results: { repetitions: res.repetitions, destination: res.destination, sets: res.sets.map(({ name, summary }) => ({ name, summary })) } })));
+  } catch (e) {
+    $('summary').tBodies[0].innerHTML = `<tr><td class="why">The summary could not be made: ${pageWords(e.message)}</td></tr>`;
+    return;
+  }
+  const k = sum.summary_episodes ?? 20;
+  const cols = [['first', `first ${k}`], ['last', `last ${k}`], ['all', 'all'], ['capped_fraction', 'capped'], ['mean_subgoals', 'subgoals'], ['destination_runs', 'dest.']];
   const thead = $('summary').tHead;
   const tbody = $('summary').tBodies[0];
   thead.innerHTML = `<tr><th>Set</th>${cols.map(([, h]) => `<th>${h}</th>`).join('')}</tr>`;
   const fmt = (key, v) => (key === 'capped_fraction' ? `${(100 * v).toFixed(v && v < 0.01 ? 2 : 0)} %` : fmtNum(v));
-  const cell = (s, key) => {
-    const runs = s.summary.subgoal_runs;
+  const cell = (line, key) => {
+    const runs = line.subgoal_runs;
     if (key === 'mean_subgoals') {
       // What the set held across the runs, most frequent first (e.g. what L learned).
       const top = runs.slice(0, 6).map(([r, c, n]) => `(${r},${c}) in ${n}`).join(', ');
-      return `<td${top ? ` title="subgoals across the ${res.repetitions} runs: ${top}${runs.length > 6 ? ', …' : ''}"` : ''}>${fmt(key, s.summary[key])}</td>`;
+      return `<td${top ? ` title="subgoals across the ${sum.repetitions} runs: ${top}${runs.length > 6 ? ', …' : ''}"` : ''}>${fmt(key, line[key])}</td>`;
     }
-    if (key === 'destination') {
-      if (!runs.length) return '<td>–</td>';
-      const n = runsAt(runs, res.destination);
-      return `<td title="runs whose set has the destination as a subgoal: ${n} of ${res.repetitions}">${Math.round((100 * n) / res.repetitions)} %</td>`;
+    if (key === 'destination_runs') {
+      if (!runs.length || line.destination_runs == null) return '<td>–</td>';
+      const n = line.destination_runs;
+      return `<td title="runs whose set has the destination as a subgoal: ${n} of ${sum.repetitions}">${Math.round((100 * n) / sum.repetitions)} %</td>`;
     }
-    return `<td>${fmt(key, s.summary[key])}</td>`;
+    return `<td>${fmt(key, line[key])}</td>`;
   };
-  tbody.innerHTML = res.sets.map((s, i) => `<tr><td><i class="sw" style="background:${setColour(s.name, i)}"></i> ${s.name.replace(/\+/g, '∪')}</td>${cols.map(([key]) => cell(s, key)).join('')}</tr>`).join('');
+  tbody.innerHTML = sum.lines.map((line, i) => `<tr><td><i class="sw" style="background:${setColour(line.set, i)}"></i> ${line.set.replace(/\+/g, '∪')}</td>${cols.map(([key]) => cell(line, key)).join('')}</tr>`).join('');
   $('summary-caption').textContent = `${res.repetitions} runs × ${res.episodes} episodes: mean steps per episode; capped = episodes cut at the cap; subgoals = mean number of subgoal options in the set (hover: which ones); dest. = runs in which the destination is one of them.`;
 }
 function fmtNum(v) {
@@ -1435,7 +1443,7 @@ let paperRun = null;
 async function runPaper(scale) {
   if (!has('paper-setups')) return;
   let setups;
-  const change = paperChange(state);
+  const change = paperChange(state, PAPER_SETUPS[0]?.sets ?? []);
   try {
     ({ result: setups } = await stageWorker.call('paper-setups', change ? { scale, change } : { scale }));
   } catch (e) { say(`The paper setups could not be loaded: ${e.message}`, 'error'); return; }

@@ -209,15 +209,25 @@ export function trainRequest(state, set, shown, opts) {
   return { ...worldRequest(state), set: requestSets(state, [set], shown, opts)[0], agent: agentParams(state), ...experimentOptions(state) };
 }
 
+/** The sets the paper view adds with its "other methods" switch: A with each method. */
+export const PAPER_METHOD_SETS = Object.freeze(['A+V', 'A+DD', 'A+B', 'A+E', 'A+C']);
+
 /**
- * The paper view's `change` (a merge patch for each of the six requests) when it runs
- * with this page's settings: dynamics, demonstrations, options, c and |R| = k, and the
- * agent's switches; episodes and runs stay the paper view's size. Null otherwise.
+ * The paper view's `change` (a merge patch for each of the six requests), or null when
+ * it runs them as the paper sets them. With this page's settings: dynamics,
+ * demonstrations, options, c and |R| = k, the discovery methods' parameters and the
+ * agent's switches; episodes and runs stay the paper view's size. With the other
+ * methods: `paperSets` (the paper's sets, as the core's setups list them) and A with
+ * each method.
  */
-export function paperChange(state) {
-  if (!state.params.paper_switches) return null;
-  const agent = agentParams(state);
-  delete agent.episodes;
-  const { dynamics } = worldRequest(state);
-  return { dynamics, agent, ...experimentOptions(state) };
+export function paperChange(state, paperSets = []) {
+  const change = {};
+  if (state.params.paper_switches) {
+    const agent = agentParams(state);
+    delete agent.episodes;
+    const { dynamics } = worldRequest(state);
+    Object.assign(change, { dynamics, agent, ...experimentOptions(state) });
+  }
+  if (state.params.paper_methods) change.sets = [...paperSets.filter((x) => !PAPER_METHOD_SETS.includes(x)), ...PAPER_METHOD_SETS];
+  return Object.keys(change).length ? change : null;
 }

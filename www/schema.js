@@ -113,6 +113,8 @@ export const PARAMS = [
   // dynamics and demonstration, option and agent settings (sizes stay the paper view's).
   { key: 'ps', name: 'paper_switches', group: 'paper', type: 'bool', def: false, label: "Run them with this page's dynamics, demonstration, option and agent settings", help: 'Off: the six experiments exactly as the paper sets them. On: with the dynamics, demonstration, option and agent settings of the cards above (their sizes stay the paper view\'s).' },
 
+  { key: 'pm', name: 'paper_methods', group: 'paper', type: 'bool', def: false, label: 'Add the other methods\' sets (A∪V, A∪DD, A∪B, A∪E, A∪C)', help: 'On: each of the six experiments also trains A with each option-discovery method of the comparison card, beside the paper\'s five sets (its claims are judged on those five as before).' },
+
   // View switches (kept in the link so a colleague sees the same picture).
   { key: 'vh', name: 'show_values', group: 'view', type: 'bool', def: true, label: 'Value heatmap', help: 'Colours each cell by its optimal value V (value iteration, §4.1): pale = low, dark purple = high.' },
   { key: 'va', name: 'show_arrows', group: 'view', type: 'bool', def: true, label: 'Policy arrows', help: 'Arrows for the expert\'s optimal moves in each cell (all of them where several tie).' },

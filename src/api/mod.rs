@@ -92,6 +92,7 @@ pub const STAGES: &[&str] = &[
     "experiment-merge",
     "paper-setups",
     "paper-verdicts",
+    "summary",
     #[cfg(feature = "all-stages")]
     "paper",
     "schema",
@@ -279,6 +280,7 @@ fn dispatch(stage: &str, req: Map<String, Value>, kept: &mut KeptBank) -> Result
         "experiment-merge" => experiment::merge_stage(req),
         "paper-setups" => paper::paper_setups_stage(req),
         "paper-verdicts" => claims::verdicts_stage(req),
+        "summary" => table::summary_stage(req),
         "schema" => schema::schema_stage(req),
         _ => Err(unknown_stage(stage)),
     }

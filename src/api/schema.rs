@@ -455,6 +455,11 @@ const VERDICT_KEYS: &[Key] = &[Key::required(
     Shape::List(&Shape::Any, Some(6)),
     "The six experiments' results, each as {id: pond-0 … wall-47, results: what experiment-merge gave}.",
 )];
+const SUMMARY_KEYS: &[Key] = &[Key::required(
+    "results",
+    Shape::Any,
+    "What experiment or experiment-merge gave (its repetitions, destination and each set's name and summary are read).",
+)];
 const PAPER_KEYS: &[Key] = &[
     SCALE,
     READING,
@@ -515,6 +520,7 @@ fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
         "experiment-merge" => vec![WORLD_KEYS, EXPERIMENT_KEYS, MERGE_KEYS],
         "paper-setups" => vec![&[SCALE, READING, CHANGE]],
         "paper-verdicts" => vec![VERDICT_KEYS],
+        "summary" => vec![SUMMARY_KEYS],
         "paper" => vec![PAPER_KEYS],
         "schema" => Vec::new(),
         _ => return None,
@@ -561,6 +567,7 @@ fn stage_help(stage: &str) -> &'static str {
         "paper-verdicts" => {
             "The paper's claims about its six experiments, judged on a run of them."
         }
+        "summary" => "The summary table of an experiment's result, one typed line per option set.",
         "paper" => "Runs the six experiments of §4.2 and writes their files (command line only).",
         "schema" => "This description of every stage's request.",
         _ => "",
@@ -681,6 +688,11 @@ mod tests {
                 Some("change must be an object"),
             ),
             ("paper-verdicts", json!({"outcomes": []}), None),
+            (
+                "summary",
+                json!({"results": {"repetitions": 1, "sets": []}}),
+                None,
+            ),
             (
                 "paper",
                 json!({"change": 5}),

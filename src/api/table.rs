@@ -5,15 +5,19 @@
 //! ([`Line::markdown_cells`]). A saved result is read back into the same types
 //! ([`summary_table`]).
 //!
-//! (The page draws its own table from the result JSON: `showResults` in
-//! www/playground.js.)
+//! The `summary` stage gives the same lines for a result the caller holds: the page
+//! draws its table from them (`showResults` in www/playground.js).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Map, Value};
+
+use super::finish;
+use crate::error::{Error, Result};
 
 use crate::experiment::{runs_at, top_subgoals, Results, Summary};
 
 /// One option set's summary, as every table shows it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Line {
     pub set: String,
     pub first: f64,
@@ -253,6 +257,33 @@ impl SummaryTable {
     }
 }
 
+/// The `summary` stage: `results` (what `experiment` or `experiment-merge` gave; only
+/// its `repetitions`, `destination` and each set's `name` and `summary` are read) →
+/// `{summary_episodes, repetitions, lines: [Line…], text}`, `text` the terminal's table.
+pub(super) fn summary_stage(mut req: Map<String, Value>) -> Result<Value> {
+    let results = super::remove(&mut req, "results").ok_or_else(|| {
+        Error::InvalidRequest(
+            "a summary request needs \"results\": what experiment or experiment-merge gave".into(),
+        )
+    })?;
+    finish(req, "summary")?;
+    let saved: Saved = serde_json::from_value(results)
+        .map_err(|e| Error::InvalidRequest(format!("results: {e}")))?;
+    let mut t = SummaryTable {
+        with_destination: saved.destination.is_some(),
+        ..SummaryTable::default()
+    };
+    let repetitions = saved.repetitions;
+    t.push_saved(saved);
+    let lines: Vec<&Line> = t.rows.iter().map(|r| &r.line).collect();
+    Ok(json!({
+        "summary_episodes": t.window,
+        "repetitions": repetitions,
+        "lines": super::to_value(&lines)?,
+        "text": t.text(),
+    }))
+}
+
 /// The table of a saved result `json` of `stage` (`experiment` or `paper`), read back
 /// into the typed lines; `None` for another stage or a document without the summaries.
 pub fn summary_table(stage: &str, json: &str) -> Option<String> {
@@ -281,6 +312,52 @@ pub fn summary_table(stage: &str, json: &str) -> Option<String> {
 mod tests {
     use super::*;
     use crate::options::KeptBank;
+
+    #[test]
+    fn the_summary_stage_gives_the_typed_lines_of_a_result() {
+        // A hand-written result: the destination (1, 1) was a subgoal of A+L in 18 of
+        // its 20 runs, A has no subgoals.
+        let results = r#"{"repetitions": 20, "destination": [1, 1], "episodes": 99, "curves": [],
+            "sets": [
+              {"name": "A", "summary": {"summary_episodes": 20, "first": 676.77, "last": 147.83,
+               "all": 462.19, "capped_fraction": 0.0038, "mean_subgoals": 0.0, "subgoal_runs": []}},
+              {"name": "A+L", "summary": {"summary_episodes": 20, "first": 32.5, "last": 20.94,
+               "all": 23.06, "capped_fraction": 0.0, "mean_subgoals": 2.75,
+               "subgoal_runs": [[6, 2, 12], [1, 1, 18], [1, 4, 9]]}}]}"#;
+        let out: Value = serde_json::from_str(
+            &crate::api::run("summary", &format!(r#"{{"results": {results}}}"#)).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(out["summary_episodes"], 20);
+        assert_eq!(out["repetitions"], 20);
+        let lines = out["lines"].as_array().unwrap();
+        assert_eq!(lines.len(), 2);
+        assert_eq!(lines[0]["set"], "A");
+        assert_eq!(lines[0]["destination_runs"], 0);
+        assert_eq!(lines[1]["destination_runs"], 18);
+        assert_eq!(lines[1]["mean_subgoals"], 2.75);
+        assert_eq!(lines[1]["subgoal_runs"][1], serde_json::json!([1, 1, 18]));
+        // The text is the command line's table of the same result.
+        assert_eq!(
+            out["text"].as_str().unwrap(),
+            summary_table("experiment", results).unwrap()
+        );
+        // Without a destination the runs are unknown, not 0.
+        let none = crate::api::run(
+            "summary",
+            r#"{"results": {"repetitions": 1, "sets": [{"name": "L", "summary": {"first": 1,
+                "last": 1, "all": 1, "capped_fraction": 0, "mean_subgoals": 1,
+                "subgoal_runs": [[1, 1, 1]]}}]}}"#,
+        )
+        .unwrap();
+        assert!(none.contains(r#""destination_runs":null"#), "{none}");
+        let err = |req: &str| crate::api::run("summary", req).unwrap_err().to_string();
+        assert!(err("{}").contains("needs \"results\""));
+        assert!(
+            err(r#"{"results": {"sets": []}}"#).contains("results: missing field `repetitions`")
+        );
+        assert!(err(r#"{"results": {"repetitions": 1, "sets": []}, "x": 1}"#).contains("unknown"));
+    }
 
     #[test]
     fn a_paper_result_reads_as_an_aligned_table() {

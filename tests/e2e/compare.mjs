@@ -22,12 +22,13 @@ await h.step('opening the card measures every method on the world on screen', as
   await p.click('#card-compare > summary');
   await compareDone(p);
   const r = await rows(p);
-  const ids = r.map((x) => x[1]);
+  // Columns: show, train, set, options, decisions with A, alone, cover time.
+  const ids = r.map((x) => x[2]);
   check(ids.join(',') === 'A,H,L,V,DD,B,E,C,none', `rows ${ids.join(',')}`);
-  for (const x of r.slice(0, 8)) check(/\d/.test(x[3]) && /\d/.test(x[5]), `row ${x[1]} has no numbers: ${x.join(' | ')}`);
-  check(r[0][2] === '0' && r[6][2] === '8', `options: A ${r[0][2]}, E ${r[6][2]} (k = 4 eigenvectors, two signs)`);
+  for (const x of r.slice(0, 8)) check(/\d/.test(x[4]) && /\d/.test(x[6]), `row ${x[2]} has no numbers: ${x.join(' | ')}`);
+  check(r[0][3] === '0' && r[6][3] === '8', `options: A ${r[0][3]}, E ${r[6][3]} (k = 4 eigenvectors, two signs)`);
   await h.snap(p, 'compare-card', { element: '#card-compare' });
-  return r.slice(0, 8).map((x) => `${x[1]} ${x[3]}`).join(', ');
+  return r.slice(0, 8).map((x) => `${x[2]} ${x[4]}`).join(', ');
 });
 
 await h.step('every row equals the native command line, byte for byte', async () => {
@@ -75,20 +76,21 @@ await h.step('a bad k is refused with the allowed range; a k too big for E and C
   await setParam(p, 'method_k', 40);
   await compareDone(p);
   const r = await rows(p);
-  const e = r.find((x) => x[1] === 'E');
-  check(/30/.test(e[2]), `E's row: ${e.join(' | ')}`);
-  check(/\d/.test(r.find((x) => x[1] === 'B')[3]), 'B still measured');
   await setParam(p, 'method_k', 4);
+  const e = r.find((x) => x[2] === 'E');
+  check(e && /30/.test(e[3]), `E's row: ${e?.join(' | ')}`);
+  check(/\d/.test(r.find((x) => x[2] === 'B')?.[4]), 'B still measured');
   await compareDone(p);
 });
 
-await h.step('Train A∪ each puts every method\'s curve on one chart', async () => {
+await h.step('Train A∪ the ticked puts every ticked method\'s curve on one chart', async () => {
   await p.evaluate(() => { document.getElementById('param-repetitions').value = '2'; document.getElementById('param-repetitions').dispatchEvent(new Event('change')); document.getElementById('param-episodes').value = '40'; document.getElementById('param-episodes').dispatchEvent(new Event('change')); });
+  await p.uncheck('input[name=method-train][value=DD]');
   await p.click('#compare-train');
   await p.waitForFunction(() => document.getElementById('cancel').disabled && window.__playground.store.status('note:experiment') === 'current', null, { timeout: 120000 });
   const sets = await p.evaluate(() => window.__playground.results?.sets.map((s) => s.name));
-  const want = ['A', 'A+H', 'A+L', 'A+V', 'A+DD', 'A+B', 'A+E', 'A+C'];
-  check(sets && want.every((x) => sets.includes(x)), `trained ${sets}`);
+  const want = ['A', 'A+H', 'A+L', 'A+V', 'A+B', 'A+E', 'A+C'];
+  check(sets && sets.join() === want.join(), `trained ${sets}`);
   const series = await p.evaluate(() => window.__playground.chartSeries());
   check(series.length === want.length && series.every((x) => x.finite && x.points > 0), JSON.stringify(series));
   await h.snap(p, 'method-curves', { element: '#card-results' });
@@ -106,6 +108,22 @@ await h.step('the link reopens the card with the same method on the grid and the
   check(JSON.stringify(got.results) === JSON.stringify(want), 'other numbers');
   await h.snap(q, 'link-1280', { fullPage: false });
   check(!q.errors.length && !p.errors.length, `page errors: ${[...p.errors, ...q.errors].join('; ')}`);
+});
+
+await h.step("the paper view with the other methods' sets: ten curves a figure, the paper's 25 claims judged", async () => {
+  await p.evaluate(() => { const el = document.getElementById('param-paper_methods'); el.checked = true; el.dispatchEvent(new Event('change')); });
+  await p.click('#paper-quick');
+  await waitText(p, 'paper-progress-text', /done in|Failed|Cancelled/, 300000);
+  const msg = await p.textContent('#paper-progress-text');
+  check(/120 \/ 120 runs · done in/.test(msg), `paper run: ${msg}`);
+  const series = await p.evaluate(() => window.__playground.paperSeries());
+  check(series.length === 6 && series.every((c) => c.length === 10), `paper charts: ${JSON.stringify(series)}`);
+  const sets = await p.evaluate(() => window.__playground.paperRun().results[0].sets.map((x) => x.name));
+  check(sets.join() === 'A,H,L,A+H,A+L,A+V,A+DD,A+B,A+E,A+C', `sets ${sets}`);
+  await p.waitForFunction(() => document.querySelectorAll('#paper-grid .verdicts .verdict').length === 25, null, { timeout: 10000 });
+  check(/pm=1|pm=true/.test(await p.evaluate(() => window.__playground.encode())), 'the switch is in the link');
+  await h.snap(p, 'paper-with-methods', { element: '#paper' });
+  return msg;
 });
 
 await h.step('at 64² every method is measured in the page (metrics: ms per method in the worker)', async () => {

@@ -77,6 +77,11 @@ test("the paper view's change carries this page's settings, not its sizes", asyn
   assert.equal(ch.option_reward, 20);
   assert.equal(ch.random_subgoals, 2);
   assert.deepEqual(ch.demos, { count: 4, cap: 1000, ties: 'first' });
+  assert.deepEqual(ch.discover, { k: 4, initiation: 'precede' });
   // No world, sets or sizes: the paper's six keep theirs.
   for (const k of ['map', 'preset', 'destination', 'subgoals', 'sets', 'repetitions', 'seed']) assert.ok(!(k in ch), k);
+  // The other methods: the paper's sets (as the core lists them), then A with each.
+  const paper = ['A', 'H', 'L', 'A+H', 'A+L'];
+  assert.deepEqual(paperChange(world({ paper_methods: true }), paper), { sets: [...paper, 'A+V', 'A+DD', 'A+B', 'A+E', 'A+C'] });
+  assert.deepEqual(paperChange(world({ paper_methods: true, paper_switches: true }), paper).sets.length, 10);
 });
