@@ -168,7 +168,7 @@ export function mountCompare(deps) {
         + `<td title="${esc(estimateText(r.withA, 'decisions'))}">${fmtEstimate(r.withA)}</td>`
         + `<td title="${esc(estimateText(r.alone, 'decisions') + (r.unreachable ? `; ${r.unreachable} ordered pairs can never be reached without the primitives and are left out` : ''))}">${alone}</td>`
         + `<td title="${esc(estimateText(r.cover, 'cover time'))}">${fmtEstimate(r.cover)}</td></tr>`;
-    }).join('') + (rows.length ? `<tr><td><input type="radio" name="method-view" value="none" aria-label="Show no method on the grid"${view === 'none' ? ' checked' : ''}></td><td></td><th scope="row" class="muted">none</th><td colspan="4" class="muted small">no method on the grid</td></tr>` : '');
+    }).join('') + (rows.length ? `<tr><td><input type="radio" name="method-view" value="none" aria-label="Show no method on the grid"${view === 'none' ? ' checked' : ''}></td><td></td><th scope="row" class="muted">none</th><td colspan="4" class="muted small">nothing drawn</td></tr>` : '');
     const full = `${status}|${cur ? 'c' : 'o'}|${html}`;
     $('compare-train').disabled = !cur || !rows.some((r) => !r.error && !untick.has(r.id));
     if (full !== shownHtml) {
