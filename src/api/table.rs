@@ -8,7 +8,7 @@
 //! The `summary` stage gives the same lines for a result the caller holds: the page
 //! draws its table from them (`showResults` in www/playground.js).
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use serde_json::{json, Map, Value};
 
 use super::finish;
@@ -202,7 +202,6 @@ impl SummaryTable {
 }
 
 /// A saved result, read back as far as the summary needs it (other keys are ignored).
-#[derive(Deserialize)]
 struct Saved {
     id: Option<String>,
     repetitions: u64,
@@ -210,13 +209,11 @@ struct Saved {
     sets: Vec<SavedSet>,
 }
 
-#[derive(Deserialize)]
 struct SavedSet {
     name: String,
     summary: SavedSummary,
 }
 
-#[derive(Deserialize)]
 struct SavedSummary {
     first: f64,
     last: f64,
@@ -227,9 +224,58 @@ struct SavedSummary {
     summary_episodes: Option<u32>,
 }
 
-#[derive(Deserialize)]
-struct SavedPaper {
-    experiments: Vec<Saved>,
+/// Reads what [`Saved`] holds from a result document (by hand rather than by a serde
+/// derive, whose code is several times this reader's in the page's module); `None`
+/// when the document lacks a key or holds another type.
+fn read_saved(v: &Value) -> Option<Saved> {
+    fn opt(x: Option<&Value>) -> Option<&Value> {
+        x.filter(|x| !x.is_null())
+    }
+    let uints = |x: &Value, n: usize| -> Option<Vec<u64>> {
+        let a = x.as_array().filter(|a| a.len() == n)?;
+        a.iter().map(Value::as_u64).collect()
+    };
+    let id = match opt(v.get("id")) {
+        None => None,
+        Some(x) => Some(x.as_str()?.to_string()),
+    };
+    let destination = match opt(v.get("destination")) {
+        None => None,
+        Some(x) => uints(x, 2).map(|d| [d[0], d[1]]),
+    };
+    let mut sets = Vec::new();
+    for s in v.get("sets")?.as_array()? {
+        let m = s.get("summary")?;
+        let f = |k: &str| m.get(k)?.as_f64();
+        let subgoal_runs = m
+            .get("subgoal_runs")?
+            .as_array()?
+            .iter()
+            .map(|r| uints(r, 3).map(|r| [r[0], r[1], r[2]]))
+            .collect::<Option<_>>()?;
+        let summary_episodes = match opt(m.get("summary_episodes")) {
+            None => None,
+            Some(x) => Some(u32::try_from(x.as_u64()?).ok()?),
+        };
+        sets.push(SavedSet {
+            name: s.get("name")?.as_str()?.to_string(),
+            summary: SavedSummary {
+                first: f("first")?,
+                last: f("last")?,
+                all: f("all")?,
+                capped_fraction: f("capped_fraction")?,
+                mean_subgoals: f("mean_subgoals")?,
+                subgoal_runs,
+                summary_episodes,
+            },
+        });
+    }
+    Some(Saved {
+        id,
+        repetitions: v.get("repetitions")?.as_u64()?,
+        destination,
+        sets,
+    })
 }
 
 impl SummaryTable {
@@ -259,7 +305,8 @@ impl SummaryTable {
 
 /// The `summary` stage: `results` (what `experiment` or `experiment-merge` gave; only
 /// its `repetitions`, `destination` and each set's `name` and `summary` are read) →
-/// `{summary_episodes, repetitions, lines: [Line…], text}`, `text` the terminal's table.
+/// `{summary_episodes, repetitions, lines: [Line…]}` (the lines of the terminal's
+/// table, [`SummaryTable::text`]).
 pub(super) fn summary_stage(mut req: Map<String, Value>) -> Result<Value> {
     let results = super::remove(&mut req, "results").ok_or_else(|| {
         Error::InvalidRequest(
@@ -267,8 +314,11 @@ pub(super) fn summary_stage(mut req: Map<String, Value>) -> Result<Value> {
         )
     })?;
     finish(req, "summary")?;
-    let saved: Saved = serde_json::from_value(results)
-        .map_err(|e| Error::InvalidRequest(format!("results: {e}")))?;
+    let saved = read_saved(&results).ok_or_else(|| {
+        Error::InvalidRequest(
+            "results: not what experiment or experiment-merge gives (it needs repetitions, and for each set its name and summary: first, last, all, capped_fraction, mean_subgoals, subgoal_runs)".into(),
+        )
+    })?;
     let mut t = SummaryTable {
         with_destination: saved.destination.is_some(),
         ..SummaryTable::default()
@@ -280,7 +330,6 @@ pub(super) fn summary_stage(mut req: Map<String, Value>) -> Result<Value> {
         "summary_episodes": t.window,
         "repetitions": repetitions,
         "lines": super::to_value(&lines)?,
-        "text": t.text(),
     }))
 }
 
@@ -290,15 +339,16 @@ pub fn summary_table(stage: &str, json: &str) -> Option<String> {
     let mut t = SummaryTable::default();
     match stage {
         "experiment" => {
-            let saved: Saved = serde_json::from_value(crate::json::parse(json).ok()?).ok()?;
+            let saved = read_saved(&crate::json::parse(json).ok()?)?;
             t.with_destination = saved.destination.is_some();
             t.push_saved(saved);
         }
         "paper" => {
-            let saved: SavedPaper = serde_json::from_value(crate::json::parse(json).ok()?).ok()?;
+            let doc = crate::json::parse(json).ok()?;
             t.by_experiment = true;
             t.with_destination = true;
-            for e in saved.experiments {
+            for e in doc.get("experiments")?.as_array()? {
+                let e = read_saved(e)?;
                 e.id.as_ref()?;
                 t.push_saved(e);
             }
@@ -337,11 +387,9 @@ mod tests {
         assert_eq!(lines[1]["destination_runs"], 18);
         assert_eq!(lines[1]["mean_subgoals"], 2.75);
         assert_eq!(lines[1]["subgoal_runs"][1], serde_json::json!([1, 1, 18]));
-        // The text is the command line's table of the same result.
-        assert_eq!(
-            out["text"].as_str().unwrap(),
-            summary_table("experiment", results).unwrap()
-        );
+        // The command line's table of the same result has the same numbers.
+        let text = summary_table("experiment", results).unwrap();
+        assert!(text.contains("A+L") && text.contains("18/20"), "{text}");
         // Without a destination the runs are unknown, not 0.
         let none = crate::api::run(
             "summary",
@@ -353,9 +401,9 @@ mod tests {
         assert!(none.contains(r#""destination_runs":null"#), "{none}");
         let err = |req: &str| crate::api::run("summary", req).unwrap_err().to_string();
         assert!(err("{}").contains("needs \"results\""));
-        assert!(
-            err(r#"{"results": {"sets": []}}"#).contains("results: missing field `repetitions`")
-        );
+        assert!(err(r#"{"results": {"sets": []}}"#).contains("results: not what experiment"));
+        let wrong = r#"{"results": {"repetitions": 1, "sets": [{"name": "A", "summary": {"first": "x"}}]}}"#;
+        assert!(err(wrong).contains("it needs repetitions"));
         assert!(err(r#"{"results": {"repetitions": 1, "sets": []}, "x": 1}"#).contains("unknown"));
     }
 
