@@ -217,15 +217,7 @@ impl Agent<'_> {
                             // stay8 S (rows of 8); s < S = best.len() (= ties.len() if kept).
                             unsafe {
                                 let (m, tied) = crate::agents::lanes::intra_row8_masks(
-                                    q.as_mut_ptr(),
-                                    rs,
-                                    row2,
-                                    agrees,
-                                    stays8,
-                                    v2,
-                                    r,
-                                    alpha,
-                                    gamma,
+                                    q, rs, row2, agrees, stays8, v2, r, alpha, gamma,
                                 );
                                 *best.get_unchecked_mut(s) = m;
                                 if kept {
@@ -283,7 +275,7 @@ impl Agent<'_> {
                                 // if kept).
                                 unsafe {
                                     let (m, tied) = crate::agents::lanes::update_lane8(
-                                        q.as_mut_ptr(),
+                                        q,
                                         s0 * 8,
                                         cur,
                                         ret + gk * v2,

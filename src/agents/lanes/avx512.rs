@@ -3,8 +3,8 @@
 //! as the pair kernels, with the selects as mask blends, so the same values (tested
 //! against the scalar kernels like the others); the row's maximum is one of its values.
 //!
-//! Assumes the pointers given cover the rows named (see each function's safety
-//! section) and Q without NaN (see [`super`]).
+//! Assumes the slices and pointers given cover the rows named (see each function's
+//! safety section) and Q without NaN (see [`super`]).
 
 use core::arch::x86_64::*;
 
@@ -27,12 +27,11 @@ pub unsafe fn tie_mask8(p: *const f64, m: f64) -> u64 {
 /// moves and their stay entries 0, which give the same target r + γ v2.
 ///
 /// # Safety
-/// Rows `rs..rs+8` and `r2..r2+8` lie in the allocation of `q`; `act` and `stay`
-/// point to 8 entries.
+/// Rows `rs..rs+8` and `r2..r2+8` lie in `q`; `act` and `stay` point to 8 entries.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn intra_row8(
-    q: *mut f64,
+    q: &mut [f64],
     rs: usize,
     r2: usize,
     act: *const u64,
@@ -58,15 +57,17 @@ pub unsafe fn intra_row8(
 /// row back as a masked store of the lane.)
 ///
 /// # Safety
-/// `rs..rs+8` lies in the allocation of `q`, `o` < 8.
+/// `rs..rs+8` lies in `q`, `o` < 8.
 #[inline(always)]
 pub unsafe fn update_lane8(
-    q: *mut f64,
+    q: &mut [f64],
     rs: usize,
     o: usize,
     target: f64,
     alpha: f64,
 ) -> (f64, u64) {
+    debug_assert!(rs + 8 <= q.len() && o < 8);
+    let q = q.as_mut_ptr();
     let row = _mm512_loadu_pd(q.add(rs));
     let old = *q.add(rs + o);
     let new = old + alpha * (target - old);
@@ -127,11 +128,12 @@ pub unsafe fn prim_update4(qp: *mut f64, a: usize, target: f64, alpha: f64) -> (
 /// Returns the new row's maximum and tied maxima, as [`update_lane8`].
 ///
 /// # Safety
-/// Rows `rs..rs+8` and `r2..r2+8` lie in the allocation of `q`.
+/// Rows `rs..rs+8` and `r2..r2+8` lie in `q`. `r2` may equal `rs`: the row of s′ is
+/// read before the row of s is written.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn intra_row8_masks(
-    q: *mut f64,
+    q: &mut [f64],
     rs: usize,
     r2: usize,
     agrees: u8,
@@ -141,6 +143,8 @@ pub unsafe fn intra_row8_masks(
     alpha: f64,
     gamma: f64,
 ) -> (f64, u64) {
+    debug_assert!(rs + 8 <= q.len() && r2 + 8 <= q.len());
+    let q = q.as_mut_ptr();
     let old = _mm512_loadu_pd(q.add(rs));
     // U(s′,o): Q(s′,o) where o continues in s′, else the kept maximum v2.
     let u = _mm512_mask_loadu_pd(_mm512_set1_pd(v2), stays, q.add(r2));

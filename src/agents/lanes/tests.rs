@@ -33,7 +33,7 @@ fn the_avx512_smdp_update_is_the_scalar_one() {
         let mut want = q.clone();
         want[o] += alpha * (target - want[o]);
         // SAFETY: q has 8 entries, o < 8.
-        let (m, tied) = unsafe { avx512::update_lane8(q.as_mut_ptr(), 0, o, target, alpha) };
+        let (m, tied) = unsafe { avx512::update_lane8(&mut q, 0, o, target, alpha) };
         assert_eq!(bits(&q), bits(&want));
         assert!(m == scalar::row_max(&want));
         assert_eq!(tied, scalar::tie_mask(&want, m));
@@ -104,17 +104,7 @@ fn lane_kernels_equal_the_scalar_ones() {
             let mut qm = q0.clone();
             // SAFETY: both rows are in qm.
             let (m8, tied) = unsafe {
-                avx512::intra_row8_masks(
-                    qm.as_mut_ptr(),
-                    rs,
-                    r2,
-                    agrees,
-                    stays,
-                    v2,
-                    rew,
-                    alpha,
-                    gamma,
-                )
+                avx512::intra_row8_masks(&mut qm, rs, r2, agrees, stays, v2, rew, alpha, gamma)
             };
             assert_eq!(bits(&qm), bits(&qs), "{args:?}");
             assert!(m8 == mxs, "{args:?}");

@@ -149,7 +149,7 @@ pub unsafe fn intra_row<const PRIM: bool>(
     if w == 8 {
         debug_assert!(act_row.len() == 8 && stay_row.len() == 8);
         return super::avx512::intra_row8(
-            q.as_mut_ptr(),
+            q,
             rs,
             r2,
             act_row.as_ptr(),
