@@ -54,20 +54,12 @@ pub struct Tables {
     /// and select 64-bit lanes (`encodings::lane_words`).
     pub(crate) act_wide: Vec<u64>,
     pub(crate) stay_wide: Vec<u64>,
-    /// For rows of 8 (empty otherwise), the masks the AVX-512 intra-option pass reads
-    /// instead of the act and stay rows: `agree8[4s + a]` has bit o where option o
-    /// takes move a in s, `stay8[s]` bit o where o continues in s
-    /// (`encodings::masks8`). (Rust 1.89 made the AVX-512 intrinsics stable, hence the
-    /// crate's `rust-version`.)
-    #[cfg_attr(
-        not(all(target_arch = "x86_64", target_feature = "avx512f")),
-        allow(dead_code)
-    )]
+    /// For rows of 8 (empty otherwise), the masks the kernels of rows of 8
+    /// (`lanes::intra_row8_masks`, where `lanes::ROWS8`: AVX-512) read instead of the
+    /// act and stay rows: `agree8[4s + a]` has bit o where option o takes move a in s,
+    /// `stay8[s]` bit o where o continues in s (`encodings::masks8`). (Rust 1.89 made
+    /// the AVX-512 intrinsics stable, hence the crate's `rust-version`.)
     pub(crate) agree8: Vec<u8>,
-    #[cfg_attr(
-        not(all(target_arch = "x86_64", target_feature = "avx512f")),
-        allow(dead_code)
-    )]
     pub(crate) stay8: Vec<u8>,
     pub(crate) avail_off: Vec<u32>,
     pub(crate) avail: Vec<u16>,

@@ -5,17 +5,18 @@
 //! primitives, successors from `Tables::succ`; or without it), 8, 12, 16 (the
 //! branch-free intra-option pass over the whole row) and wider rows (the list of
 //! agreeing options), and by `fixed8.rs` with the default switches fixed (`FIXED`).
-//! Rows of 8 use the AVX-512 kernels where the build has them (`lanes/avx512.rs`).
+//! Rows of 8 take kernels of their own where the build has them (`lanes::ROWS8`:
+//! AVX-512), which also give the new row's tied maxima.
 //!
 //! Assumes the invariants `Tables::new` establishes (checked by debug assertions at
 //! every unchecked access) and Q without NaN (`lanes`).
 
 use super::encodings::{direction, noise_slot};
-use crate::agents::lanes::{intra_row, row_max};
+use crate::agents::lanes::{intra_row, intra_row8_masks, row_max, update_lane8, ROWS8};
 use crate::agents::params::AgentParams;
 use crate::agents::qlearning::{Agent, Episode};
 
-use super::{bits, choose, AVX512};
+use super::{bits, choose};
 
 impl Agent<'_> {
     /// The learning loop for every set but A alone (see the module documentation).
@@ -92,9 +93,21 @@ impl Agent<'_> {
 
         let mut s = start;
         // The kept tied maxima of a state, when they are kept.
-        // (In the loop of rows of 8 with AVX-512, `Agent::keeps_ties`.)
-        let kept = FIXED && AVX512;
+        // (In the loop of rows of 8 with their kernels, `Agent::keeps_ties`.)
+        let kept = FIXED && ROWS8;
         debug_assert!(kept != ties.is_empty());
+        // Keeps the new maximum and (where kept) tied maxima of the row of `$s`, as the
+        // kernels of rows of 8 return them (s < S = best.len(), = ties.len() if kept).
+        macro_rules! store8 {
+            ($s:expr, $new:expr) => {{
+                let (s, (m, tied)) = ($s, $new);
+                debug_assert!(s < best.len() && (!kept || s < ties.len()));
+                *unsafe { best.get_unchecked_mut(s) } = m;
+                if kept {
+                    *unsafe { ties.get_unchecked_mut(s) } = tied;
+                }
+            }};
+        }
         macro_rules! kept_ties {
             ($s:expr) => {
                 if kept {
@@ -177,12 +190,8 @@ impl Agent<'_> {
                     m2
                 };
                 // Rows of 8: which options continue in s′, as the bits of one byte (the
-                // AVX-512 intra-option pass's mask, and the termination test's).
-                let stays8 = if AVX512 && w == 8 {
-                    at!(t.stay8, s2)
-                } else {
-                    0
-                };
+                // mask of the rows of 8's intra-option pass, and the termination test's).
+                let stays8 = if ROWS8 && w == 8 { at!(t.stay8, s2) } else { 0 };
                 if intra && full {
                     let rs = s * w;
                     debug_assert!(rs + w <= q.len() && row2 + w <= q.len());
@@ -209,22 +218,13 @@ impl Agent<'_> {
                             }
                         }};
                     }
-                    if AVX512 && w == 8 {
-                        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-                        {
-                            let agrees = at!(t.agree8, 4 * s + a);
-                            // SAFETY: rows of s and s′ are in Q; agree8 has 4·S entries and
-                            // stay8 S (rows of 8); s < S = best.len() (= ties.len() if kept).
-                            unsafe {
-                                let (m, tied) = crate::agents::lanes::intra_row8_masks(
-                                    q, rs, row2, agrees, stays8, v2, r, alpha, gamma,
-                                );
-                                *best.get_unchecked_mut(s) = m;
-                                if kept {
-                                    *ties.get_unchecked_mut(s) = tied;
-                                }
-                            }
-                        }
+                    if ROWS8 && w == 8 {
+                        let agrees = at!(t.agree8, 4 * s + a);
+                        // SAFETY: rows of s and s′ are in Q.
+                        let new = unsafe {
+                            intra_row8_masks(q, rs, row2, agrees, stays8, v2, r, alpha, gamma)
+                        };
+                        store8!(s, new);
                     } else if np == 4 {
                         intra_pass!(true)
                     } else {
@@ -254,7 +254,7 @@ impl Agent<'_> {
                 ret += gk * r;
                 gk *= gamma;
                 let mut term = done
-                    || if FIXED && AVX512 && w == 8 {
+                    || if FIXED && ROWS8 && w == 8 {
                         // (cur < 8: with the primitives, every choice is an option.)
                         stays8 >> cur & 1 == 0
                     } else {
@@ -266,29 +266,12 @@ impl Agent<'_> {
                 }
                 if term {
                     if (FIXED || cur < no) && (if cur < np { smdp_prim } else { smdp }) {
-                        let i = s0 * w + cur;
-                        if AVX512 && w == 8 {
-                            #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-                            {
-                                debug_assert!(i < q.len() && s0 < best.len());
-                                // SAFETY: the row of s0 is in Q, cur < 8, s0 < S (= ties.len()
-                                // if kept).
-                                unsafe {
-                                    let (m, tied) = crate::agents::lanes::update_lane8(
-                                        q,
-                                        s0 * 8,
-                                        cur,
-                                        ret + gk * v2,
-                                        alpha,
-                                    );
-                                    *best.get_unchecked_mut(s0) = m;
-                                    if kept {
-                                        *ties.get_unchecked_mut(s0) = tied;
-                                    }
-                                }
-                            }
+                        if ROWS8 && w == 8 {
+                            // SAFETY: the row of s0 is in Q, cur < 8.
+                            let new = unsafe { update_lane8(q, s0 * 8, cur, ret + gk * v2, alpha) };
+                            store8!(s0, new);
                         } else {
-                            let qi = &mut q[i];
+                            let qi = &mut q[s0 * w + cur];
                             *qi += alpha * (ret + gk * v2 - *qi);
                             refresh!(s0);
                         }

@@ -22,7 +22,7 @@
 //! Assumes the invariants `Tables::new` establishes: the loops index without bounds
 //! checks (`at!`), each access re-checked by a debug assertion in tests.
 
-use crate::agents::lanes::tie_mask;
+use crate::agents::lanes::{tie_mask, ROWS8};
 use crate::agents::params::AgentParams;
 use crate::agents::qlearning::{Agent, Episode};
 use crate::agents::tables::Tables;
@@ -83,9 +83,6 @@ impl std::ops::DerefMut for AlignedRows {
         unsafe { std::slice::from_raw_parts_mut(self.lines.as_mut_ptr() as *mut f64, self.len) }
     }
 }
-
-/// Whether the build has AVX-512, whose kernels take rows of 8 (`lanes/avx512.rs`).
-pub(super) const AVX512: bool = cfg!(all(target_arch = "x86_64", target_feature = "avx512f"));
 
 /// The variants of the learning loop, by the kind of set and the switches
 /// ([`Agent::loop_for`]); every one computes the same function, the rules of
@@ -186,12 +183,12 @@ impl Agent<'_> {
     }
 
     /// Whether the tied maxima of each row are kept (see `Agent::ties`): for the set A
-    /// alone, where every step is a decision, and in the loop of rows of 8 with the
-    /// AVX-512 kernels, which find them in the register beside the maximum for three
-    /// instructions. Elsewhere the compare at a greedy decision is cheaper than keeping
-    /// them up to date after every update.
+    /// alone, where every step is a decision, and in the loop of rows of 8 with their
+    /// kernels (`lanes::ROWS8`: AVX-512), which find them in the register beside the
+    /// maximum for three instructions. Elsewhere the compare at a greedy decision is
+    /// cheaper than keeping them up to date after every update.
     pub(in crate::agents) fn keeps_ties(t: &Tables, params: &AgentParams) -> bool {
-        Self::runs_a_alone(t) || (AVX512 && Self::runs_fixed8(t, params))
+        Self::runs_a_alone(t) || (ROWS8 && Self::runs_fixed8(t, params))
     }
 
     /// The learning loop: see [`qlearning`](super::qlearning) for the rules it

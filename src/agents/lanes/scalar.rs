@@ -1,6 +1,9 @@
 //! The row kernels in plain scalar code: the fallback for targets without 128-bit
 //! lanes, and the reference the lane kernels (`v2.rs`, `avx512.rs`) are
-//! tested against.
+//! tested against. Also the kernels of rows of 8 on bit masks (`intra_row8_masks`,
+//! `update_lane8`): the reference of `avx512.rs`'s, and what builds without AVX-512
+//! compile in their place, where the loops never call them
+//! ([`ROWS8`](super::ROWS8) is false).
 //!
 //! Assumes rows of a multiple of 4 entries, Q without NaN (see [`super`]).
 
@@ -97,6 +100,65 @@ pub unsafe fn prim_update(
     let qi = q.get_unchecked_mut(rs + a);
     *qi += alpha * (target - *qi);
     let row = q.get_unchecked(rs..rs + 4);
+    let m = row_max(row);
+    (m, tie_mask(row, m))
+}
+
+/// The intra-option pass over a row of 8 on bit masks (see [`intra_row`]): bit o of
+/// `agrees` where option o takes the step's move in s, of `stays` where o continues
+/// in s′ (`Tables::agree8`, `Tables::stay8`). Returns the new row's maximum and tied
+/// maxima, as [`row_max`] and [`tie_mask`] would.
+///
+/// # Safety
+/// Rows `rs..rs+8` and `r2..r2+8` lie in `q`. `r2` may equal `rs`: each lane reads
+/// its own old value before writing it.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn intra_row8_masks(
+    q: &mut [f64],
+    rs: usize,
+    r2: usize,
+    agrees: u8,
+    stays: u8,
+    v2: f64,
+    r: f64,
+    alpha: f64,
+    gamma: f64,
+) -> (f64, u64) {
+    debug_assert!(rs + 8 <= q.len() && r2 + 8 <= q.len());
+    for o in 0..8 {
+        let u = if stays >> o & 1 != 0 {
+            *q.get_unchecked(r2 + o)
+        } else {
+            v2
+        };
+        let qi = q.get_unchecked_mut(rs + o);
+        let new = *qi + alpha * (r + gamma * u - *qi);
+        *qi = if agrees >> o & 1 != 0 { new } else { *qi };
+    }
+    let row = q.get_unchecked(rs..rs + 8);
+    let m = row_max(row);
+    (m, tie_mask(row, m))
+}
+
+/// The SMDP update Q(s,o) ← Q(s,o) + α (target − Q(s,o)) in the row of 8 at `rs`;
+/// returns the row's new maximum and tied maxima, as [`row_max`] and [`tie_mask`]
+/// would.
+///
+/// # Safety
+/// `rs..rs+8` lies in `q`, `o` < 8.
+#[inline(always)]
+pub unsafe fn update_lane8(
+    q: &mut [f64],
+    rs: usize,
+    o: usize,
+    target: f64,
+    alpha: f64,
+) -> (f64, u64) {
+    debug_assert!(rs + 8 <= q.len() && o < 8);
+    let qi = q.get_unchecked_mut(rs + o);
+    *qi += alpha * (target - *qi);
+    let row = q.get_unchecked(rs..rs + 8);
     let m = row_max(row);
     (m, tie_mask(row, m))
 }

@@ -16,11 +16,11 @@ fn row(rng: &mut Rng, w: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The SMDP update of one lane in a row of 8 (AVX-512 builds): the scalar update of
-/// that lane, every other lane untouched, and the new row's maximum.
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+/// The SMDP update of one lane in a row of 8 (`avx512.rs`'s where the build has
+/// AVX-512, else the scalar one): the hand-computed update of that lane, every other
+/// lane untouched, and the new row's maximum and tied maxima.
 #[test]
-fn the_avx512_smdp_update_is_the_scalar_one() {
+fn the_smdp_update_of_a_row_of_8_is_the_hand_computed_one() {
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let mut rng = Rng::new(12);
     for _ in 0..20_000 {
@@ -32,11 +32,20 @@ fn the_avx512_smdp_update_is_the_scalar_one() {
         let (target, alpha) = (rng.unit() * 200.0 - 100.0, rng.unit());
         let mut want = q.clone();
         want[o] += alpha * (target - want[o]);
-        // SAFETY: q has 8 entries, o < 8.
-        let (m, tied) = unsafe { avx512::update_lane8(&mut q, 0, o, target, alpha) };
+        let mut qs = q.clone();
+        // SAFETY: q and qs have 8 entries, o < 8.
+        let ((m, tied), (ms, tieds)) = unsafe {
+            (
+                update_lane8(&mut q, 0, o, target, alpha),
+                scalar::update_lane8(&mut qs, 0, o, target, alpha),
+            )
+        };
         assert_eq!(bits(&q), bits(&want));
-        assert!(m == scalar::row_max(&want));
-        assert_eq!(tied, scalar::tie_mask(&want, m));
+        assert_eq!(bits(&qs), bits(&want));
+        let want_m = scalar::row_max(&want);
+        assert!(m == want_m && ms == want_m);
+        let want_tied = scalar::tie_mask(&want, want_m);
+        assert_eq!((tied, tieds), (want_tied, want_tied));
     }
 }
 
@@ -94,21 +103,28 @@ fn lane_kernels_equal_the_scalar_ones() {
             mx == mxs && mx == scalar::row_max(&q[rs..rs + w]),
             "{args:?}"
         );
-        // Rows of 8 with AVX-512: the pass on the masks (as `Tables::agree8` and
-        // `stay8` hold them) gives the same row, and the new row's tied maxima.
-        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+        // Rows of 8: the pass on the masks (as `Tables::agree8` and `stay8` hold
+        // them; `avx512.rs`'s where the build has AVX-512) gives the same row, and the
+        // new row's tied maxima.
         if w == 8 {
             let mask = |f: &dyn Fn(usize) -> bool| (0..8).fold(0u8, |m, o| m | (f(o) as u8) << o);
             let agrees = mask(&|o| act[o] == wide_action(a as u8));
             let stays = mask(&|o| stay[o] != 0);
-            let mut qm = q0.clone();
-            // SAFETY: both rows are in qm.
-            let (m8, tied) = unsafe {
-                avx512::intra_row8_masks(&mut qm, rs, r2, agrees, stays, v2, rew, alpha, gamma)
+            let want_tied = scalar::tie_mask(&qs[rs..rs + 8], mxs);
+            let (mut qm, mut qms) = (q0.clone(), q0.clone());
+            // SAFETY: both rows are in qm and qms.
+            let ((m8, tied), (m8s, tieds)) = unsafe {
+                (
+                    intra_row8_masks(&mut qm, rs, r2, agrees, stays, v2, rew, alpha, gamma),
+                    scalar::intra_row8_masks(
+                        &mut qms, rs, r2, agrees, stays, v2, rew, alpha, gamma,
+                    ),
+                )
             };
             assert_eq!(bits(&qm), bits(&qs), "{args:?}");
-            assert!(m8 == mxs, "{args:?}");
-            assert_eq!(tied, scalar::tie_mask(&qs[rs..rs + 8], mxs), "{args:?}");
+            assert_eq!(bits(&qms), bits(&qs), "{args:?}");
+            assert!(m8 == mxs && m8s == mxs, "{args:?}");
+            assert_eq!((tied, tieds), (want_tied, want_tied), "{args:?}");
         }
         // With primitives in lanes 0..4: the fast path equals the general one.
         let (mut act, mut stay) = (act, stay);
