@@ -1,5 +1,5 @@
-//! Rows of 8 in one 512-bit vector, where the build has AVX-512 (native builds are for
-//! the machine's CPU: see `.cargo/config.toml`). The same IEEE operations lane by lane
+//! Rows of 8 in one 512-bit vector, where the build has AVX-512 (a build for such a CPU,
+//! an opt-in: see `.cargo/config.toml`). The same IEEE operations lane by lane
 //! as the pair kernels, with the selects as mask blends, so the same values (tested
 //! against the scalar kernels like the others); the row's maximum is one of its values.
 //!
