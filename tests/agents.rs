@@ -358,6 +358,19 @@ fn train_is_repetition_zero_of_the_experiment() {
     assert_eq!(steps.len(), 30);
     assert_eq!(out["option_names"].as_array().unwrap().len(), 8);
     assert_eq!(out["q"].as_array().unwrap().len(), 121);
+    // Every state is named by its cell: row-major over the non-wall cells, so the
+    // first is (1, 1) of the walled 13×13 four rooms, and the rollout ends where the
+    // destination is when it reaches it.
+    assert_eq!((&out["q"][0][0], &out["q"][0][1]), (&json!(1), &json!(1)));
+    assert_eq!(out["q"][0][2].as_array().unwrap().len(), 8);
+    assert_eq!(out["greedy"].as_array().unwrap().len(), 121);
+    assert_eq!(
+        (&out["greedy"][1][0], &out["greedy"][1][1]),
+        (&json!(1), &json!(2))
+    );
+    if out["rollout_end"]["reached"] == json!(true) {
+        assert_eq!(out["rollout_end"]["cell"], req["destination"]);
+    }
 
     // The same through the library: repetition 0 of a one-repetition experiment.
     let (mdp, hand) = pond_world();

@@ -431,13 +431,13 @@ function gridModel() {
   if (pipe.lRuns) m.lRuns = pipe.lRuns.runs.map(([r, c, n]) => ({ cell: [r, c], share: n / pipe.lRuns.reps }));
   const a = pipe.agent;
   if (a) {
+    // The agent's results name cells ([row, col, option]); it is current, so of this world.
     const option = new Int32Array(state.width * state.height).fill(-1);
-    const { cellOfState } = store.maps;
-    a.greedy.forEach((g, s) => { if (g != null && s < cellOfState.length) option[cellOfState[s]] = g; });
+    for (const [r, c, g] of a.greedy) if (g != null && r < state.height && c < state.width) option[r * state.width + c] = g;
     m.greedy = { option, colours: a.option_names.map((n, i) => optionColour(n, i)), dirs: a.option_names.map((n) => ['N', 'S', 'E', 'W'].indexOf(n)) };
     if (pipe.agentStep >= 0 && a.frames?.[pipe.agentStep]) {
       const step = a.frames[pipe.agentStep];
-      m.agent = cellOf(step.state);
+      m.agent = step.cell;
       m.agentColour = step.option == null ? '#111' : optionColour(a.option_names[step.option], step.option);
     }
   }
@@ -1299,14 +1299,14 @@ function fillAgentSets() {
   sel.value = SET_NAMES.includes(keep) ? keep : state.params.sets[0];
 }
 function agentFrames(a) {
-  return [...a.rollout, { state: a.rollout_end.state, option: null, end: true }];
+  return [...a.rollout, { cell: a.rollout_end.cell, option: null, end: true }];
 }
 function agentLegend(a) {
   const box = $('agent-legend');
   box.innerHTML = '';
   const prim = ['N', 'S', 'E', 'W'];
   const counts = new Map();
-  for (const g of a.greedy) if (g != null) counts.set(g, (counts.get(g) ?? 0) + 1);
+  for (const [, , g] of a.greedy) if (g != null) counts.set(g, (counts.get(g) ?? 0) + 1);
   const nPrim = [...counts].filter(([o]) => prim.includes(a.option_names[o])).reduce((x, [, n]) => x + n, 0);
   const items = [];
   if (a.option_names.some((n) => prim.includes(n))) items.push(['#ffffff', `arrow: a primitive move (${nPrim} states)`]);

@@ -64,14 +64,32 @@ pub(super) fn train_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> R
     });
     tally.finish(agent_params.episodes);
     let n_opt = tables.n_options();
-    let q: Vec<Vec<Option<f64>>> = (0..mdp.n_states())
+    let cell = |s: StateId| {
+        let c = mdp.coord(s);
+        [c.row, c.col]
+    };
+    // Per state, in the order of the states (row-major over the non-wall cells): its
+    // cell, then its values.
+    let q: Vec<Value> = (0..mdp.n_states() as u32)
+        .map(StateId)
         .map(|s| {
-            (0..n_opt)
+            let [r, c] = cell(s);
+            let row: Vec<Option<f64>> = (0..n_opt)
                 .map(|o| {
-                    let v = agent.q_at(StateId(s as u32), o);
+                    let v = agent.q_at(s, o);
                     v.is_finite().then_some(v)
                 })
-                .collect()
+                .collect();
+            json!([r, c, row])
+        })
+        .collect();
+    let greedy: Vec<Value> = agent
+        .greedy()
+        .into_iter()
+        .enumerate()
+        .map(|(s, o)| {
+            let [r, c] = cell(StateId(s as u32));
+            json!([r, c, o])
         })
         .collect();
     let rseed = derive_seed(aseed, &[0x726f_6c6c]); // "roll"
@@ -84,13 +102,9 @@ pub(super) fn train_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> R
     );
     #[derive(Serialize)]
     struct Step {
-        state: u32,
+        cell: [usize; 2],
         option: Option<usize>,
     }
-    let cell = |s: StateId| {
-        let c = mdp.coord(s);
-        [c.row, c.col]
-    };
     Ok(json!({
         "set": set.name,
         "option_names": tables.option_names(mdp),
@@ -98,8 +112,8 @@ pub(super) fn train_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> R
         "steps": steps,
         "capped": capped,
         "q": q,
-        "greedy": agent.greedy(),
-        "rollout": roll.steps.iter().map(|&(s, o)| Step { state: s.0, option: o }).collect::<Vec<_>>(),
-        "rollout_end": {"state": roll.final_state.0, "reached": roll.reached},
+        "greedy": greedy,
+        "rollout": roll.steps.iter().map(|&(s, o)| Step { cell: cell(s), option: o }).collect::<Vec<_>>(),
+        "rollout_end": {"cell": cell(roll.final_state), "reached": roll.reached},
     }))
 }

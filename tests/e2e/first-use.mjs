@@ -192,7 +192,11 @@ await step('train one agent: greedy policy drawn, an episode played', async () =
   await waitText(page, 'agent-info', /run 1 of the experiment/, 60000);
   agent = await page.evaluate(() => { const { frames, ...a } = window.__playground.pipe.agent; return a; });
   check(agent.set === 'A+L' && agent.steps.length === 60, `agent: set ${agent.set}, ${agent.steps.length} episodes`);
-  check(agent.greedy.length === agent.q.length && agent.greedy.some((g) => g !== null && g >= 4), 'no state prefers a subgoal option');
+  check(agent.greedy.length === agent.q.length && agent.greedy.some(([, , g]) => g !== null && g >= 4), 'no state prefers a subgoal option');
+  // Results name cells: every greedy entry and the episode's steps are [row, col] of this world, off the walls.
+  const world = await ui(page);
+  const onGrid = ([r, c]) => r >= 0 && r < world.h && c >= 0 && c < world.w && world.cells[r * world.w + c] !== 1;
+  check(agent.greedy.every(onGrid) && agent.rollout.every((x) => onGrid(x.cell)) && onGrid(agent.rollout_end.cell), 'a cell of the agent off the grid or on a wall');
   const legend = await page.$$eval('#agent-legend span', (l) => l.map((e) => e.textContent));
   check(legend.length === agent.option_names.length - 3, `legend: ${legend.join(' | ')}`);
   await page.click('#agent-play');
