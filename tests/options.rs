@@ -7,7 +7,7 @@ use options_playground::grid::Preset;
 use options_playground::mdp::{Dynamics, Mdp, StateId};
 use options_playground::options::{learn, LearnParams};
 use options_playground::plan::{PlanParams, Planner};
-use serde_json::Value;
+use serde_json::{json, Value};
 
 fn run(stage: &str, req: &str) -> Value {
     serde_json::from_str(&api::run(stage, req).unwrap()).unwrap()
@@ -182,19 +182,46 @@ fn learn_options_is_deterministic_and_complete() {
     let a = api::run("learn-options", req).unwrap();
     assert_eq!(a, api::run("learn-options", req).unwrap());
     let v: Value = serde_json::from_str(&a).unwrap();
-    let n_states = 121;
     let l = v["candidates"].as_array().unwrap().len();
     assert_eq!(v["distances"].as_array().unwrap().len(), l);
     assert_eq!(v["labels"].as_array().unwrap().len(), l);
     assert_eq!(v["exact_size"].as_u64().unwrap() as usize, l);
     assert!(v["greedy_size"].as_u64().unwrap() as usize >= l);
     assert_eq!(v["demonstrations"].as_array().unwrap().len(), 4);
+    // Results name states by their cells: each option's policy is a grid (13 rows of 13
+    // on the 13×13 four rooms), 255 on the outer walls, an action on every cell that
+    // can reach the subgoal (here all 121 inside) but the subgoal itself and the
+    // destination (1, 1), where an episode ends.
     for set in ["L", "H", "R"] {
         for o in v["options"][set].as_array().unwrap() {
-            assert_eq!(o["policy"].as_array().unwrap().len(), n_states);
+            let rows = o["policy"].as_array().unwrap();
+            assert_eq!(rows.len(), 13);
+            let acts: Vec<u64> = rows
+                .iter()
+                .flat_map(|r| r.as_array().unwrap().iter().map(|a| a.as_u64().unwrap()))
+                .collect();
+            assert_eq!(acts.len(), 169);
+            for (i, &a) in acts.iter().enumerate() {
+                let (r, c) = (i / 13, i % 13);
+                let wall = r == 0 || c == 0 || r == 12 || c == 12;
+                let [gr, gc] = [
+                    o["subgoal"][0].as_u64().unwrap(),
+                    o["subgoal"][1].as_u64().unwrap(),
+                ];
+                let at_goal = (r as u64, c as u64) == (gr, gc) || (r, c) == (1, 1);
+                assert!(
+                    if wall { a == 255 } else { at_goal || a < 4 },
+                    "{set} ({r},{c}): {a}"
+                );
+            }
         }
     }
+    for d in v["demonstrations"].as_array().unwrap() {
+        let n = d["actions"].as_array().unwrap().len();
+        assert_eq!(d["cells"].as_array().unwrap().len(), n + 1);
+    }
     assert_eq!(v["options"]["H"].as_array().unwrap().len(), 4);
+    assert_eq!(v["hand"], json!([[3, 6], [6, 2], [7, 9], [10, 6]]));
     assert_eq!(v["options"]["R"].as_array().unwrap().len(), 4);
     // Given demonstrations give the same result as generating them.
     let demos = v["demonstrations"].to_string();

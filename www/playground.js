@@ -383,9 +383,10 @@ function draw() {
   requestAnimationFrame(() => { frameQueued = false; drawNow(); });
 }
 
-// (store.maps hashes the world's cells: asked once per call, never once per state.)
-function cellsOfStates(states) { const { cellOfState } = store.maps; return states.map((s) => { const i = cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }); }
-function cellOf(s) { const i = store.maps.cellOfState[s]; return [Math.floor(i / state.width), i % state.width]; }
+// Results name states by their cells ([row, col]); a result drawn is current, so its
+// cells are this world's.
+const sameCell = (a, b) => a != null && b != null && a[0] === b[0] && a[1] === b[1];
+const indexOfCell = (list, cell) => (list ?? []).findIndex((x) => sameCell(x, cell));
 
 function gridModel() {
   // Only results of the world on screen are drawn (store.current); the values of the
@@ -399,32 +400,32 @@ function gridModel() {
   const o = pipe.options;
   const demoList = [];
   const generated = o?.demonstrations ?? pipe.demos?.demonstrations ?? [];
-  if (state.params.demo_use !== 'hand') generated.forEach((d, k) => demoList.push({ states: d.states, final_state: d.final_state, colour: colourAt(k), hand: false }));
+  if (state.params.demo_use !== 'hand') generated.forEach((d, k) => demoList.push({ cells: d.cells, colour: colourAt(k), hand: false }));
   state.handDemos.forEach((d, k) => demoList.push({ cellsDirect: demoCellsOf(d), colour: '#111', hand: true, k }));
   if (o?.demonstrations) {
     // learn-options returns the demonstrations it used (generated and hand-drawn, in order).
     demoList.length = 0;
-    o.demonstrations.forEach((d, k) => demoList.push({ states: d.states, final_state: d.final_state, colour: colourAt(k), hand: false }));
+    o.demonstrations.forEach((d, k) => demoList.push({ cells: d.cells, colour: colourAt(k), hand: false }));
   }
   m.demos = demoList.map((d, k) => {
-    const cells = d.cellsDirect ?? cellsOfStates([...d.states, d.final_state]);
+    const cells = d.cellsDirect ?? d.cells;
     const segs = o?.segments?.[k]?.map((sg) => ({ from: sg.start, to: Math.min(sg.end, cells.length - 1), colour: sg.subgoal == null ? '#98a2b3' : subgoalColour(sg.subgoal) }));
     return { cells, colour: d.colour, hand: d.hand, segments: segs };
   });
   if (o) {
-    const candStates = o.candidates ?? [];
-    m.candidates = candStates.map(cellOf);
+    const candCells = o.candidates ?? [];
+    m.candidates = candCells;
     const labels = o.labels ?? [];
     const byCluster = new Map();
-    candStates.forEach((s, i) => {
+    candCells.forEach((cell, i) => {
       const l = labels[i] ?? -1;
       if (l < 0) return;
       if (!byCluster.has(l)) byCluster.set(l, []);
-      byCluster.get(l).push(cellOf(s));
+      byCluster.get(l).push(cell);
     });
     m.clusters = [...byCluster].map(([l, cells]) => ({ cells, colour: colourAt(l) }));
-    m.noise = candStates.filter((_, i) => (labels[i] ?? -1) < 0).map(cellOf);
-    m.chosen = (o.chosen ?? []).map((s, i) => ({ cell: cellOf(s), colour: subgoalColour(s), label: `L${i + 1}` }));
+    m.noise = candCells.filter((_, i) => (labels[i] ?? -1) < 0);
+    m.chosen = (o.chosen ?? []).map((cell, i) => ({ cell, colour: subgoalColour(cell), label: `L${i + 1}` }));
   }
   if (hoverOption) m.optionPolicy = hoverOption;
   m.method = compare.overlay();
@@ -450,12 +451,11 @@ function optionColour(name, i) {
   if (['N', 'S', 'E', 'W'].includes(name)) return '#1d2433';
   return OPTION_COLOURS[Math.max(0, i - 4) % OPTION_COLOURS.length];
 }
-function subgoalColour(s) {
+function subgoalColour(cell) {
   const chosen = pipe.options?.chosen ?? [];
-  const i = chosen.indexOf(s);
+  const i = indexOfCell(chosen, cell);
   if (i >= 0) return colourAt(i);
-  const cand = pipe.options?.candidates ?? [];
-  const j = cand.indexOf(s);
+  const j = indexOfCell(pipe.options?.candidates, cell);
   return colourAt(j >= 0 ? j + chosen.length : 0);
 }
 function demoCellsOf(d) {
@@ -490,7 +490,7 @@ function renderLegend(model, show, valueRange) {
   if (html !== legendHtml) { legendHtml = html; $('grid-legend').innerHTML = html; }
   // The canvas's text alternative: what is on the grid, in words.
   const o = pipe.options;
-  const chosen = o ? (o.chosen ?? []).map((id) => `(${cellOf(id).join(',')})`).join(' ') : '';
+  const chosen = o ? (o.chosen ?? []).map((cell) => `(${cell.join(',')})`).join(' ') : '';
   const text = `${state.width} by ${state.height} grid world, destination at (${state.destination.join(',')}); `
     + `${store.maps.cellOfState.length} states${store.reach.unreachable ? `, ${store.reach.unreachable} of them cannot reach the destination` : ''}; `
     + `${state.subgoals.length} hand-made subgoals H${state.subgoals.length ? ` at ${state.subgoals.map((x) => `(${x.join(',')})`).join(' ')}` : ''}; `
@@ -700,16 +700,14 @@ function updateHoverOption() {
   const at = hover ?? cursor;
   const o = pipe.options;
   if (!at || !o?.options) return;
-  const s = store.maps.stateOfCell[at[0] * state.width + at[1]];
   for (const [setName, list] of Object.entries(o.options)) {
-    const k = (list ?? []).findIndex((opt) => opt.subgoal === s);
+    const k = (list ?? []).findIndex((opt) => sameCell(opt.subgoal, at));
     if (k < 0) continue;
-    const opt = list[k];
+    // The option's policy as the core gives it: per row, per column (255: no action).
     const policy = new Uint8Array(state.width * state.height).fill(255);
-    const { cellOfState } = store.maps;
-    opt.policy.forEach((a, st) => { if (st < cellOfState.length) policy[cellOfState[st]] = a; });
-    const ci = (o.chosen ?? []).indexOf(s);
-    hoverOption = { policy, colour: subgoalColour(s), label: `${setName}${k + 1} → (${at[0]},${at[1]})`, set: setName };
+    list[k].policy.forEach((row, r) => { if (r < state.height) row.forEach((a, c) => { if (c < state.width) policy[r * state.width + c] = a; }); });
+    const ci = indexOfCell(o.chosen, at);
+    hoverOption = { policy, colour: subgoalColour(at), label: `${setName}${k + 1} → (${at[0]},${at[1]})`, set: setName };
     if (setName === 'L' || ci >= 0) break;
   }
 }
@@ -883,7 +881,7 @@ const compare = mountCompare({
   },
   ready: () => ready && has('discover'),
   optionsSettled: () => store.status('options') === 'current',
-  shown: () => (pipe.options ? (pipe.options.chosen ?? []).map((s) => cellOf(s)) : null),
+  shown: () => (pipe.options ? (pipe.options.chosen ?? []).map(([r, c]) => [r, c]) : null),
   generated: () => pipe.demos?.demonstrations ?? [],
   viewChanged: () => { userEdited(); draw(); },
   trainSets: (sets) => {
@@ -922,7 +920,7 @@ async function runPipeline() {
 async function shownSubgoals(sets) {
   if (!sets.some((s) => s in SHOWN_SETS)) return null;
   await pipelineIdle();
-  return pipe.options ? (pipe.options.chosen ?? []).map((s) => cellOf(s)) : null;
+  return pipe.options ? (pipe.options.chosen ?? []).map(([r, c]) => [r, c]) : null;
 }
 /** With the random-tie expert: in how many states its optimal moves tie (none at the
  * paper's p = 2/3 in four rooms, so the switch then changes nothing). */
@@ -941,7 +939,6 @@ async function runPipelineStages(gen) {
   // so a reply that arrives after another edit is never taken for the new world's.
   const demosKey = store.key('demos');
   const optionsKey = store.key('options');
-  const maps = store.maps; // the numbering of the world these requests describe
   renderCards();
   try {
     const { result, ms } = await latestDemos.run('demos', demosRequest(snapshotState));
@@ -992,17 +989,15 @@ async function runPipelineStages(gen) {
     const { result, ms } = reply;
     if (gen !== pipelineGen) return;
     hoverOption = null;
-    // State ids → cells with the numbering of the world these options were learned in.
-    const cellOfId = (id) => { const i = maps.cellOfState[id]; return [Math.floor(i / snapshotState.width), i % snapshotState.width]; };
-    const chosenIds = result.chosen ?? [];
-    const chosen = chosenIds.map((id) => `(${cellOfId(id).join(',')})`).join(' ');
+    const chosenCells = result.chosen ?? [];
+    const chosen = chosenCells.map((cell) => `(${cell.join(',')})`).join(' ');
     const nClusters = result.clusters?.length ?? new Set((result.labels ?? []).filter((l) => l >= 0)).size;
     const noise = (result.labels ?? []).filter((l) => l < 0).length;
     const nCand = result.candidates.length;
     const plural = (k, word) => `${k} ${word}${k === 1 ? '' : 's'}`;
     const text = `${plural(nCand, 'candidate subgoal')} (greedy cover ${result.greedy_size}${result.exact_size != null ? `, exact cover ${result.exact_size}${result.proven_optimal ? ', proven optimal' : ', budget ran out'}` : ''}`
       + `${result.primitive_steps ? `; ${plural(result.primitive_steps, 'primitive step')}` : ''}) → DBSCAN: ${plural(nClusters, 'cluster')} + ${plural(noise, 'noise point')}`
-      + `${noise ? (snapshotState.params.noise === 'singletons' ? ' (kept as singletons)' : ' (dropped)') : ''} → the top ${snapshotState.params.k} cluster${snapshotState.params.k === 1 ? '' : 's'} give ${chosenIds.length ? `L = ${chosen}` : 'no subgoal'} · ${ms.toFixed(0)} ms in a worker`;
+      + `${noise ? (snapshotState.params.noise === 'singletons' ? ' (kept as singletons)' : ' (dropped)') : ''} → the top ${snapshotState.params.k} cluster${snapshotState.params.k === 1 ? '' : 's'} give ${chosenCells.length ? `L = ${chosen}` : 'no subgoal'} · ${ms.toFixed(0)} ms in a worker`;
     store.put('options', optionsKey, result);
     store.put('note:options', optionsKey, text);
   } catch (e) {
@@ -1583,7 +1578,7 @@ window.__playground = {
   paint: (t, r, c) => { strokeStart([r, c], t); strokeEnd(); },
   drawNow,
   pixelHash: () => fnv(ctx.getImageData(0, 0, canvas.width, canvas.height).data), get results() { return store.current('experiment'); }, stageWorker, encode: () => encodeState(state),
-  requests, gridModel, compareRequests: () => requests.compareRequests(state, pipe.options ? (pipe.options.chosen ?? []).map((x) => cellOf(x)) : null, pipe.demos?.demonstrations ?? []), cellSize: () => geom?.s ?? 0,
+  requests, gridModel, compareRequests: () => requests.compareRequests(state, pipe.options ? (pipe.options.chosen ?? []).map(([r, c]) => [r, c]) : null, pipe.demos?.demonstrations ?? []), cellSize: () => geom?.s ?? 0,
   cellCentreCss: (r, c) => { const b = canvas.getBoundingClientRect(); return [geom.ox + (c + 0.5) * geom.s, geom.oy + (r + 0.5) * geom.s, b]; },
   chartSeries: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),
   paperSeries: () => paperCharts.map((c) => c.series.map((x) => x.mean.length)),

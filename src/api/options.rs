@@ -14,7 +14,8 @@ use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::options::dbscan::check_matrix;
 use crate::options::{
-    dbscan, learn_with, random_subgoals, KeptBank, LearnParams, Learned, Noise, PolicyBank, Segment,
+    dbscan, learn_with, random_subgoals, KeptBank, LearnParams, Learned, Noise, PolicyBank,
+    Segment, NO_ACTION,
 };
 use crate::plan::{PlanParams, Planner};
 
@@ -29,22 +30,50 @@ fn required_demos(mdp: &Mdp, req: &mut Map<String, Value>) -> Result<Vec<Demonst
     }
 }
 
+/// A state's cell, `[row, col]`: how results name states.
+fn cell(mdp: &Mdp, s: StateId) -> [usize; 2] {
+    let c = mdp.coord(s);
+    [c.row, c.col]
+}
+
+fn cells(mdp: &Mdp, states: &[StateId]) -> Vec<[usize; 2]> {
+    states.iter().map(|&s| cell(mdp, s)).collect()
+}
+
+/// One segment of a demonstration: steps `start..end`, run by the option to `subgoal`
+/// (its cell; null for a primitive one-step fallback).
 #[derive(Serialize)]
-struct SegmentResult<'a> {
-    segments: &'a [Vec<Segment>],
+struct SegmentJson {
+    start: usize,
+    end: usize,
+    subgoal: Option<[usize; 2]>,
+}
+
+#[derive(Serialize)]
+struct SegmentResult {
+    segments: Vec<Vec<SegmentJson>>,
     primitive_steps: usize,
-    candidates: &'a [StateId],
+    candidates: Vec<[usize; 2]>,
     greedy_size: usize,
     exact_size: Option<usize>,
     proven_optimal: bool,
 }
 
-impl<'a> SegmentResult<'a> {
-    fn of(l: &'a Learned) -> Self {
+impl SegmentResult {
+    fn of(mdp: &Mdp, l: &Learned) -> Self {
+        let segment = |g: &Segment| SegmentJson {
+            start: g.start,
+            end: g.end,
+            subgoal: g.subgoal.map(|s| cell(mdp, s)),
+        };
         SegmentResult {
-            segments: &l.segments,
+            segments: l
+                .segments
+                .iter()
+                .map(|d| d.iter().map(segment).collect())
+                .collect(),
             primitive_steps: l.primitive_steps,
-            candidates: &l.candidates,
+            candidates: cells(mdp, &l.candidates),
             greedy_size: l.greedy_size,
             exact_size: l.exact_size,
             proven_optimal: l.proven_optimal,
@@ -78,7 +107,7 @@ pub(super) fn segment_stage(mut req: Map<String, Value>, kept: &mut KeptBank) ->
     let demos = required_demos(&w.mdp, &mut req)?;
     finish(req, "segment")?;
     learn_request(kept, &w, &demos, &params, |l, _| {
-        to_value(&SegmentResult::of(&l))
+        to_value(&SegmentResult::of(&w.mdp, &l))
     })
 }
 
@@ -126,19 +155,27 @@ pub(super) fn dbscan_stage(mut req: Map<String, Value>) -> Result<Value> {
 
 #[derive(Serialize)]
 struct OptionJson {
-    subgoal: StateId,
-    /// Per state: the option's action (0 N, 1 S, 2 E, 3 W), 255 outside its initiation set.
-    policy: Vec<u8>,
+    subgoal: [usize; 2],
+    /// Per row, per column of the grid: the option's action (0 N, 1 S, 2 E, 3 W), 255
+    /// on a wall or outside its initiation set.
+    policy: Vec<Vec<u8>>,
 }
 
 fn options_json(w: &World, bank: &mut PolicyBank, goals: &[StateId]) -> Result<Vec<OptionJson>> {
+    let mdp = &w.mdp;
+    let (rows, cols) = (w.grid.height(), w.grid.width());
     goals
         .iter()
         .map(|&g| {
-            let o = bank.option(&w.mdp, g)?;
+            let o = bank.option(mdp, g)?;
+            let mut policy = vec![vec![NO_ACTION; cols]; rows];
+            for (s, &a) in o.policy.iter().enumerate() {
+                let [r, c] = cell(mdp, StateId(s as u32));
+                policy[r][c] = a;
+            }
             Ok(OptionJson {
-                subgoal: g,
-                policy: o.policy,
+                subgoal: cell(mdp, g),
+                policy,
             })
         })
         .collect()
@@ -222,7 +259,7 @@ impl LearnRequest {
                 let random_opts = options_json(w, bank, &random)?;
                 Ok((l, learned_opts, hand_opts, random_opts))
             })?;
-        let mut out = to_value(&SegmentResult::of(&l))?;
+        let mut out = to_value(&SegmentResult::of(&w.mdp, &l))?;
         let Value::Object(map) = &mut out else {
             unreachable!("a struct serialises to an object")
         };
@@ -232,9 +269,9 @@ impl LearnRequest {
         map.insert("core".into(), to_value(&l.core)?);
         map.insert("clusters".into(), to_value(&l.clusters)?);
         map.insert("ranked".into(), to_value(&l.ranked)?);
-        map.insert("chosen".into(), to_value(&l.chosen)?);
-        map.insert("hand".into(), to_value(&w.hand_subgoals)?);
-        map.insert("random".into(), to_value(&random)?);
+        map.insert("chosen".into(), to_value(&cells(&w.mdp, &l.chosen))?);
+        map.insert("hand".into(), to_value(&cells(&w.mdp, &w.hand_subgoals))?);
+        map.insert("random".into(), to_value(&cells(&w.mdp, &random))?);
         map.insert(
             "options".into(),
             serde_json::json!({ "L": learned_opts, "H": hand_opts, "R": random_opts }),

@@ -165,6 +165,11 @@ pub const DEMONSTRATION_KEYS: &[Key] = &[
         Shape::Bool,
         "Ignored: results carry it, so a result's demonstrations can be sent back as they are.",
     ),
+    Key::new(
+        "cells",
+        CELLS,
+        "The path as [row, col], every state and then the final one, as results give it: checked against the states when given.",
+    ),
 ];
 
 impl Describe for DemonstrationKeys {

@@ -170,13 +170,22 @@ pub(super) fn plan_stage(mut req: Map<String, Value>) -> Result<Value> {
     Ok(plan_json(&plan))
 }
 
-/// Demonstrations as JSON: `{states, actions, final_state, reached}` each.
+/// Demonstrations as JSON: `{cells, states, actions, final_state, reached}` each;
+/// `cells` the path as [row, col] (every state visited, then the final one), the state
+/// ids beside it for requests that take the demonstrations back.
 pub(crate) fn demos_json(mdp: &Mdp, demos: &[Demonstration]) -> Value {
+    let cell = |s: crate::mdp::StateId| {
+        let c = mdp.coord(s);
+        [c.row, c.col]
+    };
     Value::Array(
         demos
             .iter()
             .map(|d| {
+                let mut path: Vec<[usize; 2]> = d.steps.iter().map(|s| cell(s.0)).collect();
+                path.push(cell(d.final_state));
                 serde_json::json!({
+                    "cells": path,
                     "states": d.steps.iter().map(|s| s.0 .0).collect::<Vec<_>>(),
                     "actions": d.steps.iter().map(|s| s.1.idx()).collect::<Vec<_>>(),
                     "final_state": d.final_state.0,
@@ -198,6 +207,10 @@ pub(crate) fn parse_demos(mdp: &Mdp, v: Value) -> Result<Vec<Demonstration>> {
         #[serde(default)]
         #[allow(dead_code)]
         reached: Option<bool>,
+        /// The path's cells as results give them: when present, checked against the
+        /// states (they say the same thing, so they must agree).
+        #[serde(default)]
+        cells: Option<Vec<(i64, i64)>>,
     }
     // The limit on steps, checked before the steps are read into vectors.
     if let Value::Array(list) = &v {
@@ -220,10 +233,33 @@ pub(crate) fn parse_demos(mdp: &Mdp, v: Value) -> Result<Vec<Demonstration>> {
             "the demonstration list is empty: give at least one".into(),
         ));
     }
-    raw.iter()
+    let demos = raw
+        .iter()
         .enumerate()
         .map(|(i, r)| Demonstration::from_raw(mdp, i, &r.states, &r.actions, r.final_state))
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    for (i, (r, d)) in raw.iter().zip(&demos).enumerate() {
+        let Some(given) = &r.cells else { continue };
+        let path: Vec<crate::mdp::StateId> =
+            d.steps.iter().map(|s| s.0).chain([d.final_state]).collect();
+        if given.len() != path.len() {
+            return Err(Error::InvalidDemonstration(format!(
+                "demonstrations[{i}].cells has {} cells; its states and final_state make {}",
+                given.len(),
+                path.len()
+            )));
+        }
+        for (j, (&(gr, gc), &s)) in given.iter().zip(&path).enumerate() {
+            let c = mdp.coord(s);
+            if (gr, gc) != (c.row as i64, c.col as i64) {
+                return Err(Error::InvalidDemonstration(format!(
+                    "demonstrations[{i}].cells[{j}] is ({gr}, {gc}) but its state {} is at {c}",
+                    s.0
+                )));
+            }
+        }
+    }
+    Ok(demos)
 }
 
 /// Refuses demonstrations of more than [`demos::MAX_TOTAL_STEPS`] steps in all.

@@ -91,7 +91,10 @@ await step('learn options and see the subgoals drawn', async () => {
   check(o && Array.isArray(o.chosen) && o.chosen.length > 0, 'no chosen subgoals');
   check(Array.isArray(o.segments) && o.segments.length > 0, 'no segments');
   // Hover the first chosen subgoal: its option's policy is shown.
-  const [r, c] = await page.evaluate((s) => { const m = window.__playground.state; let k = -1; for (let i = 0; i < m.cells.length; i++) if (m.cells[i] !== 1 && ++k === s) return [Math.floor(i / m.width), i % m.width]; }, o.chosen[0]);
+  // Results name cells: the chosen subgoals are [row, col] of this world, off the walls.
+  const world = await ui(page);
+  check(o.chosen.every(([r, c]) => r < world.h && c < world.w && world.cells[r * world.w + c] !== 1), `chosen ${JSON.stringify(o.chosen)}`);
+  const [r, c] = o.chosen[0];
   // The chosen subgoals are drawn: the pixel just below each disc's centre (clear of
   // its label) has the disc's colour; one on the destination is a badge, skipped here.
   const drawn = await page.evaluate(() => {
@@ -326,9 +329,7 @@ await step('L shown: the agents use the subgoals the options card shows, beside 
   await waitText(page, 'agent-info', /L = the options shown/, 60000);
   const got = await page.evaluate(() => {
     const s = window.__playground;
-    const { cellOfState } = s.requests.stateMaps(s.state);
-    const w = s.state.width;
-    const chosen = (s.pipe.options.chosen ?? []).map((x) => [Math.floor(cellOfState[x] / w), cellOfState[x] % w]);
+    const chosen = s.pipe.options.chosen ?? [];
     const { frames, ...a } = s.pipe.agent;
     return { chosen, agent: a, demos: s.pipe.options.demonstrations?.length, sets: s.state.params.sets };
   });
