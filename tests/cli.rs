@@ -67,6 +67,9 @@ fn mdp_lists_successors_with_probabilities_that_sum_to_one() {
     );
     assert_eq!(states[4]["reward"], -10.0);
     assert_eq!(states[0]["terminal"], true);
+    // Cells name states; the ids stand beside them (the transitions use them).
+    assert_eq!(v["destination"], serde_json::json!([0, 0]));
+    assert_eq!(v["destination_state"], 0);
     for s in states {
         for a in s["transitions"].as_array().unwrap() {
             let pairs = a.as_array().unwrap();

@@ -135,21 +135,31 @@ pub(super) fn mdp_stage(mut req: Map<String, Value>) -> Result<Value> {
             }
         })
         .collect();
+    let cell = |s: StateId| {
+        let c = mdp.coord(s);
+        [c.row, c.col]
+    };
+    // Cells name states, as in every result; this stage is also the table of the state
+    // ids (the numbering its transitions and other stages' per-state lists use).
     to_value(&serde_json::json!({
         "width": mdp.width(),
         "height": mdp.height(),
         "n_states": mdp.n_states(),
-        "destination": mdp.destination().0,
+        "destination": cell(mdp.destination()),
+        "destination_state": mdp.destination().0,
         "actions": ["N", "S", "E", "W"],
         "dynamics": mdp.dynamics(),
-        "hand_subgoals": w.hand_subgoals,
+        "hand_subgoals": w.hand_subgoals.iter().map(|&g| cell(g)).collect::<Vec<_>>(),
         "states": states,
     }))
 }
 
-/// The plan of a world, as JSON.
-pub(crate) fn plan_json(plan: &Plan) -> Value {
+/// The plan of a world, as JSON: per-state lists in the order of the states, whose
+/// cells `cells` gives.
+pub(crate) fn plan_json(mdp: &Mdp, plan: &Plan) -> Value {
+    let cells: Vec<[usize; 2]> = mdp.coords().iter().map(|c| [c.row, c.col]).collect();
     serde_json::json!({
+        "cells": cells,
         "v": plan.v,
         "q": plan.q,
         "policy": plan.policy.iter().map(|a| a.idx()).collect::<Vec<_>>(),
@@ -167,7 +177,7 @@ pub(super) fn plan_stage(mut req: Map<String, Value>) -> Result<Value> {
     let params: PlanParams = take(&mut req, "plan")?;
     finish(req, "plan")?;
     let plan = Planner::solve(&w.mdp, &params)?;
-    Ok(plan_json(&plan))
+    Ok(plan_json(&w.mdp, &plan))
 }
 
 /// Demonstrations as JSON: `{cells, states, actions, final_state, reached}` each;
