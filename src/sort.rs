@@ -27,6 +27,59 @@ pub fn sort<T: Ord>(v: &mut [T]) {
     sort_by(v, T::cmp);
 }
 
+/// The `k`-th smallest of `v` by `f64::total_cmp` (what `v` sorted would hold at `k`),
+/// found by quickselect in O(n) on average; `v` is left reordered. The hot median of
+/// the goal planner's relaxation (`plan::goal::relax`), where sorting thousands of
+/// shares through [`sort_by`]'s indirection cost more than the solve itself. Falls
+/// back to sorting when the partitions stay lopsided, so it is never quadratic.
+///
+/// Panics if `k >= v.len()`.
+pub fn nth_f64(v: &mut [f64], k: usize) -> f64 {
+    assert!(k < v.len(), "nth_f64: k = {k} of {} values", v.len());
+    let (mut lo, mut hi) = (0, v.len());
+    let mut budget = 2 * (usize::BITS - v.len().leading_zeros()) + 4;
+    while hi - lo > 1 {
+        if budget == 0 {
+            sort_by(&mut v[lo..hi], f64::total_cmp);
+            return v[k];
+        }
+        budget -= 1;
+        // Median of three as the pivot, then a three-way partition (ties stay together,
+        // so equal values cannot make it quadratic): [lo, lt) < p, [lt, gt) = p, [gt, hi) > p.
+        let (a, b, c) = (v[lo], v[lo + (hi - lo) / 2], v[hi - 1]);
+        let p = if a.total_cmp(&b).is_lt() == b.total_cmp(&c).is_lt() {
+            b
+        } else if a.total_cmp(&b).is_lt() == a.total_cmp(&c).is_lt() {
+            c
+        } else {
+            a
+        };
+        let (mut lt, mut i, mut gt) = (lo, lo, hi);
+        while i < gt {
+            match v[i].total_cmp(&p) {
+                Ordering::Less => {
+                    v.swap(lt, i);
+                    lt += 1;
+                    i += 1;
+                }
+                Ordering::Greater => {
+                    gt -= 1;
+                    v.swap(i, gt);
+                }
+                Ordering::Equal => i += 1,
+            }
+        }
+        if k < lt {
+            hi = lt;
+        } else if k >= gt {
+            lo = gt;
+        } else {
+            return p;
+        }
+    }
+    v[k]
+}
+
 /// The indices 0..n in sorted order, equal ones in index order: a bottom-up merge
 /// sort of runs of 1, 2, 4, … taken left first on ties.
 fn stable_order(n: usize, cmp: &mut dyn FnMut(usize, usize) -> Ordering) -> Vec<usize> {
@@ -77,6 +130,43 @@ fn permute<T>(v: &mut [T], order: &[usize]) {
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
+    #[test]
+    fn nth_f64_is_the_element_sorting_puts_there() {
+        let mut rng = Rng::stream(6, &[]);
+        for n in (1..80).chain([255, 1000, 7200]) {
+            for distinct in [2, 7, 1_000_000] {
+                let v: Vec<f64> = (0..n)
+                    .map(|_| rng.below(distinct) as f64 * 0.5 - 3.0)
+                    .chain(if n > 3 {
+                        vec![-0.0, 0.0, f64::INFINITY]
+                    } else {
+                        vec![]
+                    })
+                    .collect();
+                let mut sorted = v.clone();
+                sorted.sort_by(f64::total_cmp);
+                for k in [
+                    0,
+                    v.len() / 2,
+                    v.len() - 1,
+                    rng.below(v.len() as u32) as usize,
+                ] {
+                    let mut w = v.clone();
+                    assert_eq!(
+                        nth_f64(&mut w, k).to_bits(),
+                        sorted[k].to_bits(),
+                        "n {n} k {k}"
+                    );
+                }
+            }
+        }
+        // Sorted and reversed inputs, the classic bad cases of a first-element pivot.
+        let up: Vec<f64> = (0..5000).map(f64::from).collect();
+        let down: Vec<f64> = up.iter().rev().copied().collect();
+        assert_eq!(nth_f64(&mut up.clone(), 1234), 1234.0);
+        assert_eq!(nth_f64(&mut down.clone(), 1234), 1234.0);
+    }
 
     #[test]
     fn orders_as_the_standard_library_stable_sort_does() {

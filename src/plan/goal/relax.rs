@@ -82,8 +82,7 @@ impl GoalPlanner<'_> {
             return 1.0;
         }
         let mid = shares.len() / 2;
-        crate::sort::sort_by(&mut shares, f64::total_cmp);
-        let median = shares[mid];
+        let median = crate::sort::nth_f64(&mut shares, mid);
         let omega = (RELAX_MARGIN / median).min(RELAX_MAX);
         if omega >= RELAX_MIN {
             omega
