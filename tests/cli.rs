@@ -321,8 +321,12 @@ fn demos_report_walled_off_states_and_start_elsewhere() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    // States row-major over non-wall cells: 0 G, 1 (0,1), 2 (0,3), 3 (0,4), 4 (1,0), …
-    assert_eq!(v["unreachable"], serde_json::json!([2, 3, 6, 7, 10, 11]));
+    // The walled-off cells right of the wall, by their cells; the starts are states
+    // row-major over non-wall cells: 0 G, 1 (0,1), 2 (0,3), 3 (0,4), 4 (1,0), …
+    assert_eq!(
+        v["unreachable"],
+        serde_json::json!([[0, 3], [0, 4], [1, 3], [1, 4], [2, 3], [2, 4]])
+    );
     for d in v["demonstrations"].as_array().unwrap() {
         let first = d["states"][0].as_u64().unwrap();
         assert!([1, 4, 5, 8, 9].contains(&first), "start {first}");

@@ -299,6 +299,6 @@ pub(super) fn demos_stage(mut req: Map<String, Value>) -> Result<Value> {
     let set = demos::generate(&w.mdp, &plan, &dp, w.seed)?;
     Ok(serde_json::json!({
         "demonstrations": demos_json(&w.mdp, &set.demos),
-        "unreachable": set.unreachable,
+        "unreachable": set.unreachable.iter().map(|&u| { let c = w.mdp.coord(u); [c.row, c.col] }).collect::<Vec<_>>(),
     }))
 }
