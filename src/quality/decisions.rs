@@ -12,6 +12,12 @@
 //!   Otherwise each target g gets its own solve of (I − P) D = 1 with D(g) = 0, on the
 //!   states from which g is reached with probability 1; from the others the pair is
 //!   unreachable.
+//! - Every answer is checked against the equations it solves: m(s, g) = 1 + Σ_{t ≠ g}
+//!   P(s, t) m(t, g), to a relative residual of [`RESIDUAL_MAX`]. The fundamental
+//!   matrix divides by π_g, which options can make tiny (a walk that keeps being pulled
+//!   back rarely reaches the end of a long corridor: in a maze π spans dozens of orders
+//!   of magnitude), and then it is wrong; the targets are then solved one by one. When
+//!   that fails the check too, the world gets no exact answer (the caller simulates).
 
 use crate::error::{Error, Result};
 use crate::mdp::{Action, Mdp, StateId};
@@ -21,6 +27,10 @@ use super::walk::{choices, Choice};
 
 /// Targets solved one by one (the reducible case) only up to this many states.
 const PER_TARGET_MAX_STATES: usize = 128;
+
+/// The largest relative residual of the hitting-time equations an exact answer may
+/// leave.
+pub const RESIDUAL_MAX: f64 = 1e-6;
 
 /// The mean over ordered pairs (s, g), s ≠ g, of the expected decisions from s until a
 /// decision ends in g, among the pairs where that is finite, and how many pairs it is
@@ -35,12 +45,20 @@ pub fn expected_decisions_exact(
     let n = states.len();
     let p = chain(mdp, primitives, options, states);
     let d = if irreducible(&p, n) {
-        hitting_times_fundamental(&p, n)?
+        match hitting_times_fundamental(&p, n) {
+            Ok(d) if residual(&p, &d, n) <= RESIDUAL_MAX => d,
+            // π too uneven for the fundamental matrix: one solve per target instead
+            // (at most EXACT_MAX_STATES here, so within reach).
+            _ => hitting_times_per_target(&p, n),
+        }
     } else if n <= PER_TARGET_MAX_STATES {
         hitting_times_per_target(&p, n)
     } else {
         return Ok(None);
     };
+    if residual(&p, &d, n) > RESIDUAL_MAX {
+        return Ok(None);
+    }
     let (mut sum, mut count, mut unreachable) = (0.0, 0u64, 0u64);
     for s in 0..n {
         for g in 0..n {
@@ -211,6 +229,37 @@ fn hitting_times_fundamental(p: &[f64], n: usize) -> Result<Vec<f64>> {
     Ok(d)
 }
 
+/// The largest relative residual of `d` (row-major, `d[s·n + g]`) in the equations of
+/// hitting times, m(s, g) = 1 + Σ_{t ≠ g} P(s, t) m(t, g) for s ≠ g, over the finite
+/// entries; infinite if a finite entry leads with positive probability to an infinite
+/// one, or an entry is NaN.
+pub(super) fn residual(p: &[f64], d: &[f64], n: usize) -> f64 {
+    let mut worst: f64 = 0.0;
+    for g in 0..n {
+        for s in 0..n {
+            let m = d[s * n + g];
+            if s == g || m == f64::INFINITY {
+                continue;
+            }
+            if m.is_nan() {
+                return f64::INFINITY;
+            }
+            let mut rhs = 1.0;
+            for t in 0..n {
+                let q = p[s * n + t];
+                if t != g && q > 0.0 {
+                    rhs += q * d[t * n + g];
+                }
+            }
+            if !rhs.is_finite() {
+                return f64::INFINITY;
+            }
+            worst = worst.max((m - rhs).abs() / m.abs().max(1.0));
+        }
+    }
+    worst
+}
+
 /// m(s, g) target by target: (I − P) D = 1 on the states that reach g almost surely.
 fn hitting_times_per_target(p: &[f64], n: usize) -> Vec<f64> {
     let mut d = vec![f64::INFINITY; n * n];
@@ -319,5 +368,10 @@ pub(super) mod tests_support {
 
     pub fn per_target(p: &[f64], n: usize) -> Vec<f64> {
         hitting_times_per_target(p, n)
+    }
+
+    /// The fundamental matrix's residual, infinite when it fails outright.
+    pub fn fundamental_res(p: &[f64], n: usize) -> f64 {
+        hitting_times_fundamental(p, n).map_or(f64::INFINITY, |d| residual(p, &d, n))
     }
 }

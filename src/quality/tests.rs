@@ -218,3 +218,43 @@ fn the_budget_bounds_walks_that_never_end() {
         walk.pair_estimate(pairs.samples, 1_000_000, u64::MAX, 4)
     );
 }
+
+#[test]
+fn an_uneven_stationary_distribution_falls_back_to_solving_each_target() {
+    // A 15 × 15 maze with its betweenness options and the primitives: the options pull
+    // the walk back so often that π spans too many orders of magnitude for the
+    // fundamental matrix (it fails outright here). One solve per target still meets
+    // the hitting-time equations, and that is the answer.
+    let grid = crate::grid::Preset::Maze.grid(Some((15, 15)), 0).unwrap();
+    let mdp = Mdp::new(&grid, Dynamics::default()).unwrap();
+    let opts = crate::discover::betweenness::subgoals(&mdp, 4)
+        .unwrap()
+        .options(&mdp, 50.0, PlanParams::default())
+        .unwrap();
+    let states = Walk::new(&mdp, true, &opts).states().to_vec();
+    let n = states.len();
+    let p = decisions::tests_support::chain(&mdp, true, &opts, &states);
+    assert!(decisions::tests_support::fundamental_res(&p, n) > decisions::RESIDUAL_MAX);
+    let per_target = decisions::tests_support::per_target(&p, n);
+    assert!(decisions::residual(&p, &per_target, n) < 1e-12);
+    let want = (0..n * n)
+        .filter(|i| i / n != i % n)
+        .map(|i| per_target[i])
+        .sum::<f64>()
+        / (n * n - n) as f64;
+    let (mean, unreachable) = expected_decisions_exact(&mdp, true, &opts, &states)
+        .unwrap()
+        .unwrap();
+    assert_eq!((mean, unreachable), (want, 0));
+    // Where π is even (four rooms with the hallways), the fundamental matrix is kept and
+    // meets the equations as closely as the per-target solves.
+    let four = four_rooms();
+    let hall = hallways(&four);
+    let states = Walk::new(&four, true, &hall).states().to_vec();
+    let p = decisions::tests_support::chain(&four, true, &hall, &states);
+    assert!(decisions::tests_support::fundamental_res(&p, states.len()) < 1e-9);
+    // The residual itself: a wrong entry shows.
+    let mut bad = decisions::tests_support::per_target(&p, states.len());
+    bad[1] *= 1.001;
+    assert!(decisions::residual(&p, &bad, states.len()) > 1e-4);
+}
