@@ -39,41 +39,37 @@ pub const PRESETS: &[(&str, &str)] = &[
     ),
 ];
 
+/// The built-in option sets with their help, then `$extra`: written once for [`SETS`]
+/// and [`ALL_SETS`].
+macro_rules! sets_with {
+    ($($extra:expr),* $(,)?) => {
+        &[
+            ("A", "The four primitive actions only (§4.2)."),
+            ("H", "The options of the hand-made subgoals H only (§4.2)."),
+            (
+                "L",
+                "The options of the subgoals learned from the repetition's demonstrations only (§3).",
+            ),
+            (
+                "R",
+                "The options of random_subgoals random states only, drawn afresh in every repetition.",
+            ),
+            ("A+H", "The primitives and the options of H (§4.2)."),
+            ("A+L", "The primitives and the learned options (§4.2)."),
+            ("A+R", "The primitives and the random options."),
+            $($extra),*
+        ]
+    };
+}
+
 /// The built-in option sets, with their help (the names are [`crate::agents::SET_NAMES`]).
-pub const SETS: &[(&str, &str)] = &[
-    ("A", "The four primitive actions only (§4.2)."),
-    ("H", "The options of the hand-made subgoals H only (§4.2)."),
-    (
-        "L",
-        "The options of the subgoals learned from the repetition's demonstrations only (§3).",
-    ),
-    (
-        "R",
-        "The options of random_subgoals random states only, drawn afresh in every repetition.",
-    ),
-    ("A+H", "The primitives and the options of H (§4.2)."),
-    ("A+L", "The primitives and the learned options (§4.2)."),
-    ("A+R", "The primitives and the random options."),
-];
+pub const SETS: &[(&str, &str)] = sets_with!();
 
 /// [`SETS`] and then the sets of the option-discovery methods (names:
 /// [`crate::agents::DISCOVERED_SET_NAMES`]; builds with `discover` only; parameters:
-/// the request's `discover`). The first seven are [`SETS`] (tested).
+/// the request's `discover`).
 #[cfg(feature = "discover")]
-pub const ALL_SETS: &[(&str, &str)] = &[
-    ("A", "The four primitive actions only (§4.2)."),
-    ("H", "The options of the hand-made subgoals H only (§4.2)."),
-    (
-        "L",
-        "The options of the subgoals learned from the repetition's demonstrations only (§3).",
-    ),
-    (
-        "R",
-        "The options of random_subgoals random states only, drawn afresh in every repetition.",
-    ),
-    ("A+H", "The primitives and the options of H (§4.2)."),
-    ("A+L", "The primitives and the learned options (§4.2)."),
-    ("A+R", "The primitives and the random options."),
+pub const ALL_SETS: &[(&str, &str)] = sets_with!(
     ("V", "Options to the states the repetition's demonstrations visit most (Stolle & Precup 2002)."),
     ("A+V", "The primitives and V."),
     ("DD", "Options to the peaks of diverse density of the repetition's demonstrations (McGovern & Barto 2001)."),
@@ -84,7 +80,7 @@ pub const ALL_SETS: &[(&str, &str)] = &[
     ("A+E", "The primitives and E."),
     ("C", "Covering options (Jinnai et al. 2019) as subgoal options, the same in every repetition."),
     ("A+C", "The primitives and C."),
-];
+);
 
 /// The scales of the paper's runs.
 pub const SCALES: &[(&str, &str)] = &[
