@@ -7,7 +7,7 @@
 use serde_json::{json, Map, Value};
 
 use super::world::{demos_json, parse_demos};
-use super::{finish, take, take_opt, World};
+use super::{cell, cells, finish, take, take_opt, World};
 use crate::demos::{self, DemoParams, Demonstration};
 use crate::discover::diverse_density::DdParams;
 use crate::discover::visits::Initiation;
@@ -46,15 +46,6 @@ pub const METHODS: &[(&str, &str)] = &[
     ),
 ];
 
-fn cell(mdp: &Mdp, s: StateId) -> Value {
-    let c = mdp.coord(s);
-    json!([c.row, c.col])
-}
-
-fn cells(mdp: &Mdp, states: &[StateId]) -> Value {
-    Value::Array(states.iter().map(|&s| cell(mdp, s)).collect())
-}
-
 /// A number, or null where it is not finite (ln DD = −∞).
 fn num(x: f64) -> Value {
     if x.is_finite() {
@@ -71,8 +62,8 @@ fn option_json(mdp: &Mdp, o: &OptionDef) -> Value {
         "subgoal": o.subgoal.map(|g| cell(mdp, g)),
         "initiation": starts.iter().map(|&s| cell(mdp, s)).collect::<Vec<_>>(),
         "policy": starts.iter().map(|&s| {
-            let c = mdp.coord(s);
-            json!([c.row, c.col, o.policy[s.idx()]])
+            let [r, c] = cell(mdp, s);
+            json!([r, c, o.policy[s.idx()]])
         }).collect::<Vec<_>>(),
         "termination": (0..n).map(StateId).filter(|&s| o.terminates(s)).map(|s| cell(mdp, s)).collect::<Vec<_>>(),
     })
@@ -82,8 +73,8 @@ fn scores_json(mdp: &Mdp, score: &[f64]) -> Value {
     Value::Array(
         (0..mdp.n_states() as u32)
             .map(|s| {
-                let c = mdp.coord(StateId(s));
-                json!([c.row, c.col, num(score[s as usize])])
+                let [r, c] = cell(mdp, StateId(s));
+                json!([r, c, num(score[s as usize])])
             })
             .collect(),
     )
@@ -145,7 +136,7 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
     out.insert("method".into(), json!(method));
     // The subgoal methods' pick: its subgoals and scores into the result, its options.
     let picked = |out: &mut Map<String, Value>, p: Picked| -> Result<Vec<OptionDef>> {
-        out.insert("subgoals".into(), cells(mdp, &p.subgoals));
+        out.insert("subgoals".into(), json!(cells(mdp, &p.subgoals)));
         out.insert("scores".into(), scores_json(mdp, &p.score));
         p.options(mdp, c, plan)
     };
@@ -173,7 +164,7 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
         }
         "covering" => {
             let cov = covering::covering(mdp, k)?;
-            out.insert("origins".into(), cells(mdp, &cov.origins));
+            out.insert("origins".into(), json!(cells(mdp, &cov.origins)));
             out.insert("lambda2".into(), json!(cov.lambda2));
             picked(&mut out, cov.picked)?
         }
@@ -190,8 +181,8 @@ pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
                             Value::Array(
                                 (0..mdp.n_states() as u32)
                                     .filter_map(|s| {
-                                        let c = mdp.coord(StateId(s));
-                                        v[s as usize].map(|x| json!([c.row, c.col, x]))
+                                        let [r, c] = cell(mdp, StateId(s));
+                                        v[s as usize].map(|x| json!([r, c, x]))
                                     })
                                     .collect(),
                             )

@@ -463,6 +463,17 @@ pub(crate) fn finish(req: Map<String, Value>, stage: &str) -> Result<()> {
 }
 
 /// Serialises a result struct.
+/// A state's cell, `[row, col]`: how results name states (docs/api.md).
+fn cell(mdp: &crate::mdp::Mdp, s: crate::mdp::StateId) -> [usize; 2] {
+    let c = mdp.coord(s);
+    [c.row, c.col]
+}
+
+/// The cells of `states`, in order.
+fn cells(mdp: &crate::mdp::Mdp, states: &[crate::mdp::StateId]) -> Vec<[usize; 2]> {
+    states.iter().map(|&s| cell(mdp, s)).collect()
+}
+
 pub(crate) fn to_value<T: Serialize>(v: &T) -> Result<Value> {
     serde_json::to_value(v)
         .map_err(|e| Error::InvalidRequest(format!("result could not be written: {e}")))

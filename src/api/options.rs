@@ -8,7 +8,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use super::world::{demos_json, parse_demos};
-use super::{finish, take, take_opt, to_value, World};
+use super::{cell, cells, finish, take, take_opt, to_value, World};
 use crate::demos::{self, DemoParams, Demonstration};
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
@@ -28,16 +28,6 @@ fn required_demos(mdp: &Mdp, req: &mut Map<String, Value>) -> Result<Vec<Demonst
         )),
         Some(v) => parse_demos(mdp, v),
     }
-}
-
-/// A state's cell, `[row, col]`: how results name states.
-fn cell(mdp: &Mdp, s: StateId) -> [usize; 2] {
-    let c = mdp.coord(s);
-    [c.row, c.col]
-}
-
-fn cells(mdp: &Mdp, states: &[StateId]) -> Vec<[usize; 2]> {
-    states.iter().map(|&s| cell(mdp, s)).collect()
 }
 
 /// One segment of a demonstration: steps `start..end`, run by the option to `subgoal`

@@ -64,10 +64,7 @@ pub(super) fn train_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> R
     });
     tally.finish(agent_params.episodes);
     let n_opt = tables.n_options();
-    let cell = |s: StateId| {
-        let c = mdp.coord(s);
-        [c.row, c.col]
-    };
+    let cell = |s: StateId| super::cell(mdp, s);
     // Per state, in the order of the states (row-major over the non-wall cells): its
     // cell, then its values.
     let q: Vec<Value> = (0..mdp.n_states() as u32)

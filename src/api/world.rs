@@ -135,10 +135,7 @@ pub(super) fn mdp_stage(mut req: Map<String, Value>) -> Result<Value> {
             }
         })
         .collect();
-    let cell = |s: StateId| {
-        let c = mdp.coord(s);
-        [c.row, c.col]
-    };
+    let cell = |s: StateId| super::cell(mdp, s);
     // Cells name states, as in every result; this stage is also the table of the state
     // ids (the numbering its transitions and other stages' per-state lists use).
     to_value(&serde_json::json!({
@@ -184,10 +181,7 @@ pub(super) fn plan_stage(mut req: Map<String, Value>) -> Result<Value> {
 /// `cells` the path as [row, col] (every state visited, then the final one), the state
 /// ids beside it for requests that take the demonstrations back.
 pub(crate) fn demos_json(mdp: &Mdp, demos: &[Demonstration]) -> Value {
-    let cell = |s: crate::mdp::StateId| {
-        let c = mdp.coord(s);
-        [c.row, c.col]
-    };
+    let cell = |s: StateId| super::cell(mdp, s);
     Value::Array(
         demos
             .iter()
@@ -299,6 +293,6 @@ pub(super) fn demos_stage(mut req: Map<String, Value>) -> Result<Value> {
     let set = demos::generate(&w.mdp, &plan, &dp, w.seed)?;
     Ok(serde_json::json!({
         "demonstrations": demos_json(&w.mdp, &set.demos),
-        "unreachable": set.unreachable.iter().map(|&u| { let c = w.mdp.coord(u); [c.row, c.col] }).collect::<Vec<_>>(),
+        "unreachable": super::cells(&w.mdp, &set.unreachable),
     }))
 }
