@@ -44,21 +44,23 @@ pub fn expected_decisions_exact(
 ) -> Result<Option<(f64, u64)>> {
     let n = states.len();
     let p = chain(mdp, primitives, options, states);
+    // An answer that meets the hitting-time equations, or None.
+    let checked = |d: Vec<f64>| (residual(&p, &d, n) <= RESIDUAL_MAX).then_some(d);
     let d = if irreducible(&p, n) {
-        match hitting_times_fundamental(&p, n) {
-            Ok(d) if residual(&p, &d, n) <= RESIDUAL_MAX => d,
-            // π too uneven for the fundamental matrix: one solve per target instead
-            // (at most EXACT_MAX_STATES here, so within reach).
-            _ => hitting_times_per_target(&p, n),
-        }
+        // π too uneven for the fundamental matrix: one solve per target instead (at
+        // most EXACT_MAX_STATES here, so within reach).
+        hitting_times_fundamental(&p, n)
+            .ok()
+            .and_then(checked)
+            .or_else(|| checked(hitting_times_per_target(&p, n)))
     } else if n <= PER_TARGET_MAX_STATES {
-        hitting_times_per_target(&p, n)
+        checked(hitting_times_per_target(&p, n))
     } else {
+        None
+    };
+    let Some(d) = d else {
         return Ok(None);
     };
-    if residual(&p, &d, n) > RESIDUAL_MAX {
-        return Ok(None);
-    }
     let (mut sum, mut count, mut unreachable) = (0.0, 0u64, 0u64);
     for s in 0..n {
         for g in 0..n {
