@@ -116,7 +116,6 @@ export function mountCompare(deps) {
   const { $, store, state } = deps;
   let runningKey = null;
   let optionIndex = -1;
-  let shownHtml = '';
   const untick = new Set(); // rows left out of "Train A∪ the ticked"
 
   async function run(key) {
@@ -151,9 +150,14 @@ export function mountCompare(deps) {
     render();
   }
 
+  // The table is rebuilt only when what it shows changes (tick runs every frame).
+  let rendered = [];
   function render() {
     const cur = store.current('compare');
     const old = store.stale('compare');
+    const inputs = [cur, old, state.params.method_view, [...untick].join(), $('card-compare').open];
+    if (inputs.every((x, i) => x === rendered[i])) return;
+    rendered = inputs;
     const res = cur ?? old;
     const view = state.params.method_view;
     const rows = res ? metricRows(res.results) : [];
@@ -169,15 +173,11 @@ export function mountCompare(deps) {
         + `<td title="${esc(estimateText(r.alone, 'decisions') + (r.unreachable ? `; ${r.unreachable} ordered pairs can never be reached without the primitives and are left out` : ''))}">${alone}</td>`
         + `<td title="${esc(estimateText(r.cover, 'cover time'))}">${fmtEstimate(r.cover)}</td></tr>`;
     }).join('') + (rows.length ? `<tr><td><input type="radio" name="method-view" value="none" aria-label="Show no method on the grid"${view === 'none' ? ' checked' : ''}></td><td></td><th scope="row" class="muted">none</th><td colspan="4" class="muted small">nothing drawn</td></tr>` : '');
-    const full = `${status}|${cur ? 'c' : 'o'}|${html}`;
     $('compare-train').disabled = !cur || !rows.some((r) => !r.error && !untick.has(r.id));
-    if (full !== shownHtml) {
-      shownHtml = full;
-      $('compare-status').textContent = status;
-      $('compare-table').classList.toggle('stale', !cur && !!old);
-      $('compare-body').innerHTML = html || '<tr><td colspan="7" class="muted">Open this card to measure the methods on the world on screen.</td></tr>';
-      renderOptions();
-    }
+    $('compare-status').textContent = status;
+    $('compare-table').classList.toggle('stale', !cur && !!old);
+    $('compare-body').innerHTML = html || '<tr><td colspan="7" class="muted">Open this card to measure the methods on the world on screen.</td></tr>';
+    renderOptions();
   }
 
   function renderOptions() {
@@ -199,7 +199,6 @@ export function mountCompare(deps) {
   $('compare-body').addEventListener('change', (e) => {
     if (e.target.name === 'method-train') {
       if (e.target.checked) untick.delete(e.target.value); else untick.add(e.target.value);
-      shownHtml = '';
       render();
       return;
     }
@@ -217,12 +216,20 @@ export function mountCompare(deps) {
     if (sets.length) deps.trainSets(sets);
   };
 
+  // The overlay of the last frame, kept while its inputs are the same: the grid draws
+  // every frame, and the overlay (and its layer in gridview.js) need building only when
+  // the result, the option or the size changes.
+  let shown = { r: null, option: -1, w: 0, h: 0, value: null };
   function overlay() {
     const view = state.params.method_view;
     if (view === 'none') return null;
     const r = store.current('compare')?.results?.[view];
     if (!r || r.error) return null;
-    return { id: view, ...overlayOf(view, r, optionIndex, state.width, state.height) };
+    const { width: w, height: h } = state;
+    if (shown.r !== r || shown.option !== optionIndex || shown.w !== w || shown.h !== h) {
+      shown = { r, option: optionIndex, w, h, value: { id: view, ...overlayOf(view, r, optionIndex, w, h) } };
+    }
+    return shown.value;
   }
 
   return { tick, overlay };

@@ -65,6 +65,45 @@ function baseLayer(w, h, cells, values, vmin, span, reach, washed) {
 }
 
 /** Geometry of the grid inside a canvas of css size (w, h). */
+// The shown method's heat, one pixel per cell like the base layer: over the values, a
+// white wash and the method's colour in one pixel (wash 0.7, then the colour at its
+// alpha a: alpha 1 − 0.3·(1 − a) in all). Its range is kept on `meth` for the legend.
+// Drawn anew only when the overlay object changes (compare.js keeps it per result).
+let methodCanvas = null;
+let methodDrawn = null;
+const HEAT_POS = [214, 39, 40];
+const HEAT_NEG = [31, 119, 180];
+const HEAT_ONE = [14, 116, 144];
+function methodLayer(w, h, cells, meth) {
+  if (methodDrawn === meth && methodCanvas?.width === w && methodCanvas.height === h) return methodCanvas;
+  if (!methodCanvas) methodCanvas = typeof OffscreenCanvas !== 'undefined' ? new OffscreenCanvas(w, h) : Object.assign(document.createElement('canvas'), { width: w, height: h });
+  if (methodCanvas.width !== w || methodCanvas.height !== h) { methodCanvas.width = w; methodCanvas.height = h; }
+  let lo = Infinity;
+  let hi = -Infinity;
+  for (const x of meth.heat) if (Number.isFinite(x)) { if (x < lo) lo = x; if (x > hi) hi = x; }
+  const amp = Math.max(Math.abs(lo), Math.abs(hi)) || 1;
+  meth.range = lo <= hi ? [lo, hi] : null;
+  const mctx = methodCanvas.getContext('2d');
+  const img = mctx.createImageData(w, h);
+  const px = img.data;
+  for (let i = 0; i < w * h; i++) {
+    if (cells[i] === 1) continue; // transparent over walls
+    const x = meth.heat[i];
+    let a = 0;
+    let col = HEAT_ONE;
+    if (Number.isFinite(x)) {
+      if (meth.signed) { col = x >= 0 ? HEAT_POS : HEAT_NEG; a = 0.85 * Math.abs(x) / amp; }
+      else a = 0.08 + 0.8 * (hi > lo ? (x - lo) / (hi - lo) : 1);
+    }
+    const alpha = 1 - 0.3 * (1 - a);
+    for (let k = 0; k < 3; k++) px[4 * i + k] = Math.round((255 * 0.7 * (1 - a) + col[k] * a) / alpha);
+    px[4 * i + 3] = Math.round(255 * alpha);
+  }
+  mctx.putImageData(img, 0, 0);
+  methodDrawn = meth;
+  return methodCanvas;
+}
+
 export function layout(cssW, cssH, width, height) {
   const s = Math.max(1, Math.min(cssW / width, cssH / height));
   return { s, ox: (cssW - s * width) / 2, oy: (cssH - s * height) / 2 };
@@ -195,23 +234,8 @@ export function drawGrid(ctx, cssW, cssH, m, show) {
   // (below), and a chosen option's policy (arrows) and termination cells (crosses).
   const meth = m.method;
   if (meth) {
-    let lo = Infinity;
-    let hi = -Infinity;
-    for (const x of meth.heat) if (Number.isFinite(x)) { if (x < lo) lo = x; if (x > hi) hi = x; }
-    const amp = Math.max(Math.abs(lo), Math.abs(hi)) || 1;
-    meth.range = lo <= hi ? [lo, hi] : null;
-    for (let i = 0; i < w * h; i++) {
-      if (cells[i] === 1) continue;
-      const x = meth.heat[i];
-      const px = (i % w) * s;
-      const py = Math.floor(i / w) * s;
-      ctx.fillStyle = 'rgba(255,255,255,0.7)';
-      ctx.fillRect(px, py, s + 0.5, s + 0.5);
-      if (!Number.isFinite(x)) continue;
-      if (meth.signed) ctx.fillStyle = x >= 0 ? `rgba(214,39,40,${(0.85 * x / amp).toFixed(3)})` : `rgba(31,119,180,${(0.85 * -x / amp).toFixed(3)})`;
-      else ctx.fillStyle = `rgba(14,116,144,${(0.08 + 0.8 * (hi > lo ? (x - lo) / (hi - lo) : 1)).toFixed(3)})`;
-      ctx.fillRect(px, py, s + 0.5, s + 0.5);
-    }
+    ctx.imageSmoothingEnabled = false;
+    ctx.drawImage(methodLayer(w, h, cells, meth), 0, 0, w * s, h * s);
     if (meth.option) {
       ctx.strokeStyle = '#111';
       ctx.lineWidth = Math.max(1, s / 14);
