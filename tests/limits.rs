@@ -4,7 +4,7 @@
 //! results). Every message names the estimate, the limit and the parameter to lower.
 //! None of these tests allocates more than a few hundred MB or runs the work refused.
 
-use options_playground::api;
+use options_playground::api::{self, Request};
 use options_playground::experiment::{Experiment, Runner};
 use serde_json::{json, Value};
 

@@ -4,7 +4,8 @@
 
 use serde_json::{json, Map, Value};
 
-use super::{finish, remove};
+use super::request::{key, raw, request, Request};
+use super::schema::OUTCOMES;
 use crate::error::{Error, Result};
 use crate::experiment::claims::{judge, stable_at, Outcome, SetOutcome, SETUPS};
 use crate::experiment::runs_at;
@@ -97,13 +98,20 @@ fn outcome(o: &Value, k: usize) -> Result<Outcome> {
     })
 }
 
-pub(super) fn verdicts_stage(mut req: Map<String, Value>) -> Result<Value> {
-    let list = remove(&mut req, "outcomes").ok_or_else(|| {
-        Error::InvalidRequest(
+request! {
+    /// A `paper-verdicts` request.
+    pub(super) struct VerdictsRequest {
+        outcomes: Value = key(&OUTCOMES, raw),
+    }
+}
+
+pub(super) fn verdicts_stage(req: Map<String, Value>) -> Result<Value> {
+    let list = VerdictsRequest::read(req, "paper-verdicts")?.outcomes;
+    if list.is_null() {
+        return Err(Error::InvalidRequest(
             "a paper-verdicts request needs \"outcomes\": [{\"id\": \"pond-0\", \"results\": …}, …]".into(),
-        )
-    })?;
-    finish(req, "paper-verdicts")?;
+        ));
+    }
     let list = list
         .as_array()
         .ok_or_else(|| Error::InvalidRequest("outcomes: not a list".into()))?;

@@ -6,8 +6,13 @@
 
 use serde_json::{json, Map, Value};
 
+use super::request::{key, raw, request, take, take_opt, Group, Request};
+use super::schema::{
+    DEMOS, DISCOVER_DD, DISCOVER_DEMONSTRATIONS, DISCOVER_INITIATION, DISCOVER_K, METHOD_KEY,
+    OPTION_REWARD_KEY, PLAN, QUALITY,
+};
 use super::world::{demos_json, parse_demos};
-use super::{cell, cells, finish, take, take_opt, World};
+use super::{cell, cells, World};
 use crate::demos::{self, DemoParams, Demonstration};
 use crate::discover::diverse_density::DdParams;
 use crate::discover::visits::Initiation;
@@ -106,20 +111,34 @@ fn demonstrations(
     }
 }
 
+request! {
+    /// A `discover` request.
+    pub(super) struct DiscoverRequest {
+        world: World = Group,
+        method: Option<String> = key(&METHOD_KEY, take_opt),
+        k: Option<u32> = key(DISCOVER_K, take_opt),
+        initiation: Initiation = key(DISCOVER_INITIATION, take),
+        dd: DdParams = key(DISCOVER_DD, take),
+        demonstrations: Value = key(&DISCOVER_DEMONSTRATIONS, raw),
+        plan: PlanParams = key(&PLAN, take),
+        demos: Option<DemoParams> = key(&DEMOS, take_opt),
+        option_reward: Option<f64> = key(&OPTION_REWARD_KEY, take_opt),
+        quality: Option<bool> = key(&QUALITY, take_opt),
+    }
+}
+
 /// The `discover` stage.
-pub(super) fn discover_stage(mut req: Map<String, Value>) -> Result<Value> {
-    let w = World::take(&mut req)?;
-    let method: Option<String> = take_opt(&mut req, "method")?;
-    let k: u32 = take_opt(&mut req, "k")?.unwrap_or(crate::discover::K_DEFAULT);
-    let initiation: Initiation = take(&mut req, "initiation")?;
-    let dd: DdParams = take(&mut req, "dd")?;
-    let given = super::remove(&mut req, "demonstrations");
-    let plan: PlanParams = take(&mut req, "plan")?;
-    let demo_params: Option<DemoParams> = take_opt(&mut req, "demos")?;
-    let c: f64 = take_opt(&mut req, "option_reward")?
+pub(super) fn discover_stage(req: Map<String, Value>) -> Result<Value> {
+    let r = DiscoverRequest::read(req, "discover")?;
+    let w = r.world;
+    let method = r.method;
+    let k: u32 = r.k.unwrap_or(crate::discover::K_DEFAULT);
+    let (initiation, dd, given, plan, demo_params) =
+        (r.initiation, r.dd, Some(r.demonstrations), r.plan, r.demos);
+    let c: f64 = r
+        .option_reward
         .unwrap_or(crate::experiment::Experiment::default().option_reward);
-    let quality: bool = take_opt(&mut req, "quality")?.unwrap_or(false);
-    finish(req, "discover")?;
+    let quality = r.quality.unwrap_or(false);
     let names = || METHODS.iter().map(|m| m.0).collect::<Vec<_>>().join(", ");
     let Some(method) = method else {
         return Err(Error::InvalidRequest(format!(

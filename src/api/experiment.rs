@@ -15,8 +15,16 @@
 use serde_json::{json, Map, Value};
 
 use super::files::{file_stem, output_dir, write_plots};
+use super::request::{key, raw, request, take, take_opt, Group, Request};
+#[cfg(feature = "discover")]
+use super::schema::DISCOVER_KEY;
+use super::schema::{
+    AGENT, DEMOS, FILE_NAME, OPTIONS, OPTION_REWARD_KEY, OUT_DIR, PARTIALS, PLAN,
+    RANDOM_SUBGOALS_KEY, REPETITIONS_KEY, REPS, SETS_KEY, THREADS_KEY, WINDOW_KEY,
+};
 use super::table::SummaryTable;
-use super::{finish, take, take_opt, to_value, World};
+use super::{finish, to_value, World};
+use crate::agents::AgentParams;
 use crate::agents::SetSpec;
 use crate::demos::{DemoParams, Demonstration};
 use crate::error::{Error, Result};
@@ -83,14 +91,6 @@ pub(super) fn parse_set(v: Value, w: &World, place: &str) -> Result<SetSpec> {
     }
 }
 
-/// The experiment keys of a request (everything but the world and the stage's own).
-pub(super) struct Parsed {
-    pub(super) world: World,
-    pub(super) exp: Experiment,
-    pub(super) options: Value,
-    threads: usize,
-}
-
 /// A hash of the request minus the keys that do not change results (`reps`,
 /// `threads`, `partials`), so that partial results of different requests are not
 /// merged by mistake. serde_json maps are sorted, so the text is canonical. The
@@ -139,59 +139,123 @@ fn strip_defaults(v: &Value, default: &Value) -> Option<Value> {
     }
 }
 
-pub(super) fn take_experiment(req: &mut Map<String, Value>) -> Result<Parsed> {
-    let world = World::take(req)?;
-    let sets: Option<Vec<Value>> = take_opt(req, "sets")?;
-    let sets = match sets {
-        Some(v) => v
-            .into_iter()
-            .enumerate()
-            .map(|(i, s)| parse_set(s, &world, &format!("sets[{i}]")))
-            .collect::<Result<Vec<_>>>()?,
-        None => PAPER_SETS
-            .iter()
-            .map(|n| SetSpec::named(n))
-            .collect::<Result<_>>()?,
-    };
-    let d = Experiment::default();
-    let exp = Experiment {
-        sets,
-        agent: take(req, "agent")?,
-        repetitions: take_opt(req, "repetitions")?.unwrap_or(d.repetitions),
-        window: take_opt(req, "window")?.unwrap_or(d.window),
-        demos: take::<DemoParams>(req, "demos")?,
-        plan: take::<PlanParams>(req, "plan")?,
-        option_reward: take_opt(req, "option_reward")?.unwrap_or(d.option_reward),
-        random_subgoals: take_opt(req, "random_subgoals")?.unwrap_or(d.random_subgoals),
-        discover: take_discover(req)?,
-        seed: world.seed,
-    };
-    let options = super::remove(req, "options").unwrap_or(Value::Null);
-    let threads = super::schema::THREADS.check("threads", take::<u32>(req, "threads")?)? as usize;
-    Ok(Parsed {
-        world,
-        exp,
-        options,
-        threads,
-    })
+request! {
+    /// The keys of an experiment besides the world's.
+    pub(super) struct ExperimentKeys {
+        sets: Option<Vec<Value>> = key(&SETS_KEY, take_opt),
+        agent: AgentParams = key(&AGENT, take),
+        repetitions: Option<u32> = key(&REPETITIONS_KEY, take_opt),
+        window: Option<u32> = key(&WINDOW_KEY, take_opt),
+        demos: DemoParams = key(&DEMOS, take),
+        plan: PlanParams = key(&PLAN, take),
+        option_reward: Option<f64> = key(&OPTION_REWARD_KEY, take_opt),
+        random_subgoals: Option<u32> = key(&RANDOM_SUBGOALS_KEY, take_opt),
+        #[cfg(feature = "discover")]
+        discover: crate::discover::DiscoverParams = key(&DISCOVER_KEY, take),
+        options: Value = key(&OPTIONS, raw),
+        threads: u32 = key(&THREADS_KEY, take),
+    }
 }
 
-/// The `discover` key of an experiment or train request (builds with `discover`;
-/// elsewhere the key is unknown, as the sets that read it are).
-pub(super) fn take_discover(
-    req: &mut Map<String, Value>,
-) -> Result<crate::discover::DiscoverParams> {
-    if cfg!(feature = "discover") {
-        take(req, "discover")
-    } else {
-        Ok(Default::default())
+request! {
+    /// The world and the experiment: what `paper` runs of each setup, and the
+    /// requests `experiment-slice` and `experiment-merge` share.
+    pub(super) struct Parsed {
+        world: World = Group,
+        experiment: ExperimentKeys = Group,
     }
+}
+
+request! {
+    /// An `experiment` request.
+    pub(super) struct ExperimentRequest {
+        parsed: Parsed = Group,
+        out_dir: Option<String> = key(&OUT_DIR, take_opt),
+        name: Option<String> = key(&FILE_NAME, take_opt),
+    }
+}
+
+request! {
+    /// An `experiment-slice` request.
+    pub(super) struct SliceRequest {
+        parsed: Parsed = Group,
+        reps: Option<(u32, u32)> = key(&REPS, take_opt),
+    }
+}
+
+request! {
+    /// An `experiment-merge` request.
+    pub(super) struct MergeRequest {
+        parsed: Parsed = Group,
+        partials: Option<Vec<Value>> = key(&PARTIALS, take_opt),
+    }
+}
+
+impl Parsed {
+    /// The experiment the keys describe.
+    pub(super) fn exp(&self) -> Result<Experiment> {
+        let k = &self.experiment;
+        let sets = match &k.sets {
+            Some(v) => v
+                .iter()
+                .enumerate()
+                .map(|(i, s)| parse_set(s.clone(), &self.world, &format!("sets[{i}]")))
+                .collect::<Result<Vec<_>>>()?,
+            None => PAPER_SETS
+                .iter()
+                .map(|n| SetSpec::named(n))
+                .collect::<Result<_>>()?,
+        };
+        let d = Experiment::default();
+        Ok(Experiment {
+            sets,
+            agent: k.agent,
+            repetitions: k.repetitions.unwrap_or(d.repetitions),
+            window: k.window.unwrap_or(d.window),
+            demos: k.demos,
+            plan: k.plan,
+            option_reward: k.option_reward.unwrap_or(d.option_reward),
+            random_subgoals: k.random_subgoals.unwrap_or(d.random_subgoals),
+            #[cfg(feature = "discover")]
+            discover: k.discover,
+            #[cfg(not(feature = "discover"))]
+            discover: Default::default(),
+            seed: self.world.seed,
+        })
+    }
+}
+
+/// An experiment request's world and experiment, checked and built.
+pub(super) struct Run {
+    pub(super) world: World,
+    pub(super) exp: Experiment,
+    pub(super) options: Value,
+    threads: usize,
+}
+
+impl Run {
+    pub(super) fn of(p: Parsed) -> Result<Run> {
+        let exp = p.exp()?;
+        let threads = super::schema::THREADS.check("threads", p.experiment.threads)? as usize;
+        Ok(Run {
+            exp,
+            options: p.experiment.options,
+            world: p.world,
+            threads,
+        })
+    }
+}
+
+/// Reads and removes the world's and the experiment's keys of `req` (as the
+/// experiment stages read them) and builds the experiment.
+pub(super) fn take_experiment(req: &mut Map<String, Value>) -> Result<Run> {
+    Run::of(Parsed::take(req)?)
 }
 
 /// Runs repetitions `reps` of a parsed request, the learner keeping its policy bank in
 /// `bank` (see [`Runner::run_kept`]).
 pub(super) fn run_parsed(
-    p: &Parsed,
+    p: &Run,
     reps: Option<(u32, u32)>,
     bank: &mut KeptBank,
 ) -> Result<Partial> {
@@ -207,7 +271,7 @@ pub(super) fn run_parsed(
 }
 
 /// The episodes `p` runs over all its repetitions, for progress.
-pub(super) fn episodes_of(p: &Parsed) -> u64 {
+pub(super) fn episodes_of(p: &Run) -> u64 {
     p.exp.repetitions as u64 * p.exp.sets.len() as u64 * p.exp.agent.episodes as u64
 }
 
@@ -218,13 +282,15 @@ pub(super) fn episodes_of(p: &Parsed) -> u64 {
 /// does for its six, and the result gains `files`. The summary comes back as a table
 /// for a terminal too.
 pub(super) fn experiment_stage(
-    mut req: Map<String, Value>,
+    req: Map<String, Value>,
     bank: &mut KeptBank,
 ) -> Result<(Value, SummaryTable)> {
-    let out_dir: Option<String> = take_opt(&mut req, "out_dir")?;
-    let name: Option<String> = take_opt(&mut req, "name")?;
-    let p = take_experiment(&mut req)?;
-    finish(req, "experiment")?;
+    let ExperimentRequest {
+        parsed,
+        out_dir,
+        name,
+    } = ExperimentRequest::read(req, "experiment")?;
+    let p = Run::of(parsed)?;
     let stem = match (&out_dir, name) {
         (None, Some(_)) => {
             return Err(Error::InvalidRequest(
@@ -249,13 +315,13 @@ pub(super) fn experiment_stage(
 }
 
 /// The `experiment-slice` stage: integer sums over `reps: [start, end)`.
-pub(super) fn slice_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> Result<Value> {
+pub(super) fn slice_stage(req: Map<String, Value>, bank: &mut KeptBank) -> Result<Value> {
     let fp = fingerprint(&req);
-    let reps: (u32, u32) = take_opt(&mut req, "reps")?.ok_or_else(|| {
+    let r = SliceRequest::read(req, "experiment-slice")?;
+    let reps = r.reps.ok_or_else(|| {
         Error::InvalidRequest("an experiment-slice request needs \"reps\": [start, end)".into())
     })?;
-    let p = take_experiment(&mut req)?;
-    finish(req, "experiment-slice")?;
+    let p = Run::of(r.parsed)?;
     let partial = run_parsed(&p, Some(reps), bank)?;
     let mut v = to_value(&partial)?;
     if let Value::Object(m) = &mut v {
@@ -265,13 +331,13 @@ pub(super) fn slice_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> R
 }
 
 /// The `experiment-merge` stage: the request plus `partials` → what `experiment` gives.
-pub(super) fn merge_stage(mut req: Map<String, Value>) -> Result<Value> {
+pub(super) fn merge_stage(req: Map<String, Value>) -> Result<Value> {
     let fp = fingerprint(&req);
-    let partials: Vec<Value> = take_opt(&mut req, "partials")?.ok_or_else(|| {
+    let r = MergeRequest::read(req, "experiment-merge")?;
+    let partials = r.partials.ok_or_else(|| {
         Error::InvalidRequest("an experiment-merge request needs \"partials\": […]".into())
     })?;
-    let p = take_experiment(&mut req)?;
-    finish(req, "experiment-merge")?;
+    let p = Run::of(r.parsed)?;
     p.exp.validate(p.world.hand_subgoals.len())?;
     let mut total = Partial::zero(&p.exp);
     for (i, v) in partials.into_iter().enumerate() {
@@ -301,7 +367,7 @@ pub(super) fn merge_stage(mut req: Map<String, Value>) -> Result<Value> {
 /// An experiment's results as the stages return them, with the destination's cell
 /// `[row, col]` (so the result says where its runs went, as `paper`'s do, and the
 /// summary table can count the runs whose L holds it).
-pub(super) fn results_value(p: &Parsed, results: &Results) -> Result<Value> {
+pub(super) fn results_value(p: &Run, results: &Results) -> Result<Value> {
     let mut v = to_value(results)?;
     if let Value::Object(m) = &mut v {
         m.insert("destination".into(), json!(destination_of(p)));
@@ -309,7 +375,7 @@ pub(super) fn results_value(p: &Parsed, results: &Results) -> Result<Value> {
     Ok(v)
 }
 
-pub(super) fn destination_of(p: &Parsed) -> [u64; 2] {
+pub(super) fn destination_of(p: &Run) -> [u64; 2] {
     let d = p.world.mdp.coord(p.world.mdp.destination());
     [d.row as u64, d.col as u64]
 }

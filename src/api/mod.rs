@@ -20,6 +20,7 @@ mod experiment;
 mod files;
 mod options;
 mod paper;
+pub mod request;
 pub mod schema;
 /// Sweeps: plans, slices and merges of many experiments (command line only).
 #[cfg(not(target_arch = "wasm32"))]
@@ -31,6 +32,7 @@ mod world;
 pub use crate::options::KeptBank;
 pub use experiment::learner_from;
 pub use options::LearnRequest;
+pub use request::Request;
 pub use table::{summary_table, Line, SummaryTable};
 pub use world::World;
 
@@ -304,9 +306,10 @@ thread_local! {
         const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// Removes `seed` from the request: an integer in 0..=2^53−1 (default 0); `-0` is 0.
-pub(crate) fn take_seed(req: &mut Map<String, Value>) -> Result<u64> {
-    match remove(req, "seed") {
+/// Removes `key` (the `seed`) from the request: an integer in 0..=2^53−1 (default 0);
+/// `-0` is 0.
+pub(crate) fn take_seed(req: &mut Map<String, Value>, key: &str) -> Result<u64> {
+    match remove(req, key) {
         None | Some(Value::Null) => Ok(DEFAULT_SEED),
         Some(Value::Number(n)) => match n.as_u64() {
             Some(s) => schema::SEED.check("seed", s),

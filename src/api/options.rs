@@ -7,8 +7,13 @@
 use serde::Serialize;
 use serde_json::{Map, Value};
 
+use super::request::{key, raw, request, take, take_opt, Group, Request};
+use super::schema::{
+    DBSCAN_EPS, DBSCAN_MIN_POINTS, DBSCAN_NOISE, DEMONSTRATIONS_GIVEN, DEMONSTRATIONS_OR_GENERATED,
+    DEMOS, DISTANCES, OPTIONS, PLAN,
+};
 use super::world::{demos_json, parse_demos};
-use super::{cell, cells, finish, take, take_opt, to_value, World};
+use super::{cell, cells, to_value, World};
 use crate::demos::{self, DemoParams, Demonstration};
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
@@ -19,14 +24,14 @@ use crate::options::{
 };
 use crate::plan::{PlanParams, Planner};
 
-/// Reads the required `demonstrations` key.
-fn required_demos(mdp: &Mdp, req: &mut Map<String, Value>) -> Result<Vec<Demonstration>> {
-    match super::remove(req, "demonstrations") {
-        None | Some(Value::Null) => Err(Error::InvalidDemonstration(
+/// Parses the required `demonstrations` key.
+fn required_demos(mdp: &Mdp, given: Value) -> Result<Vec<Demonstration>> {
+    match given {
+        Value::Null => Err(Error::InvalidDemonstration(
             "the request has no \"demonstrations\": give [{states, actions, final_state}, …]"
                 .into(),
         )),
-        Some(v) => parse_demos(mdp, v),
+        v => parse_demos(mdp, v),
     }
 }
 
@@ -88,28 +93,48 @@ fn learn_request<T>(
     })
 }
 
+request! {
+    /// A `segment` request.
+    pub(super) struct SegmentRequest {
+        world: World = Group,
+        options: LearnParams = key(&OPTIONS, take),
+        demonstrations: Value = key(&DEMONSTRATIONS_GIVEN, raw),
+    }
+}
+
 /// The `segment` stage: demonstrations in, segments and L out.
-pub(super) fn segment_stage(mut req: Map<String, Value>, kept: &mut KeptBank) -> Result<Value> {
-    let w = World::take(&mut req)?;
-    let params: LearnParams = take(&mut req, "options")?;
-    // The limits first (exact_budget), before the demonstrations are read.
+pub(super) fn segment_stage(req: Map<String, Value>, kept: &mut KeptBank) -> Result<Value> {
+    let SegmentRequest {
+        world: w,
+        options: params,
+        demonstrations,
+    } = SegmentRequest::read(req, "segment")?;
+    // The limits first (exact_budget), before the demonstrations are parsed.
     params.validate()?;
-    let demos = required_demos(&w.mdp, &mut req)?;
-    finish(req, "segment")?;
+    let demos = required_demos(&w.mdp, demonstrations)?;
     learn_request(kept, &w, &demos, &params, |l, _| {
         to_value(&SegmentResult::of(&w.mdp, &l))
     })
 }
 
+request! {
+    /// A `dbscan` request: the matrix and DBSCAN's parameters of `options`.
+    pub(super) struct DbscanRequest {
+        distances: Option<Vec<Vec<Option<f64>>>> = key(&DISTANCES, take_opt),
+        eps: Option<f64> = key(DBSCAN_EPS, take_opt),
+        min_points: Option<u32> = key(DBSCAN_MIN_POINTS, take_opt),
+        noise: Noise = key(DBSCAN_NOISE, take),
+    }
+}
+
 /// The `dbscan` stage: a square distance matrix (null = ∞) in, labels out.
-pub(super) fn dbscan_stage(mut req: Map<String, Value>) -> Result<Value> {
+pub(super) fn dbscan_stage(req: Map<String, Value>) -> Result<Value> {
     let defaults = LearnParams::default();
-    let raw: Option<Vec<Vec<Option<f64>>>> = take_opt(&mut req, "distances")?;
-    let eps: f64 = take_opt(&mut req, "eps")?.unwrap_or(defaults.eps);
-    let min_points =
-        take_opt::<u32>(&mut req, "min_points")?.map_or(defaults.min_points, |m| m as usize);
-    let noise: Noise = take(&mut req, "noise")?;
-    finish(req, "dbscan")?;
+    let r = DbscanRequest::read(req, "dbscan")?;
+    let raw = r.distances;
+    let eps = r.eps.unwrap_or(defaults.eps);
+    let min_points = r.min_points.map_or(defaults.min_points, |m| m as usize);
+    let noise = r.noise;
     let Some(raw) = raw else {
         return Err(Error::InvalidRequest(
             "the request has no \"distances\": give a square matrix [[…], …] (null for ∞)".into(),
@@ -171,6 +196,17 @@ fn options_json(w: &World, bank: &mut PolicyBank, goals: &[StateId]) -> Result<V
         .collect()
 }
 
+request! {
+    /// A `learn-options` request's keys, as given.
+    pub(super) struct LearnKeys {
+        world: World = Group,
+        demonstrations: Value = key(&DEMONSTRATIONS_OR_GENERATED, raw),
+        plan: Option<PlanParams> = key(&PLAN, take_opt),
+        demos: Option<DemoParams> = key(&DEMOS, take_opt),
+        options: LearnParams = key(&OPTIONS, take),
+    }
+}
+
 /// A `learn-options` request read up to the learning: the world, the demonstrations
 /// (given, or generated with the request seed) and the parameters. Parsed once, it
 /// answers every step of the split protocol ([`LearnRequest::groups`],
@@ -184,16 +220,17 @@ pub struct LearnRequest {
 
 impl LearnRequest {
     /// Reads a `learn-options` request (every key, as the stage does).
-    pub(super) fn take(mut req: Map<String, Value>) -> Result<LearnRequest> {
-        let w = World::take(&mut req)?;
-        let given = super::remove(&mut req, "demonstrations");
-        let plan_params: Option<PlanParams> = take_opt(&mut req, "plan")?;
-        let demo_params: Option<DemoParams> = take_opt(&mut req, "demos")?;
-        let params: LearnParams = take(&mut req, "options")?;
-        finish(req, "learn-options")?;
+    pub(super) fn take(req: Map<String, Value>) -> Result<LearnRequest> {
+        let LearnKeys {
+            world: w,
+            demonstrations: given,
+            plan: plan_params,
+            demos: demo_params,
+            options: params,
+        } = LearnKeys::read(req, "learn-options")?;
         params.validate()?;
         let demos = match given {
-            Some(v) if !v.is_null() => {
+            v if !v.is_null() => {
                 if plan_params.is_some() || demo_params.is_some() {
                     return Err(Error::InvalidRequest(
                         "\"plan\" and \"demos\" generate demonstrations; they cannot be combined with given \"demonstrations\"".into(),
@@ -288,13 +325,20 @@ pub(super) fn solve_groups_of(req: Map<String, Value>, groups: &[u32]) -> Result
     PolicyBank::solve_packed(&w.mdp, params.c, params.goal_plan, groups)
 }
 
+request! {
+    /// The keys of a `learn-options` request that its goal MDPs depend on.
+    struct GoalKeys {
+        world: World = Group,
+        options: LearnParams = key(&OPTIONS, take),
+    }
+}
+
 /// The world and the checked `options` of a `learn-options` request: all the goal MDPs
-/// depend on (no demonstrations are generated).
+/// depend on (no demonstrations are generated; the other keys are not read).
 fn world_and_options(mut req: Map<String, Value>) -> Result<(World, LearnParams)> {
-    let w = World::take(&mut req)?;
-    let params: LearnParams = take(&mut req, "options")?;
-    params.validate()?;
-    Ok((w, params))
+    let GoalKeys { world, options } = GoalKeys::take(&mut req)?;
+    options.validate()?;
+    Ok((world, options))
 }
 
 /// Imports rows from [`solve_groups_of`] (same request kind, same groups) into `kept`'s

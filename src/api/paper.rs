@@ -5,16 +5,38 @@
 use serde_json::{json, Map, Value};
 
 use super::experiment::{learner_from, take_experiment};
+use super::finish;
+use super::request::{key, raw, request, take, take_opt, Request};
+use super::schema::{CHANGE, PAPER_OUT_DIR, READING, SCALE, THREADS_KEY};
 use super::table::SummaryTable;
-use super::{finish, take_opt};
 use crate::error::{Error, Result};
 use crate::experiment::paper::{paper_setups, PaperSetup, Reading, Scale, PAPER_SEED, PAPER_SETS};
 use crate::experiment::Runner;
 use crate::options::KeptBank;
 
-fn parse_scale(req: &mut Map<String, Value>) -> Result<(Scale, Reading)> {
-    let scale: Option<String> = take_opt(req, "scale")?;
-    let scale = match scale.as_deref() {
+request! {
+    /// A `paper-setups` request.
+    pub(super) struct SetupsRequest {
+        scale: Option<String> = key(&SCALE, take_opt),
+        reading: Option<String> = key(&READING, take_opt),
+        change: Value = key(&CHANGE, raw),
+    }
+}
+
+request! {
+    /// A `paper` request.
+    pub(super) struct PaperRequest {
+        scale: Option<String> = key(&SCALE, take_opt),
+        reading: Option<String> = key(&READING, take_opt),
+        out_dir: Option<String> = key(&PAPER_OUT_DIR, take_opt),
+        threads: u32 = key(&THREADS_KEY, take),
+        change: Value = key(&CHANGE, raw),
+    }
+}
+
+/// The scale and the reading a request names.
+fn parse_scale(scale: Option<&str>, reading: Option<&str>) -> Result<(Scale, Reading)> {
+    let scale = match scale {
         None | Some("quick") => Scale::Quick,
         Some("full") => Scale::Full,
         Some(s) => {
@@ -23,8 +45,7 @@ fn parse_scale(req: &mut Map<String, Value>) -> Result<(Scale, Reading)> {
             )))
         }
     };
-    let reading: Option<String> = take_opt(req, "reading")?;
-    let reading = match reading.as_deref() {
+    let reading = match reading {
         None | Some("index") => Reading::Index,
         Some("literal") => Reading::Literal,
         Some(s) => {
@@ -40,8 +61,7 @@ fn parse_scale(req: &mut Map<String, Value>) -> Result<(Scale, Reading)> {
 /// applied to each of the six requests, e.g. `{"options": {"consistency": "strict"},
 /// "sets": ["L", "A+L"]}` (objects merge key by key, other values replace, `null`
 /// removes). Each changed request is checked here, before anything runs.
-fn take_change(req: &mut Map<String, Value>, reading: Reading, scale: Scale) -> Result<Value> {
-    let change = super::remove(req, "change").unwrap_or(Value::Null);
+fn check_change(change: Value, reading: Reading, scale: Scale) -> Result<Value> {
     match &change {
         Value::Null => return Ok(change),
         Value::Object(_) => {}
@@ -124,10 +144,10 @@ fn setup_title(s: &PaperSetup) -> String {
 }
 
 /// The `paper-setups` stage: the six requests of §4.2.
-pub(super) fn paper_setups_stage(mut req: Map<String, Value>) -> Result<Value> {
-    let (scale, reading) = parse_scale(&mut req)?;
-    let change = take_change(&mut req, reading, scale)?;
-    finish(req, "paper-setups")?;
+pub(super) fn paper_setups_stage(req: Map<String, Value>) -> Result<Value> {
+    let r = SetupsRequest::read(req, "paper-setups")?;
+    let (scale, reading) = parse_scale(r.scale.as_deref(), r.reading.as_deref())?;
+    let change = check_change(r.change, reading, scale)?;
     let list: Vec<Value> = paper_setups(reading)
         .iter()
         .map(|s| {
@@ -148,21 +168,20 @@ pub(super) fn paper_setups_stage(mut req: Map<String, Value>) -> Result<Value> {
 /// table for a terminal.
 #[cfg(not(target_arch = "wasm32"))]
 pub(super) fn paper_stage(
-    mut req: Map<String, Value>,
+    req: Map<String, Value>,
     bank: &mut KeptBank,
 ) -> Result<(Value, SummaryTable)> {
     use super::experiment::{destination_of, episodes_of, run_parsed};
     use super::files::{output_dir, write_plots};
-    use super::take;
     use crate::experiment::Results;
     use std::fmt::Write;
-    let (scale, reading) = parse_scale(&mut req)?;
-    let out_dir: String = take_opt(&mut req, "out_dir")?.ok_or_else(|| {
+    let r = PaperRequest::read(req, "paper")?;
+    let (scale, reading) = parse_scale(r.scale.as_deref(), r.reading.as_deref())?;
+    let out_dir: String = r.out_dir.ok_or_else(|| {
         Error::InvalidRequest("a paper request needs \"out_dir\", the folder to write to".into())
     })?;
-    let threads = take::<u32>(&mut req, "threads")? as usize;
-    let change = take_change(&mut req, reading, scale)?;
-    finish(req, "paper")?;
+    let threads = r.threads as usize;
+    let change = check_change(r.change, reading, scale)?;
     let dir = output_dir(&out_dir)?;
     let mut table = String::new();
     if !change.is_null() {

@@ -3,7 +3,7 @@
 
 use serde_json::{json, Map, Value};
 
-use super::finish;
+use super::request::Request;
 use crate::agents::AgentParams;
 use crate::demos::DemoParams;
 use crate::error::Result;
@@ -12,6 +12,7 @@ use crate::experiment::spec::{OPTION_REWARD, RANDOM_SUBGOALS, REPETITIONS, WINDO
 use crate::experiment::Experiment;
 use crate::grid::{MAX_SIDE, MIN_SIDE};
 use crate::mdp::{Dynamics, Rewards};
+use crate::options::learn::LEARN_KEYS;
 use crate::options::LearnParams;
 use crate::plan::PlanParams;
 use crate::schema::{described, fill, obj, type_json, Describe, Field, Int, Key, Num, Shape};
@@ -219,153 +220,129 @@ impl Describe for OptionSetKeys {
     }
 }
 
-/// The keys that name the world, which every stage but `dbscan`, `paper-setups`,
-/// `paper` and `schema` reads ([`super::World::take`]).
-pub const WORLD_KEYS: &[Key] = &[
-    Key::new(
-        "preset",
-        Shape::Choice(PRESETS),
-        "The world, by name; give either preset or map.",
-    ),
-    Key::new(
-        "map",
-        Shape::List(&Shape::Text, Some(MAX_SIDE)),
-        "The world as ASCII rows instead of a preset: # wall, ~ pond, . free, G destination.",
-    ),
-    Key::new(
-        "size",
-        Shape::List(&SIDE, Some(2)),
-        "[width, height] of the open room or the maze, instead of the preset's own size.",
-    ),
-    Key::new(
+// The keys that name the world, which every stage but `dbscan`, `paper-setups`,
+// `paper`, `summary`, `paper-verdicts` and `schema` reads ([`super::World`]).
+pub(super) const PRESET: Key = Key::new(
+    "preset",
+    Shape::Choice(PRESETS),
+    "The world, by name; give either preset or map.",
+);
+pub(super) const MAP: Key = Key::new(
+    "map",
+    Shape::List(&Shape::Text, Some(MAX_SIDE)),
+    "The world as ASCII rows instead of a preset: # wall, ~ pond, . free, G destination.",
+);
+pub(super) const SIZE: Key = Key::new(
+    "size",
+    Shape::List(&SIDE, Some(2)),
+    "[width, height] of the open room or the maze, instead of the preset's own size.",
+);
+pub(super) const MAZE_SEED: Key = Key::new(
         "maze_seed",
         Int::between(0, u64::MAX).shape(),
         "Seed of the maze's carving, separate from seed so that reseeding an experiment keeps the maze.",
-    ),
-    Key::new(
-        "destination",
-        Shape::Cell,
-        "Moves the destination to this cell: a pond there becomes free, a wall is refused.",
-    ),
-    Key::new(
-        "dynamics",
-        Shape::Object(Dynamics::NAME),
-        "The moves' noise, the discount and the rewards of the task MDP (§4.1).",
-    ),
-    Key::new(
+);
+pub(super) const DESTINATION: Key = Key::new(
+    "destination",
+    Shape::Cell,
+    "Moves the destination to this cell: a pond there becomes free, a wall is refused.",
+);
+pub(super) const DYNAMICS: Key = Key::new(
+    "dynamics",
+    Shape::Object(Dynamics::NAME),
+    "The moves' noise, the discount and the rewards of the task MDP (§4.1).",
+);
+pub(super) const SUBGOALS: Key = Key::new(
         "subgoals",
         CELLS,
         "The hand-made subgoals H (§4.2); the four-rooms presets default to their four hallways, other worlds to none.",
-    ),
-    Key::new(
-        "seed",
-        SEED.shape(),
-        "Seed of every random draw of the request; each stage draws from its own stream of it.",
-    ),
-];
+);
+pub(super) const SEED_KEY: Key = Key::new(
+    "seed",
+    SEED.shape(),
+    "Seed of every random draw of the request; each stage draws from its own stream of it.",
+);
 
-const PLAN: Key = Key::new(
+pub(super) const PLAN: Key = Key::new(
     "plan",
     Shape::Object(PlanParams::NAME),
     "Value iteration of the task MDP, whose optimal policy is the expert (§3).",
 );
-const DEMOS: Key = Key::new(
+pub(super) const DEMOS: Key = Key::new(
     "demos",
     Shape::Object(DemoParams::NAME),
     "The expert demonstrations drawn from the plan with the request seed (§3).",
 );
-const OPTIONS: Key = Key::new(
+pub(super) const OPTIONS: Key = Key::new(
     "options",
     Shape::Object(LearnParams::NAME),
     "The parameters of learning options from demonstrations (§3).",
 );
-const AGENT: Key = Key::new(
+pub(super) const AGENT: Key = Key::new(
     "agent",
     Shape::Object(AgentParams::NAME),
     "The learning agent of every set (§2.2).",
 );
-const OPTION_REWARD_KEY: Key = Key::new(
+pub(super) const OPTION_REWARD_KEY: Key = Key::new(
     "option_reward",
     OPTION_REWARD.shape(),
     "Reward c on entering the subgoal in the goal MDP each option's policy solves (§3: 50).",
 );
-const RANDOM_SUBGOALS_KEY: Key = Key::new(
+pub(super) const RANDOM_SUBGOALS_KEY: Key = Key::new(
     "random_subgoals",
     RANDOM_SUBGOALS.shape(),
     "How many random subgoals the sets R and A+R have.",
 );
 #[cfg(feature = "discover")]
-const DISCOVER_KEY: Key = Key::new(
+pub(super) const DISCOVER_KEY: Key = Key::new(
     "discover",
     Shape::Object(crate::discover::DiscoverParams::NAME),
     "The option-discovery methods of the sets V, DD, B, E and C (and their unions with A).",
 );
-const THREADS_KEY: Key = Key::new(
+pub(super) const THREADS_KEY: Key = Key::new(
     "threads",
     THREADS.shape(),
     "Threads of the command line's run, 0 for all cores; ignored in wasm and never changes results.",
 );
-const SCALE: Key = Key::new(
+pub(super) const SCALE: Key = Key::new(
     "scale",
     Shape::Choice(SCALES),
     "How many repetitions and episodes the six setups of §4.2 run.",
 );
-const READING: Key = Key::new(
+pub(super) const READING: Key = Key::new(
     "reading",
     Shape::Choice(READINGS),
     "How the paper's cell labels are read, which places one of the destinations.",
 );
-const CHANGE: Key = Key::new(
+pub(super) const CHANGE: Key = Key::new(
     "change",
     Shape::Any,
     "A JSON merge patch (RFC 7396) applied to each setup's request, for sensitivity runs.",
 );
 
-/// The keys `train` shares with the experiments, besides the world's.
-const TRAIN_KEYS: &[Key] = &[
-    Key::required("set", SET, "The option set of the agent (§4.2)."),
-    AGENT,
-    DEMOS,
-    PLAN,
-    OPTION_REWARD_KEY,
-    RANDOM_SUBGOALS_KEY,
-    #[cfg(feature = "discover")]
-    DISCOVER_KEY,
-    OPTIONS,
-];
-
-/// The keys of an experiment request besides the world's (`take_experiment`).
-const EXPERIMENT_KEYS: &[Key] = &[
-    Key::new(
-        "sets",
-        Shape::List(&SET, Some(16)),
-        "The option sets compared, each learning with its own agent (§4.2).",
-    ),
-    AGENT,
-    Key::new(
-        "repetitions",
-        REPETITIONS.shape(),
-        "Independent runs; each draws fresh demonstrations and learns fresh options (§4.2: 200).",
-    ),
-    Key::new(
-        "window",
-        WINDOW.shape(),
-        "Trailing window, in episodes, of the smoothed curve (§4.2: 20).",
-    ),
-    DEMOS,
-    PLAN,
-    OPTION_REWARD_KEY,
-    RANDOM_SUBGOALS_KEY,
-    #[cfg(feature = "discover")]
-    DISCOVER_KEY,
-    OPTIONS,
-    THREADS_KEY,
-];
+/// The set of a `train` request.
+pub(super) const SET_KEY: Key = Key::required("set", SET, "The option set of the agent (§4.2).");
+pub(super) const SETS_KEY: Key = Key::new(
+    "sets",
+    Shape::List(&SET, Some(16)),
+    "The option sets compared, each learning with its own agent (§4.2).",
+);
+pub(super) const REPETITIONS_KEY: Key = Key::new(
+    "repetitions",
+    REPETITIONS.shape(),
+    "Independent runs; each draws fresh demonstrations and learns fresh options (§4.2: 200).",
+);
+pub(super) const WINDOW_KEY: Key = Key::new(
+    "window",
+    WINDOW.shape(),
+    "Trailing window, in episodes, of the smoothed curve (§4.2: 20).",
+);
 
 /// The defaults of every stage key that has one, by name (a name has the same default
 /// in every stage that reads it): each from the `Default` the stage falls back to.
 pub(super) fn stage_defaults() -> Value {
     let d = Experiment::default();
+    let learn = LearnParams::default();
     let of = |v: std::result::Result<Value, serde_json::Error>| v.unwrap_or(Value::Null);
     obj(vec![
         ("maze_seed", Value::from(u64::default())),
@@ -381,6 +358,10 @@ pub(super) fn stage_defaults() -> Value {
         ("option_reward", Value::from(d.option_reward)),
         ("random_subgoals", Value::from(d.random_subgoals)),
         ("threads", Value::from(u32::default())),
+        // DBSCAN's own parameters, as in `options`.
+        ("eps", Value::from(learn.eps)),
+        ("min_points", Value::from(learn.min_points as u64)),
+        ("noise", of(serde_json::to_value(learn.noise))),
         ("scale", Value::from(SCALES[0].0)),
         ("reading", Value::from(READINGS[0].0)),
         #[cfg(feature = "discover")]
@@ -406,126 +387,117 @@ pub(super) fn stage_defaults() -> Value {
     ])
 }
 
-const SEGMENT_KEYS: &[Key] = &[
-    OPTIONS,
-    Key::required(
-        "demonstrations",
-        Shape::List(&DEMONSTRATION, None),
-        "The demonstrations to segment.",
-    ),
-];
-const DBSCAN_KEYS: &[Key] = &[Key::required(
+pub(super) const DEMONSTRATIONS_GIVEN: Key = Key::required(
+    "demonstrations",
+    Shape::List(&DEMONSTRATION, None),
+    "The demonstrations to segment.",
+);
+pub(super) const DISTANCES: Key = Key::required(
     "distances",
     Shape::List(&ROW, None),
     "A square matrix of distances among the points, null for ∞.",
-)];
-const LEARN_STAGE_KEYS: &[Key] = &[
-    Key::new(
-        "demonstrations",
-        Shape::List(&DEMONSTRATION, None),
-        "The demonstrations to learn from; without them, plan and demos generate them with the request seed.",
-    ),
-    PLAN,
-    DEMOS,
-    OPTIONS,
-];
-const FILE_KEYS: &[Key] = &[
-    Key::new(
-        "out_dir",
-        Shape::Text,
-        "Command line only: the folder to write <name>.csv and <name>.svg to.",
-    ),
-    Key::new(
-        "name",
-        Shape::Text,
-        "The stem of the file names written to out_dir (default experiment): 1 to 64 letters, digits, dashes, underscores or dots.",
-    ),
-];
-const SLICE_KEYS: &[Key] = &[Key::required(
+);
+/// DBSCAN's own parameters, as in `options` (and with its defaults).
+pub(super) const DBSCAN_EPS: &Key = &LEARN_KEYS[5];
+pub(super) const DBSCAN_MIN_POINTS: &Key = &LEARN_KEYS[6];
+pub(super) const DBSCAN_NOISE: &Key = &LEARN_KEYS[7];
+pub(super) const DEMONSTRATIONS_OR_GENERATED: Key = Key::new(
+    "demonstrations",
+    Shape::List(&DEMONSTRATION, None),
+    "The demonstrations to learn from; without them, plan and demos generate them with the request seed.",
+);
+pub(super) const OUT_DIR: Key = Key::new(
+    "out_dir",
+    Shape::Text,
+    "Command line only: the folder to write <name>.csv and <name>.svg to.",
+);
+pub(super) const FILE_NAME: Key = Key::new(
+    "name",
+    Shape::Text,
+    "The stem of the file names written to out_dir (default experiment): 1 to 64 letters, digits, dashes, underscores or dots.",
+);
+pub(super) const REPS: Key = Key::required(
     "reps",
     Shape::List(&REP, Some(2)),
     "The repetitions [start, end) this slice runs.",
-)];
-const MERGE_KEYS: &[Key] = &[Key::required(
+);
+pub(super) const PARTIALS: Key = Key::required(
     "partials",
     Shape::List(&Shape::Any, None),
     "The experiment-slice results of this request, covering every repetition once.",
-)];
-const VERDICT_KEYS: &[Key] = &[Key::required(
+);
+pub(super) const OUTCOMES: Key = Key::required(
     "outcomes",
     Shape::List(&Shape::Any, Some(6)),
     "The six experiments' results, each as {id: pond-0 … wall-47, results: what experiment-merge gave}.",
-)];
-const SUMMARY_KEYS: &[Key] = &[Key::required(
+);
+pub(super) const RESULTS: Key = Key::required(
     "results",
     Shape::Any,
     "What experiment or experiment-merge gave (its repetitions, destination and each set's name and summary are read).",
-)];
-const PAPER_KEYS: &[Key] = &[
-    SCALE,
-    READING,
-    Key::required(
-        "out_dir",
-        Shape::Text,
-        "The folder to write each setup's CSV and SVG and summary.md to.",
-    ),
-    THREADS_KEY,
-    CHANGE,
-];
+);
+pub(super) const PAPER_OUT_DIR: Key = Key::required(
+    "out_dir",
+    Shape::Text,
+    "The folder to write each setup's CSV and SVG and summary.md to.",
+);
 
 /// The `discover` stage's method.
 #[cfg(feature = "discover")]
-const METHOD_KEY: Key = Key::required(
+pub(super) const METHOD_KEY: Key = Key::required(
     "method",
     Shape::Choice(super::discover::METHODS),
     "The option-discovery method.",
 );
-
-/// The keys of a `discover` request after the method's parameters.
+/// The method's parameters, read as top-level keys of a `discover` request.
 #[cfg(feature = "discover")]
-const DISCOVER_STAGE_KEYS: &[Key] = &[
-    Key::new(
-        "demonstrations",
-        Shape::List(&DEMONSTRATION, None),
-        "Visits and diverse-density: the demonstrations to read; without them, plan and demos generate them with the request seed.",
-    ),
-    PLAN,
-    DEMOS,
-    OPTION_REWARD_KEY,
-    Key::new(
-        "quality",
-        Shape::Bool,
-        "Also measure the options without learning (src/quality): expected decisions between states and cover time, with and without the primitives.",
-    ),
-];
+pub(super) const DISCOVER_K: &Key = &crate::discover::DISCOVER_KEYS[0];
+#[cfg(feature = "discover")]
+pub(super) const DISCOVER_INITIATION: &Key = &crate::discover::DISCOVER_KEYS[1];
+#[cfg(feature = "discover")]
+pub(super) const DISCOVER_DD: &Key = &crate::discover::DISCOVER_KEYS[2];
+#[cfg(feature = "discover")]
+pub(super) const DISCOVER_DEMONSTRATIONS: Key = Key::new(
+    "demonstrations",
+    Shape::List(&DEMONSTRATION, None),
+    "Visits and diverse-density: the demonstrations to read; without them, plan and demos generate them with the request seed.",
+);
+#[cfg(feature = "discover")]
+pub(super) const QUALITY: Key = Key::new(
+    "quality",
+    Shape::Bool,
+    "Also measure the options without learning (src/quality): expected decisions between states and cover time, with and without the primitives.",
+);
 
-/// The keys of `stage`'s request, in the order the docs list them, as tables.
+/// The keys of `stage`'s request, in the order the docs list them, as tables: those
+/// of the stage's request struct ([`super::request`]).
 fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
+    use super::request::Request;
     Some(match stage {
-        "mdp" => vec![WORLD_KEYS],
-        "plan" => vec![WORLD_KEYS, &[PLAN]],
-        "demos" => vec![WORLD_KEYS, &[PLAN, DEMOS]],
-        "segment" => vec![WORLD_KEYS, SEGMENT_KEYS],
-        "dbscan" => vec![DBSCAN_KEYS],
-        "learn-options" => vec![WORLD_KEYS, LEARN_STAGE_KEYS],
+        "mdp" => super::world::MdpRequest::tables(),
+        "plan" => super::world::PlanRequest::tables(),
+        "demos" => super::world::DemosRequest::tables(),
+        "segment" => super::options::SegmentRequest::tables(),
+        "dbscan" => super::options::DbscanRequest::tables(),
+        "learn-options" => super::options::LearnKeys::tables(),
         #[cfg(feature = "discover")]
-        "discover" => vec![
-            WORLD_KEYS,
-            &[METHOD_KEY],
-            crate::discover::DISCOVER_KEYS,
-            DISCOVER_STAGE_KEYS,
-        ],
-        "train" => vec![WORLD_KEYS, TRAIN_KEYS],
-        "experiment" => vec![WORLD_KEYS, EXPERIMENT_KEYS, FILE_KEYS],
-        "experiment-slice" => vec![WORLD_KEYS, EXPERIMENT_KEYS, SLICE_KEYS],
-        "experiment-merge" => vec![WORLD_KEYS, EXPERIMENT_KEYS, MERGE_KEYS],
-        "paper-setups" => vec![&[SCALE, READING, CHANGE]],
-        "paper-verdicts" => vec![VERDICT_KEYS],
-        "summary" => vec![SUMMARY_KEYS],
-        "paper" => vec![PAPER_KEYS],
-        "schema" => Vec::new(),
+        "discover" => super::discover::DiscoverRequest::tables(),
+        "train" => super::train::TrainRequest::tables(),
+        "experiment" => super::experiment::ExperimentRequest::tables(),
+        "experiment-slice" => super::experiment::SliceRequest::tables(),
+        "experiment-merge" => super::experiment::MergeRequest::tables(),
+        "paper-setups" => super::paper::SetupsRequest::tables(),
+        "paper-verdicts" => super::claims::VerdictsRequest::tables(),
+        "summary" => super::table::SummaryRequest::tables(),
+        "paper" => super::paper::PaperRequest::tables(),
+        "schema" => SchemaRequest::tables(),
         _ => return None,
     })
+}
+
+super::request::request! {
+    /// A `schema` request: no keys.
+    pub(super) struct SchemaRequest {}
 }
 
 /// The keys of `stage`'s request with their defaults, in the order the docs list
@@ -533,15 +505,7 @@ fn stage_keys(stage: &str) -> Option<Vec<&'static [Key]>> {
 pub fn stage_fields(stage: &str) -> Option<Vec<Field>> {
     let tables = stage_keys(stage)?;
     let defaults = stage_defaults();
-    let mut fields: Vec<Field> = tables.iter().flat_map(|t| fill(t, &defaults)).collect();
-    if stage == "dbscan" {
-        // DBSCAN's own parameters, as in `options` (and with its defaults).
-        fields.extend(
-            LearnParams::fields()
-                .into_iter()
-                .filter(|f| matches!(f.name, "eps" | "min_points" | "noise")),
-        );
-    }
+    let fields: Vec<Field> = tables.iter().flat_map(|t| fill(t, &defaults)).collect();
     Some(fields)
 }
 
@@ -577,7 +541,7 @@ fn stage_help(stage: &str) -> &'static str {
 
 /// The `schema` stage.
 pub(super) fn schema_stage(req: Map<String, Value>) -> Result<Value> {
-    finish(req, "schema")?;
+    SchemaRequest::read(req, "schema")?;
     let mut types = Map::new();
     for (name, t) in [
         type_json::<AgentParams>(),
@@ -739,6 +703,10 @@ mod tests {
             ("files.rs", include_str!("files.rs")),
             ("options.rs", include_str!("options.rs")),
             ("world.rs", include_str!("world.rs")),
+            ("discover.rs", include_str!("discover.rs")),
+            ("claims.rs", include_str!("claims.rs")),
+            ("table.rs", include_str!("table.rs")),
+            ("request.rs", include_str!("request.rs")),
             ("mod.rs", include_str!("mod.rs")),
         ] {
             let direct = text.matches("req.remove(").count();

@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
 
-use super::experiment::{destination_of, fingerprint, results_value, take_experiment, Parsed};
+use super::experiment::{destination_of, fingerprint, results_value, take_experiment, Run};
 use super::files::write_plots;
 use super::finish;
 use super::paper::merge_patch;
@@ -577,7 +577,7 @@ fn json_files(dir: &Path) -> Result<Vec<PathBuf>> {
 
 /// One point's merge in progress.
 struct Acc {
-    parsed: Parsed,
+    parsed: Run,
     /// The sums so far; `None` once the point is complete and written.
     total: Option<Partial>,
     /// The ranges taken so far, with their files.
@@ -810,7 +810,7 @@ fn merge_into(plan: &Plan, partials: &Path, dir: &Path, allow_partial: bool) -> 
 /// CSV) and adds the file names to `files`.
 fn write_point(
     p: &Point,
-    parsed: &Parsed,
+    parsed: &Run,
     total: &Partial,
     dir: &Path,
     files: &mut Vec<String>,

@@ -11,7 +11,8 @@
 use serde::Serialize;
 use serde_json::{json, Map, Value};
 
-use super::finish;
+use super::request::{key, raw, request, Request};
+use super::schema::RESULTS;
 use crate::error::{Error, Result};
 
 use crate::experiment::{runs_at, top_subgoals, Results, Summary};
@@ -303,17 +304,24 @@ impl SummaryTable {
     }
 }
 
+request! {
+    /// A `summary` request.
+    pub(super) struct SummaryRequest {
+        results: Value = key(&RESULTS, raw),
+    }
+}
+
 /// The `summary` stage: `results` (what `experiment` or `experiment-merge` gave; only
 /// its `repetitions`, `destination` and each set's `name` and `summary` are read) →
 /// `{summary_episodes, repetitions, lines: [Line…]}` (the lines of the terminal's
 /// table, [`SummaryTable::text`]).
-pub(super) fn summary_stage(mut req: Map<String, Value>) -> Result<Value> {
-    let results = super::remove(&mut req, "results").ok_or_else(|| {
-        Error::InvalidRequest(
+pub(super) fn summary_stage(req: Map<String, Value>) -> Result<Value> {
+    let results = SummaryRequest::read(req, "summary")?.results;
+    if results.is_null() {
+        return Err(Error::InvalidRequest(
             "a summary request needs \"results\": what experiment or experiment-merge gave".into(),
-        )
-    })?;
-    finish(req, "summary")?;
+        ));
+    }
     let saved = read_saved(&results).ok_or_else(|| {
         Error::InvalidRequest(
             "results: not what experiment or experiment-merge gives (it needs repetitions, and for each set its name and summary: first, last, all, capped_fraction, mean_subgoals, subgoal_runs)".into(),

@@ -9,41 +9,65 @@ use serde::Serialize;
 use serde_json::{json, Map, Value};
 
 use super::experiment::{learner_from, parse_set};
-use super::{finish, take, take_opt, World};
+use super::request::{key, raw, request, take, take_opt, Group, Request};
+#[cfg(feature = "discover")]
+use super::schema::DISCOVER_KEY;
+use super::schema::{AGENT, DEMOS, OPTIONS, OPTION_REWARD_KEY, PLAN, RANDOM_SUBGOALS_KEY, SET_KEY};
+use super::World;
 use crate::agents::{Agent, AgentParams};
+use crate::demos::DemoParams;
 use crate::error::{Error, Result};
 use crate::experiment::{agent_seed, Experiment, Runner};
 use crate::mdp::StateId;
 use crate::options::KeptBank;
+use crate::plan::PlanParams;
 use crate::rng::{derive_seed, Rng};
+
+request! {
+    /// A `train` request.
+    pub(super) struct TrainRequest {
+        world: World = Group,
+        set: Value = key(&SET_KEY, raw),
+        agent: AgentParams = key(&AGENT, take),
+        demos: DemoParams = key(&DEMOS, take),
+        plan: PlanParams = key(&PLAN, take),
+        option_reward: Option<f64> = key(&OPTION_REWARD_KEY, take_opt),
+        random_subgoals: Option<u32> = key(&RANDOM_SUBGOALS_KEY, take_opt),
+        #[cfg(feature = "discover")]
+        discover: crate::discover::DiscoverParams = key(&DISCOVER_KEY, take),
+        options: Value = key(&OPTIONS, raw),
+    }
+}
 
 /// The `train` stage: one agent, one set, the streams of repetition 0 of the same
 /// experiment (so its `steps` equal that repetition's).
-pub(super) fn train_stage(mut req: Map<String, Value>, bank: &mut KeptBank) -> Result<Value> {
-    let world = World::take(&mut req)?;
-    let set = parse_set(
-        super::remove(&mut req, "set").ok_or_else(|| {
-            Error::InvalidRequest("a train request needs \"set\", e.g. \"A+L\"".into())
-        })?,
-        &world,
-        "set",
-    )?;
-    let agent_params: AgentParams = take(&mut req, "agent")?;
+pub(super) fn train_stage(req: Map<String, Value>, bank: &mut KeptBank) -> Result<Value> {
+    let r = TrainRequest::read(req, "train")?;
+    let world = r.world;
+    if r.set.is_null() {
+        return Err(Error::InvalidRequest(
+            "a train request needs \"set\", e.g. \"A+L\"".into(),
+        ));
+    }
+    let set = parse_set(r.set, &world, "set")?;
+    let agent_params = r.agent;
     let d = Experiment::default();
     let exp = Experiment {
         sets: vec![set.clone()],
         agent: agent_params,
         repetitions: 1,
         window: 1,
-        demos: take(&mut req, "demos")?,
-        plan: take(&mut req, "plan")?,
-        option_reward: take_opt(&mut req, "option_reward")?.unwrap_or(d.option_reward),
-        random_subgoals: take_opt(&mut req, "random_subgoals")?.unwrap_or(d.random_subgoals),
-        discover: super::experiment::take_discover(&mut req)?,
+        demos: r.demos,
+        plan: r.plan,
+        option_reward: r.option_reward.unwrap_or(d.option_reward),
+        random_subgoals: r.random_subgoals.unwrap_or(d.random_subgoals),
+        #[cfg(feature = "discover")]
+        discover: r.discover,
+        #[cfg(not(feature = "discover"))]
+        discover: Default::default(),
         seed: world.seed,
     };
-    let options = super::remove(&mut req, "options").unwrap_or(Value::Null);
-    finish(req, "train")?;
+    let options = r.options;
     let learner = learner_from(&options)?;
     let mdp = &world.mdp;
     let runner = Runner::new(mdp, &world.hand_subgoals, &exp, Some(&*learner))?;

@@ -4,12 +4,17 @@
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use super::{finish, take, take_opt, take_seed, to_value};
+use super::request::{key, request, take, take_opt, Group, Request};
+use super::schema::{
+    DEMOS, DESTINATION, DYNAMICS, MAP, MAZE_SEED, PLAN, PRESET, SEED_KEY, SIZE, SUBGOALS,
+};
+use super::{take_seed, to_value};
 use crate::demos::{self, DemoParams, Demonstration};
 use crate::error::{Error, Result};
 use crate::grid::{Cell, Coord, Grid, Preset};
 use crate::mdp::{Dynamics, Mdp, StateId};
 use crate::plan::{Plan, PlanParams, Planner};
+use crate::schema::Key;
 
 /// The world a request describes.
 #[derive(Clone, Debug)]
@@ -22,18 +27,45 @@ pub struct World {
     pub seed: u64,
 }
 
+request! {
+    /// The keys that name the world, as the request gives them.
+    pub struct WorldKeys {
+        preset: Option<String> = key(&PRESET, take_opt),
+        map: Option<Vec<String>> = key(&MAP, take_opt),
+        size: Option<(u32, u32)> = key(&SIZE, take_opt),
+        maze_seed: u64 = key(&MAZE_SEED, take),
+        destination: Option<(i64, i64)> = key(&DESTINATION, take_opt),
+        dynamics: Dynamics = key(&DYNAMICS, take),
+        subgoals: Option<Vec<(i64, i64)>> = key(&SUBGOALS, take_opt),
+        seed: u64 = key(&SEED_KEY, take_seed),
+    }
+}
+
+impl Request for World {
+    fn tables() -> Vec<&'static [Key]> {
+        WorldKeys::tables()
+    }
+
+    /// Reads and removes the world keys ([`WorldKeys`]) and builds the world.
+    fn take(req: &mut Map<String, Value>) -> Result<World> {
+        World::build(WorldKeys::take(req)?)
+    }
+}
+
 impl World {
-    /// Reads and removes the world keys (`preset`, `map`, `size`, `maze_seed`,
-    /// `destination`, `dynamics`, `subgoals`, `seed`) from a request.
-    pub fn take(req: &mut Map<String, Value>) -> Result<World> {
-        let seed = take_seed(req)?;
-        let preset_name: Option<String> = take_opt(req, "preset")?;
-        let map: Option<Vec<String>> = take_opt(req, "map")?;
-        let size = take_opt::<(u32, u32)>(req, "size")?.map(|(w, h)| (w as usize, h as usize));
-        let maze_seed: u64 = take(req, "maze_seed")?;
-        let destination: Option<(i64, i64)> = take_opt(req, "destination")?;
-        let dynamics: Dynamics = take(req, "dynamics")?;
-        let subgoals: Option<Vec<(i64, i64)>> = take_opt(req, "subgoals")?;
+    /// The world the keys describe: the grid, its MDP and the hand-made subgoals.
+    pub fn build(keys: WorldKeys) -> Result<World> {
+        let WorldKeys {
+            preset: preset_name,
+            map,
+            size,
+            maze_seed,
+            destination,
+            dynamics,
+            subgoals,
+            seed,
+        } = keys;
+        let size = size.map(|(w, h)| (w as usize, h as usize));
         let (mut grid, preset) = match (preset_name, map) {
             (Some(_), Some(_)) => {
                 return Err(Error::InvalidRequest(
@@ -102,10 +134,16 @@ impl World {
     }
 }
 
+request! {
+    /// An `mdp` request: the world only.
+    pub(super) struct MdpRequest {
+        world: World = Group,
+    }
+}
+
 /// The `mdp` stage: states, transitions and rewards.
-pub(super) fn mdp_stage(mut req: Map<String, Value>) -> Result<Value> {
-    let w = World::take(&mut req)?;
-    finish(req, "mdp")?;
+pub(super) fn mdp_stage(req: Map<String, Value>) -> Result<Value> {
+    let MdpRequest { world: w } = MdpRequest::read(req, "mdp")?;
     #[derive(Serialize)]
     struct State {
         id: u32,
@@ -168,11 +206,20 @@ pub(crate) fn plan_json(mdp: &Mdp, plan: &Plan) -> Value {
     })
 }
 
+request! {
+    /// A `plan` request.
+    pub(super) struct PlanRequest {
+        world: World = Group,
+        plan: PlanParams = key(&PLAN, take),
+    }
+}
+
 /// The `plan` stage: value iteration on the task MDP.
-pub(super) fn plan_stage(mut req: Map<String, Value>) -> Result<Value> {
-    let w = World::take(&mut req)?;
-    let params: PlanParams = take(&mut req, "plan")?;
-    finish(req, "plan")?;
+pub(super) fn plan_stage(req: Map<String, Value>) -> Result<Value> {
+    let PlanRequest {
+        world: w,
+        plan: params,
+    } = PlanRequest::read(req, "plan")?;
     let plan = Planner::solve(&w.mdp, &params)?;
     Ok(plan_json(&w.mdp, &plan))
 }
@@ -282,12 +329,22 @@ fn check_total_steps(total: usize) -> Result<()> {
     Ok(())
 }
 
+request! {
+    /// A `demos` request.
+    pub(super) struct DemosRequest {
+        world: World = Group,
+        plan: PlanParams = key(&PLAN, take),
+        demos: DemoParams = key(&DEMOS, take),
+    }
+}
+
 /// The `demos` stage: expert demonstrations.
-pub(super) fn demos_stage(mut req: Map<String, Value>) -> Result<Value> {
-    let w = World::take(&mut req)?;
-    let params: PlanParams = take(&mut req, "plan")?;
-    let dp: DemoParams = take(&mut req, "demos")?;
-    finish(req, "demos")?;
+pub(super) fn demos_stage(req: Map<String, Value>) -> Result<Value> {
+    let DemosRequest {
+        world: w,
+        plan: params,
+        demos: dp,
+    } = DemosRequest::read(req, "demos")?;
     dp.validate()?;
     let plan = Planner::solve(&w.mdp, &params)?;
     let set = demos::generate(&w.mdp, &plan, &dp, w.seed)?;
