@@ -114,7 +114,7 @@ fn demonstrations(
 request! {
     /// A `discover` request.
     pub(super) struct DiscoverRequest {
-        world: World = Group,
+        world: Box<World> = Group,
         method: Option<String> = key(&METHOD_KEY, take_opt),
         k: Option<u32> = key(DISCOVER_K, take_opt),
         initiation: Initiation = key(DISCOVER_INITIATION, take),

@@ -161,15 +161,15 @@ request! {
     /// The world and the experiment: what `paper` runs of each setup, and the
     /// requests `experiment-slice` and `experiment-merge` share.
     pub(super) struct Parsed {
-        world: World = Group,
-        experiment: ExperimentKeys = Group,
+        world: Box<World> = Group,
+        experiment: Box<ExperimentKeys> = Group,
     }
 }
 
 request! {
     /// An `experiment` request.
     pub(super) struct ExperimentRequest {
-        parsed: Parsed = Group,
+        parsed: Box<Parsed> = Group,
         out_dir: Option<String> = key(&OUT_DIR, take_opt),
         name: Option<String> = key(&FILE_NAME, take_opt),
     }
@@ -178,7 +178,7 @@ request! {
 request! {
     /// An `experiment-slice` request.
     pub(super) struct SliceRequest {
-        parsed: Parsed = Group,
+        parsed: Box<Parsed> = Group,
         reps: Option<(u32, u32)> = key(&REPS, take_opt),
     }
 }
@@ -186,7 +186,7 @@ request! {
 request! {
     /// An `experiment-merge` request.
     pub(super) struct MergeRequest {
-        parsed: Parsed = Group,
+        parsed: Box<Parsed> = Group,
         partials: Option<Vec<Value>> = key(&PARTIALS, take_opt),
     }
 }
@@ -240,7 +240,7 @@ impl Run {
         Ok(Run {
             exp,
             options: p.experiment.options,
-            world: p.world,
+            world: *p.world,
             threads,
         })
     }
@@ -290,7 +290,7 @@ pub(super) fn experiment_stage(
         out_dir,
         name,
     } = ExperimentRequest::read(req, "experiment")?;
-    let p = Run::of(parsed)?;
+    let p = Run::of(*parsed)?;
     let stem = match (&out_dir, name) {
         (None, Some(_)) => {
             return Err(Error::InvalidRequest(
@@ -321,7 +321,7 @@ pub(super) fn slice_stage(req: Map<String, Value>, bank: &mut KeptBank) -> Resul
     let reps = r.reps.ok_or_else(|| {
         Error::InvalidRequest("an experiment-slice request needs \"reps\": [start, end)".into())
     })?;
-    let p = Run::of(r.parsed)?;
+    let p = Run::of(*r.parsed)?;
     let partial = run_parsed(&p, Some(reps), bank)?;
     let mut v = to_value(&partial)?;
     if let Value::Object(m) = &mut v {
@@ -337,7 +337,7 @@ pub(super) fn merge_stage(req: Map<String, Value>) -> Result<Value> {
     let partials = r.partials.ok_or_else(|| {
         Error::InvalidRequest("an experiment-merge request needs \"partials\": […]".into())
     })?;
-    let p = Run::of(r.parsed)?;
+    let p = Run::of(*r.parsed)?;
     p.exp.validate(p.world.hand_subgoals.len())?;
     let mut total = Partial::zero(&p.exp);
     for (i, v) in partials.into_iter().enumerate() {

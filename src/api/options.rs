@@ -96,7 +96,7 @@ fn learn_request<T>(
 request! {
     /// A `segment` request.
     pub(super) struct SegmentRequest {
-        world: World = Group,
+        world: Box<World> = Group,
         options: LearnParams = key(&OPTIONS, take),
         demonstrations: Value = key(&DEMONSTRATIONS_GIVEN, raw),
     }
@@ -199,7 +199,7 @@ fn options_json(w: &World, bank: &mut PolicyBank, goals: &[StateId]) -> Result<V
 request! {
     /// A `learn-options` request's keys, as given.
     pub(super) struct LearnKeys {
-        world: World = Group,
+        world: Box<World> = Group,
         demonstrations: Value = key(&DEMONSTRATIONS_OR_GENERATED, raw),
         plan: Option<PlanParams> = key(&PLAN, take_opt),
         demos: Option<DemoParams> = key(&DEMOS, take_opt),
@@ -245,7 +245,11 @@ impl LearnRequest {
                 demos::generate(&w.mdp, &plan, &dp, w.seed)?.demos
             }
         };
-        Ok(LearnRequest { w, demos, params })
+        Ok(LearnRequest {
+            w: *w,
+            demos,
+            params,
+        })
     }
 
     /// The canonical goal groups the stage would still solve with `kept`'s bank
@@ -328,7 +332,7 @@ pub(super) fn solve_groups_of(req: Map<String, Value>, groups: &[u32]) -> Result
 request! {
     /// The keys of a `learn-options` request that its goal MDPs depend on.
     struct GoalKeys {
-        world: World = Group,
+        world: Box<World> = Group,
         options: LearnParams = key(&OPTIONS, take),
     }
 }
@@ -338,7 +342,7 @@ request! {
 fn world_and_options(mut req: Map<String, Value>) -> Result<(World, LearnParams)> {
     let GoalKeys { world, options } = GoalKeys::take(&mut req)?;
     options.validate()?;
-    Ok((world, options))
+    Ok((*world, options))
 }
 
 /// Imports rows from [`solve_groups_of`] (same request kind, same groups) into `kept`'s

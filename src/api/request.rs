@@ -97,16 +97,17 @@ impl<T> Field<T> for Read<T> {
     }
 }
 
-/// A field that is itself a [`Request`]: a group of keys (the world's).
+/// A field that is itself a [`Request`]: a group of keys (the world's). A big group
+/// is held boxed (`Box<World>`), so that building the request moves a pointer.
 pub struct Group;
 
-impl<T: Request> Field<T> for Group {
+impl<T: Request> Field<Box<T>> for Group {
     fn keys(&self) -> Keys {
         Keys::Group(T::tables)
     }
 
-    fn read(&self, req: &mut Map<String, Value>) -> Result<T> {
-        T::take(req)
+    fn read(&self, req: &mut Map<String, Value>) -> Result<Box<T>> {
+        T::take(req).map(Box::new)
     }
 }
 
@@ -186,7 +187,7 @@ mod tests {
     request! {
         #[derive(Debug)]
         struct Outer {
-            two: Two = Group,
+            two: Box<Two> = Group,
             c: Value = key(&C, raw),
         }
     }

@@ -26,7 +26,7 @@ use crate::rng::{derive_seed, Rng};
 request! {
     /// A `train` request.
     pub(super) struct TrainRequest {
-        world: World = Group,
+        world: Box<World> = Group,
         set: Value = key(&SET_KEY, raw),
         agent: AgentParams = key(&AGENT, take),
         demos: DemoParams = key(&DEMOS, take),

@@ -137,7 +137,7 @@ impl World {
 request! {
     /// An `mdp` request: the world only.
     pub(super) struct MdpRequest {
-        world: World = Group,
+        world: Box<World> = Group,
     }
 }
 
@@ -209,7 +209,7 @@ pub(crate) fn plan_json(mdp: &Mdp, plan: &Plan) -> Value {
 request! {
     /// A `plan` request.
     pub(super) struct PlanRequest {
-        world: World = Group,
+        world: Box<World> = Group,
         plan: PlanParams = key(&PLAN, take),
     }
 }
@@ -332,7 +332,7 @@ fn check_total_steps(total: usize) -> Result<()> {
 request! {
     /// A `demos` request.
     pub(super) struct DemosRequest {
-        world: World = Group,
+        world: Box<World> = Group,
         plan: PlanParams = key(&PLAN, take),
         demos: DemoParams = key(&DEMOS, take),
     }
