@@ -29,11 +29,43 @@ else
 fi
 # Only what the page loads: not the TypeScript declarations or wasm-pack's .gitignore.
 find "$out/pkg" -type f ! -name options_playground.js ! -name options_playground_bg.wasm -delete
-# Minified, file by file (names, modules and relative URLs unchanged): what a visitor
-# downloads. esbuild comes from npm (package.json); www/ stays the readable source.
 esbuild="$PWD/node_modules/.bin/esbuild"
 [ -x "$esbuild" ] || { echo "[build-site] esbuild is missing: run scripts/setup.sh" >&2; exit 2; }
-for f in $(find "$out" -type f \( -name '*.js' -o -name '*.css' \)); do
+# The page's modules bundled into one playground.js, minified: one file gzips ≈ 4.7 KB
+# smaller than eleven, and a first visit makes ten requests fewer. The worker (worker.js,
+# started by URL) and the wasm glue (pkg/, which the worker imports too) stay files of
+# their own. The modules bundled are removed, and the service worker's shell lists the
+# files that remain.
+"$esbuild" www/playground.js --bundle --format=esm --minify --log-level=warning \
+  --external:./pkg/options_playground.js --metafile="$out/.meta.json" \
+  --allow-overwrite --outfile="$out/playground.js"
+node -e '
+  const fs = require("fs"), path = require("path");
+  const out = process.argv[1];
+  const meta = JSON.parse(fs.readFileSync(path.join(out, ".meta.json"), "utf8"));
+  fs.rmSync(path.join(out, ".meta.json"));
+  for (const input of Object.keys(meta.inputs)) {
+    const name = path.basename(input);
+    if (name !== "playground.js" && path.dirname(input) === "www") fs.rmSync(path.join(out, name));
+  }
+  const files = [];
+  const walk = (dir) => {
+    for (const f of fs.readdirSync(path.join(out, dir)).sort()) {
+      const rel = dir ? `${dir}/${f}` : f;
+      if (fs.statSync(path.join(out, rel)).isDirectory()) walk(rel);
+      else if (!["index.html", "sw.js", ".nojekyll"].includes(f)) files.push(`./${rel}`);
+    }
+  };
+  walk("");
+  const sw = path.join(out, "sw.js");
+  const text = fs.readFileSync(sw, "utf8");
+  const shell = /const SHELL = \[[^\]]*\];/;
+  if (!shell.test(text)) throw new Error("sw.js has no SHELL list to rewrite");
+  fs.writeFileSync(sw, text.replace(shell, `const SHELL = ${JSON.stringify(["./", ...files])};`));
+' "$out"
+# The rest minified file by file (names, modules and relative URLs unchanged): what a
+# visitor downloads. esbuild comes from npm (package.json); www/ stays the readable source.
+for f in $(find "$out" -type f \( -name '*.js' -o -name '*.css' \) ! -path "$out/playground.js"); do
   fmt=(); case "$f" in *.js) fmt=(--format=esm);; esac
   "$esbuild" "$f" --minify "${fmt[@]}" --log-level=warning --allow-overwrite --outfile="$f"
 done
