@@ -247,6 +247,43 @@ fn learn_options_is_deterministic_and_complete() {
     }
 }
 
+/// learn-options' clusters and ranked groups index its candidates, as its labels do,
+/// and agree with what the dbscan stage gives for the same distances.
+#[test]
+fn learn_options_clusters_index_the_candidates() {
+    let v = run(
+        "learn-options",
+        r#"{"preset": "four-rooms-pond", "seed": 1, "demos": {"count": 50}, "options": {"min_points": 2}}"#,
+    );
+    let n = v["candidates"].as_array().unwrap().len();
+    let clusters = v["clusters"].as_array().unwrap();
+    assert!(!clusters.is_empty(), "the case has clusters");
+    for (c, members) in clusters.iter().enumerate() {
+        for m in members.as_array().unwrap() {
+            let i = m.as_u64().unwrap() as usize;
+            assert!(i < n, "{i} indexes the {n} candidates");
+            assert_eq!(v["labels"][i], serde_json::json!(c), "candidate {i}");
+        }
+    }
+    let d = run(
+        "dbscan",
+        &serde_json::json!({"distances": v["distances"], "min_points": 2}).to_string(),
+    );
+    assert_eq!(d["labels"], v["labels"]);
+    let mut by_size = d["clusters"].as_array().unwrap().clone();
+    by_size.sort_by_key(|c| std::cmp::Reverse(c.as_array().unwrap().len()));
+    let sizes = |l: &[Value]| {
+        l.iter()
+            .map(|c| c.as_array().unwrap().len())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(sizes(&by_size), sizes(clusters));
+    assert_eq!(
+        v["ranked"].as_array().unwrap().len(),
+        d["ranked"].as_array().unwrap().len()
+    );
+}
+
 #[test]
 fn dbscan_stage_reads_null_as_infinity() {
     let v = run(

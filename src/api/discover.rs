@@ -162,7 +162,10 @@ pub(super) fn discover_stage(req: Map<String, Value>) -> Result<Value> {
     let opts = match method.as_str() {
         "visits" | "diverse-density" => {
             let demos = demonstrations(&w, given, &plan, demo_params)?;
-            out.insert("demonstrations".into(), demos_json(mdp, &demos));
+            out.insert(
+                "demonstrations".into(),
+                super::to_value(&demos_json(mdp, &demos))?,
+            );
             let p = if method == "visits" {
                 visits::subgoals(mdp, &demos, k, initiation)?.require("visit frequency")?
             } else {

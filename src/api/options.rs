@@ -12,7 +12,7 @@ use super::schema::{
     DBSCAN_EPS, DBSCAN_MIN_POINTS, DBSCAN_NOISE, DEMONSTRATIONS_GIVEN, DEMONSTRATIONS_OR_GENERATED,
     DEMOS, DISTANCES, OPTIONS, PLAN,
 };
-use super::world::{demos_json, parse_demos};
+use super::world::{demos_json, parse_demos, DemoJson};
 use super::{cell, cells, to_value, World};
 use crate::demos::{self, DemoParams, Demonstration};
 use crate::error::{Error, Result};
@@ -168,6 +168,41 @@ pub(super) fn dbscan_stage(req: Map<String, Value>) -> Result<Value> {
     }))
 }
 
+/// A `learn-options` result (see `docs/options.md`): the segmentation's, then the
+/// reduction's, the chosen subgoals L and the baselines H and R, each with its options.
+#[derive(Serialize)]
+struct LearnResult<'a> {
+    #[serde(flatten)]
+    segmentation: SegmentResult,
+    demonstrations: Vec<DemoJson>,
+    /// Δ among the candidates (null: unreachable).
+    distances: &'a [Vec<f64>],
+    /// Per candidate: its DBSCAN cluster, −1 for noise.
+    labels: &'a [i32],
+    /// Per candidate: whether it is a core point.
+    core: &'a [bool],
+    /// The clusters, largest first, as candidate indices.
+    clusters: Vec<Vec<usize>>,
+    /// The groups the selection ranks, as candidate indices.
+    ranked: Vec<Vec<usize>>,
+    chosen: Vec<[usize; 2]>,
+    hand: Vec<[usize; 2]>,
+    random: Vec<[usize; 2]>,
+    options: OptionsOf,
+}
+
+/// The options of L, H and R.
+#[derive(Serialize)]
+struct OptionsOf {
+    #[serde(rename = "L")]
+    learned: Vec<OptionJson>,
+    #[serde(rename = "H")]
+    hand: Vec<OptionJson>,
+    #[serde(rename = "R")]
+    random: Vec<OptionJson>,
+}
+
+/// One option as results give it.
 #[derive(Serialize)]
 struct OptionJson {
     subgoal: [usize; 2],
@@ -290,24 +325,34 @@ impl LearnRequest {
                 let random_opts = options_json(w, bank, &random)?;
                 Ok((l, learned_opts, hand_opts, random_opts))
             })?;
-        let mut out = to_value(&SegmentResult::of(&w.mdp, &l))?;
-        let Value::Object(map) = &mut out else {
-            unreachable!("a struct serialises to an object")
+        // Candidate indices (as `labels` and `core` are per candidate).
+        let index = |g: &Vec<StateId>| -> Vec<usize> {
+            g.iter()
+                .map(|s| {
+                    l.candidates
+                        .iter()
+                        .position(|c| c == s)
+                        .unwrap_or(usize::MAX)
+                })
+                .collect()
         };
-        map.insert("demonstrations".into(), demos_json(&w.mdp, demos));
-        map.insert("distances".into(), to_value(&l.distances)?);
-        map.insert("labels".into(), to_value(&l.labels)?);
-        map.insert("core".into(), to_value(&l.core)?);
-        map.insert("clusters".into(), to_value(&l.clusters)?);
-        map.insert("ranked".into(), to_value(&l.ranked)?);
-        map.insert("chosen".into(), to_value(&cells(&w.mdp, &l.chosen))?);
-        map.insert("hand".into(), to_value(&cells(&w.mdp, &w.hand_subgoals))?);
-        map.insert("random".into(), to_value(&cells(&w.mdp, &random))?);
-        map.insert(
-            "options".into(),
-            serde_json::json!({ "L": learned_opts, "H": hand_opts, "R": random_opts }),
-        );
-        Ok(out)
+        to_value(&LearnResult {
+            segmentation: SegmentResult::of(&w.mdp, &l),
+            demonstrations: demos_json(&w.mdp, demos),
+            distances: &l.distances,
+            labels: &l.labels,
+            core: &l.core,
+            clusters: l.clusters.iter().map(index).collect(),
+            ranked: l.ranked.iter().map(index).collect(),
+            chosen: cells(&w.mdp, &l.chosen),
+            hand: cells(&w.mdp, &w.hand_subgoals),
+            random: cells(&w.mdp, &random),
+            options: OptionsOf {
+                learned: learned_opts,
+                hand: hand_opts,
+                random: random_opts,
+            },
+        })
     }
 
     /// The `learn-options` result as [`super::run`] writes it.

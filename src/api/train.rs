@@ -6,14 +6,14 @@
 //! `sets`), `agent`, `demos`, `plan`, `option_reward`, `random_subgoals`, `options`.
 
 use serde::Serialize;
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value};
 
 use super::experiment::{learner_from, parse_set};
 use super::request::{key, raw, request, take, take_opt, Group, Request};
 #[cfg(feature = "discover")]
 use super::schema::DISCOVER_KEY;
 use super::schema::{AGENT, DEMOS, OPTIONS, OPTION_REWARD_KEY, PLAN, RANDOM_SUBGOALS_KEY, SET_KEY};
-use super::World;
+use super::{to_value, World};
 use crate::agents::{Agent, AgentParams};
 use crate::demos::DemoParams;
 use crate::error::{Error, Result};
@@ -91,7 +91,7 @@ pub(super) fn train_stage(req: Map<String, Value>, bank: &mut KeptBank) -> Resul
     let cell = |s: StateId| super::cell(mdp, s);
     // Per state, in the order of the states (row-major over the non-wall cells): its
     // cell, then its values.
-    let q: Vec<Value> = (0..mdp.n_states() as u32)
+    let q = (0..mdp.n_states() as u32)
         .map(StateId)
         .map(|s| {
             let [r, c] = cell(s);
@@ -101,16 +101,16 @@ pub(super) fn train_stage(req: Map<String, Value>, bank: &mut KeptBank) -> Resul
                     v.is_finite().then_some(v)
                 })
                 .collect();
-            json!([r, c, row])
+            (r, c, row)
         })
         .collect();
-    let greedy: Vec<Value> = agent
+    let greedy = agent
         .greedy()
         .into_iter()
         .enumerate()
         .map(|(s, o)| {
             let [r, c] = cell(StateId(s as u32));
-            json!([r, c, o])
+            (r, c, o)
         })
         .collect();
     let rseed = derive_seed(aseed, &[0x726f_6c6c]); // "roll"
@@ -121,20 +121,62 @@ pub(super) fn train_stage(req: Map<String, Value>, bank: &mut KeptBank) -> Resul
         agent_params.cap.min(10_000),
         derive_seed(rseed, &[1]),
     );
-    #[derive(Serialize)]
-    struct Step {
-        cell: [usize; 2],
-        option: Option<usize>,
-    }
-    Ok(json!({
-        "set": set.name,
-        "option_names": tables.option_names(mdp),
-        "subgoals": tables.subgoals().iter().map(|&g| cell(g)).collect::<Vec<_>>(),
-        "steps": steps,
-        "capped": capped,
-        "q": q,
-        "greedy": greedy,
-        "rollout": roll.steps.iter().map(|&(s, o)| Step { cell: cell(s), option: o }).collect::<Vec<_>>(),
-        "rollout_end": {"cell": cell(roll.final_state), "reached": roll.reached},
-    }))
+    to_value(&TrainResult {
+        set: set.name,
+        option_names: tables.option_names(mdp),
+        subgoals: tables.subgoals().iter().map(|&g| cell(g)).collect(),
+        steps,
+        capped,
+        q,
+        greedy,
+        rollout: roll
+            .steps
+            .iter()
+            .map(|&(s, o)| Step {
+                cell: cell(s),
+                option: o,
+            })
+            .collect(),
+        rollout_end: RolloutEnd {
+            cell: cell(roll.final_state),
+            reached: roll.reached,
+        },
+    })
+}
+
+/// A `train` result (see `docs/agents.md`).
+#[derive(Serialize)]
+pub(super) struct TrainResult {
+    /// The set's name.
+    set: String,
+    /// Each option's name: the primitives N, S, E, W, then each subgoal's cell.
+    option_names: Vec<String>,
+    /// The cells of the set's subgoals.
+    subgoals: Vec<[usize; 2]>,
+    /// The primitive steps of every episode.
+    steps: Vec<u32>,
+    /// How many episodes the cap cut.
+    capped: u32,
+    /// Per state: its row, its column, and Q of each option (null where it cannot start).
+    q: Vec<(usize, usize, Vec<Option<f64>>)>,
+    /// Per state: its row, its column, and the greedy option (null where none can start).
+    greedy: Vec<(usize, usize, Option<usize>)>,
+    /// One greedy episode from a random start: each step's cell and option.
+    rollout: Vec<Step>,
+    /// Where the rollout ended.
+    rollout_end: RolloutEnd,
+}
+
+/// A step of the rollout: the cell and the option chosen there (null: a random move).
+#[derive(Serialize)]
+struct Step {
+    cell: [usize; 2],
+    option: Option<usize>,
+}
+
+/// Where a rollout ended, and whether that is the destination.
+#[derive(Serialize)]
+struct RolloutEnd {
+    cell: [usize; 2],
+    reached: bool,
 }

@@ -174,36 +174,71 @@ pub(super) fn mdp_stage(req: Map<String, Value>) -> Result<Value> {
         })
         .collect();
     let cell = |s: StateId| super::cell(mdp, s);
-    // Cells name states, as in every result; this stage is also the table of the state
-    // ids (the numbering its transitions and other stages' per-state lists use).
-    to_value(&serde_json::json!({
-        "width": mdp.width(),
-        "height": mdp.height(),
-        "n_states": mdp.n_states(),
-        "destination": cell(mdp.destination()),
-        "destination_state": mdp.destination().0,
-        "actions": ["N", "S", "E", "W"],
-        "dynamics": mdp.dynamics(),
-        "hand_subgoals": w.hand_subgoals.iter().map(|&g| cell(g)).collect::<Vec<_>>(),
-        "states": states,
-    }))
+    to_value(&MdpResult {
+        width: mdp.width(),
+        height: mdp.height(),
+        n_states: mdp.n_states(),
+        destination: cell(mdp.destination()),
+        destination_state: mdp.destination().0,
+        actions: ["N", "S", "E", "W"],
+        dynamics: mdp.dynamics(),
+        hand_subgoals: w.hand_subgoals.iter().map(|&g| cell(g)).collect(),
+        states,
+    })
 }
 
-/// The plan of a world, as JSON: per-state lists in the order of the states, whose
-/// cells `cells` gives.
-pub(crate) fn plan_json(mdp: &Mdp, plan: &Plan) -> Value {
-    let cells: Vec<[usize; 2]> = mdp.coords().iter().map(|c| [c.row, c.col]).collect();
-    serde_json::json!({
-        "cells": cells,
-        "v": plan.v,
-        "q": plan.q,
-        "policy": plan.policy.iter().map(|a| a.idx()).collect::<Vec<_>>(),
-        "optimal": plan.optimal.iter().map(|s| s.iter().map(|a| a.idx()).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        "sweeps": plan.sweeps,
-        "residual": plan.residual,
-        "relative_residual": plan.relative_residual,
-        "converged": plan.converged,
-    })
+/// An `mdp` result. Cells name states, as in every result; this stage is also the
+/// table of the state ids (the numbering its transitions and other stages' per-state
+/// lists use).
+#[derive(Serialize)]
+struct MdpResult<'a, S: Serialize> {
+    width: usize,
+    height: usize,
+    n_states: usize,
+    destination: [usize; 2],
+    destination_state: u32,
+    actions: [&'static str; 4],
+    dynamics: &'a Dynamics,
+    hand_subgoals: Vec<[usize; 2]>,
+    /// Per state, in the order of their ids.
+    states: Vec<S>,
+}
+
+/// A plan as results give it: per-state lists in the order of the states, whose cells
+/// `cells` gives.
+#[derive(Serialize)]
+pub(crate) struct PlanJson<'a> {
+    cells: Vec<[usize; 2]>,
+    v: &'a [f64],
+    /// Q(s, a) for a = N, S, E, W.
+    q: &'a [[f64; 4]],
+    /// The expert's action (0 N, 1 S, 2 E, 3 W).
+    policy: Vec<usize>,
+    /// Every optimal action of each state (the ties).
+    optimal: Vec<Vec<usize>>,
+    sweeps: u32,
+    residual: f64,
+    relative_residual: f64,
+    converged: bool,
+}
+
+/// The plan of a world, as results give it.
+pub(crate) fn plan_json<'a>(mdp: &Mdp, plan: &'a Plan) -> PlanJson<'a> {
+    PlanJson {
+        cells: mdp.coords().iter().map(|c| [c.row, c.col]).collect(),
+        v: &plan.v,
+        q: &plan.q,
+        policy: plan.policy.iter().map(|a| a.idx()).collect(),
+        optimal: plan
+            .optimal
+            .iter()
+            .map(|s| s.iter().map(|a| a.idx()).collect())
+            .collect(),
+        sweeps: plan.sweeps,
+        residual: plan.residual,
+        relative_residual: plan.relative_residual,
+        converged: plan.converged,
+    }
 }
 
 request! {
@@ -221,30 +256,38 @@ pub(super) fn plan_stage(req: Map<String, Value>) -> Result<Value> {
         plan: params,
     } = PlanRequest::read(req, "plan")?;
     let plan = Planner::solve(&w.mdp, &params)?;
-    Ok(plan_json(&w.mdp, &plan))
+    to_value(&plan_json(&w.mdp, &plan))
 }
 
-/// Demonstrations as JSON: `{cells, states, actions, final_state, reached}` each;
-/// `cells` the path as [row, col] (every state visited, then the final one), the state
-/// ids beside it for requests that take the demonstrations back.
-pub(crate) fn demos_json(mdp: &Mdp, demos: &[Demonstration]) -> Value {
+/// A demonstration as results give it: `cells` the path as [row, col] (every state
+/// visited, then the final one), the state ids beside it for requests that take the
+/// demonstrations back.
+#[derive(Serialize)]
+pub(crate) struct DemoJson {
+    cells: Vec<[usize; 2]>,
+    states: Vec<u32>,
+    actions: Vec<usize>,
+    final_state: u32,
+    reached: bool,
+}
+
+/// Demonstrations as results give them.
+pub(crate) fn demos_json(mdp: &Mdp, demos: &[Demonstration]) -> Vec<DemoJson> {
     let cell = |s: StateId| super::cell(mdp, s);
-    Value::Array(
-        demos
-            .iter()
-            .map(|d| {
-                let mut path: Vec<[usize; 2]> = d.steps.iter().map(|s| cell(s.0)).collect();
-                path.push(cell(d.final_state));
-                serde_json::json!({
-                    "cells": path,
-                    "states": d.steps.iter().map(|s| s.0 .0).collect::<Vec<_>>(),
-                    "actions": d.steps.iter().map(|s| s.1.idx()).collect::<Vec<_>>(),
-                    "final_state": d.final_state.0,
-                    "reached": d.reached(mdp),
-                })
-            })
-            .collect(),
-    )
+    demos
+        .iter()
+        .map(|d| {
+            let mut cells: Vec<[usize; 2]> = d.steps.iter().map(|s| cell(s.0)).collect();
+            cells.push(cell(d.final_state));
+            DemoJson {
+                cells,
+                states: d.steps.iter().map(|s| s.0 .0).collect(),
+                actions: d.steps.iter().map(|s| s.1.idx()).collect(),
+                final_state: d.final_state.0,
+                reached: d.reached(mdp),
+            }
+        })
+        .collect()
 }
 
 /// Reads demonstrations given in a request (`[{states, actions, final_state}, …]`).
@@ -338,6 +381,15 @@ request! {
     }
 }
 
+/// A `demos` result.
+#[derive(Serialize)]
+struct DemosResult {
+    demonstrations: Vec<DemoJson>,
+    /// The cells from which the destination cannot be reached (no demonstration starts
+    /// there).
+    unreachable: Vec<[usize; 2]>,
+}
+
 /// The `demos` stage: expert demonstrations.
 pub(super) fn demos_stage(req: Map<String, Value>) -> Result<Value> {
     let DemosRequest {
@@ -348,8 +400,8 @@ pub(super) fn demos_stage(req: Map<String, Value>) -> Result<Value> {
     dp.validate()?;
     let plan = Planner::solve(&w.mdp, &params)?;
     let set = demos::generate(&w.mdp, &plan, &dp, w.seed)?;
-    Ok(serde_json::json!({
-        "demonstrations": demos_json(&w.mdp, &set.demos),
-        "unreachable": super::cells(&w.mdp, &set.unreachable),
-    }))
+    to_value(&DemosResult {
+        demonstrations: demos_json(&w.mdp, &set.demos),
+        unreachable: super::cells(&w.mdp, &set.unreachable),
+    })
 }
