@@ -4,14 +4,15 @@
 //!
 //! Deterministic (no timings), so native and wasm give the same bytes.
 
-use serde_json::{json, Map, Value};
+use serde::Serialize;
+use serde_json::{Map, Value};
 
 use super::request::{key, raw, request, take, take_opt, Group, Request};
 use super::schema::{
     DEMOS, DISCOVER_DD, DISCOVER_DEMONSTRATIONS, DISCOVER_INITIATION, DISCOVER_K, METHOD_KEY,
     OPTION_REWARD_KEY, PLAN, QUALITY,
 };
-use super::world::{demos_json, parse_demos};
+use super::world::{demos_json, parse_demos, DemoJson};
 use super::{cell, cells, World};
 use crate::demos::{self, DemoParams, Demonstration};
 use crate::discover::diverse_density::DdParams;
@@ -51,38 +52,78 @@ pub const METHODS: &[(&str, &str)] = &[
     ),
 ];
 
-/// A number, or null where it is not finite (ln DD = −∞).
-fn num(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
+/// A `discover` result (see `docs/options.md`, "Other ways to find options"): the
+/// method's subgoals and scores (or eigenvectors, or covering's origins), its options,
+/// and their quality when asked.
+#[derive(Default, Serialize)]
+struct DiscoverResult {
+    method: String,
+    subgoals: Vec<[usize; 2]>,
+    /// Per state: its row, its column and its score (null where not finite: ln DD = −∞).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scores: Option<Vec<(usize, usize, Option<f64>)>>,
+    /// The demonstrations read (visits, diverse density).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    demonstrations: Option<Vec<DemoJson>>,
+    /// Covering: per subgoal, the cell the paper's point option starts from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    origins: Option<Vec<[usize; 2]>>,
+    /// Covering: per round, the algebraic connectivity λ₂ before its edge was added.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lambda2: Option<Vec<f64>>,
+    /// Eigenoptions: the eigenvalues used.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    eigenvalues: Option<Vec<f64>>,
+    /// Eigenoptions: per eigenvector, [row, col, value] where it is defined.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    eigenvectors: Option<Vec<Vec<(usize, usize, f64)>>>,
+    options: Vec<OptionJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    quality: Option<QualityOf>,
+}
+
+/// One option as `discover` gives it.
+#[derive(Serialize)]
+struct OptionJson {
+    /// Null for an option that climbs a vector rather than heading for a cell.
+    subgoal: Option<[usize; 2]>,
+    /// The cells where it can start.
+    initiation: Vec<[usize; 2]>,
+    /// Per cell of the initiation set: row, column and action (0 N, 1 S, 2 E, 3 W).
+    policy: Vec<(usize, usize, u8)>,
+    /// The cells where it terminates.
+    termination: Vec<[usize; 2]>,
+}
+
+fn option_json(mdp: &Mdp, o: &OptionDef) -> OptionJson {
+    let n = mdp.n_states() as u32;
+    let starts: Vec<StateId> = (0..n).map(StateId).filter(|&s| o.can_start(s)).collect();
+    OptionJson {
+        subgoal: o.subgoal.map(|g| cell(mdp, g)),
+        initiation: starts.iter().map(|&s| cell(mdp, s)).collect(),
+        policy: starts
+            .iter()
+            .map(|&s| {
+                let [r, c] = cell(mdp, s);
+                (r, c, o.policy[s.idx()])
+            })
+            .collect(),
+        termination: (0..n)
+            .map(StateId)
+            .filter(|&s| o.terminates(s))
+            .map(|s| cell(mdp, s))
+            .collect(),
     }
 }
 
-fn option_json(mdp: &Mdp, o: &OptionDef) -> Value {
-    let n = mdp.n_states() as u32;
-    let starts: Vec<StateId> = (0..n).map(StateId).filter(|&s| o.can_start(s)).collect();
-    json!({
-        "subgoal": o.subgoal.map(|g| cell(mdp, g)),
-        "initiation": starts.iter().map(|&s| cell(mdp, s)).collect::<Vec<_>>(),
-        "policy": starts.iter().map(|&s| {
-            let [r, c] = cell(mdp, s);
-            json!([r, c, o.policy[s.idx()]])
-        }).collect::<Vec<_>>(),
-        "termination": (0..n).map(StateId).filter(|&s| o.terminates(s)).map(|s| cell(mdp, s)).collect::<Vec<_>>(),
-    })
-}
-
-fn scores_json(mdp: &Mdp, score: &[f64]) -> Value {
-    Value::Array(
-        (0..mdp.n_states() as u32)
-            .map(|s| {
-                let [r, c] = cell(mdp, StateId(s));
-                json!([r, c, num(score[s as usize])])
-            })
-            .collect(),
-    )
+fn scores_json(mdp: &Mdp, score: &[f64]) -> Vec<(usize, usize, Option<f64>)> {
+    (0..mdp.n_states() as u32)
+        .map(|s| {
+            let [r, c] = cell(mdp, StateId(s));
+            let x = score[s as usize];
+            (r, c, x.is_finite().then_some(x))
+        })
+        .collect()
 }
 
 /// The demonstrations of a request: given, or generated from `plan` and `demos` with
@@ -151,21 +192,17 @@ pub(super) fn discover_stage(req: Map<String, Value>) -> Result<Value> {
     dd.validate()?;
     let k = k as usize;
     let mdp = &w.mdp;
-    let mut out = Map::new();
-    out.insert("method".into(), json!(method));
+    let mut out = DiscoverResult::default();
     // The subgoal methods' pick: its subgoals and scores into the result, its options.
-    let picked = |out: &mut Map<String, Value>, p: Picked| -> Result<Vec<OptionDef>> {
-        out.insert("subgoals".into(), json!(cells(mdp, &p.subgoals)));
-        out.insert("scores".into(), scores_json(mdp, &p.score));
+    let picked = |out: &mut DiscoverResult, p: Picked| -> Result<Vec<OptionDef>> {
+        out.subgoals = cells(mdp, &p.subgoals);
+        out.scores = Some(scores_json(mdp, &p.score));
         p.options(mdp, c, plan)
     };
     let opts = match method.as_str() {
         "visits" | "diverse-density" => {
             let demos = demonstrations(&w, given, &plan, demo_params)?;
-            out.insert(
-                "demonstrations".into(),
-                super::to_value(&demos_json(mdp, &demos))?,
-            );
+            out.demonstrations = Some(demos_json(mdp, &demos));
             let p = if method == "visits" {
                 visits::subgoals(mdp, &demos, k, initiation)?.require("visit frequency")?
             } else {
@@ -186,32 +223,26 @@ pub(super) fn discover_stage(req: Map<String, Value>) -> Result<Value> {
         }
         "covering" => {
             let cov = covering::covering(mdp, k)?;
-            out.insert("origins".into(), json!(cells(mdp, &cov.origins)));
-            out.insert("lambda2".into(), json!(cov.lambda2));
+            out.origins = Some(cells(mdp, &cov.origins));
+            out.lambda2 = Some(cov.lambda2);
             picked(&mut out, cov.picked)?
         }
         "eigenoptions" => {
             let eo = eigenoptions::eigenoptions(mdp, k)?;
-            out.insert("subgoals".into(), json!([]));
-            out.insert("eigenvalues".into(), json!(eo.values));
-            out.insert(
-                "eigenvectors".into(),
-                Value::Array(
-                    eo.vectors
-                        .iter()
-                        .map(|v| {
-                            Value::Array(
-                                (0..mdp.n_states() as u32)
-                                    .filter_map(|s| {
-                                        let [r, c] = cell(mdp, StateId(s));
-                                        v[s as usize].map(|x| json!([r, c, x]))
-                                    })
-                                    .collect(),
-                            )
-                        })
-                        .collect(),
-                ),
+            out.eigenvectors = Some(
+                eo.vectors
+                    .iter()
+                    .map(|v| {
+                        (0..mdp.n_states() as u32)
+                            .filter_map(|s| {
+                                let [r, c] = cell(mdp, StateId(s));
+                                v[s as usize].map(|x| (r, c, x))
+                            })
+                            .collect()
+                    })
+                    .collect(),
             );
+            out.eigenvalues = Some(eo.values);
             eo.options
         }
         other => {
@@ -221,26 +252,30 @@ pub(super) fn discover_stage(req: Map<String, Value>) -> Result<Value> {
             )))
         }
     };
-    out.insert(
-        "options".into(),
-        Value::Array(opts.iter().map(|o| option_json(mdp, o)).collect()),
-    );
+    out.method = method;
+    out.options = opts.iter().map(|o| option_json(mdp, o)).collect();
     if quality {
-        out.insert("quality".into(), quality_json(mdp, &opts, w.seed)?);
+        out.quality = Some(quality_of(mdp, &opts, w.seed)?);
     }
-    Ok(Value::Object(out))
+    super::to_value(&out)
 }
 
 /// The options' quality without learning ([`crate::quality`]): with the primitives
 /// (the set A+…) and without them.
-fn quality_json(mdp: &Mdp, opts: &[OptionDef], seed: u64) -> Result<Value> {
+fn quality_of(mdp: &Mdp, opts: &[OptionDef], seed: u64) -> Result<QualityOf> {
     let params = crate::quality::QualityParams::default();
-    let with = crate::quality::assess(mdp, true, opts, &params, seed)?;
-    let without = crate::quality::assess(mdp, false, opts, &params, seed)?;
-    let primitives = crate::quality::assess(mdp, true, &[], &params, seed)?;
-    let mut out = Map::new();
-    out.insert("with_primitives".into(), super::to_value(&with)?);
-    out.insert("alone".into(), super::to_value(&without)?);
-    out.insert("primitives_only".into(), super::to_value(&primitives)?);
-    Ok(Value::Object(out))
+    Ok(QualityOf {
+        with_primitives: crate::quality::assess(mdp, true, opts, &params, seed)?,
+        alone: crate::quality::assess(mdp, false, opts, &params, seed)?,
+        primitives_only: crate::quality::assess(mdp, true, &[], &params, seed)?,
+    })
+}
+
+/// The quality of a method's options: with the primitives, alone, and of the
+/// primitives alone (the baseline).
+#[derive(Serialize)]
+struct QualityOf {
+    with_primitives: crate::quality::Quality,
+    alone: crate::quality::Quality,
+    primitives_only: crate::quality::Quality,
 }
