@@ -2,10 +2,12 @@
 //! ([`crate::experiment::claims`]), for the page's paper view (and anyone with the six
 //! results).
 
-use serde_json::{json, Map, Value};
+use serde::Serialize;
+use serde_json::{Map, Value};
 
 use super::request::{key, raw, request, Request};
 use super::schema::OUTCOMES;
+use super::to_value;
 use crate::error::{Error, Result};
 use crate::experiment::claims::{judge, stable_at, Outcome, SetOutcome, SETUPS};
 use crate::experiment::runs_at;
@@ -120,20 +122,40 @@ pub(super) fn verdicts_stage(req: Map<String, Value>) -> Result<Value> {
         .enumerate()
         .map(|(k, o)| outcome(o, k))
         .collect::<Result<Vec<_>>>()?;
-    let claims: Vec<Value> = judge(&outcomes)
+    let claims = judge(&outcomes)
         .into_iter()
-        .map(|j| {
-            json!({
-                "number": j.number,
-                "figures": j.figures,
-                "claim": j.claim,
-                "rule": j.rule,
-                "verdict": j.verdict.map_or("not run", |v| v.as_str()),
-                "because": j.because,
-            })
+        .map(|j| ClaimJson {
+            number: j.number,
+            figures: j.figures,
+            claim: j.claim,
+            rule: j.rule,
+            verdict: j.verdict.map_or("not run", |v| v.as_str()),
+            because: j.because,
         })
         .collect();
-    Ok(json!({ "claims": claims }))
+    to_value(&VerdictsResult { claims })
+}
+
+/// A `paper-verdicts` result: the paper's claims, each with its verdict on the run.
+#[derive(Serialize)]
+struct VerdictsResult {
+    claims: Vec<ClaimJson>,
+}
+
+/// One claim of the paper judged ([`crate::experiment::claims`]).
+#[derive(Serialize)]
+struct ClaimJson {
+    number: u8,
+    /// The figures it is about.
+    figures: &'static [u8],
+    /// The claim, in the paper's words.
+    claim: &'static str,
+    /// The rule it is judged by.
+    rule: &'static str,
+    /// holds, partly, does not hold, or not run.
+    verdict: &'static str,
+    /// The numbers the verdict rests on.
+    because: String,
 }
 
 #[cfg(test)]

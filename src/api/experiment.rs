@@ -12,7 +12,8 @@
 //!   to [`learner_from`]), `threads` (0 = all cores; never changes results).
 //! - `experiment-slice`: `reps: [start, end)`; `experiment-merge`: `partials: […]`.
 
-use serde_json::{json, Map, Value};
+use serde::Serialize;
+use serde_json::{Map, Value};
 
 use super::files::{file_stem, output_dir, write_plots};
 use super::request::{key, raw, request, take, take_opt, Group, Request};
@@ -304,14 +305,14 @@ pub(super) fn experiment_stage(
     super::PROGRESS.expect(episodes_of(&p));
     let partial = run_parsed(&p, None, bank)?;
     let results = Results::from_partial(&p.exp, &partial, p.world.mdp.coords())?;
-    let mut v = results_value(&p, &results)?;
+    let mut out = ExperimentResult::of(&p, &results);
     if let Some(dir) = dir {
-        let files = write_plots(&dir, &stem, &results, &stem)?;
-        if let Value::Object(m) = &mut v {
-            m.insert("files".into(), json!(files));
-        }
+        out.files = Some(write_plots(&dir, &stem, &results, &stem)?);
     }
-    Ok((v, SummaryTable::of_experiment(&results, destination_of(&p))))
+    Ok((
+        to_value(&out)?,
+        SummaryTable::of_experiment(&results, destination_of(&p)),
+    ))
 }
 
 /// The `experiment-slice` stage: integer sums over `reps: [start, end)`.
@@ -323,11 +324,19 @@ pub(super) fn slice_stage(req: Map<String, Value>, bank: &mut KeptBank) -> Resul
     })?;
     let p = Run::of(*r.parsed)?;
     let partial = run_parsed(&p, Some(reps), bank)?;
-    let mut v = to_value(&partial)?;
-    if let Value::Object(m) = &mut v {
-        m.insert("fingerprint".into(), Value::String(fp));
-    }
-    Ok(v)
+    to_value(&SliceResult {
+        partial: &partial,
+        fingerprint: fp,
+    })
+}
+
+/// An `experiment-slice` result: the slice's integer sums and the fingerprint of its
+/// request, which `experiment-merge` checks.
+#[derive(Serialize)]
+struct SliceResult<'a> {
+    #[serde(flatten)]
+    partial: &'a Partial,
+    fingerprint: String,
 }
 
 /// The `experiment-merge` stage: the request plus `partials` → what `experiment` gives.
@@ -358,21 +367,42 @@ pub(super) fn merge_stage(req: Map<String, Value>) -> Result<Value> {
         part.check(&p.exp)?;
         total.merge(&part)?;
     }
-    results_value(
-        &p,
-        &Results::from_partial(&p.exp, &total, p.world.mdp.coords())?,
-    )
+    let results = Results::from_partial(&p.exp, &total, p.world.mdp.coords())?;
+    to_value(&ExperimentResult::of(&p, &results))
 }
 
 /// An experiment's results as the stages return them, with the destination's cell
 /// `[row, col]` (so the result says where its runs went, as `paper`'s do, and the
 /// summary table can count the runs whose L holds it).
-pub(super) fn results_value(p: &Run, results: &Results) -> Result<Value> {
-    let mut v = to_value(results)?;
-    if let Value::Object(m) = &mut v {
-        m.insert("destination".into(), json!(destination_of(p)));
+#[derive(Serialize)]
+pub(super) struct ExperimentResult<'a> {
+    #[serde(flatten)]
+    results: &'a Results,
+    destination: [u64; 2],
+    /// The files written to `out_dir` (command line).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) files: Option<Vec<String>>,
+    /// A sweep's result of some of the repetitions only: which, of how many.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(super) partial: Option<Covered>,
+}
+
+/// The repetitions a partial result covers.
+#[derive(Serialize)]
+pub(super) struct Covered {
+    pub(super) reps: Vec<[u32; 2]>,
+    pub(super) of: u32,
+}
+
+impl<'a> ExperimentResult<'a> {
+    pub(super) fn of(p: &Run, results: &'a Results) -> Self {
+        ExperimentResult {
+            results,
+            destination: destination_of(p),
+            files: None,
+            partial: None,
+        }
     }
-    Ok(v)
 }
 
 pub(super) fn destination_of(p: &Run) -> [u64; 2] {

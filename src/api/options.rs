@@ -160,12 +160,22 @@ pub(super) fn dbscan_stage(req: Map<String, Value>) -> Result<Value> {
             b.len().cmp(&a.len()).then(a[0].cmp(&b[0]))
         });
     }
-    to_value(&serde_json::json!({
-        "labels": c.labels,
-        "clusters": c.clusters,
-        "core": c.core,
-        "ranked": ranked,
-    }))
+    to_value(&DbscanResult {
+        labels: &c.labels,
+        clusters: &c.clusters,
+        core: &c.core,
+        ranked,
+    })
+}
+
+/// A `dbscan` result: per point its cluster (−1 noise) and whether it is a core point;
+/// the clusters and the groups the selection ranks, as point indices.
+#[derive(Serialize)]
+struct DbscanResult<'a> {
+    labels: &'a [i32],
+    clusters: &'a [Vec<usize>],
+    core: &'a [bool],
+    ranked: Vec<Vec<usize>>,
 }
 
 /// A `learn-options` result (see `docs/options.md`): the segmentation's, then the

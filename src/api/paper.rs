@@ -148,19 +148,36 @@ pub(super) fn paper_setups_stage(req: Map<String, Value>) -> Result<Value> {
     let r = SetupsRequest::read(req, "paper-setups")?;
     let (scale, reading) = parse_scale(r.scale.as_deref(), r.reading.as_deref())?;
     let change = check_change(r.change, reading, scale)?;
-    let list: Vec<Value> = paper_setups(reading)
+    let setups = paper_setups(reading)
         .iter()
-        .map(|s| {
-            json!({
-                "id": s.id,
-                "figure": s.figure,
-                "label": s.label,
-                "title": setup_title(s),
-                "request": Value::Object(setup_request(s, scale, &change)),
-            })
+        .map(|s| SetupJson {
+            id: s.id.clone(),
+            figure: s.figure,
+            label: s.label,
+            title: setup_title(s),
+            request: setup_request(s, scale, &change),
         })
         .collect();
-    Ok(json!({ "setups": list }))
+    super::to_value(&SetupsResult { setups })
+}
+
+/// A `paper-setups` result: the six requests of §4.2.
+#[derive(serde::Serialize)]
+struct SetupsResult {
+    setups: Vec<SetupJson>,
+}
+
+/// One setup of §4.2 and its `experiment` request.
+#[derive(serde::Serialize)]
+struct SetupJson {
+    /// pond-0 … wall-47.
+    id: String,
+    figure: u32,
+    /// The paper's label of the destination ([0], [45], [47]).
+    label: &'static str,
+    title: String,
+    /// The request, with the scale's repetitions and episodes and the change applied.
+    request: Map<String, Value>,
 }
 
 /// The `paper` stage (command line): all six experiments, CSV and SVG per experiment
@@ -216,14 +233,21 @@ pub(super) fn paper_stage(
                 row.line.markdown_cells(results.repetitions)
             );
         }
-        out.push(json!({
-            "id": s.id,
-            "title": title,
-            "destination": dest,
-            "repetitions": results.repetitions,
-            "files": files,
-            "sets": results.sets.iter().map(|x| json!({"name": x.name, "summary": x.summary})).collect::<Vec<_>>(),
-        }));
+        out.push(ExperimentOf {
+            sets: results
+                .sets
+                .iter()
+                .map(|x| SetOf {
+                    name: x.name.clone(),
+                    summary: x.summary.clone(),
+                })
+                .collect(),
+            id: s.id,
+            title,
+            destination: dest,
+            repetitions: results.repetitions,
+            files,
+        });
     }
     // The paper's claims, judged on this run by the rules of experiment::claims.
     let judged = crate::experiment::claims::judge(&outcomes);
@@ -232,19 +256,68 @@ pub(super) fn paper_stage(
     let md = dir.join("summary.md");
     std::fs::write(&md, &table)
         .map_err(|e| Error::InvalidRequest(format!("cannot write {}: {e}", md.display())))?;
-    let v = json!({
-        "scale": if scale == Scale::Full { "full" } else { "quick" },
-        "out_dir": out_dir,
-        "summary_file": md.display().to_string(),
-        "change": change,
-        "experiments": out,
-        "claims": judged.iter().map(|j| json!({
-            "number": j.number,
-            "verdict": j.verdict.map_or("not run", |v| v.as_str()),
-            "because": j.because,
-        })).collect::<Vec<_>>(),
-    });
+    let v = super::to_value(&PaperResult {
+        scale: if scale == Scale::Full {
+            "full"
+        } else {
+            "quick"
+        },
+        out_dir,
+        summary_file: md.display().to_string(),
+        change,
+        experiments: out,
+        claims: judged
+            .into_iter()
+            .map(|j| Verdict {
+                number: j.number,
+                verdict: j.verdict.map_or("not run", |v| v.as_str()),
+                because: j.because,
+            })
+            .collect(),
+    })?;
     Ok((v, summary))
+}
+
+/// A `paper` result: the six experiments' summaries, where their files are, and the
+/// paper's claims judged on the run.
+#[cfg(not(target_arch = "wasm32"))]
+#[derive(serde::Serialize)]
+struct PaperResult {
+    scale: &'static str,
+    out_dir: String,
+    summary_file: String,
+    change: Value,
+    experiments: Vec<ExperimentOf>,
+    claims: Vec<Verdict>,
+}
+
+/// One of the six experiments of a `paper` run.
+#[cfg(not(target_arch = "wasm32"))]
+#[derive(serde::Serialize)]
+struct ExperimentOf {
+    id: String,
+    title: String,
+    destination: [u64; 2],
+    repetitions: u32,
+    files: Vec<String>,
+    sets: Vec<SetOf>,
+}
+
+/// One set's summary in a `paper` result.
+#[cfg(not(target_arch = "wasm32"))]
+#[derive(serde::Serialize)]
+struct SetOf {
+    name: String,
+    summary: crate::experiment::Summary,
+}
+
+/// A claim's verdict in a `paper` result.
+#[cfg(not(target_arch = "wasm32"))]
+#[derive(serde::Serialize)]
+struct Verdict {
+    number: u8,
+    verdict: &'static str,
+    because: String,
 }
 
 #[cfg(target_arch = "wasm32")]

@@ -22,7 +22,9 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use serde_json::{json, Map, Value};
 
-use super::experiment::{destination_of, fingerprint, results_value, take_experiment, Run};
+use super::experiment::{
+    destination_of, fingerprint, take_experiment, Covered, ExperimentResult, Run,
+};
 use super::files::write_plots;
 use super::finish;
 use super::paper::merge_patch;
@@ -829,15 +831,14 @@ fn write_point(
         };
         Results::from_partial(&e, &t, parsed.world.mdp.coords())?
     };
-    let mut v = results_value(parsed, &results)?;
+    let mut out = ExperimentResult::of(parsed, &results);
     if !complete {
-        if let Value::Object(m) = &mut v {
-            m.insert(
-                "partial".into(),
-                json!({"reps": total.reps, "of": p.repetitions}),
-            );
-        }
+        out.partial = Some(Covered {
+            reps: total.reps.clone(),
+            of: p.repetitions,
+        });
     }
+    let v = super::to_value(&out)?;
     let name = format!("{}.json", p.stem);
     let path = dir.join(&name);
     let text = serde_json::to_string(&v).map_err(|e| invalid(e.to_string()))?;
