@@ -16,7 +16,7 @@
 // `LinkError` whose message says what was wrong; it never returns a half-valid state.
 // Pure module: no DOM, so node:test can run it (tests/js/codec.test.mjs).
 
-import { VERSION, LIMITS, PARAMS, BY_KEY, WORLD_FIELDS, defaultParams, checkParam } from './schema.js';
+import { VERSION, LIMITS, PARAMS, BY_KEY, WORLD_FIELDS, MOVES, defaultParams, checkParam } from './schema.js';
 
 export class LinkError extends Error {
   constructor(message) {
@@ -133,7 +133,6 @@ export function unpackCells(bytes, n) {
   return cells;
 }
 
-const MOVES = [[-1, 0], [1, 0], [0, 1], [0, -1]]; // N S E W, the core's action order
 
 function formatParam(p, v) {
   switch (p.type) {
@@ -327,4 +326,3 @@ export function demoCells(demo) {
   return out;
 }
 
-export { MOVES };

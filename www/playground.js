@@ -5,8 +5,8 @@
 import { loadCore } from './core.js';
 import { run as coreRun } from './pkg/options_playground.js';
 import * as requests from './requests.js';
-import { PARAMS, BY_NAME, LIMITS, SET_NAMES, SET_HELP, defaultParams, checkParam, pageWords, applyCoreSchema } from './schema.js';
-import { encodeState, decodeState, LinkError, MOVES } from './codec.js';
+import { PARAMS, BY_NAME, LIMITS, SET_NAMES, SET_HELP, MOVES, defaultParams, checkParam, pageWords, applyCoreSchema } from './schema.js';
+import { encodeState, decodeState, LinkError } from './codec.js';
 import { demosRequest, optionsRequest, experimentRequest, trainRequest, asciiRows, SHOWN_SETS, paperChange, setReasons } from './requests.js';
 import { Store, fnv } from './store.js';
 import { drawGrid, cellAt, layout, colourAt, PALETTE, legendItems } from './gridview.js';
@@ -1543,7 +1543,8 @@ if ('serviceWorker' in navigator && location.protocol.startsWith('http')) {
 // The article's "try this" links: page states, encoded like any shared link.
 const TRIES = {
   paper: () => defaultState(),
-  hallway: () => ({ ...defaultState(), destination: [3, 6] }), // a free hallway cell: the paper's [45]
+  // A free hallway cell, the paper's [45] (its setup's destination, as the core reads it).
+  hallway: () => ({ ...defaultState(), destination: PAPER_SETUPS.find((s) => s.label === '45').destination }),
   big: () => ({ ...presetState('four-rooms-pond', 32, 32), params: { ...defaultParams(), episodes: 300 } }),
   hand: () => { const s = defaultState(); Object.assign(s.params, { demo_use: 'both', sets: ['A', 'L', 'A+L', 'L shown'] }); return s; },
   strict: () => { const s = defaultState(); s.params.consistency = 'strict'; return s; },

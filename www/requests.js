@@ -2,7 +2,7 @@
 // Every request names its world by an explicit ASCII `map` and explicit `subgoals`, so
 // a link reproduces the same numbers whatever the presets become.
 
-import { MOVES } from './codec.js'; // the moves N, S, E, W as (row, col) steps: one table
+import { MOVES } from './schema.js'; // the moves N, S, E, W as (Δrow, Δcol): the core's
 
 const CH = ['.', '#', '~'];
 

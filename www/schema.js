@@ -16,6 +16,12 @@
 
 export const VERSION = 1;
 
+/**
+ * The moves N, S, E, W as (Δrow, Δcol), in the order the core numbers actions: filled
+ * from the core's schema (`actions`) by applyCoreSchema, so the page holds no copy.
+ */
+export const MOVES = [];
+
 /** Limits the codec enforces before it allocates anything. */
 export const LIMITS = Object.freeze({
   minSide: 2,
@@ -223,6 +229,11 @@ export function pageWords(message) {
 export function applyCoreSchema(schema) {
   const described = [];
   if (applied) return PARAMS.filter((p) => p.path).map((p) => p.name);
+  const moves = schema?.actions?.map((a) => a.move);
+  if (moves?.length !== 4 || !moves.every((m) => m?.length === 2 && m.every(Number.isInteger))) {
+    throw new Error("the core's schema does not list the four actions' moves");
+  }
+  MOVES.splice(0, MOVES.length, ...moves);
   // The stage the page's Train sends: it reads every key the page has a control for.
   const stage = schema?.stages?.['experiment-slice'];
   if (!stage) throw new Error("the core's schema does not describe the experiment-slice stage");

@@ -564,8 +564,17 @@ pub(super) fn schema_stage(req: Map<String, Value>) -> Result<Value> {
         let fields = stage_fields(s).unwrap_or_default();
         stages.insert(s.to_string(), described(stage_help(s), fields));
     }
+    // The actions, in the order requests number them, with their moves.
+    let actions: Vec<Value> = crate::mdp::Action::ALL
+        .iter()
+        .map(|a| {
+            let (dr, dc) = a.delta();
+            json!({"name": a.letter().to_string(), "move": [dr, dc]})
+        })
+        .collect();
     Ok(obj(vec![
         ("version", Value::from(VERSION)),
+        ("actions", Value::Array(actions)),
         ("stage_order", json!(super::STAGES)),
         ("types", Value::Object(types)),
         ("stages", Value::Object(stages)),

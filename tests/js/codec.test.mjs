@@ -193,3 +193,8 @@ test('the shown option sets and the paper switch survive a link, spaces escaped 
     assert.equal(back.params.paper_switches, true);
   }
 });
+
+test('the moves come from the core: N, S, E, W as (Δrow, Δcol)', async () => {
+  const { MOVES } = await import('../../www/schema.js');
+  assert.deepEqual(MOVES, [[-1, 0], [1, 0], [0, 1], [0, -1]]);
+});
