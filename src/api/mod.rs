@@ -9,9 +9,11 @@
 //! `dynamics` ({p_intended, gamma, rewards: {free, pond, destination}}), `subgoals`
 //! ([[row, col], …], the hand-made subgoals H; the four-rooms presets default to their
 //! hallways) and `seed` (an integer in 0..=2^53−1, default 0). The remaining keys are
-//! the stage's own; unknown keys are errors. The `schema` stage describes every stage's
-//! keys (types, ranges, defaults, help; [`schema`]), and a unit test checks that each
-//! stage reads exactly the keys described.
+//! the stage's own; unknown keys are errors. Each stage's request is a typed struct
+//! declared once with [`request::request!`], which gives its reader and its keys'
+//! description; the `schema` stage returns every stage's (types, ranges, defaults,
+//! help; [`schema`]), and a unit test checks that each stage reads exactly the keys
+//! described. Each stage's result is a `Serialize` struct beside the stage.
 
 mod claims;
 #[cfg(feature = "discover")]
