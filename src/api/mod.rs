@@ -10,7 +10,7 @@
 //! ([[row, col], …], the hand-made subgoals H; the four-rooms presets default to their
 //! hallways) and `seed` (an integer in 0..=2^53−1, default 0). The remaining keys are
 //! the stage's own; unknown keys are errors. Each stage's request is a typed struct
-//! declared once with [`request::request!`], which gives its reader and its keys'
+//! declared once with `request!` (`src/api/request.rs`), which gives its reader and its keys'
 //! description; the `schema` stage returns every stage's (types, ranges, defaults,
 //! help; [`schema`]), and a unit test checks that each stage reads exactly the keys
 //! described. Each stage's result is a `Serialize` struct beside the stage.

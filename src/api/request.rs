@@ -1,4 +1,4 @@
-//! Typed requests. Each stage's request is a struct declared once, with [`request!`]:
+//! Typed requests. Each stage's request is a struct declared once, with `request!`:
 //! every field beside the schema [`Key`] it is read from and the reader that parses
 //! it. From that one declaration come
 //! - the struct the stage works on,
