@@ -72,7 +72,7 @@ impl Tables {
 }
 
 /// A field read from one key by `read` (one of [`take`], [`take_opt`], [`raw`],
-/// [`super::take_seed`]).
+/// `take_seed`).
 pub struct Read<T> {
     key: &'static Key,
     read: fn(&mut Map<String, Value>, &str) -> Result<T>,
