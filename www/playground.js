@@ -38,6 +38,10 @@ function say(text, kind = 'info') {
   if (kind !== 'error') sayTimer = setTimeout(() => { $('message').hidden = true; }, 12000);
 }
 $('message-close').onclick = () => { $('message').hidden = true; };
+/** Takes a hint about the world away (when the world is replaced); errors stay. */
+function unsay() {
+  if (!$('message').classList.contains('error')) $('message').hidden = true;
+}
 function fatal(text) {
   $('fatal-text').textContent = text;
   $('fatal').hidden = false;
@@ -753,6 +757,7 @@ function loadWorld(next, { keepParams = true } = {}) {
 }
 $('preset').addEventListener('change', () => {
   const v = $('preset').value;
+  unsay(); // a hint about the world before ("Loaded the paper's setup: …") is not this one's
   try {
     if (v.startsWith('paper:')) {
       const [, flavour, label] = v.split(':');

@@ -126,6 +126,11 @@ await h.step('every preset trains by default (sets that cannot run are left out,
   const out = [];
   for (const v of presets) {
     await p.selectOption('#preset', v);
+    // The hint of the preset before ("Loaded the paper's setup: …") is not about this one.
+    const hint = await p.$eval('#message', (e) => (e.hidden ? '' : e.textContent));
+    const [, flavour, label] = v.split(':');
+    check(v.startsWith('paper:') ? hint.includes(`${flavour} flavour, destination [${label}]`) : !/paper's setup/.test(hint),
+      `${v}: the message says ${JSON.stringify(hint)}`);
     await pipelineDone(p);
     const t = await train(p);
     check(/done in/.test(t.note), `${v}: ${t.note}`);
