@@ -24,7 +24,8 @@ request! {
 }
 
 request! {
-    /// A `paper` request.
+    /// A `paper` request (the stage runs on the command line only).
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     pub(super) struct PaperRequest {
         scale: Option<String> = key(&SCALE, take_opt),
         reading: Option<String> = key(&READING, take_opt),
