@@ -47,7 +47,9 @@ function fatal(text) {
   $('fatal').hidden = false;
 }
 $('fatal-reload').onclick = () => location.reload();
-window.addEventListener('error', (e) => fatal(`Unexpected error: ${e.message}`));
+// (An error the page has already explained, rethrown to stop the page's module, keeps
+// its explanation.)
+window.addEventListener('error', (e) => { if (!e.error?.explained) fatal(`Unexpected error: ${e.message}`); });
 window.addEventListener('unhandledrejection', (e) => {
   if (e.reason instanceof CancelledError) { e.preventDefault(); return; }
   fatal(`Unexpected error: ${e.reason?.message ?? e.reason}`);
@@ -58,6 +60,7 @@ try {
   core = await loadCore();
 } catch (e) {
   fatal(`The simulation core (WebAssembly) could not be loaded: ${e.message ?? e}. Is this page served over http(s)? Try reloading.`);
+  if (e instanceof Error) e.explained = true;
   throw e;
 }
 $('version').textContent = `Core ${core.version}.`;
@@ -76,6 +79,7 @@ try {
   applyCoreSchema(JSON.parse(coreRun('schema', '{}')));
 } catch (e) {
   fatal(`The simulation core does not describe its requests as this page expects (${e.message}): the page and its core are from different builds. Reload the page.`);
+  if (e instanceof Error) e.explained = true;
   throw e;
 }
 
