@@ -141,12 +141,9 @@ fn strip_defaults(v: &Value, default: &Value) -> Option<Value> {
 }
 
 request! {
-    /// The keys of an experiment besides the world's.
-    pub(super) struct ExperimentKeys {
-        sets: Option<Vec<Value>> = key(&SETS_KEY, take_opt),
+    /// The keys `train` and the experiments share: how every repetition learns.
+    pub(super) struct LearningKeys {
         agent: AgentParams = key(&AGENT, take),
-        repetitions: Option<u32> = key(&REPETITIONS_KEY, take_opt),
-        window: Option<u32> = key(&WINDOW_KEY, take_opt),
         demos: DemoParams = key(&DEMOS, take),
         plan: PlanParams = key(&PLAN, take),
         option_reward: Option<f64> = key(&OPTION_REWARD_KEY, take_opt),
@@ -154,6 +151,45 @@ request! {
         #[cfg(feature = "discover")]
         discover: crate::discover::DiscoverParams = key(&DISCOVER_KEY, take),
         options: Value = key(&OPTIONS, raw),
+    }
+}
+
+impl LearningKeys {
+    /// The experiment of these keys over `sets`, with `repetitions` and a smoothing
+    /// `window` (absent: the defaults), seeded by `seed`.
+    pub(super) fn experiment(
+        &self,
+        sets: Vec<SetSpec>,
+        repetitions: Option<u32>,
+        window: Option<u32>,
+        seed: u64,
+    ) -> Experiment {
+        let d = Experiment::default();
+        Experiment {
+            sets,
+            agent: self.agent,
+            repetitions: repetitions.unwrap_or(d.repetitions),
+            window: window.unwrap_or(d.window),
+            demos: self.demos,
+            plan: self.plan,
+            option_reward: self.option_reward.unwrap_or(d.option_reward),
+            random_subgoals: self.random_subgoals.unwrap_or(d.random_subgoals),
+            #[cfg(feature = "discover")]
+            discover: self.discover,
+            #[cfg(not(feature = "discover"))]
+            discover: d.discover,
+            seed,
+        }
+    }
+}
+
+request! {
+    /// The keys of an experiment besides the world's.
+    pub(super) struct ExperimentKeys {
+        sets: Option<Vec<Value>> = key(&SETS_KEY, take_opt),
+        repetitions: Option<u32> = key(&REPETITIONS_KEY, take_opt),
+        window: Option<u32> = key(&WINDOW_KEY, take_opt),
+        learning: Box<LearningKeys> = Group,
         threads: u32 = key(&THREADS_KEY, take),
     }
 }
@@ -207,22 +243,8 @@ impl Parsed {
                 .map(|n| SetSpec::named(n))
                 .collect::<Result<_>>()?,
         };
-        let d = Experiment::default();
-        Ok(Experiment {
-            sets,
-            agent: k.agent,
-            repetitions: k.repetitions.unwrap_or(d.repetitions),
-            window: k.window.unwrap_or(d.window),
-            demos: k.demos,
-            plan: k.plan,
-            option_reward: k.option_reward.unwrap_or(d.option_reward),
-            random_subgoals: k.random_subgoals.unwrap_or(d.random_subgoals),
-            #[cfg(feature = "discover")]
-            discover: k.discover,
-            #[cfg(not(feature = "discover"))]
-            discover: Default::default(),
-            seed: self.world.seed,
-        })
+        Ok(k.learning
+            .experiment(sets, k.repetitions, k.window, self.world.seed))
     }
 }
 
@@ -240,7 +262,7 @@ impl Run {
         let threads = super::schema::THREADS.check("threads", p.experiment.threads)? as usize;
         Ok(Run {
             exp,
-            options: p.experiment.options,
+            options: p.experiment.learning.options,
             world: *p.world,
             threads,
         })

@@ -8,19 +8,15 @@
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use super::experiment::{learner_from, parse_set};
-use super::request::{key, raw, request, take, take_opt, Group, Request};
-#[cfg(feature = "discover")]
-use super::schema::DISCOVER_KEY;
-use super::schema::{AGENT, DEMOS, OPTIONS, OPTION_REWARD_KEY, PLAN, RANDOM_SUBGOALS_KEY, SET_KEY};
+use super::experiment::{learner_from, parse_set, LearningKeys};
+use super::request::{key, raw, request, Group, Request};
+use super::schema::SET_KEY;
 use super::{to_value, World};
-use crate::agents::{Agent, AgentParams};
-use crate::demos::DemoParams;
+use crate::agents::Agent;
 use crate::error::{Error, Result};
-use crate::experiment::{agent_seed, Experiment, Runner};
+use crate::experiment::{agent_seed, Runner};
 use crate::mdp::StateId;
 use crate::options::KeptBank;
-use crate::plan::PlanParams;
 use crate::rng::{derive_seed, Rng};
 
 request! {
@@ -28,14 +24,7 @@ request! {
     pub(super) struct TrainRequest {
         world: Box<World> = Group,
         set: Value = key(&SET_KEY, raw),
-        agent: AgentParams = key(&AGENT, take),
-        demos: DemoParams = key(&DEMOS, take),
-        plan: PlanParams = key(&PLAN, take),
-        option_reward: Option<f64> = key(&OPTION_REWARD_KEY, take_opt),
-        random_subgoals: Option<u32> = key(&RANDOM_SUBGOALS_KEY, take_opt),
-        #[cfg(feature = "discover")]
-        discover: crate::discover::DiscoverParams = key(&DISCOVER_KEY, take),
-        options: Value = key(&OPTIONS, raw),
+        learning: Box<LearningKeys> = Group,
     }
 }
 
@@ -50,25 +39,12 @@ pub(super) fn train_stage(req: Map<String, Value>, bank: &mut KeptBank) -> Resul
         ));
     }
     let set = parse_set(r.set, &world, "set")?;
-    let agent_params = r.agent;
-    let d = Experiment::default();
-    let exp = Experiment {
-        sets: vec![set.clone()],
-        agent: agent_params,
-        repetitions: 1,
-        window: 1,
-        demos: r.demos,
-        plan: r.plan,
-        option_reward: r.option_reward.unwrap_or(d.option_reward),
-        random_subgoals: r.random_subgoals.unwrap_or(d.random_subgoals),
-        #[cfg(feature = "discover")]
-        discover: r.discover,
-        #[cfg(not(feature = "discover"))]
-        discover: Default::default(),
-        seed: world.seed,
-    };
-    let options = r.options;
-    let learner = learner_from(&options)?;
+    let exp = r
+        .learning
+        .experiment(vec![set.clone()], Some(1), Some(1), world.seed);
+    let agent_params = exp.agent;
+    let options = &r.learning.options;
+    let learner = learner_from(options)?;
     let mdp = &world.mdp;
     let runner = Runner::new(mdp, &world.hand_subgoals, &exp, Some(&*learner))?;
     let goals = runner.rep_subgoals(0, bank)?;
