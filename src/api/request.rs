@@ -15,7 +15,7 @@
 //! `deny_unknown_fields` does not combine with `flatten`, and the world's keys are
 //! shared by eleven stages; serde's messages on a `Value` name no key; and deriving
 //! the world's and `train`'s requests alone added 2.7 KB of gzipped wasm to the page's
-//! module, whose budget has 3.9 KB left.
+//! module, more than every stage's request declared here costs (1.9 KB).
 
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
