@@ -335,17 +335,14 @@ impl LearnRequest {
                 let random_opts = options_json(w, bank, &random)?;
                 Ok((l, learned_opts, hand_opts, random_opts))
             })?;
-        // Candidate indices (as `labels` and `core` are per candidate).
-        let index = |g: &Vec<StateId>| -> Vec<usize> {
-            g.iter()
-                .map(|s| {
-                    l.candidates
-                        .iter()
-                        .position(|c| c == s)
-                        .unwrap_or(usize::MAX)
-                })
-                .collect()
-        };
+        // Candidate indices (as `labels` and `core` are per candidate): every member of
+        // a cluster is a candidate, so each state's index is looked up in one table.
+        let mut position = vec![usize::MAX; w.mdp.n_states()];
+        for (i, c) in l.candidates.iter().enumerate() {
+            position[c.idx()] = i;
+        }
+        let index =
+            |g: &Vec<StateId>| -> Vec<usize> { g.iter().map(|s| position[s.idx()]).collect() };
         to_value(&LearnResult {
             segmentation: SegmentResult::of(&w.mdp, &l),
             demonstrations: demos_json(&w.mdp, demos),

@@ -17,7 +17,6 @@
 //! the world's and `train`'s requests alone added 2.7 KB of gzipped wasm to the page's
 //! module, more than every stage's request declared here costs (1.9 KB).
 
-use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
 use super::finish;
@@ -71,7 +70,7 @@ impl Tables {
     }
 }
 
-/// A field read from one key by `read` (one of [`take`], [`take_opt`], [`raw`],
+/// A field read from one key by `read` (one of `take`, `take_opt`, [`raw`],
 /// `take_seed`).
 pub struct Read<T> {
     key: &'static Key,
@@ -111,15 +110,9 @@ impl<T: Request> Field<Box<T>> for Group {
     }
 }
 
-/// Removes `key` and parses it as `T` (absent or null gives `T::default()`).
-pub fn take<T: DeserializeOwned + Default>(req: &mut Map<String, Value>, key: &str) -> Result<T> {
-    super::take(req, key)
-}
-
-/// Removes `key` and parses it as `T` if present (absent or null gives `None`).
-pub fn take_opt<T: DeserializeOwned>(req: &mut Map<String, Value>, key: &str) -> Result<Option<T>> {
-    super::take_opt(req, key)
-}
+/// The readers of one typed key: `take` (absent or null gives `T::default()`) and
+/// `take_opt` (absent or null gives `None`).
+pub(crate) use super::{take, take_opt};
 
 /// Removes `key` as it is (absent gives null), for a value the stage parses itself
 /// because its meaning depends on other keys (a set's cells need the world, given
