@@ -47,7 +47,7 @@ try {
   check(reload.requests.every((q) => q.status === 304), `reload: every request is a 304 (${reload.requests.filter((q) => q.status !== 304).map((q) => `${q.status} ${q.path}`).join(', ') || 'yes'})`);
   check(first.wire <= TARGETS.firstKB * 1024, `first visit ${(first.wire / 1024).toFixed(1)} KB on the wire ≤ ${TARGETS.firstKB} KB`);
   check(reload.wire <= TARGETS.reloadKB * 1024, `reload ${(reload.wire / 1024).toFixed(1)} KB on the wire ≤ ${TARGETS.reloadKB} KB`);
-  check(offline && offline.requests.length === 0, 'offline reload reaches data-ready from the service worker\'s cache, no request reaches the server');
+  check(offline && offline.requests.length === 0, `offline reload reaches data-ready from the service worker's cache, no request reaches the server${offline ? ` (requests: ${offline.requests.map((q) => `${q.status} ${q.path}`).join(', ').slice(0, 300)})` : ' (no visit)'}`);
   const sizes = gzipSizes(site);
   const total = Object.values(sizes).reduce((a, s) => a + s.gzip, 0);
   // The gzip budget is a target, reported here and in the README's benchmark table
