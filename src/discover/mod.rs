@@ -320,6 +320,12 @@ pub struct Picked {
     /// Options that are not subgoal options (behavioural cloning's), after the
     /// subgoals' options in the set; each may start wherever its policy acts.
     pub options: Vec<OptionDef>,
+    /// Per demonstration read, the step indices at which the method ends one piece of
+    /// it and starts the next (a segmentation's boundaries), for the boundary F1
+    /// against planted switch points (`planted::boundaries`). None: the method does
+    /// not segment, and its boundaries are the steps at which a demonstration stands
+    /// on one of its subgoals ([`subgoal_boundaries`]).
+    pub boundaries: Option<Vec<Vec<usize>>>,
 }
 
 impl Picked {
@@ -340,6 +346,7 @@ impl Picked {
             initiation,
             starts,
             options: Vec::new(),
+            boundaries: None,
         }
     }
 
@@ -389,6 +396,22 @@ impl Picked {
             })
             .collect()
     }
+}
+
+/// The boundaries of a method that does not segment: per demonstration, the steps at
+/// which it stands on one of `subgoals` (where a subgoal option would end), its first
+/// step excepted.
+pub fn subgoal_boundaries(demos: &[Demonstration], subgoals: &[StateId]) -> Vec<Vec<usize>> {
+    demos
+        .iter()
+        .map(|d| {
+            (d.states().enumerate())
+                .skip(1)
+                .filter(|(_, s)| subgoals.contains(s))
+                .map(|(i, _)| i)
+                .collect()
+        })
+        .collect()
 }
 
 /// Makes `o` undefined (it cannot start, and terminates) outside `init`.
