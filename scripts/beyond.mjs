@@ -2,15 +2,22 @@
 // "Beyond the paper": the six experiments of §4.2 with every option set, the paper's
 // (A, H, L and their unions with A) beside the option-discovery methods' (V visit
 // frequency, DD diverse density, B betweenness, E eigenoptions, C covering options,
-// alone and with A), run by the native command line; writes a markdown table per setup
-// with each set's mean steps per episode (all episodes, last 20) and the share of capped
-// episodes, and, for the sets fixed across repetitions, their quality without learning
-// (expected decisions between states with the primitives, from the `discover` stage).
+// alone and with A, and A∪BC behavioural cloning), run by the native command line under
+// three protocols (issue 29): the paper's same task, held-out goals (options built for
+// the training destination, agents trained and scored on drawn test destinations) and
+// the goal switch (Bacon et al. 2017: the destination moves mid-run). Writes a markdown
+// table per setup and protocol with each set's means, their intervals and the paired
+// tests' marks, and, for the sets fixed across repetitions, their quality without
+// learning (expected decisions between states with the primitives, from `discover`).
 //
 //   node scripts/beyond.mjs [--scale quick|full] [--out docs/beyond-the-paper.md]
 //                           [--bin target/release/options-playground] [--threads N]
+//                           [--protocols same-task,held-out,switch]
 //
-// quick: 20 runs × 300 episodes (seconds); full: the paper's 200 × 3000.
+// Same task: quick 20 runs × 300 episodes (seconds), full the paper's 200 × 3000.
+// Held-out: quick 20 × 300, full 200 × 1000, on 4 test destinations drawn with the seed.
+// Switch: quick 20 × 300 switching at 150, full 200 × 2000 switching at 1000 (Bacon et
+// al.'s), to one destination drawn with the seed.
 import { execFileSync } from 'node:child_process';
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
@@ -21,6 +28,21 @@ const out = arg('--out', null);
 const bin = arg('--bin', 'target/release/options-playground');
 const threads = Number(arg('--threads', String(cpus().length)));
 if (!['quick', 'full'].includes(scale)) { console.error('--scale is quick or full'); process.exit(2); }
+const PROTOCOLS = {
+  'same-task': { title: 'Same task (the paper\'s protocol)', extra: () => ({}) },
+  'held-out': {
+    title: 'Held-out goals',
+    extra: () => (scale === 'full' ? { repetitions: 200, agent: { episodes: 1000 } } : {}),
+    request: { protocol: 'held-out', test_goals: { draw: 4 } },
+  },
+  switch: {
+    title: 'Goal switch',
+    extra: () => (scale === 'full' ? { repetitions: 200, agent: { episodes: 2000 }, switch_episode: 1000 } : { switch_episode: 150 }),
+    request: { protocol: 'switch', switch_goal: { draw: 1 } },
+  },
+};
+const protocols = arg('--protocols', Object.keys(PROTOCOLS).join(',')).split(',');
+for (const p of protocols) if (!PROTOCOLS[p]) { console.error(`--protocols: unknown protocol ${p}: use ${Object.keys(PROTOCOLS).join(', ')}`); process.exit(2); }
 
 const run = (stage, request) => {
   try {
@@ -33,10 +55,9 @@ const run = (stage, request) => {
 export const METHODS = [
   ['V', 'visits'], ['DD', 'diverse-density'], ['B', 'betweenness'], ['E', 'eigenoptions'], ['C', 'covering'],
 ];
-const SETS = ['A', 'H', 'L', ...METHODS.map(([s]) => s), 'A+H', 'A+L', ...METHODS.map(([s]) => `A+${s}`)];
+const SETS = ['A', 'H', 'L', ...METHODS.map(([s]) => s), 'A+H', 'A+L', ...METHODS.map(([s]) => `A+${s}`), 'A+BC'];
 
 const { setups } = run('paper-setups', { scale });
-const lines = [];
 const fmt = (x, d = 1) => (Number.isFinite(x) ? x.toFixed(d) : '–');
 // A mean with its interval and the paired tests' marks (src/experiment/intervals.rs):
 // ↓ the best set, * differs from A, † differs from the best (Holm-corrected).
@@ -46,28 +67,14 @@ const t0 = Date.now();
 // The variant each graph method ran (the `discover` result names it: its parameters as
 // resolved, with the reading's name), the same in every setup: the defaults.
 const variants = {};
+const cell = ([r, c]) => `(${r},${c})`;
+const sections = Object.fromEntries(protocols.map((p) => [p, []]));
+const seconds = Object.fromEntries(protocols.map((p) => [p, 0]));
 for (const setup of setups) {
-  const request = { ...setup.request, sets: SETS, threads };
-  const t = Date.now();
-  // A set without the primitives whose method finds nothing in some run's
-  // demonstrations cannot run there (as L could not): it is left out, and said so.
-  const empty = [];
-  let result;
-  for (;;) {
-    try {
-      result = run('experiment', request);
-      break;
-    } catch (e) {
-      const m = /option set (\S+) is empty in a repetition/.exec(e.message);
-      if (!m) throw e;
-      empty.push(m[1]);
-      request.sets = request.sets.filter((x) => x !== m[1]);
-    }
-  }
-  const seconds = ((Date.now() - t) / 1000).toFixed(0);
   // Quality without learning of the world-fixed methods' options (B, E, C), and of A
   // (every discover result with quality carries the primitives alone too).
-  const world = { preset: request.preset, destination: request.destination, seed: request.seed };
+  const base = setup.request;
+  const world = { preset: base.preset, destination: base.destination, seed: base.seed };
   const quality = {};
   for (const [set, method] of METHODS.filter(([s]) => ['B', 'E', 'C'].includes(s))) {
     const found = run('discover', { ...world, method, quality: true });
@@ -76,22 +83,74 @@ for (const setup of setups) {
     quality[`A+${set}`] = q.with_primitives.decisions.value;
     quality.A = q.primitives_only.decisions.value;
   }
-  lines.push(`## ${setup.title}`, '', `${request.repetitions} runs × ${request.agent.episodes} episodes, seed ${request.seed} (${seconds} s).`, '',
-    '| set | mean steps, all episodes | last 20 | capped | expected decisions between states (with A, no learning) |', '|---|---:|---:|---:|---:|');
-  how ??= result.intervals;
-  for (const s of result.sets) {
-    const m = s.summary;
-    lines.push(`| ${s.name.replace('+', '∪')} | ${withInterval(m.intervals?.all)} | ${withInterval(m.intervals?.last)} | ${fmt(100 * m.capped_fraction, 2)} % | ${quality[s.name] !== undefined ? fmt(quality[s.name], 0) : ''} |`);
+  for (const protocol of protocols) {
+    const spec = PROTOCOLS[protocol];
+    const extra = spec.extra();
+    const request = { ...base, ...spec.request, ...extra, agent: { ...base.agent, ...extra.agent }, sets: SETS, threads };
+    const t = Date.now();
+    // A set without the primitives whose method finds nothing in some run's
+    // demonstrations cannot run there (as L could not): it is left out, and said so.
+    const empty = [];
+    let result;
+    for (;;) {
+      try {
+        result = run('experiment', request);
+        break;
+      } catch (e) {
+        const m = /option set (\S+) is empty in a repetition/.exec(e.message);
+        if (!m) throw e;
+        empty.push(m[1]);
+        request.sets = request.sets.filter((x) => x !== m[1]);
+      }
+    }
+    const took = (Date.now() - t) / 1000;
+    seconds[protocol] += took;
+    how ??= result.intervals;
+    const lines = sections[protocol];
+    const name = (n) => n.replace('+', '∪');
+    let what = `${request.repetitions} runs × ${request.agent.episodes} episodes, seed ${request.seed} (${took.toFixed(0)} s).`;
+    if (protocol === 'held-out') {
+      what += ` Options built for the training destination ${cell(base.destination)}; every set trained and scored on each of the test destinations ${result.goals.map((g) => cell(g.destination)).join(', ')} (drawn with the seed); pooled over ${result.runs} runs (repetitions × destinations).`;
+    }
+    if (protocol === 'switch') {
+      what += ` The destination moves from ${cell(base.destination)} after episode ${request.switch_episode}; the agent keeps its Q and its options.`;
+    }
+    lines.push(`### ${setup.title}`, '', what, '');
+    if (protocol === 'switch') {
+      lines.push('| set | mean steps, all episodes | before the switch | after the switch | last 20 | capped |', '|---|---:|---:|---:|---:|---:|');
+      for (const s of result.sets) {
+        const m = s.summary;
+        lines.push(`| ${name(s.name)} | ${withInterval(m.intervals?.all)} | ${fmt(m.before_switch)} | ${fmt(m.after_switch)} | ${withInterval(m.intervals?.last)} | ${fmt(100 * m.capped_fraction, 2)} % |`);
+      }
+    } else {
+      lines.push(`| set | mean steps, all episodes | last 20 | capped |${protocol === 'same-task' ? ' expected decisions between states (with A, no learning) |' : ''}`,
+        `|---|---:|---:|---:|${protocol === 'same-task' ? '---:|' : ''}`);
+      for (const s of result.sets) {
+        const m = s.summary;
+        const q = protocol === 'same-task' ? ` ${quality[s.name] !== undefined ? fmt(quality[s.name], 0) : ''} |` : '';
+        lines.push(`| ${name(s.name)} | ${withInterval(m.intervals?.all)} | ${withInterval(m.intervals?.last)} | ${fmt(100 * m.capped_fraction, 2)} % |${q}`);
+      }
+    }
+    for (const n of empty) lines.push(`| ${n} | (left out: its method found no subgoal in some run's demonstrations) | | |`);
+    lines.push('');
+    if (protocol === 'held-out') {
+      // Per test destination: the mean steps over all episodes, with its own marks.
+      lines.push(`Per test destination (mean steps, all episodes, ${request.repetitions} runs each):`, '',
+        `| set | ${result.goals.map((g) => cell(g.destination)).join(' | ')} |`, `|---|${result.goals.map(() => '---:|').join('')}`);
+      result.sets.forEach((s, i) => {
+        lines.push(`| ${name(s.name)} | ${result.goals.map((g) => withInterval(g.sets[i].summary.intervals?.all)).join(' | ')} |`);
+      });
+      lines.push('');
+    }
+    console.error(`${setup.id} ${protocol}: ${took.toFixed(0)} s`);
   }
-  for (const name of empty) lines.push(`| ${name} | (left out: its method found no subgoal in some run's demonstrations) | | | |`);
-  lines.push('');
-  console.error(`${setup.id}: ${seconds} s`);
 }
+const lines = protocols.flatMap((p) => [`## ${PROTOCOLS[p].title}`, '', ...sections[p]]);
 const head = [
   `# Beyond the paper: option sets found other ways (${scale} scale)`, '',
-  `Written by \`node scripts/beyond.mjs --scale ${scale}\` from one run of the native command line (${((Date.now() - t0) / 1000).toFixed(0)} s in all,`,
+  `Written by \`node scripts/beyond.mjs --scale ${scale}\` from one run of the native command line (${((Date.now() - t0) / 1000).toFixed(0)} s in all, ${protocols.map((p) => `${p} ${seconds[p].toFixed(0)} s`).join(', ')};`,
   `${threads} threads). Sets: the paper's A, H, L, A∪H, A∪L and the option-discovery methods of \`src/discover\` (V visit frequency, DD diverse density,`,
-  'B betweenness, E eigenoptions, C covering options; docs/options.md), alone and with the primitives. V and DD use each run\'s demonstrations',
+  'B betweenness, E eigenoptions, C covering options; docs/options.md), alone and with the primitives, and A∪BC (behavioural cloning as one option). V, DD and BC use each run\'s demonstrations',
   '(the same as L\'s); B, E and C are the same in every run. Lower is better. The last column is the options\' quality without any learning',
   '(`discover` with `quality`: the mean over pairs of states of the expected decisions of a uniformly random walk over the set, exact here).', '',
   `Variants (the defaults; docs/options.md and docs/decisions.md): ${Object.entries(variants).map(([set, v]) => {
@@ -101,8 +160,14 @@ const head = [
   `Each mean carries its ${how ? `${100 * how.level} % ${how.kind} interval over runs (${how.resamples} resamples)` : 'interval'}; runs share seeds across sets, so sets are`,
   `compared paired (${how ? how.test : 'paired tests'}${how ? `, exact up to ${how.exact_up_to} non-zero differences, else ${how.permutations} seeded flips` : ''}):`,
   '↓ marks the set with the fewest steps, * a set that differs significantly from A, † one that differs significantly from the best. A difference without a mark is not significant.', '',
+  'Protocols (docs/agents.md, docs/decisions.md rows 90–96): *same task*, the paper\'s: the agents are scored on the destination the demonstrations went to.',
+  '*Held-out goals*: L, V, DD and BC are built from demonstrations to the training destination, as under same task; every set is then trained and scored',
+  'on each test destination, which no demonstration went to. The pooled intervals and tests treat the repetitions × destinations runs as one sample',
+  '(row 92), so they are somewhat narrower than intervals over repetitions alone would be. *Goal switch* (Bacon et al. 2017): the destination moves',
+  'after the switch episode and the agent keeps its Q values and its options; before/after are plain means over the runs, the last 20 episodes (all after',
+  'the switch) carry the interval.', '',
 ];
 // The reading of the numbers is written by hand: kept from the file being replaced.
-const kept = out && existsSync(out) ? /\n(## What it shows\n[\s\S]*?)(?=\n## Fig|$)/.exec(readFileSync(out, 'utf8'))?.[1] : null;
+const kept = out && existsSync(out) ? /\n(## What it shows\n[\s\S]*?)(?=\n## (?:Fig|Same task)|$)/.exec(readFileSync(out, 'utf8'))?.[1] : null;
 const text = [...head, ...(kept ? [kept.trimEnd(), ''] : []), ...lines].join('\n');
 if (out) writeFileSync(out, text + '\n'); else process.stdout.write(text + '\n');

@@ -94,8 +94,9 @@ rm -f "$variants_out"
 step "the beyond-the-paper script still runs (scripts/beyond.mjs, quick scale)"
 beyond_out="$(mktemp)"
 node scripts/beyond.mjs --scale quick --out "$beyond_out"
-grep -q '^| A∪E | ' "$beyond_out" && [ "$(grep -c '^## Fig' "$beyond_out")" = 6 ] \
-  || { echo "scripts/beyond.mjs wrote no six tables with the method sets" >&2; exit 1; }
+grep -q '^| A∪E | ' "$beyond_out" && [ "$(grep -c '^### Fig' "$beyond_out")" = 18 ] \
+  && grep -q '^## Held-out goals' "$beyond_out" && grep -q '^## Goal switch' "$beyond_out" \
+  || { echo "scripts/beyond.mjs wrote no six tables per protocol with the method sets" >&2; exit 1; }
 rm -f "$beyond_out"
 
 if [ -d tests/js ]; then
