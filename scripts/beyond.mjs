@@ -113,7 +113,7 @@ for (const setup of setups) {
       what += ` Options built for the training destination ${cell(base.destination)}; every set trained and scored on each of the test destinations ${result.goals.map((g) => cell(g.destination)).join(', ')} (drawn with the seed); pooled over ${result.runs} runs (repetitions × destinations).`;
     }
     if (protocol === 'switch') {
-      what += ` The destination moves from ${cell(base.destination)} after episode ${request.switch_episode}; the agent keeps its Q and its options.`;
+      what += ` The destination moves from ${cell(base.destination)} to ${result.switch_goal ? cell(result.switch_goal) : '(not reported)'} (drawn with the seed) after episode ${request.switch_episode}; the agent keeps its Q and its options.`;
     }
     lines.push(`### ${setup.title}`, '', what, '');
     if (protocol === 'switch') {

@@ -348,9 +348,19 @@ fn after_a_switch_the_agent_learns_the_new_destination_from_its_old_q() {
         assert!((m["before_switch"].as_f64().unwrap() - mean(0..10)).abs() < 1e-9);
         assert!((m["after_switch"].as_f64().unwrap() - mean(10..25)).abs() < 1e-9);
     }
-    // The same request with the switch goal drawn: seeded.
+    assert_eq!(sw["switch_goal"], json!([11, 11]));
+    assert!(same.get("switch_goal").is_none());
+    // The same request with the switch goal drawn: seeded, and the result names the
+    // cell drawn.
     req["switch_goal"] = json!({"draw": 1});
     assert_eq!(run("experiment", &req), run("experiment", &req));
+    let drawn: Value = serde_json::from_str(&run("experiment", &req)).unwrap();
+    let g = &drawn["switch_goal"];
+    assert!(
+        g.as_array()
+            .is_some_and(|c| c.len() == 2 && c.iter().all(Value::is_u64)),
+        "{g}"
+    );
 }
 
 #[test]

@@ -11,8 +11,9 @@ use super::options::DEMONSTRATIONS;
 use super::request::{default_json, key, opt, raw, request, with, Flat, Group, Request};
 use super::world::{demos_json, parse_demos, DemoJson, DEMOS, PLAN};
 use super::{cell, cells, World};
-use crate::demos::{self, DemoParams, Demonstration};
-use crate::discover::{Build, DiscoverParams, Method, Picked, METHODS};
+use crate::demos::{self, DemoParams};
+use crate::discover::planted::{self, PlantedParams};
+use crate::discover::{subgoal_boundaries, Build, DiscoverParams, Method, Picked, METHODS};
 use crate::error::{Error, Result};
 use crate::experiment::spec::SetParams;
 use crate::experiment::work::{WorkCounter, DISCOVER_LOWER};
@@ -79,6 +80,10 @@ struct DiscoverResult {
     options: Vec<OptionJson>,
     #[serde(skip_serializing_if = "Option::is_none")]
     quality: Option<QualityOf>,
+    /// With `quality`, for a demonstration method on the waypoint expert's
+    /// demonstrations: how well its boundaries and subgoals match the planted ones.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    planted: Option<super::options::PlantedJson>,
 }
 
 /// One option as `discover` gives it.
@@ -126,13 +131,14 @@ fn scores_json(mdp: &Mdp, score: &[f64]) -> Vec<(usize, usize, Option<f64>)> {
 }
 
 /// The demonstrations of a request: given, or generated from `plan` and `demos` with
-/// the request seed (as `learn-options` does).
+/// the request seed (as `learn-options` does), with the waypoint expert's planted
+/// structure when there is one.
 fn demonstrations(
     w: &World,
     given: Option<Value>,
     plan: &PlanParams,
     demo_params: Option<DemoParams>,
-) -> Result<Vec<Demonstration>> {
+) -> Result<demos::DemoSet> {
     match given {
         Some(v) if !v.is_null() => {
             if demo_params.is_some() {
@@ -140,13 +146,18 @@ fn demonstrations(
                     "\"demos\" generates demonstrations; it cannot be combined with given \"demonstrations\"".into(),
                 ));
             }
-            parse_demos(&w.mdp, v)
+            Ok(demos::DemoSet {
+                demos: parse_demos(&w.mdp, v)?,
+                unreachable: Vec::new(),
+                planted: Vec::new(),
+                switches: Vec::new(),
+            })
         }
         _ => {
             let dp = demo_params.unwrap_or_default();
             dp.validate()?;
             let expert = Planner::solve(&w.mdp, plan)?;
-            Ok(demos::generate(&w.mdp, &expert, &dp, w.seed)?.demos)
+            demos::generate(&w.mdp, &expert, &dp, w.seed)
         }
     }
 }
@@ -165,7 +176,7 @@ const DISCOVER_DEMONSTRATIONS: Key = Key::new(
 const QUALITY: Key = Key::new(
     "quality",
     Shape::Bool,
-    "Also measure the options without learning (src/quality): expected decisions between states and cover time, with and without the primitives.",
+    "Also measure the options without learning: expected decisions and cover time (src/quality); on waypoint demonstrations, boundary F1 and waypoints recovered.",
 );
 
 request! {
@@ -180,6 +191,7 @@ request! {
         demos: Option<DemoParams> = opt(&DEMOS).or(default_json::<DemoParams>),
         set: SetParams = Flat::only(&["option_reward"]),
         quality: bool = key(&QUALITY),
+        planted: PlantedParams = Flat::ALL,
     }
 }
 
@@ -211,6 +223,7 @@ pub(super) fn discover_stage(req: Map<String, Value>, _: &mut KeptBank) -> Resul
     params.betweenness.validate()?;
     params.eigenoptions.validate()?;
     params.covering.validate()?;
+    r.planted.validate()?;
     let mdp = &w.mdp;
     let mut out = DiscoverResult::default();
     // Every method's work is counted, each part charged before it is done (and the
@@ -230,9 +243,27 @@ pub(super) fn discover_stage(req: Map<String, Value>, _: &mut KeptBank) -> Resul
     let opts = match Method::named(&method).map(|m| m.row()) {
         Some(row) => match row.build {
             Build::Demos(build) => {
-                let demos = demonstrations(&w, given, &plan, demo_params)?;
-                out.demonstrations = Some(demos_json(mdp, &demos));
-                let p = build(mdp, &demos, &params, w.seed, charge)?.require(row.noun)?;
+                let set = demonstrations(&w, given, &plan, demo_params)?;
+                let demos = &set.demos;
+                out.demonstrations = Some(demos_json(mdp, demos));
+                let p = build(mdp, demos, &params, w.seed, charge)?.require(row.noun)?;
+                if quality && !set.planted.is_empty() {
+                    let found = (p.boundaries.clone())
+                        .unwrap_or_else(|| subgoal_boundaries(demos, &p.subgoals));
+                    let lens: Vec<usize> = demos.iter().map(|d| d.steps.len()).collect();
+                    out.planted = Some(super::options::PlantedJson {
+                        waypoints: cells(mdp, &set.planted),
+                        report: planted::report(
+                            mdp,
+                            &lens,
+                            &found,
+                            &set.switches,
+                            &p.subgoals,
+                            &set.planted,
+                            &r.planted,
+                        ),
+                    });
+                }
                 picked(&mut out, p)?
             }
             Build::World(build) => {

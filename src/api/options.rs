@@ -11,6 +11,7 @@ use super::request::{default_json, key, opt, raw, request, with, Flat, Group, Re
 use super::world::{demos_json, parse_demos, DemoJson, DEMOS, PLAN};
 use super::{cell, cells, to_value, World};
 use crate::demos::{self, DemoParams, Demonstration};
+use crate::discover::planted::PlantedParams;
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
 use crate::options::dbscan::check_matrix;
@@ -276,6 +277,19 @@ struct LearnResult<'a> {
     hand: Vec<[usize; 2]>,
     random: Vec<[usize; 2]>,
     options: OptionsOf,
+    /// On the waypoint expert's demonstrations: how well L's segment boundaries and
+    /// subgoals match the planted ones (`discover::planted`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    planted: Option<PlantedJson>,
+}
+
+/// The planted structure's waypoints and a method's match to it
+/// ([`planted::report`]).
+#[derive(Serialize)]
+pub(super) struct PlantedJson {
+    pub waypoints: Vec<[usize; 2]>,
+    #[serde(flatten)]
+    pub report: crate::discover::planted::Report,
 }
 
 /// The options of L, H and R.
@@ -326,6 +340,7 @@ request! {
         plan: Option<PlanParams> = opt(&PLAN).or(default_json::<PlanParams>),
         demos: Option<DemoParams> = opt(&DEMOS).or(default_json::<DemoParams>),
         options: LearnParams = key(&OPTIONS),
+        planted: PlantedParams = Flat::ALL,
     }
 }
 
@@ -338,6 +353,11 @@ pub struct LearnRequest {
     w: World,
     demos: Vec<Demonstration>,
     params: LearnParams,
+    /// The waypoint expert's planted waypoints and switches (empty without them), and
+    /// how L's segments are matched to them.
+    planted: Vec<StateId>,
+    switches: Vec<Vec<usize>>,
+    matching: PlantedParams,
 }
 
 impl LearnRequest {
@@ -349,28 +369,34 @@ impl LearnRequest {
             plan: plan_params,
             demos: demo_params,
             options: params,
+            planted: matching,
         } = LearnKeys::read(req, "learn-options")?;
         params.validate()?;
-        let demos = match given {
+        matching.validate()?;
+        let (demos, planted, switches) = match given {
             v if !v.is_null() => {
                 if plan_params.is_some() || demo_params.is_some() {
                     return Err(Error::InvalidRequest(
                         "\"plan\" and \"demos\" generate demonstrations; they cannot be combined with given \"demonstrations\"".into(),
                     ));
                 }
-                parse_demos(&w.mdp, v)?
+                (parse_demos(&w.mdp, v)?, Vec::new(), Vec::new())
             }
             _ => {
                 let dp = demo_params.unwrap_or_default();
                 dp.validate()?;
                 let plan = Planner::solve(&w.mdp, &plan_params.unwrap_or_default())?;
-                demos::generate(&w.mdp, &plan, &dp, w.seed)?.demos
+                let set = demos::generate(&w.mdp, &plan, &dp, w.seed)?;
+                (set.demos, set.planted, set.switches)
             }
         };
         Ok(LearnRequest {
             w: *w,
             demos,
             params,
+            planted,
+            switches,
+            matching,
         })
     }
 
@@ -420,7 +446,28 @@ impl LearnRequest {
         }
         let index =
             |g: &Vec<StateId>| -> Vec<usize> { g.iter().map(|s| position[s.idx()]).collect() };
+        // On the waypoint expert's demonstrations: L's boundaries are where one segment
+        // ends and the next starts.
+        let planted = (!self.planted.is_empty()).then(|| {
+            let found: Vec<Vec<usize>> = (l.segments.iter())
+                .map(|d| d.iter().map(|g| g.end).collect())
+                .collect();
+            let lens: Vec<usize> = demos.iter().map(|d| d.steps.len()).collect();
+            PlantedJson {
+                waypoints: cells(&w.mdp, &self.planted),
+                report: crate::discover::planted::report(
+                    &w.mdp,
+                    &lens,
+                    &found,
+                    &self.switches,
+                    &l.chosen,
+                    &self.planted,
+                    &self.matching,
+                ),
+            }
+        });
         to_value(&LearnResult {
+            planted,
             segmentation: SegmentResult::of(&w.mdp, &l),
             demonstrations: demos_json(&w.mdp, demos),
             distances: &l.distances,

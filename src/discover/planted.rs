@@ -1,6 +1,8 @@
 //! How well found structure matches planted structure (issue 33, "Planted structure"):
 //! boundary precision, recall and F1 against the waypoint expert's switch points, and
-//! the subgoal-set recovery. The measures alone: not yet reported by `discover`.
+//! the subgoal-set recovery. `discover` reports them ([`report`]) for a demonstration
+//! method when asked for `quality` and the demonstrations are the waypoint expert's;
+//! `learn-options` reports them for L whenever they are.
 //!
 //! Decisions (docs/decisions.md):
 //! - Boundaries match one to one: a found boundary f matches a planted boundary p when
@@ -13,11 +15,33 @@
 //! - Recovery: a planted cell is recovered when some found subgoal is within r moves of
 //!   it (the fewest moves of positive probability from the planted cell to the
 //!   subgoal, `Mdp::reach_distances`).
+//! - Over many demonstrations the boundary counts are summed before the ratios are taken
+//!   (micro-averaged: a long demonstration weighs more). Only boundaries strictly inside
+//!   a demonstration count, on both sides: a switch at step 0 (a start on the first
+//!   waypoint) or a boundary at its last state is no switch between two pieces.
 
 use crate::mdp::{Mdp, StateId};
+use crate::schema::Int;
+
+/// The range of the boundary tolerance and of the recovery radius.
+pub const TOLERANCE: Int = Int::between(0, 1000);
+
+crate::schema::params! {
+    /// How found structure is matched to the waypoint expert's planted structure.
+    pub struct PlantedParams {
+        help: "Matching found structure to the waypoint expert's (issue 33): the boundary tolerance and the recovery radius.",
+        errors: "",
+    }
+    /// A found boundary matches a planted switch within this many steps.
+    boundary_tolerance: u32 = 2, TOLERANCE.shape(),
+        "Waypoint demonstrations only: a found boundary matches a planted switch point within this many steps (boundary F1).";
+    /// A planted cell is recovered by a found subgoal within this many moves.
+    recovery_radius: u32 = 1, TOLERANCE.shape(),
+        "Waypoint demonstrations only: a planted waypoint is recovered when a found subgoal is within this many moves of it.";
+}
 
 /// Boundary precision, recall and F1, and the counts they come from.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Boundaries {
     pub matched: usize,
     pub found: usize,
@@ -75,6 +99,69 @@ pub fn recovered(mdp: &Mdp, found: &[StateId], planted: &[StateId], r: u32) -> u
         .iter()
         .filter(|p| dist.iter().any(|d| d[p.idx()] <= r))
         .count()
+}
+
+/// How well a method's structure matches the planted one, over every demonstration.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Report {
+    pub boundary_tolerance: u32,
+    pub recovery_radius: u32,
+    /// The boundary counts summed over the demonstrations, and their ratios.
+    pub boundaries: Boundaries,
+    /// Planted waypoints with a found subgoal within the radius, of `planted`.
+    pub recovered: usize,
+    pub planted: usize,
+}
+
+/// The boundaries of one demonstration of `len` steps (`len + 1` states) that count:
+/// those strictly inside it.
+fn inside(b: &[usize], len: usize) -> Vec<usize> {
+    b.iter().copied().filter(|&i| i > 0 && i < len).collect()
+}
+
+/// The report of a method whose boundaries per demonstration are `found` (as
+/// `Picked::boundaries` counts them) and whose subgoals are `subgoals`, against the
+/// waypoint expert's `switches` (per demonstration) and `planted` waypoints; `lens`
+/// are the demonstrations' step counts.
+pub fn report(
+    mdp: &Mdp,
+    lens: &[usize],
+    found: &[Vec<usize>],
+    switches: &[Vec<usize>],
+    subgoals: &[StateId],
+    planted: &[StateId],
+    p: &PlantedParams,
+) -> Report {
+    let (mut m, mut f, mut q) = (0, 0, 0);
+    for (i, &len) in lens.iter().enumerate() {
+        let fd = inside(found.get(i).map_or(&[][..], |v| v), len);
+        let sw = inside(switches.get(i).map_or(&[][..], |v| v), len);
+        m += matched(&fd, &sw, p.boundary_tolerance as usize);
+        f += fd.len();
+        q += sw.len();
+    }
+    let mut b = boundaries(&[], &[], 0);
+    let ratio = |a: usize, d: usize| if d == 0 { 1.0 } else { a as f64 / d as f64 };
+    b.matched = m;
+    b.found = f;
+    b.planted = q;
+    b.precision = ratio(m, f);
+    b.recall = ratio(m, q);
+    b.f1 = if b.precision + b.recall == 0.0 {
+        0.0
+    } else {
+        2.0 * b.precision * b.recall / (b.precision + b.recall)
+    };
+    let mut distinct = planted.to_vec();
+    distinct.sort_unstable();
+    distinct.dedup();
+    Report {
+        boundary_tolerance: p.boundary_tolerance,
+        recovery_radius: p.recovery_radius,
+        boundaries: b,
+        recovered: recovered(mdp, subgoals, &distinct, p.recovery_radius),
+        planted: distinct.len(),
+    }
 }
 
 #[cfg(test)]
@@ -144,5 +231,41 @@ mod tests {
         assert_eq!(recovered(&m, &[StateId(2)], &planted, 2), 2);
         assert_eq!(recovered(&m, &[StateId(1), StateId(4)], &planted, 0), 2);
         assert_eq!(recovered(&m, &[], &planted, 5), 0);
+    }
+
+    /// By hand, two demonstrations of 10 and 6 steps: the first's switches 0 (a start
+    /// on the waypoint: not counted), 4 and 7, found 3, 8 and 10 (its last state: not
+    /// counted): t = 1 matches 3–4 and 8–7; the second's switch 2, found nothing. Summed:
+    /// 2 matched of 2 found and 3 planted: P = 1, R = 2/3, F1 = 0.8.
+    #[test]
+    fn the_report_sums_inner_boundaries_over_demonstrations() {
+        let m = Mdp::new(
+            &Grid::from_ascii(".....G\n######").unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap();
+        let p = PlantedParams {
+            boundary_tolerance: 1,
+            recovery_radius: 0,
+        };
+        let found = vec![vec![3, 8, 10], vec![]];
+        let switches = vec![vec![0, 4, 7], vec![2]];
+        let planted = [StateId(1), StateId(4), StateId(1)];
+        let r = report(&m, &[10, 6], &found, &switches, &[StateId(4)], &planted, &p);
+        assert_eq!(
+            (
+                r.boundaries.matched,
+                r.boundaries.found,
+                r.boundaries.planted
+            ),
+            (2, 2, 3)
+        );
+        assert_eq!(
+            (r.boundaries.precision, r.boundaries.recall),
+            (1.0, 2.0 / 3.0)
+        );
+        assert!((r.boundaries.f1 - 0.8).abs() < 1e-15);
+        // The waypoints 1 and 4 (1 listed twice), 4 found exactly.
+        assert_eq!((r.recovered, r.planted), (1, 2));
     }
 }

@@ -846,6 +846,9 @@ pub struct Results {
     /// (`sets` pools them).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub goals: Vec<GoalResult>,
+    /// Under `switch`: the cell `[row, col]` the destination moves to (given or drawn).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub switch_goal: Option<[u64; 2]>,
 }
 
 fn is_same_task(p: &super::transfer::Protocol) -> bool {
@@ -1040,6 +1043,10 @@ impl Results {
             protocol: exp.transfer.protocol,
             runs: held_out.then(|| exp.runs()),
             goals,
+            switch_goal: (exp.transfer.protocol == super::transfer::Protocol::Switch)
+                .then(|| exp.test_goals.first())
+                .flatten()
+                .map(|g| [g.cell.row as u64, g.cell.col as u64]),
         })
     }
 
