@@ -169,5 +169,7 @@ const head = [
 ];
 // The reading of the numbers is written by hand: kept from the file being replaced.
 const kept = out && existsSync(out) ? /\n(## What it shows\n[\s\S]*?)(?=\n## (?:Fig|Same task)|$)/.exec(readFileSync(out, 'utf8'))?.[1] : null;
-const text = [...head, ...(kept ? [kept.trimEnd(), ''] : []), ...lines].join('\n');
+// The planted-structure section is scripts/planted.mjs's: kept as it is.
+const planted = out && existsSync(out) ? /\n(## Planted structure\n[\s\S]*?)(?=\n## |$)/.exec(readFileSync(out, 'utf8'))?.[1] : null;
+const text = [...head, ...(kept ? [kept.trimEnd(), ''] : []), ...lines, ...(planted ? [planted.trimEnd(), ''] : [])].join('\n');
 if (out) writeFileSync(out, text + '\n'); else process.stdout.write(text + '\n');

@@ -91,6 +91,13 @@ grep -q '^## strict: ' "$variants_out" && grep -q '^| strict | pond-0 |' "$varia
   || { echo "scripts/variants.mjs wrote no strict table or L contents" >&2; exit 1; }
 rm -f "$variants_out"
 
+step "the planted-structure script still runs (scripts/planted.mjs, 2 seeds)"
+planted_out="$(mktemp)"
+node scripts/planted.mjs --seeds 2 --out "$planted_out"
+[ "$(grep -c '^| L | ' "$planted_out")" = 3 ] && grep -q '^## Planted structure' "$planted_out" \
+  || { echo "scripts/planted.mjs wrote no three tables with L" >&2; exit 1; }
+rm -f "$planted_out"
+
 step "the beyond-the-paper script still runs (scripts/beyond.mjs, quick scale)"
 beyond_out="$(mktemp)"
 node scripts/beyond.mjs --scale quick --out "$beyond_out"

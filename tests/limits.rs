@@ -576,3 +576,24 @@ fn train_and_paper_are_bounded_in_their_own_names() {
     assert!(out.contains("\"claims\""));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 33: the waypoint expert solves a goal MDP per waypoint in every repetition; an
+/// experiment charges them (10 units per state each) before its demonstrations. On a
+/// 64² room (3 844 states) 16 waypoints are 615 040 units a repetition, far over a limit
+/// that the same run without waypoints keeps within.
+#[test]
+fn the_waypoint_expert_s_goal_solves_are_charged_to_the_experiment() {
+    let waypoints: Vec<Value> = (0..16).map(|i| json!([2 + 3 * i, 10])).collect();
+    let base = json!({"preset": "open-room", "size": [64, 64], "sets": ["A+BC"],
+        "repetitions": 1, "agent": {"episodes": 1, "cap": 50}, "demos": {"count": 2, "cap": 200}});
+    let (code, _, err) = limited(400_000, "experiment", &base);
+    assert_eq!(code, 0, "{err}");
+    let mut planted = base.clone();
+    planted["demos"]["waypoints"] = json!(waypoints);
+    let (code, out, err) = limited(400_000, "experiment", &planted);
+    assert_eq!(code, 2, "{out}");
+    assert!(
+        err.contains("the work counted as it ran") && err.contains("over the limit of 4e5"),
+        "{err}"
+    );
+}

@@ -194,11 +194,16 @@ fn l_boundaries_are_its_segment_ends() {
 }
 
 #[test]
-fn no_report_without_waypoints_or_quality() {
+fn no_report_without_waypoints() {
     let plain = json!({"preset": "four-rooms-wall", "destination": [1, 1], "seed": 7, "method": "visits", "quality": true});
     assert!(run("discover", &plain).get("planted").is_none());
+    // With waypoints it needs no quality (and is the same).
+    let q = run(
+        "discover",
+        &request(json!({"method": "visits", "quality": true})),
+    );
     let unasked = run("discover", &request(json!({"method": "visits"})));
-    assert!(unasked.get("planted").is_none());
+    assert_eq!(unasked["planted"], q["planted"]);
     let plain = json!({"preset": "four-rooms-wall", "destination": [1, 1], "seed": 7});
     assert!(run("learn-options", &plain).get("planted").is_none());
 }

@@ -80,8 +80,8 @@ struct DiscoverResult {
     options: Vec<OptionJson>,
     #[serde(skip_serializing_if = "Option::is_none")]
     quality: Option<QualityOf>,
-    /// With `quality`, for a demonstration method on the waypoint expert's
-    /// demonstrations: how well its boundaries and subgoals match the planted ones.
+    /// For a demonstration method on the waypoint expert's demonstrations (with or
+    /// without `quality`): how well its boundaries and subgoals match the planted ones.
     #[serde(skip_serializing_if = "Option::is_none")]
     planted: Option<super::options::PlantedJson>,
 }
@@ -176,7 +176,7 @@ const DISCOVER_DEMONSTRATIONS: Key = Key::new(
 const QUALITY: Key = Key::new(
     "quality",
     Shape::Bool,
-    "Also measure the options without learning: expected decisions and cover time (src/quality); on waypoint demonstrations, boundary F1 and waypoints recovered.",
+    "Also measure the options without learning (src/quality): expected decisions between states and cover time, with and without the primitives.",
 );
 
 request! {
@@ -247,7 +247,7 @@ pub(super) fn discover_stage(req: Map<String, Value>, _: &mut KeptBank) -> Resul
                 let demos = &set.demos;
                 out.demonstrations = Some(demos_json(mdp, demos));
                 let p = build(mdp, demos, &params, w.seed, charge)?.require(row.noun)?;
-                if quality && !set.planted.is_empty() {
+                if !set.planted.is_empty() {
                     let found = (p.boundaries.clone())
                         .unwrap_or_else(|| subgoal_boundaries(demos, &p.subgoals));
                     let lens: Vec<usize> = demos.iter().map(|d| d.steps.len()).collect();

@@ -1,8 +1,8 @@
 //! How well found structure matches planted structure (issue 33, "Planted structure"):
 //! boundary precision, recall and F1 against the waypoint expert's switch points, and
 //! the subgoal-set recovery. `discover` reports them ([`report`]) for a demonstration
-//! method when asked for `quality` and the demonstrations are the waypoint expert's;
-//! `learn-options` reports them for L whenever they are.
+//! method, and `learn-options` for L, whenever the demonstrations are the waypoint
+//! expert's (a pass over the demonstrations: it needs no `quality`).
 //!
 //! Decisions (docs/decisions.md):
 //! - Boundaries match one to one: a found boundary f matches a planted boundary p when

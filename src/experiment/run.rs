@@ -478,7 +478,7 @@ impl<'a> Runner<'a> {
     }
 
     /// [`Runner::rep_subgoals`], its work charged to `charge` as the repetition's alone:
-    /// its demonstrations' steps, the learner's goal solves from an empty bank (however
+    /// its demonstrations' steps (and the waypoint expert's goal solves), the learner's goal solves from an empty bank (however
     /// many `bank` spares it), the picks' work.
     fn rep_subgoals_charged(
         &self,
@@ -490,6 +490,10 @@ impl<'a> Runner<'a> {
         let mut out = RepSubgoals::default();
         let demos = match &self.plan {
             Some(plan) => {
+                // The waypoint expert solves one goal MDP per waypoint (its legs' options)
+                // in every repetition, before it rolls out: charged first.
+                let legs = self.exp.demos.waypoints.cells().len() as u64;
+                charge(legs * LEARNER_UNITS_PER_GOAL_STATE * self.mdp.n_states() as u64)?;
                 let d = demos::generate(self.mdp, plan, &self.exp.demos, seed)?.demos;
                 charge(d.iter().map(|d| d.steps.len() as u64 + 1).sum())?;
                 Some(d)
