@@ -73,7 +73,7 @@ fn held_out_on_the_training_destination_is_the_same_task_run_bit_for_bit() {
     held.transfer.protocol = Protocol::HeldOut;
     let d = w.mdp.coord(w.mdp.destination());
     let spec = TestGoalsSpec::Cells(vec![(d.row as i64, d.col as i64)]);
-    held.test_goals = test_goals(&w.grid, &w.mdp, &spec, w.seed, true).unwrap();
+    held.test_goals = test_goals(&w.grid, &w.mdp, &w.hand_subgoals, &spec, w.seed, true).unwrap();
     let (a, b) = (results(&w, &same), results(&w, &held));
     assert_eq!(text(&a.sets), text(&b.sets), "pooled sets");
     assert_eq!(text(&a.comparisons), text(&b.comparisons));
@@ -188,9 +188,33 @@ fn held_out_slices_split_any_way_merge_to_the_whole_experiment() {
 #[test]
 fn the_draw_is_seeded_and_gives_distinct_open_cells_besides_the_destination() {
     let w = world(json!({"preset": "four-rooms-wall"}));
-    let a = test_goals(&w.grid, &w.mdp, &TestGoalsSpec::Draw(8), 3, false).unwrap();
-    let b = test_goals(&w.grid, &w.mdp, &TestGoalsSpec::Draw(8), 3, false).unwrap();
-    let c = test_goals(&w.grid, &w.mdp, &TestGoalsSpec::Draw(8), 4, false).unwrap();
+    let a = test_goals(
+        &w.grid,
+        &w.mdp,
+        &w.hand_subgoals,
+        &TestGoalsSpec::Draw(8),
+        3,
+        false,
+    )
+    .unwrap();
+    let b = test_goals(
+        &w.grid,
+        &w.mdp,
+        &w.hand_subgoals,
+        &TestGoalsSpec::Draw(8),
+        3,
+        false,
+    )
+    .unwrap();
+    let c = test_goals(
+        &w.grid,
+        &w.mdp,
+        &w.hand_subgoals,
+        &TestGoalsSpec::Draw(8),
+        4,
+        false,
+    )
+    .unwrap();
     let cells = |g: &[options_playground::experiment::transfer::TestGoal]| {
         g.iter().map(|g| g.cell).collect::<Vec<_>>()
     };
@@ -230,7 +254,7 @@ fn bad_transfer_input_is_refused_naming_the_key() {
             held(json!({"draw": 1000})),
             &["test_goals.draw", "must be 1 to 64"],
         ),
-        (held(json!({"room": 2})), &["test_goals"]),
+        (held(json!({"room": 9})), &["test_goals.room", "0 to 3"]),
         (held(json!("corner")), &["test_goals"]),
         (held(Value::Null), &["held-out", "test_goals"]),
         (
@@ -281,7 +305,15 @@ fn the_work_estimate_counts_every_test_goal() {
     let same = exp_of(&w, &["A", "H"], 7, 30);
     let mut held = same.clone();
     held.transfer.protocol = Protocol::HeldOut;
-    held.test_goals = test_goals(&w.grid, &w.mdp, &TestGoalsSpec::Draw(5), 0, false).unwrap();
+    held.test_goals = test_goals(
+        &w.grid,
+        &w.mdp,
+        &w.hand_subgoals,
+        &TestGoalsSpec::Draw(5),
+        0,
+        false,
+    )
+    .unwrap();
     let (one, _) = same.least_work(&w.mdp).unwrap();
     let (five, parts) = held.least_work(&w.mdp).unwrap();
     assert_eq!(one, 7 * 2 * 30);
@@ -439,4 +471,138 @@ fn switch_slices_merge_to_the_whole_experiment() {
     let mut m = req.clone();
     m["partials"] = Value::Array(partials);
     assert_eq!(run("experiment-merge", &m), whole);
+}
+
+/// The rooms of the four-rooms wall world, counted by hand from
+/// tests/data/four-rooms.txt: with the hallways (3,6), (6,2), (7,9) and (10,6) taken
+/// out, the north-west room is rows 1–5 × columns 1–5, the north-east rows 1–6 × 7–11,
+/// the south-west rows 7–11 × 1–5 and the south-east rows 8–11 × 7–11, numbered by
+/// their first cell in reading order.
+#[test]
+fn rooms_are_the_parts_between_the_hallways() {
+    use options_playground::experiment::transfer::rooms;
+    let w = world(json!({"preset": "four-rooms-wall"}));
+    let r = rooms(&w.grid, &w.mdp, &w.hand_subgoals);
+    let boxes = [
+        ((1, 5), (1, 5)),
+        ((1, 6), (7, 11)),
+        ((7, 11), (1, 5)),
+        ((8, 11), (7, 11)),
+    ];
+    assert_eq!(r.len(), 4);
+    for (room, ((r0, r1), (c0, c1))) in r.iter().zip(boxes) {
+        let mut want: Vec<(usize, usize)> = (r0..=r1)
+            .flat_map(|a| (c0..=c1).map(move |b| (a, b)))
+            .collect();
+        want.sort();
+        let mut got: Vec<(usize, usize)> = room
+            .iter()
+            .map(|&s| {
+                let c = w.mdp.coord(s);
+                (c.row, c.col)
+            })
+            .collect();
+        got.sort();
+        assert_eq!(got, want);
+    }
+    // A world without hallways is one room; the pond world's ponds are in none.
+    let open = world(json!({"preset": "open-room"}));
+    assert_eq!(rooms(&open.grid, &open.mdp, &open.hand_subgoals).len(), 1);
+    let pond = world(json!({"preset": "four-rooms-pond"}));
+    let pr = rooms(&pond.grid, &pond.mdp, &pond.hand_subgoals);
+    assert_eq!(
+        pr.iter().map(Vec::len).collect::<Vec<_>>(),
+        vec![25, 30, 25, 20]
+    );
+}
+
+#[test]
+fn a_room_gives_its_cells_as_test_destinations() {
+    let mut req = base();
+    req["protocol"] = json!("held-out");
+    req["repetitions"] = json!(1);
+    req["agent"] = json!({"episodes": 2, "cap": 200});
+    req["sets"] = json!(["A"]);
+    // The south-east room: all 20 cells, in reading order.
+    req["test_goals"] = json!({"room": 3});
+    let r: Value = serde_json::from_str(&run("experiment", &req)).unwrap();
+    let got: Vec<Value> = r["goals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["destination"].clone())
+        .collect();
+    let want: Vec<Value> = (8..=11)
+        .flat_map(|a| (7..=11).map(move |b| json!([a, b])))
+        .collect();
+    assert_eq!(got, want);
+    // Drawn from a room: k of its cells; "other" never the destination's room.
+    req["test_goals"] = json!({"room": 1, "draw": 3});
+    let r: Value = serde_json::from_str(&run("experiment", &req)).unwrap();
+    for g in r["goals"].as_array().unwrap() {
+        let (a, b) = (
+            g["destination"][0].as_u64().unwrap(),
+            g["destination"][1].as_u64().unwrap(),
+        );
+        assert!((1..=6).contains(&a) && (7..=11).contains(&b), "{g}");
+    }
+    let mut sw = base();
+    sw["protocol"] = json!("switch");
+    sw["switch_episode"] = json!(1);
+    sw["repetitions"] = json!(1);
+    sw["agent"] = json!({"episodes": 2, "cap": 200});
+    sw["sets"] = json!(["A"]);
+    for seed in 0..20 {
+        sw["seed"] = json!(seed);
+        sw["switch_goal"] = json!({"room": "other", "draw": 1});
+        let r: Value = serde_json::from_str(&run("experiment", &sw)).unwrap();
+        let g = &r["switch_goal"];
+        let (a, b) = (g[0].as_u64().unwrap(), g[1].as_u64().unwrap());
+        // The destination (1,1) is in the north-west room, rows 1–5 × columns 1–5.
+        assert!(!(a <= 5 && b <= 5), "seed {seed}: {g}");
+    }
+}
+
+#[test]
+fn bad_rooms_are_refused_naming_the_key() {
+    let mut req = base();
+    req["protocol"] = json!("held-out");
+    let cases: Vec<(Value, &[&str])> = vec![
+        (
+            json!({"room": 4}),
+            &["test_goals.room", "0 to 3", "3 from (8,7)"],
+        ),
+        (json!({"room": -1}), &["room must be a room's number"]),
+        (
+            json!({"room": 1, "draw": 0}),
+            &["test_goals.draw", "1 to 30"],
+        ),
+        (
+            json!({"room": 1, "draw": 31}),
+            &["test_goals.draw", "1 to 30"],
+        ),
+        (json!({"room": 1, "color": 2}), &["test_goals must be"]),
+    ];
+    for (v, words) in cases {
+        req["test_goals"] = v.clone();
+        let e = refused("experiment", &req);
+        for w in words {
+            assert!(e.contains(w), "{v}: {e}");
+        }
+    }
+    // A room larger than the limit must be drawn from.
+    let mut big = json!({"preset": "open-room", "size": [12, 12], "sets": ["A"], "protocol": "held-out",
+        "test_goals": {"room": 0}, "repetitions": 1, "agent": {"episodes": 1}});
+    let e = refused("experiment", &big);
+    assert!(
+        e.contains("test_goals.room") && e.contains("draw some of them"),
+        "{e}"
+    );
+    big["test_goals"] = json!({"room": 0, "draw": 2});
+    run("experiment", &big);
+    let mut sw = base();
+    sw["protocol"] = json!("switch");
+    sw["switch_goal"] = json!({"room": 2});
+    let e = refused("experiment", &sw);
+    assert!(e.contains("switch_goal must be"), "{e}");
 }

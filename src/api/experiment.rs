@@ -117,29 +117,42 @@ const SETS_KEY: Key = Key::new(
 const TEST_GOALS_KEY: Key = Key::new(
     "test_goals",
     Shape::OneOf(&[CELLS, Shape::Object(DrawKeys::NAME)]),
-    "Protocol held-out: the test destinations, cells [[row, col], …] (open, distinct, reachable, not the destination; at most 64) or {\"draw\": k} such cells drawn with the seed.",
+    "Protocol held-out: test destinations, cells [[row, col], …] (open, reachable, not the destination; at most 64), {\"draw\": k} or a room's {\"room\": R}.",
 );
 
 const SWITCH_GOAL_KEY: Key = Key::new(
     "switch_goal",
     Shape::OneOf(&[Shape::Cell, Shape::Object(DrawKeys::NAME)]),
-    "Protocol switch: where the destination moves, a cell [row, col] (open, reachable, not the destination) or {\"draw\": 1} for one such cell drawn with the seed.",
+    "Protocol switch: where the destination moves, a cell [row, col] (open, reachable, not the destination), {\"draw\": 1} or {\"room\": R, \"draw\": 1}.",
 );
 
 /// `{"draw": k}` of `test_goals`.
 pub struct DrawKeys;
 
-const DRAW_KEYS: &[Key] = &[Key::required(
-    "draw",
-    Shape::Int(Int::between(1, crate::experiment::transfer::MAX_TEST_GOALS as u64)),
-    "How many test destinations to draw with the seed (stream TEST_GOALS): distinct open cells of the destination's region besides it.",
+const DRAW_KEYS: &[Key] = &[
+    Key::new(
+        "draw",
+        Shape::Int(Int::between(1, crate::experiment::transfer::MAX_TEST_GOALS as u64)),
+        "How many test destinations to draw with the seed (stream TEST_GOALS): distinct open cells of the destination's region (or room) besides it.",
+    ),
+    Key::new(
+        "room",
+        Shape::OneOf(&[Shape::Int(Int::between(0, u32::MAX as u64)), Shape::Choice(ROOMS)]),
+        "Only the cells of this room: its number (rooms are the free cells' parts between the hallways, by first cell) or other; without draw, every cell.",
+    ),
+];
+
+/// `room`'s word.
+const ROOMS: &[(&str, &str)] = &[(
+    "other",
+    "Every room but the training destination's (Bacon et al. 2017: a cell of another room).",
 )];
 
 impl Describe for DrawKeys {
     const NAME: &'static str = "TestGoalDraw";
 
     fn help() -> &'static str {
-        "Test destinations drawn with the seed: k distinct open cells of the destination's region besides it."
+        "Test destinations drawn with the seed: k distinct open cells of the destination's region (or of one room, or of the other rooms) besides it; a room without draw is every cell of it."
     }
 
     fn fields() -> Vec<Field> {
@@ -477,7 +490,7 @@ impl Parsed {
             }
             let spec = TestGoalsSpec::from_json(v)?;
             let w = &self.world;
-            exp.test_goals = test_goals(&w.grid, &w.mdp, &spec, w.seed, false)?;
+            exp.test_goals = test_goals(&w.grid, &w.mdp, &w.hand_subgoals, &spec, w.seed, false)?;
         }
         if let Some(v) = &k.switch_goal {
             if exp.transfer.protocol != Protocol::Switch {
@@ -486,7 +499,7 @@ impl Parsed {
                 ));
             }
             let w = &self.world;
-            exp.test_goals = vec![switch_goal(&w.grid, &w.mdp, v, w.seed)?];
+            exp.test_goals = vec![switch_goal(&w.grid, &w.mdp, &w.hand_subgoals, v, w.seed)?];
         }
         Ok(exp)
     }

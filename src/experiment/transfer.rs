@@ -14,6 +14,12 @@
 //! The test destinations come as a list of cells or as `{"draw": k}`: k distinct cells
 //! drawn uniformly from the open cells the training destination's region holds
 //! (minus the training destination), from the stream (seed, [`stream::TEST_GOALS`]).
+//! `{"room": R}` takes every such cell of room R instead, `{"room": R, "draw": k}` draws
+//! k of them, and `"room": "other"` means every room but the training destination's
+//! (Bacon et al.'s "a random cell of another room"). Rooms ([`rooms`]): the connected
+//! parts of the free cells once the world's hallways (its hand subgoals, H) are taken
+//! out; ponds, walls and hallways belong to no room, and a world without hallways is
+//! one room. Rooms are numbered by their first cell in row-major order.
 
 use std::sync::Arc;
 
@@ -97,6 +103,53 @@ pub enum TestGoalsSpec {
     Cells(Vec<(i64, i64)>),
     /// k cells drawn with the seed.
     Draw(u64),
+    /// The cells of a room ([`rooms`]): every one (`None`), or k drawn with the seed.
+    Room(Room, Option<u64>),
+}
+
+/// A room of `{"room": …}`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Room {
+    /// Room R, by its place in [`rooms`].
+    At(u64),
+    /// Every room but the training destination's.
+    Other,
+}
+
+/// The rooms of the world `grid` (MDP `mdp`, hallways `hallways`, the world's hand
+/// subgoals): the connected parts of its free cells (not pond, not a hallway), each in
+/// state order, the rooms in the order of their first state.
+pub fn rooms(grid: &Grid, mdp: &Mdp, hallways: &[StateId]) -> Vec<Vec<StateId>> {
+    let n = mdp.n_states();
+    let free = |s: usize| {
+        !hallways.contains(&StateId(s as u32))
+            && grid.cell(mdp.coord(StateId(s as u32))).ok() == Some(crate::grid::Cell::Free)
+    };
+    let next = mdp.next();
+    let mut room = vec![usize::MAX; n];
+    let mut out: Vec<Vec<StateId>> = Vec::new();
+    for start in 0..n {
+        if room[start] != usize::MAX || !free(start) {
+            continue;
+        }
+        let id = out.len();
+        room[start] = id;
+        let mut cells = vec![start];
+        let mut i = 0;
+        while i < cells.len() {
+            for &t in &next[cells[i]] {
+                let t = t as usize;
+                if room[t] == usize::MAX && free(t) {
+                    room[t] = id;
+                    cells.push(t);
+                }
+            }
+            i += 1;
+        }
+        cells.sort_unstable();
+        out.push(cells.into_iter().map(|s| StateId(s as u32)).collect());
+    }
+    out
 }
 
 impl TestGoalsSpec {
@@ -105,7 +158,7 @@ impl TestGoalsSpec {
         use serde_json::Value;
         let bad = || {
             Error::InvalidRequest(format!(
-                "test_goals must be a list of cells [[row, col], …] or {{\"draw\": k}}, not {v}"
+                "test_goals must be a list of cells [[row, col], …], {{\"draw\": k}}, {{\"room\": R}} or {{\"room\": R, \"draw\": k}}, not {v}"
             ))
         };
         match v {
@@ -120,10 +173,29 @@ impl TestGoalsSpec {
                 })
                 .collect::<Result<_>>()
                 .map(TestGoalsSpec::Cells),
-            Value::Object(m) => match (m.len(), m.get("draw").and_then(Value::as_u64)) {
-                (1, Some(k)) => Ok(TestGoalsSpec::Draw(k)),
-                _ => Err(bad()),
-            },
+            Value::Object(m) => {
+                let draw = match m.get("draw") {
+                    None => None,
+                    Some(d) => Some(d.as_u64().ok_or_else(bad)?),
+                };
+                let room = match m.get("room") {
+                    None => None,
+                    Some(Value::String(o)) if o == "other" => Some(Room::Other),
+                    Some(r) => Some(Room::At(r.as_u64().ok_or_else(|| {
+                        Error::InvalidRequest(format!(
+                            "room must be a room's number (0, 1, …) or \"other\", not {r}"
+                        ))
+                    })?)),
+                };
+                if m.keys().any(|k| k != "draw" && k != "room") {
+                    return Err(bad());
+                }
+                match (room, draw) {
+                    (Some(r), d) => Ok(TestGoalsSpec::Room(r, d)),
+                    (None, Some(k)) => Ok(TestGoalsSpec::Draw(k)),
+                    (None, None) => Err(bad()),
+                }
+            }
             _ => Err(bad()),
         }
     }
@@ -147,37 +219,140 @@ pub fn candidates(mdp: &Mdp) -> Vec<StateId> {
 pub fn test_goals(
     grid: &Grid,
     mdp: &Mdp,
+    hallways: &[StateId],
     spec: &TestGoalsSpec,
     seed: u64,
     allow_training: bool,
 ) -> Result<Vec<TestGoal>> {
-    goals_at("test_goals", grid, mdp, spec, seed, allow_training)
+    goals_at(
+        "test_goals",
+        grid,
+        mdp,
+        hallways,
+        spec,
+        seed,
+        allow_training,
+    )
 }
 
 /// The switch goal of protocol `switch`: a cell, or `{"draw": 1}` (one cell drawn as
-/// [`test_goals`] draws them). Errors name `switch_goal`.
-pub fn switch_goal(grid: &Grid, mdp: &Mdp, v: &serde_json::Value, seed: u64) -> Result<TestGoal> {
+/// [`test_goals`] draws them), or `{"room": R, "draw": 1}` (one cell of room R, or of
+/// another room with `"other"`). Errors name `switch_goal`.
+pub fn switch_goal(
+    grid: &Grid,
+    mdp: &Mdp,
+    hallways: &[StateId],
+    v: &serde_json::Value,
+    seed: u64,
+) -> Result<TestGoal> {
     let spec = match v.as_array().map(|a| a.as_slice()) {
         Some([r, c]) if r.is_i64() && c.is_i64() => {
             TestGoalsSpec::Cells(vec![(r.as_i64().unwrap_or(0), c.as_i64().unwrap_or(0))])
         }
         _ => match TestGoalsSpec::from_json(v) {
             Ok(TestGoalsSpec::Draw(1)) => TestGoalsSpec::Draw(1),
+            Ok(TestGoalsSpec::Room(r, Some(1))) => TestGoalsSpec::Room(r, Some(1)),
             _ => {
                 return Err(Error::InvalidRequest(format!(
-                    "switch_goal must be a cell [row, col] or {{\"draw\": 1}}, not {v}"
+                    "switch_goal must be a cell [row, col], {{\"draw\": 1}} or {{\"room\": R, \"draw\": 1}} (R a room's number or \"other\"), not {v}"
                 )))
             }
         },
     };
-    let mut g = goals_at("switch_goal", grid, mdp, &spec, seed, false)?;
+    let mut g = goals_at("switch_goal", grid, mdp, hallways, &spec, seed, false)?;
     Ok(g.remove(0))
+}
+
+/// The cells of `{"room": room}` (every one) or `{"room": room, "draw": k}` (k drawn
+/// with the seed, as `{"draw": k}` draws), among [`candidates`]. Errors name
+/// `key.room` and `key.draw`.
+fn room_cells(
+    key: &'static str,
+    grid: &Grid,
+    mdp: &Mdp,
+    hallways: &[StateId],
+    room: Room,
+    k: Option<u64>,
+    seed: u64,
+) -> Result<Vec<Coord>> {
+    let (room_key, draw_key) = if key == "test_goals" {
+        ("test_goals.room", "test_goals.draw")
+    } else {
+        ("switch_goal.room", "switch_goal.draw")
+    };
+    let all = rooms(grid, mdp, hallways);
+    let dest = mdp.destination();
+    let listing = || {
+        (all.iter().enumerate())
+            .map(|(i, c)| format!("{i} from {}", mdp.coord(c[0])))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let cells: Vec<StateId> = match room {
+        Room::At(r) => match all.get(r as usize) {
+            Some(c) => c.clone(),
+            None => {
+                return Err(Error::param(
+                    room_key,
+                    r,
+                    format!(
+                        "must be a room of the world: 0 to {} ({}) or \"other\"",
+                        all.len().saturating_sub(1),
+                        listing()
+                    ),
+                ))
+            }
+        },
+        Room::Other => (all.iter())
+            .filter(|c| !c.contains(&dest))
+            .flatten()
+            .copied()
+            .collect(),
+    };
+    let reach = mdp.reach_distances(dest);
+    let mut pool: Vec<StateId> = (cells.into_iter())
+        .filter(|&s| s != dest && reach[s.idx()] != u32::MAX)
+        .collect();
+    pool.sort_unstable();
+    if pool.is_empty() {
+        return Err(Error::InvalidRequest(format!(
+            "{room_key}: {} holds no open cell besides the training destination that it can reach (the world's rooms: {})",
+            match room {
+                Room::At(r) => format!("room {r}"),
+                Room::Other => "no other room".to_string(),
+            },
+            listing()
+        )));
+    }
+    let chosen = match k {
+        None if pool.len() > MAX_TEST_GOALS => {
+            return Err(Error::InvalidRequest(format!(
+                "{room_key}: the room holds {} cells, more than the {MAX_TEST_GOALS} test destinations allowed; draw some of them with {{\"room\": …, \"draw\": k}}",
+                pool.len()
+            )))
+        }
+        None => pool,
+        Some(k) => {
+            let most = pool.len().min(MAX_TEST_GOALS);
+            if k == 0 || k > most as u64 {
+                return Err(Error::param(
+                    draw_key,
+                    k,
+                    format!("must be 1 to {most} (the room's open cells that can be test destinations, at most {MAX_TEST_GOALS})"),
+                ));
+            }
+            let mut rng = Rng::stream(seed, &[stream::TEST_GOALS]);
+            rng.sample(pool, k as usize)
+        }
+    };
+    Ok(chosen.into_iter().map(|s| mdp.coord(s)).collect())
 }
 
 fn goals_at(
     key: &'static str,
     grid: &Grid,
     mdp: &Mdp,
+    hallways: &[StateId],
     spec: &TestGoalsSpec,
     seed: u64,
     allow_training: bool,
@@ -249,6 +424,7 @@ fn goals_at(
                 .map(|s| mdp.coord(s))
                 .collect()
         }
+        TestGoalsSpec::Room(room, k) => room_cells(key, grid, mdp, hallways, *room, *k, seed)?,
     };
     cells
         .into_iter()
