@@ -17,7 +17,9 @@
 // Same task: quick 20 runs × 300 episodes (seconds), full the paper's 200 × 3000.
 // Held-out: quick 20 × 300, full 200 × 1000, on 4 test destinations drawn with the seed.
 // Switch: quick 20 × 300 switching at 150, full 200 × 2000 switching at 1000 (Bacon et
-// al.'s), to one destination drawn with the seed.
+// al.'s), to one destination drawn with the seed in another room (Bacon et al.'s).
+// With --protocols naming some of them and --out an existing file, only their sections
+// (and their times in the header) are replaced.
 import { execFileSync } from 'node:child_process';
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
@@ -38,7 +40,7 @@ const PROTOCOLS = {
   switch: {
     title: 'Goal switch',
     extra: () => (scale === 'full' ? { repetitions: 200, agent: { episodes: 2000 }, switch_episode: 1000 } : { switch_episode: 150 }),
-    request: { protocol: 'switch', switch_goal: { draw: 1 } },
+    request: { protocol: 'switch', switch_goal: { room: 'other', draw: 1 } },
   },
 };
 const protocols = arg('--protocols', Object.keys(PROTOCOLS).join(',')).split(',');
@@ -113,7 +115,7 @@ for (const setup of setups) {
       what += ` Options built for the training destination ${cell(base.destination)}; every set trained and scored on each of the test destinations ${result.goals.map((g) => cell(g.destination)).join(', ')} (drawn with the seed); pooled over ${result.runs} runs (repetitions × destinations).`;
     }
     if (protocol === 'switch') {
-      what += ` The destination moves from ${cell(base.destination)} to ${result.switch_goal ? cell(result.switch_goal) : '(not reported)'} (drawn with the seed) after episode ${request.switch_episode}; the agent keeps its Q and its options.`;
+      what += ` The destination moves from ${cell(base.destination)} to ${result.switch_goal ? cell(result.switch_goal) : '(not reported)'} (drawn with the seed in another room) after episode ${request.switch_episode}; the agent keeps its Q and its options.`;
     }
     lines.push(`### ${setup.title}`, '', what, '');
     if (protocol === 'switch') {
@@ -146,6 +148,22 @@ for (const setup of setups) {
   }
 }
 const lines = protocols.flatMap((p) => [`## ${PROTOCOLS[p].title}`, '', ...sections[p]]);
+if (out && existsSync(out) && protocols.length < Object.keys(PROTOCOLS).length) {
+  let text = readFileSync(out, 'utf8');
+  const escape = (x) => x.replace(/[.*+?^${}()|[\]\\]/g, '\\$&');
+  for (const p of protocols) {
+    const title = PROTOCOLS[p].title;
+    const section = ['', `## ${title}`, '', ...sections[p]].join('\n').trimEnd() + '\n';
+    const re = new RegExp(`\\n## ${escape(title)}\\n[\\s\\S]*?(?=\\n## |$)`);
+    text = re.test(text) ? text.replace(re, section) : `${text.trimEnd()}\n${section}`;
+    text = text.replace(new RegExp(`${escape(p)} \\d+ s`), `${p} ${seconds[p].toFixed(0)} s`);
+  }
+  // The header's total: the sum of the protocols' times as they now stand.
+  const total = Object.keys(PROTOCOLS).reduce((t, p) => t + Number(new RegExp(`${escape(p)} (\\d+) s`).exec(text)?.[1] ?? 0), 0);
+  text = text.replace(/\((\d+) s in all,/, `(${total} s in all,`);
+  writeFileSync(out, text.trimEnd() + '\n');
+  process.exit(0);
+}
 const head = [
   `# Beyond the paper: option sets found other ways (${scale} scale)`, '',
   `Written by \`node scripts/beyond.mjs --scale ${scale}\` from one run of the native command line (${((Date.now() - t0) / 1000).toFixed(0)} s in all, ${protocols.map((p) => `${p} ${seconds[p].toFixed(0)} s`).join(', ')};`,
@@ -164,7 +182,7 @@ const head = [
   '*Held-out goals*: L, V, DD and BC are built from demonstrations to the training destination, as under same task; every set is then trained and scored',
   'on each test destination, which no demonstration went to. The pooled intervals and tests treat the repetitions × destinations runs as one sample',
   '(row 92), so they are somewhat narrower than intervals over repetitions alone would be. *Goal switch* (Bacon et al. 2017): the destination moves',
-  'after the switch episode and the agent keeps its Q values and its options; before/after are plain means over the runs, the last 20 episodes (all after',
+  'to a cell of another room (one cell drawn with the seed for every run) after the switch episode, and the agent keeps its Q values and its options; before/after are plain means over the runs, the last 20 episodes (all after',
   'the switch) carry the interval.', '',
 ];
 // The reading of the numbers is written by hand: kept from the file being replaced.
