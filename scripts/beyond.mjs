@@ -180,8 +180,8 @@ const head = [
   '↓ marks the set with the fewest steps, * a set that differs significantly from A, † one that differs significantly from the best. A difference without a mark is not significant.', '',
   'Protocols (docs/agents.md, docs/decisions.md rows 90–96): *same task*, the paper\'s: the agents are scored on the destination the demonstrations went to.',
   '*Held-out goals*: L, V, DD and BC are built from demonstrations to the training destination, as under same task; every set is then trained and scored',
-  'on each test destination, which no demonstration went to. The pooled intervals and tests treat the repetitions × destinations runs as one sample',
-  '(row 92), so they are somewhat narrower than intervals over repetitions alone would be. *Goal switch* (Bacon et al. 2017): the destination moves',
+  'on each test destination, which no demonstration went to. The pooled means are over the repetitions × destinations runs; their intervals and tests',
+  'resample and pair whole repetitions (row 92), whose runs share their demonstrations and options. *Goal switch* (Bacon et al. 2017): the destination moves',
   'to a cell of another room (one cell drawn with the seed for every run) after the switch episode, and the agent keeps its Q values and its options; before/after are plain means over the runs, the last 20 episodes (all after',
   'the switch) carry the interval.', '',
 ];

@@ -606,3 +606,52 @@ fn bad_rooms_are_refused_naming_the_key() {
     let e = refused("experiment", &sw);
     assert!(e.contains("switch_goal must be"), "{e}");
 }
+
+/// Row 92: the runs of one repetition share its demonstrations and options, so the
+/// pooled held-out intervals resample repetitions (each with all its test destinations'
+/// runs) rather than runs. Recomputed here from the whole run's partial: per
+/// repetition, the sum of its destinations' steps, bootstrapped as the intervals
+/// module does for a column of one run per repetition.
+#[test]
+fn pooled_held_out_intervals_resample_whole_repetitions() {
+    use options_playground::experiment::intervals::bootstrap_sums;
+    let mut req = base();
+    req["protocol"] = json!("held-out");
+    req["test_goals"] = json!({"draw": 3});
+    req["repetitions"] = json!(6);
+    let whole: Value = serde_json::from_str(&run("experiment", &req)).unwrap();
+    let mut s = req.clone();
+    s["reps"] = json!([0, 6]);
+    let partial: Value = serde_json::from_str(&run("experiment-slice", &s)).unwrap();
+    let episodes = 25.0;
+    for (set, res) in partial["sets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(whole["sets"].as_array().unwrap())
+    {
+        let runs = set["runs"].as_array().unwrap();
+        assert_eq!(runs.len(), 18);
+        let all: Vec<u64> = runs.iter().map(|r| r[3].as_u64().unwrap()).collect();
+        let per_rep: Vec<u64> = all.chunks(3).map(|c| c.iter().sum()).collect();
+        let [[lo, hi]] = bootstrap_sums(&[&per_rep], 0.95, 11)[..] else {
+            unreachable!()
+        };
+        let iv = &res["summary"]["intervals"]["all"];
+        let d = 18.0 * episodes;
+        assert_eq!(
+            iv["mean"].as_f64().unwrap(),
+            all.iter().sum::<u64>() as f64 / d
+        );
+        assert_eq!(
+            (iv["lower"].as_f64().unwrap(), iv["upper"].as_f64().unwrap()),
+            (lo as f64 / d, hi as f64 / d),
+            "{}",
+            res["name"]
+        );
+    }
+    // With one test destination the pooled results are that destination's.
+    req["test_goals"] = json!([[11, 11]]);
+    let one: Value = serde_json::from_str(&run("experiment", &req)).unwrap();
+    assert_eq!(one["sets"], one["goals"][0]["sets"]);
+}

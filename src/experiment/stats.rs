@@ -883,21 +883,35 @@ fn name_label(name: &str) -> u64 {
     h
 }
 
-/// The intervals and comparisons of complete sums (checked: every set has one run per
-/// repetition): per set its [`SetIntervals`], and every comparison.
-fn intervals_of(exp: &Experiment, p: &[SetSums], n: u64) -> (Vec<SetIntervals>, Vec<Comparison>) {
+/// The intervals and comparisons of complete sums (checked: every set has `cluster`
+/// runs per repetition, `n` in all): per set its [`SetIntervals`], and every
+/// comparison. The bootstrap and the paired tests take a repetition's runs together
+/// (their sum is one unit: a cluster bootstrap and a sign flip per repetition), since
+/// the runs of one repetition share its demonstrations and options; with one run per
+/// repetition that is the runs themselves.
+fn intervals_of(
+    exp: &Experiment,
+    p: &[SetSums],
+    n: u64,
+    cluster: u64,
+) -> (Vec<SetIntervals>, Vec<Comparison>) {
     let level = exp.intervals.level;
     let alpha = 1.0 - level;
     let n = n as f64;
     let e = exp.agent.episodes as usize;
     let k = (SUMMARY_EPISODES as usize).min(e) as f64;
     let per = [k, k, e as f64, 1.0];
+    let cluster = cluster.max(1) as usize;
     let cols: Vec<Vec<Vec<u64>>> = p
         .iter()
         .map(|s| {
             METRICS
                 .iter()
-                .map(|&(_, at)| s.runs.iter().map(|r| r[at]).collect())
+                .map(|&(_, at)| {
+                    (s.runs.chunks(cluster))
+                        .map(|c| c.iter().map(|r| r[at]).sum())
+                        .collect()
+                })
                 .collect()
         })
         .collect();
@@ -988,7 +1002,7 @@ fn intervals_of(exp: &Experiment, p: &[SetSums], n: u64) -> (Vec<SetIntervals>, 
                 all: iv(2, e as f64, 2),
                 auc: iv(2, 1.0, 2),
                 reach: iv(3, 1.0, 3),
-                reached: cols[s][3].iter().filter(|&&x| x != e1).count() as u64,
+                reached: p[s].runs.iter().filter(|r| r[RUN_REACH] != e1).count() as u64,
             }
         })
         .collect();
@@ -1068,7 +1082,7 @@ impl Results {
         for s in sums {
             p.check_runs(s, exp, per)?;
         }
-        let (mut intervals, comparisons) = intervals_of(exp, sums, r);
+        let (mut intervals, comparisons) = intervals_of(exp, sums, r, per);
         let switch = (exp.transfer.protocol == super::transfer::Protocol::Switch)
             .then_some(exp.transfer.switch_episode as usize);
         let sets = sums
