@@ -620,6 +620,15 @@ mod link_js {
             })
             .collect();
         set(&o, "handDemos", demos.into());
+        set(
+            &o,
+            "testGoals",
+            s.test_goals
+                .iter()
+                .map(|&rc| pair(rc))
+                .collect::<Array>()
+                .into(),
+        );
         let params = Object::new();
         for (p, v) in table.params.iter().zip(&s.params) {
             let js = match v {
@@ -672,6 +681,10 @@ mod link_js {
             .iter()
             .map(|x| rc(&x, "subgoals"))
             .collect::<Result<_, _>>()?;
+        let test_goals = list(&get(v, "testGoals"), "testGoals")?
+            .iter()
+            .map(|x| rc(&x, "testGoals"))
+            .collect::<Result<_, _>>()?;
         let mut hand_demos = Vec::new();
         for d in list(&get(v, "handDemos"), "handDemos")?.iter() {
             let actions = list(&get(&d, "actions"), "handDemos actions")?
@@ -722,6 +735,7 @@ mod link_js {
             destination: rc(&get(v, "destination"), "destination")?,
             subgoals,
             hand_demos,
+            test_goals,
             params,
         })
     }

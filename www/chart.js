@@ -118,9 +118,13 @@ export class LineChart {
     new ResizeObserver(() => this.draw()).observe(canvas);
   }
 
-  /** series: [{name, colour, mean, stderr, visible}] (raw per-episode values). */
-  set(series, { log = this.log, window = this.window } = {}) {
+  /**
+   * series: [{name, colour, mean, stderr, visible}] (raw per-episode values); `marks`:
+   * [{at, label}], a dashed vertical line before episode index `at` (the goal switch).
+   */
+  set(series, { log = this.log, window = this.window, marks = [] } = {}) {
     this.series = series;
+    this.marks = marks;
     this.log = log;
     this.window = window;
     // A tooltip of the old curves would be stale: hidden until the pointer moves again.
@@ -246,6 +250,18 @@ export class LineChart {
       ctx.stroke();
     }
     ctx.restore();
+    for (const { at, label } of this.marks ?? []) {
+      if (at <= 0 || at >= n) continue;
+      const x = Math.round(X(at - 0.5)) + 0.5;
+      ctx.strokeStyle = '#101828';
+      ctx.setLineDash([5, 3]);
+      ctx.beginPath(); ctx.moveTo(x, pad.t); ctx.lineTo(x, pad.t + ph); ctx.stroke();
+      ctx.setLineDash([]);
+      ctx.fillStyle = '#101828';
+      ctx.textAlign = x > pad.l + pw - 80 ? 'right' : 'left';
+      ctx.textBaseline = 'top';
+      ctx.fillText(label, x + (ctx.textAlign === 'left' ? 4 : -4), pad.t + 2);
+    }
 
     if (this.hoverX !== null) {
       const i = this.hoverX;

@@ -8,7 +8,8 @@
 //   run lengths (LEB128 varints of (run−1)·3 + code), whichever is shorter, in base64url.
 //   The four-rooms default is ~70 characters; any 64×64 grid at most 1 380.
 // - `d` destination row.col; `h` subgoals row.col joined by `_`; `hd` hand-drawn
-//   demonstrations, each row.col.steps.<moves packed 2 bits each>, joined by `,`.
+//   demonstrations, each row.col.steps.<moves packed 2 bits each>, joined by `,`; `tg`
+//   the test goals picked on the grid (the transfer protocols), row.col joined by `_`.
 // - every other key is a parameter of schema.js, written only when it differs from its
 //   default (floats in JS's shortest round-trip form, booleans as 0/1, lists with `,` in
 //   the order of the parameter's options: for the option sets, the order in which the
@@ -137,6 +138,7 @@ export function encodeState(table, state) {
       return `${d.start[0]}.${d.start[1]}.${d.actions.length}.${toBase64url(bytes)}`;
     }).join(',')}`);
   }
+  if (state.testGoals?.length) parts.push(`tg=${state.testGoals.map(([r, c]) => `${r}.${c}`).join('_')}`);
   const defs = table.defaults();
   for (const p of table.params) {
     const v = state.params[p.name];
@@ -235,20 +237,24 @@ export function decodeState(table, fragment) {
   if (d === undefined) throw new LinkError('the link has no destination (field d)');
   const destination = coord(d, 'destination');
 
-  const subgoals = [];
-  const h = fields.get('h');
-  if (h !== undefined && h !== '') {
-    const list = h.split('_');
-    if (list.length > limits.maxSubgoals) throw new LinkError(`the link has ${list.length} subgoals; the limit is ${limits.maxSubgoals}`);
+  // Cells joined by `_` (the subgoals H, the test goals), each on the grid, open, once.
+  const cellList = (field, what, plural, limit) => {
+    const out = [];
+    const text = fields.get(field);
+    if (text === undefined || text === '') return out;
+    const list = text.split('_');
+    if (list.length > limit) throw new LinkError(`the link has ${list.length} ${plural}; the limit is ${limit}`);
     const seen = new Set();
     for (const t of list) {
-      const rc = coord(t, 'subgoal');
+      const rc = coord(t, what);
       const k = rc[0] * width + rc[1];
-      if (seen.has(k)) throw new LinkError(`subgoal (${rc[0]},${rc[1]}) is listed twice`);
+      if (seen.has(k)) throw new LinkError(`${what} (${rc[0]},${rc[1]}) is listed twice`);
       seen.add(k);
-      subgoals.push(rc);
+      out.push(rc);
     }
-  }
+    return out;
+  };
+  const subgoals = cellList('h', 'subgoal', 'subgoals', limits.maxSubgoals);
 
   const handDemos = [];
   const hd = fields.get('hd');
@@ -279,6 +285,8 @@ export function decodeState(table, fragment) {
     });
   }
 
+  const testGoals = cellList('tg', 'test goal', 'test goals', limits.maxTestGoals);
+
   const params = table.defaults();
   for (const [key, value] of fields) {
     if (WORLD_FIELDS.includes(key)) continue;
@@ -286,7 +294,7 @@ export function decodeState(table, fragment) {
     if (!p) throw new LinkError(`the link has an unknown field ${JSON.stringify(key.slice(0, 20))}`);
     params[p.name] = parseParam(p, value);
   }
-  return { width, height, cells, destination, subgoals, handDemos, params };
+  return { width, height, cells, destination, subgoals, handDemos, testGoals, params };
 }
 
 /** The cells a demonstration visits, start included. */

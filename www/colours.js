@@ -22,5 +22,7 @@ export function heatRgb(t, out = [0, 0, 0]) {
   for (let k = 0; k < 3; k++) out[k] = Math.round(a[k] + (b[k] - a[k]) * f);
   return out;
 }
+/** The transfer protocols' test goals on the grid (dashed squares, white underneath). */
+export const TEST_COLOUR = '#0f766e';
 /** The ring of where C's options start (the comparison card's covering options). */
 export const ORIGIN_COLOUR = '#f79009';

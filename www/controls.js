@@ -51,13 +51,13 @@ function control(p, box, table) {
     if (p.type === 'enum') {
       input = document.createElement('select');
       for (const o of p.options) {
-        const opt = new Option(o, o);
+        const opt = new Option(p.labels?.[o] ?? o, o);
         if (p.choiceHelp?.[o]) opt.title = p.choiceHelp[o];
         input.append(opt);
       }
     } else {
       input = document.createElement('input');
-      const slider = p.type === 'float' && p.max - p.min <= 1;
+      const slider = p.type === 'float' && p.max - p.min <= 1 && p.input !== 'number';
       input.type = slider ? 'range' : 'number';
       // An open end is not a value a slider may reach: one step inside it.
       const inset = slider ? Number(p.step ?? 0.001) : 0;
@@ -71,6 +71,10 @@ function control(p, box, table) {
     box.append(label, input, out);
   }
   box.append(errEl, desc);
+  // The field's elements, so a card can show only the fields that apply (protocol.js).
+  for (const el of box.querySelectorAll(`#${id}, label[for="${id}"], #${id}-error`)) el.dataset.field = p.name;
+  if (out.isConnected) out.dataset.field = p.name;
+  if (p.type === 'bool' || p.type === 'multi') input.closest('.check, .multi')?.setAttribute('data-field', p.name);
   input.setAttribute('aria-describedby', `${id}-help ${id}-error`);
   return { input, out, errEl };
 }
@@ -128,6 +132,10 @@ export function createControls(app) {
   const controls = new Map();
   /** Fields whose typed value is not allowed now: name → {group, message}. */
   const invalid = new Map();
+  /** Fields a run does not read now (hidden): their values block nothing. */
+  let off = new Set();
+  /** Messages of checks across fields (the core's, protocol.js): name → message. */
+  const flags = new Map();
 
   function mark(name, group, input, errEl, message) {
     if (message) invalid.set(name, { group, message }); else invalid.delete(name);
@@ -197,6 +205,7 @@ export function createControls(app) {
   /** Every control shows the state's value (after the world or the parameters were replaced). */
   function sync() {
     for (const name of invalid.keys()) if (name !== 'workers') invalid.delete(name);
+    flags.clear(); // the next render checks again
     for (const el of document.querySelectorAll('.invalid')) if (el.id !== 'workers') { el.classList.remove('invalid'); el.removeAttribute('aria-invalid'); }
     for (const el of document.querySelectorAll('.field-error')) if (el.id !== 'workers-error') el.hidden = true;
     for (const { p, input, out } of controls.values()) {
@@ -228,11 +237,25 @@ export function createControls(app) {
      * a method's set reads them) whose typed value is not allowed, in words ('' when
      * none); `groups`: the groups to look at.
      */
-    blocking(groups = ['world', 'demos', 'options', 'train', 'methods']) {
-      for (const f of invalid.values()) {
-        if (groups.includes(f.group)) return `Fix ${f.message.replace(/^(\S[^]*?) must/, '$1: it must')} first.`;
+    blocking(groups = ['world', 'demos', 'options', 'train', 'protocol', 'methods']) {
+      for (const [name, f] of invalid) {
+        if (groups.includes(f.group) && !off.has(name.replace(/^flag:/, ''))) return `Fix ${f.message.replace(/^(\S[^]*?) must/, '$1: it must')} first.`;
       }
       return '';
+    },
+    /** The fields a run does not read now (names): hidden by the caller, blocking nothing. */
+    setOff(names) { off = new Set(names); },
+    /**
+     * A check across fields says `message` (null: nothing) about field `name` (a
+     * parameter's, or an element `el` with its error element `errEl`): shown beside it,
+     * blocking like the field's own message, until it says otherwise.
+     */
+    flag(name, message, el = controls.get(name)?.input, errEl = $(`param-${name}-error`)) {
+      if ((flags.get(name) ?? null) === (message ?? null)) return;
+      if (message) flags.set(name, message); else flags.delete(name);
+      mark(`flag:${name}`, 'protocol', el, errEl, message);
+      const own = invalid.get(name); // the field's own message stays while it holds
+      if (!message && own) { errEl.textContent = own.message; errEl.hidden = false; el.classList.add('invalid'); }
     },
   };
 }

@@ -7,7 +7,7 @@ import { demoCells } from './codec.js';
 import { sameCell } from './view.js';
 
 const CODES = { free: 0, wall: 1, pond: 2, erase: 0 };
-const KEYS = { f: 'free', w: 'wall', p: 'pond', g: 'dest', h: 'subgoal', d: 'demo', e: 'erase' };
+const KEYS = { f: 'free', w: 'wall', p: 'pond', g: 'dest', h: 'subgoal', t: 'test', d: 'demo', e: 'erase' };
 
 /** The cells of a straight stroke from a to b: Bresenham, 4-connected (a diagonal step is two moves). */
 export function lineCells(a, b) {
@@ -44,7 +44,8 @@ export function createEditor(app) {
   /** The world as Undo restores it (the preset's name with it): a copy of the state but its parameters. */
   const snapshot = () => { const { params, ...world } = state; return structuredClone({ ...world, preset: params.preset }); };
   const sameSnap = (a, b) => a.width === b.width && a.height === b.height && a.destination.join() === b.destination.join()
-    && a.cells.every((x, i) => x === b.cells[i]) && JSON.stringify(a.subgoals) === JSON.stringify(b.subgoals) && JSON.stringify(a.handDemos) === JSON.stringify(b.handDemos);
+    && a.cells.every((x, i) => x === b.cells[i]) && JSON.stringify(a.subgoals) === JSON.stringify(b.subgoals) && JSON.stringify(a.handDemos) === JSON.stringify(b.handDemos)
+    && JSON.stringify(a.testGoals) === JSON.stringify(b.testGoals);
   function restore(snap) {
     const { preset, ...world } = structuredClone(snap);
     Object.assign(state, world);
@@ -75,10 +76,12 @@ export function createEditor(app) {
         changed = true;
       }
       if (code === 1 || t === 'erase') {
-        const before = state.subgoals.length + state.handDemos.length;
+        const before = state.subgoals.length + state.handDemos.length + state.testGoals.length;
         state.subgoals = state.subgoals.filter(([a, b]) => a !== r || b !== c);
         state.handDemos = state.handDemos.filter((d) => !demoCells(table, d).some(([a, b]) => a === r && b === c));
-        changed ||= before !== state.subgoals.length + state.handDemos.length;
+        // A wall over a test goal takes it away (a test goal is an open cell).
+        state.testGoals = state.testGoals.filter(([a, b]) => a !== r || b !== c);
+        changed ||= before !== state.subgoals.length + state.handDemos.length + state.testGoals.length;
       }
     } else if (t === 'dest') {
       if (isWall([r, c])) { if (first) say('The destination cannot be on a wall.'); return false; }
@@ -92,6 +95,21 @@ export function createEditor(app) {
       if (isWall([r, c])) { say('A subgoal must be on a free or pond cell.'); return false; }
       const k = state.subgoals.findIndex(([a, b]) => a === r && b === c);
       if (k >= 0) state.subgoals.splice(k, 1); else if (state.subgoals.length < table.limits.maxSubgoals) state.subgoals.push([r, c]);
+      changed = true;
+    } else if (t === 'test' && first) {
+      // The transfer protocols' goals: several for held-out, one for the switch (a
+      // click elsewhere moves it).
+      if (isWall([r, c])) { say('A test goal must be on a free or pond cell.'); return false; }
+      if (isDest([r, c])) { say('A test goal must differ from the destination (the training goal).'); return false; }
+      const k = state.testGoals.findIndex(([a, b]) => a === r && b === c);
+      if (k >= 0) state.testGoals.splice(k, 1);
+      else if (state.params.protocol === 'switch') state.testGoals = [[r, c]];
+      else if (state.testGoals.length < table.limits.maxTestGoals) state.testGoals.push([r, c]);
+      else { say(`At most ${table.limits.maxTestGoals} test goals.`); return false; }
+      if (state.params.protocol === 'same-task') {
+        state.params.protocol = 'held-out';
+        say('Protocol set to held-out goals: every set is trained and scored on the test goals you pick (Train card).');
+      }
       changed = true;
     }
     return changed;
@@ -116,9 +134,12 @@ export function createEditor(app) {
     stroke.last = cell;
     if (changed) {
       stroke.changed = true;
-      state.params.preset = 'custom';
-      app.agent.stop();
-      app.plan.replan();
+      // A test goal is the protocol's, not the world's: the preset and the plan stay.
+      if (stroke.tool !== 'test') {
+        state.params.preset = 'custom';
+        app.agent.stop();
+        app.plan.replan();
+      }
     }
   }
   function extendDraft(cell) {

@@ -3,7 +3,7 @@
 // kind of mark: (ctx, g, m, show), with g = {s: cell size, w, h, cells} in grid
 // coordinates (the painter has translated to the grid's corner), m the frame's model and
 // show the layer switches.
-import { DEST, H_COLOUR, ORIGIN_COLOUR } from './colours.js';
+import { DEST, H_COLOUR, ORIGIN_COLOUR, TEST_COLOUR } from './colours.js';
 
 const DIRS = [[0, -1], [0, 1], [1, 0], [-1, 0]]; // N S E W as (dx, dy)
 
@@ -237,6 +237,36 @@ export function handLayer(ctx, { s }, m) {
   ctx.beginPath();
   for (const [r, c] of m.subgoals) diamond(ctx, c * s + s / 2, r * s + s / 2, s * 0.42);
   ctx.stroke();
+}
+
+/**
+ * The transfer protocols' test goals (held-out; the switch's new goal): dashed blue
+ * squares numbered T1, T2, … in the request's order.
+ */
+export function testGoalLayer(ctx, { s }, m) {
+  if (!m.testGoals?.length) return;
+  ctx.save();
+  const d = s * 0.8;
+  const lw = Math.max(1.5, s / 9);
+  if (s >= 16) {
+    ctx.fillStyle = 'rgba(255,255,255,0.85)';
+    for (const [r, c] of m.testGoals) ctx.fillRect(c * s + (s - d) / 2, r * s + (s - d) / 2, d, d);
+  }
+  for (const [colour, width, dash] of [['#fff', lw + 2, []], [TEST_COLOUR, lw, [Math.max(2, s / 6), Math.max(1.5, s / 10)]]]) {
+    ctx.strokeStyle = colour;
+    ctx.lineWidth = width;
+    ctx.setLineDash(dash);
+    for (const [r, c] of m.testGoals) ctx.strokeRect(c * s + (s - d) / 2, r * s + (s - d) / 2, d, d);
+  }
+  ctx.restore();
+  m.testGoals.forEach(([r, c], k) => {
+    if (s < 16) return;
+    ctx.fillStyle = TEST_COLOUR;
+    ctx.font = `bold ${Math.round(s * 0.36)}px system-ui, sans-serif`;
+    ctx.textAlign = 'center';
+    ctx.textBaseline = 'middle';
+    ctx.fillText(m.switchGoal ? 'N' : `T${k + 1}`, c * s + s / 2, r * s + s / 2 + 0.5);
+  });
 }
 
 /** A label in a mark, when cells are big enough to read it. */

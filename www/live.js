@@ -5,7 +5,8 @@
 // results are dropped. The curves are drawn as the runs come in (the first runs' curves
 // from the slices' partial sums, stats.js previewOf) and once more from the core's
 // merge of all of them, which is then the experiment's result like a Train click's. The
-// band is a 95 % t-interval of the mean over the runs.
+// band is a 95 % t-interval of the mean over the runs. Live runs the Train card's
+// protocol: held-out curves pool every test goal's runs, the switch's are marked.
 //
 // A link that opens with Live on waits for the first change (its training is one click
 // away, as every link's is). Each drawing is marked for the benchmark
@@ -48,7 +49,10 @@ export function createLive(app) {
       more: requests.needsMore('experiment-slice', req),
       onPreview: (partials, n) => {
         if (mine.stopped || store.key('experiment') !== key) return;
-        app.training.showLive(stats.previewOf(partials, n), req, stats);
+        // Held-out: the slices' pooled sums are over each repetition's run on every test
+        // goal (n × goals runs); the switch's curves run across it as the merge's do.
+        const goals = partials[0].goals?.length || 1;
+        app.training.showLive({ ...stats.previewOf(partials, n * goals), protocol: req.protocol, request: req }, req, stats, n);
         if (first) performance.mark('live:first', { detail: { key, runs: n, ms: performance.now() - t0 } });
         first = false;
         showProgress(n, req.repetitions);

@@ -19,6 +19,7 @@ import { createControls } from './controls.js';
 import { createWorldCard } from './worldcard.js';
 import { createPipeline } from './pipeline.js';
 import { createTraining } from './training.js';
+import { createProtocol } from './protocol.js';
 import { testApi } from './testapi.js';
 
 /**
@@ -77,6 +78,7 @@ async function boot() {
     render() {
       app.pipeline.render();
       app.worldCard.render();
+      app.protocol.render();
       app.compare.tick();
       app.training.render();
       app.live.tick();
@@ -90,6 +92,7 @@ async function boot() {
   app.link = createLink(app);
   app.controls = createControls(app);
   app.worldCard = createWorldCard(app);
+  app.protocol = createProtocol(app);
   app.pipeline = createPipeline(app);
   // The comparison card: a worker of its own, started when the card first measures,
   // latest world wins (compare.js). Its code is loaded when the card is first opened (or

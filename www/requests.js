@@ -63,7 +63,7 @@ function put(obj, path, value) {
  * that the stage describes instead (so once), and at each of its `also` the stage
  * describes. `extra` keys come first and win over parameters of the same name; `drop`
  * names top-level keys left out (`demos`, where demonstrations are given: the core
- * takes one or the other).
+ * takes one or the other). A parameter with `when` is sent only under those protocols.
  */
 export function buildRequest(table, stage, state, { extra = {}, drop = [], params = table.params } = {}) {
   const described = table.stages[stage];
@@ -74,7 +74,7 @@ export function buildRequest(table, stage, state, { extra = {}, drop = [], param
     req[k] = v;
   }
   for (const p of params) {
-    if (!p.path || p.send === false) continue;
+    if (!p.path || p.send === false || (p.when && !p.when.includes(state.params.protocol))) continue;
     const at = [p.path, ...(p.or ?? [])].find((x) => described.has(x));
     for (const path of [at, ...(p.also ?? [])]) {
       const top = path?.split('.')[0];
@@ -88,6 +88,18 @@ export function buildRequest(table, stage, state, { extra = {}, drop = [], param
 export function makeRequests(table) {
   const build = (stage, state, o) => buildRequest(table, stage, state, o);
   const world = (s) => ({ map: asciiRows(s), subgoals: s.subgoals.map(([r, c]) => [r, c]) });
+  /**
+   * The transfer protocol's goals as request keys: held-out's `test_goals` (the picked
+   * cells, or k drawn with the seed), the switch's `switch_goal` (the first picked cell,
+   * or one drawn); none under same-task or while none is picked.
+   */
+  function transferKeys(s) {
+    const { protocol, goals_from: from, test_draw: k } = s.params;
+    const cells = (s.testGoals ?? []).map(([r, c]) => [r, c]);
+    if (protocol === 'held-out') return from === 'drawn' ? { test_goals: { draw: k } } : cells.length ? { test_goals: cells } : {};
+    if (protocol === 'switch') return from === 'drawn' ? { switch_goal: { draw: 1 } } : cells.length ? { switch_goal: cells[0] } : {};
+    return {};
+  }
 
   /** Hand-drawn demonstrations in the core's form ({states, actions, final_state}). */
   function handDemonstrations(s, maps = stateMaps(s)) {
@@ -168,6 +180,7 @@ export function makeRequests(table) {
 
   return {
     buildRequest: build,
+    transferKeys,
     handDemonstrations,
     setReasons,
     requestSets,
@@ -184,7 +197,7 @@ export function makeRequests(table) {
     /** The Train card's experiment; `shown`: the subgoals the options card shows ([row, col]), for the shown sets. */
     experiment(s, shown, opts) {
       const sets = requestSets(s, s.params.sets, shown, opts);
-      const req = build('experiment-slice', s, { extra: { ...world(s), sets }, drop: methodKeys(sets) });
+      const req = build('experiment-slice', s, { extra: { ...world(s), sets, ...transferKeys(s) }, drop: methodKeys(sets) });
       // Live on: its runs are the experiment's (the page's live curves, docs/page.md).
       if (s.params.live) req.repetitions = s.params.live_runs;
       return req;

@@ -37,6 +37,7 @@ const frozen = (o) => {
 export const PAGE_LIMITS = frozen({
   maxFragment: 32768, // characters; a 128×128 grid packs into ~5.5 k
   maxSubgoals: 256,
+  maxTestGoals: 64, // the core's MAX_TEST_GOALS
   maxHandDemos: 32,
   maxHandSteps: 4096,
   maxSeed: 2 ** 53 - 1,
@@ -104,6 +105,14 @@ export const PARAMS = frozen([
   { key: 'ti', name: 'intra', more: true, path: 'agent.intra', group: 'train', type: 'bool', label: 'Intra-option learning' },
   { key: 'tI', name: 'interruption', more: true, path: 'agent.interruption', group: 'train', type: 'bool', label: 'Interruption' },
   { key: 'tw', name: 'window', more: true, path: 'window', paperOwn: true, group: 'train', type: 'int', pageMax: 500, label: 'Smoothing window' },
+  // The transfer protocol (issue 29; docs/agents.md): the paper's same task, held-out test
+  // goals, or a goal switch. The cells picked with the Test goal tool are the world's (the
+  // link's `tg`); `when`: the protocols whose requests carry the key (none: every one).
+  { key: 'pt', name: 'protocol', path: 'protocol', when: ['held-out', 'switch'], paperOwn: true, group: 'protocol', type: 'enum', label: 'Protocol', labels: { 'same-task': "same task (the paper's)", 'held-out': 'held-out goals', switch: 'goal switch' }, help: 'Same task (the paper\'s): trained and scored on the destination the demonstrations go to. Held-out goals: options built for the destination, every set then trained and scored on each test goal. Goal switch: the destination moves to a new goal at the switch episode; the agents keep their Q and options.' },
+  { key: 'gf', name: 'goals_from', group: 'protocol', type: 'enum', options: ['picked', 'drawn'], def: 'picked', label: 'New goals', help: 'picked: the cells marked with the Test goal tool on the grid; drawn: cells drawn with the seed from the open cells that reach the destination.' },
+  { key: 'gk', name: 'test_draw', group: 'protocol', type: 'int', def: 8, min: 1, max: 64, label: 'Test goals drawn', help: 'How many test goals the held-out protocol draws with the seed (New goals: drawn).' },
+  { key: 'se', name: 'switch_episode', path: 'switch_episode', when: ['switch'], paperOwn: true, group: 'protocol', type: 'int', def: 100, pageDefault: true, label: 'Switch at episode' },
+  { key: 'il', name: 'level', path: 'level', paperOwn: true, group: 'protocol', type: 'float', step: 0.01, input: 'number', label: 'Interval level' },
   // Live curves (the switch beside Train): every change retrains `live_runs` runs in the
   // background, newest change wins; those runs are the experiment's while it is on.
   { key: 'lv', name: 'live', group: 'train', type: 'bool', def: false, hidden: true, label: 'Live', help: 'On: every change of a parameter, a set or the world retrains the curves in the background with Live runs runs (the newest change wins); the band is a 95 % t-interval of the mean over those runs.' },
@@ -128,7 +137,7 @@ export const PARAMS = frozen([
 ]);
 
 /** Field names the codec uses for the world; no parameter may take them. */
-export const WORLD_FIELDS = frozen(['g', 'd', 'h', 'hd']);
+export const WORLD_FIELDS = frozen(['g', 'd', 'h', 'hd', 'tg']);
 
 /** A set's name as the page writes it (A+L → A∪L). */
 export const setLabel = (name) => name.replace(/\+/g, '∪');

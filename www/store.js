@@ -97,7 +97,7 @@ export class Store {
    */
   fingerprint() {
     const s = this.state;
-    const rest = JSON.stringify([s.width, s.height, s.destination, s.subgoals, s.handDemos, s.params]);
+    const rest = JSON.stringify([s.width, s.height, s.destination, s.subgoals, s.handDemos, s.testGoals, s.params]);
     return `${hex(cellsHash(s.cells))}:${s.cells.length}:${hashText(rest)}:${rest.length}`;
   }
 

@@ -14,8 +14,11 @@ export function progressText(done, total, eta) {
   return `${Math.floor(done)} / ${total} runs${done < total ? ` · about ${eta < 90 ? `${Math.ceil(eta)} s` : `${Math.ceil(eta / 60)} min`} left` : ' · merging'}`;
 }
 
-/** The summary table's body: the core's summary lines (the `summary` stage), as HTML. */
-function summaryRows(sum) {
+/**
+ * The summary table's body: the core's summary lines (the `summary` stage), as HTML;
+ * `extra`: more columns, [[heading, (line index) → cell HTML]].
+ */
+function summaryRows(sum, extra = []) {
   const k = sum.summary_episodes ?? 20;
   const cols = [['first', `first ${k}`], ['last', `last ${k}`], ['all', 'all'], ['capped_fraction', 'capped'], ['mean_subgoals', 'subgoals'], ['destination_runs', 'dest.']];
   const fmt = (key, v) => (key === 'capped_fraction' ? `${(100 * v).toFixed(v && v < 0.01 ? 2 : 0)} %` : fmtNum(v));
@@ -42,10 +45,20 @@ function summaryRows(sum) {
     return `<td>${fmt(key, line[key])}</td>`;
   };
   return {
-    head: `<tr><th>Set</th>${cols.map(([, h]) => `<th>${h}</th>`).join('')}</tr>`,
-    body: sum.lines.map((line, i) => `<tr><td><i class="sw" style="background:${setColour(line.set, i)}"></i> ${setLabel(line.set)}</td>${cols.map(([key]) => cell(line, key)).join('')}</tr>`).join(''),
+    head: `<tr><th>Set</th>${cols.map(([, h]) => `<th>${h}</th>`).join('')}${extra.map(([h]) => `<th>${h}</th>`).join('')}</tr>`,
+    body: sum.lines.map((line, i) => `<tr><td><i class="sw" style="background:${setColour(line.set, i)}"></i> ${setLabel(line.set)}</td>${cols.map(([key]) => cell(line, key)).join('')}${extra.map(([, f]) => f(i)).join('')}</tr>`).join(''),
   };
 }
+
+/** The `summary` stage's lines for `sets` of a result (its level in words beside them). */
+function summaryOf(core, res, sets, repetitions) {
+  const sum = core.run('summary', { results: { repetitions, destination: res.destination, intervals: res.intervals, sets: sets.map(({ name, summary }) => ({ name, summary })) } });
+  sum.level = res.intervals ? `${Math.round(1000 * res.intervals.level) / 10} %` : '';
+  return sum;
+}
+
+/** The runs behind a result's pooled curves and table: repetitions × test goals under held-out. */
+export const pooledRuns = (res) => res.runs ?? res.repetitions;
 
 /** The training controller; owns the chart, the training workers and the run going on. */
 export function createTraining(app) {
@@ -101,7 +114,9 @@ export function createTraining(app) {
    */
   function showCurves(res, stats) {
     const series = stats.intervalSeriesOf(res);
-    chart.set(series, { log: state.params.log_scale, window: state.params.window });
+    // The goal switch: a line before its first episode on the new goal.
+    const at = res.protocol === 'switch' ? res.request?.switch_episode : null;
+    chart.set(series, { log: state.params.log_scale, window: state.params.window, marks: at ? [{ at, label: `goal switch (episode ${at + 1})` }] : [] });
     $('legend').replaceChildren(...series.map((s) => {
       const b = document.createElement('button');
       b.type = 'button';
@@ -113,30 +128,66 @@ export function createTraining(app) {
   }
 
   /** Draws an experiment's curves and summary (once per new result; render greys them when out of date). */
+  /**
+   * The curves the chart shows of a result: the pooled ones, or under held-out those of
+   * the test goal chosen in the menu beside the legend (`goal`: its index, or -1).
+   */
+  function curvesOf(res, goal) {
+    const g = res.goals?.[goal];
+    return g ? { repetitions: res.repetitions, sets: g.sets, protocol: res.protocol, request: res.request } : { ...res, repetitions: pooledRuns(res) };
+  }
+
+  /** Draws an experiment's curves and summary (once per new result; render greys them when out of date). */
   function showResults(res) {
     app.view.draw();
-    showCurves(res, statsModule);
+    const runs = pooledRuns(res);
+    const goals = res.goals ?? [];
+    const goalName = (g, j) => `T${j + 1} (${g.destination.join(',')})`;
+    // Held-out: which curves the chart shows, pooled or one test goal's.
+    const menu = $('curves-of');
+    menu.hidden = !goals.length;
+    menu.replaceChildren(new Option(`pooled over the ${goals.length} test goals`, '-1'), ...goals.map((g, j) => new Option(`test goal ${goalName(g, j)}`, String(j))));
+    menu.onchange = () => showCurves(curvesOf(res, Number(menu.value)), statsModule);
+    showCurves(curvesOf(res, -1), statsModule);
     // The core's summary lines (the same as the command line's table): first/last = mean
     // steps of the first/last `summary_episodes` episodes over all runs, all = of every
     // episode; the runs whose set held the destination.
     let sum;
+    let perGoal;
     try {
-      sum = app.core.run('summary', { results: { repetitions: res.repetitions, destination: res.destination, intervals: res.intervals, sets: res.sets.map(({ name, summary }) => ({ name, summary })) } });
-      sum.level = res.intervals ? `${Math.round(1000 * res.intervals.level) / 10} %` : '';
+      sum = summaryOf(app.core, res, res.sets, runs);
+      perGoal = goals.map((g) => summaryOf(app.core, res, g.sets, res.repetitions));
     } catch (e) {
       $('summary').tBodies[0].innerHTML = `<tr><td class="why">The summary could not be made: ${table.words(e.message)}</td></tr>`;
+      $('goal-tables').replaceChildren();
       return;
     }
+    // The goal switch: each set's mean steps before and after it (the core's summary).
+    const at = res.protocol === 'switch' ? res.request?.switch_episode : null;
+    const switchCols = at == null ? [] : [['before', (i) => `<td>${fmtNum(res.sets[i].summary.before_switch)}</td>`], ['after', (i) => `<td>${fmtNum(res.sets[i].summary.after_switch)}</td>`]];
     // The chart's text alternative: each curve's first and last mean, in words (the table
     // below has the numbers in full).
     const k = sum.summary_episodes ?? 20;
-    $('chart-text').textContent = `Learning curves, mean steps per episode over ${res.repetitions} runs of ${res.episodes} episodes (lower is better): `
-      + sum.lines.map((l) => `${setLabel(l.set)} from ${fmtNum(l.first)} in the first ${k} episodes to ${fmtNum(l.last)} in the last ${k}`).join('; ') + '.';
-    const { head, body } = summaryRows(sum);
+    const where = goals.length ? `, pooled over ${goals.length} test goals (${goals.map(goalName).join(', ')}; ${runs} runs in all)`
+      : at != null ? `, the destination moving to a new goal at episode ${at + 1}` : '';
+    $('chart-text').textContent = `Learning curves, mean steps per episode over ${res.repetitions} runs of ${res.episodes} episodes${where} (lower is better): `
+      + sum.lines.map((l, i) => `${setLabel(l.set)} from ${fmtNum(l.first)} in the first ${k} episodes to ${fmtNum(l.last)} in the last ${k}${at != null ? ` (${fmtNum(res.sets[i].summary.before_switch)} before the switch, ${fmtNum(res.sets[i].summary.after_switch)} after)` : ''}`).join('; ') + '.';
+    const { head, body } = summaryRows(sum, switchCols);
     $('summary').tHead.innerHTML = head;
     $('summary').tBodies[0].innerHTML = body;
     const ivs = res.intervals ? ` [lower, upper]: ${sum.level} percentile-bootstrap interval over the runs; paired sign-flip tests, Holm-corrected per column: ↓ the column's best, * differs from A, † differs from the best (p < ${(1 - res.intervals.level).toFixed(2)});` : '';
-    $('summary-caption').textContent = `${res.repetitions} runs × ${res.episodes} episodes: mean steps per episode (the chart's band: a 95 % t-interval of the mean over the ${res.repetitions} runs);${ivs} capped = episodes cut at the cap; subgoals = mean number of subgoal options in the set (hover: which ones); dest. = runs in which the destination is one of them.`;
+    const what = goals.length ? `Pooled over the ${goals.length} held-out test goals: ${runs} runs (${res.repetitions} repetitions × ${goals.length} goals)` : `${res.repetitions} runs`;
+    const switched = at != null ? ` before / after = mean steps per episode on the destination (episodes 1–${at}) and on the new goal (from episode ${at + 1});` : '';
+    $('summary-caption').textContent = `${what} × ${res.episodes} episodes: mean steps per episode (the chart's band: a 95 % t-interval of the mean over the ${runs} runs);${ivs}${switched} capped = episodes cut at the cap; subgoals = mean number of subgoal options in the set (hover: which ones); dest. = runs in which the destination is one of them.`;
+    // Held-out: one table per test goal, over its own runs (one per repetition).
+    $('goal-tables').replaceChildren(...goals.map((g, j) => {
+      const d = document.createElement('details');
+      d.className = 'goal-table';
+      d.open = goals.length <= 2;
+      const rows = summaryRows(perGoal[j]);
+      d.innerHTML = `<summary>Test goal ${goalName(g, j)}: ${res.repetitions} runs</summary><div class="table-scroll"><table class="summary" data-goal="${j}"><thead>${rows.head}</thead><tbody>${rows.body}</tbody></table></div>`;
+      return d;
+    }));
   }
 
   /** Why each set cannot run now (setReasons, with the subgoals the options card shows). */
@@ -245,9 +296,9 @@ export function createTraining(app) {
     track,
     showResults,
     /** Live: the curves of the runs done so far (stats.js previewOf, `stats` that module), while the rest run. */
-    showLive(preview, req, stats) {
+    showLive(preview, req, stats, n = preview.repetitions) {
       showCurves(preview, stats);
-      $('summary-caption').textContent = `Live: ${preview.repetitions} of ${req.repetitions} runs so far…`;
+      $('summary-caption').textContent = `Live: ${n} of ${req.repetitions} runs so far${preview.repetitions !== n ? ` (pooled over the test goals: ${preview.repetitions} runs)` : ''}…`;
     },
     blocked: () => blocked(),
     trainingPool,

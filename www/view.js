@@ -72,6 +72,8 @@ export function createView(app) {
       // Cells other than the destination that reach it (none: it is walled in).
       reaching: store.maps.cellOfState.length - store.reach.unreachable - 1,
       unreachable: store.reach.unreachable,
+      // The picked test goals (drawn under every protocol: the tool shows what it picked).
+      testGoals: state.testGoals, switchGoal: state.params.protocol === 'switch',
     };
     const o = store.current('options');
     const demoList = [];

@@ -10,7 +10,7 @@ import { demoCells } from './codec.js';
 /** A preset's world as page state fields, with the H subgoals it comes with. */
 export function presetState(core, name, width = 0, height = 0, seed = 0) {
   const g = core.presetGrid(name, width, height, seed);
-  return { ...g, subgoals: core.presetSubgoals(name, g.width, g.height), handDemos: [] };
+  return { ...g, subgoals: core.presetSubgoals(name, g.width, g.height), handDemos: [], testGoals: [] };
 }
 
 /** The page's first world: its default preset with every parameter at its default. */
@@ -44,6 +44,8 @@ export function createWorldCard(app) {
 
   /** The world was replaced (a preset, Resize, Undo, a link): everything follows it. */
   function replaced() {
+    // Test goals stay only where the new world has an open cell (a preset brings none).
+    state.testGoals = (state.testGoals ?? []).filter(([r, c]) => r < state.height && c < state.width && state.cells[r * state.width + c] !== 1);
     core.setWorld(state);
     app.plan.setDynamics(); // a new World starts with the default dynamics
     app.agent.stop();
@@ -155,7 +157,7 @@ export function createWorldCard(app) {
     try {
       const g = core.parseAscii(ta.value.trim());
       state.params.preset = 'custom';
-      load({ ...g, subgoals: state.subgoals.filter(([r, c]) => r < g.height && c < g.width && g.cells[r * g.width + c] !== 1), handDemos: [] });
+      load({ ...g, subgoals: state.subgoals.filter(([r, c]) => r < g.height && c < g.width && g.cells[r * g.width + c] !== 1), handDemos: [], testGoals: [] });
       say(`Imported a ${g.width}×${g.height} map.`);
     } catch (e) { say(`The map could not be imported: ${e.message}`, 'error'); }
   };

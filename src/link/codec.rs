@@ -7,7 +7,8 @@
 //! `g` is width.height.cells: one mode byte, then either 2-bit packing (4 cells a byte)
 //! or run lengths (LEB128 varints of (run − 1)·3 + code), whichever is shorter, in
 //! base64url. `d` is the destination row.col, `h` the subgoals H joined by `_`, `hd` the
-//! hand-drawn demonstrations (row.col.steps.<moves packed 2 bits each>, joined by `,`);
+//! hand-drawn demonstrations (row.col.steps.<moves packed 2 bits each>, joined by `,`),
+//! `tg` the test goals picked on the grid (row.col joined by `_`);
 //! every other field is a parameter of the page's table ([`super::Table`]), written only
 //! when it differs from its default. Decoding checks sizes before it allocates and
 //! refuses a bad link with the page's own message, word for word; it never returns a
@@ -234,6 +235,10 @@ pub fn encode(table: &Table, s: &State) -> Result<String, LinkError> {
             ));
         }
         parts.push(format!("hd={}", l.join(",")));
+    }
+    if !s.test_goals.is_empty() {
+        let l: Vec<String> = s.test_goals.iter().map(|[r, c]| format!("{r}.{c}")).collect();
+        parts.push(format!("tg={}", l.join("_")));
     }
     for (p, v) in table.params.iter().zip(&s.params) {
         let ok = matches!(
@@ -514,27 +519,35 @@ pub fn decode(table: &Table, fragment: &str) -> Result<Option<State>, LinkError>
     let d = get("d").ok_or_else(|| err("the link has no destination (field d)"))?;
     let destination = coord(d, "destination")?;
 
-    let mut subgoals = Vec::new();
-    if let Some(h) = get("h").filter(|h| !h.is_empty()) {
-        let list: Vec<&str> = h.split('_').collect();
-        if list.len() > limits.max_subgoals {
-            return Err(err(format!(
-                "the link has {} subgoals; the limit is {}",
-                list.len(),
-                limits.max_subgoals
-            )));
-        }
-        for t in list {
-            let rc = coord(t, "subgoal")?;
-            if subgoals.contains(&rc) {
+    // Cells joined by `_` (the subgoals H, the test goals), each on the grid, open, once.
+    let cell_list = |field: &str,
+                     what: &str,
+                     plural: &str,
+                     limit: usize|
+     -> Result<Vec<[usize; 2]>, LinkError> {
+        let mut out = Vec::new();
+        if let Some(h) = get(field).filter(|h| !h.is_empty()) {
+            let list: Vec<&str> = h.split('_').collect();
+            if list.len() > limit {
                 return Err(err(format!(
-                    "subgoal ({},{}) is listed twice",
-                    rc[0], rc[1]
+                    "the link has {} {plural}; the limit is {limit}",
+                    list.len()
                 )));
             }
-            subgoals.push(rc);
+            for t in list {
+                let rc = coord(t, what)?;
+                if out.contains(&rc) {
+                    return Err(err(format!(
+                        "{what} ({},{}) is listed twice",
+                        rc[0], rc[1]
+                    )));
+                }
+                out.push(rc);
+            }
         }
-    }
+        Ok(out)
+    };
+    let subgoals = cell_list("h", "subgoal", "subgoals", limits.max_subgoals)?;
 
     let mut hand_demos = Vec::new();
     if let Some(hd) = get("hd").filter(|h| !h.is_empty()) {
@@ -589,6 +602,8 @@ pub fn decode(table: &Table, fragment: &str) -> Result<Option<State>, LinkError>
         }
     }
 
+    let test_goals = cell_list("tg", "test goal", "test goals", limits.max_test_goals)?;
+
     let mut params = table.defaults();
     for (key, value) in &fields {
         if WORLD_FIELDS.contains(key) {
@@ -609,6 +624,7 @@ pub fn decode(table: &Table, fragment: &str) -> Result<Option<State>, LinkError>
         destination,
         subgoals,
         hand_demos,
+        test_goals,
         params,
     }))
 }

@@ -153,6 +153,8 @@ pub struct State {
     pub destination: [usize; 2],
     pub subgoals: Vec<[usize; 2]>,
     pub hand_demos: Vec<HandDemo>,
+    /// The test goals picked on the grid (the transfer protocols' `tg`), `[row, col]`.
+    pub test_goals: Vec<[usize; 2]>,
     pub params: Vec<Val>,
 }
 
@@ -178,7 +180,7 @@ impl State {
     }
 
     /// A state for an ASCII map (`#` wall, `~` pond, `.` free, `G` the destination),
-    /// `subgoals` H, and every parameter at its default.
+    /// `subgoals` H, no test goals, and every parameter at its default.
     pub fn from_ascii(table: &Table, map: &str, subgoals: Vec<[usize; 2]>) -> crate::Result<State> {
         let grid = crate::grid::Grid::from_ascii(map)?;
         let (width, height) = (grid.width(), grid.height());
@@ -199,6 +201,7 @@ impl State {
             destination: [d.row, d.col],
             subgoals,
             hand_demos: vec![],
+            test_goals: vec![],
             params: table.defaults(),
         };
         if let Some(i) = table.index("preset") {
@@ -213,7 +216,7 @@ impl State {
     }
 
     /// The state as JSON: `width`, `height`, `cells` (row-major codes), `map` (ASCII
-    /// rows), `destination`, `subgoals`, `hand_demos` ({start, actions}) and `params`
+    /// rows), `destination`, `subgoals`, `hand_demos` ({start, actions}), `test_goals` and `params`
     /// (by name).
     pub fn to_json(&self, table: &Table) -> Value {
         let mut params = Map::new();
@@ -228,6 +231,7 @@ impl State {
             "destination": self.destination,
             "subgoals": self.subgoals,
             "hand_demos": self.hand_demos.iter().map(|d| serde_json::json!({"start": d.start, "actions": d.actions})).collect::<Vec<_>>(),
+            "test_goals": self.test_goals,
             "params": params,
         })
     }
@@ -249,11 +253,12 @@ impl State {
                 "destination",
                 "subgoals",
                 "hand_demos",
+                "test_goals",
                 "params",
             ]
             .contains(&k.as_str())
             {
-                return Err(e(format!("unknown key {k:?} in the state; the keys are width, height, cells, map, destination, subgoals, hand_demos, params")));
+                return Err(e(format!("unknown key {k:?} in the state; the keys are width, height, cells, map, destination, subgoals, hand_demos, test_goals, params")));
             }
         }
         let pair = |x: &Value, what: &str| -> Result<[usize; 2], LinkError> {
@@ -308,6 +313,7 @@ impl State {
                 destination,
                 subgoals: vec![],
                 hand_demos: vec![],
+                test_goals: vec![],
                 params: table.defaults(),
             }
         };
@@ -322,6 +328,16 @@ impl State {
                 .iter()
                 .enumerate()
                 .map(|(i, x)| pair(x, &format!("subgoals[{i}]")))
+                .collect::<Result<_, _>>()?;
+        }
+        if let Some(list) = obj.get("test_goals") {
+            let a = list
+                .as_array()
+                .ok_or_else(|| e("test_goals: expected a list of [row, col]".into()))?;
+            s.test_goals = a
+                .iter()
+                .enumerate()
+                .map(|(i, x)| pair(x, &format!("test_goals[{i}]")))
                 .collect::<Result<_, _>>()?;
         }
         if let Some(list) = obj.get("hand_demos") {

@@ -64,7 +64,8 @@ fn put(obj: &mut Map<String, Value>, path: &str, value: Value) {
 
 /// `buildRequest`: the request of `stage` for `s`, with `extra` keys first (they win
 /// over parameters of the same top-level key) and the top-level keys in `drop` left out;
-/// `only` picks the parameters sent (all, by default).
+/// `only` picks the parameters sent (all, by default); a parameter with `when` is sent
+/// only under those protocols.
 fn build(
     table: &Table,
     stage: &str,
@@ -91,6 +92,9 @@ fn build(
         if !only(i) || p.path.is_none() || !p.send {
             continue;
         }
+        if !p.when.is_empty() && !p.when.iter().any(|w| w == text(table, s, "protocol")) {
+            continue;
+        }
         let path = p.path.as_deref().expect("checked");
         let at = std::iter::once(path)
             .chain(p.or.iter().map(String::as_str))
@@ -103,6 +107,24 @@ fn build(
         }
     }
     Ok(Value::Object(req))
+}
+
+/// `transferKeys`: the protocol's goals as request keys (held-out's `test_goals`: the
+/// picked cells or k drawn; the switch's `switch_goal`: the first picked cell or one
+/// drawn); none under same-task or while none is picked.
+fn transfer_keys(table: &Table, s: &State) -> Vec<(&'static str, Value)> {
+    let drawn = text(table, s, "goals_from") == "drawn";
+    let k = match s.param(table, "test_draw") {
+        Some(Val::Num(k)) => json!(*k as u64),
+        _ => Value::Null,
+    };
+    match text(table, s, "protocol") {
+        "held-out" if drawn => vec![("test_goals", json!({ "draw": k }))],
+        "held-out" if !s.test_goals.is_empty() => vec![("test_goals", json!(s.test_goals))],
+        "switch" if drawn => vec![("switch_goal", json!({"draw": 1}))],
+        "switch" if !s.test_goals.is_empty() => vec![("switch_goal", json!(s.test_goals[0]))],
+        _ => vec![],
+    }
 }
 
 fn text<'a>(table: &Table, s: &'a State, name: &str) -> &'a str {
@@ -274,6 +296,7 @@ pub fn requests(table: &Table, s: &State) -> Result<Requests> {
         let drop: &[&str] = if method { &[] } else { &["discover"] };
         let mut extra = world();
         extra.push(("sets", Value::Array(sets)));
+        extra.extend(transfer_keys(table, s));
         let mut req = build(table, "experiment-slice", s, extra, drop, &all)?;
         // Live on: its runs are the experiment's (the page's live curves).
         if let (Some(Val::Bool(true)), Some(Val::Num(n))) =
@@ -394,6 +417,7 @@ pub fn state_from_request(table: &Table, request: &Value) -> Result<State> {
         destination: [d.row, d.col],
         subgoals,
         hand_demos: vec![],
+        test_goals: vec![],
         params: table.defaults(),
     };
     let mut used: Vec<String> = [
@@ -445,6 +469,41 @@ pub fn state_from_request(table: &Table, request: &Value) -> Result<State> {
             ))
         })?;
         s.params[i] = super::table::check(p, &val).map_err(|m| bad(format!("{x}: {m}")))?;
+    }
+    // The protocol's goals (the inverse of `transfer_keys`): picked cells become the
+    // state's test goals, a draw the page's "drawn" with its count.
+    for key in ["test_goals", "switch_goal"] {
+        let Some(v) = obj.get(key).filter(|v| !v.is_null()) else {
+            continue;
+        };
+        let set = |s: &mut State, name: &str, val: Val| {
+            if let Some(i) = table.index(name) {
+                s.params[i] = val;
+            }
+        };
+        if let Some(k) = v.get("draw") {
+            let k = k
+                .as_u64()
+                .filter(|&k| (1..=64).contains(&k) && (key == "test_goals" || k == 1))
+                .ok_or_else(|| {
+                    bad(format!(
+                        "{key}.draw: {k} cannot be carried by a link (the page draws 1 to 64 test goals and 1 switch goal)"
+                    ))
+                })?;
+            set(&mut s, "goals_from", Val::Text("drawn".into()));
+            if key == "test_goals" {
+                set(&mut s, "test_draw", Val::Num(k as f64));
+            }
+        } else {
+            let cells: Vec<[usize; 2]> = if key == "switch_goal" {
+                serde_json::from_value(v.clone()).map(|c| vec![c])
+            } else {
+                serde_json::from_value(v.clone())
+            }
+            .map_err(|_| bad(format!("{key}: {v} is not a cell [row, col] or a list of them")))?;
+            s.test_goals = cells;
+        }
+        used.push(key.to_string());
     }
     let mut all = Vec::new();
     leaves(obj, "", &mut all);

@@ -54,6 +54,8 @@ struct Decl {
     /// The range of a parameter of the page alone (no core path to read it from).
     range: Option<(f64, f64)>,
     options: &'static [&'static str],
+    /// The protocols whose requests carry the key (empty: every one).
+    when: &'static [&'static str],
 }
 
 #[derive(Clone, Copy)]
@@ -81,6 +83,7 @@ const fn d(key: &'static str, name: &'static str, kind: Kind, label: &'static st
         page_max: None,
         range: None,
         options: &[],
+        when: &[],
     }
 }
 
@@ -183,6 +186,26 @@ static DECLS: &[Decl] = &[
         .at("window")
         .own()
         .max(500.0),
+    Decl {
+        when: &["held-out", "switch"],
+        ..d("pt", "protocol", Enum, "Protocol").at("protocol").own()
+    },
+    Decl {
+        options: &["picked", "drawn"],
+        ..d("gf", "goals_from", Enum, "New goals").def(D::Text("picked"))
+    },
+    d("gk", "test_draw", Int, "Test goals drawn")
+        .def(D::Num(8.0))
+        .range(1.0, 64.0),
+    Decl {
+        page_default: true,
+        when: &["switch"],
+        ..d("se", "switch_episode", Int, "Switch at episode")
+            .at("switch_episode")
+            .own()
+            .def(D::Num(100.0))
+    },
+    d("il", "level", Float, "Interval level").at("level").own(),
     d("lv", "live", Bool, "Live").def(D::Bool(false)),
     d("lr", "live_runs", Int, "Live runs")
         .def(D::Num(32.0))
@@ -210,7 +233,7 @@ static DECLS: &[Decl] = &[
 ];
 
 /// Field names the codec uses for the world; no parameter may take them.
-pub const WORLD_FIELDS: [&str; 4] = ["g", "d", "h", "hd"];
+pub const WORLD_FIELDS: [&str; 5] = ["g", "d", "h", "hd", "tg"];
 
 /// The page's own option sets (`SHOWN_SETS`): L and A∪L fixed to the subgoals the
 /// options card shows; name and whether the primitives come too.
@@ -229,6 +252,8 @@ pub struct Param {
     pub send: bool,
     /// What the paper view keeps as its own with this page's settings.
     pub paper_own: bool,
+    /// The protocols whose requests carry the key (empty: every one).
+    pub when: Vec<String>,
     pub kind: Kind,
     pub label: String,
     pub def: Val,
@@ -254,6 +279,8 @@ pub struct SetInfo {
 pub struct Limits {
     pub max_fragment: usize,
     pub max_subgoals: usize,
+    /// Test goals a link may pick (the core's `MAX_TEST_GOALS`).
+    pub max_test_goals: usize,
     pub max_hand_demos: usize,
     pub max_hand_steps: usize,
     pub max_seed: f64,
@@ -495,6 +522,7 @@ impl Table {
                 also: p.also.iter().map(|s| s.to_string()).collect(),
                 send: p.send,
                 paper_own: p.paper_own,
+                when: p.when.iter().map(|s| s.to_string()).collect(),
                 kind: p.kind,
                 label: p.label.into(),
                 def: match p.def {
@@ -571,6 +599,7 @@ impl Table {
             limits: Limits {
                 max_fragment: 32768,
                 max_subgoals: 256,
+                max_test_goals: 64,
                 max_hand_demos: 32,
                 max_hand_steps: 4096,
                 max_seed: MAX_SEED,
@@ -646,7 +675,7 @@ impl Table {
         let l = &self.limits;
         serde_json::json!({
             "params": params,
-            "limits": {"maxFragment": l.max_fragment, "maxSubgoals": l.max_subgoals,
+            "limits": {"maxFragment": l.max_fragment, "maxSubgoals": l.max_subgoals, "maxTestGoals": l.max_test_goals,
                 "maxHandDemos": l.max_hand_demos, "maxHandSteps": l.max_hand_steps,
                 "maxSeed": l.max_seed as u64, "minSide": l.min_side, "maxSide": l.max_side},
             "moves": self.moves,

@@ -48,7 +48,7 @@ function leaves(obj, prefix = '') {
   return Object.entries(obj).flatMap(([k, v]) => (v && typeof v === 'object' && !Array.isArray(v) ? [`${prefix}${k}`, ...leaves(v, `${prefix}${k}.`)] : [`${prefix}${k}`]));
 }
 // The keys the page derives from its world and cards, not from a parameter.
-const DERIVED = ['map', 'subgoals', 'sets', 'set', 'method', 'quality', 'demonstrations'];
+const DERIVED = ['map', 'subgoals', 'sets', 'set', 'method', 'quality', 'demonstrations', 'test_goals', 'switch_goal'];
 
 /**
  * `req` for `stage`, against the core's schema: (1) every path the stage describes that a
@@ -69,6 +69,8 @@ function checkRequest(stage, req, s, { params = table.params, skip = [] } = {}) 
   walk(coreSchema.stages[stage].fields, '');
   const claimed = new Map();
   for (const p of params.filter((q) => q.path && q.send !== false)) {
+    // A key of other protocols than the state's is not sent (`when`).
+    if (p.when && !p.when.includes(s.params.protocol)) { assert.equal(get(req, p.path), undefined, `${stage}: ${p.path} sent under ${s.params.protocol}`); continue; }
     const alternatives = [p.path, ...(p.or ?? [])].filter((x) => fields.has(x));
     for (const x of [...alternatives.slice(0, 1), ...(p.also ?? []).filter((y) => fields.has(y))]) claimed.set(x, p);
     assert.ok(alternatives.filter((x) => get(req, x) !== undefined).length <= 1, `${stage}: ${p.name} is sent twice`);
@@ -242,4 +244,21 @@ test("the paper view's change carries this page's settings, not its sizes", () =
   assert.deepEqual(R.paperChange(world({ paper_methods: true }), paper), { sets: [...paper, ...methods] });
   assert.deepEqual(R.paperChange(world({ paper_methods: true, paper_switches: true }), paper).sets.length, 12);
   assert.match(table.byName.paper_methods.label, /\(A∪V, A∪DD, A∪B, A∪E, A∪C, A∪EX, A∪BC\)$/);
+});
+
+test('the transfer protocols: each sends its own keys and goals, same-task none of them', () => {
+  const at = (protocol, extra = {}) => ({ ...world({ protocol, sets: ['A'], ...extra }), testGoals: [[2, 3], [1, 0]] });
+  const same = R.experiment(at('same-task'), null);
+  for (const k of ['protocol', 'switch_episode', 'test_goals', 'switch_goal']) assert.equal(same[k], undefined, k);
+  assert.equal(same.level, table.byName.level.def);
+  const held = R.experiment(at('held-out'), null);
+  assert.equal(held.protocol, 'held-out');
+  assert.deepEqual(held.test_goals, [[2, 3], [1, 0]]);
+  assert.equal(held.switch_episode, undefined);
+  assert.deepEqual(R.experiment(at('held-out', { goals_from: 'drawn', test_draw: 5 }), null).test_goals, { draw: 5 });
+  const sw = R.experiment(at('switch', { switch_episode: 40 }), null);
+  assert.deepEqual([sw.protocol, sw.switch_episode, sw.switch_goal, sw.test_goals], ['switch', 40, [2, 3], undefined]);
+  assert.deepEqual(R.experiment(at('switch', { goals_from: 'drawn' }), null).switch_goal, { draw: 1 });
+  // None picked: no goals key (the core's message then says what is missing).
+  assert.equal(R.experiment({ ...at('held-out'), testGoals: [] }, null).test_goals, undefined);
 });

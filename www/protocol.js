@@ -1,0 +1,88 @@
+// The Train card's transfer protocol (issue 29; docs/agents.md, Transfer protocols): the
+// fields each protocol reads (the others hidden), the test goals picked on the grid, and
+// the checks across fields that only the core can make (a test goal on a wall, at the
+// destination, cut off from it; a switch past the run; a draw of more cells than there
+// are): the core's own message beside the field, blocking Train like any field's.
+import { $ } from './dom.js';
+import { asciiRows } from './requests.js';
+
+/** The fields each protocol reads, besides Protocol and the interval level. */
+const FIELDS = { 'same-task': [], 'held-out': ['goals_from', 'test_draw'], switch: ['goals_from', 'switch_episode'] };
+const ALL = ['goals_from', 'test_draw', 'switch_episode'];
+
+/** Where a core message belongs: the field it names (test goals: the picked goals' line). */
+function placeOf(message) {
+  if (/^(parameter )?test_goals\.draw\b/.test(message)) return 'test_draw';
+  if (/^(parameter )?switch_episode\b/.test(message)) return 'switch_episode';
+  if (/^(parameter )?level\b/.test(message)) return 'level';
+  if (/^(test_goals|switch_goal)\b|^protocol "(held-out|switch)" needs/.test(message)) return 'goals';
+  return null;
+}
+
+/** A core message about the goals in the page's words (test_goals[1] → test goal T2). */
+const goalWords = (m) => m.replace(/^test_goals\[(\d+)\]/, (all, i) => `Test goal T${Number(i) + 1}`).replace(/^switch_goal\b/, 'New goal');
+
+export function createProtocol(app) {
+  const { state, table, requests } = app;
+  let checked = { key: null, message: null };
+  let last = { sig: null, places: null };
+
+  /**
+   * The core's message about the protocol's keys for the world on screen, or null: the
+   * experiment-slice stage is asked for an empty range of runs, so it reads and checks
+   * the request and then refuses only the range (nothing is trained).
+   */
+  function coreCheck() {
+    const p = state.params;
+    if (p.protocol === 'same-task') return null;
+    const params = table.params.filter((x) => ['protocol', 'switch_episode', 'episodes', 'level'].includes(x.name));
+    const req = requests.buildRequest('experiment-slice', state, { params, extra: { map: asciiRows(state), sets: ['A'], ...requests.transferKeys(state) } });
+    Object.assign(req, { repetitions: 1, reps: [0, 0] });
+    const key = JSON.stringify(req);
+    if (key === checked.key) return checked.message;
+    let message = null;
+    try { app.core.run('experiment-slice', req); } catch (e) { message = String(e.message ?? e); }
+    if (message && /^repetition range/.test(message)) message = null; // everything else was read and allowed
+    checked = { key, message };
+    return message;
+  }
+
+  /** The fields and the picked goals' line as the state says; the checks' messages beside them. */
+  function render() {
+    const blockedOtherwise = ['episodes', 'switch_episode', 'level', 'test_draw'].some((x) => app.controls.invalid(x));
+    const sig = `${app.store.fingerprint()}:${blockedOtherwise}`;
+    if (sig !== last.sig) last = { sig, places: check(blockedOtherwise) };
+    const { places } = last;
+    app.controls.flag('test_goals', places.goals, $('test-goals'), $('test-goals-error'));
+    for (const name of ['test_draw', 'switch_episode', 'level']) app.controls.flag(name, places[name]);
+  }
+
+  function check(blockedOtherwise) {
+    const p = state.params;
+    const on = FIELDS[p.protocol] ?? [];
+    const hidden = ALL.filter((x) => !on.includes(x) || (x === 'test_draw' && p.goals_from !== 'drawn'));
+    for (const el of document.querySelectorAll('#protocol-box [data-field]')) el.classList.toggle('off', hidden.includes(el.dataset.field));
+    app.controls.setOff(hidden);
+    // The picked goals, in the request's order.
+    const picked = p.protocol !== 'same-task' && p.goals_from === 'picked';
+    const goals = state.testGoals ?? [];
+    $('test-goals').hidden = !picked;
+    const cells = goals.map(([r, c], k) => `${p.protocol === 'switch' ? 'N' : `T${k + 1}`} (${r},${c})`).join(', ');
+    $('test-goals-text').textContent = !picked ? '' : p.protocol === 'switch'
+      ? `New goal: ${cells || 'none yet'} — pick it with the Test goal tool on the grid.`
+      : `Test goals: ${cells || 'none yet'} — pick or unpick cells with the Test goal tool on the grid.`;
+    // The checks: the page's own first (how many goals are picked), then the core's.
+    let goalsWhy = null;
+    if (picked && !goals.length) goalsWhy = p.protocol === 'switch' ? 'Pick the new goal on the grid (Test goal tool), or set New goals to drawn.' : 'Pick at least one test goal on the grid (Test goal tool), or set New goals to drawn.';
+    else if (picked && p.protocol === 'switch' && goals.length > 1) goalsWhy = `The goal switch moves to one new goal, but ${goals.length} are picked: unpick all but one (Test goal tool).`;
+    const places = { goals: goalsWhy, test_draw: null, switch_episode: null, level: null };
+    if (!goalsWhy && !blockedOtherwise) {
+      const m = coreCheck();
+      const at = m && placeOf(m);
+      if (at) places[at] = at === 'goals' ? goalWords(m) : table.words(m);
+    }
+    return places;
+  }
+
+  return { render };
+}
