@@ -16,7 +16,7 @@ export function progressText(done, total, eta) {
 
 /**
  * The summary table's body: the core's summary lines (the `summary` stage), as HTML;
- * `extra`: more columns, [[heading, (line index) → cell HTML]].
+ * `extra`: more columns after `all`, [[heading, (line index) → cell HTML]].
  */
 function summaryRows(sum, extra = []) {
   const k = sum.summary_episodes ?? 20;
@@ -44,9 +44,10 @@ function summaryRows(sum, extra = []) {
     }
     return `<td>${fmt(key, line[key])}</td>`;
   };
+  const [means, rest] = [cols.slice(0, 3), cols.slice(3)];
   return {
-    head: `<tr><th>Set</th>${cols.map(([, h]) => `<th>${h}</th>`).join('')}${extra.map(([h]) => `<th>${h}</th>`).join('')}</tr>`,
-    body: sum.lines.map((line, i) => `<tr><td><i class="sw" style="background:${setColour(line.set, i)}"></i> ${setLabel(line.set)}</td>${cols.map(([key]) => cell(line, key)).join('')}${extra.map(([, f]) => f(i)).join('')}</tr>`).join(''),
+    head: `<tr><th>Set</th>${means.map(([, h]) => `<th>${h}</th>`).join('')}${extra.map(([h]) => `<th>${h}</th>`).join('')}${rest.map(([, h]) => `<th>${h}</th>`).join('')}</tr>`,
+    body: sum.lines.map((line, i) => `<tr><td><i class="sw" style="background:${setColour(line.set, i)}"></i> ${setLabel(line.set)}</td>${means.map(([key]) => cell(line, key)).join('')}${extra.map(([, f]) => f(i)).join('')}${rest.map(([key]) => cell(line, key)).join('')}</tr>`).join(''),
   };
 }
 

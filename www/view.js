@@ -59,6 +59,14 @@ export function createView(app) {
     requestAnimationFrame(() => { queued = false; drawNow(); });
   }
 
+  /** The test goals the grid marks: {testGoals, switchGoal, testDrawn}. */
+  function testGoalMarks() {
+    const p = state.params;
+    const drawn = p.protocol !== 'same-task' && p.goals_from === 'drawn';
+    const goals = drawn ? (store.current('experiment')?.goals ?? []).map((g) => g.destination) : state.testGoals;
+    return { testGoals: goals, switchGoal: p.protocol === 'switch', testDrawn: drawn };
+  }
+
   /** What the grid draws now, from the current results (gridview.js's model). */
   function model() {
     // The values of the world before an edit stay, washed out, while a big grid's new
@@ -72,8 +80,9 @@ export function createView(app) {
       // Cells other than the destination that reach it (none: it is walled in).
       reaching: store.maps.cellOfState.length - store.reach.unreachable - 1,
       unreachable: store.reach.unreachable,
-      // The picked test goals (drawn under every protocol: the tool shows what it picked).
-      testGoals: state.testGoals, switchGoal: state.params.protocol === 'switch',
+      // The picked test goals (under every protocol: the tool shows what it picked), or
+      // with New goals drawn the held-out goals the current results drew (none before).
+      ...testGoalMarks(),
     };
     const o = store.current('options');
     const demoList = [];
