@@ -239,7 +239,9 @@ export function createControls(app) {
      */
     blocking(groups = ['world', 'demos', 'options', 'train', 'protocol', 'methods']) {
       for (const [name, f] of invalid) {
-        if (groups.includes(f.group) && !off.has(name.replace(/^flag:/, ''))) return `Fix ${f.message.replace(/^(\S[^]*?) must/, '$1: it must')} first.`;
+        if (!groups.includes(f.group) || off.has(name.replace(/^flag:/, ''))) continue;
+        // A check across fields says what is wrong in its own words (the core's).
+        return `Fix ${name.startsWith('flag:') ? f.message.replace(/\.$/, '') : f.message.replace(/^(\S[^]*?) must/, '$1: it must')} first.`;
       }
       return '';
     },

@@ -237,7 +237,11 @@ pub fn encode(table: &Table, s: &State) -> Result<String, LinkError> {
         parts.push(format!("hd={}", l.join(",")));
     }
     if !s.test_goals.is_empty() {
-        let l: Vec<String> = s.test_goals.iter().map(|[r, c]| format!("{r}.{c}")).collect();
+        let l: Vec<String> = s
+            .test_goals
+            .iter()
+            .map(|[r, c]| format!("{r}.{c}"))
+            .collect();
         parts.push(format!("tg={}", l.join("_")));
     }
     for (p, v) in table.params.iter().zip(&s.params) {
@@ -537,10 +541,7 @@ pub fn decode(table: &Table, fragment: &str) -> Result<Option<State>, LinkError>
             for t in list {
                 let rc = coord(t, what)?;
                 if out.contains(&rc) {
-                    return Err(err(format!(
-                        "{what} ({},{}) is listed twice",
-                        rc[0], rc[1]
-                    )));
+                    return Err(err(format!("{what} ({},{}) is listed twice", rc[0], rc[1])));
                 }
                 out.push(rc);
             }

@@ -500,7 +500,11 @@ pub fn state_from_request(table: &Table, request: &Value) -> Result<State> {
             } else {
                 serde_json::from_value(v.clone())
             }
-            .map_err(|_| bad(format!("{key}: {v} is not a cell [row, col] or a list of them")))?;
+            .map_err(|_| {
+                bad(format!(
+                    "{key}: {v} is not a cell [row, col] or a list of them"
+                ))
+            })?;
             s.test_goals = cells;
         }
         used.push(key.to_string());

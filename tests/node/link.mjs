@@ -74,9 +74,10 @@ function state() {
     }
     if (actions.length) handDemos.push({ start, actions });
   }
+  const testGoals = [...new Set(Array.from({ length: pick([0, 0, 0, 1, 2, 8]) }, () => pick(open)))].map(rc);
   const params = table.defaults();
   for (const p of table.params) if (rand() < 0.3) params[p.name] = value(p);
-  return { width, height, cells, destination, subgoals, handDemos, params };
+  return { width, height, cells, destination, subgoals, handDemos, testGoals, params };
 }
 
 // The links the page wrote before (tests/js/codec.test.mjs, WRITTEN).
@@ -92,6 +93,9 @@ const written = [
 // The malformed links of tests/js/codec.test.mjs and tests/e2e/resilience.mjs.
 const g = /g=[^&]*/.exec(G)[0];
 const bad = [
+  // Test goals (tg): on a wall, outside, twice, too many, malformed; a protocol or draw not allowed.
+  `#v1&${g}&d=1.1&tg=0.0`, `#v1&${g}&d=1.1&tg=13.2`, `#v1&${g}&d=1.1&tg=3.3_3.3`, `#v1&${g}&d=1.1&tg=${Array(65).fill('1.1').join('_')}`,
+  `#v1&${g}&d=1.1&tg=3`, `#v1&${g}&d=1.1&tg=3.3_`, `#v1&${g}&d=1.1&pt=room`, `#v1&${g}&d=1.1&gk=65`, `#v1&${g}&d=1.1&il=1`, `#v1&${g}&d=1.1&se=-1`,
   '#v2&' + written[0].slice(3), '#hello', '#v1&g=13.13.AB*C&d=1.1', '#v1&g=13.13.ABCDE&d=1.1', '#v1&g=10000.10000.AA&d=1.1',
   '#v1&g=1.5.AA&d=0.0', '#v1&g=13.13.AAAA&d=1.1', '#v1&d=1.1', `#v1&${g}`, `#v1&${g}&d=0.0`, `#v1&${g}&d=20.1`,
   `#v1&${g}&d=1.1&h=3.6_3.6`, `#v1&${g}&d=1.1&h=0.0`, `#v1&${g}&d=1.1&p=NaN`, `#v1&${g}&d=1.1&p=Infinity`, `#v1&${g}&d=1.1&p=1.5`,
@@ -132,6 +136,13 @@ const needs = [
   `v1&${G}&du=both&ts=A+L shown&ps=1&ta=0.3&pm=1`,
   `v1&g=13.13.ASgMAQwEDAEMBB4EDAEMBAwBDAcACgwEDAcACgwBDAQMAQwEHgQMAQwo&d=1.1&ts=H`,
   `v1&g=13.13.ASgMAQwEDAEMBB4EDAEMBAwBDAcACgwEDAcACgwBDAQMAQwEHgQMAQwo&d=1.1&ts=H,L shown&oK=1&dn=1`,
+  // The transfer protocols (issue 29): held-out on picked and drawn goals, a switch on a
+  // picked and a drawn goal, and the goals of a protocol that does not read them.
+  `v1&${G}&tg=3.9_10.10&ts=A,A+L&pt=held-out&il=0.9`,
+  `v1&${G}&tg=3.9&pt=held-out&gf=drawn&gk=5`,
+  `v1&${G}&tg=3.9_10.10&ts=A,A+L&tr=6&te=60&pt=switch&se=30`,
+  `v1&${G}&pt=switch&gf=drawn&se=0`,
+  `v1&${G}&tg=3.9&se=30&gk=2`,
 ];
 for (const f of [...written, ...needs, ...bad]) add(f);
 for (let i = 0; i < 400; i++) {
@@ -169,7 +180,7 @@ function jsResult(f) {
     return {
       state: {
         width: s.width, height: s.height, cells: [...s.cells], map: asciiRows(s), destination: s.destination, subgoals: s.subgoals,
-        hand_demos: s.handDemos.map((d) => ({ start: d.start, actions: d.actions })), params: s.params,
+        hand_demos: s.handDemos.map((d) => ({ start: d.start, actions: d.actions })), test_goals: s.testGoals, params: s.params,
       },
       link: encodeState(table, s),
     };
