@@ -85,14 +85,15 @@ function fmt(v) {
 
 /**
  * The primitive steps an experiment result took: every set's per-episode means times the
- * repetitions, summed (each product is an integer sum of steps, up to rounding).
+ * runs, summed (each product is an integer sum of steps, up to rounding); a held-out
+ * result's means are over its `runs` (repetitions × test goals).
  */
 export function totalSteps(result) {
   let n = 0;
   for (const s of result.sets) {
     let sum = 0;
     for (const m of s.mean) sum += m;
-    n += Math.round(sum * result.repetitions);
+    n += Math.round(sum * (result.runs ?? result.repetitions));
   }
   return n;
 }

@@ -229,7 +229,8 @@ export function createTraining(app) {
       const secs = (performance.now() - t0) / 1000;
       res.request = req;
       store.put('experiment', key, res);
-      store.put('note:experiment', key, `${req.repetitions} / ${req.repetitions} runs · done in ${secs.toFixed(1)} s · ${rateText(totalSteps(res), secs)}`);
+      const goals = res.goals ? ` × ${res.goals.length} test goals` : '';
+      store.put('note:experiment', key, `${req.repetitions} / ${req.repetitions} runs${goals} · done in ${secs.toFixed(1)} s · ${rateText(totalSteps(res), secs)}`);
       showResults(res);
     } catch (e) {
       $('progress').value = 0;

@@ -43,6 +43,8 @@ test('a result\'s primitive steps and the rate line', () => {
   // means; 10/3 and 7/3 are not exact in binary, their products with 3 round back.
   const res = { repetitions: 3, sets: [{ mean: [10, 7 / 3] }, { mean: [4 / 3, 5 / 3] }] };
   assert.equal(totalSteps(res), 30 + 7 + 4 + 5);
+  // Held-out: the pooled means are over repetitions × test goals runs (`runs`).
+  assert.equal(totalSteps({ ...res, runs: 6 }), 2 * (30 + 7 + 4 + 5));
   assert.equal(rateText(46, 0), '46 steps');
   assert.equal(rateText(1_234_567, 0.5), '1.2 M steps at 2.5 M steps/s');
   assert.equal(rateText(1.02e10, 72), '10.20 billion steps at 141.7 M steps/s');
