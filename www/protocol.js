@@ -66,11 +66,14 @@ export function createProtocol(app) {
     // The picked goals, in the request's order.
     const picked = p.protocol !== 'same-task' && p.goals_from === 'picked';
     const goals = state.testGoals ?? [];
+    // The Test goal tool sits beside them; hidden with them, the Wall tool takes over.
     $('test-goals').hidden = !picked;
+    const tool = document.querySelector('input[name=tool][value=test]');
+    if (!picked && tool.checked) document.querySelector('input[name=tool][value=wall]').checked = true;
     const cells = goals.map(([r, c], k) => `${p.protocol === 'switch' ? 'N' : `T${k + 1}`} (${r},${c})`).join(', ');
     $('test-goals-text').textContent = !picked ? '' : p.protocol === 'switch'
-      ? `New goal: ${cells || 'none yet'} — pick it with the Test goal tool on the grid.`
-      : `Test goals: ${cells || 'none yet'} — pick or unpick cells with the Test goal tool on the grid.`;
+      ? `New goal: ${cells || 'none yet'} (click a cell of the grid with the tool).`
+      : `Test goals: ${cells || 'none yet'} (click cells of the grid with the tool to pick or unpick).`;
     // The checks: the page's own first (how many goals are picked), then the core's.
     let goalsWhy = null;
     if (picked && !goals.length) goalsWhy = p.protocol === 'switch' ? 'Pick the new goal on the grid (Test goal tool), or set New goals to drawn.' : 'Pick at least one test goal on the grid (Test goal tool), or set New goals to drawn.';

@@ -205,7 +205,7 @@ static DECLS: &[Decl] = &[
             .own()
             .def(D::Num(100.0))
     },
-    d("il", "level", Float, "Interval level").at("level").own(),
+    d("il", "level", Float, "CI level").at("level").own(),
     d("lv", "live", Bool, "Live").def(D::Bool(false)),
     d("lr", "live_runs", Int, "Live runs")
         .def(D::Num(32.0))

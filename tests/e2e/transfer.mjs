@@ -37,6 +37,9 @@ await step('two test goals picked on the four-rooms grid: markers, legend, proto
   page = await h.open();
   h.page = page;
   await pipelineDone(page);
+  // The Test goal tool is beside the goals, shown once a protocol reads picked goals.
+  check(await page.isHidden(`label[title^="${TEST}"]`), 'the Test goal tool is shown under the same task');
+  await page.selectOption('#param-protocol', 'held-out');
   await clickCell(page, TEST, 3, 9);
   await clickCell(page, TEST, 10, 10);
   await settle(page);
@@ -156,8 +159,8 @@ await step('bad inputs: each the core\'s message beside its field, Train blocked
   await setParam(page, 'level', 1);
   await settle(page);
   w = await why(page);
-  check(/Interval level must be a number between 0 and 1, both excluded/.test(w.level), `level: "${w.level}"`);
-  check(w.disabled && /Interval level/.test(w.train), `Train: "${w.train}"`);
+  check(/CI level must be a number between 0 and 1, both excluded/.test(w.level), `level: "${w.level}"`);
+  check(w.disabled && /CI level/.test(w.train), `Train: "${w.train}"`);
   out.push('level 1');
   await setParam(page, 'level', 0.9);
   await settle(page);
