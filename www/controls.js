@@ -241,7 +241,8 @@ export function createControls(app) {
       for (const [name, f] of invalid) {
         if (!groups.includes(f.group) || off.has(name.replace(/^flag:/, ''))) continue;
         // A check across fields says what is wrong in its own words (the core's).
-        return `Fix ${name.startsWith('flag:') ? f.message.replace(/\.$/, '') : f.message.replace(/^(\S[^]*?) must/, '$1: it must')} first.`;
+        if (name.startsWith('flag:')) return /[.)]$/.test(f.message) ? f.message : `${f.message}.`;
+        return `Fix ${f.message.replace(/^(\S[^]*?) must/, '$1: it must')} first.`;
       }
       return '';
     },

@@ -125,7 +125,7 @@ await step('bad inputs: each the core\'s message beside its field, Train blocked
   await settle(page);
   let w = await why(page);
   check(/Test goal T3: cell \(11,11\) cannot be reached from the training destination/.test(w.goals), `unreachable: "${w.goals}"`);
-  check(w.disabled && /^Fix Test goal T3/.test(w.train), `Train: "${w.train}"`);
+  check(w.disabled && /^Test goal T3: cell \(11,11\) cannot be reached/.test(w.train), `Train: "${w.train}"`);
   out.push('unreachable');
   await h.snap(page, 'bad-unreachable');
   for (let i = 0; i < 3; i++) await page.click('#undo');
