@@ -226,6 +226,30 @@ await step('drawn goals: held-out draws k with the seed, as the command line doe
   return `drawn ${want.goals.map((g) => `(${g.destination})`).join(' ')}`;
 });
 
+await step('Live runs the protocol: its previews pool the test goals\' runs; its result is the command line\'s', async () => {
+  await page.evaluate(() => {
+    performance.clearMarks();
+    window.__captions = [];
+    new MutationObserver(() => window.__captions.push(document.getElementById('summary-caption').textContent)).observe(document.getElementById('summary-caption'), { childList: true, characterData: true, subtree: true });
+    const el = document.querySelector('input[data-param=live]');
+    el.checked = true;
+    el.dispatchEvent(new Event('change'));
+  });
+  await setParam(page, 'live_runs', 6); // a change: Live trains
+  await page.waitForFunction(() => performance.getEntriesByName('live:done').length > 0, null, { timeout: 180000 });
+  const got = await page.evaluate(() => ({ res: window.__playground.result('experiment'), captions: window.__captions }));
+  check(got.res.request.repetitions === 6 && got.res.goals.length === 3, `Live trained ${got.res.request.repetitions} runs on ${got.res.goals?.length} goals`);
+  const want = native('experiment', got.res.request);
+  const d = firstDifference(numbers(want), numbers(got.res));
+  check(!d, d);
+  const preview = got.captions.find((c) => /^Live: \d+ of 6 runs so far \(pooled over the test goals: \d+ runs\)/.test(c));
+  check(preview, `no pooled preview among ${JSON.stringify(got.captions.slice(0, 4))}`);
+  const [, n, pooled] = /^Live: (\d+) of 6 runs so far \(pooled over the test goals: (\d+) runs\)/.exec(preview);
+  check(Number(pooled) === 3 * Number(n), preview);
+  await page.evaluate(() => { const el = document.querySelector('input[data-param=live]'); el.checked = false; el.dispatchEvent(new Event('change')); });
+  return preview;
+});
+
 await step('a newcomer\'s screens at 1440×900 and 1280×720', async () => {
   for (const viewport of [{ width: 1440, height: 900 }, { width: 1280, height: 720 }]) {
     const ctx = await h.browser.newContext({ viewport });
