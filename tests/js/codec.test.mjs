@@ -255,3 +255,19 @@ test('the presets, methods and size limits in links are the core\'s', async () =
   rejects(g(coreSchema.grid.max_side + 1, 2), /not allowed: width and height must each be between 2 and 128/);
   rejects(g(2, coreSchema.grid.min_side - 1), /not allowed/);
 });
+
+test('the picked test goals (tg) and the protocol survive a link; a link without them opens with none', () => {
+  const s = { ...fourRooms(), testGoals: [[3, 9], [10, 10]] };
+  Object.assign(s.params, { protocol: 'switch', switch_episode: 30, level: 0.9 });
+  const text = encodeState(s);
+  assert.match(text, /&tg=3\.9_10\.10&.*pt=switch&se=30&il=0\.9/);
+  const back = decodeState(text);
+  assertSameState(s, back);
+  assert.deepEqual(back.testGoals, [[3, 9], [10, 10]]);
+  assert.deepEqual(decodeState(encodeState(fourRooms())).testGoals, []);
+  const g = text.split('&').find((x) => x.startsWith('g='));
+  rejects(`#v1&${g}&d=1.1&tg=0.0`, /^test goal \(0,0\) is on a wall$/);
+  rejects(`#v1&${g}&d=1.1&tg=13.2`, /^test goal \(13,2\) is outside the 13×13 grid$/);
+  rejects(`#v1&${g}&d=1.1&tg=3.3_3.3`, /^test goal \(3,3\) is listed twice$/);
+  rejects(`#v1&${g}&d=1.1&tg=${Array(65).fill('1.1').join('_')}`, /^the link has 65 test goals; the limit is 64$/);
+});
