@@ -116,6 +116,28 @@ await step('a wall painted over a picked test goal drops it; the results go out 
   return 'dropped, and back with Undo';
 });
 
+await step('Resize and a preset leave no test goal off the world or on a wall', async () => {
+  const goals = () => page.evaluate(() => window.__playground.world().testGoals);
+  // An edited world resized to 9×9: (10,10) is off it; (3,9) is outside too (col 9).
+  await clickCell(page, 'Paint walls', 5, 5);
+  await clickCell(page, TEST, 4, 4);
+  await page.fill('#size-w', '9');
+  await page.fill('#size-h', '9');
+  await page.click('#resize');
+  await settle(page);
+  const resized = await goals();
+  check(JSON.stringify(resized) === '[[4,4]]', `after Resize: ${JSON.stringify(resized)}`);
+  // A preset brings none.
+  await page.selectOption('#preset', 'four-rooms-wall');
+  await settle(page);
+  check(JSON.stringify(await goals()) === '[]', `after a preset: ${JSON.stringify(await goals())}`);
+  for (let i = 0; i < 4; i++) await page.click('#undo');
+  await settle(page);
+  const back = await goals();
+  check(JSON.stringify(back) === '[[3,9],[10,10]]', `Undo gave ${JSON.stringify(back)}`);
+  return 'Resize kept (4,4) only; the preset none; Undo restored both';
+});
+
 await step('bad inputs: each the core\'s message beside its field, Train blocked with the reason', async () => {
   const out = [];
   // An unreachable test goal: wall in the corner (11,11), then pick it.
