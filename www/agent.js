@@ -69,8 +69,10 @@ export function createAgentView(app) {
       const tail = steps.slice(-20);
       const mean = tail.reduce((x, y) => x + y, 0) / Math.max(1, tail.length);
       const cells = (result.subgoals ?? []).map(([r, c]) => `(${r},${c})`).join(' ') || 'none';
+      // This card trains on the world's destination whatever the Train card's protocol.
+      const run1 = state.params.protocol === 'same-task' ? 'run 1 of the experiment' : 'run 1 of the experiment under the same task (this card does not run the transfer protocols)';
       const whose = set in SHOWN_SETS ? `L = the options shown: ${cells}`
-        : set.includes('L') ? `run 1 of the experiment, whose own demonstrations gave L = ${cells}` : 'run 1 of the experiment';
+        : set.includes('L') ? `${run1}, whose own demonstrations gave L = ${cells}` : run1;
       store.put('note:agent', key, `${setLabel(result.set)} (${whose}): ${steps.length} episodes, last ${tail.length} average ${mean.toFixed(1)} steps, ${result.capped} capped. Tint = the greedy option in each state · ${ms.toFixed(0)} ms in a worker`, set);
       $('layer-agent').checked = true;
       app.view.draw();
