@@ -252,7 +252,9 @@ await step('Live runs the protocol: its previews pool the test goals\' runs; its
   await page.evaluate(() => {
     performance.clearMarks();
     window.__captions = [];
-    new MutationObserver(() => window.__captions.push(document.getElementById('summary-caption').textContent)).observe(document.getElementById('summary-caption'), { childList: true, characterData: true, subtree: true });
+    // Every text the caption was given (the replaced text nodes keep theirs), however
+    // close together the changes came.
+    new MutationObserver((records) => { for (const r of records) for (const n of r.addedNodes) window.__captions.push(n.textContent); }).observe(document.getElementById('summary-caption'), { childList: true });
     const el = document.querySelector('input[data-param=live]');
     el.checked = true;
     el.dispatchEvent(new Event('change'));
