@@ -85,14 +85,15 @@ function fmt(v) {
 
 /**
  * The primitive steps an experiment result took: every set's per-episode means times the
- * repetitions, summed (each product is an integer sum of steps, up to rounding).
+ * runs, summed (each product is an integer sum of steps, up to rounding); a held-out
+ * result's means are over its `runs` (repetitions × test goals).
  */
 export function totalSteps(result) {
   let n = 0;
   for (const s of result.sets) {
     let sum = 0;
     for (const m of s.mean) sum += m;
-    n += Math.round(sum * result.repetitions);
+    n += Math.round(sum * (result.runs ?? result.repetitions));
   }
   return n;
 }
@@ -118,9 +119,13 @@ export class LineChart {
     new ResizeObserver(() => this.draw()).observe(canvas);
   }
 
-  /** series: [{name, colour, mean, stderr, visible}] (raw per-episode values). */
-  set(series, { log = this.log, window = this.window } = {}) {
+  /**
+   * series: [{name, colour, mean, stderr, visible}] (raw per-episode values); `marks`:
+   * [{at, label}], a dashed vertical line before episode index `at` (the goal switch).
+   */
+  set(series, { log = this.log, window = this.window, marks = [] } = {}) {
     this.series = series;
+    this.marks = marks;
     this.log = log;
     this.window = window;
     // A tooltip of the old curves would be stale: hidden until the pointer moves again.
@@ -246,6 +251,18 @@ export class LineChart {
       ctx.stroke();
     }
     ctx.restore();
+    for (const { at, label } of this.marks ?? []) {
+      if (at <= 0 || at >= n) continue;
+      const x = Math.round(X(at - 0.5)) + 0.5;
+      ctx.strokeStyle = '#101828';
+      ctx.setLineDash([5, 3]);
+      ctx.beginPath(); ctx.moveTo(x, pad.t); ctx.lineTo(x, pad.t + ph); ctx.stroke();
+      ctx.setLineDash([]);
+      ctx.fillStyle = '#101828';
+      ctx.textAlign = x > pad.l + pw - 80 ? 'right' : 'left';
+      ctx.textBaseline = 'top';
+      ctx.fillText(label, x + (ctx.textAlign === 'left' ? 4 : -4), pad.t + 2);
+    }
 
     if (this.hoverX !== null) {
       const i = this.hoverX;
