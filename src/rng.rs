@@ -56,6 +56,8 @@ pub mod stream {
     /// The test destinations a held-out experiment draws (`test_goals: {"draw": k}`,
     /// src/experiment/transfer.rs).
     pub const TEST_GOALS: u64 = 11;
+    /// DDO's initial model (src/discover/ddo.rs).
+    pub const DDO: u64 = 12;
 }
 
 /// The project's PRNG.

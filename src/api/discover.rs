@@ -52,6 +52,9 @@ struct DiscoverResult {
     /// name and every parameter.
     #[serde(skip_serializing_if = "Option::is_none")]
     variant: Option<Value>,
+    /// A fitted model's account of its fit (DDO: iterations, converged, log-likelihood).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fit: Option<Value>,
     subgoals: Vec<[usize; 2]>,
     /// Per state: its row, its column and its score (null where not finite: ln DD = −∞).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -232,7 +235,8 @@ pub(super) fn discover_stage(req: Map<String, Value>, _: &mut KeptBank) -> Resul
             Build::Demos(build) => {
                 let demos = demonstrations(&w, given, &plan, demo_params)?;
                 out.demonstrations = Some(demos_json(mdp, &demos));
-                let p = build(mdp, &demos, &params, w.seed, charge)?.require(row.noun)?;
+                let mut p = build(mdp, &demos, &params, w.seed, charge)?.require(row.noun)?;
+                out.fit = p.fit.take();
                 picked(&mut out, p)?
             }
             Build::World(build) => {

@@ -18,6 +18,8 @@
 //!   waypoint expert's planted structure (issue 33), the measures alone.
 //! - [`cloning`]: behavioural cloning as one option, the demonstrations' most frequent
 //!   action per state (issue 33). Not a subgoal option.
+//! - [`ddo`]: tabular Deep Discovery of Options, K options and a meta-policy fitted to
+//!   the demonstrations by EM (Fox et al. 2017; issue 33). Not subgoal options.
 //!
 //! All but eigenoptions give subgoals, whose options are built like H's, L's and R's
 //! ([`crate::options::build_options`]); [`graph`] and [`eigen`] are shared. The graph
@@ -35,6 +37,7 @@ pub mod betweenness;
 pub mod bpe;
 pub mod cloning;
 pub mod covering;
+pub mod ddo;
 pub mod diverse_density;
 pub mod eigen;
 pub mod eigenoptions;
@@ -70,6 +73,7 @@ pub const METHODS: &[MethodRow] = &[
     covering::ROW,
     extremes::ROW,
     cloning::ROW,
+    ddo::ROW,
 ];
 /// Without the `discover` feature (the page's first module) there are no methods: the
 /// table's build functions would otherwise keep every method's code in the module.
@@ -269,6 +273,10 @@ crate::schema::params! {
     covering: covering::CoveringParams = covering::CoveringParams::default(),
         crate::schema::Shape::Object(<covering::CoveringParams as crate::schema::Describe>::NAME),
         "Covering options only: the authors' code or the project's reading, and the solver.";
+    /// DDO's options and EM.
+    ddo: ddo::DdoParams = ddo::DdoParams::default(),
+        crate::schema::Shape::Object(<ddo::DdoParams as crate::schema::Describe>::NAME),
+        "DDO only: the options K, the EM's iterations, tolerance and smoothing, and where each option acts.";
 }
 
 /// The initiation rules, as requests name them.
@@ -326,6 +334,9 @@ pub struct Picked {
     /// not segment, and its boundaries are the steps at which a demonstration stands
     /// on one of its subgoals ([`subgoal_boundaries`]).
     pub boundaries: Option<Vec<Vec<usize>>>,
+    /// What a method that fits a model says of its fit, for the `discover` result's
+    /// `fit` (DDO: its EM's iterations, whether it converged, its log-likelihood).
+    pub fit: Option<serde_json::Value>,
 }
 
 impl Picked {
@@ -347,6 +358,7 @@ impl Picked {
             starts,
             options: Vec::new(),
             boundaries: None,
+            fit: None,
         }
     }
 
