@@ -10,7 +10,9 @@ use std::time::Instant;
 
 use options_playground::agents::SetSpec;
 use options_playground::api::{self, Request};
-use options_playground::discover::{betweenness, covering, diverse_density, eigenoptions, visits};
+use options_playground::discover::{
+    betweenness, covering, ddo, diverse_density, eigenoptions, visits,
+};
 use options_playground::experiment::{Control, Experiment, Runner, WorkCounter};
 use serde_json::{json, Value};
 
@@ -114,6 +116,14 @@ fn main() {
         });
         method("visit frequency", &|c| {
             visits::subgoals_counted(m, &demos, 4, visits::Initiation::Precede, c).unwrap();
+        });
+        let p = ddo::DdoParams {
+            iterations: 100,
+            tolerance: 0.0,
+            ..Default::default()
+        };
+        method("DDO k = 4, 100 iterations", &|c| {
+            ddo::fit_counted(m, &demos, &p, 1, c).unwrap();
         });
     }
 }

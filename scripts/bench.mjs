@@ -85,3 +85,10 @@ for (const [name, world] of discoverWorlds) {
     console.log(`| ${method} | ${name} | ${ms.toFixed(name === 'open 64²' ? 0 : 2)} |`);
   }
 }
+// Issue 33's tabular DDO (K = 4, EM to its tolerance or 100 iterations) on four rooms
+// with 50 demonstrations, the issue's size (target ≤ 50 ms).
+{
+  const req = JSON.stringify({ preset: 'four-rooms-wall', method: 'ddo', demos: { count: 50 } });
+  const ms = time(300, (r) => { for (let i = 0; i < r; i++) wasm.run('discover', req); });
+  console.log(`| ddo, 50 demonstrations | four-rooms-wall | ${ms.toFixed(2)} |`);
+}

@@ -124,9 +124,14 @@ crate::schema::params! {
         "An option acts in a state where the posterior puts it in at least this share of the demonstrations' visits.";
 }
 
-/// Work units of one E-step per option and step (forward, backward, the posteriors'
-/// counts and, once, Viterbi), from `cargo run --release --example bench_work`.
-pub const UNITS_PER_OPTION_STEP: u64 = 1;
+/// Work units of one EM iteration per option and step (forward, backward and the
+/// posteriors' counts; Viterbi once at the end): a fit on four rooms with 50
+/// demonstrations runs at about 8–11 ns per unit, near a learning step's (`cargo run
+/// --release --example bench_work` has its row).
+pub const UNITS_PER_OPTION_STEP: u64 = 2;
+/// Work units of one EM iteration per option and visited state (the M-step and the
+/// log-prior), counted as above.
+pub const UNITS_PER_OPTION_STATE: u64 = 14;
 
 /// The row's build: the options of one repetition's demonstrations.
 fn build(
@@ -153,7 +158,7 @@ fn least_work(mdp: &Mdp, _: &super::Graph, _: &super::DiscoverParams) -> u64 {
 /// `visited` states.
 pub fn iteration_work(k: usize, steps: usize, visited: usize) -> u64 {
     let k = k as u64;
-    k * (UNITS_PER_OPTION_STEP * steps as u64 + (A as u64 + 3) * visited as u64)
+    k * (UNITS_PER_OPTION_STEP * steps as u64 + UNITS_PER_OPTION_STATE * visited as u64)
 }
 
 /// The demonstrations as the fit reads them: per step, its state's compact index (the
@@ -221,6 +226,34 @@ pub struct Model {
     pub eta: Vec<f64>,
 }
 
+/// Σ ln x over `xs` (each x in (0, 1]), with one [`ln`] per run of factors whose
+/// product stays above 10⁻²⁰⁰ rather than one per factor (the platform-independent `ln`
+/// costs some twenty multiplications). Every partial product is exact to rounding, so
+/// the sum equals the plain one to about 1e-15 relative.
+fn sum_ln(xs: impl Iterator<Item = f64>) -> f64 {
+    let (mut sum, mut prod) = (0.0, 1.0);
+    for x in xs {
+        if x < 1e-100 {
+            sum += ln(x);
+            continue;
+        }
+        prod *= x;
+        if prod < 1e-200 {
+            sum += ln(prod);
+            prod = 1.0;
+        }
+    }
+    sum + ln(prod)
+}
+
+/// `n` zeros, allocated fallibly (a model of many options over many states is refused,
+/// not aborted).
+fn zeros(n: usize) -> Result<Vec<f64>> {
+    let mut v = try_vec(n, "DDO's tables")?;
+    v.resize(n, 0.0);
+    Ok(v)
+}
+
 /// A uniform draw in (0, 1), never 0 or 1.
 fn open_unit(rng: &mut Rng) -> f64 {
     ((rng.next_u64() >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
@@ -229,11 +262,13 @@ fn open_unit(rng: &mut Rng) -> f64 {
 impl Model {
     /// The initial model of `k` options over `states`: from the stream (seed, DDO), per
     /// state and option the four policy weights then the termination.
-    pub fn initial(k: usize, states: Vec<StateId>, seed: u64) -> Model {
+    pub fn initial(k: usize, states: Vec<StateId>, seed: u64) -> Result<Model> {
         let n = states.len();
         let mut rng = Rng::stream(seed, &[stream::DDO]);
-        let mut pi = vec![0.0; n * A * k];
-        let mut psi = vec![0.0; n * k];
+        let mut pi = zeros(n * A * k)?;
+        let mut psi = zeros(n * k)?;
+        let mut eta = zeros(n * k)?;
+        eta.fill(1.0 / k as f64);
         for s in 0..n {
             for h in 0..k {
                 let w: [f64; A] = std::array::from_fn(|_| open_unit(&mut rng));
@@ -244,13 +279,13 @@ impl Model {
                 psi[s * k + h] = open_unit(&mut rng);
             }
         }
-        Model {
+        Ok(Model {
             k,
             states,
             pi,
             psi,
-            eta: vec![1.0 / k as f64; n * k],
-        }
+            eta,
+        })
     }
 
     /// The scaled forward–backward pass over one demonstration (compact states `s`,
@@ -266,7 +301,6 @@ impl Model {
     fn pass(&self, s: &[u32], a: &[u8], sc: &mut Scratch) -> Result<f64> {
         let (k, t_len) = (self.k, s.len());
         sc.ready(t_len, k)?;
-        let mut ll = 0.0;
         for t in 0..t_len {
             let st = s[t] as usize;
             let pi = &self.pi[(st * A + a[t] as usize) * k..][..k];
@@ -303,8 +337,9 @@ impl Model {
                 *v *= inv;
             }
             sc.c[t] = c;
-            ll += ln(c);
         }
+        // c_t ≤ 1 here (a probability of a step); the log of their product.
+        let ll = sum_ln(sc.c[..t_len].iter().copied());
         let last = (t_len - 1) * k;
         sc.beta[last..last + k].fill(1.0);
         for t in (1..t_len).rev() {
@@ -445,17 +480,14 @@ impl Model {
         if smoothing == 0.0 {
             return 0.0;
         }
-        let mut sum = 0.0;
-        for &p in &self.pi {
-            sum += ln(p);
-        }
-        for &p in &self.psi {
-            sum += ln(p) + ln(1.0 - p);
-        }
-        for &p in &self.eta {
-            sum += ln(p);
-        }
-        smoothing * sum
+        let psi = self.psi.iter().flat_map(|&p| [p, 1.0 - p]);
+        let all = self
+            .pi
+            .iter()
+            .copied()
+            .chain(psi)
+            .chain(self.eta.iter().copied());
+        smoothing * sum_ln(all)
     }
 
     /// The M-step: each table the normalised counts plus `smoothing`.
@@ -544,14 +576,14 @@ struct Counts {
 }
 
 impl Counts {
-    fn zero(n: usize, k: usize) -> Counts {
-        Counts {
-            pi: vec![0.0; n * A * k],
-            ends: vec![0.0; n * k],
-            goes_on: vec![0.0; n * k],
-            starts: vec![0.0; n * k],
-            active: vec![0.0; n * k],
-        }
+    fn zero(n: usize, k: usize) -> Result<Counts> {
+        Ok(Counts {
+            pi: zeros(n * A * k)?,
+            ends: zeros(n * k)?,
+            goes_on: zeros(n * k)?,
+            starts: zeros(n * k)?,
+            active: zeros(n * k)?,
+        })
     }
 
     fn clear(&mut self) {
@@ -681,9 +713,9 @@ pub fn fit_counted(
     let d = Data::of(mdp, demos)?;
     let (k, n) = (p.k as usize, d.states.len());
     let per = iteration_work(k, steps, n);
-    let mut m = Model::initial(k, d.states.clone(), seed);
+    let mut m = Model::initial(k, d.states.clone(), seed)?;
     let mut sc = Scratch::default();
-    let mut counts = Counts::zero(n, k);
+    let mut counts = Counts::zero(n, k)?;
     charge(per)?;
     let mut ll = expect(&m, &d, &mut sc, &mut counts)?;
     let mut obj = ll + m.log_prior(p.smoothing);
@@ -776,7 +808,8 @@ mod tests {
 
     /// A model of `k` options over `n` states with every table drawn at random (η too).
     fn random_model(k: usize, n: usize, rng: &mut Rng) -> Model {
-        let mut m = Model::initial(k, (0..n as u32).map(StateId).collect(), rng.next_u64());
+        let mut m =
+            Model::initial(k, (0..n as u32).map(StateId).collect(), rng.next_u64()).unwrap();
         for s in 0..n {
             let w: Vec<f64> = (0..k).map(|_| open_unit(rng)).collect();
             let sum: f64 = w.iter().sum();
@@ -816,6 +849,27 @@ mod tests {
             }
         }
         out
+    }
+
+    /// The chunked sum of logarithms equals the plain one, tiny factors included.
+    #[test]
+    fn sum_ln_is_the_sum_of_the_logarithms() {
+        let mut rng = Rng::stream(33, &[5]);
+        for len in [0, 1, 7, 500, 5000] {
+            let xs: Vec<f64> = (0..len)
+                .map(|i| match i % 7 {
+                    0 => 1e-120 * open_unit(&mut rng),
+                    1 => 1.0,
+                    _ => open_unit(&mut rng),
+                })
+                .collect();
+            let plain: f64 = xs.iter().map(|&x| ln(x)).sum();
+            let fast = sum_ln(xs.iter().copied());
+            assert!(
+                (fast - plain).abs() <= 1e-13 * (1.0 + plain.abs()),
+                "{len}: {fast} {plain}"
+            );
+        }
     }
 
     fn close(a: f64, b: f64, what: &str) {
@@ -949,7 +1003,7 @@ mod tests {
         let demos = random_demos(&mdp, &mut rng, 5);
         let d = Data::of(&mdp, &demos).unwrap();
         let m = random_model(3, d.states.len(), &mut rng);
-        let mut n = Counts::zero(d.states.len(), 3);
+        let mut n = Counts::zero(d.states.len(), 3).unwrap();
         expect(&m, &d, &mut Scratch::default(), &mut n).unwrap();
         let steps = d.s.len() as f64;
         let sum = |v: &[f64]| v.iter().sum::<f64>();
