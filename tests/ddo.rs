@@ -67,13 +67,14 @@ fn two_option_demos(
     (demos, switches)
 }
 
-/// Pooled boundary counts (matched, found, planted) of DDO with K = 2 on seed `seed`'s
-/// 40 demonstrations, tolerance one step.
-fn planted_counts(mdp: &Mdp, seed: u64) -> (usize, usize, usize) {
+/// Pooled boundary counts (matched, found, planted) of DDO with K = 2 and `restarts`
+/// EM starts on seed `seed`'s 40 demonstrations, tolerance one step.
+fn planted_counts(mdp: &Mdp, seed: u64, restarts: u32) -> (usize, usize, usize) {
     let mut rng = Rng::new(1000 + seed);
     let (demos, switches) = two_option_demos(mdp, &mut rng, 40);
     let p = DdoParams {
         k: 2,
+        restarts,
         ..DdoParams::default()
     };
     let f = ddo::fit(mdp, &demos, &p, seed).unwrap();
@@ -93,33 +94,42 @@ fn f1(matched: usize, found: usize, planted: usize) -> (f64, f64, f64) {
     (p, r, 2.0 * p * r / (p + r).max(f64::MIN_POSITIVE))
 }
 
-/// What DDO recovers today on the two-option generator, over 20 seeds (each its own
+/// What DDO recovers on the two-option generator, over 20 seeds (each its own
 /// demonstrations and initialisation): most planted switch points (pooled recall ≥
 /// 0.55; measured 0.65) but with as many spurious switches between the two options
 /// where nothing tells them apart (pooled precision ≥ 0.25; measured 0.35), so F1 is
 /// ≈ 0.45, short of issue 33's 0.9 (`ddo_reaches_the_issue_s_f1_target`, ignored):
-/// EM from a random start stops in a local optimum of a flat likelihood. A method that
-/// finds nothing scores 0 here, one that cuts every step ≈ 0.2.
+/// EM from a random start stops in a local optimum of a flat likelihood. Ten EM starts
+/// (`ddo.restarts`), the best objective kept, raise F1 to ≈ 0.55 (asserted ≥ 0.5 and
+/// above one start's). A method that finds nothing scores 0 here.
 #[test]
 fn ddo_finds_most_planted_switch_points_of_a_two_option_generator() {
     let mdp = room();
-    let mut n = (0, 0, 0);
-    for seed in 0..20u64 {
-        let c = planted_counts(&mdp, seed);
-        n = (n.0 + c.0, n.1 + c.1, n.2 + c.2);
-    }
-    let (p, r, f) = f1(n.0, n.1, n.2);
+    let pooled = |restarts: u32| {
+        let mut n = (0, 0, 0);
+        for seed in 0..20u64 {
+            let c = planted_counts(&mdp, seed, restarts);
+            n = (n.0 + c.0, n.1 + c.1, n.2 + c.2);
+        }
+        f1(n.0, n.1, n.2)
+    };
+    let (p, r, f) = pooled(1);
     assert!(r >= 0.55 && p >= 0.25 && f >= 0.35, "P {p} R {r} F1 {f}");
+    let (p10, r10, f10) = pooled(10);
+    assert!(
+        f10 >= 0.5 && f10 > f,
+        "10 starts: P {p10} R {r10} F1 {f10}, one: {f}"
+    );
 }
 
-/// Issue 33's target: F1 ≥ 0.9 on every one of 20 seeds. Not met (see above): run with
-/// `--ignored` to see the figures.
+/// Issue 33's target: F1 ≥ 0.9 on every one of 20 seeds (one start). Not met (see
+/// above): run with `--ignored` to see the figures.
 #[test]
 #[ignore]
 fn ddo_reaches_the_issue_s_f1_target() {
     let mdp = room();
     for seed in 0..20u64 {
-        let (m, found, planted) = planted_counts(&mdp, seed);
+        let (m, found, planted) = planted_counts(&mdp, seed, 1);
         let (p, r, f) = f1(m, found, planted);
         assert!(f >= 0.9, "seed {seed}: F1 {f} (P {p}, R {r})");
     }
@@ -196,6 +206,11 @@ fn bad_ddo_requests_are_refused_naming_the_key() {
     assert!(e.contains("ddo.share = 1.5"), "{e}");
     let e = err(json!({"tolerance": 1}));
     assert!(e.contains("ddo.tolerance = 1"), "{e}");
+    let e = err(json!({"restarts": 0}));
+    assert!(
+        e.contains("ddo.restarts = 0") && e.contains("between 1 and 100"),
+        "{e}"
+    );
     let e = err(json!({"options": 3}));
     assert!(e.contains("options"), "{e}");
     // More options than the demonstrations have steps.

@@ -31,7 +31,9 @@
 //!   smoothing 0 a row without counts takes the uniform value (any value maximises).
 //! - Initialisation from the stream (seed, DDO): π_h(·|s) proportional to uniform draws
 //!   in (0, 1), ψ_h(s) a uniform draw in (0, 1), η uniform (the authors draw |N(0, 1)|
-//!   table entries and start η's matrix uniform).
+//!   table entries and start η's matrix uniform). `restarts` EM runs from as many
+//!   initial models (start r > 0 from the stream (seed, DDO, r)); the one of highest
+//!   objective is kept (ties: the earlier). The authors run once.
 //! - Convergence: the objective's gain over one iteration is at most `tolerance` times
 //!   its magnitude; otherwise the fit says `converged: false` after `iterations`.
 //! - The options the agents run ([`options_of`]): option h acts where the posterior puts
@@ -76,6 +78,8 @@ const A: usize = 4;
 pub const K: Int = Int::between(1, super::MAX_K as u64);
 /// The range of `ddo.iterations`.
 pub const ITERATIONS: Int = Int::between(1, 10_000);
+/// The range of `ddo.restarts`.
+pub const RESTARTS: Int = Int::between(1, 100);
 /// The range of `ddo.tolerance`.
 pub const TOLERANCE: Num = Num {
     min: 0.0,
@@ -119,6 +123,9 @@ crate::schema::params! {
     /// The Dirichlet pseudo-count of every count.
     smoothing: f64 = 0.01, SMOOTHING.shape(),
         "Pseudo-count added to every count of the policies, terminations and meta-policy (a Dirichlet prior; 0: maximum likelihood).";
+    /// EM runs from different initial models.
+    restarts: u32 = 1, RESTARTS.shape(),
+        "EM runs from different initial models drawn from the seed; the one of highest objective is kept.";
     /// Where an option acts.
     share: f64 = 0.5, SHARE.shape(),
         "An option acts in a state where the posterior puts it in at least this share of the demonstrations' visits.";
@@ -263,8 +270,17 @@ impl Model {
     /// The initial model of `k` options over `states`: from the stream (seed, DDO), per
     /// state and option the four policy weights then the termination.
     pub fn initial(k: usize, states: Vec<StateId>, seed: u64) -> Result<Model> {
+        Model::initial_from(k, states, seed, 0)
+    }
+
+    /// The initial model of start `start` (`ddo.restarts`): start 0 from the stream
+    /// (seed, DDO), start r > 0 from (seed, DDO, r).
+    pub fn initial_from(k: usize, states: Vec<StateId>, seed: u64, start: u32) -> Result<Model> {
         let n = states.len();
-        let mut rng = Rng::stream(seed, &[stream::DDO]);
+        let mut rng = match start {
+            0 => Rng::stream(seed, &[stream::DDO]),
+            r => Rng::stream(seed, &[stream::DDO, r as u64]),
+        };
         let mut pi = zeros(n * A * k)?;
         let mut psi = zeros(n * k)?;
         let mut eta = zeros(n * k)?;
@@ -693,6 +709,61 @@ pub fn check(p: &DdoParams, demos: &[Demonstration]) -> Result<()> {
     Ok(())
 }
 
+/// One EM run from one initial model.
+struct Run {
+    model: Model,
+    counts: Counts,
+    iterations: u32,
+    converged: bool,
+    ll: f64,
+    obj: f64,
+    objectives: Vec<f64>,
+    lls: Vec<f64>,
+}
+
+/// EM from `m` until the objective's gain is within the tolerance or the iterations run
+/// out, each E-step's work `per` charged before it.
+fn em(
+    mut m: Model,
+    d: &Data,
+    p: &DdoParams,
+    per: u64,
+    sc: &mut Scratch,
+    charge: &mut super::Charge,
+) -> Result<Run> {
+    let mut counts = Counts::zero(d.states.len(), m.k)?;
+    charge(per)?;
+    let mut ll = expect(&m, d, sc, &mut counts)?;
+    let mut obj = ll + m.log_prior(p.smoothing);
+    let (mut objectives, mut lls) = (vec![obj], vec![ll]);
+    let (mut iterations, mut converged) = (0, false);
+    while iterations < p.iterations {
+        charge(per)?;
+        m.maximise(&counts, p.smoothing);
+        iterations += 1;
+        let new_ll = expect(&m, d, sc, &mut counts)?;
+        let new_obj = new_ll + m.log_prior(p.smoothing);
+        objectives.push(new_obj);
+        lls.push(new_ll);
+        let gain = new_obj - obj;
+        (ll, obj) = (new_ll, new_obj);
+        if gain <= p.tolerance * obj.abs() {
+            converged = true;
+            break;
+        }
+    }
+    Ok(Run {
+        model: m,
+        counts,
+        iterations,
+        converged,
+        ll,
+        obj,
+        objectives,
+        lls,
+    })
+}
+
 /// [`fit_counted`] without a work counter.
 pub fn fit(mdp: &Mdp, demos: &[Demonstration], p: &DdoParams, seed: u64) -> Result<Fit> {
     fit_counted(mdp, demos, p, seed, &mut super::uncounted)
@@ -713,29 +784,26 @@ pub fn fit_counted(
     let d = Data::of(mdp, demos)?;
     let (k, n) = (p.k as usize, d.states.len());
     let per = iteration_work(k, steps, n);
-    let mut m = Model::initial(k, d.states.clone(), seed)?;
     let mut sc = Scratch::default();
-    let mut counts = Counts::zero(n, k)?;
-    charge(per)?;
-    let mut ll = expect(&m, &d, &mut sc, &mut counts)?;
-    let mut obj = ll + m.log_prior(p.smoothing);
-    let (mut objectives, mut lls) = (vec![obj], vec![ll]);
-    let (mut iterations, mut converged) = (0, false);
-    while iterations < p.iterations {
-        charge(per)?;
-        m.maximise(&counts, p.smoothing);
-        iterations += 1;
-        let new_ll = expect(&m, &d, &mut sc, &mut counts)?;
-        let new_obj = new_ll + m.log_prior(p.smoothing);
-        objectives.push(new_obj);
-        lls.push(new_ll);
-        let gain = new_obj - obj;
-        (ll, obj) = (new_ll, new_obj);
-        if gain <= p.tolerance * obj.abs() {
-            converged = true;
-            break;
+    // Each start's EM; the highest objective wins (ties: the earlier start).
+    let mut best: Option<Run> = None;
+    for start in 0..p.restarts {
+        let m = Model::initial_from(k, d.states.clone(), seed, start)?;
+        let run = em(m, &d, p, per, &mut sc, charge)?;
+        if best.as_ref().is_none_or(|b| run.obj > b.obj) {
+            best = Some(run);
         }
     }
+    let Run {
+        model: m,
+        counts,
+        iterations,
+        converged,
+        ll,
+        obj,
+        objectives,
+        lls,
+    } = best.expect("at least one start");
     charge(k as u64 * UNITS_PER_OPTION_STEP * steps as u64)?;
     let boundaries = (0..d.n_demos())
         .map(|i| {
@@ -1105,6 +1173,41 @@ mod tests {
         });
         assert!(e.contains("ddo.tolerance = 1"), "{e}");
         assert!(fit(&mdp, &[], &DdoParams::default(), 0).is_err());
+    }
+
+    /// With several starts the fit is the start of highest objective, and start 0 is
+    /// the one-start fit.
+    #[test]
+    fn restarts_keep_the_start_of_highest_objective() {
+        let mdp = room();
+        let mut rng = Rng::stream(33, &[6]);
+        let demos = random_demos(&mdp, &mut rng, 6);
+        let p = DdoParams {
+            k: 3,
+            restarts: 4,
+            ..DdoParams::default()
+        };
+        let d = Data::of(&mdp, &demos).unwrap();
+        let per = iteration_work(3, d.s.len(), d.states.len());
+        let objs: Vec<f64> = (0..4)
+            .map(|r| {
+                let m = Model::initial_from(3, d.states.clone(), 8, r).unwrap();
+                let run = em(
+                    m,
+                    &d,
+                    &p,
+                    per,
+                    &mut Scratch::default(),
+                    &mut crate::discover::uncounted,
+                );
+                run.unwrap().obj
+            })
+            .collect();
+        let best = objs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(fit(&mdp, &demos, &p, 8).unwrap().objective, best);
+        let one = DdoParams { restarts: 1, ..p };
+        assert_eq!(fit(&mdp, &demos, &one, 8).unwrap().objective, objs[0]);
+        assert!(objs.windows(2).any(|w| w[0] != w[1]), "{objs:?}");
     }
 
     /// One iteration and a zero tolerance cannot converge on random data: the fit says
