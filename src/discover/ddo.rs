@@ -12,7 +12,7 @@
 //! `::pass`): because a switch draws the new option from η independently of the old one,
 //! each step costs O(K), not O(K²). The M-step is closed form (tabular counts).
 //! Viterbi's most probable latent sequence gives the boundaries ([`Picked::boundaries`]).
-//! O(iterations · K · (steps + visited states)).
+//! O(restarts · iterations · K · (steps + visited states)).
 //!
 //! Decisions (docs/decisions.md), beside the authors' code (royf/ddo:
 //! `segmentcentroid/models/TabularModel.py`, `inference/forwardbackward.py`):
