@@ -53,6 +53,9 @@ struct DiscoverResult {
     /// name and every parameter.
     #[serde(skip_serializing_if = "Option::is_none")]
     variant: Option<Value>,
+    /// A fitted model's account of its fit (DDO: iterations, converged, log-likelihood).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fit: Option<Value>,
     subgoals: Vec<[usize; 2]>,
     /// Per state: its row, its column and its score (null where not finite: ln DD = −∞).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -246,7 +249,8 @@ pub(super) fn discover_stage(req: Map<String, Value>, _: &mut KeptBank) -> Resul
                 let set = demonstrations(&w, given, &plan, demo_params)?;
                 let demos = &set.demos;
                 out.demonstrations = Some(demos_json(mdp, demos));
-                let p = build(mdp, demos, &params, w.seed, charge)?.require(row.noun)?;
+                let mut p = build(mdp, demos, &params, w.seed, charge)?.require(row.noun)?;
+                out.fit = p.fit.take();
                 if !set.planted.is_empty() {
                     let found = (p.boundaries.clone())
                         .unwrap_or_else(|| subgoal_boundaries(demos, &p.subgoals));
