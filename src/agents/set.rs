@@ -369,10 +369,10 @@ mod tests {
         let names: Vec<&str> = SETS.iter().map(|r| r.name).collect();
         let all = [
             "A", "H", "L", "R", "A+H", "A+L", "A+R", "V", "A+V", "DD", "A+DD", "B", "A+B", "E",
-            "A+E", "C", "A+C", "EX", "A+EX", "BC", "A+BC",
+            "A+E", "C", "A+C", "EX", "A+EX", "BC", "A+BC", "CP", "A+CP",
         ];
         // (A build without `discover` has the first seven.)
-        let n = if cfg!(feature = "discover") { 21 } else { 7 };
+        let n = if cfg!(feature = "discover") { 23 } else { 7 };
         assert_eq!(names, all[..n]);
         for r in SETS {
             let s = SetSpec::named(r.name).unwrap();

@@ -18,6 +18,9 @@
 //!   waypoint expert's planted structure (issue 33), the measures alone.
 //! - [`cloning`]: behavioural cloning as one option, the demonstrations' most frequent
 //!   action per state (issue 33). Not a subgoal option.
+//! - [`changepoint`]: Bayesian changepoint segmentation of the demonstrations with a
+//!   goal-directed likelihood (Adams & MacKay 2007; issue 33), its segment ends reduced
+//!   to subgoals as L's are.
 //!
 //! All but eigenoptions give subgoals, whose options are built like H's, L's and R's
 //! ([`crate::options::build_options`]); [`graph`] and [`eigen`] are shared. The graph
@@ -33,6 +36,7 @@
 
 pub mod betweenness;
 pub mod bpe;
+pub mod changepoint;
 pub mod cloning;
 pub mod covering;
 pub mod diverse_density;
@@ -70,6 +74,7 @@ pub const METHODS: &[MethodRow] = &[
     covering::ROW,
     extremes::ROW,
     cloning::ROW,
+    changepoint::ROW,
 ];
 /// Without the `discover` feature (the page's first module) there are no methods: the
 /// table's build functions would otherwise keep every method's code in the module.
@@ -269,6 +274,10 @@ crate::schema::params! {
     covering: covering::CoveringParams = covering::CoveringParams::default(),
         crate::schema::Shape::Object(<covering::CoveringParams as crate::schema::Describe>::NAME),
         "Covering options only: the authors' code or the project's reading, and the solver.";
+    /// CP's model.
+    changepoint: changepoint::ChangepointParams = changepoint::ChangepointParams::default(),
+        crate::schema::Shape::Object(<changepoint::ChangepointParams as crate::schema::Describe>::NAME),
+        "Changepoint segmentation only: the hazard, the expert's rationality and how its ties count.";
 }
 
 /// The initiation rules, as requests name them.

@@ -244,7 +244,45 @@ pub fn learn_with(
     };
     check_candidates(l_idx.len())?;
     let candidates: Vec<StateId> = l_idx.iter().map(|&i| goals[i]).collect();
-    let distances = distances_among(&DeltaGraph::new(mdp), &candidates)?;
+    let Reduced {
+        distances,
+        labels,
+        core,
+        clusters,
+        ranked,
+        chosen,
+    } = reduce(mdp, &candidates, params, seed)?;
+    Ok(Learned {
+        segments,
+        primitive_steps,
+        candidates,
+        greedy_size,
+        exact_size,
+        proven_optimal,
+        exact_nodes,
+        distances,
+        labels,
+        core,
+        clusters,
+        ranked,
+        chosen,
+        goals_solved,
+    })
+}
+
+/// §3.2's reduction of candidate subgoals, as [`learn_with`] runs it after the
+/// segmentation (and the changepoint method after its own, `discover::changepoint`):
+/// Δ shortest paths among `candidates` (distinct, ascending), DBSCAN with
+/// `params.eps` and `params.min_points`, the groups ranked by size then lowest member
+/// (noise points as singletons under `noise: singletons`), and one representative
+/// drawn uniformly (stream SELECT of `seed`) from each of the top `params.k`.
+pub(crate) fn reduce(
+    mdp: &Mdp,
+    candidates: &[StateId],
+    params: &LearnParams,
+    seed: u64,
+) -> Result<Reduced> {
+    let distances = distances_among(&DeltaGraph::new(mdp), candidates)?;
     let keys: Vec<u32> = candidates.iter().map(|s| s.0).collect();
     let cl = dbscan(&distances, &keys, params.eps, params.min_points)?;
     let clusters: Vec<Vec<StateId>> = cl
@@ -269,22 +307,24 @@ pub fn learn_with(
         .take(params.k)
         .map(|g| *rng.choose(g))
         .collect();
-    Ok(Learned {
-        segments,
-        primitive_steps,
-        candidates,
-        greedy_size,
-        exact_size,
-        proven_optimal,
-        exact_nodes,
+    Ok(Reduced {
         distances,
         labels: cl.labels,
         core: cl.core,
         clusters,
         ranked,
         chosen,
-        goals_solved,
     })
+}
+
+/// What [`reduce`] gives: the fields of [`Learned`] of the same names.
+pub(crate) struct Reduced {
+    pub distances: Vec<Vec<f64>>,
+    pub labels: Vec<i32>,
+    pub core: Vec<bool>,
+    pub clusters: Vec<Vec<StateId>>,
+    pub ranked: Vec<Vec<StateId>>,
+    pub chosen: Vec<StateId>,
 }
 
 /// A bound on the sweeps one goal solve takes: plain value iteration's contraction,
