@@ -604,6 +604,7 @@ const DOCS: &[(&str, &[&str])] = &[
             "BetweennessParams",
             "EigenoptionsParams",
             "CoveringParams",
+            "ChangepointParams",
         ],
     ),
     (

@@ -54,6 +54,8 @@ pub(crate) fn schema_stage(req: Map<String, Value>, _: &mut KeptBank) -> Result<
         type_json::<crate::discover::eigenoptions::EigenoptionsParams>(),
         #[cfg(feature = "discover")]
         type_json::<crate::discover::covering::CoveringParams>(),
+        #[cfg(feature = "discover")]
+        type_json::<crate::discover::changepoint::ChangepointParams>(),
     ] {
         types.insert(name.to_string(), t);
     }

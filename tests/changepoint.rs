@@ -1,0 +1,275 @@
+//! Changepoint segmentation (CP, `discover::changepoint`) against independent truth:
+//! the run-length recursion against brute-force enumeration of every segmentation,
+//! the boundaries against the waypoint expert's planted switches, bad input by name,
+//! and the sets in an experiment.
+
+use options_playground::api;
+use options_playground::demos::{generate, DemoParams, Waypoints};
+use options_playground::discover::changepoint::{self, ChangepointParams};
+use options_playground::discover::planted;
+use options_playground::grid::Preset;
+use options_playground::mdp::{Dynamics, Mdp};
+use options_playground::plan::{PlanParams, Planner};
+use options_playground::rng::Rng;
+use serde_json::{json, Value};
+
+// ---------------------------------------------------------------------------
+// The recursion against brute force.
+
+/// m(i, j): the marginal likelihood of steps i..j as one segment, its goal drawn
+/// uniformly from the table's `g` goals (the product-partition model's segment
+/// likelihood, computed directly from its definition).
+fn segment_marginal(table: &[f64], g: usize, i: usize, j: usize) -> f64 {
+    (0..g)
+        .map(|goal| (i..j).map(|t| table[t * g + goal]).product::<f64>() / g as f64)
+        .sum()
+}
+
+/// The joint weight of a segmentation of steps 0..n (changepoints `cuts`): its prior
+/// H^b (1 − H)^(n−1−b) times the product of its segments' marginals.
+fn joint(table: &[f64], g: usize, n: usize, cuts: &[usize], h: f64) -> f64 {
+    let b = cuts.len() as i32;
+    let mut w = h.powi(b) * (1.0 - h).powi(n as i32 - 1 - b);
+    let mut starts = vec![0];
+    starts.extend(cuts);
+    starts.push(n);
+    for s in starts.windows(2) {
+        w *= segment_marginal(table, g, s[0], s[1]);
+    }
+    w
+}
+
+/// Every segmentation of steps 0..n: its changepoints, ascending.
+fn segmentations(n: usize) -> Vec<Vec<usize>> {
+    (0u32..1 << (n - 1))
+        .map(|mask| (1..n).filter(|&t| mask >> (t - 1) & 1 == 1).collect())
+        .collect()
+}
+
+/// On random likelihood tables of 3–7 steps and 1–3 goals: the segment predictives
+/// multiply to the segment marginals; P(r_t = r | x_0..t) equals the sum over every
+/// segmentation of the first t + 1 steps whose last segment started at t − r, over the
+/// sum of all; the MAP changepoints are the best of every segmentation.
+#[test]
+fn the_run_length_posterior_and_the_map_segmentation_match_brute_force() {
+    let mut rng = Rng::new(33);
+    for case in 0..300 {
+        let n = 3 + rng.below(5) as usize;
+        let g = 1 + rng.below(3) as usize;
+        let h = [0.05, 0.3, 0.5, 0.8][case % 4];
+        // Step likelihoods in (0, 1), some of them far apart so segments matter.
+        let table: Vec<f64> = (0..n * g)
+            .map(|_| {
+                let u = rng.unit();
+                if rng.below(2) == 0 {
+                    0.02 + 0.1 * u
+                } else {
+                    0.5 + 0.45 * u
+                }
+            })
+            .collect();
+        let lp = changepoint::log_predictives(&table, g);
+        for i in 0..n {
+            for j in i..=n {
+                let sum: f64 = (i..j).map(|t| lp[i][t - i]).sum();
+                let direct = segment_marginal(&table, g, i, j);
+                assert!(
+                    (sum.exp() - direct).abs() <= 1e-12 * direct,
+                    "case {case}: m({i}, {j})"
+                );
+            }
+        }
+        let post = changepoint::run_length_posterior(&lp, h);
+        assert_eq!(post.len(), n);
+        for t in 0..n {
+            let mut by_r = vec![0.0; t + 1];
+            for cuts in segmentations(t + 1) {
+                let start = cuts.last().copied().unwrap_or(0);
+                by_r[t - start] += joint(&table, g, t + 1, &cuts, h);
+            }
+            let z: f64 = by_r.iter().sum();
+            assert_eq!(post[t].len(), t + 1);
+            for r in 0..=t {
+                assert!(
+                    (post[t][r] - by_r[r] / z).abs() < 1e-12,
+                    "case {case}: t {t} r {r}: {} vs {}",
+                    post[t][r],
+                    by_r[r] / z
+                );
+            }
+        }
+        let all = segmentations(n);
+        let weights: Vec<f64> = all.iter().map(|c| joint(&table, g, n, c, h)).collect();
+        let best = weights.iter().copied().fold(0.0, f64::max);
+        let map = changepoint::map_changepoints(&lp, h);
+        let w = joint(&table, g, n, &map, h);
+        assert!(
+            (w - best).abs() <= 1e-12 * best,
+            "case {case}: MAP {map:?} weighs {w}, the best {best}"
+        );
+        // Unique best (random tables): the same segmentation.
+        let argmax = &all[weights.iter().position(|&x| x == best).unwrap()];
+        if weights.iter().filter(|&&x| (x - best).abs() <= 1e-9 * best).count() == 1 {
+            assert_eq!(&map, argmax, "case {case}");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Boundaries against the waypoint expert's planted switches.
+
+/// CP's boundaries against one seed's planted switches (micro-averaged over its
+/// demonstrations): the counts and the F1, within `t` steps.
+fn planted_f1(mdp: &Mdp, ways: &[[u32; 2]], seed: u64, t: usize) -> planted::Boundaries {
+    let plan = Planner::solve(mdp, &PlanParams::default()).unwrap();
+    let params = DemoParams {
+        count: 10,
+        waypoints: Waypoints::new(ways).unwrap(),
+        ..Default::default()
+    };
+    let set = generate(mdp, &plan, &params, seed).unwrap();
+    let found =
+        changepoint::segment_all(mdp, &set.demos, &ChangepointParams::default(), &mut |_| {
+            Ok(())
+        })
+        .unwrap();
+    // Per demonstration, its switches offset past the previous ones' steps, so that one
+    // matching over the concatenation is the sum of the per-demonstration matchings.
+    let (mut f, mut p, mut off) = (Vec::new(), Vec::new(), 0);
+    for ((cuts, sw), d) in found.iter().zip(&set.switches).zip(&set.demos) {
+        f.extend(cuts.iter().map(|c| c + off));
+        // A start on the first waypoint switches at step 0, which no segmentation marks
+        // (every segmentation starts there).
+        p.extend(sw.iter().filter(|&&s| s > 0).map(|s| s + off));
+        off += d.len() + 2 * t + 1;
+    }
+    planted::boundaries(&f, &p, t)
+}
+
+fn world(p: Preset, size: Option<(usize, usize)>) -> Mdp {
+    Mdp::new(&p.grid(size, 0).unwrap(), Dynamics::default()).unwrap()
+}
+
+/// Waypoints that are detours (the far corners of four rooms, whose destination is
+/// the top left; a dead end of a maze), with the paper's noise and the defaults
+/// (hazard 0.05, β 4, ties first), within one step: F1 ≥ 0.9 on every seed of 20 and
+/// ≥ 0.97 over all of them (measured: worst seeds 0.973 and 0.909, overall 0.995 and
+/// 0.994; the misses are starts a step or two from the waypoint, whose short detour
+/// the hazard's prior outweighs).
+#[test]
+fn boundaries_match_the_planted_switches_of_detour_waypoints() {
+    let four = world(Preset::FourRoomsWall, None);
+    let maze = world(Preset::Maze, Some((15, 11)));
+    for (name, mdp, ways) in [
+        ("four rooms", &four, vec![[11, 11], [1, 11]]),
+        ("maze", &maze, vec![[1, 1]]),
+    ] {
+        let (mut m, mut f, mut p) = (0, 0, 0);
+        for seed in 0..20 {
+            let b = planted_f1(mdp, &ways, seed, 1);
+            assert!(b.f1 >= 0.9, "{name} seed {seed}: {b:?}");
+            (m, f, p) = (m + b.matched, f + b.found, p + b.planted);
+        }
+        let f1 = 2.0 * m as f64 / (f + p) as f64;
+        assert!(f1 >= 0.97, "{name}: F1 {f1} ({m} of {f} found, {p} planted)");
+    }
+}
+
+/// Waypoints on the shortest path to the next one are invisible to a goal-directed
+/// segmentation: four rooms' west hallway, then the south one, from the top-left room
+/// (the shortest way to the south hallway passes the west one), explains both legs by
+/// one goal. What the method finds is still mostly right (measured: precision 0.84,
+/// recall 0.74, F1 0.79 over 20 seeds); the test holds F1 ≥ 0.75 and precision ≥ 0.8.
+#[test]
+fn waypoints_on_the_way_to_the_next_are_partly_invisible() {
+    let four = world(Preset::FourRoomsWall, None);
+    let (mut m, mut f, mut p) = (0, 0, 0);
+    for seed in 0..20 {
+        let b = planted_f1(&four, &[[6, 2], [10, 6]], seed, 1);
+        (m, f, p) = (m + b.matched, f + b.found, p + b.planted);
+    }
+    let f1 = 2.0 * m as f64 / (f + p) as f64;
+    assert!(f1 >= 0.75, "F1 {f1} ({m} of {f} found, {p} planted)");
+    assert!(m as f64 / f as f64 >= 0.8, "precision: {m} of {f}");
+    assert!(m < p, "some switches are invisible");
+}
+
+// ---------------------------------------------------------------------------
+// The stage and the experiment.
+
+fn run(stage: &str, req: Value) -> Result<Value, String> {
+    api::run(stage, &req.to_string())
+        .map(|t| serde_json::from_str(&t).unwrap())
+        .map_err(|e| e.to_string())
+}
+
+#[test]
+fn out_of_range_parameters_are_refused_naming_the_key() {
+    for (cp, key, allowed) in [
+        (json!({"hazard": 0.0}), "changepoint.hazard", "(0, 1)"),
+        (json!({"hazard": 1.0}), "changepoint.hazard", "(0, 1)"),
+        (json!({"hazard": -0.5}), "changepoint.hazard", "(0, 1)"),
+        (json!({"beta": 0.0}), "changepoint.beta", "(0, 50]"),
+        (json!({"beta": 51.0}), "changepoint.beta", "(0, 50]"),
+    ] {
+        for (stage, mut req, inner) in [
+            (
+                "discover",
+                json!({"preset": "four-rooms-wall", "method": "changepoint"}),
+                false,
+            ),
+            (
+                "experiment",
+                json!({"preset": "four-rooms-wall", "sets": ["CP"], "repetitions": 1,
+                    "agent": {"episodes": 2, "cap": 50}}),
+                true,
+            ),
+        ] {
+            // The experiment reads the discover stage's keys under `discover`.
+            if inner {
+                req["discover"] = json!({"changepoint": cp});
+            } else {
+                req["changepoint"] = cp.clone();
+            }
+            let e = run(stage, req).unwrap_err();
+            assert!(e.contains(key) && e.contains(allowed), "{stage} {cp}: {e}");
+        }
+    }
+    let e = run(
+        "discover",
+        json!({"preset": "four-rooms-wall", "method": "changepoint",
+            "changepoint": {"ties": "some"}}),
+    )
+    .unwrap_err();
+    assert!(e.contains("ties") && e.contains("first"), "{e}");
+    let direct = changepoint::segment_all(
+        &world(Preset::FourRoomsWall, None),
+        &[],
+        &ChangepointParams {
+            beta: f64::NAN,
+            ..Default::default()
+        },
+        &mut |_| Ok(()),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(direct.contains("changepoint.beta"), "{direct}");
+}
+
+#[test]
+fn the_discover_stage_shows_subgoals_and_the_sets_run_in_an_experiment() {
+    let r = run(
+        "discover",
+        json!({"preset": "four-rooms-wall", "method": "changepoint", "seed": 3, "k": 3,
+            "demos": {"count": 12, "waypoints": [[11, 11]]}}),
+    )
+    .unwrap();
+    let subgoals = r["subgoals"].as_array().unwrap();
+    assert!(!subgoals.is_empty() && subgoals.len() <= 3, "{r}");
+    let slice = run(
+        "experiment",
+        json!({"preset": "four-rooms-wall", "sets": ["CP", "A+CP"], "repetitions": 2,
+            "agent": {"episodes": 5, "cap": 200}}),
+    );
+    assert!(slice.is_ok(), "{slice:?}");
+}
