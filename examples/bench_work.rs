@@ -10,7 +10,9 @@ use std::time::Instant;
 
 use options_playground::agents::SetSpec;
 use options_playground::api::{self, Request};
-use options_playground::discover::{betweenness, covering, diverse_density, eigenoptions, visits};
+use options_playground::discover::{
+    betweenness, changepoint, covering, diverse_density, eigenoptions, visits,
+};
 use options_playground::experiment::{Control, Experiment, Runner, WorkCounter};
 use serde_json::{json, Value};
 
@@ -114,6 +116,21 @@ fn main() {
         });
         method("visit frequency", &|c| {
             visits::subgoals_counted(m, &demos, 4, visits::Initiation::Precede, c).unwrap();
+        });
+        let fifty = options_playground::demos::generate(
+            m,
+            &plan,
+            &options_playground::demos::DemoParams {
+                count: 50,
+                ..Default::default()
+            },
+            1,
+        )
+        .unwrap()
+        .demos;
+        method("changepoint, 50 demonstrations", &|c| {
+            let found = changepoint::segment_all(m, &fifty, &Default::default(), &mut *c).unwrap();
+            changepoint::subgoals(m, &fifty, &found, 4, 1, c).unwrap();
         });
     }
 }

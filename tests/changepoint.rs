@@ -68,7 +68,11 @@ fn the_run_length_posterior_and_the_map_segmentation_match_brute_force() {
                 }
             })
             .collect();
-        let lp = changepoint::log_predictives(&table, g);
+        let lp = changepoint::log_predictives_plain(&table, g);
+        // (Steps of these tables never fall 1e-30 behind: the pruned version is the
+        // same here; they are compared on long demonstrations below.)
+        let fast = changepoint::log_predictives(&table, g);
+        assert_eq!(fast, lp, "case {case}");
         for i in 0..n {
             for j in i..=n {
                 let sum: f64 = (i..j).map(|t| lp[i][t - i]).sum();
@@ -109,7 +113,12 @@ fn the_run_length_posterior_and_the_map_segmentation_match_brute_force() {
         );
         // Unique best (random tables): the same segmentation.
         let argmax = &all[weights.iter().position(|&x| x == best).unwrap()];
-        if weights.iter().filter(|&&x| (x - best).abs() <= 1e-9 * best).count() == 1 {
+        if weights
+            .iter()
+            .filter(|&&x| (x - best).abs() <= 1e-9 * best)
+            .count()
+            == 1
+        {
             assert_eq!(&map, argmax, "case {case}");
         }
     }
@@ -171,7 +180,10 @@ fn boundaries_match_the_planted_switches_of_detour_waypoints() {
             (m, f, p) = (m + b.matched, f + b.found, p + b.planted);
         }
         let f1 = 2.0 * m as f64 / (f + p) as f64;
-        assert!(f1 >= 0.97, "{name}: F1 {f1} ({m} of {f} found, {p} planted)");
+        assert!(
+            f1 >= 0.97,
+            "{name}: F1 {f1} ({m} of {f} found, {p} planted)"
+        );
     }
 }
 
@@ -192,6 +204,53 @@ fn waypoints_on_the_way_to_the_next_are_partly_invisible() {
     assert!(f1 >= 0.75, "F1 {f1} ({m} of {f} found, {p} planted)");
     assert!(m as f64 / f as f64 >= 0.8, "precision: {m} of {f}");
     assert!(m < p, "some switches are invisible");
+}
+
+/// The pruned predictives against the plain ones on whole demonstrations (a 64² maze's
+/// hundreds of steps, four rooms' waypoint legs; both tie rules): the same MAP
+/// changepoints, its segments' log marginals within 1e-9.
+#[test]
+fn pruned_predictives_give_the_plain_segmentation() {
+    use options_playground::mdp::StateId;
+    use options_playground::options::{LearnParams, PolicyBank};
+    let maze = world(Preset::Maze, Some((31, 31)));
+    let four = world(Preset::FourRoomsWall, None);
+    for (mdp, ways) in [(&maze, vec![]), (&four, vec![[11u32, 11u32], [1, 11]])] {
+        let plan = Planner::solve(mdp, &PlanParams::default()).unwrap();
+        let params = DemoParams {
+            count: 6,
+            waypoints: Waypoints::new(&ways).unwrap(),
+            ..Default::default()
+        };
+        let demos = generate(mdp, &plan, &params, 5).unwrap().demos;
+        let all: Vec<StateId> = (0..mdp.n_states() as u32).map(StateId).collect();
+        let mut bank = PolicyBank::new(mdp, 50.0, LearnParams::default().goal_plan).unwrap();
+        bank.ensure(mdp, &all).unwrap();
+        for ties in [changepoint::Ties::First, changepoint::Ties::Share] {
+            let p = ChangepointParams {
+                ties,
+                ..Default::default()
+            };
+            for d in &demos {
+                let goals = changepoint::visited(d);
+                let table = changepoint::likelihoods(&bank, d, &goals, &p);
+                let plain = changepoint::log_predictives_plain(&table, goals.len());
+                let fast = changepoint::log_predictives(&table, goals.len());
+                let map = changepoint::map_changepoints(&plain, p.hazard);
+                assert_eq!(map, changepoint::map_changepoints(&fast, p.hazard));
+                // The MAP segments' own predictives agree.
+                let mut starts = vec![0];
+                starts.extend(&map);
+                starts.push(d.len());
+                for w in starts.windows(2) {
+                    let (a, b) = (&plain[w[0]], &fast[w[0]]);
+                    let (a, b) = (&a[..w[1] - w[0]], &b[..w[1] - w[0]]);
+                    let (a, b): (f64, f64) = (a.iter().sum(), b.iter().sum());
+                    assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+                }
+            }
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------

@@ -47,6 +47,7 @@
 //! demonstration, the recursions O(T²), then L's reduction. All counted in the work
 //! estimate before they run.
 
+use super::diverse_density::{exp_neg, ln};
 use super::Picked;
 use crate::demos::Demonstration;
 use crate::error::{Error, Result};
@@ -272,7 +273,7 @@ pub fn likelihoods(
     goals: &[StateId],
     params: &ChangepointParams,
 ) -> Vec<f64> {
-    let e = params.beta.exp();
+    let e = 1.0 / exp_neg(params.beta);
     let mut out = Vec::with_capacity(d.len() * goals.len());
     for &(s, a) in &d.steps {
         for &g in goals {
@@ -306,7 +307,10 @@ pub fn step_likelihood(set: ActionSet, a: crate::mdp::Action, e: f64, ties: Ties
 /// log-probability of step j in a segment that started at step i (i ≤ j < T), the goal
 /// integrated out under a uniform prior: Σ_g w_i,j(g) p(x_j | g), w the posterior over
 /// goals given steps i..j−1. `table` is T rows of `n_goals` step likelihoods.
-pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
+///
+/// The plain version, every goal at every pair: O(T² · G). [`log_predictives`] is the
+/// one the method runs.
+pub fn log_predictives_plain(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
     let t_len = table.len().checked_div(n_goals).unwrap_or(0);
     let mut w = vec![0.0; n_goals];
     (0..t_len)
@@ -319,7 +323,42 @@ pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
                     for (w, p) in w.iter_mut().zip(row) {
                         *w = *w * p / pred;
                     }
-                    pred.ln()
+                    ln(pred)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A goal whose posterior weight in a segment falls below this fraction of the largest
+/// is dropped from it ([`log_predictives`]).
+pub const PRUNE: f64 = 1e-30;
+
+/// [`log_predictives_plain`] with each segment's negligible goals dropped: a goal whose
+/// weight falls below [`PRUNE`] times the largest leaves the segment's mixture for
+/// good (with β = 4 that is ≈ 18 steps it does not explain). While it stays negligible
+/// the predictives differ from the plain ones by ≈ G · 1e-30 relative; a segment in
+/// which it would have recovered its weight (its first goal abandoned, then its own
+/// steps) is one the MAP segmentation splits, at ≈ 69 nats less than the split, so the
+/// MAP segmentation is the plain version's (tested on whole demonstrations).
+pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
+    let t_len = table.len().checked_div(n_goals).unwrap_or(0);
+    let mut active: Vec<(usize, f64)> = Vec::with_capacity(n_goals);
+    (0..t_len)
+        .map(|i| {
+            active.clear();
+            active.extend((0..n_goals).map(|g| (g, 1.0 / n_goals as f64)));
+            (i..t_len)
+                .map(|j| {
+                    let row = &table[j * n_goals..(j + 1) * n_goals];
+                    let pred: f64 = active.iter().map(|&(g, w)| w * row[g]).sum();
+                    let mut most = 0.0f64;
+                    for (g, w) in active.iter_mut() {
+                        *w = *w * row[*g] / pred;
+                        most = most.max(*w);
+                    }
+                    active.retain(|&(_, w)| w >= most * PRUNE);
+                    ln(pred)
                 })
                 .collect()
         })
@@ -331,7 +370,7 @@ pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
 /// a segment starts at t), under hazard `h`, from the log predictives `lp`
 /// ([`log_predictives`]). In the log domain, normalised at every step.
 pub fn run_length_posterior(lp: &[Vec<f64>], h: f64) -> Vec<Vec<f64>> {
-    let (lh, l1h) = (h.ln(), (1.0 - h).ln());
+    let (lh, l1h) = (ln(h), ln(1.0 - h));
     let mut out: Vec<Vec<f64>> = Vec::with_capacity(lp.len());
     let mut prev: Vec<f64> = Vec::new();
     for t in 0..lp.len() {
@@ -350,9 +389,9 @@ pub fn run_length_posterior(lp: &[Vec<f64>], h: f64) -> Vec<Vec<f64>> {
                 .collect()
         };
         let m = cur.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let z = m + cur.iter().map(|x| (x - m).exp()).sum::<f64>().ln();
+        let z = m + ln(cur.iter().map(|x| exp_neg(m - x)).sum::<f64>());
         prev = cur.iter().map(|x| x - z).collect();
-        out.push(prev.iter().map(|x| x.exp()).collect());
+        out.push(prev.iter().map(|x| exp_neg(-x.min(0.0))).collect());
     }
     out
 }
@@ -365,7 +404,7 @@ pub fn map_changepoints(lp: &[Vec<f64>], h: f64) -> Vec<usize> {
     if t_len == 0 {
         return Vec::new();
     }
-    let (lh, l1h) = (h.ln(), (1.0 - h).ln());
+    let (lh, l1h) = (ln(h), ln(1.0 - h));
     // back[t]: the run length at t − 1 of the best path with a changepoint at t.
     let mut back = vec![0usize; t_len];
     let mut delta = vec![lp[0][0]];
