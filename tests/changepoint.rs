@@ -69,10 +69,12 @@ fn the_run_length_posterior_and_the_map_segmentation_match_brute_force() {
             })
             .collect();
         let lp = changepoint::log_predictives_plain(&table, g);
-        // (Steps of these tables never fall 1e-30 behind: the pruned version is the
-        // same here; they are compared on long demonstrations below.)
+        // (Steps of these tables never fall 1e-30 behind: the pruned version drops no
+        // goal here, and differs by rounding alone; on long demonstrations below.)
         let fast = changepoint::log_predictives(&table, g);
-        assert_eq!(fast, lp, "case {case}");
+        for (a, b) in fast.iter().flatten().zip(lp.iter().flatten()) {
+            assert!((a - b).abs() < 1e-13, "case {case}: {a} vs {b}");
+        }
         for i in 0..n {
             for j in i..=n {
                 let sum: f64 = (i..j).map(|t| lp[i][t - i]).sum();

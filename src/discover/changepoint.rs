@@ -44,8 +44,12 @@
 //!
 //! Cost: the goal solves of the visited cells (as L's, whole canonical groups), the
 //! likelihood table O(T · G) and the segment predictives O(T² · G / 2) per
-//! demonstration, the recursions O(T²), then L's reduction. All counted in the work
-//! estimate before they run.
+//! demonstration at most (each segment drops the goals that fall 1e-30 behind its best,
+//! [`log_predictives`]; [`log_predictives_plain`] keeps them all), the recursions
+//! O(T²), then L's reduction. All counted in the work estimate (at the plain
+//! predictives' bound) before they run. exp and ln are diverse density's own
+//! ([`super::diverse_density::exp_neg`], [`super::diverse_density::ln`]), so the
+//! segmentation is the same bits natively and in wasm.
 
 use super::diverse_density::{exp_neg, ln};
 use super::Picked;
@@ -343,27 +347,61 @@ pub const PRUNE: f64 = 1e-30;
 /// MAP segmentation is the plain version's (tested on whole demonstrations).
 pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
     let t_len = table.len().checked_div(n_goals).unwrap_or(0);
-    let mut active: Vec<(usize, f64)> = Vec::with_capacity(n_goals);
+    // The segment's goals still in it and their weights, unnormalised, with their
+    // total: the predictive Σ w p / total is the mixture over the goals kept.
+    let mut ids: Vec<u32> = Vec::with_capacity(n_goals);
+    let mut w: Vec<f64> = Vec::with_capacity(n_goals);
     (0..t_len)
         .map(|i| {
-            active.clear();
-            active.extend((0..n_goals).map(|g| (g, 1.0 / n_goals as f64)));
+            ids.clear();
+            ids.extend(0..n_goals as u32);
+            w.clear();
+            w.resize(n_goals, 1.0);
+            let mut total = n_goals as f64;
             (i..t_len)
                 .map(|j| {
                     let row = &table[j * n_goals..(j + 1) * n_goals];
-                    let pred: f64 = active.iter().map(|&(g, w)| w * row[g]).sum();
-                    let mut most = 0.0f64;
-                    for (g, w) in active.iter_mut() {
-                        *w = *w * row[*g] / pred;
+                    let (mut sum, mut most, mut least) = (0.0, 0.0f64, f64::INFINITY);
+                    for (w, &g) in w.iter_mut().zip(&ids) {
+                        *w *= row[g as usize];
+                        sum += *w;
                         most = most.max(*w);
+                        least = least.min(*w);
                     }
-                    active.retain(|&(_, w)| w >= most * PRUNE);
+                    let pred = sum / total;
+                    if least < most * PRUNE {
+                        let mut k = 0;
+                        while k < w.len() {
+                            if w[k] < most * PRUNE {
+                                sum -= w[k];
+                                w.swap_remove(k);
+                                ids.swap_remove(k);
+                            } else {
+                                k += 1;
+                            }
+                        }
+                    }
+                    total = sum;
+                    if total < RESCALE_BELOW {
+                        // Weights only shrink (a step multiplies by ≥ e^-50 / 4): rescale
+                        // before they underflow, exactly (a power of two).
+                        for w in w.iter_mut() {
+                            *w *= RESCALE_BY;
+                        }
+                        total *= RESCALE_BY;
+                    }
                     ln(pred)
                 })
                 .collect()
         })
         .collect()
 }
+
+/// When a segment's total goal weight falls below this, [`log_predictives`] rescales
+/// its weights by [`RESCALE_BY`].
+const RESCALE_BELOW: f64 = 1e-200;
+/// 2^600, exact.
+const RESCALE_BY: f64 = 4.149515568880993e180;
 
 /// Adams & MacKay's run-length posterior: `post[t][r]` = P(r_t = r | x_0..x_t) for
 /// 0 ≤ r ≤ t, r_t the number of steps of the current segment before step t (r_t = 0:
