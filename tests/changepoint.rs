@@ -46,7 +46,7 @@ fn segmentations(n: usize) -> Vec<Vec<usize>> {
         .collect()
 }
 
-/// On random likelihood tables of 3–7 steps and 1–3 goals: the segment predictives
+/// On random likelihood tables of 3–7 steps and 1–4 goals: the segment predictives
 /// multiply to the segment marginals; P(r_t = r | x_0..t) equals the sum over every
 /// segmentation of the first t + 1 steps whose last segment started at t − r, over the
 /// sum of all; the MAP changepoints are the best of every segmentation.
@@ -55,13 +55,18 @@ fn the_run_length_posterior_and_the_map_segmentation_match_brute_force() {
     let mut rng = Rng::new(33);
     for case in 0..300 {
         let n = 3 + rng.below(5) as usize;
-        let g = 1 + rng.below(3) as usize;
+        let g = 1 + rng.below(4) as usize;
         let h = [0.05, 0.3, 0.5, 0.8][case % 4];
-        // Step likelihoods in (0, 1), some of them far apart so segments matter.
+        // Step likelihoods in (0, 1), some of them far apart so segments matter; every
+        // other case from three values, as the model's (optimal, not, at the goal), so
+        // that goals tie.
+        let palette = [0.9, 0.03, 0.25];
         let table: Vec<f64> = (0..n * g)
             .map(|_| {
                 let u = rng.unit();
-                if rng.below(2) == 0 {
+                if case % 2 == 1 {
+                    palette[rng.below(3) as usize]
+                } else if rng.below(2) == 0 {
                     0.02 + 0.1 * u
                 } else {
                     0.5 + 0.45 * u

@@ -338,54 +338,92 @@ pub fn log_predictives_plain(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
 /// is dropped from it ([`log_predictives`]).
 pub const PRUNE: f64 = 1e-30;
 
-/// [`log_predictives_plain`] with each segment's negligible goals dropped: a goal whose
-/// weight falls below [`PRUNE`] times the largest leaves the segment's mixture for
-/// good (with β = 4 that is ≈ 18 steps it does not explain). While it stays negligible
-/// the predictives differ from the plain ones by ≈ G · 1e-30 relative; a segment in
-/// which it would have recovered its weight (its first goal abandoned, then its own
-/// steps) is one the MAP segmentation splits, at ≈ 69 nats less than the split, so the
-/// MAP segmentation is the plain version's (tested on whole demonstrations).
+/// [`log_predictives_plain`], fast. Two things make it so:
+/// - Goals whose steps have all had their row's largest likelihood since the segment
+///   began have one weight (the same product): they are one class, kept as a count and
+///   a weight, and a goal leaves it at the first step it does not have that value
+///   (listed per step, sorted by where its run of largest values began, so a segment
+///   finds its leavers as a prefix). Under the waypoint expert with `ties: "first"` the
+///   class is every goal still ahead on the path, which is most of them.
+/// - A goal out of the class whose weight falls below [`PRUNE`] times the largest
+///   leaves the segment for good (with β = 4, ≈ 18 steps it does not explain). While
+///   it stays negligible the predictives differ from the plain ones by ≈ G · 1e-30
+///   relative; a segment in which it would have recovered its weight (its first goal
+///   abandoned, then its own steps) is one the MAP segmentation splits, at ≈ 69 nats
+///   less than the split, so the MAP segmentation is the plain version's (tested on
+///   whole demonstrations).
+///
+/// O(T · G log G + T² + T · G · d) for d the steps a goal lasts out of the class.
 pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
     let t_len = table.len().checked_div(n_goals).unwrap_or(0);
-    // The segment's goals still in it and their weights, unnormalised, with their
-    // total: the predictive Σ w p / total is the mixture over the goals kept.
-    let mut ids: Vec<u32> = Vec::with_capacity(n_goals);
-    let mut w: Vec<f64> = Vec::with_capacity(n_goals);
+    let row = |j: usize| &table[j * n_goals..(j + 1) * n_goals];
+    // Per step: its largest likelihood, and the goals without it, each with the step
+    // its run of largest values began, by that step.
+    let mut top = Vec::with_capacity(t_len);
+    let mut leave: Vec<Vec<(u32, u32)>> = Vec::with_capacity(t_len);
+    let mut began = vec![0u32; n_goals];
+    for j in 0..t_len {
+        let r = row(j);
+        let v = r.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mut l = Vec::new();
+        for (g, &p) in r.iter().enumerate() {
+            if p != v {
+                l.push((began[g], g as u32));
+                began[g] = j as u32 + 1;
+            }
+        }
+        crate::sort::sort(&mut l);
+        top.push(v);
+        leave.push(l);
+    }
+    let mut out_of: Vec<(u32, f64)> = Vec::new();
     (0..t_len)
         .map(|i| {
-            ids.clear();
-            ids.extend(0..n_goals as u32);
-            w.clear();
-            w.resize(n_goals, 1.0);
+            // The class: `members` goals of weight `each`; the others, `out_of`.
+            let (mut members, mut each) = (n_goals, 1.0);
+            out_of.clear();
             let mut total = n_goals as f64;
             (i..t_len)
                 .map(|j| {
-                    let row = &table[j * n_goals..(j + 1) * n_goals];
+                    let r = row(j);
                     let (mut sum, mut most, mut least) = (0.0, 0.0f64, f64::INFINITY);
-                    for (w, &g) in w.iter_mut().zip(&ids) {
-                        *w *= row[g as usize];
+                    for (g, w) in out_of.iter_mut() {
+                        *w *= r[*g as usize];
                         sum += *w;
                         most = most.max(*w);
                         least = least.min(*w);
                     }
-                    let pred = sum / total;
+                    for &(_, g) in leave[j].iter().take_while(|l| l.0 as usize <= i) {
+                        let w = each * r[g as usize];
+                        out_of.push((g, w));
+                        members -= 1;
+                        sum += w;
+                        most = most.max(w);
+                        least = least.min(w);
+                    }
+                    each *= top[j];
+                    let class = members as f64 * each;
+                    let pred = (class + sum) / total;
+                    if members > 0 {
+                        most = most.max(each);
+                    }
                     if least < most * PRUNE {
                         let mut k = 0;
-                        while k < w.len() {
-                            if w[k] < most * PRUNE {
-                                sum -= w[k];
-                                w.swap_remove(k);
-                                ids.swap_remove(k);
+                        while k < out_of.len() {
+                            if out_of[k].1 < most * PRUNE {
+                                sum -= out_of[k].1;
+                                out_of.swap_remove(k);
                             } else {
                                 k += 1;
                             }
                         }
                     }
-                    total = sum;
+                    total = class + sum;
                     if total < RESCALE_BELOW {
                         // Weights only shrink (a step multiplies by ≥ e^-50 / 4): rescale
                         // before they underflow, exactly (a power of two).
-                        for w in w.iter_mut() {
+                        each *= RESCALE_BY;
+                        for (_, w) in out_of.iter_mut() {
                             *w *= RESCALE_BY;
                         }
                         total *= RESCALE_BY;
@@ -594,10 +632,15 @@ mod tests {
         let m = corridor();
         let d = demo(&[(2, East), (3, East), (4, West), (3, West), (2, West)], 1);
         let mut charged = 0;
-        let found = segment_all(&m, &[d.clone()], &Default::default(), &mut |u| {
-            charged += u;
-            Ok(())
-        })
+        let found = segment_all(
+            &m,
+            std::slice::from_ref(&d),
+            &Default::default(),
+            &mut |u| {
+                charged += u;
+                Ok(())
+            },
+        )
         .unwrap();
         assert_eq!(found, vec![vec![2]]);
         assert_eq!(charged, goal_work(6, 6) + segment_work(5, 4));
