@@ -44,8 +44,10 @@
 //!
 //! Cost: the goal solves of the visited cells (as L's, whole canonical groups), the
 //! likelihood table O(T · G) and the segment predictives O(T² · G / 2) per
-//! demonstration at most (each segment drops the goals that fall 1e-30 behind its best,
-//! [`log_predictives`]; [`log_predictives_plain`] keeps them all), the recursions
+//! demonstration at most ([`log_predictives`] keeps the goals that agree with a
+//! segment as one class and drops the others 1e-30 behind its best, far less on the
+//! waypoint expert's demonstrations; [`log_predictives_plain`] is the plain mixture
+//! beside it), the recursions
 //! O(T²), then L's reduction. All counted in the work estimate (at the plain
 //! predictives' bound) before they run. exp and ln are diverse density's own
 //! ([`super::diverse_density::exp_neg`], [`super::diverse_density::ln`]), so the
@@ -150,14 +152,18 @@ pub fn goal_work(goals: usize, n_states: usize) -> u64 {
         .saturating_mul(crate::experiment::spec::LEARNER_UNITS_PER_GOAL_STATE)
 }
 
-/// The work of segmenting one demonstration of `steps` steps with `goals` goal
-/// hypotheses: its likelihood table, its segment predictives and its recursions.
+/// The work of one demonstration's likelihood table and recursions, `steps` steps and
+/// `goals` goal hypotheses (its segment predictives are counted as they run,
+/// [`log_predictives_counted`]).
 pub fn segment_work(steps: usize, goals: usize) -> u64 {
     let (t, g) = (steps as u64, goals as u64);
     let pairs = t.saturating_mul(t + 1) / 2;
-    t.saturating_mul(g) / TABLE_OPS_PER_UNIT
-        + pairs.saturating_mul(g) / PREDICTIVE_OPS_PER_UNIT
-        + 2 * pairs
+    t.saturating_mul(g) / TABLE_OPS_PER_UNIT + 2 * pairs
+}
+
+/// The work of `ops` goal updates of the segment predictives.
+pub fn predictive_work(ops: u64) -> u64 {
+    ops.div_ceil(PREDICTIVE_OPS_PER_UNIT)
 }
 
 /// The row's least work: one canonical group of goal solves (a demonstration visits
@@ -214,7 +220,7 @@ pub fn segment_all(
         let goals = visited(d);
         charge(segment_work(d.len(), goals.len()))?;
         let table = likelihoods(&bank, d, &goals, params);
-        let lp = log_predictives(&table, goals.len());
+        let lp = log_predictives_counted(&table, goals.len(), charge)?;
         out.push(map_changepoints(&lp, params.hazard));
     }
     Ok(out)
@@ -355,6 +361,17 @@ pub const PRUNE: f64 = 1e-30;
 ///
 /// O(T · G log G + T² + T · G · d) for d the steps a goal lasts out of the class.
 pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
+    log_predictives_counted(table, n_goals, &mut super::uncounted).unwrap_or_default()
+}
+
+/// [`log_predictives`], charging `charge` with the work of each segment start's
+/// predictives (at most T · G goal updates each) once they are computed, and stopping
+/// with its error.
+pub fn log_predictives_counted(
+    table: &[f64],
+    n_goals: usize,
+    charge: &mut super::Charge,
+) -> Result<Vec<Vec<f64>>> {
     let t_len = table.len().checked_div(n_goals).unwrap_or(0);
     let row = |j: usize| &table[j * n_goals..(j + 1) * n_goals];
     // Per step: its largest likelihood, and the goals without it, each with the step
@@ -376,9 +393,12 @@ pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
         top.push(v);
         leave.push(l);
     }
+    charge(predictive_work((t_len * n_goals) as u64))?;
     let mut out_of: Vec<(u32, f64)> = Vec::new();
-    (0..t_len)
-        .map(|i| {
+    let mut lp = Vec::with_capacity(t_len);
+    for i in 0..t_len {
+        let mut ops = 0u64;
+        let segment = {
             // The class: `members` goals of weight `each`; the others, `out_of`.
             let (mut members, mut each) = (n_goals, 1.0);
             out_of.clear();
@@ -386,6 +406,7 @@ pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
             (i..t_len)
                 .map(|j| {
                     let r = row(j);
+                    ops += out_of.len() as u64 + 1;
                     let (mut sum, mut most, mut least) = (0.0, 0.0f64, f64::INFINITY);
                     for (g, w) in out_of.iter_mut() {
                         *w *= r[*g as usize];
@@ -395,6 +416,7 @@ pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
                     }
                     for &(_, g) in leave[j].iter().take_while(|l| l.0 as usize <= i) {
                         let w = each * r[g as usize];
+                        ops += 1;
                         out_of.push((g, w));
                         members -= 1;
                         sum += w;
@@ -430,9 +452,12 @@ pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
                     }
                     ln(pred)
                 })
-                .collect()
-        })
-        .collect()
+                .collect::<Vec<f64>>()
+        };
+        charge(predictive_work(ops))?;
+        lp.push(segment);
+    }
+    Ok(lp)
 }
 
 /// When a segment's total goal weight falls below this, [`log_predictives`] rescales
@@ -643,7 +668,14 @@ mod tests {
         )
         .unwrap();
         assert_eq!(found, vec![vec![2]]);
-        assert_eq!(charged, goal_work(6, 6) + segment_work(5, 4));
+        // The goal solves and the table, then at most every goal at every (start, step)
+        // pair and the pass that lists the leavers.
+        let least = goal_work(6, 6) + segment_work(5, 4);
+        assert!(charged > least, "{charged}");
+        assert!(
+            charged <= least + predictive_work(20) + 15 * predictive_work(5),
+            "{charged}"
+        );
         let p = subgoals(&m, &[d], &found, 4, 0, &mut |_| Ok(())).unwrap();
         assert_eq!(p.boundaries, Some(vec![vec![2]]));
         assert_eq!(p.score, vec![0.0, 1.0, 0.0, 0.0, 1.0, 0.0]);
