@@ -141,6 +141,10 @@ crate::schema::params! {
 pub const TABLE_OPS_PER_UNIT: u64 = 1;
 /// Segment-predictive updates (one goal of one (start, step) pair) per work unit.
 pub const PREDICTIVE_OPS_PER_UNIT: u64 = 4;
+/// A predictive's logarithm (the platform-independent `ln`, ≈ 20 terms of a series), in
+/// goal updates: an estimate from the 64² maze, where the pairs' logarithms take about
+/// half the predictives' time.
+pub const LN_OPS: u64 = 32;
 /// Work units per candidate and state of the reduction's Δ shortest paths.
 pub const REDUCE_UNITS_PER_CANDIDATE_STATE: u64 = 4;
 
@@ -406,7 +410,7 @@ pub fn log_predictives_counted(
             (i..t_len)
                 .map(|j| {
                     let r = row(j);
-                    ops += out_of.len() as u64 + 1;
+                    ops += out_of.len() as u64 + LN_OPS;
                     let (mut sum, mut most, mut least) = (0.0, 0.0f64, f64::INFINITY);
                     for (g, w) in out_of.iter_mut() {
                         *w *= r[*g as usize];
@@ -673,7 +677,7 @@ mod tests {
         let least = goal_work(6, 6) + segment_work(5, 4);
         assert!(charged > least, "{charged}");
         assert!(
-            charged <= least + predictive_work(20) + 15 * predictive_work(5),
+            charged <= least + predictive_work(20) + 15 * predictive_work(5 + LN_OPS),
             "{charged}"
         );
         let p = subgoals(&m, &[d], &found, 4, 0, &mut |_| Ok(())).unwrap();
