@@ -118,6 +118,14 @@ fn the_run_length_posterior_and_the_map_segmentation_match_brute_force() {
             (w - best).abs() <= 1e-12 * best,
             "case {case}: MAP {map:?} weighs {w}, the best {best}"
         );
+        // The same recursion in scaled products, from the fast predictives.
+        let pred = changepoint::predictives_counted(&table, g, &mut |_| Ok(())).unwrap();
+        let scaled = changepoint::map_changepoints_scaled(&pred, h);
+        let ws = joint(&table, g, n, &scaled, h);
+        assert!(
+            (ws - best).abs() <= 1e-12 * best,
+            "case {case}: scaled MAP {scaled:?} weighs {ws}, the best {best}"
+        );
         // Unique best (random tables): the same segmentation.
         let argmax = &all[weights.iter().position(|&x| x == best).unwrap()];
         if weights
@@ -245,6 +253,9 @@ fn pruned_predictives_give_the_plain_segmentation() {
                 let fast = changepoint::log_predictives(&table, goals.len());
                 let map = changepoint::map_changepoints(&plain, p.hazard);
                 assert_eq!(map, changepoint::map_changepoints(&fast, p.hazard));
+                let pred =
+                    changepoint::predictives_counted(&table, goals.len(), &mut |_| Ok(())).unwrap();
+                assert_eq!(map, changepoint::map_changepoints_scaled(&pred, p.hazard));
                 // The MAP segments' own predictives agree.
                 let mut starts = vec![0];
                 starts.extend(&map);

@@ -30,7 +30,8 @@
 //! - The run-length recursion of Adams & MacKay ([`run_length_posterior`]: the
 //!   posterior of the current segment's length given the steps so far) and its
 //!   max-product form ([`map_changepoints`]: the MAP segmentation, Viterbi over run
-//!   lengths). The changepoints are the MAP segmentation's: it reads the whole
+//!   lengths; the method runs it in scaled products, [`map_changepoints_scaled`], which
+//!   spares a logarithm per (start, step) pair). The changepoints are the MAP segmentation's: it reads the whole
 //!   demonstration, so a switch whose first steps the old goal also explains (tied
 //!   actions) is placed where the evidence after it says, not where a filtering rule
 //!   (P(r_t = 0 | x_0..t) > 0.5) first notices it; and it is one consistent set of
@@ -141,10 +142,6 @@ crate::schema::params! {
 pub const TABLE_OPS_PER_UNIT: u64 = 1;
 /// Segment-predictive updates (one goal of one (start, step) pair) per work unit.
 pub const PREDICTIVE_OPS_PER_UNIT: u64 = 4;
-/// A predictive's logarithm (the platform-independent `ln`, ≈ 20 terms of a series), in
-/// goal updates: an estimate from the 64² maze, where the pairs' logarithms take about
-/// half the predictives' time.
-pub const LN_OPS: u64 = 32;
 /// Work units per candidate and state of the reduction's Δ shortest paths.
 pub const REDUCE_UNITS_PER_CANDIDATE_STATE: u64 = 4;
 
@@ -224,8 +221,8 @@ pub fn segment_all(
         let goals = visited(d);
         charge(segment_work(d.len(), goals.len()))?;
         let table = likelihoods(&bank, d, &goals, params);
-        let lp = log_predictives_counted(&table, goals.len(), charge)?;
-        out.push(map_changepoints(&lp, params.hazard));
+        let pred = predictives_counted(&table, goals.len(), charge)?;
+        out.push(map_changepoints_scaled(&pred, params.hazard));
     }
     Ok(out)
 }
@@ -365,13 +362,17 @@ pub const PRUNE: f64 = 1e-30;
 ///
 /// O(T · G log G + T² + T · G · d) for d the steps a goal lasts out of the class.
 pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
-    log_predictives_counted(table, n_goals, &mut super::uncounted).unwrap_or_default()
+    let p = predictives_counted(table, n_goals, &mut super::uncounted).unwrap_or_default();
+    p.iter()
+        .map(|r| r.iter().map(|&x| ln(x)).collect())
+        .collect()
 }
 
-/// [`log_predictives`], charging `charge` with the work of each segment start's
-/// predictives (at most T · G goal updates each) once they are computed, and stopping
-/// with its error.
-pub fn log_predictives_counted(
+/// [`log_predictives`] as probabilities (not their logarithms, which the MAP
+/// segmentation does without: [`map_changepoints_scaled`]), charging `charge` with the
+/// work of each segment start's predictives (at most T · G goal updates each) once they
+/// are computed, and stopping with its error.
+pub fn predictives_counted(
     table: &[f64],
     n_goals: usize,
     charge: &mut super::Charge,
@@ -410,7 +411,7 @@ pub fn log_predictives_counted(
             (i..t_len)
                 .map(|j| {
                     let r = row(j);
-                    ops += out_of.len() as u64 + LN_OPS;
+                    ops += out_of.len() as u64 + 1;
                     let (mut sum, mut most, mut least) = (0.0, 0.0f64, f64::INFINITY);
                     for (g, w) in out_of.iter_mut() {
                         *w *= r[*g as usize];
@@ -454,7 +455,7 @@ pub fn log_predictives_counted(
                         }
                         total *= RESCALE_BY;
                     }
-                    ln(pred)
+                    pred
                 })
                 .collect::<Vec<f64>>()
         };
@@ -523,8 +524,43 @@ pub fn map_changepoints(lp: &[Vec<f64>], h: f64) -> Vec<usize> {
         }
         delta = next;
     }
+    backtrack(&back, argmax(&delta).1)
+}
+
+/// [`map_changepoints`] from the predictives themselves (not their logarithms): the
+/// same recursion in products, each step's scores divided by their largest (which
+/// leaves every comparison as it is and keeps the largest at 1). Ties go to the
+/// shortest run length.
+pub fn map_changepoints_scaled(pred: &[Vec<f64>], h: f64) -> Vec<usize> {
+    let t_len = pred.len();
+    if t_len == 0 {
+        return Vec::new();
+    }
+    let mut back = vec![0usize; t_len];
+    let mut delta = vec![1.0];
+    for t in 1..t_len {
+        let (best, arg) = argmax(&delta);
+        back[t] = arg;
+        let mut next = Vec::with_capacity(t + 1);
+        next.push(h * best * pred[t][0]);
+        for r in 1..=t {
+            next.push((1.0 - h) * delta[r - 1] * pred[t - r][r]);
+        }
+        let (most, _) = argmax(&next);
+        let inv = 1.0 / most;
+        for x in next.iter_mut() {
+            *x *= inv;
+        }
+        delta = next;
+    }
+    backtrack(&back, argmax(&delta).1)
+}
+
+/// The changepoints of the best path ending with run length `r` at the last step,
+/// from the Viterbi backpointers `back`.
+fn backtrack(back: &[usize], mut r: usize) -> Vec<usize> {
+    let t_len = back.len();
     let mut cuts = Vec::new();
-    let (_, mut r) = argmax(&delta);
     let mut t = t_len - 1;
     loop {
         let start = t - r;
@@ -677,7 +713,7 @@ mod tests {
         let least = goal_work(6, 6) + segment_work(5, 4);
         assert!(charged > least, "{charged}");
         assert!(
-            charged <= least + predictive_work(20) + 15 * predictive_work(5 + LN_OPS),
+            charged <= least + predictive_work(20) + 15 * predictive_work(5),
             "{charged}"
         );
         let p = subgoals(&m, &[d], &found, 4, 0, &mut |_| Ok(())).unwrap();
