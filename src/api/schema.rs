@@ -56,6 +56,7 @@ pub(crate) fn schema_stage(req: Map<String, Value>, _: &mut KeptBank) -> Result<
         type_json::<crate::discover::covering::CoveringParams>(),
         #[cfg(feature = "discover")]
         type_json::<crate::discover::ddo::DdoParams>(),
+        type_json::<crate::discover::changepoint::ChangepointParams>(),
     ] {
         types.insert(name.to_string(), t);
     }

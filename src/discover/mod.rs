@@ -20,6 +20,9 @@
 //!   action per state (issue 33). Not a subgoal option.
 //! - [`ddo`]: tabular Deep Discovery of Options, K options and a meta-policy fitted to
 //!   the demonstrations by EM (Fox et al. 2017; issue 33). Not subgoal options.
+//! - [`changepoint`]: Bayesian changepoint segmentation of the demonstrations with a
+//!   goal-directed likelihood (Adams & MacKay 2007; issue 33), its segment ends reduced
+//!   to subgoals as L's are.
 //!
 //! All but eigenoptions give subgoals, whose options are built like H's, L's and R's
 //! ([`crate::options::build_options`]); [`graph`] and [`eigen`] are shared. The graph
@@ -35,6 +38,7 @@
 
 pub mod betweenness;
 pub mod bpe;
+pub mod changepoint;
 pub mod cloning;
 pub mod covering;
 pub mod ddo;
@@ -74,6 +78,7 @@ pub const METHODS: &[MethodRow] = &[
     extremes::ROW,
     cloning::ROW,
     ddo::ROW,
+    changepoint::ROW,
 ];
 /// Without the `discover` feature (the page's first module) there are no methods: the
 /// table's build functions would otherwise keep every method's code in the module.
@@ -277,6 +282,10 @@ crate::schema::params! {
     ddo: ddo::DdoParams = ddo::DdoParams::default(),
         crate::schema::Shape::Object(<ddo::DdoParams as crate::schema::Describe>::NAME),
         "DDO only: the options K, the EM's iterations, tolerance and smoothing, and where each option acts.";
+    /// CP's model.
+    changepoint: changepoint::ChangepointParams = changepoint::ChangepointParams::default(),
+        crate::schema::Shape::Object(<changepoint::ChangepointParams as crate::schema::Describe>::NAME),
+        "Changepoint segmentation only: the hazard, the expert's rationality and how its ties count.";
 }
 
 /// The initiation rules, as requests name them.
