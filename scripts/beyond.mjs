@@ -166,7 +166,7 @@ if (out && existsSync(out) && protocols.length < Object.keys(PROTOCOLS).length) 
 }
 const head = [
   `# Beyond the paper: option sets found other ways (${scale} scale)`, '',
-  `Written by \`node scripts/beyond.mjs --scale ${scale}\` from one run of the native command line (${((Date.now() - t0) / 1000).toFixed(0)} s in all, ${protocols.map((p) => `${p} ${seconds[p].toFixed(0)} s`).join(', ')};`,
+  `Written by \`node scripts/beyond.mjs --scale ${scale}\` from runs of the native command line (${((Date.now() - t0) / 1000).toFixed(0)} s in all, ${protocols.map((p) => `${p} ${seconds[p].toFixed(0)} s`).join(', ')};`,
   `${threads} threads). Sets: the paper's A, H, L, A∪H, A∪L and the option-discovery methods of \`src/discover\` (V visit frequency, DD diverse density,`,
   'B betweenness, E eigenoptions, C covering options; docs/options.md), alone and with the primitives, and A∪BC (behavioural cloning as one option). V, DD and BC use each run\'s demonstrations',
   '(the same as L\'s); B, E and C are the same in every run. Lower is better. The last column is the options\' quality without any learning',
