@@ -141,6 +141,7 @@ const CARD_HTML = `
       </div>
       <p class="muted small" id="compare-status" aria-live="polite"></p>
       <p class="compare-notes muted" id="compare-notes">What the numbers count: a <i>decision</i> ends only when the walk <b>stops in</b> the target cell, so an option that runs through the target without stopping there does not count, and long options (L's) can need millions of decisions between two cells while L trains best. The <i>cover time</i> counts every cell <b>entered on the way</b>, so it is far below the decisions between two cells. Both measure getting about at random, without learning: neither predicts how fast an agent learns (train to see that). The means are dominated by the hardest pairs; the log-scale bars show the orders of magnitude.</p>
+      <p class="compare-notes muted" id="compare-findings">What the full runs show (docs/beyond-the-paper.md, the paper's six setups, 200 paired runs, 95 % intervals and Holm-corrected paired tests): scored on the destination the demonstrations went to (the paper's <i>same task</i>), a set built from L is best in all six. On <i>held-out</i> goals A∪L is best in 2 of the 6 and significantly worse than A in two, while A∪C beats A in all six; after a <i>goal switch</i> into another room A∪L is never best. Same-task scores favour the methods that read the task's demonstrations: pick the train card's Protocol to test the world on screen on other goals.</p>
 `;
 
 /**

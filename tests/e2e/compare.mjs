@@ -28,6 +28,9 @@ await h.step('opening the card measures every method on the world on screen', as
   check(ids.join(',') === 'A,H,L,V,DD,B,E,C,EX,BC,DDO,CP,none', `rows ${ids.join(',')}`);
   for (const x of r.slice(0, 10)) check(/\d/.test(x[4]) && /\d/.test(x[6]), `row ${x[2]} has no numbers: ${x.join(' | ')}`);
   check(r[0][3] === '0' && r[6][3] === '8', `options: A ${r[0][3]}, E ${r[6][3]} (k = 4 eigenvectors, two signs)`);
+  // The card says what the full runs show, as the README does: same task against held-out goals.
+  const findings = await p.textContent('#compare-findings');
+  check(/same task/.test(findings) && /held-out/.test(findings) && /A∪C beats A in all six/.test(findings), `findings: ${findings}`);
   await h.snap(p, 'compare-card', { element: '#card-compare' });
   return r.slice(0, 9).map((x) => `${x[2]} ${x[4]}`).join(', ');
 });
