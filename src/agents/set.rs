@@ -372,7 +372,7 @@ mod tests {
             "A+E", "C", "A+C", "EX", "A+EX", "BC", "A+BC", "DDO", "A+DDO", "CP", "A+CP",
         ];
         // (A build without `discover` has the first seven.)
-        let n = if cfg!(feature = "discover") { 23 } else { 7 };
+        let n = if cfg!(feature = "discover") { 25 } else { 7 };
         assert_eq!(names, all[..n]);
         for r in SETS {
             let s = SetSpec::named(r.name).unwrap();

@@ -602,25 +602,10 @@ fn check_candidates(n: usize) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::fixtures::{corridor, demo};
     use super::*;
     use crate::grid::Grid;
     use crate::mdp::{Action, Dynamics};
-
-    fn corridor() -> Mdp {
-        // States 0..5 left to right, the destination at 5.
-        Mdp::new(
-            &Grid::from_ascii(".....G\n######").unwrap(),
-            Dynamics::default(),
-        )
-        .unwrap()
-    }
-
-    fn demo(steps: &[(u32, Action)], last: u32) -> Demonstration {
-        Demonstration {
-            steps: steps.iter().map(|&(s, a)| (StateId(s), a)).collect(),
-            final_state: StateId(last),
-        }
-    }
 
     /// By hand, on the corridor 0..5 (the only optimal action towards a goal is the
     /// move towards it; N and S bump the walls): β = ln 2, so e = 2. Goals 0 and 4,

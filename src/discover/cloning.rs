@@ -108,25 +108,9 @@ fn clone_counted(mdp: &Mdp, demos: &[Demonstration]) -> (Option<OptionDef>, Vec<
 
 #[cfg(test)]
 mod tests {
+    use super::super::fixtures::{corridor, demo};
     use super::*;
-    use crate::grid::Grid;
-    use crate::mdp::{Action, Dynamics, StateId};
-
-    fn corridor() -> Mdp {
-        // States 0..5 left to right, the destination at 5.
-        Mdp::new(
-            &Grid::from_ascii(".....G\n######").unwrap(),
-            Dynamics::default(),
-        )
-        .unwrap()
-    }
-
-    fn demo(steps: &[(u32, Action)], last: u32) -> Demonstration {
-        Demonstration {
-            steps: steps.iter().map(|&(s, a)| (StateId(s), a)).collect(),
-            final_state: StateId(last),
-        }
-    }
+    use crate::mdp::{Action, StateId};
 
     /// By hand: state 1 votes E, E, W → E; state 2 votes W, E → tie, E (index 2)
     /// before W (3); state 3 votes N, S → tie, N (0); state 0 and 4 are never acted

@@ -52,6 +52,31 @@ pub mod visits;
 
 pub use graph::Graph;
 
+/// Worlds and demonstrations the methods' unit tests share.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use crate::demos::Demonstration;
+    use crate::grid::Grid;
+    use crate::mdp::{Action, Dynamics, Mdp, StateId};
+
+    /// A corridor: states 0..5 left to right, the destination at 5.
+    pub fn corridor() -> Mdp {
+        Mdp::new(
+            &Grid::from_ascii(".....G\n######").unwrap(),
+            Dynamics::default(),
+        )
+        .unwrap()
+    }
+
+    /// A demonstration of `steps` (state, action) ending in `last`.
+    pub fn demo(steps: &[(u32, Action)], last: u32) -> Demonstration {
+        Demonstration {
+            steps: steps.iter().map(|&(s, a)| (StateId(s), a)).collect(),
+            final_state: StateId(last),
+        }
+    }
+}
+
 use crate::demos::Demonstration;
 
 use crate::error::{Error, Result};

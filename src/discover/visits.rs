@@ -190,18 +190,9 @@ pub fn subgoals_counted(
 
 #[cfg(test)]
 mod tests {
+    use super::super::fixtures::corridor;
     use super::*;
-    use crate::grid::Grid;
-    use crate::mdp::{Action, Dynamics};
-
-    fn corridor() -> Mdp {
-        // States 0..5 left to right, the destination at 5.
-        Mdp::new(
-            &Grid::from_ascii(".....G\n######").unwrap(),
-            Dynamics::default(),
-        )
-        .unwrap()
-    }
+    use crate::mdp::Action;
 
     fn walk(states: &[u32], last: u32) -> Demonstration {
         Demonstration {
