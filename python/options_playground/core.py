@@ -75,7 +75,22 @@ def _text(request: Any) -> str:
     return json.dumps(_plain(request), allow_nan=False)
 
 
+# The core functions that read a page link: their bad text is a LinkError.
+_LINK_FUNCTIONS = ("link_decode",)
+
+
 def _call(fn, *args):
+    # Text with a lone surrogate (\ud800 alone) is no Unicode the core can take: say so
+    # here, naming where, rather than let PyO3 raise UnicodeEncodeError.
+    for a in args:
+        if isinstance(a, str):
+            try:
+                a.encode("utf-8")
+            except UnicodeEncodeError as e:
+                kind = LinkError if getattr(fn, "__name__", "") in _LINK_FUNCTIONS else Error
+                raise kind(
+                    f"the text holds a lone surrogate {a[e.start]!r} at character {e.start}: it is not Unicode text (a surrogate must come in a pair)"
+                ) from None
     try:
         return fn(*args)
     except _core.LinkError as e:

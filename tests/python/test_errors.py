@@ -89,12 +89,22 @@ def test_nothing_panics_across_the_boundary(cross_requests):
             pytest.fail(f"{stage} {json.dumps(req)[:200]}: {type(e).__name__}: {e}")
         calls += 1
     assert calls > 1000
-    for text in ["#v1&g=2.2.\u0000", "#" + "%" * 40000, "#v1&" + "&".join(["s=1"] * 9000), "\ud800", "#v1&g=128.128." + "_" * 20000]:
+    for text in ["#v1&g=2.2.\u0000", "#" + "%" * 40000, "#v1&" + "&".join(["s=1"] * 9000), "#v1&g=128.128." + "_" * 20000]:
         try:
             _core.link_decode(text)
         except _core.LinkError:
             pass
-        except UnicodeEncodeError:
-            assert text == "\ud800"  # a lone surrogate is no text Rust can take
         except BaseException as e:
             pytest.fail(f"{text[:40]!r}: {type(e).__name__}")
+
+
+def test_a_lone_surrogate_is_a_clear_error_not_a_unicode_error():
+    # Python text may hold a lone surrogate; Rust text cannot. Each entry point says so.
+    with pytest.raises(op.LinkError, match=r"lone surrogate '\\ud800' at character 4"):
+        op.World.from_link("#v1&\ud800")
+    with pytest.raises(op.Error, match="lone surrogate"):
+        op.run("plan", '{"seed": "\ud800"}')
+    # Inside a dict it is sent escaped, and the core's JSON reader refuses it by name.
+    with pytest.raises(op.Error):
+        op.run("plan", {"preset": "\ud800"})
+
