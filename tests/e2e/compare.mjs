@@ -38,7 +38,7 @@ await h.step('opening the card measures every method on the world on screen', as
 await h.step('every row equals the native command line, byte for byte', async () => {
   const reqs = await p.evaluate(() => window.__playground.request('discover'));
   const page = await p.evaluate(() => window.__playground.result('compare').results);
-  check(reqs.length === 9, `${reqs.length} requests`);
+  check(reqs.length === 11, `${reqs.length} requests`);
   for (const [id, req] of reqs) {
     const want = native('discover', req);
     const diff = firstDifference(want, page[id]);
