@@ -11,6 +11,7 @@ use super::request::{default_json, key, opt, raw, request, with, Flat, Group, Re
 use super::world::{demos_json, parse_demos, DemoJson, DEMOS, PLAN};
 use super::{cell, cells, to_value, World};
 use crate::demos::{self, DemoParams, Demonstration};
+#[cfg(feature = "discover")]
 use crate::discover::planted::PlantedParams;
 use crate::error::{Error, Result};
 use crate::mdp::{Mdp, StateId};
@@ -278,13 +279,16 @@ struct LearnResult<'a> {
     random: Vec<[usize; 2]>,
     options: OptionsOf,
     /// On the waypoint expert's demonstrations: how well L's segment boundaries and
-    /// subgoals match the planted ones (`discover::planted`).
+    /// subgoals match the planted ones (`discover::planted`). A bench measure: in the
+    /// builds with the discovery methods (not the page's first module).
+    #[cfg(feature = "discover")]
     #[serde(skip_serializing_if = "Option::is_none")]
     planted: Option<PlantedJson>,
 }
 
 /// The planted structure's waypoints and a method's match to it
-/// ([`planted::report`]).
+/// ([`crate::discover::planted::report`]).
+#[cfg(feature = "discover")]
 #[derive(Serialize)]
 pub(super) struct PlantedJson {
     pub waypoints: Vec<[usize; 2]>,
@@ -340,6 +344,7 @@ request! {
         plan: Option<PlanParams> = opt(&PLAN).or(default_json::<PlanParams>),
         demos: Option<DemoParams> = opt(&DEMOS).or(default_json::<DemoParams>),
         options: LearnParams = key(&OPTIONS),
+        #[cfg(feature = "discover")]
         planted: PlantedParams = Flat::ALL,
     }
 }
@@ -357,21 +362,26 @@ pub struct LearnRequest {
     /// how L's segments are matched to them.
     planted: Vec<StateId>,
     switches: Vec<Vec<usize>>,
+    #[cfg(feature = "discover")]
     matching: PlantedParams,
 }
 
 impl LearnRequest {
     /// Reads a `learn-options` request (every key, as the stage does).
     pub(super) fn take(req: Map<String, Value>) -> Result<LearnRequest> {
+        let keys = LearnKeys::read(req, "learn-options")?;
+        #[cfg(feature = "discover")]
+        let matching = keys.planted;
         let LearnKeys {
             world: w,
             demonstrations: given,
             plan: plan_params,
             demos: demo_params,
             options: params,
-            planted: matching,
-        } = LearnKeys::read(req, "learn-options")?;
+            ..
+        } = keys;
         params.validate()?;
+        #[cfg(feature = "discover")]
         matching.validate()?;
         let (demos, planted, switches) = match given {
             v if !v.is_null() => {
@@ -396,6 +406,7 @@ impl LearnRequest {
             params,
             planted,
             switches,
+            #[cfg(feature = "discover")]
             matching,
         })
     }
@@ -448,6 +459,7 @@ impl LearnRequest {
             |g: &Vec<StateId>| -> Vec<usize> { g.iter().map(|s| position[s.idx()]).collect() };
         // On the waypoint expert's demonstrations: L's boundaries are where one segment
         // ends and the next starts.
+        #[cfg(feature = "discover")]
         let planted = (!self.planted.is_empty()).then(|| {
             let found: Vec<Vec<usize>> = (l.segments.iter())
                 .map(|d| d.iter().map(|g| g.end).collect())
@@ -467,6 +479,7 @@ impl LearnRequest {
             }
         });
         to_value(&LearnResult {
+            #[cfg(feature = "discover")]
             planted,
             segmentation: SegmentResult::of(&w.mdp, &l),
             demonstrations: demos_json(&w.mdp, demos),
