@@ -74,21 +74,28 @@ pub fn matched(found: &[usize], planted: &[usize], t: usize) -> usize {
 
 /// Boundary precision, recall and F1 of `found` against `planted`, tolerance `t`.
 pub fn boundaries(found: &[usize], planted: &[usize], t: usize) -> Boundaries {
-    let m = matched(found, planted, t);
-    let ratio = |a: usize, b: usize| if b == 0 { 1.0 } else { a as f64 / b as f64 };
-    let (precision, recall) = (ratio(m, found.len()), ratio(m, planted.len()));
-    let f1 = if precision + recall == 0.0 {
-        0.0
-    } else {
-        2.0 * precision * recall / (precision + recall)
-    };
-    Boundaries {
-        matched: m,
-        found: found.len(),
-        planted: planted.len(),
-        precision,
-        recall,
-        f1,
+    Boundaries::of_counts(matched(found, planted, t), found.len(), planted.len())
+}
+
+impl Boundaries {
+    /// The ratios of `matched` boundaries of `found` found and `planted` planted (0/0 is
+    /// 1; F1 is 0 when both ratios are).
+    pub fn of_counts(matched: usize, found: usize, planted: usize) -> Boundaries {
+        let ratio = |a: usize, b: usize| if b == 0 { 1.0 } else { a as f64 / b as f64 };
+        let (precision, recall) = (ratio(matched, found), ratio(matched, planted));
+        let f1 = if precision + recall == 0.0 {
+            0.0
+        } else {
+            2.0 * precision * recall / (precision + recall)
+        };
+        Boundaries {
+            matched,
+            found,
+            planted,
+            precision,
+            recall,
+            f1,
+        }
     }
 }
 
@@ -140,18 +147,7 @@ pub fn report(
         f += fd.len();
         q += sw.len();
     }
-    let mut b = boundaries(&[], &[], 0);
-    let ratio = |a: usize, d: usize| if d == 0 { 1.0 } else { a as f64 / d as f64 };
-    b.matched = m;
-    b.found = f;
-    b.planted = q;
-    b.precision = ratio(m, f);
-    b.recall = ratio(m, q);
-    b.f1 = if b.precision + b.recall == 0.0 {
-        0.0
-    } else {
-        2.0 * b.precision * b.recall / (b.precision + b.recall)
-    };
+    let b = Boundaries::of_counts(m, f, q);
     let mut distinct = planted.to_vec();
     distinct.sort_unstable();
     distinct.dedup();
