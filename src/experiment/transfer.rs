@@ -331,21 +331,36 @@ fn room_cells(
                 pool.len()
             )))
         }
-        None => pool,
-        Some(k) => {
-            let most = pool.len().min(MAX_TEST_GOALS);
-            if k == 0 || k > most as u64 {
-                return Err(Error::param(
-                    draw_key,
-                    k,
-                    format!("must be 1 to {most} (the room's open cells that can be test destinations, at most {MAX_TEST_GOALS})"),
-                ));
-            }
-            let mut rng = Rng::stream(seed, &[stream::TEST_GOALS]);
-            rng.sample(pool, k as usize)
-        }
+        None => pool.into_iter().map(|s| mdp.coord(s)).collect(),
+        Some(k) => draw(mdp, pool, k, draw_key, "the room's open cells that can be test destinations", seed)?,
     };
-    Ok(chosen.into_iter().map(|s| mdp.coord(s)).collect())
+    Ok(chosen)
+}
+
+/// `k` distinct cells of `pool` drawn with the seed (stream TEST_GOALS), refused under
+/// `key` unless 1 ≤ k ≤ min(|pool|, [`MAX_TEST_GOALS`]) (`pool` says what it holds).
+fn draw(
+    mdp: &Mdp,
+    pool: Vec<StateId>,
+    k: u64,
+    key: &'static str,
+    pool_is: &str,
+    seed: u64,
+) -> Result<Vec<Coord>> {
+    let most = pool.len().min(MAX_TEST_GOALS);
+    if k == 0 || k > most as u64 {
+        return Err(Error::param(
+            key,
+            k,
+            format!("must be 1 to {most} ({pool_is}, at most {MAX_TEST_GOALS})"),
+        ));
+    }
+    let mut rng = Rng::stream(seed, &[stream::TEST_GOALS]);
+    Ok(rng
+        .sample(pool, k as usize)
+        .into_iter()
+        .map(|s| mdp.coord(s))
+        .collect())
 }
 
 fn goals_at(
@@ -410,19 +425,14 @@ fn goals_at(
         }
         TestGoalsSpec::Draw(k) => {
             let pool = candidates(mdp);
-            let most = pool.len().min(MAX_TEST_GOALS);
-            if *k == 0 || *k > most as u64 {
-                return Err(Error::param(
-                    "test_goals.draw",
-                    k,
-                    format!("must be 1 to {most} (the open cells of the training destination's region besides it, at most {MAX_TEST_GOALS})"),
-                ));
-            }
-            let mut rng = Rng::stream(seed, &[stream::TEST_GOALS]);
-            rng.sample(pool, *k as usize)
-                .into_iter()
-                .map(|s| mdp.coord(s))
-                .collect()
+            draw(
+                mdp,
+                pool,
+                *k,
+                "test_goals.draw",
+                "the open cells of the training destination's region besides it",
+                seed,
+            )?
         }
         TestGoalsSpec::Room(room, k) => room_cells(key, grid, mdp, hallways, *room, *k, seed)?,
     };
