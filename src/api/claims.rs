@@ -57,6 +57,28 @@ fn subgoal_runs(v: &Value, at: &str) -> Result<Vec<[u64; 3]>> {
         .collect()
 }
 
+/// A set's `per_run` (first, last, all: Σ steps per repetition), or None where the
+/// result has none (then the claims that pair sets get no verdict).
+fn per_run(s: &Value, at: &str) -> Result<Option<[Vec<u64>; 3]>> {
+    let Some(v) = s.get("per_run") else {
+        return Ok(None);
+    };
+    let list = |key: &str| -> Result<Vec<u64>> {
+        let bad = || {
+            Error::InvalidRequest(format!(
+                "{at}.per_run.{key}: not a list of whole numbers of steps"
+            ))
+        };
+        field(v, key, &format!("{at}.per_run"))?
+            .as_array()
+            .ok_or_else(bad)?
+            .iter()
+            .map(|x| x.as_u64().ok_or_else(bad))
+            .collect()
+    };
+    Ok(Some([list("first")?, list("last")?, list("all")?]))
+}
+
 fn outcome(o: &Value, k: usize) -> Result<Outcome> {
     let at = format!("outcomes[{k}]");
     let id = field(o, "id", &at)?.as_str().unwrap_or_default();
@@ -98,6 +120,7 @@ fn outcome(o: &Value, k: usize) -> Result<Outcome> {
             mean_subgoals: number(m, "mean_subgoals", &sat)?,
             destination_share: runs_at(&subgoal_runs(m, &sat)?, destination) as f64 / reps,
             stable_at: stable_at(&numbers(s, "mean", &at)?, &numbers(s, "smoothed", &at)?),
+            runs: per_run(s, &at)?,
         });
     }
     Ok(Outcome {

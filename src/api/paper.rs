@@ -264,8 +264,12 @@ pub(super) fn paper_stage(
         .iter()
         .flat_map(|s| plot_names(&s.id))
         .collect();
+    names.push("per-run.json".into());
     names.push("summary.md".into());
     let paths = files.prepare(&out_dir, &names, r.overwrite)?;
+    // Each set's per-repetition metrics (what the claims' paired tests read), one line a
+    // set: {"pond-0": {"A": {"first": [...], "last": [...], "all": [...]}, ...}, ...}.
+    let mut per_run = String::from("{");
     let mut table = String::new();
     if !change.is_null() {
         let _ = writeln!(table, "Each setup's request changed by `{change}`.\n");
@@ -313,6 +317,22 @@ pub(super) fn paper_stage(
         }
         let dest = destination_of(&p);
         outcomes.push(crate::experiment::claims::outcome(&s.id, &results, dest));
+        let _ = write!(
+            per_run,
+            "{}\n{}: {{",
+            if k > 0 { "," } else { "" },
+            Value::from(s.id.as_str())
+        );
+        for (j, x) in results.sets.iter().enumerate() {
+            let line = serde_json::json!({"first": x.per_run.first, "last": x.per_run.last, "all": x.per_run.all});
+            let _ = write!(
+                per_run,
+                "{}\n  {}: {line}",
+                if j > 0 { "," } else { "" },
+                Value::from(x.name.as_str())
+            );
+        }
+        per_run.push_str("\n}");
         for row in summary.push(Some(&s.id), &results, Some(dest)) {
             let _ = writeln!(
                 table,
@@ -347,6 +367,8 @@ pub(super) fn paper_stage(
     let judged = crate::experiment::claims::judge(&outcomes);
     table.push_str("\n## The paper's claims on this run\n\n");
     table.push_str(&crate::experiment::claims::verdicts_markdown(&judged));
+    per_run.push_str("\n}\n");
+    files.put("per-run.json", per_run.into_bytes());
     files.put("summary.md", table.into_bytes());
     let v = super::to_value(&PaperResult {
         scale: if scale == Scale::Full {

@@ -14,6 +14,14 @@
 //! same experiment. The thresholds are this playground's reading of the paper's words
 //! (the paper gives none); with them, the full-size run (200 × 3000) gets the verdicts
 //! written in docs/paper-results.md, which a test checks on that run's numbers.
+//!
+//! A claim that one set does better than another in the same experiment is judged with
+//! the paired test the result tables use ([`Tests`]): "x below y" holds when x's mean is
+//! lower and the paired sign-flip test of the runs' differences (the sets share their
+//! runs' seeds), Holm-corrected over the claim's comparisons, gives p < [`ALPHA`]; "x
+//! not above y" when no such test finds x significantly higher. Magnitudes ("within 2×
+//! the best") stay thresholds on the means, and comparisons of two experiments (wall
+//! against pond: different worlds, nothing paired) stay comparisons of means.
 
 /// A claim's verdict for one run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,6 +66,103 @@ pub struct SetOutcome {
     pub destination_share: f64,
     /// The stable@ episode ([`stable_at`]).
     pub stable_at: u32,
+    /// Per repetition, Σ steps over the first 20, the last 20 and all episodes (the
+    /// result's `per_run`), for the paired tests; None when the result lacks them.
+    pub runs: Option<[Vec<u64>; 3]>,
+}
+
+/// The significance level of the claims' paired tests (after Holm's correction).
+pub const ALPHA: f64 = 0.05;
+
+/// The metrics a claim's paired test reads: the runs' means over the first 20, the last
+/// 20 and all episodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Metric {
+    First,
+    Last,
+    All,
+}
+
+impl Metric {
+    fn of(self, s: &SetOutcome) -> f64 {
+        match self {
+            Metric::First => s.first,
+            Metric::Last => s.last,
+            Metric::All => s.all,
+        }
+    }
+}
+
+/// One paired comparison of a claim: set x against set y of one experiment on one
+/// metric.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Compared {
+    pub x: f64,
+    pub y: f64,
+    /// Holm-adjusted over the claim's comparisons.
+    pub p: f64,
+}
+
+impl Compared {
+    /// x significantly below y.
+    pub fn below(&self) -> bool {
+        self.x < self.y && self.p < ALPHA
+    }
+
+    /// x significantly above y.
+    pub fn above(&self) -> bool {
+        self.x > self.y && self.p < ALPHA
+    }
+
+    /// "x vs y (p …)", as a verdict's `because` gives it.
+    fn text(&self) -> String {
+        format!("{} vs {} ({})", num(self.x), num(self.y), p_text(self.p))
+    }
+}
+
+/// A Holm-adjusted p as the verdicts write it.
+fn p_text(p: f64) -> String {
+    if p < 0.001 {
+        "p < 0.001".into()
+    } else {
+        format!("p = {}", fixed(p, 3))
+    }
+}
+
+/// A claim's paired comparisons, tested together: each (experiment, x, y, metric) gets
+/// the two-sided paired sign-flip p-value of the runs' differences
+/// ([`super::intervals::sign_flip_p`]; exact up to its enumeration limit, else random
+/// sign vectors from the fixed stream (0, INTERVALS, SIGN_FLIPS, claim · 64 + i)), and
+/// the family is Holm-corrected. None when an experiment or a set is missing, or a set
+/// lacks its runs' values, or two sets' runs differ in number.
+pub struct Tests;
+
+impl Tests {
+    pub fn run(r: &Run, claim: u8, pairs: &[(&str, &str, &str, Metric)]) -> Option<Vec<Compared>> {
+        let mut raw = Vec::with_capacity(pairs.len());
+        for (i, &(id, x, y, m)) in pairs.iter().enumerate() {
+            let (sx, sy) = (r.set(id, x)?, r.set(id, y)?);
+            let k = m as usize;
+            let (rx, ry) = (&sx.runs.as_ref()?[k], &sy.runs.as_ref()?[k]);
+            if rx.len() != ry.len() || rx.is_empty() {
+                return None;
+            }
+            let d: Vec<i64> = rx
+                .iter()
+                .zip(ry)
+                .map(|(&u, &v)| u as i64 - v as i64)
+                .collect();
+            let (p, _) = super::intervals::sign_flip_p(&d, 0, claim as u64 * 64 + i as u64);
+            raw.push((m.of(sx), m.of(sy), p));
+        }
+        let adjusted = super::intervals::holm(&raw.iter().map(|t| t.2).collect::<Vec<_>>());
+        Some(
+            raw.into_iter()
+                .zip(adjusted)
+                .map(|((x, y, _), p)| Compared { x, y, p })
+                .collect(),
+        )
+    }
 }
 
 /// One experiment's outcome: its setup id (`pond-0`, …, `wall-47`) and its sets.
@@ -218,23 +323,30 @@ pub const CLAIMS: &[Claim] = &[
         number: 2,
         figures: &[2],
         claim: "A∪H is consistently better than A∪L.",
-        rule: "A∪H below A∪L over all episodes and over the last 20; partly: one",
+        rule: "A∪H significantly below A∪L over all episodes and over the last 20 (paired tests); partly: one",
         judge: |r| {
-            let (h, l) = (r.set("pond-0", "A+H")?, r.set("pond-0", "A+L")?);
-            let v = Verdict::of(&[h.all < l.all, h.last < l.last]);
-            Some((v, format!("all {} vs {}, last 20 {} vs {}", num(h.all), num(l.all), num(h.last), num(l.last))))
+            let t = Tests::run(r, 2, &[("pond-0", "A+H", "A+L", Metric::All), ("pond-0", "A+H", "A+L", Metric::Last)])?;
+            let v = Verdict::of(&[t[0].below(), t[1].below()]);
+            Some((v, format!("all {}, last 20 {}", t[0].text(), t[1].text())))
         },
     },
     Claim {
         number: 3,
         figures: &[2],
         claim: "A is worse at the beginning but ends up the best.",
-        rule: "A's first 20 above the better of A∪H and A∪L, and A's last 20 the lowest of all sets; partly: one",
+        rule: "A's first 20 significantly above the better of A∪H and A∪L, and no set's last 20 significantly below A's (paired tests); partly: one",
         judge: |r| {
-            let (a, h, l) = (r.set("pond-0", "A")?, r.set("pond-0", "A+H")?, r.set("pond-0", "A+L")?);
-            let best = r.best_last("pond-0")?;
-            let v = Verdict::of(&[a.first > h.first.min(l.first), a.last <= best]);
-            Some((v, format!("first 20 {} vs {}; last 20 {} vs the best {}", num(a.first), num(h.first.min(l.first)), num(a.last), num(best))))
+            let id = "pond-0";
+            let (h, l) = (r.set(id, "A+H")?, r.set(id, "A+L")?);
+            let better = if h.first <= l.first { "A+H" } else { "A+L" };
+            let others: Vec<&str> = r.outcome(id)?.sets.iter().map(|s| s.name.as_str()).filter(|&n| n != "A").collect();
+            let mut pairs = vec![(id, "A", better, Metric::First)];
+            pairs.extend(others.iter().map(|&o| (id, "A", o, Metric::Last)));
+            let t = Tests::run(r, 3, &pairs)?;
+            let beaten: Vec<String> = others.iter().zip(&t[1..]).filter(|(_, c)| c.above()).map(|(n, _)| n.replace('+', "∪")).collect();
+            let v = Verdict::of(&[t[0].above(), beaten.is_empty()]);
+            let last = if beaten.is_empty() { "no set significantly below A".to_string() } else { format!("significantly below A: {}", beaten.join(", ")) };
+            Some((v, format!("first 20 {}; last 20: {last}", t[0].text())))
         },
     },
     Claim {
@@ -248,37 +360,34 @@ pub const CLAIMS: &[Claim] = &[
         number: 5,
         figures: &[2],
         claim: "L performs quite poorly as well, with a slight advantage (over H).",
-        rule: "L above A over all episodes (poorly) and below H (the advantage); partly: poorly without the advantage",
+        rule: "L significantly above A over all episodes (poorly) and significantly below H (the advantage; paired tests); partly: poorly without the advantage",
         judge: |r| {
-            let (l, a, h) = (r.set("pond-0", "L")?, r.set("pond-0", "A")?, r.set("pond-0", "H")?);
-            let poor = l.all > a.all;
-            let v = match (poor, l.all < h.all) {
+            let t = Tests::run(r, 5, &[("pond-0", "L", "A", Metric::All), ("pond-0", "L", "H", Metric::All)])?;
+            let v = match (t[0].above(), t[1].below()) {
                 (true, true) => Verdict::Holds,
                 (true, false) => Verdict::Partly,
                 _ => Verdict::DoesNotHold,
             };
-            Some((v, format!("all: L {}, A {}, H {}", num(l.all), num(a.all), num(h.all))))
+            Some((v, format!("all: L vs A {}, L vs H {}", t[0].text(), t[1].text())))
         },
     },
     Claim {
         number: 6,
         figures: &[3],
         claim: "A∪L and L both outperform A∪H and A.",
-        rule: "each of L and A∪L below each of A∪H and A over all episodes (4 comparisons); partly: at least 2",
+        rule: "each of L and A∪L significantly below each of A∪H and A over all episodes (4 paired tests); partly: at least 2",
         judge: |r| {
             let id = "wall-0";
-            let mut wins = 0;
-            for x in ["L", "A+L"] {
-                for y in ["A+H", "A"] {
-                    wins += u32::from(r.set(id, x)?.all < r.set(id, y)?.all);
-                }
-            }
+            let pairs: Vec<_> = ["L", "A+L"].iter().flat_map(|&x| ["A+H", "A"].map(|y| (id, x, y, Metric::All))).collect();
+            let t = Tests::run(r, 6, &pairs)?;
+            let wins = t.iter().filter(|c| c.below()).count();
             let v = match wins {
                 4 => Verdict::Holds,
                 2 | 3 => Verdict::Partly,
                 _ => Verdict::DoesNotHold,
             };
-            Some((v, format!("{wins} of 4 comparisons")))
+            let worst = t.iter().map(|c| c.p).fold(0.0, f64::max);
+            Some((v, format!("{wins} of 4 comparisons significant (the largest {})", p_text(worst))))
         },
     },
     Claim {
@@ -327,35 +436,43 @@ pub const CLAIMS: &[Claim] = &[
         number: 11,
         figures: &[4],
         claim: "A∪L converges with a slight disadvantage with respect to A.",
-        rule: "A∪L converges with its last 20 above A's but within 1.5× of it; partly: above A by more",
+        rule: "A∪L converges with its last 20 significantly above A's (a paired test) but within 1.5× of it; partly: significantly above A otherwise",
         judge: |r| {
             let (l, a) = (r.set("pond-45", "A+L")?, r.set("pond-45", "A")?);
             let conv = r.converges("pond-45", l)?;
-            let v = if conv && l.last > a.last && l.last <= 1.5 * a.last {
+            let t = Tests::run(r, 11, &[("pond-45", "A+L", "A", Metric::Last)])?;
+            let v = if conv && t[0].above() && l.last <= 1.5 * a.last {
                 Verdict::Holds
-            } else if l.last > a.last {
+            } else if t[0].above() {
                 Verdict::Partly
             } else {
                 Verdict::DoesNotHold
             };
-            Some((v, format!("last 20: A∪L {}, A {}", num(l.last), num(a.last))))
+            Some((v, format!("last 20: A∪L vs A {}", t[0].text())))
         },
     },
     Claim {
         number: 12,
         figures: &[4],
         claim: "L is outperformed by all the others.",
-        rule: "L has the highest mean of all sets over all episodes and over the last 20; partly: one",
+        rule: "L significantly above every other set over all episodes and over the last 20 (paired tests); partly: one",
         judge: |r| {
-            let o = r.outcome("pond-45")?;
-            let l = r.set("pond-45", "L")?;
-            let others = o.sets.iter().filter(|s| s.name != "L");
-            let (mut all, mut last) = (true, true);
-            for s in others {
-                all &= l.all > s.all;
-                last &= l.last > s.last;
-            }
-            Some((Verdict::of(&[all, last]), format!("L: all {}, last 20 {}", num(l.all), num(l.last))))
+            let id = "pond-45";
+            let l = r.set(id, "L")?;
+            let others: Vec<&str> = r.outcome(id)?.sets.iter().map(|s| s.name.as_str()).filter(|&n| n != "L").collect();
+            let pairs: Vec<_> = others.iter().flat_map(|&o| [(id, "L", o, Metric::All), (id, "L", o, Metric::Last)]).collect();
+            let t = Tests::run(r, 12, &pairs)?;
+            let all = t.iter().step_by(2).all(Compared::above);
+            let last = t.iter().skip(1).step_by(2).all(Compared::above);
+            let short: Vec<String> = others
+                .iter()
+                .flat_map(|&o| [(o, "all"), (o, "last 20")])
+                .zip(&t)
+                .filter(|(_, c)| !c.above())
+                .map(|((o, m), c)| format!("{} {m} {}", o.replace('+', "∪"), c.text()))
+                .collect();
+            let why = if short.is_empty() { "significantly above every other set".to_string() } else { format!("not significantly above {}", short.join(", ")) };
+            Some((Verdict::of(&[all, last]), format!("L: all {}, last 20 {}; {why}", num(l.all), num(l.last))))
         },
     },
     Claim {
@@ -479,16 +596,14 @@ pub const CLAIMS: &[Claim] = &[
         number: 23,
         figures: &[],
         claim: "With primitives, learned options perform about as well as hand-crafted ones, with a slight advantage in most cases.",
-        rule: "A∪L below A∪H over all episodes in at least 4 of the 6 setups, by at most 1.5× in each; partly: below in at least 4 but by more",
+        rule: "A∪L significantly below A∪H over all episodes (paired tests, Holm over the six) in at least 4 of the 6 setups, by at most 1.5× in each; partly: below in at least 4 but by more",
         judge: |r| {
+            let t = Tests::run(r, 23, &SETUPS.map(|id| (id, "A+L", "A+H", Metric::All)))?;
             let mut below = 0;
             let mut slight = true;
-            for id in SETUPS {
-                let (l, h) = (r.set(id, "A+L")?, r.set(id, "A+H")?);
-                if l.all < h.all {
-                    below += 1;
-                    slight &= h.all <= 1.5 * l.all;
-                }
+            for c in t.iter().filter(|c| c.below()) {
+                below += 1;
+                slight &= c.y <= 1.5 * c.x;
             }
             let v = if below >= 4 && slight {
                 Verdict::Holds
@@ -497,7 +612,7 @@ pub const CLAIMS: &[Claim] = &[
             } else {
                 Verdict::DoesNotHold
             };
-            Some((v, format!("A∪L below A∪H in {below} of 6{}", if slight { "" } else { ", by more than 1.5× in some" })))
+            Some((v, format!("A∪L significantly below A∪H in {below} of 6{}", if slight { "" } else { ", by more than 1.5× in some" })))
         },
     },
     Claim {
@@ -586,6 +701,11 @@ pub fn outcome(id: &str, r: &super::Results, destination: [u64; 2]) -> Outcome {
                 destination_share: super::runs_at(&s.summary.subgoal_runs, destination) as f64
                     / reps,
                 stable_at: stable_at(&s.mean, &s.smoothed),
+                runs: Some([
+                    s.per_run.first.clone(),
+                    s.per_run.last.clone(),
+                    s.per_run.all.clone(),
+                ]),
             })
             .collect(),
     }
@@ -668,6 +788,19 @@ mod tests {
             ("wall-47", "A+H", 81.3, 30.2, 31.4, 0.0, 216, 4.0, 0.0),
             ("wall-47", "A+L", 17.2, 15.8, 15.3, 0.0, 1, 1.0, 1.0),
         ];
+        // The same run's per-repetition sums (the `paper` stage's per-run.json), which
+        // the paired tests read; their means are the table's.
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/paper/per-run.json");
+        let per: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let runs = |id: &str, name: &str| -> [Vec<u64>; 3] {
+            ["first", "last", "all"].map(|k| {
+                let list = per[id][name][k]
+                    .as_array()
+                    .unwrap_or_else(|| panic!("{id} {name} {k}"));
+                list.iter().map(|v| v.as_u64().unwrap()).collect()
+            })
+        };
         let outcomes: Vec<Outcome> = SETUPS
             .iter()
             .map(|id| Outcome {
@@ -676,23 +809,37 @@ mod tests {
                 sets: table
                     .iter()
                     .filter(|t| t.0 == *id)
-                    .map(|t| SetOutcome {
-                        name: t.1.into(),
-                        first: t.2,
-                        last: t.3,
-                        all: t.4,
-                        capped_fraction: t.5,
-                        stable_at: t.6,
-                        mean_subgoals: t.7,
-                        destination_share: t.8,
+                    .map(|t| {
+                        let r = runs(id, t.1);
+                        for (k, (mean, per_run)) in
+                            [(t.2, 20.0), (t.3, 20.0), (t.4, 3000.0)].iter().enumerate()
+                        {
+                            let m = r[k].iter().sum::<u64>() as f64 / (200.0 * per_run);
+                            assert!(
+                                r[k].len() == 200 && (m - mean).abs() <= 0.051,
+                                "{id} {} metric {k}: {m} vs {mean}",
+                                t.1
+                            );
+                        }
+                        SetOutcome {
+                            name: t.1.into(),
+                            first: t.2,
+                            last: t.3,
+                            all: t.4,
+                            capped_fraction: t.5,
+                            stable_at: t.6,
+                            mean_subgoals: t.7,
+                            destination_share: t.8,
+                            runs: Some(r),
+                        }
                     })
                     .collect(),
             })
             .collect();
-        // docs/paper-results.md: holds 1, 4, 6, 7, 8, 10, 12, 13, 14, 15, 16, 17, 18, 20,
-        // 22; partly 3, 9, 19, 23, 24, 25; does not hold 2, 5, 11, 21.
-        let holds = [1, 4, 6, 7, 8, 10, 12, 13, 14, 15, 16, 17, 18, 20, 22];
-        let partly = [3, 9, 19, 23, 24, 25];
+        // docs/paper-results.md: holds 1, 4, 6, 7, 8, 10, 13, 14, 15, 16, 17, 18, 20, 22;
+        // partly 3, 9, 12, 19, 23, 24, 25; does not hold 2, 5, 11, 21.
+        let holds = [1, 4, 6, 7, 8, 10, 13, 14, 15, 16, 17, 18, 20, 22];
+        let partly = [3, 9, 12, 19, 23, 24, 25];
         for j in judge(&outcomes) {
             let want = if holds.contains(&j.number) {
                 Verdict::Holds
@@ -761,6 +908,63 @@ mod tests {
         assert_eq!(stable_at(&mean, &smoothed), 4);
         assert_eq!(stable_at(&mean, &mean), 1);
         assert_eq!(stable_at(&[], &[]), 1);
+    }
+
+    /// A set of `pond-0` with `n` runs of `steps` each (all three metrics), means to match.
+    fn flat(name: &str, steps: &[u64]) -> SetOutcome {
+        let mean = steps.iter().sum::<u64>() as f64 / steps.len() as f64;
+        SetOutcome {
+            name: name.into(),
+            first: mean / 20.0,
+            last: mean / 20.0,
+            all: mean / 3000.0,
+            capped_fraction: 0.0,
+            mean_subgoals: 0.0,
+            destination_share: 0.0,
+            stable_at: 1,
+            runs: Some([steps.to_vec(), steps.to_vec(), steps.to_vec()]),
+        }
+    }
+
+    /// Claim 2 (A∪H below A∪L over all and over the last 20: two paired tests, one
+    /// family) on hand-worked runs: A∪H lower in every one of n runs gives the exact
+    /// sign-flip p = 2 / 2ⁿ for each metric, which Holm doubles for the smaller of two
+    /// equal p-values. Six runs: 2/64 = 0.031 alone, 0.0625 adjusted (written 0.063), so nothing is
+    /// significant and the claim does not hold although every run favours A∪H; seven:
+    /// 0.031 adjusted, it holds. A∪H lower in five runs of seven and higher in two is not
+    /// significant either.
+    #[test]
+    fn comparison_claims_hold_only_on_significant_paired_differences() {
+        let judge2 = |h: &[u64], l: &[u64]| {
+            let o = Outcome {
+                id: "pond-0".into(),
+                episodes: 3000,
+                sets: vec![flat("A+H", h), flat("A+L", l)],
+            };
+            let j = judge(&[o]).into_iter().find(|j| j.number == 2).unwrap();
+            (j.verdict, j.because)
+        };
+        let (v, why) = judge2(&[10; 6], &[11, 12, 13, 14, 15, 16]);
+        assert_eq!(v, Some(Verdict::DoesNotHold), "{why}");
+        assert!(why.contains("p = 0.063"), "{why}");
+        let (v, why) = judge2(&[10; 7], &[11, 12, 13, 14, 15, 16, 17]);
+        assert_eq!(v, Some(Verdict::Holds), "{why}");
+        assert!(why.contains("p = 0.031"), "{why}");
+        // Differences −1 −2 −3 −4 −5 +1 +2: |Σ| = 12 of 28; by enumeration 22 of the 128
+        // sign vectors reach |Σ| ≥ 12 (p = 0.172 each, 0.344 after Holm).
+        let (v, why) = judge2(&[10; 7], &[11, 12, 13, 14, 15, 9, 8]);
+        assert_eq!(v, Some(Verdict::DoesNotHold), "{why}");
+        assert!(why.contains("p = 0.344"), "{why}");
+        // Without the runs' values the pairing claims get no verdict.
+        let mut a = flat("A+H", &[10; 7]);
+        a.runs = None;
+        let o = Outcome {
+            id: "pond-0".into(),
+            episodes: 3000,
+            sets: vec![a, flat("A+L", &[11; 7])],
+        };
+        let j = judge(&[o]).into_iter().find(|j| j.number == 2).unwrap();
+        assert_eq!(j.verdict, None);
     }
 
     #[test]

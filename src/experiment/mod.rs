@@ -23,6 +23,6 @@ pub use run::{
 pub use spec::{Experiment, Learner, MAX_REPETITIONS, MAX_WINDOW, MAX_WORK, SUMMARY_EPISODES};
 pub use stats::{
     check_slice, digest_of, runs_at, slice_digest, top_subgoals, Comparison, Interval,
-    IntervalMethod, Partial, Results, RunTally, SetIntervals, SetResult, SetSums, SliceProblem,
-    SliceResult, Stopped, Summary,
+    IntervalMethod, Partial, PerRun, Results, RunTally, SetIntervals, SetResult, SetSums,
+    SliceProblem, SliceResult, Stopped, Summary,
 };

@@ -823,6 +823,44 @@ pub struct SetResult {
     /// Per episode: the mean over the trailing window of `mean` (shorter at the start).
     pub smoothed: Vec<f64>,
     pub summary: Summary,
+    /// Per repetition, its metrics as integers: what the paired tests read, so that a
+    /// consumer of the results (the paper's claims, a user's own test) can pair sets.
+    pub per_run: PerRun,
+}
+
+/// A set's metrics per repetition, in repetition order, as integer step counts: Σ steps
+/// over the first and over the last `summary_episodes` episodes and over all, and the
+/// episode it first came near-optimal (episodes + 1 for never). Under `held-out` a
+/// repetition's entry sums its runs on every test destination (pooled results) or is its
+/// one run (per destination), as the intervals take them (decisions row 92).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PerRun {
+    pub first: Vec<u64>,
+    pub last: Vec<u64>,
+    pub all: Vec<u64>,
+    pub reach: Vec<u64>,
+}
+
+impl PerRun {
+    /// The metrics of `s`'s runs, `cluster` consecutive runs (one repetition's) summed.
+    fn of(s: &SetSums, cluster: usize) -> PerRun {
+        let col = |at: usize| -> Vec<u64> {
+            (s.runs.chunks(cluster.max(1)))
+                .map(|c| c.iter().map(|r| r[at]).sum())
+                .collect()
+        };
+        PerRun {
+            first: col(RUN_FIRST),
+            last: col(RUN_LAST),
+            all: col(RUN_ALL),
+            reach: col(RUN_REACH),
+        }
+    }
+
+    /// The metric of `METRICS`' position `m`.
+    fn metric(&self, m: usize) -> &[u64] {
+        [&self.first, &self.last, &self.all, &self.reach][m]
+    }
 }
 
 /// The results of an experiment.
@@ -894,30 +932,21 @@ fn intervals_of(
     p: &[SetSums],
     n: u64,
     cluster: u64,
-) -> (Vec<SetIntervals>, Vec<Comparison>) {
+) -> (Vec<SetIntervals>, Vec<Comparison>, Vec<PerRun>) {
     let level = exp.intervals.level;
     let alpha = 1.0 - level;
     let n = n as f64;
     let e = exp.agent.episodes as usize;
     let k = (SUMMARY_EPISODES as usize).min(e) as f64;
     let per = [k, k, e as f64, 1.0];
-    let cluster = cluster.max(1) as usize;
-    let cols: Vec<Vec<Vec<u64>>> = p
-        .iter()
-        .map(|s| {
-            METRICS
-                .iter()
-                .map(|&(_, at)| {
-                    (s.runs.chunks(cluster))
-                        .map(|c| c.iter().map(|r| r[at]).sum())
-                        .collect()
-                })
-                .collect()
-        })
+    let runs: Vec<PerRun> = p.iter().map(|s| PerRun::of(s, cluster as usize)).collect();
+    let cols = |s: usize, m: usize| runs[s].metric(m);
+    let flat: Vec<&[u64]> = (0..p.len())
+        .flat_map(|s| (0..METRICS.len()).map(move |m| (s, m)))
+        .map(|(s, m)| cols(s, m))
         .collect();
-    let flat: Vec<&[u64]> = cols.iter().flatten().map(|c| c.as_slice()).collect();
     let bounds = bootstrap_sums(&flat, level, exp.seed);
-    let total = |s: usize, m: usize| cols[s][m].iter().sum::<u64>();
+    let total = |s: usize, m: usize| cols(s, m).iter().sum::<u64>();
     let a = p.iter().position(|s| s.name == "A");
     let mut comparisons = Vec::new();
     // Per set and metric: [best, vs_a, vs_best].
@@ -939,9 +968,9 @@ fn intervals_of(
         let tests: Vec<(f64, bool, i64)> = pairs
             .iter()
             .map(|&(x, y, _)| {
-                let d: Vec<i64> = cols[x][m]
+                let d: Vec<i64> = cols(x, m)
                     .iter()
-                    .zip(&cols[y][m])
+                    .zip(cols(y, m))
                     .map(|(&u, &v)| u as i64 - v as i64)
                     .collect();
                 let label = crate::rng::derive_seed(
@@ -1006,7 +1035,7 @@ fn intervals_of(
             }
         })
         .collect();
-    (sets, comparisons)
+    (sets, comparisons, runs)
 }
 
 fn sum(v: &[u64]) -> u64 {
@@ -1082,13 +1111,13 @@ impl Results {
         for s in sums {
             p.check_runs(s, exp, per)?;
         }
-        let (mut intervals, comparisons) = intervals_of(exp, sums, r, per);
+        let (mut intervals, comparisons, mut per_run) = intervals_of(exp, sums, r, per);
         let switch = (exp.transfer.protocol == super::transfer::Protocol::Switch)
             .then_some(exp.transfer.switch_episode as usize);
         let sets = sums
             .iter()
-            .zip(intervals.drain(..))
-            .map(|(s, intervals)| {
+            .zip(intervals.drain(..).zip(per_run.drain(..)))
+            .map(|(s, (intervals, per_run))| {
                 let by_state = s
                     .subgoal_runs
                     .iter()
@@ -1154,6 +1183,7 @@ impl Results {
                         before_switch: switch.and_then(|n| (n > 0).then(|| per(&s.steps[..n]))),
                         after_switch: switch.and_then(|n| (n < e).then(|| per(&s.steps[n..]))),
                     },
+                    per_run,
                 })
             })
             .collect::<Result<Vec<_>>>()?;
