@@ -95,6 +95,29 @@ fn held_out_on_the_training_destination_is_the_same_task_run_bit_for_bit() {
     );
 }
 
+/// A goal switch at episode 10 to the training destination itself is no switch: the
+/// agent keeps its Q and its stream across it (decisions row 95), so every set's curve
+/// is the same-task run's bit for bit — the fixed sets (A, H, A+H) and those rebuilt in
+/// every repetition (L, R, A+L) alike.
+#[test]
+fn a_switch_to_the_training_destination_is_the_same_task_run_bit_for_bit() {
+    let w = world(json!({"preset": "four-rooms-pond", "destination": [3, 8], "seed": 5}));
+    let sets = ["A", "H", "L", "A+L", "R", "A+H"];
+    let same = exp_of(&w, &sets, 5, 25);
+    let mut sw = same.clone();
+    sw.transfer.protocol = Protocol::Switch;
+    sw.transfer.switch_episode = 10;
+    let d = w.mdp.coord(w.mdp.destination());
+    let spec = TestGoalsSpec::Cells(vec![(d.row as i64, d.col as i64)]);
+    sw.test_goals = test_goals(&w.grid, &w.mdp, &w.hand_subgoals, &spec, w.seed, true).unwrap();
+    let (a, b) = (results(&w, &same), results(&w, &sw));
+    for (x, y) in a.sets.iter().zip(&b.sets) {
+        assert_eq!(x.mean, y.mean, "{}", x.name);
+        assert_eq!(text(&x.per_run), text(&y.per_run), "{}", x.name);
+    }
+    assert_eq!(text(&a.comparisons), text(&b.comparisons));
+}
+
 /// JSON text of a serializable value.
 fn text<T: serde::Serialize>(v: &T) -> String {
     serde_json::to_string(v).unwrap()

@@ -140,6 +140,28 @@ impl<'t> Agent<'t> {
         }
     }
 
+    /// This agent moved to the task of `t` (the goal switch of Bacon et al. 2017): the
+    /// same options over another MDP, e.g. with the destination moved. It keeps its Q
+    /// wherever both tables keep one (the option runs in the state under both; a slot
+    /// new to `t`, such as the old destination's row, starts at 0, and −∞ stays −∞) and
+    /// its stream, which goes on where it was, so the run continues draw for draw: on
+    /// tables equal to its own the moved agent runs exactly as the agent would have.
+    pub fn moved_to<'u>(self, t: &'u Tables) -> Agent<'u> {
+        let mut moved = Agent::new(t, self.params, 0);
+        let n_opt = t.n_opt.min(self.t.n_opt);
+        for s in 0..t.n_states.min(self.t.n_states) {
+            let s = StateId(s as u32);
+            for o in 0..n_opt {
+                let q = self.q_kept(s, o);
+                if q.is_finite() {
+                    moved.set_q(s, o, q);
+                }
+            }
+        }
+        moved.rng = self.rng;
+        moved
+    }
+
     /// One episode from a uniformly random start (one draw), learning as it goes.
     pub fn episode(&mut self) -> Episode {
         let s = self.draw_start();
@@ -608,6 +630,17 @@ mod tests {
             assert_eq!(q_bits(&stopped), q_bits(&again));
             assert_eq!(stopped.episodes(0, |_, _| true), 0);
             assert_eq!(stopped.episode(), again.episode());
+            // Moved to tables equal to its own (a switch to the same destination), an
+            // agent runs on exactly as it would have: its Q and its stream go with it.
+            let (mut stay, mut go) = (Agent::new(&t, params, 5), Agent::new(&t, params, 5));
+            stay.episodes(40, |_, _| true);
+            go.episodes(40, |_, _| true);
+            let same = t.clone();
+            let mut go = go.moved_to(&same);
+            let (a, b): (Vec<Episode>, Vec<Episode>) =
+                (0..60).map(|_| (stay.episode(), go.episode())).unzip();
+            assert_eq!(a, b, "stride {}", t.stride);
+            assert_eq!(q_bits(&stay), q_bits(&go));
         }
     }
 

@@ -759,18 +759,8 @@ impl<'a> Runner<'a> {
         };
         let mut run = agent.episodes(before as u32, &mut each);
         if let (Some(t), true) = (after, run == before as u32 && before < episodes) {
-            // The switch: a fresh agent on the new task (its own stream, from the
-            // first's seed), its Q the first one's wherever both can start an option.
-            let mut moved = Agent::new(t, self.exp.agent, derive_seed(seed, &[stream::TEST_GOALS]));
-            for s in 0..t.n_states() {
-                let s = StateId(s as u32);
-                for o in 0..t.n_opt {
-                    let q = agent.q_at(s, o);
-                    if q.is_finite() {
-                        moved.set_q(s, o, q);
-                    }
-                }
-            }
+            // The switch: the agent moves to the new task with its Q and its stream.
+            let mut moved = agent.moved_to(t);
             offset.set(before as u32);
             run += moved.episodes((episodes - before) as u32, &mut each);
         }
