@@ -63,7 +63,11 @@ export function createView(app) {
   function testGoalMarks() {
     const p = state.params;
     const drawn = p.protocol !== 'same-task' && p.goals_from === 'drawn';
-    const goals = drawn ? (store.current('experiment')?.goals ?? []).map((g) => g.destination) : state.testGoals;
+    const res = store.current('experiment');
+    // Drawn: the cells the current results drew (the switch's one new goal, or the
+    // held-out goals); none before a run.
+    const ran = p.protocol === 'switch' ? (res?.switch_goal ? [res.switch_goal] : []) : (res?.goals ?? []).map((g) => g.destination);
+    const goals = drawn ? ran : state.testGoals;
     return { testGoals: goals, switchGoal: p.protocol === 'switch', testDrawn: drawn };
   }
 

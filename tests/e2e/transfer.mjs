@@ -245,7 +245,18 @@ await step('drawn goals: held-out draws k with the seed, as the command line doe
   // The grid marks the goals the run drew, not the picked one the request does not read.
   check(JSON.stringify(marks) === JSON.stringify(want.goals.map((g) => g.destination)), `marked ${JSON.stringify(marks)}`);
   check(/drawn with the seed/.test(legend), legend);
-  return `drawn ${want.goals.map((g) => `(${g.destination})`).join(' ')}`;
+  // Under the switch, drawn: the grid marks the one cell the run moved the goal to.
+  await page.selectOption('#param-protocol', 'switch');
+  const ts = await train(page);
+  check(/done in/.test(ts.note), ts.note);
+  const sw = await page.evaluate(() => ({ res: window.__playground.result('experiment'), marks: window.__playground.frame().model.testGoals, legend: document.getElementById('grid-legend').textContent }));
+  check(JSON.stringify(sw.res.request.switch_goal) === '{"draw":1}', JSON.stringify(sw.res.request.switch_goal));
+  const wantSwitch = native('experiment', sw.res.request);
+  check(Array.isArray(wantSwitch.switch_goal) && JSON.stringify(sw.marks) === JSON.stringify([wantSwitch.switch_goal]), `switch marked ${JSON.stringify(sw.marks)}, drawn ${JSON.stringify(wantSwitch.switch_goal)}`);
+  check(/new goal N of the goal switch, drawn with the seed/.test(sw.legend), sw.legend);
+  await h.snap(page, 'switch-drawn');
+  await page.selectOption('#param-protocol', 'held-out');
+  return `drawn ${want.goals.map((g) => `(${g.destination})`).join(' ')}; switch to (${wantSwitch.switch_goal})`;
 });
 
 await step('Live runs the protocol: its previews pool the test goals\' runs; its result is the command line\'s', async () => {
