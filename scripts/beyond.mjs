@@ -12,7 +12,7 @@
 //
 //   node scripts/beyond.mjs [--scale quick|full] [--out docs/beyond-the-paper.md]
 //                           [--bin target/release/options-playground] [--threads N]
-//                           [--protocols same-task,held-out,switch]
+//                           [--protocols same-task,held-out,switch] [--sets paper|demo]
 //
 // Same task: quick 20 runs × 300 episodes (seconds), full the paper's 200 × 3000.
 // Held-out: quick 20 × 300, full 200 × 1000, on 4 test destinations drawn with the seed.
@@ -20,6 +20,10 @@
 // al.'s), to one destination drawn with the seed in another room (Bacon et al.'s).
 // With --protocols naming some of them and --out an existing file, only their sections
 // (and their times in the header) are replaced.
+// --sets demo runs instead, under the same protocols, the methods that learn options
+// from demonstrations beside L (A∪BC, DDO and CP, and BPE where the build has it, each
+// alone and with A; an experiment holds at most 16 sets) into sections of their own
+// ("…: methods that learn from demonstrations"), replaced or appended in --out.
 import { execFileSync } from 'node:child_process';
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
@@ -57,7 +61,14 @@ const run = (stage, request) => {
 export const METHODS = [
   ['V', 'visits'], ['DD', 'diverse-density'], ['B', 'betweenness'], ['E', 'eigenoptions'], ['C', 'covering'],
 ];
-const SETS = ['A', 'H', 'L', ...METHODS.map(([s]) => s), 'A+H', 'A+L', ...METHODS.map(([s]) => `A+${s}`), 'A+BC'];
+const group = arg('--sets', 'paper');
+if (!['paper', 'demo'].includes(group)) { console.error('--sets is paper or demo'); process.exit(2); }
+const known = JSON.stringify(run('schema', {}));
+const DEMO = ['DDO', 'CP', 'BPE'].filter((x) => known.includes(`"A+${x}"`));
+const SETS = group === 'demo'
+  ? ['A', 'L', 'A+L', 'A+BC', ...DEMO, ...DEMO.map((x) => `A+${x}`)]
+  : ['A', 'H', 'L', ...METHODS.map(([s]) => s), 'A+H', 'A+L', ...METHODS.map(([s]) => `A+${s}`), 'A+BC'];
+const titleOf = (p) => (group === 'demo' ? `${PROTOCOLS[p].title}: methods that learn from demonstrations` : PROTOCOLS[p].title);
 
 const { setups } = run('paper-setups', { scale });
 const fmt = (x, d = 1) => (Number.isFinite(x) ? x.toFixed(d) : '–');
@@ -78,7 +89,7 @@ for (const setup of setups) {
   const base = setup.request;
   const world = { preset: base.preset, destination: base.destination, seed: base.seed };
   const quality = {};
-  for (const [set, method] of METHODS.filter(([s]) => ['B', 'E', 'C'].includes(s))) {
+  for (const [set, method] of METHODS.filter(([s]) => group === 'paper' && ['B', 'E', 'C'].includes(s))) {
     const found = run('discover', { ...world, method, quality: true });
     variants[set] ??= found.variant;
     const q = found.quality;
@@ -125,11 +136,12 @@ for (const setup of setups) {
         lines.push(`| ${name(s.name)} | ${withInterval(m.intervals?.all)} | ${fmt(m.before_switch)} | ${fmt(m.after_switch)} | ${withInterval(m.intervals?.last)} | ${fmt(100 * m.capped_fraction, 2)} % |`);
       }
     } else {
-      lines.push(`| set | mean steps, all episodes | last 20 | capped |${protocol === 'same-task' ? ' expected decisions between states (with A, no learning) |' : ''}`,
-        `|---|---:|---:|---:|${protocol === 'same-task' ? '---:|' : ''}`);
+      const withQuality = protocol === 'same-task' && group === 'paper';
+      lines.push(`| set | mean steps, all episodes | last 20 | capped |${withQuality ? ' expected decisions between states (with A, no learning) |' : ''}`,
+        `|---|---:|---:|---:|${withQuality ? '---:|' : ''}`);
       for (const s of result.sets) {
         const m = s.summary;
-        const q = protocol === 'same-task' ? ` ${quality[s.name] !== undefined ? fmt(quality[s.name], 0) : ''} |` : '';
+        const q = withQuality ? ` ${quality[s.name] !== undefined ? fmt(quality[s.name], 0) : ''} |` : '';
         lines.push(`| ${name(s.name)} | ${withInterval(m.intervals?.all)} | ${withInterval(m.intervals?.last)} | ${fmt(100 * m.capped_fraction, 2)} % |${q}`);
       }
     }
@@ -147,16 +159,16 @@ for (const setup of setups) {
     console.error(`${setup.id} ${protocol}: ${took.toFixed(0)} s`);
   }
 }
-const lines = protocols.flatMap((p) => [`## ${PROTOCOLS[p].title}`, '', ...sections[p]]);
-if (out && existsSync(out) && protocols.length < Object.keys(PROTOCOLS).length) {
+const lines = protocols.flatMap((p) => [`## ${titleOf(p)}`, '', ...sections[p]]);
+if (out && existsSync(out) && (group === 'demo' || protocols.length < Object.keys(PROTOCOLS).length)) {
   let text = readFileSync(out, 'utf8');
   const escape = (x) => x.replace(/[.*+?^${}()|[\]\\]/g, '\\$&');
   for (const p of protocols) {
-    const title = PROTOCOLS[p].title;
-    const section = ['', `## ${title}`, '', ...sections[p]].join('\n').trimEnd() + '\n';
+    const title = titleOf(p);
+    const section = ['', `## ${title}`, '', ...(group === 'demo' ? [`Sets ${SETS.map((x) => x.replace('+', '∪')).join(', ')}: the demonstration methods beside L (docs/options.md), each run's from that run's demonstrations (${seconds[p].toFixed(0)} s in all).`, ''] : []), ...sections[p]].join('\n').trimEnd() + '\n';
     const re = new RegExp(`\\n## ${escape(title)}\\n[\\s\\S]*?(?=\\n## |$)`);
     text = re.test(text) ? text.replace(re, section) : `${text.trimEnd()}\n${section}`;
-    text = text.replace(new RegExp(`${escape(p)} \\d+ s`), `${p} ${seconds[p].toFixed(0)} s`);
+    if (group === 'paper') text = text.replace(new RegExp(`${escape(p)} \\d+ s`), `${p} ${seconds[p].toFixed(0)} s`);
   }
   // The header's total: the sum of the protocols' times as they now stand.
   const total = Object.keys(PROTOCOLS).reduce((t, p) => t + Number(new RegExp(`${escape(p)} (\\d+) s`).exec(text)?.[1] ?? 0), 0);
