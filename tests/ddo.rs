@@ -6,7 +6,7 @@
 
 use options_playground::api;
 use options_playground::demos::Demonstration;
-use options_playground::discover::ddo::{self, DdoParams};
+use options_playground::discover::ddo::{self, DdoParams, Init};
 use options_playground::discover::planted;
 use options_playground::grid::{Coord, Grid};
 use options_playground::mdp::{Action, Dynamics, Mdp, StateId};
@@ -67,69 +67,243 @@ fn two_option_demos(
     (demos, switches)
 }
 
-/// Pooled boundary counts (matched, found, planted) of DDO with K = 2 and `restarts`
-/// EM starts on seed `seed`'s 40 demonstrations, tolerance one step.
-fn planted_counts(mdp: &Mdp, seed: u64, restarts: u32) -> (usize, usize, usize) {
-    let mut rng = Rng::new(1000 + seed);
-    let (demos, switches) = two_option_demos(mdp, &mut rng, 40);
-    let p = DdoParams {
-        k: 2,
-        restarts,
-        ..DdoParams::default()
-    };
-    let f = ddo::fit(mdp, &demos, &p, seed).unwrap();
+/// Pooled boundary counts (matched, found, planted) of `bounds` against `switches`,
+/// tolerance one step.
+fn counts(bounds: &[Vec<usize>], switches: &[Vec<usize>]) -> (usize, usize, usize) {
     let mut n = (0, 0, 0);
-    for (b, sw) in f.boundaries.iter().zip(&switches) {
+    for (b, sw) in bounds.iter().zip(switches) {
         let r = planted::boundaries(b, sw, 1);
         n = (n.0 + r.matched, n.1 + r.found, n.2 + r.planted);
     }
     n
 }
 
+/// Seed `seed`'s 40 demonstrations of the generator and their switch points.
+fn seed_demos(mdp: &Mdp, seed: u64) -> (Vec<Demonstration>, Vec<Vec<usize>>) {
+    two_option_demos(mdp, &mut Rng::new(1000 + seed), 40)
+}
+
+/// Pooled boundary counts (matched, found, planted) of DDO with K = 2 and `p`'s other
+/// parameters on seed `seed`'s 40 demonstrations, tolerance one step.
+fn planted_counts(mdp: &Mdp, seed: u64, p: &DdoParams) -> (usize, usize, usize) {
+    let (demos, switches) = seed_demos(mdp, seed);
+    let p = DdoParams { k: 2, ..*p };
+    counts(
+        &ddo::fit(mdp, &demos, &p, seed).unwrap().boundaries,
+        &switches,
+    )
+}
+
 fn f1(matched: usize, found: usize, planted: usize) -> (f64, f64, f64) {
-    let (p, r) = (
-        matched as f64 / found.max(1) as f64,
-        matched as f64 / planted as f64,
-    );
-    (p, r, 2.0 * p * r / (p + r).max(f64::MIN_POSITIVE))
+    let b = planted::Boundaries::of_counts(matched, found, planted);
+    (b.precision, b.recall, b.f1)
 }
 
-/// What DDO recovers on the two-option generator, over 20 seeds (each its own
-/// demonstrations and initialisation): most planted switch points (pooled recall ≥
-/// 0.55; measured 0.65) but with as many spurious switches between the two options
-/// where nothing tells them apart (pooled precision ≥ 0.25; measured 0.35), so F1 is
-/// ≈ 0.45, short of issue 33's 0.9 (`ddo_reaches_the_issue_s_f1_target`, ignored):
-/// EM from a random start stops in a local optimum of a flat likelihood. Ten EM starts
-/// (`ddo.restarts`), the best objective kept, raise F1 to ≈ 0.55 (asserted ≥ 0.5 and
-/// above one start's). A method that finds nothing scores 0 here.
-#[test]
-fn ddo_finds_most_planted_switch_points_of_a_two_option_generator() {
-    let mdp = room();
-    let pooled = |restarts: u32| {
-        let mut n = (0, 0, 0);
-        for seed in 0..20u64 {
-            let c = planted_counts(&mdp, seed, restarts);
-            n = (n.0 + c.0, n.1 + c.1, n.2 + c.2);
-        }
-        f1(n.0, n.1, n.2)
-    };
-    let (p, r, f) = pooled(1);
-    assert!(r >= 0.55 && p >= 0.25 && f >= 0.35, "P {p} R {r} F1 {f}");
-    let (p10, r10, f10) = pooled(10);
-    assert!(
-        f10 >= 0.5 && f10 > f,
-        "10 starts: P {p10} R {r10} F1 {f10}, one: {f}"
-    );
+/// Pooled precision, recall and F1 over seeds 0..20.
+fn pooled(mdp: &Mdp, p: &DdoParams) -> (f64, f64, f64) {
+    let mut n = (0, 0, 0);
+    for seed in 0..20u64 {
+        let c = planted_counts(mdp, seed, p);
+        n = (n.0 + c.0, n.1 + c.1, n.2 + c.2);
+    }
+    f1(n.0, n.1, n.2)
 }
 
-/// Issue 33's target: F1 ≥ 0.9 on every one of 20 seeds (one start). Not met (see
-/// above): run with `--ignored` to see the figures.
+/// Issue 33's target, pooled over the 20 seeds (each its own demonstrations and
+/// initialisation) with DDO's defaults (one EM start): F1 ≥ 0.9 (measured P 1.000,
+/// R 0.908, F1 0.952). Ten starts keep the one of highest objective, which leaves out
+/// the switches of the demonstrations from the corner (see
+/// `the_switch_of_a_demonstration_from_the_corner_is_not_identifiable`): measured
+/// P 1.000, R 0.881, F1 0.936, every other planted switch found and nothing else.
 #[test]
-#[ignore]
 fn ddo_reaches_the_issue_s_f1_target() {
     let mdp = room();
+    let (p, r, f) = pooled(&mdp, &DdoParams::default());
+    assert!(f >= 0.9 && p >= 0.95, "P {p} R {r} F1 {f}");
+    let ten = DdoParams {
+        restarts: 10,
+        ..DdoParams::default()
+    };
+    let (p, r, f) = pooled(&mdp, &ten);
+    assert!(f >= 0.9 && p >= 0.95, "10 starts: P {p} R {r} F1 {f}");
+}
+
+/// The MAP model (smoothing `sm`) of the demonstrations under a given latent labelling
+/// (`option(i, t)`: demonstration i's option at step t, 0 or 1; a change is a switch),
+/// counted by hand over the states in order of first visit, as DDO's M-step would from
+/// a posterior that puts all its weight on that labelling.
+fn labelled_model(
+    demos: &[Demonstration],
+    option: impl Fn(usize, usize) -> usize,
+    sm: f64,
+) -> ddo::Model {
+    let mut states: Vec<StateId> = Vec::new();
+    for d in demos {
+        for &(s, _) in &d.steps {
+            if !states.contains(&s) {
+                states.push(s);
+            }
+        }
+    }
+    let (n, k) = (states.len(), 2);
+    let at = |s: StateId| states.iter().position(|&x| x == s).unwrap();
+    let (mut pi, mut ends, mut on, mut starts) = (
+        vec![0.0; n * 4 * k],
+        vec![0.0; n * k],
+        vec![0.0; n * k],
+        vec![0.0; n * k],
+    );
+    for (i, d) in demos.iter().enumerate() {
+        for (t, &(s, a)) in d.steps.iter().enumerate() {
+            let (j, h) = (at(s), option(i, t));
+            pi[(j * 4 + a.idx()) * k + h] += 1.0;
+            if t == 0 {
+                starts[j * k + h] += 1.0;
+            } else if h != option(i, t - 1) {
+                ends[j * k + option(i, t - 1)] += 1.0;
+                starts[j * k + h] += 1.0;
+            } else {
+                on[j * k + h] += 1.0;
+            }
+        }
+    }
+    let mut m = ddo::Model {
+        k,
+        states,
+        pi: vec![0.0; n * 4 * k],
+        psi: vec![0.0; n * k],
+        eta: vec![0.0; n * k],
+    };
+    for j in 0..n {
+        for h in 0..k {
+            let total: f64 = (0..4).map(|a| pi[(j * 4 + a) * k + h] + sm).sum();
+            for a in 0..4 {
+                m.pi[(j * 4 + a) * k + h] = (pi[(j * 4 + a) * k + h] + sm) / total;
+            }
+            let (e, g) = (ends[j * k + h] + sm, on[j * k + h] + sm);
+            m.psi[j * k + h] = e / (e + g);
+        }
+        let total: f64 = (0..k).map(|h| starts[j * k + h] + sm).sum();
+        for h in 0..k {
+            m.eta[j * k + h] = (starts[j * k + h] + sm) / total;
+        }
+    }
+    m
+}
+
+/// The planted labelling of seed `seed`'s demonstrations: option 0 before the switch,
+/// option 1 from it on; with `corner`, the demonstrations from (0, 0) (one step east,
+/// then south down column 1) are option 1 throughout instead.
+fn planted_labels(switches: &[Vec<usize>], corner: &[bool]) -> impl Fn(usize, usize) -> usize {
+    let (switches, corner) = (switches.to_vec(), corner.to_vec());
+    move |i, t| {
+        let after = switches[i].first().is_some_and(|&w| t >= w);
+        usize::from(corner[i] || after)
+    }
+}
+
+/// Why the demonstrations' switch points are recoverable at all, and what the
+/// initialisation does: on every seed EM from the planted labelling's model keeps every
+/// planted switch (F1 1) at an objective (log-likelihood plus log-prior) far above what
+/// EM reaches from the authors' per-state random tables (`ddo.init = "per-state"`),
+/// which stop in local optima (measured −86 to −40 against −26 to −23; pooled F1 0.47);
+/// from the default tied start (one action distribution per option, the same in every
+/// state) EM reaches the planted objective's neighbourhood on 19 of the 20 seeds.
+#[test]
+fn em_from_per_state_tables_stops_below_the_planted_model() {
+    let mdp = room();
+    let p = DdoParams {
+        k: 2,
+        ..DdoParams::default()
+    };
+    let per_state = DdoParams {
+        init: Init::PerState,
+        ..p
+    };
+    let mut near = 0;
     for seed in 0..20u64 {
-        let (m, found, planted) = planted_counts(&mdp, seed, 1);
+        let (demos, switches) = seed_demos(&mdp, seed);
+        let none = vec![false; demos.len()];
+        let m = labelled_model(&demos, planted_labels(&switches, &none), p.smoothing);
+        let planted = ddo::fit_from(&mdp, &demos, &p, m).unwrap();
+        assert_eq!(f1_of(&planted.boundaries, &switches), 1.0, "seed {seed}");
+        let bad = ddo::fit(&mdp, &demos, &per_state, seed).unwrap();
+        assert!(
+            bad.objective < planted.objective - 5.0,
+            "seed {seed}: per-state {} planted {}",
+            bad.objective,
+            planted.objective
+        );
+        let tied = ddo::fit(&mdp, &demos, &p, seed).unwrap();
+        near += usize::from(tied.objective > planted.objective - 0.5);
+    }
+    assert!(near >= 19, "{near}");
+    let (_, _, f) = pooled(&mdp, &per_state);
+    assert!(f < 0.6, "per-state F1 {f}");
+}
+
+fn f1_of(bounds: &[Vec<usize>], switches: &[Vec<usize>]) -> f64 {
+    let c = counts(bounds, switches);
+    f1(c.0, c.1, c.2).2
+}
+
+/// The generator's one unidentifiable switch: the cell (0, 0) is visited only by the
+/// demonstrations that start there, so "option 1 steps east, then option 2 goes south
+/// down column 1" and "option 2 does all of it, stepping east at (0, 0)" explain them
+/// equally well, and the second, with one event fewer per demonstration, scores higher
+/// (both labellings' models, refined by EM, on every seed). DDO's best fit therefore
+/// leaves those switches out: its recall is at most the share of the other switches,
+/// and on a seed with many corner demonstrations F1 ≥ 0.9 is out of reach for any fit
+/// that maximises the objective (seed 0: 8 of 34 planted switches from the corner,
+/// F1 0.867 at that labelling).
+#[test]
+fn the_switch_of_a_demonstration_from_the_corner_is_not_identifiable() {
+    let mdp = room();
+    let p = DdoParams {
+        k: 2,
+        ..DdoParams::default()
+    };
+    let corner_cell = mdp.state_at(Coord::new(0, 0)).unwrap();
+    for seed in 0..20u64 {
+        let (demos, switches) = seed_demos(&mdp, seed);
+        let none = vec![false; demos.len()];
+        let corner: Vec<bool> = demos.iter().map(|d| d.steps[0].0 == corner_cell).collect();
+        let fit_of = |c: &[bool]| {
+            let m = labelled_model(&demos, planted_labels(&switches, c), p.smoothing);
+            ddo::fit_from(&mdp, &demos, &p, m).unwrap()
+        };
+        let (planted, alt) = (fit_of(&none), fit_of(&corner));
+        assert!(
+            alt.objective > planted.objective && alt.log_likelihood > planted.log_likelihood,
+            "seed {seed}: corner as one option {} planted {}",
+            alt.objective,
+            planted.objective
+        );
+        let c = counts(&alt.boundaries, &switches);
+        let from_corner = corner.iter().filter(|&&c| c).count();
+        assert_eq!(
+            c,
+            (c.2 - from_corner, c.2 - from_corner, c.2),
+            "seed {seed}"
+        );
+        if seed == 0 {
+            assert_eq!((from_corner, c.2), (8, 34));
+            assert!((f1(c.0, c.1, c.2).2 - 26.0 / 30.0).abs() < 1e-12);
+        }
+    }
+}
+
+/// Issue 33's target read seed by seed: F1 ≥ 0.9 on every one of the 20 seeds (one
+/// start). Not met, and not reachable on seed 0 by a fit that maximises the objective
+/// (see above): measured F1 0.867 on seed 0 and 0.820 on seed 6 (a local optimum; its
+/// corner labelling's F1 is 0.892), every other seed ≥ 0.903. Run with `--ignored` to
+/// see the figures.
+#[test]
+#[ignore]
+fn ddo_reaches_the_issue_s_f1_target_on_every_seed() {
+    let mdp = room();
+    for seed in 0..20u64 {
+        let (m, found, planted) = planted_counts(&mdp, seed, &DdoParams::default());
         let (p, r, f) = f1(m, found, planted);
         assert!(f >= 0.9, "seed {seed}: F1 {f} (P {p}, R {r})");
     }

@@ -11,7 +11,7 @@
 //! the parameters and drop out. The E-step is a scaled forward–backward pass ([`Model`]
 //! `::pass`): because a switch draws the new option from η independently of the old one,
 //! each step costs O(K), not O(K²). The M-step is closed form (tabular counts).
-//! Viterbi's most probable latent sequence gives the boundaries ([`Picked::boundaries`]).
+//! Viterbi's most probable option sequence gives the boundaries ([`Picked::boundaries`]).
 //! O(restarts · iterations · K · (steps + visited states)).
 //!
 //! Decisions (docs/decisions.md), beside the authors' code (royf/ddo:
@@ -29,11 +29,16 @@
 //!   (both outcomes) and η: EM then maximises the log-likelihood plus the log-prior
 //!   (MAP-EM), which never decreases; the authors floor probabilities at 10⁻⁶. With
 //!   smoothing 0 a row without counts takes the uniform value (any value maximises).
-//! - Initialisation from the stream (seed, DDO): π_h(·|s) proportional to uniform draws
-//!   in (0, 1), ψ_h(s) a uniform draw in (0, 1), η uniform (the authors draw |N(0, 1)|
-//!   table entries and start η's matrix uniform). `restarts` EM runs from as many
-//!   initial models (start r > 0 from the stream (seed, DDO, r)); the one of highest
-//!   objective is kept (ties: the earlier). The authors run once.
+//! - Initialisation from the stream (seed, DDO), `init` ([`Init`]): by default each
+//!   option's policy is one action distribution (four uniform draws in (0, 1),
+//!   normalised) used in every state, ψ = ½ and η uniform. The authors' code draws every
+//!   table entry on its own per state (|N(0, 1)| or {smoothing, 1}; `per-state` here,
+//!   uniform draws): each state's option labels then start unrelated to its neighbours',
+//!   and EM, which links states only through the option a demonstration carries along,
+//!   stops in local optima well below the planted model on a two-option generator
+//!   (`tests/ddo.rs`). `restarts` EM runs from as many initial models (start r > 0 from
+//!   the stream (seed, DDO, r)); the one of highest objective is kept (ties: the
+//!   earlier). The authors run once.
 //! - Convergence: the objective's gain over one iteration is at most `tolerance` times
 //!   its magnitude; otherwise the fit says `converged: false` after `iterations`.
 //! - The options the agents run ([`options_of`]): option h acts where the posterior puts
@@ -41,9 +46,13 @@
 //!   argmax_a π_h(a|s) (ties: N, S, E, W order), and terminates everywhere else (and at
 //!   the destination). Thresholding ψ_h(s) < ½ instead would leave the states where an
 //!   option only starts (no arrival to learn ψ from) to no option at all.
-//! - Boundaries: the state indices t ≥ 1 where the Viterbi sequence terminates
-//!   (b_t = 1), also when η draws the same option again. Score per state: the expected
-//!   number of terminations there under the final posterior.
+//! - Boundaries: the state indices t ≥ 1 where the most probable sequence of active
+//!   options (Viterbi, the terminations summed out) changes option. A termination that
+//!   draws the same option again is not a boundary: a memoryless option restarted acts
+//!   as it would have gone on, and where η(h|s) ≈ 1 the likelihood does not depend on
+//!   ψ_h(s) at all, so such terminations are left wherever the start put ψ. Score per
+//!   state: the expected number of switches there (an option handing over to another)
+//!   under the final posterior.
 
 use serde::Serialize;
 
@@ -55,7 +64,7 @@ use crate::mdp::{Mdp, StateId};
 use crate::options::{OptionDef, NO_ACTION};
 use crate::plan::ActionSet;
 use crate::rng::{stream, Rng};
-use crate::schema::{Int, Num};
+use crate::schema::{Int, Num, Shape};
 
 /// The method's row of [`super::METHODS`].
 pub const ROW: super::MethodRow = super::MethodRow {
@@ -105,6 +114,33 @@ pub const SHARE: Num = Num {
     allowed: "must be in (0, 1]",
 };
 
+/// How EM's initial model is drawn (`ddo.init`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Init {
+    /// Each option's policy one action distribution, drawn once and the same in every
+    /// state; ψ = ½ and η uniform.
+    #[default]
+    Tied,
+    /// Every table entry drawn on its own, per state and option (the authors' code):
+    /// four policy weights then the termination, each uniform in (0, 1); η uniform.
+    PerState,
+}
+
+crate::schema::plain_param!(Init);
+
+/// The values of [`Init`], with their help.
+pub const INIT: &[(&str, &str)] = &[
+    (
+        "tied",
+        "Each option starts as one action distribution, drawn at random and the same in every state, terminating with probability ½.",
+    ),
+    (
+        "per-state",
+        "Every policy and termination entry starts as its own uniform draw, per state and option (the authors' code).",
+    ),
+];
+
 crate::schema::params! {
     /// DDO's parameters, as a request's `ddo` gives them.
     pub struct DdoParams {
@@ -123,6 +159,9 @@ crate::schema::params! {
     /// The Dirichlet pseudo-count of every count.
     smoothing: f64 = 0.01, SMOOTHING.shape(),
         "Pseudo-count added to every count of the policies, terminations and meta-policy (a Dirichlet prior; 0: maximum likelihood).";
+    /// How the initial models are drawn.
+    init: Init = Init::Tied, Shape::Choice(INIT),
+        "How EM's initial model is drawn: one action distribution per option, the same in every state (tied), or every entry on its own (per-state).";
     /// EM runs from different initial models.
     restarts: u32 = 1, RESTARTS.shape(),
         "EM runs from different initial models drawn from the seed; the one of highest objective is kept.";
@@ -267,15 +306,24 @@ fn open_unit(rng: &mut Rng) -> f64 {
 }
 
 impl Model {
-    /// The initial model of `k` options over `states`: from the stream (seed, DDO), per
-    /// state and option the four policy weights then the termination.
-    pub fn initial(k: usize, states: Vec<StateId>, seed: u64) -> Result<Model> {
-        Model::initial_from(k, states, seed, 0)
+    /// The initial model of `k` options over `states` drawn as `init` says, from the
+    /// stream (seed, DDO).
+    pub fn initial(k: usize, states: Vec<StateId>, seed: u64, init: Init) -> Result<Model> {
+        Model::initial_from(k, states, seed, 0, init)
     }
 
     /// The initial model of start `start` (`ddo.restarts`): start 0 from the stream
-    /// (seed, DDO), start r > 0 from (seed, DDO, r).
-    pub fn initial_from(k: usize, states: Vec<StateId>, seed: u64, start: u32) -> Result<Model> {
+    /// (seed, DDO), start r > 0 from (seed, DDO, r). [`Init::Tied`]: per option its four
+    /// policy weights, each uniform in (0, 1), normalised and used in every state; ψ = ½.
+    /// [`Init::PerState`]: per state and option the four policy weights then the
+    /// termination, each uniform in (0, 1). η is uniform in both.
+    pub fn initial_from(
+        k: usize,
+        states: Vec<StateId>,
+        seed: u64,
+        start: u32,
+        init: Init,
+    ) -> Result<Model> {
         let n = states.len();
         let mut rng = match start {
             0 => Rng::stream(seed, &[stream::DDO]),
@@ -285,14 +333,33 @@ impl Model {
         let mut psi = zeros(n * k)?;
         let mut eta = zeros(n * k)?;
         eta.fill(1.0 / k as f64);
-        for s in 0..n {
-            for h in 0..k {
-                let w: [f64; A] = std::array::from_fn(|_| open_unit(&mut rng));
-                let sum: f64 = w.iter().sum();
-                for a in 0..A {
-                    pi[(s * A + a) * k + h] = w[a] / sum;
+        let weights = |rng: &mut Rng| {
+            let w: [f64; A] = std::array::from_fn(|_| open_unit(rng));
+            let sum: f64 = w.iter().sum();
+            w.map(|x| x / sum)
+        };
+        match init {
+            Init::Tied => {
+                psi.fill(0.5);
+                for h in 0..k {
+                    let w = weights(&mut rng);
+                    for s in 0..n {
+                        for a in 0..A {
+                            pi[(s * A + a) * k + h] = w[a];
+                        }
+                    }
                 }
-                psi[s * k + h] = open_unit(&mut rng);
+            }
+            Init::PerState => {
+                for s in 0..n {
+                    for h in 0..k {
+                        let w = weights(&mut rng);
+                        for a in 0..A {
+                            pi[(s * A + a) * k + h] = w[a];
+                        }
+                        psi[s * k + h] = open_unit(&mut rng);
+                    }
+                }
             }
         }
         Ok(Model {
@@ -407,6 +474,7 @@ impl Model {
                             ends: 0.0,
                             goes_on: 0.0,
                             starts: g,
+                            switches: 0.0,
                         },
                     );
                 }
@@ -424,6 +492,10 @@ impl Model {
                         ends: prev[h] * psi[h] * y,
                         goes_on: prev[h] * (1.0 - psi[h]) * pi[h] * be[h] * inv,
                         starts: x * eta[h] * pi[h] * be[h],
+                        switches: prev[h]
+                            * psi[h]
+                            * (sc.y[t] - eta[h] * pi[h] * be[h]).max(0.0)
+                            * inv,
                     },
                 );
             }
@@ -431,8 +503,12 @@ impl Model {
     }
 
     /// The Viterbi boundaries of one demonstration: the steps t ≥ 1 at which the most
-    /// probable latent sequence terminates (ties: going on, then the lowest option).
-    /// Scaled by each step's maximum (only ×, ÷ and comparisons: platform-independent).
+    /// probable sequence of active options h_0..h_{T−1} (the terminations summed out)
+    /// changes option. Summed out, the option goes from h at t − 1 to h' at t with
+    /// probability ψ_h(s_t) η(h'|s_t) + [h = h'] (1 − ψ_h(s_t)): a termination that
+    /// draws the same option again is a way of going on, which a memoryless policy
+    /// cannot tell from going on. Ties: staying, then the lowest option. Scaled by each
+    /// step's maximum (only ×, ÷ and comparisons: platform-independent).
     fn viterbi(&self, s: &[u32], a: &[u8], sc: &mut Scratch) -> Vec<usize> {
         let (k, t_len) = (self.k, s.len());
         const ON: u8 = u8::MAX;
@@ -451,20 +527,25 @@ impl Model {
                     next[h] = eta[h] * pi[h];
                 }
             } else {
-                // The best option to end here.
-                let (mut best, mut from) = (-1.0, 0);
+                // The best and second-best options to end here (a switch into h comes
+                // from the best other than h).
+                let (mut b1, mut i1, mut b2, mut i2) = (-1.0, 0, -1.0, 0);
                 for h in 0..k {
                     let e = delta[h] * psi[h];
-                    if e > best {
-                        (best, from) = (e, h);
+                    if e > b1 {
+                        (b2, i2) = (b1, i1);
+                        (b1, i1) = (e, h);
+                    } else if e > b2 {
+                        (b2, i2) = (e, h);
                     }
                 }
                 for h in 0..k {
-                    let on = delta[h] * (1.0 - psi[h]);
+                    let stay = delta[h] * ((1.0 - psi[h]) + psi[h] * eta[h]);
+                    let (best, from) = if i1 != h { (b1, i1) } else { (b2, i2) };
                     let sw = best * eta[h];
                     next[h] = pi[h]
-                        * if on >= sw {
-                            on
+                        * if stay >= sw {
+                            stay
                         } else {
                             sc.back[t * k + h] = from as u8;
                             sw
@@ -540,14 +621,15 @@ impl Model {
 }
 
 /// The posterior of one step and option: P(h_t = h), P(h_{t−1} = h, b_t = 1),
-/// P(h_{t−1} = h, b_t = 0) and P(b_t = 1, h_t = h) (at t = 0: the first draw, so
-/// `starts` = `active` and the others 0).
+/// P(h_{t−1} = h, b_t = 0), P(b_t = 1, h_t = h) and P(h_{t−1} = h, h_t ≠ h) (at t = 0:
+/// the first draw, so `starts` = `active` and the others 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Marginal {
     pub active: f64,
     pub ends: f64,
     pub goes_on: f64,
     pub starts: f64,
+    pub switches: f64,
 }
 
 /// The forward–backward pass's tables, kept across demonstrations.
@@ -589,6 +671,9 @@ struct Counts {
     starts: Vec<f64>,
     /// Per state and option: the expected visits the option is active in.
     active: Vec<f64>,
+    /// Per state and option: the expected arrivals at which the option hands over to
+    /// another.
+    switches: Vec<f64>,
 }
 
 impl Counts {
@@ -599,6 +684,7 @@ impl Counts {
             goes_on: zeros(n * k)?,
             starts: zeros(n * k)?,
             active: zeros(n * k)?,
+            switches: zeros(n * k)?,
         })
     }
 
@@ -609,6 +695,7 @@ impl Counts {
             &mut self.goes_on,
             &mut self.starts,
             &mut self.active,
+            &mut self.switches,
         ] {
             v.fill(0.0);
         }
@@ -634,6 +721,7 @@ fn expect(m: &Model, d: &Data, sc: &mut Scratch, n: &mut Counts) -> Result<f64> 
             if t > 0 {
                 n.ends[st * k + h] += g.ends;
                 n.goes_on[st * k + h] += g.goes_on;
+                n.switches[st * k + h] += g.switches;
             }
         });
     }
@@ -646,8 +734,8 @@ pub struct Fit {
     pub model: Model,
     /// Per compact state and option: the expected visits the option is active in.
     pub active: Vec<f64>,
-    /// Per compact state: the expected terminations there.
-    pub ends: Vec<f64>,
+    /// Per compact state: the expected switches there (an option handing over to another).
+    pub switches: Vec<f64>,
     /// Per demonstration, its Viterbi boundaries.
     pub boundaries: Vec<Vec<usize>>,
     /// The EM iterations done (M-steps), and whether the objective converged.
@@ -683,11 +771,11 @@ impl Fit {
         }
     }
 
-    /// Per state of `mdp`: the expected terminations there (0 where no step acts).
+    /// Per state of `mdp`: the expected switches there (0 where no step acts).
     pub fn score(&self, mdp: &Mdp) -> Vec<f64> {
         let mut out = vec![0.0; mdp.n_states()];
         for (i, s) in self.model.states.iter().enumerate() {
-            out[s.idx()] = self.ends[i];
+            out[s.idx()] = self.switches[i];
         }
         out
     }
@@ -788,12 +876,45 @@ pub fn fit_counted(
     // Each start's EM; the highest objective wins (ties: the earlier start).
     let mut best: Option<Run> = None;
     for start in 0..p.restarts {
-        let m = Model::initial_from(k, d.states.clone(), seed, start)?;
+        let m = Model::initial_from(k, d.states.clone(), seed, start, p.init)?;
         let run = em(m, &d, p, per, &mut sc, charge)?;
         if best.as_ref().is_none_or(|b| run.obj > b.obj) {
             best = Some(run);
         }
     }
+    finish(best.expect("at least one start"), &d, &mut sc, charge)
+}
+
+/// EM from the given initial model `m` (one start: `p.restarts`, `p.init` and `p.k` are
+/// not read), over the states the demonstrations act in, in order of first visit (those
+/// of a fit's model); the fit's `objectives[0]` is `m`'s objective.
+pub fn fit_from(mdp: &Mdp, demos: &[Demonstration], p: &DdoParams, m: Model) -> Result<Fit> {
+    check(
+        &DdoParams {
+            k: m.k as u32,
+            ..*p
+        },
+        demos,
+    )?;
+    let d = Data::of(mdp, demos)?;
+    let (k, n) = (m.k, d.states.len());
+    if m.states != d.states
+        || m.pi.len() != n * A * k
+        || m.psi.len() != n * k
+        || m.eta.len() != n * k
+    {
+        return Err(Error::InvalidRequest(
+            "DDO's initial model must cover the demonstrations' states, in order of first visit"
+                .into(),
+        ));
+    }
+    let mut sc = Scratch::default();
+    let run = em(m, &d, p, 0, &mut sc, &mut super::uncounted)?;
+    finish(run, &d, &mut sc, &mut super::uncounted)
+}
+
+/// The fit of EM's run: the Viterbi boundaries and the expected switches per state.
+fn finish(run: Run, d: &Data, sc: &mut Scratch, charge: &mut super::Charge) -> Result<Fit> {
     let Run {
         model: m,
         counts,
@@ -803,22 +924,23 @@ pub fn fit_counted(
         obj,
         objectives,
         lls,
-    } = best.expect("at least one start");
-    charge(k as u64 * UNITS_PER_OPTION_STEP * steps as u64)?;
+    } = run;
+    let (k, n) = (m.k, d.states.len());
+    charge(k as u64 * UNITS_PER_OPTION_STEP * d.s.len() as u64)?;
     let boundaries = (0..d.n_demos())
         .map(|i| {
             let (s, a) = d.demo(i);
-            m.viterbi(s, a, &mut sc)
+            m.viterbi(s, a, sc)
         })
         .collect();
-    let mut ends = vec![0.0; n];
+    let mut switches = vec![0.0; n];
     for s in 0..n {
-        ends[s] = counts.ends[s * k..][..k].iter().sum();
+        switches[s] = counts.switches[s * k..][..k].iter().sum();
     }
     Ok(Fit {
         model: m,
         active: counts.active,
-        ends,
+        switches,
         boundaries,
         iterations,
         converged,
@@ -876,8 +998,13 @@ mod tests {
 
     /// A model of `k` options over `n` states with every table drawn at random (η too).
     fn random_model(k: usize, n: usize, rng: &mut Rng) -> Model {
-        let mut m =
-            Model::initial(k, (0..n as u32).map(StateId).collect(), rng.next_u64()).unwrap();
+        let mut m = Model::initial(
+            k,
+            (0..n as u32).map(StateId).collect(),
+            rng.next_u64(),
+            Init::PerState,
+        )
+        .unwrap();
         for s in 0..n {
             let w: Vec<f64> = (0..k).map(|_| open_unit(rng)).collect();
             let sum: f64 = w.iter().sum();
@@ -948,8 +1075,9 @@ mod tests {
     }
 
     /// On demonstrations of 3–6 steps over 3 states with K = 2 and random tables: the
-    /// log-likelihood, every marginal of every step, and the Viterbi boundaries equal
-    /// those of enumerating every latent (option, terminates) sequence.
+    /// log-likelihood and every marginal of every step equal those of enumerating every
+    /// latent (option, terminates) sequence, and the Viterbi boundaries are the option
+    /// changes of the most probable option sequence (its terminations summed out).
     #[test]
     fn forward_backward_and_viterbi_equal_brute_force_enumeration() {
         let mut rng = Rng::stream(33, &[1]);
@@ -964,7 +1092,7 @@ mod tests {
             let total: f64 = all.iter().map(|x| x.2).sum();
             let ll = m.pass(&s, &a, &mut sc).unwrap();
             close(ll, total.ln(), "log-likelihood");
-            let mut want = vec![[0.0; 4]; t_len * k];
+            let mut want = vec![[0.0; 5]; t_len * k];
             for (hs, bs, p) in &all {
                 let p = p / total;
                 for t in 0..t_len {
@@ -974,6 +1102,9 @@ mod tests {
                     } else if bs[t] {
                         want[t * k + hs[t - 1]][1] += p;
                         want[t * k + hs[t]][3] += p;
+                        if hs[t] != hs[t - 1] {
+                            want[t * k + hs[t - 1]][4] += p;
+                        }
                     } else {
                         want[t * k + hs[t - 1]][2] += p;
                     }
@@ -987,13 +1118,22 @@ mod tests {
                 close(g.ends, w[1], &what);
                 close(g.goes_on, w[2], &what);
                 close(g.starts, w[3], &what);
+                close(g.switches, w[4], &what);
                 seen += 1;
             });
             assert_eq!(seen, t_len * k);
-            let best = all
+            // The most probable option sequence, its terminations summed out.
+            let mut by_options: Vec<(Vec<usize>, f64)> = Vec::new();
+            for (hs, _, p) in &all {
+                match by_options.iter_mut().find(|x| &x.0 == hs) {
+                    Some(x) => x.1 += p,
+                    None => by_options.push((hs.clone(), *p)),
+                }
+            }
+            let best = by_options
                 .iter()
-                .fold(&all[0], |b, x| if x.2 > b.2 { x } else { b });
-            let want_b: Vec<usize> = (1..t_len).filter(|&t| best.1[t]).collect();
+                .fold(&by_options[0], |b, x| if x.1 > b.1 { x } else { b });
+            let want_b: Vec<usize> = (1..t_len).filter(|&t| best.0[t] != best.0[t - 1]).collect();
             assert_eq!(m.viterbi(&s, &a, &mut sc), want_b, "case {case}");
         }
     }
@@ -1083,6 +1223,9 @@ mod tests {
             "arrivals",
         );
         close(sum(&n.starts), sum(&n.ends) + demos.len() as f64, "draws");
+        for (sw, e) in n.switches.iter().zip(&n.ends) {
+            assert!(*sw >= 0.0 && sw <= e, "{sw} {e}");
+        }
     }
 
     /// By hand: with one option DDO is cloning with smoothing: π is the counts'
@@ -1117,14 +1260,20 @@ mod tests {
         // State 0's tie E/S goes to S (index 1); 1 → E; 2 → S; the destination acts not.
         assert_eq!(&o[0].policy[..4], &[1, 2, 1, n]);
         assert_eq!(o[0].policy[15], n);
-        // With η = 1, Viterbi ends the option on arrival wherever ψ > 1 − ψ.
-        for (d, b) in demos.iter().zip(&f.boundaries) {
-            let at = |s: StateId| f.model.states.iter().position(|&x| x == s).unwrap();
-            let want: Vec<usize> = (1..d.steps.len())
-                .filter(|&t| f.model.psi[at(d.steps[t].0)] > 0.5)
-                .collect();
-            assert_eq!(b, &want);
-        }
+        // One option never hands over to another: no boundaries, even where ψ > ½ (the
+        // per-state initial ψ is a uniform draw and only the prior moves it).
+        let per_state = DdoParams {
+            init: Init::PerState,
+            ..p
+        };
+        let f = fit(&mdp, &demos, &per_state, 1).unwrap();
+        assert!(f.model.psi.iter().any(|&x| x > 0.5), "{:?}", f.model.psi);
+        assert!(
+            f.boundaries.iter().all(|b| b.is_empty()),
+            "{:?}",
+            f.boundaries
+        );
+        assert!(f.switches.iter().all(|&x| x == 0.0), "{:?}", f.switches);
     }
 
     #[test]
@@ -1191,7 +1340,7 @@ mod tests {
         let per = iteration_work(3, d.s.len(), d.states.len());
         let objs: Vec<f64> = (0..4)
             .map(|r| {
-                let m = Model::initial_from(3, d.states.clone(), 8, r).unwrap();
+                let m = Model::initial_from(3, d.states.clone(), 8, r, p.init).unwrap();
                 let run = em(
                     m,
                     &d,
