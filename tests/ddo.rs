@@ -438,9 +438,11 @@ fn the_work_of_a_fit_is_charged_per_iteration() {
     .unwrap();
     let visited = f.model.states.len();
     let per = ddo::iteration_work(2, steps, visited);
-    // The index, the first E-step, one per iteration, then Viterbi.
+    // The index, the first E-step, one per iteration, then Viterbi and the switches'
+    // forward–backward pass (two units per option and step each).
     assert_eq!(charged.len(), 1 + 1 + f.iterations as usize + 1);
     assert_eq!(charged[1], per);
     assert!(charged[2..charged.len() - 1].iter().all(|&u| u == per));
+    assert_eq!(charged.last(), Some(&(2 * 2 * 2 * steps as u64)));
     let _ = StateId(0);
 }

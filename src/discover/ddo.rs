@@ -474,7 +474,6 @@ impl Model {
                             ends: 0.0,
                             goes_on: 0.0,
                             starts: g,
-                            switches: 0.0,
                         },
                     );
                 }
@@ -492,12 +491,29 @@ impl Model {
                         ends: prev[h] * psi[h] * y,
                         goes_on: prev[h] * (1.0 - psi[h]) * pi[h] * be[h] * inv,
                         starts: x * eta[h] * pi[h] * be[h],
-                        switches: prev[h]
-                            * psi[h]
-                            * (sc.y[t] - eta[h] * pi[h] * be[h]).max(0.0)
-                            * inv,
                     },
                 );
+            }
+        }
+    }
+
+    /// The switch posteriors of one demonstration after [`Model::pass`]: for each step
+    /// t ≥ 1 and option h, `f(t, h, p)` with p = P(h_{t−1} = h, h_t ≠ h), the option
+    /// handing over to another (ending and η drawing a different one).
+    fn switches(&self, s: &[u32], a: &[u8], sc: &Scratch, mut f: impl FnMut(usize, usize, f64)) {
+        let k = self.k;
+        for t in 1..s.len() {
+            let st = s[t] as usize;
+            let pi = &self.pi[(st * A + a[t] as usize) * k..][..k];
+            let psi = &self.psi[st * k..][..k];
+            let eta = &self.eta[st * k..][..k];
+            let prev = &sc.alpha[(t - 1) * k..][..k];
+            let be = &sc.beta[t * k..][..k];
+            let inv = 1.0 / sc.c[t];
+            for h in 0..k {
+                // y_t less the term of h itself: the draws of another option.
+                let other = (sc.y[t] - eta[h] * pi[h] * be[h]).max(0.0);
+                f(t, h, prev[h] * psi[h] * other * inv);
             }
         }
     }
@@ -621,15 +637,14 @@ impl Model {
 }
 
 /// The posterior of one step and option: P(h_t = h), P(h_{t−1} = h, b_t = 1),
-/// P(h_{t−1} = h, b_t = 0), P(b_t = 1, h_t = h) and P(h_{t−1} = h, h_t ≠ h) (at t = 0:
-/// the first draw, so `starts` = `active` and the others 0).
+/// P(h_{t−1} = h, b_t = 0) and P(b_t = 1, h_t = h) (at t = 0: the first draw, so
+/// `starts` = `active` and the others 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Marginal {
     pub active: f64,
     pub ends: f64,
     pub goes_on: f64,
     pub starts: f64,
-    pub switches: f64,
 }
 
 /// The forward–backward pass's tables, kept across demonstrations.
@@ -671,9 +686,6 @@ struct Counts {
     starts: Vec<f64>,
     /// Per state and option: the expected visits the option is active in.
     active: Vec<f64>,
-    /// Per state and option: the expected arrivals at which the option hands over to
-    /// another.
-    switches: Vec<f64>,
 }
 
 impl Counts {
@@ -684,7 +696,6 @@ impl Counts {
             goes_on: zeros(n * k)?,
             starts: zeros(n * k)?,
             active: zeros(n * k)?,
-            switches: zeros(n * k)?,
         })
     }
 
@@ -695,7 +706,6 @@ impl Counts {
             &mut self.goes_on,
             &mut self.starts,
             &mut self.active,
-            &mut self.switches,
         ] {
             v.fill(0.0);
         }
@@ -721,7 +731,6 @@ fn expect(m: &Model, d: &Data, sc: &mut Scratch, n: &mut Counts) -> Result<f64> 
             if t > 0 {
                 n.ends[st * k + h] += g.ends;
                 n.goes_on[st * k + h] += g.goes_on;
-                n.switches[st * k + h] += g.switches;
             }
         });
     }
@@ -925,17 +934,17 @@ fn finish(run: Run, d: &Data, sc: &mut Scratch, charge: &mut super::Charge) -> R
         objectives,
         lls,
     } = run;
-    let (k, n) = (m.k, d.states.len());
-    charge(k as u64 * UNITS_PER_OPTION_STEP * d.s.len() as u64)?;
-    let boundaries = (0..d.n_demos())
-        .map(|i| {
-            let (s, a) = d.demo(i);
-            m.viterbi(s, a, sc)
-        })
-        .collect();
-    let mut switches = vec![0.0; n];
-    for s in 0..n {
-        switches[s] = counts.switches[s * k..][..k].iter().sum();
+    // Viterbi, and one more forward–backward pass for the switches.
+    charge(2 * m.k as u64 * UNITS_PER_OPTION_STEP * d.s.len() as u64)?;
+    let mut boundaries = Vec::with_capacity(d.n_demos());
+    let mut switches = vec![0.0; d.states.len()];
+    for i in 0..d.n_demos() {
+        let (s, a) = d.demo(i);
+        boundaries.push(m.viterbi(s, a, sc));
+        if !s.is_empty() {
+            m.pass(s, a, sc)?;
+            m.switches(s, a, sc, |t, _, p| switches[s[t] as usize] += p);
+        }
     }
     Ok(Fit {
         model: m,
@@ -1118,10 +1127,18 @@ mod tests {
                 close(g.ends, w[1], &what);
                 close(g.goes_on, w[2], &what);
                 close(g.starts, w[3], &what);
-                close(g.switches, w[4], &what);
                 seen += 1;
             });
             assert_eq!(seen, t_len * k);
+            m.switches(&s, &a, &sc, |t, h, p| {
+                close(
+                    p,
+                    want[t * k + h][4],
+                    &format!("case {case} step {t} option {h}"),
+                );
+                seen += 1;
+            });
+            assert_eq!(seen, (2 * t_len - 1) * k);
             // The most probable option sequence, its terminations summed out.
             let mut by_options: Vec<(Vec<usize>, f64)> = Vec::new();
             for (hs, _, p) in &all {
@@ -1223,9 +1240,6 @@ mod tests {
             "arrivals",
         );
         close(sum(&n.starts), sum(&n.ends) + demos.len() as f64, "draws");
-        for (sw, e) in n.switches.iter().zip(&n.ends) {
-            assert!(*sw >= 0.0 && sw <= e, "{sw} {e}");
-        }
     }
 
     /// By hand: with one option DDO is cloning with smoothing: π is the counts'
