@@ -385,6 +385,11 @@ fn bad_ddo_requests_are_refused_naming_the_key() {
         e.contains("ddo.restarts = 0") && e.contains("between 1 and 100"),
         "{e}"
     );
+    let e = err(json!({"init": "random"}));
+    assert!(
+        e.contains("ddo.init") && e.contains("tied") && e.contains("per-state"),
+        "{e}"
+    );
     let e = err(json!({"options": 3}));
     assert!(e.contains("options"), "{e}");
     // More options than the demonstrations have steps.
