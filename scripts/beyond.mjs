@@ -83,6 +83,19 @@ const variants = {};
 const cell = ([r, c]) => `(${r},${c})`;
 const sections = Object.fromEntries(protocols.map((p) => [p, []]));
 const seconds = Object.fromEntries(protocols.map((p) => [p, 0]));
+// CPU seconds of the command line's finished runs (the children this process waited
+// for: /proc/self/stat's cutime + cstime, in ticks of 1/100 s; NaN off Linux): on idle
+// cores the wall time of a run on T threads is about its CPU time / T.
+const childCpu = () => {
+  try {
+    const f = readFileSync('/proc/self/stat', 'utf8').split(') ')[1].split(' ');
+    return (Number(f[13]) + Number(f[14])) / 100;
+  } catch {
+    return NaN;
+  }
+};
+const cpu = Object.fromEntries(protocols.map((p) => [p, 0]));
+const timeText = (p) => `${p} ${seconds[p].toFixed(0)} s${Number.isFinite(cpu[p]) ? ` (CPU ${cpu[p].toFixed(0)} s)` : ''}`;
 for (const setup of setups) {
   // Quality without learning of the world-fixed methods' options (B, E, C), and of A
   // (every discover result with quality carries the primitives alone too).
@@ -101,6 +114,7 @@ for (const setup of setups) {
     const extra = spec.extra();
     const request = { ...base, ...spec.request, ...extra, agent: { ...base.agent, ...extra.agent }, sets: SETS, threads };
     const t = Date.now();
+    const c0 = childCpu();
     // A set without the primitives whose method finds nothing in some run's
     // demonstrations cannot run there (as L could not): it is left out, and said so.
     const empty = [];
@@ -118,6 +132,7 @@ for (const setup of setups) {
     }
     const took = (Date.now() - t) / 1000;
     seconds[protocol] += took;
+    cpu[protocol] += childCpu() - c0;
     how ??= result.intervals;
     const lines = sections[protocol];
     const name = (n) => n.replace('+', '∪');
@@ -168,7 +183,7 @@ if (out && existsSync(out) && (group === 'demo' || protocols.length < Object.key
     const section = ['', `## ${title}`, '', ...(group === 'demo' ? [`Sets ${SETS.map((x) => x.replace('+', '∪')).join(', ')}: the demonstration methods beside L (docs/options.md), each run's from that run's demonstrations (${seconds[p].toFixed(0)} s in all).`, ''] : []), ...sections[p]].join('\n').trimEnd() + '\n';
     const re = new RegExp(`\\n## ${escape(title)}\\n[\\s\\S]*?(?=\\n## |$)`);
     text = re.test(text) ? text.replace(re, section) : `${text.trimEnd()}\n${section}`;
-    if (group === 'paper') text = text.replace(new RegExp(`${escape(p)} \\d+ s`), `${p} ${seconds[p].toFixed(0)} s`);
+    if (group === 'paper') text = text.replace(new RegExp(`${escape(p)} \\d+ s( \\(CPU \\d+ s\\))?`), timeText(p));
   }
   // The header's total: the sum of the protocols' times as they now stand.
   const total = Object.keys(PROTOCOLS).reduce((t, p) => t + Number(new RegExp(`${escape(p)} (\\d+) s`).exec(text)?.[1] ?? 0), 0);
@@ -178,7 +193,7 @@ if (out && existsSync(out) && (group === 'demo' || protocols.length < Object.key
 }
 const head = [
   `# Beyond the paper: option sets found other ways (${scale} scale)`, '',
-  `Written by \`node scripts/beyond.mjs --scale ${scale}\` from runs of the native command line (${((Date.now() - t0) / 1000).toFixed(0)} s in all, ${protocols.map((p) => `${p} ${seconds[p].toFixed(0)} s`).join(', ')};`,
+  `Written by \`node scripts/beyond.mjs --scale ${scale}\` from runs of the native command line (${((Date.now() - t0) / 1000).toFixed(0)} s in all, ${protocols.map(timeText).join(', ')};`,
   `${threads} threads). Sets: the paper's A, H, L, A∪H, A∪L and the option-discovery methods of \`src/discover\` (V visit frequency, DD diverse density,`,
   'B betweenness, E eigenoptions, C covering options; docs/options.md), alone and with the primitives, and A∪BC (behavioural cloning as one option). V, DD and BC use each run\'s demonstrations',
   '(the same as L\'s); B, E and C are the same in every run. Lower is better. The last column is the options\' quality without any learning',
