@@ -121,8 +121,8 @@ for (const [w, spec] of WORLDS.entries()) {
 const head = [
   '## Planted structure', '',
   `Written by \`node scripts/planted.mjs --seeds ${seeds}\` (${((Date.now() - t0) / 1000).toFixed(0)} s). The waypoint expert (\`demos.waypoints\`) heads for each planted cell`,
-  'in order, then for the destination; the methods read its demonstrations. Boundary F1: a method\'s boundaries (L\'s segment ends; DDO\'s Viterbi',
-  'terminations; CP\'s changepoints; V\'s and DD\'s visits to their subgoals; BC has none) against the planted switch points, within `boundary_tolerance` = 2 steps, counts summed over a seed\'s',
+  'in order, then for the destination; the methods read its demonstrations. Boundary F1: a method\'s boundaries (L\'s segment ends; DDO\'s option changes',
+  'on its most probable option sequence; CP\'s changepoints; V\'s and DD\'s visits to their subgoals; BC has none) against the planted switch points, within `boundary_tolerance` = 2 steps, counts summed over a seed\'s',
   'demonstrations (docs/decisions.md row 103). Waypoints recovered: the share of planted cells with a found subgoal within `recovery_radius` = 1 move.',
   'Each mean over seeds carries its 95 % percentile bootstrap interval (2000 seeded resamples); † marks a method that differs significantly from L',
   '(paired sign-flip test over seeds, 9999 seeded flips, Holm-corrected per measure and world). A difference without a mark is not significant.', '',
