@@ -620,15 +620,13 @@ mod link_js {
             })
             .collect();
         set(&o, "handDemos", demos.into());
-        set(
-            &o,
-            "testGoals",
-            s.test_goals
-                .iter()
-                .map(|&rc| pair(rc))
-                .collect::<Array>()
-                .into(),
-        );
+        for (key, list) in [("testGoals", &s.test_goals), ("waypoints", &s.waypoints)] {
+            set(
+                &o,
+                key,
+                list.iter().map(|&rc| pair(rc)).collect::<Array>().into(),
+            );
+        }
         let params = Object::new();
         for (p, v) in table.params.iter().zip(&s.params) {
             let js = match v {
@@ -681,10 +679,13 @@ mod link_js {
             .iter()
             .map(|x| rc(&x, "subgoals"))
             .collect::<Result<_, _>>()?;
-        let test_goals = list(&get(v, "testGoals"), "testGoals")?
-            .iter()
-            .map(|x| rc(&x, "testGoals"))
-            .collect::<Result<_, _>>()?;
+        let pairs = |key: &str| -> Result<Vec<[usize; 2]>, String> {
+            list(&get(v, key), key)?
+                .iter()
+                .map(|x| rc(&x, key))
+                .collect()
+        };
+        let (test_goals, waypoints) = (pairs("testGoals")?, pairs("waypoints")?);
         let mut hand_demos = Vec::new();
         for d in list(&get(v, "handDemos"), "handDemos")?.iter() {
             let actions = list(&get(&d, "actions"), "handDemos actions")?
@@ -736,6 +737,7 @@ mod link_js {
             subgoals,
             hand_demos,
             test_goals,
+            waypoints,
             params,
         })
     }

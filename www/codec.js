@@ -9,7 +9,8 @@
 //   The four-rooms default is ~70 characters; any 64×64 grid at most 1 380.
 // - `d` destination row.col; `h` subgoals row.col joined by `_`; `hd` hand-drawn
 //   demonstrations, each row.col.steps.<moves packed 2 bits each>, joined by `,`; `tg`
-//   the test goals picked on the grid (the transfer protocols), row.col joined by `_`.
+//   the test goals picked on the grid (the transfer protocols), row.col joined by `_`;
+//   `wp` the waypoint expert's cells, in their order, row.col joined by `_`.
 // - every other key is a parameter of schema.js, written only when it differs from its
 //   default (floats in JS's shortest round-trip form, booleans as 0/1, lists with `,` in
 //   the order of the parameter's options: for the option sets, the order in which the
@@ -139,6 +140,7 @@ export function encodeState(table, state) {
     }).join(',')}`);
   }
   if (state.testGoals?.length) parts.push(`tg=${state.testGoals.map(([r, c]) => `${r}.${c}`).join('_')}`);
+  if (state.waypoints?.length) parts.push(`wp=${state.waypoints.map(([r, c]) => `${r}.${c}`).join('_')}`);
   const defs = table.defaults();
   for (const p of table.params) {
     const v = state.params[p.name];
@@ -237,7 +239,7 @@ export function decodeState(table, fragment) {
   if (d === undefined) throw new LinkError('the link has no destination (field d)');
   const destination = coord(d, 'destination');
 
-  // Cells joined by `_` (the subgoals H, the test goals), each on the grid, open, once.
+  // Cells joined by `_` (the subgoals H, the test goals, the waypoints), each on the grid, open, once.
   const cellList = (field, what, plural, limit) => {
     const out = [];
     const text = fields.get(field);
@@ -286,6 +288,7 @@ export function decodeState(table, fragment) {
   }
 
   const testGoals = cellList('tg', 'test goal', 'test goals', limits.maxTestGoals);
+  const waypoints = cellList('wp', 'waypoint', 'waypoints', limits.maxWaypoints);
 
   const params = table.defaults();
   for (const [key, value] of fields) {
@@ -294,7 +297,7 @@ export function decodeState(table, fragment) {
     if (!p) throw new LinkError(`the link has an unknown field ${JSON.stringify(key.slice(0, 20))}`);
     params[p.name] = parseParam(p, value);
   }
-  return { width, height, cells, destination, subgoals, handDemos, testGoals, params };
+  return { width, height, cells, destination, subgoals, handDemos, testGoals, waypoints, params };
 }
 
 /** The cells a demonstration visits, start included. */

@@ -137,7 +137,7 @@ export const PARAMS = frozen([
 ]);
 
 /** Field names the codec uses for the world; no parameter may take them. */
-export const WORLD_FIELDS = frozen(['g', 'd', 'h', 'hd', 'tg']);
+export const WORLD_FIELDS = frozen(['g', 'd', 'h', 'hd', 'tg', 'wp']);
 
 /** A set's name as the page writes it (A+L → A∪L). */
 export const setLabel = (name) => name.replace(/\+/g, '∪');
@@ -301,7 +301,8 @@ export function pageSchema(schema) {
     moves: moves.map((m) => [...m]),
     /** The primitive actions' names (N, S, E, W), in the order of `moves`. */
     actions,
-    limits: { ...PAGE_LIMITS, minSide, maxSide },
+    // The waypoint expert's most cells: the core's, from its demos' `waypoints` list.
+    limits: { ...PAGE_LIMITS, minSide, maxSide, maxWaypoints: stages.demos?.get('demos.waypoints')?.shape?.max_len ?? 0 },
     sets,
     setHelp: Object.fromEntries(sets.map((s) => [s.name, s.help])),
     rows,

@@ -8,7 +8,8 @@
 //! or run lengths (LEB128 varints of (run − 1)·3 + code), whichever is shorter, in
 //! base64url. `d` is the destination row.col, `h` the subgoals H joined by `_`, `hd` the
 //! hand-drawn demonstrations (row.col.steps.<moves packed 2 bits each>, joined by `,`),
-//! `tg` the test goals picked on the grid (row.col joined by `_`);
+//! `tg` the test goals picked on the grid (row.col joined by `_`), `wp` the waypoint
+//! expert's cells in their order (row.col joined by `_`);
 //! every other field is a parameter of the page's table ([`super::Table`]), written only
 //! when it differs from its default. Decoding checks sizes before it allocates and
 //! refuses a bad link with the page's own message, word for word; it never returns a
@@ -243,6 +244,14 @@ pub fn encode(table: &Table, s: &State) -> Result<String, LinkError> {
             .map(|[r, c]| format!("{r}.{c}"))
             .collect();
         parts.push(format!("tg={}", l.join("_")));
+    }
+    if !s.waypoints.is_empty() {
+        let l: Vec<String> = s
+            .waypoints
+            .iter()
+            .map(|[r, c]| format!("{r}.{c}"))
+            .collect();
+        parts.push(format!("wp={}", l.join("_")));
     }
     for (p, v) in table.params.iter().zip(&s.params) {
         let ok = matches!(
@@ -523,7 +532,8 @@ pub fn decode(table: &Table, fragment: &str) -> Result<Option<State>, LinkError>
     let d = get("d").ok_or_else(|| err("the link has no destination (field d)"))?;
     let destination = coord(d, "destination")?;
 
-    // Cells joined by `_` (the subgoals H, the test goals), each on the grid, open, once.
+    // Cells joined by `_` (the subgoals H, the test goals, the waypoints), each on the
+    // grid, open, once.
     let cell_list = |field: &str,
                      what: &str,
                      plural: &str,
@@ -604,6 +614,7 @@ pub fn decode(table: &Table, fragment: &str) -> Result<Option<State>, LinkError>
     }
 
     let test_goals = cell_list("tg", "test goal", "test goals", limits.max_test_goals)?;
+    let waypoints = cell_list("wp", "waypoint", "waypoints", limits.max_waypoints)?;
 
     let mut params = table.defaults();
     for (key, value) in &fields {
@@ -626,6 +637,7 @@ pub fn decode(table: &Table, fragment: &str) -> Result<Option<State>, LinkError>
         subgoals,
         hand_demos,
         test_goals,
+        waypoints,
         params,
     }))
 }

@@ -155,6 +155,8 @@ pub struct State {
     pub hand_demos: Vec<HandDemo>,
     /// The test goals picked on the grid (the transfer protocols' `tg`), `[row, col]`.
     pub test_goals: Vec<[usize; 2]>,
+    /// The waypoint expert's cells, in order (the Waypoint tool's `wp`), `[row, col]`.
+    pub waypoints: Vec<[usize; 2]>,
     pub params: Vec<Val>,
 }
 
@@ -180,7 +182,7 @@ impl State {
     }
 
     /// A state for an ASCII map (`#` wall, `~` pond, `.` free, `G` the destination),
-    /// `subgoals` H, no test goals, and every parameter at its default.
+    /// `subgoals` H, no test goals or waypoints, and every parameter at its default.
     pub fn from_ascii(table: &Table, map: &str, subgoals: Vec<[usize; 2]>) -> crate::Result<State> {
         let grid = crate::grid::Grid::from_ascii(map)?;
         let (width, height) = (grid.width(), grid.height());
@@ -202,6 +204,7 @@ impl State {
             subgoals,
             hand_demos: vec![],
             test_goals: vec![],
+            waypoints: vec![],
             params: table.defaults(),
         };
         if let Some(i) = table.index("preset") {
@@ -216,8 +219,8 @@ impl State {
     }
 
     /// The state as JSON: `width`, `height`, `cells` (row-major codes), `map` (ASCII
-    /// rows), `destination`, `subgoals`, `hand_demos` ({start, actions}), `test_goals` and `params`
-    /// (by name).
+    /// rows), `destination`, `subgoals`, `hand_demos` ({start, actions}), `test_goals`,
+    /// `waypoints` and `params` (by name).
     pub fn to_json(&self, table: &Table) -> Value {
         let mut params = Map::new();
         for (p, v) in table.params.iter().zip(&self.params) {
@@ -232,6 +235,7 @@ impl State {
             "subgoals": self.subgoals,
             "hand_demos": self.hand_demos.iter().map(|d| serde_json::json!({"start": d.start, "actions": d.actions})).collect::<Vec<_>>(),
             "test_goals": self.test_goals,
+            "waypoints": self.waypoints,
             "params": params,
         })
     }
@@ -254,11 +258,12 @@ impl State {
                 "subgoals",
                 "hand_demos",
                 "test_goals",
+                "waypoints",
                 "params",
             ]
             .contains(&k.as_str())
             {
-                return Err(e(format!("unknown key {k:?} in the state; the keys are width, height, cells, map, destination, subgoals, hand_demos, test_goals, params")));
+                return Err(e(format!("unknown key {k:?} in the state; the keys are width, height, cells, map, destination, subgoals, hand_demos, test_goals, waypoints, params")));
             }
         }
         let pair = |x: &Value, what: &str| -> Result<[usize; 2], LinkError> {
@@ -314,6 +319,7 @@ impl State {
                 subgoals: vec![],
                 hand_demos: vec![],
                 test_goals: vec![],
+                waypoints: vec![],
                 params: table.defaults(),
             }
         };
@@ -330,15 +336,20 @@ impl State {
                 .map(|(i, x)| pair(x, &format!("subgoals[{i}]")))
                 .collect::<Result<_, _>>()?;
         }
-        if let Some(list) = obj.get("test_goals") {
-            let a = list
-                .as_array()
-                .ok_or_else(|| e("test_goals: expected a list of [row, col]".into()))?;
-            s.test_goals = a
-                .iter()
-                .enumerate()
-                .map(|(i, x)| pair(x, &format!("test_goals[{i}]")))
-                .collect::<Result<_, _>>()?;
+        for (key, list) in [
+            ("test_goals", &mut s.test_goals),
+            ("waypoints", &mut s.waypoints),
+        ] {
+            if let Some(v) = obj.get(key) {
+                let a = v
+                    .as_array()
+                    .ok_or_else(|| e(format!("{key}: expected a list of [row, col]")))?;
+                *list = a
+                    .iter()
+                    .enumerate()
+                    .map(|(i, x)| pair(x, &format!("{key}[{i}]")))
+                    .collect::<Result<_, _>>()?;
+            }
         }
         if let Some(list) = obj.get("hand_demos") {
             let a = list

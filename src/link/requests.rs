@@ -127,6 +127,17 @@ fn transfer_keys(table: &Table, s: &State) -> Vec<(&'static str, Value)> {
     }
 }
 
+/// `withWaypoints`: the waypoint expert's cells into the request's `demos`, where it
+/// has one (none where demonstrations are given); without waypoints, nothing.
+fn with_waypoints(s: &State, mut req: Value) -> Value {
+    if !s.waypoints.is_empty() {
+        if let Some(d) = req.get_mut("demos").and_then(Value::as_object_mut) {
+            d.insert("waypoints".into(), json!(s.waypoints));
+        }
+    }
+    req
+}
+
 fn text<'a>(table: &Table, s: &'a State, name: &str) -> &'a str {
     match s.param(table, name) {
         Some(Val::Text(t)) => t,
@@ -185,7 +196,7 @@ pub fn requests(table: &Table, s: &State) -> Result<Requests> {
         requests: vec![],
         skipped: vec![],
     };
-    let demos = build(table, "demos", s, world(), &[], &all)?;
+    let demos = with_waypoints(s, build(table, "demos", s, world(), &[], &all)?);
     let mut plan = Map::new();
     for k in ["map", "dynamics"] {
         if let Some(v) = demos.get(k) {
@@ -221,7 +232,7 @@ pub fn requests(table: &Table, s: &State) -> Result<Requests> {
     if let Some(g) = given {
         extra.push(("demonstrations", Value::Array(g)));
     }
-    let learn = build(table, "learn-options", s, extra, drop, &all)?;
+    let learn = with_waypoints(s, build(table, "learn-options", s, extra, drop, &all)?);
     out.requests.push(("learn-options".into(), learn.clone()));
 
     // requestSets: the ticked sets that can run.
@@ -297,7 +308,7 @@ pub fn requests(table: &Table, s: &State) -> Result<Requests> {
         let mut extra = world();
         extra.push(("sets", Value::Array(sets)));
         extra.extend(transfer_keys(table, s));
-        let mut req = build(table, "experiment-slice", s, extra, drop, &all)?;
+        let mut req = with_waypoints(s, build(table, "experiment-slice", s, extra, drop, &all)?);
         // Live on: its runs are the experiment's (the page's live curves).
         if let (Some(Val::Bool(true)), Some(Val::Num(n))) =
             (s.param(table, "live"), s.param(table, "live_runs"))
@@ -418,6 +429,7 @@ pub fn state_from_request(table: &Table, request: &Value) -> Result<State> {
         subgoals,
         hand_demos: vec![],
         test_goals: vec![],
+        waypoints: vec![],
         params: table.defaults(),
     };
     let mut used: Vec<String> = [
@@ -509,6 +521,15 @@ pub fn state_from_request(table: &Table, request: &Value) -> Result<State> {
         }
         used.push(key.to_string());
     }
+    // The waypoint expert's cells (the inverse of `with_waypoints`).
+    if let Some(v) = at(request, "demos.waypoints").filter(|v| !v.is_null()) {
+        s.waypoints = serde_json::from_value(v.clone()).map_err(|_| {
+            bad(format!(
+                "demos.waypoints: {v} is not a list of cells [row, col]"
+            ))
+        })?;
+        used.push("demos.waypoints".into());
+    }
     let mut all = Vec::new();
     leaves(obj, "", &mut all);
     for leaf in all {
@@ -522,4 +543,60 @@ pub fn state_from_request(table: &Table, request: &Value) -> Result<State> {
         }
     }
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{decode, encode, Table};
+    use super::*;
+
+    /// Four rooms (tests/data's map, the page's default world), destination (1, 1).
+    const G: &str = "g=13.13.ASgMAQwEDAEMBB4EDAEMBAwBDAcACgwEDAcACgwBDAQMAQwEHgQMAQwo&d=1.1";
+
+    #[test]
+    fn waypoints_ride_in_the_link_in_their_order() {
+        let table = Table::core().unwrap();
+        let s = decode(&table, &format!("v1&{G}&wp=10.6_6.2"))
+            .unwrap()
+            .unwrap();
+        assert_eq!(s.waypoints, vec![[10, 6], [6, 2]]);
+        assert!(encode(&table, &s).unwrap().ends_with("&wp=10.6_6.2"));
+        let old = decode(&table, &format!("v1&{G}")).unwrap().unwrap();
+        assert!(old.waypoints.is_empty());
+        assert!(!encode(&table, &old).unwrap().contains("wp="));
+        let refused = |wp: &str| decode(&table, &format!("v1&{G}&wp={wp}")).unwrap_err().0;
+        assert_eq!(refused("0.0"), "waypoint (0,0) is on a wall");
+        assert_eq!(refused("3.3_3.3"), "waypoint (3,3) is listed twice");
+        assert_eq!(
+            refused(&vec!["1.1"; 17].join("_")),
+            "the link has 17 waypoints; the limit is 16"
+        );
+    }
+
+    #[test]
+    fn waypoints_go_into_every_request_that_generates_demonstrations() {
+        let table = Table::core().unwrap();
+        let s = decode(&table, &format!("v1&{G}&wp=10.6_6.2&ts=A,L"))
+            .unwrap()
+            .unwrap();
+        let r = requests(&table, &s).unwrap();
+        let wp = json!([[10, 6], [6, 2]]);
+        for stage in ["demos", "learn-options", "experiment"] {
+            assert_eq!(r.get(stage).unwrap()["demos"]["waypoints"], wp, "{stage}");
+        }
+        assert!(r.get("plan").unwrap().get("demos").is_none());
+        // Hand-drawn demonstrations given: learn-options generates none, so no waypoints.
+        let hand = decode(&table, &format!("v1&{G}&wp=10.6&hd=9.2.4.Wg&du=hand"))
+            .unwrap()
+            .unwrap();
+        let r = requests(&table, &hand).unwrap();
+        assert!(r.get("learn-options").unwrap().get("demos").is_none());
+        assert_eq!(
+            r.get("demos").unwrap()["demos"]["waypoints"],
+            json!([[10, 6]])
+        );
+        // And back: a request's waypoints are the state's.
+        let back = state_from_request(&table, r.get("demos").unwrap()).unwrap();
+        assert_eq!(back.waypoints, vec![[10, 6]]);
+    }
 }

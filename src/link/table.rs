@@ -233,7 +233,7 @@ static DECLS: &[Decl] = &[
 ];
 
 /// Field names the codec uses for the world; no parameter may take them.
-pub const WORLD_FIELDS: [&str; 5] = ["g", "d", "h", "hd", "tg"];
+pub const WORLD_FIELDS: [&str; 6] = ["g", "d", "h", "hd", "tg", "wp"];
 
 /// The page's own option sets (`SHOWN_SETS`): L and A∪L fixed to the subgoals the
 /// options card shows; name and whether the primitives come too.
@@ -281,6 +281,8 @@ pub struct Limits {
     pub max_subgoals: usize,
     /// Test goals a link may pick (the core's `MAX_TEST_GOALS`).
     pub max_test_goals: usize,
+    /// Waypoints a link may give the expert (the core's `demos.waypoints` limit).
+    pub max_waypoints: usize,
     pub max_hand_demos: usize,
     pub max_hand_steps: usize,
     pub max_seed: f64,
@@ -600,6 +602,7 @@ impl Table {
                 max_fragment: 32768,
                 max_subgoals: 256,
                 max_test_goals: 64,
+                max_waypoints: crate::demos::MAX_WAYPOINTS,
                 max_hand_demos: 32,
                 max_hand_steps: 4096,
                 max_seed: MAX_SEED,
@@ -675,7 +678,7 @@ impl Table {
         let l = &self.limits;
         serde_json::json!({
             "params": params,
-            "limits": {"maxFragment": l.max_fragment, "maxSubgoals": l.max_subgoals, "maxTestGoals": l.max_test_goals,
+            "limits": {"maxFragment": l.max_fragment, "maxSubgoals": l.max_subgoals, "maxTestGoals": l.max_test_goals, "maxWaypoints": l.max_waypoints,
                 "maxHandDemos": l.max_hand_demos, "maxHandSteps": l.max_hand_steps,
                 "maxSeed": l.max_seed as u64, "minSide": l.min_side, "maxSide": l.max_side},
             "moves": self.moves,

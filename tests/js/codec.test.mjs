@@ -271,3 +271,24 @@ test('the picked test goals (tg) and the protocol survive a link; a link without
   rejects(`#v1&${g}&d=1.1&tg=3.3_3.3`, /^test goal \(3,3\) is listed twice$/);
   rejects(`#v1&${g}&d=1.1&tg=${Array(65).fill('1.1').join('_')}`, /^the link has 65 test goals; the limit is 64$/);
 });
+
+test('the waypoints (wp) survive a link in their order; a link without them opens with none', () => {
+  const s = { ...fourRooms(), waypoints: [[10, 6], [6, 2], [3, 6]] };
+  const text = encodeState(s);
+  assert.match(text, /&wp=10\.6_6\.2_3\.6(&|$)/);
+  const back = decodeState(text);
+  assertSameState(s, back);
+  assert.deepEqual(back.waypoints, [[10, 6], [6, 2], [3, 6]]);
+  assert.deepEqual(decodeState(encodeState(fourRooms())).waypoints, []);
+  assert.doesNotMatch(encodeState(fourRooms()), /wp=/);
+  const g = text.split('&').find((x) => x.startsWith('g='));
+  // The core's limit (its demos.waypoints list), not a number of the page's own.
+  assert.equal(LIMITS.maxWaypoints, 16);
+  rejects(`#v1&${g}&d=1.1&wp=0.0`, /^waypoint \(0,0\) is on a wall$/);
+  rejects(`#v1&${g}&d=1.1&wp=13.2`, /^waypoint \(13,2\) is outside the 13×13 grid$/);
+  rejects(`#v1&${g}&d=1.1&wp=3.3_3.3`, /^waypoint \(3,3\) is listed twice$/);
+  rejects(`#v1&${g}&d=1.1&wp=${Array(17).fill('1.1').join('_')}`, /^the link has 17 waypoints; the limit is 16$/);
+  rejects(`#v1&${g}&d=1.1&wp=3`, /^waypoint: "3" should be row\.col$/);
+  // The destination is the core's to refuse (its message names demos.waypoints[i]).
+  assert.deepEqual(decodeState(`#v1&${g}&d=1.1&wp=1.1`).waypoints, [[1, 1]]);
+});

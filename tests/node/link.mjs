@@ -75,9 +75,10 @@ function state() {
     if (actions.length) handDemos.push({ start, actions });
   }
   const testGoals = [...new Set(Array.from({ length: pick([0, 0, 0, 1, 2, 8]) }, () => pick(open)))].map(rc);
+  const waypoints = [...new Set(Array.from({ length: pick([0, 0, 0, 1, 2, 16]) }, () => pick(open)))].map(rc);
   const params = table.defaults();
   for (const p of table.params) if (rand() < 0.3) params[p.name] = value(p);
-  return { width, height, cells, destination, subgoals, handDemos, testGoals, params };
+  return { width, height, cells, destination, subgoals, handDemos, testGoals, waypoints, params };
 }
 
 // The links the page wrote before (tests/js/codec.test.mjs, WRITTEN).
@@ -95,7 +96,10 @@ const g = /g=[^&]*/.exec(G)[0];
 const bad = [
   // Test goals (tg): on a wall, outside, twice, too many, malformed; a protocol or draw not allowed.
   `#v1&${g}&d=1.1&tg=0.0`, `#v1&${g}&d=1.1&tg=13.2`, `#v1&${g}&d=1.1&tg=3.3_3.3`, `#v1&${g}&d=1.1&tg=${Array(65).fill('1.1').join('_')}`,
-  `#v1&${g}&d=1.1&tg=3`, `#v1&${g}&d=1.1&tg=3.3_`, `#v1&${g}&d=1.1&pt=room`, `#v1&${g}&d=1.1&gk=65`, `#v1&${g}&d=1.1&il=1`, `#v1&${g}&d=1.1&se=-1`,
+  `#v1&${g}&d=1.1&tg=3`, `#v1&${g}&d=1.1&tg=3.3_`,
+  // Waypoints (wp): on a wall, outside, twice, too many, malformed, empty.
+  `#v1&${g}&d=1.1&wp=0.0`, `#v1&${g}&d=1.1&wp=13.2`, `#v1&${g}&d=1.1&wp=3.3_3.3`, `#v1&${g}&d=1.1&wp=${Array(17).fill('1.1').join('_')}`,
+  `#v1&${g}&d=1.1&wp=3`, `#v1&${g}&d=1.1&wp=3.3_`, `#v1&${g}&d=1.1&wp=`, `#v1&${g}&d=1.1&wp=3.3&wp=4.4`, `#v1&${g}&d=1.1&pt=room`, `#v1&${g}&d=1.1&gk=65`, `#v1&${g}&d=1.1&il=1`, `#v1&${g}&d=1.1&se=-1`,
   '#v2&' + written[0].slice(3), '#hello', '#v1&g=13.13.AB*C&d=1.1', '#v1&g=13.13.ABCDE&d=1.1', '#v1&g=10000.10000.AA&d=1.1',
   '#v1&g=1.5.AA&d=0.0', '#v1&g=13.13.AAAA&d=1.1', '#v1&d=1.1', `#v1&${g}`, `#v1&${g}&d=0.0`, `#v1&${g}&d=20.1`,
   `#v1&${g}&d=1.1&h=3.6_3.6`, `#v1&${g}&d=1.1&h=0.0`, `#v1&${g}&d=1.1&p=NaN`, `#v1&${g}&d=1.1&p=Infinity`, `#v1&${g}&d=1.1&p=1.5`,
@@ -143,6 +147,13 @@ const needs = [
   `v1&${G}&tg=3.9_10.10&ts=A,A+L&tr=6&te=60&pt=switch&se=30`,
   `v1&${G}&pt=switch&gf=drawn&se=0`,
   `v1&${G}&tg=3.9&se=30&gk=2`,
+  // The waypoint expert (issue 33): its cells in the demos, learn-options and experiment
+  // requests; with hand-drawn demonstrations and both; on the destination (the core
+  // refuses it, the link carries it); with a shown set.
+  `v1&${G}&wp=10.6_6.2`,
+  `v1&${G}&wp=10.6_6.2&hd=9.2.4.Wg&du=both&ts=A,L shown,A+L shown`,
+  `v1&${G}&wp=7.9&du=hand&hd=9.2.4.Wg`,
+  `v1&${G}&wp=1.1_3.6&tg=3.9&pt=held-out`,
 ];
 for (const f of [...written, ...needs, ...bad]) add(f);
 for (let i = 0; i < 400; i++) {
@@ -180,7 +191,7 @@ function jsResult(f) {
     return {
       state: {
         width: s.width, height: s.height, cells: [...s.cells], map: asciiRows(s), destination: s.destination, subgoals: s.subgoals,
-        hand_demos: s.handDemos.map((d) => ({ start: d.start, actions: d.actions })), test_goals: s.testGoals, params: s.params,
+        hand_demos: s.handDemos.map((d) => ({ start: d.start, actions: d.actions })), test_goals: s.testGoals, waypoints: s.waypoints, params: s.params,
       },
       link: encodeState(table, s),
     };
@@ -260,7 +271,7 @@ const tryRun = (stage, req) => { try { return run(stage, req); } catch { return 
 const paperSets = run('paper-setups', { scale: 'quick' }).setups[0].request.sets;
 const opened = corpus.map((f, i) => [f, i]).filter(([, i]) => expected[i].state && !/[\n\r]/.test(corpus[i]));
 let compared = 0;
-const kinds = { shown: 0, both: 0, paper: 0, skipped: 0 };
+const kinds = { shown: 0, both: 0, paper: 0, skipped: 0, waypoints: 0 };
 for (const [f, i] of opened.filter(([, i], k) => i < written.length + needs.length || k % Math.ceil(opened.length / 40) === 0)) {
   const s = decodeState(table, f);
   const doc = JSON.parse(execFileSync(bin, ['link', 'decode', f.startsWith('#') ? f : `#${f}`], { maxBuffer: 1 << 30 }).toString());
@@ -285,6 +296,7 @@ for (const [f, i] of opened.filter(([, i], k) => i < written.length + needs.leng
     kinds.both += s.params.demo_use === 'both' && s.handDemos.length > 0;
     kinds.paper += !!doc.requests.paper;
     kinds.skipped += !!doc.skipped.experiment;
+    kinds.waypoints += !!doc.requests.demos.demos?.waypoints && !!doc.requests['learn-options'].demos?.waypoints === !doc.requests['learn-options'].demonstrations;
   } catch (e) {
     fail(`requests, link ${i} ${JSON.stringify(f.slice(0, 80))}: ${e.message.slice(0, 800)}`);
   }
@@ -294,5 +306,5 @@ if (failures) {
   console.error(`${failures} disagreements`);
   process.exit(1);
 }
-console.log(`link codec: ${corpus.length} links (${refused} refused, ${corpus.length - refused} opened) decode the same in www/codec.js, wasm and natively (${lineable.length} links); the tables agree on ${table.params.length} parameters; ${compared} links stand for the page's requests (${kinds.shown} with shown sets, ${kinds.both} learning from both kinds of demonstrations, ${kinds.paper} with a paper change, ${kinds.skipped} whose sets cannot run)`);
-if (!kinds.shown || !kinds.both || !kinds.paper || !kinds.skipped) throw new Error('the requests were not compared on every kind of link');
+console.log(`link codec: ${corpus.length} links (${refused} refused, ${corpus.length - refused} opened) decode the same in www/codec.js, wasm and natively (${lineable.length} links); the tables agree on ${table.params.length} parameters; ${compared} links stand for the page's requests (${kinds.shown} with shown sets, ${kinds.both} learning from both kinds of demonstrations, ${kinds.paper} with a paper change, ${kinds.skipped} whose sets cannot run, ${kinds.waypoints} with waypoints)`);
+if (!kinds.shown || !kinds.both || !kinds.paper || !kinds.skipped || !kinds.waypoints) throw new Error('the requests were not compared on every kind of link');
