@@ -26,3 +26,5 @@ export function heatRgb(t, out = [0, 0, 0]) {
 export const TEST_COLOUR = '#0f766e';
 /** The ring of where C's options start (the comparison card's covering options). */
 export const ORIGIN_COLOUR = '#f79009';
+/** The waypoint expert's cells on the grid (numbered W1, W2, … in order). */
+export const WAYPOINT_COLOUR = '#be185d';

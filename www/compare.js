@@ -54,9 +54,11 @@ export function variantText(variant) {
  * primitives alone, from any result), then each method that ran, in the order of
  * `methods` (the page table's comparison rows, [{id, label}]).
  * Each row: {id, label, variant (variantText), options, withA, alone, cover,
- * unreachable, error}.
+ * unreachable, error, planted}. `planted`: on the waypoint expert's demonstrations, the
+ * method's match to the planted structure (its result's `planted`, or `own[id]` for a
+ * row measured elsewhere: L's from learn-options).
  */
-export function metricRows(results, methods) {
+export function metricRows(results, methods, own = {}) {
   const rows = [];
   const any = methods.map((m) => results[m.id]).find((r) => r?.quality);
   if (any) {
@@ -71,7 +73,7 @@ export function metricRows(results, methods) {
     rows.push({
       id: m.id, label: m.label, variant: variantText(r.variant), options: r.options.length,
       withA: q.with_primitives.decisions, alone: q.alone.decisions, cover: q.with_primitives.cover_time,
-      unreachable: q.alone.unreachable_pairs,
+      unreachable: q.alone.unreachable_pairs, planted: r.planted ?? own[m.id] ?? null,
     });
   }
   return rows;
@@ -132,7 +134,7 @@ const CARD_HINT = `
 const CARD_HTML = `
       <div class="table-scroll"><table class="summary compare" id="compare-table">
         <caption class="muted">Expected decisions between two cells, mean over all pairs (≈ estimated from simulated walks, + a lower bound, * some pairs never reached and left out); the bar beside each mean is on a log scale</caption>
-        <thead><tr><th scope="col" title="Draw this method's options on the grid">Grid</th><th scope="col" title="Train A with these options (A∪…) when you press Train A∪ the ticked">Train</th><th scope="col">Set</th><th scope="col" title="Options besides the four primitive moves">Opts</th><th scope="col" title="Expected decisions between two cells with the primitive moves (the set A∪…)">With A</th><th scope="col" title="Expected decisions between two cells with the options alone">Alone</th><th scope="col" title="Cover time: decisions until every cell has been entered, with the primitive moves">Cover</th></tr></thead>
+        <thead><tr><th scope="col" title="Draw this method's options on the grid">Grid</th><th scope="col" title="Train A with these options (A∪…) when you press Train A∪ the ticked">Train</th><th scope="col">Set</th><th scope="col" title="Options besides the four primitive moves">Opts</th><th scope="col" title="Expected decisions between two cells with the primitive moves (the set A∪…)">With A</th><th scope="col" title="Expected decisions between two cells with the options alone">Alone</th><th scope="col" title="Cover time: decisions until every cell has been entered, with the primitive moves">Cover</th><th scope="col" class="planted" title="Waypoint demonstrations: F1 of the method's segment boundaries against the expert's switches at its waypoints (precision, recall in the tooltip)">F1</th><th scope="col" class="planted" title="Waypoint demonstrations: the waypoints recovered, those with a subgoal of the method near them">Rec.</th></tr></thead>
         <tbody id="compare-body"></tbody>
       </table></div>
       <div class="row">
@@ -148,7 +150,8 @@ const CARD_HTML = `
  * Mounts the card. `deps`: {$, esc, store, state, table (the page's), requests, runner() → a
  * LatestRunner of its own, ready() → whether the core (with `discover`) is loaded,
  * optionsSettled() → whether the options card has its result for the world on screen,
- * shown() → its subgoals ([row, col]) or null, generated() → the demonstrations it
+ * shown() → its subgoals ([row, col]) or null, lPlanted() → its L against the planted
+ * structure (learn-options' `planted`) or null, generated() → the demonstrations it
  * learned from, draw, viewChanged() (the method shown changed: save and redraw),
  * trainSets(sets)}. Returns {tick, overlay}: `tick` (called on every redraw) starts a run
  * when the card is open and its results are not those of the world on screen; `overlay`
@@ -208,7 +211,17 @@ export function mountCompare(deps) {
     rendered = inputs;
     const res = cur ?? old;
     const view = state.params.method_view;
-    const rows = res ? metricRows(res.results, table.rows) : [];
+    const rows = res ? metricRows(res.results, table.rows, { L: deps.lPlanted?.() }) : [];
+    // The planted structure's columns, when some method was measured against it.
+    const planted = rows.some((r) => r.planted);
+    const plantedCells = (r) => {
+      if (!planted) return '';
+      const p = r.planted;
+      if (!p) return '<td></td><td></td>';
+      const b = p.boundaries;
+      return `<td title="${esc(`precision ${b.precision.toFixed(2)}, recall ${b.recall.toFixed(2)}: ${b.matched} of ${b.found} boundaries found match one of the ${b.planted} switches within ${p.boundary_tolerance} steps${r.id === 'L' ? ' (from the options card)' : ''}`)}">${b.f1.toFixed(2)}</td>`
+        + `<td title="${esc(`waypoints with a subgoal within ${p.recovery_radius} moves`)}">${p.recovered} / ${p.planted}</td>`;
+    };
     const maxOf = (key) => Math.max(0, ...rows.map((r) => (Number.isFinite(r[key]?.value) ? r[key].value : 0)));
     const maxWith = maxOf('withA');
     const maxCover = maxOf('cover');
@@ -217,13 +230,14 @@ export function mountCompare(deps) {
     const html = rows.map((r) => {
       const radio = r.id === 'A' ? '' : `<input type="radio" name="method-view" value="${r.id}" aria-label="Show ${r.id} on the grid"${view === r.id ? ' checked' : ''}${r.error || !cur ? ' disabled' : ''}>`;
       const tick = `<input type="checkbox" name="method-train" value="${r.id}" aria-label="Train ${r.id === 'A' ? 'A' : `A∪${r.id}`}"${untick.has(r.id) ? '' : ' checked'}${r.error ? ' disabled' : ''}>`;
-      if (r.error) return `<tr><td>${radio}</td><td>${tick}</td><th scope="row" title="${esc(r.label)}">${esc(r.id.replace(/\+/g, '∪'))}</th><td colspan="4" class="why small">${esc(r.error)}</td></tr>`;
+      if (r.error) return `<tr><td>${radio}</td><td>${tick}</td><th scope="row" title="${esc(r.label)}">${esc(r.id.replace(/\+/g, '∪'))}</th><td colspan="${planted ? 6 : 4}" class="why small">${esc(r.error)}</td></tr>`;
       const alone = r.alone ? `${fmtEstimate(r.alone)}${r.unreachable ? '*' : ''}` : '';
       return `<tr><td>${radio}</td><td>${tick}</td><th scope="row" title="${esc(r.label + (r.variant ? `; variant: ${r.variant}` : ''))}">${r.id}</th><td>${r.options}</td>`
         + `<td title="${esc(estimateText(r.withA, 'decisions'))}">${fmtEstimate(r.withA)} ${logBar(r.withA, maxWith)}</td>`
         + `<td title="${esc(estimateText(r.alone, 'decisions') + (r.unreachable ? `; ${r.unreachable} ordered pairs can never be reached without the primitives and are left out` : ''))}">${alone}</td>`
-        + `<td title="${esc(estimateText(r.cover, 'cover time'))}">${fmtEstimate(r.cover)} ${logBar(r.cover, maxCover)}</td></tr>`;
-    }).join('') + (rows.length ? `<tr><td><input type="radio" name="method-view" value="none" aria-label="Show no method on the grid"${view === 'none' ? ' checked' : ''}></td><td></td><th scope="row" class="muted">none</th><td colspan="4" class="muted small">nothing drawn</td></tr>` : '');
+        + `<td title="${esc(estimateText(r.cover, 'cover time'))}">${fmtEstimate(r.cover)} ${logBar(r.cover, maxCover)}</td>${plantedCells(r)}</tr>`;
+    }).join('') + (rows.length ? `<tr><td><input type="radio" name="method-view" value="none" aria-label="Show no method on the grid"${view === 'none' ? ' checked' : ''}></td><td></td><th scope="row" class="muted">none</th><td colspan="${planted ? 6 : 4}" class="muted small">nothing drawn</td></tr>` : '');
+    $('compare-table').classList.toggle('with-planted', planted);
     $('compare-train').disabled = !cur || !rows.some((r) => !r.error && !untick.has(r.id));
     $('compare-status').textContent = status;
     $('compare-table').classList.toggle('stale', !cur && !!old);

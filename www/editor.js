@@ -1,5 +1,5 @@
 // The grid editor: the tools (walls, ponds, the destination, H, a hand-drawn
-// demonstration, erase) by pointer, pen, touch or keyboard, a stroke at a time, with undo
+// demonstration, the test goals, the waypoints, erase) by pointer, pen, touch or keyboard, a stroke at a time, with undo
 // and redo of whole strokes; and what the pointer is over (the hovered cell, the keyboard
 // cursor, the option whose subgoal is hovered).
 import { $ } from './dom.js';
@@ -7,7 +7,7 @@ import { demoCells } from './codec.js';
 import { sameCell } from './view.js';
 
 const CODES = { free: 0, wall: 1, pond: 2, erase: 0 };
-const KEYS = { f: 'free', w: 'wall', p: 'pond', g: 'dest', h: 'subgoal', t: 'test', d: 'demo', e: 'erase' };
+const KEYS = { f: 'free', w: 'wall', p: 'pond', g: 'dest', h: 'subgoal', t: 'test', v: 'waypoint', d: 'demo', e: 'erase' };
 
 /** The cells of a straight stroke from a to b: Bresenham, 4-connected (a diagonal step is two moves). */
 export function lineCells(a, b) {
@@ -45,7 +45,7 @@ export function createEditor(app) {
   const snapshot = () => { const { params, ...world } = state; return structuredClone({ ...world, preset: params.preset }); };
   const sameSnap = (a, b) => a.width === b.width && a.height === b.height && a.destination.join() === b.destination.join()
     && a.cells.every((x, i) => x === b.cells[i]) && JSON.stringify(a.subgoals) === JSON.stringify(b.subgoals) && JSON.stringify(a.handDemos) === JSON.stringify(b.handDemos)
-    && JSON.stringify(a.testGoals) === JSON.stringify(b.testGoals);
+    && JSON.stringify(a.testGoals) === JSON.stringify(b.testGoals) && JSON.stringify(a.waypoints) === JSON.stringify(b.waypoints);
   function restore(snap) {
     const { preset, ...world } = structuredClone(snap);
     Object.assign(state, world);
@@ -76,12 +76,14 @@ export function createEditor(app) {
         changed = true;
       }
       if (code === 1 || t === 'erase') {
-        const before = state.subgoals.length + state.handDemos.length + state.testGoals.length;
+        const count = () => state.subgoals.length + state.handDemos.length + state.testGoals.length + state.waypoints.length;
+        const before = count();
         state.subgoals = state.subgoals.filter(([a, b]) => a !== r || b !== c);
         state.handDemos = state.handDemos.filter((d) => !demoCells(table, d).some(([a, b]) => a === r && b === c));
-        // A wall over a test goal takes it away (a test goal is an open cell).
+        // A wall over a test goal or a waypoint takes it away (each is an open cell).
         state.testGoals = state.testGoals.filter(([a, b]) => a !== r || b !== c);
-        changed ||= before !== state.subgoals.length + state.handDemos.length + state.testGoals.length;
+        state.waypoints = state.waypoints.filter(([a, b]) => a !== r || b !== c);
+        changed ||= before !== count();
       }
     } else if (t === 'dest') {
       if (isWall([r, c])) { if (first) say('The destination cannot be on a wall.'); return false; }
@@ -89,12 +91,23 @@ export function createEditor(app) {
         core.setDestination(r, c);
         state.cells[i] = core.gridState().cells[i]; // the core's rule: a pond under it becomes free
         state.destination = [r, c];
+        // A demonstration ends at the destination: a waypoint there goes.
+        state.waypoints = state.waypoints.filter(([a, b]) => a !== r || b !== c);
         changed = true;
       }
     } else if (t === 'subgoal' && first) {
       if (isWall([r, c])) { say('A subgoal must be on a free or pond cell.'); return false; }
       const k = state.subgoals.findIndex(([a, b]) => a === r && b === c);
       if (k >= 0) state.subgoals.splice(k, 1); else if (state.subgoals.length < table.limits.maxSubgoals) state.subgoals.push([r, c]);
+      changed = true;
+    } else if (t === 'waypoint' && first) {
+      // The waypoint expert's cells, in the order clicked: a click on one takes it away.
+      if (isWall([r, c])) { say('A waypoint must be on a free or pond cell.'); return false; }
+      if (isDest([r, c])) { say('A waypoint comes before the destination, where a demonstration ends: pick another cell.'); return false; }
+      const k = state.waypoints.findIndex(([a, b]) => a === r && b === c);
+      if (k >= 0) state.waypoints.splice(k, 1);
+      else if (state.waypoints.length < table.limits.maxWaypoints) state.waypoints.push([r, c]);
+      else { say(`At most ${table.limits.maxWaypoints} waypoints.`); return false; }
       changed = true;
     } else if (t === 'test' && first) {
       // The transfer protocols' goals: several for held-out, one for the switch (a
@@ -134,8 +147,9 @@ export function createEditor(app) {
     stroke.last = cell;
     if (changed) {
       stroke.changed = true;
-      // A test goal is the protocol's, not the world's: the preset and the plan stay.
-      if (stroke.tool !== 'test') {
+      // A test goal is the protocol's and a waypoint the expert's, not the world's: the
+      // preset and the plan stay.
+      if (stroke.tool !== 'test' && stroke.tool !== 'waypoint') {
         state.params.preset = 'custom';
         app.agent.stop();
         app.plan.replan();

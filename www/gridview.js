@@ -7,7 +7,7 @@
 import { WALL, POND, LOST_RGB, heatRgb } from './colours.js';
 import {
   unreachableLayer, pondLayer, gridLineLayer, greedyLayer, terminationLayer, arrowLayer, demoLayer, draftLayer,
-  candidateLayer, handLayer, testGoalLayer, methodSubgoalLayer, destinationLayer, chosenLayer, lRunsLayer, agentLayer, cursorLayer,
+  candidateLayer, handLayer, testGoalLayer, waypointLayer, methodSubgoalLayer, destinationLayer, chosenLayer, lRunsLayer, agentLayer, cursorLayer,
 } from './gridlayers.js';
 
 const hexRgb = (h) => [1, 3, 5].map((k) => parseInt(h.slice(k, k + 2), 16));
@@ -147,7 +147,7 @@ export function gridPainter() {
   }
 
   const layers = [unreachableLayer, pondLayer, gridLineLayer, greedyLayer, methodLayer, terminationLayer, arrowLayer,
-    demoLayer, draftLayer, candidateLayer, handLayer, testGoalLayer, methodSubgoalLayer, destinationLayer, chosenLayer, lRunsLayer,
+    demoLayer, draftLayer, candidateLayer, handLayer, testGoalLayer, methodSubgoalLayer, destinationLayer, chosenLayer, waypointLayer, lRunsLayer,
     agentLayer, cursorLayer];
 
   /**

@@ -107,9 +107,10 @@ async function boot() {
       return compareRunner;
     },
     ready: () => app.ready,
-    blocked: () => app.controls.blocking(['methods']),
+    blocked: () => app.controls.blocking(['methods']) || app.pipeline.waypointsWhy(),
     optionsSettled: () => store.status('options') === 'current',
     shown: () => app.view.shown(),
+    lPlanted: () => store.current('options')?.planted ?? null,
     generated: () => store.current('demos')?.demonstrations ?? [],
     draw: () => app.view.draw(),
     viewChanged: () => { app.link.edited(); app.view.draw(); },

@@ -89,6 +89,15 @@ export function makeRequests(table) {
   const build = (stage, state, o) => buildRequest(table, stage, state, o);
   const world = (s) => ({ map: asciiRows(s), subgoals: s.subgoals.map(([r, c]) => [r, c]) });
   /**
+   * The waypoint expert's cells (the Waypoint tool's, in order) into a request's `demos`,
+   * where it has one (none where demonstrations are given, or not read): without
+   * waypoints the request is the plain expert's, as before.
+   */
+  const withWaypoints = (s, req) => {
+    if (s.waypoints?.length && req.demos) req.demos.waypoints = s.waypoints.map(([r, c]) => [r, c]);
+    return req;
+  };
+  /**
    * The transfer protocol's goals as request keys: held-out's `test_goals` (the picked
    * cells, or k drawn with the seed), the switch's `switch_goal` (the first picked cell,
    * or one drawn); none under same-task or while none is picked.
@@ -188,23 +197,23 @@ export function makeRequests(table) {
     runnableSets: (s, shownCount) => { const why = setReasons(s, shownCount); return s.params.sets.filter((x) => !(x in why)); },
     /** What the plan reads: the map and the dynamics. */
     plan(s) { const { map, dynamics } = build('demos', s, { extra: world(s) }); return { map, dynamics }; },
-    demos: (s) => build('demos', s, { extra: world(s) }),
+    demos: (s) => withWaypoints(s, build('demos', s, { extra: world(s) })),
     /** learn-options: from generated demonstrations, hand-drawn ones, or both. */
     options(s, generated) {
       const d = demoKeys(s, generated);
-      return build('learn-options', s, { extra: { ...world(s), ...d }, drop: d.demonstrations ? ['demos'] : [] });
+      return withWaypoints(s, build('learn-options', s, { extra: { ...world(s), ...d }, drop: d.demonstrations ? ['demos'] : [] }));
     },
     /** The Train card's experiment; `shown`: the subgoals the options card shows ([row, col]), for the shown sets. */
     experiment(s, shown, opts) {
       const sets = requestSets(s, s.params.sets, shown, opts);
-      const req = build('experiment-slice', s, { extra: { ...world(s), sets, ...transferKeys(s) }, drop: methodKeys(sets) });
+      const req = withWaypoints(s, build('experiment-slice', s, { extra: { ...world(s), sets, ...transferKeys(s) }, drop: methodKeys(sets) }));
       // Live on: its runs are the experiment's (the page's live curves, docs/page.md).
       if (s.params.live) req.repetitions = s.params.live_runs;
       return req;
     },
     train(s, set, shown, opts) {
       const one = requestSets(s, [set], shown, opts)[0];
-      return build('train', s, { extra: { ...world(s), set: one }, drop: methodKeys([one]) });
+      return withWaypoints(s, build('train', s, { extra: { ...world(s), set: one }, drop: methodKeys([one]) }));
     },
     needsMore,
     /**
@@ -221,7 +230,7 @@ export function makeRequests(table) {
         const own = row.id === 'H' ? (s.subgoals.length ? world(s).subgoals : null) : row.id === 'L' ? (shown?.length ? shown.map(([r, c]) => [r, c]) : null) : undefined;
         if (own === null) continue;
         const extra = { ...world(s), method: row.method, quality: true, ...(own ? { subgoals: own } : {}), ...(row.demonstrations ? d : {}) };
-        out.push([row.id, build('discover', s, { extra, drop: row.demonstrations && !d.demonstrations ? [] : ['demos'] })]);
+        out.push([row.id, withWaypoints(s, build('discover', s, { extra, drop: row.demonstrations && !d.demonstrations ? [] : ['demos'] }))]);
       }
       return out;
     },

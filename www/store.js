@@ -90,14 +90,14 @@ export class Store {
 
   /**
    * A fingerprint of the whole state (FNV-1a over the cells' bytes, the size and
-   * destination, and the JSON of the parameters, H and hand-drawn demonstrations),
+   * destination, and the JSON of the parameters, H, hand-drawn demonstrations, test goals and waypoints),
    * cheap enough to take on every call: keys are memoised under it, so a frame that
    * asks for many keys builds each request once, and any change of the state, however
    * made, gives another fingerprint.
    */
   fingerprint() {
     const s = this.state;
-    const rest = JSON.stringify([s.width, s.height, s.destination, s.subgoals, s.handDemos, s.testGoals, s.params]);
+    const rest = JSON.stringify([s.width, s.height, s.destination, s.subgoals, s.handDemos, s.testGoals, s.waypoints, s.params]);
     return `${hex(cellsHash(s.cells))}:${s.cells.length}:${hashText(rest)}:${rest.length}`;
   }
 

@@ -83,6 +83,7 @@ export function createView(app) {
       // The picked test goals (under every protocol: the tool shows what it picked), or
       // with New goals drawn the held-out goals the current results drew (none before).
       ...testGoalMarks(),
+      waypoints: state.waypoints,
     };
     const o = store.current('options');
     const demoList = [];

@@ -10,7 +10,7 @@ import { demoCells } from './codec.js';
 /** A preset's world as page state fields, with the H subgoals it comes with. */
 export function presetState(core, name, width = 0, height = 0, seed = 0) {
   const g = core.presetGrid(name, width, height, seed);
-  return { ...g, subgoals: core.presetSubgoals(name, g.width, g.height), handDemos: [], testGoals: [] };
+  return { ...g, subgoals: core.presetSubgoals(name, g.width, g.height), handDemos: [], testGoals: [], waypoints: [] };
 }
 
 /** The page's first world: its default preset with every parameter at its default. */
@@ -45,7 +45,10 @@ export function createWorldCard(app) {
   /** The world was replaced (a preset, Resize, Undo, a link): everything follows it. */
   function replaced() {
     // Test goals stay only where the new world has an open cell (a preset brings none).
-    state.testGoals = (state.testGoals ?? []).filter(([r, c]) => r < state.height && c < state.width && state.cells[r * state.width + c] !== 1);
+    const open = ([r, c]) => r < state.height && c < state.width && state.cells[r * state.width + c] !== 1;
+    state.testGoals = (state.testGoals ?? []).filter(open);
+    // So do waypoints, off the destination (where a demonstration ends).
+    state.waypoints = (state.waypoints ?? []).filter((x) => open(x) && x.join() !== state.destination.join());
     core.setWorld(state);
     app.plan.setDynamics(); // a new World starts with the default dynamics
     app.agent.stop();
@@ -157,7 +160,7 @@ export function createWorldCard(app) {
     try {
       const g = core.parseAscii(ta.value.trim());
       state.params.preset = 'custom';
-      load({ ...g, subgoals: state.subgoals.filter(([r, c]) => r < g.height && c < g.width && g.cells[r * g.width + c] !== 1), handDemos: [], testGoals: [] });
+      load({ ...g, subgoals: state.subgoals.filter(([r, c]) => r < g.height && c < g.width && g.cells[r * g.width + c] !== 1), handDemos: [], testGoals: [], waypoints: [] });
       say(`Imported a ${g.width}×${g.height} map.`);
     } catch (e) { say(`The map could not be imported: ${e.message}`, 'error'); }
   };
@@ -171,6 +174,14 @@ export function createWorldCard(app) {
     if (!state.handDemos.length) return;
     app.editor.pushUndo(app.editor.snapshot());
     state.handDemos = [];
+    app.link.edited();
+    app.pipeline.schedule();
+    app.view.draw();
+  };
+  $('clear-waypoints').onclick = () => {
+    if (!state.waypoints.length) return;
+    app.editor.pushUndo(app.editor.snapshot());
+    state.waypoints = [];
     app.link.edited();
     app.pipeline.schedule();
     app.view.draw();

@@ -125,3 +125,17 @@ test('a row names the variant its result says it ran', () => {
   const rows = rowsOf({ C: { options: [], quality, variant: { name: 'project', solver: 'cold' } }, V: { options: [], quality } }, [{ id: 'V', label: 'V' }, { id: 'C', label: 'C' }]);
   assert.deepEqual(rows.map((r) => [r.id, r.variant]), [['A', undefined], ['V', ''], ['C', 'project (solver cold)']]);
 });
+
+test('the table: a method\'s planted measures from its result, L\'s from the options card, none without waypoints', () => {
+  const planted = (f1) => ({ waypoints: [[1, 2]], boundary_tolerance: 2, recovery_radius: 1, boundaries: { matched: 1, found: 2, planted: 1, precision: 0.5, recall: 1, f1 }, recovered: 1, planted: 1 });
+  const results = {
+    L: { options: [{}], quality: quality(12, 3, 50) },
+    V: { options: [{}], quality: quality(20, 4, 60), planted: planted(0.5) },
+    B: { options: [{}], quality: quality(30, 5, 70) },
+  };
+  const rows = rowsOf(results, table.rows, { L: planted(0.25) });
+  assert.deepEqual(rows.map((r) => [r.id, r.planted?.boundaries.f1 ?? null]), [['A', null], ['L', 0.25], ['V', 0.5], ['B', null]]);
+  // A method's own result wins over a measure from elsewhere; without either, none.
+  assert.equal(rowsOf(results, table.rows, { V: planted(0.9) }).find((r) => r.id === 'V').planted.boundaries.f1, 0.5);
+  assert.equal(metricRows(results).find((r) => r.id === 'L').planted, null);
+});

@@ -262,3 +262,35 @@ test('the transfer protocols: each sends its own keys and goals, same-task none 
   // None picked: no goals key (the core's message then says what is missing).
   assert.equal(R.experiment({ ...at('held-out'), testGoals: [] }, null).test_goals, undefined);
 });
+
+test('the waypoints: in the demos of every request that generates demonstrations, in order, and nowhere else', () => {
+  const wp = [[2, 3], [1, 0]];
+  const s = { ...world({ sets: ['A', 'L', 'V', 'A+V'] }), waypoints: wp };
+  const plain = { ...s, waypoints: [] };
+  assert.deepEqual(R.demos(s).demos.waypoints, wp);
+  assert.deepEqual(R.options(s, []).demos.waypoints, wp);
+  assert.deepEqual(R.experiment(s, null).demos.waypoints, wp);
+  assert.deepEqual(R.train(s, 'L', null).demos.waypoints, wp);
+  // The comparison: only the rows that read demonstrations generate them.
+  const rows = R.compare(s, [[1, 1]], []);
+  for (const [id, req] of rows) {
+    const row = table.rows.find((r) => r.id === id);
+    assert.deepEqual(req.demos?.waypoints, row.demonstrations ? wp : undefined, id);
+  }
+  assert.ok(rows.some(([, req]) => req.demos?.waypoints));
+  // Given demonstrations (hand-drawn): no demos, so no waypoints; the plan and the paper view never.
+  assert.equal(R.options({ ...s, params: { ...s.params, demo_use: 'hand' } }, []).demos, undefined);
+  assert.equal(R.plan(s).demos, undefined);
+  assert.equal(R.paperChange({ ...s, params: { ...s.params, paper_switches: true } }, [])?.demos?.waypoints, undefined);
+  // Without waypoints the requests are the plain expert's, key for key.
+  for (const st of ['demos', 'options', 'experiment']) {
+    const a = st === 'experiment' ? R.experiment(plain, null) : R[st](plain, []);
+    const b = st === 'experiment' ? R.experiment(s, null) : R[st](s, []);
+    delete b.demos.waypoints;
+    assert.deepEqual(a, b, st);
+  }
+  // A copy: editing the state later does not change a request already built.
+  const req = R.demos(s);
+  s.waypoints[0][0] = 0;
+  assert.deepEqual(req.demos.waypoints[0], [2, 3]);
+});
