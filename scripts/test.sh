@@ -128,7 +128,7 @@ if [ -d tests/e2e ]; then
   step "end-to-end tests in headless Chromium"
   scripts/build-wasm.sh
   # The scenarios (tests/e2e/harness.mjs lists them); each writes test-output/e2e/<name>/.
-  for scenario in first-use paper resilience big truth compare trap subpath python transfer timing; do
+  for scenario in first-use paper resilience big truth compare trap subpath python transfer waypoints timing; do
     node "tests/e2e/$scenario.mjs"
   done
 fi
