@@ -42,7 +42,7 @@ export function testApi(app) {
         default: throw new Error(`no request of ${stage}`);
       }
     },
-    /** One click of tool `t` (free, wall, pond, erase, dest, subgoal) on cell (r, c). */
+    /** One click of tool `t` (free, wall, pond, erase, dest, subgoal, test, waypoint) on cell (r, c). */
     paint: (t, r, c) => app.editor.paint(t, r, c),
     /**
      * Draws a frame now: {model: what the grid draws (gridview.js's model of the current
