@@ -134,7 +134,7 @@ const CARD_HINT = `
 const CARD_HTML = `
       <div class="table-scroll"><table class="summary compare" id="compare-table">
         <caption class="muted">Expected decisions between two cells, mean over all pairs (≈ estimated from simulated walks, + a lower bound, * some pairs never reached and left out); the bar beside each mean is on a log scale</caption>
-        <thead><tr><th scope="col" title="Draw this method's options on the grid">Grid</th><th scope="col" title="Train A with these options (A∪…) when you press Train A∪ the ticked">Train</th><th scope="col">Set</th><th scope="col" title="Options besides the four primitive moves">Opts</th><th scope="col" title="Expected decisions between two cells with the primitive moves (the set A∪…)">With A</th><th scope="col" title="Expected decisions between two cells with the options alone">Alone</th><th scope="col" title="Cover time: decisions until every cell has been entered, with the primitive moves">Cover</th><th scope="col" class="planted" title="Waypoint demonstrations: F1 of the method's segment boundaries against the expert's switches at its waypoints (precision, recall in the tooltip)">F1</th><th scope="col" class="planted" title="Waypoint demonstrations: the waypoints recovered, those with a subgoal of the method near them">Rec.</th></tr></thead>
+        <thead><tr><th scope="col" title="Draw this method's options on the grid">Grid</th><th scope="col" title="Train A with these options (A∪…) when you press Train A∪ the ticked">Train</th><th scope="col">Set</th><th scope="col" title="Options besides the four primitive moves">Opts</th><th scope="col" title="Expected decisions between two cells with the primitive moves (the set A∪…)">With A</th><th scope="col" title="Expected decisions between two cells with the options alone">Alone</th><th scope="col" title="Cover time: decisions until every cell has been entered, with the primitive moves">Cover</th><th scope="col" class="planted" hidden title="Waypoint demonstrations: F1 of the method's segment boundaries against the expert's switches at its waypoints (precision, recall in the tooltip)">F1</th><th scope="col" class="planted" hidden title="Waypoint demonstrations: the waypoints recovered, those with a subgoal of the method near them">Rec.</th></tr></thead>
         <tbody id="compare-body"></tbody>
       </table></div>
       <div class="row">
@@ -237,7 +237,7 @@ export function mountCompare(deps) {
         + `<td title="${esc(estimateText(r.alone, 'decisions') + (r.unreachable ? `; ${r.unreachable} ordered pairs can never be reached without the primitives and are left out` : ''))}">${alone}</td>`
         + `<td title="${esc(estimateText(r.cover, 'cover time'))}">${fmtEstimate(r.cover)} ${logBar(r.cover, maxCover)}</td>${plantedCells(r)}</tr>`;
     }).join('') + (rows.length ? `<tr><td><input type="radio" name="method-view" value="none" aria-label="Show no method on the grid"${view === 'none' ? ' checked' : ''}></td><td></td><th scope="row" class="muted">none</th><td colspan="${planted ? 6 : 4}" class="muted small">nothing drawn</td></tr>` : '');
-    $('compare-table').classList.toggle('with-planted', planted);
+    for (const th of $('compare-table').querySelectorAll('th.planted')) th.hidden = !planted;
     $('compare-train').disabled = !cur || !rows.some((r) => !r.error && !untick.has(r.id));
     $('compare-status').textContent = status;
     $('compare-table').classList.toggle('stale', !cur && !!old);

@@ -251,12 +251,12 @@ export function createControls(app) {
     /**
      * A check across fields says `message` (null: nothing) about field `name` (a
      * parameter's, or an element `el` with its error element `errEl`): shown beside it,
-     * blocking like the field's own message, until it says otherwise.
+     * blocking like the field's own message (what reads `group`), until it says otherwise.
      */
-    flag(name, message, el = controls.get(name)?.input, errEl = $(`param-${name}-error`)) {
+    flag(name, message, el = controls.get(name)?.input, errEl = $(`param-${name}-error`), group = 'protocol') {
       if ((flags.get(name) ?? null) === (message ?? null)) return;
       if (message) flags.set(name, message); else flags.delete(name);
-      mark(`flag:${name}`, 'protocol', el, errEl, message);
+      mark(`flag:${name}`, group, el, errEl, message);
       const own = invalid.get(name); // the field's own message stays while it holds
       if (!message && own) { errEl.textContent = own.message; errEl.hidden = false; el.classList.add('invalid'); }
     },

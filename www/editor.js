@@ -43,9 +43,9 @@ export function createEditor(app) {
 
   /** The world as Undo restores it (the preset's name with it): a copy of the state but its parameters. */
   const snapshot = () => { const { params, ...world } = state; return structuredClone({ ...world, preset: params.preset }); };
+  const placed = (s) => [s.subgoals, s.handDemos, s.testGoals, s.waypoints];
   const sameSnap = (a, b) => a.width === b.width && a.height === b.height && a.destination.join() === b.destination.join()
-    && a.cells.every((x, i) => x === b.cells[i]) && JSON.stringify(a.subgoals) === JSON.stringify(b.subgoals) && JSON.stringify(a.handDemos) === JSON.stringify(b.handDemos)
-    && JSON.stringify(a.testGoals) === JSON.stringify(b.testGoals) && JSON.stringify(a.waypoints) === JSON.stringify(b.waypoints);
+    && a.cells.every((x, i) => x === b.cells[i]) && JSON.stringify(placed(a)) === JSON.stringify(placed(b));
   function restore(snap) {
     const { preset, ...world } = structuredClone(snap);
     Object.assign(state, world);
@@ -102,12 +102,9 @@ export function createEditor(app) {
       changed = true;
     } else if (t === 'waypoint' && first) {
       // The waypoint expert's cells, in the order clicked: a click on one takes it away.
-      if (isWall([r, c])) { say('A waypoint must be on a free or pond cell.'); return false; }
-      if (isDest([r, c])) { say('A waypoint comes before the destination, where a demonstration ends: pick another cell.'); return false; }
+      if (isWall([r, c]) || isDest([r, c])) { say('A waypoint must be a free or pond cell before the destination.'); return false; }
       const k = state.waypoints.findIndex(([a, b]) => a === r && b === c);
-      if (k >= 0) state.waypoints.splice(k, 1);
-      else if (state.waypoints.length < table.limits.maxWaypoints) state.waypoints.push([r, c]);
-      else { say(`At most ${table.limits.maxWaypoints} waypoints.`); return false; }
+      if (k >= 0) state.waypoints.splice(k, 1); else if (state.waypoints.length < table.limits.maxWaypoints) state.waypoints.push([r, c]);
       changed = true;
     } else if (t === 'test' && first) {
       // The transfer protocols' goals: several for held-out, one for the switch (a

@@ -3,7 +3,7 @@
 // kind of mark: (ctx, g, m, show), with g = {s: cell size, w, h, cells} in grid
 // coordinates (the painter has translated to the grid's corner), m the frame's model and
 // show the layer switches.
-import { DEST, H_COLOUR, ORIGIN_COLOUR, TEST_COLOUR, WAYPOINT_COLOUR } from './colours.js';
+import { DEST, H_COLOUR, ORIGIN_COLOUR, TEST_COLOUR } from './colours.js';
 
 const DIRS = [[0, -1], [0, 1], [1, 0], [-1, 0]]; // N S E W as (dx, dy)
 
@@ -266,49 +266,6 @@ export function testGoalLayer(ctx, { s }, m) {
     ctx.textAlign = 'center';
     ctx.textBaseline = 'middle';
     ctx.fillText(m.switchGoal ? 'N' : `T${k + 1}`, c * s + s / 2, r * s + s / 2 + 0.5);
-  });
-}
-
-/**
- * The waypoint expert's cells: white discs ringed in magenta, numbered W1, W2, … in the
- * order the expert visits them, joined by a dotted line in that order. Drawn over L's
- * subgoals: on a cell L chose, a ring round L's disc and the number above it, so both show.
- */
-export function waypointLayer(ctx, { s }, m, show) {
-  const list = m.waypoints;
-  if (!list?.length) return;
-  const at = ([r, c]) => [c * s + s / 2, r * s + s / 2];
-  const underL = (x) => show.options && m.chosen?.some((ch) => ch.cell[0] === x[0] && ch.cell[1] === x[1]);
-  ctx.save();
-  ctx.strokeStyle = WAYPOINT_COLOUR;
-  ctx.lineWidth = Math.max(1, s / 14);
-  ctx.setLineDash([Math.max(1.5, s / 10), Math.max(2, s / 6)]);
-  ctx.beginPath();
-  list.forEach((x, k) => ctx[k ? 'lineTo' : 'moveTo'](...at(x)));
-  ctx.stroke();
-  ctx.setLineDash([]);
-  ctx.lineWidth = Math.max(1.5, s / 9);
-  ctx.fillStyle = '#fff';
-  for (const x of list) {
-    ctx.beginPath();
-    ctx.arc(...at(x), s * (underL(x) ? 0.44 : 0.38), 0, 2 * Math.PI);
-    if (!underL(x)) ctx.fill();
-    ctx.stroke();
-  }
-  ctx.restore();
-  if (s < 16) return;
-  ctx.textAlign = 'center';
-  ctx.textBaseline = 'middle';
-  list.forEach((x, k) => {
-    const [cx, cy] = at(x);
-    const l = underL(x);
-    ctx.font = `bold ${Math.round(s * (l ? 0.24 : 0.34))}px system-ui, sans-serif`;
-    if (l) {
-      ctx.fillStyle = WAYPOINT_COLOUR;
-      ctx.fillRect(cx - s * 0.22, cy - s * 0.5, s * 0.44, s * 0.26);
-    }
-    ctx.fillStyle = l ? '#fff' : WAYPOINT_COLOUR;
-    ctx.fillText(`W${k + 1}`, cx, l ? cy - s * 0.37 + 0.5 : cy + 0.5);
   });
 }
 

@@ -7,7 +7,7 @@
 import { WALL, POND, LOST_RGB, heatRgb } from './colours.js';
 import {
   unreachableLayer, pondLayer, gridLineLayer, greedyLayer, terminationLayer, arrowLayer, demoLayer, draftLayer,
-  candidateLayer, handLayer, testGoalLayer, waypointLayer, methodSubgoalLayer, destinationLayer, chosenLayer, lRunsLayer, agentLayer, cursorLayer,
+  candidateLayer, handLayer, testGoalLayer, methodSubgoalLayer, destinationLayer, chosenLayer, lRunsLayer, agentLayer, cursorLayer,
 } from './gridlayers.js';
 
 const hexRgb = (h) => [1, 3, 5].map((k) => parseInt(h.slice(k, k + 2), 16));
@@ -146,6 +146,8 @@ export function gridPainter() {
     ctx.drawImage(method, 0, 0, w * s, h * s);
   }
 
+  // The waypoints' layer comes with the switches (waypoints.js, loaded when one is picked).
+  const waypointLayer = (ctx, g, m, show) => show.waypointLayer?.(ctx, g, m, show);
   const layers = [unreachableLayer, pondLayer, gridLineLayer, greedyLayer, methodLayer, terminationLayer, arrowLayer,
     demoLayer, draftLayer, candidateLayer, handLayer, testGoalLayer, methodSubgoalLayer, destinationLayer, chosenLayer, waypointLayer, lRunsLayer,
     agentLayer, cursorLayer];
@@ -158,7 +160,8 @@ export function gridPainter() {
    * noise, chosen [{cell, colour, label}], optionPolicy {policy, colour}, greedy {option
    * per cell (-1 none), colours and dirs per option (0..3 for a primitive N S E W, -1 for
    * a subgoal option)}, method (compare.js overlayOf), agent [r, c], lRuns [{cell,
-   * share}], hover, cursor, draft (a demonstration being drawn). `show` switches layers.
+   * share}], hover, cursor, draft (a demonstration being drawn), waypoints [[r, c]].
+   * `show` switches layers, and brings the waypoints' painter (`waypointLayer`).
    */
   function draw(ctx, cssW, cssH, m, show) {
     const geom = layout(cssW, cssH, m.width, m.height);

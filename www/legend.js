@@ -1,6 +1,6 @@
 // The legend under the grid: what a frame drew, one entry per kind of mark, each with
 // its icon (the same colours as gridview.js).
-import { DEST, WALL, POND, H_COLOUR, LOST_RGB, RAMP, PALETTE, ORIGIN_COLOUR, TEST_COLOUR, WAYPOINT_COLOUR } from './colours.js';
+import { DEST, WALL, POND, H_COLOUR, LOST_RGB, RAMP, PALETTE, ORIGIN_COLOUR, TEST_COLOUR } from './colours.js';
 
 /**
  * The legend of what a frame drew: one entry per kind of mark present in the model `m`
@@ -36,7 +36,7 @@ export function legendItems(m, show, valueRange) {
   if (show.arrows && m.optimal && !m.greedy && !m.method?.option && !m.optionPolicy && reaching > 0) add('<path d="M3 8H13M9.5 4.5L13 8L9.5 11.5" stroke="#1d2433" stroke-width="1.6" fill="none"/>', "expert's optimal move");
   if (m.subgoals?.length) add(`<polygon points="8,1.5 14.5,8 8,14.5 1.5,8" fill="none" stroke="${H_COLOUR}" stroke-width="2"/>`, 'hand-made subgoal H');
   if (m.testGoals?.length) add(`<rect x="2" y="2" width="12" height="12" fill="none" stroke="${TEST_COLOUR}" stroke-width="2" stroke-dasharray="3 2"/>`, m.switchGoal ? `new goal N of the goal switch${m.testDrawn ? ', drawn with the seed' : ''}` : `test goal T1, T2, … (held-out protocol${m.testDrawn ? ', drawn with the seed' : ''})`);
-  if (m.waypoints?.length) add(`<circle cx="8" cy="8" r="6" fill="#fff" stroke="${WAYPOINT_COLOUR}" stroke-width="2"/>`, 'waypoint W1, W2, … (the expert visits them in order)');
+  if (m.waypoints?.length && show.waypointLegend) add(...show.waypointLegend);
   if (show.demos && m.demos?.length) add('<path d="M2 13L7 8L14 8" stroke="#e4572e" stroke-width="2.2" fill="none"/><circle cx="2.5" cy="13" r="2" fill="#e4572e"/>', 'demonstration (dot: start; colour: option segment)');
   if (show.demos && m.demos?.some((d) => d.hand)) add('<path d="M2 8H14" stroke="#111" stroke-width="2" stroke-dasharray="3 2"/>', 'hand-drawn demonstration');
   if (show.options && m.candidates?.length) add('<circle cx="8" cy="8" r="2" fill="#111"/>', 'candidate subgoal (end of a segment)');

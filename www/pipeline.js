@@ -26,9 +26,11 @@ export function createPipeline(app) {
   // L fixed to the options shown): settled when the latest run has finished.
   let pending = false;
   const waiters = [];
-  // The demos stage's last refusal ({key, message}): a bad waypoint's message is shown by
-  // the waypoints' line and blocks what reads them.
-  let demosError = { key: null, message: null };
+  // The waypoints' module (waypoints.js: their layer, line and words), loaded when the
+  // first is picked; `wp` once it is.
+  let wp = null;
+  let wpLoading = null;
+  const waypointsModule = () => (wpLoading ??= import('./waypoints.js').then((m) => { wp = m; app.view.draw(); return m; }, () => (wpLoading = null)));
 
   $('options-cancel').onclick = () => { cancelled = true; latestOptions.cancel(); };
   $('options-retry').onclick = () => { cancelled = false; $('options-cancelled').hidden = true; schedule(); };
@@ -64,15 +66,6 @@ export function createPipeline(app) {
     return n ? ` · the expert's moves tie in ${n} states` : ' · no state has tied moves here, so random ties change nothing';
   }
 
-  /** With waypoints: whether every demonstration switched at each waypoint, in order. */
-  function switchesText(result) {
-    const n = result.planted?.length;
-    if (!n) return '';
-    const all = result.switches.filter((x) => x.length === n).length;
-    const short = result.switches.length - all;
-    return ` · the expert passed ${result.planted.map((_, k) => `W${k + 1}`).join(' → ')} in order in ${all} of ${result.switches.length}${short ? ` (${short} reached the destination first, on a noisy move)` : ''}`;
-  }
-
   function optionsText(result, st, ms) {
     const chosenCells = result.chosen ?? [];
     const chosen = chosenCells.map((cell) => `(${cell.join(',')})`).join(' ');
@@ -94,24 +87,6 @@ export function createPipeline(app) {
       + `${noise ? (singletons ? ` (kept as singletons${why})` : ` (dropped${why})`) : ''} → ${take} gives ${chosenCells.length ? `L = ${chosen}` : 'no subgoal'} · ${ms.toFixed(0)} ms in a worker`;
   }
 
-  /** L against the planted structure (learn-options' `planted`, with waypoints). */
-  function plantedText(p) {
-    if (!p) return '';
-    const b = p.boundaries;
-    return ` · against the waypoints: boundary F1 ${b.f1.toFixed(2)} (precision ${b.precision.toFixed(2)}, recall ${b.recall.toFixed(2)}; ${b.matched} of ${b.planted} switches within ${p.boundary_tolerance} steps), ${p.recovered} of ${p.planted} waypoints recovered (an L subgoal within ${p.recovery_radius} move${p.recovery_radius === 1 ? '' : 's'})`;
-  }
-
-  /** The waypoints' line: the cells in order, and a bad waypoint's message (blocking Train and the comparison). */
-  function renderWaypoints() {
-    const list = state.waypoints;
-    $('waypoints-text').textContent = `Waypoints: ${list.length ? list.map(([r, c], k) => `W${k + 1} (${r},${c})`).join(', ') : 'none (the plain expert)'}.`;
-    $('clear-waypoints').hidden = !list.length;
-    // The core names the place (`demos.waypoints[1] = [4, 9] cannot reach …`): W2 (4,9) here.
-    const m = demosError.key === store.key('demos') && list.length ? /^demos\.waypoints(?:\[(\d+)\] = \[(\d+), (\d+)\])?(.*)$/.exec(demosError.message) : null;
-    const why = m ? (m[1] != null ? `Waypoint W${Number(m[1]) + 1} (${m[2]},${m[3]})${m[4]}` : `Waypoints${m[4]}`) : null;
-    app.controls.flag('waypoints', why, $('waypoints'), $('waypoints-error'));
-  }
-
   async function stages(mine) {
     pending = false;
     const st = structuredClone(state);
@@ -119,16 +94,17 @@ export function createPipeline(app) {
     // so a reply that arrives after another edit is never taken for the new world's.
     const demosKey = store.key('demos');
     const optionsKey = store.key('options');
+    // With waypoints, the words about them (their module).
+    const wm = st.waypoints.length ? await waypointsModule() : null;
     app.render();
     try {
       const { result, ms } = await latestDemos.run('demos', requests.demos(st));
       if (mine !== gen) return;
       const lengths = result.demonstrations.map((d) => d.actions.length);
       store.put('demos', demosKey, result);
-      store.put('note:demos', demosKey, `${plural(lengths.length, 'demonstration')}, ${lengths.join(' + ')} = ${lengths.reduce((a, b) => a + b, 0)} steps${unreachableText(result.unreachable)} · ${ms.toFixed(0)} ms in a worker` + (st.handDemos.length ? ` · ${st.handDemos.length} hand-drawn` : '') + tiesText(st) + switchesText(result));
+      store.put('note:demos', demosKey, `${plural(lengths.length, 'demonstration')}, ${lengths.join(' + ')} = ${lengths.reduce((a, b) => a + b, 0)} steps${unreachableText(result.unreachable)} · ${ms.toFixed(0)} ms in a worker` + (st.handDemos.length ? ` · ${st.handDemos.length} hand-drawn` : '') + tiesText(st) + (wm?.switchesText(result) ?? ''));
     } catch (e) {
       if (e instanceof CancelledError) return;
-      demosError = { key: demosKey, message: String(e.message ?? e) };
       store.put('demos', demosKey, null);
       store.put('note:demos', demosKey, `No demonstrations: ${words(e.message)}`);
       if (st.params.demo_use !== 'hand') {
@@ -167,7 +143,7 @@ export function createPipeline(app) {
       if (mine !== gen) return;
       app.editor.forgetHover();
       store.put('options', optionsKey, reply.result);
-      store.put('note:options', optionsKey, optionsText(reply.result, st, reply.ms) + plantedText(reply.result.planted));
+      store.put('note:options', optionsKey, optionsText(reply.result, st, reply.ms) + (wm?.plantedText(reply.result.planted) ?? ''));
     } catch (e) {
       if (e instanceof CancelledError) {
         if (cancelled && mine === gen) {
@@ -192,14 +168,15 @@ export function createPipeline(app) {
     };
     note('demos-info', 'demos', 'Generating demonstrations for the world on screen…');
     note('options-info', 'options', 'Learning options for the world on screen…');
-    renderWaypoints();
+    // The waypoints' line (their module: the page's HTML says none until one is picked).
+    if (wp) wp.renderLine(app); else if (state.waypoints.length) waypointsModule();
   }
 
   return {
     schedule,
     render,
-    /** A bad waypoint's message, in the page's words ('' when none): what it blocks says it. */
-    waypointsWhy: () => (app.controls.invalid('flag:waypoints') ? $('waypoints-error').textContent : ''),
+    /** The waypoints' grid layer and legend entry ({waypointLayer, waypointLegend}), once their module is loaded. */
+    waypointMarks: () => wp?.MARKS,
     /**
      * The subgoals the options card shows, as [row, col], once the pipeline is idle (null:
      * none learned), when `sets` has a shown set; null otherwise.

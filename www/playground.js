@@ -107,7 +107,8 @@ async function boot() {
       return compareRunner;
     },
     ready: () => app.ready,
-    blocked: () => app.controls.blocking(['methods']) || app.pipeline.waypointsWhy(),
+    // The methods' fields, and the demonstrations' (a bad waypoint) for the methods that read them.
+    blocked: () => app.controls.blocking(['methods', 'demos']),
     optionsSettled: () => store.status('options') === 'current',
     shown: () => app.view.shown(),
     lPlanted: () => store.current('options')?.planted ?? null,

@@ -14,7 +14,7 @@ const SHELL = ['./', './style.css', './article.html', './agent.js', './chart.js'
   './controls.js', './core.js', './dom.js', './editor.js', './gridlayers.js', './gridview.js', './legend.js',
   './link.js', './messages.js', './paperview.js', './pipeline.js', './plan.js',
   './playground.js', './pool.js', './protocol.js', './requests.js', './results.js', './schema.js', './store.js',
-  './testapi.js', './training.js', './live.js', './stats.js', './view.js', './worker.js', './worldcard.js',
+  './testapi.js', './training.js', './live.js', './stats.js', './view.js', './waypoints.js', './worker.js', './worldcard.js',
   './pkg/options_playground.js', './pkg/options_playground_bg.wasm', './pkg/schema-more.json'];
 // The second module (pkg/options_playground_more_bg.wasm, the discovery methods) is not
 // in the shell: it is cached, as every fetched file is, when a card first needs it, and

@@ -144,6 +144,8 @@ export function createView(app) {
     const show = {
       values: state.params.show_values, arrows: state.params.show_arrows, demos: $('layer-demos').checked,
       options: $('layer-options').checked, agent: $('layer-agent').checked, lruns: $('layer-lruns').checked,
+      // The waypoints' painter and legend entry, from their module (loaded when the first is picked).
+      ...app.pipeline?.waypointMarks(),
     };
     const m = model();
     geom = painter.draw(ctx, w, h, m, show);

@@ -45,10 +45,10 @@ export function createWorldCard(app) {
   /** The world was replaced (a preset, Resize, Undo, a link): everything follows it. */
   function replaced() {
     // Test goals stay only where the new world has an open cell (a preset brings none).
+    // So do waypoints (one at the destination stays: the core's message says what is wrong).
     const open = ([r, c]) => r < state.height && c < state.width && state.cells[r * state.width + c] !== 1;
     state.testGoals = (state.testGoals ?? []).filter(open);
-    // So do waypoints, off the destination (where a demonstration ends).
-    state.waypoints = (state.waypoints ?? []).filter((x) => open(x) && x.join() !== state.destination.join());
+    state.waypoints = (state.waypoints ?? []).filter(open);
     core.setWorld(state);
     app.plan.setDynamics(); // a new World starts with the default dynamics
     app.agent.stop();
@@ -170,22 +170,17 @@ export function createWorldCard(app) {
     app.controls.sync();
     app.controls.changed(table.byName.seed);
   };
-  $('clear-hand').onclick = () => {
-    if (!state.handDemos.length) return;
-    app.editor.pushUndo(app.editor.snapshot());
-    state.handDemos = [];
-    app.link.edited();
-    app.pipeline.schedule();
-    app.view.draw();
-  };
-  $('clear-waypoints').onclick = () => {
-    if (!state.waypoints.length) return;
-    app.editor.pushUndo(app.editor.snapshot());
-    state.waypoints = [];
-    app.link.edited();
-    app.pipeline.schedule();
-    app.view.draw();
-  };
+  // Clear hand-drawn, Clear waypoints: one Undo away.
+  for (const [id, key] of [['clear-hand', 'handDemos'], ['clear-waypoints', 'waypoints']]) {
+    $(id).onclick = () => {
+      if (!state[key].length) return;
+      app.editor.pushUndo(app.editor.snapshot());
+      state[key] = [];
+      app.link.edited();
+      app.pipeline.schedule();
+      app.view.draw();
+    };
+  }
   $('reset').onclick = () => {
     const before = app.editor.snapshot();
     Object.assign(state, defaultState(core, table));
