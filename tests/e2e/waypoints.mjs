@@ -217,9 +217,15 @@ await step('the link carries the waypoints; a fresh page opens to the same reque
   const bad = await h.open(`${h.base}#v1&g=13.13.ASgMAQwEDAEMBB4EDAEMBAwBDAcACgwEDAcACgwBDAQMAQwEHgQMAQwo&d=1.1&wp=0.0`);
   const said = await bad.textContent('#message');
   check(/waypoint \(0,0\) is on a wall/.test(said), `the page said "${said}"`);
+  // One at the destination opens (a link may carry it), and the core's message says why it cannot be.
+  const atDest = await h.open(`${h.base}#v1&g=13.13.ASgMAQwEDAEMBB4EDAEMBAwBDAcACgwEDAcACgwBDAQMAQwEHgQMAQwo&d=1.1&wp=1.1`);
+  await atDest.waitForFunction(() => !document.getElementById('waypoints-error').hidden, null, { timeout: 30000 });
+  const d = await why(atDest);
+  check(/^Waypoint W1 \(1,1\) is the destination/.test(d.error) && d.disabled, `at the destination: ${JSON.stringify(d)}`);
   await p2.close();
   await old.close();
   await bad.close();
+  await atDest.close();
   return link.slice(link.indexOf('&wp'));
 });
 
