@@ -26,6 +26,11 @@ export function createPipeline(app) {
   // L fixed to the options shown): settled when the latest run has finished.
   let pending = false;
   const waiters = [];
+  // The waypoints' module (waypoints.js: their layer, line and words), loaded when the
+  // first is picked; `wp` once it is.
+  let wp = null;
+  let wpLoading = null;
+  const waypointsModule = () => (wpLoading ??= import('./waypoints.js').then((m) => { wp = m; app.view.draw(); return m; }, () => (wpLoading = null)));
 
   $('options-cancel').onclick = () => { cancelled = true; latestOptions.cancel(); };
   $('options-retry').onclick = () => { cancelled = false; $('options-cancelled').hidden = true; schedule(); };
@@ -89,13 +94,15 @@ export function createPipeline(app) {
     // so a reply that arrives after another edit is never taken for the new world's.
     const demosKey = store.key('demos');
     const optionsKey = store.key('options');
+    // With waypoints, the words about them (their module).
+    const wm = st.waypoints.length ? await waypointsModule() : null;
     app.render();
     try {
       const { result, ms } = await latestDemos.run('demos', requests.demos(st));
       if (mine !== gen) return;
       const lengths = result.demonstrations.map((d) => d.actions.length);
       store.put('demos', demosKey, result);
-      store.put('note:demos', demosKey, `${plural(lengths.length, 'demonstration')}, ${lengths.join(' + ')} = ${lengths.reduce((a, b) => a + b, 0)} steps${unreachableText(result.unreachable)} · ${ms.toFixed(0)} ms in a worker` + (st.handDemos.length ? ` · ${st.handDemos.length} hand-drawn` : '') + tiesText(st));
+      store.put('note:demos', demosKey, `${plural(lengths.length, 'demonstration')}, ${lengths.join(' + ')} = ${lengths.reduce((a, b) => a + b, 0)} steps${unreachableText(result.unreachable)} · ${ms.toFixed(0)} ms in a worker` + (st.handDemos.length ? ` · ${st.handDemos.length} hand-drawn` : '') + tiesText(st) + (wm?.switchesText(result) ?? ''));
     } catch (e) {
       if (e instanceof CancelledError) return;
       store.put('demos', demosKey, null);
@@ -127,14 +134,16 @@ export function createPipeline(app) {
       };
       let reply;
       try {
-        reply = await latestOptions.run('learn-options', requests.options(st, demos?.key === demosKey ? demos.value?.demonstrations : []), { onProgress });
+        // With waypoints, the second module (it measures L against the planted structure).
+        const req = requests.options(st, demos?.key === demosKey ? demos.value?.demonstrations : []);
+        reply = await latestOptions.run('learn-options', req, { onProgress, more: !!req.demos?.waypoints });
       } finally {
         if (mine === gen) $('options-progress-wrap').hidden = true;
       }
       if (mine !== gen) return;
       app.editor.forgetHover();
       store.put('options', optionsKey, reply.result);
-      store.put('note:options', optionsKey, optionsText(reply.result, st, reply.ms));
+      store.put('note:options', optionsKey, optionsText(reply.result, st, reply.ms) + (wm?.plantedText(reply.result.planted) ?? ''));
     } catch (e) {
       if (e instanceof CancelledError) {
         if (cancelled && mine === gen) {
@@ -159,11 +168,15 @@ export function createPipeline(app) {
     };
     note('demos-info', 'demos', 'Generating demonstrations for the world on screen…');
     note('options-info', 'options', 'Learning options for the world on screen…');
+    // The waypoints' line (their module: the page's HTML says none until one is picked).
+    if (wp) wp.renderLine(app); else if (state.waypoints.length) waypointsModule();
   }
 
   return {
     schedule,
     render,
+    /** The waypoints' grid layer and legend entry ({waypointLayer, waypointLegend}), once their module is loaded. */
+    waypointMarks: () => wp?.MARKS,
     /**
      * The subgoals the options card shows, as [row, col], once the pipeline is idle (null:
      * none learned), when `sets` has a shown set; null otherwise.

@@ -107,9 +107,11 @@ async function boot() {
       return compareRunner;
     },
     ready: () => app.ready,
-    blocked: () => app.controls.blocking(['methods']),
+    // The methods' fields, and the demonstrations' (a bad waypoint) for the methods that read them.
+    blocked: () => app.controls.blocking(['methods', 'demos']),
     optionsSettled: () => store.status('options') === 'current',
     shown: () => app.view.shown(),
+    lPlanted: () => store.current('options')?.planted ?? null,
     generated: () => store.current('demos')?.demonstrations ?? [],
     draw: () => app.view.draw(),
     viewChanged: () => { app.link.edited(); app.view.draw(); },

@@ -87,6 +87,7 @@ export function createView(app) {
       // The picked test goals (under every protocol: the tool shows what it picked), or
       // with New goals drawn the held-out goals the current results drew (none before).
       ...testGoalMarks(),
+      waypoints: state.waypoints,
     };
     const o = store.current('options');
     const demoList = [];
@@ -143,6 +144,8 @@ export function createView(app) {
     const show = {
       values: state.params.show_values, arrows: state.params.show_arrows, demos: $('layer-demos').checked,
       options: $('layer-options').checked, agent: $('layer-agent').checked, lruns: $('layer-lruns').checked,
+      // The waypoints' painter and legend entry, from their module (loaded when the first is picked).
+      ...app.pipeline?.waypointMarks(),
     };
     const m = model();
     geom = painter.draw(ctx, w, h, m, show);
