@@ -11,7 +11,8 @@
 // narrow screen), big.mjs (128² and the split goal solves), truth.mjs (results belong to
 // the world on screen), compare.mjs (the other discovery methods, measured and trained),
 // trap.mjs (a trapped module), subpath.mjs (the built site), python.mjs (a link made in
-// Python opens in the page), transfer.mjs (the transfer protocols on the Train card), and
+// Python opens in the page), transfer.mjs (the transfer protocols on the Train card),
+// waypoints.mjs (the waypoint expert and the planted measures), and
 // timing.mjs (the responsiveness checks, apart from the functional ones); edges.mjs holds
 // the checks of issue 30's rough edges that first-use, truth, compare and resilience run.
 import { chromium } from 'playwright-core';
