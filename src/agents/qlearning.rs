@@ -24,6 +24,20 @@
 //!   a running option that would continue in s′ is terminated there when
 //!   Q(s′,o) < max_o′ Q(s′,o′), the updates of the step included; it then gets its SMDP
 //!   update as if it had terminated, and a new option is chosen.
+//! - **Open-loop macros** (compression skills, `discover::bpe`; an option whose
+//!   [`sequence`](crate::options::OptionDef::sequence) is not empty). A macro can
+//!   start in every state but the destination, where Q(s, macro) is kept. Its k-th
+//!   step takes the k-th action of its sequence through the MDP's noise, as every step
+//!   (one unit float); a move into a wall leaves the agent in place and the macro goes
+//!   on. It terminates after its last action or on reaching the destination; the
+//!   episode cap cuts it without an SMDP update, as any option. It gets its SMDP
+//!   update alone (γᵏ by repeated multiplication, as for every option): intra-option
+//!   learning needs a Markov option (Sutton, Precup & Singh 1999, §6), and a macro's
+//!   action is a function of its step count, not of the state. While it runs, the
+//!   Markov options agreeing with each executed step (the primitive among them) get
+//!   their intra-option updates as while any option runs. Interruption never ends a
+//!   macro: it has no Markov continuation value Q(s′, macro) to compare with the
+//!   maximum (docs/decisions.md).
 //!
 //! Choices the paper leaves open, made here:
 //! - All updates of one step read Q as it was before the step (the intra-option targets
@@ -230,8 +244,13 @@ impl<'t> Agent<'t> {
             )
         };
         let mut cur = pick(s, &mut rng);
+        // Steps of the running option so far, for an open-loop macro's next action.
+        let mut k = 0;
         while (steps.len() as u32) < max_steps {
-            let a = if cur < no {
+            let seq = if cur < no { t.macro_actions(cur) } else { &[] };
+            let a = if !seq.is_empty() {
+                seq[k] as usize
+            } else if cur < no {
                 t.act[s * w + cur] as usize
             } else {
                 cur - no
@@ -245,12 +264,18 @@ impl<'t> Agent<'t> {
                     reached: true,
                 };
             }
-            let mut term = cur < t.n_prim || cur >= no || t.act[s2 * w + cur] == NO_ACTION;
-            if !term && self.params.interruption {
+            k += 1;
+            let mut term = if seq.is_empty() {
+                cur < t.n_prim || cur >= no || t.act[s2 * w + cur] == NO_ACTION
+            } else {
+                k >= seq.len()
+            };
+            if !term && self.params.interruption && seq.is_empty() {
                 term = q[s2 * w + cur] < self.best[s2];
             }
             if term {
                 cur = pick(s2, &mut rng);
+                k = 0;
             }
             s = s2;
         }

@@ -20,6 +20,12 @@
 //!   policy's domain unless the option was given one of its own). A subgoal option
 //!   continues on arriving in s′ (β = 0) if it runs in s′, inside I or not; a primitive
 //!   never continues (β = 1).
+//! - An *open-loop macro* (an option with a [`sequence`](OptionDef::sequence) of
+//!   actions, compression skills) runs and can start in every state its policy marks
+//!   (every state but the destination); it has no action of its own in a state: at its
+//!   k-th step (k = 0, 1, …) it takes the k-th action of its sequence. It continues on
+//!   arriving in s′ while it has actions left and s′ is not the destination. A move
+//!   into a wall leaves the agent in place and the macro goes on.
 //! - max over the options that can start in s; 0 where none can (and at the
 //!   destination).
 //! - **Choice** in s: where no option can start, one uniformly random primitive action
@@ -32,14 +38,16 @@
 //!   r = R(s′) (rewards on entering). The targets read Q as it was before the step:
 //!   v = max Q(s′, ·) (0 at the destination) and Q(s′, o); then, in this order:
 //!   - if `intra`: for every option o whose policy takes a in s (the primitive a among
-//!     them), whether s is in o's initiation set or not,
+//!     them; never a macro, which has no policy), whether s is in o's initiation set
+//!     or not,
 //!     Q(s,o) ← Q(s,o) + α (r + γ U − Q(s,o)), U = Q(s′,o) if o continues in s′
 //!     else v;
 //!   - the running option's return: R ← R + γᵏ r, γᵏ ← γᵏ · γ (from R = 0, γ⁰ = 1 at its
 //!     start s₀);
 //!   - the running option terminates in s′ where it does not continue there (β = 1), a
 //!     random primitive always, and with `interruption` also where some option can
-//!     start in s′ and Q(s′,o) < max Q(s′,·), on Q after the step's updates;
+//!     start in s′ and Q(s′,o) < max Q(s′,·), on Q after the step's updates (never a
+//!     macro: it has no Markov continuation value to compare);
 //!   - at termination, if `smdp` (and, for a primitive, only if `intra` is off: its
 //!     intra-option update is the same update),
 //!     Q(s₀,o) ← Q(s₀,o) + α (R + γᵏ v − Q(s₀,o)), from Q(s₀,o) as this step's
@@ -121,6 +129,11 @@ impl<'m> ReferenceAgent<'m> {
         }
         for (o, i) in options.iter().zip(initiation) {
             i.check(mdp, o)?;
+            if o.is_macro() && !i.is_domain(mdp, o) {
+                return Err(crate::error::Error::InvalidRequest(
+                    "an open-loop macro takes no initiation set of its own".into(),
+                ));
+            }
         }
         let (starts, _) = start_states(mdp)?;
         let n_options = if primitives { 4 } else { 0 } + options.len();
@@ -158,22 +171,60 @@ impl<'m> ReferenceAgent<'m> {
         o < self.n_primitives()
     }
 
-    /// The action option `o` takes in `s`, if its policy has one there.
+    /// The action option `o` takes in `s`, if its policy has one there (a macro has
+    /// none: its action depends on its step, [`ReferenceAgent::macro_action`]).
     fn action(&self, s: StateId, o: usize) -> Option<Action> {
         if self.is_primitive(o) {
             return Some(Action::ALL[o]);
         }
-        let a = self.options[o - self.n_primitives()].policy[s.idx()];
-        if (a as usize) < 4 {
+        let opt = &self.options[o - self.n_primitives()];
+        let a = opt.policy[s.idx()];
+        if (a as usize) < 4 && !opt.is_macro() {
             Some(Action::ALL[a as usize])
         } else {
             None
         }
     }
 
-    /// Whether option `o` runs in `s`: Q(s, o) is kept there.
+    /// Whether option `o` is an open-loop macro.
+    fn is_macro(&self, o: usize) -> bool {
+        !self.is_primitive(o) && self.options[o - self.n_primitives()].is_macro()
+    }
+
+    /// The macro `o`'s actions.
+    fn sequence(&self, o: usize) -> &[Action] {
+        &self.options[o - self.n_primitives()].sequence
+    }
+
+    /// Whether option `o` runs in `s`: Q(s, o) is kept there (a macro: where its policy
+    /// marks it can start).
     fn runs(&self, s: StateId, o: usize) -> bool {
-        s != self.mdp.destination() && self.action(s, o).is_some()
+        s != self.mdp.destination()
+            && (self.action(s, o).is_some()
+                || (self.is_macro(o) && self.options[o - self.n_primitives()].policy[s.idx()] < 4))
+    }
+
+    /// The action of `running` in `s`, `k` steps after it started.
+    fn running_action(&self, running: Running, s: StateId, k: usize) -> Action {
+        match running {
+            Running::Option(o) if self.is_macro(o) => self.sequence(o)[k],
+            Running::Option(o) => self.action(s, o).expect("a running option has a move"),
+            Running::Random(a) => a,
+        }
+    }
+
+    /// Whether `running`, after its `k`-th step (k ≥ 1), arriving in `s`, terminates
+    /// there: a macro when its actions are done or at the destination; a Markov option
+    /// where it does not continue or, with `interruption`, where it is interrupted; a
+    /// random primitive always.
+    fn terminates(&self, running: Running, s: StateId, k: usize, interruption: bool) -> bool {
+        match running {
+            Running::Random(_) => true,
+            Running::Option(o) if self.is_macro(o) => {
+                k >= self.sequence(o).len() || s == self.mdp.destination()
+            }
+            Running::Option(o) => !self.continues(o, s) || (interruption && self.interrupts(o, s)),
+        }
     }
 
     fn can_start(&self, s: StateId, o: usize) -> bool {
@@ -183,7 +234,7 @@ impl<'m> ReferenceAgent<'m> {
 
     /// Whether option `o`, arriving in `s`, keeps running (β_o(s) = 0).
     fn continues(&self, o: usize, s: StateId) -> bool {
-        !self.is_primitive(o) && self.runs(s, o)
+        !self.is_primitive(o) && !self.is_macro(o) && self.runs(s, o)
     }
 
     /// The options that can start in `s`, in option order.
@@ -343,12 +394,10 @@ impl<'m> ReferenceAgent<'m> {
         let mut s0 = s; // where the running option started
         let mut ret = 0.0; // its discounted return so far
         let mut gk = 1.0; // γ to the number of its steps so far
+        let mut k = 0; // the number of its steps so far
         let mut steps = 0;
         let episode = loop {
-            let a = match running {
-                Running::Option(o) => self.action(s, o).expect("a running option has a move"),
-                Running::Random(a) => a,
-            };
+            let a = self.running_action(running, s, k);
             let s2 = self.move_from(s, a, &mut rng);
             let r = self.mdp.enter_rewards()[s2.idx()];
             steps += 1;
@@ -373,14 +422,9 @@ impl<'m> ReferenceAgent<'m> {
 
             ret += gk * r;
             gk *= gamma;
+            k += 1;
 
-            let terminated = match running {
-                Running::Random(_) => true,
-                Running::Option(o) => {
-                    !self.continues(o, s2) || (interruption && self.interrupts(o, s2))
-                }
-            };
-            if terminated {
+            if self.terminates(running, s2, k, interruption) {
                 if let Running::Option(o) = running {
                     let same_as_intra = self.is_primitive(o) && intra;
                     if smdp && !same_as_intra {
@@ -404,6 +448,7 @@ impl<'m> ReferenceAgent<'m> {
                 s0 = s2;
                 ret = 0.0;
                 gk = 1.0;
+                k = 0;
             } else if steps >= cap {
                 break Episode {
                     steps,
@@ -433,10 +478,12 @@ impl<'m> ReferenceAgent<'m> {
             };
         }
         let mut running = self.choose(s, 0.0, &mut rng);
+        let mut k = 0;
         while (steps.len() as u32) < max_steps {
-            let (a, o) = match running {
-                Running::Option(o) => (self.action(s, o).expect("has a move"), Some(o)),
-                Running::Random(a) => (a, None),
+            let a = self.running_action(running, s, k);
+            let o = match running {
+                Running::Option(o) => Some(o),
+                Running::Random(_) => None,
             };
             steps.push((s, o));
             let s2 = self.move_from(s, a, &mut rng);
@@ -447,14 +494,10 @@ impl<'m> ReferenceAgent<'m> {
                     reached: true,
                 };
             }
-            let terminated = match running {
-                Running::Random(_) => true,
-                Running::Option(o) => {
-                    !self.continues(o, s2) || (self.params.interruption && self.interrupts(o, s2))
-                }
-            };
-            if terminated {
+            k += 1;
+            if self.terminates(running, s2, k, self.params.interruption) {
                 running = self.choose(s2, 0.0, &mut rng);
+                k = 0;
             }
             s = s2;
         }

@@ -29,6 +29,13 @@
 //!   subgoal options inside their initiation set; never a primitive, never at the
 //!   destination. The intra-option target is then a select on one byte.
 //! - the MDP's successor table and enter-rewards, copied so the loop owns its data.
+//! - `seq[seq_off[o]..seq_off[o+1]]`: the actions of option `o` when it is an open-loop
+//!   macro ([`OptionDef::sequence`]), empty for every other option (and `seq_off` empty
+//!   for a set without macros). A macro's `act` is [`NO_ACTION`] everywhere, so no
+//!   intra-option list holds it and it never `stay`s: its `q_init` and `avail` come
+//!   from where it can start (every state but the destination, as its `policy` marks),
+//!   and the one loop that runs such sets (`fast/macros.rs`) takes its k-th action at
+//!   its k-th step.
 //!
 //! Derived from these for the fast loops (`fast/encodings.rs`, which says what each
 //! holds and who reads it): `act_wide` and `stay_wide` (64-bit lanes), `agree8` and
@@ -107,6 +114,10 @@ pub struct Tables {
     subgoals: Vec<StateId>,
     /// Per option after the primitives: its subgoal, None for an option without one.
     targets: Vec<Option<StateId>>,
+    /// The macros' actions (u8, 0..4), option `o`'s at `seq_off[o]..seq_off[o + 1]`;
+    /// both empty for a set without macros.
+    pub(crate) seq: Vec<u8>,
+    pub(crate) seq_off: Vec<u32>,
 }
 
 impl Tables {
@@ -167,7 +178,20 @@ impl Tables {
             }
             for (i, opt) in options.iter().enumerate() {
                 let a = opt.policy[s];
-                row[n_prim + i] = if a < 4 { a } else { NO_ACTION };
+                row[n_prim + i] = if a < 4 && !opt.is_macro() {
+                    a
+                } else {
+                    NO_ACTION
+                };
+            }
+        }
+        let macros = options.iter().any(OptionDef::is_macro);
+        let (mut seq, mut seq_off) = (Vec::new(), Vec::new());
+        if macros {
+            seq_off.extend(std::iter::repeat_n(0, n_prim + 1));
+            for o in options {
+                seq.extend(o.sequence.iter().map(|a| a.idx() as u8));
+                seq_off.push(seq.len() as u32);
             }
         }
         let dest = mdp.destination().0;
@@ -194,11 +218,24 @@ impl Tables {
             .zip(options)
             .any(|(i, o)| !i.is_domain(mdp, o));
         let mut avail_bits = if init { vec![0u64; n] } else { Vec::new() };
+        // Where option o can run: where its policy has an action (a macro: where its
+        // policy marks it can start).
+        let runs = |s: usize, o: usize| {
+            act[s * stride + o] != NO_ACTION
+                || (o >= n_prim
+                    && options[o - n_prim].is_macro()
+                    && options[o - n_prim].policy[s] < 4)
+        };
+        if init && macros {
+            return Err(Error::InvalidRequest(
+                "a set with open-loop macros takes no initiation sets of its own (a macro starts wherever its policy marks it can)".into(),
+            ));
+        }
         for s in 0..n {
             let row = &act[s * stride..s * stride + n_opt];
             // Nothing is ever chosen at the terminal destination.
             if s as u32 != dest {
-                for o in (0..n_opt).filter(|&o| row[o] != NO_ACTION) {
+                for o in (0..n_opt).filter(|&o| runs(s, o)) {
                     q_init[s * stride + o] = 0.0;
                     if starts_in(s, o) {
                         avail.push(o as u16);
@@ -216,7 +253,7 @@ impl Tables {
         }
         let (starts, _) = start_states(mdp)?;
         let next = mdp.next();
-        let succ = if n_opt <= 4 && (n_prim == 4 || n_prim == 0) && n <= 1 << 16 {
+        let succ = if n_opt <= 4 && (n_prim == 4 || n_prim == 0) && n <= 1 << 16 && !macros {
             successors(&act, stride, next)
         } else {
             Vec::new()
@@ -255,7 +292,23 @@ impl Tables {
             starts: starts.iter().map(|s| s.0).collect(),
             subgoals: options.iter().filter_map(|o| o.subgoal).collect(),
             targets: options.iter().map(|o| o.subgoal).collect(),
+            seq,
+            seq_off,
         })
+    }
+
+    /// Whether some option of the set is an open-loop macro.
+    pub fn has_macros(&self) -> bool {
+        !self.seq_off.is_empty()
+    }
+
+    /// The actions of option `o` when it is an open-loop macro (indices 0..4); empty
+    /// for every other option.
+    pub fn macro_actions(&self, o: usize) -> &[u8] {
+        if self.seq_off.is_empty() {
+            return &[];
+        }
+        &self.seq[self.seq_off[o] as usize..self.seq_off[o + 1] as usize]
     }
 
     pub fn n_states(&self) -> usize {
@@ -320,7 +373,8 @@ impl Tables {
         &self.intra[self.intra_off[k] as usize..self.intra_off[k + 1] as usize]
     }
 
-    /// The action option `o` takes in `s`, or `None` where it cannot run.
+    /// The action option `o` takes in `s`, or `None` where it cannot run (and for an
+    /// open-loop macro, whose action depends on its step: [`Tables::macro_actions`]).
     pub fn action(&self, s: StateId, o: usize) -> Option<usize> {
         let a = self.act[s.idx() * self.stride + o];
         (a != NO_ACTION).then_some(a as usize)
@@ -328,7 +382,8 @@ impl Tables {
 
     /// β_o(s) ∈ {0, 1}: whether option `o` terminates on arriving in `s`. Primitives
     /// always do; subgoal options at their subgoal, the destination and wherever they
-    /// cannot run.
+    /// cannot run. (An open-loop macro ends after its last action or at the
+    /// destination, whatever the state: true here.)
     pub fn terminates(&self, s: StateId, o: usize) -> bool {
         o < self.n_prim || self.act[s.idx() * self.stride + o] == NO_ACTION
     }

@@ -102,6 +102,7 @@ fn clone_counted(mdp: &Mdp, demos: &[Demonstration]) -> (Option<OptionDef>, Vec<
         subgoal: None,
         policy,
         optimal,
+        sequence: Vec::new(),
     });
     (option, total)
 }

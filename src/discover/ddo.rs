@@ -862,6 +862,7 @@ pub fn options_of(mdp: &Mdp, f: &Fit, share: f64) -> Vec<OptionDef> {
                 subgoal: None,
                 policy,
                 optimal,
+                sequence: Vec::new(),
             });
         }
     }

@@ -592,6 +592,7 @@ fn climb_counted(mdp: &Mdp, g: &Graph, e: &[f64], charge: &mut super::Charge) ->
         subgoal: None,
         policy,
         optimal,
+        sequence: Vec::new(),
     })
 }
 

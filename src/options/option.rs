@@ -31,6 +31,11 @@ pub struct OptionDef {
     pub policy: Vec<u8>,
     /// Per state: the option's optimal actions (empty outside the initiation set).
     pub optimal: Vec<ActionSet>,
+    /// An open-loop macro's actions in order (compression skills, `discover::bpe`):
+    /// it takes the k-th at its k-th step whatever the state, and ends after the last
+    /// or at the destination. Then `policy` only marks where the macro can start (its
+    /// first action there) and is no Markov policy. Empty for every other option.
+    pub sequence: Vec<Action>,
 }
 
 impl OptionDef {
@@ -69,7 +74,30 @@ impl OptionDef {
             subgoal: Some(subgoal),
             policy,
             optimal,
+            sequence: Vec::new(),
         }
+    }
+
+    /// The open-loop macro taking `actions` in order: it can start in every state of
+    /// `mdp` but the destination, has no subgoal and no optimal actions. `actions` must
+    /// not be empty.
+    pub fn open_loop(mdp: &Mdp, actions: &[Action]) -> OptionDef {
+        let n = mdp.n_states();
+        let first = actions.first().map_or(NO_ACTION, |a| a.idx() as u8);
+        let mut policy = vec![first; n];
+        policy[mdp.destination().idx()] = NO_ACTION;
+        OptionDef {
+            subgoal: None,
+            policy,
+            optimal: vec![ActionSet::default(); n],
+            sequence: actions.to_vec(),
+        }
+    }
+
+    /// Whether the option is an open-loop macro ([`OptionDef::sequence`]).
+    #[inline]
+    pub fn is_macro(&self) -> bool {
+        !self.sequence.is_empty()
     }
 }
 

@@ -14,6 +14,7 @@
 //! | `Fixed8` | rows of 8 with the primitives and the default switches (A∪L, A∪H) | `fixed8.rs` |
 //! | `Rows8`, `Rows12`, `Rows16` | other rows of 8, 12, 16: a branch-free pass per row | `general.rs` |
 //! | `Any` | wider rows: the list of agreeing options | `general.rs` |
+//! | `Macros` | every set holding an open-loop macro (`Tables::has_macros`) | `macros.rs` |
 //!
 //! A set where some option's initiation set is smaller than its policy's domain
 //! (`Tables::init`, `Tables::with_initiation`) runs the same loops but the fixed one of
@@ -62,6 +63,7 @@ mod a_alone;
 pub(crate) mod encodings;
 mod fixed8;
 mod general;
+mod macros;
 
 /// The variants of the learning loop, by the kind of set and the switches
 /// ([`Agent::loop_for`]); every one computes the same function, the rules of
@@ -82,6 +84,9 @@ pub(crate) enum Loop {
     Rows16,
     /// Wider rows (the list of agreeing options).
     Any,
+    /// Any set holding an open-loop macro (`macros.rs`), whatever its width and
+    /// switches.
+    Macros,
 }
 
 /// The 53 random bits behind [`Rng::unit`]: `unit()` is exactly `unit_of(bits(rng))`.
@@ -198,7 +203,7 @@ impl Agent<'_> {
     /// (Not for a set with initiation sets of their own, which runs the general loop
     /// of rows of 8.)
     fn runs_fixed8(t: &Tables, params: &AgentParams) -> bool {
-        t.stride == 8 && t.n_prim == 4 && params.default_switches() && !t.init
+        t.stride == 8 && t.n_prim == 4 && params.default_switches() && !t.init && !t.has_macros()
     }
 
     /// Whether the tied maxima of each row are kept (see `Agent::ties`): for the set A
@@ -252,6 +257,9 @@ impl Agent<'_> {
         if self.t.init {
             return self.run_init(start, each);
         }
+        if self.t.has_macros() {
+            return self.run_macros(start, each);
+        }
         let k = self.kernels;
         // Checked where the agent got `k` (`Kernels::chosen`, `with_kernels`).
         debug_assert!(k.available(), "{k:?}");
@@ -295,11 +303,15 @@ impl Agent<'_> {
             Loop::Rows12 => self.run_w::<K, 12>(start, each),
             Loop::Rows16 => self.run_w::<K, 16>(start, each),
             Loop::Any => self.run_any::<K>(start, each),
+            Loop::Macros => self.run_macros(start, each),
         }
     }
 
     /// Which loop [`Agent::run`] runs for the set `t` with `params`.
     pub(crate) fn loop_for(t: &Tables, params: &AgentParams) -> Loop {
+        if t.has_macros() {
+            return Loop::Macros;
+        }
         match t.stride {
             4 if Self::runs_a_alone(t) => Loop::AAlone,
             4 if t.n_prim == 0 && !t.succ.is_empty() && !t.init => Loop::Succ,

@@ -634,6 +634,7 @@ fn corridor_options() -> (Vec<OptionDef>, Vec<Initiation>) {
         subgoal: Some(StateId(subgoal)),
         policy: policy.to_vec(),
         optimal: vec![crate::plan::ActionSet::default(); 5],
+        sequence: Vec::new(),
     };
     let options = vec![
         option(4, [2, 2, 2, 2, X]),
@@ -870,4 +871,115 @@ fn fast_loops_are_bit_identical_to_the_reference_on_the_corridor_with_a_point_op
         }
     }
     assert_eq!(ran, BTreeSet::from([Loop::Rows4, Loop::Rows8]), "{ran:?}");
+}
+
+/// Open-loop macros for the bit-identity tests: one action (a primitive without
+/// intra-option updates), short ones, ones that walk into walls, and a long one the
+/// small caps cut.
+fn macros(mdp: &Mdp, n: usize) -> Vec<OptionDef> {
+    use crate::mdp::Action::*;
+    let all: [&[crate::mdp::Action]; 8] = [
+        &[East, East, South],
+        &[North, North],
+        &[West, South, West, South],
+        &[East],
+        &[
+            South, South, South, South, South, South, South, South, South, South, South,
+        ],
+        &[North, East, North, East],
+        &[West, West, West, North, North, North],
+        &[South, East],
+    ];
+    (0..n)
+        .map(|i| OptionDef::open_loop(mdp, all[i % all.len()]))
+        .collect()
+}
+
+/// Sets holding macros on `mdp`, each × every switch combination against the
+/// reference: macros alone (rows of 4, 8 and wider), with the primitives (the width of
+/// A∪L, whose loop without macros is the fixed one; and wider), and beside subgoal
+/// options from `pool` with and without the primitives. Every one runs `Loop::Macros`.
+fn check_macro_sets(name: &str, mdp: &Mdp, pool: &[StateId], episodes: u32) {
+    let built = build_options(mdp, pool, 50.0, PlanParams::default()).unwrap();
+    let cases: [(bool, usize, usize); 8] = [
+        (false, 1, 0),
+        (false, 3, 0),
+        (false, 8, 0),
+        (true, 1, 0),
+        (true, 4, 0),
+        (true, 13, 0),
+        (true, 2, 2),
+        (false, 3, 5),
+    ];
+    for (i, &(primitives, n_macros, n_goals)) in cases.iter().enumerate() {
+        let mut options: Vec<OptionDef> = built.iter().take(n_goals).cloned().collect();
+        // Macros after the first subgoal option and at the end: option order is free.
+        let ms = macros(mdp, n_macros);
+        let at = options.len().min(1);
+        options.splice(at..at, ms[..n_macros / 2].iter().cloned());
+        options.extend(ms[n_macros / 2..].iter().cloned());
+        let t = Tables::new(mdp, primitives, &options).unwrap();
+        assert!(t.has_macros());
+        for (c, &(smdp, intra, interruption)) in SWITCHES.iter().enumerate() {
+            let (alpha, epsilon) = STEP_EXPLORE[(i + c) % STEP_EXPLORE.len()];
+            let params = AgentParams {
+                alpha,
+                epsilon,
+                cap: if (i + c) % 4 == 3 { 9 } else { 400 },
+                episodes,
+                smdp,
+                intra,
+                interruption,
+            };
+            let label = format!(
+                "{name}, macro set {i} (primitives {primitives}, {n_macros} macros, \
+                 {n_goals} subgoals, stride {}), {params:?}",
+                t.stride
+            );
+            let seed = 3000 + 10 * i as u64 + c as u64;
+            let lp = compare(mdp, primitives, &options, &[], &t, params, seed, &label);
+            assert_eq!(lp, Loop::Macros, "{label}");
+        }
+    }
+}
+
+#[cfg_attr(not(target_arch = "wasm32"), test)]
+#[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
+fn the_macro_loop_is_bit_identical_to_the_reference_on_four_rooms_a_maze_and_ponds() {
+    for (name, preset, p) in [
+        (
+            "four-rooms-pond",
+            Preset::FourRoomsPond,
+            Dynamics::default().p_intended,
+        ),
+        ("four-rooms-wall", Preset::FourRoomsWall, 1.0),
+    ] {
+        let m = mdp(&preset.grid(None, 0).unwrap(), p);
+        let pool = pool(&m, &hand_subgoals(&m, preset));
+        check_macro_sets(name, &m, &pool, 25);
+    }
+    let maze = Preset::Maze.grid(Some((11, 9)), 5).unwrap();
+    let m = mdp(&maze, Dynamics::default().p_intended);
+    check_macro_sets("maze 11×9", &m, &pool(&m, &[]), 25);
+    let m = corridor(0.8);
+    check_macro_sets("corridor", &m, &pool(&m, &[]), 40);
+}
+
+/// A macro in an initiation-set table is refused, by the tables and the reference.
+#[test]
+fn macros_take_no_initiation_sets_of_their_own() {
+    let m = corridor(1.0);
+    let (mut options, mut init) = corridor_options();
+    options.push(OptionDef::open_loop(&m, &[crate::mdp::Action::East]));
+    init.push(Initiation::Domain);
+    let e = Tables::with_initiation(&m, true, &options, &init)
+        .unwrap_err()
+        .message();
+    assert!(e.contains("macros"), "{e}");
+    init[3] = Initiation::states(vec![StateId(0)]);
+    let params = AgentParams::default();
+    let e = ReferenceAgent::with_initiation(&m, true, &options, &init, params, 1)
+        .unwrap_err()
+        .message();
+    assert!(e.contains("macro"), "{e}");
 }

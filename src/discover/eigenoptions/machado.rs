@@ -364,6 +364,7 @@ pub fn option_of(mdp: &Mdp, cells: &Cells, pi: &[u8]) -> OptionDef {
         subgoal: None,
         policy,
         optimal,
+        sequence: Vec::new(),
     }
 }
 

@@ -1,0 +1,201 @@
+//! Compression skills (issue 33 §2) against independent truth: a macro's execution and
+//! its SMDP update worked by hand, the learned option-level Q of a tiny SMDP with
+//! macros against its exact solution, and the `bpe` method and sets through the API.
+
+use options_playground::agents::{Agent, AgentParams, ReferenceAgent, Tables};
+use options_playground::grid::Grid;
+use options_playground::mdp::{Action, Dynamics, Mdp, StateId};
+use options_playground::options::OptionDef;
+use Action::*;
+
+/// The corridor `...G` (states 0, 1, 2, the destination 3), walls all round it but
+/// east: each move costs 1, entering G gives 1000; deterministic moves.
+fn corridor() -> Mdp {
+    let grid = Grid::from_ascii("...G\n####").unwrap();
+    let mut dynamics = Dynamics {
+        p_intended: 1.0,
+        ..Default::default()
+    };
+    dynamics.rewards.free = -1.0;
+    Mdp::new(&grid, dynamics).unwrap()
+}
+
+fn smdp_only() -> AgentParams {
+    AgentParams {
+        alpha: 1.0,
+        epsilon: 0.0,
+        smdp: true,
+        intra: false,
+        interruption: false,
+        cap: 100,
+        episodes: 1,
+    }
+}
+
+/// The macro N E N E from 0, worked by hand: N into the wall (stay at 0, −1), E to 1
+/// (−1), N into the wall (stay, −1), E to 2 (−1), and it ends there after 4 steps with
+/// one SMDP update, Q(0, m) = −1 − γ − γ² − γ³ + γ⁴ · max Q(2, ·) = … + 0 (α = 1).
+/// With the cap at 3 it is cut after its third step with no update at all.
+#[test]
+fn a_macro_walks_into_walls_and_gets_one_smdp_update_by_hand() {
+    let m = corridor();
+    let g = m.gamma();
+    let options = [OptionDef::open_loop(&m, &[North, East, North, East])];
+    let t = Tables::new(&m, false, &options).unwrap();
+    let want = -1.0 - g - g * g - g * g * g;
+    let mut fast = Agent::new(&t, smdp_only(), 1);
+    let mut slow = ReferenceAgent::new(&m, false, &options, smdp_only(), 1).unwrap();
+    // Q(2, m) first: from 2 the macro's N stays (−1) and E enters G (1000), 2 steps.
+    for a in [&mut fast as &mut dyn Learner, &mut slow] {
+        a.from(StateId(2));
+        assert_eq!(a.q(StateId(2)), -1.0 + g * 1000.0);
+        let ep = a.from(StateId(0));
+        // 4 steps to 2, then the macro again from 2: 2 more, into G.
+        assert_eq!((ep.steps, ep.reached), (6, true));
+        let want = want + g.powi(4) * (-1.0 + g * 1000.0);
+        assert!(
+            (a.q(StateId(0)) - want).abs() < 1e-9,
+            "{} {want}",
+            a.q(StateId(0))
+        );
+    }
+    // Cut by the cap during its run: no SMDP update.
+    let params = AgentParams {
+        cap: 3,
+        ..smdp_only()
+    };
+    let mut fast = Agent::new(&t, params, 1);
+    let ep = fast.episode_from(StateId(0));
+    assert_eq!((ep.steps, ep.reached), (3, false));
+    assert_eq!(fast.q_at(StateId(0), 0), 0.0);
+    // The greedy run takes the same path: 0 0 1 1 then 2 2, into G.
+    let r = fast.rollout(StateId(0), 50, 1);
+    let states: Vec<u32> = r.steps.iter().map(|(s, _)| s.0).collect();
+    assert_eq!(states, vec![0, 0, 1, 1, 2, 2]);
+    assert!(r.reached && r.final_state == StateId(3));
+}
+
+/// The two agents, for one test body.
+trait Learner {
+    fn from(&mut self, s: StateId) -> options_playground::agents::Episode;
+    fn q(&self, s: StateId) -> f64;
+}
+impl Learner for Agent<'_> {
+    fn from(&mut self, s: StateId) -> options_playground::agents::Episode {
+        self.episode_from(s)
+    }
+    fn q(&self, s: StateId) -> f64 {
+        self.q_at(s, 0)
+    }
+}
+impl Learner for ReferenceAgent<'_> {
+    fn from(&mut self, s: StateId) -> options_playground::agents::Episode {
+        self.episode_from(s)
+    }
+    fn q(&self, s: StateId) -> f64 {
+        self.q_at(s, 0)
+    }
+}
+
+/// Q* of the corridor's SMDP over {primitives if asked} ∪ the macros, solved here from
+/// the corridor's description alone (not the crate's MDP or tables): a macro from s
+/// takes its actions in turn (E: one cell right, or G; N, S, W into walls at 0 and W
+/// one cell left elsewhere), collecting −1 per move and 1000 on entering G, where it
+/// stops; Q*(s, o) = R(s, o) + γᵏ V*(s′), V* = max over the options (0 at G).
+fn q_star(macros: &[&[Action]], primitives: bool, g: f64) -> Vec<Vec<f64>> {
+    let go = |s: usize, a: Action| match a {
+        East => s + 1,
+        West => s.saturating_sub(1),
+        _ => s,
+    };
+    let mut seqs: Vec<Vec<Action>> = Vec::new();
+    if primitives {
+        seqs.extend(Action::ALL.map(|a| vec![a]));
+    }
+    seqs.extend(macros.iter().map(|m| m.to_vec()));
+    // Each option's (return, γᵏ, end) from each state: deterministic, so one path.
+    let outcome = |s: usize, seq: &[Action]| {
+        let (mut s, mut ret, mut gk) = (s, 0.0, 1.0);
+        for &a in seq {
+            s = go(s, a);
+            ret += gk * if s == 3 { 1000.0 } else { -1.0 };
+            gk *= g;
+            if s == 3 {
+                break;
+            }
+        }
+        (ret, gk, s)
+    };
+    let mut v = [0.0f64; 4];
+    let mut q = vec![vec![0.0; seqs.len()]; 3];
+    for _ in 0..10_000 {
+        for s in 0..3 {
+            for (o, seq) in seqs.iter().enumerate() {
+                let (ret, gk, end) = outcome(s, seq);
+                q[s][o] = ret + gk * v[end];
+            }
+        }
+        for s in 0..3 {
+            v[s] = q[s].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        }
+    }
+    q
+}
+
+/// By hand: with E E among the options, V*(2) = 1000 (E into G), V*(1) = −1 + 1000γ,
+/// V*(0) = −1 − γ + 1000γ², and Q*(0, E E) = V*(0), Q*(1, E E) = −1 + 1000γ (it stops
+/// at G after one step of its two), Q*(2, N E) = −1 + 1000γ (N into the wall first).
+#[test]
+fn the_exact_solve_of_the_corridor_with_macros_matches_the_hand_values() {
+    let g: f64 = 0.97;
+    let q = q_star(&[&[East, East], &[North, East]], true, g);
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+    assert!(close(q[0][4], -1.0 - g + 1000.0 * g * g), "{}", q[0][4]);
+    assert!(close(q[1][4], -1.0 + 1000.0 * g), "{}", q[1][4]);
+    assert!(close(q[2][4], 1000.0), "{}", q[2][4]);
+    assert!(close(q[2][5], -1.0 + 1000.0 * g), "{}", q[2][5]);
+    // N E from 0: N stays (−1), E to 1 (−1), then V*(1).
+    assert!(close(q[0][5], -1.0 - g + g * g * (-1.0 + 1000.0 * g)));
+}
+
+/// The reference learner (and the fast loop, bit for bit) converges to Q* of the
+/// corridor's SMDP with macros, with and without the primitives and intra-option
+/// updates on or off: deterministic moves and α = 1 make the learned values Q* to
+/// rounding once every option has been tried everywhere (ε = 1).
+#[test]
+fn the_learners_converge_to_q_star_of_an_smdp_with_macros() {
+    let m = corridor();
+    let macros: [&[Action]; 3] = [&[East, East], &[North, East], &[West, East, East, East]];
+    let options: Vec<OptionDef> = macros.iter().map(|a| OptionDef::open_loop(&m, a)).collect();
+    for primitives in [false, true] {
+        let want = q_star(&macros, primitives, m.gamma());
+        for intra in [false, true] {
+            let params = AgentParams {
+                alpha: 1.0,
+                epsilon: 1.0,
+                cap: 200,
+                episodes: 2000,
+                smdp: true,
+                intra,
+                interruption: false,
+            };
+            let mut slow = ReferenceAgent::new(&m, primitives, &options, params, 5).unwrap();
+            slow.episodes(params.episodes, |_, _| true);
+            let t = Tables::new(&m, primitives, &options).unwrap();
+            let mut fast = Agent::new(&t, params, 5);
+            fast.episodes(params.episodes, |_, _| true);
+            for s in 0..3u32 {
+                for (o, &w) in want[s as usize].iter().enumerate() {
+                    let got = slow.q_at(StateId(s), o);
+                    assert!(
+                        (got - w).abs() <= 1e-9 * w.abs(),
+                        "primitives {primitives}, intra {intra}: Q({s}, {o}) = {got}, Q* = {w}"
+                    );
+                    assert_eq!(got.to_bits(), fast.q_at(StateId(s), o).to_bits());
+                }
+            }
+            // Nothing starts at the destination.
+            assert_eq!(slow.q_at(StateId(3), t.n_options() - 1), f64::NEG_INFINITY);
+        }
+    }
+}
