@@ -129,7 +129,7 @@ const ALL: [SetRow; N_SETS] = {
 
 /// Every built-in option set, in the order requests, the schema and the page list
 /// them: A, H, L, R, A+H, A+L, A+R, then V, A+V, DD, A+DD, B, A+B, E, A+E, C, A+C, EX,
-/// A+EX (the discovery methods' sets, [`crate::discover::METHODS`], in builds with `discover`).
+/// A+EX, BC, A+BC, DDO, A+DDO, CP, A+CP, BPE, A+BPE (the discovery methods' sets, [`crate::discover::METHODS`], in builds with `discover`).
 pub const SETS: &[SetRow] = &ALL;
 
 /// [`SETS`] as the schema's choices: (name, help).
@@ -369,10 +369,11 @@ mod tests {
         let names: Vec<&str> = SETS.iter().map(|r| r.name).collect();
         let all = [
             "A", "H", "L", "R", "A+H", "A+L", "A+R", "V", "A+V", "DD", "A+DD", "B", "A+B", "E",
-            "A+E", "C", "A+C", "EX", "A+EX", "BC", "A+BC", "DDO", "A+DDO", "CP", "A+CP",
+            "A+E", "C", "A+C", "EX", "A+EX", "BC", "A+BC", "DDO", "A+DDO", "CP", "A+CP", "BPE",
+            "A+BPE",
         ];
         // (A build without `discover` has the first seven.)
-        let n = if cfg!(feature = "discover") { 25 } else { 7 };
+        let n = if cfg!(feature = "discover") { 27 } else { 7 };
         assert_eq!(names, all[..n]);
         for r in SETS {
             let s = SetSpec::named(r.name).unwrap();

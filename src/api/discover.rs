@@ -100,6 +100,10 @@ struct OptionJson {
     policy: Vec<(usize, usize, u8)>,
     /// The cells where it terminates.
     termination: Vec<[usize; 2]>,
+    /// An open-loop macro's actions as letters (N, S, E, W), which it takes in turn
+    /// whatever the cell; its `policy` is then its first action wherever it can start.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    actions: Option<String>,
 }
 
 fn option_json(mdp: &Mdp, o: &OptionDef) -> OptionJson {
@@ -120,6 +124,9 @@ fn option_json(mdp: &Mdp, o: &OptionDef) -> OptionJson {
             .filter(|&s| o.terminates(s))
             .map(|s| cell(mdp, s))
             .collect(),
+        actions: o
+            .is_macro()
+            .then(|| crate::discover::bpe::letters(&o.sequence)),
     }
 }
 
@@ -321,6 +328,12 @@ pub(super) fn discover_stage(req: Map<String, Value>, _: &mut KeptBank) -> Resul
     };
     out.method = method;
     out.options = opts.iter().map(|o| option_json(mdp, o)).collect();
+    if quality && opts.iter().any(OptionDef::is_macro) {
+        return Err(Error::InvalidRequest(format!(
+            "quality: the measures without learning walk Markov options, and {}'s macros are open-loop: leave \"quality\" off",
+            out.method
+        )));
+    }
     if quality {
         out.quality = Some(quality_of(mdp, &opts, w.seed, charge)?);
     }

@@ -57,6 +57,8 @@ pub(crate) fn schema_stage(req: Map<String, Value>, _: &mut KeptBank) -> Result<
         #[cfg(feature = "discover")]
         type_json::<crate::discover::ddo::DdoParams>(),
         type_json::<crate::discover::changepoint::ChangepointParams>(),
+        #[cfg(feature = "discover")]
+        type_json::<crate::discover::bpe::BpeParams>(),
     ] {
         types.insert(name.to_string(), t);
     }

@@ -3,10 +3,11 @@
 //! merges of the most frequent adjacent pair of tokens, the most frequent merged tokens
 //! taken as open-loop macros (a fixed sequence of primitive actions).
 //!
-//! Not yet an option set: an option here is a state → action policy with a
-//! termination ([`crate::options::OptionDef`]), and a macro's action depends on how
-//! far it has run, not on the state, so the agents cannot run it without a change to
-//! the agent harness. This file is the algorithm and a macro's execution.
+//! The method `bpe` and its sets BPE and A+BPE: each macro is an open-loop option
+//! ([`OptionDef::open_loop`]: its k-th step takes its k-th action whatever the state),
+//! which the agents run as `agents::qlearning` says (SMDP updates alone, never
+//! interrupted). Work: one pass over the tokens per merge, O(steps · merges), with a
+//! count table of (4 + merges)² pairs.
 //!
 //! Decisions (docs/decisions.md):
 //! - The tokens start as the four primitives, 0..4 in N, S, E, W order; the merge
@@ -23,10 +24,104 @@
 //! - Execution: each action is taken as the MDP takes it — a move into a wall leaves
 //!   the agent where it is, and the macro goes on with its next action; at the
 //!   destination the macro stops.
+//! - As an option a macro can start in every state but the destination (as a
+//!   primitive), whatever the states the demonstrations used it in.
+//! - The segmentation reported for the boundary F1 (`discover::planted`) is the final
+//!   encoding's: a boundary at every step where a token begins, the first excepted.
+//!   The score of a state is the number of times one of the picked macros begins there
+//!   in the final encoding.
 
+use super::Picked;
 use crate::demos::Demonstration;
 use crate::error::{Error, Result};
 use crate::mdp::{Action, Mdp, StateId};
+use crate::options::OptionDef;
+use crate::schema::Int;
+
+/// The method's row of [`super::METHODS`].
+pub const ROW: super::MethodRow = super::MethodRow {
+    name: "bpe",
+    set: "BPE",
+    union: "A+BPE",
+    noun: "byte-pair encoding",
+    label: "compression skills by byte-pair encoding (Yunis et al. 2023)",
+    help: "Compression skills: byte-pair encoding of the demonstrations' action sequences; the most frequent merged tokens become open-loop macros.",
+    set_help: "The open-loop macros (fixed action sequences) of the repetition's demonstrations' byte-pair encoding, each startable in every state.",
+    union_help: "The primitives and BPE.",
+    build: super::Build::Demos(build),
+    least_work,
+};
+
+/// The range of `bpe.merges`.
+pub const MERGES: Int = Int::between(1, 1000);
+/// The range of `bpe.k`.
+pub const K: Int = Int::between(1, super::MAX_K as u64);
+
+crate::schema::params! {
+    /// The byte-pair encoding's parameters, as a request's `bpe` gives them.
+    pub struct BpeParams {
+        help: "Compression skills (Yunis et al. 2023): the merges of the byte-pair encoding and the macros kept.",
+        errors: "bpe.",
+    }
+    /// Merges made (at most what the demonstrations allow).
+    merges: u32 = 10, MERGES.shape(),
+        "Merges of the most frequent adjacent pair of tokens; more than the demonstrations allow is refused.";
+    /// Macros kept.
+    k: u32 = 4, K.shape(),
+        "Macros at most: the merged tokens most frequent in the final encoding (ties: the longer, then the earlier merge).";
+}
+
+/// The row's build: the macros of one repetition's demonstrations.
+fn build(
+    mdp: &Mdp,
+    demos: &[Demonstration],
+    p: &super::DiscoverParams,
+    _seed: u64,
+    charge: &mut super::Charge,
+) -> Result<Picked> {
+    p.bpe.validate()?;
+    let e = encode(
+        &sequences(demos),
+        p.bpe.merges as usize,
+        p.bpe.k as usize,
+        charge,
+    )?;
+    let mut score = vec![0.0; mdp.n_states()];
+    let mut boundaries = Vec::with_capacity(demos.len());
+    for (d, toks) in demos.iter().zip(&e.encoded) {
+        let mut at = 0;
+        let mut cuts = Vec::new();
+        for &t in toks {
+            if at > 0 {
+                cuts.push(at);
+            }
+            if e.tokens.iter().any(|&(m, _)| m == t) {
+                score[d.steps[at].0.idx()] += 1.0;
+            }
+            at += spell(&e.merges, t).len();
+        }
+        boundaries.push(cuts);
+    }
+    let mut picked = Picked::of(Vec::new(), score);
+    picked.options = e
+        .macros
+        .iter()
+        .map(|m| OptionDef::open_loop(mdp, m))
+        .collect();
+    picked.boundaries = Some(boundaries);
+    picked.fit = Some(e.report());
+    Ok(picked)
+}
+
+/// The row's least work: none is certain (the passes are over the demonstrations).
+fn least_work(_: &Mdp, _: &super::Graph, _: &super::DiscoverParams) -> u64 {
+    0
+}
+
+/// Actions as letters: N, S, E, W.
+pub fn letters(actions: &[Action]) -> String {
+    actions.iter().map(|a| a.letter()).collect()
+}
 
 /// A learned encoding: the merges made, in order, and the macros picked.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,6 +132,19 @@ pub struct Encoding {
     pub macros: Vec<Vec<Action>>,
     /// Each macro's token id and its count in the final encoding.
     pub tokens: Vec<(u32, u32)>,
+    /// Each sequence's tokens after the merges.
+    pub encoded: Vec<Vec<u32>>,
+}
+
+impl Encoding {
+    /// The `discover` result's account of the encoding: the merges made and the
+    /// macros, each as letters with its count in the final encoding.
+    pub fn report(&self) -> serde_json::Value {
+        let macros: Vec<serde_json::Value> = (self.macros.iter().zip(&self.tokens))
+            .map(|(m, &(_, count))| serde_json::json!({"actions": letters(m), "count": count}))
+            .collect();
+        serde_json::json!({"merges": self.merges.len(), "macros": macros})
+    }
 }
 
 /// The work, in work units (one per token read in a pass), of [`encode`]: one pass
@@ -61,12 +169,8 @@ pub fn encode(
     k: usize,
     charge: &mut dyn FnMut(u64) -> Result<()>,
 ) -> Result<Encoding> {
-    if merges == 0 {
-        return Err(Error::InvalidRequest(
-            "bpe.merges must be at least 1".into(),
-        ));
-    }
-    super::check_k(k)?;
+    MERGES.check_usize("bpe.merges", merges)?;
+    K.check_usize("bpe.k", k)?;
     let steps = seqs.iter().map(Vec::len).sum();
     charge(work(steps, merges))?;
     let mut seqs: Vec<Vec<u32>> = seqs.to_vec();
@@ -129,6 +233,7 @@ pub fn encode(
         macros: order.iter().map(|&i| spelled[i].clone()).collect(),
         tokens: order.iter().map(|&i| (4 + i as u32, freq[i])).collect(),
         merges: made,
+        encoded: seqs,
     })
 }
 
@@ -230,6 +335,40 @@ mod tests {
             "over".into()
         )))
         .is_err());
+    }
+
+    /// By hand, on the corridor 0..5 (G at 5): E E E E from 0 | E E from 3. One merge:
+    /// (E,E) → token 4; encodings 4 4 | 4; the macro E E, count 3. Boundaries: at step
+    /// 2 of the first demonstration (the second token), none in the second. Scores:
+    /// the macro begins at 0, 2 and 3.
+    #[test]
+    fn the_build_gives_macros_boundaries_and_scores_by_hand() {
+        use super::super::fixtures::{corridor, demo};
+        let m = corridor();
+        let demos = [
+            demo(&[(0, East), (1, East), (2, East), (3, East)], 4),
+            demo(&[(3, East), (4, East)], 5),
+        ];
+        let mut p = super::super::DiscoverParams::default();
+        p.bpe.merges = 1;
+        let got = build(&m, &demos, &p, 0, &mut |_| Ok(())).unwrap();
+        assert!(got.subgoals.is_empty());
+        assert_eq!(got.options, vec![OptionDef::open_loop(&m, &[East, East])]);
+        assert_eq!(got.boundaries, Some(vec![vec![2], vec![]]));
+        assert_eq!(got.score, vec![1.0, 0.0, 1.0, 1.0, 0.0, 0.0]);
+        assert_eq!(
+            got.fit,
+            Some(serde_json::json!({"merges": 1, "macros": [{"actions": "EE", "count": 3}]}))
+        );
+        // The macro starts everywhere but the destination.
+        let o = &got.options[0];
+        assert!((0..5).all(|s| o.can_start(StateId(s))) && !o.can_start(StateId(5)));
+        // Bad parameters name their key.
+        p.bpe.k = 0;
+        let e = build(&m, &demos, &p, 0, &mut |_| Ok(()))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bpe.k"), "{e}");
     }
 
     /// A corridor 0 1 2 G(3), a wall above: from 0, N E N E E E stays at 0 (wall),

@@ -13,7 +13,8 @@
 //! - [`extremes`]: Jinnai et al.'s eigenoption baseline, options to the extremes of
 //!   eigenvectors of D − A.
 //! - [`bpe`]: byte-pair encoding of the demonstrations' actions into open-loop macros
-//!   (Yunis et al. 2023; issue 33), the algorithm alone: not yet an option set.
+//!   (Yunis et al. 2023; issue 33). Not subgoal options, and not Markov: the agents run
+//!   each macro's fixed sequence of actions.
 //! - [`planted`]: boundary precision, recall and F1 and subgoal recovery against the
 //!   waypoint expert's planted structure (issue 33), the measures alone.
 //! - [`cloning`]: behavioural cloning as one option, the demonstrations' most frequent
@@ -104,6 +105,7 @@ pub const METHODS: &[MethodRow] = &[
     cloning::ROW,
     ddo::ROW,
     changepoint::ROW,
+    bpe::ROW,
 ];
 /// Without the `discover` feature (the page's first module) there are no methods: the
 /// table's build functions would otherwise keep every method's code in the module.
@@ -311,6 +313,10 @@ crate::schema::params! {
     changepoint: changepoint::ChangepointParams = changepoint::ChangepointParams::default(),
         crate::schema::Shape::Object(<changepoint::ChangepointParams as crate::schema::Describe>::NAME),
         "Changepoint segmentation only: the hazard, the expert's rationality and how its ties count.";
+    /// BPE's merges and macros.
+    bpe: bpe::BpeParams = bpe::BpeParams::default(),
+        crate::schema::Shape::Object(<bpe::BpeParams as crate::schema::Describe>::NAME),
+        "Byte-pair encoding only: the merges made and the macros kept.";
 }
 
 /// The initiation rules, as requests name them.
