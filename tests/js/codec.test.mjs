@@ -238,7 +238,7 @@ test('every link the page has written opens as it did, and is written back the s
 test("the option sets keep the order links list them in: the core's, the shown sets after its own seven", () => {
   // The order the page has always written `ts` in (a link lists its sets in it, and a
   // request sends them in it); the core's schema lists its sets in its request order.
-  assert.deepEqual(table.byName.sets.options, ['A', 'H', 'L', 'R', 'A+H', 'A+L', 'A+R', 'L shown', 'A+L shown', 'V', 'A+V', 'DD', 'A+DD', 'B', 'A+B', 'E', 'A+E', 'C', 'A+C', 'EX', 'A+EX', 'BC', 'A+BC', 'DDO', 'A+DDO', 'CP', 'A+CP']);
+  assert.deepEqual(table.byName.sets.options, ['A', 'H', 'L', 'R', 'A+H', 'A+L', 'A+R', 'L shown', 'A+L shown', 'V', 'A+V', 'DD', 'A+DD', 'B', 'A+B', 'E', 'A+E', 'C', 'A+C', 'EX', 'A+EX', 'BC', 'A+BC', 'DDO', 'A+DDO', 'CP', 'A+CP', 'BPE', 'A+BPE']);
   assert.deepEqual(table.byName.sets.def, ['A', 'H', 'L', 'A+H', 'A+L']);
   // A link with the sets in another order opens in this one.
   assert.deepEqual(decodeState(`v1&${G}&ts=A+C,L shown,A`).params.sets, ['A', 'L shown', 'A+C']);

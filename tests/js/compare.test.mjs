@@ -18,8 +18,8 @@ function world(params = {}, subgoals = [[2, 3]], handDemos = []) {
 
 test('the comparison measures H and L only when they have subgoals, and V and DD on the options card\'s demonstrations', () => {
   const ids = (reqs) => reqs.map(([id]) => id).join(',');
-  assert.equal(ids(compareRequests(world(), null, [])), 'H,V,DD,B,E,C,EX,BC,DDO,CP');
-  assert.equal(ids(compareRequests(world({}, []), [[1, 3]], [])), 'L,V,DD,B,E,C,EX,BC,DDO,CP');
+  assert.equal(ids(compareRequests(world(), null, [])), 'H,V,DD,B,E,C,EX,BC,DDO,CP,BPE');
+  assert.equal(ids(compareRequests(world({}, []), [[1, 3]], [])), 'L,V,DD,B,E,C,EX,BC,DDO,CP,BPE');
   const reqs = Object.fromEntries(compareRequests(world({ method_k: 3 }), [[1, 3]], []));
   assert.deepEqual(reqs.L.subgoals, [[1, 3]]);
   assert.equal(reqs.L.method, 'subgoals');

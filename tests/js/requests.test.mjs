@@ -240,10 +240,10 @@ test("the paper view's change carries this page's settings, not its sizes", () =
   // The other methods: the paper's sets (as the core lists them), then A with each method (the core's sets of a method, with the primitives).
   const paper = ['A', 'H', 'L', 'A+H', 'A+L'];
   const methods = coreSchema.sets.filter((x) => x.subgoals === 'method' && x.primitives).map((x) => x.name);
-  assert.deepEqual(methods, ['A+V', 'A+DD', 'A+B', 'A+E', 'A+C', 'A+EX', 'A+BC', 'A+DDO', 'A+CP']);
+  assert.deepEqual(methods, ['A+V', 'A+DD', 'A+B', 'A+E', 'A+C', 'A+EX', 'A+BC', 'A+DDO', 'A+CP', 'A+BPE']);
   assert.deepEqual(R.paperChange(world({ paper_methods: true }), paper), { sets: [...paper, ...methods] });
   assert.deepEqual(R.paperChange(world({ paper_methods: true, paper_switches: true }), paper).sets.length, 14);
-  assert.match(table.byName.paper_methods.label, /\(A∪V, A∪DD, A∪B, A∪E, A∪C, A∪EX, A∪BC, A∪DDO, A∪CP\)$/);
+  assert.match(table.byName.paper_methods.label, /\(A∪V, A∪DD, A∪B, A∪E, A∪C, A∪EX, A∪BC, A∪DDO, A∪CP, A∪BPE\)$/);
 });
 
 test('the transfer protocols: each sends its own keys and goals, same-task none of them', () => {
