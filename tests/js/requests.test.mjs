@@ -242,7 +242,7 @@ test("the paper view's change carries this page's settings, not its sizes", () =
   const methods = coreSchema.sets.filter((x) => x.subgoals === 'method' && x.primitives).map((x) => x.name);
   assert.deepEqual(methods, ['A+V', 'A+DD', 'A+B', 'A+E', 'A+C', 'A+EX', 'A+BC', 'A+DDO', 'A+CP', 'A+BPE']);
   assert.deepEqual(R.paperChange(world({ paper_methods: true }), paper), { sets: [...paper, ...methods] });
-  assert.deepEqual(R.paperChange(world({ paper_methods: true, paper_switches: true }), paper).sets.length, 14);
+  assert.deepEqual(R.paperChange(world({ paper_methods: true, paper_switches: true }), paper).sets.length, 15);
   assert.match(table.byName.paper_methods.label, /\(A∪V, A∪DD, A∪B, A∪E, A∪C, A∪EX, A∪BC, A∪DDO, A∪CP, A∪BPE\)$/);
 });
 
