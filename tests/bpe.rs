@@ -42,6 +42,8 @@ fn a_macro_walks_into_walls_and_gets_one_smdp_update_by_hand() {
     let g = m.gamma();
     let options = [OptionDef::open_loop(&m, &[North, East, North, East])];
     let t = Tables::new(&m, false, &options).unwrap();
+    assert!(t.has_macros() && t.macro_actions(0) == [0, 2, 0, 2]);
+    assert_eq!(t.option_names(&m), ["[NENE]"]);
     let want = -1.0 - g - g * g - g * g * g;
     let mut fast = Agent::new(&t, smdp_only(), 1);
     let mut slow = ReferenceAgent::new(&m, false, &options, smdp_only(), 1).unwrap();
@@ -160,21 +162,32 @@ fn the_exact_solve_of_the_corridor_with_macros_matches_the_hand_values() {
 
 /// The reference learner (and the fast loop, bit for bit) converges to Q* of the
 /// corridor's SMDP with macros, with and without the primitives and intra-option
-/// updates on or off: deterministic moves and α = 1 make the learned values Q* to
-/// rounding once every option has been tried everywhere (ε = 1).
+/// updates on or off: with deterministic moves every target is fixed once V* is, so
+/// with α = ½ and every option tried everywhere (ε = 1) the learned values come within
+/// 1e-9 of Q*. (With α = 1 a macro's value was right whatever the last update wrote,
+/// so learning the macros as Markov options on their first action passed; with α = ½
+/// it fails, Q(0, E W) ≈ 932 for 881.)
 #[test]
 fn the_learners_converge_to_q_star_of_an_smdp_with_macros() {
     let m = corridor();
-    let macros: [&[Action]; 3] = [&[East, East], &[North, East], &[West, East, East, East]];
+    // Two on the way to G and three off it, whose values differ from a one-step
+    // bootstrap on their first action (which learning them as Markov would give).
+    let macros: [&[Action]; 5] = [
+        &[East, East],
+        &[North, East],
+        &[West, East, East, East],
+        &[East, West],
+        &[South, West, West],
+    ];
     let options: Vec<OptionDef> = macros.iter().map(|a| OptionDef::open_loop(&m, a)).collect();
     for primitives in [false, true] {
         let want = q_star(&macros, primitives, m.gamma());
         for intra in [false, true] {
             let params = AgentParams {
-                alpha: 1.0,
+                alpha: 0.5,
                 epsilon: 1.0,
                 cap: 200,
-                episodes: 2000,
+                episodes: 3000,
                 smdp: true,
                 intra,
                 interruption: false,
@@ -197,5 +210,122 @@ fn the_learners_converge_to_q_star_of_an_smdp_with_macros() {
             // Nothing starts at the destination.
             assert_eq!(slow.q_at(StateId(3), t.n_options() - 1), f64::NEG_INFINITY);
         }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The method through the API.
+
+fn run(stage: &str, req: serde_json::Value) -> Result<serde_json::Value, String> {
+    options_playground::api::run(stage, &req.to_string())
+        .map(|t| serde_json::from_str(&t).unwrap())
+        .map_err(|e| e.to_string())
+}
+
+/// The discover result lists the macros as letters with their counts, each option's
+/// actions, and every macro starts everywhere but the destination; the demonstrations
+/// it read re-encoded by hand give the same most frequent pair as the first merge's.
+#[test]
+fn the_discover_stage_lists_the_macros_and_their_counts() {
+    use serde_json::json;
+    let r = run(
+        "discover",
+        json!({"preset": "four-rooms-wall", "method": "bpe", "seed": 4,
+            "demos": {"count": 20}, "bpe": {"merges": 1, "k": 1}}),
+    )
+    .unwrap();
+    let fit = &r["fit"];
+    assert_eq!(fit["merges"], 1);
+    let m = &fit["macros"][0];
+    let letters = m["actions"].as_str().unwrap().to_string();
+    assert_eq!(letters.len(), 2);
+    assert_eq!(r["options"][0]["actions"], letters.as_str());
+    // The most frequent adjacent pair (overlaps counted), by a count written here.
+    let mut count = std::collections::BTreeMap::<(u64, u64), u64>::new();
+    for d in r["demonstrations"].as_array().unwrap() {
+        let a: Vec<u64> = d["actions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_u64().unwrap())
+            .collect();
+        for w in a.windows(2) {
+            *count.entry((w[0], w[1])).or_default() += 1;
+        }
+    }
+    let top = *count.values().max().unwrap();
+    let first = count.iter().find(|(_, &c)| c == top).unwrap().0;
+    let name = |a: u64| ['N', 'S', 'E', 'W'][a as usize];
+    assert_eq!(letters, format!("{}{}", name(first.0), name(first.1)));
+    // One merge: the count in the final encoding is at most the pair's count (merging
+    // left to right without overlap may take fewer).
+    let c = m["count"].as_u64().unwrap();
+    assert!(c >= 1 && c <= top, "{c} {top}");
+    // Every free cell but the destination is in the macro's initiation list.
+    let cells = r["options"][0]["initiation"].as_array().unwrap().len();
+    let scores = r["scores"].as_array().unwrap().len();
+    assert_eq!(cells, scores - 1);
+}
+
+#[test]
+fn bad_parameters_are_refused_naming_the_key() {
+    use serde_json::json;
+    for (bpe, key) in [
+        (json!({"merges": 0}), "bpe.merges"),
+        (json!({"merges": 1001}), "bpe.merges"),
+        (json!({"k": 0}), "bpe.k"),
+        (json!({"k": 61}), "bpe.k"),
+        (json!({"merges": 1000}), "bpe.merges"),
+    ] {
+        let e = run(
+            "discover",
+            json!({"preset": "four-rooms-wall", "method": "bpe", "demos": {"count": 1},
+                "bpe": bpe}),
+        )
+        .unwrap_err();
+        assert!(e.contains(key), "{bpe}: {e}");
+        let e = run(
+            "experiment",
+            json!({"preset": "four-rooms-wall", "sets": ["BPE"], "repetitions": 1,
+                "demos": {"count": 1}, "agent": {"episodes": 2, "cap": 50},
+                "discover": {"bpe": bpe}}),
+        )
+        .unwrap_err();
+        assert!(e.contains(key), "experiment {bpe}: {e}");
+    }
+    let e = run(
+        "discover",
+        json!({"preset": "four-rooms-wall", "method": "bpe", "quality": true}),
+    )
+    .unwrap_err();
+    assert!(e.contains("quality"), "{e}");
+}
+
+/// The sets BPE and A+BPE run in an experiment, the same with the same seed; the
+/// macros' agents reach the destination.
+#[test]
+fn the_sets_run_in_an_experiment() {
+    use serde_json::json;
+    let req = json!({"preset": "four-rooms-pond", "sets": ["BPE", "A+BPE", "A"],
+        "seed": 8, "repetitions": 2, "agent": {"episodes": 40, "cap": 2000}});
+    let a = run("experiment", req.clone()).unwrap();
+    assert_eq!(a, run("experiment", req).unwrap());
+    let sets: Vec<&str> = a["sets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(sets, ["BPE", "A+BPE", "A"]);
+    // Every set's last episode ends before the cap, on average: the agents reach G.
+    for s in a["sets"].as_array().unwrap() {
+        let last = s["mean"]
+            .as_array()
+            .unwrap()
+            .last()
+            .unwrap()
+            .as_f64()
+            .unwrap();
+        assert!(last < 2000.0, "{}: {last}", s["name"]);
     }
 }

@@ -393,16 +393,25 @@ impl Tables {
         &self.starts
     }
 
-    /// A display name per option: N, S, E, W, then `→(r,c)` per subgoal option and
-    /// `o<i>` (its option index) for an option without a subgoal.
+    /// A display name per option: N, S, E, W, then `→(r,c)` per subgoal option, `[EES]`
+    /// (its actions) per open-loop macro and `o<i>` (its option index) for another
+    /// option without a subgoal.
     pub fn option_names(&self, mdp: &Mdp) -> Vec<String> {
         let mut names: Vec<String> = ["N", "S", "E", "W"][..self.n_prim]
             .iter()
             .map(|s| s.to_string())
             .collect();
         for (i, t) in self.targets.iter().enumerate() {
+            let seq = self.macro_actions(self.n_prim + i);
             names.push(match t {
                 Some(g) => format!("→{}", mdp.coord(*g)),
+                None if !seq.is_empty() => {
+                    let letters: String = seq
+                        .iter()
+                        .map(|&a| ['N', 'S', 'E', 'W'][a as usize])
+                        .collect();
+                    format!("[{letters}]")
+                }
                 None => format!("o{}", self.n_prim + i),
             });
         }
