@@ -293,12 +293,67 @@ fn bad_parameters_are_refused_naming_the_key() {
         .unwrap_err();
         assert!(e.contains(key), "experiment {bpe}: {e}");
     }
-    let e = run(
-        "discover",
-        json!({"preset": "four-rooms-wall", "method": "bpe", "quality": true}),
+}
+
+/// A macro's outcome distribution (the quality measures' exact chain) by hand: E E
+/// from 0 on the corridor with p = 0.8, every slip into a wall (N, S; W at 0) staying
+/// put. After the first E: 1 w.p. p, 0 w.p. 1 − p. After the second: 2 w.p. p²;
+/// 1 w.p. p · 2(1 − p)/3 (slips N, S) + (1 − p) p; 0 w.p. p (1 − p)/3 (slip W) +
+/// (1 − p)². From 2 the first E enters G, where the macro stops: G w.p. p + ….
+#[test]
+fn a_macros_outcome_distribution_matches_the_hand_worked_one() {
+    use options_playground::quality::outcome_distributions;
+    let grid = Grid::from_ascii("...G\n####").unwrap();
+    let p = 0.8;
+    let m = Mdp::new(
+        &grid,
+        Dynamics {
+            p_intended: p,
+            ..Default::default()
+        },
     )
-    .unwrap_err();
-    assert!(e.contains("quality"), "{e}");
+    .unwrap();
+    let h = outcome_distributions(&m, &OptionDef::open_loop(&m, &[East, East]));
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    let q = 1.0 - p;
+    let from0 = [p * q / 3.0 + q * q, p * 2.0 * q / 3.0 + q * p, p * p, 0.0];
+    for (t, &w) in from0.iter().enumerate() {
+        assert!(close(h[t], w), "0 → {t}: {} {w}", h[t]);
+    }
+    // From 2: G w.p. p after one step (then it stops), else 2 (slips N, S) or 1 (W),
+    // from which the second E goes on: from 2 to G w.p. p, from 1 to 2 w.p. p.
+    let (stay, back) = (2.0 * q / 3.0, q / 3.0);
+    let g = p + stay * p;
+    let two = stay * stay + back * p;
+    let one = 2.0 * stay * back;
+    let zero = back * back;
+    let row = &h[2 * 4..3 * 4];
+    for (t, w) in [zero, one, two, g].into_iter().enumerate() {
+        assert!(close(row[t], w), "2 → {t}: {} {w}", row[t]);
+    }
+    assert!(close(row.iter().sum::<f64>(), 1.0));
+    // Nothing starts at G.
+    assert!(h[3 * 4..].iter().all(|&x| x == 0.0));
+}
+
+/// The discover stage measures the macros without learning too (`quality`): the exact
+/// expected decisions through the macros' outcome distributions (above).
+#[test]
+fn the_quality_measures_run_the_macros() {
+    use serde_json::json;
+    let r = run(
+        "discover",
+        json!({"preset": "four-rooms-wall", "method": "bpe", "seed": 2, "quality": true}),
+    )
+    .unwrap();
+    let q = &r["quality"]["with_primitives"];
+    assert!(q.is_object(), "{r}");
+    assert_eq!(q["options"], 4);
+    let d = &q["decisions"];
+    assert!(
+        d["exact"] == true && d["value"].as_f64().unwrap().is_finite(),
+        "{d}"
+    );
 }
 
 /// The sets BPE and A+BPE run in an experiment, the same with the same seed; the

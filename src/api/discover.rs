@@ -328,12 +328,6 @@ pub(super) fn discover_stage(req: Map<String, Value>, _: &mut KeptBank) -> Resul
     };
     out.method = method;
     out.options = opts.iter().map(|o| option_json(mdp, o)).collect();
-    if quality && opts.iter().any(OptionDef::is_macro) {
-        return Err(Error::InvalidRequest(format!(
-            "quality: the measures without learning walk Markov options, and {}'s macros are open-loop: leave \"quality\" off",
-            out.method
-        )));
-    }
     if quality {
         out.quality = Some(quality_of(mdp, &opts, w.seed, charge)?);
     }

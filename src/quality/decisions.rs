@@ -129,6 +129,9 @@ pub fn expected_decisions_exact_counted(
 /// index), the probability of ending in each state. Row-major `[start][end]` over all
 /// of the MDP's states; rows outside the initiation set are zero.
 pub fn outcome_distributions(mdp: &Mdp, option: &OptionDef) -> Vec<f64> {
+    if option.is_macro() {
+        return macro_outcomes(mdp, option);
+    }
     let n = mdp.n_states();
     let running: Vec<usize> = (0..n)
         .filter(|&s| option.can_start(StateId(s as u32)))
@@ -158,6 +161,33 @@ pub fn outcome_distributions(mdp: &Mdp, option: &OptionDef) -> Vec<f64> {
     let mut out = vec![0.0; n * n];
     for (i, &s) in running.iter().enumerate() {
         out[s * n..(s + 1) * n].copy_from_slice(&b[i * n..(i + 1) * n]);
+    }
+    out
+}
+
+/// [`outcome_distributions`] of an open-loop macro: from each start, the distribution
+/// pushed through its actions in turn, the mass that reaches the destination staying
+/// there (the macro stops). O(S · L · S) for L actions.
+fn macro_outcomes(mdp: &Mdp, option: &OptionDef) -> Vec<f64> {
+    let n = mdp.n_states();
+    let dest = mdp.destination().idx();
+    let mut out = vec![0.0; n * n];
+    for s in (0..n).filter(|&s| option.can_start(StateId(s as u32))) {
+        let mut at = vec![0.0; n];
+        at[s] = 1.0;
+        for &a in &option.sequence {
+            let mut next = vec![0.0; n];
+            next[dest] = at[dest];
+            for (u, &pr) in at.iter().enumerate() {
+                if pr != 0.0 && u != dest {
+                    for (t, q) in mdp.transitions(StateId(u as u32), a) {
+                        next[t.idx()] += pr * q;
+                    }
+                }
+            }
+            at = next;
+        }
+        out[s * n..(s + 1) * n].copy_from_slice(&at);
     }
     out
 }

@@ -63,6 +63,18 @@ impl<'a> Walk<'a> {
         }
         match here[rng.below(here.len() as u32) as usize] {
             Choice::Primitive(a) => step(s, a, rng),
+            Choice::Option(o) if self.options[o].is_macro() => {
+                // An open-loop macro: its actions in turn, whatever the state, until
+                // they are done or it reaches the destination.
+                let mut at = s;
+                for &a in &self.options[o].sequence {
+                    at = step(at, a, rng);
+                    if at == self.mdp.destination() {
+                        break;
+                    }
+                }
+                at
+            }
             Choice::Option(o) => {
                 let opt = &self.options[o];
                 let mut at = s;
