@@ -11,7 +11,7 @@ use std::time::Instant;
 use options_playground::agents::SetSpec;
 use options_playground::api::{self, Request};
 use options_playground::discover::{
-    betweenness, changepoint, covering, ddo, diverse_density, eigenoptions, visits,
+    betweenness, bpe, changepoint, covering, ddo, diverse_density, eigenoptions, visits,
 };
 use options_playground::experiment::{Control, Experiment, Runner, WorkCounter};
 use serde_json::{json, Value};
@@ -139,6 +139,10 @@ fn main() {
         method("changepoint, 50 demonstrations", &|c| {
             let found = changepoint::segment_all(m, &fifty, &Default::default(), &mut *c).unwrap();
             changepoint::subgoals(m, &fifty, &found, 4, 1, c).unwrap();
+        });
+        let seqs = bpe::sequences(&fifty);
+        method("BPE 10 merges, 50 demonstrations", &|c| {
+            bpe::encode(&seqs, 10, 4, c).unwrap();
         });
     }
 }

@@ -275,7 +275,6 @@ fn bad_parameters_are_refused_naming_the_key() {
         (json!({"merges": 1001}), "bpe.merges"),
         (json!({"k": 0}), "bpe.k"),
         (json!({"k": 61}), "bpe.k"),
-        (json!({"merges": 1000}), "bpe.merges"),
     ] {
         let e = run(
             "discover",
@@ -293,6 +292,22 @@ fn bad_parameters_are_refused_naming_the_key() {
         .unwrap_err();
         assert!(e.contains(key), "experiment {bpe}: {e}");
     }
+    // More merges than the request's demonstrations allow: refused by `discover`; an
+    // experiment's repetition, which draws its own, stops merging where no pair is left.
+    let e = run(
+        "discover",
+        json!({"preset": "four-rooms-wall", "method": "bpe", "demos": {"count": 1},
+            "bpe": {"merges": 1000}}),
+    )
+    .unwrap_err();
+    assert!(e.contains("bpe.merges is 1000, but after"), "{e}");
+    let r = run(
+        "experiment",
+        json!({"preset": "four-rooms-wall", "sets": ["BPE", "A+BPE"], "repetitions": 2,
+            "demos": {"count": 1}, "agent": {"episodes": 2, "cap": 50},
+            "discover": {"bpe": {"merges": 1000}}}),
+    );
+    assert!(r.is_ok(), "{r:?}");
 }
 
 /// A macro's outcome distribution (the quality measures' exact chain) by hand: E E

@@ -256,7 +256,12 @@ pub(super) fn discover_stage(req: Map<String, Value>, _: &mut KeptBank) -> Resul
                 let set = demonstrations(&w, given, &plan, demo_params)?;
                 let demos = &set.demos;
                 out.demonstrations = Some(demos_json(mdp, demos));
-                let mut p = build(mdp, demos, &params, w.seed, charge)?.require(row.noun)?;
+                let p = build(mdp, demos, &params, w.seed, charge)?;
+                if row.name == crate::discover::bpe::ROW.name {
+                    // The request's demonstrations must allow every merge asked for.
+                    crate::discover::bpe::check_merges(p.fit.as_ref(), params.bpe.merges)?;
+                }
+                let mut p = p.require(row.noun)?;
                 out.fit = p.fit.take();
                 if !set.planted.is_empty() {
                     let found = (p.boundaries.clone())

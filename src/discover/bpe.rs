@@ -80,7 +80,7 @@ fn build(
     charge: &mut super::Charge,
 ) -> Result<Picked> {
     p.bpe.validate()?;
-    let e = encode(
+    let e = encode_upto(
         &sequences(demos),
         p.bpe.merges as usize,
         p.bpe.k as usize,
@@ -162,12 +162,35 @@ pub fn sequences(demos: &[Demonstration]) -> Vec<Vec<u32>> {
 }
 
 /// `merges` merges over `seqs` (tokens 0..4), then the `k` most frequent merged
-/// tokens as macros. `charge` gets the [`work`] before it is done.
+/// tokens as macros. `charge` gets the [`work`] before it is done. Fewer pairs than
+/// merges (every sequence down to one token) is refused, naming `bpe.merges`.
 pub fn encode(
     seqs: &[Vec<u32>],
     merges: usize,
     k: usize,
     charge: &mut dyn FnMut(u64) -> Result<()>,
+) -> Result<Encoding> {
+    encode_with(seqs, merges, k, charge, true)
+}
+
+/// [`encode`], but where no adjacent pair is left the merges stop there (the encoding
+/// then has fewer than `merges`): an experiment's repetition draws its own
+/// demonstrations, some of which a request's merges may exhaust.
+pub fn encode_upto(
+    seqs: &[Vec<u32>],
+    merges: usize,
+    k: usize,
+    charge: &mut dyn FnMut(u64) -> Result<()>,
+) -> Result<Encoding> {
+    encode_with(seqs, merges, k, charge, false)
+}
+
+fn encode_with(
+    seqs: &[Vec<u32>],
+    merges: usize,
+    k: usize,
+    charge: &mut dyn FnMut(u64) -> Result<()>,
+    exact: bool,
 ) -> Result<Encoding> {
     MERGES.check_usize("bpe.merges", merges)?;
     K.check_usize("bpe.k", k)?;
@@ -190,9 +213,10 @@ pub fn encode(
                 _ => Some(e),
             })
         else {
-            return Err(Error::InvalidRequest(format!(
-                "bpe.merges is {merges}, but after {i} merges no adjacent pair of tokens is left in the demonstrations"
-            )));
+            if !exact {
+                break;
+            }
+            return Err(fewer(merges, i));
         };
         let new = 4 + i as u32;
         for s in seqs.iter_mut() {
@@ -235,6 +259,24 @@ pub fn encode(
         merges: made,
         encoded: seqs,
     })
+}
+
+/// The refusal of `merges` merges where only `made` were possible.
+fn fewer(merges: usize, made: usize) -> Error {
+    Error::InvalidRequest(format!(
+        "bpe.merges is {merges}, but after {made} merges no adjacent pair of tokens is left in the demonstrations"
+    ))
+}
+
+/// The `discover` stage's check of a BPE pick (`fit`, from [`Encoding::report`]): the
+/// request's demonstrations allowed every merge asked for, else the refusal naming
+/// `bpe.merges` (an experiment's repetitions stop early instead: [`encode_upto`]).
+pub fn check_merges(fit: Option<&serde_json::Value>, asked: u32) -> Result<()> {
+    let made = fit.and_then(|f| f["merges"].as_u64()).unwrap_or(0);
+    if made < asked as u64 {
+        return Err(fewer(asked as usize, made as usize));
+    }
+    Ok(())
 }
 
 /// Token `t`'s primitive actions under `merges`.
@@ -369,6 +411,24 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("bpe.k"), "{e}");
+    }
+
+    /// Where the merges run out, `encode_upto` stops (N N N | W: two merges, not five),
+    /// and with no pair at all it has no macro; `encode` refuses both.
+    #[test]
+    fn encode_upto_stops_where_no_pair_is_left() {
+        let seqs = vec![vec![N_, N_, N_], vec![W_]];
+        let e = encode_upto(&seqs, 5, 4, &mut |_| Ok(())).unwrap();
+        assert_eq!(e.merges, vec![(N_, N_), (4, N_)]);
+        assert_eq!(e.macros, vec![vec![North, North, North]]);
+        assert_eq!(e.report()["merges"], 2);
+        assert!(check_merges(Some(&e.report()), 5).is_err());
+        assert!(check_merges(Some(&e.report()), 2).is_ok());
+        assert!(encode(&seqs, 5, 4, &mut |_| Ok(())).is_err());
+        let single = vec![vec![E_], vec![S_]];
+        let e = encode_upto(&single, 3, 4, &mut |_| Ok(())).unwrap();
+        assert!(e.merges.is_empty() && e.macros.is_empty());
+        assert!(encode(&single, 3, 4, &mut |_| Ok(())).is_err());
     }
 
     /// A corridor 0 1 2 G(3), a wall above: from 0, N E N E E E stays at 0 (wall),

@@ -25,7 +25,7 @@ await h.step('opening the card measures every method on the world on screen', as
   const r = await rows(p);
   // Columns: show, train, set, options, decisions with A, alone, cover time.
   const ids = r.map((x) => x[2]);
-  check(ids.join(',') === 'A,H,L,V,DD,B,E,C,EX,BC,DDO,CP,none', `rows ${ids.join(',')}`);
+  check(ids.join(',') === 'A,H,L,V,DD,B,E,C,EX,BC,DDO,CP,BPE,none', `rows ${ids.join(',')}`);
   for (const x of r.slice(0, 10)) check(/\d/.test(x[4]) && /\d/.test(x[6]), `row ${x[2]} has no numbers: ${x.join(' | ')}`);
   check(r[0][3] === '0' && r[6][3] === '8', `options: A ${r[0][3]}, E ${r[6][3]} (k = 4 eigenvectors, two signs)`);
   // The card says what the full runs show, as the README does: same task against held-out goals.
@@ -38,7 +38,7 @@ await h.step('opening the card measures every method on the world on screen', as
 await h.step('every row equals the native command line, byte for byte', async () => {
   const reqs = await p.evaluate(() => window.__playground.request('discover'));
   const page = await p.evaluate(() => window.__playground.result('compare').results);
-  check(reqs.length === 11, `${reqs.length} requests`);
+  check(reqs.length === 12, `${reqs.length} requests`);
   for (const [id, req] of reqs) {
     const want = native('discover', req);
     const diff = firstDifference(want, page[id]);
@@ -93,7 +93,7 @@ await h.step('Train A∪ the ticked puts every ticked method\'s curve on one cha
   await p.click('#compare-train');
   await p.waitForFunction(() => document.getElementById('cancel').disabled && window.__playground.status('note:experiment') === 'current', null, { timeout: 120000 });
   const sets = await p.evaluate(() => window.__playground.result('experiment')?.sets.map((s) => s.name));
-  const want = ['A', 'A+H', 'A+L', 'A+V', 'A+B', 'A+E', 'A+C', 'A+EX', 'A+BC', 'A+DDO', 'A+CP'];
+  const want = ['A', 'A+H', 'A+L', 'A+V', 'A+B', 'A+E', 'A+C', 'A+EX', 'A+BC', 'A+DDO', 'A+CP', 'A+BPE'];
   check(sets && sets.join() === want.join(), `trained ${sets}`);
   const series = await p.evaluate(() => window.__playground.chartSeries());
   check(series.length === want.length && series.every((x) => x.finite && x.points > 0), JSON.stringify(series));
@@ -114,16 +114,16 @@ await h.step('the link reopens the card with the same method on the grid and the
   check(!q.errors.length && !p.errors.length, `page errors: ${[...p.errors, ...q.errors].join('; ')}`);
 });
 
-await h.step("the paper view with the other methods' sets: fourteen curves a figure, the paper's 25 claims judged", async () => {
+await h.step("the paper view with the other methods' sets: fifteen curves a figure, the paper's 25 claims judged", async () => {
   await p.evaluate(() => { const el = document.getElementById('param-paper_methods'); el.checked = true; el.dispatchEvent(new Event('change')); });
   await p.click('#paper-quick');
   await waitText(p, 'paper-progress-text', /done in|Failed|Cancelled/, 300000);
   const msg = await p.textContent('#paper-progress-text');
   check(/120 \/ 120 runs · done in/.test(msg), `paper run: ${msg}`);
   const series = await p.evaluate(() => window.__playground.paperSeries());
-  check(series.length === 6 && series.every((c) => c.length === 14), `paper charts: ${JSON.stringify(series)}`);
+  check(series.length === 6 && series.every((c) => c.length === 15), `paper charts: ${JSON.stringify(series)}`);
   const sets = await p.evaluate(() => window.__playground.paperRun().results[0].sets.map((x) => x.name));
-  check(sets.join() === 'A,H,L,A+H,A+L,A+V,A+DD,A+B,A+E,A+C,A+EX,A+BC,A+DDO,A+CP', `sets ${sets}`);
+  check(sets.join() === 'A,H,L,A+H,A+L,A+V,A+DD,A+B,A+E,A+C,A+EX,A+BC,A+DDO,A+CP,A+BPE', `sets ${sets}`);
   await p.waitForFunction(() => { const v = [...document.querySelectorAll('#paper-grid .verdicts .verdict')]; return v.length === 25 && v.every((e) => e.textContent !== 'not run'); }, null, { timeout: 10000 });
   check(/pm=1|pm=true/.test(await p.evaluate(() => window.__playground.link())), 'the switch is in the link');
   await h.snap(p, 'paper-with-methods', { element: '#paper' });
