@@ -92,9 +92,9 @@ for (const [name, world] of discoverWorlds) {
   const ms = time(300, (r) => { for (let i = 0; i < r; i++) wasm.run('discover', req); });
   console.log(`| ddo, 50 demonstrations | four-rooms-wall | ${ms.toFixed(2)} |`);
 }
-// Issue 33's compression skills (BPE, 10 merges, 4 macros) on the same 50 demonstrations
-// (target ≤ 50 ms); the demonstrations' drawing is part of the stage, so the row beside
-// it is the stage on them given in the request, which leaves the encoding alone.
+// Issue 33's compression skills (BPE, 10 merges, 4 macros) on 50 demonstrations (target
+// ≤ 50 ms): the whole stage, the demonstrations drawn in it; and the stage on the same
+// demonstrations given in the request (read from its JSON instead of drawn).
 {
   const world = { preset: 'four-rooms-wall', seed: 1 };
   const req = JSON.stringify({ ...world, method: 'bpe', demos: { count: 50 } });
