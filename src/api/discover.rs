@@ -100,6 +100,10 @@ struct OptionJson {
     policy: Vec<(usize, usize, u8)>,
     /// The cells where it terminates.
     termination: Vec<[usize; 2]>,
+    /// An open-loop macro's actions as letters (N, S, E, W), which it takes in turn
+    /// whatever the cell; its `policy` is then its first action wherever it can start.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    actions: Option<String>,
 }
 
 fn option_json(mdp: &Mdp, o: &OptionDef) -> OptionJson {
@@ -120,6 +124,9 @@ fn option_json(mdp: &Mdp, o: &OptionDef) -> OptionJson {
             .filter(|&s| o.terminates(s))
             .map(|s| cell(mdp, s))
             .collect(),
+        actions: o
+            .is_macro()
+            .then(|| crate::discover::bpe::letters(&o.sequence)),
     }
 }
 
@@ -249,7 +256,12 @@ pub(super) fn discover_stage(req: Map<String, Value>, _: &mut KeptBank) -> Resul
                 let set = demonstrations(&w, given, &plan, demo_params)?;
                 let demos = &set.demos;
                 out.demonstrations = Some(demos_json(mdp, demos));
-                let mut p = build(mdp, demos, &params, w.seed, charge)?.require(row.noun)?;
+                let p = build(mdp, demos, &params, w.seed, charge)?;
+                if row.name == crate::discover::bpe::ROW.name {
+                    // The request's demonstrations must allow every merge asked for.
+                    crate::discover::bpe::check_merges(p.fit.as_ref(), params.bpe.merges)?;
+                }
+                let mut p = p.require(row.noun)?;
                 out.fit = p.fit.take();
                 if !set.planted.is_empty() {
                     let found = (p.boundaries.clone())
