@@ -39,7 +39,7 @@ export const WORLDS = [
 ];
 // The demonstration methods: L through learn-options, the others through discover.
 export const METHODS = [
-  ['L', null], ['V', 'visits'], ['DD', 'diverse-density'], ['BC', 'bc'], ['DDO', 'ddo'], ['CP', 'changepoint'],
+  ['L', null], ['V', 'visits'], ['DD', 'diverse-density'], ['BC', 'bc'], ['DDO', 'ddo'], ['CP', 'changepoint'], ['BPE', 'bpe'],
 ];
 const COUNT = 50;
 
@@ -122,7 +122,7 @@ const head = [
   '## Planted structure', '',
   `Written by \`node scripts/planted.mjs --seeds ${seeds}\` (${((Date.now() - t0) / 1000).toFixed(0)} s). The waypoint expert (\`demos.waypoints\`) heads for each planted cell`,
   'in order, then for the destination; the methods read its demonstrations. Boundary F1: a method\'s boundaries (L\'s segment ends; DDO\'s option changes',
-  'on its most probable option sequence; CP\'s changepoints; V\'s and DD\'s visits to their subgoals; BC has none) against the planted switch points, within `boundary_tolerance` = 2 steps, counts summed over a seed\'s',
+  'on its most probable option sequence; CP\'s changepoints; BPE\'s token starts; V\'s and DD\'s visits to their subgoals; BC has none) against the planted switch points, within `boundary_tolerance` = 2 steps, counts summed over a seed\'s',
   'demonstrations (docs/decisions.md row 103). Waypoints recovered: the share of planted cells with a found subgoal within `recovery_radius` = 1 move.',
   'Each mean over seeds carries its 95 % percentile bootstrap interval (2000 seeded resamples); † marks a method that differs significantly from L',
   '(paired sign-flip test over seeds, 9999 seeded flips, Holm-corrected per measure and world). A difference without a mark is not significant.', '',
