@@ -185,7 +185,7 @@ impl Tables {
                 };
             }
         }
-        let macros = options.iter().any(OptionDef::is_macro);
+        let macros = cfg!(feature = "discover") && options.iter().any(OptionDef::is_macro);
         let (mut seq, mut seq_off) = (Vec::new(), Vec::new());
         if macros {
             seq_off.extend(std::iter::repeat_n(0, n_prim + 1));
@@ -297,15 +297,17 @@ impl Tables {
         })
     }
 
-    /// Whether some option of the set is an open-loop macro.
+    /// Whether some option of the set is an open-loop macro. Only BPE (src/discover)
+    /// makes macros, so without the `discover` feature (the page's first module) this is
+    /// false at compile time and the macro paths are left out of the build.
     pub fn has_macros(&self) -> bool {
-        !self.seq_off.is_empty()
+        cfg!(feature = "discover") && !self.seq_off.is_empty()
     }
 
     /// The actions of option `o` when it is an open-loop macro (indices 0..4); empty
     /// for every other option.
     pub fn macro_actions(&self, o: usize) -> &[u8] {
-        if self.seq_off.is_empty() {
+        if !self.has_macros() {
             return &[];
         }
         &self.seq[self.seq_off[o] as usize..self.seq_off[o + 1] as usize]

@@ -63,6 +63,9 @@ mod a_alone;
 pub(crate) mod encodings;
 mod fixed8;
 mod general;
+// Only BPE (src/discover) makes macros, so builds without `discover` (the page's first
+// module) leave their loop out.
+#[cfg(feature = "discover")]
 mod macros;
 
 /// The variants of the learning loop, by the kind of set and the switches
@@ -257,6 +260,7 @@ impl Agent<'_> {
         if self.t.init {
             return self.run_init(start, each);
         }
+        #[cfg(feature = "discover")]
         if self.t.has_macros() {
             return self.run_macros(start, each);
         }
@@ -303,7 +307,11 @@ impl Agent<'_> {
             Loop::Rows12 => self.run_w::<K, 12>(start, each),
             Loop::Rows16 => self.run_w::<K, 16>(start, each),
             Loop::Any => self.run_any::<K>(start, each),
+            #[cfg(feature = "discover")]
             Loop::Macros => self.run_macros(start, each),
+            // No macro without `discover` (only BPE makes them): `loop_for` never says so.
+            #[cfg(not(feature = "discover"))]
+            Loop::Macros => self.run_any::<K>(start, each),
         }
     }
 
