@@ -16,7 +16,7 @@
 //! written in docs/paper-results.md, which a test checks on that run's numbers.
 //!
 //! A claim that one set does better than another in the same experiment is judged with
-//! the paired test the result tables use ([`Tests`]): "x below y" holds when x's mean is
+//! the paired test the result tables use ([`paired_tests`]): "x below y" holds when x's mean is
 //! lower and the paired sign-flip test of the runs' differences (the sets share their
 //! runs' seeds), Holm-corrected over the claim's comparisons, gives p < [`ALPHA`]; "x
 //! not above y" when no such test finds x significantly higher. Magnitudes ("within 2×
@@ -78,9 +78,10 @@ pub const ALPHA: f64 = 0.05;
 /// 20 and all episodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Metric {
-    First,
-    Last,
-    All,
+    // The positions in `SetOutcome::runs`.
+    First = 0,
+    Last = 1,
+    All = 2,
 }
 
 impl Metric {
@@ -135,34 +136,34 @@ fn p_text(p: f64) -> String {
 /// sign vectors from the fixed stream (0, INTERVALS, SIGN_FLIPS, claim · 64 + i)), and
 /// the family is Holm-corrected. None when an experiment or a set is missing, or a set
 /// lacks its runs' values, or two sets' runs differ in number.
-pub struct Tests;
-
-impl Tests {
-    pub fn run(r: &Run, claim: u8, pairs: &[(&str, &str, &str, Metric)]) -> Option<Vec<Compared>> {
-        let mut raw = Vec::with_capacity(pairs.len());
-        for (i, &(id, x, y, m)) in pairs.iter().enumerate() {
-            let (sx, sy) = (r.set(id, x)?, r.set(id, y)?);
-            let k = m as usize;
-            let (rx, ry) = (&sx.runs.as_ref()?[k], &sy.runs.as_ref()?[k]);
-            if rx.len() != ry.len() || rx.is_empty() {
-                return None;
-            }
-            let d: Vec<i64> = rx
-                .iter()
-                .zip(ry)
-                .map(|(&u, &v)| u as i64 - v as i64)
-                .collect();
-            let (p, _) = super::intervals::sign_flip_p(&d, 0, claim as u64 * 64 + i as u64);
-            raw.push((m.of(sx), m.of(sy), p));
+pub fn paired_tests(
+    r: &Run,
+    claim: u8,
+    pairs: &[(&str, &str, &str, Metric)],
+) -> Option<Vec<Compared>> {
+    let mut raw = Vec::with_capacity(pairs.len());
+    for (i, &(id, x, y, m)) in pairs.iter().enumerate() {
+        let (sx, sy) = (r.set(id, x)?, r.set(id, y)?);
+        let k = m as usize;
+        let (rx, ry) = (&sx.runs.as_ref()?[k], &sy.runs.as_ref()?[k]);
+        if rx.len() != ry.len() || rx.is_empty() {
+            return None;
         }
-        let adjusted = super::intervals::holm(&raw.iter().map(|t| t.2).collect::<Vec<_>>());
-        Some(
-            raw.into_iter()
-                .zip(adjusted)
-                .map(|((x, y, _), p)| Compared { x, y, p })
-                .collect(),
-        )
+        let d: Vec<i64> = rx
+            .iter()
+            .zip(ry)
+            .map(|(&u, &v)| u as i64 - v as i64)
+            .collect();
+        let (p, _) = super::intervals::sign_flip_p(&d, 0, claim as u64 * 64 + i as u64);
+        raw.push((m.of(sx), m.of(sy), p));
     }
+    let adjusted = super::intervals::holm(&raw.iter().map(|t| t.2).collect::<Vec<_>>());
+    Some(
+        raw.into_iter()
+            .zip(adjusted)
+            .map(|((x, y, _), p)| Compared { x, y, p })
+            .collect(),
+    )
 }
 
 /// One experiment's outcome: its setup id (`pond-0`, …, `wall-47`) and its sets.
@@ -325,7 +326,7 @@ pub const CLAIMS: &[Claim] = &[
         claim: "A∪H is consistently better than A∪L.",
         rule: "A∪H significantly below A∪L over all episodes and over the last 20 (paired tests); partly: one",
         judge: |r| {
-            let t = Tests::run(r, 2, &[("pond-0", "A+H", "A+L", Metric::All), ("pond-0", "A+H", "A+L", Metric::Last)])?;
+            let t = paired_tests(r, 2, &[("pond-0", "A+H", "A+L", Metric::All), ("pond-0", "A+H", "A+L", Metric::Last)])?;
             let v = Verdict::of(&[t[0].below(), t[1].below()]);
             Some((v, format!("all {}, last 20 {}", t[0].text(), t[1].text())))
         },
@@ -342,7 +343,7 @@ pub const CLAIMS: &[Claim] = &[
             let others: Vec<&str> = r.outcome(id)?.sets.iter().map(|s| s.name.as_str()).filter(|&n| n != "A").collect();
             let mut pairs = vec![(id, "A", better, Metric::First)];
             pairs.extend(others.iter().map(|&o| (id, "A", o, Metric::Last)));
-            let t = Tests::run(r, 3, &pairs)?;
+            let t = paired_tests(r, 3, &pairs)?;
             let beaten: Vec<String> = others.iter().zip(&t[1..]).filter(|(_, c)| c.above()).map(|(n, _)| n.replace('+', "∪")).collect();
             let v = Verdict::of(&[t[0].above(), beaten.is_empty()]);
             let last = if beaten.is_empty() { "no set significantly below A".to_string() } else { format!("significantly below A: {}", beaten.join(", ")) };
@@ -362,7 +363,7 @@ pub const CLAIMS: &[Claim] = &[
         claim: "L performs quite poorly as well, with a slight advantage (over H).",
         rule: "L significantly above A over all episodes (poorly) and significantly below H (the advantage; paired tests); partly: poorly without the advantage",
         judge: |r| {
-            let t = Tests::run(r, 5, &[("pond-0", "L", "A", Metric::All), ("pond-0", "L", "H", Metric::All)])?;
+            let t = paired_tests(r, 5, &[("pond-0", "L", "A", Metric::All), ("pond-0", "L", "H", Metric::All)])?;
             let v = match (t[0].above(), t[1].below()) {
                 (true, true) => Verdict::Holds,
                 (true, false) => Verdict::Partly,
@@ -379,7 +380,7 @@ pub const CLAIMS: &[Claim] = &[
         judge: |r| {
             let id = "wall-0";
             let pairs: Vec<_> = ["L", "A+L"].iter().flat_map(|&x| ["A+H", "A"].map(|y| (id, x, y, Metric::All))).collect();
-            let t = Tests::run(r, 6, &pairs)?;
+            let t = paired_tests(r, 6, &pairs)?;
             let wins = t.iter().filter(|c| c.below()).count();
             let v = match wins {
                 4 => Verdict::Holds,
@@ -440,7 +441,7 @@ pub const CLAIMS: &[Claim] = &[
         judge: |r| {
             let (l, a) = (r.set("pond-45", "A+L")?, r.set("pond-45", "A")?);
             let conv = r.converges("pond-45", l)?;
-            let t = Tests::run(r, 11, &[("pond-45", "A+L", "A", Metric::Last)])?;
+            let t = paired_tests(r, 11, &[("pond-45", "A+L", "A", Metric::Last)])?;
             let v = if conv && t[0].above() && l.last <= 1.5 * a.last {
                 Verdict::Holds
             } else if t[0].above() {
@@ -461,7 +462,7 @@ pub const CLAIMS: &[Claim] = &[
             let l = r.set(id, "L")?;
             let others: Vec<&str> = r.outcome(id)?.sets.iter().map(|s| s.name.as_str()).filter(|&n| n != "L").collect();
             let pairs: Vec<_> = others.iter().flat_map(|&o| [(id, "L", o, Metric::All), (id, "L", o, Metric::Last)]).collect();
-            let t = Tests::run(r, 12, &pairs)?;
+            let t = paired_tests(r, 12, &pairs)?;
             let all = t.iter().step_by(2).all(Compared::above);
             let last = t.iter().skip(1).step_by(2).all(Compared::above);
             let short: Vec<String> = others
@@ -598,7 +599,7 @@ pub const CLAIMS: &[Claim] = &[
         claim: "With primitives, learned options perform about as well as hand-crafted ones, with a slight advantage in most cases.",
         rule: "A∪L significantly below A∪H over all episodes (paired tests, Holm over the six) in at least 4 of the 6 setups, by at most 1.5× in each; partly: below in at least 4 but by more",
         judge: |r| {
-            let t = Tests::run(r, 23, &SETUPS.map(|id| (id, "A+L", "A+H", Metric::All)))?;
+            let t = paired_tests(r, 23, &SETUPS.map(|id| (id, "A+L", "A+H", Metric::All)))?;
             let mut below = 0;
             let mut slight = true;
             for c in t.iter().filter(|c| c.below()) {
