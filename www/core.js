@@ -73,7 +73,7 @@ export async function loadCore() {
     version: version(),
     stages: stages(),
     hasPanicked,
-    /** A JSON stage on the main thread (the quick ones: schema, paper-setups, summary), parsed. */
+    /** A JSON stage on the main thread (the quick ones: schema, summary), parsed. */
     run: (stage, request) => JSON.parse(run(stage, JSON.stringify(request))),
     /** A preset's grid as page state fields (a temporary handle, freed at once). */
     presetGrid(name, width, height, seed) {

@@ -26,8 +26,8 @@ import { testApi } from './testapi.js';
  * The core's stages the page calls: the first module has these (docs/page.md), and the
  * second module (its schema: the page's table) also `discover` and `paper-verdicts`.
  */
-const STAGES = ['schema', 'paper-setups', 'summary', 'demos', 'learn-options', 'train', 'experiment-slice', 'experiment-merge'];
-const MORE_STAGES = ['discover', 'paper-verdicts'];
+const STAGES = ['schema', 'summary', 'demos', 'learn-options', 'train', 'experiment-slice', 'experiment-merge'];
+const MORE_STAGES = ['discover', 'paper-setups', 'paper-verdicts'];
 
 /** An error the page has explained on its panel, thrown on to stop the page's module. */
 function explained(e) {
@@ -54,8 +54,10 @@ async function boot() {
     if (missing.length) throw new Error(`it has no stage ${missing.join(', ')}`);
     const more = [...STAGES, ...MORE_STAGES].filter((s) => !core.schema.stage_order?.includes(s));
     if (more.length) throw new Error(`its second part has no stage ${more.join(', ')}`);
-    paperSetups = core.run('paper-setups', { scale: 'quick' }).setups.map((x) => ({
-      figure: x.figure, title: x.title, preset: x.request.preset, flavour: x.request.preset.replace('four-rooms-', ''), label: x.label.replace(/[[\]]/g, ''), destination: x.request.destination, sets: x.request.sets,
+    // The second module's paper-setups stage gives the same six (a test in src/api/paper.rs).
+    if (!Array.isArray(core.schema.paper_setups)) throw new Error('it lists no paper_setups');
+    paperSetups = core.schema.paper_setups.map((x) => ({
+      figure: x.figure, title: x.title, preset: x.preset, flavour: x.preset.replace('four-rooms-', ''), label: x.label.replace(/[[\]]/g, ''), destination: x.destination, sets: x.sets,
     }));
     table = pageSchema(core.schema);
   } catch (e) {

@@ -173,10 +173,11 @@ export function makeRequests(table) {
 
   /**
    * Whether a request of `stage` needs the second module (docs/page.md, Loading): the
-   * comparison card's `discover`, or a set that a discovery method makes.
+   * comparison card's `discover`, the paper view's `paper-setups`, or a set that a
+   * discovery method makes.
    */
   function needsMore(stage, req) {
-    if (stage === 'discover') return true;
+    if (stage === 'discover' || stage === 'paper-setups') return true;
     const sets = [...(req?.sets ?? []), ...(req?.set !== undefined ? [req.set] : []), ...(req?.change?.sets ?? [])];
     return sets.some((x) => typeof x === 'string' && table.moreSets.includes(x));
   }

@@ -23,6 +23,7 @@ mod discover;
 pub(crate) mod experiment;
 pub mod files;
 mod options;
+#[cfg(feature = "paper-setups")]
 pub(crate) mod paper;
 pub mod request;
 pub mod schema;
@@ -180,6 +181,7 @@ pub const STAGES: &[Stage] = &[
         fields: experiment::MergeRequest::fields,
         run: Run::Plain(experiment::merge_stage),
     },
+    #[cfg(feature = "paper-setups")]
     Stage {
         name: "paper-setups",
         help: "The requests of the six experiments of §4.2.",

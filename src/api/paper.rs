@@ -201,6 +201,29 @@ fn setup_title(s: &PaperSetup) -> String {
     )
 }
 
+/// The six setups of §4.2 as the `schema` stage lists them (`paper_setups`: the page's
+/// preset menu reads them before the module with this stage is loaded): each setup's id,
+/// figure, label and title, and its request's preset, destination and sets, with the
+/// labels read as indices (the stage's default).
+pub(super) fn setups_json() -> Value {
+    Value::Array(
+        paper_setups(Reading::Index)
+            .iter()
+            .map(|s| {
+                json!({
+                    "id": s.id,
+                    "figure": s.figure,
+                    "label": s.label,
+                    "title": setup_title(s),
+                    "preset": s.preset,
+                    "destination": [s.destination.row, s.destination.col],
+                    "sets": PAPER_SETS,
+                })
+            })
+            .collect(),
+    )
+}
+
 /// The `paper-setups` stage: the six requests of §4.2.
 pub(super) fn paper_setups_stage(req: Map<String, Value>, _: &mut KeptBank) -> Result<Value> {
     let r = SetupsRequest::read(req, "paper-setups")?;
@@ -451,6 +474,31 @@ pub(super) fn paper_stage(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The schema's six setups (the page's preset menu) are the `paper-setups` stage's,
+    /// field for field, at both scales.
+    #[test]
+    fn the_schema_lists_the_paper_setups_the_stage_gives() {
+        let schema: Value =
+            serde_json::from_str(&crate::api::run("schema", "{}").unwrap()).unwrap();
+        let listed = schema["paper_setups"].as_array().unwrap();
+        for scale in ["quick", "full"] {
+            let req = json!({ "scale": scale }).to_string();
+            let out: Value =
+                serde_json::from_str(&crate::api::run("paper-setups", &req).unwrap()).unwrap();
+            let setups = out["setups"].as_array().unwrap();
+            assert_eq!(listed.len(), 6);
+            assert_eq!(setups.len(), listed.len());
+            for (l, s) in listed.iter().zip(setups) {
+                for k in ["id", "figure", "label", "title"] {
+                    assert_eq!(l[k], s[k], "{k} of {}", s["id"]);
+                }
+                for k in ["preset", "destination", "sets"] {
+                    assert_eq!(l[k], s["request"][k], "{k} of {}", s["id"]);
+                }
+            }
+        }
+    }
 
     /// RFC 7396 Appendix A, every example: (target, patch, result).
     #[test]

@@ -78,6 +78,8 @@ pub(crate) fn schema_stage(req: Map<String, Value>, _: &mut KeptBank) -> Result<
         ("version", Value::from(VERSION)),
         ("actions", Value::Array(actions)),
         ("presets", presets_json()),
+        #[cfg(feature = "paper-setups")]
+        ("paper_setups", super::paper::setups_json()),
         (
             "grid",
             json!({"min_side": crate::grid::MIN_SIDE, "max_side": MAX_SIDE}),

@@ -151,7 +151,8 @@ test("the methods' k and V's initiation are sent once: in discover at its top, e
   assert.equal(R.needsMore('train', { set: { name: 'L shown', primitives: false, subgoals: [] } }), false);
   assert.equal(R.needsMore('discover', {}), true);
   assert.equal(R.needsMore('paper-setups', { change: { sets: ['A', 'A+C'] } }), true);
-  assert.equal(R.needsMore('paper-setups', { change: null }), false);
+  // The paper's setups are the second module's stage, with a change or without.
+  assert.equal(R.needsMore('paper-setups', { change: null }), true);
   assert.equal(t.k, undefined);
   // The learner's k is also |R|, and its c the agents' option reward.
   assert.equal(t.options.k, 3);
