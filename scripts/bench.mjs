@@ -105,3 +105,18 @@ for (const [name, world] of discoverWorlds) {
   const msGiven = time(300, (r) => { for (let i = 0; i < r; i++) wasm.run('discover', given); });
   console.log(`| bpe, 50 demonstrations given | four-rooms-wall | ${msGiven.toFixed(2)} |`);
 }
+// Issue 33's changepoint segmentation (hazard 0.05, β 4) on 50 demonstrations, seed 1,
+// the whole stage: four rooms by walls (target ≤ 50 ms) and, with --big, open 64² and
+// maze 64² (target ≤ 2 s).
+{
+  const cpWorlds = [['four-rooms-wall', { preset: 'four-rooms-wall' }]];
+  if (big) {
+    cpWorlds.push(['open 64²', { preset: 'open-room', size: [64, 64] }]);
+    cpWorlds.push(['maze 64²', { preset: 'maze', size: [64, 64] }]);
+  }
+  for (const [name, world] of cpWorlds) {
+    const req = JSON.stringify({ ...world, seed: 1, method: 'changepoint', demos: { count: 50 } });
+    const ms = time(name === 'four-rooms-wall' ? 300 : 3000, (r) => { for (let i = 0; i < r; i++) wasm.run('discover', req); });
+    console.log(`| changepoint, 50 demonstrations | ${name} | ${ms.toFixed(name === 'four-rooms-wall' ? 2 : 0)} |`);
+  }
+}

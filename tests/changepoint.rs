@@ -118,8 +118,11 @@ fn the_run_length_posterior_and_the_map_segmentation_match_brute_force() {
             (w - best).abs() <= 1e-12 * best,
             "case {case}: MAP {map:?} weighs {w}, the best {best}"
         );
-        // The same recursion in scaled products, from the fast predictives.
+        // The same recursion in scaled products, from the fast predictives (the same
+        // bits as the one-by-one version's).
         let pred = changepoint::predictives_counted(&table, g, &mut |_| Ok(())).unwrap();
+        let one = changepoint::predictives_one_by_one(&table, g, &mut |_| Ok(())).unwrap();
+        assert_eq!(bits(&pred), bits(&one), "case {case}");
         let scaled = changepoint::map_changepoints_scaled(&pred, h);
         let ws = joint(&table, g, n, &scaled, h);
         assert!(
@@ -269,6 +272,90 @@ fn pruned_predictives_give_the_plain_segmentation() {
             }
         }
     }
+}
+
+/// The bits of predictives, to compare them exactly.
+fn bits(p: &[Vec<f64>]) -> Vec<Vec<u64>> {
+    p.iter()
+        .map(|r| r.iter().map(|x| x.to_bits()).collect())
+        .collect()
+}
+
+/// The fast predictives are the one-by-one version's bit for bit, and charge the same
+/// work, on whole demonstrations: a 31² and a 64² maze, a slippery open room (many
+/// goals leave the class at once), four rooms with waypoints, noisy and deterministic;
+/// several seeds, β and both tie rules.
+#[test]
+fn fast_predictives_are_the_one_by_one_bits() {
+    use options_playground::mdp::StateId;
+    use options_playground::options::{LearnParams, PolicyBank};
+    // The world, its waypoints and the probability of the intended move.
+    let slippery = |p: Preset, size, p_intended| {
+        let dynamics = Dynamics {
+            p_intended,
+            ..Default::default()
+        };
+        Mdp::new(&p.grid(size, 0).unwrap(), dynamics).unwrap()
+    };
+    let worlds = [
+        (world(Preset::Maze, Some((31, 31))), vec![]),
+        (world(Preset::Maze, Some((64, 64))), vec![]),
+        (
+            slippery(Preset::OpenRoom, Some((20, 20)), 0.4),
+            vec![[3u32, 17u32]],
+        ),
+        (world(Preset::FourRoomsWall, None), vec![[11, 11], [1, 11]]),
+        (
+            slippery(Preset::FourRoomsWall, None, 1.0),
+            vec![[6, 2], [10, 6]],
+        ),
+    ];
+    let mut compared = 0;
+    for (w, (mdp, ways)) in worlds.iter().enumerate() {
+        let plan = Planner::solve(mdp, &PlanParams::default()).unwrap();
+        let all: Vec<StateId> = (0..mdp.n_states() as u32).map(StateId).collect();
+        let mut bank = PolicyBank::new(mdp, 50.0, LearnParams::default().goal_plan).unwrap();
+        bank.ensure(mdp, &all).unwrap();
+        for seed in 0..3 {
+            let params = DemoParams {
+                count: if w == 1 { 2 } else { 4 },
+                waypoints: Waypoints::new(ways).unwrap(),
+                ..Default::default()
+            };
+            let demos = generate(mdp, &plan, &params, seed).unwrap().demos;
+            for (beta, ties) in [
+                (4.0, changepoint::Ties::First),
+                (4.0, changepoint::Ties::Share),
+                (1.0, changepoint::Ties::First),
+                (12.0, changepoint::Ties::Share),
+            ] {
+                let p = ChangepointParams {
+                    beta,
+                    ties,
+                    ..Default::default()
+                };
+                for d in &demos {
+                    let goals = changepoint::visited(d);
+                    let table = changepoint::likelihoods(&bank, d, &goals, &p);
+                    let (mut a, mut b) = (0u64, 0u64);
+                    let fast = changepoint::predictives_counted(&table, goals.len(), &mut |u| {
+                        a += u;
+                        Ok(())
+                    })
+                    .unwrap();
+                    let one = changepoint::predictives_one_by_one(&table, goals.len(), &mut |u| {
+                        b += u;
+                        Ok(())
+                    })
+                    .unwrap();
+                    assert_eq!(bits(&fast), bits(&one), "world {w} seed {seed} {p:?}");
+                    assert_eq!(a, b, "world {w} seed {seed} {p:?}: the work");
+                    compared += d.len();
+                }
+            }
+        }
+    }
+    assert!(compared > 10_000, "{compared} steps");
 }
 
 // ---------------------------------------------------------------------------

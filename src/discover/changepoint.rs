@@ -372,7 +372,348 @@ pub fn log_predictives(table: &[f64], n_goals: usize) -> Vec<Vec<f64>> {
 /// segmentation does without: [`map_changepoints_scaled`]), charging `charge` with the
 /// work of each segment start's predictives (at most T · G goal updates each) once they
 /// are computed, and stopping with its error.
+///
+/// [`predictives_one_by_one`] step for step, with the same floating-point operations
+/// in the same order (so the same bits, tested), faster:
+/// - the leavers of each step are listed in one O(G) pass (the goals kept in order of
+///   where their run of largest values began: a step's leavers are the goals without
+///   its largest value in that order, and they move to the end, their run beginning
+///   after it), not sorted;
+/// - while the class has members its weight is the largest, so the pruning bar is
+///   known before a step and the update lists the goals under it as it goes (no
+///   largest and smallest to track, no pass to find them);
+/// - four segment starts go through each step together, their goal updates
+///   interleaved, so that one segment's chain of additions (its sum in its goals'
+///   order, as the reference adds them) does not wait on itself;
+/// - a segment's goals and their weights are two arrays, each step's leavers one slice.
 pub fn predictives_counted(
+    table: &[f64],
+    n_goals: usize,
+    charge: &mut super::Charge,
+) -> Result<Vec<Vec<f64>>> {
+    let t_len = table.len().checked_div(n_goals).unwrap_or(0);
+    let row = |j: usize| &table[j * n_goals..(j + 1) * n_goals];
+    let leave = Leavers::of(table, n_goals);
+    charge(predictive_work((t_len * n_goals) as u64))?;
+    let mut lp = Vec::with_capacity(t_len);
+    let mut segs: [Segment; AT_ONCE] = Default::default();
+    // The starts AT_ONCE at a time, i0.., each step of theirs in one pass: their goal
+    // updates interleaved (each segment's own sum still in its goals' order), so that
+    // one sum's chain of additions waits less for the one before.
+    for i0 in (0..t_len).step_by(AT_ONCE) {
+        let n = AT_ONCE.min(t_len - i0);
+        let mut ops = [0u64; AT_ONCE];
+        let mut out: [Vec<f64>; AT_ONCE] = Default::default();
+        for (s, seg) in segs.iter_mut().enumerate().take(n) {
+            seg.start(n_goals);
+            out[s] = Vec::with_capacity(t_len - i0 - s);
+        }
+        for j in i0..t_len {
+            let leaving: [&[u32]; AT_ONCE] = std::array::from_fn(|s| leave.from(j, i0 + s));
+            // The starts begun by step j.
+            let begun = n.min(j + 1 - i0);
+            for s in 0..begun {
+                ops[s] += (segs[s].goals.len() + 1 + leaving[s].len()) as u64;
+            }
+            let (r, top) = (row(j), leave.top[j]);
+            for s in 0..begun {
+                segs[s].prepare(leaving[s].len(), top);
+            }
+            if begun == AT_ONCE {
+                let sums = Segment::update_all(&mut segs, r);
+                for (s, seg) in segs.iter_mut().enumerate() {
+                    out[s].push(seg.finish(r, leaving[s], top, sums[s].0, sums[s].1));
+                }
+            } else {
+                // The block's first steps (its later starts not begun) and a short last
+                // block: one at a time.
+                for s in 0..begun {
+                    let seg = &mut segs[s];
+                    let (sum, most) = if seg.exact {
+                        seg.update::<false>(r)
+                    } else {
+                        seg.update::<true>(r)
+                    };
+                    out[s].push(seg.finish(r, leaving[s], top, sum, most));
+                }
+            }
+        }
+        for s in 0..n {
+            charge(predictive_work(ops[s]))?;
+        }
+        lp.extend(out.into_iter().take(n));
+    }
+    Ok(lp)
+}
+
+/// How many segment starts [`predictives_counted`] steps through at once.
+const AT_ONCE: usize = 4;
+
+/// Per step of a likelihood table: its largest likelihood, and the goals without it
+/// (the class's leavers) in order of the step their run of largest values began,
+/// then of goal.
+struct Leavers {
+    /// Step j's largest likelihood.
+    top: Vec<f64>,
+    /// Step j's leavers are `goal[at[j]..at[j + 1]]`, their runs' first steps `began[..]`.
+    at: Vec<usize>,
+    goal: Vec<u32>,
+    began: Vec<u32>,
+}
+
+impl Leavers {
+    fn of(table: &[f64], n_goals: usize) -> Leavers {
+        let t_len = table.len().checked_div(n_goals).unwrap_or(0);
+        let mut l = Leavers {
+            top: Vec::with_capacity(t_len),
+            at: Vec::with_capacity(t_len + 1),
+            goal: Vec::new(),
+            began: Vec::new(),
+        };
+        l.at.push(0);
+        // The goals by (the step their run began, goal); each run began at step 0.
+        let mut order: Vec<u32> = (0..n_goals as u32).collect();
+        let mut began = vec![0u32; n_goals];
+        let (mut stay, mut go) = (Vec::with_capacity(n_goals), Vec::with_capacity(n_goals));
+        for j in 0..t_len {
+            let r = &table[j * n_goals..(j + 1) * n_goals];
+            // (A comparison: the likelihoods are numbers, and wasm's `f64::max` is a call.)
+            let mut v = f64::NEG_INFINITY;
+            for &p in r {
+                if p > v {
+                    v = p;
+                }
+            }
+            stay.clear();
+            for &g in &order {
+                if r[g as usize] != v {
+                    l.goal.push(g);
+                    l.began.push(began[g as usize]);
+                    began[g as usize] = j as u32 + 1;
+                } else {
+                    stay.push(g);
+                }
+            }
+            // The leavers' runs begin after step j, after every other's: at the end, by
+            // goal.
+            go.clear();
+            go.extend((0..n_goals as u32).filter(|&g| r[g as usize] != v));
+            std::mem::swap(&mut order, &mut stay);
+            order.extend_from_slice(&go);
+            l.top.push(v);
+            l.at.push(l.goal.len());
+        }
+        l
+    }
+
+    /// Step j's leavers in a segment that began at step i: those whose run of largest
+    /// values began at i or before (a prefix).
+    fn from(&self, j: usize, i: usize) -> &[u32] {
+        let (a, b) = (self.at[j], self.at[j + 1]);
+        let n = self.began[a..b].partition_point(|&s| s as usize <= i);
+        &self.goal[a..a + n]
+    }
+}
+
+/// One segment's goal weights in [`predictives_counted`]: the class (`members` goals of
+/// weight `each`), the goals out of it and their weights, and the total.
+///
+/// The class's weight is the largest while it has members: a goal out of it left with
+/// a likelihood below the step's largest, and every step since multiplied its weight
+/// by at most the largest, the class's (rounding is monotone, so in floating point
+/// too). So while the class stays non-empty, the pruning bar (`PRUNE` times the
+/// largest weight) is known before a step's goals are updated, and the update lists
+/// the goals under it as it goes: no largest or smallest to track, no second pass to
+/// find them. Once the class is empty the largest is tracked, and the update lists the
+/// goals under `PRUNE` times the total before the step (no weight exceeds it), which
+/// holds every goal under the bar.
+#[derive(Default)]
+struct Segment {
+    members: usize,
+    each: f64,
+    total: f64,
+    goals: Vec<u32>,
+    weights: Vec<f64>,
+    /// The step's bar, whether it is the pruning bar itself (the class non-empty), and
+    /// the indices of the weights under it, ascending.
+    bar: f64,
+    exact: bool,
+    low: Vec<u32>,
+}
+
+impl Segment {
+    /// A segment beginning: every goal in the class, of weight 1.
+    fn start(&mut self, n_goals: usize) {
+        self.members = n_goals;
+        self.each = 1.0;
+        self.total = n_goals as f64;
+        self.goals.clear();
+        self.weights.clear();
+    }
+
+    /// Before a step with `leaving` class leavers whose largest likelihood is `top`:
+    /// its bar.
+    #[inline]
+    fn prepare(&mut self, leaving: usize, top: f64) {
+        self.exact = self.members > leaving;
+        self.bar = if self.exact {
+            self.each * top * PRUNE
+        } else if self.total.is_nan() {
+            // The class's weight keeps shrinking by the largest likelihoods and growing
+            // by the rescales after the class is empty, until it overflows, and then
+            // the class's weight 0 · ∞ makes the total (and the predictives) NaN, as
+            // the reference's: every weight is listed.
+            f64::INFINITY
+        } else {
+            self.total * PRUNE
+        };
+        self.low.clear();
+    }
+
+    /// The goal weights out of the class multiplied by the likelihoods `r` of a step:
+    /// their sum in their order, and their largest if `MOST` (0 otherwise).
+    #[inline]
+    fn update<const MOST: bool>(&mut self, r: &[f64]) -> (f64, f64) {
+        let (mut sum, mut most) = (0.0, 0.0f64);
+        for (k, (&g, w)) in self.goals.iter().zip(self.weights.iter_mut()).enumerate() {
+            let x = *w * r[g as usize];
+            *w = x;
+            sum += x;
+            if MOST && x > most {
+                most = x;
+            }
+            if x < self.bar {
+                self.low.push(k as u32);
+            }
+        }
+        (sum, most)
+    }
+
+    /// [`Segment::update`] of `AT_ONCE` segments, their goals' updates interleaved, the
+    /// largest tracked unless every bar is exact.
+    #[inline]
+    fn update_all(segs: &mut [Segment; AT_ONCE], r: &[f64]) -> [(f64, f64); AT_ONCE] {
+        if segs.iter().all(|s| s.exact) {
+            Self::update_all_as::<false>(segs, r)
+        } else {
+            Self::update_all_as::<true>(segs, r)
+        }
+    }
+
+    #[inline]
+    fn update_all_as<const MOST: bool>(
+        segs: &mut [Segment; AT_ONCE],
+        r: &[f64],
+    ) -> [(f64, f64); AT_ONCE] {
+        let mut a = [(0.0, 0.0f64); AT_ONCE];
+        let n = segs.iter().map(|s| s.goals.len()).min().unwrap_or(0);
+        {
+            let mut parts = segs
+                .each_mut()
+                .map(|s| (&s.goals[..n], &mut s.weights[..n], s.bar, &mut s.low));
+            for k in 0..n {
+                for (s, (goals, weights, bar, low)) in parts.iter_mut().enumerate() {
+                    let x = weights[k] * r[goals[k] as usize];
+                    weights[k] = x;
+                    a[s].0 += x;
+                    if MOST && x > a[s].1 {
+                        a[s].1 = x;
+                    }
+                    if x < *bar {
+                        low.push(k as u32);
+                    }
+                }
+            }
+        }
+        for (s, seg) in segs.iter_mut().enumerate() {
+            let seg_goals = &seg.goals[n..];
+            for (k, (&g, w)) in seg_goals
+                .iter()
+                .zip(seg.weights[n..].iter_mut())
+                .enumerate()
+            {
+                let x = *w * r[g as usize];
+                *w = x;
+                a[s].0 += x;
+                if MOST && x > a[s].1 {
+                    a[s].1 = x;
+                }
+                if x < seg.bar {
+                    seg.low.push((n + k) as u32);
+                }
+            }
+        }
+        a
+    }
+
+    /// The predictive of the step whose likelihoods are `r`, whose largest is `top`
+    /// and whose class leavers are `leaving`, after [`Segment::prepare`] and
+    /// [`Segment::update`] gave the weights' `sum` and `most`; the weights then pruned
+    /// and rescaled as [`predictives_one_by_one`]'s.
+    #[inline]
+    fn finish(&mut self, r: &[f64], leaving: &[u32], top: f64, sum: f64, most: f64) -> f64 {
+        let (mut sum, mut most) = (sum, most);
+        for &g in leaving {
+            let x = self.each * r[g as usize];
+            if x < self.bar {
+                self.low.push(self.weights.len() as u32);
+            }
+            self.goals.push(g);
+            self.weights.push(x);
+            sum += x;
+            if x > most {
+                most = x;
+            }
+        }
+        self.members -= leaving.len();
+        self.each *= top;
+        let class = self.members as f64 * self.each;
+        let pred = (class + sum) / self.total;
+        let bar = if self.exact {
+            debug_assert!(self.weights.iter().all(|&w| w <= self.each));
+            self.bar
+        } else {
+            let bar = most * PRUNE;
+            let w = &self.weights;
+            self.low.retain(|&k| w[k as usize] < bar);
+            bar
+        };
+        debug_assert_eq!(
+            self.low.len(),
+            self.weights.iter().filter(|&&w| w < bar).count()
+        );
+        // Every weight under the bar removed as one pass of swap_remove from the first
+        // would (the reference's order, so the same sum): the last weight moves into
+        // the place of the one removed, and is removed in turn if it is under the bar.
+        let (mut lo, mut hi) = (0, self.low.len());
+        while lo < hi {
+            let k = self.low[lo] as usize;
+            let last = self.weights.len() - 1;
+            sum -= self.weights[k];
+            self.goals.swap_remove(k);
+            self.weights.swap_remove(k);
+            if k != last && self.low[hi - 1] as usize == last {
+                hi -= 1;
+            } else {
+                lo += 1;
+            }
+        }
+        self.total = class + sum;
+        if self.total < RESCALE_BELOW {
+            self.each *= RESCALE_BY;
+            for w in self.weights.iter_mut() {
+                *w *= RESCALE_BY;
+            }
+            self.total *= RESCALE_BY;
+        }
+        pred
+    }
+}
+
+/// [`predictives_counted`] as first written: the leavers of each step sorted, every
+/// goal out of the class a (goal, weight) pair, `f64::max` and `f64::min`. The
+/// reference the fast version is tested against, bit for bit.
+pub fn predictives_one_by_one(
     table: &[f64],
     n_goals: usize,
     charge: &mut super::Charge,
@@ -537,23 +878,37 @@ pub fn map_changepoints_scaled(pred: &[Vec<f64>], h: f64) -> Vec<usize> {
         return Vec::new();
     }
     let mut back = vec![0usize; t_len];
-    let mut delta = vec![1.0];
+    let (mut delta, mut next) = (Vec::with_capacity(t_len), Vec::with_capacity(t_len));
+    delta.push(1.0);
+    // The first maximum of `delta` and its index ([`argmax`]), found as it is scaled.
+    let (mut best, mut arg) = (1.0, 0);
     for t in 1..t_len {
-        let (best, arg) = argmax(&delta);
         back[t] = arg;
-        let mut next = Vec::with_capacity(t + 1);
-        next.push(h * best * pred[t][0]);
+        next.clear();
+        let first = h * best * pred[t][0];
+        next.push(first);
+        let mut most = f64::NEG_INFINITY;
+        if first > most {
+            most = first;
+        }
         for r in 1..=t {
-            next.push((1.0 - h) * delta[r - 1] * pred[t - r][r]);
+            let x = (1.0 - h) * delta[r - 1] * pred[t - r][r];
+            next.push(x);
+            if x > most {
+                most = x;
+            }
         }
-        let (most, _) = argmax(&next);
         let inv = 1.0 / most;
-        for x in next.iter_mut() {
+        (best, arg) = (f64::NEG_INFINITY, 0);
+        for (r, x) in next.iter_mut().enumerate() {
             *x *= inv;
+            if *x > best {
+                (best, arg) = (*x, r);
+            }
         }
-        delta = next;
+        std::mem::swap(&mut delta, &mut next);
     }
-    backtrack(&back, argmax(&delta).1)
+    backtrack(&back, arg)
 }
 
 /// The changepoints of the best path ending with run length `r` at the last step,
