@@ -3,7 +3,7 @@
 // shown sets needs. Learning options can take tens of seconds on a big grid: it has a
 // worker of its own, and a newer request (an edit) or Cancel ends a call that has run for
 // more than a moment instead of queueing behind it.
-import { $, downloadText } from './dom.js';
+import { $, downloadText, setText } from './dom.js';
 import { LatestRunner, CancelledError } from './pool.js';
 import { SHOWN_SETS } from './schema.js';
 
@@ -164,7 +164,7 @@ export function createPipeline(app) {
       const cur = store.current(`note:${stage}`);
       const old = store.stale(`note:${stage}`);
       el.classList.toggle('stale', cur == null && old != null);
-      el.textContent = cur ?? (old != null ? `${waiting} (out of date: ${old})` : waiting);
+      setText(el, cur ?? (old != null ? `${waiting} (out of date: ${old})` : waiting));
     };
     note('demos-info', 'demos', 'Generating demonstrations for the world on screen…');
     note('options-info', 'options', 'Learning options for the world on screen…');
@@ -172,8 +172,20 @@ export function createPipeline(app) {
     if (wp) wp.renderLine(app); else if (state.waypoints.length) waypointsModule();
   }
 
+  /**
+   * A stroke has changed the world and goes on: the options being learned are of the
+   * world before it, and the run for the world after it starts when it ends (`schedule`).
+   * A call that has run a while ends now, as that run would end it, instead of keeping
+   * the cores from the stroke; callers waiting for the options wait for that run.
+   */
+  function hold() {
+    pending = true;
+    latestOptions.stale();
+  }
+
   return {
     schedule,
+    hold,
     render,
     /** The waypoints' grid layer and legend entry ({waypointLayer, waypointLegend}), once their module is loaded. */
     waypointMarks: () => wp?.MARKS,

@@ -4,7 +4,7 @@
 // the same frame. Bigger grids (128×128: ~70 ms per solve) are planned in a worker of
 // their own, latest edit wins: the page keeps drawing the last values while the next ones
 // are computed, and the main thread never blocks on a solve.
-import { $ } from './dom.js';
+import { $, setText } from './dom.js';
 import { LatestRunner, CancelledError } from './pool.js';
 import { dynamicsArgs } from './requests.js';
 
@@ -16,7 +16,10 @@ export function createPlanner(app) {
   const { store, state, core, table } = app;
   // The planning worker, started with the first grid over 32×32 (none on the paper's world).
   let latest = null;
-  const runner = () => (latest ??= new LatestRunner(app.workers.make((msg) => app.msg.fatal(`The planning worker failed: ${msg}. It was restarted; your work is saved.`))));
+  // Solves back to back (a stroke): the next waits as long as the last one took, so the worker
+  // takes at most half a core from the page (on two cores, the main thread's frames are
+  // not kept waiting behind it), and the values still follow the stroke.
+  const runner = () => (latest ??= new LatestRunner(app.workers.make((msg) => app.msg.fatal(`The planning worker failed: ${msg}. It was restarted; your work is saved.`)), { restMs: (ms) => ms }));
   const text = (i, ms, where) => `${state.width}×${state.height}, ${i.n_states} states · value iteration: ${i.sweeps} sweeps, residual ${i.relative_residual.toExponential(1)} ${i.converged ? '(converged)' : '(NOT converged)'} · ${ms.toFixed(1)} ms${where}`;
   const failed = (key, e) => {
     store.put('plan', key, NO_PLAN);
@@ -31,11 +34,11 @@ export function createPlanner(app) {
     const key = store.key('plan');
     if (store.status('plan') === 'current') { app.view.draw(); return; }
     if (state.width * state.height > WORKER_PLAN_CELLS) {
-      $('plan-info').textContent = `${state.width}×${state.height} · planning…`;
+      setText($('plan-info'), `${state.width}×${state.height} · planning…`);
       const { map, dynamics } = app.requests.plan(state);
       runner().run('@plan', { map, dynamics: dynamicsArgs(dynamics) }).then(({ result, ms }) => {
         store.put('plan', key, result);
-        if (store.status('plan') === 'current') $('plan-info').textContent = text(result.info, ms, ' in a worker');
+        if (store.status('plan') === 'current') setText($('plan-info'), text(result.info, ms, ' in a worker'));
         app.view.draw();
       }, (e) => {
         if (e instanceof CancelledError || key !== store.key('plan')) return;

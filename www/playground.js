@@ -9,7 +9,7 @@ import { pageSchema } from './schema.js';
 import { makeRequests } from './requests.js';
 import { Store } from './store.js';
 import { workerFactory, LatestRunner } from './pool.js';
-import { $, esc } from './dom.js';
+import { $, esc, setProp } from './dom.js';
 import { createMessages } from './messages.js';
 import { createView } from './view.js';
 import { createPlanner } from './plan.js';
@@ -205,7 +205,7 @@ async function boot() {
   app.paper = {
     render() {
       if (paperView) { paperView.render(); return; }
-      for (const id of ['paper-quick', 'paper-full']) $(id).disabled = !app.ready || app.training.busy();
+      for (const id of ['paper-quick', 'paper-full']) setProp($(id), 'disabled', !app.ready || app.training.busy());
     },
     chartOptions: () => paperView?.chartOptions(),
     series: () => paperView?.series() ?? [],

@@ -3,7 +3,7 @@
 // the checks across fields that only the core can make (a test goal on a wall, at the
 // destination, cut off from it; a switch past the run; a draw of more cells than there
 // are): the core's own message beside the field, blocking Train like any field's.
-import { $ } from './dom.js';
+import { $, setText, setProp } from './dom.js';
 import { asciiRows } from './requests.js';
 
 /** The fields each protocol reads, besides Protocol and the interval level. */
@@ -50,7 +50,10 @@ export function createProtocol(app) {
   /** The fields and the picked goals' line as the state says; the checks' messages beside them. */
   function render() {
     const blockedOtherwise = ['episodes', 'switch_episode', 'level', 'test_draw'].some((x) => app.controls.invalid(x));
-    const sig = `${app.store.fingerprint()}:${blockedOtherwise}`;
+    // Under the same task nothing here reads the world (no goals, no core check): a
+    // painted cell does not make it check again.
+    const p = state.params;
+    const sig = `${p.protocol === 'same-task' ? `same-task:${p.goals_from}` : app.store.fingerprint()}:${blockedOtherwise}`;
     if (sig !== last.sig) last = { sig, places: check(blockedOtherwise) };
     const { places } = last;
     app.controls.flag('test_goals', places.goals, $('test-goals'), $('test-goals-error'));
@@ -67,13 +70,13 @@ export function createProtocol(app) {
     const picked = p.protocol !== 'same-task' && p.goals_from === 'picked';
     const goals = state.testGoals ?? [];
     // The Test goal tool sits beside them; hidden with them, the Wall tool takes over.
-    $('test-goals').hidden = !picked;
+    setProp($('test-goals'), 'hidden', !picked);
     const tool = document.querySelector('input[name=tool][value=test]');
     if (!picked && tool.checked) document.querySelector('input[name=tool][value=wall]').checked = true;
     const cells = goals.map(([r, c], k) => `${p.protocol === 'switch' ? 'N' : `T${k + 1}`} (${r},${c})`).join(', ');
-    $('test-goals-text').textContent = !picked ? '' : p.protocol === 'switch'
+    setText($('test-goals-text'), !picked ? '' : p.protocol === 'switch'
       ? `New goal: ${cells || 'none yet'} (click a cell of the grid with the tool).`
-      : `Test goals: ${cells || 'none yet'} (click cells of the grid with the tool to pick or unpick).`;
+      : `Test goals: ${cells || 'none yet'} (click cells of the grid with the tool to pick or unpick).`);
     // The checks: the page's own first (how many goals are picked), then the core's.
     let goalsWhy = null;
     if (picked && !goals.length) goalsWhy = p.protocol === 'switch' ? 'Pick the new goal on the grid (Test goal tool), or set New goals to drawn.' : 'Pick at least one test goal on the grid (Test goal tool), or set New goals to drawn.';

@@ -3,7 +3,7 @@
 // its curves and summary, and whether Train can start. The one run at a time (an
 // experiment, the paper view's six or one agent) is this controller's: `track` it, and
 // Cancel ends it.
-import { $, download, downloadText } from './dom.js';
+import { $, download, downloadText, setText, setProp } from './dom.js';
 import { LineChart, totalSteps, rateText } from './chart.js';
 import { runExperiment, CancelledError } from './pool.js';
 import { setLabel } from './schema.js';
@@ -268,28 +268,28 @@ export function createTraining(app) {
     const why = setsWhy();
     for (const cb of document.querySelectorAll('input[data-multi=sets]')) {
       const reason = why[cb.value];
-      cb.disabled = !!reason;
+      setProp(cb, 'disabled', !!reason);
       cb.parentElement.classList.toggle('unavailable', !!reason);
-      cb.parentElement.title = reason ? `${setLabel(cb.value)} cannot run: ${reason}` : table.setHelp[cb.value] ?? '';
+      setProp(cb.parentElement, 'title', reason ? `${setLabel(cb.value)} cannot run: ${reason}` : table.setHelp[cb.value] ?? '');
     }
     const left = state.params.sets.filter((x) => x in why);
-    $('sets-why').hidden = !left.length;
-    $('sets-why').textContent = left.length ? `Left out of the run: ${[...new Set(left.map((x) => why[x]))].map((r) => `${left.filter((x) => why[x] === r).map(setLabel).join(' and ')} (${r})`).join('; ')}.` : '';
+    setProp($('sets-why'), 'hidden', !left.length);
+    setText($('sets-why'), left.length ? `Left out of the run: ${[...new Set(left.map((x) => why[x]))].map((r) => `${left.filter((x) => why[x] === r).map(setLabel).join(' and ')} (${r})`).join('; ')}.` : '');
     const reason = blocked(why);
-    $('train').disabled = !!running || !!reason || !app.ready;
-    $('train').title = !app.ready ? 'Loading the simulation core…' : reason || 'Train every ticked set that can run';
-    $('train-why').textContent = reason;
-    $('train-why').hidden = !reason;
+    setProp($('train'), 'disabled', !!running || !!reason || !app.ready);
+    setProp($('train'), 'title', !app.ready ? 'Loading the simulation core…' : reason || 'Train every ticked set that can run');
+    setText($('train-why'), reason);
+    setProp($('train-why'), 'hidden', !reason);
     // The training's note (done / failed / cancelled) belongs to its inputs.
-    $('param-repetitions').disabled = state.params.live;
-    $('param-repetitions').title = state.params.live ? `Live is on: it trains the Live runs (${state.params.live_runs}, under Agent parameters)` : '';
+    setProp($('param-repetitions'), 'disabled', state.params.live);
+    setProp($('param-repetitions'), 'title', state.params.live ? `Live is on: it trains the Live runs (${state.params.live_runs}, under Agent parameters)` : '');
     if (!running && !app.live.busy()) {
       const n = store.current('note:experiment');
-      $('progress-text').textContent = n ?? '';
-      if (n == null) $('progress').value = 0;
+      setText($('progress-text'), n ?? '');
+      if (n == null) setProp($('progress'), 'value', 0);
     }
     const stale = store.status('experiment') === 'stale';
-    $('results-stale').hidden = !stale;
+    setProp($('results-stale'), 'hidden', !stale);
     $('card-results').classList.toggle('stale', stale);
   }
 

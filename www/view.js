@@ -2,7 +2,7 @@
 // (one frame per animation frame at most), its legend, its text summary and the readout
 // under it. Only results of the world on screen are drawn (store.current); state-id data
 // is therefore never drawn on a grid with another numbering.
-import { $ } from './dom.js';
+import { $, setText } from './dom.js';
 import { gridPainter, cellAt } from './gridview.js';
 import { colourAt } from './colours.js';
 import { legendItems } from './legend.js';
@@ -35,6 +35,9 @@ export function createView(app) {
   let geom = null;
   let queued = false;
   let legendHtml = '';
+  // The canvas's css size, as the ResizeObserver last gave it (reading clientWidth in a
+  // frame would lay the page out there, before the frame's own layout).
+  let cssSize = null;
 
   /** The subgoals the options card shows, as [row, col], or null while none are learned. */
   const shown = () => { const o = store.current('options'); return o ? (o.chosen ?? []).map(([r, c]) => [r, c]) : null; };
@@ -137,8 +140,8 @@ export function createView(app) {
 
   function drawNow() {
     const dpr = window.devicePixelRatio || 1;
-    const w = canvas.clientWidth;
-    const h = canvas.clientHeight;
+    cssSize ??= { w: canvas.clientWidth, h: canvas.clientHeight };
+    const { w, h } = cssSize;
     if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) { canvas.width = Math.round(w * dpr); canvas.height = Math.round(h * dpr); }
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     const show = {
@@ -166,12 +169,12 @@ export function createView(app) {
       + `${state.subgoals.length} hand-made subgoals H${state.subgoals.length ? ` at ${state.subgoals.map((x) => `(${x.join(',')})`).join(' ')}` : ''}; `
       + `${demos ? `${demos.demonstrations.length} demonstrations` : 'demonstrations being computed'}; `
       + `${o ? `learned subgoals L: ${chosen || 'none'}` : 'options being learned'}.`;
-    if ($('grid-summary').textContent !== text) $('grid-summary').textContent = text;
+    setText($('grid-summary'), text);
   }
 
   function readout() {
     const { at, hoverOption } = app.editor.pointed();
-    if (!at) { $('readout').innerHTML = '&nbsp;'; return; }
+    if (!at) { setText($('readout'), '\u00a0'); return; }
     const [r, c] = at;
     const i = r * state.width + c;
     const s = store.maps.stateOfCell[i];
@@ -185,10 +188,10 @@ export function createView(app) {
     const runs = lRuns();
     const inL = runs ? runsAt(runs.runs, at) : 0;
     if (inL) text += ` · one of ${setLabel(runs.set)}'s subgoals in ${inL} of the last training's ${runs.reps} runs`;
-    $('readout').textContent = text;
+    setText($('readout'), text);
   }
 
-  new ResizeObserver(draw).observe(canvas);
+  new ResizeObserver(() => { cssSize = null; draw(); }).observe(canvas);
   for (const id of ['layer-demos', 'layer-options', 'layer-agent', 'layer-lruns']) $(id).addEventListener('change', draw);
 
   return {
@@ -209,6 +212,7 @@ export function createView(app) {
      * css pixels).
      */
     frame() {
+      cssSize = null;
       drawNow();
       return { model: model(), hash: fnv(ctx.getImageData(0, 0, canvas.width, canvas.height).data), s: geom.s, ox: geom.ox, oy: geom.oy };
     },

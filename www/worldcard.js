@@ -2,7 +2,7 @@
 // size fields and Resize, the maze seed, ASCII import and export, the grid's PNG, Reset,
 // and the seed and hand-drawn demonstrations of the demonstrations card; and what
 // happens when the world is replaced by any of them, by Undo or by a link (`replaced`).
-import { $, download } from './dom.js';
+import { $, download, setProp } from './dom.js';
 import { asciiRows } from './requests.js';
 import { checkParam } from './schema.js';
 import { demoCells } from './codec.js';
@@ -202,10 +202,13 @@ export function createWorldCard(app) {
     const first = `${state.width}×${state.height}, ${nStates} state${nStates === 1 ? '' : 's'}`;
     const text = [first, ...warnings].join('|');
     if (text !== infoShown) {
+      // The same warnings (a stroke changes the count of states): the first line's words only.
+      const el = $('world-info');
+      if (infoShown.split('|').slice(1).join('|') === warnings.join('|') && el.firstChild?.nodeType === Node.TEXT_NODE) el.firstChild.data = first;
+      else el.replaceChildren(first, ...warnings.map((t) => Object.assign(document.createElement('b'), { className: 'warn', textContent: t })));
       infoShown = text;
-      $('world-info').replaceChildren(first, ...warnings.map((t) => Object.assign(document.createElement('b'), { className: 'warn', textContent: t })));
     }
-    $('resize').disabled = app.controls.invalid('size-w') || app.controls.invalid('size-h');
+    setProp($('resize'), 'disabled', app.controls.invalid('size-w') || app.controls.invalid('size-h'));
     // The loaded paper setup, while the world is still it.
     const s = setupShown;
     if (s && (state.params.preset !== s.preset || state.width !== s.width || state.height !== s.height || state.destination[0] !== s.destination[0] || state.destination[1] !== s.destination[1])) setupShown = null;
