@@ -84,10 +84,14 @@ export function buildRequest(table, stage, state, { extra = {}, drop = [], param
   return req;
 }
 
-/** The requests the page sends, bound to its table. */
-export function makeRequests(table) {
+/**
+ * The requests the page sends, bound to its table. `mapOf(state)` gives each request's
+ * `map`: the ASCII rows (asciiRows), or for the store's keys a short name of them
+ * (`withMap`), so a key on a 128×128 world does not build and hash 16 384 characters.
+ */
+export function makeRequests(table, { mapOf = asciiRows } = {}) {
   const build = (stage, state, o) => buildRequest(table, stage, state, o);
-  const world = (s) => ({ map: asciiRows(s), subgoals: s.subgoals.map(([r, c]) => [r, c]) });
+  const world = (s) => ({ map: mapOf(s), subgoals: s.subgoals.map(([r, c]) => [r, c]) });
   /**
    * The waypoint expert's cells (the Waypoint tool's, in order) into a request's `demos`,
    * where it has one (none where demonstrations are given, or not read): without
@@ -111,7 +115,9 @@ export function makeRequests(table) {
   }
 
   /** Hand-drawn demonstrations in the core's form ({states, actions, final_state}). */
-  function handDemonstrations(s, maps = stateMaps(s)) {
+  function handDemonstrations(s, maps = null) {
+    if (!s.handDemos.length) return [];
+    maps ??= stateMaps(s);
     const w = s.width;
     return s.handDemos.map((d) => {
       let [r, c] = d.start;
@@ -188,6 +194,8 @@ export function makeRequests(table) {
   const methodKeys = (sets) => (sets.some((x) => typeof x === 'string' && table.moreSets.includes(x)) ? [] : ['discover']);
 
   return {
+    /** The same builders with each request's `map` given by `mapOf(state)` (the store's keys). */
+    withMap: (f) => makeRequests(table, { mapOf: f }),
     buildRequest: build,
     transferKeys,
     handDemonstrations,

@@ -11,7 +11,10 @@
 // longer current can still be asked for as `stale` (to show it greyed with "out of
 // date"), but never drawn on the grid: its cells belong to another world. Keys are the
 // stage's request itself (the JSON the core would be sent), hashed: the request is, by
-// construction, everything the core reads.
+// construction, everything the core reads. Its `map` (the ASCII rows, made of the size,
+// the cells and the destination alone) enters the key by name: the size, the destination
+// and a 64-bit hash of the cells (`mapName`), so a key on a 128×128 world costs a hash of
+// the cells' words, not 16 384 characters built, written as JSON and hashed twice.
 //
 // Pure: no DOM, no wasm. The page's view (view.js) subscribes and redraws; node:test
 // runs it too (tests/js/store.test.mjs).
@@ -37,8 +40,8 @@ export const hashText = (text) => hex(fnv(text));
  * the bytes past the last whole word): the fingerprint below takes it on every key
  * asked for, so on a 128×128 world it must cost far less than a byte-wise FNV-1a.
  */
-export function cellsHash(cells) {
-  let h = 0x811c9dc5;
+export function cellsHash(cells, basis = 0x811c9dc5) {
+  let h = basis;
   const n = cells.length >> 2;
   const words = cells.byteOffset % 4 === 0 ? new Uint32Array(cells.buffer, cells.byteOffset, n) : null;
   for (let i = 0; i < n; i++) {
@@ -48,6 +51,8 @@ export function cellsHash(cells) {
   for (let i = 4 * n; i < cells.length; i++) h = Math.imul(h ^ cells[i], 0x01000193) >>> 0;
   return h;
 }
+/** 64 bits of the cells: cellsHash from two offset bases, as 16 hex digits. */
+const cellsSig = (cells) => `${hex(cellsHash(cells))}${hex(cellsHash(cells, 0x01000193 ^ 0x9e3779b9))}`;
 /** A key of 64 bits: FNV-1a from two offset bases, and the length. */
 const keyOf = (value) => { const t = JSON.stringify(value); return `${hashText(t)}${hex(fnv(t, 0x01000193 ^ 0x9e3779b9))}:${t.length}`; };
 
@@ -62,15 +67,20 @@ export function reachability(state) {
   const { width: w, height: h, cells } = state;
   const mask = new Uint8Array(w * h);
   const d = state.destination[0] * w + state.destination[1];
-  const stack = [d];
+  // A flood fill from the destination; each cell is pushed once, so the stack holds at
+  // most w·h cells.
+  const stack = new Int32Array(w * h);
+  let top = 0;
+  stack[top++] = d;
   mask[d] = 1;
-  while (stack.length) {
-    const i = stack.pop();
-    const r = Math.floor(i / w);
+  const visit = (j) => { if (!mask[j] && cells[j] !== 1) { mask[j] = 1; stack[top++] = j; } };
+  while (top) {
+    const i = stack[--top];
     const c = i % w;
-    for (const [ok, j] of [[r > 0, i - w], [r + 1 < h, i + w], [c > 0, i - 1], [c + 1 < w, i + 1]]) {
-      if (ok && !mask[j] && cells[j] !== 1) { mask[j] = 1; stack.push(j); }
-    }
+    if (i >= w) visit(i - w);
+    if (i + w < w * h) visit(i + w);
+    if (c > 0) visit(i - 1);
+    if (c + 1 < w) visit(i + 1);
   }
   let unreachable = 0;
   for (let i = 0; i < w * h; i++) if (cells[i] !== 1 && !mask[i]) unreachable++;
@@ -86,7 +96,15 @@ export class Store {
     this.listeners = new Set();
     this.world = { sig: null, maps: null, reach: null };
     this.memo = { fp: null, keys: new Map() };
+    // The keys' requests: the stage's request with its map named (mapName).
+    this.keyed = requests?.withMap ? requests.withMap(() => this.mapName()) : requests;
   }
+
+  /**
+   * The name of today's map in keys: the size, the destination and FNV-1a of the cells'
+   * words from two offset bases (64 bits, as strong as the key's hash of the request).
+   */
+  mapName() { return `cells:${this.worldNow().sig}`; }
 
   /**
    * A fingerprint of the whole state (FNV-1a over the cells' bytes, the size and
@@ -98,7 +116,7 @@ export class Store {
   fingerprint() {
     const s = this.state;
     const rest = JSON.stringify([s.width, s.height, s.destination, s.subgoals, s.handDemos, s.testGoals, s.waypoints, s.params]);
-    return `${hex(cellsHash(s.cells))}:${s.cells.length}:${hashText(rest)}:${rest.length}`;
+    return `${cellsSig(s.cells)}:${s.cells.length}:${hashText(rest)}:${rest.length}`;
   }
 
   subscribe(f) { this.listeners.add(f); return () => this.listeners.delete(f); }
@@ -111,7 +129,7 @@ export class Store {
    */
   worldNow() {
     const s = this.state;
-    const sig = `${s.width}x${s.height}:${s.destination}:${cellsHash(s.cells)}`;
+    const sig = `${s.width}x${s.height}:${s.destination}:${cellsSig(s.cells)}`;
     if (sig !== this.world.sig) this.world = { sig, maps: null, reach: null };
     return this.world;
   }
@@ -147,7 +165,7 @@ export class Store {
 
   keyNow(stage, extra) {
     const s = this.state;
-    const R = this.requests;
+    const R = this.keyed;
     switch (stage) {
       case 'plan': return keyOf(R.plan(s));
       case 'demos': return keyOf(R.demos(s));
