@@ -54,8 +54,8 @@ export function createEditor(app) {
   }
   function updateButtons() { $('undo').disabled = !undoStack.length; $('redo').disabled = !redoStack.length; }
   function pushUndo(before) { undoStack.push(before); if (undoStack.length > 200) undoStack.shift(); redoStack.length = 0; updateButtons(); }
-  function undo() { if (!undoStack.length) return; redoStack.push(snapshot()); restore(undoStack.pop()); app.link.edited(); }
-  function redo() { if (!redoStack.length) return; undoStack.push(snapshot()); restore(redoStack.pop()); app.link.edited(); }
+  function undo() { if (!undoStack.length) return; redoStack.push(snapshot()); restore(undoStack.pop()); app.link.edited({ now: true }); }
+  function redo() { if (!redoStack.length) return; undoStack.push(snapshot()); restore(redoStack.pop()); app.link.edited({ now: true }); }
   $('undo').onclick = undo;
   $('redo').onclick = redo;
 
@@ -150,6 +150,7 @@ export function createEditor(app) {
         state.params.preset = 'custom';
         app.agent.stop();
         app.plan.replan();
+        if (!stroke.held) { stroke.held = true; app.pipeline.hold(); }
       }
     }
   }
@@ -184,10 +185,10 @@ export function createEditor(app) {
     }
     if (stroke.changed && !sameSnap(stroke.before, snapshot())) {
       pushUndo(stroke.before);
-      app.link.edited();
+      app.link.edited({ now: true }); // the link records the stroke when it ends
       app.pipeline.schedule();
       app.controls.sync();
-    }
+    } else if (stroke.held) app.pipeline.schedule(); // painted and erased again: the held run starts again
     stroke = null;
     app.view.draw();
   }

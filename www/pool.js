@@ -156,14 +156,19 @@ export class LatestRunner {
   /**
    * `abortAfterMs`: a newer request ends a call that has run longer than this (the
    * worker is replaced: StageWorker.abort), instead of waiting for it. Only for a
-   * worker of its own: an abort ends every call on that worker.
+   * worker of its own: an abort ends every call on that worker. `restMs(ms)`: after a
+   * call that took `ms`, the next one waits this long after it ended (a request made
+   * later than that starts at once), so back-to-back requests keep the worker busy
+   * only part of the time.
    */
-  constructor(worker, { abortAfterMs = Infinity } = {}) {
+  constructor(worker, { abortAfterMs = Infinity, restMs = null } = {}) {
     this.worker = worker;
     this.busy = false;
     this.next = null;
     this.abortAfterMs = abortAfterMs;
+    this.restMs = restMs;
     this.started = 0;
+    this.resting = 0; // a timer while the worker rests between calls
   }
 
   run(stage, request, { onProgress, more } = {}) {
@@ -175,6 +180,14 @@ export class LatestRunner {
     });
   }
 
+  /**
+   * The running call's inputs are out of date and a newer request will follow: the call
+   * ends now if it has run longer than `abortAfterMs`, as that request would end it.
+   */
+  stale() {
+    if (this.busy && performance.now() - this.started > this.abortAfterMs) this.worker.abort();
+  }
+
   /** Ends the running call (if any) and drops the queued one: both callers get a CancelledError. */
   cancel() {
     if (this.next) { this.next.reject(new CancelledError()); this.next = null; }
@@ -182,7 +195,7 @@ export class LatestRunner {
   }
 
   async #pump() {
-    if (this.busy || !this.next) return;
+    if (this.busy || this.resting || !this.next) return;
     const job = this.next;
     this.next = null;
     this.busy = true;
@@ -193,7 +206,9 @@ export class LatestRunner {
       job.reject(e);
     } finally {
       this.busy = false;
-      this.#pump();
+      const rest = this.restMs?.(performance.now() - this.started) ?? 0;
+      if (rest > 0) this.resting = setTimeout(() => { this.resting = 0; this.#pump(); }, rest);
+      else this.#pump();
     }
   }
 }
