@@ -1,5 +1,7 @@
 // The link and saved work: the fragment is rewritten with `history.replaceState` after
-// every change (debounced), saved in localStorage only after the user's own edits (so
+// every change (debounced while fields are typed in; at once at the end of a stroke on
+// the grid, so a reload right after it opens the painted world; any write still waiting
+// is made when the page is hidden), saved in localStorage only after the user's own edits (so
 // opening someone's link or a broken one never overwrites saved work), Copy link, a link
 // opened over the page (one Undo away), the article's "try this" links, and offline use.
 import { $ } from './dom.js';
@@ -38,19 +40,31 @@ export function initialState(core, table, say) {
 export function createLink(app) {
   const { state, table, core } = app;
   let timer = 0;
+  let waiting = null; // the write the timer will make: {save}
   let autosave = false; // only the user's own edits overwrite saved work
 
-  /** The state changed: the fragment follows (and saved work, once the user has edited). */
-  function changed({ save = true } = {}) {
+  function write({ save }) {
     clearTimeout(timer);
-    timer = setTimeout(() => {
-      const text = encodeState(table, state);
-      history.replaceState(null, '', `#${text}`);
-      if (save && autosave) {
-        try { localStorage.setItem(SAVE_KEY, text); $('saved').textContent = 'Saved in this browser'; } catch { $('saved').textContent = 'Could not save (storage full?)'; }
-      }
-    }, 120);
+    waiting = null;
+    const text = encodeState(table, state);
+    history.replaceState(null, '', `#${text}`);
+    if (save && autosave) {
+      try { localStorage.setItem(SAVE_KEY, text); $('saved').textContent = 'Saved in this browser'; } catch { $('saved').textContent = 'Could not save (storage full?)'; }
+    }
   }
+  /**
+   * The state changed: the fragment follows (and saved work, once the user has edited),
+   * 120 ms after the last of a burst of changes, or at once (`now`).
+   */
+  function changed({ save = true, now = false } = {}) {
+    clearTimeout(timer);
+    waiting = { save: save || !!waiting?.save };
+    if (now) { write(waiting); return; }
+    timer = setTimeout(() => write(waiting), 120);
+  }
+  // Leaving or hiding the page: the write that is still waiting is made now.
+  window.addEventListener('pagehide', () => { if (waiting) write(waiting); });
+  document.addEventListener('visibilitychange', () => { if (document.hidden && waiting) write(waiting); });
 
   $('share').onclick = async () => {
     const url = `${location.origin}${location.pathname}#${encodeState(table, state)}`;
@@ -127,8 +141,8 @@ export function createLink(app) {
 
   return {
     changed,
-    /** The user edited: from now on their work is saved. */
-    edited() { autosave = true; changed(); app.live?.changed(); },
+    /** The user edited: from now on their work is saved (`now`: the link written at once, not debounced). */
+    edited({ now = false } = {}) { autosave = true; changed({ now }); app.live?.changed(); },
     /** The state as a link's fragment (without `#`). */
     encode: () => encodeState(table, state),
   };

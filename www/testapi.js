@@ -47,9 +47,10 @@ export function testApi(app) {
     /**
      * Draws a frame now: {model: what the grid draws (gridview.js's model of the current
      * results), hash: FNV-1a of the canvas's pixels, s, ox, oy: the cell size and the
-     * grid's corner in the canvas, css pixels}.
+     * grid's corner in the canvas, css pixels}. `{fresh: true}`: drawn by a new painter,
+     * every cell coloured anew (the frames before only recolour the cells that changed).
      */
-    frame: () => app.view.frame(),
+    frame: (opts) => app.view.frame(opts),
     /** Runs `stage` in the stage worker: {result, ms}, or an error ({message, fatal}). */
     call: (stage, request) => app.workers.stage.call(stage, request),
     /** How often the stage worker has been started (1 + its replacements after crashes and aborts). */

@@ -31,7 +31,7 @@ export function createView(app) {
   const { actions } = app.table;
   const canvas = $('grid');
   const ctx = canvas.getContext('2d');
-  const painter = gridPainter();
+  let painter = gridPainter();
   let geom = null;
   let queued = false;
   let legendHtml = '';
@@ -209,10 +209,12 @@ export function createView(app) {
     /**
      * A frame drawn now: its model, FNV-1a of the canvas's pixels (the browser tests
      * compare frames), and where the grid is in the canvas (cell size s, corner ox, oy;
-     * css pixels).
+     * css pixels). `fresh`: by a new painter, which keeps nothing from the frames before
+     * (every cell coloured again), as the one to compare the painter's frames with.
      */
-    frame() {
+    frame({ fresh = false } = {}) {
       cssSize = null;
+      if (fresh) painter = gridPainter();
       drawNow();
       return { model: model(), hash: fnv(ctx.getImageData(0, 0, canvas.width, canvas.height).data), s: geom.s, ox: geom.ox, oy: geom.oy };
     },

@@ -1,7 +1,7 @@
 // Big worlds: painting on 128×128 (the plan in its worker, the link's size), and the
 // goal solves of learn-options split over two and four workers giving the same bytes.
 //   node tests/e2e/big.mjs   (needs www/pkg: scripts/build-wasm.sh)
-import { harness, ui, waitText, resize, paintStroke128 } from './harness.mjs';
+import { harness, ui, waitText, resize, paintStroke128, drag } from './harness.mjs';
 
 const h = await harness('big');
 const { browser, base, check, step, metrics } = h;
@@ -25,6 +25,66 @@ await step('big grid: 128×128 paints and plans in its worker', async () => {
   await page.click('#undo');
   await page.click('#undo');
   return `link ${encoded.length} chars; ${info.replace(/^.*· value/, 'value')}`;
+});
+
+await step('128×128: the painter recolours only changed cells, and its frames equal a fresh painter\'s; a reload right after a stroke opens the painted world', async () => {
+  const p = await h.open(base, { width: 1280, height: 720 });
+  try {
+    const same = (label) => p.evaluate((label) => {
+      const g = window.__playground;
+      const own = g.frame().hash;
+      const fresh = g.frame({ fresh: true }).hash;
+      return own === fresh ? '' : `${label}: the painter's frame ${own} differs from a fresh painter's ${fresh}`;
+    }, label);
+    await resize(p, 128, 128);
+    let bad = await same('right after Resize');
+    check(!bad, bad);
+    await p.waitForFunction(() => window.__playground.status('plan') === 'current', null, { timeout: 30000 });
+    bad = await same('with the plan drawn');
+    check(!bad, bad);
+    // Edits between two plans: the base layer keeps the frame before's pixels and
+    // recolours the cells that changed: walls, ponds, erased cells, and a walled-off
+    // corner whose cells turn unreachable (grey). All in one task, so no plan arrives.
+    const res = await p.evaluate(() => {
+      const g = window.__playground;
+      const before = g.frame().hash;
+      g.paint('wall', 5, 5);
+      g.frame();
+      for (let c = 0; c < 12; c++) g.paint('wall', 110, 115 + c);
+      for (let r = 110; r < 127; r++) g.paint('wall', r, 115);
+      for (let c = 30; c < 60; c++) g.paint('pond', 64, c);
+      for (let c = 40; c < 45; c++) g.paint('erase', 64, c);
+      g.paint('erase', 5, 5);
+      const own = g.frame().hash;
+      const fresh = g.frame({ fresh: true }).hash;
+      return { changed: own !== before, own, fresh, unreachable: g.unreachable(), stale: g.status('plan') };
+    });
+    check(res.changed, 'the edits did not change the frame');
+    check(res.stale === 'stale', `the plan was ${res.stale} while the edits were drawn: the values were not kept between them`);
+    check(res.unreachable > 0, 'the walled-off corner has no unreachable cell');
+    check(res.own === res.fresh, `after edits between two plans, the painter's frame ${res.own} differs from a fresh painter's ${res.fresh}`);
+    // A mouse stroke, then a reload at once: the link is written when the stroke ends.
+    await paintStroke128(p);
+    await p.reload();
+    await p.waitForSelector('html[data-ready=true]', { timeout: 30000 });
+    const after = await p.evaluate(() => {
+      const s = window.__playground.world();
+      return { w: s.width, walls: [[20, 20], [20, 60], [20, 100], [60, 100], [90, 100]].map(([r, c]) => s.cells[r * s.width + c]), corner: s.cells[120 * s.width + 115], saved: localStorage.getItem('options-playground/state') === window.__playground.link() };
+    });
+    check(after.w === 128, `the reloaded world is ${after.w} wide`);
+    check(after.walls.every((x) => x === 1), `the reloaded world lacks the stroke's walls: ${after.walls}`);
+    check(after.corner === 1, 'the reloaded world lacks the edits before the stroke');
+    check(after.saved, 'the saved work is not the painted world');
+    // After the reload the painter starts again; a second stroke, then the same check.
+    await p.waitForFunction(() => window.__playground.status('plan') === 'current', null, { timeout: 30000 });
+    await p.click('label[title^="Paint ponds"]');
+    await drag(p, [[100, 10], [100, 60], [40, 60]]);
+    bad = await same('after a pond stroke');
+    check(!bad, bad);
+    return `frames equal a fresh painter's after Resize, ${res.unreachable} unreachable cells painted between plans, a stroke; the reload kept the stroke`;
+  } finally {
+    await p.context().close();
+  }
 });
 
 await step('a 64×64 pond world: the goal solves split over two (and four) workers, the same bytes', async () => {
