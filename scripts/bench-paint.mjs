@@ -5,9 +5,11 @@
 // longest, and their sum; the target is none. With them, what each pointer move costs:
 // the page's pointermove handling (from the event's first listener to its last) and its
 // animation frames (the grid's frame and the cards), median and longest, and the main
-// thread's busy time over the stroke (CDP Performance.getMetrics TaskDuration) per move.
-// Prints the machine's load average (the cores may be shared: a task's wall time then
-// includes the time its thread waited for a core).
+// thread's busy time over the stroke (CDP Performance.getMetrics TaskDuration) per move;
+// and from a trace of the main thread (category `toplevel`), its tasks' CPU time: the
+// longest, and how many took over 50 ms of CPU. Prints the machine's load average (the
+// cores may be shared: a task's wall time then includes the time its thread waited for a
+// core, which its CPU time does not).
 //   node scripts/bench-paint.mjs [--repeat N]
 import { chromium } from 'playwright-core';
 import { loadavg } from 'node:os';
@@ -46,21 +48,39 @@ try {
     const cdp = await page.context().newCDPSession(page);
     await cdp.send('Performance.enable');
     const busy = async () => (await cdp.send('Performance.getMetrics')).metrics.find((m) => m.name === 'TaskDuration').value * 1000;
+    // The main thread's top-level tasks in a trace, as their thread CPU times (ms).
+    const events = [];
+    cdp.on('Tracing.dataCollected', (d) => events.push(...d.value));
+    const trace = () => { events.length = 0; return cdp.send('Tracing.start', { categories: 'toplevel', transferMode: 'ReportEvents' }); };
+    const traced = async () => {
+      const done = new Promise((r) => cdp.once('Tracing.tracingComplete', r));
+      await cdp.send('Tracing.end');
+      await done;
+      const main = events.find((e) => e.name === 'thread_name' && e.args.name === 'CrRendererMain');
+      const tasks = events.filter((e) => e.ph === 'X' && e.pid === main.pid && e.tid === main.tid && /RunTask$/.test(e.name)).sort((a, b) => a.ts - b.ts);
+      const cpu = [];
+      let end = 0;
+      for (const e of tasks) if (e.ts >= end) { cpu.push((e.tdur ?? 0) / 1000); end = e.ts + e.dur; }
+      return cpu;
+    };
     const since = () => page.evaluate(() => performance.now());
     const within = (list, t0, t1) => page.evaluate(([name, a, b]) => window[name].filter((x) => x.t >= a && x.t < b).map((x) => x.d), [list, t0, t1]);
     // Resize to 128×128 and watch the next 3 s.
     await page.fill('#size-w', '128');
     await page.fill('#size-h', '128');
+    await trace();
     const r0 = await since();
     await page.click('#resize');
     await page.waitForTimeout(3000);
     const resize = await within('__longtasks', r0, await since());
+    const resizeCpu = await traced();
     await page.waitForFunction(() => window.__playground.status('plan') === 'current', null, { timeout: 60000 });
     await page.waitForTimeout(500);
     // The stroke: a zig-zag over the grid, 200 moves 20 ms apart (each move waits for the
     // page to take it, so a slow page makes a longer stroke).
     await page.click('label[title^="Paint walls"]');
     const b = await page.$eval('#grid', (e) => { const r = e.getBoundingClientRect(); return { x: r.x, y: r.y, w: r.width, h: r.height }; });
+    await trace();
     const s0 = await since();
     const busy0 = await busy();
     await page.mouse.move(b.x + b.w * 0.1, b.y + b.h * 0.1);
@@ -73,16 +93,20 @@ try {
     await page.mouse.up();
     const s1 = await since();
     const busyStroke = (await busy()) - busy0;
+    const strokeCpu = await traced();
     await page.waitForTimeout(1000);
     const stroke = await within('__longtasks', s0, s1);
     const after = await within('__longtasks', s1, await since());
-    rows.push({ resize, stroke, after, ms: s1 - s0, moves: await within('__moves', s0, s1), frames: await within('__frames', s0, s1), busy: busyStroke });
+    rows.push({ resize, stroke, after, ms: s1 - s0, moves: await within('__moves', s0, s1), frames: await within('__frames', s0, s1), busy: busyStroke, resizeCpu, strokeCpu });
     await page.context().close();
   }
   console.log('128×128 world, headless Chromium 1280×720, long main-thread tasks (> 50 ms):');
   rows.forEach((r, k) => console.log(`  run ${k + 1}: 3 s after Resize: ${summary(r.resize)}; during a ${(r.ms / 1000).toFixed(1)} s stroke: ${summary(r.stroke)}; 1 s after it: ${summary(r.after)}`));
   console.log('what the stroke costs the main thread (wall time):');
   rows.forEach((r, k) => console.log(`  run ${k + 1}: pointermove handling ${spread(r.moves)} (${r.moves.length} events); animation frames ${spread(r.frames)} (${r.frames.length}); busy ${(r.busy / 1000).toFixed(1)} s of ${(r.ms / 1000).toFixed(1)} s, ${(r.busy / 200).toFixed(1)} ms a move`));
+  const cpu = (xs) => `longest ${Math.max(0, ...xs).toFixed(1)} ms, ${xs.filter((x) => x > 50).length} over 50 ms`;
+  console.log('the main thread\'s tasks in CPU time (a trace):');
+  rows.forEach((r, k) => console.log(`  run ${k + 1}: 3 s after Resize: ${cpu(r.resizeCpu)}; during the stroke: ${cpu(r.strokeCpu)}`));
   console.log(`load average (1, 5, 15 min) before: ${before}; after: ${load()}`);
 } finally {
   await browser.close();
