@@ -3,7 +3,7 @@
 // outline and the message beside the field, is not taken into the state, and blocks the
 // buttons that would use it (`blocking`) until fixed. An edit that is taken goes where it
 // matters (`changed`): the plan, the pipeline, the chart or just the frame.
-import { $ } from './dom.js';
+import { $, setText } from './dom.js';
 import { checkParam, setLabel } from './schema.js';
 
 /** A value as a slider's readout shows it. */
@@ -178,7 +178,7 @@ export function createControls(app) {
         mark(p.name, p.group, input, errEl, null);
         if (!commit) return;
         state.params[p.name] = v;
-        if (out.tagName === 'OUTPUT') out.textContent = formatParam(p, v);
+        if (out.tagName === 'OUTPUT') setText(out, formatParam(p, v));
         changed(p);
       };
       const live = input.type === 'range' || p.type === 'multi' || p.type === 'bool' || p.type === 'enum';
@@ -213,7 +213,7 @@ export function createControls(app) {
       if (p.type === 'bool') input.checked = v;
       else if (p.type === 'multi') for (const cb of input.querySelectorAll('input')) cb.checked = v.includes(cb.value);
       else input.value = String(v);
-      if (out.tagName === 'OUTPUT') out.textContent = formatParam(p, v);
+      if (out.tagName === 'OUTPUT') setText(out, formatParam(p, v));
     }
     $('size-w').value = state.width;
     $('size-h').value = state.height;
@@ -222,7 +222,9 @@ export function createControls(app) {
     // The agent card's set menu: every set the page offers, keeping the one chosen.
     const sel = $('agent-set');
     const keep = sel.value || state.params.sets[0];
-    sel.replaceChildren(...table.sets.map((s) => new Option(setLabel(s.name), s.name)));
+    // (Built again only when the sets differ: sync runs at the end of every stroke.)
+    const names = table.sets.map((s) => s.name);
+    if ([...sel.options].map((o) => o.value).join('\n') !== names.join('\n')) sel.replaceChildren(...table.sets.map((s) => new Option(setLabel(s.name), s.name)));
     sel.value = table.sets.some((s) => s.name === keep) ? keep : state.params.sets[0];
     if (!$('workers').value) $('workers').value = Math.max(1, Math.min(16, navigator.hardwareConcurrency || 2));
   }
