@@ -310,7 +310,7 @@ fn fast_predictives_are_the_one_by_one_bits() {
             vec![[6, 2], [10, 6]],
         ),
     ];
-    let mut compared = 0;
+    let (mut compared, mut nans_checked) = (0, 0);
     for (w, (mdp, ways)) in worlds.iter().enumerate() {
         let plan = Planner::solve(mdp, &PlanParams::default()).unwrap();
         let all: Vec<StateId> = (0..mdp.n_states() as u32).map(StateId).collect();
@@ -350,12 +350,26 @@ fn fast_predictives_are_the_one_by_one_bits() {
                     .unwrap();
                     assert_eq!(bits(&fast), bits(&one), "world {w} seed {seed} {p:?}");
                     assert_eq!(a, b, "world {w} seed {seed} {p:?}: the work");
+                    // A predictive is a probability of a step given where its segment
+                    // began: finite and positive, also after a segment's class of tied
+                    // goals is empty and its rescales have run for hundreds of steps.
+                    let bad = fast
+                        .iter()
+                        .flatten()
+                        .filter(|x| !(x.is_finite() && **x > 0.0))
+                        .count();
+                    assert_eq!(
+                        bad, 0,
+                        "world {w} seed {seed} {p:?}: {bad} predictives not in (0, ∞)"
+                    );
+                    nans_checked += fast.iter().map(|r| r.len()).sum::<usize>();
                     compared += d.len();
                 }
             }
         }
     }
     assert!(compared > 10_000, "{compared} steps");
+    assert!(nans_checked > compared, "{nans_checked} predictives");
 }
 
 // ---------------------------------------------------------------------------

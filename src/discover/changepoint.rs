@@ -515,6 +515,18 @@ impl Leavers {
     }
 }
 
+/// The weight of a segment's class: `members` goals of weight `each`, none once it is
+/// empty. (`each` goes on growing by the rescales after that and may overflow; an empty
+/// class times ∞ would make the segment's total, and every predictive after it, NaN.)
+#[inline]
+fn class_weight(members: usize, each: f64) -> f64 {
+    if members == 0 {
+        0.0
+    } else {
+        members as f64 * each
+    }
+}
+
 /// One segment's goal weights in [`predictives_counted`]: the class (`members` goals of
 /// weight `each`), the goals out of it and their weights, and the total.
 ///
@@ -558,12 +570,6 @@ impl Segment {
         self.exact = self.members > leaving;
         self.bar = if self.exact {
             self.each * top * PRUNE
-        } else if self.total.is_nan() {
-            // The class's weight keeps shrinking by the largest likelihoods and growing
-            // by the rescales after the class is empty, until it overflows, and then
-            // the class's weight 0 · ∞ makes the total (and the predictives) NaN, as
-            // the reference's: every weight is listed.
-            f64::INFINITY
         } else {
             self.total * PRUNE
         };
@@ -667,7 +673,7 @@ impl Segment {
         }
         self.members -= leaving.len();
         self.each *= top;
-        let class = self.members as f64 * self.each;
+        let class = class_weight(self.members, self.each);
         let pred = (class + sum) / self.total;
         let bar = if self.exact {
             debug_assert!(self.weights.iter().all(|&w| w <= self.each));
@@ -770,7 +776,7 @@ pub fn predictives_one_by_one(
                         least = least.min(w);
                     }
                     each *= top[j];
-                    let class = members as f64 * each;
+                    let class = class_weight(members, each);
                     let pred = (class + sum) / total;
                     if members > 0 {
                         most = most.max(each);
