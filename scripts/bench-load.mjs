@@ -28,12 +28,11 @@ export const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-
 // scripts/serve.mjs does for a browser that accepts it), a reload ≤ 10 KB. The first
 // screen's files in gzip -9 (a host without brotli) are reported beside it.
 export const TARGETS = { firstKB: 250, reloadKB: 10, gzipKB: 350 };
-// The first visit's hard limit in the test (tests/e2e/subpath.mjs): above the target,
-// which issue 29's intervals, initiation sets and transfer protocols took the first
-// module past (the README says by how much), and issue 33's waypoint tool and macro
-// sets by 0.7 KB more after their loop left the first module; a change that adds more
-// fails the test command.
-export const BUDGETS = { firstKB: 286 };
+// The first visit's hard limit in the test (tests/e2e/subpath.mjs): the first visit
+// as it is (271.9 KB, the README's table) and 1 KB, above the target, which issue 29's
+// intervals, initiation sets and transfer protocols took the first module past; a
+// change that adds more fails the test command.
+export const BUDGETS = { firstKB: 273 };
 /** The second module's file: not part of the first screen. */
 export const MORE_WASM = 'pkg/options_playground_more_bg.wasm';
 const defaultRoot = fileURLToPath(new URL('../www/', import.meta.url));
