@@ -92,6 +92,18 @@ for (const [name, world] of discoverWorlds) {
   const ms = time(300, (r) => { for (let i = 0; i < r; i++) wasm.run('discover', req); });
   console.log(`| ddo, 50 demonstrations | four-rooms-wall | ${ms.toFixed(2)} |`);
 }
+// Issue 33's DDO and behavioural cloning at 64² (target ≤ 2 s), with --big: the whole
+// stage with its quality measures, as the comparison card asks for it, 50 demonstrations,
+// seed 1, four rooms by walls / maze / open room.
+if (big) {
+  for (const method of ['ddo', 'bc']) {
+    for (const [name, world] of [['four rooms 64²', { preset: 'four-rooms-wall' }], ['maze 64²', { preset: 'maze' }], ['open 64²', { preset: 'open-room' }]]) {
+      const req = JSON.stringify({ ...world, size: [64, 64], seed: 1, method, quality: true, demos: { count: 50 } });
+      const ms = time(3000, (r) => { for (let i = 0; i < r; i++) wasm.run('discover', req); });
+      console.log(`| ${method} with quality, 50 demonstrations | ${name} | ${ms.toFixed(0)} |`);
+    }
+  }
+}
 // Issue 33's compression skills (BPE, 10 merges, 4 macros) on 50 demonstrations (target
 // ≤ 50 ms): the whole stage, the demonstrations drawn in it; and the stage on the same
 // demonstrations given in the request (read from its JSON instead of drawn).
