@@ -91,6 +91,10 @@ for (const [name, world] of discoverWorlds) {
   const req = JSON.stringify({ preset: 'four-rooms-wall', method: 'ddo', demos: { count: 50 } });
   const ms = time(300, (r) => { for (let i = 0; i < r; i++) wasm.run('discover', req); });
   console.log(`| ddo, 50 demonstrations | four-rooms-wall | ${ms.toFixed(2)} |`);
+  // Behavioural cloning, the same size (target ≤ 50 ms).
+  const bc = JSON.stringify({ preset: 'four-rooms-wall', seed: 1, method: 'bc', demos: { count: 50 } });
+  const msBc = time(300, (r) => { for (let i = 0; i < r; i++) wasm.run('discover', bc); });
+  console.log(`| bc, 50 demonstrations | four-rooms-wall | ${msBc.toFixed(2)} |`);
 }
 // Issue 33's DDO and behavioural cloning at 64² (target ≤ 2 s), with --big: the whole
 // stage with its quality measures, as the comparison card asks for it, 50 demonstrations,
