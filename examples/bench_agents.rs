@@ -255,9 +255,15 @@ fn main() {
             "scale": if quick { "quick" } else { "full" },
             "out_dir": dir.display().to_string(),
             "threads": threads,
+            "overwrite": true,
         });
         let start = Instant::now();
-        options_playground::api::run("paper", &req.to_string()).expect("paper stage");
+        // The stage writes its files through a folder, as the command line does.
+        let mut folder = options_playground::cli::files::Folder::new();
+        let mut bank = options_playground::api::KeptBank::new();
+        options_playground::api::run_with_files(&mut bank, "paper", &req.to_string(), &mut folder)
+            .expect("paper stage");
+        folder.write().expect("the paper's files");
         println!(
             "paper set ({}, {threads} threads): {:.1} s wall; files in {}",
             if quick {
