@@ -128,6 +128,12 @@ impl KeptBankHandle {
     pub fn clear(&mut self) {
         self.kept.clear();
     }
+
+    /// While `on`, keeps the bank between calls whatever its size (a fill over several
+    /// `importGroups` calls, then `run`, at 128²); off drops a bank too large to keep.
+    pub fn hold(&mut self, on: bool) {
+        self.kept.hold(on);
+    }
 }
 
 /// A `learn-options` request parsed once (`LearnRequest` in JS), for the split fill:

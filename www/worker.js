@@ -5,7 +5,8 @@
 // In:  {id, stage, request (string or object), parse (bool), progress (bool)}
 // Out: {id, result (string, or the parsed object when parse), ms} or {id, error, fatal};
 // with `progress`, before that {id, progress: episodes finished} now and then;
-// a learn-options reply also says how many helpers solved a part (`helpers`).
+// a learn-options reply also says how many helpers solved a part (`helpers`) and, when
+// one did, how many goal groups the fill left to the stage itself (`left`, 0 normally).
 // `fatal` means the module panicked: the page then replaces this worker with a new one.
 //
 // One extra, non-JSON stage: `@plan` {map: ASCII rows, dynamics: [p, γ, free, pond,
@@ -153,9 +154,14 @@ function host() {
   async function learnOptions(text, report) {
     // Parsed once for every step below; a bad request throws the stage's own error.
     const req = new LearnRequest(text);
+    // The bank is held while it fills over several calls (the parts, the helpers' rows,
+    // then the stage): a bank too large to keep between requests (128²: 130 MB) would
+    // otherwise be dropped after each call, and the stage would solve every goal again.
+    bank.hold(true);
     try {
       return await learnParsed(req, text, report);
     } finally {
+      bank.hold(false);
       req.free();
     }
   }
@@ -211,7 +217,9 @@ function host() {
         }
       }
     }
-    return { text: req.run(bank), helpers: helpersUsed };
+    // The groups the fill left to the stage (0 when the parts all arrived).
+    const left = helpersUsed > 0 ? req.groups(bank).length : undefined;
+    return { text: req.run(bank), helpers: helpersUsed, left };
   }
 
   /**
@@ -275,10 +283,11 @@ function host() {
       }
       const req = typeof request === 'string' ? request : JSON.stringify(request);
       const report = progress ? (p) => self.postMessage({ id, progress: p }) : null;
-      const { text, helpers: used } = stage === 'learn-options' ? await learnOptions(req, report)
+      const { text, helpers: used, left } = stage === 'learn-options' ? await learnOptions(req, report)
         : { text: progress ? runReporting(id, stage, req) : bank.run(stage, req) };
       const reply = { id, result: parse ? JSON.parse(text) : text, ms: performance.now() - t0 };
       if (used !== undefined) reply.helpers = used;
+      if (left !== undefined) reply.left = left;
       self.postMessage(reply);
     } catch (err) {
       // A panic, or any trap (`unreachable` after an allocation failure, …), leaves the

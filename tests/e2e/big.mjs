@@ -193,5 +193,26 @@ await step('a 64×64 maze with every goal forced (tie-break lowest): split over 
   return `${res.groups} goal groups; ${res.splitMs.toFixed(0)} ms in a worker with a helper (${res.cores} cores), ${res.directMs.toFixed(0)} ms in one thread; identical`;
 });
 
+await step('four rooms by ponds at 128² (every goal): the helper\'s part stays in the bank, so the stage solves no goal again', async () => {
+  const res = await page.evaluate(async () => {
+    const call = (w, stage, request) => new Promise((resolve, reject) => {
+      w.onmessage = (e) => (e.data.error !== undefined ? reject(new Error(e.data.error)) : resolve(e.data));
+      w.postMessage({ id: 1, stage, request, parse: false });
+    });
+    const w = new Worker('worker.js', { type: 'module' });
+    await call(w, 'learn-options', JSON.stringify({ map: ['######', '#G...#', '#....#', '######'], seed: 0 }));
+    await new Promise((r) => setTimeout(r, 1000));
+    // A bank at 128² (130 MB were it full) is too large to keep between requests; the
+    // worker holds it while the parts fill it and the stage runs.
+    const split = await call(w, 'learn-options', JSON.stringify({ preset: 'four-rooms-pond', size: [128, 128], seed: 1 }));
+    w.terminate();
+    return { helpers: split.helpers, left: split.left, ms: split.ms, cores: navigator.hardwareConcurrency };
+  });
+  check(res.cores < 2 || res.helpers === 1, `the split used ${res.helpers} helpers, not 1`);
+  check(res.cores < 2 || res.left === 0, `the stage had ${res.left} goal groups left to solve after the fill: the filled bank was dropped`);
+  metrics.pondrooms128SplitMs = Math.round(res.ms);
+  return `${res.ms.toFixed(0)} ms in a worker with a helper (${res.cores} cores); ${res.left} groups left to the stage`;
+});
+
 
 await h.finish();
