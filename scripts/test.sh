@@ -76,6 +76,15 @@ cargo test --target wasm32-unknown-unknown --test wasm
 step "the learning loop under Node: its golden hash, every loop and switch, bit for bit"
 cargo test --release --target wasm32-unknown-unknown --lib bit_identical
 
+step "the native benchmarks still run (each example once, at its smallest)"
+# Nothing else runs them (bench_agents --paper once panicked with no test to say so).
+cargo build --release --quiet --examples
+target/release/examples/bench_agents --quick --paper > /dev/null
+rm -rf "${TMPDIR:-/tmp}/bench-agents-paper"
+target/release/examples/bench --grid four-rooms-pond learn > /dev/null
+target/release/examples/bench_options --only four-rooms-pond --reps 1 --skip-128 > /dev/null
+target/release/examples/bench_work > /dev/null
+
 step "native vs wasm under Node: byte-identical results"
 cargo build --release --quiet
 scripts/build-wasm.sh --node
