@@ -162,29 +162,42 @@ await step('a 64×64 pond world: the goal solves split over two (and four) worke
 });
 
 
+/**
+ * learn-options on `request` (JSON text) in a fresh stage worker of the page, after a
+ * small world first, which starts its helper as on the page: the worker's reply
+ * ({result, ms, helpers, left}) and the page's cores.
+ */
+const learnInWorker = (request) => page.evaluate(async (req) => {
+  const call = (w, stage, r) => new Promise((resolve, reject) => {
+    w.onmessage = (e) => (e.data.error !== undefined ? reject(new Error(e.data.error)) : resolve(e.data));
+    w.postMessage({ id: 1, stage, request: r, parse: false });
+  });
+  const w = new Worker('worker.js', { type: 'module' });
+  await call(w, 'learn-options', JSON.stringify({ map: ['######', '#G...#', '#....#', '######'], seed: 0 }));
+  await new Promise((r) => setTimeout(r, 1000));
+  const reply = await call(w, 'learn-options', req);
+  w.terminate();
+  return { ...reply, cores: navigator.hardwareConcurrency };
+}, request);
+
 await step('a 64×64 maze with every goal forced (tie-break lowest): split over two workers, the same bytes', async () => {
-  const res = await page.evaluate(async () => {
+  const req = await page.evaluate(async () => {
     const m = await import('./pkg/options_playground.js');
     await m.default();
     const world = m.World.fromPreset('maze', 64, 64, 1);
     const map = world.exportAscii().trim().split('\n');
     world.free();
-    const req = JSON.stringify({ map, seed: 2, options: { tie_break: 'lowest' } });
-    const call = (w, stage, request) => new Promise((resolve, reject) => {
-      w.onmessage = (e) => (e.data.error !== undefined ? reject(new Error(e.data.error)) : resolve(e.data));
-      w.postMessage({ id: 1, stage, request, parse: false });
-    });
-    const w = new Worker('worker.js', { type: 'module' });
-    // As on the page: a small world first, which starts the helper.
-    await call(w, 'learn-options', JSON.stringify({ map: ['######', '#G...#', '#....#', '######'], seed: 0 }));
-    await new Promise((r) => setTimeout(r, 1000));
-    const split = await call(w, 'learn-options', req);
-    w.terminate();
-    const groups = new m.LearnRequest(req).groups(new m.KeptBank()).length;
-    const t0 = performance.now();
-    const direct = m.run('learn-options', req);
-    return { same: split.result === direct, splitMs: split.ms, directMs: performance.now() - t0, groups, helpers: split.helpers, cores: navigator.hardwareConcurrency };
+    return JSON.stringify({ map, seed: 2, options: { tie_break: 'lowest' } });
   });
+  const split = await learnInWorker(req);
+  const res = await page.evaluate(async (r) => {
+    const m = await import('./pkg/options_playground.js');
+    const groups = new m.LearnRequest(r).groups(new m.KeptBank()).length;
+    const t0 = performance.now();
+    const direct = m.run('learn-options', r);
+    return { direct, directMs: performance.now() - t0, groups };
+  }, req);
+  Object.assign(res, { same: split.result === res.direct, splitMs: split.ms, helpers: split.helpers, cores: split.cores });
   check(res.same, 'the split fill changed the result');
   check(res.groups >= 64, `only ${res.groups} goal groups needed`);
   check(res.cores < 2 || res.helpers === 1, `the split used ${res.helpers} helpers, not 1`);
@@ -194,20 +207,9 @@ await step('a 64×64 maze with every goal forced (tie-break lowest): split over 
 });
 
 await step('four rooms by ponds at 128² (every goal): the helper\'s part stays in the bank, so the stage solves no goal again', async () => {
-  const res = await page.evaluate(async () => {
-    const call = (w, stage, request) => new Promise((resolve, reject) => {
-      w.onmessage = (e) => (e.data.error !== undefined ? reject(new Error(e.data.error)) : resolve(e.data));
-      w.postMessage({ id: 1, stage, request, parse: false });
-    });
-    const w = new Worker('worker.js', { type: 'module' });
-    await call(w, 'learn-options', JSON.stringify({ map: ['######', '#G...#', '#....#', '######'], seed: 0 }));
-    await new Promise((r) => setTimeout(r, 1000));
-    // A bank at 128² (130 MB were it full) is too large to keep between requests; the
-    // worker holds it while the parts fill it and the stage runs.
-    const split = await call(w, 'learn-options', JSON.stringify({ preset: 'four-rooms-pond', size: [128, 128], seed: 1 }));
-    w.terminate();
-    return { helpers: split.helpers, left: split.left, ms: split.ms, cores: navigator.hardwareConcurrency };
-  });
+  // A bank at 128² (130 MB were it full) is too large to keep between requests; the
+  // worker holds it while the parts fill it and the stage runs.
+  const res = await learnInWorker(JSON.stringify({ preset: 'four-rooms-pond', size: [128, 128], seed: 1 }));
   check(res.cores < 2 || res.helpers === 1, `the split used ${res.helpers} helpers, not 1`);
   check(res.cores < 2 || res.left === 0, `the stage had ${res.left} goal groups left to solve after the fill: the filled bank was dropped`);
   metrics.pondrooms128SplitMs = Math.round(res.ms);
