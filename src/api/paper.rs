@@ -210,14 +210,15 @@ pub(super) fn setups_json() -> Value {
         paper_setups(Reading::Index)
             .iter()
             .map(|s| {
+                let r = setup_request(s, Scale::Quick, &Value::Null);
                 json!({
                     "id": s.id,
                     "figure": s.figure,
                     "label": s.label,
                     "title": setup_title(s),
-                    "preset": s.preset,
-                    "destination": [s.destination.row, s.destination.col],
-                    "sets": PAPER_SETS,
+                    "preset": r["preset"],
+                    "destination": r["destination"],
+                    "sets": r["sets"],
                 })
             })
             .collect(),
