@@ -90,7 +90,8 @@ cargo build --release --quiet
 scripts/build-wasm.sh --node
 node tests/node/cross.mjs "$PWD/target/release/options-playground" "$PWD/target/pkg-node/options_playground.js"
 node tests/node/world.mjs "$PWD/target/pkg-node/options_playground.js"
-# The link codec: the page's www/codec.js, the core's natively and in wasm, over one corpus.
+# The link codec: the core's (the page's, through wasm) natively and in wasm, and the
+# reference tests/js/codec.js, over one corpus.
 node tests/node/link.mjs "$PWD/target/release/options-playground" "$PWD/target/pkg-node/options_playground.js"
 
 step "the sensitivity-run script still runs (scripts/variants.mjs, quick scale)"

@@ -513,12 +513,14 @@ pub fn bench_kernel(
     crate::bench::kernel_kept(kernel, grid, reps, &mut bank.kept).map_err(js_err)
 }
 
-/// The page's link codec in the core (`LinkCodec` in JS; feature `link`): a drop-in for
-/// `www/codec.js`'s `decodeState` / `encodeState` without their table argument (the
-/// codec holds the table this core builds, `src/link`). `decode(fragment)` returns the
-/// same state object (`cells` a Uint8Array) or `null` for an empty fragment, and throws
-/// an `Error` named `LinkError` with the page's message; `encode(state)` returns the
-/// same fragment text.
+/// The page's link codec in the core (`LinkCodec` in JS; feature `link`, in the page's
+/// first module): what the page reads and writes its links with (`www/link.js`).
+/// `LinkCodec.fromSchema(text)` holds the page's table, made from a core's `schema`
+/// document as the page has it (the first module's with the second's patch, so every
+/// set and method); `new LinkCodec()` the table of this core (`src/link`), in the builds
+/// with every stage. `decode(fragment)` returns the page's state object (`cells` a
+/// Uint8Array) or `null` for an empty fragment, and throws an `Error` named `LinkError`
+/// with the page's message; `encode(state)` returns the fragment text (no `#`).
 #[cfg(feature = "link")]
 #[wasm_bindgen(js_name = LinkCodec)]
 pub struct LinkCodecHandle {
@@ -528,11 +530,25 @@ pub struct LinkCodecHandle {
 #[cfg(feature = "link")]
 #[wasm_bindgen(js_class = LinkCodec)]
 impl LinkCodecHandle {
-    /// The codec with this core's table.
+    /// The codec with this core's table: only where the core has every stage (the page's
+    /// first module alone would leave the second's sets and methods out of the table).
+    #[cfg(feature = "all-stages")]
     #[wasm_bindgen(constructor)]
     pub fn new() -> Result<LinkCodecHandle, JsError> {
         Ok(LinkCodecHandle {
             table: crate::link::Table::core().map_err(js_err)?,
+        })
+    }
+
+    /// The codec with the table of a core's `schema` document (JSON text): the page's,
+    /// whose schema is its first module's with the second's patch. Fails with the
+    /// page's message when the document does not describe what the page needs.
+    #[wasm_bindgen(js_name = fromSchema)]
+    pub fn from_schema(schema: &str) -> Result<LinkCodecHandle, JsError> {
+        let doc = crate::json::parse(schema)
+            .map_err(|e| JsError::new(&format!("the schema is not JSON: {e}")))?;
+        Ok(LinkCodecHandle {
+            table: crate::link::Table::from_schema(&doc).map_err(|m| JsError::new(&m))?,
         })
     }
 

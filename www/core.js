@@ -10,7 +10,7 @@
 // table is the second module's schema (`schema`): the first's with what the second adds
 // (pkg/schema-more.json, schema.js withDelta), so the first screen lists every set and
 // method before the second module is loaded.
-import init, { World, hasPanicked, version, stages, run } from './pkg/options_playground.js';
+import init, { World, LinkCodec, hasPanicked, version, stages, run } from './pkg/options_playground.js';
 import { asciiRows, dynamicsArgs } from './requests.js';
 import { withDelta } from './schema.js';
 
@@ -60,6 +60,11 @@ export async function loadCore() {
   return {
     module,
     schema,
+    /**
+     * The page's link codec (link.js): the core's (src/link), with the page's table made
+     * from `schema`; throws the core's message when the schema lacks what a link needs.
+     */
+    makeCodec: () => LinkCodec.fromSchema(JSON.stringify(schema)),
     /** Resolves to the second module (compiled once; fetched when first asked for). */
     more() {
       more ??= compileWasm(MORE_URL).catch((e) => {

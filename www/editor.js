@@ -3,7 +3,7 @@
 // and redo of whole strokes; and what the pointer is over (the hovered cell, the keyboard
 // cursor, the option whose subgoal is hovered).
 import { $ } from './dom.js';
-import { demoCells } from './codec.js';
+import { demoCells } from './requests.js';
 import { sameCell } from './view.js';
 
 const CODES = { free: 0, wall: 1, pond: 2, erase: 0 };

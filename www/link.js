@@ -4,17 +4,22 @@
 // is made when the page is hidden), saved in localStorage only after the user's own edits (so
 // opening someone's link or a broken one never overwrites saved work), Copy link, a link
 // opened over the page (one Undo away), the article's "try this" links, and offline use.
+// Links are read and written by the core's codec (`core.codec`, src/link through wasm),
+// the same code as the command line's `link decode` / `link encode` and the Python
+// package's `World.from_link`.
 import { $ } from './dom.js';
-import { encodeState, decodeState, LinkError } from './codec.js';
 import { defaultState, presetState } from './worldcard.js';
 
 const SAVE_KEY = 'options-playground/state';
 
+/** A link the codec refused (its message says why), not a failure of the page. */
+const isLinkError = (e) => e instanceof Error && e.name === 'LinkError';
+
 /** The saved work, or null (unreadable saved work is ignored, never deleted). */
-function readSaved(table) {
+function readSaved(codec) {
   try {
     const text = localStorage.getItem(SAVE_KEY);
-    return text ? decodeState(table, text) : null;
+    return text ? codec.decode(text) : null;
   } catch {
     return null;
   }
@@ -27,18 +32,19 @@ function readSaved(table) {
 export function initialState(core, table, say) {
   let fromLink = null;
   try {
-    fromLink = decodeState(table, location.hash);
+    fromLink = core.codec.decode(location.hash);
   } catch (e) {
-    const saved = readSaved(table);
-    say(`This link could not be opened: ${e instanceof LinkError ? e.message : 'it is malformed'}. ${saved ? 'Your saved work was loaded instead.' : 'The default world was loaded instead.'}`, 'error');
+    const saved = readSaved(core.codec);
+    say(`This link could not be opened: ${isLinkError(e) ? e.message : 'it is malformed'}. ${saved ? 'Your saved work was loaded instead.' : 'The default world was loaded instead.'}`, 'error');
     return { state: saved ?? defaultState(core, table), fromLink: false };
   }
-  return { state: fromLink ?? readSaved(table) ?? defaultState(core, table), fromLink: !!fromLink };
+  return { state: fromLink ?? readSaved(core.codec) ?? defaultState(core, table), fromLink: !!fromLink };
 }
 
 /** The link; owns its debounce timer and whether edits are saved yet. */
 export function createLink(app) {
   const { state, table, core } = app;
+  const encode = (s) => core.codec.encode(s);
   let timer = 0;
   let waiting = null; // the write the timer will make: {save}
   let autosave = false; // only the user's own edits overwrite saved work
@@ -46,7 +52,14 @@ export function createLink(app) {
   function write({ save }) {
     clearTimeout(timer);
     waiting = null;
-    const text = encodeState(table, state);
+    let text;
+    try {
+      text = encode(state);
+    } catch (e) {
+      // The page made a state its codec refuses: a bug, said, and the old link kept.
+      app.msg.say(`The link could not be written: ${e.message ?? e}.`, 'error');
+      return;
+    }
     history.replaceState(null, '', `#${text}`);
     if (save && autosave) {
       try { localStorage.setItem(SAVE_KEY, text); $('saved').textContent = 'Saved in this browser'; } catch { $('saved').textContent = 'Could not save (storage full?)'; }
@@ -67,7 +80,7 @@ export function createLink(app) {
   document.addEventListener('visibilitychange', () => { if (document.hidden && waiting) write(waiting); });
 
   $('share').onclick = async () => {
-    const url = `${location.origin}${location.pathname}#${encodeState(table, state)}`;
+    const url = `${location.origin}${location.pathname}#${encode(state)}`;
     history.replaceState(null, '', url);
     try {
       await navigator.clipboard.writeText(url);
@@ -77,9 +90,9 @@ export function createLink(app) {
     }
   };
   window.addEventListener('hashchange', () => {
-    if (location.hash.slice(1) === encodeState(table, state)) return;
+    if (location.hash.slice(1) === encode(state)) return;
     try {
-      const next = decodeState(table, location.hash);
+      const next = core.codec.decode(location.hash);
       if (!next) return;
       app.editor.pushUndo(app.editor.snapshot()); // the world before the link stays one Undo away
       Object.assign(state, next);
@@ -106,7 +119,7 @@ export function createLink(app) {
   const changes = { strict: 'consistency' };
   /** The article's try-this links, once the article is in the page. */
   const wireTries = () => { for (const a of document.querySelectorAll('[data-try]')) {
-    a.href = `#${encodeState(table, tries[a.dataset.try]())}`;
+    a.href = `#${encode(tries[a.dataset.try]())}`;
     a.addEventListener('click', () => {
       setTimeout(() => {
         const name = changes[a.dataset.try];
@@ -144,6 +157,6 @@ export function createLink(app) {
     /** The user edited: from now on their work is saved (`now`: the link written at once, not debounced). */
     edited({ now = false } = {}) { autosave = true; changed({ now }); app.live?.changed(); },
     /** The state as a link's fragment (without `#`). */
-    encode: () => encodeState(table, state),
+    encode: () => encode(state),
   };
 }

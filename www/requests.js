@@ -13,6 +13,18 @@ import { SHOWN_SETS, setLabel } from './schema.js';
 const CODES = Object.freeze(['.'.charCodeAt(0), '#'.charCodeAt(0), '~'.charCodeAt(0)]);
 const DEST_CODE = 'G'.charCodeAt(0);
 
+/** The cells a demonstration visits, start included. */
+export function demoCells(table, demo) {
+  const out = [demo.start];
+  let [r, c] = demo.start;
+  for (const a of demo.actions) {
+    r += table.moves[a][0];
+    c += table.moves[a][1];
+    out.push([r, c]);
+  }
+  return out;
+}
+
 /**
  * The grid as ASCII rows (`#` wall, `~` pond, `.` free, `G` destination). Each row is made
  * from its character codes at once (every key and request on a 128×128 world makes them).

@@ -1,5 +1,5 @@
 // Every user-facing parameter, declared once, and the page's table of them merged with the
-// core's `schema` stage. The URL codec (codec.js), the controls (controls.js) and the
+// core's `schema` stage. The link codec (the core's, link.js), the controls (controls.js) and the
 // request builder (requests.js) all read the one table `pageSchema` returns, so a
 // parameter cannot exist in one and be forgotten by another. `key` is the short name
 // used in the link.
@@ -20,7 +20,7 @@
 //
 // Types: int, float, enum (one of `options`), bool, multi (a subset of `options`).
 // The world itself (cells, destination, subgoals H, hand-drawn demonstrations) is not a
-// parameter: codec.js encodes it in its own compact fields.
+// parameter: the link codec encodes it in its own compact fields.
 
 export const VERSION = 1;
 

@@ -6,7 +6,7 @@ import { $, setText } from './dom.js';
 import { gridPainter, cellAt } from './gridview.js';
 import { colourAt } from './colours.js';
 import { legendItems } from './legend.js';
-import { demoCells } from './codec.js';
+import { demoCells } from './requests.js';
 import { fnv } from './store.js';
 import { setLabel } from './schema.js';
 import { runsAt, learnedSet } from './results.js';

@@ -3,9 +3,8 @@
 // and the seed and hand-drawn demonstrations of the demonstrations card; and what
 // happens when the world is replaced by any of them, by Undo or by a link (`replaced`).
 import { $, download, setProp } from './dom.js';
-import { asciiRows } from './requests.js';
+import { asciiRows, demoCells } from './requests.js';
 import { checkParam } from './schema.js';
-import { demoCells } from './codec.js';
 
 /** A preset's world as page state fields, with the H subgoals it comes with. */
 export function presetState(core, name, width = 0, height = 0, seed = 0) {

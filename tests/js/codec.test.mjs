@@ -1,13 +1,32 @@
 // The URL codec: round trips, the size targets of issue 5, and every malformed link.
-import { test } from 'node:test';
+// Every case runs on both codecs: the page's (the core's, src/link, in wasm, made as
+// the page makes it: `LinkCodec.fromSchema` of the core's schema) and the independent
+// reference (tests/js/codec.js, the page's former codec).
+import { test as nodeTest } from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync } from 'node:fs';
-import { table } from './core-schema.mjs';
-import { encodeState as encode, decodeState as decode, LinkError, packCells, unpackCells, toBase64url, fromBase64url } from '../../www/codec.js';
+import { existsSync, readFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { fileURLToPath } from 'node:url';
+import { coreSchema, table } from './core-schema.mjs';
+import { encodeState as encode, decodeState as decode, packCells, unpackCells, toBase64url, fromBase64url } from './codec.js';
 import { WORLD_FIELDS } from '../../www/schema.js';
 
-const encodeState = (s) => encode(table, s);
-const decodeState = (f) => decode(table, f);
+const pkg = fileURLToPath(new URL('../../target/pkg-node/options_playground.js', import.meta.url));
+if (!existsSync(pkg)) throw new Error(`${pkg} is missing: run \`scripts/build-wasm.sh --node\` first (the page's codec is the core's, in wasm)`);
+const pageCodec = createRequire(import.meta.url)(pkg).LinkCodec.fromSchema(JSON.stringify(coreSchema));
+const CODECS = [
+  ['the page\'s (core, wasm)', { encode: (s) => pageCodec.encode(s), decode: (f) => pageCodec.decode(f) }],
+  ['the reference (tests/js/codec.js)', { encode: (s) => encode(table, s), decode: (f) => decode(table, f) }],
+];
+let codec = CODECS[0][1];
+/** One test per codec. */
+const test = (name, fn) => {
+  for (const [label, c] of CODECS) nodeTest(`${name} [${label}]`, () => { codec = c; return fn(); });
+};
+const encodeState = (s) => codec.encode(s);
+const decodeState = (f) => codec.decode(f);
+/** A link either codec refused: an Error named LinkError (the core's is a JS Error with that name). */
+const isLinkError = (e) => e instanceof Error && e.name === 'LinkError';
 const defaultParams = () => table.defaults();
 const PARAMS = table.params;
 const LIMITS = table.limits;
@@ -48,7 +67,7 @@ function assertSameState(a, b) {
   assert.deepEqual(b.params, a.params);
 }
 
-const rejects = (fragment, pattern) => assert.throws(() => decodeState(fragment), (e) => e instanceof LinkError && pattern.test(e.message), `fragment ${fragment.slice(0, 60)}`);
+const rejects = (fragment, pattern) => assert.throws(() => decodeState(fragment), (e) => isLinkError(e) && pattern.test(e.message), `fragment ${fragment.slice(0, 60)}`);
 
 test('parameter keys are unique and never clash with the world fields', () => {
   const keys = PARAMS.map((p) => p.key);
@@ -152,7 +171,7 @@ test('malformed links are refused with a message that says what is wrong', () =>
   rejects(`#v1&${g}&d=1.1&constructor=1`, /unknown field "constructor"/);
   rejects(`#v1&${g}&d=1.1&toString=1`, /unknown field "toString"/);
   // A long list gives a one-line message, not the list.
-  assert.throws(() => decodeState(`#v1&${g}&d=1.1&ts=${Array(5000).fill('A').join(',')}`), (e) => e instanceof LinkError && e.message.length < 400);
+  assert.throws(() => decodeState(`#v1&${g}&d=1.1&ts=${Array(5000).fill('A').join(',')}`), (e) => isLinkError(e) && e.message.length < 400);
   rejects(`#v1&${g}&d=1.1&zz=1`, /unknown field "zz"/);
   rejects(`#v1&${g}&d=1.1&s=1&s=2`, /appears twice/);
   rejects(`#v1&${g}&d=1.1&junk`, /without a name or value/);
@@ -189,7 +208,7 @@ test('decoding random garbage never throws anything but LinkError', () => {
       const k = Math.floor(rand() * base.length);
       t = base.slice(0, k) + alphabet[Math.floor(rand() * alphabet.length)] + base.slice(k + 1 + Math.floor(rand() * 3));
     }
-    try { decodeState(t); } catch (e) { assert.ok(e instanceof LinkError, `${t}: ${e}`); }
+    try { decodeState(t); } catch (e) { assert.ok(isLinkError(e), `${t}: ${e}`); }
   }
 });
 

@@ -1,5 +1,6 @@
-// The link codec everywhere: the page's own www/codec.js, the core's codec natively
-// (`options-playground link decode -`) and in wasm under Node (`LinkCodec`) over one
+// The link codec everywhere: the reference tests/js/codec.js (the page's former codec),
+// the core's codec natively (`options-playground link decode -`) and in wasm under Node
+// (`LinkCodec.fromSchema`, made as the page makes its codec, www/link.js) over one
 // corpus of links, which must give the same state or the same message in all three.
 //   node tests/node/link.mjs <options-playground> <pkg-node/options_playground.js>
 //   node tests/node/link.mjs <options-playground> --write FILE   (the corpus and the
@@ -14,7 +15,7 @@ import { createRequire } from 'node:module';
 import { readFileSync, writeFileSync } from 'node:fs';
 import assert from 'node:assert/strict';
 import { pageSchema } from '../../www/schema.js';
-import { encodeState, decodeState, toBase64url } from '../../www/codec.js';
+import { encodeState, decodeState, toBase64url } from '../js/codec.js';
 import { asciiRows, makeRequests } from '../../www/requests.js';
 
 const [bin, pkg, out] = process.argv.slice(2);
@@ -227,8 +228,10 @@ const project = (t) => ({
 const pageTable = JSON.parse(JSON.stringify(project(table)));
 assert.deepStrictEqual(JSON.parse(execFileSync(bin, ['link', 'table']).toString()), pageTable, 'the native table differs from the page\'s');
 const wasm = createRequire(import.meta.url)(pkg);
-const codec = new wasm.LinkCodec();
+// The page's way: the table from the schema document the page holds.
+const codec = wasm.LinkCodec.fromSchema(wasm.run('schema', '{}'));
 assert.deepStrictEqual(JSON.parse(codec.table()), pageTable, 'the wasm table differs from the page\'s');
+assert.deepStrictEqual(JSON.parse(new wasm.LinkCodec().table()), pageTable, 'the wasm core\'s own table differs from the page\'s');
 // The wasm module's own schema (the core the page would load) gives the same page table.
 assert.deepStrictEqual(JSON.parse(JSON.stringify(project(pageSchema(JSON.parse(wasm.run('schema', '{}')))))), pageTable);
 
@@ -306,5 +309,5 @@ if (failures) {
   console.error(`${failures} disagreements`);
   process.exit(1);
 }
-console.log(`link codec: ${corpus.length} links (${refused} refused, ${corpus.length - refused} opened) decode the same in www/codec.js, wasm and natively (${lineable.length} links); the tables agree on ${table.params.length} parameters; ${compared} links stand for the page's requests (${kinds.shown} with shown sets, ${kinds.both} learning from both kinds of demonstrations, ${kinds.paper} with a paper change, ${kinds.skipped} whose sets cannot run, ${kinds.waypoints} with waypoints)`);
+console.log(`link codec: ${corpus.length} links (${refused} refused, ${corpus.length - refused} opened) decode the same in tests/js/codec.js, wasm and natively (${lineable.length} links); the tables agree on ${table.params.length} parameters; ${compared} links stand for the page's requests (${kinds.shown} with shown sets, ${kinds.both} learning from both kinds of demonstrations, ${kinds.paper} with a paper change, ${kinds.skipped} whose sets cannot run, ${kinds.waypoints} with waypoints)`);
 if (!kinds.shown || !kinds.both || !kinds.paper || !kinds.skipped || !kinds.waypoints) throw new Error('the requests were not compared on every kind of link');

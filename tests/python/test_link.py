@@ -1,6 +1,6 @@
 """Page links in Python: the corpus of tests/node/link.mjs (the page's own links, older
 forms, the malformed links of the page's tests, mutations) decodes to what the page's
-www/codec.js decodes, or is refused with its message, and is written back the same."""
+codec decodes, or is refused with its message, and is written back the same."""
 
 import json
 import pathlib

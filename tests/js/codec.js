@@ -1,3 +1,8 @@
+// The page's former link codec, kept as the independent second implementation that the
+// core's codec (src/link, which the page now reads and writes its links with through
+// wasm) is held against: tests/node/link.mjs runs both over one corpus, and
+// tests/js/codec.test.mjs runs its cases on both.
+//
 // The URL fragment codec: the whole experiment (grid, destination, hand-made subgoals H,
 // hand-drawn demonstrations, every parameter of schema.js, the seed) as one short string.
 //
@@ -21,7 +26,7 @@
 // Pure module: no DOM, so node:test can run it (tests/js/codec.test.mjs). Every function
 // that reads parameters takes the page's table (schema.js pageSchema) first.
 
-import { VERSION, WORLD_FIELDS, checkParam } from './schema.js';
+import { VERSION, WORLD_FIELDS, checkParam } from '../../www/schema.js';
 
 export class LinkError extends Error {
   constructor(message) {
@@ -298,17 +303,5 @@ export function decodeState(table, fragment) {
     params[p.name] = parseParam(p, value);
   }
   return { width, height, cells, destination, subgoals, handDemos, testGoals, waypoints, params };
-}
-
-/** The cells a demonstration visits, start included. */
-export function demoCells(table, demo) {
-  const out = [demo.start];
-  let [r, c] = demo.start;
-  for (const a of demo.actions) {
-    r += table.moves[a][0];
-    c += table.moves[a][1];
-    out.push([r, c]);
-  }
-  return out;
 }
 
