@@ -515,10 +515,10 @@ pub fn bench_kernel(
 
 /// The page's link codec in the core (`LinkCodec` in JS; feature `link`, in the page's
 /// first module): what the page reads and writes its links with (`www/link.js`).
-/// `LinkCodec.fromSchema(text)` holds the page's table, made from a core's `schema`
-/// document as the page has it (the first module's with the second's patch, so every
-/// set and method); `new LinkCodec()` the table of this core (`src/link`), in the builds
-/// with every stage. `decode(fragment)` returns the page's state object (`cells` a
+/// `LinkCodec.fromTable(table)` holds the page's own table (`www/schema.js` `pageSchema`
+/// of the first module's schema with the second's patch, so every set and method: the
+/// fields a link reads, which `tests/node/link.mjs` checks equal the core's table);
+/// `new LinkCodec()` the table of this core (`src/link`), in the builds with every stage. `decode(fragment)` returns the page's state object (`cells` a
 /// Uint8Array) or `null` for an empty fragment, and throws an `Error` named `LinkError`
 /// with the page's message; `encode(state)` returns the fragment text (no `#`).
 #[cfg(feature = "link")]
@@ -540,15 +540,13 @@ impl LinkCodecHandle {
         })
     }
 
-    /// The codec with the table of a core's `schema` document (JSON text): the page's,
-    /// whose schema is its first module's with the second's patch. Fails with the
-    /// page's message when the document does not describe what the page needs.
-    #[wasm_bindgen(js_name = fromSchema)]
-    pub fn from_schema(schema: &str) -> Result<LinkCodecHandle, JsError> {
-        let doc = crate::json::parse(schema)
-            .map_err(|e| JsError::new(&format!("the schema is not JSON: {e}")))?;
+    /// The codec with the page's table (the object `pageSchema` returns): its
+    /// parameters (key, name, type, label, default, range, choices), limits and moves,
+    /// all the codec reads. Fails, naming the field, on a table that lacks one.
+    #[wasm_bindgen(js_name = fromTable)]
+    pub fn from_table(table: &JsValue) -> Result<LinkCodecHandle, JsError> {
         Ok(LinkCodecHandle {
-            table: crate::link::Table::from_schema(&doc).map_err(|m| JsError::new(&m))?,
+            table: link_js::table_from_js(table).map_err(|m| JsError::new(&m))?,
         })
     }
 
@@ -581,7 +579,7 @@ mod link_js {
     use js_sys::{Array, Object, Reflect, Uint8Array};
     use wasm_bindgen::{JsCast, JsValue};
 
-    use crate::link::{HandDemo, Kind, State, Table, Val};
+    use crate::link::{HandDemo, Kind, Limits, Param, State, Table, Val};
 
     pub fn link_error(msg: &str) -> JsValue {
         let e = js_sys::Error::new(msg);
@@ -689,6 +687,121 @@ mod link_js {
         Ok(Array::from(v))
     }
 
+    /// A parameter's JS value as a [`Val`] of its kind (undefined: none).
+    fn value(x: &JsValue, p: &Param) -> Result<Val, String> {
+        if x.is_undefined() {
+            return Ok(Val::Undefined);
+        }
+        match p.kind {
+            Kind::Int | Kind::Float => x.as_f64().map(Val::Num),
+            Kind::Bool => x.as_bool().map(Val::Bool),
+            Kind::Enum => x.as_string().map(Val::Text),
+            Kind::Multi => Array::is_array(x)
+                .then(|| {
+                    Array::from(x)
+                        .iter()
+                        .map(|s| s.as_string())
+                        .collect::<Option<Vec<_>>>()
+                })
+                .flatten()
+                .map(Val::List),
+        }
+        .ok_or_else(|| {
+            format!(
+                "{} ({}): not a value of type {}",
+                p.label,
+                p.key,
+                p.kind.name()
+            )
+        })
+    }
+
+    /// The page's table (`pageSchema`'s object) as the codec's: what a link reads. The
+    /// request paths, sets and stages (`requests`'s) stay empty: the page builds its
+    /// requests itself.
+    pub fn table_from_js(t: &JsValue) -> Result<Table, String> {
+        let bad = |what: &str| format!("the page's table has no {what}");
+        let text = |o: &JsValue, k: &str| get(o, k).as_string().ok_or_else(|| bad(k));
+        let num = |o: &JsValue, k: &str| get(o, k).as_f64().ok_or_else(|| bad(k));
+        let (ps, ms) = (get(t, "params"), get(t, "moves"));
+        if !Array::is_array(&ps) || !Array::is_array(&ms) {
+            let missing = if Array::is_array(&ps) {
+                "moves"
+            } else {
+                "params"
+            };
+            return Err(bad(missing));
+        }
+        let mut params = Vec::new();
+        for p in Array::from(&ps).iter() {
+            let kind = match text(&p, "type")?.as_str() {
+                "int" => Kind::Int,
+                "float" => Kind::Float,
+                "enum" => Kind::Enum,
+                "bool" => Kind::Bool,
+                "multi" => Kind::Multi,
+                _ => return Err(bad("known type")),
+            };
+            let options = list(&get(&p, "options"), "options")?
+                .iter()
+                .map(|o| o.as_string().ok_or_else(|| bad("text options")))
+                .collect::<Result<_, _>>()?;
+            let mut q = Param {
+                key: text(&p, "key")?,
+                name: text(&p, "name")?,
+                path: None,
+                or: Vec::new(),
+                also: Vec::new(),
+                send: true,
+                paper_own: false,
+                when: Vec::new(),
+                kind,
+                label: text(&p, "label")?,
+                def: Val::Undefined,
+                min: get(&p, "min").as_f64().unwrap_or(f64::NAN),
+                max: get(&p, "max").as_f64().unwrap_or(f64::NAN),
+                min_open: get(&p, "minOpen").as_bool().unwrap_or(false),
+                max_open: get(&p, "maxOpen").as_bool().unwrap_or(false),
+                options,
+            };
+            q.def = value(&get(&p, "def"), &q)?;
+            params.push(q);
+        }
+        let l = get(t, "limits");
+        let size = |k: &str| whole(&get(&l, k), k);
+        let moves = Array::from(&ms)
+            .iter()
+            .map(|m| {
+                let a = Array::from(&m);
+                match (a.get(0).as_f64(), a.get(1).as_f64()) {
+                    (Some(r), Some(c)) => Ok([r as i64, c as i64]),
+                    _ => Err(bad("moves [Δrow, Δcol]")),
+                }
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        if moves.len() != 4 {
+            return Err(bad("four moves"));
+        }
+        Ok(Table {
+            params,
+            limits: Limits {
+                max_fragment: size("maxFragment")?,
+                max_subgoals: size("maxSubgoals")?,
+                max_test_goals: size("maxTestGoals")?,
+                max_waypoints: size("maxWaypoints")?,
+                max_hand_demos: size("maxHandDemos")?,
+                max_hand_steps: size("maxHandSteps")?,
+                max_seed: num(&l, "maxSeed")?,
+                min_side: size("minSide")?,
+                max_side: size("maxSide")?,
+            },
+            moves,
+            sets: Vec::new(),
+            method_sets: Vec::new(),
+            stages: Default::default(),
+        })
+    }
+
     pub fn state_from_js(table: &Table, v: &JsValue) -> Result<State, String> {
         if !v.is_object() {
             return Err("the state is not an object".into());
@@ -722,34 +835,7 @@ mod link_js {
         let ps = get(v, "params");
         let mut params = Vec::new();
         for p in &table.params {
-            let x = get(&ps, &p.name);
-            let val = if x.is_undefined() {
-                Val::Undefined
-            } else {
-                match p.kind {
-                    Kind::Int | Kind::Float => x.as_f64().map(Val::Num),
-                    Kind::Bool => x.as_bool().map(Val::Bool),
-                    Kind::Enum => x.as_string().map(Val::Text),
-                    Kind::Multi => Array::is_array(&x)
-                        .then(|| {
-                            Array::from(&x)
-                                .iter()
-                                .map(|s| s.as_string())
-                                .collect::<Option<Vec<_>>>()
-                        })
-                        .flatten()
-                        .map(Val::List),
-                }
-                .ok_or_else(|| {
-                    format!(
-                        "{} ({}): not a value of type {}",
-                        p.label,
-                        p.key,
-                        p.kind.name()
-                    )
-                })?
-            };
-            params.push(val);
+            params.push(value(&get(&ps, &p.name), p)?);
         }
         Ok(State {
             width: whole(&get(v, "width"), "width")?,

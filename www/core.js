@@ -61,10 +61,10 @@ export async function loadCore() {
     module,
     schema,
     /**
-     * The page's link codec (link.js): the core's (src/link), with the page's table made
-     * from `schema`; throws the core's message when the schema lacks what a link needs.
+     * The page's link codec (link.js): the core's (src/link), holding the page's table
+     * (schema.js pageSchema of `schema`); throws, naming the field, when it lacks one.
      */
-    makeCodec: () => LinkCodec.fromSchema(JSON.stringify(schema)),
+    makeCodec: (table) => LinkCodec.fromTable(table),
     /** Resolves to the second module (compiled once; fetched when first asked for). */
     more() {
       more ??= compileWasm(MORE_URL).catch((e) => {

@@ -60,7 +60,7 @@ async function boot() {
       figure: x.figure, title: x.title, preset: x.preset, flavour: x.preset.replace('four-rooms-', ''), label: x.label.replace(/[[\]]/g, ''), destination: x.destination, sets: x.sets,
     }));
     table = pageSchema(core.schema);
-    core.codec = core.makeCodec();
+    core.codec = core.makeCodec(table);
   } catch (e) {
     msg.fatal(`The simulation core does not describe its requests as this page expects (${e.message}): the page and its core are from different builds. Reload the page.`);
     throw explained(e);

@@ -1,19 +1,20 @@
 // The URL codec: round trips, the size targets of issue 5, and every malformed link.
 // Every case runs on both codecs: the page's (the core's, src/link, in wasm, made as
-// the page makes it: `LinkCodec.fromSchema` of the core's schema) and the independent
+// the page makes it: `LinkCodec.fromTable` of the page's table) and the independent
 // reference (tests/js/codec.js, the page's former codec).
 import { test as nodeTest } from 'node:test';
 import assert from 'node:assert/strict';
 import { existsSync, readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
-import { coreSchema, table } from './core-schema.mjs';
+import { table } from './core-schema.mjs';
 import { encodeState as encode, decodeState as decode, packCells, unpackCells, toBase64url, fromBase64url } from './codec.js';
 import { WORLD_FIELDS } from '../../www/schema.js';
 
 const pkg = fileURLToPath(new URL('../../target/pkg-node/options_playground.js', import.meta.url));
 if (!existsSync(pkg)) throw new Error(`${pkg} is missing: run \`scripts/build-wasm.sh --node\` first (the page's codec is the core's, in wasm)`);
-const pageCodec = createRequire(import.meta.url)(pkg).LinkCodec.fromSchema(JSON.stringify(coreSchema));
+const { LinkCodec } = createRequire(import.meta.url)(pkg);
+const pageCodec = LinkCodec.fromTable(table);
 const CODECS = [
   ['the page\'s (core, wasm)', { encode: (s) => pageCodec.encode(s), decode: (f) => pageCodec.decode(f) }],
   ['the reference (tests/js/codec.js)', { encode: (s) => encode(table, s), decode: (f) => decode(table, f) }],
@@ -310,4 +311,18 @@ test('the waypoints (wp) survive a link in their order; a link without them open
   rejects(`#v1&${g}&d=1.1&wp=3`, /^waypoint: "3" should be row\.col$/);
   // The destination is the core's to refuse (its message names demos.waypoints[i]).
   assert.deepEqual(decodeState(`#v1&${g}&d=1.1&wp=1.1`).waypoints, [[1, 1]]);
+});
+
+nodeTest("the page's codec refuses a table it cannot use, naming what is missing", () => {
+  assert.throws(() => LinkCodec.fromTable({}), /the page's table has no params/);
+  assert.throws(() => LinkCodec.fromTable(null), /the page's table has no params/);
+  const params = table.params.map((p) => ({ ...p }));
+  params[3].type = 'complex';
+  assert.throws(() => LinkCodec.fromTable({ ...table, params }), /the page's table has no known type/);
+  assert.throws(() => LinkCodec.fromTable({ ...table, limits: { ...table.limits, maxFragment: -1 } }), /maxFragment/);
+  assert.throws(() => LinkCodec.fromTable({ ...table, moves: table.moves.slice(0, 3) }), /four moves/);
+  const def = table.params.map((p) => ({ ...p }));
+  const k = def.findIndex((p) => p.type === 'int');
+  def[k].def = 'ten';
+  assert.throws(() => LinkCodec.fromTable({ ...table, params: def }), new RegExp(`${def[k].label}.*not a value of type int`));
 });

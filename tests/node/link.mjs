@@ -1,6 +1,6 @@
 // The link codec everywhere: the reference tests/js/codec.js (the page's former codec),
 // the core's codec natively (`options-playground link decode -`) and in wasm under Node
-// (`LinkCodec.fromSchema`, made as the page makes its codec, www/link.js) over one
+// (`LinkCodec.fromTable`, made as the page makes its codec, www/link.js) over one
 // corpus of links, which must give the same state or the same message in all three.
 //   node tests/node/link.mjs <options-playground> <pkg-node/options_playground.js>
 //   node tests/node/link.mjs <options-playground> --write FILE   (the corpus and the
@@ -228,10 +228,10 @@ const project = (t) => ({
 const pageTable = JSON.parse(JSON.stringify(project(table)));
 assert.deepStrictEqual(JSON.parse(execFileSync(bin, ['link', 'table']).toString()), pageTable, 'the native table differs from the page\'s');
 const wasm = createRequire(import.meta.url)(pkg);
-// The page's way: the table from the schema document the page holds.
-const codec = wasm.LinkCodec.fromSchema(wasm.run('schema', '{}'));
-assert.deepStrictEqual(JSON.parse(codec.table()), pageTable, 'the wasm table differs from the page\'s');
-assert.deepStrictEqual(JSON.parse(new wasm.LinkCodec().table()), pageTable, 'the wasm core\'s own table differs from the page\'s');
+assert.deepStrictEqual(JSON.parse(new wasm.LinkCodec().table()), pageTable, 'the wasm table differs from the page\'s');
+// The page's way: the codec holding the page's own table (its fields a link reads are
+// the core's, checked just above); the corpus below runs through it.
+const codec = wasm.LinkCodec.fromTable(table);
 // The wasm module's own schema (the core the page would load) gives the same page table.
 assert.deepStrictEqual(JSON.parse(JSON.stringify(project(pageSchema(JSON.parse(wasm.run('schema', '{}')))))), pageTable);
 
