@@ -124,7 +124,8 @@ fi
 step "the Python package: its wheel, the Gymnasium environment, links, MiniGrid (pytest)"
 # The wheel is built from python/ (PyO3, maturin) in its own target directory and
 # installed into target/venv (scripts/setup.sh); the tests compare it with the command
-# line built above, byte for byte, and with the page's codec (through Node).
+# line built above, byte for byte, and with the link corpus's results (tests/node/link.mjs
+# --write: the reference codec's, which the core's equals).
 export PYO3_PYTHON="$PWD/target/venv/bin/python"
 cargo fmt --check --manifest-path python/Cargo.toml
 CARGO_TARGET_DIR="$PWD/target/python" cargo clippy --quiet --manifest-path python/Cargo.toml -- -D warnings

@@ -4,7 +4,7 @@
 // corpus of links, which must give the same state or the same message in all three.
 //   node tests/node/link.mjs <options-playground> <pkg-node/options_playground.js>
 //   node tests/node/link.mjs <options-playground> --write FILE   (the corpus and the
-//        page's results only, for the Python tests)
+//        reference's results only, for the Python tests)
 // The corpus: the page's own links (its encoder over many varied states, each as written,
 // with `#`, %-escaped and encodeURI'd), the links the page wrote before (tests/js), the
 // malformed links of tests/js/codec.test.mjs and tests/e2e/resilience.mjs, and seeded
@@ -206,7 +206,7 @@ const refused = expected.filter((r) => r.error).length;
 
 if (pkg === '--write') {
   writeFileSync(out, JSON.stringify({ corpus, expected }));
-  console.log(`link corpus: ${corpus.length} links (${refused} refused by the page) written to ${out}`);
+  console.log(`link corpus: ${corpus.length} links (${refused} refused by the reference) written to ${out}`);
   process.exit(0);
 }
 
