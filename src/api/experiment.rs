@@ -29,9 +29,9 @@ use crate::error::{Error, Result};
 use crate::experiment::intervals::IntervalParams;
 use crate::experiment::paper::PAPER_SETS;
 use crate::experiment::spec::{RepeatParams, SetParams};
-use crate::experiment::transfer::{
-    switch_goal, test_goals, Protocol, TestGoalsSpec, TransferParams,
-};
+use crate::experiment::transfer::TransferParams;
+#[cfg(feature = "transfer")]
+use crate::experiment::transfer::{switch_goal, test_goals, Protocol, TestGoalsSpec};
 use crate::experiment::{check_slice, Experiment, Partial, Results, Runner, WorkCounter};
 use crate::mdp::{Mdp, StateId};
 use crate::options::{KeptBank, LearnParams};
@@ -114,21 +114,25 @@ const SETS_KEY: Key = Key::new(
     Shape::List(&SET, Some(16)),
     "The option sets compared, each learning with its own agent (§4.2).",
 );
+#[cfg(feature = "transfer")]
 const TEST_GOALS_KEY: Key = Key::new(
     "test_goals",
     Shape::OneOf(&[CELLS, Shape::Object(DrawKeys::NAME)]),
     "Protocol held-out: test destinations, cells [[row, col], …] (open, reachable, not the destination; at most 64), {\"draw\": k} or a room's {\"room\": R}.",
 );
 
+#[cfg(feature = "transfer")]
 const SWITCH_GOAL_KEY: Key = Key::new(
     "switch_goal",
     Shape::OneOf(&[Shape::Cell, Shape::Object(DrawKeys::NAME)]),
     "Protocol switch: where the destination moves, a cell [row, col] (open, reachable, not the destination), {\"draw\": 1} or {\"room\": R, \"draw\": 1}.",
 );
 
+#[cfg(feature = "transfer")]
 /// `{"draw": k}` of `test_goals`.
 pub struct DrawKeys;
 
+#[cfg(feature = "transfer")]
 const DRAW_KEYS: &[Key] = &[
     Key::new(
         "draw",
@@ -142,12 +146,14 @@ const DRAW_KEYS: &[Key] = &[
     ),
 ];
 
+#[cfg(feature = "transfer")]
 /// `room`'s word.
 const ROOMS: &[(&str, &str)] = &[(
     "other",
     "Every room but the training destination's (Bacon et al. 2017: a cell of another room).",
 )];
 
+#[cfg(feature = "transfer")]
 impl Describe for DrawKeys {
     const NAME: &'static str = "TestGoalDraw";
 
@@ -420,11 +426,46 @@ request! {
         sets: Option<Vec<Value>> = opt(&SETS_KEY).or(paper_sets),
         repeat: RepeatParams = Flat::ALL,
         intervals: IntervalParams = Flat::ALL,
+        #[cfg(not(feature = "transfer"))]
+        lacks_transfer: () = LacksTransfer,
+        #[cfg(feature = "transfer")]
         transfer: TransferParams = Flat::ALL,
+        #[cfg(not(feature = "transfer"))]
+        transfer: TransferParams = Flat::only(&["protocol"]),
+        #[cfg(feature = "transfer")]
         test_goals: Option<Value> = opt(&TEST_GOALS_KEY),
+        #[cfg(feature = "transfer")]
         switch_goal: Option<Value> = opt(&SWITCH_GOAL_KEY),
         learning: Box<LearningKeys> = Group,
         threads: u32 = key(&THREADS_KEY),
+    }
+}
+
+/// In a build without feature `transfer` (the page's first module): the refusal of a
+/// request with protocol `held-out` or `switch`, or with one of their keys
+/// (`switch_episode`, `test_goals`, `switch_goal`), which the build's schema does not
+/// list; it names the protocol or the key and says that the build lacks it. Reads
+/// nothing: `protocol` is then read as the build's one choice.
+#[cfg(not(feature = "transfer"))]
+struct LacksTransfer;
+
+#[cfg(not(feature = "transfer"))]
+impl super::request::Field<()> for LacksTransfer {
+    fn fields(&self, _: &mut Vec<Field>) {}
+
+    fn read(&self, req: &mut Map<String, Value>) -> Result<()> {
+        use crate::experiment::transfer::lacking;
+        if let Some(Value::String(p)) = req.get("protocol") {
+            if p == "held-out" || p == "switch" {
+                return Err(lacking(&format!("protocol \"{p}\"")));
+            }
+        }
+        for k in ["switch_episode", "test_goals", "switch_goal"] {
+            if req.get(k).is_some_and(|v| !v.is_null()) {
+                return Err(lacking(k));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -482,6 +523,7 @@ impl Parsed {
         exp.intervals = k.intervals;
         exp.transfer = k.transfer;
         exp.transfer.validate()?;
+        #[cfg(feature = "transfer")]
         if let Some(v) = &k.test_goals {
             if exp.transfer.protocol != Protocol::HeldOut {
                 return Err(Error::InvalidRequest(
@@ -492,6 +534,7 @@ impl Parsed {
             let w = &self.world;
             exp.test_goals = test_goals(&w.grid, &w.mdp, &w.hand_subgoals, &spec, w.seed, false)?;
         }
+        #[cfg(feature = "transfer")]
         if let Some(v) = &k.switch_goal {
             if exp.transfer.protocol != Protocol::Switch {
                 return Err(Error::InvalidRequest(
@@ -739,4 +782,124 @@ impl<'a> ExperimentResult<'a> {
 pub(crate) fn destination_of(p: &Run) -> [u64; 2] {
     let d = p.world.mdp.coord(p.world.mdp.destination());
     [d.row as u64, d.col as u64]
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::{json, Value};
+
+    /// Every protocol the requests name, with the keys it reads and a request's values
+    /// of them.
+    const PROTOCOLS: &[(&str, &[&str], &str)] = &[
+        ("same-task", &[], "{}"),
+        (
+            "held-out",
+            &["test_goals"],
+            r#"{"test_goals": {"draw": 2}}"#,
+        ),
+        (
+            "switch",
+            &["switch_episode", "switch_goal"],
+            r#"{"switch_episode": 2, "switch_goal": {"draw": 1}}"#,
+        ),
+    ];
+
+    /// The schema's `protocol` choices (the page's menu; the first module's lists
+    /// `same-task` alone) are exactly the protocols whose code is in this build: each
+    /// one listed runs, and its result names it; each other is refused, naming it as
+    /// one the build lacks. Its keys are listed with it, and refused without it.
+    #[test]
+    fn the_schema_lists_the_protocols_the_build_runs() {
+        let schema: Value =
+            serde_json::from_str(&crate::api::run("schema", "{}").unwrap()).unwrap();
+        for stage in ["experiment-slice", "experiment-merge"] {
+            let fields = schema["stages"][stage]["fields"].as_array().unwrap();
+            let field = |k: &str| fields.iter().find(|f| f["name"] == k);
+            let listed: Vec<&str> = field("protocol").unwrap()["shape"]["values"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v["value"].as_str().unwrap())
+                .collect();
+            assert!(listed.contains(&"same-task"), "{listed:?}");
+            let known: Vec<&str> = PROTOCOLS.iter().map(|p| p.0).collect();
+            assert!(listed.iter().all(|p| known.contains(p)), "{listed:?}");
+            for &(name, keys, extra) in PROTOCOLS {
+                let on = listed.contains(&name);
+                for k in keys {
+                    assert_eq!(field(k).is_some(), on, "{stage}: key {k} of {name}");
+                }
+                if stage != "experiment-slice" {
+                    continue;
+                }
+                let mut req = json!({
+                    "preset": "four-rooms-wall", "sets": ["A", "H"], "repetitions": 1,
+                    "agent": {"episodes": 4, "cap": 200}, "seed": 3, "protocol": name,
+                    "reps": [0, 1],
+                });
+                let Value::Object(more) = serde_json::from_str(extra).unwrap() else {
+                    unreachable!()
+                };
+                req.as_object_mut().unwrap().extend(more);
+                match crate::api::run("experiment-slice", &req.to_string()) {
+                    Ok(slice) if on => {
+                        // Merged, the results say what ran: the protocol, and held-out's
+                        // two test destinations or switch's goal.
+                        let mut merge = req.clone();
+                        let m = merge.as_object_mut().unwrap();
+                        m.remove("reps");
+                        m.insert(
+                            "partials".into(),
+                            json!([serde_json::from_str::<Value>(&slice).unwrap()]),
+                        );
+                        let out = crate::api::run("experiment-merge", &merge.to_string())
+                            .unwrap_or_else(|e| panic!("{name}: {}", e.message()));
+                        let out: Value = serde_json::from_str(&out).unwrap();
+                        let results = &out;
+                        // (Same-task, the paper's, is the one a result leaves unsaid.)
+                        let ran = results["protocol"].as_str().unwrap_or("same-task");
+                        assert_eq!(ran, name, "{out}");
+                        let goals = results["goals"].as_array().map_or(0, |g| g.len());
+                        assert_eq!(goals, if name == "held-out" { 2 } else { 0 }, "{name}");
+                        assert_eq!(
+                            results["switch_goal"].is_array(),
+                            name == "switch",
+                            "{name}"
+                        );
+                    }
+                    Ok(_) => panic!("protocol {name} ran, but the schema does not list it"),
+                    Err(e) if on => {
+                        panic!("protocol {name} is listed but refused: {}", e.message())
+                    }
+                    Err(e) => {
+                        let m = e.message();
+                        assert!(
+                            m.starts_with(&format!("protocol \"{name}\": this module lacks")),
+                            "{m}"
+                        );
+                    }
+                }
+                // Its keys alone, under the default protocol: read (and refused as
+                // same-task's misuse) where the protocol is listed, named as lacking
+                // where it is not.
+                for k in keys {
+                    let mut req = req.clone();
+                    let r = req.as_object_mut().unwrap();
+                    r.remove("protocol");
+                    r.retain(|x, _| !keys.contains(&x.as_str()) || x == k);
+                    let m = crate::api::run("experiment-slice", &req.to_string());
+                    match m {
+                        Err(e) if !on => assert!(
+                            e.message().starts_with(&format!("{k}: this module lacks")),
+                            "{}",
+                            e.message()
+                        ),
+                        Err(e) => assert!(!e.message().contains("lacks"), "{}", e.message()),
+                        Ok(_) if *k == "switch_episode" && on => {}
+                        Ok(_) => panic!("{k} without its protocol ran"),
+                    }
+                }
+            }
+        }
+    }
 }

@@ -43,6 +43,7 @@ pub(crate) fn schema_stage(req: Map<String, Value>, _: &mut KeptBank) -> Result<
         type_json::<Rewards>(),
         type_json::<super::options::DemonstrationKeys>(),
         type_json::<super::experiment::OptionSetKeys>(),
+        #[cfg(feature = "transfer")]
         type_json::<super::experiment::DrawKeys>(),
         #[cfg(feature = "discover")]
         type_json::<crate::discover::diverse_density::DdParams>(),

@@ -223,7 +223,7 @@ impl<'a> Runner<'a> {
             plan,
             candidates,
             fixed: Vec::new(),
-            goal_fixed: vec![Vec::new(); exp.test_goals.len()],
+            goal_fixed: vec![Vec::new(); exp.goals().len()],
             goal_targets: std::sync::OnceLock::new(),
             cache: Mutex::new(HashMap::new()),
             work,
@@ -277,7 +277,7 @@ impl<'a> Runner<'a> {
         self.fixed.push(Some(Tables::with_initiation(
             self.mdp, primitives, opts, init,
         )?));
-        for (g, goal) in self.goal_fixed.iter_mut().zip(&self.exp.test_goals) {
+        for (g, goal) in self.goal_fixed.iter_mut().zip(self.exp.goals()) {
             let (opts, init) = ending_at(opts, init, &goal.mdp);
             g.push(Some(Tables::with_initiation(
                 &goal.mdp, primitives, &opts, &init,
@@ -440,12 +440,12 @@ impl<'a> Runner<'a> {
     /// [`Runner::target`] with the test destination's MDP (its expert's plan and start
     /// states), computed on first use; not charged, as [`Runner::optimal_steps`].
     fn goal_targets(&self) -> Result<()> {
-        if self.goal_targets.get().is_some() || self.exp.test_goals.is_empty() {
+        if self.goal_targets.get().is_some() || self.exp.goals().is_empty() {
             return Ok(());
         }
         let within = self.exp.intervals.reach_within;
-        let mut out = Vec::with_capacity(self.exp.test_goals.len());
-        for g in &self.exp.test_goals {
+        let mut out = Vec::with_capacity(self.exp.goals().len());
+        for g in self.exp.goals() {
             let plan = Planner::solve(&g.mdp, &self.exp.plan)?;
             let (steps, _) = crate::plan::expected_steps(&g.mdp, &plan.policy);
             let (starts, _) = start_states(&g.mdp)?;
@@ -630,17 +630,17 @@ impl<'a> Runner<'a> {
         let charge = &mut |u| ledger.charge(r, u);
         let goals = self.rep_subgoals_charged(r, bank, charge)?;
         let mut acc = Partial::zero(self.exp);
-        if self.exp.test_goals.is_empty() {
+        if self.exp.goals().is_empty() {
             let target = self.target.get().copied().flatten();
             for i in 0..self.exp.sets.len() {
                 let tables = self.tables_of_charged(i, &goals, charge)?;
                 let run = (r, &*tables, target);
                 self.run_agent(i, run, None, &mut acc.sets[i], ctl, abandon, charge)?;
             }
-        } else if self.exp.transfer.protocol == Protocol::Switch {
+        } else if self.exp.protocol() == Protocol::Switch {
             // Switch: the world's destination, then the switch goal's, one agent's Q.
             let target = self.target.get().copied().flatten();
-            let goal = &self.exp.test_goals[0];
+            let goal = &self.exp.goals()[0];
             for i in 0..self.exp.sets.len() {
                 let (tables, after) = match &self.fixed[i] {
                     Some(t) => (
@@ -672,14 +672,14 @@ impl<'a> Runner<'a> {
             }
         } else {
             // Held-out: every set on each test destination, its options as built.
-            let n_goals = self.exp.test_goals.len() as u64;
+            let n_goals = self.exp.goals().len() as u64;
             let targets = self.goal_targets.get().cloned().unwrap_or_default();
             for i in 0..self.exp.sets.len() {
                 let opts = match &self.fixed[i] {
                     Some(_) => None,
                     None => Some(self.rep_options_charged(i, &goals, charge)?),
                 };
-                for (j, goal) in self.exp.test_goals.iter().enumerate() {
+                for (j, goal) in self.exp.goals().iter().enumerate() {
                     let tables = match (&opts, &self.goal_fixed[j][i]) {
                         (Some((o, init)), _) => {
                             let (ended, ended_init) = ending_at(o, init, &goal.mdp);
@@ -780,7 +780,7 @@ impl<'a> Runner<'a> {
     /// (three numbers per episode and set) and, when a set is L or A+L, its learner's
     /// policy bank (half a byte per state and goal).
     pub fn thread_bytes(&self) -> u64 {
-        let copies = 1 + self.exp.test_goals.len() as u64;
+        let copies = 1 + self.exp.goals().len() as u64;
         let sums = 24 * copies * self.exp.sets.len() as u64 * self.exp.agent.episodes as u64;
         let s = self.mdp.n_states() as u64;
         let bank = if self.exp.needs_learner() {

@@ -195,7 +195,20 @@ impl Experiment {
         self.set_params().validate()?;
         self.intervals.validate()?;
         self.transfer.validate()?;
-        match (self.transfer.protocol, self.test_goals.len()) {
+        if !super::transfer::TRANSFER {
+            if self.transfer.protocol != Protocol::SameTask {
+                let name = if self.transfer.protocol == Protocol::HeldOut {
+                    "held-out"
+                } else {
+                    "switch"
+                };
+                return Err(super::transfer::lacking(&format!("protocol \"{name}\"")));
+            }
+            if !self.test_goals.is_empty() {
+                return Err(super::transfer::lacking("test_goals"));
+            }
+        }
+        match (self.protocol(), self.goals().len()) {
             (Protocol::Switch, 1) if self.transfer.switch_episode > self.agent.episodes => {
                 return Err(Error::param(
                     "switch_episode",
@@ -293,7 +306,7 @@ impl Experiment {
             .saturating_mul(self.runs_per_rep() as u64)
             .saturating_mul(self.sets.len() as u64)
             .saturating_mul(self.agent.episodes as u64);
-        let mut parts = vec![if self.transfer.protocol != Protocol::HeldOut {
+        let mut parts = vec![if self.protocol() != Protocol::HeldOut {
             format!(
                 "repetitions × sets × agent.episodes, an episode taking at least one step: {agents:.2e}"
             )
@@ -332,8 +345,8 @@ impl Experiment {
     /// The agent runs of one set per repetition: one per test destination under
     /// `held-out`, else one.
     pub fn runs_per_rep(&self) -> u32 {
-        match self.transfer.protocol {
-            Protocol::HeldOut => self.test_goals.len().max(1) as u32,
+        match self.protocol() {
+            Protocol::HeldOut => self.goals().len().max(1) as u32,
             Protocol::SameTask | Protocol::Switch => 1,
         }
     }
@@ -357,6 +370,27 @@ impl Experiment {
         SetParams {
             option_reward: self.option_reward,
             random_subgoals: self.random_subgoals,
+        }
+    }
+
+    /// The transfer protocol as this build runs it: `same-task` in a build without
+    /// feature `transfer` (whose [`Experiment::validate`] refuses any other), so that
+    /// the other protocols' code is left out of it.
+    pub fn protocol(&self) -> Protocol {
+        if super::transfer::TRANSFER {
+            self.transfer.protocol
+        } else {
+            Protocol::SameTask
+        }
+    }
+
+    /// The test destinations (or the switch goal) as this build reads them: none in a
+    /// build without feature `transfer` (see [`Experiment::protocol`]).
+    pub fn goals(&self) -> &[TestGoal] {
+        if super::transfer::TRANSFER {
+            &self.test_goals
+        } else {
+            &[]
         }
     }
 

@@ -243,10 +243,10 @@ pub struct GoalSums {
 
 /// The cells of an experiment's test destinations, `[row, col]`.
 fn goal_cells(exp: &Experiment) -> Vec<[u64; 2]> {
-    if exp.transfer.protocol != super::transfer::Protocol::HeldOut {
+    if exp.protocol() != super::transfer::Protocol::HeldOut {
         return Vec::new();
     }
-    exp.test_goals
+    exp.goals()
         .iter()
         .map(|g| [g.cell.row as u64, g.cell.col as u64])
         .collect()
@@ -1066,7 +1066,7 @@ impl Results {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
-        let held_out = exp.transfer.protocol == super::transfer::Protocol::HeldOut;
+        let held_out = exp.protocol() == super::transfer::Protocol::HeldOut;
         Ok(Results {
             episodes: exp.agent.episodes,
             repetitions: exp.repetitions,
@@ -1083,11 +1083,11 @@ impl Results {
                 reach_within: exp.intervals.reach_within,
             },
             comparisons,
-            protocol: exp.transfer.protocol,
+            protocol: exp.protocol(),
             runs: held_out.then(|| exp.runs()),
             goals,
-            switch_goal: (exp.transfer.protocol == super::transfer::Protocol::Switch)
-                .then(|| exp.test_goals.first())
+            switch_goal: (exp.protocol() == super::transfer::Protocol::Switch)
+                .then(|| exp.goals().first())
                 .flatten()
                 .map(|g| [g.cell.row as u64, g.cell.col as u64]),
         })
@@ -1112,7 +1112,7 @@ impl Results {
             p.check_runs(s, exp, per)?;
         }
         let (mut intervals, comparisons, mut per_run) = intervals_of(exp, sums, r, per);
-        let switch = (exp.transfer.protocol == super::transfer::Protocol::Switch)
+        let switch = (exp.protocol() == super::transfer::Protocol::Switch)
             .then_some(exp.transfer.switch_episode as usize);
         let sets = sums
             .iter()

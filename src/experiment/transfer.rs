@@ -25,10 +25,16 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
-use crate::grid::{Coord, Grid};
-use crate::mdp::{Mdp, StateId};
-use crate::rng::{stream, Rng};
+use crate::error::Error;
+use crate::grid::Coord;
+use crate::mdp::Mdp;
+#[cfg(feature = "transfer")]
+use crate::{
+    error::Result,
+    grid::Grid,
+    mdp::StateId,
+    rng::{stream, Rng},
+};
 
 /// Most test destinations of a held-out experiment.
 pub const MAX_TEST_GOALS: usize = 64;
@@ -49,8 +55,29 @@ pub enum Protocol {
 
 crate::schema::plain_param!(Protocol);
 
+/// Whether this build runs the protocols `held-out` and `switch` (feature `transfer`).
+/// Without it an experiment runs `same-task` only: [`crate::experiment::Experiment`]
+/// reads its protocol and test destinations through `protocol()` and `goals()`, which
+/// are then constant, so the other protocols' code is not in the build.
+pub const TRANSFER: bool = cfg!(feature = "transfer");
+
+/// The refusal of a build without feature `transfer` of `what` (a key, or
+/// `protocol "held-out"`): it names it and says the build lacks it.
+pub fn lacking(what: &str) -> Error {
+    Error::InvalidRequest(format!(
+        "{what}: this module lacks the transfer protocols held-out and switch and their keys (it runs protocol \"same-task\" only); they are in the build with feature `transfer` (the page's second module)"
+    ))
+}
+
+/// The protocols as requests name them: `same-task` alone in a build without feature
+/// `transfer` (whose schema then lists it alone).
+#[cfg(not(feature = "transfer"))]
+pub const PROTOCOLS: &[(&str, &str)] = PROTOCOLS_ALL.split_at(1).0;
 /// The protocols as requests name them.
-pub const PROTOCOLS: &[(&str, &str)] = &[
+#[cfg(feature = "transfer")]
+pub const PROTOCOLS: &[(&str, &str)] = PROTOCOLS_ALL;
+
+const PROTOCOLS_ALL: &[(&str, &str)] = &[
     (
         "same-task",
         "Trained and scored on the world's destination, the one the demonstrations go to (the paper's §4).",
@@ -96,6 +123,7 @@ impl PartialEq for TestGoal {
     }
 }
 
+#[cfg(feature = "transfer")]
 /// The test destinations as a request gives them.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TestGoalsSpec {
@@ -107,6 +135,7 @@ pub enum TestGoalsSpec {
     Room(Room, Option<u64>),
 }
 
+#[cfg(feature = "transfer")]
 /// A room of `{"room": …}`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Room {
@@ -116,6 +145,7 @@ pub enum Room {
     Other,
 }
 
+#[cfg(feature = "transfer")]
 /// The rooms of the world `grid` (MDP `mdp`, hallways `hallways`, the world's hand
 /// subgoals): the connected parts of its free cells (not pond, not a hallway), each in
 /// state order, the rooms in the order of their first state.
@@ -152,6 +182,7 @@ pub fn rooms(grid: &Grid, mdp: &Mdp, hallways: &[StateId]) -> Vec<Vec<StateId>> 
     out
 }
 
+#[cfg(feature = "transfer")]
 impl TestGoalsSpec {
     /// Reads `test_goals`: a list of `[row, col]` or `{"draw": k}`.
     pub fn from_json(v: &serde_json::Value) -> Result<TestGoalsSpec> {
@@ -201,6 +232,7 @@ impl TestGoalsSpec {
     }
 }
 
+#[cfg(feature = "transfer")]
 /// The cells a held-out test destination may be: open (not a wall), in the training
 /// destination's region (reachable from it, so both ends of a transfer are in one
 /// world), not the training destination; in state order.
@@ -212,6 +244,7 @@ pub fn candidates(mdp: &Mdp) -> Vec<StateId> {
         .collect()
 }
 
+#[cfg(feature = "transfer")]
 /// The test destinations of `spec` on the world `grid` (whose MDP is `mdp`), each with
 /// its task MDP. `allow_training`: whether the training destination may be one (the
 /// library's, for the test that held-out on it is same-task; requests refuse it).
@@ -235,6 +268,7 @@ pub fn test_goals(
     )
 }
 
+#[cfg(feature = "transfer")]
 /// The switch goal of protocol `switch`: a cell, or `{"draw": 1}` (one cell drawn as
 /// [`test_goals`] draws them), or `{"room": R, "draw": 1}` (one cell of room R, or of
 /// another room with `"other"`). Errors name `switch_goal`.
@@ -263,6 +297,7 @@ pub fn switch_goal(
     Ok(g.remove(0))
 }
 
+#[cfg(feature = "transfer")]
 /// The cells of `{"room": room}` (every one) or `{"room": room, "draw": k}` (k drawn
 /// with the seed, as `{"draw": k}` draws), among [`candidates`]. Errors name
 /// `key.room` and `key.draw`.
@@ -337,6 +372,7 @@ fn room_cells(
     Ok(chosen)
 }
 
+#[cfg(feature = "transfer")]
 /// `k` distinct cells of `pool` drawn with the seed (stream TEST_GOALS), refused under
 /// `key` unless 1 ≤ k ≤ min(|pool|, [`MAX_TEST_GOALS`]) (`pool` says what it holds).
 fn draw(
@@ -363,6 +399,7 @@ fn draw(
         .collect())
 }
 
+#[cfg(feature = "transfer")]
 fn goals_at(
     key: &'static str,
     grid: &Grid,
