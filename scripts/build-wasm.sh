@@ -9,11 +9,12 @@
 #   options_playground_bg.wasm       the first screen's: every stage but `discover`,
 #                                    `paper-setups` and `paper-verdicts` (feature `page`:
 #                                    edit, plan, demonstrations, learn options, train,
-#                                    experiments, summary, schema)
+#                                    experiments under the same task, summary, schema)
 #   options_playground_more_bg.wasm  fetched when a card needs it (feature `page-more`:
 #                                    the first's stages and the discovery methods, their
 #                                    quality measures and their sets, the paper's setups
-#                                    and verdicts)
+#                                    and verdicts, the transfer protocols held-out and
+#                                    switch)
 #   paper-claims.json                the paper's claims before a run (the second module's
 #                                    `paper-verdicts` on no outcomes), for the paper view
 #   schema-more.json                 what the second module's `schema` stage adds to the

@@ -3,8 +3,13 @@
 // the checks across fields that only the core can make (a test goal on a wall, at the
 // destination, cut off from it; a switch past the run; a draw of more cells than there
 // are): the core's own message beside the field, blocking Train like any field's.
+// The protocols held-out and switch are in the second module only (docs/page.md,
+// Loading), so the core's check runs in a worker of its own on that module, started the
+// first time a protocol other than the same task is chosen: while it checks, Train waits
+// (saying so); its answer is shown only if it is about the settings on screen.
 import { $, setText, setProp } from './dom.js';
 import { asciiRows } from './requests.js';
+import { LatestRunner, isCancelled } from './pool.js';
 
 /** The fields each protocol reads, besides Protocol and the interval level. */
 const FIELDS = { 'same-task': [], 'held-out': ['goals_from', 'test_draw'], switch: ['goals_from', 'switch_episode'] };
@@ -24,13 +29,22 @@ const goalWords = (m) => m.replace(/^test_goals\[(\d+)\]/, (all, i) => `Test goa
 
 export function createProtocol(app) {
   const { state, table, requests } = app;
-  let checked = { key: null, message: null };
+  /** The core's answer for request `key`: its message (null: allowed), or pending. */
+  let checked = { key: null, message: null, pending: false };
   let last = { sig: null, places: null };
+  /** The worker of the checks, on the second module (made when first needed). */
+  let checker = null;
+  // While a check is out, Train waits with this reason; nothing is shown beside a field
+  // (the flag's elements are the page's own, never placed in it).
+  const waiting = { el: document.createElement('span'), errEl: document.createElement('span') };
+  const WAITING = "Waiting for the core to check the protocol's settings.";
 
   /**
-   * The core's message about the protocol's keys for the world on screen, or null: the
-   * experiment-slice stage is asked for an empty range of runs, so it reads and checks
-   * the request and then refuses only the range (nothing is trained).
+   * The core's message about the protocol's keys for the world on screen: a string, null
+   * (allowed), or undefined while the core is asked. The experiment-slice stage is asked
+   * for an empty range of runs, so it reads and checks the request and then refuses only
+   * the range (nothing is trained); on the second module, in a worker, latest request
+   * wins (an answer for other settings is dropped).
    */
   function coreCheck() {
     const p = state.params;
@@ -39,12 +53,23 @@ export function createProtocol(app) {
     const req = requests.buildRequest('experiment-slice', state, { params, extra: { map: asciiRows(state), sets: ['A'], ...requests.transferKeys(state) } });
     Object.assign(req, { repetitions: 1, reps: [0, 0] });
     const key = JSON.stringify(req);
-    if (key === checked.key) return checked.message;
-    let message = null;
-    try { app.core.run('experiment-slice', req); } catch (e) { message = String(e.message ?? e); }
-    if (message && /^repetition range/.test(message)) message = null; // everything else was read and allowed
-    checked = { key, message };
-    return message;
+    if (key === checked.key) return checked.pending ? undefined : checked.message;
+    const mine = { key, message: null, pending: true };
+    checked = mine;
+    checker ??= new LatestRunner(app.workers.make((m) => app.msg.fatal(`The protocol's checking worker failed: ${m}. It was restarted; your work is saved.`), 'protocol'));
+    checker.run('experiment-slice', req, { more: requests.needsMore('experiment-slice', req) }).then(
+      () => null,
+      (e) => (isCancelled(e) ? undefined : String(e.message ?? e)),
+    ).then((message) => {
+      if (checked !== mine || message === undefined) return; // a newer check owns the answer
+      // Everything but the range was read and allowed; a message about no setting here
+      // (the second module could not be loaded) is the run's to say, when it runs.
+      mine.message = message && !/^repetition range/.test(message) ? message : null;
+      mine.pending = false;
+      last.sig = null;
+      app.render();
+    });
+    return undefined;
   }
 
   /** The fields and the picked goals' line as the state says; the checks' messages beside them. */
@@ -56,6 +81,8 @@ export function createProtocol(app) {
     const sig = `${p.protocol === 'same-task' ? `same-task:${p.goals_from}` : app.store.fingerprint()}:${blockedOtherwise}`;
     if (sig !== last.sig) last = { sig, places: check(blockedOtherwise) };
     const { places } = last;
+    $('protocol-box').toggleAttribute('data-checking', places.waiting);
+    app.controls.flag('protocol_check', places.waiting ? WAITING : null, waiting.el, waiting.errEl);
     app.controls.flag('test_goals', places.goals, $('test-goals'), $('test-goals-error'));
     for (const name of ['test_draw', 'switch_episode', 'level']) app.controls.flag(name, places[name]);
   }
@@ -81,9 +108,10 @@ export function createProtocol(app) {
     let goalsWhy = null;
     if (picked && !goals.length) goalsWhy = p.protocol === 'switch' ? 'Pick the new goal on the grid (Test goal tool), or set New goals to drawn.' : 'Pick at least one test goal on the grid (Test goal tool), or set New goals to drawn.';
     else if (picked && p.protocol === 'switch' && goals.length > 1) goalsWhy = `The goal switch moves to one new goal, but ${goals.length} are picked: unpick all but one (Test goal tool).`;
-    const places = { goals: goalsWhy, test_draw: null, switch_episode: null, level: null };
+    const places = { goals: goalsWhy, test_draw: null, switch_episode: null, level: null, waiting: false };
     if (!goalsWhy && !blockedOtherwise) {
       const m = coreCheck();
+      places.waiting = m === undefined;
       const at = m && placeOf(m);
       if (at) places[at] = at === 'goals' ? goalWords(m) : table.words(m);
     }

@@ -12,6 +12,8 @@ import { SHOWN_SETS, setLabel } from './schema.js';
 /** The characters of free, wall and pond cells, and of the destination. */
 const CODES = Object.freeze(['.'.charCodeAt(0), '#'.charCodeAt(0), '~'.charCodeAt(0)]);
 const DEST_CODE = 'G'.charCodeAt(0);
+/** The keys only the transfer protocols held-out and switch read (the second module's). */
+const TRANSFER_KEYS = Object.freeze(['test_goals', 'switch_goal', 'switch_episode']);
 
 /** The cells a demonstration visits, start included. */
 export function demoCells(table, demo) {
@@ -191,11 +193,13 @@ export function makeRequests(table, { mapOf = asciiRows } = {}) {
 
   /**
    * Whether a request of `stage` needs the second module (docs/page.md, Loading): the
-   * comparison card's `discover`, the paper view's `paper-setups`, or a set that a
+   * comparison card's `discover`, the paper view's `paper-setups`, a transfer protocol
+   * other than the same task (held-out, switch, or one of their keys), or a set that a
    * discovery method makes.
    */
   function needsMore(stage, req) {
     if (stage === 'discover' || stage === 'paper-setups') return true;
+    if ((req?.protocol !== undefined && req.protocol !== 'same-task') || TRANSFER_KEYS.some((k) => req?.[k] !== undefined)) return true;
     const sets = [...(req?.sets ?? []), ...(req?.set !== undefined ? [req.set] : []), ...(req?.change?.sets ?? [])];
     return sets.some((x) => typeof x === 'string' && table.moreSets.includes(x));
   }

@@ -25,8 +25,17 @@ const why = (p) => p.evaluate(() => ({
   switchEpisode: document.getElementById('param-switch_episode-error').hidden ? '' : document.getElementById('param-switch_episode-error').textContent,
   level: document.getElementById('param-level-error').hidden ? '' : document.getElementById('param-level-error').textContent,
 }));
-/** Waits for the page's checks to settle (a frame or two). */
-const settle = (p) => p.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+/**
+ * Waits for the page's checks to settle: a frame or two, then the core's check of the
+ * protocol's keys (a worker on the second module: #protocol-box says data-checking while
+ * it is out), then a frame.
+ */
+const settle = async (p) => {
+  const frames = () => p.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  await frames();
+  await p.waitForFunction(() => !document.getElementById('protocol-box').hasAttribute('data-checking'), null, { timeout: 60000 });
+  await frames();
+};
 /** The numbers of a result the page and the command line both give. */
 const numbers = (r) => ({ sets: r.sets, comparisons: r.comparisons, goals: r.goals, runs: r.runs, repetitions: r.repetitions, episodes: r.episodes, protocol: r.protocol });
 /** A table cell's mean and interval as the page prints them: `mean marks [lo, hi]`. */
@@ -39,10 +48,22 @@ await step('two test goals picked on the four-rooms grid: markers, legend, proto
   await pipelineDone(page);
   // The Test goal tool is beside the goals, shown once a protocol reads picked goals.
   check(await page.isHidden(`label[title^="${TEST}"]`), 'the Test goal tool is shown under the same task');
+  // The first module runs the same task alone: it refuses held-out, naming it (the
+  // stage worker is on it), and the page has not asked for the second module yet.
+  const first = await page.evaluate(async () => {
+    const g = window.__playground;
+    const req = { preset: 'four-rooms-pond', sets: ['A'], repetitions: 1, reps: [0, 0], protocol: 'held-out', test_goals: { draw: 1 } };
+    const refused = await g.call('experiment-slice', req).then(() => 'ran', (e) => e.message);
+    return { refused, more: g.more() };
+  });
+  check(/^protocol "held-out": this module lacks the transfer protocols/.test(first.refused), `the first module on held-out: ${first.refused}`);
+  check(!first.more.asked, 'the second module was asked for under the same task');
   await page.selectOption('#param-protocol', 'held-out');
   await clickCell(page, TEST, 3, 9);
   await clickCell(page, TEST, 10, 10);
   await settle(page);
+  const more = await page.evaluate(() => window.__playground.more());
+  check(more.asked && more.workers >= 1, `held-out is checked on the second module: ${JSON.stringify(more)}`);
   const s = await page.evaluate(() => {
     const g = window.__playground;
     const { model } = g.frame();

@@ -153,6 +153,13 @@ test("the methods' k and V's initiation are sent once: in discover at its top, e
   assert.equal(R.needsMore('paper-setups', { change: { sets: ['A', 'A+C'] } }), true);
   // The paper's setups are the second module's stage, with a change or without.
   assert.equal(R.needsMore('paper-setups', { change: null }), true);
+  // So are the transfer protocols but the same task (the first module runs it alone).
+  const held = R.experiment({ ...s, params: { ...s.params, protocol: 'held-out', goals_from: 'drawn', test_draw: 2 } }, null);
+  assert.equal(held.protocol, 'held-out');
+  assert.equal(R.needsMore('experiment-slice', held), true);
+  assert.equal(R.needsMore('experiment-slice', R.experiment({ ...s, params: { ...s.params, protocol: 'switch' } }, null)), true);
+  assert.equal(R.needsMore('experiment-slice', { ...R.experiment(s, null), protocol: 'same-task' }), false);
+  assert.equal(R.needsMore('experiment-slice', { ...R.experiment(s, null), switch_goal: [1, 1] }), true);
   assert.equal(t.k, undefined);
   // The learner's k is also |R|, and its c the agents' option reward.
   assert.equal(t.options.k, 3);
