@@ -26,6 +26,9 @@ cargo clippy --quiet --target wasm32-unknown-unknown --lib --test wasm -- -D war
 # and the bare core without the discovery methods.
 cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features --features discover -- -D warnings
 cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features -- -D warnings
+# The page's two modules as scripts/build-wasm.sh builds them.
+cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features --features page -- -D warnings
+cargo clippy --quiet --target wasm32-unknown-unknown --lib --no-default-features --features page-more -- -D warnings
 
 step "native tests (unit, integration, property, doc)"
 # Property tests draw their cases from a fixed seed here, so this run is repeatable
@@ -33,6 +36,9 @@ step "native tests (unit, integration, property, doc)"
 # in the *.proptest-regressions files and re-run first). Override to explore.
 export PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-20261215}"
 cargo test --profile ci
+# A core without the transfer protocols (the page's first module): its schema lists only
+# what it runs, and it refuses the rest by name.
+cargo test --profile ci --lib --no-default-features --features page,paper-setups api::experiment::
 
 step "the kernel sets on CPUs without AVX-512 and without AVX2 (qemu)"
 # The native tests above run the learning loop on every kernel set this CPU has (on an
