@@ -193,6 +193,31 @@ const GROUPS = {
         });
         for (const k of ['grid', 'train', 'chart', 'legend']) check(b[k] <= hh, `${k} ends at ${b[k].toFixed(0)} px, below the fold (${hh})`);
         check(b.preset <= b.inner + 0.5, `the Preset menu overflows the World card by ${(b.preset - b.inner).toFixed(1)} px`);
+        // Every choice of the Train card's paired menus reads in full, with the protocol's
+        // longest label (Test goals drawn) shown.
+        await p.selectOption('#param-protocol', 'held-out');
+        await p.selectOption('#param-goals_from', 'drawn');
+        const clipped = await p.evaluate(() => {
+          const out = [];
+          for (const s of document.querySelectorAll('.params.pairs select')) {
+            if (!s.offsetParent) continue;
+            const cs = getComputedStyle(s);
+            // The text's room: the box less its padding and the menu's arrow (16 px).
+            const room = s.clientWidth - parseFloat(cs.paddingLeft) - parseFloat(cs.paddingRight) - 16;
+            for (const o of s.options) {
+              const span = Object.assign(document.createElement('span'), { textContent: o.text });
+              Object.assign(span.style, { font: cs.font, position: 'absolute', whiteSpace: 'pre' });
+              document.body.append(span);
+              const need = span.getBoundingClientRect().width;
+              span.remove();
+              if (need > room) out.push(`${s.id} "${o.text}" needs ${need.toFixed(0)} px, has ${room.toFixed(0)}`);
+            }
+          }
+          return out;
+        });
+        check(!clipped.length, `a menu cuts its choice short: ${clipped.join('; ')}`);
+        await p.selectOption('#param-goals_from', 'picked');
+        await p.selectOption('#param-protocol', 'same-task');
         await h.snap(p, `main loop ${w}x${hh}`);
         await p.context().close();
         return `chart ends at ${b.chart.toFixed(0)} px of ${hh}`;
