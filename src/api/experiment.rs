@@ -361,14 +361,19 @@ fn strip_defaults(v: &Value, default: &Value) -> Option<Value> {
     match (v, default) {
         (Value::Null, _) => None,
         (Value::Object(m), Value::Object(d)) => {
-            let kept: Map<String, Value> = m
-                .iter()
-                .filter_map(|(k, x)| match d.get(k) {
-                    Some(dx) => strip_defaults(x, dx).map(|y| (k.clone(), y)),
+            // Inserted one by one: collecting into a map sorts its pairs first, with a
+            // copy of the standard library's stable sort the page's module would carry.
+            let mut kept = Map::new();
+            for (k, x) in m {
+                let y = match d.get(k) {
+                    Some(dx) => strip_defaults(x, dx),
                     None if x.is_null() => None,
-                    None => Some((k.clone(), x.clone())),
-                })
-                .collect();
+                    None => Some(x.clone()),
+                };
+                if let Some(y) = y {
+                    kept.insert(k.clone(), y);
+                }
+            }
             (!kept.is_empty()).then_some(Value::Object(kept))
         }
         (Value::Number(a), Value::Number(b)) if a == b || a.as_f64() == b.as_f64() => None,

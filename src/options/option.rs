@@ -119,7 +119,9 @@ pub enum Initiation {
 impl Initiation {
     /// The set of `states` (in any order, repeats dropped).
     pub fn states(mut states: Vec<StateId>) -> Initiation {
-        states.sort_unstable();
+        // The crate's one sort (src/sort.rs: equal ids are indistinguishable, so the same
+        // order as an unstable sort), not another compiled copy of the standard library's.
+        crate::sort::sort(&mut states);
         states.dedup();
         Initiation::States(states)
     }
