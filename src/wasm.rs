@@ -518,9 +518,10 @@ pub fn bench_kernel(
 /// `LinkCodec.fromTable(table)` holds the page's own table (`www/schema.js` `pageSchema`
 /// of the first module's schema with the second's patch, so every set and method: the
 /// fields a link reads, which `tests/node/link.mjs` checks equal the core's table);
-/// `new LinkCodec()` the table of this core (`src/link`), in the builds with every stage. `decode(fragment)` returns the page's state object (`cells` a
-/// Uint8Array) or `null` for an empty fragment, and throws an `Error` named `LinkError`
-/// with the page's message; `encode(state)` returns the fragment text (no `#`).
+/// `new LinkCodec()` the table of this core (`src/link`), in the builds with every stage.
+/// `decode(fragment)` returns the page's state object (`cells` a Uint8Array) or `null`
+/// for an empty fragment, and throws an `Error` named `LinkError` with the page's
+/// message; `encode(state)` returns the fragment text (no `#`).
 #[cfg(feature = "link")]
 #[wasm_bindgen(js_name = LinkCodec)]
 pub struct LinkCodecHandle {
@@ -723,25 +724,16 @@ mod link_js {
         let bad = |what: &str| format!("the page's table has no {what}");
         let text = |o: &JsValue, k: &str| get(o, k).as_string().ok_or_else(|| bad(k));
         let num = |o: &JsValue, k: &str| get(o, k).as_f64().ok_or_else(|| bad(k));
-        let (ps, ms) = (get(t, "params"), get(t, "moves"));
-        if !Array::is_array(&ps) || !Array::is_array(&ms) {
-            let missing = if Array::is_array(&ps) {
-                "moves"
-            } else {
-                "params"
-            };
-            return Err(bad(missing));
-        }
+        let array = |k: &str| {
+            let v = get(t, k);
+            Array::is_array(&v)
+                .then(|| Array::from(&v))
+                .ok_or_else(|| bad(k))
+        };
+        let (ps, ms) = (array("params")?, array("moves")?);
         let mut params = Vec::new();
-        for p in Array::from(&ps).iter() {
-            let kind = match text(&p, "type")?.as_str() {
-                "int" => Kind::Int,
-                "float" => Kind::Float,
-                "enum" => Kind::Enum,
-                "bool" => Kind::Bool,
-                "multi" => Kind::Multi,
-                _ => return Err(bad("known type")),
-            };
+        for p in ps.iter() {
+            let kind = Kind::named(&text(&p, "type")?).ok_or_else(|| bad("known type"))?;
             let options = list(&get(&p, "options"), "options")?
                 .iter()
                 .map(|o| o.as_string().ok_or_else(|| bad("text options")))
@@ -769,7 +761,7 @@ mod link_js {
         }
         let l = get(t, "limits");
         let size = |k: &str| whole(&get(&l, k), k);
-        let moves = Array::from(&ms)
+        let moves = ms
             .iter()
             .map(|m| {
                 let a = Array::from(&m);

@@ -460,8 +460,12 @@ impl super::request::Field<()> for LacksTransfer {
 
     fn read(&self, req: &mut Map<String, Value>) -> Result<()> {
         use crate::experiment::transfer::lacking;
+        use crate::experiment::transfer::Protocol;
         if let Some(Value::String(p)) = req.get("protocol") {
-            if p == "held-out" || p == "switch" {
+            if [Protocol::HeldOut, Protocol::Switch]
+                .map(Protocol::name)
+                .contains(&p.as_str())
+            {
                 return Err(lacking(&format!("protocol \"{p}\"")));
             }
         }

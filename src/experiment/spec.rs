@@ -197,11 +197,7 @@ impl Experiment {
         self.transfer.validate()?;
         if !super::transfer::TRANSFER {
             if self.transfer.protocol != Protocol::SameTask {
-                let name = if self.transfer.protocol == Protocol::HeldOut {
-                    "held-out"
-                } else {
-                    "switch"
-                };
+                let name = self.transfer.protocol.name();
                 return Err(super::transfer::lacking(&format!("protocol \"{name}\"")));
             }
             if !self.test_goals.is_empty() {

@@ -55,6 +55,14 @@ pub enum Protocol {
 
 crate::schema::plain_param!(Protocol);
 
+impl Protocol {
+    /// The protocol's name in requests (its row of the protocols' list, in the enum's
+    /// order).
+    pub fn name(self) -> &'static str {
+        PROTOCOLS_ALL[self as usize].0
+    }
+}
+
 /// Whether this build runs the protocols `held-out` and `switch` (feature `transfer`).
 /// Without it an experiment runs `same-task` only: [`crate::experiment::Experiment`]
 /// reads its protocol and test destinations through `protocol()` and `goals()`, which
@@ -484,4 +492,16 @@ fn goals_at(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Protocol;
+
+    #[test]
+    fn a_protocol_s_name_is_the_one_requests_give_it() {
+        for p in [Protocol::SameTask, Protocol::HeldOut, Protocol::Switch] {
+            assert_eq!(serde_json::to_value(p).unwrap(), p.name(), "{p:?}");
+        }
+    }
 }

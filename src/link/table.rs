@@ -25,6 +25,14 @@ pub enum Kind {
 }
 
 impl Kind {
+    /// Every kind, in the order `www/schema.js` lists them.
+    pub const ALL: [Kind; 5] = [Kind::Int, Kind::Float, Kind::Enum, Kind::Bool, Kind::Multi];
+
+    /// The kind `www/schema.js` names `name`.
+    pub fn named(name: &str) -> Option<Kind> {
+        Kind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Kind::Int => "int",
