@@ -7,14 +7,14 @@
 #   scripts/build-wasm.sh --out DIR  for the page, into DIR (scripts/build-site.sh)
 # The page's package holds two modules with one JavaScript glue (docs/page.md, Loading):
 #   options_playground_bg.wasm       the first screen's: every stage but `discover`,
-#                                    `paper-setups` and `paper-verdicts` (feature `page`:
-#                                    edit, plan, demonstrations, learn options, train,
+#                                    `train`, `paper-setups` and `paper-verdicts` (feature
+#                                    `page`: edit, plan, demonstrations, learn options,
 #                                    experiments under the same task, summary, schema)
 #   options_playground_more_bg.wasm  fetched when a card needs it (feature `page-more`:
 #                                    the first's stages and the discovery methods, their
-#                                    quality measures and their sets, the paper's setups
-#                                    and verdicts, the transfer protocols held-out and
-#                                    switch)
+#                                    quality measures and their sets, the trained agent's
+#                                    `train`, the paper's setups and verdicts, the
+#                                    transfer protocols held-out and switch)
 #   paper-claims.json                the paper's claims before a run (the second module's
 #                                    `paper-verdicts` on no outcomes), for the paper view
 #   schema-more.json                 what the second module's `schema` stage adds to the

@@ -8,7 +8,7 @@ import { loadCore } from './core.js';
 import { pageSchema } from './schema.js';
 import { makeRequests } from './requests.js';
 import { Store } from './store.js';
-import { workerFactory, LatestRunner } from './pool.js';
+import { workerFactory, LatestRunner, MORE_STAGES } from './pool.js';
 import { $, esc, setProp } from './dom.js';
 import { createMessages } from './messages.js';
 import { createView } from './view.js';
@@ -24,10 +24,9 @@ import { testApi } from './testapi.js';
 
 /**
  * The core's stages the page calls: the first module has these (docs/page.md), and the
- * second module (its schema: the page's table) also `discover` and `paper-verdicts`.
+ * second module (its schema: the page's table) also MORE_STAGES (pool.js).
  */
-const STAGES = ['schema', 'summary', 'demos', 'learn-options', 'train', 'experiment-slice', 'experiment-merge'];
-const MORE_STAGES = ['discover', 'paper-setups', 'paper-verdicts'];
+const STAGES = ['schema', 'summary', 'demos', 'learn-options', 'experiment-slice', 'experiment-merge'];
 
 /** An error the page has explained on its panel, thrown on to stop the page's module. */
 function explained(e) {

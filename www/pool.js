@@ -14,6 +14,13 @@ export class CancelledError extends Error {
 export const isCancelled = (e) => e?.name === 'CancelledError';
 
 /**
+ * The stages only the page's second module has (docs/page.md, Loading): a call of one
+ * goes to the second module (StageWorker.call's `more`). The first has every other stage
+ * the page calls.
+ */
+export const MORE_STAGES = Object.freeze(['discover', 'train', 'paper-setups', 'paper-verdicts']);
+
+/**
  * A worker with promise-returning calls; a crash rejects every pending call. `module`:
  * the compiled wasm (a WebAssembly.Module), the first message of the worker and of every
  * replacement, so it neither fetches nor compiles the module; without one a worker
@@ -94,7 +101,7 @@ export class StageWorker {
    * Runs a stage; resolves to {result, ms}. With `onProgress`, an experiment stage calls
    * it with the episodes it has finished so far (a few times a second at most).
    */
-  async call(stage, request, { parse = true, onProgress, more = stage === 'discover' } = {}) {
+  async call(stage, request, { parse = true, onProgress, more = MORE_STAGES.includes(stage) } = {}) {
     if (more && !this.more) await this.#upgrade();
     if (this.terminated) throw new CancelledError();
     const id = this.nextId++;

@@ -8,6 +8,7 @@
 // that every parameter the schema describes is sent with its value and nothing else is.
 
 import { SHOWN_SETS, setLabel } from './schema.js';
+import { MORE_STAGES } from './pool.js';
 
 /** The characters of free, wall and pond cells, and of the destination. */
 const CODES = Object.freeze(['.'.charCodeAt(0), '#'.charCodeAt(0), '~'.charCodeAt(0)]);
@@ -193,12 +194,13 @@ export function makeRequests(table, { mapOf = asciiRows } = {}) {
 
   /**
    * Whether a request of `stage` needs the second module (docs/page.md, Loading): the
-   * comparison card's `discover`, the paper view's `paper-setups`, a transfer protocol
+   * stages only it has (MORE_STAGES: the comparison card's `discover`, the trained
+   * agent's `train`, the paper view's `paper-setups` and `paper-verdicts`), a transfer protocol
    * other than the same task (held-out, switch, or one of their keys), or a set that a
    * discovery method makes.
    */
   function needsMore(stage, req) {
-    if (stage === 'discover' || stage === 'paper-setups') return true;
+    if (MORE_STAGES.includes(stage)) return true;
     if ((req?.protocol !== undefined && req.protocol !== 'same-task') || TRANSFER_KEYS.some((k) => req?.[k] !== undefined)) return true;
     const sets = [...(req?.sets ?? []), ...(req?.set !== undefined ? [req.set] : []), ...(req?.change?.sets ?? [])];
     return sets.some((x) => typeof x === 'string' && table.moreSets.includes(x));

@@ -28,6 +28,7 @@ pub(crate) mod paper;
 pub mod request;
 pub mod schema;
 mod table;
+#[cfg(feature = "train-stage")]
 mod train;
 mod world;
 
@@ -107,7 +108,8 @@ impl Stage {
 }
 
 /// Every stage, in pipeline order. A stage of the command line only is behind the
-/// `all-stages` feature (the page's module leaves it out), `discover` behind its own.
+/// `all-stages` feature (the page's module leaves it out), `discover` and `train` behind
+/// their own.
 pub const STAGES: &[Stage] = &[
     #[cfg(feature = "all-stages")]
     Stage {
@@ -156,6 +158,7 @@ pub const STAGES: &[Stage] = &[
         fields: discover::DiscoverRequest::fields,
         run: Run::Plain(discover::discover_stage),
     },
+    #[cfg(feature = "train-stage")]
     Stage {
         name: "train",
         help: "One agent on one option set: repetition 0 of the same experiment (§2.2).",

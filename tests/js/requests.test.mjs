@@ -148,7 +148,9 @@ test("the methods' k and V's initiation are sent once: in discover at its top, e
   assert.equal(R.needsMore('experiment-slice', t), true);
   assert.equal(R.needsMore('experiment-slice', R.experiment(s, null)), false);
   assert.equal(R.needsMore('train', { set: 'V' }), true);
-  assert.equal(R.needsMore('train', { set: { name: 'L shown', primitives: false, subgoals: [] } }), false);
+  // `train` (the trained agent's card) is the second module's stage, whatever the set.
+  assert.equal(R.needsMore('train', { set: { name: 'L shown', primitives: false, subgoals: [] } }), true);
+  assert.equal(R.needsMore('experiment-slice', { ...R.experiment(s, null), sets: [{ name: 'L shown', primitives: false, subgoals: [] }] }), false);
   assert.equal(R.needsMore('discover', {}), true);
   assert.equal(R.needsMore('paper-setups', { change: { sets: ['A', 'A+C'] } }), true);
   // The paper's setups are the second module's stage, with a change or without.
