@@ -18,7 +18,8 @@
 #   paper-claims.json                the paper's claims before a run (the second module's
 #                                    `paper-verdicts` on no outcomes), for the paper view
 #   schema-more.json                 what the second module's `schema` stage adds to the
-#                                    first's (www/schema.js schemaDelta): with it the page's
+#                                    first's (www/schema.js schemaDelta), without the help
+#                                    the page never shows (pageTarget): with it the page's
 #                                    table lists every set and method before the second
 #                                    module is loaded
 # wasm-bindgen writes the same glue for both (the exports do not depend on the features);
@@ -44,8 +45,9 @@ page() {
   mv "$tmp/options_playground_bg.wasm" "$out/options_playground_more_bg.wasm"
   # The page's table, from the second module (so the first screen lists every set and
   # method without loading it): what its schema stage adds to the first's, as a patch,
-  # checked to give the second's schema exactly. Both modules run under Node (one glue,
-  # two instances: a fresh import of the glue per module).
+  # without the help the page never shows, checked to give the page the same table as
+  # the second's schema. Both modules run under Node (one glue, two instances: a fresh
+  # import of the glue per module).
   node --input-type=module -e '
     import { readFileSync, writeFileSync } from "node:fs";
     import { pathToFileURL } from "node:url";
@@ -61,9 +63,13 @@ page() {
     const full = JSON.parse(more.run("schema", "{}"));
     // The paper'"'"'s claims before a run (each "not run"), for the paper view.
     writeFileSync(`${dir}/paper-claims.json`, more.run("paper-verdicts", "{\"outcomes\": []}") + "\n");
-    const { schemaDelta, withDelta } = await import(pathToFileURL(`${www}/schema.js`));
-    const delta = schemaDelta(first, full) ?? { "@obj": {} };
-    if (!isDeepStrictEqual(withDelta(first, delta), full)) throw new Error("the schema patch does not give the second module'"'"'s schema");
+    const { schemaDelta, withDelta, pageTarget, pageSchema } = await import(pathToFileURL(`${www}/schema.js`));
+    const target = pageTarget(first, full);
+    const delta = schemaDelta(first, target) ?? { "@obj": {} };
+    if (!isDeepStrictEqual(withDelta(first, delta), target)) throw new Error("the schema patch does not give the second module'"'"'s schema (without the words the page does not show)");
+    // The page reads the same table from the patched schema as from the second module'"'"'s own.
+    const plain = (t) => JSON.parse(JSON.stringify({ ...t, stages: Object.fromEntries(Object.entries(t.stages).map(([k, m]) => [k, [...m.keys()]])) }));
+    if (!isDeepStrictEqual(plain(pageSchema(withDelta(first, delta))), plain(pageSchema(full)))) throw new Error("the page'"'"'s table from the schema patch differs from the second module'"'"'s");
     writeFileSync(`${dir}/schema-more.json`, JSON.stringify(delta) + "\n");
   ' "$out" "$PWD/www"
 }

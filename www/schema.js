@@ -208,6 +208,16 @@ function describedPaths(schema, fields, prefix = '', out = new Map()) {
   return out;
 }
 
+/**
+ * The core field a declaration with a `path` takes its range, choices, help and default
+ * from: the first stage that describes one of its paths, experiment-slice (what Train
+ * sends) first. `stages`: stage name → describedPaths.
+ */
+function coreFieldOf(schema, stages) {
+  const order = ['experiment-slice', ...(schema.stage_order ?? Object.keys(stages)).filter((x) => x !== 'experiment-slice' && stages[x])];
+  return (p) => order.map((st) => [p.path, ...(p.or ?? [])].map((x) => stages[st]?.get(x)).find(Boolean)).find(Boolean);
+}
+
 /** The range, choices, help and default of a declaration `p`, from its core field `f`. */
 function merged(p, f) {
   const q = { ...p, help: p.help ?? f.help }; // the page's own words, where it has them, win
@@ -267,12 +277,12 @@ export function pageSchema(schema) {
 
   // Each declaration, merged with the first stage that describes one of its paths (the
   // stage Train sends first; maze_seed is the world's).
-  const order = ['experiment-slice', ...(schema.stage_order ?? Object.keys(stages)).filter((x) => x !== 'experiment-slice' && stages[x])];
+  const fieldOf = coreFieldOf(schema, stages);
   const missing = [];
   const params = PARAMS.map((p) => {
     let q = { ...p };
     if (p.path) {
-      const f = order.map((st) => [p.path, ...(p.or ?? [])].map((x) => stages[st].get(x)).find(Boolean)).find(Boolean);
+      const f = fieldOf(p);
       if (!f) { missing.push(p.path); return null; }
       q = merged(p, f);
     }
@@ -338,9 +348,10 @@ export function pageSchema(schema) {
 }
 
 // The second module's schema travels as a patch of the first module's (pkg/schema-more.json,
-// written by scripts/build-wasm.sh, which checks that the patch gives the second's exactly):
-// the first screen then downloads only what the second adds (its sets, methods, the
-// discover stage and the keys that go with them), not every description twice.
+// written by scripts/build-wasm.sh, which checks that the patched schema gives the page
+// the table the second's own gives): the first screen then downloads only what the second
+// adds (its sets, methods, the discover and train stages and the keys that go with them),
+// not every description twice, and not the help the page never shows (pageTarget).
 const isObject = (x) => x !== null && typeof x === 'object' && !Array.isArray(x);
 const named = (list) => Array.isArray(list) && list.every((e) => isObject(e) && typeof e.name === 'string') && new Set(list.map((e) => e.name)).size === list.length;
 
@@ -364,6 +375,44 @@ export function schemaDelta(first, full) {
     return { '@named': full.map((e) => { const old = first.find((x) => x.name === e.name); return [e.name, old ? schemaDelta(old, e) ?? null : { '@set': e }]; }) };
   }
   return { '@set': full };
+}
+
+/**
+ * What the first screen needs of the second module's schema `full`, given the first's:
+ * `full` without the words the page never shows that only the second module has. Those
+ * are the help of every field no declaration above takes its help from (PARAMS' own
+ * help wins, and a field no control shows is only read for its path), the choices' help
+ * of a new field no declaration reads, and the help of the stages and types the first
+ * module lacks; a text the first
+ * module's schema has is kept as it is (dropping it would only lengthen the patch).
+ * The page's table is the same from either (scripts/build-wasm.sh checks it on the real
+ * schemas): every parameter's words, range and default, the sets' and methods' help.
+ * A new value; `full` is not changed.
+ */
+export function pageTarget(first, full) {
+  const out = structuredClone(full);
+  const stages = {};
+  for (const [name, st] of Object.entries(out.stages ?? {})) stages[name] = describedPaths(out, st.fields ?? []);
+  const fieldOf = coreFieldOf(out, stages);
+  const bound = (ps) => new Set(ps.filter((p) => p.path).map(fieldOf).filter(Boolean));
+  const used = bound(PARAMS);
+  const helpShown = bound(PARAMS.filter((p) => p.help === undefined));
+  const strip = (fields, old) => {
+    for (const f of fields ?? []) {
+      const o = old?.find((x) => x.name === f.name);
+      if (!helpShown.has(f) && f.help !== undefined && o?.help !== f.help) delete f.help;
+      if (!used.has(f) && !o) for (const v of f.shape?.values ?? []) delete v.help;
+    }
+  };
+  for (const [name, st] of Object.entries(out.stages ?? {})) {
+    strip(st.fields, first.stages?.[name]?.fields);
+    if (!first.stages?.[name]) delete st.help;
+  }
+  for (const [name, t] of Object.entries(out.types ?? {})) {
+    strip(t.fields, first.types?.[name]?.fields);
+    if (!first.types?.[name]) delete t.help;
+  }
+  return out;
 }
 
 /** `first` with the patch `delta` (schemaDelta) applied: a new value, `first` unchanged. */

@@ -57,6 +57,7 @@ pub(crate) fn schema_stage(req: Map<String, Value>, _: &mut KeptBank) -> Result<
         type_json::<crate::discover::covering::CoveringParams>(),
         #[cfg(feature = "discover")]
         type_json::<crate::discover::ddo::DdoParams>(),
+        #[cfg(feature = "discover")]
         type_json::<crate::discover::changepoint::ChangepointParams>(),
         #[cfg(feature = "discover")]
         type_json::<crate::discover::bpe::BpeParams>(),
