@@ -39,12 +39,13 @@ esbuild="$PWD/node_modules/.bin/esbuild"
 # their own. The modules bundled are removed, and the service worker's shell lists the
 # files that remain, except the second module: the service worker keeps it when a card
 # first loads it (a first visit does not download it).
-# The cards loaded only when used (compare.js, paperview.js, agent.js, live.js, waypoints.js: dynamic imports) are bundled
+# The cards loaded only when used (compare.js, paperview.js, agent.js, live.js, waypoints.js, and the
+# chart, chart.js, with the first curves: dynamic imports) are bundled
 # each on its own under its own name, with copies of what they import (the page's modules
 # keep no state, so two copies are as one): the first screen's bundle has none of their
 # code, and the service worker keeps them when they are first loaded, as it keeps the
 # second module.
-lazy=(compare.js paperview.js agent.js live.js waypoints.js)
+lazy=(compare.js paperview.js agent.js live.js waypoints.js chart.js)
 "$esbuild" www/playground.js --bundle --format=esm --minify --charset=utf8 --log-level=warning \
   --external:./pkg/options_playground.js "${lazy[@]/#/--external:./}" --metafile="$out/.meta.json" \
   --allow-overwrite --outfile="$out/playground.js"

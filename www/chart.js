@@ -1,5 +1,6 @@
 // The learning-curve chart: one line per option set with a band (the caller's: a 95 % t-interval in the Train card, ±1 standard error in the paper view),
 // linear or log y, hover readout. Data comes in through `set()`; nothing global.
+import { canvasFrame, centredText } from './canvasframe.js';
 
 /** Trailing moving average over `window` points (the paper smooths with 20, §4.2). */
 export function smooth(values, window) {
@@ -83,27 +84,6 @@ function fmt(v) {
   return v.toFixed(2);
 }
 
-/**
- * The primitive steps an experiment result took: every set's per-episode means times the
- * runs, summed (each product is an integer sum of steps, up to rounding); a held-out
- * result's means are over its `runs` (repetitions × test goals).
- */
-export function totalSteps(result) {
-  let n = 0;
-  for (const s of result.sets) {
-    let sum = 0;
-    for (const m of s.mean) sum += m;
-    n += Math.round(sum * (result.runs ?? result.repetitions));
-  }
-  return n;
-}
-
-/** "1.2 M steps at 61.0 M steps/s": a run's work and its rate over `seconds` of wall time. */
-export function rateText(steps, seconds) {
-  const size = steps >= 1e9 ? `${(steps / 1e9).toFixed(2)} billion` : steps >= 1e5 ? `${(steps / 1e6).toFixed(1)} M` : String(steps);
-  return seconds > 0 ? `${size} steps at ${(steps / seconds / 1e6).toFixed(1)} M steps/s` : `${size} steps`;
-}
-
 export class LineChart {
   constructor(canvas, tip, { compact = false } = {}) {
     this.canvas = canvas;
@@ -150,16 +130,7 @@ export class LineChart {
   }
 
   #frame() {
-    const dpr = window.devicePixelRatio || 1;
-    const w = this.canvas.clientWidth;
-    const h = this.canvas.clientHeight;
-    if (this.canvas.width !== Math.round(w * dpr) || this.canvas.height !== Math.round(h * dpr)) {
-      this.canvas.width = Math.round(w * dpr);
-      this.canvas.height = Math.round(h * dpr);
-    }
-    const ctx = this.canvas.getContext('2d');
-    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-    return { ctx, w, h };
+    return canvasFrame(this.canvas);
   }
 
   draw() {
@@ -171,14 +142,12 @@ export class LineChart {
     const pw = w - pad.l - pad.r;
     const ph = h - pad.t - pad.b;
     const vis = this.series.filter((s) => s.visible !== false && s.mean.length);
-    ctx.font = '11px system-ui, sans-serif';
     if (!vis.length || pw < 20 || ph < 20) {
-      ctx.fillStyle = '#475467';
-      ctx.textAlign = 'center';
-      ctx.fillText(this.series.length ? 'All series hidden' : this.emptyText, w / 2, h / 2);
+      centredText(ctx, w, h, this.series.length ? 'All series hidden' : this.emptyText);
       this.geom = null;
       return;
     }
+    ctx.font = '11px system-ui, sans-serif';
     const n = Math.max(...vis.map((s) => s.mean.length));
     let lo = Infinity;
     let hi = -Infinity;

@@ -4,10 +4,10 @@
 // by the core's rules (`paper-verdicts`: the claims' words and rules are the core's,
 // src/experiment/claims.rs; before a run each says "not run").
 import { $, downloadText } from './dom.js';
-import { LineChart, totalSteps, rateText } from './chart.js';
+import { LineChart } from './chart.js';
 import { isCancelled } from './pool.js';
 import { setLabel } from './schema.js';
-import { seriesOf, learnedSet, runsAt, fmtNum } from './results.js';
+import { seriesOf, learnedSet, runsAt, fmtNum, totalSteps, rateText } from './results.js';
 import { previewOf } from './stats.js';
 import { progressText } from './training.js';
 

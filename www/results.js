@@ -1,5 +1,5 @@
 // Reading an experiment's results (pure): its curves as the chart's series, the set whose
-// subgoals are each run's L, and how often a cell was one of them.
+// subgoals are each run's L, how often a cell was one of them, and the steps a run took.
 import { PALETTE } from './colours.js';
 import { setLabel } from './schema.js';
 
@@ -31,3 +31,23 @@ export function fmtNum(v) {
   return Number.isInteger(v) ? String(v) : Math.abs(v) >= 100 ? v.toFixed(0) : v.toFixed(2);
 }
 
+/**
+ * The primitive steps an experiment result took: every set's per-episode means times the
+ * runs, summed (each product is an integer sum of steps, up to rounding); a held-out
+ * result's means are over its `runs` (repetitions × test goals).
+ */
+export function totalSteps(result) {
+  let n = 0;
+  for (const s of result.sets) {
+    let sum = 0;
+    for (const m of s.mean) sum += m;
+    n += Math.round(sum * (result.runs ?? result.repetitions));
+  }
+  return n;
+}
+
+/** "1.2 M steps at 61.0 M steps/s": a run's work and its rate over `seconds` of wall time. */
+export function rateText(steps, seconds) {
+  const size = steps >= 1e9 ? `${(steps / 1e9).toFixed(2)} billion` : steps >= 1e5 ? `${(steps / 1e6).toFixed(1)} M` : String(steps);
+  return seconds > 0 ? `${size} steps at ${(steps / seconds / 1e6).toFixed(1)} M steps/s` : `${size} steps`;
+}

@@ -10,7 +10,7 @@ const PREFIX = 'options-playground-';
 const CACHE = `${PREFIX}v3 ${self.registration.scope}`;
 // './' is the page (index.html under its folder's URL, as it is visited); fetching
 // './index.html' too would download the page a second time.
-const SHELL = ['./', './style.css', './article.html', './agent.js', './chart.js', './colours.js', './compare.js',
+const SHELL = ['./', './style.css', './article.html', './agent.js', './canvasframe.js', './chart.js', './colours.js', './compare.js',
   './controls.js', './core.js', './dom.js', './editor.js', './gridlayers.js', './gridview.js', './legend.js',
   './link.js', './messages.js', './paperview.js', './pipeline.js', './plan.js',
   './playground.js', './pool.js', './protocol.js', './requests.js', './results.js', './schema.js', './store.js',

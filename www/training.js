@@ -4,10 +4,10 @@
 // experiment, the paper view's six or one agent) is this controller's: `track` it, and
 // Cancel ends it.
 import { $, download, downloadText, setText, setProp } from './dom.js';
-import { LineChart, totalSteps, rateText } from './chart.js';
 import { runExperiment, CancelledError } from './pool.js';
 import { setLabel } from './schema.js';
-import { setColour, fmtNum } from './results.js';
+import { setColour, fmtNum, totalSteps, rateText } from './results.js';
+import { paintEmpty } from './canvasframe.js';
 import * as statsModule from './stats.js';
 
 export function progressText(done, total, eta) {
@@ -64,7 +64,17 @@ export const pooledRuns = (res) => res.runs ?? res.repetitions;
 /** The training controller; owns the chart, the training workers and the run going on. */
 export function createTraining(app) {
   const { store, state, table, requests } = app;
-  const chart = new LineChart($('chart'), $('chart-tip'));
+  // The chart's code (chart.js) is loaded when the first curves are drawn: a first visit
+  // has none to draw until Train. Until then the canvas shows the chart's empty state.
+  let chart = null;
+  let chartLoading = null;
+  const empty = new ResizeObserver(() => paintEmpty($('chart'), 'Train to see the curves'));
+  empty.observe($('chart'));
+  const loadChart = () => (chartLoading ??= import('./chart.js').then((m) => { empty.disconnect(); chart = new m.LineChart($('chart'), $('chart-tip')); }, (e) => {
+    chartLoading = null;
+    app.msg.say(`The chart could not be loaded (${e.message ?? e}): reload the page to see the curves.`);
+    throw e;
+  }));
   let running = null;
   let started = 0;
   let pool = null;
@@ -114,6 +124,8 @@ export function createTraining(app) {
    * sets: [{name, mean, stderr}]}); `stats`: stats.js (its interval bands).
    */
   function showCurves(res, stats) {
+    // Drawn in call order once the chart is loaded (the last call's curves stay).
+    if (!chart) { loadChart().then(() => showCurves(res, stats), () => {}); return; }
     const series = stats.intervalSeriesOf(res);
     // The goal switch: a line before its first episode on the new goal.
     const at = res.protocol === 'switch' ? res.request?.switch_episode : null;
@@ -257,7 +269,7 @@ export function createTraining(app) {
     // The request is in the file, so results that are out of date still say what they are of.
     downloadText('results.json', JSON.stringify({ link: location.href, current: store.status('experiment') === 'current', ...results }, null, 1), 'application/json');
   };
-  $('png-chart').onclick = () => download('learning-curves.png', chart.png());
+  $('png-chart').onclick = () => { if (chart) download('learning-curves.png', chart.png()); };
   // Closing or reloading while a run is going asks first (the run would be lost).
   window.addEventListener('beforeunload', (e) => {
     if (running && performance.now() - started > 3000) { e.preventDefault(); e.returnValue = ''; }
@@ -308,9 +320,9 @@ export function createTraining(app) {
     cancel,
     busy: () => !!running,
     /** The chart follows the log-scale switch and the smoothing window. */
-    chartOptions() { chart.options({ log: state.params.log_scale, window: state.params.window }); app.paper.chartOptions(); },
+    chartOptions() { chart?.options({ log: state.params.log_scale, window: state.params.window }); app.paper.chartOptions(); },
     /** For the test API: the chart's series (points drawn, all finite?). */
-    series: () => chart.series.map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),
+    series: () => (chart?.series ?? []).map((x) => ({ name: x.name, points: x.sm?.length ?? 0, finite: Array.from(x.sm ?? []).every(Number.isFinite) })),
     /** For the test API: the training workers that are alive, kept, and asked for. */
     kept: () => pool?.filter((w) => !w.terminated).length ?? 0,
     workers,

@@ -1,7 +1,8 @@
 // The chart's log-axis ticks (www/chart.js), against hand-listed cases.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { logDomain, logTicks, rateText, totalSteps } from '../../www/chart.js';
+import { logDomain, logTicks } from '../../www/chart.js';
+import { rateText, totalSteps } from '../../www/results.js';
 
 test('three decades or more: the powers of ten alone', () => {
   assert.deepEqual(logTicks(1, 10000), [1, 10, 100, 1000, 10000]);

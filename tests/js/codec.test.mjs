@@ -184,9 +184,14 @@ test('malformed links are refused with a message that says what is wrong', () =>
 
 test('a 1 MB fragment is refused at once, before any parsing', () => {
   const huge = '#v1&g=13.13.' + 'A'.repeat(1 << 20);
-  const t0 = performance.now();
   rejects(huge, /characters long; the limit is/);
-  assert.ok(performance.now() - t0 < 50, 'refusal is immediate');
+  // Before any parsing (not a timing: these machines are shared): a broken escape, a
+  // wrong version and an unknown key, each refused by name in a short link, give way to
+  // the length in a long one.
+  for (const bad of ['#v1&g=13.13.%zz&d=1.1', '#v9&g=13.13.A', '#v1&zz=1&g=13.13.A']) {
+    assert.throws(() => codec.decode(bad), (e) => !/characters long/.test(e.message), bad);
+    rejects(bad + '&x=' + 'A'.repeat(1 << 20), /characters long; the limit is/);
+  }
 });
 
 test('hostile run lengths cannot allocate past the grid', () => {
