@@ -68,3 +68,10 @@ pub use error::{Error, Result};
 
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
+
+/// The allocator in wasm: talc, for the page's module size (the standard library's
+/// dlmalloc runs no faster here; docs/perf-history.md). The page's modules are
+/// single-threaded (no `atomics`): each worker has its own instance.
+#[cfg(all(target_arch = "wasm32", not(target_feature = "atomics")))]
+#[global_allocator]
+static ALLOCATOR: talc::wasm::WasmDynamicTalc = talc::wasm::new_wasm_dynamic_allocator();
