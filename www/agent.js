@@ -59,6 +59,8 @@ export function createAgentView(app) {
       // On a training worker, not the stage worker, so a long training can be cancelled
       // (which ends that worker) and does not hold up the other cards' stages.
       const w = app.training.trainingPool()[0];
+      // `train` is the second module's (docs/page.md, Loading): fetched and compiled once.
+      if (!w.more) info(`Loading the core's second module for the trained agent, then training one ${setLabel(set)} agent (${state.params.episodes} episodes)…`);
       const episodes = req.agent?.episodes ?? 0;
       const onProgress = (n) => info(`Training one ${setLabel(set)} agent: ${n} of ${episodes} episodes…`);
       const { result, ms } = await app.training.track({ cancel: () => w.terminate() }, w.call('train', req, { onProgress, more: app.requests.needsMore('train', req) }));
