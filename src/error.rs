@@ -149,9 +149,9 @@ impl Error {
     /// [`Error::param`] for a float, written short: a float's display writes every digit
     /// (1e300 as 301 of them), so a long one is written in its debug form, `1e300`.
     pub fn param_f64(name: &'static str, value: f64, allowed: impl Into<String>) -> Self {
-        let shown = value.to_string();
+        let shown = crate::numtext::Num(value).to_string();
         if shown.len() > 24 {
-            Error::param(name, format!("{value:?}"), allowed)
+            Error::param(name, crate::numtext::Dbg(value).to_string(), allowed)
         } else {
             Error::param(name, shown, allowed)
         }
@@ -169,11 +169,12 @@ pub(crate) fn check_f64(name: &'static str, value: f64, ok: bool, allowed: &str)
 
 /// A byte count as people read it: `512 B`, `3.4 MB`, `7.9 GB` (decimal units).
 pub fn bytes_text(b: u64) -> String {
+    use crate::numtext::Fixed;
     match b {
         0..1_000 => format!("{b} B"),
-        1_000..1_000_000 => format!("{:.1} kB", b as f64 / 1e3),
-        1_000_000..1_000_000_000 => format!("{:.1} MB", b as f64 / 1e6),
-        _ => format!("{:.1} GB", b as f64 / 1e9),
+        1_000..1_000_000 => format!("{} kB", Fixed(b as f64 / 1e3, 1)),
+        1_000_000..1_000_000_000 => format!("{} MB", Fixed(b as f64 / 1e6, 1)),
+        _ => format!("{} GB", Fixed(b as f64 / 1e9, 1)),
     }
 }
 

@@ -40,6 +40,7 @@
 pub(crate) mod de;
 pub mod error;
 pub mod json;
+pub mod numtext;
 pub mod rng;
 pub mod schema;
 pub(crate) mod simd;

@@ -13,6 +13,7 @@ use serde_json::{json, Map, Value};
 
 use super::request::{raw, request, with, Request};
 use crate::error::{Error, Result};
+use crate::numtext::Fixed;
 use crate::options::KeptBank;
 use crate::schema::{Key, Shape};
 
@@ -63,7 +64,8 @@ impl Cell {
         } else {
             format!(" {}", self.marks)
         };
-        format!("{:.1} [{:.1}, {:.1}]{m}", self.mean, self.lower, self.upper)
+        let f = |x| Fixed(x, 1);
+        format!("{} [{}, {}]{m}", f(self.mean), f(self.lower), f(self.upper))
     }
 }
 
@@ -102,7 +104,7 @@ impl LineIntervals {
 
 /// `x` × 100 without trailing zeros: 0.95 → "95", 0.995 → "99.5".
 fn percent(x: f64) -> String {
-    let t = format!("{:.2}", 100.0 * x);
+    let t = Fixed(100.0 * x, 2).to_string();
     t.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
@@ -112,7 +114,10 @@ pub fn intervals_note(level: f64, within: f64) -> String {
     format!(
         "[lower, upper]: {l} % percentile-bootstrap interval over the runs. Paired sign-flip tests over the runs, Holm-corrected per column: * differs from A, † differs from the column's best (↓, the fewest), at p < {a}. reach: episodes until a run's trailing mean is within {w} % of the optimal expected steps (episodes + 1 for a run that never is; (k/n): the runs that got there).",
         l = percent(level),
-        a = format!("{:.4}", 1.0 - level).trim_end_matches('0').trim_end_matches('.'),
+        a = Fixed(1.0 - level, 4)
+            .to_string()
+            .trim_end_matches('0')
+            .trim_end_matches('.'),
         w = percent(within),
     )
 }
@@ -154,7 +159,7 @@ impl Line {
     fn mean_cells(&self) -> [String; 3] {
         match &self.intervals {
             Some(i) => [i.first.text(), i.last.text(), i.all.text()],
-            None => [self.first, self.last, self.all].map(|x| format!("{x:.1}")),
+            None => [self.first, self.last, self.all].map(|x| Fixed(x, 1).to_string()),
         }
     }
 
@@ -168,9 +173,9 @@ impl Line {
             .as_ref()
             .map_or(String::new(), |i| i.reach_text(runs));
         format!(
-            "{first} | {last} | {all} | {reach} | {:.4} | {:.2} | {}/{runs} | {}",
-            self.capped_fraction,
-            self.mean_subgoals,
+            "{first} | {last} | {all} | {reach} | {} | {} | {}/{runs} | {}",
+            Fixed(self.capped_fraction, 4),
+            Fixed(self.mean_subgoals, 2),
             self.destination_runs.unwrap_or(0),
             top_subgoals(&self.subgoal_runs, 5)
         )
@@ -186,8 +191,8 @@ impl Line {
                     .map_or(String::new(), |i| i.reach_text(repetitions)),
             );
         }
-        row.push(format!("{:.1} %", 100.0 * self.capped_fraction));
-        row.push(format!("{:.2}", self.mean_subgoals));
+        row.push(format!("{} %", Fixed(100.0 * self.capped_fraction, 1)));
+        row.push(Fixed(self.mean_subgoals, 2).to_string());
         if let Some(n) = self.destination_runs {
             row.push(format!("{n}/{repetitions}"));
         }

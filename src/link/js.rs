@@ -5,7 +5,7 @@
 //! through here.
 
 /// `String(x)` in JavaScript: the shortest digits that round-trip (Rust's `{:e}` gives
-/// them), laid out by ECMA-262 Number::toString.
+/// them; [`crate::numtext::Sci`] writes it), laid out by ECMA-262 Number::toString.
 pub fn number(x: f64) -> String {
     if x.is_nan() {
         return "NaN".into();
@@ -17,7 +17,7 @@ pub fn number(x: f64) -> String {
         return if x > 0.0 { "Infinity" } else { "-Infinity" }.into();
     }
     let sign = if x < 0.0 { "-" } else { "" };
-    let e = format!("{:e}", x.abs());
+    let e = crate::numtext::Sci(x.abs()).to_string();
     let (mant, exp) = e.split_once('e').expect("{:e} writes an exponent");
     let digits: String = mant.chars().filter(|c| *c != '.').collect();
     let exp: i64 = exp.parse().expect("{:e} writes an integer exponent");
@@ -53,7 +53,7 @@ fn layout(digits: &str, n: i64) -> String {
 /// decimal exponent of the first.
 fn rounded(x: f64, p: usize) -> (Vec<u8>, i64) {
     // 1100 digits hold any double's exact decimal expansion.
-    let e = format!("{:.1100e}", x.abs());
+    let e = crate::numtext::SciFixed(x.abs(), 1100).to_string();
     let (mant, exp) = e.split_once('e').expect("{:e} writes an exponent");
     let mut exp: i64 = exp.parse().expect("an integer exponent");
     let all: Vec<u8> = mant

@@ -62,7 +62,8 @@ pub fn check_matrix(d: &[Vec<f64>]) -> Result<()> {
         for (j, &x) in row.iter().enumerate() {
             if x.is_nan() || x < 0.0 {
                 return Err(Error::InvalidRequest(format!(
-                    "distance matrix entry [{i}][{j}] = {x}: distances must be ≥ 0 (or null for ∞)"
+                    "distance matrix entry [{i}][{j}] = {}: distances must be ≥ 0 (or null for ∞)",
+                    crate::numtext::Num(x)
                 )));
             }
         }

@@ -352,9 +352,9 @@ pub fn check_goal_work(mdp: &Mdp, n_goals: usize, params: &LearnParams) -> Resul
     Err(Error::too_large(
         "learn-options",
         format!(
-            "an estimated {work:.2e} state updates ({n_goals} goal MDPs of {s} states, each within ≈ {sweeps} sweeps at γ = {}, goal_plan.tolerance = {:e})",
-            mdp.gamma(),
-            params.goal_plan.tolerance
+            "an estimated {work:.2e} state updates ({n_goals} goal MDPs of {s} states, each within ≈ {sweeps} sweeps at γ = {}, goal_plan.tolerance = {})",
+            crate::numtext::Num(mdp.gamma()),
+            crate::numtext::Sci(params.goal_plan.tolerance)
         ),
         format!("{MAX_GOAL_WORK:.1e} (≈ 10 × every goal of the 128×128 world at the defaults)"),
         "dynamics.gamma, goal_plan.max_sweeps or the world's size",
