@@ -37,7 +37,7 @@
 // The page's build has only the stages it calls; what only the others use is unused there.
 #![cfg_attr(not(feature = "all-stages"), allow(dead_code, unused_imports))]
 
-pub(crate) mod de;
+pub mod de;
 pub mod error;
 pub mod json;
 pub mod rng;

@@ -205,7 +205,7 @@ impl Int {
 /// reads such a type as one object-valued key (`"agent": {…}`) or, where its keys are
 /// top-level keys of the request (`repetitions`, `window`), field by field
 /// (`api::request::Flat`).
-pub trait Params: Describe + Default + Serialize + serde::de::DeserializeOwned {
+pub trait Params: Describe + Default + Serialize + crate::de::FromJson {
     /// The keys of the type's fields, in declaration order.
     const KEYS: &'static [Key];
 
@@ -236,7 +236,7 @@ pub fn take_field<P: Param, S: Source>(
 pub trait Source {
     /// The value of `key` parsed as `T`, `None` when absent (or null); a refusal names
     /// the key.
-    fn field<T: serde::de::DeserializeOwned>(&mut self, key: &'static str) -> Result<Option<T>>;
+    fn field<T: crate::de::FromJson>(&mut self, key: &'static str) -> Result<Option<T>>;
 }
 
 /// A field of a [`params!`] type, checked against its key's shape: a number against its
@@ -245,7 +245,7 @@ pub trait Source {
 pub trait Param: Sized {
     /// The type a request gives the value as (a count held as `usize` is read as a
     /// `u32`, as `crate::de::u32_usize` reads it in objects).
-    type Read: serde::de::DeserializeOwned;
+    type Read: crate::de::FromJson;
 
     /// The value from what the request gave.
     fn from_read(r: Self::Read) -> Self;
@@ -336,7 +336,9 @@ impl Param for usize {
 /// `name: Type = default, shape, "help";` (doc comments and `#[serde(…)]` above it go
 /// to the field). It gives
 /// - the struct (`Clone, Copy, Debug, PartialEq`, serde with unknown fields refused
-///   and absent ones at their default),
+///   and absent ones at their default) and its [`crate::de::FromJson`] reader, which
+///   reads it as serde does (the request path's reader; serde's is the tests' plain
+///   reference),
 /// - `Default`, from the defaults,
 /// - `KEYS`, the schema's key table, and the [`Describe`] impl (`NAME` is the type's
 ///   name),
@@ -440,6 +442,17 @@ macro_rules! params {
             ) -> $crate::error::Result<Self> {
                 let mut p = Self::default();
                 $( $crate::schema::take_field(src, only, stringify!($field), &mut p.$field)?; )*
+                Ok(p)
+            }
+        }
+
+        impl $crate::de::FromJson for $name {
+            fn from_json(v: $crate::de::Value) -> $crate::de::Read<$name> {
+                const NAMES: &[&str] = &[$(stringify!($field)),*];
+                let mut p = <$name as Default>::default();
+                $crate::de::fields(v, concat!("struct ", stringify!($name)), NAMES, &mut [
+                    $( &mut $crate::de::ParamSlot(&mut p.$field) as &mut dyn $crate::de::Slot, )*
+                ])?;
                 Ok(p)
             }
         }

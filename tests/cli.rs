@@ -292,11 +292,14 @@ fn a_refused_value_is_named_by_its_place_in_the_request() {
         r#"{"preset": "four-rooms-wall", "demonstrations": [{"states": [10], "final_state": 11}]}"#,
         "demonstrations[0]: missing field `actions`",
     );
-    // Two wrong fields: neither alone is to blame, so the object is named.
+    // Two wrong fields: the first in the object's order (serde_json's, sorted) is
+    // named at its place. (When serde's errors were placed after the fact, neither
+    // field alone was to blame and the object was named; the reader of `src/de` meets
+    // the faults in order, docs/decisions.md row 128.)
     rejects(
         "train",
         r#"{"preset": "four-rooms-pond", "set": "A", "agent": {"cap": "x", "alpha": "y"}}"#,
-        "agent: invalid type: string",
+        "agent.alpha: invalid type: string \"y\", expected a number",
     );
     // The wrong element of a long list is found (the last of 2 000 demonstrations).
     let good = r#"{"states": [10, 11], "actions": [2, 2], "final_state": 12}"#;

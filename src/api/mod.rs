@@ -30,7 +30,7 @@ pub mod schema;
 mod table;
 #[cfg(feature = "train-stage")]
 mod train;
-mod world;
+pub(crate) mod world;
 
 pub use crate::options::KeptBank;
 pub use experiment::learner_from;
@@ -40,10 +40,12 @@ pub use request::Request;
 pub use table::{intervals_note, summary_table, Cell, Line, LineIntervals, SummaryTable};
 pub use world::World;
 
+#[cfg(test)]
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
+use crate::de::{Fault, FromJson};
 use crate::error::{Error, Result};
 
 /// How far the long stages (`experiment`, `paper`) of this process have got, in
@@ -430,27 +432,35 @@ pub(crate) fn take_seed(req: &mut Map<String, Value>, key: &str) -> Result<u64> 
 }
 
 /// Removes `key` and parses it as `T` (absent or null gives `T::default()`).
-pub(crate) fn take<T: DeserializeOwned + Default>(
-    req: &mut Map<String, Value>,
-    key: &str,
-) -> Result<T> {
+pub(crate) fn take<T: FromJson + Default>(req: &mut Map<String, Value>, key: &str) -> Result<T> {
     match remove(req, key) {
         None | Some(Value::Null) => Ok(T::default()),
         Some(v) => parse_at(v, key),
     }
 }
 
-/// Parses the value of request key `key` as `T`. A refusal names the place inside the
-/// value (`agent.cap: invalid type: …`, `demonstrations[2].states[5]: …`), not just the
-/// key.
-///
-/// serde's errors on a `Value` carry no position, so the place is found after the fact,
-/// on the error path only, by [`culprit`]: level by level, the part without which the
-/// rest passes. Where no single part can be blamed (two wrong fields, a wrong length)
-/// the message is reported where the search stopped. Only `T`'s own deserializer runs,
-/// so this costs no code per type (a path-tracking deserializer added ≈ 10 KB of
-/// gzipped wasm).
-pub(crate) fn parse_at<T: DeserializeOwned>(v: Value, key: &str) -> Result<T> {
+/// Parses the value of request key `key` as `T` ([`FromJson`]). A refusal names the
+/// place inside the value (`agent.cap: invalid type: …`, `demonstrations[2].states[5]:
+/// …`), not just the key, and says what serde would, in the words of [`plain`].
+pub(crate) fn parse_at<T: FromJson>(v: Value, key: &str) -> Result<T> {
+    T::from_json(v).map_err(|f| refusal(key, f))
+}
+
+/// A [`Fault`] of the value of request key `key` as the request's error.
+#[cold]
+#[inline(never)]
+fn refusal(key: &str, f: Fault) -> Error {
+    Error::InvalidRequest(format!("{key}{}: {}", f.place(), plain(f.message())))
+}
+
+/// [`parse_at`] by serde, the plain reference the tests compare it with
+/// (`crate::de::tests`): `T`'s derived `Deserialize`, its error placed after the fact
+/// by [`culprit`]. serde's errors on a `Value` carry no position, so the place is found
+/// on the error path only: level by level, the part without which the rest passes.
+/// Where no single part can be blamed (two wrong fields, a wrong length) the message
+/// is reported where the search stopped.
+#[cfg(test)]
+pub(crate) fn parse_at_serde<T: DeserializeOwned>(v: Value, key: &str) -> Result<T> {
     let fails = |doc: &Value| T::deserialize(doc).err().map(|e| e.to_string());
     match T::deserialize(&v) {
         Ok(t) => Ok(t),
@@ -473,6 +483,7 @@ pub(crate) fn parse_at<T: DeserializeOwned>(v: Value, key: &str) -> Result<T> {
 /// a few dozen trials. Documents stay small: a list keeps only the part being tried, an
 /// object its own fields. Objects of more than [`CULPRIT_FIELDS`] fields are not
 /// searched (each field's trial copies the object).
+#[cfg(test)]
 fn culprit(
     v: &Value,
     wrap: &dyn Fn(Value) -> Value,
@@ -530,6 +541,7 @@ fn culprit(
 }
 
 /// The most fields of one object [`culprit`] searches.
+#[cfg(test)]
 const CULPRIT_FIELDS: usize = 64;
 
 /// serde's "expected u32" and the like in the words of the request's readers.
@@ -553,10 +565,7 @@ fn plain(msg: &str) -> String {
 }
 
 /// Removes `key` and parses it as `T` if present.
-pub(crate) fn take_opt<T: DeserializeOwned>(
-    req: &mut Map<String, Value>,
-    key: &str,
-) -> Result<Option<T>> {
+pub(crate) fn take_opt<T: FromJson>(req: &mut Map<String, Value>, key: &str) -> Result<Option<T>> {
     match remove(req, key) {
         None | Some(Value::Null) => Ok(None),
         Some(v) => parse_at(v, key).map(Some),

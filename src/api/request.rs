@@ -2,8 +2,9 @@
 //! every field beside the schema [`Key`] it is read from and the reader that parses
 //! it. From that one declaration come
 //! - the struct the stage works on,
-//! - its reader ([`Request::read`]): the keys in declaration order, each parsed by
-//!   serde into the field's type (a refusal names the place, `agent.cap: …`), and any
+//! - its reader ([`Request::read`]): the keys in declaration order, each parsed into
+//!   the field's type by [`FromJson`] (a refusal names the place, `agent.cap: …`; the
+//!   messages are serde's, which the tests compare it with), and any
 //!   key the struct does not declare refused,
 //! - its keys with their defaults ([`Request::fields`]), which the `schema` stage
 //!   returns and the page and the docs' key tables are built from. A key's default is
@@ -21,11 +22,11 @@
 //! the world's and `train`'s requests alone added 2.7 KB of gzipped wasm to the page's
 //! module, more than every stage's request declared here costs (1.9 KB).
 
-use serde::de::DeserializeOwned;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
 use super::finish;
+use crate::de::FromJson;
 use crate::error::Result;
 use crate::schema::{self, Key, Params};
 
@@ -84,7 +85,7 @@ impl Described {
 
 /// The field of `key`, parsed as `T`; absent or null gives `T::default()`, which is
 /// the key's default in the schema.
-pub const fn key<T: DeserializeOwned + Default + Serialize>(key: &'static Key) -> Read<T> {
+pub const fn key<T: FromJson + Default + Serialize>(key: &'static Key) -> Read<T> {
     Read {
         key: Described {
             key,
@@ -96,7 +97,7 @@ pub const fn key<T: DeserializeOwned + Default + Serialize>(key: &'static Key) -
 
 /// The field of `key`, parsed as `T` if given: absent or null gives `None`, and the
 /// stage decides (the schema shows no default unless [`Read::or`] gives one).
-pub const fn opt<T: DeserializeOwned>(key: &'static Key) -> Read<Option<T>> {
+pub const fn opt<T: FromJson>(key: &'static Key) -> Read<Option<T>> {
     with(key, super::take_opt::<T>)
 }
 
@@ -200,7 +201,7 @@ impl<T: Params> Field<T> for Flat {
 
 /// A request as the source of a parameter type's top-level keys.
 impl schema::Source for Map<String, Value> {
-    fn field<T: DeserializeOwned>(&mut self, key: &'static str) -> Result<Option<T>> {
+    fn field<T: FromJson>(&mut self, key: &'static str) -> Result<Option<T>> {
         super::take_opt(self, key)
     }
 }

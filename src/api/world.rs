@@ -372,22 +372,32 @@ pub(crate) fn demos_json(mdp: &Mdp, demos: &[Demonstration]) -> Vec<DemoJson> {
         .collect()
 }
 
+/// One demonstration as a request gives it.
+#[derive(Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Raw {
+    states: Vec<i64>,
+    actions: Vec<i64>,
+    final_state: i64,
+    #[serde(default)]
+    #[allow(dead_code)]
+    reached: Option<bool>,
+    /// The path's cells as results give them: when present, checked against the
+    /// states (they say the same thing, so they must agree).
+    #[serde(default)]
+    cells: Option<Vec<(i64, i64)>>,
+}
+
+crate::de::json_struct!(Raw {
+    states: required,
+    actions: required,
+    final_state: required,
+    reached: default,
+    cells: default,
+});
+
 /// Reads demonstrations given in a request (`[{states, actions, final_state}, …]`).
 pub(crate) fn parse_demos(mdp: &Mdp, v: Value) -> Result<Vec<Demonstration>> {
-    #[derive(serde::Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct Raw {
-        states: Vec<i64>,
-        actions: Vec<i64>,
-        final_state: i64,
-        #[serde(default)]
-        #[allow(dead_code)]
-        reached: Option<bool>,
-        /// The path's cells as results give them: when present, checked against the
-        /// states (they say the same thing, so they must agree).
-        #[serde(default)]
-        cells: Option<Vec<(i64, i64)>>,
-    }
     // The limit on steps, checked before the steps are read into vectors.
     if let Value::Array(list) = &v {
         let total: usize = list

@@ -118,6 +118,13 @@ impl<'de> Deserialize<'de> for Waypoints {
     }
 }
 
+impl crate::de::FromJson for Waypoints {
+    fn from_json(v: serde_json::Value) -> crate::de::Read<Self> {
+        let cells = Vec::<[u32; 2]>::from_json(v)?;
+        Waypoints::new(&cells).map_err(|e| crate::de::Fault::new(e.message()))
+    }
+}
+
 crate::schema::plain_param!(Waypoints);
 
 /// The shape of `waypoints`.
@@ -193,6 +200,7 @@ crate::schema::params! {
 }
 
 crate::schema::plain_param!(ExpertTies);
+crate::de::choices!(ExpertTies);
 
 impl DemoParams {
     /// At most [`MAX_TOTAL_STEPS`] steps over all the demonstrations.

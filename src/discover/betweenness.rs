@@ -103,6 +103,7 @@ pub enum Pairs {
 }
 
 crate::schema::plain_param!(Pairs);
+crate::de::choices!(Pairs);
 
 /// `pairs`' values.
 pub const PAIRS: &[(&str, &str)] = &[

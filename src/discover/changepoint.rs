@@ -120,6 +120,7 @@ pub const TIES: &[(&str, &str)] = &[
 ];
 
 crate::schema::plain_param!(Ties);
+crate::de::choices!(Ties);
 
 crate::schema::params! {
     /// The changepoint model's parameters.

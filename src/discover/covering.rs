@@ -199,6 +199,15 @@ crate::schema::plain_param!(
     Solver,
     Start
 );
+crate::de::choices!(
+    Reading,
+    LaplacianKind,
+    KCounts,
+    Directions,
+    GraphUpdate,
+    Solver,
+    Start
+);
 
 /// `variant`'s values.
 pub const READINGS: &[(&str, &str)] = &[

@@ -128,6 +128,7 @@ pub enum Init {
 }
 
 crate::schema::plain_param!(Init);
+crate::de::choices!(Init);
 
 /// The values of [`Init`], with their help.
 pub const INIT: &[(&str, &str)] = &[

@@ -143,6 +143,7 @@ pub enum Reading {
 }
 
 crate::schema::plain_param!(Reading, Option<Cells>, Option<Planner>);
+crate::de::choices!(Reading, Cells, Planner);
 
 /// `variant`'s values.
 pub const READINGS: &[(&str, &str)] = &[

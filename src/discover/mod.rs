@@ -332,6 +332,7 @@ pub const INITIATIONS: &[(&str, &str)] = &[
 ];
 
 crate::schema::plain_param!(visits::Initiation, visits::Precede);
+crate::de::choices!(visits::Initiation, visits::Precede);
 
 /// `precede`'s values.
 pub const PRECEDES: &[(&str, &str)] = &[

@@ -45,6 +45,16 @@ pub struct SetSums {
     pub runs: Vec<[u64; 5]>,
 }
 
+crate::de::json_struct!(SetSums {
+    name: required,
+    steps: required,
+    steps_sq: required,
+    capped: required,
+    subgoals: required,
+    subgoal_runs: required,
+    runs: default,
+});
+
 /// Merges two `runs` lists sorted by repetition (disjoint repetitions).
 fn merge_runs(a: &[[u64; 5]], b: &[[u64; 5]]) -> Vec<[u64; 5]> {
     let mut out = Vec::with_capacity(a.len() + b.len());
@@ -232,6 +242,12 @@ pub struct Partial {
     pub goals: Vec<GoalSums>,
 }
 
+crate::de::json_struct!(Partial {
+    reps: required,
+    sets: required,
+    goals: default,
+});
+
 /// One test destination's sums ([`Partial::goals`]).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -240,6 +256,11 @@ pub struct GoalSums {
     pub cell: [u64; 2],
     pub sets: Vec<SetSums>,
 }
+
+crate::de::json_struct!(GoalSums {
+    cell: required,
+    sets: required
+});
 
 /// The cells of an experiment's test destinations, `[row, col]`.
 fn goal_cells(exp: &Experiment) -> Vec<[u64; 2]> {

@@ -54,6 +54,7 @@ pub enum Protocol {
 }
 
 crate::schema::plain_param!(Protocol);
+crate::de::choices!(Protocol);
 
 impl Protocol {
     /// The protocol's name in requests (its row of the protocols' list, in the enum's

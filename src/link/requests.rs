@@ -243,7 +243,7 @@ pub fn requests(table: &Table, s: &State) -> Result<Requests> {
     // As the page: options that could not be learned show no subgoals (null).
     let shown: Option<Vec<[usize; 2]>> = if shown_ticked {
         result_of("learn-options", &learn).and_then(|r| {
-            serde_json::from_value(r.get("chosen").cloned().unwrap_or(json!([]))).ok()
+            crate::de::FromJson::from_json(r.get("chosen").cloned().unwrap_or(json!([]))).ok()
         })
     } else {
         None
@@ -343,7 +343,7 @@ pub fn requests(table: &Table, s: &State) -> Result<Requests> {
             .and_then(|a| a.get(0))
             .and_then(|x| x.get("request"))
             .and_then(|x| x.get("sets"))
-            .and_then(|x| serde_json::from_value(x.clone()).ok())
+            .and_then(|x| crate::de::FromJson::from_json(x.clone()).ok())
             .unwrap_or_default();
         let mut sets: Vec<String> = paper_sets
             .into_iter()
@@ -508,9 +508,9 @@ pub fn state_from_request(table: &Table, request: &Value) -> Result<State> {
             }
         } else {
             let cells: Vec<[usize; 2]> = if key == "switch_goal" {
-                serde_json::from_value(v.clone()).map(|c| vec![c])
+                crate::de::FromJson::from_json(v.clone()).map(|c| vec![c])
             } else {
-                serde_json::from_value(v.clone())
+                crate::de::FromJson::from_json(v.clone())
             }
             .map_err(|_| {
                 bad(format!(
@@ -523,7 +523,7 @@ pub fn state_from_request(table: &Table, request: &Value) -> Result<State> {
     }
     // The waypoint expert's cells (the inverse of `with_waypoints`).
     if let Some(v) = at(request, "demos.waypoints").filter(|v| !v.is_null()) {
-        s.waypoints = serde_json::from_value(v.clone()).map_err(|_| {
+        s.waypoints = crate::de::FromJson::from_json(v.clone()).map_err(|_| {
             bad(format!(
                 "demos.waypoints: {v} is not a list of cells [row, col]"
             ))

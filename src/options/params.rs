@@ -148,3 +148,4 @@ crate::schema::params! {
 }
 
 crate::schema::plain_param!(Consistency, TieBreak, SetMode, Noise);
+crate::de::choices!(Consistency, TieBreak, SetMode, Noise);

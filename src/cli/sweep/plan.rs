@@ -69,6 +69,15 @@ struct Axis {
     values: Vec<AxisValue>,
 }
 
+crate::de::json_struct!(AxisValue {
+    name: required,
+    change: default
+});
+crate::de::json_struct!(Axis {
+    name: required,
+    values: required
+});
+
 /// The most points one sweep may have.
 pub const MAX_POINTS: usize = 100_000;
 
