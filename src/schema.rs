@@ -241,7 +241,7 @@ pub trait Source {
 
 /// A field of a [`params!`] type, checked against its key's shape: a number against its
 /// [`Num`], a count against its [`Int`], a nested parameter type by its own `validate`;
-/// anything else (a switch, a choice, which serde already held to its values) passes.
+/// anything else (a switch, a choice, which its reader already held to its values) passes.
 pub trait Param: Sized {
     /// The type a request gives the value as (a count held as `usize` is read as a
     /// `u32`, as `crate::de::u32_usize` reads it in objects).
@@ -257,8 +257,8 @@ pub trait Param: Sized {
     }
 }
 
-/// [`Param`] for a type read as itself and held to its values by serde (a choice, a
-/// switch).
+/// [`Param`] for a type read as itself and held to its values by its reader (a choice,
+/// a switch; `crate::de::choices!` gives a choice's).
 #[macro_export]
 macro_rules! plain_param {
     ($($t:ty),* $(,)?) => {
@@ -448,12 +448,14 @@ macro_rules! params {
 
         impl $crate::de::FromJson for $name {
             fn from_json(v: $crate::de::Value) -> $crate::de::Read<$name> {
+                $crate::de::read_struct(v, |v| {
                 const NAMES: &[&str] = &[$(stringify!($field)),*];
                 let mut p = <$name as Default>::default();
                 $crate::de::fields(v, concat!("struct ", stringify!($name)), NAMES, &mut [
                     $( &mut $crate::de::ParamSlot(&mut p.$field) as &mut dyn $crate::de::Slot, )*
                 ])?;
                 Ok(p)
+                })
             }
         }
 

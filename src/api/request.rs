@@ -15,8 +15,10 @@
 //! So a key cannot be read without being described, nor described without being read,
 //! and no key has a default written anywhere but beside its reader or in its type.
 //!
-//! The request as a whole is not `#[derive(Deserialize)]`; each key's value is
-//! (the parameter types derive it). `docs/decisions.md` row 41 says why: serde's
+//! The request as a whole is not `#[derive(Deserialize)]`; each key's value is read
+//! by [`FromJson`] (`src/de`: serde's messages without serde's code; the parameter
+//! types also derive `Deserialize`, the tests' reference, row 128). `docs/decisions.md`
+//! row 41 says why not the whole request: serde's
 //! `deny_unknown_fields` does not combine with `flatten`, and the world's keys are
 //! shared by eleven stages; serde's messages on a `Value` name no key; and deriving
 //! the world's and `train`'s requests alone added 2.7 KB of gzipped wasm to the page's

@@ -13,8 +13,9 @@
 //! (`.field`, `[index]`, chained), by the rules serde's messages were placed by
 //! (`api::parse_at_serde`'s culprit search): a struct's field and a list's element
 //! are places; an unknown or missing field is the fault of the outermost object it is
-//! found through; a pair (a tuple or `[T; 2]`), a choice and a struct given as a list
-//! are places of their own, not their parts. Where a value holds several faults, the first met (in the
+//! found through; a pair (a tuple or `[T; 2]`) and a choice are places of their own,
+//! not their parts; a struct given as the list of its fields (serde's derive takes
+//! that too) is searched as the culprit search did ([`read_struct`]). Where a value holds several faults, the first met (in the
 //! object's key order, then the list's) is reported.
 
 use serde::de::DeserializeOwned;
@@ -444,9 +445,9 @@ impl<P: crate::schema::Param> Slot for ParamSlot<'_, P> {
 /// Reads a struct's fields (named `names`, in declaration order, read into `slots`)
 /// from `v` as serde's derive does: in an object every key must be a field, and a
 /// fault is placed in its field; in a list (`expected` names the struct) the elements
-/// are the fields in order, a fault of the list rather than of one element (the field
-/// an element fills depends on the elements before it), and more elements than fields
-/// are refused.
+/// are the fields in order, a fault placed in its element (which [`read_struct`] then
+/// moves where serde's messages were placed), and more elements than fields are
+/// refused.
 #[inline(never)]
 pub fn fields(
     v: Value,
@@ -466,8 +467,8 @@ pub fn fields(
         }
         Value::Array(a) => {
             let len = a.len();
-            for (slot, x) in slots.iter_mut().zip(a) {
-                slot.read(x).map_err(Fault::here)?;
+            for (i, (slot, x)) in slots.iter_mut().zip(a).enumerate() {
+                slot.read(x).map_err(|f| f.in_element(i))?;
             }
             if len > names.len() {
                 return Err(too_long(len));
@@ -475,6 +476,51 @@ pub fn fields(
             Ok(Form::List(len))
         }
         _ => Err(invalid_type(&v, expected)),
+    }
+}
+
+/// A struct read from `v` by `raw` (its fields by [`fields`]); a fault of a struct
+/// given as a list is placed as the culprit search placed serde's messages
+/// ([`list_fault`]).
+pub fn read_struct<T>(v: Value, raw: fn(Value) -> Read<T>) -> Read<T> {
+    let Value::Array(a) = &v else {
+        return raw(v);
+    };
+    let a = a.clone();
+    raw(v).map_err(|f| list_fault(&a, f, &|x| raw(x).map(drop)))
+}
+
+/// Where the culprit search placed serde's refusal of a struct given as the list `a`
+/// (`whole` is the fault met first, `read` reads a list as the struct): only where an
+/// empty list reads does it try parts of the list, halving to the first part that
+/// fails, and then blames that part's first element, read alone, as the struct's first
+/// field (the field an element fills depends on the elements before it, so the
+/// message may be of another field than the one met first). Otherwise the list itself
+/// is at fault.
+#[cold]
+#[inline(never)]
+fn list_fault(a: &[Value], whole: Fault, read: &dyn Fn(Value) -> Read<()>) -> Fault {
+    let fails = |r: std::ops::Range<usize>| read(Value::Array(a[r].to_vec())).err();
+    if read(Value::Array(Vec::new())).is_err() || fails(0..a.len()).is_none() {
+        return whole.here();
+    }
+    let (mut lo, mut hi) = (0, a.len());
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if fails(lo..mid).is_some() {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    match fails(lo..lo + 1) {
+        // Read alone, the element is the list's first: its fault is placed `[0]…`.
+        Some(mut f) => {
+            let inner = f.0.place.strip_prefix("[0]").unwrap_or("").to_string();
+            f.0.place = inner;
+            f.in_element(lo)
+        }
+        None => whole.here(),
     }
 }
 
@@ -497,6 +543,7 @@ macro_rules! json_struct {
     ($name:ident { $( $field:ident : $how:ident ),* $(,)? }) => {
         impl $crate::de::FromJson for $name {
             fn from_json(v: $crate::de::Value) -> $crate::de::Read<$name> {
+                $crate::de::read_struct(v, |v| {
                 const NAMES: &[&str] = &[$(stringify!($field)),*];
                 const N: usize = NAMES.len();
                 const EXPECTED: &str = concat!("struct ", stringify!($name));
@@ -512,6 +559,7 @@ macro_rules! json_struct {
                             $crate::json_struct!(@take $how, $field, form, n - 1, EXPECTED, N)
                         },
                     )*
+                })
                 })
             }
         }

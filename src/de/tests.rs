@@ -100,74 +100,7 @@ fn mutations(v: &Value) -> Vec<Value> {
 fn same<T: FromJson + serde::de::DeserializeOwned + PartialEq + Debug>(v: &Value) {
     let fast = parse_at::<T>(v.clone(), "key").map_err(|e| e.message());
     let plain = parse_at_serde::<T>(v.clone(), "key").map_err(|e| e.message());
-    if fast != plain && holds_struct_as_list::<T>(v) {
-        // A struct given as a list of its fields (serde's derive takes that too): the
-        // culprit search tries parts of the list, which move the elements to other
-        // fields, so its place and even its message (of a part) are no rule to
-        // follow; the reader tells the first fault, at the list. Both refuse.
-        assert!(
-            fast.is_err() && plain.is_err(),
-            "{} on {v}",
-            std::any::type_name::<T>()
-        );
-        return;
-    }
     assert_eq!(fast, plain, "{} on {v}", std::any::type_name::<T>());
-}
-
-/// Whether some list in `v` is read as a struct by `T`: where an object reads, a list
-/// is tried (serde's error on an object in place of each list).
-fn holds_struct_as_list<T: serde::de::DeserializeOwned>(v: &Value) -> bool {
-    fn lists(v: &Value, at: &mut Vec<Value>, path: &mut Vec<PathPart>, root: &Value) {
-        match v {
-            Value::Array(a) => {
-                at.push(replace_at(root, path, json!({"__probe": 1})));
-                for (i, x) in a.iter().enumerate() {
-                    path.push(PathPart::Index(i));
-                    lists(x, at, path, root);
-                    path.pop();
-                }
-            }
-            Value::Object(m) => {
-                for (k, x) in m {
-                    path.push(PathPart::Key(k.clone()));
-                    lists(x, at, path, root);
-                    path.pop();
-                }
-            }
-            _ => {}
-        }
-    }
-    let mut probes = Vec::new();
-    lists(v, &mut probes, &mut Vec::new(), v);
-    probes.iter().any(|p| {
-        T::deserialize(p)
-            .err()
-            .is_some_and(|e| e.to_string().starts_with("unknown field `__probe`"))
-    })
-}
-
-#[derive(Clone)]
-enum PathPart {
-    Key(String),
-    Index(usize),
-}
-
-/// `root` with the part at `path` replaced by `by`.
-fn replace_at(root: &Value, path: &[PathPart], by: Value) -> Value {
-    match path.split_first() {
-        None => by,
-        Some((PathPart::Key(k), rest)) => {
-            let mut v = root.clone();
-            v[k] = replace_at(&root[k], rest, by);
-            v
-        }
-        Some((PathPart::Index(i), rest)) => {
-            let mut v = root.clone();
-            v[*i] = replace_at(&root[*i], rest, by);
-            v
-        }
-    }
 }
 
 /// Both readers on every mutation of `base` (and on `base`, which must read). Returns
@@ -306,6 +239,15 @@ fn demonstrations_and_waypoints_read_as_serde_reads_them() {
 fn a_struct_given_as_a_list_reads_as_serde_reads_it() {
     // serde's derive also takes a struct's fields in order, as a list.
     same::<crate::plan::PlanParams>(&json!([]));
+    same::<crate::agents::AgentParams>(&json!(["....", "..G"]));
+    same::<crate::agents::AgentParams>(&json!([0.5, 0.1, "x", 3]));
+    same::<crate::agents::AgentParams>(&json!([0.5, 0.1, 0.9, 3, 4, 5, 6, 7, 8, 9, 10, 11]));
+    same::<crate::mdp::Dynamics>(&json!([0.9, 0.9, [1, "x"]]));
+    let e = parse_at::<crate::agents::AgentParams>(json!(["....", "..G"]), "agent").unwrap_err();
+    assert_eq!(
+        e.message(),
+        "agent[0]: invalid type: string \"....\", expected a number"
+    );
     // A struct with required fields: the search tried no part of the list (an empty
     // one fails), so serde's message and place are the rule.
     for v in [
