@@ -448,14 +448,17 @@ macro_rules! params {
 
         impl $crate::de::FromJson for $name {
             fn from_json(v: $crate::de::Value) -> $crate::de::Read<$name> {
-                $crate::de::read_struct(v, |v| {
+                // The fields read from `v` (`de::read_struct`'s `raw`).
+                #[inline(never)]
+                fn raw(v: $crate::de::Value) -> $crate::de::Read<$name> {
                 const NAMES: &[&str] = &[$(stringify!($field)),*];
                 let mut p = <$name as Default>::default();
                 $crate::de::fields(v, concat!("struct ", stringify!($name)), NAMES, &mut [
                     $( &mut $crate::de::ParamSlot(&mut p.$field) as &mut dyn $crate::de::Slot, )*
                 ])?;
                 Ok(p)
-                })
+                }
+                $crate::de::read_struct(v, raw)
             }
         }
 

@@ -483,37 +483,43 @@ pub fn fields(
 /// given as a list is placed as the culprit search placed serde's messages
 /// ([`list_fault`]).
 pub fn read_struct<T>(v: Value, raw: fn(Value) -> Read<T>) -> Read<T> {
-    let Value::Array(a) = &v else {
+    if !v.is_array() {
         return raw(v);
-    };
-    let a = a.clone();
-    raw(v).map_err(|f| list_fault(&a, f, &|x| raw(x).map(drop)))
+    }
+    let list = v.clone();
+    match raw(v) {
+        Ok(t) => Ok(t),
+        Err(f) => Err(list_fault(list, f, &|x| raw(x).err())),
+    }
 }
 
-/// Where the culprit search placed serde's refusal of a struct given as the list `a`
-/// (`whole` is the fault met first, `read` reads a list as the struct): only where an
-/// empty list reads does it try parts of the list, halving to the first part that
-/// fails, and then blames that part's first element, read alone, as the struct's first
-/// field (the field an element fills depends on the elements before it, so the
-/// message may be of another field than the one met first). Otherwise the list itself
-/// is at fault.
+/// Where the culprit search placed serde's refusal of a struct given as the list
+/// `list` (`whole` is the fault met first, `fault` reads a list as the struct and says
+/// why not): only where an empty list reads does it try parts of the list, halving to
+/// the first part that fails, and then blames that part's first element, read alone,
+/// as the struct's first field (the field an element fills depends on the elements
+/// before it, so the message may be of another field than the one met first).
+/// Otherwise the list itself is at fault.
 #[cold]
 #[inline(never)]
-fn list_fault(a: &[Value], whole: Fault, read: &dyn Fn(Value) -> Read<()>) -> Fault {
-    let fails = |r: std::ops::Range<usize>| read(Value::Array(a[r].to_vec())).err();
-    if read(Value::Array(Vec::new())).is_err() || fails(0..a.len()).is_none() {
+fn list_fault(list: Value, whole: Fault, fault: &dyn Fn(Value) -> Option<Fault>) -> Fault {
+    let Value::Array(a) = list else {
+        return whole;
+    };
+    let part = |r: std::ops::Range<usize>| fault(Value::Array(a[r].to_vec()));
+    if fault(Value::Array(Vec::new())).is_some() || part(0..a.len()).is_none() {
         return whole.here();
     }
     let (mut lo, mut hi) = (0, a.len());
     while hi - lo > 1 {
         let mid = lo + (hi - lo) / 2;
-        if fails(lo..mid).is_some() {
+        if part(lo..mid).is_some() {
             hi = mid;
         } else {
             lo = mid;
         }
     }
-    match fails(lo..lo + 1) {
+    match part(lo..lo + 1) {
         // Read alone, the element is the list's first: its fault is placed `[0]…`.
         Some(mut f) => {
             let inner = f.0.place.strip_prefix("[0]").unwrap_or("").to_string();
@@ -543,7 +549,9 @@ macro_rules! json_struct {
     ($name:ident { $( $field:ident : $how:ident ),* $(,)? }) => {
         impl $crate::de::FromJson for $name {
             fn from_json(v: $crate::de::Value) -> $crate::de::Read<$name> {
-                $crate::de::read_struct(v, |v| {
+                // The fields read from `v` (`de::read_struct`'s `raw`).
+                #[inline(never)]
+                fn raw(v: $crate::de::Value) -> $crate::de::Read<$name> {
                 const NAMES: &[&str] = &[$(stringify!($field)),*];
                 const N: usize = NAMES.len();
                 const EXPECTED: &str = concat!("struct ", stringify!($name));
@@ -560,7 +568,8 @@ macro_rules! json_struct {
                         },
                     )*
                 })
-                })
+                }
+                $crate::de::read_struct(v, raw)
             }
         }
     };
