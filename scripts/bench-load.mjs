@@ -29,10 +29,10 @@ export const FLAGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-
 // screen's files in gzip -9 (a host without brotli) are reported beside it.
 export const TARGETS = { firstKB: 250, reloadKB: 10, gzipKB: 350 };
 // The first visit's hard limit in the test (tests/e2e/subpath.mjs): the first visit
-// as it is (278.2 KB, the README's table) and under 1 KB, above the target, which
+// as it is (254.2 KB, the README's table) and under 1 KB, above the target, which
 // issue 29's intervals and initiation sets and issue 31's link codec in the first module
 // (20.8 KB brotli) took it past; a change that adds more fails the test command.
-export const BUDGETS = { firstKB: 279 };
+export const BUDGETS = { firstKB: 255 };
 /** The second module's file: not part of the first screen. */
 export const MORE_WASM = 'pkg/options_playground_more_bg.wasm';
 const defaultRoot = fileURLToPath(new URL('../www/', import.meta.url));
