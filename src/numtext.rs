@@ -42,20 +42,8 @@ fn shortest(x: f64) -> Digits {
     if g.d.len() == k + 1 && g.d[k] == 5 {
         let mut up = g;
         up.d.truncate(k);
-        let mut i = k;
-        loop {
-            if i == 0 {
-                up.d.insert(0, 1);
-                up.e += 1;
-                break;
-            }
-            i -= 1;
-            if up.d[i] == 9 {
-                up.d[i] = 0;
-            } else {
-                up.d[i] += 1;
-                break;
-            }
+        if carry_up(&mut up.d) {
+            up.e += 1;
         }
         while up.d.last() == Some(&0) {
             up.d.pop();
@@ -140,6 +128,35 @@ fn exact(x: f64) -> Digits {
     Digits { d, e }
 }
 
+/// Adds one unit in the last place of the digits `d`; true when it carried into a new
+/// first digit (999 → 1000; an empty list becomes 1).
+fn carry_up(d: &mut Vec<u8>) -> bool {
+    for x in d.iter_mut().rev() {
+        if *x == 9 {
+            *x = 0;
+        } else {
+            *x += 1;
+            return false;
+        }
+    }
+    d.insert(0, 1);
+    true
+}
+
+/// The first `p` significant digits of |x| (finite, non-zero), exactly `p` of them,
+/// rounded half up (of two nearest, the larger: JavaScript's toPrecision and
+/// toExponential), and the decimal exponent of the first.
+pub fn significant_half_up(x: f64, p: usize) -> (Vec<u8>, i64) {
+    let g = exact(x.abs());
+    let mut d: Vec<u8> = (0..p as i64).map(|i| digit(&g, i)).collect();
+    let mut e = g.e as i64 - 1;
+    if digit(&g, p as i64) >= 5 && carry_up(&mut d) {
+        d.truncate(p);
+        e += 1;
+    }
+    (d, e)
+}
+
 /// The first `keep` digits of `g` rounded half to even (`keep` may be 0 or negative:
 /// nothing kept, the number rounds to 0 or to one unit of the last place kept). The
 /// result's digits may be empty (0) and carry into a new first digit (e grows).
@@ -150,7 +167,6 @@ fn round(g: &Digits, keep: i64) -> Digits {
             e: g.e,
         };
     }
-    let unit_e = g.e - keep as i32; // the exponent of one unit of the last kept place, +1
     if keep < 0 {
         return Digits { d: vec![], e: g.e };
     }
@@ -160,27 +176,9 @@ fn round(g: &Digits, keep: i64) -> Digits {
     let last_odd = d.last().is_some_and(|x| x % 2 == 1);
     let up = next > 5 || (next == 5 && (rest_nonzero || last_odd));
     let mut e = g.e;
-    if up {
-        let mut i = d.len();
-        loop {
-            if i == 0 {
-                d.insert(0, 1);
-                e += 1;
-                break;
-            }
-            i -= 1;
-            if d[i] == 9 {
-                d[i] = 0;
-            } else {
-                d[i] += 1;
-                break;
-            }
-        }
-        if d.is_empty() {
-            // Nothing was kept and the number rounded up: one unit of the last place.
-            d.push(1);
-            e = unit_e + 1;
-        }
+    // (With nothing kept, rounding up gives one unit of the place before the first digit.)
+    if up && carry_up(&mut d) {
+        e += 1;
     }
     while d.last() == Some(&0) {
         d.pop();
@@ -426,6 +424,42 @@ mod tests {
         for x in specials() {
             assert_eq!(SciFixed(x, 1100).to_string(), format!("{x:.1100e}"), "{x}");
         }
+    }
+
+    #[test]
+    fn significant_digits_round_half_up_on_the_exact_value() {
+        // The plain reading: core's exact expansion, rounded half up digit by digit.
+        let plain = |x: f64, p: usize| {
+            let e = format!("{:.1100e}", x.abs());
+            let (mant, exp) = e.split_once('e').unwrap();
+            let all: Vec<u8> = mant
+                .bytes()
+                .filter(|b| *b != b'.')
+                .map(|b| b - b'0')
+                .collect();
+            let (mut d, mut exp) = (all[..p].to_vec(), exp.parse::<i64>().unwrap());
+            if all[p] >= 5 && carry_up(&mut d) {
+                d.truncate(p);
+                exp += 1;
+            }
+            (d, exp)
+        };
+        for x in cases()
+            .into_iter()
+            .filter(|x| x.is_finite() && *x != 0.0)
+            .step_by(3)
+        {
+            for p in [1, 2, 3, 7, 17, 21] {
+                assert_eq!(
+                    significant_half_up(x, p),
+                    plain(x, p),
+                    "{:#x} {p}",
+                    x.to_bits()
+                );
+            }
+        }
+        assert_eq!(significant_half_up(9.96, 2), (vec![1, 0], 1));
+        assert_eq!(significant_half_up(0.125, 2), (vec![1, 3], -1));
     }
 
     #[test]

@@ -48,41 +48,6 @@ fn layout(digits: &str, n: i64) -> String {
     }
 }
 
-/// The first `p` significant digits of |x| (x finite, non-zero) rounded half up as
-/// JavaScript's toPrecision / toExponential round (of two nearest, the larger), and the
-/// decimal exponent of the first.
-fn rounded(x: f64, p: usize) -> (Vec<u8>, i64) {
-    // 1100 digits hold any double's exact decimal expansion.
-    let e = crate::numtext::SciFixed(x.abs(), 1100).to_string();
-    let (mant, exp) = e.split_once('e').expect("{:e} writes an exponent");
-    let mut exp: i64 = exp.parse().expect("an integer exponent");
-    let all: Vec<u8> = mant
-        .bytes()
-        .filter(|b| *b != b'.')
-        .map(|b| b - b'0')
-        .collect();
-    let mut d: Vec<u8> = all[..p].to_vec();
-    if all[p] >= 5 {
-        let mut i = p;
-        loop {
-            if i == 0 {
-                d.insert(0, 1);
-                d.truncate(p);
-                exp += 1;
-                break;
-            }
-            i -= 1;
-            if d[i] == 9 {
-                d[i] = 0;
-            } else {
-                d[i] += 1;
-                break;
-            }
-        }
-    }
-    (d, exp)
-}
-
 /// `x.toPrecision(p)` in JavaScript (x finite), 1 ≤ p ≤ 100.
 pub fn to_precision(x: f64, p: usize) -> String {
     if x == 0.0 {
@@ -93,7 +58,7 @@ pub fn to_precision(x: f64, p: usize) -> String {
         };
     }
     let sign = if x < 0.0 { "-" } else { "" };
-    let (d, e) = rounded(x, p);
+    let (d, e) = crate::numtext::significant_half_up(x, p);
     let s: String = d.iter().map(|v| char::from(b'0' + v)).collect();
     if e < -6 || e >= p as i64 {
         let es = if e < 0 {
@@ -125,7 +90,7 @@ pub fn to_exponential0(x: f64) -> String {
         return "0e+0".into();
     }
     let sign = if x < 0.0 { "-" } else { "" };
-    let (d, e) = rounded(x, 1);
+    let (d, e) = crate::numtext::significant_half_up(x, 1);
     let es = if e < 0 {
         format!("-{}", -e)
     } else {
